@@ -23,6 +23,7 @@ and the header names the command, the spec's hash and the versions.
 from __future__ import annotations
 
 import difflib
+import json
 import importlib.util
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,7 +39,7 @@ from .spec import ModelSpec, load_spec, model_names, model_path
 __all__ = ["GENERATOR_VERSION", "GENERATED_DIR", "render_model", "render_index", "generate", "check", "Rendered"]
 
 #: Bumped whenever the template or this module changes what is generated.
-GENERATOR_VERSION = "1"
+GENERATOR_VERSION = "2"
 #: The folder of the ``fullcar.generated`` package, wherever it is installed
 #: (``generated/`` in a source checkout).
 GENERATED_DIR = Path(importlib.util.find_spec("fullcar.generated").origin).parent
@@ -301,6 +302,9 @@ def _context(d: Derivation, command: str) -> dict:
         "batch_chunk": BATCH_CHUNK,
         "output_rows": [(o[0], o[1], o[2]) for o in outputs],
         "elements": [el.name for el in spec.elements],
+        "element_roles": [(el.name, el.role) for el in spec.elements],
+        # Python literals: a quoted input name or None.
+        "element_forces": [(el.name, json.dumps(el.force) if el.force else "None") for el in spec.elements],
         "road_positions": [(_py(x), _py(y)) for x, y in _road_contact_positions(spec)],
         "mode_names": _mode_names(spec),
         "points": _points(spec),

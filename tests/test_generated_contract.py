@@ -119,3 +119,23 @@ def test_bad_parameters_are_named():
     with pytest.raises(ParameterError, match="different lengths"):
         module.state_space_batch(good | {"m_s": np.ones(3), "m_u": np.ones(4)})
     assert issubclass(ParameterError, FullcarError)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_element_kinematics_assemble_the_stiffness_damping_and_road_matrices(model):
+    """K = Wᵀ diag(k) W, C = Wᵀ diag(c) W, K_r = −Wᵀ diag(k) E, F = Wᵀ S_u (codegen's identities),
+    with S_u read from ELEMENT_FORCES: the element metadata reproduce second_order independently."""
+    module = load(model)
+    params = default_parameters(model)
+    W, E, k, c = module.element_kinematics(params)
+    M, C, K, F, K_r, C_r = module.second_order(params)
+    scale = np.abs(K).max()
+    assert np.allclose(W.T @ np.diag(k) @ W, K, rtol=0, atol=1e-12 * scale)
+    assert np.allclose(W.T @ np.diag(c) @ W, C, rtol=0, atol=1e-12 * np.abs(C).max())
+    assert np.allclose(-W.T @ np.diag(k) @ E, K_r, rtol=0, atol=1e-12 * scale)
+    S = np.zeros((len(module.ELEMENTS), len(module.INPUTS)))
+    for e, name in enumerate(module.ELEMENTS):
+        if module.ELEMENT_FORCES[name] is not None:
+            S[e, module.INPUTS.index(module.ELEMENT_FORCES[name])] = 1.0
+    assert np.allclose(W.T @ S, F, atol=1e-12)
+    assert set(module.ELEMENT_ROLES) == set(module.ELEMENTS)
