@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from types import ModuleType
+from typing import NamedTuple
 
 import control
 import numpy as np
@@ -20,7 +21,7 @@ from fullcar.errors import InputError
 from fullcar.parameters import ParameterSet, default_parameters, validate
 from fullcar.validation import choice
 
-__all__ = ["Vehicle", "state_map", "INPUT_SETS", "ROAD_FORMS"]
+__all__ = ["Vehicle", "RoadMatrices", "state_map", "INPUT_SETS", "ROAD_FORMS"]
 
 INPUT_SETS = ("actuators", "road", "both")
 ROAD_FORMS = ("rates", "displacement")
@@ -40,6 +41,35 @@ def state_map(target: Sequence[str], source: Sequence[str]) -> np.ndarray:
     for i, name in enumerate(target):
         P[i, index[name]] = 1.0
     return P
+
+
+class RoadMatrices(NamedTuple):
+    """A road-driven linear system: ż = A z + G w, y = C z + D w, w = [r, ṙ].
+
+    r are the road displacements under each road input (m) and ṙ their rates
+    (m/s), in the order of the plant's ``road_inputs``. The passive
+    :class:`Vehicle` and a closed loop (:class:`fullcar.design.ClosedLoop`)
+    both give one, so that every analysis works on either.
+
+    Attributes
+    ----------
+    A : ndarray (nz, nz)
+    G : ndarray (nz, 2r)
+    C : ndarray (ny, nz)
+    D : ndarray (ny, 2r)
+    states : tuple of str (nz,)
+    outputs : tuple of str (ny,)
+    units : tuple of str (ny,)
+        SI unit of each output.
+    """
+
+    A: np.ndarray
+    G: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    states: tuple
+    outputs: tuple
+    units: tuple
 
 
 class Vehicle:
@@ -135,6 +165,16 @@ class Vehicle:
             else:
                 raise InputError(f"outputs: {name!r} is neither an output ({', '.join(self.outputs)}) nor a state")
         return names, np.array(rows_c), np.array(rows_d), np.array(rows_r)
+
+    def unit(self, name: str) -> str:
+        """SI unit of a state, input, road input or output."""
+        return self.module.UNITS.get(name, "")
+
+    def road_matrices(self, outputs: str | Sequence[str] = "states") -> RoadMatrices:
+        """The passive car driven by the road: ẋ = A x + G w, y = C x + D w (actuator forces zero)."""
+        names, C, _, D_road = self.output_rows(outputs)
+        A, _, G = self.state_space()
+        return RoadMatrices(A, G, C, D_road, tuple(self.states), tuple(names), tuple(self.unit(n) for n in names))
 
     def system(self, inputs: str = "actuators", outputs: str | Sequence[str] = "states",
                road: str = "rates", name: str | None = None) -> control.StateSpace:
