@@ -1,69 +1,310 @@
-"""LQ design with output weights.
+"""LQ design on road-relative states with road models, checked against independent references.
 
-References: the scalar Riccati closed form (ẋ = u, J = ∫ q x² + r u²:
-S = √(qr), K = √(q/r)); optimality (the LQ cost of the design from an
-initial state is xᵀSx, and any other stabilising gain costs more).
+References: the scalar Riccati closed form (ẋ = u, J = ∫ q x² + r u²: S = √(qr),
+K = √(q/r)); SciPy's ``solve_continuous_are`` on augmented matrices assembled
+here by hand; optimality (the LQ cost from an initial state is xᵀSx, and any
+other stabilising gain costs more); the LQ return-difference inequality
+σ_min(I + L) ≥ 1 for R = rI; python-control's ``stability_margins`` (the SISO
+stability margin min |1 + L|) and ``control.pade``.
 """
+
+import math
 
 import numpy as np
 import pytest
 from scipy import linalg
 
-from fullcar.design import lqr_design
-from fullcar.errors import InputError
+from fullcar.design import (design, design_problem, kinematic_map, load_controller, load_scheme, lqr_design,
+                            scheme_names, static_road_response)
+from fullcar.design.evaluate import final_values, margins
+from fullcar.design.lqr import solve_lqr
+from fullcar.design.roadmodel import coherence_filters, pade_state_space, road_model
+from fullcar.errors import DesignError, InputError
+from fullcar.road import isotropic_coherence
 from fullcar.vehicle import Vehicle
+
+SEVEN = Vehicle("full7", seat="lump")
+EIGHT = Vehicle("full8")
 
 
 def test_scalar_riccati_closed_form():
-    import control
-
     for q, r in [(1.0, 1.0), (4.0, 0.25), (10.0, 3.0)]:
-        K, S, _ = control.lqr(np.zeros((1, 1)), np.ones((1, 1)), q * np.eye(1), r * np.eye(1))
-        assert S[0, 0] == pytest.approx(np.sqrt(q * r)) and K[0, 0] == pytest.approx(np.sqrt(q / r))
+        K, S, _ = solve_lqr(np.zeros((1, 1)), np.ones((1, 1)), q * np.eye(1), r * np.eye(1), np.zeros((1, 1)))
+        assert S[0, 0] == pytest.approx(math.sqrt(q * r)) and K[0, 0] == pytest.approx(math.sqrt(q / r))
 
 
-def cost(A, B, Q, R, N, K, x0):
+def _cost(A, B, Q, R, N, K, x0):
     """∫ xᵀQx + 2xᵀNu + uᵀRu with u = −Kx from x0: x0ᵀ P x0, P from a Lyapunov equation."""
     Acl = A - B @ K
     M = Q - N @ K - K.T @ N.T + K.T @ R @ K
-    P = linalg.solve_continuous_lyapunov(Acl.T, -M)
-    return float(x0 @ P @ x0)
+    return float(x0 @ linalg.solve_continuous_lyapunov(Acl.T, -M) @ x0)
 
 
 def test_design_is_optimal_for_its_output_weighted_cost():
     car = Vehicle("quarter2")
     weights = {"z_s_ddot": 1.0, "suspension_travel": 1e3, "tyre_deflection": 1e4}
-    design = lqr_design(car, weights, 1e-6)
+    controller = lqr_design(car, weights, 1e-6)
     A, B, _ = car.state_space()
     _, C, D, _ = car.output_rows(list(weights))
     W = np.diag(list(weights.values()))
     Q, N, R = C.T @ W @ C, C.T @ W @ D, 1e-6 * np.eye(1) + D.T @ W @ D
     x0 = np.array([0.01, 0.0, 0.1, -0.2])
-    best = cost(A, B, Q, R, N, design.gain, x0)
-    assert best == pytest.approx(x0 @ design.riccati @ x0, rel=1e-8)
+    best = _cost(A, B, Q, R, N, controller.gain, x0)
+    assert best == pytest.approx(x0 @ controller.riccati @ x0, rel=1e-8)
     rng = np.random.default_rng(0)
     for _ in range(5):
-        other = design.gain * (1 + 0.2 * rng.normal(size=design.gain.shape))
+        other = controller.gain * (1 + 0.2 * rng.normal(size=controller.gain.shape))
         if np.linalg.eigvals(A - B @ other).real.max() < 0:
-            assert cost(A, B, Q, R, N, other, x0) > best
-    assert np.all(design.poles.real < 0)
+            assert _cost(A, B, Q, R, N, other, x0) > best
 
 
-def test_seven_dof_design_acts_on_the_eight_dof_car():
-    seven, eight = Vehicle("full7", seat="lump"), Vehicle("full8")
-    design = lqr_design(seven, {"y5_ddot": 1.0, "y6_ddot": 1.0, "y7_ddot": 1.0}, 1e-6)
-    K8 = design.gain_for(eight)
-    assert K8.shape == (4, 16)
-    assert not K8[:, [eight.states.index("y8"), eight.states.index("y8_dot")]].any()
-    A, B, _ = eight.state_space()
-    assert np.linalg.eigvals(A - B @ K8).real.max() < 0
+def _hand_assembled(vehicle, scheme, variant, coherence="filters", order=8, speed=20.0):
+    """The augmented design matrices written out independently of fullcar.design.synthesis."""
+    A, B, G = vehicle.state_space()
+    M, Cd, Kq, F, K_r, C_r = vehicle.second_order()
+    n = Kq.shape[0]
+    nr = K_r.shape[1]
+    X = np.vstack([np.linalg.solve(Kq, K_r), np.zeros((n, nr))])
+    Gv = np.vstack([np.zeros((n, nr)), np.linalg.solve(M, C_r)])
+    rm = road_model(vehicle, variant, speed=speed, pade_order=order, coherence=coherence)
+    T = scheme.time_constant
+    m = B.shape[1]
+    nz = rm.A.shape[0]
+    Abar = linalg.block_diag(A, -np.eye(m) / T, rm.A)
+    Abar[: 2 * n, 2 * n:2 * n + m] = B
+    Abar[: 2 * n, 2 * n + m:] = (Gv - X) @ rm.C
+    Bbar = np.vstack([np.zeros((2 * n, m)), np.eye(m) / T, np.zeros((nz, m))])
+    weights = scheme.output_weights(list(vehicle.outputs))
+    _, C, D, _ = vehicle.output_rows(list(weights))
+    Cz = np.hstack([C, D, np.zeros((len(weights), nz))])
+    Q = Cz.T @ np.diag(list(weights.values())) @ Cz
+    R = np.diag([1 / scheme.input_reference**2] * m)
+    return Abar, Bbar, (Q + Q.T) / 2, R
 
 
-def test_bad_weights_are_refused():
+@pytest.mark.parametrize("variant, coherence", [("independent", "filters"), ("preview", "filters"),
+                                                ("preview+coherence", "filters"), ("preview+coherence", "correlated")])
+def test_gain_equals_scipy_riccati_on_hand_assembled_augmented_matrices(variant, coherence):
+    scheme = load_scheme("balanced")
+    controller = design(SEVEN, scheme, variant=variant, coherence=coherence)
+    A, B, Q, R = _hand_assembled(SEVEN, scheme, variant, coherence)
+    S = linalg.solve_continuous_are(A, B, Q, R)
+    K = np.linalg.solve(R, B.T @ S)
+    assert controller.gain.shape == K.shape
+    assert np.allclose(controller.gain, K, rtol=1e-7, atol=1e-7 * np.abs(K).max())
+
+
+def test_preview_and_coherence_leave_the_feedback_on_vehicle_states_unchanged():
+    """The road states are not controllable, so the Riccati solution's vehicle block is the one without them."""
+    base = design(SEVEN, "comfort", variant="independent").gain
+    for variant, coherence in [("preview", "filters"), ("preview+coherence", "filters")]:
+        c = design(SEVEN, "comfort", variant=variant, coherence=coherence)
+        assert np.allclose(c.gain[:, :base.shape[1]], base, rtol=1e-7, atol=1e-7 * np.abs(base).max())
+        assert np.abs(c.road_gain).max() > 0
+
+
+def test_correlated_noise_leaves_the_whole_gain_unchanged():
+    """The full-state H2 gain does not depend on the noise covariance (conclusion 5b's reason)."""
+    preview = design(SEVEN, "balanced", variant="preview")
+    correlated = design(SEVEN, "balanced", variant="preview+coherence", coherence="correlated")
+    assert correlated.road_model.info["correlation"] > 0.3
+    assert np.allclose(preview.gain, correlated.gain, rtol=1e-10, atol=1e-10 * np.abs(preview.gain).max())
+
+
+def test_pade_cascade_equals_control_pade_and_is_well_scaled():
+    import control
+
+    f = np.logspace(-1, 2, 60)
+    s = 2j * np.pi * f
+    for order in (1, 2, 5, 8, 10):
+        A, B, C, D = pade_state_space(0.144, order)
+        H = np.array([(C @ np.linalg.solve(x * np.eye(order) - A, B) + D)[0, 0] for x in s])
+        num, den = control.pade(0.144, order)
+        assert np.allclose(H, np.polyval(num, s) / np.polyval(den, s), atol=1e-12)
+        assert np.abs(A).max() < 10 * order / 0.144
+
+
+def test_coherence_filters_reproduce_the_isotropic_coherence_within_their_stated_error():
+    fit = coherence_filters(1.613, 20.0)
+    assert fit["coherence_error"] < 0.05
+    omega = np.logspace(-1, 3, 200)
+    hc = 0.5 * np.abs((1j * omega + fit["b_c"]) / (1j * omega + fit["a_c"])) ** 2
+    hd = 0.5 * np.abs((1j * omega + fit["a_d"]) / (1j * omega + fit["b_d"])) ** 2
+    rho = isotropic_coherence(omega / (2 * np.pi * 20.0), 1.613)
+    assert np.abs((hc - hd) / (hc + hd) - rho).max() <= fit["coherence_error"] + 1e-12
+
+
+def test_observer_rebuilds_the_road_states_from_the_leading_rates():
+    """ẑ(s) = (sI − A_o)⁻¹ B_o ṙ_lead(s) equals z(s) = (sI − A)⁻¹ B w(s) for every noise w: transfer functions agree."""
+    rm = road_model(SEVEN, "preview+coherence", speed=20.0, pade_order=4)
+    A_o, B_o = rm.observer()
+    assert np.linalg.eigvals(A_o).real.max() < 0
+    lead = list(rm.leaders)
+    eye = np.eye(rm.A.shape[0])
+    for f in (0.05, 1.0, 7.0, 40.0):
+        s = 2j * np.pi * f
+        z = np.linalg.solve(s * eye - rm.A, rm.B)
+        rate = rm.C[lead] @ z + rm.D[lead]
+        zhat = np.linalg.solve(s * eye - A_o, B_o @ rate)
+        assert np.allclose(zhat, z, rtol=1e-10, atol=1e-12)
+
+
+def test_kinematic_map_preserves_every_shared_element_extension():
+    mp = kinematic_map(SEVEN, EIGHT)
+    W7 = SEVEN.module.element_kinematics(SEVEN.params).W
+    W8 = EIGHT.module.element_kinematics(EIGHT.params).W
+    rows = [EIGHT.module.ELEMENTS.index(e) for e in SEVEN.module.ELEMENTS]
+    q8 = np.random.default_rng(2).normal(size=W8.shape[1])
+    assert np.allclose(W7 @ mp.P @ q8, W8[rows] @ q8, atol=1e-14)
+    # The lumped model's heave is the body's at the combined centre of mass, x_c = −m8·L4/(m5 + m8).
+    p = EIGHT.params
+    x_c = -p["m8"] * p["L4"] / (p["m5"] + p["m8"])
+    heave, pitch = EIGHT.module.COORDINATES.index("y5"), EIGHT.module.COORDINATES.index("y7")
+    row = SEVEN.module.COORDINATES.index("y5")
+    assert mp.P[row, heave] == pytest.approx(1.0) and mp.P[row, pitch] == pytest.approx(-x_c)
+    # The static road response maps onto the design model's: zero offset carries over.
+    X7, X8 = static_road_response(SEVEN), static_road_response(EIGHT)
+    assert np.allclose(mp.P @ X8[:8], X7[:7], atol=1e-12)
+
+
+def test_gain_in_deflection_form_equals_the_gain_on_road_relative_states():
+    """u = −K_Δ Δ − K_v q̇ on measurable deflections equals u = −K(x − X r) for any state and road."""
+    c = design(SEVEN, "balanced")
+    K_delta, K_v = c.deflection_form()
+    W, E, _, _ = SEVEN.module.element_kinematics(SEVEN.params)
+    rng = np.random.default_rng(3)
+    q, qd, r = rng.normal(size=7), rng.normal(size=7), rng.normal(size=4)
+    e = np.concatenate([q, qd]) - static_road_response(SEVEN) @ r
+    assert np.allclose(K_delta @ (W @ q + E @ r) + K_v @ qd, c.vehicle_gain @ e, rtol=1e-9)
+
+
+@pytest.fixture(scope="module")
+def rise_events():
+    from fullcar.road import ramp, step
+
+    positions = EIGHT.road_input_positions()
+    return {"1 m rise": (ramp(1.0, 50.0, positions, 20.0, start=0.1), 1.0),
+            "5 cm step": (step(0.05, positions, 20.0, start=0.1, side="left"), None)}
+
+
+@pytest.mark.parametrize("event_name", ["1 m rise", "5 cm step"])
+def test_road_relative_law_has_no_steady_state_offset_and_the_absolute_law_has(event_name, rise_events):
+    from fullcar.design.evaluate import event_response
+
+    event, _ = rise_events[event_name]
+    final_road = event.displacement(np.array([100.0]))[0]
+    travel = [f"suspension{i}_travel" for i in range(1, 5)]
+    forces = [f"u{i}_force" for i in range(1, 5)]
+    t = np.arange(0.0, 30.0, 0.01)
+    for scheme in ("li-chen", "balanced"):
+        c = design(SEVEN, scheme)
+        relative, absolute = c.close(EIGHT), c.close(EIGHT, law="absolute")
+        exact = final_values(relative, travel + forces, final_road)
+        assert np.abs(exact[:4]).max() < 1e-6 and np.abs(exact[4:]).max() < 1e-3
+        end = event_response(relative, event, t, travel + forces).outputs[-1]
+        assert np.abs(end[:4]).max() < 1e-6 and np.abs(end[4:]).max() < 1e-3
+        offset = final_values(absolute, travel + forces, final_road)
+        assert np.abs(offset[:4]).max() > 1e-3 and np.abs(offset[4:]).max() > 10.0
+
+
+def test_closed_loop_tends_to_the_passive_car_as_the_input_weight_grows():
+    """R → ∞ (reference force → 0): the gain vanishes like reference² and the seat PSD tends to the passive car's."""
+    from dataclasses import replace
+
+    from fullcar.response import road_response
+    from fullcar.road import RoadSpectrum
+
+    f = np.logspace(np.log10(0.3), np.log10(40.0), 300)
+    road = RoadSpectrum.from_class("C")
+    passive = road_response(EIGHT, road, 20.0, f, ["y8_ddot"]).of("y8_ddot")
+    gaps, norms = [], []
+    for reference in (10.0, 1.0, 0.1):
+        c = design(SEVEN, replace(load_scheme("li-chen"), input_reference=reference))
+        active = road_response(c.close(EIGHT), road, 20.0, f, ["y8_ddot"]).of("y8_ddot")
+        gaps.append(np.abs(active - passive).max() / passive.max())
+        norms.append(np.abs(c.gain).max())
+    assert gaps[0] > 10 * gaps[1] > 100 * gaps[2] and gaps[2] < 1e-3
+    assert norms[1] / norms[2] == pytest.approx(100.0, rel=0.01)
+
+
+@pytest.mark.parametrize("scheme", scheme_names())
+def test_every_shipped_scheme_and_variant_is_stable_on_full7_and_full8(scheme):
+    for variant in ("independent", "preview", "preview+coherence"):
+        c = design(SEVEN, scheme, variant=variant)
+        for plant in (SEVEN, EIGHT):
+            loop = c.close(plant)
+            assert loop.poles().real.max() < 0
+            mg = margins(loop, f=np.logspace(-2, 3, 400))
+            assert 0 < mg["sigma_min"] and mg["gain_margin"][0] < 1 < mg["gain_margin"][1]
+
+
+def test_lq_return_difference_is_at_least_one_on_the_design_model():
+    """Kalman's inequality for R = rI and no cross term: σ_min(I + L(iω)) ≥ 1, so GM ⊇ [1/2, ∞), PM ≥ 60°.
+
+    The shipped schemes with an actuator lag have no cross term (the command reaches the weighted
+    outputs only through the actuator state)."""
+    for scheme in ("comfort", "balanced", "road-holding"):
+        loop = design(SEVEN, scheme, variant="independent").close(SEVEN)
+        assert margins(loop)["sigma_min"] >= 1 - 1e-9
+
+
+def test_stability_margin_equals_python_control_for_a_siso_loop():
+    import control
+
     car = Vehicle("quarter2")
-    with pytest.raises(InputError, match="not one of|neither an output"):
+    c = lqr_design(car, {"z_s_ddot": 1.0, "suspension_travel": 1e2}, 1e-7)
+    loop = c.close(car)
+    A, B, K = loop._parts.A, loop._parts.B, loop._parts.K
+    sm = control.stability_margins(control.ss(A, B, K, 0))[2]
+    assert margins(loop, f=np.logspace(-2, 3, 4000))["sigma_min"] == pytest.approx(sm, rel=1e-4)
+
+
+def test_road_holding_scheme_reduces_dynamic_tyre_load_below_passive():
+    from fullcar.design.evaluate import evaluate
+
+    table = evaluate({"passive": EIGHT, "road-holding": design(SEVEN, "road-holding").close(EIGHT)},
+                     speed=20.0, f=np.logspace(np.log10(0.22), np.log10(50), 400), duration=1.0, dt=0.01)
+    key = "tyre load rms / static max [-]"
+    assert table.row("road-holding")[key] < 0.8 * table.row("passive")[key]
+
+
+def test_controller_file_round_trip_gives_the_same_loop(tmp_path):
+    c = design(SEVEN, "comfort", variant="preview")
+    path = c.save(tmp_path / "gain.json")
+    loaded = load_controller(path)
+    a, b = c.close(EIGHT).road_matrices(["y8_ddot"]), loaded.close(EIGHT).road_matrices(["y8_ddot"])
+    for x, y in zip(a[:4], b[:4]):
+        assert np.allclose(x, y, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(x).max()))
+
+
+def test_bad_design_input_is_refused_with_a_named_error():
+    car = Vehicle("quarter2")
+    with pytest.raises(InputError, match="neither an output"):
         lqr_design(car, {"wind": 1.0}, 1.0)
     with pytest.raises(InputError, match="input_weights: must be > 0"):
         lqr_design(car, {"z_s_ddot": 1.0}, 0.0)
     with pytest.raises(InputError, match=r"output_weights\['z_s_ddot'\]: must be >= 0"):
         lqr_design(car, {"z_s_ddot": -1.0}, 1.0)
+    with pytest.raises(InputError, match="shipped scheme"):
+        design(SEVEN, "fastest")
+    from fullcar.design import Scheme
+
+    with pytest.raises(InputError, match="one behind another"):
+        design(car, Scheme("q", {"z_s_ddot": 1.0}, 1000.0), variant="preview")
+    with pytest.raises(DesignError, match="positive definite"):
+        solve_lqr(np.zeros((1, 1)), np.ones((1, 1)), np.eye(1), np.zeros((1, 1)), np.zeros((1, 1)))
+    with pytest.raises(DesignError, match="positive semi-definite"):
+        solve_lqr(np.zeros((1, 1)), np.ones((1, 1)), -np.eye(1), np.eye(1), np.zeros((1, 1)))
+    with pytest.raises(DesignError, match="cannot be stabilised"):  # an unstable mode no input reaches
+        solve_lqr(np.diag([1.0, -1.0]), np.array([[0.0], [1.0]]), np.eye(2), np.eye(1), np.zeros((2, 1)))
+
+
+def test_scheme_file_problems_are_listed_at_once(tmp_path):
+    from fullcar.design.scheme import SchemeError
+
+    path = tmp_path / "bad.toml"
+    path.write_text('[scheme]\nvariant = "psychic"\n[outputs]\ny5_ddot = -1\n[inputs]\nreference = 0\n'
+                    '[actuator]\nlag = 1\n', encoding="utf-8")
+    with pytest.raises(SchemeError) as info:
+        load_scheme(path)
+    assert len(info.value.problems) == 5

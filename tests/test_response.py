@@ -39,14 +39,21 @@ def test_filter_driven_quarter_car_variance_equals_the_integrated_psd():
         assert value == pytest.approx(variance[k], rel=1e-5), name
 
 
-def test_closed_loop_response_uses_the_gain():
+def test_closed_loop_response_uses_the_gain_road_relative_by_default():
+    """u = −K(x − X r) by default (X the static road response), u = −Kx only with law="absolute"."""
+    from fullcar.design import static_road_response
+
     car = Vehicle("quarter2")
     K = np.array([[1e4, -5e3, 2e3, 0.0]])
     f = np.array([1.0, 5.0])
     open_ = frequency_response(car, f, ["u_force"])
-    closed = frequency_response(car, f, ["u_force", "z_s", "z_u", "z_s_dot", "z_u_dot"], gain=K)
+    names = ["u_force", "z_s", "z_u", "z_s_dot", "z_u_dot"]
+    closed = frequency_response(car, f, names, gain=K)
     assert not np.any(open_)
-    np.testing.assert_allclose(closed[:, 0, 0], -(K @ closed[:, 1:, 0].T)[0], rtol=1e-10)
+    X = static_road_response(car)[:, 0]  # per unit road displacement, the input of H
+    np.testing.assert_allclose(closed[:, 0, 0], -(K @ (closed[:, 1:, 0] - X).T)[0], rtol=1e-10)
+    absolute = frequency_response(car, f, names, gain=K, law="absolute")
+    np.testing.assert_allclose(absolute[:, 0, 0], -(K @ absolute[:, 1:, 0].T)[0], rtol=1e-10)
 
 
 def test_psd_options_change_the_input_model():

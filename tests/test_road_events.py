@@ -80,14 +80,19 @@ def test_haversine_events_match_an_independent_integration(kind):
     assert not res.road[:, [1, 3]].any()
 
 
-def test_closed_loop_gain_is_applied():
+def test_closed_loop_gain_is_applied_road_relative_by_default():
+    """u = −K(x − X r) with X = [K⁻¹K_r; 0] by default; u = −Kx with law="absolute"."""
     p = default_parameters("quarter2")
     event = road.step(0.01, quarter2.road_input_positions(p), speed=10.0)
     t = np.linspace(0, 1, 101)
     gain = np.array([[2e4, -1e4, 3e3, 0.0]])
+    _, _, K, _, K_r, _ = quarter2.second_order(p)
+    X = np.vstack([np.linalg.solve(K, K_r), np.zeros_like(K_r)])
     res = road_event_response(quarter2, p, event, t, gain=gain)
-    u = res.output("u_force")
-    np.testing.assert_allclose(u, -(res.states @ gain.T)[:, 0], rtol=1e-10, atol=1e-9)
+    expected = -((res.states - res.road @ X.T) @ gain.T)[:, 0]
+    np.testing.assert_allclose(res.output("u_force"), expected, rtol=1e-10, atol=1e-9)
+    res = road_event_response(quarter2, p, event, t, gain=gain, law="absolute")
+    np.testing.assert_allclose(res.output("u_force"), -(res.states @ gain.T)[:, 0], rtol=1e-10, atol=1e-9)
 
 
 def test_rear_wheels_meet_the_event_a_wheelbase_later():

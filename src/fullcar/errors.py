@@ -17,6 +17,7 @@ __all__ = [
     "ShapeError",
     "InputError",
     "GenerationError",
+    "DesignError",
 ]
 
 
@@ -91,3 +92,8 @@ class InputError(FullcarError, ValueError):
 
 class GenerationError(FullcarError, RuntimeError):
     """Generated code is stale or could not be written."""
+
+
+class DesignError(FullcarError, ValueError):
+    """A control design is ill-posed: weights that are not semi-definite, a
+    plant that cannot be stabilised, or a Riccati solution that fails its check."""

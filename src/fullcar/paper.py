@@ -3,23 +3,31 @@
 The paper gives no numbers, so this pipeline states every choice it makes
 (:class:`PaperSetup`): the default passenger car (docs/parameters.md), an ISO
 8608 class C road at the paper's 72 km/h, an isotropic left/right coherence
-and the exact wheelbase delay, a 5 cm step under the left wheels, and three LQ
-schemes designed on the 7-DOF model (seat lumped into the body, as the
-paper's Fig. 3 neglects only the seat's own motion) and applied to the 8-DOF
-car through the state map.
+and the exact wheelbase delay, a 5 cm step under the left wheels, and the
+shipped LQ schemes (``fullcar.design``) designed on the 7-DOF model (seat
+lumped into the body, as the paper's Fig. 3 neglects only the seat's own
+motion) and applied to the 8-DOF car through the kinematic map of the shared
+elements. Every gain is applied road-relative, u = −K(x − X r), which a car
+can measure; the paper's literal u = −Kx, which needs absolute heights, is
+shown once for contrast and labelled so.
 
 Figures (the paper's numbering):
 
 * Fig. 2 — passive model comparison, PSD of body pitch and seat acceleration:
   the full 8-DOF model, the same without left/right coherence, without the
   front-to-rear delay, and the 7-DOF model (no seat);
-* Fig. 4 — active against passive, the same two PSDs;
+* Fig. 4 — active (the paper's scheme as read, ``li-chen``) against passive,
+  the same two PSDs;
 * Fig. 5 — step response, body and seat acceleration, left and right front
   suspension working space;
 
 and a table of RMS values on the random road and peaks in the step for the
-passive car, each scheme, and the Figs. 4/5 scheme designed on the 8-DOF car
-itself (the paper's claim that the 7-DOF design model suffices).
+passive car, each scheme, the Figs. 4/5 scheme designed on the 8-DOF car
+itself (the paper's claim that the 7-DOF design model suffices) and under the
+absolute law; and the control-law claims (conclusions 5b and 5c): the paper's
+scheme designed without road knowledge, with wheelbase preview, and with
+preview and left/right coherence in the law, both ways
+(:func:`fullcar.design.evaluate.evaluate`).
 """
 
 from __future__ import annotations
@@ -33,32 +41,25 @@ from pathlib import Path
 import numpy as np
 
 from fullcar.comfort import comfort_reactions, weighted_rms
-from fullcar.design import LQRDesign, lqr_design
+from fullcar.design import Controller, design, scheme_names
+from fullcar.design.evaluate import ComparisonTable, evaluate, event_response
 from fullcar.errors import InputError
 from fullcar.response import SpectralResponse, road_response
 from fullcar.road import RoadSpectrum, class_gd0, step
-from fullcar.simulate import EventResponse, road_event_response
+from fullcar.simulate import EventResponse
 from fullcar.validation import choice, positive
 from fullcar.vehicle import Vehicle
 
-__all__ = ["PaperSetup", "PaperResults", "SCHEMES", "reproduce"]
+__all__ = ["PaperSetup", "PaperResults", "reproduce", "ABSOLUTE", "EIGHT_DOF"]
 
-# Reference magnitudes for the LQ weights (Bryson's rule: weight = 1/ref²):
-# what counts as "large" for each signal on a passenger car.
-_ACCEL_REF = 1.0        # m/s², rad/s²
-_TRAVEL_REF = 0.05      # m, suspension working space
-_TYRE_REF = 0.005       # m, dynamic tyre deflection
-_FORCE_REF = 1000.0     # N
-
-#: The control schemes compared: which outputs each penalises.
-SCHEMES: dict[str, dict[str, float]] = {
-    "comfort": {"y5_ddot": _ACCEL_REF**-2, "y6_ddot": _ACCEL_REF**-2, "y7_ddot": _ACCEL_REF**-2},
-    "comfort+travel": {"y5_ddot": _ACCEL_REF**-2, "y6_ddot": _ACCEL_REF**-2, "y7_ddot": _ACCEL_REF**-2,
-                       **{f"suspension{i}_travel": _TRAVEL_REF**-2 for i in range(1, 5)}},
-    "comfort+travel+tyre": {"y5_ddot": _ACCEL_REF**-2, "y6_ddot": _ACCEL_REF**-2, "y7_ddot": _ACCEL_REF**-2,
-                            **{f"suspension{i}_travel": _TRAVEL_REF**-2 for i in range(1, 5)},
-                            **{f"tyre{i}_deflection": _TYRE_REF**-2 for i in range(1, 5)}},
-}
+#: Case labels beside the scheme names.
+ABSOLUTE = "{scheme} [absolute law u = -Kx, unrealisable]"
+EIGHT_DOF = "{scheme} (8-DOF design)"
+#: Road models of the control-law comparison: (label, variant, coherence form).
+LAW_VARIANTS = (("no road knowledge", "independent", None),
+                ("wheelbase preview", "preview", None),
+                ("preview + coherence (correlated noise)", "preview+coherence", "correlated"),
+                ("preview + coherence (common/difference filters)", "preview+coherence", "filters"))
 
 #: Outputs reported for every case (8-DOF names).
 REPORTED = ("y5_ddot", "y6_ddot", "y7_ddot", "y8_ddot", "suspension1_travel", "suspension2_travel",
@@ -76,8 +77,7 @@ class PaperSetup:
     step_duration: float = 3.0           # s
     step_dt: float = 0.001               # s
     seat_rule: str = "lump"              # how the 7-DOF design model treats the seat
-    scheme: str = "comfort+travel"       # the scheme of Figs. 4 and 5
-    input_weight: float = _FORCE_REF**-2  # 1/N² per actuator
+    scheme: str = "li-chen"              # the scheme of Figs. 4 and 5 (shipped: fullcar.design.scheme_names())
     f_min: float = 0.1                   # Hz (raised to the road band's lower edge n1·v)
     f_max: float = 50.0                  # Hz (lowered to n2·v)
     n_frequencies: int = 1500
@@ -88,11 +88,10 @@ class PaperSetup:
         positive("step_height", self.step_height, "m")
         positive("step_duration", self.step_duration, "s")
         positive("step_dt", self.step_dt, "s")
-        positive("input_weight", self.input_weight, "1/N^2")
         positive("f_min", self.f_min, "Hz")
         if positive("f_max", self.f_max, "Hz") <= self.f_min:
             raise InputError(f"f_max: must exceed f_min = {self.f_min} Hz, got {self.f_max}")
-        choice("scheme", self.scheme, tuple(SCHEMES))
+        choice("scheme", self.scheme, tuple(scheme_names()))
         choice("seat_rule", self.seat_rule, ("drop", "lump"))
         choice("step_side", self.step_side, ("both", "left", "right"))
         if isinstance(self.n_frequencies, bool) or not isinstance(self.n_frequencies, int) or self.n_frequencies < 10:
@@ -108,14 +107,20 @@ class PaperResults:
     active_psd: dict[str, SpectralResponse]
     passive_step: EventResponse
     active_step: dict[str, EventResponse]
-    designs: dict[str, LQRDesign]
+    designs: dict[str, Controller]
+    control_laws: ComparisonTable | None = None
     files: list[Path] = field(default_factory=list)
+
+    @property
+    def absolute_case(self) -> str:
+        """Label of the paper's literal absolute-state law, shown for contrast."""
+        return ABSOLUTE.format(scheme=self.setup.scheme)
 
     def rms_table(self) -> list[dict]:
         """RMS on the random road and peak in the step, passive and every scheme."""
         rows = []
         cases = [("passive", self.passive_psd, self.passive_step)]
-        cases += [(name, self.active_psd[name], self.active_step[name]) for name in self.designs]
+        cases += [(name, self.active_psd[name], self.active_step[name]) for name in self.active_psd]
         for name, psd, stepped in cases:
             rms = psd.rms()
             row = {"case": name}
@@ -132,7 +137,7 @@ class PaperResults:
         s = self.setup
         lines = [
             "Li & Chen (2002) reproduction — full8 car, LQ designed on full7 "
-            f"(seat {s.seat_rule}), applied to full8",
+            f"(seat {s.seat_rule}), applied to full8 road-relative, u = -K(x - X_r r)",
             f"road: ISO 8608 class {s.road_class}, {s.speed:g} m/s, isotropic left/right coherence, "
             f"exact wheelbase delay; step: {s.step_height * 100:g} cm under the {s.step_side} wheels",
             "",
@@ -163,6 +168,13 @@ class PaperResults:
             a_w = c["seat a_w (Wk)"]
             lines.append(f"  {c['case']:<{case_width}} {a_w:.3f} m/s²  ({', '.join(comfort_reactions(a_w))})")
         lines += [""] + block("peak, step", "step peak ", ("y5_ddot", "y8_ddot", "suspension1_travel"))
+        if self.control_laws is not None:
+            lines += ["", f"Control law of '{s.scheme}' (conclusions 5b, 5c), on full8 with isotropic coherence "
+                      "and the exact delay:"]
+            for row in self.control_laws.rows:
+                lines.append(f"  {row['case']:<48} seat a_w {row['seat a_w Wk [m/s^2]']:.4f} m/s², "
+                             f"pitch {row['y7_ddot rms [rad/s^2]']:.4f} rad/s², "
+                             f"tyre load/static {row['tyre load rms / static max [-]']:.4f}")
         if self.files:
             lines += ["", "wrote: " + ", ".join(str(p) for p in self.files)]
         return "\n".join(lines)
@@ -184,22 +196,41 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
         "8-DOF without front/rear delay": road_response(car, spectrum, setup.speed, f, fig2_outputs, front_rear="independent"),
         "7-DOF (no seat)": road_response(design_model, spectrum, setup.speed, f, ["y7_ddot"]),
     }
-    designs = {name: lqr_design(design_model, weights, setup.input_weight) for name, weights in SCHEMES.items()}
-    gains = {name: d.gain_for(car) for name, d in designs.items()}
+    designs = {name: design(design_model, name, speed=setup.speed, spectrum=spectrum) for name in scheme_names()}
+    loops = {name: c.close(car) for name, c in designs.items()}
     # The paper's claim that the 7-DOF design suffices, against the same scheme designed on the 8-DOF car.
-    full_design = f"{setup.scheme} (8-DOF design)"
-    designs[full_design] = lqr_design(car, SCHEMES[setup.scheme], setup.input_weight)
-    gains[full_design] = designs[full_design].gain
+    full_design = EIGHT_DOF.format(scheme=setup.scheme)
+    designs[full_design] = design(car, setup.scheme, speed=setup.speed, spectrum=spectrum)
+    loops[full_design] = designs[full_design].close(car)
+    absolute = ABSOLUTE.format(scheme=setup.scheme)
+    loops[absolute] = designs[setup.scheme].close(car, law="absolute")
     passive_psd = road_response(car, spectrum, setup.speed, f, list(REPORTED))
-    active_psd = {name: road_response(car, spectrum, setup.speed, f, list(REPORTED), gain=K) for name, K in gains.items()}
+    active_psd = {name: road_response(loop, spectrum, setup.speed, f, list(REPORTED)) for name, loop in loops.items()}
     t = np.arange(0.0, setup.step_duration + setup.step_dt / 2, setup.step_dt)
     event = step(setup.step_height, car.road_input_positions(), setup.speed, start=0.1, side=setup.step_side)
-    passive_step = road_event_response(car.module, car.params, event, t)
-    active_step = {name: road_event_response(car.module, car.params, event, t, gain=K) for name, K in gains.items()}
-    results = PaperResults(setup, f, fig2, passive_psd, active_psd, passive_step, active_step, designs)
+    passive_step = event_response(car, event, t, list(car.outputs))
+    active_step = {name: event_response(loop, event, t, list(car.outputs)) for name, loop in loops.items()}
+    laws = {"passive": car}
+    for label, variant, coherence in LAW_VARIANTS:
+        controller = design(design_model, setup.scheme, variant=variant, coherence=coherence, speed=setup.speed,
+                            spectrum=spectrum)
+        laws[label] = controller.close(car)
+    control_laws = evaluate(laws, spectrum=spectrum, speed=setup.speed, f=f, duration=setup.step_duration,
+                            dt=setup.step_dt)
+    results = PaperResults(setup, f, fig2, passive_psd, active_psd, passive_step, active_step, designs, control_laws)
     if out_dir is not None:
         results.files = _write(results, Path(out_dir))
     return results
+
+
+def _json_row(row: dict) -> dict:
+    """Strict JSON: NaN (not applicable, e.g. a passive car's margins) as null, an unbounded margin as "inf"."""
+    def value(v):
+        if isinstance(v, float) and not math.isfinite(v):
+            return "inf" if v > 0 else None
+        return v
+
+    return {k: value(v) for k, v in row.items()}
 
 
 def _write(results: PaperResults, out: Path) -> list[Path]:
@@ -222,12 +253,17 @@ def _write(results: PaperResults, out: Path) -> list[Path]:
         for k, freq in enumerate(results.frequency):
             writer.writerow([f"{freq:.6g}"] + [f"{r.psd[k, j]:.6e}" for _, r in cases for j in range(len(r.outputs))])
     files.append(path)
+    if results.control_laws is not None:
+        files.append(results.control_laws.to_csv(out / "control_laws.csv"))
     path = out / "summary.json"
     path.write_text(json.dumps({
         "setup": asdict(results.setup),
-        "schemes": {name: {"output_weights": d.output_weights, "input_weights": d.input_weights}
+        "law": "road-relative u = -K(x - X_r r) unless the case says absolute",
+        "schemes": {name: {"label": d.label, "output_weights": d.output_weights, "input_weights": d.input_weights,
+                           "measured": d.measured_signals()}
                     for name, d in results.designs.items()},
         "table": table,
-    }, indent=2), encoding="utf-8")
+        "control_laws": [_json_row(r) for r in results.control_laws.rows] if results.control_laws is not None else [],
+    }, indent=2, allow_nan=False), encoding="utf-8")
     files.append(path)
     return files

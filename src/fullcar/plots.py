@@ -54,7 +54,7 @@ def paper_figures(results, out: Path) -> list[Path]:
         ax.loglog(results.frequency, results.passive_psd.of(name), "--", label="passive")
         _psd_axes(ax, name, title)
         ax.legend(fontsize="small")
-    fig.suptitle("Fig. 4 — active (LQ on the 7-DOF model) and passive, 8-DOF car")
+    fig.suptitle("Fig. 4 — active (LQ on the 7-DOF model, road-relative law) and passive, 8-DOF car")
     fig.tight_layout()
     files.append(out / "fig4_active_passive_psd.png")
     fig.savefig(files[-1], dpi=120)
@@ -63,8 +63,12 @@ def paper_figures(results, out: Path) -> list[Path]:
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
     for ax, name, title in zip(axes.flat, ("y5_ddot", "y8_ddot", "suspension1_travel", "suspension2_travel"),
                                ("(a)", "(b)", "(c)", "(d)")):
-        ax.plot(results.passive_step.time, results.active_step[scheme].output(name), "-", label="active")
+        ax.plot(results.passive_step.time, results.active_step[scheme].output(name), "-", label=f"active ({scheme})")
         ax.plot(results.passive_step.time, results.passive_step.output(name), "--", label="passive")
+        absolute = results.active_step.get(results.absolute_case)
+        if absolute is not None:
+            ax.plot(absolute.time, absolute.output(name), ":", color="0.4", lw=1,
+                    label="paper's u = -Kx (absolute heights, unrealisable)")
         ax.set_ylabel(_LABELS[name])
         ax.set_title(f"{title} {_LABELS[name].split(' [')[0]}", fontsize="medium")
         ax.grid(True, lw=0.3)

@@ -19,7 +19,7 @@ import numpy as np
 
 from fullcar.errors import InputError
 from fullcar.road import RoadSpectrum, cross_spectral_matrix
-from fullcar.validation import check_matrix, finite_array
+from fullcar.validation import finite_array
 
 __all__ = ["SpectralResponse", "frequency_response", "road_response"]
 
@@ -74,18 +74,21 @@ class SpectralResponse:
         return ax
 
 
-def frequency_response(vehicle, f, outputs: Sequence[str], gain=None) -> np.ndarray:
+def frequency_response(vehicle, f, outputs: Sequence[str], gain=None, law: str = "road-relative") -> np.ndarray:
     """H(f) from road displacements (m) to ``outputs``: (len(f), ny, r), complex.
 
-    ``gain`` (m, nx): state feedback u = −gain·x; default passive.
+    ``vehicle``: a Vehicle or a closed loop (:class:`fullcar.design.ClosedLoop`).
+    ``gain``: a :class:`fullcar.design.Controller`, closed on ``vehicle``, or a
+    matrix (m, nx) on the vehicle's states, applied as u = −gain·(x − X r)
+    (``law="road-relative"``, the default) or as the paper's physically
+    unrealisable u = −gain·x (``law="absolute"``); default passive.
     """
     f = finite_array("f", f, ndim=1)
-    names, C, D, D_road = vehicle.output_rows(list(outputs))
-    A, B, G = vehicle.state_space()
     if gain is not None:
-        K = check_matrix("gain", gain, (B.shape[1], A.shape[0]))
-        A = A - B @ K
-        C = C - D @ K
+        from fullcar.design import Controller, feedback_loop
+
+        vehicle = gain.close(vehicle, law=law) if isinstance(gain, Controller) else feedback_loop(vehicle, gain, law=law)
+    A, G, C, D_road = vehicle.road_matrices(list(outputs))[:4]
     nx, nr = A.shape[0], G.shape[1] // 2
     s = 2j * np.pi * f
     resolvent = s[:, None, None] * np.eye(nx)[None] - A[None]
@@ -95,16 +98,17 @@ def frequency_response(vehicle, f, outputs: Sequence[str], gain=None) -> np.ndar
 
 
 def road_response(vehicle, spectrum: RoadSpectrum, speed: float, f, outputs: Sequence[str],
-                  coherence: str = "isotropic", front_rear: str = "delay", gain=None) -> SpectralResponse:
+                  coherence: str = "isotropic", front_rear: str = "delay", gain=None,
+                  law: str = "road-relative") -> SpectralResponse:
     """Output PSDs of ``vehicle`` on a random road at ``speed`` (m/s), at ``f`` (Hz).
 
     ``coherence`` and ``front_rear`` choose the road's input model (see
-    :func:`fullcar.road.cross_spectral_matrix`); ``gain`` closes a state
-    feedback u = −gain·x (N per state unit).
+    :func:`fullcar.road.cross_spectral_matrix`); ``gain`` and ``law`` close a
+    feedback as in :func:`frequency_response`.
     """
-    H = frequency_response(vehicle, f, outputs, gain)
+    H = frequency_response(vehicle, f, outputs, gain, law)
     S = cross_spectral_matrix(spectrum, vehicle.road_input_positions(), speed, np.asarray(f, dtype=float),
                               coherence, front_rear)
     psd = np.einsum("fyi,fij,fyj->fy", H, S, np.conj(H)).real
-    units = tuple(vehicle.module.UNITS.get(n, "") for n in outputs)
+    units = tuple(vehicle.unit(n) for n in outputs)
     return SpectralResponse(np.asarray(f, dtype=float), tuple(outputs), units, np.clip(psd, 0.0, None))

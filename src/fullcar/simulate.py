@@ -107,7 +107,7 @@ def _coefficients(event: RoadEvent, t_mid: float, omega: float) -> np.ndarray:
     return out
 
 
-def road_event_response(module, params, event: RoadEvent, t, gain=None) -> EventResponse:
+def road_event_response(module, params, event: RoadEvent, t, gain=None, law: str = "road-relative") -> EventResponse:
     """Exact response of a generated model to a road event, from rest.
 
     Parameters
@@ -122,7 +122,11 @@ def road_event_response(module, params, event: RoadEvent, t, gain=None) -> Event
     t : array_like (N,)
         Increasing sample times, s, t[0] ≥ 0; the car is at rest at t = 0.
     gain : array_like (m, nx), optional
-        State feedback u = −gain·x (N/m, N·s/m); default passive (u = 0).
+        State feedback (N/m, N·s/m); default passive (u = 0).
+    law : {"road-relative", "absolute"}
+        u = −gain·(x − X r), X the static road response (what a car can
+        apply: deflections and velocities), or the paper's u = −gain·x, which
+        needs absolute heights and is physically unrealisable.
     """
     rd = module.road_displacement_realisation(params)
     nx, nr = rd.A.shape[0], rd.G.shape[1]
@@ -133,11 +137,19 @@ def road_event_response(module, params, event: RoadEvent, t, gain=None) -> Event
         raise InputError("t: must be a non-empty, strictly increasing array of times >= 0 s")
     A, G, C, D_road, E = rd.A, rd.G, rd.C, rd.D_road, rd.E
     if gain is not None:
+        from fullcar.validation import choice
+
+        choice("law", law, ("road-relative", "absolute"))
         K = check_matrix("gain", gain, (rd.B.shape[1], nx))
+        # u = −K(ξ + (E − X) r): X = [K⁻¹K_r; 0] for the road-relative law, 0 for the absolute one.
+        offset = E.copy()
+        if law == "road-relative":
+            _, _, stiffness, _, K_r, _ = module.second_order(params)
+            offset[: nx // 2] -= np.linalg.solve(stiffness, K_r)
         A = A - rd.B @ K
-        G = G - rd.B @ K @ E
+        G = G - rd.B @ K @ offset
         C = C - rd.D @ K
-        D_road = D_road - rd.D @ K @ E
+        D_road = D_road - rd.D @ K @ offset
     omega = _frequency(event)
     exo = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, -omega], [0.0, omega, 0.0]])
     breaks = _breakpoints(event)

@@ -1,0 +1,293 @@
+"""A designed controller: its gain, what it must measure, and how it closes around a plant.
+
+The gain K acts on the design state [e, f, z]: e = x − X r, the vehicle's
+state measured from its static configuration on the current road; f, the
+actuator forces (with an actuator lag); z, the road states of the design's
+road model. u = −K [e; f; z] needs, on a real car:
+
+* element deflections (suspension travel sensors; tyre deflections estimated),
+  for e's displacement part, since e_q = K⁻¹ Wᵀ diag(k) Δ;
+* absolute velocities of the wheels and the body (integrated accelerometers);
+* actuator forces (load cells), with an actuator lag;
+* for preview and coherence models, the road rate under the leading wheels
+  (from the front axle's wheel and tyre signals, or a preview sensor).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy import linalg
+
+from fullcar.errors import InputError
+
+from .coordinates import deflection_gain, kinematic_map, static_road_response
+from .loop import LAWS, ClosedLoop, LoopMatrices
+from .roadmodel import RoadModel
+
+__all__ = ["Controller", "load_controller", "static_controller", "feedback_loop"]
+
+
+@dataclass
+class Controller:
+    """An LQ state feedback on a design model, with its road model and actuator.
+
+    Attributes
+    ----------
+    design_model : Vehicle
+        The model it was designed on.
+    label : str
+        Scheme and variant, e.g. ``"comfort / preview"``.
+    states : tuple of str
+        Columns of ``gain``: the design model's states (as e = x − X r), then
+        ``<input>_actuator`` forces (with a lag), then road states.
+    inputs : tuple of str
+        Actuators (rows of ``gain``), N.
+    gain : ndarray (m, nz)
+        u = −gain · [e; f; z], SI units (N/m, N·s/m, N/N, N per road-state unit).
+    road_offset : ndarray (2n, r)
+        X: the design model's static state per m of road under each road input.
+    road_model : RoadModel
+    time_constant, force_limit : float
+        Actuator lag (s, 0: ideal) and saturation (N, 0: none).
+    riccati : ndarray (nz, nz)
+    poles : ndarray (nz,)
+        Closed-loop poles of the design model, rad/s.
+    output_weights, input_weights : dict
+        The cost's weights, 1/unit².
+    design_rms : dict
+        Stationary RMS of each weighted output and actuator force on the
+        design model under its road model (class C, the design speed), SI units.
+    info : dict
+        Scheme, variant, speed and road-model details.
+    """
+
+    design_model: object
+    label: str
+    states: tuple
+    inputs: tuple
+    gain: np.ndarray
+    road_offset: np.ndarray
+    road_model: RoadModel
+    time_constant: float
+    force_limit: float
+    riccati: np.ndarray
+    poles: np.ndarray
+    output_weights: dict
+    input_weights: dict
+    design_rms: dict = field(default_factory=dict)
+    info: dict = field(default_factory=dict)
+
+    # -- blocks of the gain ------------------------------------------------------
+    @property
+    def _nx(self) -> int:
+        return len(self.design_model.states)
+
+    @property
+    def _nf(self) -> int:
+        return len(self.inputs) if self.time_constant > 0 else 0
+
+    @property
+    def vehicle_gain(self) -> np.ndarray:
+        """K_e (m, 2n): the part acting on e = x − X r."""
+        return self.gain[:, : self._nx]
+
+    @property
+    def road_gain(self) -> np.ndarray:
+        """The part acting on the road-model states (preview, coherence filters)."""
+        return self.gain[:, self._nx + self._nf:]
+
+    def measured_signals(self) -> list[str]:
+        """What a car must measure or estimate to apply this law."""
+        module = self.design_model.module
+        roles = sorted({module.ELEMENT_ROLES[e] for e in module.ELEMENTS})
+        needs = [f"element deflections ({', '.join(roles)}): suspension travel measured, tyre deflection estimated",
+                 "absolute velocities of wheels and body (integrated accelerometers)"]
+        if self._nf:
+            needs.append("actuator forces (load cells)")
+        if self.road_model.A.shape[0]:
+            lead = [self.design_model.road_inputs[i] for i in self.road_model.leaders]
+            needs.append(f"road rate under the leading wheels {', '.join(lead)} (front-axle estimate or preview sensor)")
+        return needs
+
+    def deflection_form(self) -> tuple[np.ndarray, np.ndarray]:
+        """(K_Δ, K_v): the vehicle part as u = −K_Δ Δ − K_v q̇ on element deflections and velocities."""
+        return deflection_gain(self.design_model, self.vehicle_gain)
+
+    # -- the loop ------------------------------------------------------------------
+    def close(self, plant=None, law: str = "road-relative") -> ClosedLoop:
+        """This controller on ``plant`` (default: its design model).
+
+        Parameters
+        ----------
+        plant : Vehicle, optional
+            Any model of the same car: the gain reaches its states through the
+            kinematic map of the shared elements (:func:`kinematic_map`).
+        law : {"road-relative", "absolute"}
+            "road-relative": u = −K(x − X r), what a car can apply.
+            "absolute": u = −K x, the paper's literal law; it needs absolute
+            heights no car can measure, and holds the body at its old height
+            when the road rises. Shown only for contrast.
+        """
+        if law not in LAWS:
+            raise InputError(f"law: must be one of {', '.join(LAWS)}, got {law!r}")
+        plant = plant or self.design_model
+        n_d = len(self.design_model.coordinates)
+        if plant is self.design_model:
+            P = np.eye(n_d)
+        else:
+            P = kinematic_map(self.design_model, plant).P
+        Pfull = linalg.block_diag(P, P)
+        A, B, G = plant.state_space()
+        nx, m = A.shape[0], B.shape[1]
+        nr = G.shape[1] // 2
+        rm = self.road_model
+        A_o, B_o = rm.observer() if rm.A.shape[0] else (np.zeros((0, 0)), np.zeros((0, len(rm.leaders))))
+        nz, nf = A_o.shape[0], self._nf
+        n = nx + nf + nz
+        A_l = np.zeros((n, n))
+        B_l = np.zeros((n, m))
+        G_l = np.zeros((n, 2 * nr))
+        A_l[:nx, :nx] = A
+        G_l[:nx] = G
+        if nf:
+            A_l[:nx, nx:nx + nf] = B
+            A_l[nx:nx + nf, nx:nx + nf] = -np.eye(m) / self.time_constant
+            B_l[nx:nx + nf] = np.eye(m) / self.time_constant
+        else:
+            B_l[:nx] = B
+        if nz:
+            A_l[nx + nf:, nx + nf:] = A_o
+            G_l[nx + nf:, [nr + i for i in rm.leaders]] = B_o
+        K_e = self.vehicle_gain
+        K = np.hstack([K_e @ Pfull, self.gain[:, self._nx:]])
+        K_w = np.zeros((m, 2 * nr))
+        if law == "road-relative":
+            K_w[:, :nr] = -K_e @ self.road_offset
+        limit = np.full(m, self.force_limit) if self.force_limit > 0 else None
+        parts = LoopMatrices(A_l, B_l, G_l, K, K_w, None, None, None, limit)
+        force_states = [f"{u}_actuator" for u in self.inputs] if nf else []
+        states = list(plant.states) + force_states + list(rm.states)
+        # Output rows: the plant's outputs and states, and the actuator forces when they are states.
+        names, C_p, D_p, D_r = plant.output_rows(list(plant.outputs) + list(plant.states))
+        rows = {}
+        for k, name in enumerate(names):
+            c = np.zeros(n)
+            c[:nx] = C_p[k]
+            if nf:
+                c[nx:nx + nf] = D_p[k]
+                rows[name] = (c, np.zeros(m), D_r[k])
+            else:
+                rows[name] = (c, D_p[k].copy(), D_r[k])
+        units = {}
+        for j, name in enumerate(force_states):
+            c = np.zeros(n)
+            c[nx + j] = 1.0
+            rows[name], units[name] = (c, np.zeros(m), np.zeros(2 * nr)), "N"
+        return ClosedLoop(plant, self, law, parts, states, rows, units)
+
+    # -- files ---------------------------------------------------------------------
+    def to_dict(self, margins: dict | None = None) -> dict:
+        """The JSON document of ``fullcar design`` (keys ``states``, ``inputs``, ``gain``, ...)."""
+        def real(z):
+            return [[float(v.real), float(v.imag)] for v in z]
+
+        data = {
+            "law": "u = -K (x - X_r r): gain K on the design state [x - X_r r, actuator forces, road states]",
+            "model": self.design_model.model,
+            "label": self.label,
+            "states": list(self.states),
+            "inputs": list(self.inputs),
+            "gain": self.gain.tolist(),
+            "road_offset": {"rows": list(self.design_model.states),
+                            "columns": list(self.design_model.road_inputs[: len(self.design_model.road_inputs) // 2]),
+                            "X_r": self.road_offset.tolist()},
+            "output_weights": self.output_weights,
+            "input_weights": self.input_weights,
+            "actuator": {"time_constant_s": self.time_constant, "force_limit_N": self.force_limit},
+            "road_model": {"variant": self.road_model.variant, "states": list(self.road_model.states),
+                           "leaders": [self.design_model.road_inputs[i] for i in self.road_model.leaders],
+                           "delays_s": {k: v[1] for k, v in self.road_model.delays.items()},
+                           "A": self.road_model.A.tolist(), "B": self.road_model.B.tolist(),
+                           "C": self.road_model.C.tolist(), "D": self.road_model.D.tolist(),
+                           **{k: v for k, v in self.road_model.info.items()}},
+            "measured": self.measured_signals(),
+            "poles_rad_per_s": real(self.poles),
+            "design_rms": self.design_rms,
+            "info": self.info,
+            "parameters": {k: float(v) for k, v in self.design_model.params.items()},
+        }
+        if margins is not None:
+            data["margins"] = margins
+        return data
+
+    def save(self, path: str | Path, margins: dict | None = None) -> Path:
+        """Write :meth:`to_dict` as strict JSON (no NaN)."""
+        path = Path(path)
+        text = json.dumps(self.to_dict(margins), indent=2, allow_nan=False)
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text(text + "\n", encoding="utf-8")
+        tmp.replace(path)
+        return path
+
+
+def load_controller(path: str | Path) -> Controller:
+    """A controller from the JSON that :meth:`Controller.save` (``fullcar design -o``) wrote.
+
+    The design model is rebuilt from the model name and parameters in the
+    file; the gain, road model and actuator are taken as written.
+    """
+    from fullcar.validation import finite_array
+    from fullcar.vehicle import Vehicle
+
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InputError(f"{path}: cannot read a controller: {exc}") from None
+    required = ("model", "states", "inputs", "gain", "road_offset", "road_model", "actuator", "parameters")
+    missing = [k for k in required if not isinstance(data, dict) or k not in data]
+    if missing:
+        raise InputError(f"{path}: not a fullcar controller file; missing key(s) {', '.join(missing)}")
+    vehicle = Vehicle(data["model"], data["parameters"])
+    rm = data["road_model"]
+    mats = {k: finite_array(f"{path}: road_model.{k}", rm[k], ndim=2) if rm[k] else None for k in "ABCD"}
+    leaders = tuple(vehicle.road_inputs.index(name) for name in rm["leaders"])
+    nr = len(vehicle.road_inputs) // 2
+    nz = len(rm["states"])
+    A = mats["A"] if nz else np.zeros((0, 0))
+    B = mats["B"] if nz else np.zeros((0, len(leaders)))
+    C = mats["C"] if nz else np.zeros((nr, 0))
+    D = mats["D"] if mats["D"] is not None else np.eye(nr)
+    road = RoadModel(rm["variant"], A, B, C, D, leaders, np.eye(B.shape[1]), tuple(rm["states"]), {}, {})
+    gain = finite_array(f"{path}: gain", data["gain"], ndim=2)
+    expected = (len(vehicle.inputs), len(data["states"]))
+    if gain.shape != expected or tuple(data["inputs"]) != tuple(vehicle.inputs):
+        raise InputError(f"{path}: gain: expected {expected} for inputs {vehicle.inputs}, got {gain.shape}")
+    X = finite_array(f"{path}: road_offset.X_r", data["road_offset"]["X_r"], ndim=2)
+    act = data["actuator"]
+    return Controller(vehicle, data.get("label", "loaded"), tuple(data["states"]), tuple(data["inputs"]), gain, X, road,
+                      float(act["time_constant_s"]), float(act["force_limit_N"]), np.zeros((0, 0)), np.array([]),
+                      data.get("output_weights", {}), data.get("input_weights", {}), info=data.get("info", {}))
+
+
+def static_controller(vehicle, gain, label: str = "static gain") -> Controller:
+    """A controller from a bare gain (m, 2n) on ``vehicle``'s states: ideal actuators, no road model.
+
+    Its law is u = −gain·(x − X r) when closed road-relative.
+    """
+    from fullcar.validation import check_matrix
+
+    from .roadmodel import road_model
+
+    K = check_matrix("gain", gain, (len(vehicle.inputs), len(vehicle.states)))
+    rm = road_model(vehicle, "independent", speed=1.0)
+    return Controller(vehicle, label, tuple(vehicle.states), tuple(vehicle.inputs), K, static_road_response(vehicle),
+                      rm, 0.0, 0.0, np.zeros((0, 0)), np.array([]), {}, {})
+
+
+def feedback_loop(vehicle, gain, law: str = "road-relative") -> ClosedLoop:
+    """``vehicle`` under the bare gain ``gain`` on its own states (see :func:`static_controller`)."""
+    return static_controller(vehicle, gain).close(vehicle, law=law)

@@ -1,0 +1,121 @@
+"""Road-relative coordinates and the kinematic map between two models of one car.
+
+A car on a road that has risen by r under its wheels comes to rest at the
+static configuration q = X_q r, X_q = K⁻¹ K_r (the road's static response).
+Measured from there, the state e = x − X r, X = [X_q; 0], obeys
+
+    ė = A e + B u + (G_v − X) ṙ,
+
+because A X + G_r = 0: only the road's *rate* drives it. A gain on e is a gain
+on quantities a car can measure: e_q = K⁻¹ Wᵀ diag(k) Δ, with Δ = W q + E r
+the element extensions (suspension travel, tyre deflection, seat cushion
+deflection), and e_v = q̇, the absolute velocities (integrated accelerometers).
+
+Two models of one car (a 7-DOF design model and the 8-DOF plant) share the
+elements between wheels, body and road. :func:`kinematic_map` finds the
+coordinates of one that give the same extension of every shared element as
+the other, q_design = P q_plant. This is the rigid-body transformation of the
+points where the elements attach (the design model's body heave is measured
+at its own centre of mass, the plant's at another), not a match of names.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from fullcar.errors import InputError
+
+__all__ = ["static_road_response", "deflection_gain", "kinematic_map", "KinematicMap"]
+
+
+def static_road_response(vehicle) -> np.ndarray:
+    """X (2n, r): the state at rest on a road raised by a unit displacement under each road input.
+
+    Columns in m (or rad) per m of road; the velocity rows are zero.
+    """
+    _, _, K, _, K_r, _ = vehicle.second_order()
+    n = K.shape[0]
+    X = np.zeros((2 * n, K_r.shape[1]))
+    X[:n] = np.linalg.solve(K, K_r)
+    return X
+
+
+def deflection_gain(vehicle, gain: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(K_Δ, K_v): the gain ``gain`` (m, 2n) on e = x − X r written as u = −K_Δ Δ − K_v q̇.
+
+    Δ are the extensions of the vehicle's ``ELEMENTS`` (m), q̇ the coordinate rates.
+    Shapes (m, elements) in N/m and (m, n) in N·s/m (N·s/rad for rotations).
+    """
+    W, _, k, _ = vehicle.module.element_kinematics(vehicle.params)
+    _, _, K, _, _, _ = vehicle.second_order()
+    n = K.shape[0]
+    K_delta = gain[:, :n] @ np.linalg.solve(K, W.T * k)
+    return K_delta, gain[:, n:2 * n].copy()
+
+
+class KinematicMap(NamedTuple):
+    """q_design = P q_plant (and the same for rates), from the shared elements.
+
+    Attributes
+    ----------
+    P : ndarray (n_design, n_plant)
+    elements : tuple of str
+        The elements both models share, whose extensions P preserves.
+    residual : float
+        max |W_design P − W_plant| over the shared elements (m per unit coordinate).
+    """
+
+    P: np.ndarray
+    elements: tuple
+    residual: float
+
+
+def kinematic_map(design, plant, tolerance: float = 1e-9) -> KinematicMap:
+    """The coordinates of ``design`` that reproduce the plant's element extensions.
+
+    Parameters
+    ----------
+    design, plant : Vehicle
+        Two models of one car. Every element of ``design`` must exist in
+        ``plant`` with the same role; the road inputs and actuators must be
+        the same ones. Elements only the plant has (a seat cushion) are
+        internal to it and do not enter the map.
+    tolerance : float
+        Largest allowed residual of the map, relative to the largest entry of W.
+
+    Returns
+    -------
+    KinematicMap
+        P solves W_design P = W_plant[shared] exactly (least squares, checked):
+        every shared extension, and so every suspension travel, tyre
+        deflection and static road response, is the same in both models.
+    """
+    dm, pm = design.module, plant.module
+    missing = [e for e in dm.ELEMENTS if e not in pm.ELEMENTS]
+    if missing:
+        raise InputError(f"plant: {plant.model} lacks the design model's element(s) {', '.join(missing)}")
+    wrong_role = [e for e in dm.ELEMENTS if dm.ELEMENT_ROLES[e] != pm.ELEMENT_ROLES[e]
+                  or dm.ELEMENT_FORCES[e] != pm.ELEMENT_FORCES[e]]
+    if wrong_role:
+        raise InputError(f"plant: element(s) {', '.join(wrong_role)} differ in role or actuator between "
+                         f"{design.model} and {plant.model}")
+    if tuple(dm.INPUTS) != tuple(pm.INPUTS) or tuple(dm.ROAD_INPUTS) != tuple(pm.ROAD_INPUTS):
+        raise InputError(f"plant: {plant.model} has actuators {pm.INPUTS} and road inputs {pm.ROAD_INPUTS[:len(pm.ROAD_INPUTS) // 2]}; "
+                         f"the design model {design.model} has {dm.INPUTS} and {dm.ROAD_INPUTS[:len(dm.ROAD_INPUTS) // 2]}")
+    W_d, E_d, _, _ = dm.element_kinematics(design.params)
+    W_p, E_p, _, _ = pm.element_kinematics(plant.params)
+    rows = [pm.ELEMENTS.index(e) for e in dm.ELEMENTS]
+    W_s, E_s = W_p[rows], E_p[rows]
+    if not np.array_equal(E_d, E_s):
+        raise InputError(f"plant: the shared elements meet the road differently in {design.model} and {plant.model}")
+    if np.linalg.matrix_rank(W_d) < W_d.shape[1]:
+        raise InputError(f"design: the elements of {design.model} do not fix all its coordinates; no map exists")
+    P, *_ = np.linalg.lstsq(W_d, W_s, rcond=None)
+    residual = float(np.abs(W_d @ P - W_s).max())
+    scale = max(float(np.abs(W_s).max()), 1.0)
+    if residual > tolerance * scale:
+        raise InputError(f"plant: no coordinates of {design.model} reproduce {plant.model}'s element extensions "
+                         f"(residual {residual:.3g}); the geometries differ")
+    return KinematicMap(P, tuple(dm.ELEMENTS), residual)

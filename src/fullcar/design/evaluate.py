@@ -1,0 +1,432 @@
+"""Evaluation of passive cars and closed loops: random road, step and bump, poles and margins.
+
+Every signal is built from the plant's structure, not from output names: the
+acceleration of each coordinate (a row of the loop's dynamics), the travel of
+every ``suspension`` element and the dynamic load of every ``tyre`` element
+(from ``element_kinematics``), the seat's coordinate (the one only ``seat``
+elements touch) and the actuator forces. Random-road values are exact for the
+stated road model (spectral: H S Hᴴ with the road's cross-spectral matrix,
+isotropic coherence and the exact wheelbase delay); step and bump responses are
+exact (matrix exponentials of the loop with an exosystem for the road).
+
+Margins are taken at the plant input (the actuator commands): with
+α = min_ω σ_min(I + L(iω)), every loop keeps stability for simultaneous gain
+changes in [1/(1 + α), 1/(1 − α)] and phase changes up to ±2 arcsin(α/2)
+(the return-difference bound; LQ designs on their own model have α ≥ 1 when
+all inputs carry one weight).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy import special
+from scipy.linalg import expm
+
+from fullcar.comfort import weighting_response
+from fullcar.road import RoadSpectrum, bump, cross_spectral_matrix, step
+from fullcar.validation import positive
+
+__all__ = ["ComparisonTable", "evaluate", "event_response", "final_values", "margins", "wheel_hop_damping", "structure", "static_tyre_loads",
+           "STANDARD_GRAVITY"]
+
+STANDARD_GRAVITY = 9.80665  # m/s²
+
+
+@dataclass(frozen=True)
+class Structure:
+    """Coordinates and elements of a plant by role (indices)."""
+
+    wheels: tuple
+    seats: tuple
+    body: tuple
+    suspensions: tuple
+    tyres: tuple
+
+
+def structure(plant) -> Structure:
+    """Roles of the plant's coordinates, read from its elements' roles and kinematics."""
+    module = plant.module
+    W = module.element_kinematics(plant.params).W
+    roles = [module.ELEMENT_ROLES[e] for e in module.ELEMENTS]
+
+    def touched(role: str) -> set[int]:
+        return {j for e, rl in enumerate(roles) if rl == role for j in np.flatnonzero(W[e])}
+
+    wheels = touched("tyre")
+    seats = touched("seat") - touched("suspension") - wheels
+    body = set(range(W.shape[1])) - wheels - seats
+    return Structure(tuple(sorted(wheels)), tuple(sorted(seats)), tuple(sorted(body)),
+                     tuple(e for e, rl in enumerate(roles) if rl == "suspension"),
+                     tuple(e for e, rl in enumerate(roles) if rl == "tyre"))
+
+
+def static_tyre_loads(plant, gravity: float = STANDARD_GRAVITY) -> np.ndarray:
+    """Static load (N, positive pressing on the road) on each ``tyre`` element under gravity."""
+    M, _, K, _, _, _ = plant.second_order()
+    module = plant.module
+    translation = np.array([module.UNITS[c] == "m" for c in module.COORDINATES], dtype=float)
+    q = np.linalg.solve(K, -gravity * np.diag(M) * translation)
+    W, _, k, _ = module.element_kinematics(plant.params)
+    tyres = structure(plant).tyres
+    return np.array([-k[e] * W[e] @ q for e in tyres])
+
+
+def _signals(system) -> dict[str, tuple[np.ndarray, np.ndarray, str]]:
+    """name → (C, D, unit) of the evaluation signals over the system's road matrices (all states)."""
+    plant = getattr(system, "plant", system)
+    rm = system.road_matrices("states")
+    A, G = rm.A, rm.G
+    nz = A.shape[0]
+    module = plant.module
+    n = len(module.COORDINATES)
+    nr = G.shape[1] // 2
+    W, E, k, c = module.element_kinematics(plant.params)
+    st = structure(plant)
+    out = {}
+    for i in st.body + st.seats:
+        name = module.COORDINATES[i]
+        out[f"{name}_ddot"] = (A[n + i].copy(), G[n + i].copy(), module.UNITS[name] + "/s^2")
+    for e in st.suspensions:
+        C = np.zeros(nz)
+        C[:n] = W[e]
+        D = np.zeros(2 * nr)
+        D[:nr] = E[e]
+        out[f"{module.ELEMENTS[e]}_travel"] = (C, D, "m")
+    for e in st.tyres:
+        C = np.zeros(nz)
+        C[:n], C[n:2 * n] = -k[e] * W[e], -c[e] * W[e]
+        D = np.zeros(2 * nr)
+        D[:nr], D[nr:] = -k[e] * E[e], -c[e] * E[e]
+        out[f"{module.ELEMENTS[e]}_load"] = (C, D, "N")
+    if hasattr(system, "force_matrices"):
+        Cf, Df = system.force_matrices()
+        rm_k = system.road_matrices("states")
+        del rm_k
+        for j, u in enumerate(plant.inputs):
+            out[f"{u}_force"] = (Cf[j], Df[j], "N")
+    return out
+
+
+def _psd(system, names, spectrum: RoadSpectrum, speed: float, f: np.ndarray, coherence: str, front_rear: str):
+    rm = system.road_matrices("states")
+    sig = _signals(system)
+    C = np.array([sig[n][0] for n in names])
+    D = np.array([sig[n][1] for n in names])
+    nr = rm.G.shape[1] // 2
+    s = 2j * np.pi * f
+    X = np.linalg.solve(s[:, None, None] * np.eye(rm.A.shape[0]) - rm.A, np.broadcast_to(rm.G, (f.size,) + rm.G.shape))
+    Hw = np.einsum("yz,fzw->fyw", C.astype(complex), X) + D[None]
+    H = Hw[:, :, :nr] + s[:, None, None] * Hw[:, :, nr:]
+    S = cross_spectral_matrix(spectrum, system.road_input_positions(), speed, f, coherence, front_rear)
+    return np.clip(np.einsum("fyi,fij,fyj->fy", H, S, np.conj(H)).real, 0.0, None)
+
+
+def _propagate(A, G, C, D, event, t) -> tuple[np.ndarray, np.ndarray]:
+    """(z, y) of ż = A z + G w, y = C z + D w under a road event, exactly, from rest.
+
+    Realised as ξ = z − G_v r: ξ̇ = A ξ + (A G_v + G_r) r, so that an ideal step
+    moves no state impulsively; y is the regular part (Dirac components of ṙ
+    at an ideal step are left out).
+    """
+    from fullcar.simulate import _breakpoints, _coefficients, _frequency
+
+    nr = G.shape[1] // 2
+    Gr, Gv = G[:, :nr], G[:, nr:]
+    Gxi = A @ Gv + Gr
+    nz = A.shape[0]
+    omega = _frequency(event)
+    exo = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, -omega], [0.0, omega, 0.0]])
+    breaks = _breakpoints(event)
+    grid = np.unique(np.concatenate([[0.0], t, breaks[breaks < t[-1]]]))
+    xi = np.zeros(nz)
+    sampled = {0.0: xi}
+    cache: dict = {}
+    piece_of = np.searchsorted(breaks, grid[:-1], side="right")
+    for kk in range(grid.size - 1):
+        t0, dt, piece = grid[kk], grid[kk + 1] - grid[kk], int(piece_of[kk])
+        key = (round(dt, 12), piece)
+        if key not in cache:
+            P = _coefficients(event, t0 + 0.5 * dt, omega)
+            aug = np.zeros((nz + 3, nz + 3))
+            aug[:nz, :nz], aug[:nz, nz:], aug[nz:, nz:] = A, Gxi @ P, exo
+            cache[key] = expm(aug * dt)
+        phi = cache[key]
+        xi = phi[:nz, :nz] @ xi + phi[:nz, nz:] @ np.array([1.0, math.cos(omega * t0), math.sin(omega * t0)])
+        sampled[float(grid[kk + 1])] = xi
+    xis = np.array([sampled[float(x)] for x in t])
+    r = event.displacement(t)
+    z = xis + r @ Gv.T
+    return z, z @ C.T + r @ D[:, :nr].T + event.rate(t) @ D[:, nr:].T
+
+
+def _event_outputs(system, names, event, t) -> np.ndarray:
+    rm = system.road_matrices("states")
+    sig = _signals(system)
+    C = np.array([sig[n][0] for n in names])
+    D = np.array([sig[n][1] for n in names])
+    return _propagate(rm.A, rm.G, C, D, event, t)[1]
+
+
+def event_response(system, event, t, outputs="all"):
+    """Exact response of a Vehicle or ClosedLoop to a road event, from rest.
+
+    Parameters
+    ----------
+    system : Vehicle or ClosedLoop
+    event : RoadEvent
+        Built for the plant's road inputs (:func:`fullcar.road.step`, ...).
+    t : array_like (N,)
+        Increasing times from 0, s.
+    outputs : "all", "states" or list of str
+
+    Returns
+    -------
+    fullcar.simulate.EventResponse
+        ``states`` holds the whole loop state z; ``impulses`` the Dirac weights
+        an ideal step puts into outputs that feel ṙ directly.
+    """
+    from fullcar.simulate import EventResponse
+    from fullcar.validation import finite_array
+
+    t = finite_array("t", t, ndim=1)
+    if t.size == 0 or t[0] != 0 or np.any(np.diff(t) <= 0):
+        from fullcar.errors import InputError
+
+        raise InputError("t: must be strictly increasing times starting at 0 s")
+    rm = system.road_matrices(outputs)
+    z, y = _propagate(rm.A, rm.G, rm.C, rm.D, event, t)
+    nr = rm.G.shape[1] // 2
+    impulses = [(when, rm.outputs[row], float(rm.D[row, nr + column] * height))
+                for when, column, height in event.jumps() for row in np.flatnonzero(rm.D[:, nr + column])]
+    return EventResponse(t, z, y, event.displacement(t), rm.states, rm.outputs, impulses)
+
+
+def final_values(system, names, road) -> np.ndarray:
+    """Exact steady state of the named signals on a road at constant heights ``road`` (m, per road input)."""
+    rm = system.road_matrices("states")
+    sig = _signals(system)
+    nr = rm.G.shape[1] // 2
+    z = -np.linalg.solve(rm.A, rm.G[:, :nr] @ np.asarray(road, dtype=float))
+    return np.array([sig[n][0] @ z + sig[n][1][:nr] @ road for n in names])
+
+
+def margins(loop, f=None) -> dict:
+    """Loop margins at the plant input (see the module docstring); frequencies in Hz, angles in degrees."""
+    f = np.logspace(-2, 3, 2000) if f is None else np.asarray(f, dtype=float)
+    sv = np.linalg.svd(loop.return_difference(f), compute_uv=False)[:, -1]
+    k = int(np.argmin(sv))
+    # Refine around the minimum on a fine local grid.
+    lo, hi = f[max(k - 1, 0)], f[min(k + 1, f.size - 1)]
+    fine = np.linspace(lo, hi, 200)
+    sv_fine = np.linalg.svd(loop.return_difference(fine), compute_uv=False)[:, -1]
+    j = int(np.argmin(sv_fine))
+    alpha = float(min(sv_fine[j], sv[k]))
+    at = float(fine[j] if sv_fine[j] <= sv[k] else f[k])
+    upper = math.inf if alpha >= 1 else 1 / (1 - alpha)
+    return {"sigma_min": alpha, "at_hz": at, "gain_margin": [1 / (1 + alpha), upper],
+            "phase_margin_deg": math.degrees(2 * math.asin(min(alpha / 2, 1.0)))}
+
+
+def wheel_hop_damping(system) -> tuple[float, float]:
+    """(ζ, f in Hz) of the least-damped closed-loop mode dominated by wheel motion."""
+    plant = getattr(system, "plant", system)
+    rm = system.road_matrices("states")
+    values, vectors = np.linalg.eig(rm.A)
+    M = np.diag(plant.second_order()[0])
+    n = M.size
+    wheels = list(structure(plant).wheels)
+    best = (math.inf, math.nan)
+    for lam, vec in zip(values, vectors.T):
+        if lam.imag <= 0:
+            continue
+        energy = M * np.abs(vec[n:2 * n]) ** 2
+        if energy.sum() == 0 or energy[wheels].sum() / energy.sum() < 0.5:
+            continue
+        zeta = -lam.real / abs(lam)
+        if zeta < best[0]:
+            best = (float(zeta), float(abs(lam) / (2 * math.pi)))
+    return best
+
+
+def _settling(t: np.ndarray, y: np.ndarray, band: float) -> float:
+    outside = np.flatnonzero(np.abs(y) > band)
+    return float(t[outside[-1] + 1]) if outside.size and outside[-1] + 1 < t.size else (0.0 if not outside.size else math.inf)
+
+
+@dataclass
+class ComparisonTable:
+    """One row per case: random-road RMS, ISO 2631 comfort, events, margins (SI units in the column names).
+
+    Attributes
+    ----------
+    rows : list of dict
+    setup : dict
+        Road, speed and event choices.
+    psd : dict
+        case → (frequency Hz, {signal: PSD unit²/Hz}) for plots.
+    """
+
+    rows: list
+    setup: dict = field(default_factory=dict)
+    psd: dict = field(default_factory=dict)
+    steps: dict = field(default_factory=dict)
+
+    def to_pandas(self):
+        """A pandas DataFrame indexed by case; needs pandas."""
+        try:
+            import pandas as pd
+        except ImportError:
+            from fullcar.errors import InputError
+
+            raise InputError("to_pandas: needs pandas (pip install 'fullcar[pandas]')") from None
+        return pd.DataFrame(self.rows).set_index("case")
+
+    def to_csv(self, path) -> Path:
+        """Write the table as CSV (one row per case); returns the path."""
+        path = Path(path)
+        tmp = path.with_name(path.name + ".tmp")
+        with open(tmp, "w", newline="", encoding="utf-8") as handle:
+            writer = csv.DictWriter(handle, fieldnames=list(self.rows[0]))
+            writer.writeheader()
+            for row in self.rows:
+                writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+        tmp.replace(path)
+        return path
+
+    def row(self, case: str) -> dict:
+        """The row of ``case``."""
+        for row in self.rows:
+            if row["case"] == case:
+                return row
+        from fullcar.errors import InputError
+
+        raise InputError(f"case: {case!r} is not one of {', '.join(r['case'] for r in self.rows)}")
+
+    def plot(self, signal: str | None = None, cases=None):
+        """PSD of ``signal`` (default the seat's, else the first) for ``cases``: active solid, passive dashed."""
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for case in cases or list(self.psd):
+            f, spectra = self.psd[case]
+            name = signal or next(iter(spectra))
+            style = "--" if case == "passive" else "-"
+            ax.loglog(f, spectra[name], style, label=case)
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel(f"PSD of {signal or 'the first signal'} [unit²/Hz]")
+        ax.legend(fontsize="x-small")
+        fig.tight_layout()
+        return fig
+
+
+def evaluate(systems: Mapping[str, object], *, spectrum: RoadSpectrum | None = None, speed: float = 20.0,
+             coherence: str = "isotropic", front_rear: str = "delay", f=None, step_height: float = 0.05,
+             bump_height: float = 0.05, bump_length: float = 2.0, duration: float = 4.0, dt: float = 0.002,
+             settle_band: float = 0.001) -> ComparisonTable:
+    """Evaluate passive cars and closed loops of one plant on one road.
+
+    Parameters
+    ----------
+    systems : mapping of str to Vehicle or ClosedLoop
+        Cases by label; all on the same plant model.
+    spectrum : RoadSpectrum
+        Default ISO 8608 class C.
+    speed : float
+        m/s.
+    coherence, front_rear : str
+        The true road's input model (:func:`fullcar.road.cross_spectral_matrix`).
+    f : array_like, optional
+        Frequency grid, Hz (default 1200 log-spaced points over the road band's image, up to 50 Hz).
+    step_height, bump_height, bump_length : float
+        m: a step under all wheels and a haversine bump under all wheels.
+    duration, dt : float
+        s: the event window and its sampling.
+    settle_band : float
+        m: settling is the time after which every suspension travel stays within this band of its final value.
+    """
+    spectrum = spectrum or RoadSpectrum.from_class("C")
+    v = positive("speed", speed, "m/s")
+    if f is None:
+        low, high = spectrum.band[0] * v, min(50.0, spectrum.band[1] * v)
+        f = np.logspace(math.log10(low), math.log10(high), 1200)
+    f = np.asarray(f, dtype=float)
+    t = np.arange(0.0, duration + dt / 2, dt)
+    first = next(iter(systems.values()))
+    plant = getattr(first, "plant", first)
+    positions = plant.road_input_positions()
+    static = static_tyre_loads(plant)
+    st = structure(plant)
+    module = plant.module
+    travel = [f"{module.ELEMENTS[e]}_travel" for e in st.suspensions]
+    loads = [f"{module.ELEMENTS[e]}_load" for e in st.tyres]
+    accel = [f"{module.COORDINATES[i]}_ddot" for i in st.body + st.seats]
+    seat = f"{module.COORDINATES[st.seats[0]]}_ddot" if st.seats else None
+    events = {"step": step(step_height, positions, v, start=0.1),
+              "bump": bump(bump_height, bump_length, positions, v, start=0.1)}
+    rows, psds, steps = [], {}, {}
+    for case, system in systems.items():
+        sig = _signals(system)
+        forces = [n for n in sig if n.endswith("_force")]  # the names this module gave the force rows
+        names = accel + travel + loads + forces
+        psd = _psd(system, names, spectrum, v, f, coherence, front_rear)
+        rms = {n: float(np.sqrt(np.trapezoid(psd[:, k], f))) for k, n in enumerate(names)}
+        psds[case] = (f, {n: psd[:, k] for k, n in enumerate(names)})
+        row = {"case": case, "law": getattr(system, "law", "passive"),
+               "realisable": bool(getattr(system, "realisable", True))}
+        if seat:
+            row["seat rms [m/s^2]"] = rms[seat]
+            weight = np.abs(weighting_response("Wk", f)) ** 2
+            row["seat a_w Wk [m/s^2]"] = float(np.sqrt(np.trapezoid(weight * psd[:, names.index(seat)], f)))
+        for n in accel:
+            if n != seat:
+                row[f"{n} rms [{sig[n][2]}]"] = rms[n]
+        row["travel rms max [m]"] = max(rms[n] for n in travel)
+        row["tyre load rms / static max [-]"] = max(rms[n] / s for n, s in zip(loads, static))
+        if forces:
+            sigma = max(rms[n] for n in forces)
+            row["force rms max [N]"] = sigma
+            limit = system.controller.force_limit
+            # Gaussian response: the share of time the unsaturated command exceeds the limit.
+            row["P(|u| > limit) [-]"] = float(special.erfc(limit / (sigma * math.sqrt(2)))) if limit > 0 else 0.0
+        else:
+            row["force rms max [N]"] = 0.0
+            row["P(|u| > limit) [-]"] = 0.0
+        for label, event in events.items():
+            names_ev = ([seat] if seat else []) + travel + forces
+            y = _event_outputs(system, names_ev, event, t)
+            if label == "step":
+                steps[case] = (t, dict(zip(names_ev, y.T)))
+            if seat:
+                row[f"{label} peak seat [m/s^2]"] = float(np.abs(y[:, 0]).max())
+            tr = y[:, [names_ev.index(n) for n in travel]]
+            row[f"{label} peak travel [m]"] = float(np.abs(tr).max())
+            row[f"{label} settling [s]"] = _settling(t, np.abs(tr - tr[-1]).max(axis=1), settle_band)
+        final = final_values(system, travel + forces, np.full(positions.shape[0], step_height))
+        row["step final travel [m]"] = float(np.abs(final[: len(travel)]).max())
+        row["step final force [N]"] = float(np.abs(final[len(travel):]).max()) if forces else 0.0
+        poles = system.road_matrices("states").A
+        row["max pole real [1/s]"] = float(np.linalg.eigvals(poles).real.max())
+        zeta, fh = wheel_hop_damping(system)
+        row["wheel hop damping [-]"] = zeta
+        row["wheel hop [Hz]"] = fh
+        if hasattr(system, "return_difference"):
+            mg = margins(system)
+            row["sigma_min(I+L) [-]"] = mg["sigma_min"]
+            row["gain margin low [-]"] = mg["gain_margin"][0]
+            row["gain margin high [-]"] = mg["gain_margin"][1]
+            row["phase margin [deg]"] = mg["phase_margin_deg"]
+        rows.append(row)
+    keys = []
+    for row in rows:
+        keys += [k for k in row if k not in keys]
+    rows = [{k: row.get(k, math.nan) for k in keys} for row in rows]
+    setup = {"road class / G_d(n0) [m^3]": spectrum.gd0, "waviness": spectrum.waviness, "speed [m/s]": v,
+             "coherence": coherence, "front_rear": front_rear, "step height [m]": step_height,
+             "bump height [m]": bump_height, "bump length [m]": bump_length, "plant": plant.model}
+    return ComparisonTable(rows, setup, psds, steps)

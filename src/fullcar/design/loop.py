@@ -1,0 +1,139 @@
+"""A controller closed around a plant: the linear loop, its parts for saturation, its margins.
+
+The loop's state is z = [x, f, ẑ]: the plant's state, the actuator forces (when
+the actuator has a lag) and the controller's road states (rebuilt from the
+measured leading road rates). With w = [r, ṙ], the plant's road inputs,
+
+    ż = A z + B u + G w,    u = sat(−K z − K_w w),    y = C z + D_u u + D_w w.
+
+The road-relative law has K_w = [K_e X, 0] folded in, so that u = −K_e(x̂ − X r)
+acts on deflections; the paper's absolute law has K_w = 0.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import numpy as np
+
+from fullcar.vehicle import RoadMatrices
+
+__all__ = ["ClosedLoop", "LoopMatrices", "LAWS"]
+
+#: "road-relative": u = −K(x − X_r r), realisable; "absolute": u = −K x, the paper's literal law.
+LAWS = ("road-relative", "absolute")
+
+
+class LoopMatrices(NamedTuple):
+    """ż = A z + B u + G w, u = clip(−K z − K_w w, ±force_limit), y = C z + D_u u + D_w w (see the module)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    G: np.ndarray
+    K: np.ndarray
+    K_w: np.ndarray
+    C: np.ndarray
+    D_u: np.ndarray
+    D_w: np.ndarray
+    force_limit: np.ndarray | None
+
+
+class ClosedLoop:
+    """A plant (:class:`~fullcar.vehicle.Vehicle`) under a controller; made by :meth:`Controller.close`.
+
+    Every analysis that takes a Vehicle takes a ClosedLoop too: it offers
+    :meth:`road_matrices`, :meth:`road_input_positions` and :meth:`unit`.
+
+    Attributes
+    ----------
+    plant : Vehicle
+    controller : Controller
+    law : {"road-relative", "absolute"}
+    states : tuple of str
+        Plant states, then actuator forces, then controller road states.
+    outputs : tuple of str
+        The plant's outputs and states, all available as outputs.
+    realisable : bool
+        False for the absolute law: no car measures absolute heights.
+    """
+
+    def __init__(self, plant, controller, law: str, parts: LoopMatrices, states: Sequence[str],
+                 rows: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]], units: dict[str, str]):
+        self.plant, self.controller, self.law = plant, controller, law
+        self._units = units
+        self._parts = parts
+        self.states = tuple(states)
+        self._rows = rows
+        self.outputs = tuple(rows)
+        self.realisable = law == "road-relative"
+        self.model = plant.model
+
+    def __repr__(self) -> str:
+        label = "" if self.realisable else ", physically unrealisable"
+        return f"ClosedLoop({self.plant.model!r} under {self.controller.label!r}, {self.law} law{label})"
+
+    @property
+    def label(self) -> str:
+        """The controller's label, with the law when it is not the road-relative one."""
+        return self.controller.label + ("" if self.realisable else " [absolute law, unrealisable]")
+
+    @property
+    def road_inputs(self) -> tuple[str, ...]:
+        return self.plant.road_inputs
+
+    def unit(self, name: str) -> str:
+        return self._units.get(name) or self.plant.unit(name)
+
+    def road_input_positions(self) -> np.ndarray:
+        return self.plant.road_input_positions()
+
+    def _select(self, outputs) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray]:
+        if isinstance(outputs, str):
+            outputs = list(self.plant.states) if outputs == "states" else (
+                list(self.outputs) if outputs == "all" else [outputs])
+        unknown = [o for o in outputs if o not in self._rows]
+        if unknown:
+            from fullcar.errors import InputError
+
+            raise InputError(f"outputs: {', '.join(map(repr, unknown))} not among the loop's outputs "
+                             f"({', '.join(self.outputs)})")
+        C, Du, Dw = (np.array([self._rows[o][k] for o in outputs]) for k in range(3))
+        return list(outputs), C, Du, Dw
+
+    def loop_matrices(self, outputs: str | Sequence[str] = "states") -> LoopMatrices:
+        """The loop in parts, for time simulation with saturation (see the module docstring)."""
+        names, C, Du, Dw = self._select(outputs)
+        p = self._parts
+        return LoopMatrices(p.A, p.B, p.G, p.K, p.K_w, C, Du, Dw, p.force_limit)
+
+    def road_matrices(self, outputs: str | Sequence[str] = "states") -> RoadMatrices:
+        """The linear closed loop (no saturation) as a road-driven system."""
+        names, C, Du, Dw = self._select(outputs)
+        p = self._parts
+        return RoadMatrices(p.A - p.B @ p.K, p.G - p.B @ p.K_w, C - Du @ p.K, Dw - Du @ p.K_w,
+                            self.states, tuple(names), tuple(self.unit(n) for n in names))
+
+    def force_matrices(self) -> tuple[np.ndarray, np.ndarray]:
+        """(C_f, D_f): the actuator forces of the linear loop, f = C_f z + D_f w (N)."""
+        p = self._parts
+        nf = len(self.controller.inputs) if self.controller.time_constant > 0 else 0
+        if nf:
+            nx = len(self.plant.states)
+            C = np.zeros((nf, p.A.shape[0]))
+            C[:, nx:nx + nf] = np.eye(nf)
+            return C, np.zeros((nf, p.G.shape[1]))
+        return -p.K, -p.K_w
+
+    def poles(self) -> np.ndarray:
+        """Closed-loop poles, rad/s (the road does not move them)."""
+        p = self._parts
+        return np.linalg.eigvals(p.A - p.B @ p.K)
+
+    def return_difference(self, f) -> np.ndarray:
+        """I + L(i2πf) with the loop broken at the actuator commands, L = K (sI − A)⁻¹ B; shape (F, m, m)."""
+        p = self._parts
+        s = 2j * np.pi * np.asarray(f, dtype=float)
+        n = p.A.shape[0]
+        X = np.linalg.solve(s[:, None, None] * np.eye(n) - p.A, np.broadcast_to(p.B, (s.size,) + p.B.shape))
+        return np.eye(p.B.shape[1])[None] + np.einsum("mz,fzk->fmk", p.K, X)

@@ -1,0 +1,167 @@
+"""Control schemes as data: TOML files of Bryson reference values, a road model and an actuator.
+
+A scheme file (shipped in ``fullcar/design/schemes/`` or the user's own)::
+
+    [scheme]
+    name = "comfort"
+    description = "..."
+    variant = "preview"          # independent | preview | preview+coherence
+    coherence = "filters"        # filters | correlated (for preview+coherence)
+    pade_order = 8               # of each wheelbase delay, 1-10
+
+    [outputs]                    # reference values in the output's SI unit: weight 1/ref²
+    y5_ddot = 1.0                # m/s²
+    "suspension*_travel" = 0.05  # m; * matches any text in the design model's output names
+
+    [inputs]
+    reference = 1000.0           # N, every actuator (or one key per actuator)
+
+    [actuator]
+    time_constant = 0.005        # s, first-order lag in design and plant (0: ideal)
+    force_limit = 3000.0         # N, saturation in time simulations (0: none)
+
+Bryson's rule: an output at its reference value costs as much as an
+actuator at its reference force.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+from fullcar.errors import InputError
+from fullcar.validation import read_toml
+
+from .roadmodel import COHERENCE_FORMS, VARIANTS
+
+__all__ = ["Scheme", "load_scheme", "scheme_names", "SchemeError"]
+
+
+class SchemeError(InputError):
+    """A scheme file is malformed; every problem is listed."""
+
+    def __init__(self, source: str, problems: list[str]):
+        self.source, self.problems = source, list(problems)
+        super().__init__(f"{source}: {len(problems)} problem(s) in the scheme:\n"
+                         + "\n".join(f"  - {p}" for p in problems))
+
+
+@dataclass(frozen=True)
+class Scheme:
+    """A control scheme (see the module docstring). References in SI units; 0 s lag means ideal."""
+
+    name: str
+    outputs: dict
+    input_reference: float | dict
+    variant: str = "independent"
+    coherence: str = "filters"
+    pade_order: int = 8
+    time_constant: float = 0.0
+    force_limit: float = 0.0
+    description: str = ""
+    source: str = field(default="", compare=False)
+
+    def output_weights(self, outputs) -> dict[str, float]:
+        """Output name → 1/ref², resolving wildcards against ``outputs`` (a model's output names)."""
+        weights, unmatched = {}, []
+        for pattern, ref in self.outputs.items():
+            names = [o for o in outputs if fnmatch.fnmatchcase(o, pattern)]
+            if not names:
+                unmatched.append(pattern)
+            for name in names:
+                weights[name] = 1.0 / ref**2
+        if unmatched:
+            raise InputError(f"scheme {self.name!r}: output(s) {', '.join(map(repr, unmatched))} match none of the "
+                             f"model's outputs ({', '.join(outputs)})")
+        return weights
+
+    def input_weights(self, inputs) -> dict[str, float]:
+        """Actuator name → 1/ref² (1/N²)."""
+        if isinstance(self.input_reference, dict):
+            missing = [u for u in inputs if u not in self.input_reference]
+            unknown = [u for u in self.input_reference if u not in inputs]
+            if missing or unknown:
+                raise InputError(f"scheme {self.name!r}: [inputs] must name exactly {', '.join(inputs)}; "
+                                 f"missing {missing}, unknown {unknown}")
+            return {u: 1.0 / self.input_reference[u] ** 2 for u in inputs}
+        return {u: 1.0 / self.input_reference**2 for u in inputs}
+
+
+def scheme_names() -> list[str]:
+    """Names of the shipped schemes."""
+    folder = resources.files("fullcar.design") / "schemes"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def _positive(table: dict, key: str, where: str, problems: list[str], allow_zero: bool = False):
+    value = table[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        problems.append(f"{where}.{key} = {value!r}: must be a number")
+        return None
+    if not (value >= 0 if allow_zero else value > 0) or value != value or value in (float("inf"),):
+        problems.append(f"{where}.{key} = {value!r}: must be {'>= 0' if allow_zero else '> 0'} and finite")
+        return None
+    return float(value)
+
+
+def load_scheme(scheme: str | Path) -> Scheme:
+    """A shipped scheme by name (``"comfort"``) or a scheme file by path; every problem reported at once."""
+    text = None
+    if isinstance(scheme, str) and not scheme.endswith(".toml"):
+        if scheme not in scheme_names():
+            raise InputError(f"scheme: must be a shipped scheme ({', '.join(scheme_names())}) or a .toml file, "
+                             f"got {scheme!r}")
+        source = f"scheme {scheme}"
+        text = (resources.files("fullcar.design") / "schemes" / f"{scheme}.toml").read_text(encoding="utf-8")
+        data = read_toml(source, SchemeError, text=text)
+    else:
+        source = str(scheme)
+        data = read_toml(scheme, SchemeError)
+    problems: list[str] = []
+    for key in data:
+        if key not in ("scheme", "outputs", "inputs", "actuator"):
+            problems.append(f"[{key}]: unknown table (allowed: scheme, outputs, inputs, actuator)")
+    head = data.get("scheme", {})
+    if not isinstance(head, dict) or not isinstance(head.get("name"), str) or not head.get("name"):
+        problems.append("[scheme] name: required, a non-empty string")
+        head = head if isinstance(head, dict) else {}
+    for key in head:
+        if key not in ("name", "description", "variant", "coherence", "pade_order"):
+            problems.append(f"[scheme] {key}: unknown key")
+    variant = head.get("variant", "independent")
+    if variant not in VARIANTS:
+        problems.append(f"[scheme] variant = {variant!r}: must be one of {', '.join(VARIANTS)}")
+    coherence = head.get("coherence", "filters")
+    if coherence not in COHERENCE_FORMS:
+        problems.append(f"[scheme] coherence = {coherence!r}: must be one of {', '.join(COHERENCE_FORMS)}")
+    order = head.get("pade_order", 8)
+    if isinstance(order, bool) or not isinstance(order, int) or not 1 <= order <= 10:
+        problems.append(f"[scheme] pade_order = {order!r}: must be an integer from 1 to 10")
+    outputs = data.get("outputs", {})
+    if not isinstance(outputs, dict) or not outputs:
+        problems.append("[outputs]: give at least one output with its reference value")
+        outputs = {}
+    refs = {name: _positive(outputs, name, "[outputs]", problems) for name in outputs}
+    inputs = data.get("inputs", {})
+    reference: float | dict | None = None
+    if not isinstance(inputs, dict) or not inputs:
+        problems.append("[inputs]: give reference = <N> or one reference per actuator")
+    elif set(inputs) == {"reference"}:
+        reference = _positive(inputs, "reference", "[inputs]", problems)
+    else:
+        reference = {name: _positive(inputs, name, "[inputs]", problems) for name in inputs}
+    actuator = data.get("actuator", {})
+    if not isinstance(actuator, dict):
+        problems.append("[actuator]: must be a table")
+        actuator = {}
+    for key in actuator:
+        if key not in ("time_constant", "force_limit"):
+            problems.append(f"[actuator] {key}: unknown key (allowed: time_constant, force_limit)")
+    lag = _positive(actuator, "time_constant", "[actuator]", problems, allow_zero=True) if "time_constant" in actuator else 0.0
+    limit = _positive(actuator, "force_limit", "[actuator]", problems, allow_zero=True) if "force_limit" in actuator else 0.0
+    if problems:
+        raise SchemeError(source, problems)
+    return Scheme(head["name"], {k: v for k, v in refs.items()}, reference, variant, coherence, order,
+                  lag, limit, str(head.get("description", "")), source)

@@ -1,0 +1,193 @@
+"""Road-aware LQ synthesis: the design model augmented with actuator and road, solved by Riccati.
+
+The design state is [e, f, z] (see :mod:`fullcar.design.controller`):
+
+    ė = A e + B f + (G_v − X)(C_road z + D_road w)
+    ḟ = (u − f)/T                    (with an actuator lag T > 0; else f ≡ u)
+    ż = A_road z + B_road w
+
+w is the white noise of the road model (:mod:`fullcar.design.roadmodel`).
+The cost weights named outputs z_y = C_y e + D_y f and the commands u. The
+outputs' parts that only the road moves (static warp, the tyre damper's ṙ)
+are left out: no input can change them. The gain on e does not depend on the
+road model (the road states are not controllable, so the Riccati solution's
+e-block is the one without them); preview and coherence add feedforward
+from the road states.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+from scipy import linalg
+
+from fullcar.errors import InputError
+from fullcar.road import RoadSpectrum
+from fullcar.validation import non_negative, positive
+
+from .controller import Controller
+from .coordinates import static_road_response
+from .lqr import solve_lqr, weighted_cost
+from .roadmodel import road_model
+from .scheme import Scheme, load_scheme
+
+__all__ = ["design", "lqr_design", "DesignProblem", "design_problem"]
+
+
+class DesignProblem:
+    """The augmented matrices of one design, as :func:`design` hands them to the Riccati solver.
+
+    Attributes
+    ----------
+    A, B, G : ndarray
+        ż̄ = A z̄ + B u + G w on the design state z̄ = [e, f, z].
+    Q, N, R : ndarray
+        The cost ∫ z̄ᵀQz̄ + 2z̄ᵀNu + uᵀRu dt.
+    C, D : ndarray
+        Weighted outputs z_y = C z̄ + D u (rows ``outputs``).
+    noise : ndarray
+        Intensity of w.
+    """
+
+    def __init__(self, **items):
+        self.__dict__.update(items)
+
+
+def design_problem(vehicle, scheme: Scheme, *, variant: str | None = None, speed: float = 20.0,
+                   spectrum: RoadSpectrum | None = None, pade_order: int | None = None,
+                   coherence: str | None = None) -> DesignProblem:
+    """The augmented design matrices for ``scheme`` on ``vehicle`` (see :func:`design`)."""
+    variant = variant or scheme.variant
+    weights_q = scheme.output_weights(list(vehicle.outputs) + list(vehicle.states))
+    weights_r = scheme.input_weights(vehicle.inputs)
+    rm = road_model(vehicle, variant, speed=speed, spectrum=spectrum,
+                    pade_order=pade_order or scheme.pade_order, coherence=coherence or scheme.coherence)
+    A, B, G = vehicle.state_space()
+    nx, m = A.shape[0], B.shape[1]
+    nr = G.shape[1] // 2
+    X = static_road_response(vehicle)
+    D_e = G[:, nr:] - X
+    names = list(weights_q)
+    _, C_y, D_y, _ = vehicle.output_rows(names)
+    lag = scheme.time_constant
+    nf = m if lag > 0 else 0
+    nz = rm.A.shape[0]
+    n = nx + nf + nz
+    A_d = np.zeros((n, n))
+    B_d = np.zeros((n, m))
+    G_d = np.zeros((n, rm.B.shape[1]))
+    A_d[:nx, :nx] = A
+    A_d[:nx, nx + nf:] = D_e @ rm.C
+    A_d[nx + nf:, nx + nf:] = rm.A
+    G_d[:nx] = D_e @ rm.D
+    G_d[nx + nf:] = rm.B
+    C_z = np.zeros((len(names), n))
+    C_z[:, :nx] = C_y
+    if nf:
+        A_d[:nx, nx:nx + nf] = B
+        A_d[nx:nx + nf, nx:nx + nf] = -np.eye(m) / lag
+        B_d[nx:nx + nf] = np.eye(m) / lag
+        C_z[:, nx:nx + nf] = D_y
+        D_z = np.zeros((len(names), m))
+    else:
+        B_d[:nx] = B
+        D_z = D_y
+    q = np.array([weights_q[k] for k in names])
+    r = np.array([weights_r[u] for u in vehicle.inputs])
+    Q, N, R = weighted_cost(C_z, D_z, q, r)
+    states = list(vehicle.states) + ([f"{u}_actuator" for u in vehicle.inputs] if nf else []) + list(rm.states)
+    return DesignProblem(A=A_d, B=B_d, G=G_d, Q=Q, N=N, R=R, C=C_z, D=D_z, noise=rm.noise, road_model=rm,
+                         road_offset=X, outputs=names, q=q, r=r, states=states, variant=variant,
+                         weights_q=weights_q, weights_r=weights_r)
+
+
+def design(vehicle, scheme: Scheme | str = "balanced", *, variant: str | None = None, speed: float = 20.0,
+           spectrum: RoadSpectrum | None = None, pade_order: int | None = None,
+           coherence: str | None = None) -> Controller:
+    """An H2-optimal (LQ) controller for the road, designed on ``vehicle``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The design model (e.g. ``Vehicle("full7", seat="lump")``).
+    scheme : Scheme or str
+        A :class:`Scheme`, a shipped scheme name (``"comfort"``, ``"balanced"``,
+        ``"road-holding"``, ``"li-chen"``) or a scheme file path.
+    variant : {"independent", "preview", "preview+coherence"}, optional
+        Road model; default the scheme's.
+    speed : float
+        m/s; sets the wheelbase delays of preview (default 20, 72 km/h).
+    spectrum : RoadSpectrum, optional
+        Road for the design's stationary RMS (default ISO 8608 class C); the
+        gain does not depend on its roughness.
+    pade_order : int, optional
+        Padé order of each delay (default the scheme's).
+    coherence : {"filters", "correlated"}, optional
+        How coherence enters "preview+coherence" (default the scheme's).
+
+    Returns
+    -------
+    Controller
+        u = −K [x − X r, f, z]; :meth:`Controller.close` applies it to a plant.
+
+    Examples
+    --------
+    >>> from fullcar.vehicle import Vehicle
+    >>> from fullcar.design import design
+    >>> controller = design(Vehicle("full7", seat="lump"), "comfort", variant="preview")
+    >>> loop = controller.close(Vehicle("full8"))
+    >>> bool(loop.poles().real.max() < 0)
+    True
+    """
+    scheme = scheme if isinstance(scheme, Scheme) else load_scheme(scheme)
+    v = positive("speed", speed, "m/s")
+    problem = design_problem(vehicle, scheme, variant=variant, speed=v, spectrum=spectrum,
+                             pade_order=pade_order, coherence=coherence)
+    K, S, poles = solve_lqr(problem.A, problem.B, problem.Q, problem.R, problem.N)
+    # Stationary RMS on the design model: the white road rates through the loop (Lyapunov).
+    A_cl = problem.A - problem.B @ K
+    P = linalg.solve_continuous_lyapunov(A_cl, -problem.G @ problem.noise @ problem.G.T)
+    rows = np.vstack([problem.C - problem.D @ K, -K])
+    var = np.einsum("ij,jk,ik->i", rows, P, rows)
+    labels = problem.outputs + [f"{u}_command" for u in vehicle.inputs]
+    rm = problem.road_model
+    variant_label = problem.variant + (f" ({rm.info.get('correlation') and 'correlated' or 'filters'})"
+                                       if problem.variant == "preview+coherence" else "")
+    info = {"scheme": scheme.name, "scheme_source": scheme.source, "variant": problem.variant,
+            "speed_m_per_s": v, "road_class_for_rms": "C" if spectrum is None else None}
+    return Controller(vehicle, f"{scheme.name} / {variant_label}", tuple(problem.states), tuple(vehicle.inputs), K,
+                      problem.road_offset, rm, scheme.time_constant, scheme.force_limit, S, poles,
+                      dict(problem.weights_q), dict(problem.weights_r),
+                      {k: float(np.sqrt(max(x, 0.0))) for k, x in zip(labels, var)}, info)
+
+
+def lqr_design(vehicle, output_weights: Mapping[str, float], input_weights: float | Mapping[str, float]) -> Controller:
+    """The plain LQ design with weights (not references) on named outputs: ideal actuators, no road model.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    output_weights : mapping
+        Output or state name → q ≥ 0, in 1/(output unit)².
+    input_weights : float or mapping
+        r > 0 in 1/N² for every actuator (one float for all).
+    """
+    if not isinstance(output_weights, Mapping) or not output_weights:
+        raise InputError(f"output_weights: give a mapping of output name to weight, got {output_weights!r}")
+    refs = {}
+    for name, q in output_weights.items():
+        q = non_negative(f"output_weights[{name!r}]", q)
+        if q > 0:
+            refs[name] = q ** -0.5
+    if not refs:
+        raise InputError("output_weights: at least one weight must be > 0")
+    if isinstance(input_weights, Mapping):
+        ref = {u: positive(f"input_weights[{u!r}]", w) ** -0.5 for u, w in input_weights.items()}
+    else:
+        ref = positive("input_weights", input_weights) ** -0.5
+    scheme = Scheme("lq", refs, ref, source="lqr_design")
+    for name in refs:
+        if name not in vehicle.outputs and name not in vehicle.states:
+            raise InputError(f"outputs: {name!r} is neither an output ({', '.join(vehicle.outputs)}) nor a state")
+    return design(vehicle, scheme)
