@@ -125,6 +125,70 @@ def _paper(args: argparse.Namespace) -> int:
     return 0
 
 
+def _design_vehicle(model: str, params: str | None, seat: str):
+    from fullcar.parameters import parameters_from_file
+    from fullcar.vehicle import Vehicle
+
+    values = parameters_from_file(params, model, seat) if params else None
+    return Vehicle(model, values, seat=seat)
+
+
+def _variant(args: argparse.Namespace) -> str | None:
+    if args.coherence:
+        return "preview+coherence"
+    if args.preview:
+        return "preview"
+    return "independent" if args.no_preview else None
+
+
+def _design(args: argparse.Namespace) -> int:
+    import json
+
+    from fullcar.design import design
+    from fullcar.design.evaluate import margins
+    from fullcar.road import RoadSpectrum
+
+    vehicle = _design_vehicle(args.model, args.params, args.seat)
+    controller = design(vehicle, args.scheme, variant=_variant(args), speed=args.speed,
+                        spectrum=RoadSpectrum.from_class(args.road_class), coherence=args.coherence or None)
+    stated = {vehicle.model: margins(controller.close(vehicle))}
+    if args.plant:
+        plant = _design_vehicle(args.plant, args.params, args.seat)
+        loop = controller.close(plant)
+        stated[plant.model] = margins(loop) | {"max_pole_real_per_s": float(loop.poles().real.max())}
+    for values in stated.values():
+        values["gain_margin"] = [v if v != float("inf") else "inf" for v in values["gain_margin"]]
+    if args.output:
+        controller.save(args.output, margins=stated)
+        print(f"wrote {args.output}: {controller.label}, gain {controller.gain.shape[0]}x{controller.gain.shape[1]}",
+              file=sys.stderr)
+    else:
+        sys.stdout.write(json.dumps(controller.to_dict(stated), indent=2, allow_nan=False) + "\n")
+    for model, values in stated.items():
+        print(f"margins on {model}: sigma_min(I+L) = {values['sigma_min']:.3f} at {values['at_hz']:.3g} Hz, "
+              f"gain margin {values['gain_margin']}, phase margin {values['phase_margin_deg']:.1f} deg", file=sys.stderr)
+    return 0
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from fullcar.design.compare import compare, write_comparison
+    from fullcar.road import RoadSpectrum
+
+    plant = _design_vehicle(args.plant, args.params, args.seat)
+    design_model = _design_vehicle(args.design_model, args.params, args.seat)
+    table = compare(args.schemes, plant, design_model, variants=args.variants, speed=args.speed,
+                    spectrum=RoadSpectrum.from_class(args.road_class), absolute=not args.no_absolute)
+    files = write_comparison(table, args.out)
+    keys = [k for k in table.rows[0] if k.startswith(("seat a_w", "travel rms", "tyre load", "force rms",
+                                                       "step final travel", "sigma_min"))]
+    width = max(len(r["case"]) for r in table.rows) + 2
+    print(f"{'case':<{width}}" + "".join(f"{k:>32}" for k in keys))
+    for row in table.rows:
+        print(f"{row['case']:<{width}}" + "".join(f"{row[k]:>32.4g}" for k in keys))
+    print("wrote: " + ", ".join(str(p) for p in files), file=sys.stderr)
+    return 0
+
+
 _PARAMS_HELP = ("TOML file: a parameter set ([set], [values.<name>]; a full8 set serves every model) "
                 "or plain name = value overrides of the default car (SI units)")
 
@@ -187,6 +251,39 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--class", dest="road_class", default="C", help="ISO 8608 road class (default C)")
     p.add_argument("--speed", type=float, default=20.0, help="m/s (default 20, the paper's 72 km/h)")
     p.set_defaults(run=_paper)
+
+    p = sub.add_parser("design", help="design a road-aware LQ controller on a model (gain JSON)")
+    p.add_argument("model", metavar="MODEL", help="the design model, e.g. full7")
+    p.add_argument("--scheme", required=True, help="a shipped scheme (comfort, balanced, road-holding, li-chen) "
+                   "or a scheme .toml file")
+    road = p.add_mutually_exclusive_group()
+    road.add_argument("--preview", action="store_true", help="wheelbase preview in the road model")
+    road.add_argument("--coherence", nargs="?", const="filters", choices=("filters", "correlated"),
+                      help="preview plus left/right coherence in the road model (default form: filters)")
+    road.add_argument("--no-preview", action="store_true", help="no road knowledge (independent wheel inputs)")
+    p.add_argument("--speed", type=float, default=20.0, help="m/s: the wheelbase delays (default 20)")
+    p.add_argument("--class", dest="road_class", default="C", help="ISO 8608 class for the design RMS (default C)")
+    p.add_argument("--plant", help="also state the margins on this model (e.g. full8)")
+    p.add_argument("--params", help=_PARAMS_HELP)
+    p.add_argument("--seat", choices=("drop", "lump"), default="lump",
+                   help="seatless models: lump the default car's seat into the body (default) or drop it")
+    p.add_argument("-o", "--output", help="gain JSON file (default: standard output)")
+    p.set_defaults(run=_design)
+
+    p = sub.add_parser("compare", help="compare passive and control schemes x road models on a plant")
+    p.add_argument("--schemes", nargs="+", default=["comfort", "balanced", "road-holding", "li-chen"],
+                   help="shipped scheme names or .toml files (default: the four shipped)")
+    p.add_argument("--variants", nargs="+", choices=("independent", "preview", "preview+coherence"),
+                   default=["independent", "preview", "preview+coherence"])
+    p.add_argument("--plant", default="full8", help="the car the controllers act on (default full8)")
+    p.add_argument("--design-model", default="full7", help="the model they are designed on (default full7)")
+    p.add_argument("--seat", choices=("drop", "lump"), default="lump", help="seatless models: lump (default) or drop")
+    p.add_argument("--params", help=_PARAMS_HELP)
+    p.add_argument("--speed", type=float, default=20.0, help="m/s (default 20)")
+    p.add_argument("--class", dest="road_class", default="C", help="ISO 8608 road class (default C)")
+    p.add_argument("--no-absolute", action="store_true", help="leave out the paper's absolute-law contrast")
+    p.add_argument("-o", "--out", default="out/compare", help="folder for comparison.csv/.json and plots")
+    p.set_defaults(run=_compare)
     return parser
 
 

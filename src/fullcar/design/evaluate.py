@@ -106,8 +106,6 @@ def _signals(system) -> dict[str, tuple[np.ndarray, np.ndarray, str]]:
         out[f"{module.ELEMENTS[e]}_load"] = (C, D, "N")
     if hasattr(system, "force_matrices"):
         Cf, Df = system.force_matrices()
-        rm_k = system.road_matrices("states")
-        del rm_k
         for j, u in enumerate(plant.inputs):
             out[f"{u}_force"] = (Cf[j], Df[j], "N")
     return out
@@ -372,7 +370,7 @@ def evaluate(systems: Mapping[str, object], *, spectrum: RoadSpectrum | None = N
     rows, psds, steps = [], {}, {}
     for case, system in systems.items():
         sig = _signals(system)
-        forces = [n for n in sig if n.endswith("_force")]  # the names this module gave the force rows
+        forces = [f"{u}_force" for u in plant.inputs] if hasattr(system, "force_matrices") else []
         names = accel + travel + loads + forces
         psd = _psd(system, names, spectrum, v, f, coherence, front_rear)
         rms = {n: float(np.sqrt(np.trapezoid(psd[:, k], f))) for k, n in enumerate(names)}
@@ -428,5 +426,6 @@ def evaluate(systems: Mapping[str, object], *, spectrum: RoadSpectrum | None = N
     rows = [{k: row.get(k, math.nan) for k in keys} for row in rows]
     setup = {"road class / G_d(n0) [m^3]": spectrum.gd0, "waviness": spectrum.waviness, "speed [m/s]": v,
              "coherence": coherence, "front_rear": front_rear, "step height [m]": step_height,
-             "bump height [m]": bump_height, "bump length [m]": bump_length, "plant": plant.model}
+             "bump height [m]": bump_height, "bump length [m]": bump_length, "plant": plant.model,
+             "seat signal": seat or accel[0], "travel signals": travel}
     return ComparisonTable(rows, setup, psds, steps)
