@@ -97,6 +97,16 @@ class Vehicle:
             params = dict(params)
         validate(params, self.model, source=f"{self.model} parameters")
         self.params = params
+        self._matrices: dict = {}
+
+    def _memo(self, key: str, build):
+        """The model's matrices are fixed by its parameters: build each set once, hand it out read-only."""
+        if key not in self._matrices:
+            value = build()
+            for array in value:
+                array.flags.writeable = False
+            self._matrices[key] = value
+        return self._matrices[key]
 
     def __repr__(self) -> str:
         return f"Vehicle({self.model!r}, {len(self.params)} parameters)"
@@ -131,12 +141,12 @@ class Vehicle:
 
     # -- matrices ---------------------------------------------------------------
     def state_space(self):
-        """(A, B, G) NumPy arrays; see the generated module."""
-        return self.module.state_space(self.params)
+        """(A, B, G) NumPy arrays (read-only); see the generated module."""
+        return self._memo("state_space", lambda: self.module.state_space(self.params))
 
     def second_order(self):
-        """(M, C, K, F, K_r, C_r) NumPy arrays."""
-        return self.module.second_order(self.params)
+        """(M, C, K, F, K_r, C_r) NumPy arrays (read-only)."""
+        return self._memo("second_order", lambda: self.module.second_order(self.params))
 
     def road_input_positions(self) -> np.ndarray:
         """(x, y) of each road contact, m."""
@@ -152,7 +162,7 @@ class Vehicle:
             if outputs == "states":
                 return list(self.states), np.eye(nx), np.zeros((nx, len(self.inputs))), np.zeros((nx, len(self.road_inputs)))
             outputs = list(self.outputs) if outputs == "all" else [outputs]
-        out = self.module.output_matrices(self.params)
+        out = self._memo("output_matrices", lambda: self.module.output_matrices(self.params))
         names = list(outputs)
         rows_c, rows_d, rows_r = [], [], []
         for name in names:

@@ -60,6 +60,7 @@ def tracks(positions: np.ndarray, tolerance: float = 1e-9) -> list[list[int]]:
     return [sorted(g, key=lambda i: -positions[i, 0]) for g in groups]
 
 
+@functools.lru_cache(maxsize=64)
 def pade_state_space(delay: float, order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(A, B, C, D) of the [order/order] Padé approximation of e^{−s·delay}, well scaled.
 
@@ -89,6 +90,8 @@ def pade_state_space(delay: float, order: int) -> tuple[np.ndarray, np.ndarray, 
         B = np.vstack([B, B2 @ D])
         C = np.hstack([D2 @ C, C2])
         D = D2 @ D
+    for array in (A, B, C, D):
+        array.flags.writeable = False  # cached: shared by every caller
     return A, B, C, D
 
 

@@ -66,8 +66,9 @@ class Scheme:
     def output_weights(self, outputs) -> dict[str, float]:
         """Output name → 1/ref², resolving wildcards against ``outputs`` (a model's output names)."""
         weights, unmatched = {}, []
+        known = set(outputs)
         for pattern, ref in self.outputs.items():
-            names = [o for o in outputs if fnmatch.fnmatchcase(o, pattern)]
+            names = [pattern] if pattern in known else fnmatch.filter(outputs, pattern)
             if not names:
                 unmatched.append(pattern)
             for name in names:
