@@ -1,0 +1,205 @@
+"""Frequency responses from the road to any outputs, by modal expansion.
+
+For ż = A z + G w, y = C z + D w with w = [r, ṙ] (road displacements, m, then
+rates, m/s), the response to the road displacements is
+
+    H(s) = H_w(s)[:, :r] + s · H_w(s)[:, r:],   H_w(s) = C (sI − A)⁻¹ G + D.
+
+With A = V Λ V⁻¹ (one eigendecomposition) and s(sI − A)⁻¹ = I + A(sI − A)⁻¹,
+
+    H(s) = Σ_k R_k / (s − λ_k) + (D_r + C G_ṙ) + s D_ṙ,
+    R_k = (C V)_k ((V⁻¹G_r)_k + λ_k (V⁻¹G_ṙ)_k),
+
+so all frequencies are one complex product of (F, n) by (n, ny·r). Its
+rounding error grows with the condition number κ(V) of the eigenvector
+matrix (about κ·ε relative to the response's peak); above
+:data:`CONDITION_LIMIT` = 10⁶, where that bound passes 10⁻¹⁰, the function
+falls back to one batched LU solve of (sI − A) X = G per frequency, which
+has no such amplification (defective and near-defective A).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fullcar.errors import InputError
+from fullcar.validation import choice, finite_array
+
+from .signals import road_input_names, road_system
+
+__all__ = ["CONDITION_LIMIT", "FrequencyResponse", "frequency_response", "METHODS", "INPUT_FORMS"]
+
+#: κ(V) above which the modal expansion gives way to batched solves.
+CONDITION_LIMIT = 1e6
+METHODS = ("auto", "modal", "solve")
+INPUT_FORMS = ("displacement", "rates")
+
+
+@dataclass
+class FrequencyResponse:
+    """Complex frequency response from road inputs to named outputs.
+
+    Attributes
+    ----------
+    frequency : ndarray (F,)
+        Hz (``omega`` gives rad/s).
+    outputs : tuple of str (ny,)
+    inputs : tuple of str (nu,)
+        Road displacements (m), or displacements then rates (m/s) for ``inputs="rates"``.
+    units : tuple of str (ny,)
+        SI unit of each output; H[:, i, j] is in units[i] per input_units[j].
+    input_units : tuple of str (nu,)
+    response : ndarray (F, ny, nu), complex
+    method : {"modal", "solve"}
+        How it was computed (see the module doc).
+    condition : float
+        κ(V) of the eigenvector matrix, 2-norm.
+    """
+
+    frequency: np.ndarray
+    outputs: tuple[str, ...]
+    inputs: tuple[str, ...]
+    units: tuple[str, ...]
+    input_units: tuple[str, ...]
+    response: np.ndarray
+    method: str
+    condition: float
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Angular frequency, rad/s, (F,)."""
+        return 2 * math.pi * self.frequency
+
+    def _index(self, name: str, names: tuple[str, ...], what: str) -> int:
+        if name not in names:
+            raise InputError(f"{what}: {name!r} is not one of {', '.join(names)}")
+        return names.index(name)
+
+    def of(self, output: str, input: str | None = None) -> np.ndarray:
+        """H of ``output`` from ``input`` (F,), or from every input (F, nu); complex."""
+        row = self.response[:, self._index(output, self.outputs, "output")]
+        return row if input is None else row[:, self._index(input, self.inputs, "input")]
+
+    def magnitude(self) -> np.ndarray:
+        """|H| (F, ny, nu), output unit per input unit."""
+        return np.abs(self.response)
+
+    def phase(self, unwrap: bool = True) -> np.ndarray:
+        """Phase of H (F, ny, nu), rad, unwrapped along frequency by default."""
+        angle = np.angle(self.response)
+        return np.unwrap(angle, axis=0) if unwrap else angle
+
+    def to_pandas(self):
+        """A DataFrame indexed by frequency (Hz): |H| and phase (rad) of every output/input pair; needs pandas."""
+        import pandas as pd
+
+        columns, data = [], []
+        mag, ph = self.magnitude(), self.phase()
+        for i, (out, unit) in enumerate(zip(self.outputs, self.units)):
+            for j, (inp, iu) in enumerate(zip(self.inputs, self.input_units)):
+                columns += [f"|{out}/{inp}| [({unit})/({iu})]", f"phase {out}/{inp} [rad]"]
+                data += [mag[:, i, j], ph[:, i, j]]
+        index = pd.Index(self.frequency, name="frequency [Hz]")
+        return pd.DataFrame(np.column_stack(data), columns=columns, index=index)
+
+    def plot(self, outputs=None, inputs=None, axes=None, hz: bool = True):
+        """Bode plot (magnitude, log-log; phase in degrees) of the named pairs; returns the two Axes."""
+        import matplotlib.pyplot as plt
+
+        if axes is None:
+            axes = plt.subplots(2, 1, sharex=True, figsize=(7, 5))[1]
+        x = self.frequency if hz else self.omega
+        mag, ph = self.magnitude(), self.phase()
+        for out in [outputs] if isinstance(outputs, str) else (outputs or self.outputs):
+            i = self._index(out, self.outputs, "output")
+            for inp in [inputs] if isinstance(inputs, str) else (inputs or self.inputs):
+                j = self._index(inp, self.inputs, "input")
+                axes[0].loglog(x, mag[:, i, j], label=f"{out}/{inp}")
+                axes[1].semilogx(x, np.degrees(ph[:, i, j]))
+        axes[0].set_ylabel("|H| [output unit / input unit]")
+        axes[1].set_ylabel("phase [deg]")
+        axes[1].set_xlabel("frequency [Hz]" if hz else "angular frequency [rad/s]")
+        axes[0].legend(fontsize="small")
+        return axes
+
+
+def _modal(lam, V, G, C, D, s, nr, rates):
+    W = np.linalg.solve(V, G)
+    CV = C @ V
+    if rates:
+        residue_inputs, constant, slope = W, D.astype(complex), None
+    else:
+        residue_inputs = W[:, :nr] + lam[:, None] * W[:, nr:]
+        constant, slope = D[:, :nr] + C @ G[:, nr:], D[:, nr:]
+    residues = CV.T[:, :, None] * residue_inputs[:, None, :]  # (n, ny, nu)
+    n, ny, nu = residues.shape
+    # The constant and the s-proportional terms ride along as two more "poles"
+    # of the same product: broadcasting them onto (F, ny, nu) separately costs more than the product.
+    rows = [residues.reshape(n, ny * nu), constant.reshape(1, ny * nu)]
+    basis = [1.0 / (s[:, None] - lam[None, :]), np.ones((s.size, 1))]
+    if slope is not None and np.any(slope):
+        rows.append(slope.reshape(1, ny * nu))
+        basis.append(s[:, None])
+    H = np.hstack(basis) @ np.vstack(rows).astype(complex)
+    return H.reshape(s.size, ny, nu)
+
+
+def _solve(A, G, C, D, s, nr, rates):
+    n = A.shape[0]
+    resolvent = s[:, None, None] * np.eye(n)[None] - A[None]
+    X = np.linalg.solve(resolvent, np.broadcast_to(G.astype(complex), (s.size,) + G.shape))
+    Hw = C @ X + D[None]
+    return Hw if rates else Hw[:, :, :nr] + s[:, None, None] * Hw[:, :, nr:]
+
+
+def frequency_response(system, f=None, outputs="all", *, omega=None, inputs: str = "displacement",
+                       method: str = "auto") -> FrequencyResponse:
+    """H from the road to ``outputs`` of ``system`` at frequencies ``f`` (Hz) or ``omega`` (rad/s).
+
+    Parameters
+    ----------
+    system : Vehicle or ClosedLoop
+        Anything with ``road_matrices(outputs)`` (see :mod:`fullcar.analysis`).
+    f : array_like (F,), optional
+        Hz. Give exactly one of ``f`` and ``omega``.
+    outputs : str or list of str
+        An output or state name, a list of them, "states" or "all".
+    omega : array_like (F,), optional
+        rad/s.
+    inputs : {"displacement", "rates"}
+        From the road displacements r (m; r columns) or from w = [r, ṙ] (2r columns).
+    method : {"auto", "modal", "solve"}
+        "auto": modal unless κ(V) > :data:`CONDITION_LIMIT`.
+
+    Returns
+    -------
+    FrequencyResponse
+    """
+    if (f is None) == (omega is None):
+        raise InputError("frequency_response: give exactly one of f (Hz) and omega (rad/s)")
+    freq = finite_array("f", f, ndim=1) if f is not None else finite_array("omega", omega, ndim=1) / (2 * math.pi)
+    choice("inputs", inputs, INPUT_FORMS)
+    choice("method", method, METHODS)
+    rm = road_system(system, outputs)
+    nr = rm.G.shape[1] // 2
+    rates = inputs == "rates"
+    s = 2j * math.pi * freq
+    lam, V = np.linalg.eig(rm.A)
+    condition = float(np.linalg.cond(V)) if rm.A.size else 1.0
+    use = method if method != "auto" else ("modal" if condition <= CONDITION_LIMIT else "solve")
+    if use == "modal":
+        H = _modal(lam, V, rm.G, rm.C, rm.D, s, nr, rates)
+    else:
+        H = _solve(rm.A, rm.G, rm.C, rm.D, s, nr, rates)
+    names = road_input_names(system, nr)
+    if rates:
+        all_names = getattr(system, "road_inputs", None)
+        names = tuple(all_names) if all_names is not None and len(all_names) == 2 * nr else \
+            names + tuple(f"{n}_dot" for n in names)
+        input_units = ("m",) * nr + ("m/s",) * nr
+    else:
+        input_units = ("m",) * nr
+    return FrequencyResponse(freq, tuple(rm.outputs), names, tuple(rm.units), input_units, H, use, condition)
