@@ -13,7 +13,7 @@ import numpy as np
 
 from fullcar.errors import InputError
 
-__all__ = ["output_list", "road_system", "road_input_names", "check_stable"]
+__all__ = ["output_list", "road_system", "road_input_names"]
 
 
 def output_list(outputs) -> str | list[str]:
@@ -53,12 +53,3 @@ def road_input_names(system, count: int) -> tuple[str, ...]:
     if names is not None and len(names) == 2 * count:
         return tuple(names[:count])
     return tuple(f"r{i + 1}" for i in range(count))
-
-
-def check_stable(A: np.ndarray, what: str) -> None:
-    """Raise if A has an eigenvalue with real part ≥ 0 (no stationary response exists)."""
-    eig = np.linalg.eigvals(A)
-    worst = eig[np.argmax(eig.real)]
-    if worst.real >= 0:
-        raise InputError(f"{what}: the system is not asymptotically stable (eigenvalue {worst:.4g}); "
-                         "a stationary response needs every eigenvalue in the open left half-plane")

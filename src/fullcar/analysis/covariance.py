@@ -1,0 +1,161 @@
+"""Stationary RMS of any outputs on a random road, exactly, by the Lyapunov equation.
+
+The system (ż = A z + G w, y = C z + D w, w = [r, ṙ]) is driven by the road
+model of :mod:`.roadmodel`: ζ̇ = A_w ζ + B_w n, ṙ = C_w ζ + D_w n. Integrating,
+the road displacement splits into a random walk along the model's static
+gain R_w = D_w − C_w A_w⁻¹ B_w and a stationary part,
+
+    r = R_w ∫n dt + r_s,   r_s = C_w A_w⁻¹ ζ,
+
+(an ISO 8608 road's level wanders without bound; only its common, in-phase
+part does, since the left/right difference and the front/rear lag have no
+static gain). With the system's static map X_r = −A⁻¹ G_r, the state
+z̃ = z − X_r R_w ∫n is stationary:
+
+    z̃̇ = A z̃ + G_r r_s + G_ṙ ṙ − X_r R_w n,
+    y  = C z̃ + (C X_r + D_r) R_w ∫n + D_r r_s + D_ṙ ṙ.
+
+Outputs with a static response to the wandering level ((C X_r + D_r) R_w ≠ 0,
+e.g. the absolute heave) have no stationary variance and are refused; the
+rest (accelerations, working spaces, tyre deflections and loads, …) follow
+from the augmented system [z̃, ζ] and one Lyapunov solve,
+A_a P + P A_aᵀ + ½ B_a B_aᵀ = 0 (``NOISE_INTENSITY`` = ½), Σ_y = C_a P C_aᵀ
+(split into the road's and the car's parts, :mod:`.lyapunov`).
+Outputs that feel the white rate directly (D_ṙ D_w ≠ 0: tyre damping in
+wheel accelerations and tyre loads, on a road whose rate is white) have
+infinite variance; give ``rate_cutoff`` to band-limit the road.
+
+Accuracy against the spectral RMS (:func:`fullcar.response.road_response`
+on an unlimited band): the coherence fit's error (≤ 0.3 % of the track PSD)
+and the Padé delay's phase error; docs/analysis.md lists the measured
+agreement.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from fullcar.errors import InputError
+from fullcar.road.iso8608 import RoadSpectrum
+
+from .lyapunov import cascade_covariance
+from .roadmodel import RoadRateModel, road_rate_model
+from .signals import road_system
+
+__all__ = ["CovarianceResponse", "covariance_rms", "augmented_system"]
+
+
+@dataclass
+class CovarianceResponse:
+    """Stationary output covariance on a random road.
+
+    Attributes
+    ----------
+    outputs : tuple of str (ny,)
+    units : tuple of str (ny,)
+    covariance : ndarray (ny, ny)
+        E[y yᵀ], in the product of the outputs' units.
+    road : RoadRateModel
+        The road model used (its ``fit_error`` and ``delay_order``).
+    """
+
+    outputs: tuple[str, ...]
+    units: tuple[str, ...]
+    covariance: np.ndarray
+    road: RoadRateModel
+
+    @property
+    def values(self) -> np.ndarray:
+        """RMS of each output (ny,), output units."""
+        return np.sqrt(np.clip(np.diag(self.covariance), 0.0, None))
+
+    def of(self, name: str) -> float:
+        """RMS of output ``name``, in its unit."""
+        if name not in self.outputs:
+            raise InputError(f"output: {name!r} is not one of {', '.join(self.outputs)}")
+        return float(self.values[self.outputs.index(name)])
+
+    def rms(self) -> dict[str, float]:
+        """RMS of each output, output units (as :meth:`fullcar.response.SpectralResponse.rms`)."""
+        return dict(zip(self.outputs, self.values.tolist()))
+
+    def to_pandas(self):
+        """A DataFrame with one row per output: RMS and unit; needs pandas."""
+        import pandas as pd
+
+        return pd.DataFrame({"rms": self.values, "unit": list(self.units)}, index=pd.Index(self.outputs, name="output"))
+
+    def plot(self, ax=None):
+        """Bar chart of the RMS values (each in its own unit); returns the Axes."""
+        import matplotlib.pyplot as plt
+
+        ax = ax or plt.subplots(figsize=(7, 3))[1]
+        ax.bar(range(len(self.outputs)), self.values)
+        ax.set_xticks(range(len(self.outputs)), [f"{n} [{u}]" for n, u in zip(self.outputs, self.units)],
+                      rotation=45, ha="right", fontsize="small")
+        ax.set_ylabel("RMS")
+        return ax
+
+
+def augmented_system(A, G, C, D, road: RoadRateModel, outputs=None):
+    """(M, B_1, C_2) of [z̃, ζ] driven by the road model's white noise (see the module doc).
+
+    A_a = [[A, M], [0, A_w]], B_a = [B_1; B_w], C_a = [C, C_2]. A, G, C, D may
+    carry a leading batch axis (N, …); so do the results. Raises InputError
+    naming the outputs whose variance is infinite (in any set of a batch).
+    """
+    nr = G.shape[-1] // 2
+    G_r, G_d = G[..., :nr], G[..., nr:]
+    D_r, D_d = D[..., :nr], D[..., nr:]
+    A_w, B_w, C_w, D_w = road.A, road.B, road.C, road.D
+    stationary = np.linalg.solve(A_w.T, C_w.T).T if A_w.size else np.zeros((nr, 0))  # C_w A_w⁻¹
+    R_w = D_w - stationary @ B_w
+    X_r = -np.linalg.solve(A, G_r)
+    static = np.abs((C @ X_r + D_r) @ R_w).max(axis=-1)
+    scale = (np.abs(C).sum(axis=-1) * np.abs(X_r).max(axis=(-2, -1))[..., None]
+             + np.abs(D_r).sum(axis=-1)) * np.abs(R_w).max() + 1e-300
+    names = list(outputs) if outputs is not None else [f"output {i}" for i in range(C.shape[-2])]
+    dc = np.flatnonzero((static > 1e-9 * scale).reshape(-1, len(names)).any(axis=0))
+    if dc.size:
+        raise InputError(f"outputs: {', '.join(names[i] for i in dc)} respond statically to the road level, so their "
+                         "variance on an ISO 8608 road is unbounded; use relative outputs (accelerations, working "
+                         "spaces, tyre deflections)")
+    direct = np.flatnonzero((np.abs(D_d @ D_w).max(axis=-1) > 0).reshape(-1, len(names)).any(axis=0))
+    if direct.size:
+        raise InputError(f"outputs: {', '.join(names[i] for i in direct)} feel the road rate directly (tyre damping), "
+                         "which is white on this road, so their variance is infinite; give rate_cutoff (Hz) to "
+                         "band-limit the road")
+    M = G_r @ stationary + G_d @ C_w
+    B1 = G_d @ D_w - X_r @ R_w
+    C2 = D_r @ stationary + D_d @ C_w
+    return M, B1, C2
+
+
+def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", *, coherence: str = "isotropic",
+                   front_rear: str = "delay", delay_order: int = 8,
+                   rate_cutoff: float | None = None) -> CovarianceResponse:
+    """Stationary covariance and RMS of ``outputs`` of ``system`` on the road ``spectrum`` at ``speed`` (m/s).
+
+    Parameters
+    ----------
+    system : Vehicle or ClosedLoop
+    spectrum : RoadSpectrum
+        The track spectrum; w = 2 is modelled exactly (no band limit), other
+        waviness by a rational fit over the band (see :mod:`.roadmodel`).
+    speed : float
+        m/s.
+    outputs : str or list of str
+    coherence, front_rear, delay_order, rate_cutoff
+        The road model, see :func:`fullcar.analysis.roadmodel.road_rate_model`.
+
+    Returns
+    -------
+    CovarianceResponse
+    """
+    rm = road_system(system, outputs)
+    road = road_rate_model(spectrum, system.road_input_positions(), speed, coherence, front_rear, delay_order,
+                           rate_cutoff)
+    M, B1, C2 = augmented_system(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
+    cov = cascade_covariance(rm.A[None], M[None], B1[None], rm.C[None], C2[None], road.modes)[0]
+    return CovarianceResponse(tuple(rm.outputs), tuple(rm.units), cov, road)

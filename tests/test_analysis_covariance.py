@@ -1,0 +1,112 @@
+"""Covariance (Lyapunov) RMS on random roads (fullcar.analysis.covariance, .roadmodel).
+
+References: the spectral RMS of fullcar.response.road_response (|H|² times
+the cross-spectral matrix of fullcar.road, integrated on a fine grid over an
+effectively unlimited band), for the quarter car and for full8 with
+coherence and wheelbase delay; fullcar.road.cross_spectral_matrix and the
+ISO 8608 PSD for the road model's own spectra.
+
+Tolerances: the spectral quadrature (trapezoid on 20 000 log-spaced points
+from 1 mHz to 100 kHz) is good to 10⁻⁴ relative in RMS; the coherence fit
+adds at most fit_error/2 (its PSD error is ≤ fit_error·G); the Padé delay
+of order 10 adds < 10⁻⁵, of order 8 < 5·10⁻⁴ (measured, docs/analysis.md).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from analysis_loops import LqrLoop
+from fullcar import road
+from fullcar.analysis.covariance import covariance_rms
+from fullcar.analysis.roadmodel import coherence_filters, road_rate_model
+from fullcar.errors import InputError
+from fullcar.response import road_response
+from fullcar.vehicle import Vehicle
+
+SPECTRUM = road.RoadSpectrum.from_class("C")
+UNLIMITED = road.RoadSpectrum(SPECTRUM.gd0, band=(1e-6, 1e4))
+GRID = np.geomspace(1e-3, 1e5, 20000)
+QUADRATURE = 1e-4
+FULL8_OUTPUTS = ["y5_ddot", "y6_ddot", "y7_ddot", "y8_ddot", "suspension1_travel", "suspension3_travel",
+                 "tyre1_deflection", "tyre4_deflection"]
+
+
+def _compare(system, outputs, rel, **options):
+    spectral = road_response(system if not isinstance(system, LqrLoop) else system.vehicle, UNLIMITED, 20.0, GRID,
+                             outputs, gain=getattr(system, "K", None),
+                             **{k: v for k, v in options.items() if k in ("coherence", "front_rear")}).rms()
+    covariance = covariance_rms(system, SPECTRUM, 20.0, outputs, **options)
+    for name in outputs:
+        assert covariance.of(name) == pytest.approx(spectral[name], rel=rel), name
+    return covariance
+
+
+def test_quarter_car_covariance_rms_equals_the_spectral_rms():
+    _compare(Vehicle("quarter2"), ["z_s_ddot", "suspension_travel", "tyre_deflection"], QUADRATURE)
+
+
+def test_full8_with_coherence_and_delay_agrees_with_the_spectral_rms_within_the_fit_error():
+    car = Vehicle("full8")
+    res = _compare(car, FULL8_OUTPUTS, rel=coherence_filters()[2] / 2 + 5e-4 + QUADRATURE)
+    assert res.road.delay_order == 8 and res.road.fit_error < 3e-3
+
+
+@pytest.mark.parametrize("coherence", ["none", "identical"])
+def test_full8_with_exact_coherence_and_order_10_delay_equals_the_spectral_rms(coherence):
+    _compare(Vehicle("full8"), FULL8_OUTPUTS, 1e-5 + QUADRATURE, coherence=coherence, delay_order=10)
+
+
+def test_closed_loop_covariance_equals_the_closed_loop_spectral_rms():
+    loop = LqrLoop(Vehicle("quarter2"), q_scale=1e2, r_scale=1e-4)
+    # An LQR on absolute states pulls the body towards the ground frame: only outputs with no static
+    # response to the road level are stationary. Of those, the accelerations' spectra decay fast enough
+    # at both ends for the truncated quadrature of the reference.
+    _compare(loop, ["z_s_ddot"], QUADRATURE)
+
+
+def test_road_model_cross_spectra_match_the_isotropic_road_within_the_fit_error():
+    """Rates: S_ṙ(f) = (2πf)² S_r(f); front/rear independent isolates the coherence fit."""
+    car = Vehicle("full8")
+    positions = car.road_input_positions()
+    model = road_rate_model(SPECTRUM, positions, 20.0, front_rear="independent")
+    f = np.geomspace(0.05, 80.0, 60)
+    s = 2j * math.pi * f
+    H = np.array([model.C @ np.linalg.solve(si * np.eye(model.A.shape[0]) - model.A, model.B) + model.D for si in s])
+    S = np.einsum("fij,fkj->fik", H, H.conj())
+    ref = road.cross_spectral_matrix(UNLIMITED, positions, 20.0, f, front_rear="independent") * \
+        (2 * math.pi * f[:, None, None]) ** 2
+    track = ref[:, 0, 0].real
+    assert np.abs(S - ref).max(axis=(1, 2)).max() <= model.fit_error * track.max()
+    np.testing.assert_array_less(np.abs(S - ref).max(axis=(1, 2)), model.fit_error * track * (1 + 1e-9))
+
+
+def test_general_waviness_rate_filter_matches_the_iso_psd_within_its_stated_error():
+    spectrum = road.RoadSpectrum(SPECTRUM.gd0, waviness=2.5)
+    model = road_rate_model(spectrum, [[0.0, 0.0]], 15.0)
+    n1, n2 = spectrum.band
+    f = np.geomspace(n1 * 15.0, n2 * 15.0, 300)
+    H = np.array([model.C @ np.linalg.solve(2j * math.pi * fi * np.eye(model.A.shape[0]) - model.A, model.B)
+                  + model.D for fi in f])[:, 0, 0]
+    target = (2 * math.pi * f) ** 2 * spectrum.temporal_psd_hz(f, 15.0)
+    assert 0 < model.fit_error < 0.01
+    assert np.abs(np.abs(H) ** 2 / target - 1).max() <= model.fit_error * (1 + 1e-9)
+
+
+def test_outputs_without_a_stationary_variance_are_refused_with_the_reason():
+    car = Vehicle("full8")
+    with pytest.raises(InputError, match="y5 respond statically"):
+        covariance_rms(car, SPECTRUM, 20.0, ["y8_ddot", "y5"])
+    with pytest.raises(InputError, match="tyre1_load feel the road rate directly.*rate_cutoff"):
+        covariance_rms(car, SPECTRUM, 20.0, "tyre1_load")
+    limited = covariance_rms(car, SPECTRUM, 20.0, "tyre1_load", rate_cutoff=60.0)
+    assert np.isfinite(limited.of("tyre1_load")) and limited.of("tyre1_load") > 0
+
+
+def test_result_object_accessors_and_frame():
+    res = covariance_rms(Vehicle("quarter2"), SPECTRUM, 20.0, "z_s_ddot")
+    assert res.outputs == ("z_s_ddot",) and res.units == ("m/s^2",)
+    assert res.rms() == {"z_s_ddot": res.of("z_s_ddot")}
+    frame = res.to_pandas()
+    assert frame.loc["z_s_ddot", "rms"] == res.of("z_s_ddot") and frame.loc["z_s_ddot", "unit"] == "m/s^2"
