@@ -1,0 +1,339 @@
+"""Time simulation of a road-driven system: exact discretisation, many realisations, saturation.
+
+The system is taken in its road-displacement form: with E = G_ṙ (the rate
+columns of G), ξ = z − E r obeys ξ̇ = A ξ + (A E + G_r) r, and
+y = C ξ + (C E + D_r) r + D_ṙ ṙ, so only the road displacement r enters the
+state equation and an ideal hold of r needs no impulses.
+
+Holds (as ``scipy.signal.lsim``'s ``interp``):
+
+- ``"foh"`` (default): r is piecewise linear between samples; ṙ on
+  [t_k, t_k+1) is the slope of that piece (reported right-continuous).
+- ``"zoh"``: r is constant on [t_k, t_k+1); ṙ is zero except for Dirac
+  impulses at the jumps, which outputs that feel ṙ directly would carry and
+  which are not reported (their regular part is).
+
+Over each step the state moves by one matrix exponential of the augmented
+[A, G_ξ, ·] (the lsim construction), exactly for that input. Without
+saturation the recursion ξ_{k+1} = Φ ξ_k + Γ_0 r_k + Γ_1 r_{k+1} is summed as
+a convolution with its kernel (from the eigenbasis of Φ) by zero-padded FFTs,
+every realisation at once (:func:`_linear_response`), falling back to a step
+loop when κ(V) > 10⁶. With a force limit (``loop_matrices().force_limit``) the
+control u = clip(−K z − K_w w, ±limit) is evaluated at every sample and held
+over the step (a controller sampled at the simulation rate): a loop over
+samples, vectorised over realisations.
+
+Random roads: the tracks are synthesised by :mod:`fullcar.road.synthesis`'s
+harmonic method on the FFT grid (``method="ifft"``), all realisations at once,
+and every wheel's samples are its track's exact values at X − d (d behind
+the front-most wheel: the delay d/v is a phase shift of each harmonic, not
+rounded to the grid); the hold then interpolates them like any input.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import linalg, signal
+
+from fullcar.errors import InputError
+from fullcar.road.iso8608 import RoadSpectrum
+from fullcar.validation import choice, finite_array, positive
+
+from .signals import output_list, road_input_names, road_system
+
+__all__ = ["HOLDS", "TimeResponse", "discretise", "simulate", "simulate_road", "road_realisations"]
+
+HOLDS = ("foh", "zoh")
+_CONDITION_LIMIT = 1e6
+
+
+@dataclass
+class TimeResponse:
+    """Time histories of outputs for R realisations.
+
+    Attributes
+    ----------
+    time : ndarray (N,)
+        s.
+    outputs : tuple of str (ny,)
+    units : tuple of str (ny,)
+    values : ndarray (R, N, ny)
+        Output histories, output units.
+    road : ndarray (R, N, r)
+        Road displacement under each road input, m.
+    road_inputs : tuple of str (r,)
+    forces : ndarray (R, N, m) or None
+        Actuator forces applied (after saturation), N; None for a passive system.
+    saturated : float
+        Fraction of force samples at the limit (0 without a limit).
+    hold : {"foh", "zoh"}
+    """
+
+    time: np.ndarray
+    outputs: tuple[str, ...]
+    units: tuple[str, ...]
+    values: np.ndarray
+    road: np.ndarray
+    road_inputs: tuple[str, ...]
+    forces: np.ndarray | None
+    saturated: float
+    hold: str
+
+    def of(self, name: str) -> np.ndarray:
+        """History of output ``name``: (R, N), its unit."""
+        if name not in self.outputs:
+            raise InputError(f"output: {name!r} is not one of {', '.join(self.outputs)}")
+        return self.values[:, :, self.outputs.index(name)]
+
+    def rms(self, skip: float = 0.0) -> dict[str, float]:
+        """RMS over time (after ``skip`` s) and all realisations, output units."""
+        keep = self.time >= self.time[0] + skip
+        return {n: float(np.sqrt(np.mean(self.values[:, keep, k] ** 2))) for k, n in enumerate(self.outputs)}
+
+    def to_pandas(self, realisation: int = 0):
+        """One realisation as a DataFrame indexed by time (s), columns "name [unit]"; needs pandas."""
+        import pandas as pd
+
+        columns = [f"{n} [{u}]" for n, u in zip(self.outputs, self.units)]
+        frame = pd.DataFrame(self.values[realisation], columns=columns, index=pd.Index(self.time, name="time [s]"))
+        for j, name in enumerate(self.road_inputs):
+            frame[f"{name} [m]"] = self.road[realisation, :, j]
+        return frame
+
+    def plot(self, outputs=None, realisation: int = 0, axes=None):
+        """One Axes per output against time for one realisation; returns the Axes."""
+        import matplotlib.pyplot as plt
+
+        names = [outputs] if isinstance(outputs, str) else list(outputs or self.outputs)
+        if axes is None:
+            axes = plt.subplots(len(names), 1, sharex=True, figsize=(8, 1.8 * len(names) + 0.6), squeeze=False)[1][:, 0]
+        for ax, name in zip(axes, names):
+            ax.plot(self.time, self.of(name)[realisation], lw=0.6)
+            ax.set_ylabel(f"{name}\n[{self.units[self.outputs.index(name)]}]", fontsize="small")
+        axes[-1].set_xlabel("time [s]")
+        return axes
+
+
+def discretise(A, B, dt: float, hold: str = "foh"):
+    """(Φ, Γ_0, Γ_1) with x_{k+1} = Φ x_k + Γ_0 u_k + Γ_1 u_{k+1}, exact for the hold (Γ_1 = 0 for ZOH)."""
+    n, m = B.shape
+    if hold == "zoh":
+        M = np.zeros((n + m, n + m))
+        M[:n, :n], M[:n, n:] = A * dt, B * dt
+        E = linalg.expm(M)
+        return E[:n, :n], E[:n, n:], np.zeros((n, m))
+    M = np.zeros((n + 2 * m, n + 2 * m))
+    M[:n, :n], M[:n, n:n + m], M[n:n + m, n + m:] = A * dt, B * dt, np.eye(m)
+    E = linalg.expm(M)
+    Phi, G1, G2 = E[:n, :n], E[:n, n:n + m], E[:n, n + m:]
+    return Phi, G1 - G2, G2
+
+
+def _linear_response(Phi, G0, G1, C, F, E, r, x0, chunk: int = 32):
+    """y_k = C ξ_k + F r_k for ξ_{k+1} = Φ ξ_k + G0 r_k + G1 r_{k+1}, ξ_0 = x0 − E r_0; r (R, N, nr) → (R, N, ny).
+
+    With ξ̃ = ξ − G1 r the recursion has one input matrix Γ̃ = Φ G1 + G0, so
+    y is the discrete convolution of r with the kernel h_0 = C G1 + F,
+    h_m = C Φ^(m−1) Γ̃ (m ≥ 1), plus the free response C Φ^k ξ̃_0; the kernel
+    comes from the eigenbasis of Φ (powers of its eigenvalues) and the
+    convolution from zero-padded FFTs, ``chunk`` realisations at a time. It
+    is the recursion's exact sum, evaluated without a loop over samples.
+    """
+    from scipy import fft
+
+    R, N, nr = r.shape
+    lam, V = np.linalg.eig(Phi)
+    if np.linalg.cond(V) > _CONDITION_LIMIT:
+        return _stepped_response(Phi, G0, G1, C, F, E, r, x0)
+    V_inv = np.linalg.inv(V)
+    # λ^m for m < N as (λ^(B j)) (λ^i), m = B j + i: two small exponentials and one product
+    # (complex ** and a full-size exp are both far slower).
+    B = int(math.isqrt(N)) + 1
+    log_lam = np.log(lam)[None, :]
+    powers = (np.exp(B * np.arange(B)[:, None] * log_lam)[:, None, :]
+              * np.exp(np.arange(B)[:, None] * log_lam)[None, :, :]).reshape(B * B, -1)[:N]  # (N, n)
+    CV = C @ V
+    kernel = np.empty((N, C.shape[0], nr))
+    kernel[0] = C @ G1 + F
+    kernel[1:] = np.einsum("mn,yn,nr->myr", powers[:-1], CV, V_inv @ (Phi @ G1 + G0), optimize=True).real
+    free_road = np.einsum("mn,yn,nr->myr", powers, CV, V_inv @ (E + G1), optimize=True).real
+    free_rest = np.einsum("mn,yn,n->my", powers, CV, V_inv @ x0, optimize=True).real
+    size = fft.next_fast_len(2 * N - 1, real=True)
+    # FFTs along the last, contiguous axis: (…, channel, time).
+    Hf = fft.rfft(np.ascontiguousarray(kernel.transpose(1, 2, 0)), size, axis=-1)  # (ny, nr, F)
+    y = np.empty((R, N, C.shape[0]))
+    for start in range(0, R, chunk):
+        part = np.ascontiguousarray(r[start:start + chunk].transpose(0, 2, 1))  # (q, nr, N)
+        Rf = fft.rfft(part, size, axis=-1)  # (q, nr, F)
+        Yf = Hf[None, :, 0] * Rf[:, None, 0]
+        for j in range(1, nr):
+            Yf += Hf[None, :, j] * Rf[:, None, j]
+        y[start:start + chunk] = fft.irfft(Yf, size, axis=-1)[:, :, :N].transpose(0, 2, 1)
+    y -= np.einsum("kyr,qr->qky", free_road, r[:, 0], optimize=True)
+    y += free_rest[None]
+    return y
+
+
+def _stepped_response(Phi, G0, G1, C, F, E, r, x0):
+    """The same recursion step by step (for ill-conditioned eigenvectors of Φ)."""
+    R, N, _ = r.shape
+    xi = np.empty((R, N, Phi.shape[0]))
+    xi[:, 0] = x0 - r[:, 0] @ E.T
+    forcing = r[:, :-1] @ G0.T + r[:, 1:] @ G1.T
+    for k in range(N - 1):
+        xi[:, k + 1] = xi[:, k] @ Phi.T + forcing[:, k]
+    return xi @ C.T + r @ F.T
+
+
+def _road_rate(r, dt, hold):
+    """ṙ sampled as the hold defines it (FOH: right-continuous slope; ZOH: 0)."""
+    if hold == "zoh":
+        return np.zeros_like(r)
+    rate = np.empty_like(r)
+    rate[:, :-1] = np.diff(r, axis=1) / dt
+    rate[:, -1] = rate[:, -2] if r.shape[1] > 1 else 0.0
+    return rate
+
+
+def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=None) -> TimeResponse:
+    """Response of ``system`` to sampled road displacements, from ``x0`` (default rest).
+
+    Parameters
+    ----------
+    system : Vehicle or ClosedLoop
+        A closed loop whose ``loop_matrices().force_limit`` is set is simulated
+        with the saturated control evaluated at every sample.
+    road : array_like (N, r) or (R, N, r)
+        Road displacement under each road input at t_k = k·dt, m; R realisations.
+    dt : float
+        Sample interval, s.
+    outputs : str or list of str
+    hold : {"foh", "zoh"}
+    x0 : array_like (nz,), optional
+        Initial state z(0) (the system's own states), SI units.
+    """
+    dt = positive("dt", dt, "s")
+    choice("hold", hold, HOLDS)
+    r = np.asarray(road, dtype=float)
+    if r.ndim == 2:
+        r = r[None]
+    if r.ndim != 3 or r.shape[1] < 2 or not np.isfinite(r).all():
+        raise InputError(f"road: expected finite samples (N, r) or (R, N, r) with N >= 2, got shape {np.shape(road)}")
+    names = output_list(outputs)
+    limited = _force_limit(system, names)
+    rm = road_system(system, names)
+    nr = rm.G.shape[1] // 2
+    if r.shape[2] != nr:
+        raise InputError(f"road: expected {nr} road inputs (columns), got {r.shape[2]}")
+    nz = rm.A.shape[0]
+    x0 = np.zeros(nz) if x0 is None else finite_array("x0", x0, ndim=1)
+    if x0.shape != (nz,):
+        raise InputError(f"x0: expected ({nz},), got {x0.shape}")
+    forces, saturated = None, 0.0
+    if limited is None:
+        A, G, C, D = rm.A, rm.G, rm.C, rm.D
+        E = G[:, nr:]
+        Phi, G0, G1 = discretise(A, A @ E + G[:, :nr], dt, hold)
+        # y = C ξ + (C E + D_r) r + D_ṙ ṙ: the states themselves are never formed.
+        y = _linear_response(Phi, G0, G1, C, C @ E + D[:, :nr], E, r, x0)
+        if np.any(D[:, nr:]):
+            y += _road_rate(r, dt, hold) @ D[:, nr:].T
+    else:
+        z, u, saturated, y = _simulate_saturated(limited, r, _road_rate(r, dt, hold), dt, hold, x0)
+        forces = u
+    units = tuple(rm.units)
+    return TimeResponse(np.arange(r.shape[1]) * dt, tuple(rm.outputs), units, y, r,
+                        road_input_names(system, nr), forces, saturated, hold)
+
+
+def _force_limit(system, names):
+    """The loop matrices when the system is a closed loop with a force limit, else None."""
+    if not hasattr(system, "loop_matrices"):
+        return None
+    lm = system.loop_matrices(names)
+    return lm if lm.force_limit is not None else None
+
+
+def _simulate_saturated(lm, r, rate, dt, hold, x0):
+    A, B, G, K, K_w = lm.A, lm.B, lm.G, lm.K, lm.K_w
+    nr = G.shape[1] // 2
+    E = G[:, nr:]
+    limit = np.broadcast_to(np.asarray(lm.force_limit, dtype=float), (B.shape[1],))
+    n, m = A.shape[0], B.shape[1]
+    Phi, G0, G1 = discretise(A, A @ E + G[:, :nr], dt, hold)
+    _, Bu, _ = discretise(A, B, dt, "zoh")
+    R, N, _ = r.shape
+    w = np.concatenate([r, rate], axis=2)
+    road_forcing = r[:, :-1] @ G0.T + r[:, 1:] @ G1.T
+    xi = np.empty((R, N, n))
+    u = np.empty((R, N, m))
+    xi[:, 0] = x0 - r[:, 0] @ E.T
+    hits = 0
+    for k in range(N):
+        z = xi[:, k] + r[:, k] @ E.T
+        raw = -(z @ K.T) - w[:, k] @ K_w.T
+        u[:, k] = np.clip(raw, -limit, limit)
+        hits += int(np.count_nonzero(np.abs(raw) >= limit))
+        if k + 1 < N:
+            xi[:, k + 1] = xi[:, k] @ Phi.T + u[:, k] @ Bu.T + road_forcing[:, k]
+    z = xi + r @ E.T
+    y = z @ lm.C.T + u @ lm.D_u.T + w @ lm.D_w.T
+    return z, u, hits / u.size, y
+
+
+def road_realisations(spectrum: RoadSpectrum, positions, speed: float, duration: float, dt: float,
+                      realisations: int = 1, coherence: str = "isotropic", seed: int | None = None) -> np.ndarray:
+    """R random roads under every wheel, (R, N, r) in m, sampled every ``dt`` s for ``duration`` s.
+
+    The same construction as :func:`fullcar.road.wheel_inputs` (``method="ifft"``,
+    profile length v·duration, spacing v·dt), with R independent sets of phases
+    drawn at once from ``numpy.random.default_rng(seed)``.
+    """
+    from fullcar.road.synthesis import COHERENCE_MODELS, _coherency, _factor
+
+    v = positive("speed", speed, "m/s")
+    duration, dt = positive("duration", duration, "s"), positive("dt", dt, "s")
+    choice("coherence", coherence, COHERENCE_MODELS)
+    if isinstance(realisations, bool) or not isinstance(realisations, int) or realisations < 1:
+        raise InputError(f"realisations: must be a positive integer, got {realisations!r}")
+    positions = np.asarray(positions, dtype=float)
+    dx = v * dt
+    n1, n2 = spectrum.band
+    if dx >= 1.0 / (2.0 * n2):
+        raise InputError(f"dt: the road band reaches {n2} cycles/m, so dt must be < 1/(2·n2·v) = "
+                         f"{1 / (2 * n2 * v):.4g} s at {v} m/s, got {dt}")
+    count = int(round(duration / dt))
+    k = np.arange(1, count // 2)
+    n = k / (count * dx)
+    keep = (n >= n1) & (n <= n2)
+    n, k = n[keep], k[keep]
+    if n.size == 0:
+        raise InputError(f"duration: {duration} s at {v} m/s is too short to hold any harmonic of the band")
+    lateral, track_of = np.unique(np.round(positions[:, 1], 9), return_inverse=True)
+    amplitude = np.sqrt(2.0 * spectrum.spatial_psd(n) / (count * dx))
+    factor = _factor(_coherency(lateral, n, coherence, spectrum.waviness))  # (K, T, T)
+    rng = np.random.default_rng(seed)
+    phasors = np.exp(1j * rng.uniform(0.0, 2.0 * math.pi, size=(realisations, n.size, lateral.size)))
+    tracks = amplitude[None, :, None] * np.einsum("kij,rkj->rki", factor, phasors)  # (R, K, T)
+    behind = positions[:, 0].max() - positions[:, 0]
+    spectrum_bins = np.zeros((realisations, positions.shape[0], count // 2 + 1), dtype=complex)
+    for i in range(positions.shape[0]):
+        spectrum_bins[:, i, k] = tracks[:, :, track_of[i]] * np.exp(-2j * math.pi * n * behind[i]) * count / 2
+    return np.swapaxes(np.fft.irfft(spectrum_bins, n=count, axis=2), 1, 2)
+
+
+def simulate_road(system, spectrum: RoadSpectrum, speed: float, duration: float, outputs="all", *,
+                  fs: float = 1000.0, realisations: int = 1, coherence: str = "isotropic",
+                  seed: int | None = None, hold: str = "foh") -> TimeResponse:
+    """Random-road time responses of ``system``: R realisations of ``duration`` s sampled at ``fs`` Hz.
+
+    Roads from :func:`road_realisations` under ``system.road_input_positions()``;
+    simulation by :func:`simulate` from rest (the first samples carry the start-up transient).
+    """
+    fs = positive("fs", fs, "Hz")
+    road = road_realisations(spectrum, system.road_input_positions(), speed, duration, 1.0 / fs, realisations,
+                             coherence, seed)
+    return simulate(system, road, 1.0 / fs, outputs, hold=hold)
