@@ -9,12 +9,22 @@ changes the coefficients at its breakpoint: ξ stays continuous, the velocity
 states x jump by E·h (the tyre damper's impulse, physically), and outputs that
 feel ṙ directly (``D_road_rate`` ≠ 0) receive an impulse of weight
 D_road_rate·h, reported in ``impulses`` rather than smeared over a sample.
+
+Any system works: a generated model with parameters (the original call
+``road_event_response(module, params, event, t, gain=None)``), a
+:class:`~fullcar.vehicle.Vehicle` or a closed loop
+(``road_event_response(system, event, t, outputs="all")``); the
+road-displacement form of the latter two is ξ = z − E r with E = G_ṙ.
+The propagators are built once per distinct (interval, piece); the loop over
+samples is one matrix product each. Random roads: :mod:`fullcar.analysis.timesim`.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from types import ModuleType
+from typing import NamedTuple
 
 import numpy as np
 from scipy.linalg import expm
@@ -34,13 +44,14 @@ class EventResponse:
     ----------
     time : ndarray (N,)
         s.
-    states : ndarray (N, nx)
-        x = [q, q̇] in SI units, right-continuous at step times.
-    outputs : ndarray (N, ny)
-        The model's outputs (``output_names``), regular part.
+    states : ndarray (N, nz)
+        The system's states in SI units, right-continuous at step times.
+    values : ndarray (N, ny)
+        The outputs (``outputs``), regular part, in ``units``.
     road : ndarray (N, r)
         Road elevation under each wheel, m.
-    state_names, output_names : tuple of str
+    state_names, outputs : tuple of str
+    units : tuple of str (ny,)
     impulses : list of (float, str, float)
         (time s, output name, impulse weight in output-unit·s) of each Dirac
         component an ideal step puts into an output.
@@ -48,31 +59,41 @@ class EventResponse:
 
     time: np.ndarray
     states: np.ndarray
-    outputs: np.ndarray
+    values: np.ndarray
     road: np.ndarray
     state_names: tuple[str, ...]
-    output_names: tuple[str, ...]
+    outputs: tuple[str, ...]
+    units: tuple[str, ...] = ()
     impulses: list = field(default_factory=list)
 
-    def output(self, name: str) -> np.ndarray:
-        """The time history of output ``name``."""
-        if name not in self.output_names:
-            raise InputError(f"output: {name!r} is not one of {', '.join(self.output_names)}")
-        return self.outputs[:, self.output_names.index(name)]
+    @property
+    def output_names(self) -> tuple[str, ...]:
+        """Alias of ``outputs`` (the names), kept for older code."""
+        return self.outputs
+
+    def of(self, name: str) -> np.ndarray:
+        """The time history of output ``name`` (N,)."""
+        if name not in self.outputs:
+            raise InputError(f"output: {name!r} is not one of {', '.join(self.outputs)}")
+        return self.values[:, self.outputs.index(name)]
+
+    output = of
 
     def to_pandas(self):
-        """A pandas DataFrame of the outputs indexed by time (s); needs pandas."""
+        """A pandas DataFrame of the outputs indexed by time (s), columns "name [unit]"; needs pandas."""
         import pandas as pd
 
-        return pd.DataFrame(self.outputs, columns=list(self.output_names), index=pd.Index(self.time, name="time [s]"))
+        units = self.units or ("",) * len(self.outputs)
+        return pd.DataFrame(self.values, columns=[f"{n} [{u}]" for n, u in zip(self.outputs, units)],
+                            index=pd.Index(self.time, name="time [s]"))
 
     def plot(self, outputs=None, ax=None):
         """Plot the named outputs (default: all) against time; returns the Axes."""
         import matplotlib.pyplot as plt
 
         ax = ax or plt.subplots(figsize=(8, 3))[1]
-        for name in outputs or self.output_names:
-            ax.plot(self.time, self.output(name), label=name)
+        for name in [outputs] if isinstance(outputs, str) else (outputs or self.outputs):
+            ax.plot(self.time, self.of(name), label=name)
         ax.set_xlabel("time [s]")
         ax.legend(fontsize="small")
         return ax
@@ -107,68 +128,114 @@ def _coefficients(event: RoadEvent, t_mid: float, omega: float) -> np.ndarray:
     return out
 
 
-def road_event_response(module, params, event: RoadEvent, t, gain=None) -> EventResponse:
-    """Exact response of a generated model to a road event, from rest.
+class _Realisation(NamedTuple):
+    """ξ̇ = A ξ + G r, z = ξ + E r, y = C ξ + D r + D_rate ṙ."""
+
+    A: np.ndarray
+    G: np.ndarray
+    E: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    D_rate: np.ndarray
+    states: tuple
+    outputs: tuple
+    units: tuple
+
+
+def _from_module(module, params, gain) -> _Realisation:
+    rd = module.road_displacement_realisation(params)
+    nx = rd.A.shape[0]
+    A, G, C, D_road = rd.A, rd.G, rd.C, rd.D_road
+    if gain is not None:
+        K = check_matrix("gain", gain, (rd.B.shape[1], nx))
+        A = A - rd.B @ K
+        G = G - rd.B @ K @ rd.E
+        C = C - rd.D @ K
+        D_road = D_road - rd.D @ K @ rd.E
+    names = tuple(module.OUTPUTS)
+    return _Realisation(A, G, rd.E, C, D_road, rd.D_road_rate, tuple(module.STATES), names,
+                        tuple(module.UNITS.get(n, "") for n in names))
+
+
+def _from_system(system, outputs) -> _Realisation:
+    from fullcar.analysis.signals import road_system
+
+    rm = road_system(system, outputs)
+    nr = rm.G.shape[1] // 2
+    E = rm.G[:, nr:]
+    return _Realisation(rm.A, rm.A @ E + rm.G[:, :nr], E, rm.C, rm.C @ E + rm.D[:, :nr], rm.D[:, nr:],
+                        tuple(rm.states), tuple(rm.outputs), tuple(rm.units))
+
+
+def road_event_response(system, *args, outputs="all", gain=None) -> EventResponse:
+    """Exact response to a road event, from rest.
+
+    Call as ``road_event_response(system, event, t, outputs="all")`` with a
+    Vehicle or a closed loop, or as ``road_event_response(module, params, event, t, gain=None)``
+    with a generated model (``gain`` (m, nx): u = −gain·x; default passive).
 
     Parameters
     ----------
-    module : module
-        A generated model (``fullcar.generated.<model>``).
-    params : mapping
-        Its parameters, SI units.
+    system : Vehicle, ClosedLoop or module
     event : RoadEvent
         From :func:`fullcar.road.step`, :func:`~fullcar.road.ramp` or
-        :func:`~fullcar.road.bump`, built for this model's road inputs.
+        :func:`~fullcar.road.bump`, built for this system's road inputs.
     t : array_like (N,)
-        Increasing sample times, s, t[0] ≥ 0; the car is at rest at t = 0.
-    gain : array_like (m, nx), optional
-        State feedback u = −gain·x (N/m, N·s/m); default passive (u = 0).
+        Increasing sample times, s, t[0] ≥ 0; the system is at rest at t = 0.
+    outputs : str or list of str
+        For a Vehicle or closed loop: the outputs to report.
     """
-    rd = module.road_displacement_realisation(params)
-    nx, nr = rd.A.shape[0], rd.G.shape[1]
+    if isinstance(system, ModuleType):
+        if len(args) != 3:
+            raise InputError("road_event_response(module, params, event, t): expected params, event and t")
+        params, event, t = args
+        model = _from_module(system, params, gain)
+    else:
+        if len(args) != 2:
+            raise InputError("road_event_response(system, event, t): expected event and t")
+        if gain is not None:
+            raise InputError("gain: pass a closed loop as the system instead of a gain matrix")
+        event, t = args
+        model = _from_system(system, outputs)
+    return _respond(model, event, t)
+
+
+def _respond(model: _Realisation, event: RoadEvent, t) -> EventResponse:
+    nx, nr = model.A.shape[0], model.G.shape[1]
     if event.arrival.size != nr:
         raise InputError(f"event: built for {event.arrival.size} road inputs, the model has {nr}")
     t = finite_array("t", t, ndim=1)
     if t.size == 0 or t[0] < 0 or np.any(np.diff(t) <= 0):
         raise InputError("t: must be a non-empty, strictly increasing array of times >= 0 s")
-    A, G, C, D_road, E = rd.A, rd.G, rd.C, rd.D_road, rd.E
-    if gain is not None:
-        K = check_matrix("gain", gain, (rd.B.shape[1], nx))
-        A = A - rd.B @ K
-        G = G - rd.B @ K @ E
-        C = C - rd.D @ K
-        D_road = D_road - rd.D @ K @ E
     omega = _frequency(event)
     exo = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, -omega], [0.0, omega, 0.0]])
     breaks = _breakpoints(event)
     grid = np.unique(np.concatenate([[0.0], t, breaks[breaks < t[-1]]]))
-    xi = np.zeros(nx)
-    sampled = {0.0: xi} if t[0] == 0.0 else {}
-    propagators: dict[tuple[float, int], np.ndarray] = {}
+    steps = np.diff(grid)
     piece_of = np.searchsorted(breaks, grid[:-1], side="right")  # intervals [grid_k, grid_k+1) by piece
-    coefficient_cache: dict[int, np.ndarray] = {}
-    for k in range(grid.size - 1):
-        t0, dt, piece = grid[k], grid[k + 1] - grid[k], int(piece_of[k])
-        if piece not in coefficient_cache:
-            coefficient_cache[piece] = _coefficients(event, t0 + 0.5 * dt, omega)
-        P = coefficient_cache[piece]
-        key = (round(dt, 15), piece)
-        if key not in propagators:
-            augmented = np.zeros((nx + 3, nx + 3))
-            augmented[:nx, :nx], augmented[:nx, nx:], augmented[nx:, nx:] = A, G @ P, exo
-            propagators[key] = expm(augmented * dt)
-        phi = propagators[key]
-        e0 = np.array([1.0, math.cos(omega * t0), math.sin(omega * t0)])
-        xi = phi[:nx, :nx] @ xi + phi[:nx, nx:] @ e0
-        sampled[grid[k + 1]] = xi
-    xis = np.array([sampled[float(x)] for x in t])
+    # One propagator per distinct (step, piece); steps equal to 1e-15 s share one.
+    keys = np.column_stack([np.round(steps, 15), piece_of])
+    unique, which = np.unique(keys, axis=0, return_inverse=True)
+    which = which.ravel()
+    propagators = np.empty((unique.shape[0], nx + 3, nx + 3))
+    for j, (dt, piece) in enumerate(unique):
+        k = int(np.flatnonzero(which == j)[0])
+        P = _coefficients(event, grid[k] + 0.5 * steps[k], omega)
+        augmented = np.zeros((nx + 3, nx + 3))
+        augmented[:nx, :nx], augmented[:nx, nx:], augmented[nx:, nx:] = model.A, model.G @ P, exo
+        propagators[j] = expm(augmented * steps[k])
+    # The state [ξ, e] with e = [1, cos Ωt, sin Ωt] is continuous across pieces: one product per interval.
+    state = np.zeros((grid.size, nx + 3))
+    state[0, nx:] = (1.0, 1.0, 0.0)
+    for k, j in enumerate(which):
+        state[k + 1] = propagators[j] @ state[k]
+    xis = state[np.searchsorted(grid, t), :nx]
     r = event.displacement(t)
     rate = event.rate(t)
-    states = xis + r @ E.T
-    outputs = xis @ C.T + r @ D_road.T + rate @ rd.D_road_rate.T
-    names = tuple(module.OUTPUTS)
+    states = xis + r @ model.E.T
+    values = xis @ model.C.T + r @ model.D.T + rate @ model.D_rate.T
     impulses = []
     for when, column, height in event.jumps():
-        for row in np.flatnonzero(rd.D_road_rate[:, column]):
-            impulses.append((when, names[row], float(rd.D_road_rate[row, column] * height)))
-    return EventResponse(t, states, outputs, r, tuple(module.STATES), names, impulses)
+        for row in np.flatnonzero(model.D_rate[:, column]):
+            impulses.append((when, model.outputs[row], float(model.D_rate[row, column] * height)))
+    return EventResponse(t, states, values, r, model.states, model.outputs, model.units, impulses)
