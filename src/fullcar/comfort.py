@@ -10,20 +10,38 @@ parameters) for ISO 2631-1/-4:
     W(s)   = K · H_h(s) H_l(s) H_t(s) H_s(s).
 
 Wk (vertical, seat surface) and Wd (horizontal) weight translations in
-m/s²; We weights rotations in rad/s². The weighted RMS of an output whose PSD
-is S(f) is a_w = (∫ |W(i2πf)|² S(f) df)^½.
+m/s²; We weights rotations in rad/s²; Wf is the motion-sickness weighting
+(vertical, 0.1–0.5 Hz). The weighted RMS of an output whose PSD is S(f) is
+a_w = (∫ |W(i2πf)|² S(f) df)^½.
+
+In the time domain (ISO 2631-1 §6), :func:`weight_signal` applies a
+weighting as a frequency-domain filter: the signal's DFT times W(i2πf) at
+every bin, inverse DFT. That is the analogue weighting exactly at every bin
+frequency, at any sampling rate below which the signal is band-limited (no
+bilinear warping to correct): for a periodic record (``padding="periodic"``)
+it is the steady-state response; otherwise the record is zero-padded to
+twice its length, so that it starts from rest and the filter's tail does
+not wrap around. On the weighted signal: the RMS, the running RMS (linear
+integration, τ = 1 s, ISO 2631-1 eq. 2), MTVV (its maximum), VDV
+(∫a_w⁴dt)^¼ and the crest factor (:func:`vibration_metrics`); the point
+vibration total value a_v = (Σ k_j² a_wj²)^½ with the seat-surface
+multiplying factors of ISO 2631-1 §8.2 (:data:`SEAT_SURFACE`).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from fullcar.validation import choice, finite_array, non_negative
+from fullcar.errors import InputError
+from fullcar.validation import choice, finite_array, non_negative, positive
 
-__all__ = ["WEIGHTINGS", "Weighting", "weighting_response", "weighted_rms", "comfort_reactions"]
+__all__ = ["WEIGHTINGS", "SEAT_SURFACE", "SEAT_SURFACE_HEALTH", "Weighting", "weighting_response", "weighted_rms",
+           "comfort_reactions", "weight_signal", "running_rms", "VibrationMetrics", "vibration_metrics",
+           "point_vibration_total_value"]
 
 _INF = math.inf
 
@@ -52,7 +70,18 @@ WEIGHTINGS: dict[str, Weighting] = {
     "We": Weighting(0.4, 100.0, 1.0, 1.0, 0.63, _INF, 1.0, _INF, 1.0),
     "Wj": Weighting(0.4, 100.0, _INF, _INF, 1.0, 3.75, 0.91, 5.32, 0.91),
     "Wk": Weighting(0.4, 100.0, 12.5, 12.5, 0.63, 2.37, 0.91, 3.35, 0.91),
+    "Wf": Weighting(0.08, 0.63, _INF, 0.25, 0.86, 0.0625, 0.80, 0.1, 0.80),
 }
+
+#: ISO 2631-1 §8.2 (comfort, seated, seat surface): axis → (weighting, multiplying factor k).
+#: Translations in m/s²; the rotational factors are in m/rad (their products are m/s²).
+SEAT_SURFACE: dict[str, tuple[str, float]] = {
+    "x": ("Wd", 1.0), "y": ("Wd", 1.0), "z": ("Wk", 1.0),
+    "rx": ("We", 0.63), "ry": ("We", 0.4), "rz": ("We", 0.2),
+}
+#: ISO 2631-1 §7.2 (health, seated): the horizontal axes count 1.4 times.
+SEAT_SURFACE_HEALTH: dict[str, tuple[str, float]] = {"x": ("Wd", 1.4), "y": ("Wd", 1.4), "z": ("Wk", 1.0)}
+PADDINGS = ("rest", "periodic")
 
 
 def _quadratic(s: np.ndarray, f: float, q: float) -> np.ndarray:
@@ -102,3 +131,114 @@ def comfort_reactions(a_w: float) -> list[str]:
     """The ISO 2631-1 comfort reactions whose band holds ``a_w`` (m/s²)."""
     a_w = non_negative("a_w", a_w, "m/s^2")
     return [label for low, high, label in _REACTIONS if low <= a_w < high or (low <= a_w and math.isinf(high))]
+
+
+def weight_signal(signal, fs: float, name: str, padding: str = "rest") -> np.ndarray:
+    """The weighted signal: ``signal`` (…, N) sampled at ``fs`` (Hz) through weighting ``name``.
+
+    ``padding``: "rest" (zero-padded to 2N: the record starts from rest) or
+    "periodic" (the record is one period of a periodic signal). The last
+    axis is time; units as the input (m/s² or rad/s²).
+    """
+    x = finite_array("signal", signal)
+    fs = positive("fs", fs, "Hz")
+    choice("padding", padding, PADDINGS)
+    if x.ndim == 0 or x.shape[-1] < 2:
+        raise InputError(f"signal: expected at least 2 samples along the last axis, got shape {x.shape}")
+    n = x.shape[-1]
+    size = n if padding == "periodic" else 2 * n
+    f = np.fft.rfftfreq(size, 1.0 / fs)
+    W = weighting_response(name, f)
+    W[0] = 0.0 if not np.isfinite(W[0]) else W[0]  # the high-pass blocks DC
+    if size % 2 == 0:
+        W[-1] = W[-1].real  # the Nyquist bin of a real signal is real
+    return np.fft.irfft(np.fft.rfft(x, size, axis=-1) * W, size, axis=-1)[..., :n]
+
+
+def running_rms(weighted, fs: float, tau: float = 1.0) -> np.ndarray:
+    """Running RMS (linear integration over the last ``tau`` s, ISO 2631-1 eq. 2), same shape as ``weighted``.
+
+    The first values average over the samples so far (fewer than τ·fs).
+    """
+    a = finite_array("weighted", weighted)
+    fs, tau = positive("fs", fs, "Hz"), positive("tau", tau, "s")
+    window = max(1, int(round(tau * fs)))
+    csum = np.cumsum(np.concatenate([np.zeros(a.shape[:-1] + (1,)), a**2], axis=-1), axis=-1)
+    k = np.arange(1, a.shape[-1] + 1)
+    lag = np.maximum(k - window, 0)
+    return np.sqrt(np.clip((csum[..., k] - csum[..., lag]) / (k - lag), 0.0, None))
+
+
+@dataclass(frozen=True)
+class VibrationMetrics:
+    """ISO 2631-1 metrics of one weighted signal.
+
+    Attributes
+    ----------
+    weighting : str or None
+    rms : float
+        a_w, signal unit (m/s² or rad/s²).
+    mtvv : float
+        Maximum transient vibration value (largest running RMS, τ = 1 s), signal unit.
+    vdv : float
+        Vibration dose value (∫a_w⁴dt)^¼, unit·s^¼ (m/s^1.75 for accelerations).
+    crest_factor : float
+        max|a_w| / a_w, dimensionless.
+    mtvv_ratio : float
+        MTVV / a_w (ISO 2631-1 §6.3.3: the basic method suffices below 1.5).
+    vdv_ratio : float
+        VDV / (a_w T^¼) (§6.3.3: below 1.75).
+    duration : float
+        s.
+    """
+
+    weighting: str | None
+    rms: float
+    mtvv: float
+    vdv: float
+    crest_factor: float
+    mtvv_ratio: float
+    vdv_ratio: float
+    duration: float
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def vibration_metrics(signal, fs: float, weighting: str | None = "Wk", tau: float = 1.0,
+                      padding: str = "rest") -> VibrationMetrics:
+    """Weighted RMS, MTVV, VDV and crest factor of ``signal`` (N,) sampled at ``fs`` Hz.
+
+    ``weighting`` None: the metrics of the signal as given (already weighted).
+    """
+    x = finite_array("signal", signal, ndim=1)
+    fs = positive("fs", fs, "Hz")
+    a = x if weighting is None else weight_signal(x, fs, weighting, padding)
+    rms = float(np.sqrt(np.mean(a**2)))
+    duration = a.size / fs
+    window = max(1, int(round(tau * fs)))
+    running = running_rms(a, fs, tau)
+    # MTVV over full windows only (t0 ≥ τ), unless the record is shorter than τ.
+    mtvv = float(running[window - 1:].max() if a.size >= window else running.max())
+    vdv = float(np.sum(a**4) / fs) ** 0.25
+    peak = float(np.abs(a).max())
+    ratio = (lambda value, ref: value / ref if ref > 0 else math.nan)
+    return VibrationMetrics(weighting, rms, mtvv, vdv, ratio(peak, rms), ratio(mtvv, rms),
+                            ratio(vdv, rms * duration**0.25), duration)
+
+
+def point_vibration_total_value(weighted_rms_values: Mapping[str, float],
+                                factors: Mapping[str, tuple[str, float]] = SEAT_SURFACE) -> float:
+    """a_v = (Σ k_j² a_wj²)^½ over the axes given (ISO 2631-1 eq. 11), m/s².
+
+    ``weighted_rms_values``: axis ("x", "y", "z", "rx", "ry", "rz") → weighted RMS of that axis
+    (m/s² or rad/s²); ``factors``: axis → (weighting, k), default the seat surface for comfort.
+    """
+    unknown = [axis for axis in weighted_rms_values if axis not in factors]
+    if unknown:
+        raise InputError(f"axes: {', '.join(map(str, unknown))} have no multiplying factor; allowed: "
+                         f"{', '.join(factors)}")
+    total = 0.0
+    for axis, value in weighted_rms_values.items():
+        total += (factors[axis][1] * non_negative(f"a_w[{axis}]", value)) ** 2
+    return math.sqrt(total)
