@@ -189,7 +189,7 @@ def rise_events():
 
 @pytest.mark.parametrize("event_name", ["1 m rise", "5 cm step"])
 def test_road_relative_law_has_no_steady_state_offset_and_the_absolute_law_has(event_name, rise_events):
-    from fullcar.design.evaluate import event_response
+    from fullcar.simulate import road_event_response
 
     event, _ = rise_events[event_name]
     final_road = event.displacement(np.array([100.0]))[0]
@@ -201,7 +201,7 @@ def test_road_relative_law_has_no_steady_state_offset_and_the_absolute_law_has(e
         relative, absolute = c.close(EIGHT), c.close(EIGHT, law="absolute")
         exact = final_values(relative, travel + forces, final_road)
         assert np.abs(exact[:4]).max() < 1e-6 and np.abs(exact[4:]).max() < 1e-3
-        end = event_response(relative, event, t, travel + forces).outputs[-1]
+        end = road_event_response(relative, event, t, outputs=travel + forces).values[-1]
         assert np.abs(end[:4]).max() < 1e-6 and np.abs(end[4:]).max() < 1e-3
         offset = final_values(absolute, travel + forces, final_road)
         assert np.abs(offset[:4]).max() > 1e-3 and np.abs(offset[4:]).max() > 10.0

@@ -42,11 +42,11 @@ import numpy as np
 
 from fullcar.comfort import comfort_reactions, weighted_rms
 from fullcar.design import Controller, design, scheme_names
-from fullcar.design.evaluate import ComparisonTable, evaluate, event_response
+from fullcar.design.evaluate import ComparisonTable, evaluate
 from fullcar.errors import InputError
 from fullcar.response import SpectralResponse, road_response
 from fullcar.road import RoadSpectrum, class_gd0, step
-from fullcar.simulate import EventResponse
+from fullcar.simulate import EventResponse, road_event_response
 from fullcar.validation import choice, positive
 from fullcar.vehicle import Vehicle
 
@@ -208,8 +208,8 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
     active_psd = {name: road_response(loop, spectrum, setup.speed, f, list(REPORTED)) for name, loop in loops.items()}
     t = np.arange(0.0, setup.step_duration + setup.step_dt / 2, setup.step_dt)
     event = step(setup.step_height, car.road_input_positions(), setup.speed, start=0.1, side=setup.step_side)
-    passive_step = event_response(car, event, t, list(car.outputs))
-    active_step = {name: event_response(loop, event, t, list(car.outputs)) for name, loop in loops.items()}
+    passive_step = road_event_response(car, event, t, outputs=list(car.outputs))
+    active_step = {name: road_event_response(loop, event, t, outputs=list(car.outputs)) for name, loop in loops.items()}
     laws = {"passive": car}
     for label, variant, coherence in LAW_VARIANTS:
         controller = design(design_model, setup.scheme, variant=variant, coherence=coherence, speed=setup.speed,

@@ -26,13 +26,12 @@ from pathlib import Path
 
 import numpy as np
 from scipy import special
-from scipy.linalg import expm
 
 from fullcar.comfort import weighting_response
 from fullcar.road import RoadSpectrum, bump, cross_spectral_matrix, step
 from fullcar.validation import positive
 
-__all__ = ["ComparisonTable", "evaluate", "event_response", "final_values", "margins", "wheel_hop_damping", "structure", "static_tyre_loads",
+__all__ = ["ComparisonTable", "evaluate", "final_values", "margins", "wheel_hop_damping", "structure", "static_tyre_loads",
            "STANDARD_GRAVITY"]
 
 STANDARD_GRAVITY = 9.80665  # m/s²
@@ -125,84 +124,34 @@ def _psd(system, names, spectrum: RoadSpectrum, speed: float, f: np.ndarray, coh
     return np.clip(np.einsum("fyi,fij,fyj->fy", H, S, np.conj(H)).real, 0.0, None)
 
 
-def _propagate(A, G, C, D, event, t) -> tuple[np.ndarray, np.ndarray]:
-    """(z, y) of ż = A z + G w, y = C z + D w under a road event, exactly, from rest.
+class _SignalSystem:
+    """The evaluation signals of a system, offered as the road-driven system every analysis takes."""
 
-    Realised as ξ = z − G_v r: ξ̇ = A ξ + (A G_v + G_r) r, so that an ideal step
-    moves no state impulsively; y is the regular part (Dirac components of ṙ
-    at an ideal step are left out).
-    """
-    from fullcar.simulate import _breakpoints, _coefficients, _frequency
+    def __init__(self, system):
+        self.system = system
+        self.signals = _signals(system)
+        self.road_inputs = getattr(system, "road_inputs", None)
 
-    nr = G.shape[1] // 2
-    Gr, Gv = G[:, :nr], G[:, nr:]
-    Gxi = A @ Gv + Gr
-    nz = A.shape[0]
-    omega = _frequency(event)
-    exo = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, -omega], [0.0, omega, 0.0]])
-    breaks = _breakpoints(event)
-    grid = np.unique(np.concatenate([[0.0], t, breaks[breaks < t[-1]]]))
-    xi = np.zeros(nz)
-    sampled = {0.0: xi}
-    cache: dict = {}
-    piece_of = np.searchsorted(breaks, grid[:-1], side="right")
-    for kk in range(grid.size - 1):
-        t0, dt, piece = grid[kk], grid[kk + 1] - grid[kk], int(piece_of[kk])
-        key = (round(dt, 12), piece)
-        if key not in cache:
-            P = _coefficients(event, t0 + 0.5 * dt, omega)
-            aug = np.zeros((nz + 3, nz + 3))
-            aug[:nz, :nz], aug[:nz, nz:], aug[nz:, nz:] = A, Gxi @ P, exo
-            cache[key] = expm(aug * dt)
-        phi = cache[key]
-        xi = phi[:nz, :nz] @ xi + phi[:nz, nz:] @ np.array([1.0, math.cos(omega * t0), math.sin(omega * t0)])
-        sampled[float(grid[kk + 1])] = xi
-    xis = np.array([sampled[float(x)] for x in t])
-    r = event.displacement(t)
-    z = xis + r @ Gv.T
-    return z, z @ C.T + r @ D[:, :nr].T + event.rate(t) @ D[:, nr:].T
+    def road_matrices(self, outputs):
+        from fullcar.vehicle import RoadMatrices
+
+        rm = self.system.road_matrices("states")
+        names = list(self.signals) if isinstance(outputs, str) else list(outputs)
+        C = np.array([self.signals[n][0] for n in names])
+        D = np.array([self.signals[n][1] for n in names])
+        return RoadMatrices(rm.A, rm.G, C, D, rm.states, tuple(names), tuple(self.signals[n][2] for n in names))
+
+    def road_input_positions(self):
+        return self.system.road_input_positions()
+
+    def unit(self, name: str) -> str:
+        return self.signals[name][2]
 
 
 def _event_outputs(system, names, event, t) -> np.ndarray:
-    rm = system.road_matrices("states")
-    sig = _signals(system)
-    C = np.array([sig[n][0] for n in names])
-    D = np.array([sig[n][1] for n in names])
-    return _propagate(rm.A, rm.G, C, D, event, t)[1]
+    from fullcar.simulate import road_event_response
 
-
-def event_response(system, event, t, outputs="all"):
-    """Exact response of a Vehicle or ClosedLoop to a road event, from rest.
-
-    Parameters
-    ----------
-    system : Vehicle or ClosedLoop
-    event : RoadEvent
-        Built for the plant's road inputs (:func:`fullcar.road.step`, ...).
-    t : array_like (N,)
-        Increasing times from 0, s.
-    outputs : "all", "states" or list of str
-
-    Returns
-    -------
-    fullcar.simulate.EventResponse
-        ``states`` holds the whole loop state z; ``impulses`` the Dirac weights
-        an ideal step puts into outputs that feel ṙ directly.
-    """
-    from fullcar.simulate import EventResponse
-    from fullcar.validation import finite_array
-
-    t = finite_array("t", t, ndim=1)
-    if t.size == 0 or t[0] != 0 or np.any(np.diff(t) <= 0):
-        from fullcar.errors import InputError
-
-        raise InputError("t: must be strictly increasing times starting at 0 s")
-    rm = system.road_matrices(outputs)
-    z, y = _propagate(rm.A, rm.G, rm.C, rm.D, event, t)
-    nr = rm.G.shape[1] // 2
-    impulses = [(when, rm.outputs[row], float(rm.D[row, nr + column] * height))
-                for when, column, height in event.jumps() for row in np.flatnonzero(rm.D[:, nr + column])]
-    return EventResponse(t, z, y, event.displacement(t), rm.states, rm.outputs, impulses)
+    return road_event_response(_SignalSystem(system), event, t, outputs=list(names)).values
 
 
 def final_values(system, names, road) -> np.ndarray:
