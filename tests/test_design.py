@@ -308,3 +308,27 @@ def test_scheme_file_problems_are_listed_at_once(tmp_path):
     with pytest.raises(SchemeError) as info:
         load_scheme(path)
     assert len(info.value.problems) == 5
+
+
+def test_saturation_caps_the_force_and_a_high_limit_converges_to_the_linear_loop():
+    """Time simulation with saturation (fullcar.analysis.timesim) samples the control and holds it: with a limit
+    far above the command it converges to the exact linear loop at first order in the sample time; with a low
+    limit, |f| never exceeds it and the limit is hit."""
+    from dataclasses import replace
+
+    from fullcar.analysis.timesim import simulate_road
+    from fullcar.road import RoadSpectrum
+
+    road = RoadSpectrum.from_class("D")
+    high = design(SEVEN, replace(load_scheme("li-chen"), force_limit=1e9)).close(EIGHT)
+    free = design(SEVEN, "li-chen").close(EIGHT)
+    errors = []
+    for fs in (500.0, 1000.0):
+        a = simulate_road(high, road, 20.0, 2.0, outputs=["y8_ddot"], fs=fs, seed=3)
+        b = simulate_road(free, road, 20.0, 2.0, outputs=["y8_ddot"], fs=fs, seed=3).of("y8_ddot")
+        assert a.saturated == 0.0
+        errors.append(np.abs(a.of("y8_ddot") - b).max() / np.abs(b).max())
+    assert errors[0] < 0.03 and errors[1] == pytest.approx(errors[0] / 2, rel=0.1)
+    low = design(SEVEN, replace(load_scheme("li-chen"), force_limit=400.0)).close(EIGHT)
+    run = simulate_road(low, road, 20.0, 2.0, outputs=["u1_force"], fs=500.0, seed=3)
+    assert 0 < run.saturated < 1 and np.abs(run.forces).max() <= 400.0 + 1e-9

@@ -177,10 +177,11 @@ def _compare(args: argparse.Namespace) -> int:
     plant = _design_vehicle(args.plant, args.params, args.seat)
     design_model = _design_vehicle(args.design_model, args.params, args.seat)
     table = compare(args.schemes, plant, design_model, variants=args.variants, speed=args.speed,
-                    spectrum=RoadSpectrum.from_class(args.road_class), absolute=not args.no_absolute)
+                    spectrum=RoadSpectrum.from_class(args.road_class), absolute=not args.no_absolute,
+                    time_domain=args.time_domain)
     files = write_comparison(table, args.out)
     keys = [k for k in table.rows[0] if k.startswith(("seat a_w", "travel rms", "tyre load", "force rms",
-                                                       "step final travel", "sigma_min"))]
+                                                       "step final travel", "sigma_min", "time-domain saturated"))]
     width = max(len(r["case"]) for r in table.rows) + 2
     print(f"{'case':<{width}}" + "".join(f"{k:>32}" for k in keys))
     for row in table.rows:
@@ -282,6 +283,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--speed", type=float, default=20.0, help="m/s (default 20)")
     p.add_argument("--class", dest="road_class", default="C", help="ISO 8608 road class (default C)")
     p.add_argument("--no-absolute", action="store_true", help="leave out the paper's absolute-law contrast")
+    p.add_argument("--time-domain", type=float, default=0.0, metavar="SECONDS",
+                   help="also simulate this long a random road with saturating actuators (default 0: skip)")
     p.add_argument("-o", "--out", default="out/compare", help="folder for comparison.csv/.json and plots")
     p.set_defaults(run=_compare)
     return parser

@@ -23,7 +23,8 @@ __all__ = ["compare", "write_comparison"]
 
 
 def compare(schemes, plant, design_model, *, variants=VARIANTS, spectrum: RoadSpectrum | None = None,
-            speed: float = 20.0, absolute: bool = True, coherence: str = "filters") -> ComparisonTable:
+            speed: float = 20.0, absolute: bool = True, coherence: str = "filters",
+            time_domain: float = 0.0) -> ComparisonTable:
     """Evaluate passive and every scheme × variant on ``plant`` (see :func:`fullcar.design.evaluate.evaluate`).
 
     Parameters
@@ -42,6 +43,8 @@ def compare(schemes, plant, design_model, *, variants=VARIANTS, spectrum: RoadSp
         Also show the first scheme's gain under the paper's absolute law u = −Kx.
     coherence : {"filters", "correlated"}
         How coherence enters "preview+coherence".
+    time_domain : float
+        s of random road to simulate with saturating actuators (0: skip).
     """
     spectrum = spectrum or RoadSpectrum.from_class("C")
     systems = {"passive": plant}
@@ -55,7 +58,7 @@ def compare(schemes, plant, design_model, *, variants=VARIANTS, spectrum: RoadSp
     if absolute and first is not None:
         loop = first.close(plant, law="absolute")
         systems[loop.label] = loop
-    table = evaluate(systems, spectrum=spectrum, speed=speed)
+    table = evaluate(systems, spectrum=spectrum, speed=speed, time_domain=time_domain)
     table.setup.update({"design model": design_model.model, "variants": list(variants)})
     return table
 

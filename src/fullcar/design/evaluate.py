@@ -76,52 +76,54 @@ def static_tyre_loads(plant, gravity: float = STANDARD_GRAVITY) -> np.ndarray:
     return np.array([-k[e] * W[e] @ q for e in tyres])
 
 
-def _signals(system) -> dict[str, tuple[np.ndarray, np.ndarray, str]]:
-    """name → (C, D, unit) of the evaluation signals over the system's road matrices (all states)."""
+def _parts(system):
+    """(A, B, G, K, K_w, force_limit) of ż = A z + B u + G w, u = −K z − K_w w; a passive car has no u."""
+    if hasattr(system, "loop_matrices"):
+        lm = system.loop_matrices("states")
+        return lm.A, lm.B, lm.G, lm.K, lm.K_w, lm.force_limit
+    A, _, G = system.state_space()
+    return A, np.zeros((A.shape[0], 0)), G, np.zeros((0, A.shape[0])), np.zeros((0, G.shape[1])), None
+
+
+def _signals(system) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, str]]:
+    """name → (C, D_u, D_w, unit): y = C z + D_u u + D_w w over the loop's parts (see :func:`_parts`)."""
     plant = getattr(system, "plant", system)
-    rm = system.road_matrices("states")
-    A, G = rm.A, rm.G
-    nz = A.shape[0]
+    A, B, G, K, K_w, _ = _parts(system)
+    nz, m = A.shape[0], B.shape[1]
     module = plant.module
     n = len(module.COORDINATES)
     nr = G.shape[1] // 2
     W, E, k, c = module.element_kinematics(plant.params)
     st = structure(plant)
+    none = np.zeros(m)
     out = {}
     for i in st.body + st.seats:
         name = module.COORDINATES[i]
-        out[f"{name}_ddot"] = (A[n + i].copy(), G[n + i].copy(), module.UNITS[name] + "/s^2")
+        out[f"{name}_ddot"] = (A[n + i].copy(), B[n + i].copy(), G[n + i].copy(), module.UNITS[name] + "/s^2")
     for e in st.suspensions:
         C = np.zeros(nz)
         C[:n] = W[e]
         D = np.zeros(2 * nr)
         D[:nr] = E[e]
-        out[f"{module.ELEMENTS[e]}_travel"] = (C, D, "m")
+        out[f"{module.ELEMENTS[e]}_travel"] = (C, none, D, "m")
     for e in st.tyres:
         C = np.zeros(nz)
         C[:n], C[n:2 * n] = -k[e] * W[e], -c[e] * W[e]
         D = np.zeros(2 * nr)
         D[:nr], D[nr:] = -k[e] * E[e], -c[e] * E[e]
-        out[f"{module.ELEMENTS[e]}_load"] = (C, D, "N")
-    if hasattr(system, "force_matrices"):
-        Cf, Df = system.force_matrices()
+        out[f"{module.ELEMENTS[e]}_load"] = (C, none, D, "N")
+    if m:
+        lag = system.controller.time_constant > 0
+        nx = len(plant.states)
         for j, u in enumerate(plant.inputs):
-            out[f"{u}_force"] = (Cf[j], Df[j], "N")
+            C, Du = np.zeros(nz), np.zeros(m)
+            if lag:
+                C[nx + j] = 1.0  # the actuator's force state
+            else:
+                Du[j] = 1.0
+            out[f"{u}_force"] = (C, Du, np.zeros(2 * nr), "N")
+            out[f"{u}_command"] = (-K[j], none, -K_w[j], "N")  # what saturates
     return out
-
-
-def _psd(system, names, spectrum: RoadSpectrum, speed: float, f: np.ndarray, coherence: str, front_rear: str):
-    rm = system.road_matrices("states")
-    sig = _signals(system)
-    C = np.array([sig[n][0] for n in names])
-    D = np.array([sig[n][1] for n in names])
-    nr = rm.G.shape[1] // 2
-    s = 2j * np.pi * f
-    X = np.linalg.solve(s[:, None, None] * np.eye(rm.A.shape[0]) - rm.A, np.broadcast_to(rm.G, (f.size,) + rm.G.shape))
-    Hw = np.einsum("yz,fzw->fyw", C.astype(complex), X) + D[None]
-    H = Hw[:, :, :nr] + s[:, None, None] * Hw[:, :, nr:]
-    S = cross_spectral_matrix(spectrum, system.road_input_positions(), speed, f, coherence, front_rear)
-    return np.clip(np.einsum("fyi,fij,fyj->fy", H, S, np.conj(H)).real, 0.0, None)
 
 
 class _SignalSystem:
@@ -131,21 +133,45 @@ class _SignalSystem:
         self.system = system
         self.signals = _signals(system)
         self.road_inputs = getattr(system, "road_inputs", None)
+        if hasattr(system, "loop_matrices"):
+            self.loop_matrices = self._loop_matrices
+
+    def _rows(self, outputs):
+        names = list(self.signals) if isinstance(outputs, str) else list(outputs)
+        return names, *(np.array([self.signals[n][k] for n in names]) for k in range(3))
 
     def road_matrices(self, outputs):
         from fullcar.vehicle import RoadMatrices
 
-        rm = self.system.road_matrices("states")
-        names = list(self.signals) if isinstance(outputs, str) else list(outputs)
-        C = np.array([self.signals[n][0] for n in names])
-        D = np.array([self.signals[n][1] for n in names])
-        return RoadMatrices(rm.A, rm.G, C, D, rm.states, tuple(names), tuple(self.signals[n][2] for n in names))
+        A, B, G, K, K_w, _ = _parts(self.system)
+        names, C, Du, Dw = self._rows(outputs)
+        states = tuple(getattr(self.system, "states", ()))
+        return RoadMatrices(A - B @ K, G - B @ K_w, C - Du @ K, Dw - Du @ K_w, states, tuple(names),
+                            tuple(self.signals[n][3] for n in names))
+
+    def _loop_matrices(self, outputs):
+        from .loop import LoopMatrices
+
+        A, B, G, K, K_w, limit = _parts(self.system)
+        names, C, Du, Dw = self._rows(outputs)
+        return LoopMatrices(A, B, G, K, K_w, C, Du, Dw, limit)
 
     def road_input_positions(self):
         return self.system.road_input_positions()
 
     def unit(self, name: str) -> str:
-        return self.signals[name][2]
+        return self.signals[name][3]
+
+
+def _psd(system, names, spectrum: RoadSpectrum, speed: float, f: np.ndarray, coherence: str, front_rear: str):
+    rm = _SignalSystem(system).road_matrices(names)
+    nr = rm.G.shape[1] // 2
+    s = 2j * np.pi * f
+    X = np.linalg.solve(s[:, None, None] * np.eye(rm.A.shape[0]) - rm.A, np.broadcast_to(rm.G, (f.size,) + rm.G.shape))
+    Hw = np.einsum("yz,fzw->fyw", rm.C.astype(complex), X) + rm.D[None]
+    H = Hw[:, :, :nr] + s[:, None, None] * Hw[:, :, nr:]
+    S = cross_spectral_matrix(spectrum, system.road_input_positions(), speed, f, coherence, front_rear)
+    return np.clip(np.einsum("fyi,fij,fyj->fy", H, S, np.conj(H)).real, 0.0, None)
 
 
 def _event_outputs(system, names, event, t) -> np.ndarray:
@@ -156,11 +182,11 @@ def _event_outputs(system, names, event, t) -> np.ndarray:
 
 def final_values(system, names, road) -> np.ndarray:
     """Exact steady state of the named signals on a road at constant heights ``road`` (m, per road input)."""
-    rm = system.road_matrices("states")
-    sig = _signals(system)
+    rm = _SignalSystem(system).road_matrices(list(names))
     nr = rm.G.shape[1] // 2
-    z = -np.linalg.solve(rm.A, rm.G[:, :nr] @ np.asarray(road, dtype=float))
-    return np.array([sig[n][0] @ z + sig[n][1][:nr] @ road for n in names])
+    road = np.asarray(road, dtype=float)
+    z = -np.linalg.solve(rm.A, rm.G[:, :nr] @ road)
+    return rm.C @ z + rm.D[:, :nr] @ road
 
 
 def margins(loop, f=None) -> dict:
@@ -199,6 +225,21 @@ def wheel_hop_damping(system) -> tuple[float, float]:
         if zeta < best[0]:
             best = (float(zeta), float(abs(lam) / (2 * math.pi)))
     return best
+
+
+def _saturated_run(system, seat, loads, static, spectrum, speed, duration, seed) -> dict:
+    """Random-road time simulation with saturation (fullcar.analysis.timesim), 500 Hz first-order hold."""
+    from fullcar.analysis.timesim import simulate_road
+
+    view = _SignalSystem(system)
+    names = ([seat] if seat else []) + loads
+    res = simulate_road(view, spectrum, speed, duration, outputs=names, fs=500.0, seed=seed)
+    rms = res.rms(skip=min(2.0, duration / 4))
+    out = {"time-domain saturated share [-]": float(res.saturated)}
+    if seat:
+        out["time-domain seat rms [m/s^2]"] = rms[seat]
+    out["time-domain tyre load rms / static max [-]"] = max(rms[n] / s for n, s in zip(loads, static))
+    return out
 
 
 def _settling(t: np.ndarray, y: np.ndarray, band: float) -> float:
@@ -275,7 +316,7 @@ class ComparisonTable:
 def evaluate(systems: Mapping[str, object], *, spectrum: RoadSpectrum | None = None, speed: float = 20.0,
              coherence: str = "isotropic", front_rear: str = "delay", f=None, step_height: float = 0.05,
              bump_height: float = 0.05, bump_length: float = 2.0, duration: float = 4.0, dt: float = 0.002,
-             settle_band: float = 0.001) -> ComparisonTable:
+             settle_band: float = 0.001, time_domain: float = 0.0, seed: int = 1) -> ComparisonTable:
     """Evaluate passive cars and closed loops of one plant on one road.
 
     Parameters
@@ -296,6 +337,9 @@ def evaluate(systems: Mapping[str, object], *, spectrum: RoadSpectrum | None = N
         s: the event window and its sampling.
     settle_band : float
         m: settling is the time after which every suspension travel stays within this band of its final value.
+    time_domain : float
+        s of random road (seed ``seed``) to simulate in the time domain with the actuators saturating at
+        their force limit (0: skip); adds the share of samples at the limit and the saturated RMS values.
     """
     spectrum = spectrum or RoadSpectrum.from_class("C")
     v = positive("speed", speed, "m/s")
@@ -319,8 +363,9 @@ def evaluate(systems: Mapping[str, object], *, spectrum: RoadSpectrum | None = N
     rows, psds, steps = [], {}, {}
     for case, system in systems.items():
         sig = _signals(system)
-        forces = [f"{u}_force" for u in plant.inputs] if hasattr(system, "force_matrices") else []
-        names = accel + travel + loads + forces
+        forces = [f"{u}_force" for u in plant.inputs] if hasattr(system, "loop_matrices") else []
+        commands = [f"{u}_command" for u in plant.inputs] if forces else []
+        names = accel + travel + loads + forces + commands
         psd = _psd(system, names, spectrum, v, f, coherence, front_rear)
         rms = {n: float(np.sqrt(np.trapezoid(psd[:, k], f))) for k, n in enumerate(names)}
         psds[case] = (f, {n: psd[:, k] for k, n in enumerate(names)})
@@ -332,18 +377,20 @@ def evaluate(systems: Mapping[str, object], *, spectrum: RoadSpectrum | None = N
             row["seat a_w Wk [m/s^2]"] = float(np.sqrt(np.trapezoid(weight * psd[:, names.index(seat)], f)))
         for n in accel:
             if n != seat:
-                row[f"{n} rms [{sig[n][2]}]"] = rms[n]
+                row[f"{n} rms [{sig[n][3]}]"] = rms[n]
         row["travel rms max [m]"] = max(rms[n] for n in travel)
         row["tyre load rms / static max [-]"] = max(rms[n] / s for n, s in zip(loads, static))
         if forces:
-            sigma = max(rms[n] for n in forces)
-            row["force rms max [N]"] = sigma
+            row["force rms max [N]"] = max(rms[n] for n in forces)
+            sigma = max(rms[n] for n in commands)
+            row["command rms max [N]"] = sigma
             limit = system.controller.force_limit
-            # Gaussian response: the share of time the unsaturated command exceeds the limit.
+            # Gaussian response: the share of time the linear loop's command exceeds the limit.
             row["P(|u| > limit) [-]"] = float(special.erfc(limit / (sigma * math.sqrt(2)))) if limit > 0 else 0.0
         else:
-            row["force rms max [N]"] = 0.0
-            row["P(|u| > limit) [-]"] = 0.0
+            row["force rms max [N]"] = row["command rms max [N]"] = row["P(|u| > limit) [-]"] = 0.0
+        if time_domain > 0:
+            row.update(_saturated_run(system, seat, loads, static, spectrum, v, time_domain, seed))
         for label, event in events.items():
             names_ev = ([seat] if seat else []) + travel + forces
             y = _event_outputs(system, names_ev, event, t)
