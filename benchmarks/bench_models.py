@@ -8,13 +8,18 @@ Measures for full8:
 2. ``state_space_batch`` for N = 100 000 vs the memory-write bound (allocate
    and write, contiguously, an array of the output's shape) and vs a loop over
    the scalar builder.
+3. What the physical range checks (masses > 0, dampings >= 0, ...) cost: the
+   same module with the checks cut out of its source, timed in turn with it.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import platform
+import re
 import time
+import types
 from pathlib import Path
 
 import numpy as np
@@ -50,6 +55,19 @@ def best_of_interleaved(fns, repeat: int, numbers) -> list[float]:
                 fn()
             best[k] = min(best[k], (time.perf_counter() - start) / number)
     return best
+
+
+def without_range_checks(module) -> types.ModuleType:
+    """``module`` re-executed from its source with the parameter range checks removed."""
+    text = Path(module.__file__).read_text(encoding="utf-8")
+    scalar = re.compile(r" and (?:min\([^)]*\)|t\[\d+\]) >=? 0\.0")
+    batch = re.compile(r"    if not \(all\(\(arrays\[i\] > 0\.0\).*\n        _fail\(params, batch=True\)\n")
+    stripped, n_scalar = scalar.subn("", text)
+    stripped, n_batch = batch.subn("", stripped)
+    assert n_scalar >= 1 and n_batch == 1, (n_scalar, n_batch)
+    clone = types.ModuleType(f"{module.__name__}_unchecked")
+    exec(compile(stripped, f"{module.__file__} (unchecked)", "exec"), clone.__dict__)
+    return clone
 
 
 def symbolic_abg(d):
@@ -111,11 +129,21 @@ def main() -> None:
             a[i], b[i], g[i] = full8.state_space(p)
 
     t_loop = best_of(loop, repeat=3, number=1) * N / loop_n
+
+    unchecked = without_range_checks(full8)
+    np.testing.assert_array_equal(unchecked.state_space(values).A, full8.state_space(values).A)
+    t_checked, t_unchecked = best_of_interleaved(
+        [lambda: full8.state_space(values), lambda: unchecked.state_space(values)], repeat=15, numbers=[10_000] * 2)
+    small = {n: v[:10_000] for n, v in batch.items()}
+    t_bchecked, t_bunchecked = best_of_interleaved(
+        [lambda: full8.state_space_batch(small), lambda: unchecked.state_space_batch(small)], repeat=9,
+        numbers=[3, 3])
     gib = np.prod(shape) * 8 / 1e9
 
     lines = [
         f"Machine: {platform.machine()}, {platform.python_implementation()} {platform.python_version()}, "
-        f"NumPy {np.__version__}, SymPy {sp.__version__}. Model full8 (16 states, 4 actuators, 8 road inputs).",
+        f"NumPy {np.__version__}, SymPy {sp.__version__}, OPENBLAS_NUM_THREADS="
+        f"{os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}. Model full8 (16 states, 4 actuators, 8 road inputs).",
         "",
         "| what | time | ratio |",
         "|---|---|---|",
@@ -125,6 +153,10 @@ def main() -> None:
         f"| `state_space_batch`, N = {N:,} ({gib:.2f} GB out) | {t_batch:.3f} s | 1 |",
         f"| memory-write bound: allocate and fill an array of that shape | {t_bound:.3f} s | batch is {t_batch / t_bound:.2f}× the bound |",
         f"| loop of `state_space` into batch arrays (timed on {loop_n:,}, scaled) | {t_loop:.2f} s | {t_loop / t_batch:.1f}× slower than batch |",
+        f"| `state_space` without the parameter range checks | {t_unchecked * 1e6:.1f} µs | checks cost "
+        f"{(t_checked - t_unchecked) / t_checked:.0%} of a build ({t_checked * 1e6:.1f} µs with them) |",
+        f"| `state_space_batch`, N = 10,000, without the range checks | {t_bunchecked * 1e3:.2f} ms | checks cost "
+        f"{(t_bchecked - t_bunchecked) / t_bchecked:.0%} of a build ({t_bchecked * 1e3:.2f} ms with them) |",
     ]
     table = "\n".join(lines)
     print(table)

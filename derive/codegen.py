@@ -22,10 +22,7 @@ and the header names the command, the spec's hash and the versions.
 
 from __future__ import annotations
 
-import difflib
-import json
 import importlib.util
-from dataclasses import dataclass
 from pathlib import Path
 
 import jinja2
@@ -34,12 +31,14 @@ import sympy as sp
 from fullcar.errors import GenerationError
 
 from .lagrange import Derivation, derive
-from .spec import ModelSpec, load_spec, model_names, model_path
+from .metadata import structure
+from .quoting import comment_text, docstring_text, literal
+from .spec import ModelSpec
 
-__all__ = ["GENERATOR_VERSION", "GENERATED_DIR", "render_model", "render_index", "generate", "check", "Rendered"]
+__all__ = ["GENERATOR_VERSION", "GENERATED_DIR", "render_model", "render_index"]
 
 #: Bumped whenever the template or this module changes what is generated.
-GENERATOR_VERSION = "2"
+GENERATOR_VERSION = "3"
 #: The folder of the ``fullcar.generated`` package, wherever it is installed
 #: (``generated/`` in a source checkout).
 GENERATED_DIR = Path(importlib.util.find_spec("fullcar.generated").origin).parent
@@ -52,7 +51,7 @@ _ALLOWED = (sp.Add, sp.Mul, sp.Pow, sp.Symbol, sp.Rational)
 
 
 def _environment() -> jinja2.Environment:
-    return jinja2.Environment(
+    env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(TEMPLATES_DIR)),
         undefined=jinja2.StrictUndefined,
         keep_trailing_newline=True,
@@ -60,6 +59,40 @@ def _environment() -> jinja2.Environment:
         lstrip_blocks=True,
         autoescape=False,
     )
+    # Spec text reaches the module only through these (see quoting.py).
+    env.filters.update(py=literal, docstring=docstring_text, comment=comment_text)
+    return env
+
+
+_METADATA_COMMENTS = {
+    "PARAMETER_KINDS": 'Kind of each parameter: "mass", "inertia", "stiffness", "damping" or "length".',
+    "PARAMETER_RANGES": 'The values each parameter may take: "positive" (> 0), "non-negative" (>= 0) or "any".',
+    "COORDINATE_KINDS": 'Kind of each coordinate: "translation" (m, positive up) or "rotation" (rad).',
+    "BODIES": "Each body's heave/roll/pitch coordinates, mass and inertia parameters (None: not a bare "
+              "parameter) and named points.",
+    "CORNERS": "One per road input: road input, wheel coordinate and body, tyre and suspension elements, "
+               "actuator, and the body and point (None: its centre of mass) the corner carries.",
+    "SEATS": "Each seated mass: its body and coordinate, cushion element, carrying body and mount point.",
+    "ELEMENT_PARAMETERS": "The stiffness and damping parameter of each element (None: absent or not a bare parameter).",
+    "LENGTHS": "Each length parameter's role and the point offsets it sets: (point, axis, coefficient), "
+               "offset = coefficient * parameter (coefficient None: not that simple).",
+}
+
+
+def _min_check(indices: list[int], op: str) -> str:
+    """Source of the test that every t[i], i in ``indices``, is ``op`` 0 (empty for no indices)."""
+    if not indices:
+        return ""
+    if len(indices) == 1:
+        return f"t[{indices[0]}] {op} 0.0"
+    return f"min({', '.join(f't[{i}]' for i in indices)}) {op} 0.0"
+
+
+def _block(value) -> str:
+    """A top-level dict or tuple literal, one entry per line."""
+    if isinstance(value, dict):
+        return "{\n" + "".join(f"    {literal(k)}: {literal(v)},\n" for k, v in value.items()) + "}"
+    return "(\n" + "".join(f"    {literal(v)},\n" for v in value) + ")"
 
 
 def _py(expr: sp.Expr) -> str:
@@ -86,12 +119,6 @@ def _tuple_literal(values) -> str:
 
 def _index_array(rows: list[list[int]]) -> str:
     return "np.array([" + ", ".join("[" + ", ".join(str(v) for v in row) + "]" for row in rows) + "], dtype=np.intp)"
-
-
-@dataclass(frozen=True)
-class Rendered:
-    path: Path
-    text: str
 
 
 def _road_contact_positions(spec: ModelSpec) -> list[tuple[sp.Expr, sp.Expr]]:
@@ -262,6 +289,9 @@ def _context(d: Derivation, command: str) -> dict:
     for name, _, _, unit, text in outputs:
         units[name], descriptions[name] = unit, text
 
+    positive = [i for i, p in enumerate(spec.parameters) if p.range == "positive"]
+    non_negative = [i for i, p in enumerate(spec.parameters) if p.range == "non-negative"]
+
     from fullcar import __version__ as fullcar_version
 
     return {
@@ -304,18 +334,30 @@ def _context(d: Derivation, command: str) -> dict:
         "elements": [el.name for el in spec.elements],
         "element_roles": [(el.name, el.role) for el in spec.elements],
         # Python literals: a quoted input name or None.
-        "element_forces": [(el.name, json.dumps(el.force) if el.force else "None") for el in spec.elements],
+        "element_forces": [(el.name, literal(el.force)) for el in spec.elements],
         "road_positions": [(_py(x), _py(y)) for x, y in _road_contact_positions(spec)],
         "mode_names": _mode_names(spec),
         "points": _points(spec),
+        "positive_idx": literal(positive),
+        "non_negative_idx": literal(non_negative),
+        "scalar_range_check": " and ".join(filter(None, [_min_check(positive, ">"), _min_check(non_negative, ">=")]))
+        or "True",
+        "metadata": [(name, _METADATA_COMMENTS[name], _block(value)) for name, value in structure(spec).items()],
     }
 
 
-def render_model(spec: ModelSpec, derivation: Derivation | None = None, command: str | None = None) -> str:
-    """Source of the generated module of ``spec``."""
+def render_model(spec: ModelSpec, derivation: Derivation | None = None, command: str | None = None,
+                 spec_file: str | None = None) -> str:
+    """Source of the generated module of ``spec``.
+
+    ``spec_file`` is the spec's path as the header records it (default: the
+    shipped ``derive/models/<file>``).
+    """
     d = derivation or derive(spec)
     command = command or f"fullcar generate {spec.name}"
-    return _environment().get_template("model.py.jinja").render(**_context(d, command))
+    context = _context(d, command)
+    context["spec_file"] = spec_file or context["spec_file"]
+    return _environment().get_template("model.py.jinja").render(**context)
 
 
 def render_index(models: list[str]) -> str:
@@ -323,70 +365,3 @@ def render_index(models: list[str]) -> str:
     return _environment().get_template("index.py.jinja").render(
         models=models, generator_version=GENERATOR_VERSION
     )
-
-
-def _spec_paths(models: list[str] | None) -> list[Path]:
-    if not models:
-        return [model_path(n) for n in model_names()]
-    paths = []
-    for name in models:
-        path = Path(name)
-        if path.suffix == ".toml":
-            paths.append(path)
-        elif model_path(name).exists():
-            paths.append(model_path(name))
-        else:
-            raise GenerationError(
-                f"no model {name!r}: give a shipped model ({', '.join(model_names())}) or a spec file path"
-            )
-    return paths
-
-
-def _render_all(models: list[str] | None, out_dir: Path) -> list[Rendered]:
-    rendered = []
-    names = []
-    for path in _spec_paths(models):
-        spec = load_spec(path)
-        names.append(spec.name)
-        rendered.append(Rendered(out_dir / f"{spec.name}.py", render_model(spec)))
-    index_names = sorted(set(names) | {p.stem for p in out_dir.glob("*.py") if p.stem != "__init__"})
-    if not models:
-        index_names = sorted(names)
-    rendered.append(Rendered(out_dir / "__init__.py", render_index(index_names)))
-    return rendered
-
-
-def generate(models: list[str] | None = None, out_dir: str | Path = GENERATED_DIR) -> list[Path]:
-    """Write the generated modules (all shipped models when ``models`` is empty).
-
-    Returns the paths written. A file is rewritten only when its text changes.
-    """
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    written = []
-    for item in _render_all(models, out_dir):
-        if not item.path.exists() or item.path.read_text(encoding="utf-8") != item.text:
-            tmp = item.path.with_suffix(".py.tmp")
-            tmp.write_text(item.text, encoding="utf-8")
-            tmp.replace(item.path)  # atomic: an interrupted run never leaves half a module
-            written.append(item.path)
-    return written
-
-
-def check(models: list[str] | None = None, out_dir: str | Path = GENERATED_DIR) -> list[str]:
-    """Unified diffs of every generated file that differs from what the specs give now.
-
-    An empty list means ``generated/`` is up to date.
-    """
-    out_dir = Path(out_dir)
-    diffs = []
-    for item in _render_all(models, out_dir):
-        current = item.path.read_text(encoding="utf-8") if item.path.exists() else ""
-        if current != item.text:
-            diffs.append("".join(difflib.unified_diff(
-                current.splitlines(keepends=True), item.text.splitlines(keepends=True),
-                fromfile=f"{item.path} (checked in)", tofile=f"{item.path} (from the spec now)",
-            )) or f"{item.path}: missing\n")
-    return diffs
-
-

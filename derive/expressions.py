@@ -17,7 +17,8 @@ import sympy as sp
 
 from fullcar.errors import ExpressionError
 
-__all__ = ["parse_expression", "MAX_LENGTH", "MAX_DEPTH", "MAX_EXPONENT"]
+__all__ = ["parse_expression", "MAX_LENGTH", "MAX_DEPTH", "MAX_EXPONENT", "MAX_DIGITS", "MAX_LITERAL_EXPONENT",
+           "MAX_TERMS"]
 
 #: Longest expression accepted, in characters. Spec expressions are short
 #: geometry terms; a long one is a mistake or an attack.
@@ -28,6 +29,15 @@ MAX_DEPTH = 40
 #: so that ``10**10**10`` cannot exhaust memory.
 MAX_EXPONENT = 8
 
+#: Most significant digits in a number literal, and the largest power of ten
+#: it may carry (``1e30``): checked on the text, before any conversion, so that
+#: ``1e999999999`` is refused instead of building a billion-digit integer.
+MAX_DIGITS = 30
+MAX_LITERAL_EXPONENT = 30
+#: Most terms an expression may expand to (bounded before expanding), so that
+#: ``(((a+b)**8+a)**8+a)**8`` is refused instead of exhausting memory.
+MAX_TERMS = 2000
+
 _TOKEN = re.compile(
     r"""
     (?P<space>\s+)
@@ -35,8 +45,39 @@ _TOKEN = re.compile(
   | (?P<name>[A-Za-z][A-Za-z0-9_]*)
   | (?P<op>\*\*|[-+*/()])
     """,
-    re.VERBOSE,
+    re.VERBOSE | re.ASCII,  # \d and \s: ASCII only, no Bengali or Arabic-Indic digits
 )
+_LITERAL = re.compile(r"(?P<mantissa>[0-9.]+)(?:[eE](?P<exponent>[+-]?[0-9]+))?\Z", re.ASCII)
+
+
+def _number(text: str, column: int, source: str) -> sp.Rational:
+    """The exact value of a number literal, refused beyond MAX_DIGITS / MAX_LITERAL_EXPONENT."""
+    match = _LITERAL.match(text)
+    if match is None:
+        raise ExpressionError(source, column, f"{text!r} is not a decimal number")
+    digits = match.group("mantissa").replace(".", "").lstrip("0")
+    if len(digits) > MAX_DIGITS:
+        raise ExpressionError(source, column, f"number {text[:20]}... has more than {MAX_DIGITS} digits")
+    exponent = match.group("exponent")
+    if exponent is not None and (len(exponent.lstrip("+-")) > 3 or abs(int(exponent)) > MAX_LITERAL_EXPONENT):
+        raise ExpressionError(source, column, f"exponent of {text[:40]!r} is outside "
+                                              f"[-{MAX_LITERAL_EXPONENT}, {MAX_LITERAL_EXPONENT}]")
+    return sp.Rational(text)
+
+
+def _terms(expr: sp.Expr) -> int:
+    """An upper bound on the number of terms of ``expand(expr)``, capped just above MAX_TERMS."""
+    if expr.is_Add:
+        return min(sum(_terms(a) for a in expr.args), MAX_TERMS + 1)
+    if expr.is_Mul:
+        total = 1
+        for a in expr.args:
+            total = min(total * _terms(a), MAX_TERMS + 1)
+        return total
+    if expr.is_Pow and expr.exp.is_Integer:
+        base = _terms(expr.base)
+        return min(base ** min(abs(int(expr.exp)), 64), MAX_TERMS + 1) if base > 1 else 1
+    return 1
 
 
 @dataclass(frozen=True)
@@ -156,7 +197,9 @@ class _Parser:
             token = self._take()
             if token.kind != "number":
                 raise self._fail(token, "an exponent must be a number literal")
-            exponent = sign * sp.Rational(token.text)
+            exponent = sign * _number(token.text, token.column, self.text)
+            if not exponent.is_Integer:
+                raise self._fail(token, f"exponent {exponent} is not an integer (roots are not allowed)")
             if abs(exponent) > MAX_EXPONENT:
                 raise self._fail(
                     token, f"exponent {exponent} is outside [-{MAX_EXPONENT}, {MAX_EXPONENT}]"
@@ -169,7 +212,7 @@ class _Parser:
     def _atom(self) -> sp.Expr:
         token = self._take()
         if token.kind == "number":
-            return sp.Rational(token.text)
+            return _number(token.text, token.column, self.text)
         if token.kind == "name":
             symbol = self.symbols.get(token.text)
             if symbol is None:
@@ -221,9 +264,12 @@ def parse_expression(text: object, symbols: Mapping[str, sp.Symbol]) -> sp.Expr:
     if isinstance(text, (int, float)):
         if text != text or text in (float("inf"), float("-inf")):
             raise ExpressionError(repr(text), 0, "number is not finite")
-        return sp.Rational(repr(text)) if isinstance(text, float) else sp.Integer(text)
+        return _number(repr(abs(text)), 0, repr(text)) * (-1 if text < 0 else 1)
     if len(text) > MAX_LENGTH:
         raise ExpressionError(
             text[:40] + "...", 0, f"expression longer than {MAX_LENGTH} characters"
         )
-    return sp.expand(_Parser(text, symbols).parse())
+    parsed = _Parser(text, symbols).parse()
+    if _terms(parsed) > MAX_TERMS:
+        raise ExpressionError(text, 0, f"expands to more than {MAX_TERMS} terms")
+    return sp.expand(parsed)

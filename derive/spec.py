@@ -12,7 +12,9 @@ columns and states everywhere downstream.
 
 from __future__ import annotations
 
+import builtins
 import hashlib
+import keyword
 import re
 import tomllib
 from dataclasses import dataclass, field
@@ -27,6 +29,7 @@ from .expressions import parse_expression
 
 __all__ = [
     "PARAMETER_UNITS",
+    "PARAMETER_RANGES",
     "ELEMENT_ROLES",
     "ParameterSpec",
     "CoordinateSpec",
@@ -54,11 +57,35 @@ PARAMETER_UNITS: dict[str, str] = {
 #: What an element is for; output sets (suspension working space, tyre
 #: deflection, tyre load) are built from these roles.
 ELEMENT_ROLES = ("suspension", "tyre", "seat", "other")
+#: The ranges a parameter may declare (``range = ...``), by kind; the first is the default.
+PARAMETER_RANGES: dict[str, tuple[str, ...]] = {
+    "mass": ("positive",),
+    "inertia": ("positive",),
+    "stiffness": ("non-negative", "positive"),
+    "damping": ("non-negative", "positive"),
+    "length": ("any", "positive", "non-negative"),
+}
 _COORDINATE_UNITS = {"translation": "m", "rotation": "rad"}
-_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
+#: ASCII only: ``str.isidentifier`` would accept any Unicode letter, and
+#: ``\w`` any Unicode digit.
+_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,63}\Z", re.ASCII)
+#: Names the generated code itself uses where parameter names become local
+#: variables (NumPy, the tuple and row arguments, its module-level names), and
+#: every builtin, so that no spec name can shadow one of them.
+_GENERATED_NAMES = frozenset({
+    "np", "math", "operator", "t", "rows", "params", "out", "annotations", "NamedTuple",
+    "MODEL", "SPEC_SHA256", "PARAMETERS", "COORDINATES", "STATES", "INPUTS", "ROAD_INPUTS", "OUTPUTS",
+    "ELEMENTS", "ELEMENT_ROLES", "ELEMENT_FORCES", "MODE_NAMES", "POINTS", "UNITS", "DESCRIPTIONS",
+    "PARAMETER_KINDS", "PARAMETER_RANGES", "COORDINATE_KINDS", "BODIES", "CORNERS", "SEATS",
+    "ELEMENT_PARAMETERS", "LENGTHS", "StateSpace", "SecondOrder", "OutputMatrices", "ElementKinematics",
+    "RoadDisplacementRealisation",
+})
 _RESERVED = {"road"}
 
 MODELS_DIR = Path(__file__).parent / "models"
+#: Limits on a spec's size, so that derivation work stays bounded.
+MAX_SPEC_BYTES = 256_000
+MAX_COUNTS = {"parameters": 200, "coordinates": 40, "inputs": 40, "road_inputs": 40, "bodies": 40, "elements": 200}
 
 
 @dataclass(frozen=True)
@@ -69,6 +96,7 @@ class ParameterSpec:
     kind: str
     unit: str
     description: str
+    range: str = "any"  # "positive", "non-negative" or "any"
 
 
 @dataclass(frozen=True)
@@ -210,6 +238,8 @@ def parse_spec(raw: bytes | str, source: str = "<spec>") -> ModelSpec:
     ``source`` names the spec in error messages.
     """
     data_bytes = raw.encode() if isinstance(raw, str) else raw
+    if len(data_bytes) > MAX_SPEC_BYTES:
+        raise SpecError(source, [f"the spec is {len(data_bytes)} bytes; at most {MAX_SPEC_BYTES} are read"])
     try:
         data = tomllib.loads(data_bytes.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
@@ -226,6 +256,7 @@ class _Validator:
         self.problems: list[str] = []
         self.symbols: dict[str, sp.Symbol] = {}
         self.kinds: dict[str, str] = {}
+        self.ranges: dict[str, str] = {}
 
     def problem(self, where: str, message: str) -> None:
         self.problems.append(f"{where}: {message}")
@@ -269,8 +300,15 @@ class _Validator:
         if not _NAME.match(name):
             self.problem(
                 where,
-                f"name {name!r} is not an identifier (a letter, then letters, digits or '_')",
+                f"name {name!r} is not an identifier (an ASCII letter, then up to 63 ASCII letters, "
+                "digits or '_')",
             )
+            return None
+        if keyword.iskeyword(name) or keyword.issoftkeyword(name):
+            self.problem(where, f"name {name!r} is a Python keyword")
+            return None
+        if name in _GENERATED_NAMES or hasattr(builtins, name):
+            self.problem(where, f"name {name!r} is reserved: the generated code uses it")
             return None
         if name in _RESERVED:
             self.problem(where, f"name {name!r} is reserved")
@@ -295,6 +333,14 @@ class _Validator:
                     f"allowed here: {', '.join(kinds)}",
                 )
                 return None
+        _, denominator = sp.fraction(sp.together(expr))
+        if denominator.free_symbols:
+            weak = sorted(str(s) for s in denominator.free_symbols if self.ranges.get(str(s)) != "positive")
+            if weak or not denominator.is_positive:
+                because = (f"{', '.join(weak)} may be zero or negative (declare range = \"positive\")" if weak
+                           else "it is not positive for every positive value")
+                self.problem(where, f"divides by {denominator}, which can vanish: {because}")
+                return None
         return expr
 
     def positive(self, expr: sp.Expr | None, where: str, allow_zero: bool = False) -> None:
@@ -317,9 +363,19 @@ class _Validator:
             {"inputs", "road_inputs"},
         )
         model = self.table(data.get("model", {}), "model", {"name"}, {"title", "description"})
-        model_name = self.string(model, "name", "model") or "?"
-        if model_name != "?" and not _NAME.match(model_name):
-            self.problem("model", f"name {model_name!r} is not an identifier")
+        given_name = self.string(model, "name", "model")
+        model_name = "?" if given_name is None else given_name
+        if given_name is not None and not _NAME.match(model_name):
+            self.problem("model", f"name {model_name!r} is not an identifier (an ASCII letter, then up to 63 "
+                                  "ASCII letters, digits or '_'); it names the generated module file")
+        elif given_name is not None and (keyword.iskeyword(model_name) or keyword.issoftkeyword(model_name)
+                                    or model_name in ("__init__", "np", "math", "operator")):
+            self.problem("model", f"name {model_name!r} cannot name a Python module")
+        for key, most in MAX_COUNTS.items():
+            if isinstance(data.get(key), list) and len(data[key]) > most:
+                self.problem(key, f"{len(data[key])} entries; at most {most} are allowed")
+        if self.problems:
+            raise SpecError(self.source, self.problems)
         names: dict[str, str] = {}
         parameters = self.parameters(self.array(data, "parameters"), names)
         coordinates = self.coordinates(self.array(data, "coordinates"), names)
@@ -328,6 +384,7 @@ class _Validator:
         bodies = self.bodies(self.array(data, "bodies"), coordinates)
         elements = self.elements(self.array(data, "elements"), bodies, inputs, roads)
         self.usage(parameters, bodies, elements, inputs, roads)
+        self.derived_names(parameters, coordinates, inputs, roads, elements)
         if self.problems:
             raise SpecError(self.source, self.problems)
         return ModelSpec(
@@ -349,7 +406,7 @@ class _Validator:
         result = []
         for i, entry in enumerate(entries):
             where = f"parameters[{i}]"
-            entry = self.table(entry, where, {"name", "kind"}, {"unit", "description"})
+            entry = self.table(entry, where, {"name", "kind"}, {"unit", "description", "range"})
             name = self.name(entry, where, names, "parameter")
             kind = self.string(entry, "kind", where)
             if kind is not None and kind not in PARAMETER_UNITS:
@@ -364,10 +421,17 @@ class _Validator:
                 )
             if name is None or kind is None:
                 continue
+            allowed = PARAMETER_RANGES[kind]
+            value_range = self.string(entry, "range", where, allowed[0])
+            if value_range is not None and value_range not in allowed:
+                self.problem(where, f"range {value_range!r} is not allowed for a {kind} "
+                                    f"(allowed: {', '.join(allowed)})")
+                continue
             self.symbols[name] = sp.Symbol(name, positive=True)
             self.kinds[name] = kind
+            self.ranges[name] = value_range or allowed[0]
             description = self.string(entry, "description", where, "") or ""
-            result.append(ParameterSpec(name, kind, PARAMETER_UNITS[kind], description))
+            result.append(ParameterSpec(name, kind, PARAMETER_UNITS[kind], description, value_range or allowed[0]))
         if not entries:
             self.problem("parameters", "at least one parameter is required")
         return result
@@ -560,6 +624,31 @@ class _Validator:
         if not entries:
             self.problem("elements", "at least one element is required")
         return result
+
+    def derived_names(self, parameters, coordinates, inputs, roads, elements) -> None:
+        """The generated module names signals after the spec's names (``z_s_dot``,
+        ``tyre_load`` …): none may repeat a declared name or another derived one."""
+        declared = {x.name: "parameter" for x in parameters}
+        declared |= {x.name: "coordinate" for x in coordinates}
+        declared |= {x.name: "input" for x in inputs} | {x.name: "road input" for x in roads}
+        derived: dict[str, str] = {}
+        for c in coordinates:
+            derived[f"{c.name}_dot"] = f"the rate of coordinate {c.name}"
+            derived[f"{c.name}_ddot"] = f"the acceleration of coordinate {c.name}"
+        for r in roads:
+            derived[f"{r.name}_dot"] = f"the rate of road input {r.name}"
+        for u in inputs:
+            derived[f"{u.name}_force"] = f"the force output of input {u.name}"
+        for e in elements:
+            suffixes = {"suspension": ("travel",), "tyre": ("deflection", "load")}.get(e.role, ())
+            for suffix in suffixes:
+                name = f"{e.name}_{suffix}"
+                if name in derived:
+                    self.problem(f"element {e.name}", f"its output {name!r} is already {derived[name]}")
+                derived[name] = f"the {suffix} output of element {e.name}"
+        for name, what in derived.items():
+            if name in declared:
+                self.problem(f"{declared[name]} {name}", f"the name is taken by {what}; rename it")
 
     def usage(self, parameters, bodies, elements, inputs, roads) -> None:
         used: set[str] = set()

@@ -8,8 +8,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import sympy as sp
 
-from fullcar.derive import codegen
+from fullcar.derive import codegen, writing
 from fullcar.derive.spec import load_spec, model_path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -17,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_generated_package_is_up_to_date():
     """The same check as `fullcar generate --check`, in-process."""
-    diffs = codegen.check()
+    diffs = writing.check()
     assert diffs == [], "generated/ is stale; run `fullcar generate`:\n" + "".join(diffs)[:4000]
 
 
@@ -32,7 +33,7 @@ def test_rendering_is_deterministic_and_carries_no_timestamp():
     first, second = codegen.render_model(spec), codegen.render_model(spec)
     assert first == second
     header = "\n".join(first.splitlines()[:4])
-    assert spec.sha256 in header and "SymPy 1.14.0" in header and "fullcar generate half5" in header
+    assert spec.sha256 in header and f"SymPy {sp.__version__}" in header and "fullcar generate half5" in header
     assert not re.search(r"\d{4}-\d{2}-\d{2}|\d{2}:\d{2}:\d{2}", first)
 
 
@@ -40,13 +41,13 @@ def test_check_fails_with_a_readable_diff_after_a_spec_edit(tmp_path):
     spec_file = tmp_path / "quarter2.toml"
     spec_file.write_text(model_path("quarter2").read_text())
     out = tmp_path / "gen"
-    codegen.generate([str(spec_file)], out)
-    assert codegen.check([str(spec_file)], out) == []
+    writing.generate([str(spec_file)], out)
+    assert writing.check([str(spec_file)], out) == []
     spec_file.write_text(spec_file.read_text().replace('description = "tyre damping"', 'description = "tyre damper"'))
-    diffs = codegen.check([str(spec_file)], out)
+    diffs = writing.check([str(spec_file)], out)
     text = "".join(diffs)
     assert "quarter2.py (checked in)" in text and "quarter2.py (from the spec now)" in text
-    assert '-    "c_t": "tyre damping",' in text and '+    "c_t": "tyre damper",' in text
+    assert "-    'c_t': 'tyre damping'," in text and "+    'c_t': 'tyre damper'," in text
     result = subprocess.run([sys.executable, "-m", "fullcar.cli", "generate", "--check", "--out", str(out), str(spec_file)],
                             capture_output=True, text=True)
     assert result.returncode == 1 and "stale" in result.stderr and "+++" in result.stdout
@@ -57,14 +58,14 @@ def test_regenerate_after_a_geometry_change_and_reimport_in_the_same_session(tmp
     original = model_path("pitch2").read_text()
     spec_file.write_text(original)
     package = tmp_path / "mymodels"
-    codegen.generate([str(spec_file)], package)
+    writing.generate([str(spec_file)], package)
     monkeypatch.syspath_prepend(str(tmp_path))
     module = importlib.import_module("mymodels.pitch2")
     params = {"m": 1500.0, "I_p": 2500.0, "k_f": 3e4, "k_r": 3e4, "c_f": 2e3, "c_r": 2e3, "a": 1.2, "b": 1.6}
     before = module.state_space(params).A.copy()
     # Move the rear element 0.4 m further back: a geometry change in the spec.
     spec_file.write_text(original.replace('x = "-b"', 'x = "-b - 0.4"'))
-    codegen.generate([str(spec_file)], package)
+    writing.generate([str(spec_file)], package)
     module = importlib.reload(module)
     after = module.state_space(params).A
     assert not np.allclose(before, after)

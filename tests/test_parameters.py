@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from fullcar.errors import ParameterError
+from fullcar.errors import InputError, ParameterError
 from fullcar.generated import MODELS, load
 from fullcar.parameters import default_car, default_parameters, derive_set, load_parameter_set, validate
 
@@ -129,6 +129,12 @@ def test_file_errors_name_the_entry(tmp_path):
         load_parameter_set(path)
 
 
-def test_derivation_needs_a_full8_set():
-    with pytest.raises(Exception, match="needs a full8 set"):
-        derive_set(default_parameters("full7"), "half4")
+def test_derivation_names_what_the_source_set_lacks():
+    """The rules read structure: a full7 set (a full car) carries to half4, but
+    half5 needs a seat that full7 has not, and a half car is no full car."""
+    half4 = derive_set(default_parameters("full7"), "half4")
+    assert half4["m_b"] == default_parameters("full7")["m5"] / 2
+    with pytest.raises(InputError, match=r"half5 has 1 seat\(s\), full7's set none; no rule derives"):
+        derive_set(default_parameters("full7"), "half5")
+    with pytest.raises(InputError, match="the rules carry a full car's set .* half4 is not one"):
+        derive_set(default_parameters("half4"), "quarter2")

@@ -55,7 +55,7 @@ def test_duplicate_names_are_refused():
 def test_wrong_types_are_refused():
     problems = refuse(QUARTER.replace('heave = "z_s"', "heave = 3"))
     assert any("'heave' must be a string, got int" in p for p in problems)
-    problems = refuse(QUARTER.replace('kind = "stiffness"\ndescription = "tyre stiffness"', 'kind = "spring"\ndescription = "x"'))
+    problems = refuse(QUARTER.replace('kind = "stiffness"\nrange = "positive"\ndescription = "tyre stiffness"', 'kind = "spring"\ndescription = "x"'))
     assert any("kind 'spring' is not one of" in p for p in problems)
 
 

@@ -27,6 +27,19 @@ def _write(text: str, output: str | None) -> None:
     print(f"wrote {path}", file=sys.stderr)
 
 
+def _model(arg: str):
+    """The generated module a model argument means: a shipped name, a generated
+    module's ``.py`` path, or a spec ``.toml`` path (generated, checked and
+    imported on the fly; this loads the symbolic layer)."""
+    if arg.endswith(".toml"):
+        from fullcar.derive.writing import module_from_spec
+
+        return module_from_spec(arg)
+    from fullcar.models import resolve
+
+    return resolve(arg)
+
+
 def _check_paper(args: argparse.Namespace) -> int:
     from fullcar.derive.errata import findings_json, findings_table, render_errata
     from fullcar.derive.paper_check import check_paper
@@ -42,19 +55,23 @@ def _check_paper(args: argparse.Namespace) -> int:
 
 
 def _generate(args: argparse.Namespace) -> int:
-    from fullcar.derive import codegen
+    from fullcar.derive import writing
 
-    out_dir = Path(args.out) if args.out else codegen.GENERATED_DIR
+    out_dir = Path(args.out) if args.out else None
     if args.check:
-        diffs = codegen.check(args.models, out_dir)
+        diffs = writing.check(args.models, out_dir)
         if diffs:
             for diff in diffs:
                 sys.stdout.write(diff)
-            print(f"generated code is stale in {len(diffs)} file(s): run `fullcar generate`", file=sys.stderr)
+            print(f"generated code is stale, missing or stray in {len(diffs)} file(s): run `fullcar generate`",
+                  file=sys.stderr)
             return 1
-        print(f"{out_dir}: up to date", file=sys.stderr)
+        note = writing.numeric_check_note(out_dir)
+        if note:
+            print(note, file=sys.stderr)
+        print(f"{out_dir or writing.GENERATED_DIR}: up to date", file=sys.stderr)
         return 0
-    for path in codegen.generate(args.models, out_dir):
+    for path in writing.generate(args.models, out_dir):
         print(f"wrote {path}", file=sys.stderr)
     return 0
 
@@ -63,8 +80,9 @@ def _export(args: argparse.Namespace) -> int:
     from fullcar.export import export_matrices
     from fullcar.parameters import parameters_from_file
 
-    params = parameters_from_file(args.params, args.model) if args.params else None
-    data = export_matrices(args.model, params, args.format, args.output)
+    model = _model(args.model)
+    params = parameters_from_file(args.params, model) if args.params else None
+    data = export_matrices(model, params, args.format, args.output)
     if data is not None:
         sys.stdout.write(data)
     return 0
@@ -72,11 +90,10 @@ def _export(args: argparse.Namespace) -> int:
 
 def _road(args: argparse.Namespace) -> int:
     from fullcar import road
-    from fullcar.generated import load
     from fullcar.parameters import default_parameters, parameters_from_file
 
-    module = load(args.model)
-    params = parameters_from_file(args.params, args.model) if args.params else default_parameters(args.model)
+    module = _model(args.model)
+    params = parameters_from_file(args.params, module) if args.params else default_parameters(module)
     spectrum = (road.RoadSpectrum(args.gd0, args.waviness) if args.gd0 is not None
                 else road.RoadSpectrum.from_class(args.road_class, args.waviness))
     names = module.ROAD_INPUTS[: len(module.ROAD_INPUTS) // 2]
@@ -100,8 +117,9 @@ def _modes(args: argparse.Namespace) -> int:
     from fullcar.parameters import parameters_from_file
     from fullcar.vehicle import Vehicle
 
-    params = parameters_from_file(args.params, args.model, args.seat) if args.params else None
-    analysis = Vehicle(args.model, params, seat=args.seat).modes()
+    model = _model(args.model)
+    params = parameters_from_file(args.params, model, args.seat) if args.params else None
+    analysis = Vehicle(model, params, seat=args.seat).modes()
     if args.plot:
         import matplotlib
 
@@ -125,6 +143,7 @@ def _paper(args: argparse.Namespace) -> int:
     return 0
 
 
+_MODEL_HELP = "a shipped model name, a generated module's .py path or a spec .toml path"
 _PARAMS_HELP = ("TOML file: a parameter set ([set], [values.<name>]; a full8 set serves every model) "
                 "or plain name = value overrides of the default car (SI units)")
 
@@ -152,7 +171,7 @@ def _parser() -> argparse.ArgumentParser:
     p.set_defaults(run=_generate)
 
     p = sub.add_parser("export", help="write a model's numeric matrices (JSON, MATLAB .mat or CSV)")
-    p.add_argument("model", metavar="MODEL")
+    p.add_argument("model", metavar="MODEL", help=_MODEL_HELP)
     p.add_argument("--params", help=_PARAMS_HELP)
     p.add_argument("--format", choices=("json", "mat", "csv"), default="json")
     p.add_argument("-o", "--output", help="output file (default: standard output; .mat needs a file)")
@@ -168,13 +187,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, help="random seed (same seed, same road)")
     p.add_argument("--coherence", choices=("isotropic", "none", "identical"), default="isotropic")
     p.add_argument("--method", choices=("ifft", "harmonic"), default="ifft")
-    p.add_argument("--model", default="full8", help="model whose wheel positions to use (default full8)")
+    p.add_argument("--model", default="full8", help="model whose wheel positions to use (default full8): " + _MODEL_HELP)
     p.add_argument("--params", help=_PARAMS_HELP)
     p.add_argument("-o", "--output", help="CSV file (default: standard output)")
     p.set_defaults(run=_road)
 
     p = sub.add_parser("modes", help="natural frequencies, damping ratios and mode shapes of a model")
-    p.add_argument("model", metavar="MODEL")
+    p.add_argument("model", metavar="MODEL", help=_MODEL_HELP)
     p.add_argument("--params", help=_PARAMS_HELP)
     p.add_argument("--seat", choices=("drop", "lump"), default="drop",
                    help="seatless models: drop the default car's seat or lump it into the body")

@@ -15,20 +15,20 @@ from fullcar.errors import ParameterError
 __all__ = ["export_matrices"]
 
 
-def export_matrices(model: str, params: Mapping[str, float] | None, fmt: str, output: str | None) -> str | None:
+def export_matrices(model, params: Mapping[str, float] | None, fmt: str, output: str | None) -> str | None:
     """Build A, B, G of ``model`` and write them in ``fmt``.
 
     Returns the text when ``output`` is None (JSON, CSV), else writes the file
     and returns None. ``params``: the model's parameters (SI units); default,
     the default car's set for the model.
     """
-    from fullcar.generated import load
-
+    from fullcar.models import resolve
     from fullcar.parameters import default_parameters, validate
 
-    module = load(model)
-    values = dict(params) if params is not None else default_parameters(model).to_dict()
-    validate(values, model)
+    module = resolve(model)
+    model = module.MODEL
+    values = dict(params) if params is not None else default_parameters(module).to_dict()
+    validate(values, module)
     A, B, G = module.state_space(values)
     payload = {
         "model": model,

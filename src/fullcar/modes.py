@@ -7,7 +7,8 @@ the mode's kinetic energy ½ φᴴ M φ, a unit-consistent measure for mixed
 translations (m) and rotations (rad) — through the model's ``MODE_NAMES``
 (bounce, pitch, roll, seat, wheel hop); two wheels that share a mode almost
 equally, as an axle's in-phase hop and anti-phase tramp do, are named as a
-pair, "wheel hop (wheel1 + wheel2)" and "wheel hop (wheel1 − wheel2)". The
+pair, "wheel hop (wheel1 + wheel2)" and "wheel hop (wheel1 − wheel2)" (the
+wheels are the model's ``CORNERS``). The
 undamped frequency of the most similar undamped shape (K φ = ω² M φ, matched
 by the M-weighted modal assurance criterion) is reported beside it.
 """
@@ -125,15 +126,16 @@ def _closest(phi0: np.ndarray, mass: np.ndarray, shape: np.ndarray) -> int:
     return int(np.argmax(projection**2))
 
 
-def _name(names: dict, coords: tuple[str, ...], energy: np.ndarray, shape: np.ndarray) -> str:
-    """The mode's name; two wheels hopping together (an axle's hop or tramp) are named as a pair."""
+def _name(module, coords: tuple[str, ...], energy: np.ndarray, shape: np.ndarray) -> str:
+    """The mode's name; two wheels (``CORNERS``' wheel coordinates) hopping together,
+    as an axle's hop or tramp, are named as a pair."""
     first, second = np.argsort(energy)[::-1][:2] if energy.size > 1 else (int(np.argmax(energy)), None)
-    name = names[coords[first]]
+    name = module.MODE_NAMES[coords[first]]
     if second is None or energy[second] < 0.5 * energy[first]:
         return name
-    other = names[coords[second]]
-    if name.startswith("wheel hop (") and other.startswith("wheel hop ("):
-        a, b = sorted([name[11:-1], other[11:-1]])
+    wheels = {c["wheel"]: c["wheel_body"] for c in module.CORNERS if c["wheel"] is not None}
+    if coords[first] in wheels and coords[second] in wheels:
+        a, b = sorted([wheels[coords[first]], wheels[coords[second]]])
         return f"wheel hop ({a} {'+' if shape[first] * shape[second] > 0 else '−'} {b})"
     return name
 
@@ -158,7 +160,7 @@ def modal_analysis(vehicle) -> ModalAnalysis:
         energy = np.real(np.conj(shape) * (so.M @ shape))
         dominant = int(np.argmax(energy))
         real_shape = np.real(shape / shape[dominant])
-        name = _name(module.MODE_NAMES, coords, energy, real_shape)
+        name = _name(module, coords, energy, real_shape)
         used[name] = used.get(name, 0) + 1
         if used[name] > 1:
             name = f"{name} #{used[name]}"

@@ -1,29 +1,30 @@
 """Parameter sets: values with units and provenance, validation, and the rules
-that derive every model's set from the 8-DOF car.
+that derive every model's set from a full car's.
 
 A :class:`ParameterSet` is a read-only mapping name → float (SI units) that
 generated builders accept directly, carrying each value's unit and source.
 The default car (``data/passenger_car.toml``) is an 8-DOF set; the other
-models' sets follow from it by :func:`derive_set`:
+models' sets follow from it by :func:`derive_set`, whose rules
+(:mod:`fullcar.set_rules`) read the models' structure from their generated
+metadata, so that they serve a user's model as they serve the shipped ones:
 
-* ``full7``, ``seat="drop"``: the seat and driver are removed (the body is
-  the 8-DOF body without them);
-* ``full7``, ``seat="lump"``: the seat and driver are fixed rigidly to the
-  body: mass m5 + m8, centre of mass moved to x_c = −m8·L4/(m5 + m8), axle
-  distances measured from it, roll and pitch inertias about it by the
-  parallel-axis theorem (m6 + μL3², m7 + μL4², μ = m5·m8/(m5 + m8)). The
-  lateral shift y_c = m8·L3/(m5 + m8) (2 cm for the default car) and the
-  product of inertia μ·L3·L4 have no place in the symmetric 7-DOF model and
-  are left out; with L3 = 0 the lumping is exact;
-* ``half5`` / ``half4``: the driver's side (the side of the seat, left if
-  L3 ≥ 0): its front and rear corners, half the body mass and half the pitch
-  inertia, the whole seat (half5); half4 takes the 7-DOF body by ``seat``;
-* ``pitch2``: the whole (7-DOF) body on front and rear axle springs, each the
-  two sides' suspension springs in series with their tyres; damping scaled by
-  (k_t/(k_t + k_s))², the share of the wheel-to-body motion the suspension
-  sees at body frequencies;
-* ``quarter2``: the front corner of the driver's side with its static share
-  of the body mass, m_s = (m5/2)·L2/(L1 + L2).
+* a seatless model drops the seat and driver (``seat="drop"``) or fixes them
+  rigidly to the body (``"lump"``: mass m5 + m8, centre of mass moved to
+  x_c = −m8·L4/(m5 + m8), axle distances measured from it, roll and pitch
+  inertias about it by the parallel-axis theorem, m6 + μL3², m7 + μL4²,
+  μ = m5·m8/(m5 + m8)). The lateral shift y_c = m8·L3/(m5 + m8) (2 cm for
+  the default car) and the product of inertia μ·L3·L4 have no place in the
+  symmetric 7-DOF model and are left out; with L3 = 0 the lumping is exact;
+* a half car (a body with pitch but no roll) takes the driver's side (the
+  side of the seat, left if L3 ≥ 0): its front and rear corners, half the
+  body mass and half the pitch inertia, and the whole seat if it has one;
+* a pitch-plane body on axle springs without wheels (``pitch2``) takes the
+  whole body on front and rear axle springs, each the two sides' suspension
+  springs in series with their tyres; damping scaled by (k_t/(k_t + k_s))²,
+  the share of the wheel-to-body motion the suspension sees at body
+  frequencies;
+* a quarter car (a body with neither) takes the front corner of the driver's
+  side with its static share of the body mass, m_s = (m5/2)·L2/(L1 + L2).
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ from types import MappingProxyType, ModuleType
 import numpy as np
 
 from fullcar.errors import InputError, ParameterError
-from fullcar.validation import choice, read_toml
+from fullcar.validation import choice, range_problem, read_toml
 
 __all__ = [
     "Parameter",
@@ -53,7 +54,6 @@ __all__ = [
 ]
 
 SEAT_RULES = ("drop", "lump")
-_POSITIVE_UNITS = {"kg": "a mass", "kg*m^2": "an inertia", "N/m": "a stiffness"}
 
 
 @dataclass(frozen=True)
@@ -193,12 +193,10 @@ def default_parameters(model: str, seat: str = "drop") -> ParameterSet:
     return derive_set(default_car(), model, seat)
 
 
-def _module(model: str) -> ModuleType:
-    from fullcar.generated import MODELS, load
+def _module(model) -> ModuleType:
+    from fullcar.models import resolve
 
-    if model not in MODELS:
-        raise InputError(f"model: must be one of {', '.join(MODELS)}, got {model!r}")
-    return load(model)
+    return resolve(model)
 
 
 def validate(params: Mapping[str, float], model: str | None = None, checks: Mapping | None = None,
@@ -211,10 +209,11 @@ def validate(params: Mapping[str, float], model: str | None = None, checks: Mapp
     of the road contacts; and, for a set with checks, the wheelbase (front-most
     to rear-most contact) equal to ``check.wheelbase``.
     """
-    model = model or getattr(params, "model", None)
+    model = model if model is not None else getattr(params, "model", None)
     if model is None:
         raise InputError("model: give the model the parameters are for")
     module = _module(model)
+    model = module.MODEL
     checks = checks if checks is not None else getattr(params, "checks", {})
     where = source or getattr(params, "name", "") or model
     problems = []
@@ -235,10 +234,8 @@ def validate(params: Mapping[str, float], model: str | None = None, checks: Mapp
             problems.append(f"{name}: unit {params.entry(name).unit!r} given, the model uses {unit!r}")
         if not math.isfinite(value):
             problems.append(f"{name} = {value}: must be finite")
-        elif unit in _POSITIVE_UNITS and value <= 0:
-            problems.append(f"{name} = {value} {unit}: {_POSITIVE_UNITS[unit]} must be > 0")
-        elif unit == "N*s/m" and value < 0:
-            problems.append(f"{name} = {value} {unit}: a damping must be >= 0")
+        elif problem := range_problem(name, value, unit, module.PARAMETER_KINDS[name], module.PARAMETER_RANGES[name]):
+            problems.append(problem)
     if not problems:
         problems += _geometry_problems(module, params, checks)
     if problems:
@@ -246,20 +243,31 @@ def validate(params: Mapping[str, float], model: str | None = None, checks: Mapp
 
 
 def _geometry_problems(module: ModuleType, params: Mapping[str, float], checks: Mapping) -> list[str]:
+    """Each body that carries corners must stand on them: its centre of mass between
+    its front and rear contacts if it pitches, between its sides if it rolls, and its
+    named points within their footprint (from ``BODIES`` and ``CORNERS``)."""
     problems = []
     contacts = module.road_input_positions(params)
-    x, y = contacts[:, 0], contacts[:, 1]
-    has = set(module.MODE_NAMES.values())
-    if "pitch" in has and not (x.min() < 0 < x.max()):
-        problems.append(f"geometry: the centre of mass must lie between the axles; contacts at x = {sorted(set(x.tolist()))} m")
-    if "roll" in has and not (y.min() < 0 < y.max()):
-        problems.append(f"geometry: the centre of mass must lie between the tracks; contacts at y = {sorted(set(y.tolist()))} m")
-    for name, (px, py, _) in zip(module.POINTS, module.point_positions(params)):
-        inside = x.min() - 1e-12 <= px <= x.max() + 1e-12 and y.min() - 1e-12 <= py <= y.max() + 1e-12
-        if not inside:
-            problems.append(f"geometry: point {name} at (x, y) = ({px:g}, {py:g}) m lies outside the footprint "
-                            f"x in [{x.min():g}, {x.max():g}], y in [{y.min():g}, {y.max():g}] m")
-    if "wheelbase" in checks:
+    points = dict(zip(module.POINTS, module.point_positions(params)))
+    for body, info in module.BODIES.items():
+        rows = [i for i, corner in enumerate(module.CORNERS) if corner["body"] == body]
+        if not rows:
+            continue
+        x, y = contacts[rows, 0], contacts[rows, 1]
+        if info["pitch"] is not None and not (x.min() < 0 < x.max()):
+            problems.append(f"geometry: the centre of mass must lie between the axles (body {body}); "
+                            f"contacts at x = {sorted(set(x.tolist()))} m")
+        if info["roll"] is not None and not (y.min() < 0 < y.max()):
+            problems.append(f"geometry: the centre of mass must lie between the tracks (body {body}); "
+                            f"contacts at y = {sorted(set(y.tolist()))} m")
+        for name in info["points"]:
+            px, py, _ = points[name]
+            inside = x.min() - 1e-12 <= px <= x.max() + 1e-12 and y.min() - 1e-12 <= py <= y.max() + 1e-12
+            if not inside:
+                problems.append(f"geometry: point {name} at (x, y) = ({px:g}, {py:g}) m lies outside the footprint "
+                                f"x in [{x.min():g}, {x.max():g}], y in [{y.min():g}, {y.max():g}] m")
+    if "wheelbase" in checks and len(contacts):
+        x = contacts[:, 0]
         wheelbase = checks["wheelbase"].value if isinstance(checks["wheelbase"], Parameter) else checks["wheelbase"]
         if not math.isclose(x.max() - x.min(), wheelbase, rel_tol=1e-6, abs_tol=1e-6):
             problems.append(f"geometry: wheelbase from the axle distances is {x.max() - x.min():g} m, "
@@ -267,90 +275,24 @@ def _geometry_problems(module: ModuleType, params: Mapping[str, float], checks: 
     return problems
 
 
-def _p(name: str, value: float, unit: str, source: str) -> Parameter:
-    return Parameter(name, float(value), unit, source)
+def derive_set(car: ParameterSet, model, seat: str = "drop") -> ParameterSet:
+    """The set for ``model`` that follows from a full car's set by the rules of
+    :mod:`fullcar.set_rules`, which read both models' structure.
 
-
-def derive_set(car: ParameterSet, model: str, seat: str = "drop") -> ParameterSet:
-    """The set for ``model`` that follows from an 8-DOF set by the module's rules.
-
-    ``seat`` ("drop" or "lump") says what the seatless models do with the seat.
+    ``model``: a shipped name, a resolved user model's name, or a generated
+    module. ``seat`` ("drop" or "lump") says what a seatless model does with
+    the car's seat.
     """
     choice("seat", seat, SEAT_RULES)
-    if car.model != "full8":
-        raise InputError(f"car: derive_set needs a full8 set, got one for {car.model!r}")
-    if model == "full8":
+    from fullcar.set_rules import carry_values
+
+    source, target = _module(car.model), _module(model)
+    if target is source:
         return car
-    v = car.to_dict()
-    unit = {p.name: p.unit for p in car.entries()}
-    src = {p.name: p.source for p in car.entries()}
-    name = f"{car.name} ({model}{', seat ' + seat if model in ('full7', 'half4', 'pitch2', 'quarter2') else ''})"
-    seven = _seven(v, unit, src, seat)
-    s7 = {p.name: p for p in seven}
-    if model == "full7":
-        entries = seven
-    elif model in ("half4", "half5"):
-        body = s7 if model == "half4" else {p.name: p for p in car.entries()}
-        left = v["L3"] >= 0
-        f, r = (1, 3) if left else (2, 4)  # wheel numbers of the driver's side
-        side = "left" if left else "right"
-        entries = [
-            _p("m_f", v[f"m{f}"], "kg", f"m{f}, {side} front unsprung mass"),
-            _p("m_r", v[f"m{r}"], "kg", f"m{r}, {side} rear unsprung mass"),
-            _p("m_b", body["m5"].value / 2, "kg", "half of the body mass m5" + (" (7-DOF, seat " + seat + ")" if model == "half4" else "")),
-            _p("I_p", body["m7"].value / 2, "kg*m^2", "half of the pitch inertia m7"),
-            _p("k_tf", v[f"k{2 * f - 1}"], "N/m", f"k{2 * f - 1}"), _p("k_f", v[f"k{2 * f}"], "N/m", f"k{2 * f}"),
-            _p("k_tr", v[f"k{2 * r - 1}"], "N/m", f"k{2 * r - 1}"), _p("k_r", v[f"k{2 * r}"], "N/m", f"k{2 * r}"),
-            _p("c_tf", v[f"c{2 * f - 1}"], "N*s/m", f"c{2 * f - 1}"), _p("c_f", v[f"c{2 * f}"], "N*s/m", f"c{2 * f}"),
-            _p("c_tr", v[f"c{2 * r - 1}"], "N*s/m", f"c{2 * r - 1}"), _p("c_r", v[f"c{2 * r}"], "N*s/m", f"c{2 * r}"),
-            _p("a", body["L1"].value, "m", "L1"), _p("b", body["L2"].value, "m", "L2"),
-        ]
-        if model == "half5":
-            entries += [_p("m_s", v["m8"], "kg", "m8, the whole seat"), _p("k_s", v["k9"], "N/m", "k9"),
-                        _p("c_s", v["c9"], "N*s/m", "c9"), _p("l_s", v["L4"], "m", "L4")]
-    elif model == "pitch2":
-        def axle(tyre: str, spring: str) -> tuple[float, float]:
-            kt, ks = v[tyre], v[spring]
-            return kt * ks / (kt + ks), (kt / (kt + ks)) ** 2
-
-        (kf1, sf1), (kf2, sf2) = axle("k1", "k2"), axle("k3", "k4")
-        (kr1, sr1), (kr2, sr2) = axle("k5", "k6"), axle("k7", "k8")
-        entries = [
-            _p("m", s7["m5"].value, "kg", "m5 of the 7-DOF body"), _p("I_p", s7["m7"].value, "kg*m^2", "m7 of the 7-DOF body"),
-            _p("k_f", kf1 + kf2, "N/m", "front springs k2, k4 each in series with its tyre k1, k3"),
-            _p("k_r", kr1 + kr2, "N/m", "rear springs k6, k8 each in series with its tyre k5, k7"),
-            _p("c_f", v["c2"] * sf1 + v["c4"] * sf2, "N*s/m", "c2, c4 scaled by (k_t/(k_t + k_s))^2"),
-            _p("c_r", v["c6"] * sr1 + v["c8"] * sr2, "N*s/m", "c6, c8 scaled by (k_t/(k_t + k_s))^2"),
-            _p("a", s7["L1"].value, "m", "L1 of the 7-DOF body"), _p("b", s7["L2"].value, "m", "L2 of the 7-DOF body"),
-        ]
-    elif model == "quarter2":
-        f = 1 if v["L3"] >= 0 else 2
-        L1, L2 = s7["L1"].value, s7["L2"].value
-        entries = [
-            _p("m_s", s7["m5"].value / 2 * L2 / (L1 + L2), "kg", "static share of one front corner: (m5/2)·L2/(L1 + L2)"),
-            _p("m_u", v[f"m{f}"], "kg", f"m{f}"), _p("k_s", v[f"k{2 * f}"], "N/m", f"k{2 * f}"),
-            _p("c_s", v[f"c{2 * f}"], "N*s/m", f"c{2 * f}"), _p("k_t", v[f"k{2 * f - 1}"], "N/m", f"k{2 * f - 1}"),
-            _p("c_t", v[f"c{2 * f - 1}"], "N*s/m", f"c{2 * f - 1}"),
-        ]
-    else:
-        _module(model)  # raises for an unknown model name
-        raise InputError(f"model: no rule derives a {model!r} set from a full8 set")
-    checks = dict(car.checks) if model != "quarter2" else {}
-    result = ParameterSet(model, entries, name, car.description, checks)
-    validate(result)
+    carried, keeps_axles = carry_values(source, car, target, seat)
+    seatless = bool(source.SEATS) and not target.SEATS
+    name = f"{car.name} ({target.MODEL}{', seat ' + seat if seatless else ''})"
+    entries = [Parameter(n, carried[n][0], target.UNITS[n], carried[n][1]) for n in target.PARAMETERS]
+    result = ParameterSet(target.MODEL, entries, name, car.description, dict(car.checks) if keeps_axles else {})
+    validate(result, target)
     return result
-
-
-def _seven(v: dict, unit: dict, src: dict, seat: str) -> list[Parameter]:
-    keep = [n for n in v if n not in ("m8", "k9", "c9", "L3", "L4")]
-    entries = {n: Parameter(n, v[n], unit[n], src[n]) for n in keep}
-    if seat == "lump":
-        total = v["m5"] + v["m8"]
-        mu = v["m5"] * v["m8"] / total
-        shift = v["m8"] * v["L4"] / total  # the centre of mass moves this far rearward
-        entries["m5"] = _p("m5", total, "kg", "m5 + m8: seat and driver fixed to the body")
-        entries["m6"] = _p("m6", v["m6"] + mu * v["L3"] ** 2, "kg*m^2", "m6 + μ·L3², μ = m5·m8/(m5 + m8)")
-        entries["m7"] = _p("m7", v["m7"] + mu * v["L4"] ** 2, "kg*m^2", "m7 + μ·L4², μ = m5·m8/(m5 + m8)")
-        entries["L1"] = _p("L1", v["L1"] + shift, "m", "L1 + m8·L4/(m5 + m8), from the combined centre of mass")
-        entries["L2"] = _p("L2", v["L2"] - shift, "m", "L2 − m8·L4/(m5 + m8), from the combined centre of mass")
-    return list(entries.values())

@@ -17,7 +17,7 @@ import numpy as np
 from fullcar.errors import InputError, ParameterError, ShapeError
 
 __all__ = ["positive", "non_negative", "finite", "finite_array", "check_matrix", "choice", "parameter_error",
-           "read_toml"]
+           "range_problem", "read_toml"]
 
 
 def finite(name: str, value: object) -> float:
@@ -86,11 +86,34 @@ def read_toml(path: str | Path, error: type, text: str | None = None) -> dict:
         raise error(source, [f"cannot read: {exc}"]) from None
 
 
-def parameter_error(model: str, names, units, descriptions, params, batch: bool) -> ParameterError:
+_RULES = {"positive": (np.greater, "> 0"), "non-negative": (np.greater_equal, ">= 0")}
+
+
+def range_problem(name: str, value, unit: str, kind: str, value_range: str) -> str | None:
+    """The problem with ``value`` (a float or a 1-D array of batch rows) for a
+    parameter that must be ``value_range`` ("positive", "non-negative", "any"), or None."""
+    if value_range not in _RULES:
+        return None
+    test, rule = _RULES[value_range]
+    array = np.asarray(value, dtype=float)
+    bad = np.flatnonzero(~test(array.reshape(-1), 0.0))
+    if not bad.size:
+        return None
+    article = "an" if kind[:1] in "aeiou" else "a"
+    if array.ndim == 0:
+        return f"{name} = {float(array)} {unit}: {article} {kind} must be {rule}"
+    shown = ", ".join(f"row {int(i)}: {array[i]:g}" for i in bad[:5]) + (", ..." if bad.size > 5 else "")
+    return f"{name}: {article} {kind} must be {rule} {unit}; {bad.size} bad row(s) ({shown})"
+
+
+def parameter_error(model: str, names, units, descriptions, params, batch: bool, kinds=None,
+                    ranges=None) -> ParameterError:
     """The error for a parameter mapping a generated builder refused, naming every problem.
 
-    Missing and unknown names, non-numbers, non-finite values and, for the
-    batch builders, arrays that are not 1-D or differ in length.
+    Missing and unknown names, non-numbers, non-finite values, values outside
+    the parameter's declared range (``ranges``: name → "positive",
+    "non-negative" or "any"; the batch builders name the offending rows) and,
+    for the batch builders, arrays that are not 1-D or differ in length.
     """
     if not hasattr(params, "keys"):
         return ParameterError(model, [f"params must be a mapping of name to value, got {type(params).__name__}"])
@@ -118,6 +141,11 @@ def parameter_error(model: str, names, units, descriptions, params, batch: bool)
         if bad.size:
             where = "" if array.ndim == 0 else f" at index {int(bad[0])}"
             problems.append(f"{name}: not finite ({array.flat[int(bad[0])]}{where})")
+            continue
+        if ranges is not None:
+            problem = range_problem(name, array, units[name], (kinds or {}).get(name, "value"), ranges[name])
+            if problem:
+                problems.append(problem)
     if len(set(lengths.values())) > 1:
         problems.append("arrays of different lengths: " + ", ".join(f"{k}: {v}" for k, v in lengths.items()))
     if not problems:

@@ -77,8 +77,9 @@ class Vehicle:
 
     Parameters
     ----------
-    model : str or module
-        Name of a generated model (``"full8"``) or the module itself.
+    model : str, path or module
+        Name of a shipped generated model (``"full8"``), a generated module's
+        ``.py`` path, or the module itself (see :func:`fullcar.models.resolve`).
     params : mapping or ParameterSet, optional
         Values in SI units; default: the default car's set for the model.
     seat : {"drop", "lump"}
@@ -87,15 +88,15 @@ class Vehicle:
     """
 
     def __init__(self, model: str | ModuleType, params: Mapping[str, float] | None = None, seat: str = "drop"):
-        from fullcar.generated import load
+        from fullcar.models import resolve
 
-        self.module = load(model) if isinstance(model, str) else model
+        self.module = resolve(model)
         self.model = self.module.MODEL
         if params is None:
-            params = default_parameters(self.model, seat)
+            params = default_parameters(self.module, seat)
         elif not isinstance(params, ParameterSet):
             params = dict(params)
-        validate(params, self.model, source=f"{self.model} parameters")
+        validate(params, self.module, source=f"{self.model} parameters")
         self.params = params
 
     def __repr__(self) -> str:
