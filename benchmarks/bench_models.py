@@ -133,11 +133,10 @@ def main() -> None:
     unchecked = without_range_checks(full8)
     np.testing.assert_array_equal(unchecked.state_space(values).A, full8.state_space(values).A)
     t_checked, t_unchecked = best_of_interleaved(
-        [lambda: full8.state_space(values), lambda: unchecked.state_space(values)], repeat=15, numbers=[10_000] * 2)
-    small = {n: v[:10_000] for n, v in batch.items()}
+        [lambda: full8.state_space(values), lambda: unchecked.state_space(values)], repeat=31, numbers=[5_000] * 2)
     t_bchecked, t_bunchecked = best_of_interleaved(
-        [lambda: full8.state_space_batch(small), lambda: unchecked.state_space_batch(small)], repeat=9,
-        numbers=[3, 3])
+        [lambda: full8.state_space_batch(batch), lambda: unchecked.state_space_batch(batch)], repeat=9,
+        numbers=[1, 1])
     gib = np.prod(shape) * 8 / 1e9
 
     lines = [
@@ -155,8 +154,8 @@ def main() -> None:
         f"| loop of `state_space` into batch arrays (timed on {loop_n:,}, scaled) | {t_loop:.2f} s | {t_loop / t_batch:.1f}× slower than batch |",
         f"| `state_space` without the parameter range checks | {t_unchecked * 1e6:.1f} µs | checks cost "
         f"{(t_checked - t_unchecked) / t_checked:.0%} of a build ({t_checked * 1e6:.1f} µs with them) |",
-        f"| `state_space_batch`, N = 10,000, without the range checks | {t_bunchecked * 1e3:.2f} ms | checks cost "
-        f"{(t_bchecked - t_bunchecked) / t_bchecked:.0%} of a build ({t_bchecked * 1e3:.2f} ms with them) |",
+        f"| `state_space_batch`, N = {N:,}, without the range checks | {t_bunchecked:.3f} s | checks cost "
+        f"{(t_bchecked - t_bunchecked) / t_bchecked:.0%} of a build ({t_bchecked:.3f} s with them) |",
     ]
     table = "\n".join(lines)
     print(table)

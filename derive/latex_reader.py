@@ -1,13 +1,14 @@
 """Read the LaTeX subset of printed equations of motion into SymPy.
 
-The printed equations use single-letter symbols with subscripts (``k_1``,
-``y_{01}``), ``\\dot{}``/``\\ddot{}``, implicit multiplication, ``/``, ``^``,
+The printed equations use single-letter or Greek (``\\theta``) symbols with
+subscripts (``k_1``, ``y_{01}``), ``\\dot{}``/``\\ddot{}``, implicit multiplication, ``/``, ``^``,
 parentheses and square brackets, and one ``=``; the equation number
 (``\\quad (1)`` or ``\\tag{5}``) is dropped. Like the spec parser this builds
 the SymPy tree itself and never evaluates text.
 
 Symbol names follow the term names of ``fullcar check-paper``: ``y_1`` is
-``y1``, ``\\dot{y}_{01}`` is ``y01_dot``, ``\\ddot{y}_5`` is ``y5_ddot``.
+``y1``, ``\\dot{y}_{01}`` is ``y01_dot``, ``\\ddot{y}_5`` is ``y5_ddot``,
+``\\dot{\\theta}`` is ``theta_dot``.
 """
 
 from __future__ import annotations
@@ -30,17 +31,19 @@ class LatexError(ValueError):
 
 
 _EQUATION_NUMBER = re.compile(r"\s*(\\quad\s*\(\d+\)|\\tag\{\d+\})\s*$")
+_GREEK = (r"\\(?:alpha|beta|gamma|delta|epsilon|varepsilon|zeta|eta|theta|vartheta|iota|kappa|lambda|mu|nu|xi"
+          r"|pi|rho|sigma|tau|upsilon|phi|varphi|chi|psi|omega)(?![A-Za-z])")
 _TOKEN = re.compile(
     r"""
     (?P<space>\s+)
-  | (?P<dotted>\\(?P<dots>ddot|dot)\{(?P<dbase>[A-Za-z])\}(?:_(?:\{(?P<dsub1>\w+)\}|(?P<dsub2>\w)))?)
-  | (?P<symbol>(?P<base>[A-Za-z])(?:_(?:\{(?P<sub1>\w+)\}|(?P<sub2>\w)))?)
+  | (?P<dotted>\\(?P<dots>ddot|dot)\{(?P<dbase>[A-Za-z]|GREEK)\}(?:_(?:\{(?P<dsub1>\w+)\}|(?P<dsub2>\w)))?)
+  | (?P<symbol>(?P<base>[A-Za-z]|GREEK)(?:_(?:\{(?P<sub1>\w+)\}|(?P<sub2>\w)))?)
   | (?P<frac>\\frac)
   | (?P<sizing>\\left|\\right)
   | (?P<number>\d+)
   | (?P<op>[-+/^=()\[\]{}])
-    """,
-    re.VERBOSE,
+    """.replace("GREEK", _GREEK),
+    re.VERBOSE | re.ASCII,
 )
 
 
@@ -56,10 +59,10 @@ def _tokens(text: str) -> list[tuple[str, str, int]]:
         if m.group("dotted"):
             sub = m.group("dsub1") or m.group("dsub2") or ""
             suffix = "_ddot" if m.group("dots") == "ddot" else "_dot"
-            out.append(("name", m.group("dbase") + sub + suffix, col))
+            out.append(("name", m.group("dbase").lstrip("\\") + sub + suffix, col))
         elif m.group("symbol"):
             sub = m.group("sub1") or m.group("sub2") or ""
-            out.append(("name", m.group("base") + sub, col))
+            out.append(("name", m.group("base").lstrip("\\") + sub, col))
         elif kind == "frac":
             out.append(("frac", "\\frac", col))
         elif kind == "number":

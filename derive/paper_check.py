@@ -1,16 +1,23 @@
-"""Compare the paper's printed equations (1)-(8) with the derivation, term by term.
+"""Compare a publication's printed equations of motion with the derivation, term by term.
 
-The transcription (``derive/paper/li_chen_2002.toml``) holds the print
-verbatim. Each equation is read as ``lhs - rhs = 0`` and split into the
-coefficient of every term (``y1_ddot`` …, ``y1_dot`` …, ``y1`` …, ``u1`` …,
-``y01`` …, ``y01_dot`` …); the derivation of ``full8`` gives the same form
-(``M q̈ + C q̇ + K q − F u − K_r r − C_r ṙ``). Every coefficient that differs is
-a finding, classified by :func:`classify`. The text's definitions of the
-symbols are checked against the geometry that the printed wheel equations imply.
+A transcription (``derive/paper/li_chen_2002.toml`` for Li & Chen's
+eqs. (1)-(8), or any user's file in the same format, see
+``docs/paper-check.md``) holds the print verbatim and names the model it
+prints: a shipped model or a spec path. Each equation is read as
+``lhs - rhs = 0`` and split into the coefficient of every term (``y1_ddot`` …,
+``y1_dot`` …, ``y1`` …, ``u1`` …, ``y01`` …, ``y01_dot`` …); the derivation of
+the model gives the same form (``M q̈ + C q̇ + K q − F u − K_r r − C_r ṙ``).
+Every coefficient that differs is a finding, classified by :func:`classify`.
+An optional ``[symbols]`` table maps the publication's symbols onto the spec's
+(a textbook's ``m_b`` onto ``m5``); symbols not mapped are matched by name
+(``k_1`` is ``k1``, ``z_s`` is ``z_s``). Where the transcription has
+``[definitions]``, the text's definitions of the symbols are checked against
+the geometry that the printed wheel equations imply.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -23,7 +30,7 @@ from fullcar.validation import read_toml
 
 from .lagrange import Derivation, derive
 from .latex_reader import LatexError, read_equation
-from .spec import load_spec, model_path
+from .spec import load_spec, model_names, model_path
 
 __all__ = [
     "PAPER_PATH",
@@ -76,10 +83,23 @@ class PrintedEquation:
 
 @dataclass(frozen=True)
 class Transcription:
+    """A read transcription. ``model`` is a shipped name or a spec path
+    (relative paths are taken from the transcription's folder); ``symbols``
+    maps publication symbols to spec names; ``paper`` is the ``[paper]`` table."""
+
     model: str
     equations: tuple[PrintedEquation, ...]
     definitions: dict
     source: str
+    symbols: dict = field(default_factory=dict)
+    paper: dict = field(default_factory=dict)
+
+    def spec_path(self) -> Path:
+        """The spec file of the transcription's model."""
+        if self.model.endswith(".toml"):
+            path = Path(self.model)
+            return path if path.is_absolute() else Path(self.source).parent / path
+        return model_path(self.model)
 
 
 @dataclass
@@ -105,6 +125,7 @@ class PaperCheck:
     derived: dict[int, dict[str, sp.Expr]]
     geometry: dict = field(default_factory=dict)
     derivation: Derivation | None = None
+    transcription: Transcription | None = None
 
 
 def load_transcription(path: str | Path = PAPER_PATH) -> Transcription:
@@ -135,14 +156,69 @@ def load_transcription(path: str | Path = PAPER_PATH) -> Transcription:
         )
     if not equations:
         problems.append("no [[equations]]")
+    paper = data.get("paper", {})
+    model = paper.get("model", "full8") if isinstance(paper, dict) else None
+    if not isinstance(model, str) or not (model.endswith(".toml") or model in model_names()):
+        problems.append(f"[paper] model must be a shipped model ({', '.join(model_names())}) or a spec .toml "
+                        f"path, got {model!r}")
+    symbols = data.get("symbols", {})
+    if not isinstance(symbols, dict) or not all(isinstance(k, str) and isinstance(v, str) for k, v in symbols.items()):
+        problems.append("[symbols] must map each publication symbol to a spec name (strings)")
+        symbols = {}
+    for key in sorted(set(data) - {"paper", "equations", "definitions", "symbols"}):
+        problems.append(f"unknown table [{key}] (allowed: paper, symbols, equations, definitions)")
     if problems:
         raise PaperError(str(path), problems)
     return Transcription(
-        model=data.get("paper", {}).get("model", "full8"),
+        model=model,
         equations=tuple(equations),
         definitions=data.get("definitions", {}),
         source=str(path),
+        symbols=dict(symbols),
+        paper=dict(paper),
     )
+
+
+def _compact(name: str) -> str:
+    """A symbol as the LaTeX reader names it: ``k_{1}`` and ``k_1`` are ``k1``, ``\\dot`` aside."""
+    return name.replace("\\", "").replace("_", "").replace("{", "").replace("}", "")
+
+
+def _symbol_table(transcription: Transcription, derivation: Derivation, params: list[sp.Symbol],
+                  terms: list[sp.Symbol]) -> tuple[dict[str, sp.Symbol], dict[str, str]]:
+    """Reader name → SymPy symbol, and publication coordinate → spec coordinate.
+
+    Every spec name is known as itself and in the reader's compact form (``m_s``
+    as ``ms``); ``[symbols]`` entries come on top and win.
+    """
+    by_name = {str(t): t for t in terms}
+    table: dict[str, sp.Symbol] = {}
+    groups: dict[str, tuple[str, ...]] = {str(p): ("",) for p in params}
+    groups |= {c: ("", "_dot", "_ddot") for c in derivation.coordinates}
+    groups |= {u: ("",) for u in derivation.inputs} | {r: ("", "_dot") for r in derivation.road_inputs}
+    symbol_of = {str(p): p for p in params}
+
+    def add(key: str, name: str, override: bool) -> None:
+        for suffix in groups[name]:
+            target = symbol_of.get(name) if not suffix and name in symbol_of else by_name[name + suffix]
+            if override or key + suffix not in table:
+                table[key + suffix] = target
+
+    for name in groups:
+        add(name, name, False)
+    for name in groups:
+        add(_compact(name), name, False)
+    coordinates = {c: c for c in derivation.coordinates}
+    unknown = [f"{pub} = {name!r}" for pub, name in transcription.symbols.items() if name not in groups]
+    if unknown:
+        raise PaperError(transcription.source, [f"[symbols] {u}: no such parameter, coordinate, input or road "
+                                                f"input in {derivation.spec.name}" for u in unknown])
+    for pub, name in transcription.symbols.items():
+        add(_compact(pub), name, True)
+        if name in coordinates:
+            coordinates[pub] = name
+            coordinates[_compact(pub)] = name
+    return table, coordinates
 
 
 def _term_symbols(derivation: Derivation) -> list[sp.Symbol]:
@@ -179,7 +255,7 @@ def classify(printed: sp.Expr, derived: sp.Expr, parameters: list[sp.Symbol]) ->
 
     Returns ``(kind, note)`` with kind one of ``missing-term`` (absent from the
     print, or part of it missing), ``extra-term``, ``sign``, ``wrong-symbol``
-    (one symbol printed for another) and ``wrong-coefficient``.
+    (one symbol printed for another, throughout or in one term) and ``wrong-coefficient``.
     """
     if printed == 0:
         return "missing-term", "the print has no such term"
@@ -205,18 +281,23 @@ def classify(printed: sp.Expr, derived: sp.Expr, parameters: list[sp.Symbol]) ->
         return "missing-term", f"the print lacks {show(missing)}"
     if extra and not (flipped or missing or other):
         return "extra-term", f"the print adds {' + '.join(str(p[m] * m) for m in extra)}"
+    # One symbol wrong in one term only, e.g. a lever arm L1 printed for L2 beside a correct L1 term.
+    for term in sp.Add.make_args(sp.expand(printed)):
+        for a, b in itertools.permutations(parameters, 2):
+            if a in term.free_symbols and sp.expand(printed - term + term.subs(a, b) - derived) == 0:
+                return "wrong-symbol", f"{a} printed where {b} belongs (in the term {term})"
     return "wrong-coefficient", f"printed minus derived is {sp.expand(printed - derived)}"
 
 
 def _rank_one_evidence(printed_rows: dict[str, dict[str, sp.Expr]], coords: list[str],
-                       suffix: str, coefficients: list[sp.Symbol]) -> dict[str, str]:
+                       suffix: str, coefficients: list[sp.Symbol], lengths: list[sp.Symbol]) -> dict[str, str]:
     """For each stiffness (or damping) symbol, test the printed matrix with only
     that element present: an element stores energy ½k(wᵀq)², so its matrix
-    must be symmetric and positive semi-definite (k·w·wᵀ)."""
+    must be symmetric and positive semi-definite (k·w·wᵀ). The lengths take
+    trial values 3/2, 2, 5/2, … (the message's "B, L" are the lengths, in order)."""
     out = {}
-    geometry = [s for row in printed_rows.values() for c in row.values() for s in c.free_symbols
-                if str(s)[0] in "BL"]
-    trial = {s: sp.Rational(3 + i, 2) for i, s in enumerate(sorted(set(geometry), key=str))}
+    used = {s for row in printed_rows.values() for c in row.values() for s in c.free_symbols}
+    trial = {s: sp.Rational(3 + i, 2) for i, s in enumerate(sorted(set(lengths) & used, key=str))}
     for coef in coefficients:
         rest = {s: 0 for s in coefficients if s != coef} | {coef: 1} | trial
         matrix = sp.Matrix([[printed_rows[r][f"{c}{suffix}"].subs(rest) for c in coords] for r in coords])
@@ -316,19 +397,25 @@ def check_paper(transcription: Transcription | None = None,
     PaperCheck
     """
     transcription = transcription or load_transcription()
-    derivation = derivation or derive(load_spec(model_path(transcription.model)))
+    derivation = derivation or derive(load_spec(transcription.spec_path()))
     terms = _term_symbols(derivation)
     term_names = [str(t) for t in terms]
     params = [derivation.spec.symbol(n) for n in derivation.spec.parameter_names]
     # The transcription is read with the derivation's symbols so that printed
     # and derived coefficients compare as the same SymPy objects.
-    table = {str(s): s for s in params} | {str(t): t for t in terms}
+    table, coordinate_of = _symbol_table(transcription, derivation, params, terms)
     lhs = dict(zip(derivation.coordinates, derivation.equations()))
     printed, derived, findings = {}, {}, []
     exprs: list[tuple[sp.Expr, sp.Expr]] = []  # (printed, derived) of each finding
+    equations = []
     for eq in transcription.equations:
-        if eq.coordinate not in lhs:
-            raise PaperError(transcription.source, [f"equation ({eq.number}): no coordinate {eq.coordinate!r}"])
+        coordinate = coordinate_of.get(eq.coordinate)
+        if coordinate is None:
+            raise PaperError(transcription.source, [f"equation ({eq.number}): no coordinate {eq.coordinate!r} "
+                                                    f"in {derivation.spec.name} (coordinates: "
+                                                    f"{', '.join(derivation.coordinates)}; or map it in [symbols])"])
+        eq = PrintedEquation(eq.number, coordinate, eq.latex, eq.readings)
+        equations.append(eq)
         latex = eq.latex
         for reading in eq.readings:
             latex = latex.replace(reading.printed, reading.read_as)
@@ -357,26 +444,30 @@ def check_paper(transcription: Transcription | None = None,
                 note += f" (read as '{readings[name].read_as}')"
             findings.append(Finding(eq.number, name, str(p[name]), str(d[name]), kind, note))
             exprs.append((p[name], d[name]))
-    by_coordinate = {eq.coordinate: printed[eq.number] for eq in transcription.equations}
+    by_coordinate = {eq.coordinate: printed[eq.number] for eq in equations}
     geometry = {}
+    if set(derivation.coordinates) <= by_coordinate.keys():
+        _annotate(findings, exprs, by_coordinate, derivation, equations)
     if transcription.definitions and set(derivation.coordinates) <= by_coordinate.keys():
         geometry = _implied_geometry(by_coordinate, transcription.definitions)
-        _annotate(findings, exprs, by_coordinate, derivation, transcription)
         findings += _text_findings(geometry, transcription.definitions)
-    return PaperCheck(findings, term_names, printed, derived, geometry, derivation)
+    read = dataclasses.replace(transcription, equations=tuple(equations))  # coordinates as the spec names them
+    return PaperCheck(findings, term_names, printed, derived, geometry, derivation, read)
 
 
 def _annotate(findings: list[Finding], exprs: list[tuple[sp.Expr, sp.Expr]],
               printed: dict[str, dict[str, sp.Expr]], derivation: Derivation,
-              transcription: Transcription) -> None:
+              equations: list[PrintedEquation]) -> None:
     """Add to each finding the evidence that the derivation, not the print, is right."""
     coords = derivation.coordinates
-    number_of = {eq.coordinate: eq.number for eq in transcription.equations}
+    number_of = {eq.coordinate: eq.number for eq in equations}
     coordinate_of = {v: k for k, v in number_of.items()}
     spec = derivation.spec
     stiff = [spec.symbol(e.stiffness.name) for e in spec.elements if isinstance(e.stiffness, sp.Symbol)]
     damp = [spec.symbol(e.damping.name) for e in spec.elements if isinstance(e.damping, sp.Symbol)]
-    energy = _rank_one_evidence(printed, coords, "", stiff) | _rank_one_evidence(printed, coords, "_dot", damp)
+    lengths = [spec.symbol(p.name) for p in spec.parameters if p.kind == "length"]
+    energy = (_rank_one_evidence(printed, coords, "", stiff, lengths)
+              | _rank_one_evidence(printed, coords, "_dot", damp, lengths))
     swap = {**{k: d for k, d in zip(stiff, damp)}, **{d: k for k, d in zip(stiff, damp)}}
     for i, (f, (printed_here, derived_here)) in enumerate(zip(findings, exprs)):
         own = coordinate_of[f.equation]

@@ -73,3 +73,23 @@ def test_regenerate_after_a_geometry_change_and_reimport_in_the_same_session(tmp
     assert after[3, 1] == pytest.approx(-k_pitch / params["I_p"], rel=1e-12)
     sys.modules.pop("mymodels.pitch2", None)
     sys.modules.pop("mymodels", None)
+
+
+def test_check_under_another_sympy_compares_numerically(tmp_path, monkeypatch):
+    """Under another SymPy version --check compares names, metadata and the matrices at
+    random parameters instead of bytes: an unchanged spec passes, a changed stiffness does not."""
+    spec_file = tmp_path / "mine.toml"
+    original = model_path("quarter2").read_text().replace('name = "quarter2"', 'name = "mine"', 1)
+    spec_file.write_text(original)
+    out = tmp_path / "gen"
+    writing.generate([str(spec_file)], out)
+    real = sp.__version__
+    monkeypatch.setattr(sp, "__version__", "0.0.test")
+    assert writing.check([str(spec_file)], out) == []
+    assert "compared numerically" in writing.numeric_check_note(out)
+    spec_file.write_text(original.replace('stiffness = "k_s"', 'stiffness = "2*k_s"'))
+    reports = writing.check([str(spec_file)], out)
+    assert len(reports) == 1 and f"made with SymPy {real}, this is SymPy 0.0.test" in reports[0]
+    assert "differs" in reports[0]
+    spec_file.write_text(original.replace('description = "tyre damping"', 'description = "tyre damper"'))
+    assert "DESCRIPTIONS differs" in writing.check([str(spec_file)], out)[0]

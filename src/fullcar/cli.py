@@ -1,8 +1,9 @@
 """The ``fullcar`` command. Thin: it parses arguments and calls library functions.
 
 The commands that need the symbolic layer (``check-paper``, ``generate`` and
-``paper``, which runs the paper check first) import :mod:`fullcar.derive`
-when they run, so the other commands never load SymPy or Jinja2.
+``paper``, which runs the paper check first, and any command given a spec
+``.toml`` as its model) import :mod:`fullcar.derive` when they run, so the
+other commands never load SymPy or Jinja2.
 """
 
 from __future__ import annotations
@@ -42,9 +43,9 @@ def _model(arg: str):
 
 def _check_paper(args: argparse.Namespace) -> int:
     from fullcar.derive.errata import findings_json, findings_table, render_errata
-    from fullcar.derive.paper_check import check_paper
+    from fullcar.derive.paper_check import check_paper, load_transcription
 
-    check = check_paper()
+    check = check_paper(load_transcription(args.transcription) if args.transcription else None)
     if args.json:
         _write(findings_json(check), args.output)
     elif args.errata:
@@ -156,8 +157,10 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "check-paper",
-        help="compare Li & Chen's printed equations (1)-(8) with the derivation, term by term",
+        help="compare printed equations of motion (default: Li & Chen's (1)-(8)) with the derivation, term by term",
     )
+    p.add_argument("transcription", nargs="?", metavar="TRANSCRIPTION.toml",
+                   help="a transcription of printed equations (docs/paper-check.md; default: Li & Chen 2002)")
     form = p.add_mutually_exclusive_group()
     form.add_argument("--json", action="store_true", help="print the findings as a JSON list")
     form.add_argument("--errata", action="store_true", help="print the errata document (Markdown)")

@@ -1,0 +1,182 @@
+"""`fullcar check-paper TRANSCRIPTION.toml` checks any publication's printed equations.
+
+The publication here is a textbook half car (bounce and pitch on two wheels),
+transcribed in the book's own symbols (m_b, I_y, k_f, k_{tf}, a, b, z_b,
+\\theta …) and mapped onto a spec written in the test with the paper's
+numbered symbols (m5, m6, k2, k1, L1, L2, y5, y7 …) by a [symbols] table.
+
+Reference: the equations of motion written out by hand from Newton's laws for
+this car (front contact at z_b − aθ, rear at z_b + bθ, θ positive nose down,
+actuators pushing body and wheel apart). The correct transcription must give
+no finding; the one with one deliberate sign error and one wrong lever arm
+must give exactly those two findings.
+"""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from fullcar.derive.errata import render_errata
+from fullcar.derive.paper_check import check_paper, load_transcription
+from fullcar.errors import PaperError
+
+SPEC = '''
+[model]
+name = "bookhalf"
+title = "Textbook half car"
+
+''' + "".join(f'[[parameters]]\nname = "{n}"\nkind = "{k}"\n\n' for n, k in [
+    ("m1", "mass"), ("m2", "mass"), ("m5", "mass"), ("m6", "inertia"),
+    ("k1", "stiffness"), ("k2", "stiffness"), ("k3", "stiffness"), ("k4", "stiffness"),
+    ("c1", "damping"), ("c2", "damping"), ("c3", "damping"), ("c4", "damping"),
+    ("L1", "length"), ("L2", "length")]) + "".join(
+    f'[[coordinates]]\nname = "{n}"\nkind = "{k}"\n\n' for n, k in [
+        ("y1", "translation"), ("y2", "translation"), ("y5", "translation"), ("y7", "rotation")]) + '''
+[[inputs]]
+name = "u1"
+
+[[inputs]]
+name = "u2"
+
+[[road_inputs]]
+name = "y01"
+
+[[road_inputs]]
+name = "y02"
+
+[[bodies]]
+name = "body"
+mass = "m5"
+heave = "y5"
+pitch = "y7"
+pitch_inertia = "m6"
+
+[[bodies.points]]
+name = "front"
+x = "L1"
+
+[[bodies.points]]
+name = "rear"
+x = "-L2"
+
+[[bodies]]
+name = "front_wheel"
+mass = "m1"
+heave = "y1"
+
+[[bodies]]
+name = "rear_wheel"
+mass = "m2"
+heave = "y2"
+
+[[elements]]
+name = "front_tyre"
+role = "tyre"
+upper = "front_wheel"
+lower = "road.y01"
+stiffness = "k1"
+damping = "c1"
+
+[[elements]]
+name = "front_suspension"
+role = "suspension"
+upper = "body.front"
+lower = "front_wheel"
+stiffness = "k2"
+damping = "c2"
+force = "u1"
+
+[[elements]]
+name = "rear_tyre"
+role = "tyre"
+upper = "rear_wheel"
+lower = "road.y02"
+stiffness = "k3"
+damping = "c3"
+
+[[elements]]
+name = "rear_suspension"
+role = "suspension"
+upper = "body.rear"
+lower = "rear_wheel"
+stiffness = "k4"
+damping = "c4"
+force = "u2"
+'''
+
+SYMBOLS = {
+    "m_f": "m1", "m_r": "m2", "m_b": "m5", "I_y": "m6",
+    "k_{tf}": "k1", "k_f": "k2", "k_{tr}": "k3", "k_r": "k4",
+    "c_{tf}": "c1", "c_f": "c2", "c_{tr}": "c3", "c_r": "c4",
+    "a": "L1", "b": "L2", "z_f": "y1", "z_r": "y2", "z_b": "y5", "\\theta": "y7",
+    "u_f": "u1", "u_r": "u2", "z_{0f}": "y01", "z_{0r}": "y02",
+}
+
+# The book's equations, by hand (Newton), in its own symbols.
+FRONT = (r"m_f \ddot{z}_f + c_f(\dot{z}_f - \dot{z}_b + a \dot{\theta}) + k_f(z_f - z_b + a \theta)"
+         r" + c_{tf} \dot{z}_f + k_{tf} z_f + u_f = k_{tf} z_{0f} + c_{tf} \dot{z}_{0f} \quad (1)")
+REAR = (r"m_r \ddot{z}_r + c_r(\dot{z}_r - \dot{z}_b - b \dot{\theta}) + k_r(z_r - z_b - b \theta)"
+        r" + c_{tr} \dot{z}_r + k_{tr} z_r + u_r = k_{tr} z_{0r} + c_{tr} \dot{z}_{0r} \quad (2)")
+HEAVE = (r"m_b \ddot{z}_b + (c_f + c_r) \dot{z}_b - c_f \dot{z}_f - c_r \dot{z}_r + (b c_r - a c_f) \dot{\theta}"
+         r" + (k_f + k_r) z_b - k_f z_f - k_r z_r + (b k_r - a k_f) \theta - u_f - u_r = 0 \quad (3)")
+PITCH = (r"I_y \ddot{\theta} + (b c_r - a c_f) \dot{z}_b + a c_f \dot{z}_f - b c_r \dot{z}_r"
+         r" + (a^2 c_f + b^2 c_r) \dot{\theta} + (b k_r - a k_f) z_b + a k_f z_f - b k_r z_r"
+         r" + (a^2 k_f + b^2 k_r) \theta + a u_f - b u_r = 0 \quad (4)")
+
+# One sign error (the front damper's wheel term in the heave equation) and one
+# wrong lever arm (a for b on the rear spring's heave term in the pitch equation).
+HEAVE_WRONG = HEAVE.replace(r"- c_f \dot{z}_f", r"+ c_f \dot{z}_f")
+PITCH_WRONG = PITCH.replace(r"(b k_r - a k_f) z_b", r"(a k_r - a k_f) z_b")
+
+
+def _toml_string(text: str) -> str:
+    return "'''" + text + "'''"
+
+
+def _transcription(tmp_path, equations, model="bookhalf.toml"):
+    (tmp_path / "bookhalf.toml").write_text(SPEC)
+    path = tmp_path / "book.toml"
+    lines = ['[paper]', 'title = "A textbook half car"', 'authors = "A. Author"', "year = 1999",
+             f'model = "{model}"', "", "[symbols]"]
+    lines += [f"'{k}' = '{v}'" for k, v in SYMBOLS.items()]  # literal strings: no TOML escapes
+    for number, (coordinate, latex) in enumerate(equations, start=1):
+        lines += ["", "[[equations]]", f"number = {number}", f"coordinate = '{coordinate}'",
+                  f"latex = {_toml_string(latex)}"]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def test_the_correct_transcription_has_no_findings(tmp_path):
+    assert HEAVE_WRONG != HEAVE and PITCH_WRONG != PITCH
+    path = _transcription(tmp_path, [("z_f", FRONT), ("z_r", REAR), ("z_b", HEAVE), ("\\theta", PITCH)])
+    assert check_paper(load_transcription(path)).findings == []
+
+
+def test_one_sign_error_and_one_wrong_lever_arm_are_exactly_the_findings(tmp_path):
+    path = _transcription(tmp_path, [("z_f", FRONT), ("z_r", REAR), ("z_b", HEAVE_WRONG), ("\\theta", PITCH_WRONG)])
+    check = check_paper(load_transcription(path))
+    assert [(f.equation, f.term, f.kind) for f in check.findings] == [
+        (3, "y1_dot", "sign"), (4, "y5", "wrong-symbol")]
+    assert "L1 printed where L2 belongs" in check.findings[1].note
+    errata = render_errata(check)
+    assert errata.startswith("# Errata: A. Author (1999), equations (1)–(4)")
+    assert "bookhalf.toml" in errata and "\\tag{4}" in errata
+    result = subprocess.run([sys.executable, "-m", "fullcar.cli", "check-paper", str(path), "--json"],
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert [(r["equation"], r["term"], r["kind"]) for r in json.loads(result.stdout)] == [
+        (3, "y1_dot", "sign"), (4, "y5", "wrong-symbol")]
+
+
+def test_unknown_symbols_and_coordinates_are_named(tmp_path):
+    path = _transcription(tmp_path, [("z_q", FRONT)])
+    with pytest.raises(PaperError, match="no coordinate 'z_q' in bookhalf"):
+        check_paper(load_transcription(path))
+    path.write_text(path.read_text().replace("'a' = 'L1'", "'a' = 'L9'"))
+    with pytest.raises(PaperError, match=r"\[symbols\] a = 'L9': no such parameter"):
+        check_paper(load_transcription(path))
+    path.write_text(path.read_text().replace('model = "bookhalf.toml"', 'model = "nosuch"'))
+    with pytest.raises(PaperError, match=r"\[paper\] model must be a shipped model"):
+        load_transcription(path)
