@@ -1,8 +1,9 @@
 """The ``fullcar`` command. Thin: it parses arguments and calls library functions.
 
 The commands that need the symbolic layer (``check-paper``, ``generate`` and
-``paper``, which runs the paper check first) import :mod:`fullcar.derive`
-when they run, so the other commands never load SymPy or Jinja2.
+``paper``, which runs the paper check first, and any command given a spec
+``.toml`` as its model) import :mod:`fullcar.derive` when they run, so the
+other commands never load SymPy or Jinja2.
 """
 
 from __future__ import annotations
@@ -27,11 +28,24 @@ def _write(text: str, output: str | None) -> None:
     print(f"wrote {path}", file=sys.stderr)
 
 
+def _model(arg: str):
+    """The generated module a model argument means: a shipped name, a generated
+    module's ``.py`` path, or a spec ``.toml`` path (generated, checked and
+    imported on the fly; this loads the symbolic layer)."""
+    if arg.endswith(".toml"):
+        from fullcar.derive.writing import module_from_spec
+
+        return module_from_spec(arg)
+    from fullcar.models import resolve
+
+    return resolve(arg)
+
+
 def _check_paper(args: argparse.Namespace) -> int:
     from fullcar.derive.errata import findings_json, findings_table, render_errata
-    from fullcar.derive.paper_check import check_paper
+    from fullcar.derive.paper_check import check_paper, load_transcription
 
-    check = check_paper()
+    check = check_paper(load_transcription(args.transcription) if args.transcription else None)
     if args.json:
         _write(findings_json(check), args.output)
     elif args.errata:
@@ -42,19 +56,23 @@ def _check_paper(args: argparse.Namespace) -> int:
 
 
 def _generate(args: argparse.Namespace) -> int:
-    from fullcar.derive import codegen
+    from fullcar.derive import writing
 
-    out_dir = Path(args.out) if args.out else codegen.GENERATED_DIR
+    out_dir = Path(args.out) if args.out else None
     if args.check:
-        diffs = codegen.check(args.models, out_dir)
+        diffs = writing.check(args.models, out_dir)
         if diffs:
             for diff in diffs:
                 sys.stdout.write(diff)
-            print(f"generated code is stale in {len(diffs)} file(s): run `fullcar generate`", file=sys.stderr)
+            print(f"generated code is stale, missing or stray in {len(diffs)} file(s): run `fullcar generate`",
+                  file=sys.stderr)
             return 1
-        print(f"{out_dir}: up to date", file=sys.stderr)
+        note = writing.numeric_check_note(out_dir)
+        if note:
+            print(note, file=sys.stderr)
+        print(f"{out_dir or writing.GENERATED_DIR}: up to date", file=sys.stderr)
         return 0
-    for path in codegen.generate(args.models, out_dir):
+    for path in writing.generate(args.models, out_dir):
         print(f"wrote {path}", file=sys.stderr)
     return 0
 
@@ -63,8 +81,9 @@ def _export(args: argparse.Namespace) -> int:
     from fullcar.export import export_matrices
     from fullcar.parameters import parameters_from_file
 
-    params = parameters_from_file(args.params, args.model) if args.params else None
-    data = export_matrices(args.model, params, args.format, args.output)
+    model = _model(args.model)
+    params = parameters_from_file(args.params, model) if args.params else None
+    data = export_matrices(model, params, args.format, args.output)
     if data is not None:
         sys.stdout.write(data)
     return 0
@@ -72,11 +91,10 @@ def _export(args: argparse.Namespace) -> int:
 
 def _road(args: argparse.Namespace) -> int:
     from fullcar import road
-    from fullcar.generated import load
     from fullcar.parameters import default_parameters, parameters_from_file
 
-    module = load(args.model)
-    params = parameters_from_file(args.params, args.model) if args.params else default_parameters(args.model)
+    module = _model(args.model)
+    params = parameters_from_file(args.params, module) if args.params else default_parameters(module)
     spectrum = (road.RoadSpectrum(args.gd0, args.waviness) if args.gd0 is not None
                 else road.RoadSpectrum.from_class(args.road_class, args.waviness))
     names = module.ROAD_INPUTS[: len(module.ROAD_INPUTS) // 2]
@@ -100,8 +118,9 @@ def _modes(args: argparse.Namespace) -> int:
     from fullcar.parameters import parameters_from_file
     from fullcar.vehicle import Vehicle
 
-    params = parameters_from_file(args.params, args.model, args.seat) if args.params else None
-    analysis = Vehicle(args.model, params, seat=args.seat).modes()
+    model = _model(args.model)
+    params = parameters_from_file(args.params, model, args.seat) if args.params else None
+    analysis = Vehicle(model, params, seat=args.seat).modes()
     if args.plot:
         import matplotlib
 
@@ -129,8 +148,9 @@ def _design_vehicle(model: str, params: str | None, seat: str):
     from fullcar.parameters import parameters_from_file
     from fullcar.vehicle import Vehicle
 
-    values = parameters_from_file(params, model, seat) if params else None
-    return Vehicle(model, values, seat=seat)
+    module = _model(model)
+    values = parameters_from_file(params, module, seat) if params else None
+    return Vehicle(module, values, seat=seat)
 
 
 def _variant(args: argparse.Namespace) -> str | None:
@@ -190,6 +210,7 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
+_MODEL_HELP = "a shipped model name, a generated module's .py path or a spec .toml path"
 _PARAMS_HELP = ("TOML file: a parameter set ([set], [values.<name>]; a full8 set serves every model) "
                 "or plain name = value overrides of the default car (SI units)")
 
@@ -202,8 +223,10 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "check-paper",
-        help="compare Li & Chen's printed equations (1)-(8) with the derivation, term by term",
+        help="compare printed equations of motion (default: Li & Chen's (1)-(8)) with the derivation, term by term",
     )
+    p.add_argument("transcription", nargs="?", metavar="TRANSCRIPTION.toml",
+                   help="a transcription of printed equations (docs/paper-check.md; default: Li & Chen 2002)")
     form = p.add_mutually_exclusive_group()
     form.add_argument("--json", action="store_true", help="print the findings as a JSON list")
     form.add_argument("--errata", action="store_true", help="print the errata document (Markdown)")
@@ -217,7 +240,7 @@ def _parser() -> argparse.ArgumentParser:
     p.set_defaults(run=_generate)
 
     p = sub.add_parser("export", help="write a model's numeric matrices (JSON, MATLAB .mat or CSV)")
-    p.add_argument("model", metavar="MODEL")
+    p.add_argument("model", metavar="MODEL", help=_MODEL_HELP)
     p.add_argument("--params", help=_PARAMS_HELP)
     p.add_argument("--format", choices=("json", "mat", "csv"), default="json")
     p.add_argument("-o", "--output", help="output file (default: standard output; .mat needs a file)")
@@ -233,13 +256,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, help="random seed (same seed, same road)")
     p.add_argument("--coherence", choices=("isotropic", "none", "identical"), default="isotropic")
     p.add_argument("--method", choices=("ifft", "harmonic"), default="ifft")
-    p.add_argument("--model", default="full8", help="model whose wheel positions to use (default full8)")
+    p.add_argument("--model", default="full8", help="model whose wheel positions to use (default full8): " + _MODEL_HELP)
     p.add_argument("--params", help=_PARAMS_HELP)
     p.add_argument("-o", "--output", help="CSV file (default: standard output)")
     p.set_defaults(run=_road)
 
     p = sub.add_parser("modes", help="natural frequencies, damping ratios and mode shapes of a model")
-    p.add_argument("model", metavar="MODEL")
+    p.add_argument("model", metavar="MODEL", help=_MODEL_HELP)
     p.add_argument("--params", help=_PARAMS_HELP)
     p.add_argument("--seat", choices=("drop", "lump"), default="drop",
                    help="seatless models: drop the default car's seat or lump it into the body")
@@ -254,7 +277,7 @@ def _parser() -> argparse.ArgumentParser:
     p.set_defaults(run=_paper)
 
     p = sub.add_parser("design", help="design a road-aware LQ controller on a model (gain JSON)")
-    p.add_argument("model", metavar="MODEL", help="the design model, e.g. full7")
+    p.add_argument("model", metavar="MODEL", help="the design model, e.g. full7: " + _MODEL_HELP)
     p.add_argument("--scheme", required=True, help="a shipped scheme (comfort, balanced, road-holding, li-chen) "
                    "or a scheme .toml file")
     road = p.add_mutually_exclusive_group()
@@ -276,7 +299,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="shipped scheme names or .toml files (default: the four shipped)")
     p.add_argument("--variants", nargs="+", choices=("independent", "preview", "preview+coherence"),
                    default=["independent", "preview", "preview+coherence"])
-    p.add_argument("--plant", default="full8", help="the car the controllers act on (default full8)")
+    p.add_argument("--plant", default="full8", help="the car the controllers act on (default full8): " + _MODEL_HELP)
     p.add_argument("--design-model", default="full7", help="the model they are designed on (default full7)")
     p.add_argument("--seat", choices=("drop", "lump"), default="lump", help="seatless models: lump (default) or drop")
     p.add_argument("--params", help=_PARAMS_HELP)
