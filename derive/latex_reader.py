@@ -17,10 +17,12 @@ from collections.abc import Mapping
 
 import sympy as sp
 
+from fullcar.errors import FullcarError
+
 __all__ = ["LatexError", "read_equation"]
 
 
-class LatexError(ValueError):
+class LatexError(FullcarError, ValueError):
     """The LaTeX cannot be read; ``column`` is 1-based."""
 
     def __init__(self, reason: str, column: int):

@@ -3,28 +3,44 @@
 The commands that need the symbolic layer (``check-paper``, ``generate`` and
 ``paper``, which runs the paper check first) import :mod:`fullcar.derive`
 when they run, so the other commands never load SymPy or Jinja2.
+
+Exit status (``docs/errors.md``): 0 success; 1 a finding (``generate --check``
+found stale code); 2 bad input of any kind, reported on one line naming the
+argument, the value and the rule; 3 an internal error (a bug: traceback and a
+request to report it); 130 and 143 interrupted by SIGINT or SIGTERM. Output
+paths are validated before any work starts, and outputs are written
+atomically (:mod:`fullcar.files`): an interrupted or failed command leaves the
+old files, never half-written ones.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
+import signal
 import sys
+import threading
+import traceback
 from collections.abc import Sequence
 from pathlib import Path
 
-from fullcar.errors import FullcarError
+from fullcar.errors import FullcarError, UsageError, one_line
 
 __all__ = ["main"]
+
+#: Exit statuses of :func:`main`.
+EXIT_OK, EXIT_FINDING, EXIT_INPUT, EXIT_BUG = 0, 1, 2, 3
 
 
 def _write(text: str, output: str | None) -> None:
     if output is None:
         sys.stdout.write(text if text.endswith("\n") else text + "\n")
         return
-    path = Path(output)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text, encoding="utf-8")
-    print(f"wrote {path}", file=sys.stderr)
+    from fullcar.files import write_text
+
+    write_text(output, text)
+    print(f"wrote {output}", file=sys.stderr)
 
 
 def _check_paper(args: argparse.Namespace) -> int:
@@ -63,6 +79,8 @@ def _export(args: argparse.Namespace) -> int:
     from fullcar.export import export_matrices
     from fullcar.parameters import parameters_from_file
 
+    if args.format == "mat" and not args.output:
+        raise UsageError("--format mat writes a binary file: give -o FILE.mat")
     params = parameters_from_file(args.params, args.model) if args.params else None
     data = export_matrices(args.model, params, args.format, args.output)
     if data is not None:
@@ -85,14 +103,10 @@ def _road(args: argparse.Namespace) -> int:
         coherence=args.coherence, method=args.method, seed=args.seed, names=names,
     )
     if args.output:
-        profile.to_csv(args.output)
+        profile.to_csv(args.output, progress=sys.stderr.isatty())
         print(f"wrote {args.output}: {len(profile.time)} samples of {', '.join(names)}", file=sys.stderr)
     else:
-        import io
-
-        buffer = io.StringIO()
-        profile.to_csv(buffer)
-        sys.stdout.write(buffer.getvalue())
+        profile.to_csv(sys.stdout)
     return 0
 
 
@@ -103,10 +117,11 @@ def _modes(args: argparse.Namespace) -> int:
     params = parameters_from_file(args.params, args.model, args.seat) if args.params else None
     analysis = Vehicle(args.model, params, seat=args.seat).modes()
     if args.plot:
-        import matplotlib
+        from fullcar.files import atomic_file
 
-        matplotlib.use("Agg")
-        analysis.plot().savefig(args.plot, dpi=120)
+        figure = analysis.plot()
+        with atomic_file(args.plot, "wb", flag="--plot") as handle:
+            figure.savefig(handle, dpi=120, format=Path(args.plot).suffix[1:].lower())
         print(f"wrote {args.plot}", file=sys.stderr)
     _write(analysis.to_json() if args.json else analysis.table(), None)
     return 0
@@ -129,8 +144,58 @@ _PARAMS_HELP = ("TOML file: a parameter set ([set], [values.<name>]; a full8 set
                 "or plain name = value overrides of the default car (SI units)")
 
 
+class _Parser(argparse.ArgumentParser):
+    """Reports a malformed command line as a :class:`UsageError` (one line, exit 2)
+    instead of argparse's usage dump and ``sys.exit``."""
+
+    def error(self, message: str):
+        error = UsageError(f"{message} (see `{self.prog} --help`)")
+        error.prog = self.prog
+        raise error
+
+
+def number(text: str) -> float:
+    """An argparse type: a finite float (``nan``, ``inf`` and overflowing literals are refused)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
+    return value
+
+
+def integer(text: str) -> int:
+    """An argparse type: a decimal integer."""
+    try:
+        return int(text.strip(), 10)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+
+
+def output_file(parser: argparse.ArgumentParser, *flags: str, suffixes: Sequence[str] | None = None,
+                **kwargs) -> None:
+    """Add an output-file option; :func:`main` validates it before the command runs."""
+    action = parser.add_argument(*flags, **kwargs)
+    parser._fullcar_outputs = getattr(parser, "_fullcar_outputs", []) + [("file", action.dest, flags[-1], suffixes)]
+    parser.set_defaults(_outputs=parser._fullcar_outputs)
+
+
+def output_dir(parser: argparse.ArgumentParser, *flags: str, **kwargs) -> None:
+    """Add an output-folder option; :func:`main` validates it before the command runs."""
+    action = parser.add_argument(*flags, **kwargs)
+    parser._fullcar_outputs = getattr(parser, "_fullcar_outputs", []) + [("dir", action.dest, flags[-1], None)]
+    parser.set_defaults(_outputs=parser._fullcar_outputs)
+
+
+def _figure_suffixes() -> tuple[str, ...]:
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    return tuple(sorted(f".{k}" for k in FigureCanvasBase.get_supported_filetypes()))
+
+
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="fullcar", description="Exact ride models and active-suspension controllers."
     )
     sub = parser.add_subparsers(dest="command", required=True)
@@ -142,35 +207,35 @@ def _parser() -> argparse.ArgumentParser:
     form = p.add_mutually_exclusive_group()
     form.add_argument("--json", action="store_true", help="print the findings as a JSON list")
     form.add_argument("--errata", action="store_true", help="print the errata document (Markdown)")
-    p.add_argument("-o", "--output", help="write to this file instead of standard output")
+    output_file(p, "-o", "--output", help="write to this file instead of standard output")
     p.set_defaults(run=_check_paper)
 
     p = sub.add_parser("generate", help="render the NumPy model modules from the specs into generated/")
     p.add_argument("models", nargs="*", metavar="MODEL", help="shipped model names or spec .toml paths (default: all)")
     p.add_argument("--check", action="store_true", help="exit 1 with a diff if generated/ is stale")
-    p.add_argument("--out", help="output folder (default: the generated/ package)")
+    output_dir(p, "--out", help="output folder (default: the generated/ package)")
     p.set_defaults(run=_generate)
 
     p = sub.add_parser("export", help="write a model's numeric matrices (JSON, MATLAB .mat or CSV)")
     p.add_argument("model", metavar="MODEL")
     p.add_argument("--params", help=_PARAMS_HELP)
     p.add_argument("--format", choices=("json", "mat", "csv"), default="json")
-    p.add_argument("-o", "--output", help="output file (default: standard output; .mat needs a file)")
+    output_file(p, "-o", "--output", help="output file (default: standard output; .mat needs a file)")
     p.set_defaults(run=_export)
 
     p = sub.add_parser("road", help="synthesize an ISO 8608 random road under a model's wheels (CSV)")
     p.add_argument("--class", dest="road_class", default="C", help="ISO 8608 class A-H (default C)")
-    p.add_argument("--gd0", type=float, help="G_d(n0) in m^3 instead of a class")
-    p.add_argument("--waviness", type=float, default=2.0, help="w (default 2)")
-    p.add_argument("--speed", type=float, required=True, help="m/s")
-    p.add_argument("--length", type=float, required=True, help="distance, m")
-    p.add_argument("--dx", type=float, default=0.05, help="distance step, m (default 0.05)")
-    p.add_argument("--seed", type=int, help="random seed (same seed, same road)")
+    p.add_argument("--gd0", type=number, help="G_d(n0) in m^3 instead of a class")
+    p.add_argument("--waviness", type=number, default=2.0, help="w (default 2)")
+    p.add_argument("--speed", type=number, required=True, help="m/s")
+    p.add_argument("--length", type=number, required=True, help="distance, m")
+    p.add_argument("--dx", type=number, default=0.05, help="distance step, m (default 0.05)")
+    p.add_argument("--seed", type=integer, help="random seed, an integer >= 0 (same seed, same road)")
     p.add_argument("--coherence", choices=("isotropic", "none", "identical"), default="isotropic")
     p.add_argument("--method", choices=("ifft", "harmonic"), default="ifft")
     p.add_argument("--model", default="full8", help="model whose wheel positions to use (default full8)")
     p.add_argument("--params", help=_PARAMS_HELP)
-    p.add_argument("-o", "--output", help="CSV file (default: standard output)")
+    output_file(p, "-o", "--output", help="CSV file (default: standard output)")
     p.set_defaults(run=_road)
 
     p = sub.add_parser("modes", help="natural frequencies, damping ratios and mode shapes of a model")
@@ -179,25 +244,103 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--seat", choices=("drop", "lump"), default="drop",
                    help="seatless models: drop the default car's seat or lump it into the body")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    p.add_argument("--plot", metavar="PNG", help="also save a mode-shape figure")
+    output_file(p, "--plot", metavar="PNG", suffixes=_LAZY_FIGURE_SUFFIXES,
+                help="also save a mode-shape figure (.png, .pdf, .svg ...)")
     p.set_defaults(run=_modes)
 
     p = sub.add_parser("paper", help="reproduce Li & Chen (2002): models, LQ control, random and step roads")
-    p.add_argument("-o", "--out", default="out/paper", help="folder for figures, CSV and JSON (default out/paper)")
+    output_dir(p, "-o", "--out", default="out/paper", help="folder for figures, CSV and JSON (default out/paper)")
     p.add_argument("--class", dest="road_class", default="C", help="ISO 8608 road class (default C)")
-    p.add_argument("--speed", type=float, default=20.0, help="m/s (default 20, the paper's 72 km/h)")
+    p.add_argument("--speed", type=number, default=20.0, help="m/s (default 20, the paper's 72 km/h)")
     p.set_defaults(run=_paper)
     return parser
 
 
+_LAZY_FIGURE_SUFFIXES = "figure"  # resolved by matplotlib when the option is used
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Every output path of the command is writable, before any work starts."""
+    from fullcar.files import check_output_dir, check_output_file
+
+    for kind, dest, flag, suffixes in getattr(args, "_outputs", ()):
+        value = getattr(args, dest, None)
+        if value is None:
+            continue
+        if kind == "dir":
+            check_output_dir(value, flag=flag)
+        else:
+            check_output_file(value, flag=flag,
+                              suffixes=_figure_suffixes() if suffixes == _LAZY_FIGURE_SUFFIXES else suffixes)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised in the main thread so that partial outputs are cleaned up."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _terminate(signum, frame):
+    raise Terminated(signum)
+
+
+def _install_signal_handlers() -> dict:
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    previous = {}
+    for name in ("SIGTERM", "SIGHUP"):
+        if hasattr(signal, name):
+            number_ = getattr(signal, name)
+            previous[number_] = signal.signal(number_, _terminate)
+    return previous
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
-    args = _parser().parse_args(argv)
+    """Run the command line; returns the exit status (see the module docstring).
+
+    Bad input of any kind is a :class:`~fullcar.errors.FullcarError`, printed on
+    one line; any other exception is a bug, printed with its traceback.
+    """
+    command = "fullcar"
+    previous = _install_signal_handlers()
     try:
+        try:
+            args = _parser().parse_args(argv)
+        except SystemExit as exc:  # --help and --version
+            return exc.code if isinstance(exc.code, int) else EXIT_OK
+        command = f"fullcar {args.command}"
+        _check_outputs(args)
         return args.run(args)
     except FullcarError as exc:
-        print(f"fullcar {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        print(f"{getattr(exc, 'prog', command)}: error: {one_line(exc)}", file=sys.stderr)
+        return EXIT_INPUT
+    except BrokenPipeError:
+        # The reader of standard output went away (`fullcar road ... | head`): not an error.
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError, AttributeError):
+            pass
+        return EXIT_OK
+    except OSError as exc:  # the environment (disk full, permissions), not the program
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"{command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except KeyboardInterrupt as exc:
+        signum = exc.signum if isinstance(exc, Terminated) else signal.SIGINT
+        print(f"{command}: interrupted ({signal.Signals(signum).name}); no output file was changed "
+              "unless its 'wrote' line was printed", file=sys.stderr)
+        return 128 + int(signum)
+    except Exception:
+        traceback.print_exc()
+        print(f"{command}: internal error: this is a bug in fullcar, not a problem with your input. Please "
+              "report it with the command line and the traceback above.", file=sys.stderr)
+        return EXIT_BUG
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
 if __name__ == "__main__":

@@ -1,9 +1,12 @@
 """The exception types of fullcar, in one place.
 
 Every error fullcar raises on bad input derives from :class:`FullcarError`, so a
-caller can catch the whole family at once. Errors that can list several
-problems (a model spec, a parameter set) collect them all and raise once; the
-individual problems stay available on ``.problems`` for programs.
+caller can catch the whole family at once, and also from the matching built-in
+(``ValueError``, ``TypeError`` or ``OSError``), so that ``except ValueError``
+keeps working. Errors that can list several problems (a model spec, a parameter
+set) collect them all and raise once; the individual problems stay available
+on ``.problems`` for programs. The contract, and which input gives which
+error, is written down in ``docs/errors.md``.
 """
 
 from __future__ import annotations
@@ -17,6 +20,11 @@ __all__ = [
     "ShapeError",
     "InputError",
     "GenerationError",
+    "UsageError",
+    "ArgumentTypeError",
+    "FileError",
+    "NumericalError",
+    "one_line",
 ]
 
 
@@ -71,13 +79,13 @@ class PaperError(_ProblemList):
     heading = "problem(s) in the transcription of the printed equations"
 
 
-class ParameterError(_ProblemList, KeyError):
-    """A parameter set is missing names, has unknown names or bad values."""
+class ParameterError(_ProblemList):
+    """A parameter set is missing names, has unknown names or bad values.
+
+    Not a ``KeyError``: that would quote the message in ``str()``.
+    """
 
     heading = "problem(s) with the parameters"
-
-    def __str__(self) -> str:  # KeyError would otherwise repr() the message
-        return self.args[0]
 
 
 class ShapeError(FullcarError, ValueError):
@@ -89,5 +97,51 @@ class InputError(FullcarError, ValueError):
     the value given and what is allowed."""
 
 
+class ArgumentTypeError(FullcarError, TypeError):
+    """A function argument has the wrong type: the message names the argument,
+    the type given and the types allowed."""
+
+
+class UsageError(FullcarError, ValueError):
+    """A command-line argument is missing, unknown or malformed, or two flags
+    conflict (e.g. "--format mat writes a binary file: give -o FILE.mat")."""
+
+
+class FileError(FullcarError, OSError):
+    """A file or folder cannot be read or written: the message names the path,
+    what is wrong with it and, where it helps, the fix.
+
+    ``path`` is the file in question. Being an ``OSError``, it is caught by
+    ``except OSError``; its ``errno`` is that of the underlying failure, if any.
+    """
+
+    def __init__(self, path, reason: str, errno: int | None = None):
+        self.path = str(path)
+        self.reason = reason
+        super().__init__(f"{self.path}: {reason}")
+        self.errno = errno
+        self.filename = self.path
+
+    def __str__(self) -> str:  # OSError would otherwise format (errno, strerror)
+        return f"{self.path}: {self.reason}"
+
+    def __reduce__(self):
+        return type(self), (self.path, self.reason, self.errno)
+
+
+class NumericalError(FullcarError, ValueError):
+    """A problem that is valid on paper cannot be computed in double precision
+    (stiffness ratios beyond 1e10, LQ weights that make the Riccati equation
+    singular): the message says what was checked, its value and the bound."""
+
+
 class GenerationError(FullcarError, RuntimeError):
     """Generated code is stale or could not be written."""
+
+
+def one_line(exc: BaseException) -> str:
+    """The message of ``exc`` on one line: a problem list becomes
+    "source: N heading: first; second; ..."."""
+    if isinstance(exc, _ProblemList):
+        return f"{exc.source}: {len(exc.problems)} {exc.heading}: " + "; ".join(exc.problems)
+    return "; ".join(part.strip() for part in str(exc).splitlines() if part.strip())

@@ -4,72 +4,104 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 from collections.abc import Mapping
-from pathlib import Path
 
 import numpy as np
 
-from fullcar.errors import ParameterError
+from fullcar.errors import InputError, NumericalError
+from fullcar.validation import choice
 
-__all__ = ["export_matrices"]
+__all__ = ["export_matrices", "FORMATS"]
+
+FORMATS = ("json", "mat", "csv")
+
+
+def _check_finite(model: str, matrices: dict[str, np.ndarray], rows, columns: dict) -> None:
+    """Non-finite entries (values so small or large that 1/m or k/m overflow) are refused, naming the first."""
+    for name, matrix in matrices.items():
+        bad = np.argwhere(~np.isfinite(matrix))
+        if bad.size:
+            i, j = bad[0]
+            raise NumericalError(f"{model}: {name}[{rows[i]}, {columns[name][j]}] = {matrix[i, j]} is not finite "
+                                 f"({len(bad)} such entries): a parameter is too small or too large for double "
+                                 "precision (masses and inertias far below 1e-300, stiffnesses near 1e308); "
+                                 "check the parameters' units")
 
 
 def export_matrices(model: str, params: Mapping[str, float] | None, fmt: str, output: str | None) -> str | None:
     """Build A, B, G of ``model`` and write them in ``fmt``.
 
-    Returns the text when ``output`` is None (JSON, CSV), else writes the file
-    and returns None. ``params``: the model's parameters (SI units); default,
-    the default car's set for the model.
-    """
-    from fullcar.generated import load
+    Parameters
+    ----------
+    model : str
+        A generated model's name.
+    params : mapping of str to float, optional
+        The model's parameters (SI units); default, the default car's set for the model.
+    fmt : {"json", "mat", "csv"}
+    output : str or path, optional
+        File to write (atomically: a failure leaves any old file as it was);
+        None returns the text (JSON, CSV; ``"mat"`` needs a file).
 
+    Returns
+    -------
+    str or None
+        The text when ``output`` is None, else None.
+
+    Raises
+    ------
+    NumericalError
+        The matrices hold non-finite entries; strict JSON cannot carry them and
+        no other tool could use them.
+    """
+    from fullcar.files import atomic_file, json_text
+    from fullcar.generated import load
     from fullcar.parameters import default_parameters, validate
 
+    choice("format", fmt, FORMATS)
+    if fmt == "mat" and output is None:
+        raise InputError("output: format 'mat' writes a binary file: give output=FILE.mat (CLI: -o FILE.mat)")
     module = load(model)
     values = dict(params) if params is not None else default_parameters(model).to_dict()
     validate(values, model)
     A, B, G = module.state_space(values)
-    payload = {
-        "model": model,
-        "parameters": {name: values[name] for name in module.PARAMETERS},
-        "units": {name: module.UNITS[name] for name in module.PARAMETERS},
-        "states": list(module.STATES),
-        "inputs": list(module.INPUTS),
-        "road_inputs": list(module.ROAD_INPUTS),
-        "A": A.tolist(),
-        "B": B.tolist(),
-        "G": G.tolist(),
-    }
+    columns = {"A": module.STATES, "B": module.INPUTS, "G": module.ROAD_INPUTS}
+    _check_finite(model, {"A": A, "B": B, "G": G}, module.STATES, columns)
+    if fmt == "mat":
+        from scipy.io import savemat
+
+        with atomic_file(output, "wb") as handle:
+            savemat(handle, {
+                "A": A, "B": B, "G": G,
+                "states": np.array(module.STATES, dtype=object),
+                "inputs": np.array(module.INPUTS, dtype=object),
+                "road_inputs": np.array(module.ROAD_INPUTS, dtype=object),
+                "parameter_names": np.array(module.PARAMETERS, dtype=object),
+                "parameter_values": np.array([values[n] for n in module.PARAMETERS]),
+            })
+        return None
     if fmt == "json":
-        text = json.dumps(payload, indent=2) + "\n"
-    elif fmt == "csv":
+        text = json_text({
+            "model": model,
+            "parameters": {name: float(values[name]) for name in module.PARAMETERS},
+            "units": {name: module.UNITS[name] for name in module.PARAMETERS},
+            "states": list(module.STATES),
+            "inputs": list(module.INPUTS),
+            "road_inputs": list(module.ROAD_INPUTS),
+            "A": A.tolist(),
+            "B": B.tolist(),
+            "G": G.tolist(),
+        }, what=f"{model} matrices")
+    else:
         buffer = io.StringIO()
         writer = csv.writer(buffer, lineterminator="\n")
         writer.writerow(["matrix", "row", "column", "value"])
-        for name, matrix, cols in (("A", A, module.STATES), ("B", B, module.INPUTS), ("G", G, module.ROAD_INPUTS)):
+        for name, matrix in (("A", A), ("B", B), ("G", G)):
             for i, row_name in enumerate(module.STATES):
-                for j, col_name in enumerate(cols):
+                for j, col_name in enumerate(columns[name]):
                     writer.writerow([name, row_name, col_name, repr(float(matrix[i, j]))])
         text = buffer.getvalue()
-    elif fmt == "mat":
-        if output is None:
-            raise ParameterError(model, ["--format mat writes a binary file: give -o FILE.mat"])
-        from scipy.io import savemat
-
-        savemat(output, {
-            "A": A, "B": B, "G": G,
-            "states": np.array(module.STATES, dtype=object),
-            "inputs": np.array(module.INPUTS, dtype=object),
-            "road_inputs": np.array(module.ROAD_INPUTS, dtype=object),
-            "parameter_names": np.array(module.PARAMETERS, dtype=object),
-            "parameter_values": np.array([values[n] for n in module.PARAMETERS]),
-        })
-        return None
-    else:
-        raise ValueError(f"format must be json, mat or csv, got {fmt!r}")
     if output is None:
         return text
-    Path(output).write_text(text, encoding="utf-8")
+    with atomic_file(output, "w") as handle:
+        handle.write(text)
     return None
-

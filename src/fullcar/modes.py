@@ -21,7 +21,14 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy import linalg
 
-__all__ = ["Mode", "ModalAnalysis", "modal_analysis"]
+from fullcar.errors import NumericalError
+
+__all__ = ["Mode", "ModalAnalysis", "modal_analysis", "MAX_SPREAD"]
+
+#: Largest ‖A‖ / min |λ| accepted. An eigenvalue of A is computed with an
+#: absolute error of about eps·‖A‖, so beyond 1e10 the slowest mode keeps fewer
+#: than 6 correct digits, and its shape (hence its name) none.
+MAX_SPREAD = 1e10
 
 
 @dataclass(frozen=True)
@@ -145,7 +152,20 @@ def modal_analysis(vehicle) -> ModalAnalysis:
     A, _, _ = module.state_space(params)
     n = so.M.shape[0]
     coords = module.COORDINATES
+    bad = np.argwhere(~np.isfinite(A))
+    if bad.size:
+        i, j = bad[0]
+        raise NumericalError(f"{module.MODEL}: the state matrix has non-finite entries (A[{i}, {j}] = {A[i, j]}): "
+                             "a mass, inertia or stiffness is beyond what double precision can hold "
+                             "(check the parameters' units)")
     eigenvalues, vectors = np.linalg.eig(A)
+    slowest = float(np.abs(eigenvalues).min())
+    spread = float(np.linalg.norm(A, 1) / slowest) if slowest > 0 else math.inf
+    if not spread <= MAX_SPREAD:
+        raise NumericalError(f"{module.MODEL}: the model's time scales span too far for double precision: "
+                             f"‖A‖₁ / min |λ| = {spread:.3g} (allowed: {MAX_SPREAD:g}; the default car has "
+                             "about 1e3); the stiffness/mass ratios differ by too many orders of magnitude "
+                             "(check the parameters' units)")
     # One mode per conjugate pair (keep Im ≥ 0); real eigenvalues each stand alone.
     chosen = [k for k in range(2 * n) if eigenvalues[k].imag > 1e-9 or abs(eigenvalues[k].imag) <= 1e-9]
     w0, phi0 = linalg.eigh(so.K, so.M)  # M-orthonormal undamped shapes

@@ -25,7 +25,6 @@ itself (the paper's claim that the 7-DOF design model suffices).
 from __future__ import annotations
 
 import csv
-import json
 import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -34,11 +33,12 @@ import numpy as np
 
 from fullcar.comfort import comfort_reactions, weighted_rms
 from fullcar.design import LQRDesign, lqr_design
-from fullcar.errors import InputError
+from fullcar.errors import ArgumentTypeError, InputError
+from fullcar.files import json_text
 from fullcar.response import SpectralResponse, road_response
-from fullcar.road import RoadSpectrum, class_gd0, step
+from fullcar.road import DEFAULT_BAND, RoadSpectrum, class_gd0, step
 from fullcar.simulate import EventResponse, road_event_response
-from fullcar.validation import choice, positive
+from fullcar.validation import MAX_WEIGHT, choice, in_range, integer, positive, speed as check_speed
 from fullcar.vehicle import Vehicle
 
 __all__ = ["PaperSetup", "PaperResults", "SCHEMES", "reproduce"]
@@ -49,6 +49,13 @@ _ACCEL_REF = 1.0        # m/s², rad/s²
 _TRAVEL_REF = 0.05      # m, suspension working space
 _TYRE_REF = 0.005       # m, dynamic tyre deflection
 _FORCE_REF = 1000.0     # N
+
+#: Largest step height, m: a kerb; beyond it a linear ride model says little.
+MAX_STEP_HEIGHT = 0.5
+#: Most time samples of the step simulation.
+MAX_STEP_SAMPLES = 1_000_000
+#: Most points of the frequency grid.
+MAX_FREQUENCIES = 100_000
 
 #: The control schemes compared: which outputs each penalises.
 SCHEMES: dict[str, dict[str, float]] = {
@@ -83,20 +90,40 @@ class PaperSetup:
     n_frequencies: int = 1500
 
     def __post_init__(self):
-        class_gd0(self.road_class)
-        positive("speed", self.speed, "m/s")
-        positive("step_height", self.step_height, "m")
-        positive("step_duration", self.step_duration, "s")
-        positive("step_dt", self.step_dt, "s")
-        positive("input_weight", self.input_weight, "1/N^2")
-        positive("f_min", self.f_min, "Hz")
-        if positive("f_max", self.f_max, "Hz") <= self.f_min:
-            raise InputError(f"f_max: must exceed f_min = {self.f_min} Hz, got {self.f_max}")
-        choice("scheme", self.scheme, tuple(SCHEMES))
-        choice("seat_rule", self.seat_rule, ("drop", "lump"))
-        choice("step_side", self.step_side, ("both", "left", "right"))
-        if isinstance(self.n_frequencies, bool) or not isinstance(self.n_frequencies, int) or self.n_frequencies < 10:
-            raise InputError(f"n_frequencies: must be an integer >= 10, got {self.n_frequencies!r}")
+        """Every field within its domain (``docs/errors.md``); all problems are reported at once."""
+        problems = []
+
+        def check(test, *args, **kwargs):
+            try:
+                return test(*args, **kwargs)
+            except (InputError, ArgumentTypeError) as exc:
+                problems.append(str(exc))
+                return None
+
+        check(class_gd0, self.road_class)
+        speed = check(check_speed, "speed", self.speed)
+        check(in_range, "step_height", self.step_height, 0.0, MAX_STEP_HEIGHT, "m", low_open=True)
+        duration = check(positive, "step_duration", self.step_duration, "s")
+        dt = check(positive, "step_dt", self.step_dt, "s")
+        if duration is not None and dt is not None and duration / dt > MAX_STEP_SAMPLES:
+            problems.append(f"step_dt: step_duration / step_dt = {duration / dt:.3g} samples, more than "
+                            f"{MAX_STEP_SAMPLES:,}; take a larger step_dt or a shorter step_duration")
+        check(in_range, "input_weight", self.input_weight, 0.0, MAX_WEIGHT, "1/N^2", low_open=True)
+        f_min = check(positive, "f_min", self.f_min, "Hz")
+        f_max = check(positive, "f_max", self.f_max, "Hz")
+        if f_min is not None and f_max is not None and f_max <= f_min:
+            problems.append(f"f_max: must exceed f_min = {f_min:g} Hz, got {f_max:g}")
+        elif speed is not None and f_min is not None and f_max is not None:
+            n1, n2 = DEFAULT_BAND
+            if max(f_min, n1 * speed) >= min(f_max, n2 * speed):
+                problems.append(f"speed: at {speed:g} m/s the road's band {n1 * speed:.3g}-{n2 * speed:.3g} Hz "
+                                f"misses the frequency grid f_min..f_max = {f_min:g}-{f_max:g} Hz")
+        check(choice, "scheme", self.scheme, tuple(SCHEMES))
+        check(choice, "seat_rule", self.seat_rule, ("drop", "lump"))
+        check(choice, "step_side", self.step_side, ("both", "left", "right"))
+        check(integer, "n_frequencies", self.n_frequencies, 10, MAX_FREQUENCIES)
+        if problems:
+            raise InputError("; ".join(problems))
 
 
 @dataclass
@@ -169,7 +196,15 @@ class PaperResults:
 
 
 def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = None) -> PaperResults:
-    """Run the reproduction; with ``out_dir``, write figures, CSV and JSON there."""
+    """Run the reproduction; with ``out_dir``, write figures, CSV and JSON there.
+
+    ``out_dir`` is checked before any work and written as a set: a failed or
+    interrupted run leaves its old files as they were.
+    """
+    if out_dir is not None:
+        from fullcar.files import check_output_dir
+
+        check_output_dir(out_dir)
     car = Vehicle("full8")
     design_model = Vehicle("full7", seat=setup.seat_rule)
     spectrum = RoadSpectrum.from_class(setup.road_class)
@@ -203,9 +238,19 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
 
 
 def _write(results: PaperResults, out: Path) -> list[Path]:
+    """Write every output to a staging folder, then move them into ``out`` as a
+    set (:func:`fullcar.files.atomic_directory`): a failed or interrupted run
+    leaves the old set of files, never a mixture of old and new."""
+    from fullcar.files import atomic_directory
+
+    with atomic_directory(out) as staging:
+        written = _write_files(results, staging)
+    return [out / path.relative_to(staging) for path in written]
+
+
+def _write_files(results: PaperResults, out: Path) -> list[Path]:
     from fullcar import plots
 
-    out.mkdir(parents=True, exist_ok=True)
     files = plots.paper_figures(results, out)
     table = results.rms_table()
     path = out / "schemes.csv"
@@ -223,11 +268,11 @@ def _write(results: PaperResults, out: Path) -> list[Path]:
             writer.writerow([f"{freq:.6g}"] + [f"{r.psd[k, j]:.6e}" for _, r in cases for j in range(len(r.outputs))])
     files.append(path)
     path = out / "summary.json"
-    path.write_text(json.dumps({
+    path.write_text(json_text({
         "setup": asdict(results.setup),
         "schemes": {name: {"output_weights": d.output_weights, "input_weights": d.input_weights}
                     for name, d in results.designs.items()},
         "table": table,
-    }, indent=2), encoding="utf-8")
+    }, what="summary.json"), encoding="utf-8")
     files.append(path)
     return files

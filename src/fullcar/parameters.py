@@ -29,6 +29,7 @@ models' sets follow from it by :func:`derive_set`:
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from importlib import resources
@@ -108,12 +109,22 @@ class ParameterSet(Mapping):
 
     def with_values(self, values: Mapping[str, float] | None = None, **more: float) -> "ParameterSet":
         """A copy with single values overridden (source "override"); names must already exist."""
+        if values is not None and not isinstance(values, Mapping):
+            raise ParameterError(self.name or self.model,
+                                 [f"values: expected a mapping of name to number, got {type(values).__name__}"])
         changes = dict(values or {}) | more
-        unknown = [k for k in changes if k not in self._entries]
-        if unknown:
-            raise ParameterError(self.name or self.model, [f"{k!r}: unknown parameter of {self.model} "
-                                                           f"(known: {', '.join(self._entries)})" for k in unknown])
-        entries = [Parameter(p.name, float(changes[p.name]), p.unit, "override") if p.name in changes else p
+        problems = [f"{k!r}: unknown parameter of {self.model} (known: {', '.join(self._entries)})"
+                    for k in changes if k not in self._entries]
+        numbers = {}
+        for name, value in changes.items():
+            if name in self._entries:
+                number, problem = _as_number(name, value)
+                if problem:
+                    problems.append(problem)
+                numbers[name] = number
+        if problems:
+            raise ParameterError(self.name or self.model, problems)
+        entries = [Parameter(p.name, numbers[p.name], p.unit, "override") if p.name in changes else p
                    for p in self._entries.values()]
         return ParameterSet(self.model, entries, self.name, self.description, self.checks)
 
@@ -121,15 +132,46 @@ class ParameterSet(Mapping):
         return {k: p.value for k, p in self._entries.items()}
 
 
+def _as_number(name: str, value: object, type_message: str = "expected a number") -> tuple[float | None, str | None]:
+    """``value`` as a float and None, or None and the problem: not a real number,
+    beyond the float range (a 300-digit integer), not finite, or subnormal
+    (nonzero below 2.2e-308, where 1/x and x·y lose every digit)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        return None, f"{name}: {type_message}, got {type(value).__name__} {value!r}"[:300]
+    try:
+        number = float(value)
+    except OverflowError:
+        return None, f"{name}: {str(value)[:12]}... ({len(str(abs(value)))} digits) is beyond the float range (±1.8e308)"
+    if not math.isfinite(number):
+        return None, f"{name}: not finite ({number})"
+    if number != 0 and abs(number) < sys.float_info.min:
+        return None, (f"{name}: {number:g} is below {sys.float_info.min:.3g}, the smallest normal double: "
+                      "too small to compute with (check the unit)")
+    return number, None
+
+
+def _table(data: dict, key: str, source: str, problems: list[str]) -> dict:
+    """``data[key]`` when it is a TOML table (or absent: empty); anything else is a problem."""
+    value = data.get(key, {})
+    if isinstance(value, dict):
+        return value
+    problems.append(f"{key}: expected a table [{key}], got {type(value).__name__} {value!r}"[:300])
+    return {}
+
+
 def _read_entry(name: str, raw: object, where: str, problems: list[str]) -> Parameter | None:
     if not isinstance(raw, dict) or {"value", "unit", "source"} - raw.keys():
         problems.append(f"{where}.{name}: needs value, unit and source")
         return None
-    value = raw["value"]
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        problems.append(f"{where}.{name}: value must be a number, got {type(value).__name__} {value!r}")
+    value, problem = _as_number(f"{where}.{name}", raw["value"], "value must be a number")
+    if problem:
+        problems.append(problem)
         return None
-    return Parameter(name, float(value), str(raw["unit"]), str(raw["source"]))
+    for key in ("unit", "source"):
+        if not isinstance(raw[key], str):
+            problems.append(f"{where}.{name}.{key}: expected a string, got {type(raw[key]).__name__}")
+            return None
+    return Parameter(name, value, raw["unit"], raw["source"])
 
 
 def load_parameter_set(path: str | Path | None = None, text: str | None = None) -> ParameterSet:
@@ -140,12 +182,15 @@ def load_parameter_set(path: str | Path | None = None, text: str | None = None) 
     source = str(path) if path is not None else "<text>"
     data = read_toml(path, ParameterError, text)
     problems: list[str] = []
-    meta = data.get("set", {})
+    meta = _table(data, "set", source, problems)
     model = meta.get("model")
     if not isinstance(model, str):
-        raise ParameterError(source, ["[set] needs model = \"<generated model name>\""])
-    entries = [e for n, raw in data.get("values", {}).items() if (e := _read_entry(n, raw, "values", problems))]
-    checks = {n: e for n, raw in data.get("check", {}).items() if (e := _read_entry(n, raw, "check", problems))}
+        problems.insert(0, "[set] needs model = \"<generated model name>\"")
+        raise ParameterError(source, problems)
+    entries = [e for n, raw in _table(data, "values", source, problems).items()
+               if (e := _read_entry(n, raw, "values", problems))]
+    checks = {n: e for n, raw in _table(data, "check", source, problems).items()
+              if (e := _read_entry(n, raw, "check", problems))}
     for key in sorted(set(data) - {"set", "values", "check"}):
         problems.append(f"unknown table [{key}] (allowed: set, values, check)")
     if problems:
@@ -165,16 +210,16 @@ def parameters_from_file(path: str | Path, model: str, seat: str = "drop") -> Pa
     data = read_toml(path, ParameterError)
     if "set" in data:
         params = load_parameter_set(path)
+        choice("seat", seat, SEAT_RULES)
         return params if params.model == model else derive_set(params, model, seat)
     problems = []
     values = {}
     for name, value in data.items():
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            problems.append(f"{name}: expected a number, got {type(value).__name__} {value!r}")
-        elif not math.isfinite(value):
-            problems.append(f"{name}: not finite ({value})")
+        number, problem = _as_number(name, value)
+        if problem:
+            problems.append(problem)
         else:
-            values[name] = float(value)
+            values[name] = number
     if problems:
         raise ParameterError(str(path), problems)
     params = default_parameters(model, seat).with_values(values)

@@ -14,17 +14,36 @@ from pathlib import Path
 
 import numpy as np
 
-from fullcar.errors import InputError, ParameterError, ShapeError
+from fullcar.errors import ArgumentTypeError, InputError, NumericalError, ParameterError, ShapeError
 
 __all__ = ["positive", "non_negative", "finite", "finite_array", "check_matrix", "choice", "parameter_error",
-           "read_toml"]
+           "read_toml", "in_range", "integer", "seed", "weights_mapping", "riccati_solution_check",
+           "MAX_WEIGHT", "RICCATI_TOLERANCE", "SPEED_RANGE", "speed"]
+
+#: Vehicle speeds accepted, m/s (0.36 to 360 km/h): below, the road's spectrum
+#: leaves any vehicle frequency band; above, no road vehicle drives.
+SPEED_RANGE = (0.1, 100.0)
+
+#: Largest LQ weight accepted (any unit): beyond it the Riccati equation's
+#: terms differ by more than double precision can carry.
+MAX_WEIGHT = 1e30
+#: Largest relative residual ‖AᵀS + SA − (SB + N)R⁻¹(BᵀS + Nᵀ) + Q‖ / scale accepted from a Riccati solver.
+RICCATI_TOLERANCE = 1e-6
+
+
+def _short(value: object) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:40] + f"... ({len(text)} characters)"
 
 
 def finite(name: str, value: object) -> float:
     """``value`` as a float; it must be a finite real number."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InputError(f"{name}: expected a real number, got {type(value).__name__} {value!r}")
-    value = float(value)
+        raise ArgumentTypeError(f"{name}: expected a real number, got {type(value).__name__} {_short(value)}")
+    try:
+        value = float(value)
+    except OverflowError:
+        raise InputError(f"{name}: {_short(value)} is beyond the float range (±1.8e308)") from None
     if not math.isfinite(value):
         raise InputError(f"{name}: must be finite, got {value}")
     return value
@@ -44,6 +63,121 @@ def non_negative(name: str, value: object, unit: str = "") -> float:
     if value < 0:
         raise InputError(f"{name}: must be >= 0{' ' + unit if unit else ''}, got {value}")
     return value
+
+
+def speed(name: str, value: object) -> float:
+    """A vehicle speed in m/s, within :data:`SPEED_RANGE`."""
+    value = positive(name, value, "m/s")
+    low, high = SPEED_RANGE
+    if not low <= value <= high:
+        raise InputError(f"{name}: must be between {low:g} and {high:g} m/s ({low * 3.6:g} to {high * 3.6:g} km/h), "
+                         f"got {value:g} m/s")
+    return value
+
+
+def in_range(name: str, value: object, low: float, high: float, unit: str = "", *, low_open: bool = False) -> float:
+    """``value`` as a float in [low, high] (``low_open``: (low, high]), naming the range and unit."""
+    value = finite(name, value)
+    below = value <= low if low_open else value < low
+    if below or value > high:
+        bracket = "(" if low_open else "["
+        raise InputError(f"{name}: must be in {bracket}{low:g}, {high:g}]{' ' + unit if unit else ''}, got {value:g}")
+    return value
+
+
+def integer(name: str, value: object, minimum: int | None = None, maximum: int | None = None) -> int:
+    """``value`` as an int (not a bool, not a float) within [minimum, maximum]."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ArgumentTypeError(f"{name}: expected an integer, got {type(value).__name__} {_short(value)}")
+    value = int(value)
+    if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
+        low = "" if minimum is None else f">= {minimum}"
+        high = "" if maximum is None else f"<= {maximum}"
+        raise InputError(f"{name}: must be an integer {' and '.join(p for p in (low, high) if p)}, got {_short(value)}")
+    return value
+
+
+def seed(name: str, value: object) -> int | None:
+    """A random seed: None (fresh entropy) or an integer >= 0 (the same seed, the same draw)."""
+    return None if value is None else integer(name, value, minimum=0)
+
+
+def weights_mapping(name: str, value: object, allowed: Sequence[str], *, strictly_positive: bool = False,
+                    unit: str = "") -> dict[str, float]:
+    """A mapping name → weight, checked: a mapping (not a list of names), known
+    names, finite weights >= 0 (> 0 with ``strictly_positive``) and <= :data:`MAX_WEIGHT`.
+
+    Every problem is collected and raised once, as an :class:`InputError`
+    (an :class:`ArgumentTypeError` when ``value`` is not a mapping at all).
+
+    Examples
+    --------
+    ``weights_mapping("output_weights", {"y5_ddot": 1.0}, vehicle.outputs, unit="1/(output unit)^2")``
+    """
+    from collections.abc import Mapping
+
+    if not isinstance(value, Mapping):
+        raise ArgumentTypeError(f"{name}: expected a mapping of name to weight, e.g. {{'{allowed[0] if allowed else 'name'}': 1.0}}, "
+                                f"got {type(value).__name__} {_short(value)}")
+    problems, weights = [], {}
+    bound = "> 0" if strictly_positive else ">= 0"
+    for key, weight in value.items():
+        if not isinstance(key, str) or key not in allowed:
+            shown = ", ".join(list(allowed)[:12]) + (", ..." if len(allowed) > 12 else "")
+            problems.append(f"{_short(key)}: unknown name (allowed: {shown})")
+            continue
+        try:
+            number = finite(f"{key}", weight)
+        except (InputError, ArgumentTypeError) as exc:
+            problems.append(str(exc))
+            continue
+        if number < 0 or (strictly_positive and number == 0) or number > MAX_WEIGHT:
+            problems.append(f"{key}: must be {bound} and <= {MAX_WEIGHT:g}{' ' + unit if unit else ''}, got {number:g}")
+            continue
+        weights[key] = number
+    if problems:
+        raise InputError(f"{name}: " + "; ".join(problems))
+    return weights
+
+
+def riccati_solution_check(A, B, Q, R, S, N=None, *, what: str = "LQ design") -> None:
+    """Check a solution S of the continuous Riccati equation; raise :class:`NumericalError` if it is garbage.
+
+    Checks: S finite and symmetric, the relative residual of
+    AᵀS + SA − (SB + N)R⁻¹(BᵀS + Nᵀ) + Q below :data:`RICCATI_TOLERANCE`
+    (scaled by ‖AᵀS‖ + ‖SA‖ + ‖Q‖ + ‖(SB + N)R⁻¹(BᵀS + Nᵀ)‖), and the closed
+    loop A − BK, K = R⁻¹(BᵀS + Nᵀ), stable.
+
+    Parameters
+    ----------
+    A : (n, n), B : (n, m), Q : (n, n), R : (m, m), S : (n, n), N : (n, m), optional
+        The state-space and weight matrices, and the solver's S.
+    what : str
+        Named in the message (e.g. "lqr_design(full8)").
+    """
+    A, B, Q, R, S = (np.asarray(x, dtype=float) for x in (A, B, Q, R, S))
+    N = np.zeros(B.shape) if N is None else np.asarray(N, dtype=float)
+    if not np.isfinite(S).all():
+        raise NumericalError(f"{what}: the Riccati solution is not finite; the weights or the model span "
+                             "more than double precision can hold (rescale the weights, e.g. by Bryson's rule)")
+    try:
+        gain = np.linalg.solve(R, B.T @ S + N.T)
+    except np.linalg.LinAlgError:
+        raise NumericalError(f"{what}: the input weight matrix R is singular") from None
+    coupling = (S @ B + N) @ gain
+    residual = A.T @ S + S @ A - coupling + Q
+    scale = sum(np.linalg.norm(x) for x in (A.T @ S, S @ A, Q, coupling)) or 1.0
+    relative = float(np.linalg.norm(residual) / scale)
+    asymmetry = float(np.linalg.norm(S - S.T) / (np.linalg.norm(S) or 1.0))
+    if not math.isfinite(relative) or relative > RICCATI_TOLERANCE or asymmetry > RICCATI_TOLERANCE:
+        raise NumericalError(f"{what}: the Riccati solution has relative residual {relative:.2g} and asymmetry "
+                             f"{asymmetry:.2g} (allowed: {RICCATI_TOLERANCE:g}); the weights or the model's time "
+                             "scales span more than double precision can resolve (rescale the weights, e.g. by "
+                             "Bryson's rule, or check the parameters' units)")
+    poles = np.linalg.eigvals(A - B @ gain)
+    if not np.isfinite(poles).all() or poles.real.max() >= 0:
+        raise NumericalError(f"{what}: the closed loop is not stable (largest real part of a pole "
+                             f"{poles.real.max():.3g} 1/s); the Riccati solution is not the stabilising one")
 
 
 def finite_array(name: str, value: object, ndim: int | None = None) -> np.ndarray:
@@ -77,13 +211,21 @@ def choice(name: str, value: object, allowed: Sequence[str]) -> str:
 
 
 def read_toml(path: str | Path, error: type, text: str | None = None) -> dict:
-    """The TOML table in file ``path`` (or in ``text``); an unreadable file or bad
-    syntax raises ``error(source, [reason])`` naming the file."""
+    """The TOML table in file ``path`` (or in ``text``).
+
+    A file that cannot be read (missing, a folder, a FIFO or device, too large,
+    not UTF-8) raises :class:`~fullcar.errors.FileError`; bad TOML syntax raises
+    ``error(source, [reason])`` naming the file.
+    """
+    from fullcar.files import read_text
+
     source = str(path) if path is not None else "<text>"
+    if text is None:
+        text = read_text(path, what="TOML file")
     try:
-        return tomllib.loads(text if text is not None else Path(path).read_text(encoding="utf-8"))
-    except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise error(source, [f"cannot read: {exc}"]) from None
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(source, [f"not valid TOML: {exc}"]) from None
 
 
 def parameter_error(model: str, names, units, descriptions, params, batch: bool) -> ParameterError:

@@ -17,7 +17,7 @@ from typing import NamedTuple
 import control
 import numpy as np
 
-from fullcar.errors import InputError
+from fullcar.errors import ArgumentTypeError, InputError
 from fullcar.parameters import ParameterSet, default_parameters, validate
 from fullcar.validation import choice
 
@@ -89,10 +89,16 @@ class Vehicle:
     def __init__(self, model: str | ModuleType, params: Mapping[str, float] | None = None, seat: str = "drop"):
         from fullcar.generated import load
 
+        if not isinstance(model, (str, ModuleType)) or (isinstance(model, ModuleType) and not hasattr(model, "MODEL")):
+            raise ArgumentTypeError(f"model: expected a generated model's name or module, got {type(model).__name__} "
+                                    f"{model!r}"[:200])
         self.module = load(model) if isinstance(model, str) else model
         self.model = self.module.MODEL
         if params is None:
             params = default_parameters(self.model, seat)
+        elif not isinstance(params, Mapping):
+            raise ArgumentTypeError(f"params: expected a mapping of parameter name to value (SI units) or a "
+                                    f"ParameterSet, got {type(params).__name__} {params!r}"[:200])
         elif not isinstance(params, ParameterSet):
             params = dict(params)
         validate(params, self.model, source=f"{self.model} parameters")

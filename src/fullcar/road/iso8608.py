@@ -19,9 +19,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from fullcar.errors import InputError
-from fullcar.validation import finite_array, positive
+from fullcar.validation import finite_array, in_range, positive
 
-__all__ = ["ROAD_CLASSES", "N0", "DEFAULT_BAND", "class_gd0", "RoadSpectrum"]
+__all__ = ["ROAD_CLASSES", "N0", "DEFAULT_BAND", "WAVINESS_RANGE", "MAX_GD0", "SPATIAL_RANGE", "class_gd0",
+           "RoadSpectrum"]
 
 #: ISO 8608 class → geometric-mean G_d(n0) (m³), n0 = 0.1 cycles/m.
 ROAD_CLASSES: dict[str, float] = {c: 16.0 * 4.0**k * 1e-6 for k, c in enumerate("ABCDEFGH")}
@@ -29,11 +30,19 @@ ROAD_CLASSES: dict[str, float] = {c: 16.0 * 4.0**k * 1e-6 for k, c in enumerate(
 N0 = 0.1
 #: Default spatial band (cycles/m): wavelengths from 91 m down to 0.35 m.
 DEFAULT_BAND = (0.011, 2.83)
+#: Accepted waviness w: measured roads lie in about 1.5-3.5 (ISO 8608: 2); the
+#: bounds keep n^(−w) and the coherency's Γ(w/2) within double precision.
+WAVINESS_RANGE = (0.5, 5.0)
+#: Largest G_d(n0) accepted, m³: twice class H's upper limit; larger values are
+#: usually a unit slip (G_d(n0) in 10⁻⁶ m³ given as m³).
+MAX_GD0 = 1.0
+#: Spatial frequencies accepted for the band and n0, cycles/m: wavelengths from 10 km to 1 mm.
+SPATIAL_RANGE = (1e-4, 1e3)
 
 
 def class_gd0(road_class: str) -> float:
     """G_d(n0) in m³ of ISO 8608 class ``road_class`` ('A'..'H', geometric mean)."""
-    key = road_class.upper() if isinstance(road_class, str) else road_class
+    key = road_class.strip().upper() if isinstance(road_class, str) else None
     if key not in ROAD_CLASSES:
         raise InputError(f"road_class: must be one of {', '.join(ROAD_CLASSES)}, got {road_class!r}")
     return ROAD_CLASSES[key]
@@ -46,13 +55,14 @@ class RoadSpectrum:
     Parameters
     ----------
     gd0 : float
-        G_d(n0), m³ (m² per cycle/m).
+        G_d(n0), m³ (m² per cycle/m), 0 < gd0 <= :data:`MAX_GD0`.
     waviness : float
-        w, dimensionless (ISO 8608: 2).
+        w, dimensionless (ISO 8608: 2), within :data:`WAVINESS_RANGE`.
     band : (float, float)
-        Spatial band [n1, n2] in cycles/m, 0 < n1 < n2; outside it the PSD is 0.
+        Spatial band [n1, n2] in cycles/m, n1 < n2, both within
+        :data:`SPATIAL_RANGE`; outside it the PSD is 0.
     n0 : float
-        Reference spatial frequency, cycles/m.
+        Reference spatial frequency, cycles/m, within :data:`SPATIAL_RANGE`.
     """
 
     gd0: float
@@ -61,13 +71,15 @@ class RoadSpectrum:
     n0: float = N0
 
     def __post_init__(self):
-        positive("gd0", self.gd0, "m^3")
-        positive("waviness", self.waviness)
-        positive("n0", self.n0, "cycles/m")
+        if positive("gd0", self.gd0, "m^3") > MAX_GD0:
+            raise InputError(f"gd0: must be <= {MAX_GD0:g} m^3 (class H is {ROAD_CLASSES['H']:.3g} m^3; "
+                             f"is it in 1e-6 m^3?), got {self.gd0:g}")
+        in_range("waviness", self.waviness, *WAVINESS_RANGE)
+        in_range("n0", self.n0, *SPATIAL_RANGE, "cycles/m")
         if not (isinstance(self.band, (tuple, list)) and len(self.band) == 2):
-            raise InputError(f"band: expected (n1, n2) in cycles/m, got {self.band!r}")
-        n1 = positive("band n1", self.band[0], "cycles/m")
-        n2 = positive("band n2", self.band[1], "cycles/m")
+            raise InputError(f"band: expected (n1, n2) in cycles/m, got {self.band!r}"[:200])
+        n1 = in_range("band n1", self.band[0], *SPATIAL_RANGE, "cycles/m")
+        n2 = in_range("band n2", self.band[1], *SPATIAL_RANGE, "cycles/m")
         if n1 >= n2:
             raise InputError(f"band: need n1 < n2 (cycles/m), got n1 = {n1}, n2 = {n2}")
         object.__setattr__(self, "band", (n1, n2))

@@ -18,15 +18,15 @@ evaluates the sum directly (any distance grid, no periodicity of the length).
 
 from __future__ import annotations
 
-import csv
 import math
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from fullcar.errors import InputError
-from fullcar.validation import check_matrix, choice, finite, positive
+from fullcar.validation import check_matrix, choice, finite, integer, positive, seed as check_seed, speed as check_speed
 
 from .coherence import isotropic_coherence
 from .iso8608 import RoadSpectrum
@@ -35,6 +35,16 @@ __all__ = ["COHERENCE_MODELS", "HarmonicTracks", "RoadProfile", "synthesize_trac
 
 COHERENCE_MODELS = ("isotropic", "none", "identical")
 METHODS = ("ifft", "harmonic")
+#: Rows formatted per write of :meth:`RoadProfile.to_csv`.
+CSV_CHUNK_ROWS = 65536
+#: Most samples per track a road may have (500 km at dx = 0.05 m): about 1 GB
+#: of memory while it is built and 850 MB of CSV for four wheels.
+MAX_SAMPLES = 10_000_000
+#: Most harmonic terms evaluated by the ``"harmonic"`` method (samples × harmonics
+#: × tracks), about a minute of work.
+MAX_HARMONIC_TERMS = 4_000_000_000
+#: Most harmonics of the ``"harmonic"`` method.
+MAX_HARMONICS = 100_000
 
 
 @dataclass(frozen=True)
@@ -112,18 +122,40 @@ def synthesize_tracks(spectrum: RoadSpectrum, length: float, dx: float, lateral=
     n_harmonics : int
         Harmonics across the band for ``"harmonic"``.
     seed : int, optional
-        Seed of ``numpy.random.default_rng``: the same seed gives the same road.
+        Seed of ``numpy.random.default_rng``, an integer >= 0: the same seed gives the same road.
+
+    Raises
+    ------
+    InputError
+        A value outside its range, or a road of more than :data:`MAX_SAMPLES`
+        samples (length / dx) or, for ``"harmonic"``, more than
+        :data:`MAX_HARMONIC_TERMS` terms to sum.
     """
+    if not isinstance(spectrum, RoadSpectrum):
+        from fullcar.errors import ArgumentTypeError
+
+        raise ArgumentTypeError(f"spectrum: expected a RoadSpectrum, got {type(spectrum).__name__}")
     length = positive("length", length, "m")
     dx = positive("dx", dx, "m")
     choice("coherence", coherence, COHERENCE_MODELS)
     choice("method", method, METHODS)
+    seed = check_seed("seed", seed)
     n1, n2 = spectrum.band
     if dx >= 1.0 / (2.0 * n2):
         raise InputError(f"dx: must be < 1/(2·n2) = {1 / (2 * n2):.4g} m to resolve the band, got {dx}")
     lateral = np.array([finite("lateral", y) for y in lateral])
     if length < 2 * dx:
         raise InputError(f"length: must be at least two samples, 2·dx = {2 * dx:g} m, got {length:g} m")
+    samples = length / dx
+    if samples > MAX_SAMPLES:
+        raise InputError(f"length: {length:g} m at dx = {dx:g} m is {samples:.3g} samples; at most {MAX_SAMPLES:,} "
+                         f"fit in memory (length <= {MAX_SAMPLES * dx:g} m at this dx): synthesize it in pieces")
+    if method == "harmonic":
+        n_harmonics = integer("n_harmonics", n_harmonics, 1, MAX_HARMONICS)
+        terms = samples * n_harmonics * max(lateral.size, 1)
+        if terms > MAX_HARMONIC_TERMS:
+            raise InputError(f"length: the harmonic method would sum {terms:.3g} terms (samples × harmonics × tracks), "
+                             f"more than {MAX_HARMONIC_TERMS:.3g}; use method='ifft' or a shorter road")
     if method == "ifft":
         count = int(round(length / dx))
         k = np.arange(1, count // 2)
@@ -133,8 +165,6 @@ def synthesize_tracks(spectrum: RoadSpectrum, length: float, dx: float, lateral=
         dn = 1.0 / (count * dx)
         weights = np.full(n.size, dn)
     else:
-        if isinstance(n_harmonics, bool) or not isinstance(n_harmonics, int) or n_harmonics < 1:
-            raise InputError(f"n_harmonics: must be a positive integer, got {n_harmonics!r}")
         dn = (n2 - n1) / n_harmonics
         n = n1 + (np.arange(n_harmonics) + 0.5) * dn
         weights = np.full(n.size, dn)
@@ -178,19 +208,32 @@ class RoadProfile:
     tracks: HarmonicTracks = field(repr=False)
     delays: np.ndarray = field(repr=False)
 
-    def to_csv(self, path_or_file) -> None:
+    def to_csv(self, path_or_file, progress: bool = False) -> None:
         """Write time (s), distance (m) and each input (m), with a header naming the units.
 
-        ``path_or_file``: a path, or an open text file.
+        ``path_or_file``: a path (written atomically: an interrupted or failed
+        write leaves any old file as it was) or an open text file. Rows are
+        formatted in chunks of :data:`CSV_CHUNK_ROWS`; ``progress`` reports the
+        share written on standard error.
         """
         if isinstance(path_or_file, (str, Path)):
-            with open(path_or_file, "w", newline="", encoding="utf-8") as handle:
-                self.to_csv(handle)
+            from fullcar.files import atomic_file
+
+            with atomic_file(path_or_file, "w", newline="") as handle:
+                self.to_csv(handle, progress)
             return
-        writer = csv.writer(path_or_file, lineterminator="\n")
-        writer.writerow(["time [s]", "distance [m]"] + [f"{name} [m]" for name in self.names])
-        for t, x, row in zip(self.time, self.distance, self.inputs):
-            writer.writerow([f"{t:.9g}", f"{x:.9g}"] + [f"{v:.9e}" for v in row])
+        handle = path_or_file
+        handle.write(",".join(["time [s]", "distance [m]"] + [f"{name} [m]" for name in self.names]) + "\n")
+        row_format = ",".join(["%.9g", "%.9g"] + ["%.9e"] * len(self.names)) + "\n"
+        total = len(self.time)
+        for start in range(0, total, CSV_CHUNK_ROWS):
+            stop = min(start + CSV_CHUNK_ROWS, total)
+            block = np.column_stack([self.time[start:stop], self.distance[start:stop], self.inputs[start:stop]])
+            handle.write("".join(row_format % tuple(row) for row in block.tolist()))
+            if progress:
+                print(f"\rwriting {stop / total:6.1%} of {total} rows", end="", file=sys.stderr, flush=True)
+        if progress and total:
+            print(file=sys.stderr)
 
     def to_pandas(self):
         """A pandas DataFrame indexed by time (s); needs pandas installed."""
@@ -232,9 +275,9 @@ def wheel_inputs(spectrum: RoadSpectrum, positions, speed: float, length: float,
         (x, y) of each wheel's contact, m (x forward, y left), e.g. a generated
         model's ``road_input_positions(params)``. Wheels with the same y share a track.
     speed : float
-        m/s (> 0).
+        m/s, within :data:`fullcar.validation.SPEED_RANGE`.
     length : float
-        Distance covered, m.
+        Distance covered, m; length / dx at most :data:`MAX_SAMPLES`.
     dx : float
         Distance step, m; the time step is dx / speed.
     coherence, method, n_harmonics, seed
@@ -247,7 +290,7 @@ def wheel_inputs(spectrum: RoadSpectrum, positions, speed: float, length: float,
     RoadProfile
     """
     positions = check_matrix("positions", positions, (None, 2))
-    speed = positive("speed", speed, "m/s")
+    speed = check_speed("speed", speed)
     lateral, track_of = np.unique(np.round(positions[:, 1], 9), return_inverse=True)
     lateral = lateral[::-1]  # left (largest y) first
     track_of = lateral.size - 1 - track_of

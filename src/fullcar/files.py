@@ -1,0 +1,369 @@
+"""Reading inputs safely and writing outputs so that no file is ever half-written.
+
+Outputs
+    :func:`atomic_file` writes one file to a temporary file in the target's own
+    folder, then renames it over the target: a reader (or an interrupted run)
+    sees the complete old file or the complete new one. :func:`atomic_directory`
+    does the same for a set of files: they are written to a staging folder inside
+    the target folder and moved in, all together, with SIGINT, SIGTERM and SIGHUP
+    held back for the few renames, so an interrupt leaves the old set or the new
+    set, never a mixture. Files of the target folder that the set does not name
+    are left alone. :func:`check_output_file` and :func:`check_output_dir`
+    validate a path before any work starts, by creating (and removing) a probe
+    where the output will go.
+
+Inputs
+    :func:`read_text` reads regular files only (never a FIFO, device or socket,
+    so it cannot block), up to :data:`MAX_INPUT_BYTES`, as strict UTF-8.
+
+JSON
+    :func:`json_text` is strict JSON: a non-finite number is an error naming
+    where it sits, never ``NaN`` or ``Infinity`` in the output.
+
+Every failure is a :class:`~fullcar.errors.FileError` (an ``OSError``) naming
+the path, or a :class:`~fullcar.errors.UsageError` for a malformed path.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import signal
+import stat
+import tempfile
+import time
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+
+from fullcar.errors import ArgumentTypeError, FileError, NumericalError, UsageError
+
+__all__ = [
+    "MAX_INPUT_BYTES",
+    "read_text",
+    "check_output_file",
+    "check_output_dir",
+    "atomic_file",
+    "write_text",
+    "write_bytes",
+    "atomic_directory",
+    "json_text",
+]
+
+#: Largest text input read (model specs, parameter files, transcriptions), bytes.
+MAX_INPUT_BYTES = 16 * 2**20
+
+_HELD_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name))
+
+
+def _path_text(path: object, flag: str) -> str:
+    if not isinstance(path, (str, os.PathLike)):
+        raise ArgumentTypeError(f"{flag}: expected a path (str or os.PathLike), got {type(path).__name__} {path!r}")
+    text = os.fspath(path)
+    if isinstance(text, bytes):
+        text = os.fsdecode(text)
+    if not text:
+        raise UsageError(f"{flag}: the path is empty")
+    if "\0" in text:
+        raise UsageError(f"{flag}: the path {text!r} contains a NUL character")
+    return text
+
+
+def _os_error(path: str, doing: str, exc: OSError) -> FileError:
+    return FileError(path, f"cannot {doing}: {exc.strerror or exc}", exc.errno)
+
+
+def read_text(path: str | os.PathLike, *, what: str = "input file", limit: int = MAX_INPUT_BYTES) -> str:
+    """The text of a regular file, as UTF-8.
+
+    Parameters
+    ----------
+    path : str or path-like
+    what : str
+        What the file is, for messages ("parameter file").
+    limit : int
+        Largest size read, bytes.
+
+    Raises
+    ------
+    FileError
+        Missing, a folder, not a regular file (FIFO, device, socket: never
+        opened, so never blocks), larger than ``limit``, unreadable, or not UTF-8.
+    """
+    text = _path_text(path, what)
+    try:
+        info = os.stat(text)
+    except FileNotFoundError:
+        raise FileError(text, f"no such {what}", 2) from None
+    except OSError as exc:
+        raise _os_error(text, "read it", exc) from None
+    if stat.S_ISDIR(info.st_mode):
+        raise FileError(text, f"is a folder, not a {what}")
+    if not stat.S_ISREG(info.st_mode):
+        raise FileError(text, f"is not a regular file (a pipe, device or socket); give a {what} stored on disk")
+    if info.st_size > limit:
+        raise FileError(text, f"is {info.st_size} bytes; a {what} may be at most {limit} bytes")
+    try:
+        # O_NONBLOCK: should the path have become a FIFO since the stat, open must not wait for a writer.
+        fd = os.open(text, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError as exc:
+        raise _os_error(text, "read it", exc) from None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise FileError(text, f"is not a regular file (a pipe, device or socket); give a {what} stored on disk")
+        chunks, size = [], 0
+        while size <= limit:
+            chunk = os.read(fd, min(1 << 20, limit + 1 - size))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+    except OSError as exc:
+        raise _os_error(text, "read it", exc) from None
+    finally:
+        os.close(fd)
+    data = b"".join(chunks)
+    if len(data) > limit:
+        raise FileError(text, f"is larger than {limit} bytes, the most a {what} may hold")
+    try:
+        content = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise FileError(text, f"is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})") from None
+    return content.removeprefix("\ufeff")
+
+
+def _probe_file(folder: Path, shown: str, name: str) -> None:
+    """Create and remove a file in ``folder``: the one test of writability that
+    also catches read-only file systems, quotas and ACLs."""
+    try:
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=f".{name[:40]}.", suffix=".probe")
+    except OSError as exc:
+        raise FileError(shown, f"cannot write in the folder {folder}: {exc.strerror or exc}", exc.errno) from None
+    os.close(fd)
+    os.unlink(probe)
+
+
+def check_output_file(path: str | os.PathLike, *, flag: str = "-o", suffixes: Sequence[str] | None = None) -> Path:
+    """Validate an output file before any work; returns the path to write (symlinks resolved).
+
+    The file may exist (a regular, writable file: it will be replaced) or not;
+    its folder must exist and be writable. ``suffixes`` (e.g. ``(".png", ".pdf")``)
+    restricts the file type by its name.
+    """
+    text = _path_text(path, flag)
+    target = Path(os.path.realpath(text))
+    if suffixes is not None and target.suffix.lower() not in suffixes:
+        raise UsageError(f"{flag} {text}: the file type {target.suffix or '(none)'!r} is not supported; "
+                         f"use one of {', '.join(suffixes)}")
+    try:
+        info = os.stat(target)
+    except FileNotFoundError:
+        info = None
+    except OSError as exc:
+        raise _os_error(text, "write it", exc) from None
+    if info is not None:
+        if stat.S_ISDIR(info.st_mode):
+            raise FileError(text, f"is a folder; {flag} needs a file name, e.g. {os.path.join(text, 'out' + (target.suffix or '.txt'))}")
+        if not stat.S_ISREG(info.st_mode):
+            raise FileError(text, f"is not a regular file (a device, pipe or socket); omit {flag} to write to standard output")
+        if not os.access(target, os.W_OK):
+            raise FileError(text, "is read-only; give another file or make it writable", 13)
+    folder = target.parent
+    if not folder.exists():
+        raise FileError(text, f"the folder {folder} does not exist; create it first", 2)
+    if not folder.is_dir():
+        raise FileError(text, f"{folder} is not a folder", 20)
+    _probe_file(folder, text, target.name)
+    return target
+
+
+def check_output_dir(path: str | os.PathLike, *, flag: str = "-o") -> Path:
+    """Validate an output folder before any work; returns its resolved path.
+
+    The folder may exist (it must be a writable folder) or not (the nearest
+    existing parent must be a writable folder; the folder is created when the
+    results are written).
+    """
+    text = _path_text(path, flag)
+    target = Path(os.path.realpath(text))
+    if target.exists():
+        if not target.is_dir():
+            raise FileError(text, f"is a file, not a folder; {flag} needs a folder", 17)
+        _probe_file(target, text, "fullcar")
+        return target
+    ancestor = target.parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise FileError(text, f"{ancestor} is a file, so the folder cannot be created", 20)
+    _probe_file(ancestor, text, "fullcar")
+    return target
+
+
+def _new_file_mode(target: Path) -> int:
+    try:
+        return stat.S_IMODE(os.stat(target).st_mode)
+    except OSError:
+        umask = os.umask(0o022)
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
+@contextmanager
+def atomic_file(path: str | os.PathLike, mode: str = "w", *, flag: str = "-o", encoding: str = "utf-8",
+                newline: str | None = None, suffixes: Sequence[str] | None = None) -> Iterator:
+    """Open a temporary file beside ``path`` for writing; on success it replaces ``path``.
+
+    On any exception (including KeyboardInterrupt) the temporary file is
+    removed and ``path`` is untouched. ``mode`` is ``"w"`` or ``"wb"``.
+    """
+    if mode not in ("w", "wb"):
+        raise UsageError(f"mode: must be 'w' or 'wb', got {mode!r}")
+    target = check_output_file(path, flag=flag, suffixes=suffixes)
+    shown = os.fspath(path)
+    try:
+        fd, temp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name[:40]}.", suffix=".tmp")
+    except OSError as exc:
+        raise _os_error(shown, "write it", exc) from None
+    try:
+        kwargs = {} if mode == "wb" else {"encoding": encoding, "newline": newline}
+        with os.fdopen(fd, mode, **kwargs) as handle:
+            yield handle
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.chmod(temp, _new_file_mode(target))
+        os.replace(temp, target)
+    except OSError as exc:
+        _remove(temp)
+        if isinstance(exc, FileError):
+            raise
+        raise _os_error(shown, "write it", exc) from None
+    except BaseException:
+        _remove(temp)
+        raise
+
+
+def _remove(path: str | Path) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
+
+
+def write_text(path: str | os.PathLike, text: str, *, flag: str = "-o", suffixes: Sequence[str] | None = None) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically; returns the path written."""
+    with atomic_file(path, "w", flag=flag, suffixes=suffixes) as handle:
+        handle.write(text)
+    return Path(path)
+
+
+def write_bytes(path: str | os.PathLike, data: bytes, *, flag: str = "-o", suffixes: Sequence[str] | None = None) -> Path:
+    """Write ``data`` to ``path`` atomically; returns the path written."""
+    with atomic_file(path, "wb", flag=flag, suffixes=suffixes) as handle:
+        handle.write(data)
+    return Path(path)
+
+
+@contextmanager
+def atomic_directory(path: str | os.PathLike, *, flag: str = "-o") -> Iterator[Path]:
+    """A staging folder whose files replace their namesakes in ``path`` as a set.
+
+    Write the outputs into the folder yielded; when the block ends without an
+    exception they are moved into ``path`` (created if missing) together, with
+    interrupts held back for the renames. On an exception the staging folder
+    is removed and ``path`` keeps its old files. Should a target name be taken
+    by a folder or a non-regular file, nothing is moved: the new files are kept
+    in a folder beside the old ones and the :class:`FileError` names it.
+    """
+    target = check_output_dir(path, flag=flag)
+    shown = os.fspath(path)
+    created = not target.exists()
+    try:
+        target.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=".fullcar-new-", dir=target))
+    except OSError as exc:
+        raise _os_error(shown, "create the folder", exc) from None
+    try:
+        yield staging
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        if created:
+            try:
+                target.rmdir()
+            except OSError:
+                pass
+        raise
+    _commit(staging, target, shown)
+
+
+def _commit(staging: Path, target: Path, shown: str) -> None:
+    files = sorted(p.relative_to(staging) for p in staging.rglob("*") if not p.is_dir())
+    blocked = []
+    for rel in files:
+        dest = target / rel
+        if dest.is_symlink() or (dest.exists() and not dest.is_file()) or any(
+                (target / parent).exists() and not (target / parent).is_dir() for parent in rel.parents if parent.parts):
+            blocked.append(str(rel))
+    if blocked:
+        kept = target / time.strftime("fullcar-new-%Y%m%d-%H%M%S")
+        try:
+            staging.rename(kept)
+        except OSError:
+            kept = staging
+        raise FileError(shown, f"cannot replace {', '.join(blocked)}: not a regular file; nothing was replaced, "
+                               f"the new files are in {kept}")
+    held = _hold_signals()
+    try:
+        for rel in files:
+            (target / rel).parent.mkdir(parents=True, exist_ok=True)
+            os.replace(staging / rel, target / rel)
+        shutil.rmtree(staging, ignore_errors=True)
+    except OSError as exc:
+        raise FileError(shown, f"cannot move the new files in: {exc.strerror or exc}; the files not yet moved "
+                               f"are in {staging}", exc.errno) from None
+    finally:
+        _release_signals(held)
+
+
+def _hold_signals():
+    if not hasattr(signal, "pthread_sigmask") or not _HELD_SIGNALS:
+        return None
+    return signal.pthread_sigmask(signal.SIG_BLOCK, _HELD_SIGNALS)
+
+
+def _release_signals(previous) -> None:
+    if previous is not None:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+def _first_non_finite(value: object, where: str = "") -> tuple[str, float] | None:
+    if isinstance(value, float):
+        return None if math.isfinite(value) else (where or "value", value)
+    if isinstance(value, dict):
+        for key, item in value.items():
+            found = _first_non_finite(item, f"{where}.{key}" if where else str(key))
+            if found:
+                return found
+    elif isinstance(value, (list, tuple)):
+        for index, item in enumerate(value):
+            found = _first_non_finite(item, f"{where}[{index}]")
+            if found:
+                return found
+    return None
+
+
+def json_text(payload: object, *, what: str = "JSON output", indent: int | None = 2) -> str:
+    """``payload`` as strict JSON text (ending in a newline).
+
+    Raises
+    ------
+    NumericalError
+        A float in ``payload`` is NaN or infinite; the message names where.
+    """
+    found = _first_non_finite(payload)
+    if found:
+        raise NumericalError(f"{what}: {found[0]} = {found[1]} is not finite, and strict JSON has no NaN or "
+                             "Infinity; the inputs give a result that double precision cannot hold")
+    return json.dumps(payload, indent=indent, allow_nan=False) + "\n"

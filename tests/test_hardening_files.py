@@ -1,0 +1,159 @@
+"""fullcar.files: atomic single files and file sets, output-path checks, safe input reading, strict JSON."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import stat
+
+import pytest
+
+from fullcar import files
+from fullcar.errors import FileError, NumericalError, UsageError
+
+
+def test_atomic_file_replaces_the_target_only_when_the_block_succeeds(tmp_path):
+    target = tmp_path / "out.csv"
+    target.write_text("old")
+    with pytest.raises(RuntimeError):
+        with files.atomic_file(target) as handle:
+            handle.write("new, half")
+            raise RuntimeError("failed midway")
+    assert target.read_text() == "old" and os.listdir(tmp_path) == ["out.csv"]
+    with files.atomic_file(target) as handle:
+        handle.write("new")
+    assert target.read_text() == "new" and os.listdir(tmp_path) == ["out.csv"]
+
+
+def test_atomic_file_keeps_the_mode_of_the_file_it_replaces_and_a_symlink(tmp_path):
+    real = tmp_path / "real.txt"
+    real.write_text("old")
+    real.chmod(0o640)
+    link = tmp_path / "link.txt"
+    link.symlink_to(real)
+    files.write_text(link, "new")
+    assert link.is_symlink() and real.read_text() == "new"
+    assert stat.S_IMODE(real.stat().st_mode) == 0o640
+
+
+def test_new_files_get_the_umask_mode_not_the_private_temp_mode(tmp_path):
+    umask = os.umask(0o022)
+    try:
+        path = files.write_bytes(tmp_path / "a.bin", b"\x00\x01")
+    finally:
+        os.umask(umask)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o644
+
+
+def test_keyboard_interrupt_in_the_block_removes_the_temporary_file(tmp_path):
+    target = tmp_path / "road.csv"
+    with pytest.raises(KeyboardInterrupt):
+        with files.atomic_file(target) as handle:
+            handle.write("x")
+            raise KeyboardInterrupt
+    assert os.listdir(tmp_path) == []
+
+
+@pytest.mark.parametrize("path, kind, fragment", [
+    ("", UsageError, "the path is empty"),
+    ("a\0b", UsageError, "NUL"),
+    ("/dev/null", FileError, "not a regular file"),
+])
+def test_output_file_checks(path, kind, fragment):
+    with pytest.raises(kind, match=fragment):
+        files.check_output_file(path)
+
+
+def test_output_file_suffix_check_names_the_allowed_types(tmp_path):
+    with pytest.raises(UsageError, match=r"--plot .*'.txt' is not supported; use one of .png, .pdf"):
+        files.check_output_file(tmp_path / "a.txt", flag="--plot", suffixes=(".png", ".pdf"))
+
+
+def test_output_dir_checks(tmp_path):
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(FileError, match="is a file, not a folder"):
+        files.check_output_dir(tmp_path / "file")
+    with pytest.raises(FileError, match="is a file, so the folder cannot be created"):
+        files.check_output_dir(tmp_path / "file" / "sub" / "dir")
+    assert files.check_output_dir(tmp_path / "new" / "deep") == tmp_path / "new" / "deep"
+    assert not (tmp_path / "new").exists()  # checking creates nothing
+
+
+def test_atomic_directory_swaps_in_the_set_and_leaves_other_files_alone(tmp_path):
+    out = tmp_path / "paper"
+    out.mkdir()
+    (out / "a.csv").write_text("old a")
+    (out / "b.json").write_text("old b")
+    (out / "notes.txt").write_text("mine")
+    with files.atomic_directory(out) as staging:
+        (staging / "a.csv").write_text("new a")
+        (staging / "b.json").write_text("new b")
+        (staging / "figures").mkdir()
+        (staging / "figures" / "f.png").write_bytes(b"png")
+    assert (out / "a.csv").read_text() == "new a" and (out / "b.json").read_text() == "new b"
+    assert (out / "notes.txt").read_text() == "mine" and (out / "figures" / "f.png").read_bytes() == b"png"
+    assert sorted(p.name for p in out.iterdir()) == ["a.csv", "b.json", "figures", "notes.txt"]
+
+
+def test_atomic_directory_failure_leaves_the_old_set_and_no_new_folder(tmp_path):
+    out = tmp_path / "paper"
+    with pytest.raises(ValueError):
+        with files.atomic_directory(out) as staging:
+            (staging / "a.csv").write_text("new")
+            raise ValueError("the run failed")
+    assert not out.exists()
+    out.mkdir()
+    (out / "a.csv").write_text("old")
+    with pytest.raises(KeyboardInterrupt):
+        with files.atomic_directory(out) as staging:
+            (staging / "a.csv").write_text("new")
+            raise KeyboardInterrupt
+    assert [p.name for p in out.iterdir()] == ["a.csv"] and (out / "a.csv").read_text() == "old"
+
+
+@pytest.mark.skipif(not hasattr(signal, "pthread_sigmask"), reason="needs pthread_sigmask")
+def test_an_interrupt_during_the_swap_waits_until_the_whole_set_is_in(tmp_path, monkeypatch):
+    """SIGINT sent while the first file is being moved in arrives only after the last one."""
+    out = tmp_path / "paper"
+    out.mkdir()
+    names = [f"{i}.csv" for i in range(5)]
+    for name in names:
+        (out / name).write_text("old")
+    real_replace = os.replace
+    sent = []
+
+    def replace_and_interrupt(src, dst):
+        if not sent:
+            sent.append(True)
+            os.kill(os.getpid(), signal.SIGINT)
+        real_replace(src, dst)
+
+    monkeypatch.setattr(files.os, "replace", replace_and_interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        with files.atomic_directory(out) as staging:
+            for name in names:
+                (staging / name).write_text("new")
+    assert sent and sorted(p.name for p in out.iterdir()) == names
+    assert {(out / n).read_text() for n in names} == {"new"}
+
+
+def test_read_text_refuses_what_is_not_a_small_utf8_regular_file(tmp_path):
+    (tmp_path / "latin1.toml").write_bytes("m1 = 40 # café".encode("latin-1"))
+    with pytest.raises(FileError, match=r"not UTF-8 text \(byte 0xe9 at offset 13\)"):
+        files.read_text(tmp_path / "latin1.toml")
+    with pytest.raises(FileError, match="no such parameter file"):
+        files.read_text(tmp_path / "missing.toml", what="parameter file")
+    with pytest.raises(FileError, match="is a folder"):
+        files.read_text(tmp_path)
+    (tmp_path / "big").write_text("x" * 101)
+    with pytest.raises(FileError, match="at most 100 bytes"):
+        files.read_text(tmp_path / "big", limit=100)
+    (tmp_path / "bom.toml").write_bytes("\ufeffm1 = 40\n".encode("utf-8"))
+    assert files.read_text(tmp_path / "bom.toml") == "m1 = 40\n"
+
+
+def test_json_text_refuses_non_finite_numbers_naming_where():
+    with pytest.raises(NumericalError, match=r"A\[1\]\[0\] = nan is not finite"):
+        files.json_text({"model": "x", "A": [[1.0, 2.0], [float("nan"), 0.0]]})
+    assert json.loads(files.json_text({"a": [1.0, 2]})) == {"a": [1.0, 2]}
