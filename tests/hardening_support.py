@@ -20,7 +20,7 @@ def assert_clear_error(code: int, err: str, *fragments: str) -> None:
     """Exit 2, one line on stderr naming the command, no traceback, and each fragment in it."""
     assert code == 2, err
     assert "Traceback" not in err, err
-    lines = [line for line in err.splitlines() if line.strip()]
+    lines = [line for line in err.splitlines() if line.strip()]  # a RuntimeWarning would be a second line
     assert len(lines) == 1 and lines[0].startswith("fullcar"), err
     for fragment in fragments:
         assert fragment in err, (fragment, err)

@@ -112,9 +112,9 @@ def test_atomic_directory_failure_leaves_the_old_set_and_no_new_folder(tmp_path)
     assert [p.name for p in out.iterdir()] == ["a.csv"] and (out / "a.csv").read_text() == "old"
 
 
-@pytest.mark.skipif(not hasattr(signal, "pthread_sigmask"), reason="needs pthread_sigmask")
 def test_an_interrupt_during_the_swap_waits_until_the_whole_set_is_in(tmp_path, monkeypatch):
-    """SIGINT sent while the first file is being moved in arrives only after the last one."""
+    """SIGINT sent while the first file is being moved in takes effect only after the last one
+    (and the process has BLAS threads the kernel may deliver it to)."""
     out = tmp_path / "paper"
     out.mkdir()
     names = [f"{i}.csv" for i in range(5)]

@@ -239,9 +239,9 @@ def test_tiny_mass_through_the_api_gives_numerical_error_not_nan():
     from fullcar.export import export_matrices
 
     params = default_parameters("full8").with_values(m1=1e-305)
-    with np.errstate(over="ignore"), pytest.raises(NumericalError, match="not finite"):
+    with pytest.raises(NumericalError, match="not finite"):
         export_matrices("full8", params, "json", None)
-    with np.errstate(over="ignore"), pytest.raises(NumericalError, match="non-finite"):
+    with pytest.raises(NumericalError, match="non-finite"):
         Vehicle("full8", params).modes()
 
 

@@ -16,6 +16,7 @@ old files, never half-written ones.
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import os
 import signal
@@ -194,7 +195,9 @@ def _figure_suffixes() -> tuple[str, ...]:
     return tuple(sorted(f".{k}" for k in FigureCanvasBase.get_supported_filetypes()))
 
 
+@functools.lru_cache(maxsize=1)
 def _parser() -> argparse.ArgumentParser:
+    """The command-line parser; built once per process (argparse parsers are reusable)."""
     parser = _Parser(
         prog="fullcar", description="Exact ride models and active-suspension controllers."
     )

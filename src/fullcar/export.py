@@ -63,7 +63,8 @@ def export_matrices(model: str, params: Mapping[str, float] | None, fmt: str, ou
     module = load(model)
     values = dict(params) if params is not None else default_parameters(model).to_dict()
     validate(values, model)
-    A, B, G = module.state_space(values)
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is refused just below, by name
+        A, B, G = module.state_space(values)
     columns = {"A": module.STATES, "B": module.INPUTS, "G": module.ROAD_INPUTS}
     _check_finite(model, {"A": A, "B": B, "G": G}, module.STATES, columns)
     if fmt == "mat":

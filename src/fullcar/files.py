@@ -6,8 +6,8 @@ Outputs
     sees the complete old file or the complete new one. :func:`atomic_directory`
     does the same for a set of files: they are written to a staging folder inside
     the target folder and moved in, all together, with SIGINT, SIGTERM and SIGHUP
-    held back for the few renames, so an interrupt leaves the old set or the new
-    set, never a mixture. Files of the target folder that the set does not name
+    deferred for the few renames, so an interrupt leaves the old set or the new
+    set, never a mixture (SIGKILL or a power cut during the renames can). Files of the target folder that the set does not name
     are left alone. :func:`check_output_file` and :func:`check_output_dir`
     validate a path before any work starts, by creating (and removing) a probe
     where the output will go.
@@ -33,6 +33,7 @@ import shutil
 import signal
 import stat
 import tempfile
+import threading
 import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
@@ -328,14 +329,38 @@ def _commit(staging: Path, target: Path, shown: str) -> None:
 
 
 def _hold_signals():
-    if not hasattr(signal, "pthread_sigmask") or not _HELD_SIGNALS:
+    """Defer SIGINT, SIGTERM and SIGHUP: record them instead of acting on them.
+
+    Python runs signal handlers in the main thread whichever thread the kernel
+    delivered the signal to (NumPy's BLAS threads included), so replacing the
+    handlers defers them reliably where a thread's signal mask would not.
+    Outside the main thread handlers cannot be set, and nothing is deferred.
+    """
+    if threading.current_thread() is not threading.main_thread():
         return None
-    return signal.pthread_sigmask(signal.SIG_BLOCK, _HELD_SIGNALS)
+    pending: list[int] = []
+    previous = {}
+    for signum in _HELD_SIGNALS:
+        try:
+            previous[signum] = signal.signal(signum, lambda number, frame: pending.append(number))
+        except (ValueError, OSError):
+            continue
+    return previous, pending
 
 
-def _release_signals(previous) -> None:
-    if previous is not None:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+def _release_signals(held) -> None:
+    """Restore the handlers, then act on each deferred signal as it would have been acted on."""
+    if held is None:
+        return
+    previous, pending = held
+    for signum, handler in previous.items():
+        signal.signal(signum, handler)
+    for signum in dict.fromkeys(pending):
+        handler = previous.get(signum)
+        if callable(handler):
+            handler(signum, None)
+        elif handler != signal.SIG_IGN:
+            os.kill(os.getpid(), signum)  # the default action, now that the set is in place
 
 
 def _first_non_finite(value: object, where: str = "") -> tuple[str, float] | None:

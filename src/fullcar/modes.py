@@ -148,14 +148,16 @@ def _name(names: dict, coords: tuple[str, ...], energy: np.ndarray, shape: np.nd
 def modal_analysis(vehicle) -> ModalAnalysis:
     """Modes of a :class:`~fullcar.vehicle.Vehicle` (damped, from A; undamped, from M and K)."""
     module, params = vehicle.module, vehicle.params
-    so = module.second_order(params)
-    A, _, _ = module.state_space(params)
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is refused just below, by name
+        so = module.second_order(params)
+        A, _, _ = module.state_space(params)
     n = so.M.shape[0]
     coords = module.COORDINATES
     bad = np.argwhere(~np.isfinite(A))
     if bad.size:
         i, j = bad[0]
-        raise NumericalError(f"{module.MODEL}: the state matrix has non-finite entries (A[{i}, {j}] = {A[i, j]}): "
+        raise NumericalError(f"{module.MODEL}: the state matrix has non-finite entries "
+                             f"(A[{module.STATES[i]}, {module.STATES[j]}] = {A[i, j]}): "
                              "a mass, inertia or stiffness is beyond what double precision can hold "
                              "(check the parameters' units)")
     eigenvalues, vectors = np.linalg.eig(A)

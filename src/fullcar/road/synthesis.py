@@ -40,9 +40,9 @@ CSV_CHUNK_ROWS = 65536
 #: Most samples per track a road may have (500 km at dx = 0.05 m): about 1 GB
 #: of memory while it is built and 850 MB of CSV for four wheels.
 MAX_SAMPLES = 10_000_000
-#: Most harmonic terms evaluated by the ``"harmonic"`` method (samples × harmonics
-#: × tracks), about a minute of work.
-MAX_HARMONIC_TERMS = 4_000_000_000
+#: Most harmonic terms the ``"harmonic"`` method sums (samples × harmonics ×
+#: tracks): about half a minute of work on a 2-core machine.
+MAX_HARMONIC_TERMS = 250_000_000
 #: Most harmonics of the ``"harmonic"`` method.
 MAX_HARMONICS = 100_000
 

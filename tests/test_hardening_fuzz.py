@@ -1,0 +1,296 @@
+"""Hypothesis fuzzing of every CLI command, in-process through ``fullcar.cli.main(argv)``.
+
+Each command gets 500 generated command lines (derandomized, so every run
+tries the same ones): numbers of every kind (NaN, ±inf, overflowing literals,
+subnormals, negatives, garbage text), and paths that are missing, a folder, a
+FIFO, /dev/zero, a sparse file beyond the size limit, binary, non-UTF-8, or
+TOML with random names and values. The contract checked on every case
+(docs/errors.md): the exit status is 0 or 2 (or 1 for a stale
+``generate --check``), no traceback, exit 2 prints exactly one line, and exit 0
+never prints a non-finite number.
+
+``export``, ``modes`` and ``road`` run for real. ``paper``, ``check-paper`` and
+``generate`` take seconds of SymPy work per run, so their library calls are
+replaced by recorders: what is fuzzed there is everything the CLI does before
+and after (argument parsing, ``PaperSetup``'s domain checks, output-path
+validation and the writing of the outputs).
+"""
+
+from __future__ import annotations
+
+import os
+from types import SimpleNamespace
+from unittest import mock
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from fullcar.cli import main
+from hardening_support import NON_FINITE
+
+CASES = settings(max_examples=500, derandomize=True, deadline=None, database=None,
+                 suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow,
+                                        HealthCheck.data_too_large])
+
+PARAMETER_NAMES = ["m1", "m5", "k1", "k2", "k9", "c2", "L1", "L2", "B", "L3", "m_s", "k_s", "bogus"]
+
+
+@pytest.fixture(scope="module")
+def hostile(tmp_path_factory):
+    """Input and output paths of every awkward kind, made once."""
+    root = tmp_path_factory.mktemp("hostile")
+    fifo = root / "fifo.toml"
+    os.mkfifo(fifo)
+    (root / "binary.toml").write_bytes(bytes(range(256)) * 4)
+    (root / "latin1.toml").write_bytes("m1 = 40.0 # é".encode("latin-1"))
+    (root / "empty.toml").write_text("")
+    (root / "overrides.toml").write_text("k2 = 21000.0\nm5 = 1500\n")
+    (root / "set.toml").write_text('[set]\nmodel = "quarter2"\n[values.m_s]\nvalue = 400.0\nunit = "kg"\nsource = "x"\n')
+    with open(root / "huge.toml", "wb") as handle:
+        handle.truncate(64 * 2**20)
+    (root / "folder").mkdir()
+    (root / "a_file").write_text("x")
+    inputs = [str(root / n) for n in ("fifo.toml", "binary.toml", "latin1.toml", "empty.toml", "overrides.toml",
+                                      "set.toml", "huge.toml", "folder", "missing.toml")] + ["/dev/zero", "/dev/null", ""]
+    outputs = [str(root / "out" / "nested" / "x.csv"), str(root / "folder"), str(root / "a_file"), "/dev/null",
+               str(fifo), str(root / "written.out"), str(root / "written.out"), "", "a\0b"]
+    return SimpleNamespace(root=root, inputs=inputs, outputs=outputs, generated=root / "generated.toml")
+
+
+def _number_texts():
+    floats = st.floats(allow_nan=True, allow_infinity=True).map(repr)
+    special = st.sampled_from(["nan", "-inf", "1e999", "-1e999", "1e-320", "0", "-0", "-1", "1e308", "0x10", "1_0",
+                               " 5", "五", "", "--", "1e", "20", "2", "0.05"])
+    return st.one_of(floats, special, st.integers(-10**30, 10**30).map(str), st.text(max_size=6))
+
+
+NUMBERS = _number_texts()
+
+
+def _toml_value():
+    return st.one_of(st.floats(allow_nan=True, allow_infinity=True).map(repr),
+                     st.integers(-10**400, 10**400).map(str), st.sampled_from(['"soft"', "true", "[1, 2]", "{}", "1e-320",
+                                                                               "1e300", "0", "-5"]))
+
+
+@st.composite
+def params_path(draw, hostile):
+    """A hostile path, or a TOML file with random names and values written for this case."""
+    if draw(st.integers(0, 2)) == 0:
+        return draw(st.sampled_from(hostile.inputs))
+    lines = [f"{draw(st.sampled_from(PARAMETER_NAMES))} = {draw(_toml_value())}" for _ in range(draw(st.integers(0, 4)))]
+    if draw(st.booleans()):
+        lines = [draw(st.sampled_from(['[set]', 'set = 1', 'values = 3', '[set]\nmodel = "full8"', '[values.m1]',
+                                       '[set]\nmodel = 5']))] + lines
+    hostile.generated.write_text("\n".join(lines) + "\n")
+    return str(hostile.generated)
+
+
+class Field:
+    """One argument: its flag (None for a positional), valid values, hostile values, and whether it is required."""
+
+    def __init__(self, flag, valid, hostile, required=False):
+        self.flag, self.valid, self.hostile, self.required = flag, valid, hostile, required
+
+
+@st.composite
+def command_line(draw, command, fields):
+    """A command line with up to three fields hostile (or a required one left out) and the rest valid,
+    so that each hostile value is tried alone and in company, and valid runs are common."""
+    spoiled = draw(st.sets(st.sampled_from(range(len(fields))), max_size=draw(st.integers(0, 3))))
+    argv = [command]
+    for i, field in enumerate(fields):
+        if i in spoiled:
+            if field.required and draw(st.integers(0, 4)) == 0:
+                continue  # a required argument left out
+            value = draw(field.hostile)
+        elif field.required or draw(st.integers(0, 2)) == 0:
+            value = draw(field.valid)
+        else:
+            continue
+        if value is None:  # a flag without a value (store_true) or nothing
+            continue
+        if isinstance(value, list):
+            argv += value
+        else:
+            argv += [value] if field.flag is None else [field.flag, value]
+    return argv
+
+
+def check_contract(argv, capsys, allowed=(0, 2)):
+    code = main(argv)
+    out, err = capsys.readouterr()
+    assert code in allowed, (argv, code, err)
+    assert "Traceback" not in err, (argv, err)
+    if code == 2:
+        lines = [line for line in err.splitlines() if line.strip()]
+        assert len(lines) == 1 and lines[0].startswith("fullcar"), (argv, err)
+    if code == 0:
+        assert not NON_FINITE.search(out), (argv, out[:500])
+    return code, out, err
+
+
+MODELS = st.sampled_from(["full8", "full7", "half5", "half4", "pitch2", "quarter2"])
+BAD_MODELS = st.one_of(st.sampled_from(["nosuch", "", "../full8", "FULL8", "-o"]), st.text(max_size=8))
+GOOD_PARAMS = st.sampled_from(["overrides.toml"])
+
+
+def road_argv(hostile):
+    # Valid lengths and steps stay small, so a case costs milliseconds.
+    return command_line("road", [
+        Field("--speed", st.sampled_from(["20", "0.1", "100", "7.5"]), st.one_of(NUMBERS, st.just("0.09")), True),
+        Field("--length", st.sampled_from(["5", "20", "0.2", "33.3"]),
+              st.one_of(NUMBERS.filter(lambda t: not _big(t)), st.sampled_from(["1e6", "1e9", "0.01"])), True),
+        Field("--dx", st.sampled_from(["0.05", "0.1", "0.17"]), st.sampled_from(["0.2", "0", "-1", "1e-300", "nan", "x"])),
+        Field("--class", st.sampled_from(list("ABCDEFGH") + ["c", " C"]), st.sampled_from(["Z", "", "AB", "5"])),
+        Field("--gd0", st.sampled_from(["1e-6", "2.56e-4", "1"]), NUMBERS),
+        Field("--waviness", st.sampled_from(["2", "0.5", "5", "2.5"]), NUMBERS),
+        Field("--seed", st.sampled_from(["0", "1", str(2**70)]),
+              st.one_of(st.integers(-2**70, -1).map(str), st.sampled_from(["x", "1.5", "", "1e3"]))),
+        Field("--coherence", st.sampled_from(["isotropic", "none", "identical"]), st.sampled_from(["partial", ""])),
+        Field("--method", st.sampled_from(["ifft"] * 9 + ["harmonic"]), st.sampled_from(["fft", ""])),
+        Field("--model", MODELS, BAD_MODELS),
+        Field("--params", st.just(str(hostile.root / "overrides.toml")), params_path(hostile)),
+        Field("-o", st.just(str(hostile.root / "written.out")), st.sampled_from(hostile.outputs)),
+    ])
+
+
+def _big(text):
+    try:
+        return abs(float(text)) > 50
+    except ValueError:
+        return False
+
+
+def test_fuzz_road(capsys, hostile):
+    @CASES
+    @given(argv=road_argv(hostile))
+    def case(argv):
+        check_contract(argv, capsys)
+
+    case()
+
+
+def export_argv(hostile):
+    return command_line("export", [
+        Field(None, MODELS, BAD_MODELS, True),
+        Field("--params", st.sampled_from([str(hostile.root / n) for n in ("overrides.toml", "set.toml")]),
+              params_path(hostile)),
+        Field("--format", st.sampled_from(["json", "csv"]), st.sampled_from(["mat", "xml", ""])),
+        Field("-o", st.just(str(hostile.root / "written.out")), st.sampled_from(hostile.outputs)),
+    ])
+
+
+def test_fuzz_export(capsys, hostile):
+    @CASES
+    @given(argv=export_argv(hostile))
+    def case(argv):
+        check_contract(argv, capsys)
+
+    case()
+
+
+def modes_argv(hostile):
+    plots = [p for p in hostile.outputs if p != str(hostile.root / "written.out")] + [str(hostile.root / "m.txt")]
+    return command_line("modes", [
+        Field(None, MODELS, BAD_MODELS, True),
+        Field("--params", st.sampled_from([str(hostile.root / n) for n in ("overrides.toml", "set.toml")]),
+              params_path(hostile)),
+        Field("--seat", st.sampled_from(["drop", "lump"]), st.sampled_from(["keep", ""])),
+        Field("--json", st.just(["--json"]), st.just(["--json", "--json"])),
+        # Valid plots take a tenth of a second each; test_hardening_regressions writes one.
+        Field("--plot", st.none(), st.sampled_from(plots)),
+    ])
+
+
+def test_fuzz_modes(capsys, hostile):
+    @CASES
+    @given(argv=modes_argv(hostile))
+    def case(argv):
+        check_contract(argv, capsys)
+
+    case()
+
+
+def paper_argv(hostile):
+    return command_line("paper", [
+        Field("--speed", st.sampled_from(["20", "0.1", "100"]), st.one_of(NUMBERS, st.sampled_from(["1e-6", "1e6"]))),
+        Field("--class", st.sampled_from(list("ABCDEFGH") + ["c"]), st.sampled_from(["Z", ""])),
+        Field("-o", st.just(str(hostile.root / "paper_out")), st.sampled_from(hostile.outputs)),
+    ])
+
+
+def test_fuzz_paper(capsys, hostile):
+    """The real PaperSetup checks and output-folder checks; reproduce() and the paper check are recorders."""
+    import fullcar.derive.paper_check as paper_check
+    import fullcar.paper as paper
+
+    calls = []
+
+    def reproduce(setup, out_dir=None):
+        calls.append(setup)
+        return SimpleNamespace(summary=lambda: f"reproduction at {setup.speed} m/s")
+
+    with mock.patch.object(paper, "reproduce", reproduce), \
+            mock.patch.object(paper_check, "check_paper", lambda: SimpleNamespace(findings=[])):
+        @CASES
+        @given(argv=paper_argv(hostile))
+        def case(argv):
+            code, _, _ = check_contract(argv, capsys)
+            if code == 0:
+                assert 0.1 <= calls[-1].speed <= 100
+
+        case()
+    assert calls, "no generated case was valid"
+
+
+def check_paper_argv(hostile):
+    return command_line("check-paper", [
+        Field("form", st.sampled_from([["--json"], ["--errata"], None]), st.sampled_from([["--json", "--errata"], ["--csv"]])),
+        Field("-o", st.just(str(hostile.root / "written.out")), st.sampled_from(hostile.outputs)),
+    ])
+
+
+def test_fuzz_check_paper(capsys, hostile, paper_check):
+    """The CLI around the paper check: the session's real check, rendered once by each real
+    renderer (the errata take a tenth of a second), then fuzzed options and output paths."""
+    import fullcar.derive.errata as errata
+    import fullcar.derive.paper_check as module
+
+    rendered = {name: getattr(errata, name)(paper_check) for name in ("findings_json", "findings_table", "render_errata")}
+    with mock.patch.object(module, "check_paper", lambda: paper_check), \
+            mock.patch.multiple(errata, **{name: (lambda text: lambda check: text)(text) for name, text in rendered.items()}):
+        @CASES
+        @given(argv=check_paper_argv(hostile))
+        def case(argv):
+            code, out, _ = check_contract(argv, capsys)
+            if code == 0 and "-o" not in argv:
+                assert out.rstrip("\n") in {text.rstrip("\n") for text in rendered.values()}
+
+        case()
+
+
+def generate_argv(hostile):
+    return command_line("generate", [
+        Field("models", st.lists(MODELS, max_size=3), st.lists(st.one_of(BAD_MODELS, st.sampled_from(hostile.inputs)),
+                                                                min_size=1, max_size=3)),
+        Field("--check", st.just(["--check"]), st.just(["--check", "--check"])),
+        Field("--out", st.just(str(hostile.root / "gen")), st.sampled_from(hostile.outputs)),
+    ])
+
+
+def test_fuzz_generate(capsys, hostile):
+    """The CLI around code generation (argument parsing, --out validation, exit 1 for stale);
+    codegen.generate and codegen.check are recorders."""
+    from fullcar.derive import codegen
+
+    with mock.patch.object(codegen, "generate", lambda models, out_dir: []), \
+            mock.patch.object(codegen, "check", lambda models, out_dir: ["--- a\n+++ b\n"] if models else []):
+        @CASES
+        @given(argv=generate_argv(hostile))
+        def case(argv):
+            check_contract(argv, capsys, allowed=(0, 1, 2))
+
+        case()
+
