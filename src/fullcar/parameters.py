@@ -278,7 +278,12 @@ def validate(params: Mapping[str, float], model: str | None = None, checks: Mapp
             continue
         if isinstance(params, ParameterSet) and params.entry(name).unit != unit:
             problems.append(f"{name}: unit {params.entry(name).unit!r} given, the model uses {unit!r}")
-        if not math.isfinite(value):
+        try:
+            finite_value = math.isfinite(value)
+        except OverflowError:  # an int beyond the float range
+            problems.append(f"{name}: a {len(str(abs(int(value))))}-digit integer is beyond the float range (±1.8e308)")
+            continue
+        if not finite_value:
             problems.append(f"{name} = {value}: must be finite")
         elif unit in _POSITIVE_UNITS and value <= 0:
             problems.append(f"{name} = {value} {unit}: {_POSITIVE_UNITS[unit]} must be > 0")
