@@ -26,7 +26,7 @@ from fullcar.response import road_response
 from fullcar.vehicle import Vehicle
 
 SPECTRUM = road.RoadSpectrum.from_class("C")
-UNLIMITED = road.RoadSpectrum(SPECTRUM.gd0, band=(1e-6, 1e4))
+UNLIMITED = road.RoadSpectrum(SPECTRUM.gd0, band=(1e-4, 1e3))  # the widest band fullcar.road accepts
 GRID = np.geomspace(1e-3, 1e5, 20000)
 QUADRATURE = 1e-4
 FULL8_OUTPUTS = ["y5_ddot", "y6_ddot", "y7_ddot", "y8_ddot", "suspension1_travel", "suspension3_travel",

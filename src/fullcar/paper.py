@@ -1,4 +1,4 @@
-"""Reproduction of Li & Chen (2002): model comparison, LQ control, random and step roads.
+"""Reproduction of Li & Chen (2002): model comparison, LQ control, random and step roads, the claims.
 
 The paper gives no numbers, so this pipeline states every choice it makes
 (:class:`PaperSetup`): the default passenger car (docs/parameters.md), an ISO
@@ -11,29 +11,27 @@ elements. Every gain is applied road-relative, u = −K(x − X r), which a car
 can measure; the paper's literal u = −Kx, which needs absolute heights, is
 shown once for contrast and labelled so.
 
-Figures (the paper's numbering):
+Figures (the paper's numbering), each with the CSV behind it:
 
-* Fig. 2 — passive model comparison, PSD of body pitch and seat acceleration:
-  the full 8-DOF model, the same without left/right coherence, without the
-  front-to-rear delay, and the 7-DOF model (no seat);
-* Fig. 4 — active (the paper's scheme as read, ``li-chen``) against passive,
-  the same two PSDs;
-* Fig. 5 — step response, body and seat acceleration, left and right front
-  suspension working space;
+* Fig. 2 — passive models on the same road: quarter car (2-DOF), half car
+  (4-DOF), half car with seat (5-DOF), full car (7-DOF) and the 8-DOF car,
+  plus the 8-DOF car without coherence and without the delay under both
+  readings (front and rear uncorrelated; τ = 0, fully correlated). Models
+  without a seat show the floor under the seat mount, the quarter car its
+  sprung mass (``fig2.csv``);
+* Fig. 4 — active (the paper's scheme as read, ``li-chen``) against passive
+  (``psd.csv``);
+* Fig. 5 — the step: body and seat acceleration, left and right front working
+  space, with the absolute law dotted (``step.csv``);
+* control laws — the paper's scheme without road knowledge, with wheelbase
+  preview, and with preview and coherence both ways (``control_laws_psd.csv``).
 
-and a table of RMS values on the random road and peaks in the step for the
-passive car, each scheme, the Figs. 4/5 scheme designed on the 8-DOF car
-itself (the paper's claim that the 7-DOF design model suffices) and under the
-absolute law; and the control-law claims (conclusions 5b and 5c): the paper's
-scheme designed without road knowledge, with wheelbase preview, and with
-preview and left/right coherence in the law, both ways
-(:func:`fullcar.design.evaluate.evaluate`).
+``results.csv`` holds every number the report (:mod:`fullcar.report`) quotes.
 """
 
 from __future__ import annotations
 
 import csv
-import json
 import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -43,14 +41,14 @@ import numpy as np
 from fullcar.comfort import comfort_reactions, weighted_rms
 from fullcar.design import Controller, design, scheme_names
 from fullcar.design.evaluate import ComparisonTable, evaluate
-from fullcar.errors import InputError
+from fullcar.errors import ArgumentTypeError, InputError
 from fullcar.response import SpectralResponse, road_response
-from fullcar.road import RoadSpectrum, class_gd0, step
+from fullcar.road import DEFAULT_BAND, RoadSpectrum, class_gd0, step
 from fullcar.simulate import EventResponse, road_event_response
-from fullcar.validation import choice, positive
-from fullcar.vehicle import Vehicle
+from fullcar.validation import choice, in_range, integer, positive, speed as check_speed
+from fullcar.vehicle import RoadMatrices, Vehicle
 
-__all__ = ["PaperSetup", "PaperResults", "reproduce", "ABSOLUTE", "EIGHT_DOF"]
+__all__ = ["PaperSetup", "PaperResults", "reproduce", "ABSOLUTE", "EIGHT_DOF", "FIG2_MODELS", "LAW_VARIANTS"]
 
 #: Case labels beside the scheme names.
 ABSOLUTE = "{scheme} [absolute law u = -Kx, unrealisable]"
@@ -60,10 +58,33 @@ LAW_VARIANTS = (("no road knowledge", "independent", None),
                 ("wheelbase preview", "preview", None),
                 ("preview + coherence (correlated noise)", "preview+coherence", "correlated"),
                 ("preview + coherence (common/difference filters)", "preview+coherence", "filters"))
+#: Fig. 2: (label, model, coherence, front_rear).
+FIG2_MODELS = (("quarter car (2-DOF)", "quarter2", "isotropic", "delay"),
+               ("half car (4-DOF)", "half4", "isotropic", "delay"),
+               ("half car with seat (5-DOF)", "half5", "isotropic", "delay"),
+               ("full car (7-DOF, no seat)", "full7", "isotropic", "delay"),
+               ("8-DOF: seat, coherence, delay", "full8", "isotropic", "delay"),
+               ("8-DOF without left/right coherence", "full8", "none", "delay"),
+               ("8-DOF without delay: front/rear uncorrelated", "full8", "isotropic", "independent"),
+               ("8-DOF without delay: tau = 0, fully correlated", "full8", "isotropic", "simultaneous"))
 
-#: Outputs reported for every case (8-DOF names).
+#: Outputs reported for every control case (the paper's 8-DOF symbols).
 REPORTED = ("y5_ddot", "y6_ddot", "y7_ddot", "y8_ddot", "suspension1_travel", "suspension2_travel",
             "tyre1_load", "u1_force")
+#: Names in results.csv of the reported outputs.
+SIGNALS = {"y5_ddot": "body heave acceleration", "y6_ddot": "body roll acceleration",
+           "y7_ddot": "body pitch acceleration", "y8_ddot": "seat acceleration",
+           "suspension1_travel": "left front working space", "suspension2_travel": "right front working space",
+           "tyre1_load": "left front dynamic tyre load", "u1_force": "left front actuator force"}
+
+#: Largest step height, m: a kerb; beyond it a linear ride model says little.
+MAX_STEP_HEIGHT = 0.5
+#: Most time samples of the step simulation.
+MAX_STEP_SAMPLES = 1_000_000
+#: Most points of the frequency grid.
+MAX_FREQUENCIES = 100_000
+#: Settling: the time after which the body acceleration stays within this share of its peak.
+SETTLING_SHARE = 0.05
 
 
 @dataclass(frozen=True)
@@ -83,32 +104,106 @@ class PaperSetup:
     n_frequencies: int = 1500
 
     def __post_init__(self):
-        class_gd0(self.road_class)
-        positive("speed", self.speed, "m/s")
-        positive("step_height", self.step_height, "m")
-        positive("step_duration", self.step_duration, "s")
-        positive("step_dt", self.step_dt, "s")
-        positive("f_min", self.f_min, "Hz")
-        if positive("f_max", self.f_max, "Hz") <= self.f_min:
-            raise InputError(f"f_max: must exceed f_min = {self.f_min} Hz, got {self.f_max}")
-        choice("scheme", self.scheme, tuple(scheme_names()))
-        choice("seat_rule", self.seat_rule, ("drop", "lump"))
-        choice("step_side", self.step_side, ("both", "left", "right"))
-        if isinstance(self.n_frequencies, bool) or not isinstance(self.n_frequencies, int) or self.n_frequencies < 10:
-            raise InputError(f"n_frequencies: must be an integer >= 10, got {self.n_frequencies!r}")
+        """Every field within its domain (``docs/errors.md``); all problems are reported at once."""
+        problems = []
+
+        def check(test, *args, **kwargs):
+            try:
+                return test(*args, **kwargs)
+            except (InputError, ArgumentTypeError) as exc:
+                problems.append(str(exc))
+                return None
+
+        check(class_gd0, self.road_class)
+        speed = check(check_speed, "speed", self.speed)
+        check(in_range, "step_height", self.step_height, 0.0, MAX_STEP_HEIGHT, "m", low_open=True)
+        duration = check(positive, "step_duration", self.step_duration, "s")
+        dt = check(positive, "step_dt", self.step_dt, "s")
+        if duration is not None and dt is not None and duration / dt > MAX_STEP_SAMPLES:
+            problems.append(f"step_dt: step_duration / step_dt = {duration / dt:.3g} samples, more than "
+                            f"{MAX_STEP_SAMPLES:,}; take a larger step_dt or a shorter step_duration")
+        f_min = check(positive, "f_min", self.f_min, "Hz")
+        f_max = check(positive, "f_max", self.f_max, "Hz")
+        if f_min is not None and f_max is not None and f_max <= f_min:
+            problems.append(f"f_max: must exceed f_min = {f_min:g} Hz, got {f_max:g}")
+        elif speed is not None and f_min is not None and f_max is not None:
+            n1, n2 = DEFAULT_BAND
+            if max(f_min, n1 * speed) >= min(f_max, n2 * speed):
+                problems.append(f"speed: at {speed:g} m/s the road's band {n1 * speed:.3g}-{n2 * speed:.3g} Hz "
+                                f"misses the frequency grid f_min..f_max = {f_min:g}-{f_max:g} Hz")
+        check(choice, "scheme", self.scheme, tuple(scheme_names()))
+        check(choice, "seat_rule", self.seat_rule, ("drop", "lump"))
+        check(choice, "step_side", self.step_side, ("both", "left", "right"))
+        check(integer, "n_frequencies", self.n_frequencies, 10, MAX_FREQUENCIES)
+        if problems:
+            raise InputError("; ".join(problems))
+
+
+class _BodySignals:
+    """A vehicle's sprung-body heave and pitch and its seat (or the floor under the seat mount), as outputs.
+
+    Built from the model's metadata: the body the corners carry, its heave and
+    pitch coordinates, and its seat; a model without a seat gets the floor
+    acceleration at the 8-DOF car's seat mount, a point at (x, y) from its
+    centre of mass, z̈ = z̈_heave + y φ̈ − x θ̈.
+    """
+
+    def __init__(self, vehicle, seat_point: tuple[float, float]):
+        self.vehicle = vehicle
+        module = vehicle.module
+        body = module.BODIES[module.CORNERS[0]["body"]]
+        index = {c: i for i, c in enumerate(module.COORDINATES)}
+        self.rows = {"body heave acceleration": {index[body["heave"]]: 1.0}}
+        if body["pitch"] is not None:
+            self.rows["body pitch acceleration"] = {index[body["pitch"]]: 1.0}
+        if module.SEATS:
+            self.rows["seat acceleration"] = {index[module.SEATS[0]["coordinate"]]: 1.0}
+            self.seat_note = "the seat"
+        else:
+            x, y = seat_point
+            floor = {index[body["heave"]]: 1.0}
+            if body["pitch"] is not None:
+                floor[index[body["pitch"]]] = -x
+            if body["roll"] is not None:
+                floor[index[body["roll"]]] = y
+            if len(floor) > 1:
+                self.rows["floor acceleration under the seat"] = floor
+                self.seat_note = "the floor under the seat mount (no seat in this model)"
+            else:
+                self.rows["sprung mass acceleration"] = floor
+                self.seat_note = "the sprung mass (no seat and no pitch in this model)"
+        self.outputs = tuple(self.rows)
+
+    def road_matrices(self, outputs):
+        rm = self.vehicle.road_matrices("states")
+        n = len(self.vehicle.coordinates)
+        C = np.array([sum(w * rm.A[n + i] for i, w in self.rows[o].items()) for o in outputs])
+        D = np.array([sum(w * rm.G[n + i] for i, w in self.rows[o].items()) for o in outputs])
+        return RoadMatrices(rm.A, rm.G, C, D, rm.states, tuple(outputs), tuple(self.unit(o) for o in outputs))
+
+    def road_input_positions(self):
+        return self.vehicle.road_input_positions()
+
+    def unit(self, name: str) -> str:
+        return "rad/s^2" if "pitch" in name else "m/s^2"
 
 
 @dataclass
 class PaperResults:
+    """Everything the reproduction computed; :meth:`results` is the table the report quotes."""
+
     setup: PaperSetup
     frequency: np.ndarray
     fig2: dict[str, SpectralResponse]
+    fig2_notes: dict[str, str]
     passive_psd: SpectralResponse
     active_psd: dict[str, SpectralResponse]
     passive_step: EventResponse
     active_step: dict[str, EventResponse]
     designs: dict[str, Controller]
-    control_laws: ComparisonTable | None = None
+    control_laws: ComparisonTable
+    effects: dict[str, tuple[float, float]]
+    findings: list | None = None
     files: list[Path] = field(default_factory=list)
 
     @property
@@ -128,8 +223,49 @@ class PaperResults:
                 row[f"rms {out}"] = rms[out]
             row["seat a_w (Wk)"] = weighted_rms(psd.frequency, psd.of("y8_ddot"), "Wk")
             for out in ("y5_ddot", "y8_ddot", "suspension1_travel"):
-                row[f"step peak {out}"] = float(np.abs(stepped.output(out)).max())
+                row[f"step peak {out}"] = float(np.abs(stepped.of(out)).max())
+            row["step settling y5_ddot"] = _settling(stepped.time, stepped.of("y5_ddot"))
+            row["step end suspension1_travel"] = float(stepped.of("suspension1_travel")[-1])
             rows.append(row)
+        return rows
+
+    def results(self) -> list[dict]:
+        """Every quoted number: rows of case, signal, statistic, unit, value (SI units)."""
+        rows = []
+
+        def add(case, signal, statistic, unit, value):
+            rows.append({"case": case, "signal": signal, "statistic": statistic, "unit": unit, "value": float(value)})
+
+        for label, response in self.fig2.items():
+            for name, value in response.rms().items():
+                add(f"fig2: {label}", name, "rms", response.units[response.outputs.index(name)], value)
+        units = {"y5_ddot": "m/s^2", "y6_ddot": "rad/s^2", "y7_ddot": "rad/s^2", "y8_ddot": "m/s^2",
+                 "suspension1_travel": "m", "suspension2_travel": "m", "tyre1_load": "N", "u1_force": "N"}
+        for row in self.rms_table():
+            case = row["case"]
+            for out in REPORTED:
+                add(case, SIGNALS[out], "rms", units[out], row[f"rms {out}"])
+            add(case, "seat acceleration", "a_w Wk", "m/s^2", row["seat a_w (Wk)"])
+            for out in ("y5_ddot", "y8_ddot", "suspension1_travel"):
+                add(case, SIGNALS[out], "step peak", units[out], row[f"step peak {out}"])
+            add(case, "body heave acceleration", "step settling", "s", row["step settling y5_ddot"])
+            add(case, "left front working space", "end of step window", "m", row["step end suspension1_travel"])
+        columns = {"seat a_w Wk [m/s^2]": ("seat acceleration", "a_w Wk", "m/s^2"),
+                   "y7_ddot rms [rad/s^2]": ("body pitch acceleration", "rms", "rad/s^2"),
+                   "travel rms max [m]": ("working space", "largest rms", "m"),
+                   "tyre load rms / static max [-]": ("dynamic tyre load / static load", "largest rms", "-"),
+                   "sigma_min(I+L) [-]": ("loop at the actuators", "sigma_min(I+L)", "-"),
+                   "phase margin [deg]": ("loop at the actuators", "phase margin", "deg"),
+                   "wheel hop damping [-]": ("wheel hop", "damping ratio", "-")}
+        for row in self.control_laws.rows:
+            for column, (signal, statistic, unit) in columns.items():
+                value = row.get(column, math.nan)
+                if math.isfinite(value):
+                    add(f"law: {row['case']}", signal, statistic, unit, value)
+        for case, (active, passive) in self.effects.items():
+            add(f"effect: {case}", "seat acceleration", "active rms", "m/s^2", active)
+            add(f"effect: {case}", "seat acceleration", "passive rms", "m/s^2", passive)
+            add(f"effect: {case}", "seat acceleration", "active / passive", "-", active / passive)
         return rows
 
     def summary(self) -> str:
@@ -159,8 +295,9 @@ class PaperResults:
         lines.append("Fig. 2, passive, RMS on the random road:")
         for label, response in self.fig2.items():
             rms = response.rms()
-            seat = f", seat {rms['y8_ddot']:.4g} m/s²" if "y8_ddot" in rms else ""
-            lines.append(f"  {label:<38} pitch {rms['y7_ddot']:.4g} rad/s²{seat}")
+            pitch = f"pitch {rms['body pitch acceleration']:.4g} rad/s², " if "body pitch acceleration" in rms else ""
+            lines.append(f"  {label:<48} {pitch}seat {rms[response.outputs[-1]]:.4g} m/s² "
+                         f"({self.fig2_notes[label]})")
         lines.append("")
         lines += block("RMS, random road", "rms ", REPORTED)
         lines += ["", "ISO 2631-1, Wk-weighted RMS seat acceleration a_w:"]
@@ -168,20 +305,43 @@ class PaperResults:
             a_w = c["seat a_w (Wk)"]
             lines.append(f"  {c['case']:<{case_width}} {a_w:.3f} m/s²  ({', '.join(comfort_reactions(a_w))})")
         lines += [""] + block("peak, step", "step peak ", ("y5_ddot", "y8_ddot", "suspension1_travel"))
-        if self.control_laws is not None:
-            lines += ["", f"Control law of '{s.scheme}' (conclusions 5b, 5c), on full8 with isotropic coherence "
-                      "and the exact delay:"]
-            for row in self.control_laws.rows:
-                lines.append(f"  {row['case']:<48} seat a_w {row['seat a_w Wk [m/s^2]']:.4f} m/s², "
-                             f"pitch {row['y7_ddot rms [rad/s^2]']:.4f} rad/s², "
-                             f"tyre load/static {row['tyre load rms / static max [-]']:.4f}")
+        lines += ["", f"Control law of '{s.scheme}' (conclusions 5b, 5c), on full8 with isotropic coherence "
+                  "and the exact delay:"]
+        for row in self.control_laws.rows:
+            lines.append(f"  {row['case']:<48} seat a_w {row['seat a_w Wk [m/s^2]']:.4f} m/s², "
+                         f"pitch {row['y7_ddot rms [rad/s^2]']:.4f} rad/s², "
+                         f"tyre load/static {row['tyre load rms / static max [-]']:.4f}")
         if self.files:
             lines += ["", "wrote: " + ", ".join(str(p) for p in self.files)]
         return "\n".join(lines)
 
 
-def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = None) -> PaperResults:
-    """Run the reproduction; with ``out_dir``, write figures, CSV and JSON there."""
+def _settling(t: np.ndarray, y: np.ndarray) -> float:
+    """Time after which |y| stays below SETTLING_SHARE of its peak, s."""
+    above = np.flatnonzero(np.abs(y) > SETTLING_SHARE * np.abs(y).max())
+    return float(t[above[-1]]) if above.size else 0.0
+
+
+def _seat_point(car: Vehicle) -> tuple[float, float, float]:
+    """(x, y) of the 8-DOF car's seat mount from its body's centre of mass, m, and its front axle's x."""
+    module = car.module
+    mount = module.point_positions(car.params)[module.POINTS.index(module.SEATS[0]["mount"])]
+    return float(mount[0]), float(mount[1]), float(car.road_input_positions()[:, 0].max())
+
+
+def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = None,
+              findings: list | None = None) -> PaperResults:
+    """Run the reproduction; with ``out_dir``, write figures, CSVs, ``report.md`` and JSON there.
+
+    Parameters
+    ----------
+    setup : PaperSetup
+    out_dir : str or Path, optional
+        Written as a set: a failed or interrupted run leaves the old files.
+    findings : list of dict, optional
+        The paper check's findings (``fullcar check-paper --json``), for the
+        report's errata table.
+    """
     car = Vehicle("full8")
     design_model = Vehicle("full7", seat=setup.seat_rule)
     spectrum = RoadSpectrum.from_class(setup.road_class)
@@ -189,13 +349,16 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
     low = max(setup.f_min, spectrum.band[0] * setup.speed)
     high = min(setup.f_max, spectrum.band[1] * setup.speed)
     f = np.logspace(math.log10(low), math.log10(high), setup.n_frequencies)
-    fig2_outputs = ["y7_ddot", "y8_ddot"]
-    fig2 = {
-        "8-DOF: seat, coherence, delay": road_response(car, spectrum, setup.speed, f, fig2_outputs),
-        "8-DOF without left/right coherence": road_response(car, spectrum, setup.speed, f, fig2_outputs, coherence="none"),
-        "8-DOF without front/rear delay": road_response(car, spectrum, setup.speed, f, fig2_outputs, front_rear="independent"),
-        "7-DOF (no seat)": road_response(design_model, spectrum, setup.speed, f, ["y7_ddot"]),
-    }
+    seat_x, seat_y, front_x = _seat_point(car)
+    fig2, notes = {}, {}
+    for label, model, coherence, front_rear in FIG2_MODELS:
+        vehicle = car if model == "full8" else Vehicle(model, seat=setup.seat_rule)
+        # The seat mount, from this model's own centre of mass (its front axle moves with the lumped seat).
+        shift = float(vehicle.road_input_positions()[:, 0].max()) - front_x
+        signals = _BodySignals(vehicle, (seat_x + shift, seat_y))
+        fig2[label] = road_response(signals, spectrum, setup.speed, f, list(signals.outputs), coherence=coherence,
+                                    front_rear=front_rear)
+        notes[label] = signals.seat_note
     designs = {name: design(design_model, name, speed=setup.speed, spectrum=spectrum) for name in scheme_names()}
     loops = {name: c.close(car) for name, c in designs.items()}
     # The paper's claim that the 7-DOF design suffices, against the same scheme designed on the 8-DOF car.
@@ -217,53 +380,125 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
         laws[label] = controller.close(car)
     control_laws = evaluate(laws, spectrum=spectrum, speed=setup.speed, f=f, duration=setup.step_duration,
                             dt=setup.step_dt)
-    results = PaperResults(setup, f, fig2, passive_psd, active_psd, passive_step, active_step, designs, control_laws)
+    effects = _control_effects(designs[setup.scheme], car, design_model, spectrum, setup, f, (seat_x, seat_y, front_x))
+    results = PaperResults(setup, f, fig2, notes, passive_psd, active_psd, passive_step, active_step, designs,
+                           control_laws, effects, findings)
     if out_dir is not None:
         results.files = _write(results, Path(out_dir))
     return results
 
 
-def _json_row(row: dict) -> dict:
-    """Strict JSON: NaN (not applicable, e.g. a passive car's margins) as null, an unbounded margin as "inf"."""
-    def value(v):
-        if isinstance(v, float) and not math.isfinite(v):
-            return "inf" if v > 0 else None
-        return v
+def _control_effects(controller, car, design_model, spectrum, setup, f, seat) -> dict[str, tuple[float, float]]:
+    """Section 4.2 a: the scheme's effect (active and passive seat RMS) on the 8-DOF car, on the 7-DOF
+    model it was designed on, and on the 8-DOF car without coherence or without the delay."""
+    seat_x, seat_y, front_x = seat
+    shift = float(design_model.road_input_positions()[:, 0].max()) - front_x
+    cases = {"8-DOF car": (car, "isotropic", "delay"),
+             "7-DOF design model (floor under the seat)": (design_model, "isotropic", "delay"),
+             "8-DOF car without coherence": (car, "none", "delay"),
+             "8-DOF car without delay (uncorrelated)": (car, "isotropic", "independent")}
+    out = {}
+    for label, (plant, coherence, front_rear) in cases.items():
+        body = _BodySignals(plant, (seat_x + (shift if plant is design_model else 0.0), seat_y))
+        values = []
+        seat = body.outputs[-1]  # the seat, or the floor under it
+        for system in (_LoopSignals(controller.close(plant), body), body):
+            psd = road_response(system, spectrum, setup.speed, f, [seat], coherence=coherence, front_rear=front_rear)
+            values.append(psd.rms()[seat])
+        out[label] = (values[0], values[1])
+    return out
 
-    return {k: value(v) for k, v in row.items()}
+
+class _LoopSignals:
+    """:class:`_BodySignals` rows on a closed loop: the same combinations of the plant's accelerations."""
+
+    def __init__(self, loop, body: _BodySignals):
+        self.loop, self.body = loop, body
+
+    def road_matrices(self, outputs):
+        rm = self.loop.road_matrices("states")
+        n = len(self.loop.plant.coordinates)
+        C = np.array([sum(w * rm.A[n + i] for i, w in self.body.rows[o].items()) for o in outputs])
+        D = np.array([sum(w * rm.G[n + i] for i, w in self.body.rows[o].items()) for o in outputs])
+        return RoadMatrices(rm.A, rm.G, C, D, rm.states, tuple(outputs), tuple(self.body.unit(o) for o in outputs))
+
+    def road_input_positions(self):
+        return self.loop.road_input_positions()
+
+    def unit(self, name: str) -> str:
+        return self.body.unit(name)
 
 
 def _write(results: PaperResults, out: Path) -> list[Path]:
-    from fullcar import plots
+    """Write every output to a staging folder, then move them into ``out`` as a
+    set (:func:`fullcar.files.atomic_directory`): a failed or interrupted run
+    leaves the old set of files, never a mixture of old and new."""
+    from fullcar.files import atomic_directory
 
-    out.mkdir(parents=True, exist_ok=True)
+    with atomic_directory(out) as staging:
+        written = _write_files(results, staging)
+    return [out / path.relative_to(staging) for path in written]
+
+
+def _csv(path: Path, header: list[str], rows) -> Path:
+    with open(path, "w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle, lineterminator="\n")
+        writer.writerow(header)
+        writer.writerows(rows)
+    return path
+
+
+def _psd_csv(path: Path, frequency, cases: list[tuple[str, SpectralResponse]]) -> Path:
+    header = ["frequency [Hz]"] + [f"{c} | {o} [({u})^2/Hz]" for c, r in cases for o, u in zip(r.outputs, r.units)]
+    rows = ([f"{freq:.6g}"] + [f"{r.psd[k, j]:.6e}" for _, r in cases for j in range(len(r.outputs))]
+            for k, freq in enumerate(frequency))
+    return _csv(path, header, rows)
+
+
+def _write_files(results: PaperResults, out: Path) -> list[Path]:
+    from fullcar import plots, report
+    from fullcar.files import json_text
+
     files = plots.paper_figures(results, out)
     table = results.rms_table()
-    path = out / "schemes.csv"
-    with open(path, "w", newline="", encoding="utf-8") as handle:
-        writer = csv.DictWriter(handle, fieldnames=list(table[0]))
-        writer.writeheader()
-        writer.writerows(table)
+    files.append(_csv(out / "schemes.csv", list(table[0]), ([f"{v:.10g}" if isinstance(v, float) else v
+                                                              for v in row.values()] for row in table)))
+    files.append(_psd_csv(out / "psd.csv", results.frequency,
+                          [("passive", results.passive_psd)] + list(results.active_psd.items())))
+    files.append(_psd_csv(out / "fig2.csv", results.frequency, list(results.fig2.items())))
+    cases = [("passive", results.passive_step)] + list(results.active_step.items())
+    names = ("y5_ddot", "y8_ddot", "suspension1_travel", "suspension2_travel")
+    files.append(_csv(out / "step.csv", ["time [s]"] + [f"{c} | {n} [{s.units[s.outputs.index(n)]}]"
+                                                        for c, s in cases for n in names],
+                      ([f"{t:.6g}"] + [f"{s.of(n)[k]:.6e}" for _, s in cases for n in names]
+                       for k, t in enumerate(results.passive_step.time))))
+    files.append(results.control_laws.to_csv(out / "control_laws.csv"))
+    law_cases = list(results.control_laws.psd)
+    seat = results.control_laws.setup["seat signal"]
+    pitch = "y7_ddot"
+    files.append(_csv(out / "control_laws_psd.csv",
+                      ["frequency [Hz]"] + [f"{c} | {n} [({u})^2/Hz]" for c in law_cases
+                                            for n, u in ((seat, "m/s^2"), (pitch, "rad/s^2"))],
+                      ([f"{freq:.6g}"] + [f"{results.control_laws.psd[c][1][n][k]:.6e}" for c in law_cases
+                                          for n in (seat, pitch)]
+                       for k, freq in enumerate(results.frequency))))
+    rows = results.results()
+    files.append(_csv(out / "results.csv", ["case", "signal", "statistic", "unit", "value"],
+                      ([r["case"], r["signal"], r["statistic"], r["unit"], f"{r['value']:.10g}"] for r in rows)))
+    claims = report.evaluate_claims(rows, results.setup.scheme)
+    files.append(_csv(out / "claims.csv", list(report.CLAIM_COLUMNS), report.claim_rows(claims)))
+    path = out / "report.md"
+    path.write_text(report.render(results, claims, rows), encoding="utf-8")
     files.append(path)
-    path = out / "psd.csv"
-    with open(path, "w", newline="", encoding="utf-8") as handle:
-        writer = csv.writer(handle)
-        cases = [("passive", results.passive_psd)] + list(results.active_psd.items())
-        writer.writerow(["frequency [Hz]"] + [f"{c} {o} [({u})^2/Hz]" for c, r in cases for o, u in zip(r.outputs, r.units)])
-        for k, freq in enumerate(results.frequency):
-            writer.writerow([f"{freq:.6g}"] + [f"{r.psd[k, j]:.6e}" for _, r in cases for j in range(len(r.outputs))])
-    files.append(path)
-    if results.control_laws is not None:
-        files.append(results.control_laws.to_csv(out / "control_laws.csv"))
     path = out / "summary.json"
-    path.write_text(json.dumps({
+    path.write_text(json_text({
         "setup": asdict(results.setup),
         "law": "road-relative u = -K(x - X_r r) unless the case says absolute",
         "schemes": {name: {"label": d.label, "output_weights": d.output_weights, "input_weights": d.input_weights,
                            "measured": d.measured_signals()}
                     for name, d in results.designs.items()},
         "table": table,
-        "control_laws": [_json_row(r) for r in results.control_laws.rows] if results.control_laws is not None else [],
-    }, indent=2, allow_nan=False), encoding="utf-8")
+        "claims": [{"id": c.id, "verdict": c.verdict} for c in claims],
+    }, what="summary.json"), encoding="utf-8")
     files.append(path)
     return files
