@@ -14,7 +14,6 @@ from collections.abc import Mapping, Sequence
 from types import ModuleType
 from typing import NamedTuple
 
-import control
 import numpy as np
 
 from fullcar.errors import InputError
@@ -177,7 +176,7 @@ class Vehicle:
         return RoadMatrices(A, G, C, D_road, tuple(self.states), tuple(names), tuple(self.unit(n) for n in names))
 
     def system(self, inputs: str = "actuators", outputs: str | Sequence[str] = "states",
-               road: str = "rates", name: str | None = None) -> control.StateSpace:
+               road: str = "rates", name: str | None = None) -> "control.StateSpace":
         """A named python-control system.
 
         Parameters
@@ -193,6 +192,8 @@ class Vehicle:
             ξ = x − E r, whose states are named ``xi_<state>`` because their
             velocity entries differ from x while a road input is applied.
         """
+        import control  # here, not at module import: `import fullcar.vehicle` stays light (docs/performance.md)
+
         choice("inputs", inputs, INPUT_SETS)
         choice("road", road, ROAD_FORMS)
         names, C, D, D_road = self.output_rows(outputs)

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import math
 
-import control
 import numpy as np
 
 from fullcar.errors import InputError
@@ -44,12 +43,14 @@ def _check_w2(spectrum: RoadSpectrum) -> None:
 
 
 def shaping_filter(spectrum: RoadSpectrum, speed: float, n00: float | None = None,
-                   noise: str = "w", output: str = "z", name: str = "road") -> control.StateSpace:
+                   noise: str = "w", output: str = "z", name: str = "road") -> "control.StateSpace":
     """First-order filter from unit white noise (see module doc) to road elevation (m).
 
     ``n00`` (cycles/m) is the corner frequency; default the band's lower edge.
     Signals: input ``noise``, state and output ``output``.
     """
+    import control  # lazily: `fullcar road` and `import fullcar.road` need no python-control
+
     _check_w2(spectrum)
     v = positive("speed", speed, "m/s")
     n00 = positive("n00", spectrum.band[0] if n00 is None else n00, "cycles/m")
@@ -74,8 +75,10 @@ def shaping_filter_variance(spectrum: RoadSpectrum, n00: float | None = None) ->
 
 
 def integrated_white_noise(spectrum: RoadSpectrum, speed: float, noise: str = "w", output: str = "z",
-                           name: str = "road") -> control.StateSpace:
+                           name: str = "road") -> "control.StateSpace":
     """ż = 2π n0 √(G_d(n0) v) w: exactly the w = 2 PSD G_d(n0) n0² v / f² (not stationary)."""
+    import control  # lazily: `fullcar road` and `import fullcar.road` need no python-control
+
     _check_w2(spectrum)
     v = positive("speed", speed, "m/s")
     b = 2 * math.pi * spectrum.n0 * math.sqrt(spectrum.gd0 * v)
@@ -84,8 +87,10 @@ def integrated_white_noise(spectrum: RoadSpectrum, speed: float, noise: str = "w
 
 
 def pade_delay(delay: float, order: int, input: str = "front", output: str = "rear",
-               name: str = "delay") -> control.StateSpace:
+               name: str = "delay") -> "control.StateSpace":
     """[order/order] Padé approximation of e^{−s·delay} (delay in s) as a named state-space block."""
+    import control  # lazily: `fullcar road` and `import fullcar.road` need no python-control
+
     delay = positive("delay", delay, "s")
     if isinstance(order, bool) or not isinstance(order, int) or not 1 <= order <= 10:
         raise InputError(f"order: must be an integer from 1 to 10 (higher orders are ill-conditioned), got {order!r}")
