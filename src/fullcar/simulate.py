@@ -31,9 +31,11 @@ from scipy.linalg import expm
 
 from fullcar.errors import InputError
 from fullcar.road.events import RoadEvent
-from fullcar.validation import check_matrix, finite_array
+from fullcar.validation import check_matrix, choice, finite_array
 
-__all__ = ["EventResponse", "road_event_response"]
+__all__ = ["EventResponse", "road_event_response", "LAWS"]
+
+LAWS = ("road-relative", "absolute")
 
 
 @dataclass
@@ -51,10 +53,11 @@ class EventResponse:
     road : ndarray (N, r)
         Road elevation under each wheel, m.
     state_names, outputs : tuple of str
-    units : tuple of str (ny,)
     impulses : list of (float, str, float)
         (time s, output name, impulse weight in output-unit·s) of each Dirac
         component an ideal step puts into an output.
+    units : tuple of str (ny,)
+        SI unit of each output ("" where not given).
     """
 
     time: np.ndarray
@@ -63,8 +66,8 @@ class EventResponse:
     road: np.ndarray
     state_names: tuple[str, ...]
     outputs: tuple[str, ...]
-    units: tuple[str, ...] = ()
     impulses: list = field(default_factory=list)
+    units: tuple[str, ...] = ()
 
     @property
     def output_names(self) -> tuple[str, ...]:
@@ -142,16 +145,22 @@ class _Realisation(NamedTuple):
     units: tuple
 
 
-def _from_module(module, params, gain) -> _Realisation:
+def _from_module(module, params, gain, law) -> _Realisation:
     rd = module.road_displacement_realisation(params)
     nx = rd.A.shape[0]
     A, G, C, D_road = rd.A, rd.G, rd.C, rd.D_road
     if gain is not None:
+        choice("law", law, LAWS)
         K = check_matrix("gain", gain, (rd.B.shape[1], nx))
+        # u = −K(ξ + (E − X) r): X = [K⁻¹K_r; 0] for the road-relative law, 0 for the absolute one.
+        offset = rd.E.copy()
+        if law == "road-relative":
+            _, _, stiffness, _, K_r, _ = module.second_order(params)
+            offset[: nx // 2] -= np.linalg.solve(stiffness, K_r)
         A = A - rd.B @ K
-        G = G - rd.B @ K @ rd.E
+        G = G - rd.B @ K @ offset
         C = C - rd.D @ K
-        D_road = D_road - rd.D @ K @ rd.E
+        D_road = D_road - rd.D @ K @ offset
     names = tuple(module.OUTPUTS)
     return _Realisation(A, G, rd.E, C, D_road, rd.D_road_rate, tuple(module.STATES), names,
                         tuple(module.UNITS.get(n, "") for n in names))
@@ -167,12 +176,14 @@ def _from_system(system, outputs) -> _Realisation:
                         tuple(rm.states), tuple(rm.outputs), tuple(rm.units))
 
 
-def road_event_response(system, *args, outputs="all", gain=None) -> EventResponse:
+def road_event_response(system, *args, outputs="all", gain=None, law: str = "road-relative") -> EventResponse:
     """Exact response to a road event, from rest.
 
     Call as ``road_event_response(system, event, t, outputs="all")`` with a
-    Vehicle or a closed loop, or as ``road_event_response(module, params, event, t, gain=None)``
-    with a generated model (``gain`` (m, nx): u = −gain·x; default passive).
+    Vehicle or a closed loop, or as ``road_event_response(module, params, event, t, gain=None,
+    law="road-relative")`` with a generated model: ``gain`` (m, nx), u = −gain·(x − X r) with
+    X the static road response (the road-relative law, what a car can apply) or, with
+    ``law="absolute"``, the paper's u = −gain·x; default passive.
 
     Parameters
     ----------
@@ -189,7 +200,7 @@ def road_event_response(system, *args, outputs="all", gain=None) -> EventRespons
         if len(args) != 3:
             raise InputError("road_event_response(module, params, event, t): expected params, event and t")
         params, event, t = args
-        model = _from_module(system, params, gain)
+        model = _from_module(system, params, gain, law)
     else:
         if len(args) != 2:
             raise InputError("road_event_response(system, event, t): expected event and t")
@@ -238,4 +249,4 @@ def _respond(model: _Realisation, event: RoadEvent, t) -> EventResponse:
     for when, column, height in event.jumps():
         for row in np.flatnonzero(model.D_rate[:, column]):
             impulses.append((when, model.outputs[row], float(model.D_rate[row, column] * height)))
-    return EventResponse(t, states, values, r, model.states, model.outputs, model.units, impulses)
+    return EventResponse(t, states, values, r, model.states, model.outputs, impulses, model.units)
