@@ -35,7 +35,7 @@ FULL8_OUTPUTS = ["y5_ddot", "y6_ddot", "y7_ddot", "y8_ddot", "suspension1_travel
 
 def _compare(system, outputs, rel, **options):
     spectral = road_response(system if not isinstance(system, LqrLoop) else system.vehicle, UNLIMITED, 20.0, GRID,
-                             outputs, gain=getattr(system, "K", None),
+                             outputs, gain=getattr(system, "K", None), law="absolute",
                              **{k: v for k, v in options.items() if k in ("coherence", "front_rear")}).rms()
     covariance = covariance_rms(system, SPECTRUM, 20.0, outputs, **options)
     for name in outputs:

@@ -32,7 +32,7 @@ def test_closed_loop_call_equals_the_gain_call():
     loop = LqrLoop(car, q_scale=1e2, r_scale=1e-4)
     event = road.bump(0.05, 2.0, car.road_input_positions(), speed=10.0, start=0.1)
     t = np.linspace(0.0, 1.5, 301)
-    old = road_event_response(car.module, car.params, event, t, gain=loop.K)
+    old = road_event_response(car.module, car.params, event, t, gain=loop.K, law="absolute")
     new = road_event_response(loop, event, t, outputs=list(car.outputs))
     np.testing.assert_allclose(new.values, old.values, rtol=1e-10, atol=1e-12 * np.abs(old.values).max())
 

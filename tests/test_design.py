@@ -201,7 +201,7 @@ def test_road_relative_law_has_no_steady_state_offset_and_the_absolute_law_has(e
         relative, absolute = c.close(EIGHT), c.close(EIGHT, law="absolute")
         exact = final_values(relative, travel + forces, final_road)
         assert np.abs(exact[:4]).max() < 1e-6 and np.abs(exact[4:]).max() < 1e-3
-        end = event_response(relative, event, t, travel + forces).outputs[-1]
+        end = event_response(relative, event, t, travel + forces).values[-1]
         assert np.abs(end[:4]).max() < 1e-6 and np.abs(end[4:]).max() < 1e-3
         offset = final_values(absolute, travel + forces, final_road)
         assert np.abs(offset[:4]).max() > 1e-3 and np.abs(offset[4:]).max() > 10.0

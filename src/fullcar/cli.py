@@ -112,6 +112,31 @@ def _modes(args: argparse.Namespace) -> int:
     return 0
 
 
+def _simulate(args: argparse.Namespace) -> int:
+    from fullcar import road
+    from fullcar.analysis.ride import ride
+    from fullcar.parameters import parameters_from_file
+    from fullcar.vehicle import Vehicle
+
+    params = parameters_from_file(args.params, args.model) if args.params else None
+    system = Vehicle(args.model, params)
+    label = f"{system.model}, passive"
+    if args.gain:
+        from fullcar.design import load_controller
+
+        system = load_controller(args.gain).close(system)
+        label = f"{system.model} under {args.gain}"
+    spectrum = road.RoadSpectrum.from_class(args.road_class)
+    report = ride(system, spectrum, args.speed, args.duration, fs=args.fs, seed=args.seed,
+                  coherence=args.coherence, label=label, skip=args.skip)
+    for path in report.write(args.out):
+        print(f"wrote {path}", file=sys.stderr)
+    for name, m in report.metrics.items():
+        print(f"{name}: a_w {m['rms']:.4g} {m['unit']} ({m['weighting']}), MTVV {m['mtvv']:.4g}, "
+              f"VDV {m['vdv']:.4g}, crest factor {m['crest_factor']:.3g}")
+    return 0
+
+
 def _paper(args: argparse.Namespace) -> int:
     from fullcar.derive.paper_check import check_paper
     from fullcar.paper import PaperSetup, reproduce
@@ -245,6 +270,20 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.add_argument("--plot", metavar="PNG", help="also save a mode-shape figure")
     p.set_defaults(run=_modes)
+
+    p = sub.add_parser("simulate", help="random-road time simulation with ISO 2631-1 metrics (CSV, PNG, JSON)")
+    p.add_argument("model", metavar="MODEL")
+    p.add_argument("--params", help=_PARAMS_HELP)
+    p.add_argument("--road", dest="road_class", default="C", help="ISO 8608 class A-H (default C)")
+    p.add_argument("--speed", type=float, default=20.0, help="m/s (default 20)")
+    p.add_argument("--duration", type=float, default=60.0, help="s (default 60)")
+    p.add_argument("--fs", type=float, default=500.0, help="sampling rate, Hz (default 500)")
+    p.add_argument("--seed", type=int, help="random seed (same seed, same road)")
+    p.add_argument("--coherence", choices=("isotropic", "none", "identical"), default="isotropic")
+    p.add_argument("--skip", type=float, default=5.0, help="seconds left out of the metrics (default 5)")
+    p.add_argument("--gain", help="controller JSON written by `fullcar design` (default: passive)")
+    p.add_argument("-o", "--out", default="out/simulate", help="output folder (default out/simulate)")
+    p.set_defaults(run=_simulate)
 
     p = sub.add_parser("paper", help="reproduce Li & Chen (2002): models, LQ control, random and step roads")
     p.add_argument("-o", "--out", default="out/paper", help="folder for figures, CSV and JSON (default out/paper)")

@@ -135,6 +135,8 @@ def discretise(A, B, dt: float, hold: str = "foh"):
 def _linear_response(Phi, G0, G1, C, F, E, r, x0, chunk: int = 32):
     """y_k = C ξ_k + F r_k for ξ_{k+1} = Φ ξ_k + G0 r_k + G1 r_{k+1}, ξ_0 = x0 − E r_0; r (R, N, nr) → (R, N, ny).
 
+    (E may include the start: with z(0) = X r_0, pass E − X.)
+
     With ξ̃ = ξ − G1 r the recursion has one input matrix Γ̃ = Φ G1 + G0, so
     y is the discrete convolution of r with the kernel h_0 = C G1 + F,
     h_m = C Φ^(m−1) Γ̃ (m ≥ 1), plus the free response C Φ^k ξ̃_0; the kernel
@@ -198,8 +200,12 @@ def _road_rate(r, dt, hold):
     return rate
 
 
-def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=None) -> TimeResponse:
-    """Response of ``system`` to sampled road displacements, from ``x0`` (default rest).
+STARTS = ("rest", "static")
+
+
+def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=None,
+             start: str = "rest") -> TimeResponse:
+    """Response of ``system`` to sampled road displacements.
 
     Parameters
     ----------
@@ -213,10 +219,15 @@ def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=No
     outputs : str or list of str
     hold : {"foh", "zoh"}
     x0 : array_like (nz,), optional
-        Initial state z(0) (the system's own states), SI units.
+        Initial state z(0) (the system's own states), SI units, added to the start.
+    start : {"rest", "static"}
+        z(0) = x0 ("rest", x0 default 0), or x0 plus the static equilibrium on
+        the initial road heights, X r_0 with X = −A⁻¹ G_r ("static": no
+        start-up jolt from a road that does not begin at 0).
     """
     dt = positive("dt", dt, "s")
     choice("hold", hold, HOLDS)
+    choice("start", start, STARTS)
     r = np.asarray(road, dtype=float)
     if r.ndim == 2:
         r = r[None]
@@ -236,13 +247,14 @@ def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=No
     if limited is None:
         A, G, C, D = rm.A, rm.G, rm.C, rm.D
         E = G[:, nr:]
+        static = -np.linalg.solve(A, G[:, :nr]) if start == "static" else np.zeros_like(E)
         Phi, G0, G1 = discretise(A, A @ E + G[:, :nr], dt, hold)
         # y = C ξ + (C E + D_r) r + D_ṙ ṙ: the states themselves are never formed.
-        y = _linear_response(Phi, G0, G1, C, C @ E + D[:, :nr], E, r, x0)
+        y = _linear_response(Phi, G0, G1, C, C @ E + D[:, :nr], E - static, r, x0)
         if np.any(D[:, nr:]):
             y += _road_rate(r, dt, hold) @ D[:, nr:].T
     else:
-        z, u, saturated, y = _simulate_saturated(limited, r, _road_rate(r, dt, hold), dt, hold, x0)
+        z, u, saturated, y = _simulate_saturated(limited, r, _road_rate(r, dt, hold), dt, hold, x0, start)
         forces = u
     units = tuple(rm.units)
     return TimeResponse(np.arange(r.shape[1]) * dt, tuple(rm.outputs), units, y, r,
@@ -257,7 +269,7 @@ def _force_limit(system, names):
     return lm if lm.force_limit is not None else None
 
 
-def _simulate_saturated(lm, r, rate, dt, hold, x0):
+def _simulate_saturated(lm, r, rate, dt, hold, x0, start):
     A, B, G, K, K_w = lm.A, lm.B, lm.G, lm.K, lm.K_w
     nr = G.shape[1] // 2
     E = G[:, nr:]
@@ -270,7 +282,9 @@ def _simulate_saturated(lm, r, rate, dt, hold, x0):
     road_forcing = r[:, :-1] @ G0.T + r[:, 1:] @ G1.T
     xi = np.empty((R, N, n))
     u = np.empty((R, N, m))
-    xi[:, 0] = x0 - r[:, 0] @ E.T
+    # The static start is that of the unsaturated loop (u = −K z − K_w w at rest on r_0).
+    static = -np.linalg.solve(A - B @ K, (G - B @ K_w)[:, :nr]) if start == "static" else np.zeros_like(E)
+    xi[:, 0] = x0 + r[:, 0] @ (static - E).T
     hits = 0
     for k in range(N):
         z = xi[:, k] + r[:, k] @ E.T
@@ -327,13 +341,13 @@ def road_realisations(spectrum: RoadSpectrum, positions, speed: float, duration:
 
 def simulate_road(system, spectrum: RoadSpectrum, speed: float, duration: float, outputs="all", *,
                   fs: float = 1000.0, realisations: int = 1, coherence: str = "isotropic",
-                  seed: int | None = None, hold: str = "foh") -> TimeResponse:
+                  seed: int | None = None, hold: str = "foh", start: str = "static") -> TimeResponse:
     """Random-road time responses of ``system``: R realisations of ``duration`` s sampled at ``fs`` Hz.
 
     Roads from :func:`road_realisations` under ``system.road_input_positions()``;
-    simulation by :func:`simulate` from rest (the first samples carry the start-up transient).
+    simulation by :func:`simulate`, by default from the static equilibrium on the first road heights.
     """
     fs = positive("fs", fs, "Hz")
     road = road_realisations(spectrum, system.road_input_positions(), speed, duration, 1.0 / fs, realisations,
                              coherence, seed)
-    return simulate(system, road, 1.0 / fs, outputs, hold=hold)
+    return simulate(system, road, 1.0 / fs, outputs, hold=hold, start=start)

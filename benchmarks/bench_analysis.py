@@ -1,0 +1,162 @@
+"""Benchmark: the analysis layer against what a user would otherwise call, side by side in one run.
+
+Run: ``.venv/bin/python benchmarks/bench_analysis.py [--write docs/performance.md]``
+(sets OPENBLAS_NUM_THREADS=1 before NumPy loads; every figure is single-threaded).
+
+Measures for full8 (default car, ISO 8608 class C, 20 m/s):
+1. Frequency response, 2000 frequencies, all 24 outputs from the 8 road inputs
+   [r, ṙ]: ``fullcar.analysis.frequency_response`` vs ``control.frequency_response``.
+2. Seat-acceleration RMS with coherence and wheelbase delay: ``covariance_rms``
+   vs the spectral path ``fullcar.response.road_response`` on 2000 frequencies.
+3. 10 s at 1 kHz, four outputs, first-order hold: ``fullcar.analysis.timesim.simulate``
+   vs ``scipy.signal.lsim`` (interp=True) of the same system and road.
+4. 1000 realisations of 3. in one batched call: time per realisation vs one lsim call.
+5. Seat-acceleration RMS for 10⁴ parameter sets: ``batch_rms`` (covariance) vs
+   ``covariance_rms`` and ``road_response`` called per set (timed on a subset, scaled).
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ["OPENBLAS_NUM_THREADS"] = "1"
+os.environ["OMP_NUM_THREADS"] = "1"
+
+import argparse  # noqa: E402
+import platform  # noqa: E402
+import re  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import control  # noqa: E402
+import numpy as np  # noqa: E402
+import scipy  # noqa: E402
+from scipy import signal  # noqa: E402
+
+from fullcar import road  # noqa: E402
+from fullcar.analysis import frequency_response  # noqa: E402
+from fullcar.analysis.batch import batch_rms  # noqa: E402
+from fullcar.analysis.covariance import covariance_rms  # noqa: E402
+from fullcar.analysis.timesim import road_realisations, simulate  # noqa: E402
+from fullcar.parameters import default_parameters  # noqa: E402
+from fullcar.response import road_response  # noqa: E402
+from fullcar.vehicle import Vehicle  # noqa: E402
+
+
+def best(fn, repeat: int = 5, number: int = 1) -> float:
+    """Best mean time per call (s) over ``repeat`` runs of ``number`` calls, after one warm-up."""
+    fn()
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        for _ in range(number):
+            fn()
+        times.append((time.perf_counter() - start) / number)
+    return min(times)
+
+
+def _fmt(seconds: float) -> str:
+    if seconds < 1e-3:
+        return f"{seconds * 1e6:.1f} µs"
+    if seconds < 1.0:
+        return f"{seconds * 1e3:.2f} ms"
+    return f"{seconds:.2f} s"
+
+
+def run() -> tuple[list[tuple[str, str, str]], str]:
+    car = Vehicle("full8")
+    spectrum = road.RoadSpectrum.from_class("C")
+    rows = []
+
+    # 1. Frequency response.
+    f = np.linspace(0.1, 100.0, 2000)
+    plant = car.system(inputs="road", outputs="all")
+    ours = best(lambda: frequency_response(car, f, "all", inputs="rates"), 7, 3)
+    theirs = best(lambda: control.frequency_response(plant, 2 * np.pi * f), 5, 1)
+    rows += [("`frequency_response`, 2000 frequencies × 24 outputs × 8 road inputs", _fmt(ours), "1"),
+             ("`control.frequency_response` of the same system", _fmt(theirs), f"{theirs / ours:.1f}× slower")]
+
+    # 2. Covariance against spectral RMS.
+    ours = best(lambda: covariance_rms(car, spectrum, 20.0, "y8_ddot"), 7, 10)
+    theirs = best(lambda: road_response(car, spectrum, 20.0, f, ["y8_ddot"]), 5, 1)
+    rows += [("`covariance_rms`, seat acceleration, coherence + delay (Padé 8)", _fmt(ours), "1"),
+             ("`road_response` (spectral RMS, 2000 frequencies)", _fmt(theirs), f"{theirs / ours:.1f}× slower")]
+
+    # 3. One 10 s run at 1 kHz against lsim.
+    dt = 1e-3
+    outputs = ["y8_ddot", "suspension1_travel", "y5_ddot", "tyre3_deflection"]
+    r1 = road_realisations(spectrum, car.road_input_positions(), 20.0, 10.0, dt, 1, seed=1)
+    rm = car.road_matrices(outputs)
+    E = rm.G[:, 4:]
+    xi_plant = signal.StateSpace(rm.A, rm.A @ E + rm.G[:, :4], rm.C, rm.C @ E + rm.D[:, :4])
+    t = np.arange(r1.shape[1]) * dt
+    ours = best(lambda: simulate(car, r1, dt, outputs), 5, 1)
+    lsim = best(lambda: signal.lsim(xi_plant, r1[0], t, X0=-E @ r1[0, 0], interp=True), 3, 1)
+    rows += [("`simulate`, 10 s at 1 kHz (10⁴ samples), 4 outputs, FOH", _fmt(ours), "1"),
+             ("`scipy.signal.lsim` (interp=True) of the same system", _fmt(lsim), f"{lsim / ours:.1f}× slower")]
+
+    # 4. 1000 realisations batched.
+    R = 1000
+    start = time.perf_counter()
+    roads = road_realisations(spectrum, car.road_input_positions(), 20.0, 10.0, dt, R, seed=2)
+    synth = time.perf_counter() - start
+    batch = best(lambda: simulate(car, roads, dt, ["y8_ddot"]), 2, 1) / R
+    rows += [(f"`simulate`, {R} realisations in one call, per realisation (seat acceleration)", _fmt(batch), "1"),
+             ("one `lsim` call (as 3.)", _fmt(lsim), f"{lsim / batch:.0f}× slower"),
+             (f"(road synthesis, `road_realisations`, per realisation)", _fmt(synth / R), "")]
+    del roads
+
+    # 5. 10^4 parameter sets.
+    N = 10_000
+    base = dict(default_parameters("full8"))
+    rng = np.random.default_rng(0)
+    sets = dict(base, k2=base["k2"] * rng.uniform(0.6, 1.4, N), c2=base["c2"] * rng.uniform(0.6, 1.4, N),
+                k9=base["k9"] * rng.uniform(0.6, 1.4, N), c9=base["c9"] * rng.uniform(0.6, 1.4, N))
+    start = time.perf_counter()
+    batch_rms("full8", sets, "y8_ddot", spectrum=spectrum, speed=20.0)
+    batched = time.perf_counter() - start
+    sub = 100
+
+    def per_set(fn):
+        start = time.perf_counter()
+        for k in range(sub):
+            fn(Vehicle("full8", {n: float(v[k]) if np.ndim(v) else v for n, v in sets.items()}))
+        return (time.perf_counter() - start) / sub * N
+
+    loop_cov = per_set(lambda v: covariance_rms(v, spectrum, 20.0, "y8_ddot"))
+    loop_spec = per_set(lambda v: road_response(v, spectrum, 20.0, f, ["y8_ddot"]))
+    rows += [(f"`batch_rms`, seat-acceleration RMS for {N:,} parameter sets (covariance)", _fmt(batched), "1"),
+             (f"`covariance_rms` per set (timed on {sub}, scaled)", _fmt(loop_cov), f"{loop_cov / batched:.1f}× slower"),
+             (f"`road_response` per set, 2000 frequencies (timed on {sub}, scaled)", _fmt(loop_spec),
+              f"{loop_spec / batched:.1f}× slower")]
+
+    header = (f"Machine: {platform.machine()}, CPython {platform.python_version()}, NumPy {np.__version__}, "
+              f"SciPy {scipy.__version__}, python-control {control.__version__}; "
+              f"OPENBLAS_NUM_THREADS=1 (single-threaded BLAS). Model full8 (16 states, 8 road inputs), "
+              f"ISO 8608 class C, 20 m/s.")
+    return rows, header
+
+
+def table(rows, header) -> str:
+    lines = [header, "", "| what | time | ratio |", "|---|---|---|"]
+    lines += [f"| {a} | {b} | {c} |" for a, b, c in rows]
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--write", help="replace the bench_analysis block of this Markdown file")
+    args = parser.parse_args()
+    text = table(*run())
+    print(text)
+    if args.write:
+        path = Path(args.write)
+        doc = path.read_text(encoding="utf-8")
+        block = f"<!-- bench_analysis:start -->\n{text}\n<!-- bench_analysis:end -->"
+        pattern = re.compile(r"<!-- bench_analysis:start -->.*?<!-- bench_analysis:end -->", re.S)
+        doc = pattern.sub(lambda _: block, doc) if pattern.search(doc) else doc.rstrip() + "\n\n" + block + "\n"
+        path.write_text(doc, encoding="utf-8")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,120 @@
+"""A random-road ride: one time simulation, its ISO 2631-1 metrics, and the files that record it.
+
+:func:`ride` simulates a system (a Vehicle or a closed loop) on an ISO 8608
+road (:func:`fullcar.analysis.timesim.simulate_road`) and evaluates every
+acceleration output: translations (unit m/s²) with Wk, rotations (rad/s²)
+with We (ISO 2631-1 seat-surface weightings, the weighting chosen from the
+output's unit in the model's metadata). :meth:`RideReport.write` writes
+``ride.csv`` (time histories), ``ride.png`` and ``summary.json``, each
+through a temporary file renamed into place, so a failure leaves no
+half-written file.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from fullcar.comfort import vibration_metrics
+from fullcar.road.iso8608 import RoadSpectrum
+
+from .timesim import TimeResponse, simulate_road
+
+__all__ = ["RideReport", "ride", "WEIGHTING_BY_UNIT"]
+
+#: Output unit → ISO 2631-1 weighting applied to it.
+WEIGHTING_BY_UNIT = {"m/s^2": "Wk", "rad/s^2": "We"}
+
+
+@dataclass
+class RideReport:
+    """A simulated ride and its metrics.
+
+    Attributes
+    ----------
+    response : TimeResponse
+    metrics : dict
+        Output name → ISO 2631-1 metrics (:class:`fullcar.comfort.VibrationMetrics` as a dict,
+        plus the unweighted RMS), for every acceleration output.
+    setup : dict
+        What was simulated (model, road, speed, duration, sampling, seed, controller).
+    """
+
+    response: TimeResponse
+    metrics: dict
+    setup: dict
+
+    def summary(self) -> dict:
+        """The JSON summary: setup, metrics, and actuator force statistics (N) for a closed loop."""
+        out = {"setup": self.setup, "metrics": self.metrics}
+        if self.response.forces is not None:
+            forces = self.response.forces[0]
+            out["forces"] = {"rms_N": np.sqrt(np.mean(forces**2, axis=0)).tolist(),
+                             "max_abs_N": np.abs(forces).max(axis=0).tolist(),
+                             "saturated_fraction": self.response.saturated}
+        return out
+
+    def write(self, directory: str | Path) -> list[Path]:
+        """Write ride.csv, ride.png and summary.json into ``directory`` (created); returns the paths."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        out = Path(directory)
+        out.mkdir(parents=True, exist_ok=True)
+        frame = self.response.to_pandas(0)
+        paths = [out / "ride.csv", out / "ride.png", out / "summary.json"]
+        _atomic(paths[0], lambda f: frame.to_csv(f, float_format="%.9e"), text=True)
+        names = list(self.metrics) or list(self.response.outputs)
+        axes = self.response.plot(names)
+        _atomic(paths[1], lambda f: axes[0].figure.savefig(f, format="png", dpi=110), text=False)
+        import matplotlib.pyplot as plt
+
+        plt.close(axes[0].figure)
+        _atomic(paths[2], lambda f: json.dump(self.summary(), f, indent=2), text=True)
+        return paths
+
+
+def _atomic(path: Path, write, text: bool) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w" if text else "wb", **({"encoding": "utf-8", "newline": ""} if text else {})) as f:
+            write(f)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; the result should read like any written file
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def ride(system, spectrum: RoadSpectrum, speed: float, duration: float, *, fs: float = 500.0,
+         seed: int | None = None, coherence: str = "isotropic", hold: str = "foh", label: str = "",
+         skip: float = 0.0) -> RideReport:
+    """Simulate ``system`` for ``duration`` s at ``speed`` m/s on ``spectrum`` and evaluate ISO 2631-1 metrics.
+
+    ``skip`` (s): the metrics leave out the first seconds (the start from rest).
+    """
+    names = [n for n in _outputs(system) if system.unit(n) in WEIGHTING_BY_UNIT]
+    response = simulate_road(system, spectrum, speed, duration, names, fs=fs, seed=seed, coherence=coherence,
+                             hold=hold)
+    keep = response.time >= skip
+    metrics = {}
+    for name in names:
+        x = response.of(name)[0, keep]
+        m = vibration_metrics(x, fs, WEIGHTING_BY_UNIT[system.unit(name)]).to_dict()
+        metrics[name] = {"unit": system.unit(name), **m, "unweighted_rms": float(np.sqrt(np.mean(x**2)))}
+    setup = {"system": label or repr(system), "gd0_m3": spectrum.gd0, "waviness": spectrum.waviness,
+             "band_cycles_per_m": list(spectrum.band), "speed_m_s": speed, "duration_s": duration,
+             "fs_Hz": fs, "seed": seed, "coherence": coherence, "hold": hold, "skip_s": skip}
+    return RideReport(response, metrics, setup)
+
+
+def _outputs(system) -> list[str]:
+    names = getattr(system, "outputs", None)
+    return list(names) if names is not None else list(system.road_matrices("all").outputs)
