@@ -151,31 +151,41 @@ def _linear_response(Phi, G0, G1, C, F, E, r, x0, chunk: int = 32):
     if np.linalg.cond(V) > _CONDITION_LIMIT:
         return _stepped_response(Phi, G0, G1, C, F, E, r, x0)
     V_inv = np.linalg.inv(V)
-    # λ^m for m < N as (λ^(B j)) (λ^i), m = B j + i: two small exponentials and one product
-    # (complex ** and a full-size exp are both far slower).
-    B = int(math.isqrt(N)) + 1
-    log_lam = np.log(lam)[None, :]
-    powers = (np.exp(B * np.arange(B)[:, None] * log_lam)[:, None, :]
-              * np.exp(np.arange(B)[:, None] * log_lam)[None, :, :]).reshape(B * B, -1)[:N]  # (N, n)
+    ny = C.shape[0]
     CV = C @ V
-    kernel = np.empty((N, C.shape[0], nr))
-    kernel[0] = C @ G1 + F
-    kernel[1:] = np.einsum("mn,yn,nr->myr", powers[:-1], CV, V_inv @ (Phi @ G1 + G0), optimize=True).real
-    free_road = np.einsum("mn,yn,nr->myr", powers, CV, V_inv @ (E + G1), optimize=True).real
-    free_rest = np.einsum("mn,yn,n->my", powers, CV, V_inv @ x0, optimize=True).real
+
+    def modal_product(weights):
+        """(n, ny·nr): the outer products CV[:, n] ⊗ weights[n, :], one row per mode."""
+        return (CV.T[:, :, None] * weights[:, None, :]).reshape(lam.size, ny * nr)
+
     size = fft.next_fast_len(2 * N - 1, real=True)
-    # FFTs along the last, contiguous axis: (…, channel, time).
-    Hf = fft.rfft(np.ascontiguousarray(kernel.transpose(1, 2, 0)), size, axis=-1)  # (ny, nr, F)
-    y = np.empty((R, N, C.shape[0]))
+    # The kernel's spectrum in closed form: Σ_{m=1}^{N−1} λ^(m−1) z^m = z (1 − (λz)^(N−1)) / (1 − λz),
+    # z = e^(−2πi k/size), so the kernel is never formed in time nor transformed.
+    k = np.arange(size // 2 + 1)
+    z = np.exp(-2j * math.pi * k / size)
+    zN = z * np.exp(-2j * math.pi * k * ((N - 1) / size))  # z^N
+    geometric = np.empty((lam.size, k.size), dtype=complex)  # (n, F), one contiguous row per mode
+    for i, value in enumerate(lam):
+        geometric[i] = (z - value ** (N - 1) * zN) / (1 - value * z)
+    Hf = (modal_product(V_inv @ (Phi @ G1 + G0)).T @ geometric).reshape(ny, nr, -1)
+    Hf += (C @ G1 + F)[:, :, None]
+    y = np.empty((R, N, ny))
     for start in range(0, R, chunk):
-        part = np.ascontiguousarray(r[start:start + chunk].transpose(0, 2, 1))  # (q, nr, N)
+        part = np.ascontiguousarray(r[start:start + chunk].transpose(0, 2, 1))  # (q, nr, N): time contiguous
         Rf = fft.rfft(part, size, axis=-1)  # (q, nr, F)
         Yf = Hf[None, :, 0] * Rf[:, None, 0]
         for j in range(1, nr):
             Yf += Hf[None, :, j] * Rf[:, None, j]
         y[start:start + chunk] = fft.irfft(Yf, size, axis=-1)[:, :, :N].transpose(0, 2, 1)
-    y -= np.einsum("kyr,qr->qky", free_road, r[:, 0], optimize=True)
-    y += free_rest[None]
+    # Free response C Φ^k ξ̃_0, ξ̃_0 = x0 − (E + G1) r_0: powers of the eigenvalues, (λ^(Bj)) (λ^i).
+    B = int(math.isqrt(N)) + 1
+    log_lam = np.log(lam)[None, :]
+    powers = (np.exp(B * np.arange(B)[:, None] * log_lam)[:, None, :]
+              * np.exp(np.arange(B)[:, None] * log_lam)[None, :, :]).reshape(B * B, -1)[:N]  # (N, n)
+    free_road = (powers @ modal_product(V_inv @ (E + G1))).real.reshape(N * ny, nr)
+    y -= (free_road @ r[:, 0].T).T.reshape(R, N, ny)
+    if np.any(x0):
+        y += (powers @ (CV.T * (V_inv @ x0)[:, None])).real[None]
     return y
 
 
