@@ -110,3 +110,18 @@ def test_bad_arguments_raise_one_clear_error():
     res = frequency_response(car, [1.0], "z_s")
     with pytest.raises(InputError, match="is not one of"):
         res.of("z_u")
+
+
+def test_a_single_output_name_is_one_output_everywhere():
+    """road_response("y8_ddot") once split the name into characters."""
+    from fullcar import road
+    from fullcar.response import road_response
+
+    car = Vehicle("full8")
+    spectrum = road.RoadSpectrum.from_class("C")
+    f = np.linspace(0.5, 30.0, 50)
+    single = road_response(car, spectrum, 20.0, f, "y8_ddot")
+    listed = road_response(car, spectrum, 20.0, f, ["y8_ddot"])
+    assert single.outputs == ("y8_ddot",)
+    np.testing.assert_array_equal(single.psd, listed.psd)
+    assert frequency_response(car, f, "y8_ddot").outputs == ("y8_ddot",)

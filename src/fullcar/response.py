@@ -8,6 +8,11 @@ under state feedback u = −K x, the response to road displacements r is
 
 and with the road's cross-spectral matrix S_r(f) (``fullcar.road``) the
 outputs' one-sided PSD matrix is S_y = H S_r Hᴴ (output unit²/Hz).
+
+A compatibility layer: H comes from the modal evaluation of
+:func:`fullcar.analysis.frequency_response` (which returns a labelled
+result object; this module's :func:`frequency_response` returns its array).
+Covariance RMS, batches and time simulation live in :mod:`fullcar.analysis`.
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fullcar.analysis.signals import output_list
 from fullcar.errors import InputError
 from fullcar.road import RoadSpectrum, cross_spectral_matrix
 from fullcar.validation import finite_array
@@ -83,18 +89,14 @@ def frequency_response(vehicle, f, outputs: Sequence[str], gain=None, law: str =
     (``law="road-relative"``, the default) or as the paper's physically
     unrealisable u = −gain·x (``law="absolute"``); default passive.
     """
+    from fullcar.analysis import frequency_response as modal_response
+
     f = finite_array("f", f, ndim=1)
     if gain is not None:
         from fullcar.design import Controller, feedback_loop
 
         vehicle = gain.close(vehicle, law=law) if isinstance(gain, Controller) else feedback_loop(vehicle, gain, law=law)
-    A, G, C, D_road = vehicle.road_matrices(list(outputs))[:4]
-    nx, nr = A.shape[0], G.shape[1] // 2
-    s = 2j * np.pi * f
-    resolvent = s[:, None, None] * np.eye(nx)[None] - A[None]
-    X = np.linalg.solve(resolvent, np.broadcast_to(G, (f.size,) + G.shape))
-    Hw = np.einsum("yx,fxw->fyw", C, X) + D_road[None]
-    return Hw[:, :, :nr] + s[:, None, None] * Hw[:, :, nr:]
+    return modal_response(vehicle, f, output_list(outputs)).response
 
 
 def road_response(vehicle, spectrum: RoadSpectrum, speed: float, f, outputs: Sequence[str],
@@ -106,9 +108,12 @@ def road_response(vehicle, spectrum: RoadSpectrum, speed: float, f, outputs: Seq
     :func:`fullcar.road.cross_spectral_matrix`); ``gain`` and ``law`` close a
     feedback as in :func:`frequency_response`.
     """
-    H = frequency_response(vehicle, f, outputs, gain, law)
+    names = output_list(outputs)
+    if isinstance(names, str):  # "states" or "all": the names the system resolves them to
+        names = list(vehicle.road_matrices(names).outputs)
+    H = frequency_response(vehicle, f, names, gain, law)
     S = cross_spectral_matrix(spectrum, vehicle.road_input_positions(), speed, np.asarray(f, dtype=float),
                               coherence, front_rear)
     psd = np.einsum("fyi,fij,fyj->fy", H, S, np.conj(H)).real
-    units = tuple(vehicle.unit(n) for n in outputs)
-    return SpectralResponse(np.asarray(f, dtype=float), tuple(outputs), units, np.clip(psd, 0.0, None))
+    units = tuple(vehicle.unit(n) for n in names)
+    return SpectralResponse(np.asarray(f, dtype=float), tuple(names), units, np.clip(psd, 0.0, None))
