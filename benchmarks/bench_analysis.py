@@ -79,8 +79,19 @@ def run() -> tuple[list[tuple[str, str, str]], str]:
     # 2. Covariance against spectral RMS.
     ours = best(lambda: covariance_rms(car, spectrum, 20.0, "y8_ddot"), 7, 10)
     theirs = best(lambda: road_response(car, spectrum, 20.0, f, ["y8_ddot"]), 5, 1)
+
+    def solved_spectral():
+        """The spectral RMS as road_response computed it before the modal FRF: batched solves."""
+        H = frequency_response(car, f, ["y8_ddot"], method="solve").response
+        S = road.cross_spectral_matrix(spectrum, car.road_input_positions(), 20.0, f)
+        return np.sqrt(np.trapezoid(np.einsum("fyi,fij,fyj->fy", H, S, np.conj(H)).real[:, 0], f))
+
+    before = best(solved_spectral, 5, 1)
     rows += [("`covariance_rms`, seat acceleration, coherence + delay (Padé 8)", _fmt(ours), "1"),
-             ("`road_response` (spectral RMS, 2000 frequencies)", _fmt(theirs), f"{theirs / ours:.1f}× slower")]
+             ("`road_response` (spectral RMS, 2000 frequencies; modal FRF inside)", _fmt(theirs),
+              f"{theirs / ours:.1f}× slower"),
+             ("the same spectral RMS with batched solves (`road_response` before this issue)", _fmt(before),
+              f"{before / ours:.1f}× slower")]
 
     # 3. One 10 s run at 1 kHz against lsim.
     dt = 1e-3

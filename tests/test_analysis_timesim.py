@@ -25,13 +25,13 @@ SPECTRUM = road.RoadSpectrum.from_class("C")
 OUTPUTS = ["y8_ddot", "suspension1_travel", "y5", "tyre3_deflection"]
 
 
-def _lsim(rm, r, dt, hold):
-    """lsim of ξ = z − E r (E = G_ṙ) from rest, outputs y = C ξ + (C E + D_r) r."""
+def _lsim(rm, r, dt, hold, x0=0.0):
+    """lsim of ξ = z − E r (E = G_ṙ) from z(0) = x0, outputs y = C ξ + (C E + D_r) r."""
     nr = rm.G.shape[1] // 2
     E = rm.G[:, nr:]
     plant = signal.StateSpace(rm.A, rm.A @ E + rm.G[:, :nr], rm.C, rm.C @ E + rm.D[:, :nr])
     t = np.arange(r.shape[0]) * dt
-    return signal.lsim(plant, r, t, X0=-E @ r[0], interp=hold == "foh")[1]
+    return signal.lsim(plant, r, t, X0=x0 - E @ r[0], interp=hold == "foh")[1]
 
 
 @pytest.mark.parametrize("hold", ["foh", "zoh"])
@@ -44,6 +44,10 @@ def test_simulation_equals_lsim_with_the_same_hold_to_1e10(hold):
         reference = _lsim(car.road_matrices(OUTPUTS), r[q], dt, hold)
         err = np.abs(res.values[q] - reference).max(axis=0) / np.abs(reference).max(axis=0)
         assert err.max() < 1e-10
+    x0 = np.linspace(-0.01, 0.01, 16)  # a given initial state (m, rad, m/s, rad/s)
+    moved = simulate(car, r[:1], dt, OUTPUTS, hold=hold, x0=x0)
+    reference = _lsim(car.road_matrices(OUTPUTS), r[0], dt, hold, x0)
+    assert (np.abs(moved.values[0] - reference).max(axis=0) / np.abs(reference).max(axis=0)).max() < 1e-10
 
 
 def test_closed_loop_without_limit_equals_lsim_of_the_closed_loop():

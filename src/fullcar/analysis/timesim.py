@@ -139,10 +139,11 @@ def _linear_response(Phi, G0, G1, C, F, E, r, x0, chunk: int = 32):
 
     With ξ̃ = ξ − G1 r the recursion has one input matrix Γ̃ = Φ G1 + G0, so
     y is the discrete convolution of r with the kernel h_0 = C G1 + F,
-    h_m = C Φ^(m−1) Γ̃ (m ≥ 1), plus the free response C Φ^k ξ̃_0; the kernel
-    comes from the eigenbasis of Φ (powers of its eigenvalues) and the
-    convolution from zero-padded FFTs, ``chunk`` realisations at a time. It
-    is the recursion's exact sum, evaluated without a loop over samples.
+    h_m = C Φ^(m−1) Γ̃ (m ≥ 1), plus the free response C Φ^k ξ̃_0; both
+    spectra follow in closed form from the eigenbasis of Φ (geometric sums),
+    and the convolution is a product of zero-padded FFTs, ``chunk``
+    realisations at a time. It is the recursion's exact sum, evaluated
+    without a loop over samples.
     """
     from scipy import fft
 
@@ -159,33 +160,34 @@ def _linear_response(Phi, G0, G1, C, F, E, r, x0, chunk: int = 32):
         return (CV.T[:, :, None] * weights[:, None, :]).reshape(lam.size, ny * nr)
 
     size = fft.next_fast_len(2 * N - 1, real=True)
-    # The kernel's spectrum in closed form: Σ_{m=1}^{N−1} λ^(m−1) z^m = z (1 − (λz)^(N−1)) / (1 − λz),
-    # z = e^(−2πi k/size), so the kernel is never formed in time nor transformed.
+    # Spectra in closed form, z = e^(−2πi k/size): the kernel Σ_{m=1}^{N−1} λ^(m−1) z^m =
+    # z (1 − (λz)^(N−1)) / (1 − λz), and the free response Σ_{m=0}^{N−1} λ^m z^m = (1 − (λz)^N) / (1 − λz),
+    # so nothing is formed in time but the result, and there is one inverse FFT.
     k = np.arange(size // 2 + 1)
     z = np.exp(-2j * math.pi * k / size)
-    zN = z * np.exp(-2j * math.pi * k * ((N - 1) / size))  # z^N
-    geometric = np.empty((lam.size, k.size), dtype=complex)  # (n, F), one contiguous row per mode
+    zN1 = np.exp(-2j * math.pi * k * ((N - 1) / size))  # z^(N−1)
+    kernel = np.empty((lam.size, k.size), dtype=complex)  # (n, F), one contiguous row per mode
+    free = np.empty_like(kernel)
     for i, value in enumerate(lam):
-        geometric[i] = (z - value ** (N - 1) * zN) / (1 - value * z)
-    Hf = (modal_product(V_inv @ (Phi @ G1 + G0)).T @ geometric).reshape(ny, nr, -1)
+        inverse = 1.0 / (1 - value * z)
+        tail = value ** (N - 1) * zN1
+        kernel[i] = z * (1 - tail) * inverse
+        free[i] = (1 - value * tail * z) * inverse
+    Hf = (modal_product(V_inv @ (Phi @ G1 + G0)).T @ kernel).reshape(ny, nr, -1)
     Hf += (C @ G1 + F)[:, :, None]
+    Ff = (modal_product(V_inv @ (E + G1)).T @ free).reshape(ny, nr, -1)  # response to ξ̃_0 = −(E + G1) r_0
+    rest = (CV * (V_inv @ x0)[None, :]) @ free if np.any(x0) else None  # (ny, F), from x0
     y = np.empty((R, N, ny))
     for start in range(0, R, chunk):
         part = np.ascontiguousarray(r[start:start + chunk].transpose(0, 2, 1))  # (q, nr, N): time contiguous
         Rf = fft.rfft(part, size, axis=-1)  # (q, nr, F)
-        Yf = Hf[None, :, 0] * Rf[:, None, 0]
+        r0 = part[:, :, 0]
+        Yf = Hf[None, :, 0] * Rf[:, None, 0] - Ff[None, :, 0] * r0[:, None, 0, None]
         for j in range(1, nr):
-            Yf += Hf[None, :, j] * Rf[:, None, j]
+            Yf += Hf[None, :, j] * Rf[:, None, j] - Ff[None, :, j] * r0[:, None, j, None]
+        if rest is not None:
+            Yf += rest[None]
         y[start:start + chunk] = fft.irfft(Yf, size, axis=-1)[:, :, :N].transpose(0, 2, 1)
-    # Free response C Φ^k ξ̃_0, ξ̃_0 = x0 − (E + G1) r_0: powers of the eigenvalues, (λ^(Bj)) (λ^i).
-    B = int(math.isqrt(N)) + 1
-    log_lam = np.log(lam)[None, :]
-    powers = (np.exp(B * np.arange(B)[:, None] * log_lam)[:, None, :]
-              * np.exp(np.arange(B)[:, None] * log_lam)[None, :, :]).reshape(B * B, -1)[:N]  # (N, n)
-    free_road = (powers @ modal_product(V_inv @ (E + G1))).real.reshape(N * ny, nr)
-    y -= (free_road @ r[:, 0].T).T.reshape(R, N, ny)
-    if np.any(x0):
-        y += (powers @ (CV.T * (V_inv @ x0)[:, None])).real[None]
     return y
 
 
