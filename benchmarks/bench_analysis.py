@@ -55,6 +55,20 @@ def best(fn, repeat: int = 5, number: int = 1) -> float:
     return min(times)
 
 
+def pair(ours, theirs, repeat: int = 7, number: tuple[int, int] = (1, 1)) -> tuple[float, float]:
+    """Best mean times of two functions, timed in turn in every repeat so that a drift in the
+    (shared) machine's speed hits both alike."""
+    ours(), theirs()
+    best_times = [float("inf"), float("inf")]
+    for _ in range(repeat):
+        for k, (fn, n) in enumerate(zip((ours, theirs), number)):
+            start = time.perf_counter()
+            for _ in range(n):
+                fn()
+            best_times[k] = min(best_times[k], (time.perf_counter() - start) / n)
+    return best_times[0], best_times[1]
+
+
 def _fmt(seconds: float) -> str:
     if seconds < 1e-3:
         return f"{seconds * 1e6:.1f} µs"
@@ -71,14 +85,14 @@ def run() -> tuple[list[tuple[str, str, str]], str]:
     # 1. Frequency response.
     f = np.linspace(0.1, 100.0, 2000)
     plant = car.system(inputs="road", outputs="all")
-    ours = best(lambda: frequency_response(car, f, "all", inputs="rates"), 7, 3)
-    theirs = best(lambda: control.frequency_response(plant, 2 * np.pi * f), 5, 1)
+    ours, theirs = pair(lambda: frequency_response(car, f, "all", inputs="rates"),
+                        lambda: control.frequency_response(plant, 2 * np.pi * f), 7, (3, 1))
     rows += [("`frequency_response`, 2000 frequencies × 24 outputs × 8 road inputs", _fmt(ours), "1"),
              ("`control.frequency_response` of the same system", _fmt(theirs), f"{theirs / ours:.1f}× slower")]
 
     # 2. Covariance against spectral RMS.
-    ours = best(lambda: covariance_rms(car, spectrum, 20.0, "y8_ddot"), 7, 10)
-    theirs = best(lambda: road_response(car, spectrum, 20.0, f, ["y8_ddot"]), 5, 1)
+    ours, theirs = pair(lambda: covariance_rms(car, spectrum, 20.0, "y8_ddot"),
+                        lambda: road_response(car, spectrum, 20.0, f, ["y8_ddot"]), 9, (10, 3))
 
     def solved_spectral():
         """The spectral RMS as road_response computed it before the modal FRF: batched solves."""
@@ -86,7 +100,7 @@ def run() -> tuple[list[tuple[str, str, str]], str]:
         S = road.cross_spectral_matrix(spectrum, car.road_input_positions(), 20.0, f)
         return np.sqrt(np.trapezoid(np.einsum("fyi,fij,fyj->fy", H, S, np.conj(H)).real[:, 0], f))
 
-    before = best(solved_spectral, 5, 1)
+    _, before = pair(lambda: covariance_rms(car, spectrum, 20.0, "y8_ddot"), solved_spectral, 5, (1, 1))
     rows += [("`covariance_rms`, seat acceleration, coherence + delay (Padé 8)", _fmt(ours), "1"),
              ("`road_response` (spectral RMS, 2000 frequencies; modal FRF inside)", _fmt(theirs),
               f"{theirs / ours:.1f}× slower"),
@@ -101,8 +115,8 @@ def run() -> tuple[list[tuple[str, str, str]], str]:
     E = rm.G[:, 4:]
     xi_plant = signal.StateSpace(rm.A, rm.A @ E + rm.G[:, :4], rm.C, rm.C @ E + rm.D[:, :4])
     t = np.arange(r1.shape[1]) * dt
-    ours = best(lambda: simulate(car, r1, dt, outputs), 5, 1)
-    lsim = best(lambda: signal.lsim(xi_plant, r1[0], t, X0=-E @ r1[0, 0], interp=True), 3, 1)
+    ours, lsim = pair(lambda: simulate(car, r1, dt, outputs),
+                      lambda: signal.lsim(xi_plant, r1[0], t, X0=-E @ r1[0, 0], interp=True), 7, (3, 1))
     rows += [("`simulate`, 10 s at 1 kHz (10⁴ samples), 4 outputs, FOH", _fmt(ours), "1"),
              ("`scipy.signal.lsim` (interp=True) of the same system", _fmt(lsim), f"{lsim / ours:.1f}× slower")]
 

@@ -170,9 +170,12 @@ def _linear_response(Phi, G0, G1, C, F, E, r, x0, chunk: int = 32):
     free = np.empty_like(kernel)
     for i, value in enumerate(lam):
         inverse = 1.0 / (1 - value * z)
-        tail = value ** (N - 1) * zN1
-        kernel[i] = z * (1 - tail) * inverse
-        free[i] = (1 - value * tail * z) * inverse
+        free[i] = inverse
+        np.multiply(z, inverse, out=kernel[i])
+        if abs(value) ** (N - 1) > 1e-18:  # the mode has not died out within the record: keep its tail
+            tail = value ** (N - 1) * zN1
+            kernel[i] *= 1 - tail
+            free[i] = (1 - value * tail * z) * inverse
     Hf = (modal_product(V_inv @ (Phi @ G1 + G0)).T @ kernel).reshape(ny, nr, -1)
     Hf += (C @ G1 + F)[:, :, None]
     Ff = (modal_product(V_inv @ (E + G1)).T @ free).reshape(ny, nr, -1)  # response to ξ̃_0 = −(E + G1) r_0
