@@ -189,7 +189,7 @@ def rise_events():
 
 @pytest.mark.parametrize("event_name", ["1 m rise", "5 cm step"])
 def test_road_relative_law_has_no_steady_state_offset_and_the_absolute_law_has(event_name, rise_events):
-    from fullcar.design.evaluate import event_response
+    from fullcar.simulate import road_event_response
 
     event, _ = rise_events[event_name]
     final_road = event.displacement(np.array([100.0]))[0]
@@ -201,7 +201,7 @@ def test_road_relative_law_has_no_steady_state_offset_and_the_absolute_law_has(e
         relative, absolute = c.close(EIGHT), c.close(EIGHT, law="absolute")
         exact = final_values(relative, travel + forces, final_road)
         assert np.abs(exact[:4]).max() < 1e-6 and np.abs(exact[4:]).max() < 1e-3
-        end = event_response(relative, event, t, travel + forces).values[-1]
+        end = road_event_response(relative, event, t, outputs=travel + forces).values[-1]
         assert np.abs(end[:4]).max() < 1e-6 and np.abs(end[4:]).max() < 1e-3
         offset = final_values(absolute, travel + forces, final_road)
         assert np.abs(offset[:4]).max() > 1e-3 and np.abs(offset[4:]).max() > 10.0
@@ -308,3 +308,27 @@ def test_scheme_file_problems_are_listed_at_once(tmp_path):
     with pytest.raises(SchemeError) as info:
         load_scheme(path)
     assert len(info.value.problems) == 5
+
+
+def test_saturation_caps_the_force_and_a_high_limit_converges_to_the_linear_loop():
+    """Time simulation with saturation (fullcar.analysis.timesim) samples the control and holds it: with a limit
+    far above the command it converges to the exact linear loop at first order in the sample time; with a low
+    limit, |f| never exceeds it and the limit is hit."""
+    from dataclasses import replace
+
+    from fullcar.analysis.timesim import simulate_road
+    from fullcar.road import RoadSpectrum
+
+    road = RoadSpectrum.from_class("D")
+    high = design(SEVEN, replace(load_scheme("li-chen"), force_limit=1e9)).close(EIGHT)
+    free = design(SEVEN, "li-chen").close(EIGHT)
+    errors = []
+    for fs in (500.0, 1000.0):
+        a = simulate_road(high, road, 20.0, 2.0, outputs=["y8_ddot"], fs=fs, seed=3)
+        b = simulate_road(free, road, 20.0, 2.0, outputs=["y8_ddot"], fs=fs, seed=3).of("y8_ddot")
+        assert a.saturated == 0.0
+        errors.append(np.abs(a.of("y8_ddot") - b).max() / np.abs(b).max())
+    assert errors[0] < 0.03 and errors[1] == pytest.approx(errors[0] / 2, rel=0.1)
+    low = design(SEVEN, replace(load_scheme("li-chen"), force_limit=400.0)).close(EIGHT)
+    run = simulate_road(low, road, 20.0, 2.0, outputs=["u1_force"], fs=500.0, seed=3)
+    assert 0 < run.saturated < 1 and np.abs(run.forces).max() <= 400.0 + 1e-9
