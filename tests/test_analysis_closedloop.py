@@ -2,7 +2,8 @@
 
 References: fullcar.response.road_response of the same closed loop (spectral RMS);
 the summary JSON against the metrics recomputed from the written CSV with
-fullcar.comfort.vibration_metrics.
+fullcar.comfort.vibration_metrics, and its point vibration total value against
+ISO 2631-1 eq. 11.
 """
 
 import json
@@ -71,6 +72,12 @@ def test_simulate_command_writes_csv_png_and_a_summary_consistent_with_the_csv(t
     assert summary["metrics"]["y8_ddot"]["rms"] == pytest.approx(expected.rms, rel=1e-6)
     assert summary["metrics"]["y8_ddot"]["vdv"] == pytest.approx(expected.vdv, rel=1e-6)
     assert summary["metrics"]["y6_ddot"]["weighting"] == "We"
+    # The occupant from the SEATS/BODIES metadata; a_v by ISO 2631-1 eq. 11 with k = 1, 0.63, 0.4.
+    occupant, m = summary["occupant"], summary["metrics"]
+    assert (occupant["z"], occupant["rx"], occupant["ry"]) == ("y8_ddot", "y6_ddot", "y7_ddot")
+    expected_av = np.sqrt(m["y8_ddot"]["rms"] ** 2 + (0.63 * m["y6_ddot"]["rms"]) ** 2
+                          + (0.4 * m["y7_ddot"]["rms"]) ** 2)
+    assert occupant["a_v"] == pytest.approx(expected_av, rel=1e-12)
 
 
 def test_simulate_command_refuses_a_bad_gain_file_without_writing(tmp_path, capsys):

@@ -153,6 +153,9 @@ def _simulate(args: argparse.Namespace) -> int:
     for name, m in report.metrics.items():
         print(f"{name}: a_w {m['rms']:.4g} {m['unit']} ({m['weighting']}), MTVV {m['mtvv']:.4g}, "
               f"VDV {m['vdv']:.4g}, crest factor {m['crest_factor']:.3g}")
+    if report.occupant:
+        axes = ", ".join(f"{a} {report.occupant[a]}" for a in ("z", "rx", "ry") if a in report.occupant)
+        print(f"point vibration total value a_v {report.occupant['a_v']:.4g} m/s^2 ({axes})")
     return 0
 
 

@@ -4,7 +4,13 @@
 road (:func:`fullcar.analysis.timesim.simulate_road`) and evaluates every
 acceleration output: translations (unit m/s²) with Wk, rotations (rad/s²)
 with We (ISO 2631-1 seat-surface weightings, the weighting chosen from the
-output's unit in the model's metadata). :meth:`RideReport.write` writes
+output's unit in the model's metadata). The occupant is the first of the
+model's ``SEATS`` (else the body the first corner carries, ``CORNERS``);
+its vertical acceleration (z) and its carrier's roll (rx) and pitch (ry)
+accelerations (``BODIES``) give the point vibration total value with the
+seat-surface factors (:data:`fullcar.comfort.SEAT_SURFACE`). Which output is
+a coordinate's acceleration is read off the matrices: its output row equals
+the state-derivative row of the coordinate's velocity. :meth:`RideReport.write` writes
 ``ride.csv`` (time histories), ``ride.png`` and ``summary.json``, each
 through a temporary file renamed into place, so a failure leaves no
 half-written file.
@@ -20,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fullcar.comfort import vibration_metrics
+from fullcar.comfort import SEAT_SURFACE, point_vibration_total_value, vibration_metrics
 from fullcar.road.iso8608 import RoadSpectrum
 
 from .timesim import TimeResponse, simulate_road
@@ -41,6 +47,8 @@ class RideReport:
     metrics : dict
         Output name → ISO 2631-1 metrics (:class:`fullcar.comfort.VibrationMetrics` as a dict,
         plus the unweighted RMS), for every acceleration output.
+    occupant : dict
+        Axis ("z", "rx", "ry") → output used, and ``a_v``, the point vibration total value (m/s²).
     setup : dict
         What was simulated (model, road, speed, duration, sampling, seed, controller).
     """
@@ -48,10 +56,11 @@ class RideReport:
     response: TimeResponse
     metrics: dict
     setup: dict
+    occupant: dict
 
     def summary(self) -> dict:
         """The JSON summary: setup, metrics, and actuator force statistics (N) for a closed loop."""
-        out = {"setup": self.setup, "metrics": self.metrics}
+        out = {"setup": self.setup, "occupant": self.occupant, "metrics": self.metrics}
         if self.response.forces is not None:
             forces = self.response.forces[0]
             out["forces"] = {"rms_N": np.sqrt(np.mean(forces**2, axis=0)).tolist(),
@@ -109,10 +118,43 @@ def ride(system, spectrum: RoadSpectrum, speed: float, duration: float, *, fs: f
         x = response.of(name)[0, keep]
         m = vibration_metrics(x, fs, WEIGHTING_BY_UNIT[system.unit(name)]).to_dict()
         metrics[name] = {"unit": system.unit(name), **m, "unweighted_rms": float(np.sqrt(np.mean(x**2)))}
+    occupant = _occupant(system, metrics)
     setup = {"system": label or repr(system), "gd0_m3": spectrum.gd0, "waviness": spectrum.waviness,
              "band_cycles_per_m": list(spectrum.band), "speed_m_s": speed, "duration_s": duration,
              "fs_Hz": fs, "seed": seed, "coherence": coherence, "hold": hold, "skip_s": skip}
-    return RideReport(response, metrics, setup)
+    return RideReport(response, metrics, setup, occupant)
+
+
+def _acceleration_outputs(vehicle) -> dict[str, str]:
+    """Coordinate → the output that is its acceleration (its row equals the velocity state's derivative)."""
+    A, B, G = vehicle.state_space()
+    names, C, D, D_road = vehicle.output_rows("all")
+    n = len(vehicle.coordinates)
+    block = np.hstack([C, D, D_road])
+    found = {}
+    for i, coordinate in enumerate(vehicle.coordinates):
+        row = np.concatenate([A[n + i], B[n + i], G[n + i]])
+        match = np.flatnonzero(np.abs(block - row).max(axis=1) <= 1e-12 * max(np.abs(row).max(), 1e-300))
+        if match.size:
+            found[coordinate] = names[int(match[0])]
+    return found
+
+
+def _occupant(system, metrics: dict) -> dict:
+    """The occupant's axes and point vibration total value (see the module doc); {} without metadata."""
+    vehicle = getattr(system, "plant", system)
+    module = getattr(vehicle, "module", None)
+    seats, corners, bodies = (getattr(module, name, None) for name in ("SEATS", "CORNERS", "BODIES"))
+    if bodies is None or (not seats and not corners):
+        return {}
+    carrier = seats[0]["carrier"] if seats else corners[0]["body"]
+    vertical = seats[0]["coordinate"] if seats else bodies[carrier]["heave"]
+    accelerations = _acceleration_outputs(vehicle)
+    axes = {"z": vertical, "rx": bodies[carrier]["roll"], "ry": bodies[carrier]["pitch"]}
+    chosen = {axis: accelerations.get(c) for axis, c in axes.items() if c is not None}
+    chosen = {axis: name for axis, name in chosen.items() if name in metrics}
+    a_v = point_vibration_total_value({axis: metrics[name]["rms"] for axis, name in chosen.items()})
+    return {**chosen, "a_v": a_v, "a_v_unit": "m/s^2", "factors": {a: SEAT_SURFACE[a][1] for a in chosen}}
 
 
 def _outputs(system) -> list[str]:
