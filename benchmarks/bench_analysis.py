@@ -43,18 +43,6 @@ from fullcar.response import road_response  # noqa: E402
 from fullcar.vehicle import Vehicle  # noqa: E402
 
 
-def best(fn, repeat: int = 5, number: int = 1) -> float:
-    """Best mean time per call (s) over ``repeat`` runs of ``number`` calls, after one warm-up."""
-    fn()
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        for _ in range(number):
-            fn()
-        times.append((time.perf_counter() - start) / number)
-    return min(times)
-
-
 def pair(ours, theirs, repeat: int = 7, number: tuple[int, int] = (1, 1)) -> tuple[float, float]:
     """Best mean times of two functions, timed in turn in every repeat so that a drift in the
     (shared) machine's speed hits both alike."""
@@ -125,7 +113,12 @@ def run() -> tuple[list[tuple[str, str, str]], str]:
     start = time.perf_counter()
     roads = road_realisations(spectrum, car.road_input_positions(), 20.0, 10.0, dt, R, seed=2)
     synth = time.perf_counter() - start
-    batch = best(lambda: simulate(car, roads, dt, ["y8_ddot"]), 2, 1) / R
+    runs = []
+    for _ in range(2):
+        start = time.perf_counter()
+        simulate(car, roads, dt, ["y8_ddot"])
+        runs.append(time.perf_counter() - start)
+    batch = min(runs) / R
     rows += [(f"`simulate`, {R} realisations in one call, per realisation (seat acceleration)", _fmt(batch), "1"),
              ("one `lsim` call (as 3.)", _fmt(lsim), f"{lsim / batch:.0f}× slower"),
              (f"(road synthesis, `road_realisations`, per realisation)", _fmt(synth / R), "")]

@@ -143,3 +143,17 @@ def test_result_object_and_bad_input():
         simulate(car, np.zeros((10, 3)), 0.01, "z_s")
     with pytest.raises(InputError, match="dt"):
         road_realisations(SPECTRUM, [[0.0, 0.0]], 20.0, 2.0, 0.05)
+
+
+def test_near_defective_system_is_stepped_and_still_equals_lsim():
+    """κ(V) of Φ ≈ 10¹¹: the modal convolution would lose digits; the step loop takes over."""
+    from analysis_loops import MatrixSystem
+
+    A = [[-1.0, 1.0], [0.0, -1.0 - 1e-11]]
+    G = [[0.0, 0.0], [1.0, 0.0]]
+    system = MatrixSystem(A, G, np.eye(2), np.zeros((2, 2)))
+    dt = 0.01
+    r = np.sin(np.arange(400) * dt * 3.0)[:, None]
+    res = simulate(system, r, dt, "all")
+    reference = _lsim(system.road_matrices("all"), r, dt, "foh")
+    assert np.abs(res.values[0] - reference).max() < 1e-10 * np.abs(reference).max()
