@@ -33,7 +33,7 @@ def loop():
 
 def test_closed_loop_covariance_equals_its_spectral_rms(loop):
     outputs = ["y8_ddot", "suspension1_travel", "suspension4_travel"]
-    wide = road.RoadSpectrum(SPECTRUM.gd0, band=(1e-6, 1e4))
+    wide = road.RoadSpectrum(SPECTRUM.gd0, band=(1e-4, 1e3))  # the widest band fullcar.road accepts
     spectral = road_response(loop, wide, 20.0, np.geomspace(1e-3, 1e5, 20000), outputs).rms()
     covariance = covariance_rms(loop, SPECTRUM, 20.0, outputs)
     tolerance = covariance.road.fit_error / 2 + 5e-4 + 1e-4  # coherence fit, Padé order 8, quadrature
