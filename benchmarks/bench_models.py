@@ -60,7 +60,7 @@ def best_of_interleaved(fns, repeat: int, numbers) -> list[float]:
 def without_range_checks(module) -> types.ModuleType:
     """``module`` re-executed from its source with the parameter range checks removed."""
     text = Path(module.__file__).read_text(encoding="utf-8")
-    scalar = re.compile(r" and (?:min\([^)]*\)|t\[\d+\]) >=? 0\.0")
+    scalar = re.compile(r" and t\[\d+\] >=? 0\.0")
     batch = re.compile(r"    if not \(all\(\(arrays\[i\] > 0\.0\).*\n        _fail\(params, batch=True\)\n")
     stripped, n_scalar = scalar.subn("", text)
     stripped, n_batch = batch.subn("", stripped)
@@ -130,13 +130,16 @@ def main() -> None:
 
     t_loop = best_of(loop, repeat=3, number=1) * N / loop_n
 
+    # The checks are the only difference between the two modules' argument
+    # readers (_values, _batch_values), which are timed here: a whole build is
+    # too noisy on a shared machine to show a difference of a few per cent.
     unchecked = without_range_checks(full8)
     np.testing.assert_array_equal(unchecked.state_space(values).A, full8.state_space(values).A)
-    t_checked, t_unchecked = best_of_interleaved(
-        [lambda: full8.state_space(values), lambda: unchecked.state_space(values)], repeat=31, numbers=[5_000] * 2)
-    t_bchecked, t_bunchecked = best_of_interleaved(
-        [lambda: full8.state_space_batch(batch), lambda: unchecked.state_space_batch(batch)], repeat=9,
-        numbers=[1, 1])
+    t_read, t_read_unchecked = best_of_interleaved(
+        [lambda: full8._values(values), lambda: unchecked._values(values)], repeat=31, numbers=[20_000] * 2)
+    t_bread, t_bread_unchecked = best_of_interleaved(
+        [lambda: full8._batch_values(batch), lambda: unchecked._batch_values(batch)], repeat=15, numbers=[5, 5])
+    scalar_cost, batch_cost = t_read - t_read_unchecked, t_bread - t_bread_unchecked
     gib = np.prod(shape) * 8 / 1e9
 
     lines = [
@@ -152,10 +155,10 @@ def main() -> None:
         f"| `state_space_batch`, N = {N:,} ({gib:.2f} GB out) | {t_batch:.3f} s | 1 |",
         f"| memory-write bound: allocate and fill an array of that shape | {t_bound:.3f} s | batch is {t_batch / t_bound:.2f}× the bound |",
         f"| loop of `state_space` into batch arrays (timed on {loop_n:,}, scaled) | {t_loop:.2f} s | {t_loop / t_batch:.1f}× slower than batch |",
-        f"| `state_space` without the parameter range checks | {t_unchecked * 1e6:.1f} µs | checks cost "
-        f"{(t_checked - t_unchecked) / t_checked:.0%} of a build ({t_checked * 1e6:.1f} µs with them) |",
-        f"| `state_space_batch`, N = {N:,}, without the range checks | {t_bunchecked:.3f} s | checks cost "
-        f"{(t_bchecked - t_bunchecked) / t_bchecked:.0%} of a build ({t_bchecked:.3f} s with them) |",
+        f"| parameter range checks in `state_space` (its argument reader with minus without them) | "
+        f"{scalar_cost * 1e6:.2f} µs | {scalar_cost / t_gen:.1%} of a build |",
+        f"| parameter range checks in `state_space_batch`, N = {N:,} (the same) | {batch_cost * 1e3:.2f} ms | "
+        f"{batch_cost / t_batch:.1%} of a build |",
     ]
     table = "\n".join(lines)
     print(table)

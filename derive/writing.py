@@ -21,11 +21,13 @@ byte for byte.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import difflib
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -381,6 +383,7 @@ def module_from_spec(path: str | Path):
     from fullcar.models import load_module_file
 
     folder = Path(tempfile.mkdtemp(prefix="fullcar-spec-"))
+    atexit.register(shutil.rmtree, folder, ignore_errors=True)  # the module stays imported; its file need not
     rendered = plan([str(path)], folder)
     _write(rendered)
     return load_module_file(rendered[0].path)

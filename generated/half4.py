@@ -401,7 +401,7 @@ def _values(params):
     # One pass of cheap checks on the good path; _fail names every problem.
     try:
         t = _GET(params)
-        if len(params) == len(PARAMETERS) and math.isfinite(sum(t)) and min(t[0], t[1], t[2], t[3], t[4], t[5], t[6], t[7]) > 0.0 and min(t[8], t[9], t[10], t[11]) >= 0.0:
+        if len(params) == len(PARAMETERS) and math.isfinite(sum(t)) and t[0] > 0.0 and t[1] > 0.0 and t[2] > 0.0 and t[3] > 0.0 and t[4] > 0.0 and t[5] > 0.0 and t[6] > 0.0 and t[7] > 0.0 and t[8] >= 0.0 and t[9] >= 0.0 and t[10] >= 0.0 and t[11] >= 0.0:
             return t
     except (KeyError, TypeError, ValueError):
         pass

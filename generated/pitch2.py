@@ -307,7 +307,7 @@ def _values(params):
     # One pass of cheap checks on the good path; _fail names every problem.
     try:
         t = _GET(params)
-        if len(params) == len(PARAMETERS) and math.isfinite(sum(t)) and min(t[0], t[1], t[2], t[3]) > 0.0 and min(t[4], t[5]) >= 0.0:
+        if len(params) == len(PARAMETERS) and math.isfinite(sum(t)) and t[0] > 0.0 and t[1] > 0.0 and t[2] > 0.0 and t[3] > 0.0 and t[4] >= 0.0 and t[5] >= 0.0:
             return t
     except (KeyError, TypeError, ValueError):
         pass
