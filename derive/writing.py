@@ -142,6 +142,8 @@ def plan(models: list[str] | None = None, out_dir: str | Path | None = None) -> 
     """
     package = out_dir is None or Path(out_dir).resolve() == GENERATED_DIR.resolve()
     out = GENERATED_DIR if out_dir is None else Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise GenerationError(f"--out {out}: exists and is not a folder")
     rendered: list[Rendered] = []
     names: dict[str, Path] = {}
     for path in _spec_paths(models):
@@ -261,15 +263,20 @@ def _write(rendered: list[Rendered]) -> list[Path]:
         raise GenerationError(f"not written by fullcar, so not replaced: {', '.join(map(str, foreign))}; "
                               "move them or choose another --out")
     _verify(rendered)
-    out.mkdir(parents=True, exist_ok=True)
     written = []
-    if manifest is not None:
-        files = sorted(manifest | {r.path.name for r in rendered})
-        _write_atomic(out / MANIFEST, json.dumps({"generator": "fullcar generate", "files": files}, indent=1) + "\n")
-    for item in rendered:
-        if not item.path.exists() or item.path.read_text(encoding="utf-8") != item.text:
-            _write_atomic(item.path, item.text)
-            written.append(item.path)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        if manifest is not None:
+            files = sorted(manifest | {r.path.name for r in rendered})
+            _write_atomic(out / MANIFEST, json.dumps({"generator": "fullcar generate", "files": files}, indent=1)
+                          + "\n")
+        for item in rendered:
+            if not item.path.exists() or item.path.read_text(encoding="utf-8") != item.text:
+                _write_atomic(item.path, item.text)
+                written.append(item.path)
+    except OSError as exc:
+        raise GenerationError(f"cannot write into {out}: {exc.strerror or exc}"
+                              + (f" (written so far: {', '.join(p.name for p in written)})" if written else ""))
     return written
 
 

@@ -269,3 +269,22 @@ def test_out_keeps_the_users_own_files(tmp_path):
     assert writing.check([str(spec)], out) == []
     (out / "mine.py").unlink()
     assert any("mine.py: missing" in r for r in writing.check([str(spec)], out))
+
+
+def test_derivation_over_its_time_budget_is_a_named_error(tmp_path, monkeypatch):
+    """The budget (SIGALRM) interrupts a derivation that runs too long; nothing is written."""
+    spec = tmp_path / "slow.toml"
+    spec.write_text(PITCH.replace('name = "pitch2"', 'name = "slow"', 1))
+    monkeypatch.setattr(writing, "RENDER_SECONDS", 1e-3)
+    with pytest.raises(GenerationError, match=r"slow: took longer than the 0.001 s budget"):
+        writing.generate([str(spec)], tmp_path / "out")
+    assert not (tmp_path / "out").exists()
+
+
+def test_out_that_is_a_file_is_a_named_error(tmp_path):
+    spec = tmp_path / "mine.toml"
+    spec.write_text(QUARTER.replace('name = "quarter2"', 'name = "mine"', 1))
+    (tmp_path / "taken").write_text("mine\n")
+    with pytest.raises(GenerationError, match="exists and is not a folder"):
+        writing.generate([str(spec)], tmp_path / "taken")
+    assert (tmp_path / "taken").read_text() == "mine\n"
