@@ -182,9 +182,9 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
     -------
     BatchRMS
     """
-    from fullcar.generated import load
+    from fullcar.models import resolve
 
-    module = load(model) if isinstance(model, str) else model
+    module = resolve(model)
     choice("method", method, METHODS)
     speed = positive("speed", speed, "m/s")
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
