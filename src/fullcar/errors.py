@@ -21,6 +21,7 @@ __all__ = [
     "InputError",
     "GenerationError",
     "DesignError",
+    "MissingDependencyError",
     "UsageError",
     "ArgumentTypeError",
     "FileError",
@@ -149,3 +150,7 @@ def one_line(exc: BaseException) -> str:
     if isinstance(exc, _ProblemList):
         return f"{exc.source}: {len(exc.problems)} {exc.heading}: " + "; ".join(exc.problems)
     return "; ".join(part.strip() for part in str(exc).splitlines() if part.strip())
+
+
+class MissingDependencyError(FullcarError, ImportError):
+    """An optional dependency a call needs is not installed; the message names the extra to install."""

@@ -105,7 +105,9 @@ class ModalAnalysis:
 
     def to_pandas(self):
         """A pandas DataFrame, one row per mode; needs pandas."""
-        import pandas as pd
+        from fullcar.optional import pandas
+
+        pd = pandas()
 
         return pd.DataFrame([{k: v for k, v in asdict(m).items() if k != "shape"} for m in self.modes])
 

@@ -63,7 +63,9 @@ class SpectralResponse:
 
     def to_pandas(self):
         """A pandas DataFrame of the PSDs indexed by frequency (Hz); needs pandas."""
-        import pandas as pd
+        from fullcar.optional import pandas
+
+        pd = pandas()
 
         columns = [f"{n} [({u})^2/Hz]" for n, u in zip(self.outputs, self.units)]
         return pd.DataFrame(self.psd, columns=columns, index=pd.Index(self.frequency, name="frequency [Hz]"))

@@ -84,7 +84,9 @@ class EventResponse:
 
     def to_pandas(self):
         """A pandas DataFrame of the outputs indexed by time (s), columns "name [unit]"; needs pandas."""
-        import pandas as pd
+        from fullcar.optional import pandas
+
+        pd = pandas()
 
         units = self.units or ("",) * len(self.outputs)
         return pd.DataFrame(self.values, columns=[f"{n} [{u}]" for n, u in zip(self.outputs, units)],

@@ -62,7 +62,9 @@ class BatchRMS:
 
     def to_pandas(self):
         """A DataFrame, one row per parameter set, one column per output ("name [unit]"); needs pandas."""
-        import pandas as pd
+        from fullcar.optional import pandas
+
+        pd = pandas()
 
         return pd.DataFrame(self.values, columns=[f"{n} [{u}]" for n, u in zip(self.outputs, self.units)],
                             index=pd.RangeIndex(self.values.shape[0], name="set"))

@@ -82,7 +82,9 @@ class CovarianceResponse:
 
     def to_pandas(self):
         """A DataFrame with one row per output: RMS and unit; needs pandas."""
-        import pandas as pd
+        from fullcar.optional import pandas
+
+        pd = pandas()
 
         return pd.DataFrame({"rms": self.values, "unit": list(self.units)}, index=pd.Index(self.outputs, name="output"))
 

@@ -94,7 +94,9 @@ class FrequencyResponse:
 
     def to_pandas(self):
         """A DataFrame indexed by frequency (Hz): |H| and phase (rad) of every output/input pair; needs pandas."""
-        import pandas as pd
+        from fullcar.optional import pandas
+
+        pd = pandas()
 
         columns, data = [], []
         mag, ph = self.magnitude(), self.phase()

@@ -95,7 +95,9 @@ class TimeResponse:
 
     def to_pandas(self, realisation: int = 0):
         """One realisation as a DataFrame indexed by time (s), columns "name [unit]"; needs pandas."""
-        import pandas as pd
+        from fullcar.optional import pandas
+
+        pd = pandas()
 
         columns = [f"{n} [{u}]" for n, u in zip(self.outputs, self.units)]
         frame = pd.DataFrame(self.values[realisation], columns=columns, index=pd.Index(self.time, name="time [s]"))

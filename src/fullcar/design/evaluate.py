@@ -266,14 +266,10 @@ class ComparisonTable:
     steps: dict = field(default_factory=dict)
 
     def to_pandas(self):
-        """A pandas DataFrame indexed by case; needs pandas."""
-        try:
-            import pandas as pd
-        except ImportError:
-            from fullcar.errors import InputError
+        """A pandas DataFrame indexed by case; needs pandas (the ``fullcar[pandas]`` extra)."""
+        from fullcar.optional import pandas
 
-            raise InputError("to_pandas: needs pandas (pip install 'fullcar[pandas]')") from None
-        return pd.DataFrame(self.rows).set_index("case")
+        return pandas().DataFrame(self.rows).set_index("case")
 
     def to_csv(self, path) -> Path:
         """Write the table as CSV (one row per case); returns the path."""

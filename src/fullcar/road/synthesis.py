@@ -237,7 +237,9 @@ class RoadProfile:
 
     def to_pandas(self):
         """A pandas DataFrame indexed by time (s); needs pandas installed."""
-        import pandas as pd
+        from fullcar.optional import pandas
+
+        pd = pandas()
 
         frame = pd.DataFrame(self.inputs, columns=list(self.names), index=pd.Index(self.time, name="time [s]"))
         frame.insert(0, "distance [m]", self.distance)
