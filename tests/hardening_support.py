@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import re
 
+import pytest
+
 from fullcar.cli import main
 
 NON_FINITE = re.compile(r"(?<![A-Za-z_])(nan|-?inf(inity)?)(?![A-Za-z_])", re.IGNORECASE)
@@ -24,3 +26,17 @@ def assert_clear_error(code: int, err: str, *fragments: str) -> None:
     assert len(lines) == 1 and lines[0].startswith("fullcar"), err
     for fragment in fragments:
         assert fragment in err, (fragment, err)
+
+
+@pytest.fixture
+def no_work(monkeypatch):
+    """Fail the test if the paper pipeline or the paper check starts: paths and values must be
+    refused before any work."""
+    import fullcar.derive.paper_check as paper_check
+    import fullcar.paper as paper
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("the command started its work before refusing its input")
+
+    monkeypatch.setattr(paper, "reproduce", forbidden)
+    monkeypatch.setattr(paper_check, "check_paper", forbidden)

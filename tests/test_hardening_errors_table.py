@@ -17,7 +17,7 @@ import pytest
 
 import fullcar.cli as cli
 from fullcar import files
-from hardening_support import assert_clear_error
+from hardening_support import assert_clear_error, no_work  # noqa: F401 (fixture)
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "errors.md"
 ROW = re.compile(r"^\| (?P<kind>[^|]+) \| `(?P<argv>[^`]*)` \| (?P<exit>\d) \| (?P<error>\w+) \| `(?P<fragment>[^`]*)` \|$")
@@ -64,19 +64,6 @@ def expand(argv: str, places: Path) -> list[str]:
     if argv.endswith(" "):  # an empty last argument, as in `-o `
         parts.append("")
     return parts
-
-
-@pytest.fixture
-def no_work(monkeypatch):
-    """The paper pipeline must not start: every paper row is refused before any work."""
-    import fullcar.derive.paper_check as paper_check
-    import fullcar.paper as paper
-
-    def forbidden(*args, **kwargs):
-        raise AssertionError("the command started its work")
-
-    monkeypatch.setattr(paper, "reproduce", forbidden)
-    monkeypatch.setattr(paper_check, "check_paper", forbidden)
 
 
 @pytest.mark.parametrize("row", ROWS, ids=[f"{r['kind']}: {r['argv'][:40]}" for r in ROWS])

@@ -20,22 +20,9 @@ from fullcar.errors import (ArgumentTypeError, FileError, FullcarError, InputErr
                             UsageError)
 from fullcar.parameters import default_parameters, load_parameter_set, parameters_from_file
 from fullcar.vehicle import Vehicle
-from hardening_support import NON_FINITE, assert_clear_error, run
+from hardening_support import NON_FINITE, assert_clear_error, no_work, run  # noqa: F401 (fixture)
 
 ROAD = ("road", "--speed", "20", "--length", "10")
-
-
-@pytest.fixture
-def no_work(monkeypatch):
-    """Fail the test if the paper pipeline starts: output paths must be refused before any work."""
-    import fullcar.derive.paper_check as paper_check
-    import fullcar.paper as paper
-
-    def forbidden(*args, **kwargs):
-        raise AssertionError("the command started its work before refusing the output path")
-
-    monkeypatch.setattr(paper, "reproduce", forbidden)
-    monkeypatch.setattr(paper_check, "check_paper", forbidden)
 
 
 @pytest.fixture
@@ -241,7 +228,7 @@ def test_tiny_mass_through_the_api_gives_numerical_error_not_nan():
     params = default_parameters("full8").with_values(m1=1e-305)
     with pytest.raises(NumericalError, match="not finite"):
         export_matrices("full8", params, "json", None)
-    with pytest.raises(NumericalError, match="non-finite"):
+    with pytest.raises(NumericalError, match="is not finite"):
         Vehicle("full8", params).modes()
 
 

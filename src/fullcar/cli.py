@@ -118,8 +118,11 @@ def _modes(args: argparse.Namespace) -> int:
     params = parameters_from_file(args.params, args.model, args.seat) if args.params else None
     analysis = Vehicle(args.model, params, seat=args.seat).modes()
     if args.plot:
+        import matplotlib
+
         from fullcar.files import atomic_file
 
+        matplotlib.use("Agg")
         figure = analysis.plot()
         with atomic_file(args.plot, "wb", flag="--plot") as handle:
             figure.savefig(handle, dpi=120, format=Path(args.plot).suffix[1:].lower())
@@ -295,8 +298,8 @@ def _install_signal_handlers() -> dict:
     previous = {}
     for name in ("SIGTERM", "SIGHUP"):
         if hasattr(signal, name):
-            number_ = getattr(signal, name)
-            previous[number_] = signal.signal(number_, _terminate)
+            signum = getattr(signal, name)
+            previous[signum] = signal.signal(signum, _terminate)
     return previous
 
 

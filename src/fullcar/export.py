@@ -8,24 +8,12 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from fullcar.errors import InputError, NumericalError
-from fullcar.validation import choice
+from fullcar.errors import InputError
+from fullcar.validation import choice, finite_matrices
 
 __all__ = ["export_matrices", "FORMATS"]
 
 FORMATS = ("json", "mat", "csv")
-
-
-def _check_finite(model: str, matrices: dict[str, np.ndarray], rows, columns: dict) -> None:
-    """Non-finite entries (values so small or large that 1/m or k/m overflow) are refused, naming the first."""
-    for name, matrix in matrices.items():
-        bad = np.argwhere(~np.isfinite(matrix))
-        if bad.size:
-            i, j = bad[0]
-            raise NumericalError(f"{model}: {name}[{rows[i]}, {columns[name][j]}] = {matrix[i, j]} is not finite "
-                                 f"({len(bad)} such entries): a parameter is too small or too large for double "
-                                 "precision (masses and inertias far below 1e-300, stiffnesses near 1e308); "
-                                 "check the parameters' units")
 
 
 def export_matrices(model: str, params: Mapping[str, float] | None, fmt: str, output: str | None) -> str | None:
@@ -66,7 +54,7 @@ def export_matrices(model: str, params: Mapping[str, float] | None, fmt: str, ou
     with np.errstate(over="ignore", invalid="ignore"):  # overflow is refused just below, by name
         A, B, G = module.state_space(values)
     columns = {"A": module.STATES, "B": module.INPUTS, "G": module.ROAD_INPUTS}
-    _check_finite(model, {"A": A, "B": B, "G": G}, module.STATES, columns)
+    finite_matrices(model, {"A": A, "B": B, "G": G}, module.STATES, columns)
     if fmt == "mat":
         from scipy.io import savemat
 

@@ -22,6 +22,7 @@ import numpy as np
 from scipy import linalg
 
 from fullcar.errors import NumericalError
+from fullcar.validation import finite_matrices
 
 __all__ = ["Mode", "ModalAnalysis", "modal_analysis", "MAX_SPREAD"]
 
@@ -153,16 +154,11 @@ def modal_analysis(vehicle) -> ModalAnalysis:
         A, _, _ = module.state_space(params)
     n = so.M.shape[0]
     coords = module.COORDINATES
-    bad = np.argwhere(~np.isfinite(A))
-    if bad.size:
-        i, j = bad[0]
-        raise NumericalError(f"{module.MODEL}: the state matrix has non-finite entries "
-                             f"(A[{module.STATES[i]}, {module.STATES[j]}] = {A[i, j]}): "
-                             "a mass, inertia or stiffness is beyond what double precision can hold "
-                             "(check the parameters' units)")
+    finite_matrices(module.MODEL, {"A": A}, module.STATES, {"A": module.STATES})
     eigenvalues, vectors = np.linalg.eig(A)
     slowest = float(np.abs(eigenvalues).min())
-    spread = float(np.linalg.norm(A, 1) / slowest) if slowest > 0 else math.inf
+    with np.errstate(over="ignore"):
+        spread = float(np.linalg.norm(A, 1) / slowest) if slowest > 0 else math.inf
     if not spread <= MAX_SPREAD:
         raise NumericalError(f"{module.MODEL}: the model's time scales span too far for double precision: "
                              f"‖A‖₁ / min |λ| = {spread:.3g} (allowed: {MAX_SPREAD:g}; the default car has "

@@ -150,7 +150,7 @@ def _as_number(name: str, value: object, type_message: str = "expected a number"
     return number, None
 
 
-def _table(data: dict, key: str, source: str, problems: list[str]) -> dict:
+def _table(data: dict, key: str, problems: list[str]) -> dict:
     """``data[key]`` when it is a TOML table (or absent: empty); anything else is a problem."""
     value = data.get(key, {})
     if isinstance(value, dict):
@@ -182,14 +182,14 @@ def load_parameter_set(path: str | Path | None = None, text: str | None = None) 
     source = str(path) if path is not None else "<text>"
     data = read_toml(path, ParameterError, text)
     problems: list[str] = []
-    meta = _table(data, "set", source, problems)
+    meta = _table(data, "set", problems)
     model = meta.get("model")
     if not isinstance(model, str):
         problems.insert(0, "[set] needs model = \"<generated model name>\"")
         raise ParameterError(source, problems)
-    entries = [e for n, raw in _table(data, "values", source, problems).items()
+    entries = [e for n, raw in _table(data, "values", problems).items()
                if (e := _read_entry(n, raw, "values", problems))]
-    checks = {n: e for n, raw in _table(data, "check", source, problems).items()
+    checks = {n: e for n, raw in _table(data, "check", problems).items()
               if (e := _read_entry(n, raw, "check", problems))}
     for key in sorted(set(data) - {"set", "values", "check"}):
         problems.append(f"unknown table [{key}] (allowed: set, values, check)")

@@ -18,7 +18,7 @@ from fullcar.errors import ArgumentTypeError, InputError, NumericalError, Parame
 
 __all__ = ["positive", "non_negative", "finite", "finite_array", "check_matrix", "choice", "parameter_error",
            "read_toml", "in_range", "integer", "seed", "weights_mapping", "riccati_solution_check",
-           "MAX_WEIGHT", "RICCATI_TOLERANCE", "SPEED_RANGE", "speed"]
+           "MAX_WEIGHT", "RICCATI_TOLERANCE", "SPEED_RANGE", "speed", "finite_matrices"]
 
 #: Vehicle speeds accepted, m/s (0.36 to 360 km/h): below, the road's spectrum
 #: leaves any vehicle frequency band; above, no road vehicle drives.
@@ -138,6 +138,35 @@ def weights_mapping(name: str, value: object, allowed: Sequence[str], *, strictl
     if problems:
         raise InputError(f"{name}: " + "; ".join(problems))
     return weights
+
+
+def finite_matrices(what: str, matrices: dict, rows: Sequence[str], columns: dict) -> None:
+    """Refuse non-finite entries of computed matrices, naming the first by its row and column.
+
+    For matrices built from parameters that pass their checks but overflow
+    when combined (a mass of 1e-305 kg makes k/m infinite).
+
+    Parameters
+    ----------
+    what : str
+        Named first in the message (the model).
+    matrices : dict of str to ndarray (n, ·)
+    rows : sequence of str (n,)
+        Row names, shared by all matrices.
+    columns : dict of str to sequence of str
+        Column names of each matrix.
+
+    Raises
+    ------
+    NumericalError
+    """
+    for name, matrix in matrices.items():
+        bad = np.argwhere(~np.isfinite(matrix))
+        if bad.size:
+            i, j = bad[0]
+            raise NumericalError(f"{what}: {name}[{rows[i]}, {columns[name][j]}] = {matrix[i, j]} is not finite "
+                                 f"({len(bad)} such entries): a mass, inertia or stiffness is beyond what double "
+                                 "precision can hold; check the parameters' units")
 
 
 def riccati_solution_check(A, B, Q, R, S, N=None, *, what: str = "LQ design") -> None:
