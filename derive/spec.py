@@ -22,6 +22,7 @@ from typing import Any
 import sympy as sp
 
 from fullcar.errors import ExpressionError, SpecError
+from fullcar.files import read_bytes
 
 from .expressions import parse_expression
 
@@ -198,7 +199,7 @@ def load_spec(path: str | Path) -> ModelSpec:
     """
     path = Path(path)
     try:
-        raw = path.read_bytes()
+        raw = read_bytes(path, what="model spec")  # regular files only: a FIFO would block
     except OSError as exc:
         raise SpecError(str(path), [f"cannot read the file: {exc.strerror}"]) from None
     return parse_spec(raw, source=str(path))

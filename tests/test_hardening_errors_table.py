@@ -42,7 +42,7 @@ def test_the_table_has_a_row_for_every_command():
 def places(tmp_path):
     (tmp_path / "dir").mkdir()
     (tmp_path / "file").write_text("x")
-    os.mkfifo(tmp_path / "fifo")
+    os.mkfifo(tmp_path / "fifo.toml")  # .toml: generate takes it for a spec path
     with open(tmp_path / "huge", "wb") as handle:
         handle.truncate(files.MAX_INPUT_BYTES + 1)
     (tmp_path / "latin1").write_bytes("m1 = 40.0 # café".encode("latin-1"))
@@ -59,7 +59,8 @@ def expand(argv: str, places: Path) -> list[str]:
 
     argv = re.sub(r"\{toml:(.*?)\}(?= |$)", toml, argv)
     for name in ("missing", "dir", "file", "fifo", "huge", "latin1"):
-        argv = argv.replace("{" + name + "}", str(places / ("no/such" if name == "missing" else name)))
+        file_name = {"missing": "no/such", "fifo": "fifo.toml"}.get(name, name)
+        argv = argv.replace("{" + name + "}", str(places / file_name))
     parts = shlex.split(argv)
     if argv.endswith(" "):  # an empty last argument, as in `-o `
         parts.append("")

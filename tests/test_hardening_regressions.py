@@ -337,6 +337,36 @@ def test_riccati_check_accepts_scipy_and_refuses_a_wrong_solution():
         riccati_solution_check(A, B, Q, R, anti)
 
 
+def test_lyapunov_check_accepts_scipy_and_refuses_a_wrong_solution():
+    """Reference: scipy.linalg.solve_continuous_lyapunov on the quarter car's road-driven system."""
+    from scipy.linalg import solve_continuous_lyapunov
+
+    from fullcar.validation import lyapunov_solution_check
+
+    A, _, G = Vehicle("quarter2").state_space()
+    Q = G @ G.T
+    P = solve_continuous_lyapunov(A, -Q)
+    lyapunov_solution_check(A, Q, P)
+    with pytest.raises(NumericalError, match="relative residual"):
+        lyapunov_solution_check(A, Q, 1.01 * P)
+
+
+def test_fifo_as_model_spec_does_not_block(tmp_path, capsys):
+    fifo = tmp_path / "spec.toml"
+    os.mkfifo(fifo)
+    result = {}
+    worker = threading.Thread(target=lambda: result.update(code=run(capsys, "generate", "--check", str(fifo))))
+    worker.start()
+    worker.join(timeout=20)
+    if worker.is_alive():
+        with open(fifo, "w"):
+            pass
+        worker.join()
+        pytest.fail("reading a FIFO spec blocked")
+    code, _, err = result["code"]
+    assert_clear_error(code, err, "not a regular file")
+
+
 # -- error taxonomy ------------------------------------------------------------------------------
 
 def test_export_with_an_unknown_format_is_an_input_error():

@@ -120,6 +120,7 @@ class FileError(FullcarError, OSError):
         self.reason = reason
         super().__init__(f"{self.path}: {reason}")
         self.errno = errno
+        self.strerror = reason  # what code that formats OSError.strerror shows
         self.filename = self.path
 
     def __str__(self) -> str:  # OSError would otherwise format (errno, strerror)

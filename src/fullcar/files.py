@@ -43,6 +43,7 @@ from fullcar.errors import ArgumentTypeError, FileError, NumericalError, UsageEr
 
 __all__ = [
     "MAX_INPUT_BYTES",
+    "read_bytes",
     "read_text",
     "check_output_file",
     "check_output_dir",
@@ -76,8 +77,8 @@ def _os_error(path: str, doing: str, exc: OSError) -> FileError:
     return FileError(path, f"cannot {doing}: {exc.strerror or exc}", exc.errno)
 
 
-def read_text(path: str | os.PathLike, *, what: str = "input file", limit: int = MAX_INPUT_BYTES) -> str:
-    """The text of a regular file, as UTF-8.
+def read_bytes(path: str | os.PathLike, *, what: str = "input file", limit: int = MAX_INPUT_BYTES) -> bytes:
+    """The content of a regular file, at most ``limit`` bytes.
 
     Parameters
     ----------
@@ -91,7 +92,7 @@ def read_text(path: str | os.PathLike, *, what: str = "input file", limit: int =
     ------
     FileError
         Missing, a folder, not a regular file (FIFO, device, socket: never
-        opened, so never blocks), larger than ``limit``, unreadable, or not UTF-8.
+        opened, so never blocks), larger than ``limit``, or unreadable.
     """
     text = _path_text(path, what)
     try:
@@ -122,16 +123,30 @@ def read_text(path: str | os.PathLike, *, what: str = "input file", limit: int =
             chunks.append(chunk)
             size += len(chunk)
     except OSError as exc:
+        if isinstance(exc, FileError):
+            raise
         raise _os_error(text, "read it", exc) from None
     finally:
         os.close(fd)
     data = b"".join(chunks)
     if len(data) > limit:
         raise FileError(text, f"is larger than {limit} bytes, the most a {what} may hold")
+    return data
+
+
+def read_text(path: str | os.PathLike, *, what: str = "input file", limit: int = MAX_INPUT_BYTES) -> str:
+    """The text of a regular file, as strict UTF-8 (a leading BOM dropped); see :func:`read_bytes`.
+
+    Raises
+    ------
+    FileError
+        As :func:`read_bytes`, or the content is not UTF-8 (the message names the byte and offset).
+    """
+    data = read_bytes(path, what=what, limit=limit)
     try:
         content = data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise FileError(text, f"is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})") from None
+        raise FileError(os.fspath(path), f"is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})") from None
     return content.removeprefix("\ufeff")
 
 

@@ -18,7 +18,8 @@ from fullcar.errors import ArgumentTypeError, InputError, NumericalError, Parame
 
 __all__ = ["positive", "non_negative", "finite", "finite_array", "check_matrix", "choice", "parameter_error",
            "read_toml", "in_range", "integer", "seed", "weights_mapping", "riccati_solution_check",
-           "MAX_WEIGHT", "RICCATI_TOLERANCE", "SPEED_RANGE", "speed", "finite_matrices"]
+           "MAX_WEIGHT", "RICCATI_TOLERANCE", "SPEED_RANGE", "speed", "finite_matrices",
+           "lyapunov_solution_check"]
 
 #: Vehicle speeds accepted, m/s (0.36 to 360 km/h): below, the road's spectrum
 #: leaves any vehicle frequency band; above, no road vehicle drives.
@@ -207,6 +208,34 @@ def riccati_solution_check(A, B, Q, R, S, N=None, *, what: str = "LQ design") ->
     if not np.isfinite(poles).all() or poles.real.max() >= 0:
         raise NumericalError(f"{what}: the closed loop is not stable (largest real part of a pole "
                              f"{poles.real.max():.3g} 1/s); the Riccati solution is not the stabilising one")
+
+
+def lyapunov_solution_check(A, Q, P, *, what: str = "covariance") -> None:
+    """Check a solution P of A P + P Aᵀ + Q = 0; raise :class:`NumericalError` if it is garbage.
+
+    Checks: P finite and symmetric, the relative residual
+    ‖A P + P Aᵀ + Q‖ / (2‖A P‖ + ‖Q‖) below :data:`RICCATI_TOLERANCE`, and the
+    diagonal (variances) >= 0 within that tolerance.
+
+    Parameters
+    ----------
+    A : (n, n), Q : (n, n), P : (n, n)
+    what : str
+        Named in the message (e.g. "road_covariance(full8)").
+    """
+    A, Q, P = (np.asarray(x, dtype=float) for x in (A, Q, P))
+    if not np.isfinite(P).all():
+        raise NumericalError(f"{what}: the Lyapunov solution is not finite (an unstable or nearly unstable "
+                             "system, or time scales beyond double precision)")
+    residual = A @ P + P @ A.T + Q
+    scale = 2 * np.linalg.norm(A @ P) + np.linalg.norm(Q) or 1.0
+    relative = float(np.linalg.norm(residual) / scale)
+    asymmetry = float(np.linalg.norm(P - P.T) / (np.linalg.norm(P) or 1.0))
+    negative = float(-min(0.0, np.diag(P).min()) / (np.abs(np.diag(P)).max() or 1.0))
+    if not math.isfinite(relative) or max(relative, asymmetry, negative) > RICCATI_TOLERANCE:
+        raise NumericalError(f"{what}: the Lyapunov solution has relative residual {relative:.2g}, asymmetry "
+                             f"{asymmetry:.2g} and negative variance {negative:.2g} (allowed: {RICCATI_TOLERANCE:g}); "
+                             "the model's time scales span more than double precision can resolve")
 
 
 def finite_array(name: str, value: object, ndim: int | None = None) -> np.ndarray:
