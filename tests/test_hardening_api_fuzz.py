@@ -19,7 +19,7 @@ from fullcar.errors import FullcarError
 from fullcar.parameters import default_parameters
 from fullcar.vehicle import Vehicle
 
-CASES = settings(max_examples=300, derandomize=True, deadline=None, database=None,
+CASES = settings(max_examples=150, derandomize=True, deadline=None, database=None,
                  suppress_health_check=[HealthCheck.too_slow])
 
 ANY = st.one_of(

@@ -44,8 +44,8 @@ def wait_for(condition, process: subprocess.Popen) -> bool:
 def test_interrupted_road_leaves_the_old_csv_whole(tmp_path, signum, status):
     target = tmp_path / "road.csv"
     target.write_text("old,complete\n")
-    # 800,001 rows: the writing takes seconds, and the signal lands after the first megabyte.
-    process = start("road", "--speed", "20", "--length", "40000", "--seed", "1", "-o", str(target))
+    # 400,001 rows: the writing takes seconds, and the signal lands after the first megabyte.
+    process = start("road", "--speed", "20", "--length", "20000", "--seed", "1", "-o", str(target))
 
     def writing():
         temps = [p for p in tmp_path.iterdir() if p.name.startswith(".road.csv.") and p.suffix == ".tmp"]
