@@ -235,8 +235,14 @@ def test_tiny_mass_through_the_api_gives_numerical_error_not_nan():
 def test_fifo_as_params_does_not_block(tmp_path, capsys):
     fifo = tmp_path / "p.toml"
     os.mkfifo(fifo)
+    code, _, err = run_unblocked(capsys, fifo, "export", "full8", "--params", str(fifo))
+    assert_clear_error(code, err, "not a regular file")
+
+
+def run_unblocked(capsys, fifo, *argv):
+    """Run the CLI in a thread; should it block on ``fifo`` for 20 s, unblock it and fail."""
     result = {}
-    worker = threading.Thread(target=lambda: result.update(code=run(capsys, "export", "full8", "--params", str(fifo))))
+    worker = threading.Thread(target=lambda: result.update(answer=run(capsys, *argv)))
     worker.start()
     worker.join(timeout=20)
     if worker.is_alive():  # unblock the reader so the test process can end, then fail
@@ -244,8 +250,7 @@ def test_fifo_as_params_does_not_block(tmp_path, capsys):
             pass
         worker.join()
         pytest.fail("reading a FIFO blocked")
-    code, _, err = result["code"]
-    assert_clear_error(code, err, "not a regular file")
+    return result["answer"]
 
 
 def test_dev_zero_as_params_is_refused_without_reading(capsys):
@@ -354,16 +359,7 @@ def test_lyapunov_check_accepts_scipy_and_refuses_a_wrong_solution():
 def test_fifo_as_model_spec_does_not_block(tmp_path, capsys):
     fifo = tmp_path / "spec.toml"
     os.mkfifo(fifo)
-    result = {}
-    worker = threading.Thread(target=lambda: result.update(code=run(capsys, "generate", "--check", str(fifo))))
-    worker.start()
-    worker.join(timeout=20)
-    if worker.is_alive():
-        with open(fifo, "w"):
-            pass
-        worker.join()
-        pytest.fail("reading a FIFO spec blocked")
-    code, _, err = result["code"]
+    code, _, err = run_unblocked(capsys, fifo, "generate", "--check", str(fifo))
     assert_clear_error(code, err, "not a regular file")
 
 
