@@ -17,7 +17,7 @@ import pytest
 
 import fullcar.cli as cli
 from fullcar import files
-from hardening_support import assert_clear_error
+from hardening_support import assert_clear_error, no_work  # noqa: F401 (fixture)
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "errors.md"
 ROW = re.compile(r"^\| (?P<kind>[^|]+) \| `(?P<argv>[^`]*)` \| (?P<exit>\d) \| (?P<error>\w+) \| `(?P<fragment>[^`]*)` \|$")
@@ -42,7 +42,7 @@ def test_the_table_has_a_row_for_every_command():
 def places(tmp_path):
     (tmp_path / "dir").mkdir()
     (tmp_path / "file").write_text("x")
-    os.mkfifo(tmp_path / "fifo")
+    os.mkfifo(tmp_path / "fifo.toml")  # .toml: generate takes it for a spec path
     with open(tmp_path / "huge", "wb") as handle:
         handle.truncate(files.MAX_INPUT_BYTES + 1)
     (tmp_path / "latin1").write_bytes("m1 = 40.0 # café".encode("latin-1"))
@@ -59,24 +59,12 @@ def expand(argv: str, places: Path) -> list[str]:
 
     argv = re.sub(r"\{toml:(.*?)\}(?= |$)", toml, argv)
     for name in ("missing", "dir", "file", "fifo", "huge", "latin1"):
-        argv = argv.replace("{" + name + "}", str(places / ("no/such" if name == "missing" else name)))
+        file_name = {"missing": "no/such", "fifo": "fifo.toml"}.get(name, name)
+        argv = argv.replace("{" + name + "}", str(places / file_name))
     parts = shlex.split(argv)
     if argv.endswith(" "):  # an empty last argument, as in `-o `
         parts.append("")
     return parts
-
-
-@pytest.fixture
-def no_work(monkeypatch):
-    """The paper pipeline must not start: every paper row is refused before any work."""
-    import fullcar.derive.paper_check as paper_check
-    import fullcar.paper as paper
-
-    def forbidden(*args, **kwargs):
-        raise AssertionError("the command started its work")
-
-    monkeypatch.setattr(paper, "reproduce", forbidden)
-    monkeypatch.setattr(paper_check, "check_paper", forbidden)
 
 
 @pytest.mark.parametrize("row", ROWS, ids=[f"{r['kind']}: {r['argv'][:40]}" for r in ROWS])

@@ -20,22 +20,9 @@ from fullcar.errors import (ArgumentTypeError, FileError, FullcarError, InputErr
                             UsageError)
 from fullcar.parameters import default_parameters, load_parameter_set, parameters_from_file
 from fullcar.vehicle import Vehicle
-from hardening_support import NON_FINITE, assert_clear_error, run
+from hardening_support import NON_FINITE, assert_clear_error, no_work, run  # noqa: F401 (fixture)
 
 ROAD = ("road", "--speed", "20", "--length", "10")
-
-
-@pytest.fixture
-def no_work(monkeypatch):
-    """Fail the test if the paper pipeline starts: output paths must be refused before any work."""
-    import fullcar.derive.paper_check as paper_check
-    import fullcar.paper as paper
-
-    def forbidden(*args, **kwargs):
-        raise AssertionError("the command started its work before refusing the output path")
-
-    monkeypatch.setattr(paper, "reproduce", forbidden)
-    monkeypatch.setattr(paper_check, "check_paper", forbidden)
 
 
 @pytest.fixture
@@ -241,15 +228,21 @@ def test_tiny_mass_through_the_api_gives_numerical_error_not_nan():
     params = default_parameters("full8").with_values(m1=1e-305)
     with pytest.raises(NumericalError, match="not finite"):
         export_matrices("full8", params, "json", None)
-    with pytest.raises(NumericalError, match="non-finite"):
+    with pytest.raises(NumericalError, match="is not finite"):
         Vehicle("full8", params).modes()
 
 
 def test_fifo_as_params_does_not_block(tmp_path, capsys):
     fifo = tmp_path / "p.toml"
     os.mkfifo(fifo)
+    code, _, err = run_unblocked(capsys, fifo, "export", "full8", "--params", str(fifo))
+    assert_clear_error(code, err, "not a regular file")
+
+
+def run_unblocked(capsys, fifo, *argv):
+    """Run the CLI in a thread; should it block on ``fifo`` for 20 s, unblock it and fail."""
     result = {}
-    worker = threading.Thread(target=lambda: result.update(code=run(capsys, "export", "full8", "--params", str(fifo))))
+    worker = threading.Thread(target=lambda: result.update(answer=run(capsys, *argv)))
     worker.start()
     worker.join(timeout=20)
     if worker.is_alive():  # unblock the reader so the test process can end, then fail
@@ -257,8 +250,7 @@ def test_fifo_as_params_does_not_block(tmp_path, capsys):
             pass
         worker.join()
         pytest.fail("reading a FIFO blocked")
-    code, _, err = result["code"]
-    assert_clear_error(code, err, "not a regular file")
+    return result["answer"]
 
 
 def test_dev_zero_as_params_is_refused_without_reading(capsys):
@@ -348,6 +340,27 @@ def test_riccati_check_accepts_scipy_and_refuses_a_wrong_solution():
     anti = -solve_continuous_are(-A, B, Q, R)  # solves the same equation, destabilising
     with pytest.raises(NumericalError, match="not stable"):
         riccati_solution_check(A, B, Q, R, anti)
+
+
+def test_lyapunov_check_accepts_scipy_and_refuses_a_wrong_solution():
+    """Reference: scipy.linalg.solve_continuous_lyapunov on the quarter car's road-driven system."""
+    from scipy.linalg import solve_continuous_lyapunov
+
+    from fullcar.validation import lyapunov_solution_check
+
+    A, _, G = Vehicle("quarter2").state_space()
+    Q = G @ G.T
+    P = solve_continuous_lyapunov(A, -Q)
+    lyapunov_solution_check(A, Q, P)
+    with pytest.raises(NumericalError, match="relative residual"):
+        lyapunov_solution_check(A, Q, 1.01 * P)
+
+
+def test_fifo_as_model_spec_does_not_block(tmp_path, capsys):
+    fifo = tmp_path / "spec.toml"
+    os.mkfifo(fifo)
+    code, _, err = run_unblocked(capsys, fifo, "generate", "--check", str(fifo))
+    assert_clear_error(code, err, "not a regular file")
 
 
 # -- error taxonomy ------------------------------------------------------------------------------
