@@ -294,3 +294,64 @@ def test_fuzz_generate(capsys, hostile):
 
         case()
 
+
+
+def design_argv(hostile):
+    schemes = st.sampled_from(["comfort", "li-chen", "balanced"])
+    bad_schemes = st.sampled_from(["nosuch", "", str(hostile.root / "binary.toml"), str(hostile.root / "fifo.toml"),
+                                   str(hostile.root / "missing.toml"), "/dev/zero", str(hostile.root / "folder")])
+    return command_line("design", [
+        Field(None, st.sampled_from(["full7", "full8"]), st.sampled_from(["quarter2", "nosuch", "", "../x.py"]), True),
+        Field("--scheme", schemes, bad_schemes, True),
+        Field("road", st.sampled_from([["--preview"], ["--no-preview"], ["--coherence"], ["--coherence", "correlated"],
+                                       None]),
+              st.sampled_from([["--preview", "--no-preview"], ["--coherence", "psychic"]])),
+        Field("--speed", st.sampled_from(["20", "5", "40"]), NUMBERS),
+        Field("--class", st.sampled_from(["C", "D"]), st.sampled_from(["Z", ""])),
+        Field("--plant", st.sampled_from(["full8", None]), st.sampled_from(["quarter2", "half4", "nosuch"])),
+        Field("-o", st.just(str(hostile.root / "gain.json")), st.sampled_from(hostile.outputs)),
+    ])
+
+
+def test_fuzz_design(capsys, hostile):
+    """The real design on the real models; the margin scan (a 2000-point SVD sweep) is a recorder."""
+    import fullcar.design.evaluate as evaluate
+
+    stand_in = {"sigma_min": 1.0, "at_hz": 1.0, "gain_margin": [0.5, float("inf")], "phase_margin_deg": 60.0}
+    with mock.patch.object(evaluate, "margins", lambda loop: dict(stand_in)):
+        @settings(max_examples=250, derandomize=True, deadline=None, database=None,
+                  suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+        @given(argv=design_argv(hostile))
+        def case(argv):
+            check_contract(argv, capsys)
+
+        case()
+
+
+def test_fuzz_compare(capsys, hostile):
+    """Argument handling and output-folder checks of compare; the comparison itself is a recorder."""
+    import fullcar.design.compare as compare
+
+    calls = []
+
+    def recorder(schemes, plant, design_model, **options):
+        calls.append(options)
+        return SimpleNamespace(rows=[{"case": "passive", "seat a_w Wk [m/s^2]": 0.4}], setup={})
+
+    argv = command_line("compare", [
+        Field("--schemes", st.just(["--schemes", "comfort"]), st.just(["--schemes"])),
+        Field("--variants", st.just(["--variants", "preview"]), st.just(["--variants", "psychic"])),
+        Field("--speed", st.sampled_from(["20"]), NUMBERS),
+        Field("--time-domain", st.sampled_from(["0", "10"]), NUMBERS),
+        Field("--plant", st.sampled_from(["full8"]), st.sampled_from(["nosuch", ""])),
+        Field("-o", st.just(str(hostile.root / "cmp")), st.sampled_from(hostile.outputs)),
+    ])
+    with mock.patch.object(compare, "compare", recorder), \
+            mock.patch.object(compare, "write_comparison", lambda table, out: []):
+        @CASES
+        @given(argv=argv)
+        def case(argv):
+            check_contract(argv, capsys)
+
+        case()
+    assert calls, "no generated case was valid"

@@ -224,9 +224,12 @@ def _design(args: argparse.Namespace) -> int:
         loop = controller.close(plant)
         stated[plant.model] = margins(loop) | {"max_pole_real_per_s": float(loop.poles().real.max())}
     for values in stated.values():
-        values["gain_margin"] = [v if v != float("inf") else "inf" for v in values["gain_margin"]]
+        # Strict JSON has no infinity: an unbounded upper gain margin is written as null.
+        values["gain_margin"] = [v if v != float("inf") else None for v in values["gain_margin"]]
     if args.output:
-        controller.save(args.output, margins=stated)
+        from fullcar.files import write_text
+
+        write_text(args.output, json.dumps(controller.to_dict(stated), indent=2, allow_nan=False) + "\n")
         print(f"wrote {args.output}: {controller.label}, gain {controller.gain.shape[0]}x{controller.gain.shape[1]}",
               file=sys.stderr)
     else:
@@ -399,13 +402,13 @@ def _parser() -> argparse.ArgumentParser:
     road.add_argument("--coherence", nargs="?", const="filters", choices=("filters", "correlated"),
                       help="preview plus left/right coherence in the road model (default form: filters)")
     road.add_argument("--no-preview", action="store_true", help="no road knowledge (independent wheel inputs)")
-    p.add_argument("--speed", type=float, default=20.0, help="m/s: the wheelbase delays (default 20)")
+    p.add_argument("--speed", type=number, default=20.0, help="m/s: the wheelbase delays (default 20)")
     p.add_argument("--class", dest="road_class", default="C", help="ISO 8608 class for the design RMS (default C)")
     p.add_argument("--plant", help="also state the margins on this model (e.g. full8)")
     p.add_argument("--params", help=_PARAMS_HELP)
     p.add_argument("--seat", choices=("drop", "lump"), default="lump",
                    help="seatless models: lump the default car's seat into the body (default) or drop it")
-    p.add_argument("-o", "--output", help="gain JSON file (default: standard output)")
+    output_file(p, "-o", "--output", suffixes=(".json",), help="gain JSON file (default: standard output)")
     p.set_defaults(run=_design)
 
     p = sub.add_parser("compare", help="compare passive and control schemes x road models on a plant")
@@ -417,12 +420,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--design-model", default="full7", help="the model they are designed on (default full7)")
     p.add_argument("--seat", choices=("drop", "lump"), default="lump", help="seatless models: lump (default) or drop")
     p.add_argument("--params", help=_PARAMS_HELP)
-    p.add_argument("--speed", type=float, default=20.0, help="m/s (default 20)")
+    p.add_argument("--speed", type=number, default=20.0, help="m/s (default 20)")
     p.add_argument("--class", dest="road_class", default="C", help="ISO 8608 road class (default C)")
     p.add_argument("--no-absolute", action="store_true", help="leave out the paper's absolute-law contrast")
-    p.add_argument("--time-domain", type=float, default=0.0, metavar="SECONDS",
+    p.add_argument("--time-domain", type=number, default=0.0, metavar="SECONDS",
                    help="also simulate this long a random road with saturating actuators (default 0: skip)")
-    p.add_argument("-o", "--out", default="out/compare", help="folder for comparison.csv/.json and plots")
+    output_dir(p, "-o", "--out", default="out/compare", help="folder for comparison.csv/.json and plots")
     p.set_defaults(run=_compare)
     return parser
 

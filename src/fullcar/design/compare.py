@@ -3,8 +3,8 @@
 Passive first, then every scheme under every variant (designed on the design
 model, applied road-relative to the plant), and, for contrast, the paper's
 absolute-state law of the first scheme. Written as ``comparison.csv``,
-``comparison.json`` (strict JSON: not-applicable values null, unbounded
-margins "inf"), ``seat_psd.png`` and ``step.png``.
+``comparison.json`` (strict JSON: not-applicable values and unbounded
+margins null), ``seat_psd.png`` and ``step.png``.
 """
 
 from __future__ import annotations
@@ -64,17 +64,29 @@ def compare(schemes, plant, design_model, *, variants=VARIANTS, spectrum: RoadSp
 
 
 def _strict(value):
+    """Strict JSON: a value that is not applicable (NaN) or unbounded (an infinite gain margin) is null."""
     if isinstance(value, float) and not math.isfinite(value):
-        return "inf" if value > 0 else None
+        return None
     return value
 
 
 def write_comparison(table: ComparisonTable, out: str | Path) -> list[Path]:
-    """Write the table (CSV, JSON) and its figures into folder ``out``; returns the paths."""
-    import matplotlib.pyplot as plt
+    """Write the table (CSV, JSON) and its figures into folder ``out`` as a set; returns the paths.
+
+    The files go to a staging folder first (:func:`fullcar.files.atomic_directory`): a failed or
+    interrupted run leaves the old set.
+    """
+    from fullcar.files import atomic_directory
 
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    with atomic_directory(out) as staging:
+        written = _write_files(table, staging)
+    return [out / p.relative_to(staging) for p in written]
+
+
+def _write_files(table: ComparisonTable, out: Path) -> list[Path]:
+    import matplotlib.pyplot as plt
+
     files = [table.to_csv(out / "comparison.csv")]
     doc = {"setup": table.setup, "rows": [{k: _strict(v) for k, v in row.items()} for row in table.rows]}
     path = out / "comparison.json"

@@ -225,13 +225,10 @@ class Controller:
         return data
 
     def save(self, path: str | Path, margins: dict | None = None) -> Path:
-        """Write :meth:`to_dict` as strict JSON (no NaN)."""
-        path = Path(path)
-        text = json.dumps(self.to_dict(margins), indent=2, allow_nan=False)
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(text + "\n", encoding="utf-8")
-        tmp.replace(path)
-        return path
+        """Write :meth:`to_dict` as strict JSON, atomically (:func:`fullcar.files.write_text`)."""
+        from fullcar.files import json_text, write_text
+
+        return write_text(path, json_text(self.to_dict(margins), what="controller file"))
 
 
 def load_controller(path: str | Path) -> Controller:
@@ -243,10 +240,12 @@ def load_controller(path: str | Path) -> Controller:
     from fullcar.validation import finite_array
     from fullcar.vehicle import Vehicle
 
+    from fullcar.files import read_text
+
     try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(f"{path}: cannot read a controller: {exc}") from None
+        data = json.loads(read_text(path))
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{path}: not a controller file (JSON: {exc})") from None
     required = ("model", "states", "inputs", "gain", "road_offset", "road_model", "actuator", "parameters")
     missing = [k for k in required if not isinstance(data, dict) or k not in data]
     if missing:

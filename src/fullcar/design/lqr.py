@@ -15,6 +15,7 @@ import numpy as np
 from scipy import linalg
 
 from fullcar.errors import DesignError
+from fullcar.validation import RICCATI_TOLERANCE
 
 __all__ = ["weighted_cost", "solve_lqr"]
 
@@ -53,9 +54,10 @@ def solve_lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.
     K = linalg.cho_solve((chol, True), B.T @ S + N.T)
     residual = A.T @ S + S @ A - (S @ B + N) @ K + Q
     scale = max(float(np.abs(A.T @ S).max()), float(np.abs(Q).max()), 1e-300)
-    if not np.all(np.isfinite(S)) or float(np.abs(residual).max()) > 1e-6 * scale:
+    if not np.all(np.isfinite(S)) or float(np.abs(residual).max()) > RICCATI_TOLERANCE * scale:
         raise DesignError(f"the Riccati solution failed its check (relative residual "
-                          f"{float(np.abs(residual).max()) / scale:.2g}); the weights span too many orders of magnitude")
+                          f"{float(np.abs(residual).max()) / scale:.2g} > {RICCATI_TOLERANCE:g}); the weights span "
+                          "too many orders of magnitude: bring the reference values closer together")
     poles = np.linalg.eigvals(A - B @ K)
     if poles.real.max() >= 0:
         raise DesignError(f"the design cannot be stabilised: a closed-loop pole at {poles[np.argmax(poles.real)]:.4g} rad/s")

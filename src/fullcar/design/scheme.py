@@ -17,11 +17,11 @@ A scheme file (shipped in ``fullcar/design/schemes/`` or the user's own)::
     reference = 1000.0           # N, every actuator (or one key per actuator)
 
     [actuator]
-    time_constant = 0.005        # s, first-order lag in design and plant (0: ideal)
-    force_limit = 3000.0         # N, saturation in time simulations (0: none)
+    time_constant = 0.005        # s, first-order lag in design and plant (0: ideal; else 1e-5 to 10)
+    force_limit = 3000.0         # N, saturation in time simulations (0: none; else up to 1e7)
 
 Bryson's rule: an output at its reference value costs as much as an
-actuator at its reference force.
+actuator at its reference force. References lie in (1e-9, 1e9] (SI units).
 """
 
 from __future__ import annotations
@@ -96,13 +96,22 @@ def scheme_names() -> list[str]:
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
-def _positive(table: dict, key: str, where: str, problems: list[str], allow_zero: bool = False):
+#: Reference values accepted (in the output's unit): their weights 1/ref² stay within
+#: what the Riccati solver can balance against each other.
+REFERENCE_RANGE = (1e-9, 1e9)
+
+
+def _positive(table: dict, key: str, where: str, problems: list[str], allow_zero: bool = False,
+              bounds: tuple[float, float] = (0.0, float("inf"))):
     value = table[key]
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        problems.append(f"{where}.{key} = {value!r}: must be a number")
+        problems.append(f"{where} {key} = {value!r}: must be a number")
         return None
-    if not (value >= 0 if allow_zero else value > 0) or value != value or value in (float("inf"),):
-        problems.append(f"{where}.{key} = {value!r}: must be {'>= 0' if allow_zero else '> 0'} and finite")
+    low, high = bounds
+    if allow_zero and value == 0:
+        return 0.0
+    if not (low < value <= high) or value != value:
+        problems.append(f"{where} {key} = {value!r}: must be {'0 or ' if allow_zero else ''}in ({low:g}, {high:g}]")
         return None
     return float(value)
 
@@ -144,15 +153,15 @@ def load_scheme(scheme: str | Path) -> Scheme:
     if not isinstance(outputs, dict) or not outputs:
         problems.append("[outputs]: give at least one output with its reference value")
         outputs = {}
-    refs = {name: _positive(outputs, name, "[outputs]", problems) for name in outputs}
+    refs = {name: _positive(outputs, name, "[outputs]", problems, bounds=REFERENCE_RANGE) for name in outputs}
     inputs = data.get("inputs", {})
     reference: float | dict | None = None
     if not isinstance(inputs, dict) or not inputs:
         problems.append("[inputs]: give reference = <N> or one reference per actuator")
     elif set(inputs) == {"reference"}:
-        reference = _positive(inputs, "reference", "[inputs]", problems)
+        reference = _positive(inputs, "reference", "[inputs]", problems, bounds=REFERENCE_RANGE)
     else:
-        reference = {name: _positive(inputs, name, "[inputs]", problems) for name in inputs}
+        reference = {name: _positive(inputs, name, "[inputs]", problems, bounds=REFERENCE_RANGE) for name in inputs}
     actuator = data.get("actuator", {})
     if not isinstance(actuator, dict):
         problems.append("[actuator]: must be a table")
@@ -160,8 +169,10 @@ def load_scheme(scheme: str | Path) -> Scheme:
     for key in actuator:
         if key not in ("time_constant", "force_limit"):
             problems.append(f"[actuator] {key}: unknown key (allowed: time_constant, force_limit)")
-    lag = _positive(actuator, "time_constant", "[actuator]", problems, allow_zero=True) if "time_constant" in actuator else 0.0
-    limit = _positive(actuator, "force_limit", "[actuator]", problems, allow_zero=True) if "force_limit" in actuator else 0.0
+    lag = (_positive(actuator, "time_constant", "[actuator]", problems, allow_zero=True, bounds=(1e-5, 10.0))
+           if "time_constant" in actuator else 0.0)
+    limit = (_positive(actuator, "force_limit", "[actuator]", problems, allow_zero=True, bounds=(0.0, 1e7))
+             if "force_limit" in actuator else 0.0)
     if problems:
         raise SchemeError(source, problems)
     return Scheme(head["name"], {k: v for k, v in refs.items()}, reference, variant, coherence, order,

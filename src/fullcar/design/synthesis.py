@@ -24,7 +24,7 @@ from scipy import linalg
 
 from fullcar.errors import InputError
 from fullcar.road import RoadSpectrum
-from fullcar.validation import non_negative, positive
+from fullcar.validation import positive
 
 from .controller import Controller
 from .coordinates import static_road_response
@@ -173,21 +173,19 @@ def lqr_design(vehicle, output_weights: Mapping[str, float], input_weights: floa
     input_weights : float or mapping
         r > 0 in 1/N² for every actuator (one float for all).
     """
-    if not isinstance(output_weights, Mapping) or not output_weights:
-        raise InputError(f"output_weights: give a mapping of output name to weight, got {output_weights!r}")
-    refs = {}
-    for name, q in output_weights.items():
-        q = non_negative(f"output_weights[{name!r}]", q)
-        if q > 0:
-            refs[name] = q ** -0.5
+    from fullcar.validation import MAX_WEIGHT, in_range, weights_mapping
+
+    q = weights_mapping("output_weights", output_weights, tuple(vehicle.outputs) + tuple(vehicle.states),
+                        unit="1/(output unit)^2")
+    refs = {name: w ** -0.5 for name, w in q.items() if w > 0}
     if not refs:
-        raise InputError("output_weights: at least one weight must be > 0")
+        raise InputError("output_weights: give at least one output with a weight > 0")
     if isinstance(input_weights, Mapping):
-        ref = {u: positive(f"input_weights[{u!r}]", w) ** -0.5 for u, w in input_weights.items()}
+        r = weights_mapping("input_weights", input_weights, tuple(vehicle.inputs), strictly_positive=True, unit="1/N^2")
+        missing = [u for u in vehicle.inputs if u not in r]
+        if missing:
+            raise InputError(f"input_weights: need every actuator ({', '.join(vehicle.inputs)}); missing {missing}")
+        ref = {u: w ** -0.5 for u, w in r.items()}
     else:
-        ref = positive("input_weights", input_weights) ** -0.5
-    scheme = Scheme("lq", refs, ref, source="lqr_design")
-    for name in refs:
-        if name not in vehicle.outputs and name not in vehicle.states:
-            raise InputError(f"outputs: {name!r} is neither an output ({', '.join(vehicle.outputs)}) nor a state")
-    return design(vehicle, scheme)
+        ref = in_range("input_weights", input_weights, 0.0, MAX_WEIGHT, "1/N^2", low_open=True) ** -0.5
+    return design(vehicle, Scheme("lq", refs, ref, source="lqr_design"))
