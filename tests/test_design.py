@@ -279,12 +279,18 @@ def test_controller_file_round_trip_gives_the_same_loop(tmp_path):
 
 def test_bad_design_input_is_refused_with_a_named_error():
     car = Vehicle("quarter2")
-    with pytest.raises(InputError, match="neither an output"):
+    from fullcar.errors import ArgumentTypeError
+
+    with pytest.raises(InputError, match="'wind': unknown name"):
         lqr_design(car, {"wind": 1.0}, 1.0)
-    with pytest.raises(InputError, match="input_weights: must be > 0"):
+    with pytest.raises(InputError, match=r"input_weights: must be in \(0"):
         lqr_design(car, {"z_s_ddot": 1.0}, 0.0)
-    with pytest.raises(InputError, match=r"output_weights\['z_s_ddot'\]: must be >= 0"):
+    with pytest.raises(InputError, match="z_s_ddot: must be >= 0"):
         lqr_design(car, {"z_s_ddot": -1.0}, 1.0)
+    with pytest.raises(InputError, match="z_s_ddot: must be >= 0 and <= 1e\\+30"):
+        lqr_design(car, {"z_s_ddot": 1e300}, 1.0)
+    with pytest.raises(ArgumentTypeError, match="expected a mapping"):
+        lqr_design(car, ["z_s_ddot"], 1.0)
     with pytest.raises(InputError, match="shipped scheme"):
         design(SEVEN, "fastest")
     from fullcar.design import Scheme
