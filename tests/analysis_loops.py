@@ -7,24 +7,12 @@ does; ``MatrixSystem`` wraps raw matrices (e.g. a near-defective A).
 
 from __future__ import annotations
 
-from typing import NamedTuple
 
 import control
 import numpy as np
 
+from fullcar.design.loop import LoopMatrices
 from fullcar.vehicle import RoadMatrices
-
-
-class LoopMatrices(NamedTuple):
-    A: np.ndarray
-    B: np.ndarray
-    G: np.ndarray
-    K: np.ndarray
-    K_w: np.ndarray
-    C: np.ndarray
-    D_u: np.ndarray
-    D_w: np.ndarray
-    force_limit: object
 
 
 class LqrLoop:

@@ -140,17 +140,19 @@ class PaperSetup:
 
 
 class _BodySignals:
-    """A vehicle's sprung-body heave and pitch and its seat (or the floor under the seat mount), as outputs.
+    """A car's sprung-body heave and pitch and its seat (or the floor under the seat mount), as outputs.
 
-    Built from the model's metadata: the body the corners carry, its heave and
-    pitch coordinates, and its seat; a model without a seat gets the floor
+    ``system`` is a Vehicle or a closed loop around one. Built from the
+    model's metadata: the body the corners carry, its heave and pitch
+    coordinates, and its seat; a model without a seat gets the floor
     acceleration at the 8-DOF car's seat mount, a point at (x, y) from its
     centre of mass, z̈ = z̈_heave + y φ̈ − x θ̈.
     """
 
-    def __init__(self, vehicle, seat_point: tuple[float, float]):
-        self.vehicle = vehicle
-        module = vehicle.module
+    def __init__(self, system, seat_point: tuple[float, float]):
+        self.system = system
+        self.vehicle = getattr(system, "plant", system)
+        module = self.vehicle.module
         body = module.BODIES[module.CORNERS[0]["body"]]
         index = {c: i for i, c in enumerate(module.COORDINATES)}
         self.rows = {"body heave acceleration": {index[body["heave"]]: 1.0}}
@@ -175,7 +177,8 @@ class _BodySignals:
         self.outputs = tuple(self.rows)
 
     def road_matrices(self, outputs):
-        rm = self.vehicle.road_matrices("states")
+        # Accelerations are rows of the (closed-loop) dynamics: the velocity half of ż.
+        rm = self.system.road_matrices("states")
         n = len(self.vehicle.coordinates)
         C = np.array([sum(w * rm.A[n + i] for i, w in self.rows[o].items()) for o in outputs])
         D = np.array([sum(w * rm.G[n + i] for i, w in self.rows[o].items()) for o in outputs])
@@ -399,34 +402,15 @@ def _control_effects(controller, car, design_model, spectrum, setup, f, seat) ->
              "8-DOF car without delay (uncorrelated)": (car, "isotropic", "independent")}
     out = {}
     for label, (plant, coherence, front_rear) in cases.items():
-        body = _BodySignals(plant, (seat_x + (shift if plant is design_model else 0.0), seat_y))
+        point = (seat_x + (shift if plant is design_model else 0.0), seat_y)
+        passive = _BodySignals(plant, point)
         values = []
-        seat = body.outputs[-1]  # the seat, or the floor under it
-        for system in (_LoopSignals(controller.close(plant), body), body):
+        seat = passive.outputs[-1]  # the seat, or the floor under it
+        for system in (_BodySignals(controller.close(plant), point), passive):
             psd = road_response(system, spectrum, setup.speed, f, [seat], coherence=coherence, front_rear=front_rear)
             values.append(psd.rms()[seat])
         out[label] = (values[0], values[1])
     return out
-
-
-class _LoopSignals:
-    """:class:`_BodySignals` rows on a closed loop: the same combinations of the plant's accelerations."""
-
-    def __init__(self, loop, body: _BodySignals):
-        self.loop, self.body = loop, body
-
-    def road_matrices(self, outputs):
-        rm = self.loop.road_matrices("states")
-        n = len(self.loop.plant.coordinates)
-        C = np.array([sum(w * rm.A[n + i] for i, w in self.body.rows[o].items()) for o in outputs])
-        D = np.array([sum(w * rm.G[n + i] for i, w in self.body.rows[o].items()) for o in outputs])
-        return RoadMatrices(rm.A, rm.G, C, D, rm.states, tuple(outputs), tuple(self.body.unit(o) for o in outputs))
-
-    def road_input_positions(self):
-        return self.loop.road_input_positions()
-
-    def unit(self, name: str) -> str:
-        return self.body.unit(name)
 
 
 def _write(results: PaperResults, out: Path) -> list[Path]:
