@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from scipy import linalg
 
-from fullcar.design import (design, design_problem, kinematic_map, load_controller, load_scheme, lqr_design,
+from fullcar.design import (design, kinematic_map, load_controller, load_scheme, lqr_design,
                             scheme_names, static_road_response)
 from fullcar.design.evaluate import final_values, margins
 from fullcar.design.lqr import solve_lqr

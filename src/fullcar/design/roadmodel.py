@@ -250,8 +250,6 @@ def road_model(vehicle, variant: str, *, speed: float, spectrum: RoadSpectrum | 
             rho = float(isotropic_coherence(np.array([1.0 / v]), width, spectrum.waviness)[0])
             noise = intensity * (np.full((nl, nl), rho) + (1 - rho) * np.eye(nl))
             info["correlation"] = rho
-    blocks_A, blocks_B = [A_l], [B_l]
-    C_all = np.zeros((r, 0))
     rows_C = {lead: C_l[k] for k, lead in enumerate(leaders)}
     rows_D = {lead: D_l[k] for k, lead in enumerate(leaders)}
     chains = []
@@ -284,5 +282,4 @@ def road_model(vehicle, variant: str, *, speed: float, spectrum: RoadSpectrum | 
         D[follower] = Dp[0, 0] * D[lead]
         states += [f"preview_{names[follower]}_{i + 1}" for i in range(p)]
         offset += p
-    del C_all, blocks_A, blocks_B
     return RoadModel(variant, A, B, C, D, tuple(leaders), noise, tuple(states), delays, info)

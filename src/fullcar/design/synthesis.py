@@ -152,8 +152,8 @@ def design(vehicle, scheme: Scheme | str = "balanced", *, variant: str | None = 
     var = np.einsum("ij,jk,ik->i", rows, P, rows)
     labels = problem.outputs + [f"{u}_command" for u in vehicle.inputs]
     rm = problem.road_model
-    variant_label = problem.variant + (f" ({rm.info.get('correlation') and 'correlated' or 'filters'})"
-                                       if problem.variant == "preview+coherence" else "")
+    form = coherence or scheme.coherence
+    variant_label = problem.variant + (f" ({form})" if problem.variant == "preview+coherence" else "")
     info = {"scheme": scheme.name, "scheme_source": scheme.source, "variant": problem.variant,
             "speed_m_per_s": v, "road_class_for_rms": "C" if spectrum is None else None}
     return Controller(vehicle, f"{scheme.name} / {variant_label}", tuple(problem.states), tuple(vehicle.inputs), K,
