@@ -12,13 +12,16 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from types import ModuleType
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from fullcar.errors import ArgumentTypeError, InputError
 from fullcar.parameters import ParameterSet, default_parameters, validate
 from fullcar.validation import choice
+
+if TYPE_CHECKING:  # python-control is imported only when a system is built
+    import control
 
 __all__ = ["Vehicle", "RoadMatrices", "state_map", "INPUT_SETS", "ROAD_FORMS"]
 

@@ -9,8 +9,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import numpy as np
-
 from fullcar.errors import InputError
 
 __all__ = ["output_list", "road_system", "road_input_names"]

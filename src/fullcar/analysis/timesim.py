@@ -36,7 +36,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import linalg, signal
+from scipy import linalg
 
 from fullcar.errors import InputError
 from fullcar.road.iso8608 import RoadSpectrum

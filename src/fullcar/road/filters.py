@@ -14,6 +14,7 @@ the stationary variance σ² = π G_d(n0) n0² / (2 n00) (m²), for any speed.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,6 +22,9 @@ from fullcar.errors import InputError
 from fullcar.validation import finite_array, positive
 
 from .iso8608 import RoadSpectrum
+
+if TYPE_CHECKING:  # python-control is imported only when a block is built
+    import control
 
 __all__ = [
     "NOISE_INTENSITY",
