@@ -1,0 +1,148 @@
+"""The documentation a newcomer reads works: the Sphinx site builds with -W and
+every code block of the README runs (python) or names real commands (sh)."""
+
+from __future__ import annotations
+
+import re
+import shlex
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+FENCE = re.compile(r"^```(\w*)\n(.*?)^```", re.S | re.M)
+
+# README blocks that are known to fail, each reported to the README's owner.
+# strict: when the README is fixed the test XPASSes and fails, so the entry is removed.
+KNOWN_FAILING = {
+    "Using a generated model": "`params` and `arrays` are undefined in the block (issue 12, reported to the lead)",
+}
+
+
+def readme_blocks(language: str) -> list[tuple[str, int, str]]:
+    """(section heading, line number, code) of every ```language block of the README."""
+    text = README.read_text(encoding="utf-8")
+    blocks = []
+    for match in FENCE.finditer(text):
+        if match.group(1) != language:
+            continue
+        before = text[: match.start()]
+        headings = re.findall(r"^#+ (.+)$", before, re.M)
+        blocks.append((headings[-1] if headings else "", before.count("\n") + 1, match.group(2)))
+    return blocks
+
+
+def cli_commands() -> set[str]:
+    """The subcommands `fullcar --help` lists (its {a,b,...} choice list)."""
+    result = subprocess.run([sys.executable, "-m", "fullcar.cli", "--help"], capture_output=True, text=True,
+                            cwd=ROOT)
+    assert result.returncode == 0, result.stderr
+    choices = re.search(r"\{([a-z0-9,-]+)\}", result.stdout)
+    assert choices, f"no command list in `fullcar --help`:\n{result.stdout}"
+    return set(choices.group(1).split(","))
+
+
+# -- the Sphinx site -------------------------------------------------------------
+
+def test_sphinx_site_builds_with_warnings_as_errors(tmp_path):
+    """`sphinx-build -W -b html docs OUT` succeeds (any warning fails it: broken
+    markup, unresolved page links, autodoc import errors), and the pages a
+    reader starts from exist, with the API pages holding autodoc's entries."""
+    pytest.importorskip("sphinx", reason="sphinx is not installed (pip install -e '.[docs]')")
+    out = tmp_path / "html"
+    result = subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-j", "auto", "-b", "html",
+                             str(ROOT / "docs"), str(out)], capture_output=True, text=True, cwd=ROOT)
+    assert result.returncode == 0, f"sphinx-build -W failed:\n{result.stderr[-6000:]}"
+    pages = ["index", "getting-started", "theory/derivation", "theory/road", "theory/control", "theory/comfort",
+             "models", "road", "control", "paper-errata", "paper-reproduction", "parameters", "performance",
+             "api/index", "api/vehicle", "api/design", "api/generated"]
+    missing = [page for page in pages if not (out / f"{page}.html").is_file()]
+    assert not missing, f"pages not built: {missing}"
+    # autodoc ran: the objects carry their full names as anchors
+    for page, anchor in [("api/vehicle", "fullcar.vehicle.Vehicle"), ("api/design", "fullcar.design.design"),
+                         ("api/design", "fullcar.design.Controller"), ("api/generated", "fullcar.generated.full8.state_space"),
+                         ("api/errors", "fullcar.errors.FullcarError")]:
+        assert f'id="{anchor}"' in (out / f"{page}.html").read_text(encoding="utf-8"), f"{anchor} not in {page}"
+
+
+def test_docstring_bars_are_escaped_outside_literals():
+    """docs/_ext/plaintext_pipes: |x| in prose becomes \\|x\\| (an absolute value for
+    docutils), while inline literals, math roles, directive bodies and doctests keep it."""
+    sys.path.insert(0, str(ROOT / "docs" / "_ext"))
+    try:
+        from plaintext_pipes import escape_bars
+    finally:
+        sys.path.remove(str(ROOT / "docs" / "_ext"))
+    lines = ["ω_n = |λ|, ``|x|`` and :math:`|y|`", "", ".. math::", "", "   \\|a\\| = |b|", "",
+             ">>> abs(-1)  # |x|", "1", "", "| a line block", "|H| (F, ny, nu)"]
+    assert escape_bars(lines) == ["ω_n = \\|λ\\|, ``|x|`` and :math:`|y|`", "", ".. math::", "", "   \\|a\\| = |b|", "",
+                                  ">>> abs(-1)  # |x|", "1", "", "| a line block", "\\|H\\| (F, ny, nu)"]
+
+
+# -- the README's code blocks ------------------------------------------------------
+
+PYTHON_BLOCKS = readme_blocks("python")
+
+
+@pytest.mark.parametrize("heading, line, code", [
+    pytest.param(*block, id=f"line{block[1]}",
+                 marks=[pytest.mark.xfail(strict=True, reason=KNOWN_FAILING[block[0]])] if block[0] in KNOWN_FAILING else [])
+    for block in PYTHON_BLOCKS])
+def test_readme_python_block_runs(heading, line, code):
+    """Each ```python block of the README runs on its own, in a fresh interpreter
+    started in the repository root, as a reader would paste it."""
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert result.returncode == 0, f"README line {line} ({heading}) failed:\n{result.stderr[-3000:]}"
+
+
+def test_readme_has_python_blocks():
+    """Guards the parametrised test above against a README the parser reads as empty."""
+    assert len(PYTHON_BLOCKS) >= 2
+
+
+def fullcar_invocations(code: str) -> list[list[str]]:
+    """The argument lists of every `fullcar ...` (or `.venv/bin/fullcar ...`) in a shell block."""
+    calls = []
+    for line in code.splitlines():
+        for command in re.split(r"&&|\|\||;|\|", line):
+            words = shlex.split(command, comments=True)
+            if words and Path(words[0]).name == "fullcar":
+                calls.append(words[1:])
+    return calls
+
+
+def test_readme_shell_blocks_name_existing_commands_and_options():
+    """Every `fullcar CMD --opt` in a ```sh block names a command of `fullcar --help`
+    and options of `fullcar CMD --help`; every pip extra `.[x]` exists in pyproject.toml."""
+    commands = cli_commands()
+    extras = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"])
+    blocks = readme_blocks("sh")
+    assert blocks, "the README has no ```sh block"
+    problems, calls = [], 0
+    for heading, line, code in blocks:
+        for extra in re.findall(r"\.\[([\w,-]+)\]", code):
+            problems += [f"line {line}: extra {e!r} not in pyproject ({sorted(extras)})"
+                         for e in extra.split(",") if e not in extras]
+        for args in fullcar_invocations(code):
+            calls += 1
+            if not args or args[0] not in commands:
+                problems.append(f"line {line}: `fullcar {' '.join(args)}` is not a command ({sorted(commands)})")
+                continue
+            options = [a.split("=")[0] for a in args[1:] if a.startswith("-")]
+            if options:
+                usage = subprocess.run([sys.executable, "-m", "fullcar.cli", args[0], "--help"], capture_output=True,
+                                       text=True, cwd=ROOT).stdout
+                problems += [f"line {line}: `fullcar {args[0]}` has no option {o}" for o in options if o not in usage]
+    assert calls, "no fullcar command in the README's sh blocks"
+    assert not problems, "\n".join(problems)
+
+
+def test_readme_command_list_names_existing_commands():
+    """The README's command reference (`fullcar CMD ...` in backticks) lists exactly
+    the commands `fullcar --help` has."""
+    named = set(re.findall(r"^- `fullcar ([a-z-]+)", README.read_text(encoding="utf-8"), re.M))
+    assert named == cli_commands()
