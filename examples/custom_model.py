@@ -2,18 +2,15 @@
 
 The script writes a quarter car with a driver seat (3 DOF: seat, body, wheel)
 as a TOML spec into a temporary folder, generates its NumPy module with
-``fullcar generate SPEC --out DIR`` and imports it. Then, with its own
-parameter values (SI units):
+``fullcar generate SPEC --out DIR`` and imports it. A ``Vehicle`` built on
+the module, with the script's own parameter values (SI units), gives
 
-- natural frequencies and damping ratios from the eigenvalues of A;
-- the seat's acceleration PSD on an ISO 8608 class C road at 20 m/s, its RMS
-  and ISO 2631-1 Wk-weighted a_w (``fullcar.comfort.weighted_rms``);
-- the exact response to a 5 cm step (``fullcar.simulate.road_event_response``
-  takes a generated module and a parameter mapping).
-
-``fullcar.vehicle.Vehicle`` is not used: it validates parameters against the
-shipped models only, so a model with a new name goes through the generated
-module's builders and the model-independent functions.
+- the modes (natural frequencies, damping ratios, dominant coordinates);
+- the seat's acceleration PSD on an ISO 8608 class C road at 20 m/s
+  (``fullcar.response.road_response``), its RMS and ISO 2631-1 Wk-weighted
+  a_w (``fullcar.comfort.weighted_rms``), beside the same RMS computed by hand
+  from the generated matrices, |H(i2πf)|² G(f);
+- the exact response to a 5 cm step (``fullcar.simulate.road_event_response``).
 
 Run from anywhere (a few seconds):
 
@@ -31,8 +28,10 @@ from pathlib import Path
 import numpy as np
 
 from fullcar.comfort import weighted_rms
+from fullcar.response import road_response
 from fullcar.road import RoadSpectrum, step
 from fullcar.simulate import road_event_response
+from fullcar.vehicle import Vehicle
 
 SPEC = '''
 [model]
@@ -171,26 +170,22 @@ def seat_psd(model, f: np.ndarray, spectrum: RoadSpectrum, speed: float) -> np.n
 def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         model = build(Path(tmp))
-    print(f"{model.MODEL}: coordinates {', '.join(model.COORDINATES)}; outputs {len(model.OUTPUTS)}")
-
-    A = model.state_space(PARAMS).A
-    poles = np.linalg.eigvals(A)
-    poles = poles[poles.imag > 0]
-    print("\nmodes: f_n [Hz]  damping ratio [-]")
-    for p in sorted(poles, key=abs):
-        print(f"       {abs(p) / (2 * np.pi):7.3f}  {-p.real / abs(p):7.3f}")
+    car = Vehicle(model, PARAMS)
+    print(f"{model.MODEL}: coordinates {', '.join(model.COORDINATES)}; outputs {len(model.OUTPUTS)}\n")
+    print(car.modes().table())
 
     spectrum, speed = RoadSpectrum.from_class("C"), 20.0
     f = np.geomspace(0.2, 50.0, 1500)
-    psd = seat_psd(model, f, spectrum, speed)
-    print(f"\nISO 8608 class C at {speed:g} m/s: seat RMS {np.sqrt(np.trapezoid(psd, f)):.4f} m/s², "
+    psd = road_response(car, spectrum, speed, f, ["z_seat_ddot"]).of("z_seat_ddot")
+    by_hand = seat_psd(model, f, spectrum, speed)
+    print(f"\nISO 8608 class C at {speed:g} m/s: seat RMS {np.sqrt(np.trapezoid(psd, f)):.6f} m/s² "
+          f"(by hand from the generated matrices: {np.sqrt(np.trapezoid(by_hand, f)):.6f}), "
           f"Wk-weighted a_w {weighted_rms(f, psd, 'Wk'):.4f} m/s²")
 
     t = np.linspace(0.0, 3.0, 1501)
-    event = step(0.05, model.road_input_positions(PARAMS), speed)
-    response = road_event_response(model, PARAMS, event, t)
-    seat = response.of("z_seat_ddot")
-    travel = response.of("suspension_travel")
+    event = step(0.05, car.road_input_positions(), speed)
+    response = road_event_response(car, event, t, outputs=["z_seat_ddot", "suspension_travel"])
+    seat, travel = response.of("z_seat_ddot"), response.of("suspension_travel")
     print(f"5 cm step: seat peak {np.abs(seat).max():.3f} m/s², travel peak {np.abs(travel).max() * 1e3:.1f} mm, "
           f"travel at {t[-1]:g} s {travel[-1] * 1e3:.3f} mm")
 

@@ -2,7 +2,8 @@
 
 The half car with a seat (``half5``) has its seat mounted ``l_s`` behind the
 body's centre of mass. This script copies the shipped spec into a temporary
-folder, generates it there with ``fullcar generate SPEC --out DIR``, then
+folder under a name of its own (``my_half5``: a user's model may not reuse a
+shipped model's name), generates it there with ``fullcar generate SPEC --out DIR``, then
 moves the seat mount forward of the centre of mass (``x = "-l_s"`` becomes
 ``x = "l_s"``: an edit of the geometry, not of a parameter value),
 regenerates, reloads the module in the same session and compares the seat's
@@ -32,6 +33,7 @@ from fullcar.vehicle import Vehicle
 
 SEAT_BEHIND = 'x = "-l_s"'
 SEAT_AHEAD = 'x = "l_s"'
+NAME = "my_half5"
 
 
 def generate(spec: Path, out: Path) -> None:
@@ -42,7 +44,7 @@ def generate(spec: Path, out: Path) -> None:
 
 def seat_comfort(module) -> tuple[float, float]:
     """Seat RMS and Wk-weighted a_w (m/s²) of the generated ``module`` with the default car."""
-    car = Vehicle(module, default_parameters("half5"))
+    car = Vehicle(module, dict(default_parameters("half5")))   # the shipped half5's values, SI units
     f = np.geomspace(0.2, 50.0, 800)
     psd = road_response(car, RoadSpectrum.from_class("C"), 20.0, f, ["z_s_ddot"]).of("z_s_ddot")
     return float(np.sqrt(np.trapezoid(psd, f))), weighted_rms(f, psd, "Wk")
@@ -50,16 +52,17 @@ def seat_comfort(module) -> tuple[float, float]:
 
 def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
-        spec = Path(tmp) / "half5.toml"
+        spec = Path(tmp) / f"{NAME}.toml"
         text = model_path("half5").read_text(encoding="utf-8")
-        if text.count(SEAT_BEHIND) != 1:
-            raise SystemExit(f"the shipped half5 spec no longer has exactly one {SEAT_BEHIND!r}")
+        if text.count(SEAT_BEHIND) != 1 or text.count('name = "half5"') != 1:
+            raise SystemExit(f"the shipped half5 spec no longer has exactly one {SEAT_BEHIND!r} and one name")
+        text = text.replace('name = "half5"', f'name = "{NAME}"')
         spec.write_text(text, encoding="utf-8")
         package = Path(tmp) / "my_models"
         generate(spec, package)
         sys.path.insert(0, tmp)
         try:
-            module = importlib.import_module("my_models.half5")
+            module = importlib.import_module(f"my_models.{NAME}")
             before = seat_comfort(module)
             spec.write_text(text.replace(SEAT_BEHIND, SEAT_AHEAD), encoding="utf-8")
             generate(spec, package)
@@ -67,7 +70,7 @@ def main() -> None:
             after = seat_comfort(module)
         finally:
             sys.path.remove(tmp)
-            sys.modules.pop("my_models.half5", None)
+            sys.modules.pop(f"my_models.{NAME}", None)
             sys.modules.pop("my_models", None)
     l_s = default_parameters("half5")["l_s"]
     print(f"half5 seat on ISO 8608 class C at 20 m/s (seat mount {l_s:g} m from the centre of mass)")

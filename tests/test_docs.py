@@ -16,13 +16,6 @@ ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 FENCE = re.compile(r"^```(\w*)\n(.*?)^```", re.S | re.M)
 
-# README blocks that are known to fail, each reported to the README's owner.
-# strict: when the README is fixed the test XPASSes and fails, so the entry is removed.
-KNOWN_FAILING = {
-    "Using a generated model": "`params` and `arrays` are undefined in the block (issue 12, reported to the lead)",
-}
-
-
 def readme_blocks(language: str) -> list[tuple[str, int, str]]:
     """(section heading, line number, code) of every ```language block of the README."""
     text = README.read_text(encoding="utf-8")
@@ -58,7 +51,8 @@ def test_sphinx_site_builds_with_warnings_as_errors(tmp_path):
                              str(ROOT / "docs"), str(out)], capture_output=True, text=True, cwd=ROOT)
     assert result.returncode == 0, f"sphinx-build -W failed:\n{result.stderr[-6000:]}"
     pages = ["index", "getting-started", "theory/derivation", "theory/road", "theory/control", "theory/comfort",
-             "models", "road", "control", "paper-errata", "paper-reproduction", "parameters", "performance",
+             "models", "road", "control", "paper-errata", "paper-reproduction", "parameters", "performance", "analysis",
+             "errors", "paper-check",
              "api/index", "api/vehicle", "api/design", "api/generated"]
     missing = [page for page in pages if not (out / f"{page}.html").is_file()]
     assert not missing, f"pages not built: {missing}"
@@ -88,10 +82,7 @@ def test_docstring_bars_are_escaped_outside_literals():
 PYTHON_BLOCKS = readme_blocks("python")
 
 
-@pytest.mark.parametrize("heading, line, code", [
-    pytest.param(*block, id=f"line{block[1]}",
-                 marks=[pytest.mark.xfail(strict=True, reason=KNOWN_FAILING[block[0]])] if block[0] in KNOWN_FAILING else [])
-    for block in PYTHON_BLOCKS])
+@pytest.mark.parametrize("heading, line, code", [pytest.param(*block, id=f"line{block[1]}") for block in PYTHON_BLOCKS])
 def test_readme_python_block_runs(heading, line, code):
     """Each ```python block of the README runs on its own, in a fresh interpreter
     started in the repository root, as a reader would paste it."""
@@ -141,8 +132,17 @@ def test_readme_shell_blocks_name_existing_commands_and_options():
     assert not problems, "\n".join(problems)
 
 
-def test_readme_command_list_names_existing_commands():
-    """The README's command reference (`fullcar CMD ...` in backticks) lists exactly
-    the commands `fullcar --help` has."""
-    named = set(re.findall(r"^- `fullcar ([a-z-]+)", README.read_text(encoding="utf-8"), re.M))
-    assert named == cli_commands()
+def readme_command_list() -> set[str]:
+    """The commands of the README's command reference (list items "- `fullcar CMD ...`")."""
+    return set(re.findall(r"^- `fullcar ([a-z-]+)", README.read_text(encoding="utf-8"), re.M))
+
+
+def test_readme_command_list_names_only_existing_commands():
+    named = readme_command_list()
+    assert named and named <= cli_commands(), f"not commands: {sorted(named - cli_commands())}"
+
+
+def test_readme_command_list_covers_every_command():
+    """Every command `fullcar --help` lists has its entry in the README."""
+    missing = cli_commands() - readme_command_list()
+    assert not missing, f"commands the README does not list: {sorted(missing)}"

@@ -7,6 +7,7 @@ output against an independent expectation named in its docstring.
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import subprocess
@@ -89,14 +90,20 @@ def test_edit_geometry_regenerates_a_model_whose_seat_moved(outputs):
 
 
 def test_custom_model_has_three_modes_and_returns_to_rest(outputs):
-    """The 3-DOF spec written by the script has three underdamped modes; after a step the
-    suspension travel decays toward the static value 0 (a passive car on a raised road)."""
+    """The 3-DOF spec written by the script has three underdamped modes, the wheel hop's
+    undamped frequency is the closed form sqrt((k_s + k_t)/m_wheel)/2π (a wheel between a
+    body at rest and the road); road_response's seat RMS equals the one computed by hand
+    from the generated matrices; after a step the travel decays toward its static value 0."""
     out = run(outputs, "custom_model.py")
     assert out.startswith("quarter3: coordinates z_seat, z_body, z_wheel")
-    modes = [numbers(line) for line in out.splitlines() if re.match(r"^\s+\d+\.\d+\s+\d+\.\d+$", line)]
-    assert len(modes) == 3 and all(0 < zeta < 1 for _, zeta in modes)
-    # wheel hop near the wheel on both springs with the body held still: sqrt((k_s + k_t)/m_wheel)/2π
-    assert modes[-1][0] == pytest.approx(((1.7e4 + 1.8e5) / 35.0) ** 0.5 / (2 * 3.141592653589793), rel=0.05)
+    table = out.split("-----\n")[1].split("\n\n")[0].splitlines()
+    modes = {cells(line)[0]: [float(x) for x in cells(line)[2:]] for line in table}
+    assert len(modes) == 3 and all(0 < zeta < 1 for _, _, zeta, _, _ in modes.values())
+    hop = next(values for name, values in modes.items() if name.startswith("wheel hop"))
+    assert hop[4] == pytest.approx(((1.7e4 + 1.8e5) / 35.0) ** 0.5 / (2 * math.pi), rel=0.01)
+    road = next(line for line in out.splitlines() if line.startswith("ISO 8608"))
+    rms, by_hand = numbers(road)[:2]
+    assert rms == by_hand and rms > 0
     step = next(line for line in out.splitlines() if line.startswith("5 cm step"))
     peak_travel, final_travel = numbers(step)[1], numbers(step)[-1]
     assert abs(final_travel) < 0.05 * peak_travel

@@ -1,4 +1,4 @@
-"""The paper pipeline runs end to end and shows what the paper claims where physics agrees.
+"""The paper pipeline runs end to end; its report's numbers and verdicts follow from its own CSVs.
 
 Claims checked (Li & Chen 2002, sect. 4-5): the LQ controller designed on the
 7-DOF model, applied road-relative to the 8-DOF car, reduces body and seat
@@ -6,30 +6,108 @@ acceleration on the random road (Fig. 4) and damps the step response quickly
 (Fig. 5); the front-to-rear delay changes the pitch response (Fig. 2);
 preview of the wheelbase delay in the law helps (5c), coherence in the law
 does not (5b). Reference for the numbers themselves: the modules tested
-elsewhere (response, design, simulate).
+elsewhere (response, design, simulate); here the report is checked against
+results.csv and claims.csv, re-evaluating every rule independently.
 """
 
+import csv
 import json
+import re
 
 import numpy as np
 import pytest
 
-from fullcar.paper import PaperSetup, reproduce
+from fullcar.paper import FIG2_MODELS, PaperSetup, reproduce
+
+QUICK = PaperSetup(n_frequencies=300, step_duration=2.0, step_dt=0.002)
+FILES = {"fig2_model_comparison.png", "fig4_active_passive_psd.png", "fig5_step_response.png", "fig_control_laws.png",
+         "schemes.csv", "psd.csv", "fig2.csv", "step.csv", "control_laws.csv", "control_laws_psd.csv",
+         "results.csv", "claims.csv", "report.md", "summary.json"}
 
 
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
     out = tmp_path_factory.mktemp("paper")
-    return reproduce(PaperSetup(n_frequencies=300, step_duration=2.0, step_dt=0.002), out_dir=out), out
+    findings = [{"equation": 5, "term": "y5", "kind": "missing-term"}]
+    return reproduce(QUICK, out_dir=out, findings=findings), out
 
 
-def test_files_are_written(results):
+def _csv(path):
+    with open(path, newline="", encoding="utf-8") as handle:
+        return list(csv.DictReader(handle))
+
+
+def test_every_figure_csv_and_the_report_are_written(results):
     res, out = results
-    names = {p.name for p in res.files}
-    assert {"fig2_model_comparison.png", "fig4_active_passive_psd.png", "fig5_step_response.png",
-            "schemes.csv", "psd.csv", "summary.json", "control_laws.csv"} <= names
+    assert {p.name for p in res.files} == FILES
+    assert all((out / name).stat().st_size > 0 for name in FILES)
     data = json.loads((out / "summary.json").read_text())
     assert data["setup"]["speed"] == 20.0 and len(data["table"]) == 1 + len(res.active_psd)
+
+
+def test_fig2_has_every_model_and_both_readings_of_no_delay(results):
+    res, out = results
+    assert list(res.fig2) == [label for label, *_ in FIG2_MODELS]
+    header = next(csv.reader(open(out / "fig2.csv", encoding="utf-8")))
+    for label, *_ in FIG2_MODELS:
+        assert any(h.startswith(label + " |") for h in header), label
+    assert "pitch" not in " ".join(res.fig2["quarter car (2-DOF)"].outputs)  # the quarter car has none
+
+
+def test_every_number_in_the_report_equals_the_csvs_at_the_printed_precision(results):
+    """Value tables quote results.csv (case, signal, statistic); condition tables quote claims.csv."""
+    _, out = results
+    values = {(r["case"], r["signal"], r["statistic"]): float(r["value"]) for r in _csv(out / "results.csv")}
+    measured = {}
+    for r in _csv(out / "claims.csv"):
+        if r["measured"]:
+            measured.setdefault(r["claim"], []).append(float(r["measured"]))
+    report = (out / "report.md").read_text(encoding="utf-8")
+    quoted = 0
+    for case, signal, statistic, value, _unit in re.findall(r"^\| (.+?) \| (.+?) \| (.+?) \| (\S+) \| (\S*) \|$",
+                                                           report, flags=re.M):
+        if (case, signal, statistic) in values:
+            assert value == f"{values[(case, signal, statistic)]:.4g}", (case, signal, statistic)
+            quoted += 1
+    assert quoted >= 40
+    for claim, block in re.findall(r"^## Claim (\S+) .*?\n(.*?)(?=^## |\Z)", report, flags=re.M | re.S):
+        shown = [float(m) for m in re.findall(r"^\| .+? \| (\S+) \| (?:yes|no) \|$", block, flags=re.M)]
+        assert [f"{v:.4g}" for v in shown] == [f"{v:.4g}" for v in measured.get(claim, [])], claim
+
+
+def test_every_verdict_follows_from_its_stated_rule(results):
+    """Recompute each condition from results.csv and combine as claims.csv states."""
+    _, out = results
+    values = {(r["case"], r["signal"], r["statistic"]): float(r["value"]) for r in _csv(out / "results.csv")}
+    claims = {}
+    for r in _csv(out / "claims.csv"):
+        claims.setdefault(r["claim"], []).append(r)
+    report = (out / "report.md").read_text(encoding="utf-8")
+    for claim, rows in claims.items():
+        verdict = rows[0]["verdict"]
+        if not rows[0]["condition"]:
+            assert verdict == "not testable as stated"
+            continue
+        held = []
+        for r in rows:
+            a = values[(r["a case"], r["a signal"], r["a statistic"])]
+            b = values[(r["b case"], r["b signal"], r["b statistic"])]
+            x = abs(a / b - 1) if r["condition"] == "change" else a / b
+            holds = x <= float(r["threshold"]) if r["test"] == "<=" else x >= float(r["threshold"])
+            assert holds == (r["holds"] == "True"), (claim, r)
+            held.append(holds)
+        combined = all(held) if rows[0]["combine"] == "all" else any(held)
+        assert verdict == ("supported" if combined else "contradicted"), claim
+        assert f"| {claim} | {verdict} |" in report
+
+
+def test_a_second_run_gives_byte_identical_csvs_and_report(results, tmp_path):
+    _, out = results
+    findings = [{"equation": 5, "term": "y5", "kind": "missing-term"}]
+    reproduce(QUICK, out_dir=tmp_path, findings=findings)
+    for name in sorted(FILES):
+        if name.endswith((".csv", ".md")):
+            assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
 
 
 def test_active_control_reduces_body_and_seat_acceleration(results):
@@ -46,16 +124,17 @@ def test_step_response_is_damped_quickly_by_the_controller(results):
     t = res.passive_step.time
     late = t > 1.2
     for name in ("y5_ddot", "y8_ddot"):
-        active = np.abs(res.active_step[res.setup.scheme].output(name)[late]).max()
-        passive = np.abs(res.passive_step.output(name)[late]).max()
+        active = np.abs(res.active_step[res.setup.scheme].of(name)[late]).max()
+        passive = np.abs(res.passive_step.of(name)[late]).max()
         assert active < 0.3 * passive, name
 
 
-def test_wheelbase_delay_matters_for_pitch(results):
+def test_absolute_law_holds_an_offset_in_the_step_and_the_road_relative_law_does_not(results):
     res, _ = results
-    full = res.fig2["8-DOF: seat, coherence, delay"].rms()["y7_ddot"]
-    no_delay = res.fig2["8-DOF without front/rear delay"].rms()["y7_ddot"]
-    assert abs(no_delay / full - 1) > 0.1
+    relative = res.active_step[res.setup.scheme].of("suspension1_travel")[-1]
+    absolute = res.active_step[res.absolute_case].of("suspension1_travel")[-1]
+    # 2 s after the step the road-relative car is still settling; the exact zero offset is test_design's.
+    assert abs(absolute) > 0.01 and abs(relative) < 0.02 * abs(absolute)
 
 
 def test_summary_names_the_setup(results):
@@ -64,28 +143,8 @@ def test_summary_names_the_setup(results):
     assert "ISO 8608 class C" in text and "20 m/s" in text and "li-chen" in text and "road-relative" in text
 
 
-def test_absolute_law_holds_an_offset_in_the_step_and_the_road_relative_law_does_not(results):
-    res, _ = results
-    relative = res.active_step[res.setup.scheme].output("suspension1_travel")[-1]
-    absolute = res.active_step[res.absolute_case].output("suspension1_travel")[-1]
-    # 2 s after the step the road-relative car is still settling; the exact zero offset is test_design's.
-    assert abs(absolute) > 0.01 and abs(relative) < 0.02 * abs(absolute)
-
-
-def test_preview_helps_and_coherence_in_the_law_does_not(results):
-    """Conclusions 5c and 5b, measured on the 8-DOF car with the exact delay and isotropic coherence."""
-    res, _ = results
-    key = "seat a_w Wk [m/s^2]"
-    none, preview = res.control_laws.row("no road knowledge")[key], res.control_laws.row("wheelbase preview")[key]
-    correlated = res.control_laws.row("preview + coherence (correlated noise)")[key]
-    filters = res.control_laws.row("preview + coherence (common/difference filters)")[key]
-    assert preview < 0.95 * none
-    assert correlated == pytest.approx(preview, rel=1e-9)
-    assert filters > 0.98 * preview
-
-
 @pytest.mark.parametrize("field, value, message", [
-    ("speed", -1.0, "speed: must be > 0"),
+    ("speed", -1.0, "speed"),
     ("scheme", "fast", "scheme: must be one of"),
     ("f_max", 0.05, "f_max: must exceed f_min"),
 ])
@@ -94,3 +153,13 @@ def test_bad_setup_is_refused(field, value, message):
 
     with pytest.raises(InputError, match=message):
         PaperSetup(**{field: value})
+
+
+def test_verdicts_are_the_ones_docs_paper_reproduction_reports(results):
+    """The physics behind docs/paper-reproduction.md: the delay matters (passive and in the law), coherence
+    in the law does not, the 7-DOF design suffices; the seat does not change the body's own motion."""
+    _, out = results
+    verdicts = {r["claim"]: r["verdict"] for r in _csv(out / "claims.csv")}
+    assert verdicts == {"2.3a": "contradicted", "2.3b": "supported", "4.1": "supported", "4.2a": "supported",
+                        "4.2b": "supported", "5a": "supported", "5b": "supported", "5c": "supported",
+                        "5d": "not testable as stated"}

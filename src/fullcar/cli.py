@@ -1,37 +1,68 @@
 """The ``fullcar`` command. Thin: it parses arguments and calls library functions.
 
 The commands that need the symbolic layer (``check-paper``, ``generate`` and
-``paper``, which runs the paper check first) import :mod:`fullcar.derive`
-when they run, so the other commands never load SymPy or Jinja2.
+``paper``, which runs the paper check first, and any command given a spec
+``.toml`` as its model) import :mod:`fullcar.derive` when they run, so the
+other commands never load SymPy or Jinja2.
+
+Exit status (``docs/errors.md``): 0 success; 1 a finding (``generate --check``
+found stale code); 2 bad input of any kind, reported on one line naming the
+argument, the value and the rule; 3 an internal error (a bug: traceback and a
+request to report it); 130 and 143 interrupted by SIGINT or SIGTERM. Output
+paths are validated before any work starts, and outputs are written
+atomically (:mod:`fullcar.files`): an interrupted or failed command leaves the
+old files, never half-written ones.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
+import math
+import os
+import signal
 import sys
+import threading
+import traceback
 from collections.abc import Sequence
 from pathlib import Path
 
-from fullcar.errors import FullcarError
+from fullcar.errors import FullcarError, UsageError, one_line
 
 __all__ = ["main"]
+
+#: Exit statuses of :func:`main`.
+EXIT_OK, EXIT_FINDING, EXIT_INPUT, EXIT_BUG = 0, 1, 2, 3
 
 
 def _write(text: str, output: str | None) -> None:
     if output is None:
         sys.stdout.write(text if text.endswith("\n") else text + "\n")
         return
-    path = Path(output)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text, encoding="utf-8")
-    print(f"wrote {path}", file=sys.stderr)
+    from fullcar.files import write_text
+
+    write_text(output, text)
+    print(f"wrote {output}", file=sys.stderr)
+
+
+def _model(arg: str):
+    """The generated module a model argument means: a shipped name, a generated
+    module's ``.py`` path, or a spec ``.toml`` path (generated, checked and
+    imported on the fly; this loads the symbolic layer)."""
+    if arg.endswith(".toml"):
+        from fullcar.derive.writing import module_from_spec
+
+        return module_from_spec(arg)
+    from fullcar.models import resolve
+
+    return resolve(arg)
 
 
 def _check_paper(args: argparse.Namespace) -> int:
     from fullcar.derive.errata import findings_json, findings_table, render_errata
-    from fullcar.derive.paper_check import check_paper
+    from fullcar.derive.paper_check import check_paper, load_transcription
 
-    check = check_paper()
+    check = check_paper(load_transcription(args.transcription) if args.transcription else None)
     if args.json:
         _write(findings_json(check), args.output)
     elif args.errata:
@@ -42,19 +73,23 @@ def _check_paper(args: argparse.Namespace) -> int:
 
 
 def _generate(args: argparse.Namespace) -> int:
-    from fullcar.derive import codegen
+    from fullcar.derive import writing
 
-    out_dir = Path(args.out) if args.out else codegen.GENERATED_DIR
+    out_dir = Path(args.out) if args.out else None
     if args.check:
-        diffs = codegen.check(args.models, out_dir)
+        diffs = writing.check(args.models, out_dir)
         if diffs:
             for diff in diffs:
                 sys.stdout.write(diff)
-            print(f"generated code is stale in {len(diffs)} file(s): run `fullcar generate`", file=sys.stderr)
+            print(f"generated code is stale, missing or stray in {len(diffs)} file(s): run `fullcar generate`",
+                  file=sys.stderr)
             return 1
-        print(f"{out_dir}: up to date", file=sys.stderr)
+        note = writing.numeric_check_note(out_dir)
+        if note:
+            print(note, file=sys.stderr)
+        print(f"{out_dir or writing.GENERATED_DIR}: up to date", file=sys.stderr)
         return 0
-    for path in codegen.generate(args.models, out_dir):
+    for path in writing.generate(args.models, out_dir):
         print(f"wrote {path}", file=sys.stderr)
     return 0
 
@@ -63,8 +98,11 @@ def _export(args: argparse.Namespace) -> int:
     from fullcar.export import export_matrices
     from fullcar.parameters import parameters_from_file
 
-    params = parameters_from_file(args.params, args.model) if args.params else None
-    data = export_matrices(args.model, params, args.format, args.output)
+    if args.format == "mat" and not args.output:
+        raise UsageError("--format mat writes a binary file: give -o FILE.mat")
+    model = _model(args.model)
+    params = parameters_from_file(args.params, model) if args.params else None
+    data = export_matrices(model, params, args.format, args.output)
     if data is not None:
         sys.stdout.write(data)
     return 0
@@ -72,11 +110,10 @@ def _export(args: argparse.Namespace) -> int:
 
 def _road(args: argparse.Namespace) -> int:
     from fullcar import road
-    from fullcar.generated import load
     from fullcar.parameters import default_parameters, parameters_from_file
 
-    module = load(args.model)
-    params = parameters_from_file(args.params, args.model) if args.params else default_parameters(args.model)
+    module = _model(args.model)
+    params = parameters_from_file(args.params, module) if args.params else default_parameters(module)
     spectrum = (road.RoadSpectrum(args.gd0, args.waviness) if args.gd0 is not None
                 else road.RoadSpectrum.from_class(args.road_class, args.waviness))
     names = module.ROAD_INPUTS[: len(module.ROAD_INPUTS) // 2]
@@ -85,14 +122,10 @@ def _road(args: argparse.Namespace) -> int:
         coherence=args.coherence, method=args.method, seed=args.seed, names=names,
     )
     if args.output:
-        profile.to_csv(args.output)
+        profile.to_csv(args.output, progress=sys.stderr.isatty())
         print(f"wrote {args.output}: {len(profile.time)} samples of {', '.join(names)}", file=sys.stderr)
     else:
-        import io
-
-        buffer = io.StringIO()
-        profile.to_csv(buffer)
-        sys.stdout.write(buffer.getvalue())
+        profile.to_csv(sys.stdout)
     return 0
 
 
@@ -100,27 +133,60 @@ def _modes(args: argparse.Namespace) -> int:
     from fullcar.parameters import parameters_from_file
     from fullcar.vehicle import Vehicle
 
-    params = parameters_from_file(args.params, args.model, args.seat) if args.params else None
-    analysis = Vehicle(args.model, params, seat=args.seat).modes()
+    model = _model(args.model)
+    params = parameters_from_file(args.params, model, args.seat) if args.params else None
+    analysis = Vehicle(model, params, seat=args.seat).modes()
     if args.plot:
         import matplotlib
 
+        from fullcar.files import atomic_file
+
         matplotlib.use("Agg")
-        analysis.plot().savefig(args.plot, dpi=120)
+        figure = analysis.plot()
+        with atomic_file(args.plot, "wb", flag="--plot") as handle:
+            figure.savefig(handle, dpi=120, format=Path(args.plot).suffix[1:].lower())
         print(f"wrote {args.plot}", file=sys.stderr)
     _write(analysis.to_json() if args.json else analysis.table(), None)
     return 0
 
 
+def _simulate(args: argparse.Namespace) -> int:
+    from fullcar import road
+    from fullcar.analysis.ride import ride
+    from fullcar.parameters import parameters_from_file
+    from fullcar.vehicle import Vehicle
+
+    params = parameters_from_file(args.params, args.model) if args.params else None
+    system = Vehicle(args.model, params)
+    label = f"{system.model}, passive"
+    if args.gain:
+        from fullcar.design import load_controller
+
+        system = load_controller(args.gain).close(system)
+        label = f"{system.model} under {args.gain}"
+    spectrum = road.RoadSpectrum.from_class(args.road_class)
+    report = ride(system, spectrum, args.speed, args.duration, fs=args.fs, seed=args.seed,
+                  coherence=args.coherence, label=label, skip=args.skip)
+    for path in report.write(args.out):
+        print(f"wrote {path}", file=sys.stderr)
+    for name, m in report.metrics.items():
+        print(f"{name}: a_w {m['rms']:.4g} {m['unit']} ({m['weighting']}), MTVV {m['mtvv']:.4g}, "
+              f"VDV {m['vdv']:.4g}, crest factor {m['crest_factor']:.3g}")
+    if report.occupant:
+        axes = ", ".join(f"{a} {report.occupant[a]}" for a in ("z", "rx", "ry") if a in report.occupant)
+        print(f"point vibration total value a_v {report.occupant['a_v']:.4g} m/s^2 ({axes})")
+    return 0
+
+
 def _paper(args: argparse.Namespace) -> int:
-    from fullcar.derive.paper_check import check_paper
+    from fullcar.checkcache import paper_findings
     from fullcar.paper import PaperSetup, reproduce
 
     setup = PaperSetup(road_class=args.road_class, speed=args.speed)
-    findings = check_paper().findings
+    findings = paper_findings()
     print(f"paper check: {len(findings)} discrepancies between the printed eqs. (1)-(8) and the derivation "
           "(details: fullcar check-paper, docs/paper-errata.md)")
-    results = reproduce(setup, out_dir=args.out)
+    results = reproduce(setup, out_dir=args.out, findings=findings)
     print(results.summary())
     return 0
 
@@ -129,8 +195,9 @@ def _design_vehicle(model: str, params: str | None, seat: str):
     from fullcar.parameters import parameters_from_file
     from fullcar.vehicle import Vehicle
 
-    values = parameters_from_file(params, model, seat) if params else None
-    return Vehicle(model, values, seat=seat)
+    module = _model(model)
+    values = parameters_from_file(params, module, seat) if params else None
+    return Vehicle(module, values, seat=seat)
 
 
 def _variant(args: argparse.Namespace) -> str | None:
@@ -157,9 +224,12 @@ def _design(args: argparse.Namespace) -> int:
         loop = controller.close(plant)
         stated[plant.model] = margins(loop) | {"max_pole_real_per_s": float(loop.poles().real.max())}
     for values in stated.values():
-        values["gain_margin"] = [v if v != float("inf") else "inf" for v in values["gain_margin"]]
+        # Strict JSON has no infinity: an unbounded upper gain margin is written as null.
+        values["gain_margin"] = [v if v != float("inf") else None for v in values["gain_margin"]]
     if args.output:
-        controller.save(args.output, margins=stated)
+        from fullcar.files import write_text
+
+        write_text(args.output, json.dumps(controller.to_dict(stated), indent=2, allow_nan=False) + "\n")
         print(f"wrote {args.output}: {controller.label}, gain {controller.gain.shape[0]}x{controller.gain.shape[1]}",
               file=sys.stderr)
     else:
@@ -190,71 +260,141 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
+_MODEL_HELP = "a shipped model name, a generated module's .py path or a spec .toml path"
 _PARAMS_HELP = ("TOML file: a parameter set ([set], [values.<name>]; a full8 set serves every model) "
                 "or plain name = value overrides of the default car (SI units)")
 
 
+class _Parser(argparse.ArgumentParser):
+    """Reports a malformed command line as a :class:`UsageError` (one line, exit 2)
+    instead of argparse's usage dump and ``sys.exit``."""
+
+    def error(self, message: str):
+        error = UsageError(f"{message} (see `{self.prog} --help`)")
+        error.prog = self.prog
+        raise error
+
+
+def number(text: str) -> float:
+    """An argparse type: a finite float (``nan``, ``inf`` and overflowing literals are refused)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
+    return value
+
+
+def integer(text: str) -> int:
+    """An argparse type: a decimal integer."""
+    try:
+        return int(text.strip(), 10)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+
+
+def output_file(parser: argparse.ArgumentParser, *flags: str, suffixes: Sequence[str] | None = None,
+                **kwargs) -> None:
+    """Add an output-file option; :func:`main` validates it before the command runs."""
+    action = parser.add_argument(*flags, **kwargs)
+    parser._fullcar_outputs = getattr(parser, "_fullcar_outputs", []) + [("file", action.dest, flags[-1], suffixes)]
+    parser.set_defaults(_outputs=parser._fullcar_outputs)
+
+
+def output_dir(parser: argparse.ArgumentParser, *flags: str, **kwargs) -> None:
+    """Add an output-folder option; :func:`main` validates it before the command runs."""
+    action = parser.add_argument(*flags, **kwargs)
+    parser._fullcar_outputs = getattr(parser, "_fullcar_outputs", []) + [("dir", action.dest, flags[-1], None)]
+    parser.set_defaults(_outputs=parser._fullcar_outputs)
+
+
+def _figure_suffixes() -> tuple[str, ...]:
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    return tuple(sorted(f".{k}" for k in FigureCanvasBase.get_supported_filetypes()))
+
+
+@functools.lru_cache(maxsize=1)
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    """The command-line parser; built once per process (argparse parsers are reusable)."""
+    parser = _Parser(
         prog="fullcar", description="Exact ride models and active-suspension controllers."
     )
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser(
         "check-paper",
-        help="compare Li & Chen's printed equations (1)-(8) with the derivation, term by term",
+        help="compare printed equations of motion (default: Li & Chen's (1)-(8)) with the derivation, term by term",
     )
+    p.add_argument("transcription", nargs="?", metavar="TRANSCRIPTION.toml",
+                   help="a transcription of printed equations (docs/paper-check.md; default: Li & Chen 2002)")
     form = p.add_mutually_exclusive_group()
     form.add_argument("--json", action="store_true", help="print the findings as a JSON list")
     form.add_argument("--errata", action="store_true", help="print the errata document (Markdown)")
-    p.add_argument("-o", "--output", help="write to this file instead of standard output")
+    output_file(p, "-o", "--output", help="write to this file instead of standard output")
     p.set_defaults(run=_check_paper)
 
     p = sub.add_parser("generate", help="render the NumPy model modules from the specs into generated/")
     p.add_argument("models", nargs="*", metavar="MODEL", help="shipped model names or spec .toml paths (default: all)")
     p.add_argument("--check", action="store_true", help="exit 1 with a diff if generated/ is stale")
-    p.add_argument("--out", help="output folder (default: the generated/ package)")
+    output_dir(p, "--out", help="output folder (default: the generated/ package)")
     p.set_defaults(run=_generate)
 
     p = sub.add_parser("export", help="write a model's numeric matrices (JSON, MATLAB .mat or CSV)")
-    p.add_argument("model", metavar="MODEL")
+    p.add_argument("model", metavar="MODEL", help=_MODEL_HELP)
     p.add_argument("--params", help=_PARAMS_HELP)
     p.add_argument("--format", choices=("json", "mat", "csv"), default="json")
-    p.add_argument("-o", "--output", help="output file (default: standard output; .mat needs a file)")
+    output_file(p, "-o", "--output", help="output file (default: standard output; .mat needs a file)")
     p.set_defaults(run=_export)
 
     p = sub.add_parser("road", help="synthesize an ISO 8608 random road under a model's wheels (CSV)")
     p.add_argument("--class", dest="road_class", default="C", help="ISO 8608 class A-H (default C)")
-    p.add_argument("--gd0", type=float, help="G_d(n0) in m^3 instead of a class")
-    p.add_argument("--waviness", type=float, default=2.0, help="w (default 2)")
-    p.add_argument("--speed", type=float, required=True, help="m/s")
-    p.add_argument("--length", type=float, required=True, help="distance, m")
-    p.add_argument("--dx", type=float, default=0.05, help="distance step, m (default 0.05)")
-    p.add_argument("--seed", type=int, help="random seed (same seed, same road)")
+    p.add_argument("--gd0", type=number, help="G_d(n0) in m^3 instead of a class")
+    p.add_argument("--waviness", type=number, default=2.0, help="w (default 2)")
+    p.add_argument("--speed", type=number, required=True, help="m/s")
+    p.add_argument("--length", type=number, required=True, help="distance, m")
+    p.add_argument("--dx", type=number, default=0.05, help="distance step, m (default 0.05)")
+    p.add_argument("--seed", type=integer, help="random seed, an integer >= 0 (same seed, same road)")
     p.add_argument("--coherence", choices=("isotropic", "none", "identical"), default="isotropic")
     p.add_argument("--method", choices=("ifft", "harmonic"), default="ifft")
-    p.add_argument("--model", default="full8", help="model whose wheel positions to use (default full8)")
+    p.add_argument("--model", default="full8", help="model whose wheel positions to use (default full8): " + _MODEL_HELP)
     p.add_argument("--params", help=_PARAMS_HELP)
-    p.add_argument("-o", "--output", help="CSV file (default: standard output)")
+    output_file(p, "-o", "--output", help="CSV file (default: standard output)")
     p.set_defaults(run=_road)
 
     p = sub.add_parser("modes", help="natural frequencies, damping ratios and mode shapes of a model")
-    p.add_argument("model", metavar="MODEL")
+    p.add_argument("model", metavar="MODEL", help=_MODEL_HELP)
     p.add_argument("--params", help=_PARAMS_HELP)
     p.add_argument("--seat", choices=("drop", "lump"), default="drop",
                    help="seatless models: drop the default car's seat or lump it into the body")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    p.add_argument("--plot", metavar="PNG", help="also save a mode-shape figure")
+    output_file(p, "--plot", metavar="PNG", suffixes=_LAZY_FIGURE_SUFFIXES,
+                help="also save a mode-shape figure (.png, .pdf, .svg ...)")
     p.set_defaults(run=_modes)
 
+    p = sub.add_parser("simulate", help="random-road time simulation with ISO 2631-1 metrics (CSV, PNG, JSON)")
+    p.add_argument("model", metavar="MODEL")
+    p.add_argument("--params", help=_PARAMS_HELP)
+    p.add_argument("--road", dest="road_class", default="C", help="ISO 8608 class A-H (default C)")
+    p.add_argument("--speed", type=float, default=20.0, help="m/s (default 20)")
+    p.add_argument("--duration", type=float, default=60.0, help="s (default 60)")
+    p.add_argument("--fs", type=float, default=500.0, help="sampling rate, Hz (default 500)")
+    p.add_argument("--seed", type=int, help="random seed (same seed, same road)")
+    p.add_argument("--coherence", choices=("isotropic", "none", "identical"), default="isotropic")
+    p.add_argument("--skip", type=float, default=5.0, help="seconds left out of the metrics (default 5)")
+    p.add_argument("--gain", help="controller JSON written by `fullcar design` (default: passive)")
+    p.add_argument("-o", "--out", default="out/simulate", help="output folder (default out/simulate)")
+    p.set_defaults(run=_simulate)
+
     p = sub.add_parser("paper", help="reproduce Li & Chen (2002): models, LQ control, random and step roads")
-    p.add_argument("-o", "--out", default="out/paper", help="folder for figures, CSV and JSON (default out/paper)")
+    output_dir(p, "-o", "--out", default="out/paper", help="folder for figures, CSV and JSON (default out/paper)")
     p.add_argument("--class", dest="road_class", default="C", help="ISO 8608 road class (default C)")
-    p.add_argument("--speed", type=float, default=20.0, help="m/s (default 20, the paper's 72 km/h)")
+    p.add_argument("--speed", type=number, default=20.0, help="m/s (default 20, the paper's 72 km/h)")
     p.set_defaults(run=_paper)
 
     p = sub.add_parser("design", help="design a road-aware LQ controller on a model (gain JSON)")
-    p.add_argument("model", metavar="MODEL", help="the design model, e.g. full7")
+    p.add_argument("model", metavar="MODEL", help="the design model, e.g. full7: " + _MODEL_HELP)
     p.add_argument("--scheme", required=True, help="a shipped scheme (comfort, balanced, road-holding, li-chen) "
                    "or a scheme .toml file")
     road = p.add_mutually_exclusive_group()
@@ -262,13 +402,13 @@ def _parser() -> argparse.ArgumentParser:
     road.add_argument("--coherence", nargs="?", const="filters", choices=("filters", "correlated"),
                       help="preview plus left/right coherence in the road model (default form: filters)")
     road.add_argument("--no-preview", action="store_true", help="no road knowledge (independent wheel inputs)")
-    p.add_argument("--speed", type=float, default=20.0, help="m/s: the wheelbase delays (default 20)")
+    p.add_argument("--speed", type=number, default=20.0, help="m/s: the wheelbase delays (default 20)")
     p.add_argument("--class", dest="road_class", default="C", help="ISO 8608 class for the design RMS (default C)")
     p.add_argument("--plant", help="also state the margins on this model (e.g. full8)")
     p.add_argument("--params", help=_PARAMS_HELP)
     p.add_argument("--seat", choices=("drop", "lump"), default="lump",
                    help="seatless models: lump the default car's seat into the body (default) or drop it")
-    p.add_argument("-o", "--output", help="gain JSON file (default: standard output)")
+    output_file(p, "-o", "--output", suffixes=(".json",), help="gain JSON file (default: standard output)")
     p.set_defaults(run=_design)
 
     p = sub.add_parser("compare", help="compare passive and control schemes x road models on a plant")
@@ -276,28 +416,107 @@ def _parser() -> argparse.ArgumentParser:
                    help="shipped scheme names or .toml files (default: the four shipped)")
     p.add_argument("--variants", nargs="+", choices=("independent", "preview", "preview+coherence"),
                    default=["independent", "preview", "preview+coherence"])
-    p.add_argument("--plant", default="full8", help="the car the controllers act on (default full8)")
+    p.add_argument("--plant", default="full8", help="the car the controllers act on (default full8): " + _MODEL_HELP)
     p.add_argument("--design-model", default="full7", help="the model they are designed on (default full7)")
     p.add_argument("--seat", choices=("drop", "lump"), default="lump", help="seatless models: lump (default) or drop")
     p.add_argument("--params", help=_PARAMS_HELP)
-    p.add_argument("--speed", type=float, default=20.0, help="m/s (default 20)")
+    p.add_argument("--speed", type=number, default=20.0, help="m/s (default 20)")
     p.add_argument("--class", dest="road_class", default="C", help="ISO 8608 road class (default C)")
     p.add_argument("--no-absolute", action="store_true", help="leave out the paper's absolute-law contrast")
-    p.add_argument("--time-domain", type=float, default=0.0, metavar="SECONDS",
+    p.add_argument("--time-domain", type=number, default=0.0, metavar="SECONDS",
                    help="also simulate this long a random road with saturating actuators (default 0: skip)")
-    p.add_argument("-o", "--out", default="out/compare", help="folder for comparison.csv/.json and plots")
+    output_dir(p, "-o", "--out", default="out/compare", help="folder for comparison.csv/.json and plots")
     p.set_defaults(run=_compare)
     return parser
 
 
+_LAZY_FIGURE_SUFFIXES = "figure"  # resolved by matplotlib when the option is used
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Every output path of the command is writable, before any work starts."""
+    from fullcar.files import check_output_dir, check_output_file
+
+    for kind, dest, flag, suffixes in getattr(args, "_outputs", ()):
+        value = getattr(args, dest, None)
+        if value is None:
+            continue
+        if kind == "dir":
+            check_output_dir(value, flag=flag)
+        else:
+            check_output_file(value, flag=flag,
+                              suffixes=_figure_suffixes() if suffixes == _LAZY_FIGURE_SUFFIXES else suffixes)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised in the main thread so that partial outputs are cleaned up."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _terminate(signum, frame):
+    raise Terminated(signum)
+
+
+def _install_signal_handlers() -> dict:
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    previous = {}
+    for name in ("SIGTERM", "SIGHUP"):
+        if hasattr(signal, name):
+            signum = getattr(signal, name)
+            previous[signum] = signal.signal(signum, _terminate)
+    return previous
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
-    args = _parser().parse_args(argv)
+    """Run the command line; returns the exit status (see the module docstring).
+
+    Bad input of any kind is a :class:`~fullcar.errors.FullcarError`, printed on
+    one line; any other exception is a bug, printed with its traceback.
+    """
+    command = "fullcar"
+    # The CLI only writes figures to files: a non-interactive backend, unless the user chose one.
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    previous = _install_signal_handlers()
     try:
+        try:
+            args = _parser().parse_args(argv)
+        except SystemExit as exc:  # --help and --version
+            return exc.code if isinstance(exc.code, int) else EXIT_OK
+        command = f"fullcar {args.command}"
+        _check_outputs(args)
         return args.run(args)
     except FullcarError as exc:
-        print(f"fullcar {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        print(f"{getattr(exc, 'prog', command)}: error: {one_line(exc)}", file=sys.stderr)
+        return EXIT_INPUT
+    except BrokenPipeError:
+        # The reader of standard output went away (`fullcar road ... | head`): not an error.
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError, AttributeError):
+            pass
+        return EXIT_OK
+    except OSError as exc:  # the environment (disk full, permissions), not the program
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"{command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except KeyboardInterrupt as exc:
+        signum = exc.signum if isinstance(exc, Terminated) else signal.SIGINT
+        print(f"{command}: interrupted ({signal.Signals(signum).name}); no output file was changed "
+              "unless its 'wrote' line was printed", file=sys.stderr)
+        return 128 + int(signum)
+    except Exception:
+        traceback.print_exc()
+        print(f"{command}: internal error: this is a bug in fullcar, not a problem with your input. Please "
+              "report it with the command line and the traceback above.", file=sys.stderr)
+        return EXIT_BUG
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
 if __name__ == "__main__":

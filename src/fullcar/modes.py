@@ -7,7 +7,8 @@ the mode's kinetic energy ½ φᴴ M φ, a unit-consistent measure for mixed
 translations (m) and rotations (rad) — through the model's ``MODE_NAMES``
 (bounce, pitch, roll, seat, wheel hop); two wheels that share a mode almost
 equally, as an axle's in-phase hop and anti-phase tramp do, are named as a
-pair, "wheel hop (wheel1 + wheel2)" and "wheel hop (wheel1 − wheel2)". The
+pair, "wheel hop (wheel1 + wheel2)" and "wheel hop (wheel1 − wheel2)" (the
+wheels are the model's ``CORNERS``). The
 undamped frequency of the most similar undamped shape (K φ = ω² M φ, matched
 by the M-weighted modal assurance criterion) is reported beside it.
 """
@@ -21,7 +22,15 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy import linalg
 
-__all__ = ["Mode", "ModalAnalysis", "modal_analysis"]
+from fullcar.errors import NumericalError
+from fullcar.validation import finite_matrices
+
+__all__ = ["Mode", "ModalAnalysis", "modal_analysis", "MAX_SPREAD"]
+
+#: Largest ‖A‖ / min |λ| accepted. An eigenvalue of A is computed with an
+#: absolute error of about eps·‖A‖, so beyond 1e10 the slowest mode keeps fewer
+#: than 6 correct digits, and its shape (hence its name) none.
+MAX_SPREAD = 1e10
 
 
 @dataclass(frozen=True)
@@ -97,7 +106,9 @@ class ModalAnalysis:
 
     def to_pandas(self):
         """A pandas DataFrame, one row per mode; needs pandas."""
-        import pandas as pd
+        from fullcar.optional import pandas
+
+        pd = pandas()
 
         return pd.DataFrame([{k: v for k, v in asdict(m).items() if k != "shape"} for m in self.modes])
 
@@ -125,15 +136,16 @@ def _closest(phi0: np.ndarray, mass: np.ndarray, shape: np.ndarray) -> int:
     return int(np.argmax(projection**2))
 
 
-def _name(names: dict, coords: tuple[str, ...], energy: np.ndarray, shape: np.ndarray) -> str:
-    """The mode's name; two wheels hopping together (an axle's hop or tramp) are named as a pair."""
+def _name(module, coords: tuple[str, ...], energy: np.ndarray, shape: np.ndarray) -> str:
+    """The mode's name; two wheels (``CORNERS``' wheel coordinates) hopping together,
+    as an axle's hop or tramp, are named as a pair."""
     first, second = np.argsort(energy)[::-1][:2] if energy.size > 1 else (int(np.argmax(energy)), None)
-    name = names[coords[first]]
+    name = module.MODE_NAMES[coords[first]]
     if second is None or energy[second] < 0.5 * energy[first]:
         return name
-    other = names[coords[second]]
-    if name.startswith("wheel hop (") and other.startswith("wheel hop ("):
-        a, b = sorted([name[11:-1], other[11:-1]])
+    wheels = {c["wheel"]: c["wheel_body"] for c in module.CORNERS if c["wheel"] is not None}
+    if coords[first] in wheels and coords[second] in wheels:
+        a, b = sorted([wheels[coords[first]], wheels[coords[second]]])
         return f"wheel hop ({a} {'+' if shape[first] * shape[second] > 0 else '−'} {b})"
     return name
 
@@ -141,11 +153,21 @@ def _name(names: dict, coords: tuple[str, ...], energy: np.ndarray, shape: np.nd
 def modal_analysis(vehicle) -> ModalAnalysis:
     """Modes of a :class:`~fullcar.vehicle.Vehicle` (damped, from A; undamped, from M and K)."""
     module, params = vehicle.module, vehicle.params
-    so = module.second_order(params)
-    A, _, _ = module.state_space(params)
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is refused just below, by name
+        so = module.second_order(params)
+        A, _, _ = module.state_space(params)
     n = so.M.shape[0]
     coords = module.COORDINATES
+    finite_matrices(module.MODEL, {"A": A}, module.STATES, {"A": module.STATES})
     eigenvalues, vectors = np.linalg.eig(A)
+    slowest = float(np.abs(eigenvalues).min())
+    with np.errstate(over="ignore"):
+        spread = float(np.linalg.norm(A, 1) / slowest) if slowest > 0 else math.inf
+    if not spread <= MAX_SPREAD:
+        raise NumericalError(f"{module.MODEL}: the model's time scales span too far for double precision: "
+                             f"‖A‖₁ / min |λ| = {spread:.3g} (allowed: {MAX_SPREAD:g}; the default car has "
+                             "about 1e3); the stiffness/mass ratios differ by too many orders of magnitude "
+                             "(check the parameters' units)")
     # One mode per conjugate pair (keep Im ≥ 0); real eigenvalues each stand alone.
     chosen = [k for k in range(2 * n) if eigenvalues[k].imag > 1e-9 or abs(eigenvalues[k].imag) <= 1e-9]
     w0, phi0 = linalg.eigh(so.K, so.M)  # M-orthonormal undamped shapes
@@ -158,7 +180,7 @@ def modal_analysis(vehicle) -> ModalAnalysis:
         energy = np.real(np.conj(shape) * (so.M @ shape))
         dominant = int(np.argmax(energy))
         real_shape = np.real(shape / shape[dominant])
-        name = _name(module.MODE_NAMES, coords, energy, real_shape)
+        name = _name(module, coords, energy, real_shape)
         used[name] = used.get(name, 0) + 1
         if used[name] > 1:
             name = f"{name} #{used[name]}"

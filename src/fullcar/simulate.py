@@ -33,7 +33,9 @@ from fullcar.errors import InputError
 from fullcar.road.events import RoadEvent
 from fullcar.validation import check_matrix, choice, finite_array
 
-__all__ = ["EventResponse", "road_event_response"]
+__all__ = ["EventResponse", "road_event_response", "LAWS"]
+
+LAWS = ("road-relative", "absolute")
 
 
 @dataclass
@@ -51,10 +53,11 @@ class EventResponse:
     road : ndarray (N, r)
         Road elevation under each wheel, m.
     state_names, outputs : tuple of str
-    units : tuple of str (ny,)
     impulses : list of (float, str, float)
         (time s, output name, impulse weight in output-unit·s) of each Dirac
         component an ideal step puts into an output.
+    units : tuple of str (ny,)
+        SI unit of each output ("" where not given).
     """
 
     time: np.ndarray
@@ -63,8 +66,8 @@ class EventResponse:
     road: np.ndarray
     state_names: tuple[str, ...]
     outputs: tuple[str, ...]
-    units: tuple[str, ...] = ()
     impulses: list = field(default_factory=list)
+    units: tuple[str, ...] = ()
 
     @property
     def output_names(self) -> tuple[str, ...]:
@@ -81,7 +84,9 @@ class EventResponse:
 
     def to_pandas(self):
         """A pandas DataFrame of the outputs indexed by time (s), columns "name [unit]"; needs pandas."""
-        import pandas as pd
+        from fullcar.optional import pandas
+
+        pd = pandas()
 
         units = self.units or ("",) * len(self.outputs)
         return pd.DataFrame(self.values, columns=[f"{n} [{u}]" for n, u in zip(self.outputs, units)],
@@ -142,12 +147,12 @@ class _Realisation(NamedTuple):
     units: tuple
 
 
-def _from_module(module, params, gain, law: str) -> _Realisation:
+def _from_module(module, params, gain, law) -> _Realisation:
     rd = module.road_displacement_realisation(params)
     nx = rd.A.shape[0]
     A, G, C, D_road = rd.A, rd.G, rd.C, rd.D_road
     if gain is not None:
-        choice("law", law, ("road-relative", "absolute"))
+        choice("law", law, LAWS)
         K = check_matrix("gain", gain, (rd.B.shape[1], nx))
         # u = −K(ξ + (E − X) r): X = [K⁻¹K_r; 0] for the road-relative law, 0 for the absolute one.
         offset = rd.E.copy()
@@ -177,11 +182,10 @@ def road_event_response(system, *args, outputs="all", gain=None, law: str = "roa
     """Exact response to a road event, from rest.
 
     Call as ``road_event_response(system, event, t, outputs="all")`` with a
-    Vehicle or a closed loop, or as ``road_event_response(module, params, event, t, gain=None)``
-    with a generated model (``gain`` (m, nx): state feedback, default passive; ``law``
-    "road-relative", the default, applies u = −gain·(x − X r) with X the static
-    road response, what a car can apply; "absolute" the paper's u = −gain·x,
-    which needs absolute heights and is physically unrealisable).
+    Vehicle or a closed loop, or as ``road_event_response(module, params, event, t, gain=None,
+    law="road-relative")`` with a generated model: ``gain`` (m, nx), u = −gain·(x − X r) with
+    X the static road response (the road-relative law, what a car can apply) or, with
+    ``law="absolute"``, the paper's u = −gain·x; default passive.
 
     Parameters
     ----------
@@ -247,4 +251,4 @@ def _respond(model: _Realisation, event: RoadEvent, t) -> EventResponse:
     for when, column, height in event.jumps():
         for row in np.flatnonzero(model.D_rate[:, column]):
             impulses.append((when, model.outputs[row], float(model.D_rate[row, column] * height)))
-    return EventResponse(t, states, values, r, model.states, model.outputs, model.units, impulses)
+    return EventResponse(t, states, values, r, model.states, model.outputs, impulses, model.units)

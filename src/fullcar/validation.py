@@ -14,17 +14,37 @@ from pathlib import Path
 
 import numpy as np
 
-from fullcar.errors import InputError, ParameterError, ShapeError
+from fullcar.errors import ArgumentTypeError, InputError, NumericalError, ParameterError, ShapeError
 
 __all__ = ["positive", "non_negative", "finite", "finite_array", "check_matrix", "choice", "parameter_error",
-           "read_toml"]
+           "range_problem", "read_toml", "in_range", "integer", "seed", "weights_mapping", "riccati_solution_check",
+           "MAX_WEIGHT", "RICCATI_TOLERANCE", "SPEED_RANGE", "speed", "finite_matrices",
+           "lyapunov_solution_check"]
+
+#: Vehicle speeds accepted, m/s (0.36 to 360 km/h): below, the road's spectrum
+#: leaves any vehicle frequency band; above, no road vehicle drives.
+SPEED_RANGE = (0.1, 100.0)
+
+#: Largest LQ weight accepted (any unit): beyond it the Riccati equation's
+#: terms differ by more than double precision can carry.
+MAX_WEIGHT = 1e30
+#: Largest relative residual ‖AᵀS + SA − (SB + N)R⁻¹(BᵀS + Nᵀ) + Q‖ / scale accepted from a Riccati solver.
+RICCATI_TOLERANCE = 1e-6
+
+
+def _short(value: object) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:40] + f"... ({len(text)} characters)"
 
 
 def finite(name: str, value: object) -> float:
     """``value`` as a float; it must be a finite real number."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InputError(f"{name}: expected a real number, got {type(value).__name__} {value!r}")
-    value = float(value)
+        raise ArgumentTypeError(f"{name}: expected a real number, got {type(value).__name__} {_short(value)}")
+    try:
+        value = float(value)
+    except OverflowError:
+        raise InputError(f"{name}: {_short(value)} is beyond the float range (±1.8e308)") from None
     if not math.isfinite(value):
         raise InputError(f"{name}: must be finite, got {value}")
     return value
@@ -44,6 +64,178 @@ def non_negative(name: str, value: object, unit: str = "") -> float:
     if value < 0:
         raise InputError(f"{name}: must be >= 0{' ' + unit if unit else ''}, got {value}")
     return value
+
+
+def speed(name: str, value: object) -> float:
+    """A vehicle speed in m/s, within :data:`SPEED_RANGE`."""
+    value = positive(name, value, "m/s")
+    low, high = SPEED_RANGE
+    if not low <= value <= high:
+        raise InputError(f"{name}: must be between {low:g} and {high:g} m/s ({low * 3.6:g} to {high * 3.6:g} km/h), "
+                         f"got {value:g} m/s")
+    return value
+
+
+def in_range(name: str, value: object, low: float, high: float, unit: str = "", *, low_open: bool = False) -> float:
+    """``value`` as a float in [low, high] (``low_open``: (low, high]), naming the range and unit."""
+    value = finite(name, value)
+    below = value <= low if low_open else value < low
+    if below or value > high:
+        bracket = "(" if low_open else "["
+        raise InputError(f"{name}: must be in {bracket}{low:g}, {high:g}]{' ' + unit if unit else ''}, got {value:g}")
+    return value
+
+
+def integer(name: str, value: object, minimum: int | None = None, maximum: int | None = None) -> int:
+    """``value`` as an int (not a bool, not a float) within [minimum, maximum]."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ArgumentTypeError(f"{name}: expected an integer, got {type(value).__name__} {_short(value)}")
+    value = int(value)
+    if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
+        low = "" if minimum is None else f">= {minimum}"
+        high = "" if maximum is None else f"<= {maximum}"
+        raise InputError(f"{name}: must be an integer {' and '.join(p for p in (low, high) if p)}, got {_short(value)}")
+    return value
+
+
+def seed(name: str, value: object) -> int | None:
+    """A random seed: None (fresh entropy) or an integer >= 0 (the same seed, the same draw)."""
+    return None if value is None else integer(name, value, minimum=0)
+
+
+def weights_mapping(name: str, value: object, allowed: Sequence[str], *, strictly_positive: bool = False,
+                    unit: str = "") -> dict[str, float]:
+    """A mapping name → weight, checked: a mapping (not a list of names), known
+    names, finite weights >= 0 (> 0 with ``strictly_positive``) and <= :data:`MAX_WEIGHT`.
+
+    Every problem is collected and raised once, as an :class:`InputError`
+    (an :class:`ArgumentTypeError` when ``value`` is not a mapping at all).
+
+    Examples
+    --------
+    ``weights_mapping("output_weights", {"y5_ddot": 1.0}, vehicle.outputs, unit="1/(output unit)^2")``
+    """
+    from collections.abc import Mapping
+
+    if not isinstance(value, Mapping):
+        raise ArgumentTypeError(f"{name}: expected a mapping of name to weight, e.g. {{'{allowed[0] if allowed else 'name'}': 1.0}}, "
+                                f"got {type(value).__name__} {_short(value)}")
+    problems, weights = [], {}
+    bound = "> 0" if strictly_positive else ">= 0"
+    for key, weight in value.items():
+        if not isinstance(key, str) or key not in allowed:
+            shown = ", ".join(list(allowed)[:12]) + (", ..." if len(allowed) > 12 else "")
+            problems.append(f"{_short(key)}: unknown name (allowed: {shown})")
+            continue
+        try:
+            number = finite(f"{key}", weight)
+        except (InputError, ArgumentTypeError) as exc:
+            problems.append(str(exc))
+            continue
+        if number < 0 or (strictly_positive and number == 0) or number > MAX_WEIGHT:
+            problems.append(f"{key}: must be {bound} and <= {MAX_WEIGHT:g}{' ' + unit if unit else ''}, got {number:g}")
+            continue
+        weights[key] = number
+    if problems:
+        raise InputError(f"{name}: " + "; ".join(problems))
+    return weights
+
+
+def finite_matrices(what: str, matrices: dict, rows: Sequence[str], columns: dict) -> None:
+    """Refuse non-finite entries of computed matrices, naming the first by its row and column.
+
+    For matrices built from parameters that pass their checks but overflow
+    when combined (a mass of 1e-305 kg makes k/m infinite).
+
+    Parameters
+    ----------
+    what : str
+        Named first in the message (the model).
+    matrices : dict of str to ndarray (n, ·)
+    rows : sequence of str (n,)
+        Row names, shared by all matrices.
+    columns : dict of str to sequence of str
+        Column names of each matrix.
+
+    Raises
+    ------
+    NumericalError
+    """
+    for name, matrix in matrices.items():
+        bad = np.argwhere(~np.isfinite(matrix))
+        if bad.size:
+            i, j = bad[0]
+            raise NumericalError(f"{what}: {name}[{rows[i]}, {columns[name][j]}] = {matrix[i, j]} is not finite "
+                                 f"({len(bad)} such entries): a mass, inertia or stiffness is beyond what double "
+                                 "precision can hold; check the parameters' units")
+
+
+def riccati_solution_check(A, B, Q, R, S, N=None, *, what: str = "LQ design") -> None:
+    """Check a solution S of the continuous Riccati equation; raise :class:`NumericalError` if it is garbage.
+
+    Checks: S finite and symmetric, the relative residual of
+    AᵀS + SA − (SB + N)R⁻¹(BᵀS + Nᵀ) + Q below :data:`RICCATI_TOLERANCE`
+    (scaled by ‖AᵀS‖ + ‖SA‖ + ‖Q‖ + ‖(SB + N)R⁻¹(BᵀS + Nᵀ)‖), and the closed
+    loop A − BK, K = R⁻¹(BᵀS + Nᵀ), stable.
+
+    Parameters
+    ----------
+    A : (n, n), B : (n, m), Q : (n, n), R : (m, m), S : (n, n), N : (n, m), optional
+        The state-space and weight matrices, and the solver's S.
+    what : str
+        Named in the message (e.g. "lqr_design(full8)").
+    """
+    A, B, Q, R, S = (np.asarray(x, dtype=float) for x in (A, B, Q, R, S))
+    N = np.zeros(B.shape) if N is None else np.asarray(N, dtype=float)
+    if not np.isfinite(S).all():
+        raise NumericalError(f"{what}: the Riccati solution is not finite; the weights or the model span "
+                             "more than double precision can hold (rescale the weights, e.g. by Bryson's rule)")
+    try:
+        gain = np.linalg.solve(R, B.T @ S + N.T)
+    except np.linalg.LinAlgError:
+        raise NumericalError(f"{what}: the input weight matrix R is singular") from None
+    coupling = (S @ B + N) @ gain
+    residual = A.T @ S + S @ A - coupling + Q
+    scale = sum(np.linalg.norm(x) for x in (A.T @ S, S @ A, Q, coupling)) or 1.0
+    relative = float(np.linalg.norm(residual) / scale)
+    asymmetry = float(np.linalg.norm(S - S.T) / (np.linalg.norm(S) or 1.0))
+    if not math.isfinite(relative) or relative > RICCATI_TOLERANCE or asymmetry > RICCATI_TOLERANCE:
+        raise NumericalError(f"{what}: the Riccati solution has relative residual {relative:.2g} and asymmetry "
+                             f"{asymmetry:.2g} (allowed: {RICCATI_TOLERANCE:g}); the weights or the model's time "
+                             "scales span more than double precision can resolve (rescale the weights, e.g. by "
+                             "Bryson's rule, or check the parameters' units)")
+    poles = np.linalg.eigvals(A - B @ gain)
+    if not np.isfinite(poles).all() or poles.real.max() >= 0:
+        raise NumericalError(f"{what}: the closed loop is not stable (largest real part of a pole "
+                             f"{poles.real.max():.3g} 1/s); the Riccati solution is not the stabilising one")
+
+
+def lyapunov_solution_check(A, Q, P, *, what: str = "covariance") -> None:
+    """Check a solution P of A P + P Aᵀ + Q = 0; raise :class:`NumericalError` if it is garbage.
+
+    Checks: P finite and symmetric, the relative residual
+    ‖A P + P Aᵀ + Q‖ / (2‖A P‖ + ‖Q‖) below :data:`RICCATI_TOLERANCE`, and the
+    diagonal (variances) >= 0 within that tolerance.
+
+    Parameters
+    ----------
+    A : (n, n), Q : (n, n), P : (n, n)
+    what : str
+        Named in the message (e.g. "road_covariance(full8)").
+    """
+    A, Q, P = (np.asarray(x, dtype=float) for x in (A, Q, P))
+    if not np.isfinite(P).all():
+        raise NumericalError(f"{what}: the Lyapunov solution is not finite (an unstable or nearly unstable "
+                             "system, or time scales beyond double precision)")
+    residual = A @ P + P @ A.T + Q
+    scale = 2 * np.linalg.norm(A @ P) + np.linalg.norm(Q) or 1.0
+    relative = float(np.linalg.norm(residual) / scale)
+    asymmetry = float(np.linalg.norm(P - P.T) / (np.linalg.norm(P) or 1.0))
+    negative = float(-min(0.0, np.diag(P).min()) / (np.abs(np.diag(P)).max() or 1.0))
+    if not math.isfinite(relative) or max(relative, asymmetry, negative) > RICCATI_TOLERANCE:
+        raise NumericalError(f"{what}: the Lyapunov solution has relative residual {relative:.2g}, asymmetry "
+                             f"{asymmetry:.2g} and negative variance {negative:.2g} (allowed: {RICCATI_TOLERANCE:g}); "
+                             "the model's time scales span more than double precision can resolve")
 
 
 def finite_array(name: str, value: object, ndim: int | None = None) -> np.ndarray:
@@ -77,20 +269,51 @@ def choice(name: str, value: object, allowed: Sequence[str]) -> str:
 
 
 def read_toml(path: str | Path, error: type, text: str | None = None) -> dict:
-    """The TOML table in file ``path`` (or in ``text``); an unreadable file or bad
-    syntax raises ``error(source, [reason])`` naming the file."""
+    """The TOML table in file ``path`` (or in ``text``).
+
+    A file that cannot be read (missing, a folder, a FIFO or device, too large,
+    not UTF-8) raises :class:`~fullcar.errors.FileError`; bad TOML syntax raises
+    ``error(source, [reason])`` naming the file.
+    """
+    from fullcar.files import read_text
+
     source = str(path) if path is not None else "<text>"
+    if text is None:
+        text = read_text(path, what="TOML file")
     try:
-        return tomllib.loads(text if text is not None else Path(path).read_text(encoding="utf-8"))
-    except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise error(source, [f"cannot read: {exc}"]) from None
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(source, [f"not valid TOML: {exc}"]) from None
 
 
-def parameter_error(model: str, names, units, descriptions, params, batch: bool) -> ParameterError:
+_RULES = {"positive": (np.greater, "> 0"), "non-negative": (np.greater_equal, ">= 0")}
+
+
+def range_problem(name: str, value, unit: str, kind: str, value_range: str) -> str | None:
+    """The problem with ``value`` (a float or a 1-D array of batch rows) for a
+    parameter that must be ``value_range`` ("positive", "non-negative", "any"), or None."""
+    if value_range not in _RULES:
+        return None
+    test, rule = _RULES[value_range]
+    array = np.asarray(value, dtype=float)
+    bad = np.flatnonzero(~test(array.reshape(-1), 0.0))
+    if not bad.size:
+        return None
+    article = "an" if kind[:1] in "aeiou" else "a"
+    if array.ndim == 0:
+        return f"{name} = {float(array)} {unit}: {article} {kind} must be {rule}"
+    shown = ", ".join(f"row {int(i)}: {array[i]:g}" for i in bad[:5]) + (", ..." if bad.size > 5 else "")
+    return f"{name}: {article} {kind} must be {rule} {unit}; {bad.size} bad row(s) ({shown})"
+
+
+def parameter_error(model: str, names, units, descriptions, params, batch: bool, kinds=None,
+                    ranges=None) -> ParameterError:
     """The error for a parameter mapping a generated builder refused, naming every problem.
 
-    Missing and unknown names, non-numbers, non-finite values and, for the
-    batch builders, arrays that are not 1-D or differ in length.
+    Missing and unknown names, non-numbers, non-finite values, values outside
+    the parameter's declared range (``ranges``: name → "positive",
+    "non-negative" or "any"; the batch builders name the offending rows) and,
+    for the batch builders, arrays that are not 1-D or differ in length.
     """
     if not hasattr(params, "keys"):
         return ParameterError(model, [f"params must be a mapping of name to value, got {type(params).__name__}"])
@@ -118,6 +341,11 @@ def parameter_error(model: str, names, units, descriptions, params, batch: bool)
         if bad.size:
             where = "" if array.ndim == 0 else f" at index {int(bad[0])}"
             problems.append(f"{name}: not finite ({array.flat[int(bad[0])]}{where})")
+            continue
+        if ranges is not None:
+            problem = range_problem(name, array, units[name], (kinds or {}).get(name, "value"), ranges[name])
+            if problem:
+                problems.append(problem)
     if len(set(lengths.values())) > 1:
         problems.append("arrays of different lengths: " + ", ".join(f"{k}: {v}" for k, v in lengths.items()))
     if not problems:

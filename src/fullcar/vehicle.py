@@ -14,10 +14,9 @@ from collections.abc import Mapping, Sequence
 from types import ModuleType
 from typing import NamedTuple
 
-import control
 import numpy as np
 
-from fullcar.errors import InputError
+from fullcar.errors import ArgumentTypeError, InputError
 from fullcar.parameters import ParameterSet, default_parameters, validate
 from fullcar.validation import choice
 
@@ -77,8 +76,9 @@ class Vehicle:
 
     Parameters
     ----------
-    model : str or module
-        Name of a generated model (``"full8"``) or the module itself.
+    model : str, path or module
+        Name of a shipped generated model (``"full8"``), a generated module's
+        ``.py`` path, or the module itself (see :func:`fullcar.models.resolve`).
     params : mapping or ParameterSet, optional
         Values in SI units; default: the default car's set for the model.
     seat : {"drop", "lump"}
@@ -87,15 +87,21 @@ class Vehicle:
     """
 
     def __init__(self, model: str | ModuleType, params: Mapping[str, float] | None = None, seat: str = "drop"):
-        from fullcar.generated import load
+        from fullcar.models import resolve
 
-        self.module = load(model) if isinstance(model, str) else model
+        if not isinstance(model, (str, ModuleType)) or (isinstance(model, ModuleType) and not hasattr(model, "MODEL")):
+            raise ArgumentTypeError(f"model: expected a generated model's name, module or path, got {type(model).__name__} "
+                                    f"{model!r}"[:200])
+        self.module = resolve(model)
         self.model = self.module.MODEL
         if params is None:
-            params = default_parameters(self.model, seat)
+            params = default_parameters(self.module, seat)
+        elif not isinstance(params, Mapping):
+            raise ArgumentTypeError(f"params: expected a mapping of parameter name to value (SI units) or a "
+                                    f"ParameterSet, got {type(params).__name__} {params!r}"[:200])
         elif not isinstance(params, ParameterSet):
             params = dict(params)
-        validate(params, self.model, source=f"{self.model} parameters")
+        validate(params, self.module, source=f"{self.model} parameters")
         self.params = params
         self._matrices: dict = {}
 
@@ -187,7 +193,7 @@ class Vehicle:
         return RoadMatrices(A, G, C, D_road, tuple(self.states), tuple(names), tuple(self.unit(n) for n in names))
 
     def system(self, inputs: str = "actuators", outputs: str | Sequence[str] = "states",
-               road: str = "rates", name: str | None = None) -> control.StateSpace:
+               road: str = "rates", name: str | None = None) -> "control.StateSpace":
         """A named python-control system.
 
         Parameters
@@ -203,6 +209,8 @@ class Vehicle:
             ξ = x − E r, whose states are named ``xi_<state>`` because their
             velocity entries differ from x while a road input is applied.
         """
+        import control  # here, not at module import: `import fullcar.vehicle` stays light (docs/performance.md)
+
         choice("inputs", inputs, INPUT_SETS)
         choice("road", road, ROAD_FORMS)
         names, C, D, D_road = self.output_rows(outputs)

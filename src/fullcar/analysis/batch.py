@@ -62,7 +62,9 @@ class BatchRMS:
 
     def to_pandas(self):
         """A DataFrame, one row per parameter set, one column per output ("name [unit]"); needs pandas."""
-        import pandas as pd
+        from fullcar.optional import pandas
+
+        pd = pandas()
 
         return pd.DataFrame(self.values, columns=[f"{n} [{u}]" for n, u in zip(self.outputs, self.units)],
                             index=pd.RangeIndex(self.values.shape[0], name="set"))
@@ -182,9 +184,9 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
     -------
     BatchRMS
     """
-    from fullcar.generated import load
+    from fullcar.models import resolve
 
-    module = load(model) if isinstance(model, str) else model
+    module = resolve(model)
     choice("method", method, METHODS)
     speed = positive("speed", speed, "m/s")
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:

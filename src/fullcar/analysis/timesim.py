@@ -95,7 +95,9 @@ class TimeResponse:
 
     def to_pandas(self, realisation: int = 0):
         """One realisation as a DataFrame indexed by time (s), columns "name [unit]"; needs pandas."""
-        import pandas as pd
+        from fullcar.optional import pandas
+
+        pd = pandas()
 
         columns = [f"{n} [{u}]" for n, u in zip(self.outputs, self.units)]
         frame = pd.DataFrame(self.values[realisation], columns=columns, index=pd.Index(self.time, name="time [s]"))
@@ -135,12 +137,15 @@ def discretise(A, B, dt: float, hold: str = "foh"):
 def _linear_response(Phi, G0, G1, C, F, E, r, x0, chunk: int = 32):
     """y_k = C ξ_k + F r_k for ξ_{k+1} = Φ ξ_k + G0 r_k + G1 r_{k+1}, ξ_0 = x0 − E r_0; r (R, N, nr) → (R, N, ny).
 
+    (E may include the start: with z(0) = X r_0, pass E − X.)
+
     With ξ̃ = ξ − G1 r the recursion has one input matrix Γ̃ = Φ G1 + G0, so
     y is the discrete convolution of r with the kernel h_0 = C G1 + F,
-    h_m = C Φ^(m−1) Γ̃ (m ≥ 1), plus the free response C Φ^k ξ̃_0; the kernel
-    comes from the eigenbasis of Φ (powers of its eigenvalues) and the
-    convolution from zero-padded FFTs, ``chunk`` realisations at a time. It
-    is the recursion's exact sum, evaluated without a loop over samples.
+    h_m = C Φ^(m−1) Γ̃ (m ≥ 1), plus the free response C Φ^k ξ̃_0; both
+    spectra follow in closed form from the eigenbasis of Φ (geometric sums),
+    and the convolution is a product of zero-padded FFTs, ``chunk``
+    realisations at a time. It is the recursion's exact sum, evaluated
+    without a loop over samples.
     """
     from scipy import fft
 
@@ -149,31 +154,45 @@ def _linear_response(Phi, G0, G1, C, F, E, r, x0, chunk: int = 32):
     if np.linalg.cond(V) > _CONDITION_LIMIT:
         return _stepped_response(Phi, G0, G1, C, F, E, r, x0)
     V_inv = np.linalg.inv(V)
-    # λ^m for m < N as (λ^(B j)) (λ^i), m = B j + i: two small exponentials and one product
-    # (complex ** and a full-size exp are both far slower).
-    B = int(math.isqrt(N)) + 1
-    log_lam = np.log(lam)[None, :]
-    powers = (np.exp(B * np.arange(B)[:, None] * log_lam)[:, None, :]
-              * np.exp(np.arange(B)[:, None] * log_lam)[None, :, :]).reshape(B * B, -1)[:N]  # (N, n)
+    ny = C.shape[0]
     CV = C @ V
-    kernel = np.empty((N, C.shape[0], nr))
-    kernel[0] = C @ G1 + F
-    kernel[1:] = np.einsum("mn,yn,nr->myr", powers[:-1], CV, V_inv @ (Phi @ G1 + G0), optimize=True).real
-    free_road = np.einsum("mn,yn,nr->myr", powers, CV, V_inv @ (E + G1), optimize=True).real
-    free_rest = np.einsum("mn,yn,n->my", powers, CV, V_inv @ x0, optimize=True).real
+
+    def modal_product(weights):
+        """(n, ny·nr): the outer products CV[:, n] ⊗ weights[n, :], one row per mode."""
+        return (CV.T[:, :, None] * weights[:, None, :]).reshape(lam.size, ny * nr)
+
     size = fft.next_fast_len(2 * N - 1, real=True)
-    # FFTs along the last, contiguous axis: (…, channel, time).
-    Hf = fft.rfft(np.ascontiguousarray(kernel.transpose(1, 2, 0)), size, axis=-1)  # (ny, nr, F)
-    y = np.empty((R, N, C.shape[0]))
+    # Spectra in closed form, z = e^(−2πi k/size): the kernel Σ_{m=1}^{N−1} λ^(m−1) z^m =
+    # z (1 − (λz)^(N−1)) / (1 − λz), and the free response Σ_{m=0}^{N−1} λ^m z^m = (1 − (λz)^N) / (1 − λz),
+    # so nothing is formed in time but the result, and there is one inverse FFT.
+    k = np.arange(size // 2 + 1)
+    z = np.exp(-2j * math.pi * k / size)
+    zN1 = np.exp(-2j * math.pi * k * ((N - 1) / size))  # z^(N−1)
+    kernel = np.empty((lam.size, k.size), dtype=complex)  # (n, F), one contiguous row per mode
+    free = np.empty_like(kernel)
+    for i, value in enumerate(lam):
+        inverse = 1.0 / (1 - value * z)
+        free[i] = inverse
+        np.multiply(z, inverse, out=kernel[i])
+        if abs(value) ** (N - 1) > 1e-18:  # the mode has not died out within the record: keep its tail
+            tail = value ** (N - 1) * zN1
+            kernel[i] *= 1 - tail
+            free[i] = (1 - value * tail * z) * inverse
+    Hf = (modal_product(V_inv @ (Phi @ G1 + G0)).T @ kernel).reshape(ny, nr, -1)
+    Hf += (C @ G1 + F)[:, :, None]
+    Ff = (modal_product(V_inv @ (E + G1)).T @ free).reshape(ny, nr, -1)  # response to ξ̃_0 = −(E + G1) r_0
+    rest = (CV * (V_inv @ x0)[None, :]) @ free if np.any(x0) else None  # (ny, F), from x0
+    y = np.empty((R, N, ny))
     for start in range(0, R, chunk):
-        part = np.ascontiguousarray(r[start:start + chunk].transpose(0, 2, 1))  # (q, nr, N)
+        part = np.ascontiguousarray(r[start:start + chunk].transpose(0, 2, 1))  # (q, nr, N): time contiguous
         Rf = fft.rfft(part, size, axis=-1)  # (q, nr, F)
-        Yf = Hf[None, :, 0] * Rf[:, None, 0]
+        r0 = part[:, :, 0]
+        Yf = Hf[None, :, 0] * Rf[:, None, 0] - Ff[None, :, 0] * r0[:, None, 0, None]
         for j in range(1, nr):
-            Yf += Hf[None, :, j] * Rf[:, None, j]
+            Yf += Hf[None, :, j] * Rf[:, None, j] - Ff[None, :, j] * r0[:, None, j, None]
+        if rest is not None:
+            Yf += rest[None]
         y[start:start + chunk] = fft.irfft(Yf, size, axis=-1)[:, :, :N].transpose(0, 2, 1)
-    y -= np.einsum("kyr,qr->qky", free_road, r[:, 0], optimize=True)
-    y += free_rest[None]
     return y
 
 
@@ -198,8 +217,12 @@ def _road_rate(r, dt, hold):
     return rate
 
 
-def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=None) -> TimeResponse:
-    """Response of ``system`` to sampled road displacements, from ``x0`` (default rest).
+STARTS = ("rest", "static")
+
+
+def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=None,
+             start: str = "rest") -> TimeResponse:
+    """Response of ``system`` to sampled road displacements.
 
     Parameters
     ----------
@@ -213,10 +236,15 @@ def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=No
     outputs : str or list of str
     hold : {"foh", "zoh"}
     x0 : array_like (nz,), optional
-        Initial state z(0) (the system's own states), SI units.
+        Initial state z(0) (the system's own states), SI units, added to the start.
+    start : {"rest", "static"}
+        z(0) = x0 ("rest", x0 default 0), or x0 plus the static equilibrium on
+        the initial road heights, X r_0 with X = −A⁻¹ G_r ("static": no
+        start-up jolt from a road that does not begin at 0).
     """
     dt = positive("dt", dt, "s")
     choice("hold", hold, HOLDS)
+    choice("start", start, STARTS)
     r = np.asarray(road, dtype=float)
     if r.ndim == 2:
         r = r[None]
@@ -236,13 +264,14 @@ def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=No
     if limited is None:
         A, G, C, D = rm.A, rm.G, rm.C, rm.D
         E = G[:, nr:]
+        static = -np.linalg.solve(A, G[:, :nr]) if start == "static" else np.zeros_like(E)
         Phi, G0, G1 = discretise(A, A @ E + G[:, :nr], dt, hold)
         # y = C ξ + (C E + D_r) r + D_ṙ ṙ: the states themselves are never formed.
-        y = _linear_response(Phi, G0, G1, C, C @ E + D[:, :nr], E, r, x0)
+        y = _linear_response(Phi, G0, G1, C, C @ E + D[:, :nr], E - static, r, x0)
         if np.any(D[:, nr:]):
             y += _road_rate(r, dt, hold) @ D[:, nr:].T
     else:
-        z, u, saturated, y = _simulate_saturated(limited, r, _road_rate(r, dt, hold), dt, hold, x0)
+        z, u, saturated, y = _simulate_saturated(limited, r, _road_rate(r, dt, hold), dt, hold, x0, start)
         forces = u
     units = tuple(rm.units)
     return TimeResponse(np.arange(r.shape[1]) * dt, tuple(rm.outputs), units, y, r,
@@ -257,7 +286,7 @@ def _force_limit(system, names):
     return lm if lm.force_limit is not None else None
 
 
-def _simulate_saturated(lm, r, rate, dt, hold, x0):
+def _simulate_saturated(lm, r, rate, dt, hold, x0, start):
     A, B, G, K, K_w = lm.A, lm.B, lm.G, lm.K, lm.K_w
     nr = G.shape[1] // 2
     E = G[:, nr:]
@@ -270,7 +299,9 @@ def _simulate_saturated(lm, r, rate, dt, hold, x0):
     road_forcing = r[:, :-1] @ G0.T + r[:, 1:] @ G1.T
     xi = np.empty((R, N, n))
     u = np.empty((R, N, m))
-    xi[:, 0] = x0 - r[:, 0] @ E.T
+    # The static start is that of the unsaturated loop (u = −K z − K_w w at rest on r_0).
+    static = -np.linalg.solve(A - B @ K, (G - B @ K_w)[:, :nr]) if start == "static" else np.zeros_like(E)
+    xi[:, 0] = x0 + r[:, 0] @ (static - E).T
     hits = 0
     for k in range(N):
         z = xi[:, k] + r[:, k] @ E.T
@@ -327,13 +358,13 @@ def road_realisations(spectrum: RoadSpectrum, positions, speed: float, duration:
 
 def simulate_road(system, spectrum: RoadSpectrum, speed: float, duration: float, outputs="all", *,
                   fs: float = 1000.0, realisations: int = 1, coherence: str = "isotropic",
-                  seed: int | None = None, hold: str = "foh") -> TimeResponse:
+                  seed: int | None = None, hold: str = "foh", start: str = "static") -> TimeResponse:
     """Random-road time responses of ``system``: R realisations of ``duration`` s sampled at ``fs`` Hz.
 
     Roads from :func:`road_realisations` under ``system.road_input_positions()``;
-    simulation by :func:`simulate` from rest (the first samples carry the start-up transient).
+    simulation by :func:`simulate`, by default from the static equilibrium on the first road heights.
     """
     fs = positive("fs", fs, "Hz")
     road = road_realisations(spectrum, system.road_input_positions(), speed, duration, 1.0 / fs, realisations,
                              coherence, seed)
-    return simulate(system, road, 1.0 / fs, outputs, hold=hold)
+    return simulate(system, road, 1.0 / fs, outputs, hold=hold, start=start)

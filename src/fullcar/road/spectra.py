@@ -27,7 +27,7 @@ from .synthesis import COHERENCE_MODELS
 __all__ = ["FRONT_REAR", "cross_spectral_matrix"]
 
 
-FRONT_REAR = ("delay", "independent")
+FRONT_REAR = ("delay", "independent", "simultaneous")
 
 
 def cross_spectral_matrix(spectrum: RoadSpectrum, positions, speed: float, f,
@@ -36,9 +36,11 @@ def cross_spectral_matrix(spectrum: RoadSpectrum, positions, speed: float, f,
 
     ``positions`` (r, 2): (x, y) of each contact in m, as
     ``road_input_positions(params)`` of a generated model. ``front_rear``:
-    "delay" (a wheel behind another sees its track later, the physics) or
+    "delay" (a wheel behind another sees its track later, the physics),
     "independent" (inputs at different x uncorrelated, as models that ignore
-    the front-to-rear correlation assume).
+    the front-to-rear correlation assume) or "simultaneous" (a wheel behind
+    another sees its track at the same time: τ = 0, fully correlated, the
+    other reading of "without the wheelbase delay").
     """
     positions = check_matrix("positions", positions, (None, 2))
     v = positive("speed", speed, "m/s")
@@ -61,5 +63,7 @@ def cross_spectral_matrix(spectrum: RoadSpectrum, positions, speed: float, f,
             lag = (positions[i, 0] - positions[j, 0]) / v
             if front_rear == "independent" and abs(lag) > 0:
                 gamma = np.zeros_like(n)
+            if front_rear == "simultaneous":
+                lag = 0.0
             out[:, i, j] = g * gamma * np.exp(2j * math.pi * f * lag)
     return out
