@@ -16,6 +16,7 @@ ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 FENCE = re.compile(r"^```(\w*)\n(.*?)^```", re.S | re.M)
 
+
 def readme_blocks(language: str) -> list[tuple[str, int, str]]:
     """(section heading, line number, code) of every ```language block of the README."""
     text = README.read_text(encoding="utf-8")
