@@ -38,7 +38,7 @@ from .spec import ModelSpec
 __all__ = ["GENERATOR_VERSION", "GENERATED_DIR", "render_model", "render_index"]
 
 #: Bumped whenever the template or this module changes what is generated.
-GENERATOR_VERSION = "3"
+GENERATOR_VERSION = "4"
 #: The folder of the ``fullcar.generated`` package, wherever it is installed
 #: (``generated/`` in a source checkout).
 GENERATED_DIR = Path(importlib.util.find_spec("fullcar.generated").origin).parent

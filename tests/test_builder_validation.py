@@ -108,3 +108,15 @@ def test_valid_values_at_the_edge_of_a_range_build():
     assert np.isfinite(A).all()
     batch = module.state_space_batch({n: np.full(3, v) for n, v in params.items()})
     np.testing.assert_array_equal(batch.A[1], A)
+
+
+@pytest.mark.parametrize("batch", [False, True])
+def test_integers_beyond_the_float_range_are_a_named_parameter_error(batch):
+    """10**400 cannot become a float: the builders name the parameter instead of raising OverflowError."""
+    from fullcar.generated import full8
+    from fullcar.parameters import default_parameters
+
+    params = default_parameters("full8").to_dict()
+    params["m1"] = 10**400
+    with pytest.raises(ParameterError, match="m1: .*beyond the float range"):
+        (full8.state_space_batch if batch else full8.state_space)(params)

@@ -242,6 +242,8 @@ def finite_array(name: str, value: object, ndim: int | None = None) -> np.ndarra
     """``value`` as a float array with only finite entries (and ``ndim`` dimensions if given)."""
     try:
         array = np.asarray(value, dtype=float)
+    except OverflowError:
+        raise InputError(f"{name}: a value is beyond the float range (about 1.8e308)") from None
     except (TypeError, ValueError):
         raise InputError(f"{name}: expected an array of real numbers, got {type(value).__name__}") from None
     if ndim is not None and array.ndim != ndim:
@@ -326,6 +328,9 @@ def parameter_error(model: str, names, units, descriptions, params, batch: bool,
         value = params[name]
         try:
             array = np.asarray(value, dtype=float)
+        except OverflowError:
+            problems.append(f"{name}: {str(value)[:20]}... is beyond the float range (about 1.8e308)")
+            continue
         except (TypeError, ValueError):
             problems.append(f"{name}: expected a number, got {type(value).__name__} {value!r}")
             continue
