@@ -260,6 +260,37 @@ def _compare(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from fullcar.sweep import run
+    from fullcar.sweep.run import as_spec
+
+    spec = as_spec(args.spec)
+    client = None
+    if args.scheduler:
+        from fullcar.sweep.run import _distributed
+
+        try:
+            client = _distributed().Client(args.scheduler, timeout="20s")
+        except (OSError, TimeoutError) as exc:
+            raise UsageError(f"--scheduler: cannot reach a Dask scheduler at {args.scheduler!r}: {exc}") from None
+    try:
+        table = run(spec, client, output=args.output, resume=args.resume, workers=args.workers)
+    finally:
+        if client is not None:
+            client.close()
+    failed = int((table["error"] != "").sum())
+    print(f"wrote {args.output or spec.output}: {len(table)} cases, {failed} failed", file=sys.stderr)
+    return 0
+
+
+def _sweep_report(args: argparse.Namespace) -> int:
+    from fullcar.sweep.report import sweep_report
+
+    files = sweep_report(args.results, args.out)
+    print("wrote: " + ", ".join(str(p) for p in files), file=sys.stderr)
+    return 0
+
+
 _MODEL_HELP = "a shipped model name, a generated module's .py path or a spec .toml path"
 _PARAMS_HELP = ("TOML file: a parameter set ([set], [values.<name>]; a full8 set serves every model) "
                 "or plain name = value overrides of the default car (SI units)")
@@ -427,6 +458,20 @@ def _parser() -> argparse.ArgumentParser:
                    help="also simulate this long a random road with saturating actuators (default 0: skip)")
     output_dir(p, "-o", "--out", default="out/compare", help="folder for comparison.csv/.json and plots")
     p.set_defaults(run=_compare)
+
+    p = sub.add_parser("sweep", help="run a parameter x speed x road x scheme sweep on Dask (Parquet chunks)")
+    p.add_argument("spec", metavar="SPEC", help="sweep spec .toml (see docs/sweeps.md)")
+    output_dir(p, "-o", "--output", help="results folder (default: the spec's output)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler, e.g. tcp://127.0.0.1:8786 "
+                   "(default: a local cluster of worker processes)")
+    p.add_argument("--workers", type=integer, help="worker processes of the local cluster (default 2)")
+    p.add_argument("--resume", action="store_true", help="finish a sweep started in the results folder")
+    p.set_defaults(run=_sweep)
+
+    p = sub.add_parser("sweep-report", help="trade-off plots, Pareto front, sensitivity and summary of a sweep")
+    p.add_argument("results", metavar="RESULTS", help="a sweep results folder")
+    output_dir(p, "-o", "--out", required=True, help="folder for the plots and summary.csv")
+    p.set_defaults(run=_sweep_report)
     return parser
 
 

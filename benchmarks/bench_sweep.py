@@ -1,0 +1,121 @@
+"""Sweep throughput: cases/s on 1 and 2 local Dask worker processes, against the single-case API in a loop.
+
+Run from the repository root, BLAS single-threaded (one thread per worker process):
+
+    OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_sweep.py
+
+Two sweeps of the 8-DOF car on ISO 8608 class C at 20 m/s:
+
+* passive seat RMS (y8_ddot) over a grid of front spring x damper x seat damper;
+* LQ design ("comfort", independent wheels and with preview) over the seat spring:
+  design on full7 (seat lumped), close on full8, stationary RMS.
+
+Each sweep's time excludes the cluster's start (the client is made first).
+References, side by side in one run: the single-case API in a loop
+(``covariance_rms(Vehicle)``; ``design().close()`` then ``covariance_rms``)
+and, for the design, the bare SciPy cost of one case: ``solve_continuous_are``
+on the design problem plus ``solve_continuous_lyapunov`` on its closed loop.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+import time
+
+import numpy as np
+from scipy import linalg
+
+from fullcar.analysis.covariance import covariance_rms
+from fullcar.design import design, design_problem, load_scheme
+from fullcar.parameters import derive_set
+from fullcar.road import RoadSpectrum
+from fullcar.sweep import parse_spec, run
+from fullcar.vehicle import Vehicle
+
+PASSIVE = {"model": "full8", "chunk": 2000, "speeds": [20.0], "roads": ["C"], "schemes": ["passive"],
+           "metrics": ["y8_ddot"], "grid": {"k2": {"start": 12000.0, "stop": 26000.0, "num": 25},
+                                            "c2": {"start": 600.0, "stop": 2400.0, "num": 40},
+                                            "c9": {"start": 800.0, "stop": 2500.0, "num": 20}}}
+
+
+def design_spec(variant: str, n: int) -> dict:
+    return {"model": "full8", "chunk": 5, "speeds": [20.0], "roads": ["C"], "schemes": [f"comfort/{variant}"],
+            "metrics": ["y8_ddot", "suspension1_travel", "tyre1_deflection"],
+            "grid": {"k9": {"start": 50000.0, "stop": 90000.0, "num": n}}}
+
+
+def sweep_rate(spec: dict, workers: int) -> float:
+    from distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster, Client(cluster) as client, \
+            tempfile.TemporaryDirectory() as out:
+        client.wait_for_workers(workers)
+        client.run(lambda: __import__("fullcar.sweep.evaluate"))  # imports outside the timing
+        start = time.perf_counter()
+        table = run(spec, client, output=out, progress=None)
+        elapsed = time.perf_counter() - start
+    assert (table["error"] == "").all()
+    return len(table) / elapsed
+
+
+def single_passive(n: int) -> float:
+    spectrum = RoadSpectrum.from_class("C")
+    start = time.perf_counter()
+    for k in np.linspace(12000.0, 26000.0, n):
+        covariance_rms(Vehicle("full8").with_parameters(k2=float(k)), spectrum, 20.0, ["y8_ddot"])
+    return (time.perf_counter() - start) / n
+
+
+def single_design(variant: str, n: int) -> float:
+    spectrum = RoadSpectrum.from_class("C")
+    start = time.perf_counter()
+    for k in np.linspace(50000.0, 90000.0, n):
+        plant = Vehicle("full8").with_parameters(k9=float(k))
+        loop = design(Vehicle("full7", derive_set(plant.params, "full7", "lump")), "comfort", variant=variant,
+                      speed=20.0).close(plant)
+        covariance_rms(loop, spectrum, 20.0, ["y8_ddot", "suspension1_travel", "tyre1_deflection"])
+    return (time.perf_counter() - start) / n
+
+
+def bare_scipy(variant: str, n: int) -> float:
+    """Riccati on the design problem + Lyapunov on its closed loop, nothing else (SciPy only)."""
+    scheme = load_scheme("comfort")
+    problems = [design_problem(Vehicle("full7", derive_set(Vehicle("full8").with_parameters(k9=float(k)).params,
+                                                          "full7", "lump")), scheme, variant=variant, speed=20.0)
+                for k in np.linspace(50000.0, 90000.0, n)]
+    start = time.perf_counter()
+    for p in problems:
+        P = linalg.solve_continuous_are(p.A, p.B, p.Q, p.R, s=p.N)
+        K = np.linalg.solve(p.R, p.B.T @ P + p.N.T)
+        linalg.solve_continuous_lyapunov(p.A - p.B @ K, -p.G @ p.noise @ p.G.T)
+    return (time.perf_counter() - start) / n
+
+
+def main() -> None:
+    print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}, {os.cpu_count()} cores, "
+          f"python {sys.version.split()[0]}")
+    n = parse_spec(PASSIVE).n_cases
+    one = single_passive(300)
+    print(f"\npassive seat RMS, {n} cases, chunk {PASSIVE['chunk']}; single-case API loop {one * 1e3:.3f} ms/case "
+          f"({1 / one:.0f} cases/s)")
+    rates = {w: sweep_rate(PASSIVE, w) for w in (1, 2)}
+    for w, r in rates.items():
+        print(f"  {w} worker(s): {r:8.0f} cases/s  {1e6 / r:8.1f} us/case  {r * one:6.1f}x the loop")
+    print(f"  scaling 2/1 workers: {rates[2] / rates[1]:.2f}")
+    for variant, cases in (("independent", 40), ("preview", 20)):
+        loop = single_design(variant, 10)
+        bare = bare_scipy(variant, 10)
+        print(f"\nLQ design comfort/{variant}, {cases} cases, chunk 5; single-case API loop {loop * 1e3:.1f} ms/case, "
+              f"bare SciPy Riccati + Lyapunov {bare * 1e3:.1f} ms/case")
+        rates = {w: sweep_rate(design_spec(variant, cases), w) for w in (1, 2)}
+        for w, r in rates.items():
+            print(f"  {w} worker(s): {r:8.1f} cases/s  {1e3 / r:8.1f} ms/case  {r * loop:5.2f}x the loop  "
+                  f"{1 / (r * bare):5.2f}x the bare SciPy cost per case")
+        print(f"  scaling 2/1 workers: {rates[2] / rates[1]:.2f}")
+
+
+if __name__ == "__main__":
+    main()

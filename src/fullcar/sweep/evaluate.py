@@ -1,0 +1,134 @@
+"""One chunk of a sweep, evaluated where a worker runs it: cases in, one table row per case out.
+
+Passive cases of one (road, speed) go through :func:`fullcar.analysis.batch.batch_rms`
+at once (the batched builders and the batched Lyapunov solve). A control
+scheme is designed case by case (:func:`fullcar.design.design` on the design
+model, the seat lumped, then :meth:`Controller.close` on the plant) and
+evaluated by :func:`fullcar.analysis.covariance.covariance_rms`: each case
+has its own Riccati equation. A case that fails keeps its row, with NaN
+metrics and the error message in ``error``; when a batch fails, its cases
+are retried one by one so that only the failing ones are marked.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["evaluate_chunk", "metric_column", "single_case"]
+
+
+def metric_column(name: str, unit: str) -> str:
+    """Column name of a metric: its stationary RMS in its unit."""
+    return f"{name} rms [{unit}]"
+
+
+def _vehicle(spec: dict, values: dict):
+    from fullcar.parameters import default_parameters
+    from fullcar.vehicle import Vehicle
+
+    base = default_parameters(spec["model"]).with_values(spec["base"])
+    return Vehicle(spec["model"], base.with_values(values))
+
+
+def _spectrum(road: str):
+    from fullcar.road import RoadSpectrum
+
+    return RoadSpectrum.from_class(road)
+
+
+def single_case(spec: dict, values: dict, scheme: str, road: str, speed: float) -> np.ndarray:
+    """Metrics (len(metrics),) of one case by the single-case API (the reference of the batched path)."""
+    from fullcar.analysis.covariance import covariance_rms
+
+    plant = _vehicle(spec, values)
+    system = plant if scheme == "passive" else _loop(spec, plant, scheme, speed)
+    result = covariance_rms(system, _spectrum(road), speed, spec["metrics"], rate_cutoff=spec["rate_cutoff"])
+    return np.array([result.of(m) for m in spec["metrics"]])
+
+
+def _loop(spec: dict, plant, scheme: str, speed: float):
+    from fullcar.design import design
+    from fullcar.parameters import derive_set
+    from fullcar.vehicle import Vehicle
+
+    name, _, variant = scheme.partition("/")
+    model = Vehicle(spec["design_model"], derive_set(plant.params, spec["design_model"], "lump"))
+    return design(model, name, variant=variant or None, speed=speed).close(plant)
+
+
+def _message(exc: BaseException) -> str:
+    from fullcar.errors import one_line
+
+    return f"{type(exc).__name__}: {one_line(exc)}"[:500]
+
+
+def _batch(spec: dict, names: list[str], points: np.ndarray, road: str, speed: float) -> np.ndarray:
+    from fullcar.analysis.batch import batch_rms
+    from fullcar.parameters import default_parameters
+
+    base = dict(default_parameters(spec["model"]).with_values(spec["base"]))
+    params = base | {n: points[:, j].copy() for j, n in enumerate(names)}
+    if not names:
+        params = {k: np.full(len(points), v) for k, v in base.items()}
+    return batch_rms(spec["model"], params, spec["metrics"], spectrum=_spectrum(road), speed=speed,
+                     rate_cutoff=spec["rate_cutoff"], chunk=max(1, len(points))).values
+
+
+def evaluate_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points: np.ndarray,
+                   groups: list[tuple[str, str, float]], group: np.ndarray):
+    """The rows of one chunk.
+
+    Parameters
+    ----------
+    spec : dict
+        The normalised spec (:attr:`SweepSpec.data`).
+    parameters : list of str
+        Names of the columns of ``points``.
+    cases : ndarray of int (n,)
+        Case numbers.
+    points : ndarray (n, len(parameters))
+        Parameter values of each case, SI units.
+    groups : list of (scheme, road, speed)
+    group : ndarray of int (n,)
+        Each case's index into ``groups``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``case``, ``scheme``, ``road``, ``speed [m/s]``, the parameters, one
+        column per metric (:func:`metric_column`) and ``error`` ("" when the
+        case succeeded).
+    """
+    from fullcar.errors import FullcarError
+    from fullcar.models import resolve
+    from fullcar.optional import pandas
+
+    pd = pandas()
+    module = resolve(spec["model"])
+    metrics = spec["metrics"]
+    values = np.full((len(cases), len(metrics)), np.nan)
+    errors = [""] * len(cases)
+    for g in np.unique(group):
+        scheme, road, speed = groups[g]
+        sel = np.flatnonzero(group == g)
+        if scheme == "passive":
+            try:
+                values[sel] = _batch(spec, parameters, points[sel], road, speed)
+                continue
+            except (FullcarError, ArithmeticError, np.linalg.LinAlgError, ValueError):
+                pass  # retried case by case below, so that only the failing cases are marked
+        for k in sel:
+            try:
+                values[k] = single_case(spec, dict(zip(parameters, points[k].tolist())), scheme, road, speed)
+            except (FullcarError, ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
+                errors[k] = _message(exc)
+    table = {"case": np.asarray(cases, dtype=np.int64),
+             "scheme": [groups[g][0] for g in group], "road": [groups[g][1] for g in group],
+             "speed [m/s]": np.array([groups[g][2] for g in group], dtype=float)}
+    for j, name in enumerate(parameters):
+        table[f"{name} [{module.UNITS.get(name, '')}]"] = points[:, j]
+    for j, name in enumerate(metrics):
+        table[metric_column(name, module.UNITS.get(name, ""))] = values[:, j]
+    table["error"] = errors
+    return pd.DataFrame(table)
+

@@ -1,0 +1,120 @@
+"""``fullcar sweep-report``: trade-off plots, the Pareto front, sensitivity bars and a summary table.
+
+The metrics are taken in the spec's order: the first three are plotted as
+the standard trade-off (comfort against suspension working space, coloured
+by dynamic tyre load), so a spec lists them in that order. The Pareto front
+is the set of successful cases that no other case beats in every metric
+(all minimised). Sensitivity is the standardised regression coefficient of
+each metric on the varied parameters, per scheme: the change of the metric,
+in its standard deviations, per standard deviation of the parameter.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .store import read_results
+
+__all__ = ["sweep_report", "pareto_mask", "sensitivity"]
+
+
+def pareto_mask(values: np.ndarray) -> np.ndarray:
+    """Cases (N,) on the Pareto front of ``values`` (N, m), every column minimised."""
+    values = np.asarray(values, dtype=float)
+    keep = np.ones(len(values), dtype=bool)
+    for i in range(len(values)):
+        if keep[i]:
+            dominated = np.all(values[i] <= values, axis=1) & np.any(values[i] < values, axis=1)
+            keep &= ~dominated
+    return keep
+
+
+def sensitivity(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Standardised regression coefficients (p, m) of metrics y (N, m) on parameters x (N, p)."""
+    xs = (x - x.mean(axis=0)) / np.where(x.std(axis=0) > 0, x.std(axis=0), 1.0)
+    ys = (y - y.mean(axis=0)) / np.where(y.std(axis=0) > 0, y.std(axis=0), 1.0)
+    coefficients, *_ = np.linalg.lstsq(np.column_stack([np.ones(len(xs)), xs]), ys, rcond=None)
+    return coefficients[1:]
+
+
+def sweep_report(results: str | Path, out: str | Path) -> list[Path]:
+    """Write tradeoff.png, pareto.png, pareto.csv, sensitivity.png and summary.csv into ``out``."""
+    from fullcar.files import atomic_directory
+
+    table = read_results(results)
+    metrics = [c for c in table.columns if c.endswith("]") and " rms [" in c]
+    parameters = [c for c in table.columns if c not in metrics and c not in ("case", "scheme", "road", "speed [m/s]",
+                                                                                "error")]
+    ok = table[table["error"] == ""]
+    out = Path(out)
+    with atomic_directory(out) as staging:
+        written = _write(ok, table, metrics, parameters, staging)
+    return [out / p.relative_to(staging) for p in written]
+
+
+def _write(ok, table, metrics, parameters, out: Path) -> list[Path]:
+    import matplotlib.pyplot as plt
+
+    files = []
+    fig, ax = plt.subplots(figsize=(7, 5))
+    x, y = metrics[0], metrics[1 % len(metrics)]
+    colour = ok[metrics[2]] if len(metrics) > 2 else None
+    for scheme, part in ok.groupby("scheme"):
+        points = ax.scatter(part[x], part[y], c=None if colour is None else colour[part.index], s=8,
+                            marker="o" if scheme == "passive" else "^", label=scheme, cmap="viridis")
+    if colour is not None:
+        fig.colorbar(points, ax=ax, label=metrics[2])
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    ax.legend(fontsize="x-small")
+    ax.set_title("trade-off: comfort, working space, tyre load")
+    fig.tight_layout()
+    files.append(out / "tradeoff.png")
+    fig.savefig(files[-1], dpi=120)
+    plt.close(fig)
+
+    front = ok[pareto_mask(ok[metrics].to_numpy())]
+    files.append(out / "pareto.csv")
+    front.to_csv(files[-1], index=False)
+    fig, ax = plt.subplots(figsize=(7, 5))
+    ax.scatter(ok[x], ok[y], s=5, c="0.8", label="all cases")
+    ax.scatter(front[x], front[y], s=12, c="C3", label=f"Pareto front of {len(metrics)} metrics ({len(front)})")
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    ax.legend(fontsize="x-small")
+    fig.tight_layout()
+    files.append(out / "pareto.png")
+    fig.savefig(files[-1], dpi=120)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(8, 4))
+    if parameters and len(ok) > len(parameters) + 1:
+        coefficients = sensitivity(ok[parameters].to_numpy(), ok[metrics].to_numpy())
+        width = 0.8 / len(metrics)
+        for j, metric in enumerate(metrics):
+            ax.bar(np.arange(len(parameters)) + j * width, coefficients[:, j], width, label=metric)
+        ax.set_xticks(np.arange(len(parameters)) + 0.4 - width / 2, parameters)
+    ax.axhline(0.0, color="k", lw=0.5)
+    ax.set_ylabel("standardised coefficient [-]")
+    ax.legend(fontsize="xx-small")
+    fig.tight_layout()
+    files.append(out / "sensitivity.png")
+    fig.savefig(files[-1], dpi=120)
+    plt.close(fig)
+
+    rows = []
+    for scheme, part in table.groupby("scheme"):
+        good = part[part["error"] == ""]
+        row = {"scheme": scheme, "cases": len(part), "failed": int((part["error"] != "").sum()),
+               "on Pareto front": int(front["scheme"].eq(scheme).sum())}
+        for metric in metrics:
+            row |= {f"{metric} min": good[metric].min(), f"{metric} median": good[metric].median(),
+                    f"{metric} max": good[metric].max()}
+        rows.append(row)
+    import pandas as pd
+
+    files.append(out / "summary.csv")
+    pd.DataFrame(rows).to_csv(files[-1], index=False)
+    return files

@@ -1,0 +1,161 @@
+"""Running a sweep on dask.distributed: chunks as tasks, each finished chunk written at once.
+
+The cases are numbered in the spec's order (schemes, roads, speeds, then
+parameter points innermost) and cut into chunks of ``spec.chunk``
+consecutive cases; chunk i is the file ``chunk-{i:06d}.parquet``. The
+driver submits every unfinished chunk, writes each result as it arrives
+(the workers need no shared file system), and prints a progress line with
+cases done, rate and ETA. With ``resume`` the chunks already in the folder
+(with this spec's hash) are skipped, so no case is computed twice; a chunk
+interrupted midway is computed again as a whole.
+
+Without a client a ``LocalCluster`` of worker processes (one thread each)
+runs on this machine; a worker killed midway is replaced by its nanny and
+its task rescheduled by the scheduler.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from fullcar.errors import ArgumentTypeError, InputError, MissingDependencyError
+
+from .evaluate import evaluate_chunk
+from .spec import SweepSpec, load_spec, parse_spec
+from .store import prepare, read_results, write_chunk
+
+__all__ = ["run", "as_spec", "chunk_tasks"]
+
+
+def _distributed():
+    try:
+        import distributed
+        import pyarrow  # noqa: F401  (needed to write the chunks)
+    except ImportError:
+        raise MissingDependencyError("sweep: needs dask[distributed] and pyarrow; install the extra with "
+                                     "pip install 'fullcar[sweep]'") from None
+    return distributed
+
+
+def as_spec(spec) -> SweepSpec:
+    """A :class:`SweepSpec` from a spec, a TOML path or a spec table."""
+    if isinstance(spec, SweepSpec):
+        return spec
+    if isinstance(spec, dict):
+        return parse_spec(spec)
+    if isinstance(spec, (str, Path)):
+        return load_spec(spec)
+    raise ArgumentTypeError(f"spec: expected a SweepSpec, a TOML path or a table, got {type(spec).__name__}")
+
+
+def chunk_tasks(spec: SweepSpec, skip: set[int] = frozenset()):
+    """(chunk index, case numbers, points, group of each case) for every chunk not in ``skip``."""
+    points = spec.points()
+    n_points = len(points)
+    for index in range(math.ceil(spec.n_cases / spec.chunk)):
+        if index in skip:
+            continue
+        cases = np.arange(index * spec.chunk, min((index + 1) * spec.chunk, spec.n_cases))
+        group, point = np.divmod(cases, n_points)
+        yield index, cases, points[point], group
+
+
+def _local_client(workers: int | None):
+    distributed = _distributed()
+    cluster = distributed.LocalCluster(n_workers=workers or 2, threads_per_worker=1, processes=True,
+                                       host="127.0.0.1", dashboard_address="127.0.0.1:0")
+    return distributed.Client(cluster), cluster
+
+
+
+
+class _Progress:
+    """One line per second at most: cases done of total, rate since start, ETA."""
+
+    def __init__(self, total: int, done: int, stream):
+        self.total, self.done, self.start_done = total, done, done
+        self.stream, self.start, self.last = stream, time.perf_counter(), 0.0
+
+    def add(self, n: int, force: bool = False) -> None:
+        self.done += n
+        now = time.perf_counter()
+        if self.stream is None or (now - self.last < 1.0 and not force):
+            return
+        self.last = now
+        rate = (self.done - self.start_done) / max(now - self.start, 1e-9)
+        eta = (self.total - self.done) / rate if rate > 0 else float("inf")
+        share = 100.0 * self.done / max(self.total, 1)
+        print(f"sweep: {self.done}/{self.total} cases ({share:.0f}%), {rate:.0f} cases/s, ETA {eta:.0f} s",
+              file=self.stream, flush=True)
+
+
+def run(spec, client=None, *, output: str | Path | None = None, resume: bool = False, workers: int | None = None,
+        progress=sys.stderr):
+    """Run a sweep; returns the results table (pandas, one row per case, ordered by case number).
+
+    Parameters
+    ----------
+    spec : SweepSpec, path or dict
+        The sweep (:mod:`fullcar.sweep.spec`).
+    client : distributed.Client, optional
+        Run on this cluster; default a local cluster of ``workers`` processes.
+    output : path, optional
+        Results folder (default the spec's ``output``).
+    resume : bool
+        Finish a sweep already started in ``output``, skipping its finished chunks.
+    workers : int, optional
+        Worker processes of the local cluster (default 2).
+    progress : file or None
+        Where the progress lines go (None: silent).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``case``, ``scheme``, ``road``, ``speed [m/s]``, the varied
+        parameters with units, the metrics' RMS ``"<output> rms [unit]"`` and
+        ``error`` (the message of a failed case, "" otherwise).
+    """
+    spec = as_spec(spec)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 512):
+        raise InputError(f"workers: expected an integer in 1..512, got {workers!r}")
+    distributed = _distributed()
+    folder = Path(output if output is not None else spec.output)
+    done = prepare(folder, spec, resume=resume)
+    tasks = list(chunk_tasks(spec, done))
+    finished = spec.n_cases - sum(len(t[1]) for t in tasks)
+    own = None
+    if client is None:
+        client, own = _local_client(workers)
+    try:
+        dashboard = client.scheduler_info().get("services", {}).get("dashboard")
+        if progress is not None and dashboard:
+            print(f"sweep: dashboard at {client.dashboard_link}", file=progress)
+        meter = _Progress(spec.n_cases, finished, progress)
+        if progress is not None and done:
+            print(f"sweep: resuming, {len(done)} chunk(s) ({finished} cases) already finished", file=progress)
+        groups = spec.groups()
+        names = spec.parameters()
+        # The spec is small (a few kB) and goes with every task: nothing to scatter, no shared state
+        # between runs on one client. pure=False: each run's tasks have their own keys.
+        futures = {client.submit(evaluate_chunk, spec.data, names, cases, points, groups, group, pure=False): index
+                   for index, cases, points, group in tasks}
+        try:
+            for future in distributed.as_completed(futures):
+                frame = future.result()
+                write_chunk(folder, futures[future], frame, spec.hash)
+                meter.add(len(frame))
+        finally:
+            pending = [f for f in futures if not f.done()]
+            if pending:
+                client.cancel(pending)
+        meter.add(0, force=True)
+    finally:
+        if own is not None:
+            client.close()
+            own.close()
+    return read_results(folder)

@@ -1,0 +1,355 @@
+"""The sweep spec (TOML): what to vary, on which roads, speeds and control schemes, and what to measure.
+
+A sweep is the product of its parameter points (a grid over named
+parameters, optionally times random or Latin-hypercube samples over others)
+with its control schemes, road classes and speeds. Example (SI units)::
+
+    model = "full8"              # the plant: a shipped model or a generated module's .py path
+    design_model = "full7"       # schemes are designed on it (seat lumped) and closed on the plant
+    output = "out/sweep-passive" # results folder; `fullcar sweep -o` overrides it
+    chunk = 256                  # cases per task and per Parquet file
+    speeds = [20.0]              # m/s
+    roads = ["C"]                # ISO 8608 classes
+    schemes = ["passive", "comfort/preview"]   # passive, or scheme[/variant]; scheme: shipped name or .toml
+    metrics = ["y8_ddot", "suspension1_travel", "tyre1_deflection"]   # stationary RMS of these outputs
+
+    [base]                       # overrides of the default car's set for the model
+    c9 = 1500.0
+
+    [grid]                       # every combination
+    k2 = [15000.0, 17000.0, 19000.0]
+    c2 = {start = 600.0, stop = 1800.0, num = 7}
+
+    [sample]                     # times each grid point: `count` points in the bounds
+    method = "lhs"               # or "random"
+    count = 50
+    seed = 1                     # default 0: a sweep is reproducible
+    bounds = {k9 = [50000.0, 90000.0]}
+
+Nothing in a spec is evaluated: names are checked against the model's
+parameters and outputs, numbers must be finite. Every problem is collected
+and :class:`SweepSpecError` lists them at once: unknown keys and names,
+empty axes, bounds the wrong way round, and axis ends outside the
+parameters' valid region (each axis end is validated with the base set).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from fullcar.errors import FullcarError, InputError
+
+__all__ = ["SweepSpec", "SweepSpecError", "load_spec", "parse_spec", "PASSIVE", "SAMPLE_METHODS"]
+
+PASSIVE = "passive"
+SAMPLE_METHODS = ("random", "lhs")
+_KEYS = {"model", "design_model", "output", "chunk", "speeds", "roads", "schemes", "metrics", "rate_cutoff",
+         "base", "grid", "sample"}
+_SAMPLE_KEYS = {"method", "count", "seed", "bounds"}
+#: Largest number of cases a spec may describe: beyond this the case table itself stops fitting a driver.
+MAX_CASES = 10**8
+
+
+class SweepSpecError(InputError):
+    """A sweep spec is malformed; every problem is listed on ``problems``."""
+
+    def __init__(self, source: str, problems: list[str]):
+        self.source, self.problems = source, list(problems)
+        super().__init__(f"{source}: {len(problems)} problem(s) in the sweep spec:\n"
+                         + "\n".join(f"  - {p}" for p in problems))
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A validated sweep.
+
+    Attributes
+    ----------
+    data : dict
+        The normalised spec (plain JSON types); its hash identifies the sweep.
+    source : str
+        Where it came from (a path or ``"<dict>"``).
+    """
+
+    data: dict
+    source: str
+
+    @property
+    def model(self) -> str:
+        return self.data["model"]
+
+    @property
+    def output(self) -> str:
+        return self.data["output"]
+
+    @property
+    def chunk(self) -> int:
+        return self.data["chunk"]
+
+    @property
+    def metrics(self) -> list[str]:
+        return list(self.data["metrics"])
+
+    @property
+    def hash(self) -> str:
+        """SHA-256 of the normalised spec without its output path: the same sweep in any folder."""
+        body = {k: v for k, v in self.data.items() if k != "output"}
+        return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
+
+    def parameters(self) -> list[str]:
+        """The varied parameters: grid names, then sampled names."""
+        return list(self.data["grid"]) + list(self.data["sample"]["bounds"] if self.data["sample"] else [])
+
+    def points(self) -> np.ndarray:
+        """Parameter points (P, len(parameters())), SI units: the grid product times the samples."""
+        grid = list(itertools.product(*self.data["grid"].values())) or [()]
+        sample = self.data["sample"]
+        if not sample:
+            return np.array(grid, dtype=float).reshape(len(grid), -1)
+        drawn = _draw(sample)
+        rows = [g + tuple(s) for g in grid for s in drawn.tolist()]
+        return np.array(rows, dtype=float)
+
+    def groups(self) -> list[tuple[str, str, float]]:
+        """(scheme, road class, speed m/s) in the order cases run through them (points innermost)."""
+        return [(s, r, v) for s in self.data["schemes"] for r in self.data["roads"] for v in self.data["speeds"]]
+
+    @property
+    def n_cases(self) -> int:
+        return len(self.groups()) * _point_count(self.data)
+
+
+def _point_count(data: dict) -> int:
+    n = math.prod(len(v) for v in data["grid"].values())
+    return n * (data["sample"]["count"] if data["sample"] else 1)
+
+
+def _draw(sample: dict) -> np.ndarray:
+    """Samples (count, d) in the bounds: uniform, or one per stratum in every dimension (Latin hypercube)."""
+    rng = np.random.default_rng(sample["seed"])
+    bounds = np.array(list(sample["bounds"].values()), dtype=float)
+    n, d = sample["count"], len(bounds)
+    u = rng.random((n, d))
+    if sample["method"] == "lhs":
+        u = (np.argsort(rng.random((n, d)), axis=0) + u) / n
+    return bounds[:, 0] + u * (bounds[:, 1] - bounds[:, 0])
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _numbers(where: str, value, problems: list[str], *, positive: bool = False) -> list[float]:
+    if not isinstance(value, list) or not value:
+        problems.append(f"{where}: expected a non-empty list of numbers, got {value!r}"[:300])
+        return []
+    bad = [v for v in value if not _number(v) or (positive and v <= 0)]
+    if bad:
+        rule = "positive finite numbers" if positive else "finite numbers"
+        problems.append(f"{where}: expected {rule}, got {bad[0]!r}")
+        return []
+    return [float(v) for v in value]
+
+
+def _grid_axis(name: str, value, problems: list[str]) -> list[float]:
+    where = f"grid.{name}"
+    if isinstance(value, dict):
+        unknown = set(value) - {"start", "stop", "num"}
+        if unknown or not {"start", "stop", "num"} <= set(value):
+            problems.append(f"{where}: expected {{start, stop, num}}, got keys {sorted(value)}")
+            return []
+        start, stop, num = value["start"], value["stop"], value["num"]
+        if not (_number(start) and _number(stop)):
+            problems.append(f"{where}: start and stop must be finite numbers, got {start!r}, {stop!r}")
+            return []
+        if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+            problems.append(f"{where}.num: expected a positive integer, got {num!r}")
+            return []
+        if num > 1 and not start < stop:
+            problems.append(f"{where}: start must be below stop, got start {start} >= stop {stop}")
+            return []
+        return np.linspace(float(start), float(stop), num).tolist()
+    return _numbers(where, value, problems)
+
+
+def _sample(value, problems: list[str]) -> dict | None:
+    if value is None:
+        return None
+    if not isinstance(value, dict):
+        problems.append(f"sample: expected a table, got {type(value).__name__}")
+        return None
+    for key in sorted(set(value) - _SAMPLE_KEYS):
+        problems.append(f"sample.{key}: unknown key (allowed: {', '.join(sorted(_SAMPLE_KEYS))})")
+    method = value.get("method", "lhs")
+    if method not in SAMPLE_METHODS:
+        problems.append(f"sample.method: must be one of {', '.join(SAMPLE_METHODS)}, got {method!r}")
+    count = value.get("count")
+    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+        problems.append(f"sample.count: expected a positive integer, got {count!r}")
+        count = 1
+    seed = value.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        problems.append(f"sample.seed: expected a non-negative integer, got {seed!r}")
+        seed = 0
+    bounds = value.get("bounds")
+    clean = {}
+    if not isinstance(bounds, dict) or not bounds:
+        problems.append(f"sample.bounds: expected a non-empty table name = [low, high], got {bounds!r}"[:300])
+    else:
+        for name, pair in bounds.items():
+            if not (isinstance(pair, list) and len(pair) == 2 and all(_number(v) for v in pair)):
+                problems.append(f"sample.bounds.{name}: expected [low, high] of finite numbers, got {pair!r}"[:300])
+            elif not pair[0] < pair[1]:
+                problems.append(f"sample.bounds.{name}: low must be below high, got [{pair[0]}, {pair[1]}]")
+            else:
+                clean[name] = [float(pair[0]), float(pair[1])]
+    return {"method": method, "count": count, "seed": seed, "bounds": clean}
+
+
+def _schemes(value, problems: list[str]) -> list[str]:
+    from fullcar.design import VARIANTS, scheme_names
+
+    if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
+        problems.append(f"schemes: expected a non-empty list of names, got {value!r}"[:300])
+        return []
+    shipped = scheme_names()
+    for entry in value:
+        if entry == PASSIVE:
+            continue
+        name, _, variant = entry.partition("/")
+        if name not in shipped and not (name.endswith(".toml") and Path(name).is_file()):
+            problems.append(f"schemes: {name!r} is neither {PASSIVE!r}, a shipped scheme ({', '.join(shipped)}) "
+                            "nor an existing scheme .toml file")
+        if variant and variant not in VARIANTS:
+            problems.append(f"schemes: variant {variant!r} of {name!r} is not one of {', '.join(VARIANTS)}")
+    if len(set(value)) != len(value):
+        problems.append(f"schemes: listed twice: {sorted({v for v in value if value.count(v) > 1})}")
+    return list(value)
+
+
+def _roads(value, problems: list[str]) -> list[str]:
+    from fullcar.road.iso8608 import class_gd0
+
+    if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
+        problems.append(f"roads: expected a non-empty list of ISO 8608 classes, got {value!r}"[:300])
+        return []
+    for road in value:
+        try:
+            class_gd0(road)
+        except FullcarError as exc:
+            problems.append(f"roads: {exc}")
+    return list(value)
+
+
+def parse_spec(data: dict, source: str = "<dict>") -> SweepSpec:
+    """Validate a spec table (as read from TOML); raises :class:`SweepSpecError` listing every problem."""
+    from fullcar.models import resolve
+    from fullcar.parameters import ParameterError, default_parameters, validate
+
+    problems: list[str] = []
+    if not isinstance(data, dict):
+        raise SweepSpecError(source, [f"expected a table, got {type(data).__name__}"])
+    for key in sorted(set(data) - _KEYS):
+        problems.append(f"{key}: unknown key (allowed: {', '.join(sorted(_KEYS))})")
+    module = design_module = None
+    model = data.get("model")
+    if not isinstance(model, str):
+        problems.append(f"model: expected a model name or a generated module's .py path, got {model!r}")
+    else:
+        try:
+            module = resolve(model)
+        except FullcarError as exc:
+            problems.append(f"model: {exc}")
+    design_model = data.get("design_model", "full7")
+    output = data.get("output", "sweep-results")
+    if not isinstance(output, str) or not output:
+        problems.append(f"output: expected a folder path, got {output!r}")
+    chunk = data.get("chunk", 256)
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or not 1 <= chunk <= 10**6:
+        problems.append(f"chunk: expected an integer in 1..1000000 (cases per task), got {chunk!r}")
+    speeds = _numbers("speeds", data.get("speeds", [20.0]), problems, positive=True)
+    roads = _roads(data.get("roads", ["C"]), problems)
+    schemes = _schemes(data.get("schemes", [PASSIVE]), problems)
+    if any(s != PASSIVE for s in schemes):
+        if not isinstance(design_model, str):
+            problems.append(f"design_model: expected a model name, got {design_model!r}")
+        else:
+            try:
+                design_module = resolve(design_model)
+            except FullcarError as exc:
+                problems.append(f"design_model: {exc}")
+    rate_cutoff = data.get("rate_cutoff")
+    if rate_cutoff is not None and (not _number(rate_cutoff) or rate_cutoff <= 0):
+        problems.append(f"rate_cutoff: expected a positive number (Hz), got {rate_cutoff!r}")
+    metrics = data.get("metrics")
+    if not isinstance(metrics, list) or not metrics or not all(isinstance(m, str) for m in metrics):
+        problems.append(f"metrics: expected a non-empty list of output names, got {metrics!r}"[:300])
+        metrics = []
+    elif module is not None:
+        known = list(module.OUTPUTS) + list(module.STATES)
+        for name in metrics:
+            if name not in known:
+                problems.append(f"metrics: {name!r} is not an output or state of {module.MODEL} "
+                                f"(outputs: {', '.join(module.OUTPUTS)})")
+    base = data.get("base", {})
+    if not isinstance(base, dict) or not all(_number(v) for v in base.values()):
+        problems.append(f"base: expected a table of name = finite number, got {base!r}"[:300])
+        base = {}
+    grid_in = data.get("grid", {})
+    grid = {}
+    if not isinstance(grid_in, dict):
+        problems.append(f"grid: expected a table of name = axis, got {type(grid_in).__name__}")
+    else:
+        grid = {name: _grid_axis(name, axis, problems) for name, axis in grid_in.items()}
+    sample = _sample(data.get("sample"), problems)
+    sampled = list(sample["bounds"]) if sample else []
+    for name in sorted(set(grid) & set(sampled)):
+        problems.append(f"{name}: both a grid axis and a sampled parameter; give it one of them")
+    if module is not None:
+        names = set(module.PARAMETERS) if hasattr(module, "PARAMETERS") else set(default_parameters(module))
+        for where, keys in (("base", base), ("grid", grid), ("sample.bounds", sampled)):
+            for name in keys:
+                if name not in names:
+                    problems.append(f"{where}.{name}: unknown parameter of {module.MODEL} "
+                                    f"(known: {', '.join(sorted(names))})")
+        if not problems:
+            problems += _region_problems(module, base, grid, sample, default_parameters, validate, ParameterError)
+    if not problems and _point_count({"grid": grid, "sample": sample}) * len(schemes) * len(roads) * len(speeds) > MAX_CASES:
+        problems.append(f"the sweep has more than {MAX_CASES} cases; split it into several specs")
+    if problems:
+        raise SweepSpecError(source, problems)
+    normal = {"model": model, "design_model": design_model if design_module is not None else None,
+              "output": output, "chunk": chunk, "speeds": speeds, "roads": roads, "schemes": schemes,
+              "metrics": metrics, "rate_cutoff": None if rate_cutoff is None else float(rate_cutoff),
+              "base": {k: float(v) for k, v in base.items()}, "grid": grid, "sample": sample}
+    return SweepSpec(normal, source)
+
+
+def _region_problems(module, base, grid, sample, default_parameters, validate, ParameterError) -> list[str]:
+    """Each axis end, with the base set, must be a valid parameter set (e.g. masses > 0, dampers ≥ 0)."""
+    problems = []
+    start = dict(default_parameters(module)) | base
+    ends = [("base", {})]
+    ends += [(f"grid.{n}", {n: v}) for n, axis in grid.items() for v in (min(axis), max(axis))]
+    if sample:
+        ends += [(f"sample.bounds.{n}", {n: v}) for n, pair in sample["bounds"].items() for v in pair]
+    for where, change in ends:
+        try:
+            validate(start | change, module, source=where)
+        except ParameterError as exc:
+            problems += [f"{where}: {p}" for p in exc.problems]
+    return problems
+
+
+def load_spec(path: str | Path) -> SweepSpec:
+    """Read and validate a sweep spec file (TOML)."""
+    from fullcar.validation import read_toml
+
+    return parse_spec(read_toml(path, SweepSpecError), str(path))
