@@ -53,9 +53,13 @@ def sweep_rate(spec: dict, workers: int) -> float:
                       dashboard_address=None) as cluster, Client(cluster) as client, \
             tempfile.TemporaryDirectory() as out:
         client.wait_for_workers(workers)
-        client.run(lambda: __import__("fullcar.sweep.evaluate"))  # imports outside the timing
+        # Imports and per-process caches (Padé blocks, road models) outside the timing: a small warm-up sweep.
+        warm = spec | {"chunk": 1, "grid": {k: v for k, v in list(spec["grid"].items())[:1]}}
+        warm["grid"] = {k: {"start": 60000.0 if k == "k9" else 15000.0, "stop": 70000.0 if k == "k9" else 16000.0,
+                            "num": 2 * workers} for k in warm["grid"]}
+        run(warm, client, output=os.path.join(out, "warm"), progress=None)
         start = time.perf_counter()
-        table = run(spec, client, output=out, progress=None)
+        table = run(spec, client, output=os.path.join(out, "timed"), progress=None)
         elapsed = time.perf_counter() - start
     assert (table["error"] == "").all()
     return len(table) / elapsed
@@ -105,7 +109,7 @@ def main() -> None:
     for w, r in rates.items():
         print(f"  {w} worker(s): {r:8.0f} cases/s  {1e6 / r:8.1f} us/case  {r * one:6.1f}x the loop")
     print(f"  scaling 2/1 workers: {rates[2] / rates[1]:.2f}")
-    for variant, cases in (("independent", 40), ("preview", 20)):
+    for variant, cases in (("independent", 80), ("preview", 30)):
         loop = single_design(variant, 10)
         bare = bare_scipy(variant, 10)
         print(f"\nLQ design comfort/{variant}, {cases} cases, chunk 5; single-case API loop {loop * 1e3:.1f} ms/case, "

@@ -95,7 +95,7 @@ class _Progress:
 
 
 def run(spec, client=None, *, output: str | Path | None = None, resume: bool = False, workers: int | None = None,
-        progress=sys.stderr):
+        progress=True):
     """Run a sweep; returns the results table (pandas, one row per case, ordered by case number).
 
     Parameters
@@ -110,8 +110,8 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
         Finish a sweep already started in ``output``, skipping its finished chunks.
     workers : int, optional
         Worker processes of the local cluster (default 2).
-    progress : file or None
-        Where the progress lines go (None: silent).
+    progress : bool or file
+        Progress lines to standard error (True), to this file, or none (False or None).
 
     Returns
     -------
@@ -121,6 +121,7 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
         ``error`` (the message of a failed case, "" otherwise).
     """
     spec = as_spec(spec)
+    progress = sys.stderr if progress is True else progress or None
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 512):
         raise InputError(f"workers: expected an integer in 1..512, got {workers!r}")
     distributed = _distributed()
