@@ -248,9 +248,22 @@ def _roads(value, problems: list[str]) -> list[str]:
     return list(value)
 
 
+def _resolve(key: str, value, problems: list[str]):
+    """The generated module a model key names, or None with the problem noted."""
+    from fullcar.models import resolve
+
+    if not isinstance(value, str):
+        problems.append(f"{key}: expected a model name or a generated module's .py path, got {value!r}")
+        return None
+    try:
+        return resolve(value)
+    except FullcarError as exc:
+        problems.append(f"{key}: {exc}")
+        return None
+
+
 def parse_spec(data: dict, source: str = "<dict>") -> SweepSpec:
     """Validate a spec table (as read from TOML); raises :class:`SweepSpecError` listing every problem."""
-    from fullcar.models import resolve
     from fullcar.parameters import ParameterError, default_parameters, validate
 
     problems: list[str] = []
@@ -258,15 +271,9 @@ def parse_spec(data: dict, source: str = "<dict>") -> SweepSpec:
         raise SweepSpecError(source, [f"expected a table, got {type(data).__name__}"])
     for key in sorted(set(data) - _KEYS):
         problems.append(f"{key}: unknown key (allowed: {', '.join(sorted(_KEYS))})")
-    module = design_module = None
+    design_module = None
     model = data.get("model")
-    if not isinstance(model, str):
-        problems.append(f"model: expected a model name or a generated module's .py path, got {model!r}")
-    else:
-        try:
-            module = resolve(model)
-        except FullcarError as exc:
-            problems.append(f"model: {exc}")
+    module = _resolve("model", model, problems)
     design_model = data.get("design_model", "full7")
     output = data.get("output", "sweep-results")
     if not isinstance(output, str) or not output:
@@ -278,13 +285,7 @@ def parse_spec(data: dict, source: str = "<dict>") -> SweepSpec:
     roads = _roads(data.get("roads", ["C"]), problems)
     schemes = _schemes(data.get("schemes", [PASSIVE]), problems)
     if any(s != PASSIVE for s in schemes):
-        if not isinstance(design_model, str):
-            problems.append(f"design_model: expected a model name, got {design_model!r}")
-        else:
-            try:
-                design_module = resolve(design_model)
-            except FullcarError as exc:
-                problems.append(f"design_model: {exc}")
+        design_module = _resolve("design_model", design_model, problems)
     rate_cutoff = data.get("rate_cutoff")
     if rate_cutoff is not None and (not _number(rate_cutoff) or rate_cutoff <= 0):
         problems.append(f"rate_cutoff: expected a positive number (Hz), got {rate_cutoff!r}")
