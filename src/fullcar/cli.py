@@ -267,10 +267,10 @@ def _sweep(args: argparse.Namespace) -> int:
     spec = as_spec(args.spec)
     client = None
     if args.scheduler:
-        from fullcar.sweep.run import _distributed
+        from fullcar.sweep.run import distributed_module
 
         try:
-            client = _distributed().Client(args.scheduler, timeout="20s")
+            client = distributed_module().Client(args.scheduler, timeout="20s")
         except (OSError, TimeoutError) as exc:
             raise UsageError(f"--scheduler: cannot reach a Dask scheduler at {args.scheduler!r}: {exc}") from None
     try:

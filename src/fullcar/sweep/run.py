@@ -23,16 +23,20 @@ from pathlib import Path
 
 import numpy as np
 
-from fullcar.errors import ArgumentTypeError, InputError, MissingDependencyError
+from fullcar.errors import ArgumentTypeError, FullcarError, InputError, MissingDependencyError
 
 from .evaluate import evaluate_chunk
 from .spec import SweepSpec, load_spec, parse_spec
 from .store import prepare, read_results, write_chunk
 
-__all__ = ["run", "as_spec", "chunk_tasks"]
+__all__ = ["run", "as_spec", "chunk_tasks", "distributed_module", "SweepWorkerError"]
 
 
-def _distributed():
+class SweepWorkerError(FullcarError, RuntimeError):
+    """The workers running a chunk died again and again (out of memory, killed): the finished chunks are kept."""
+
+
+def distributed_module():
     try:
         import distributed
         import pyarrow  # noqa: F401  (needed to write the chunks)
@@ -66,7 +70,7 @@ def chunk_tasks(spec: SweepSpec, skip: set[int] = frozenset()):
 
 
 def _local_client(workers: int | None):
-    distributed = _distributed()
+    distributed = distributed_module()
     cluster = distributed.LocalCluster(n_workers=workers or 2, threads_per_worker=1, processes=True,
                                        host="127.0.0.1", dashboard_address="127.0.0.1:0")
     return distributed.Client(cluster), cluster
@@ -124,7 +128,7 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
     progress = sys.stderr if progress is True else progress or None
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 512):
         raise InputError(f"workers: expected an integer in 1..512, got {workers!r}")
-    distributed = _distributed()
+    distributed = distributed_module()
     folder = Path(output if output is not None else spec.output)
     done = prepare(folder, spec, resume=resume)
     tasks = list(chunk_tasks(spec, done))
@@ -147,7 +151,12 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
                    for index, cases, points, group in tasks}
         try:
             for future in distributed.as_completed(futures):
-                frame = future.result()
+                try:
+                    frame = future.result()
+                except distributed.KilledWorker as exc:
+                    raise SweepWorkerError(f"chunk {futures[future]}: its workers died while running it ({exc}); "
+                                           f"the finished chunks are kept in {folder}: give the workers more "
+                                           "memory or a smaller chunk, and rerun with --resume") from None
                 write_chunk(folder, futures[future], frame, spec.hash)
                 meter.add(len(frame))
         finally:
