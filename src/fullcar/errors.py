@@ -22,6 +22,8 @@ __all__ = [
     "GenerationError",
     "DesignError",
     "MissingDependencyError",
+    "SchemeError",
+    "SweepSpecError",
     "UsageError",
     "ArgumentTypeError",
     "FileError",
@@ -155,3 +157,15 @@ def one_line(exc: BaseException) -> str:
 
 class MissingDependencyError(FullcarError, ImportError):
     """An optional dependency a call needs is not installed; the message names the extra to install."""
+
+
+class SchemeError(_ProblemList, InputError):
+    """A control scheme file is malformed. ``problems`` lists every rule it breaks."""
+
+    heading = "problem(s) in the control scheme"
+
+
+class SweepSpecError(_ProblemList, InputError):
+    """A sweep spec is malformed. ``problems`` lists every rule it breaks."""
+
+    heading = "problem(s) in the sweep spec"

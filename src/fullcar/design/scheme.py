@@ -31,21 +31,12 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from fullcar.errors import InputError
+from fullcar.errors import InputError, SchemeError
 from fullcar.validation import read_toml
 
 from .roadmodel import COHERENCE_FORMS, VARIANTS
 
 __all__ = ["Scheme", "load_scheme", "scheme_names", "SchemeError"]
-
-
-class SchemeError(InputError):
-    """A scheme file is malformed; every problem is listed."""
-
-    def __init__(self, source: str, problems: list[str]):
-        self.source, self.problems = source, list(problems)
-        super().__init__(f"{source}: {len(problems)} problem(s) in the scheme:\n"
-                         + "\n".join(f"  - {p}" for p in problems))
 
 
 @dataclass(frozen=True)

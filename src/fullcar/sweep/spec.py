@@ -44,7 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fullcar.errors import FullcarError, InputError
+from fullcar.errors import FullcarError, SweepSpecError
 
 __all__ = ["SweepSpec", "SweepSpecError", "load_spec", "parse_spec", "PASSIVE", "SAMPLE_METHODS"]
 
@@ -55,15 +55,6 @@ _KEYS = {"model", "design_model", "output", "chunk", "speeds", "roads", "schemes
 _SAMPLE_KEYS = {"method", "count", "seed", "bounds"}
 #: Largest number of cases a spec may describe: beyond this the case table itself stops fitting a driver.
 MAX_CASES = 10**8
-
-
-class SweepSpecError(InputError):
-    """A sweep spec is malformed; every problem is listed on ``problems``."""
-
-    def __init__(self, source: str, problems: list[str]):
-        self.source, self.problems = source, list(problems)
-        super().__init__(f"{source}: {len(problems)} problem(s) in the sweep spec:\n"
-                         + "\n".join(f"  - {p}" for p in problems))
 
 
 @dataclass(frozen=True)
