@@ -5,7 +5,7 @@ acceleration of each coordinate (a row of the loop's dynamics), the travel of
 every ``suspension`` element and the dynamic load of every ``tyre`` element
 (from ``element_kinematics``), the seat's coordinate (the one only ``seat``
 elements touch) and the actuator forces. Random-road values are exact for the
-stated road model (spectral: H S Hᴴ with the road's cross-spectral matrix,
+stated road model (spectral: H S Hᴴ by fullcar.response.road_response,
 isotropic coherence and the exact wheelbase delay); step and bump responses are
 exact (matrix exponentials of the loop with an exosystem for the road).
 
@@ -28,7 +28,7 @@ import numpy as np
 from scipy import special
 
 from fullcar.comfort import weighting_response
-from fullcar.road import RoadSpectrum, bump, cross_spectral_matrix, step
+from fullcar.road import RoadSpectrum, bump, step
 from fullcar.validation import positive
 
 __all__ = ["ComparisonTable", "evaluate", "final_values", "margins", "wheel_hop_damping", "structure", "static_tyre_loads",
@@ -164,14 +164,11 @@ class _SignalSystem:
 
 
 def _psd(system, names, spectrum: RoadSpectrum, speed: float, f: np.ndarray, coherence: str, front_rear: str):
-    rm = _SignalSystem(system).road_matrices(names)
-    nr = rm.G.shape[1] // 2
-    s = 2j * np.pi * f
-    X = np.linalg.solve(s[:, None, None] * np.eye(rm.A.shape[0]) - rm.A, np.broadcast_to(rm.G, (f.size,) + rm.G.shape))
-    Hw = np.einsum("yz,fzw->fyw", rm.C.astype(complex), X) + rm.D[None]
-    H = Hw[:, :, :nr] + s[:, None, None] * Hw[:, :, nr:]
-    S = cross_spectral_matrix(spectrum, system.road_input_positions(), speed, f, coherence, front_rear)
-    return np.clip(np.einsum("fyi,fij,fyj->fy", H, S, np.conj(H)).real, 0.0, None)
+    """(F, len(names)) one-sided PSDs of the evaluation signals (fullcar.response.road_response)."""
+    from fullcar.response import road_response
+
+    return road_response(_SignalSystem(system), spectrum, speed, f, list(names), coherence=coherence,
+                         front_rear=front_rear).psd
 
 
 def _event_outputs(system, names, event, t) -> np.ndarray:
