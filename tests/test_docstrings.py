@@ -82,11 +82,10 @@ PENDING = {
     # -- analysis, road, comfort, vehicle, parameters, errors --------------------
     "fullcar.analysis.covariance", "fullcar.analysis.frequency", "fullcar.analysis.lyapunov",
     "fullcar.analysis.ride", "fullcar.analysis.roadmodel", "fullcar.analysis.signals",
-    "fullcar.analysis.timesim", "fullcar.comfort", "fullcar.export", "fullcar.modes",
-    "fullcar.response", "fullcar.road.coherence", "fullcar.road.events", "fullcar.road.filters",
-    "fullcar.road.iso8608", "fullcar.road.spectra", "fullcar.road.synthesis", "fullcar.simulate",
-    "fullcar.systems", "fullcar.vehicle", "fullcar.parameters", "fullcar.models",
-    "fullcar.set_rules", "fullcar.errors",
+    "fullcar.analysis.timesim", "fullcar.comfort", "fullcar.export", "fullcar.modes", "fullcar.response",
+    "fullcar.road.coherence", "fullcar.road.events", "fullcar.road.filters", "fullcar.road.iso8608",
+    "fullcar.road.spectra", "fullcar.road.synthesis", "fullcar.simulate", "fullcar.systems",
+    "fullcar.vehicle", "fullcar.parameters", "fullcar.models", "fullcar.set_rules",
     #
     #
     # -- design, paper, report, files, validation --------------------------------
