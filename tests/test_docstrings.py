@@ -85,7 +85,7 @@ PENDING = {
     "fullcar.analysis.timesim", "fullcar.comfort", "fullcar.export", "fullcar.modes", "fullcar.response",
     "fullcar.road.coherence", "fullcar.road.events", "fullcar.road.filters", "fullcar.road.iso8608",
     "fullcar.road.spectra", "fullcar.road.synthesis", "fullcar.simulate", "fullcar.systems",
-    "fullcar.vehicle", "fullcar.parameters", "fullcar.models", "fullcar.set_rules",
+    "fullcar.vehicle",
     #
     #
     # -- design, paper, report, files, validation --------------------------------

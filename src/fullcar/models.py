@@ -31,14 +31,46 @@ _USER_MODULES: dict[str, ModuleType] = {}
 
 
 def shipped_names() -> tuple[str, ...]:
-    """Names of the generated modules shipped in :mod:`fullcar.generated`."""
+    """Names of the generated modules shipped in :mod:`fullcar.generated`.
+
+    Returns
+    -------
+    tuple of str
+        The shipped model names, e.g. ``"quarter2"`` and ``"full8"``.
+
+    Examples
+    --------
+    >>> from fullcar.models import shipped_names
+    >>> print(sorted(shipped_names()))
+    ['full7', 'full8', 'half4', 'half5', 'pitch2', 'quarter2']
+    """
     from fullcar.generated import MODELS
 
     return MODELS
 
 
 def is_generated_module(module: object) -> bool:
-    """True when ``module`` has everything the runtime reads from a generated model module."""
+    """True when ``module`` has everything the runtime reads from a generated model module.
+
+    Parameters
+    ----------
+    module : object
+        Anything; only a module object can qualify.
+
+    Returns
+    -------
+    bool
+        Whether ``module`` provides the metadata (``MODEL``, ``STATES``,
+        ``CORNERS``, ...) and builders (``state_space``, ...) of a generated model.
+
+    Examples
+    --------
+    >>> import math
+    >>> from fullcar.generated import quarter2
+    >>> from fullcar.models import is_generated_module
+    >>> print(is_generated_module(quarter2), is_generated_module(math))
+    True False
+    """
     return isinstance(module, ModuleType) and all(hasattr(module, name) for name in _REQUIRED)
 
 
@@ -63,7 +95,41 @@ def _register(module: ModuleType, where: str) -> ModuleType:
 
 
 def load_module_file(path: str | Path) -> ModuleType:
-    """Import the generated module in file ``path`` (a ``.py`` that ``fullcar generate`` wrote)."""
+    """Import the generated module in file ``path`` (a ``.py`` that ``fullcar generate`` wrote).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The generated module's ``.py`` file. It is imported under a private
+        name, once per file, and remembered by its ``MODEL`` name.
+
+    Returns
+    -------
+    module
+        The generated model module.
+
+    Raises
+    ------
+    InputError
+        When the file is missing, fails to import or is not a generated model
+        module (naming what it lacks).
+
+    Examples
+    --------
+    A user's model (here a renamed copy of the shipped quarter car) loads from
+    its file, and from then on resolves by its name too:
+
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from fullcar.generated import quarter2
+    >>> from fullcar.models import load_module_file, resolve
+    >>> text = Path(quarter2.__file__).read_text().replace("MODEL = 'quarter2'", "MODEL = 'myquarter'")
+    >>> path = Path(tempfile.mkdtemp()) / "myquarter.py"
+    >>> _ = path.write_text(text)
+    >>> module = load_module_file(path)
+    >>> print(module.MODEL, module.STATES, resolve("myquarter") is module)
+    myquarter ('z_s', 'z_u', 'z_s_dot', 'z_u_dot') True
+    """
     path = Path(path)
     if not path.is_file():
         raise InputError(f"model: no file {str(path)!r}")
@@ -98,10 +164,22 @@ def resolve(model: object) -> ModuleType:
         earlier in this process, a generated module's ``.py`` path, or the
         module itself.
 
+    Returns
+    -------
+    module
+        The generated model module (``MODEL``, ``STATES``, ``state_space``, ...).
+
     Raises
     ------
     InputError
         For anything else, naming what is accepted.
+
+    Examples
+    --------
+    >>> from fullcar.models import resolve
+    >>> full8 = resolve("full8")
+    >>> print(full8.MODEL, len(full8.STATES), len(full8.INPUTS))
+    full8 16 4
     """
     if isinstance(model, ModuleType):
         if not is_generated_module(model):

@@ -59,7 +59,26 @@ SEAT_RULES = ("drop", "lump")
 
 @dataclass(frozen=True)
 class Parameter:
-    """One value: ``value`` in ``unit`` (SI), with where it comes from."""
+    """One value: ``value`` in ``unit`` (SI), with where it comes from.
+
+    Parameters
+    ----------
+    name : str
+        The model's parameter name (e.g. ``"k2"``).
+    value : float
+        The value, in ``unit``.
+    unit : str
+        Its SI unit as the model writes it (``"kg"``, ``"N/m"``, ``"N*s/m"``, ``"m"``).
+    source : str
+        Where the value comes from (a reference, a rule, or ``"override"``).
+
+    Examples
+    --------
+    >>> from fullcar.parameters import default_car
+    >>> k2 = default_car().entry("k2")
+    >>> print(k2.name, k2.value, k2.unit)
+    k2 17000.0 N/m
+    """
 
     name: str
     value: float
@@ -75,10 +94,29 @@ class ParameterSet(Mapping):
     model : str
         The generated model the set is for.
     entries : iterable of Parameter
-    name, description : str
-    checks : mapping of str to Parameter
+        One :class:`Parameter` per model parameter, in SI units.
+    name : str, optional
+        The set's name (e.g. ``"passenger_car"``).
+    description : str, optional
+        One line on what the set describes.
+    checks : mapping of str to Parameter, optional
         Consistency data (e.g. ``wheelbase``) that :func:`validate` compares
         with the model's geometry.
+
+    Examples
+    --------
+    A set is a mapping that generated builders take as it is; ``with_values``
+    copies it with values overridden:
+
+    >>> from fullcar.generated import quarter2
+    >>> from fullcar.parameters import default_parameters
+    >>> params = default_parameters("quarter2")
+    >>> softer = params.with_values(k_s=12e3)
+    >>> print(params["k_s"], softer["k_s"], softer.entry("k_s").source)
+    17000.0 12000.0 override
+    >>> A, B, G = quarter2.state_space(softer)
+    >>> print(A.shape, B.shape, G.shape)
+    (4, 4) (4, 1) (4, 2)
     """
 
     def __init__(self, model: str, entries, name: str = "", description: str = "", checks=None):
@@ -175,9 +213,37 @@ def _read_entry(name: str, raw: object, where: str, problems: list[str]) -> Para
 
 
 def load_parameter_set(path: str | Path | None = None, text: str | None = None) -> ParameterSet:
-    """Read a parameter-set TOML file (``[set]``, ``[values.<name>]``, optional ``[check.<name>]``).
+    r"""Read a parameter-set TOML file (``[set]``, ``[values.<name>]``, optional ``[check.<name>]``).
 
     The set is validated against its model; every problem is reported at once.
+
+    Parameters
+    ----------
+    path : str or os.PathLike, optional
+        The TOML file to read.
+    text : str, optional
+        The TOML text itself, instead of ``path``.
+
+    Returns
+    -------
+    ParameterSet
+        The set, for the model named by ``[set] model``.
+
+    Raises
+    ------
+    ParameterError
+        Listing every problem: missing tables or keys, unknown parameters,
+        values out of range or against the geometry.
+
+    Examples
+    --------
+    >>> from fullcar.parameters import load_parameter_set
+    >>> rows = [f'[values.{n}]\nvalue = {v}\nunit = "{u}"\nsource = "test rig"'
+    ...         for n, v, u in [("m_s", 400.0, "kg"), ("m_u", 40.0, "kg"), ("k_s", 2e4, "N/m"),
+    ...                         ("c_s", 1500.0, "N*s/m"), ("k_t", 2e5, "N/m"), ("c_t", 0.0, "N*s/m")]]
+    >>> params = load_parameter_set(text='[set]\nmodel = "quarter2"\nname = "rig"\n' + "\n".join(rows))
+    >>> print(params.model, params.name, len(params), params["k_s"], params.entry("k_s").unit)
+    quarter2 rig 6 20000.0 N/m
     """
     source = str(path) if path is not None else "<text>"
     data = read_toml(path, ParameterError, text)
@@ -201,11 +267,36 @@ def load_parameter_set(path: str | Path | None = None, text: str | None = None) 
 
 
 def parameters_from_file(path: str | Path, model: str, seat: str = "drop") -> ParameterSet:
-    """The parameters for ``model`` that a file gives.
+    r"""The parameters for ``model`` that a file gives.
 
     The file is either a parameter set (with a ``[set]`` table; a ``full8``
     set is carried to other models by :func:`derive_set`) or plain
     ``name = value`` overrides (SI units) of the default car's set for ``model``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The TOML file.
+    model : str
+        The model the parameters are for (a shipped or resolved model name).
+    seat : {"drop", "lump"}, optional
+        What a seatless ``model`` does with a full car's seat (see :func:`derive_set`).
+
+    Returns
+    -------
+    ParameterSet
+        The validated set for ``model``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from fullcar.parameters import parameters_from_file
+    >>> path = Path(tempfile.mkdtemp()) / "stiffer.toml"
+    >>> _ = path.write_text("k_s = 25000.0\n")
+    >>> params = parameters_from_file(path, "quarter2")
+    >>> print(params["k_s"], params.entry("k_s").source, params["m_u"])
+    25000.0 override 35.0
     """
     data = read_toml(path, ParameterError)
     if "set" in data:
@@ -228,13 +319,52 @@ def parameters_from_file(path: str | Path, model: str, seat: str = "drop") -> Pa
 
 
 def default_car() -> ParameterSet:
-    """The default passenger car, an 8-DOF (``full8``) set."""
+    """The default passenger car, an 8-DOF (``full8``) set.
+
+    Returns
+    -------
+    ParameterSet
+        31 values in SI units with their sources (``docs/parameters.md``).
+
+    Examples
+    --------
+    The axle distances add up to the stated wheelbase, 2.885 m:
+
+    >>> from fullcar.parameters import default_car
+    >>> car = default_car()
+    >>> print(car.model, len(car), round(car["L1"] + car["L2"], 3), car.checks["wheelbase"].value)
+    full8 31 2.885 2.885
+    """
     text = resources.files("fullcar").joinpath("data/passenger_car.toml").read_text(encoding="utf-8")
     return load_parameter_set(text=text)
 
 
 def default_parameters(model: str, seat: str = "drop") -> ParameterSet:
-    """The default car's set for ``model``, by the rules of :func:`derive_set`."""
+    """The default car's set for ``model``, by the rules of :func:`derive_set`.
+
+    Parameters
+    ----------
+    model : str
+        A shipped model name or a resolved user model's name.
+    seat : {"drop", "lump"}, optional
+        What a seatless ``model`` does with the car's seat and driver.
+
+    Returns
+    -------
+    ParameterSet
+        The set for ``model``, each value's source naming the rule.
+
+    Examples
+    --------
+    The quarter car takes the static share of the body mass over one front
+    wheel, (m5/2)·L2/(L1 + L2):
+
+    >>> from fullcar.parameters import default_car, default_parameters
+    >>> car, quarter = default_car(), default_parameters("quarter2")
+    >>> share = car["m5"] / 2 * car["L2"] / (car["L1"] + car["L2"])
+    >>> print(round(quarter["m_s"], 2), round(share, 2), quarter["k_s"] == car["k2"])
+    482.05 482.05 True
+    """
     return derive_set(default_car(), model, seat)
 
 
@@ -253,6 +383,33 @@ def validate(params: Mapping[str, float], model: str | None = None, checks: Mapp
     mass and every named body point (e.g. the seat mount) within the footprint
     of the road contacts; and, for a set with checks, the wheelbase (front-most
     to rear-most contact) equal to ``check.wheelbase``.
+
+    Parameters
+    ----------
+    params : mapping of str to float
+        Parameter values in SI units (a :class:`ParameterSet` or a plain dict).
+    model : str or module, optional
+        The model they are for; default ``params.model``.
+    checks : mapping, optional
+        Consistency data such as ``wheelbase`` (m); default ``params.checks``.
+    source : str, optional
+        What to call the parameters in the error message.
+
+    Raises
+    ------
+    ParameterError
+        Listing every problem at once.
+
+    Examples
+    --------
+    >>> from fullcar.errors import ParameterError
+    >>> from fullcar.parameters import default_parameters, validate
+    >>> values = default_parameters("quarter2").to_dict() | {"k_s": -1.0}
+    >>> try:
+    ...     validate(values, "quarter2")
+    ... except ParameterError as exc:
+    ...     print(exc.problems)
+    ['k_s = -1.0 N/m: a stiffness must be > 0']
     """
     model = model if model is not None else getattr(params, "model", None)
     if model is None:
@@ -332,6 +489,30 @@ def derive_set(car: ParameterSet, model, seat: str = "drop") -> ParameterSet:
     ``model``: a shipped name, a resolved user model's name, or a generated
     module. ``seat`` ("drop" or "lump") says what a seatless model does with
     the car's seat.
+
+    Parameters
+    ----------
+    car : ParameterSet
+        A full car's set (one body with roll and pitch, wheels at every corner).
+    model : str or module
+        The target model.
+    seat : {"drop", "lump"}, optional
+        For a seatless target: leave the seat and driver out, or fix them to the body.
+
+    Returns
+    -------
+    ParameterSet
+        The validated set for ``model``; ``car`` itself when ``model`` is its model.
+
+    Examples
+    --------
+    Lumping the seat adds the driver's mass m8 to the body's m5:
+
+    >>> from fullcar.parameters import default_car, derive_set
+    >>> car = default_car()
+    >>> lumped = derive_set(car, "full7", seat="lump")
+    >>> print(lumped["m5"], car["m5"] + car["m8"], derive_set(car, "full7")["m5"])
+    1730.0 1730.0 1640.0
     """
     choice("seat", seat, SEAT_RULES)
     from fullcar.set_rules import carry_values

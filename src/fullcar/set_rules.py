@@ -150,6 +150,42 @@ def carry_values(source: ModuleType, values, target: ModuleType, seat: str) -> t
 
     Returns the values and whether the target keeps the source's axles (so
     that a wheelbase check still applies).
+
+    Parameters
+    ----------
+    source : module
+        The full car's generated module (one body with roll and pitch).
+    values : mapping of str to float
+        ``source``'s parameter values, SI units.
+    target : module
+        The generated module of the model to carry the values to.
+    seat : {"drop", "lump"}
+        For a seatless target: leave the source's seat out or fix it to the body.
+
+    Returns
+    -------
+    values : dict of str to (float, str)
+        Every parameter of ``target``: its value (SI) and the rule or source
+        parameter it comes from.
+    keeps_axles : bool
+        True when the target has the source's axle distances (a body with pitch).
+
+    Raises
+    ------
+    InputError
+        When no rule gives some value, naming the values it cannot derive.
+
+    Examples
+    --------
+    A half car takes the driver's side of the full car, with half its body mass:
+
+    >>> from fullcar.generated import full8, half4
+    >>> from fullcar.parameters import default_car
+    >>> from fullcar.set_rules import carry_values
+    >>> values, keeps_axles = carry_values(full8, default_car(), half4, "drop")
+    >>> mass = [name for name in values if values[name][1] == "half of m5"]
+    >>> print(mass, values[mass[0]][0], keeps_axles)
+    ['m_b'] 820.0 True
     """
     car = _source_car(source, values)
     if not target.SEATS and car.seat is not None:
