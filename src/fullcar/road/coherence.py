@@ -37,7 +37,17 @@ def isotropic_coherence(n, track_width: float, waviness: float = 2.0) -> np.ndar
     Returns
     -------
     ndarray
-        ρ(n), dimensionless, in [0, 1]; 1 at n = 0.
+        ρ(n), dimensionless, in [0, 1]; 1 at n = 0; the shape of ``n``.
+
+    Examples
+    --------
+    For w = 2, ρ = x·K₁(x) with x = 2πnB; at x = 1 that is K₁(1) = 0.6019:
+
+    >>> import math
+    >>> from fullcar.road.coherence import isotropic_coherence
+    >>> rho = isotropic_coherence([0.0, 1 / (2 * math.pi * 1.6), 0.5], track_width=1.6)
+    >>> print([round(float(value), 4) for value in rho])
+    [1.0, 0.6019, 0.0197]
     """
     n = finite_array("n", n)
     width = positive("track_width", track_width, "m")

@@ -41,7 +41,33 @@ SPATIAL_RANGE = (1e-4, 1e3)
 
 
 def class_gd0(road_class: str) -> float:
-    """G_d(n0) in m³ of ISO 8608 class ``road_class`` ('A'..'H', geometric mean)."""
+    """G_d(n0) in m³ of ISO 8608 class ``road_class`` ('A'..'H', geometric mean).
+
+    Parameters
+    ----------
+    road_class : str
+        The ISO 8608 class letter, 'A' (very good) to 'H' (very poor); case
+        and surrounding spaces are ignored.
+
+    Returns
+    -------
+    float
+        The class's geometric-mean G_d(n0), m³ (m² per cycle/m), at
+        n0 = 0.1 cycles/m.
+
+    Raises
+    ------
+    InputError
+        For anything but 'A'..'H'.
+
+    Examples
+    --------
+    ISO 8608's table gives 16, 64 and 256 × 10⁻⁶ m³ for classes A, B and C:
+
+    >>> from fullcar.road.iso8608 import class_gd0
+    >>> print([round(class_gd0(c) * 1e6) for c in "ABC"], round(class_gd0(" c ") * 1e6))
+    [16, 64, 256] 256
+    """
     key = road_class.strip().upper() if isinstance(road_class, str) else None
     if key not in ROAD_CLASSES:
         raise InputError(f"road_class: must be one of {', '.join(ROAD_CLASSES)}, got {road_class!r}")
@@ -63,6 +89,22 @@ class RoadSpectrum:
         :data:`SPATIAL_RANGE`; outside it the PSD is 0.
     n0 : float
         Reference spatial frequency, cycles/m, within :data:`SPATIAL_RANGE`.
+
+    Examples
+    --------
+    A class C road: G_d(n0) = 256 × 10⁻⁶ m³ at n0 = 0.1 cycles/m, at 20 m/s
+    G(f) = G_d(f/v)/v per Hz, and the variance over the band in closed form
+    G_d(n0)·n0²·(1/n1 − 1/n2) for w = 2:
+
+    >>> from fullcar.road.iso8608 import RoadSpectrum
+    >>> road = RoadSpectrum.from_class("C")
+    >>> print(road.gd0 * 1e6, road.band, road.spatial_psd(0.1) * 1e6)
+    256.0 (0.011, 2.83) 256.0
+    >>> print(f"{road.temporal_psd_hz(2.0, speed=20.0):.3e} m^2/Hz")
+    1.280e-05 m^2/Hz
+    >>> n1, n2 = road.band
+    >>> print(f"{road.variance():.4e} {road.gd0 * 0.1**2 * (1/n1 - 1/n2):.4e} m^2")
+    2.3182e-04 2.3182e-04 m^2
     """
 
     gd0: float

@@ -41,6 +41,45 @@ def cross_spectral_matrix(spectrum: RoadSpectrum, positions, speed: float, f,
     the front-to-rear correlation assume) or "simultaneous" (a wheel behind
     another sees its track at the same time: τ = 0, fully correlated, the
     other reading of "without the wheelbase delay").
+
+    Parameters
+    ----------
+    spectrum : RoadSpectrum
+        The PSD of each track.
+    positions : array_like, shape (r, 2)
+        (x, y) of each road contact, m, x forward, y left.
+    speed : float
+        Forward speed, m/s (> 0).
+    f : array_like, shape (k,)
+        Frequencies, Hz.
+    coherence : {"isotropic", "none", "identical"}, optional
+        Coherency between parallel tracks: :func:`isotropic_coherence`,
+        uncorrelated tracks, or the same track under both sides.
+    front_rear : {"delay", "independent", "simultaneous"}, optional
+        How a wheel relates to the one in front on its track (see above).
+
+    Returns
+    -------
+    ndarray, shape (k, r, r), complex
+        S(f), one-sided, m²/Hz; diagonal G(f), off-diagonal the coherency
+        and delay.
+
+    Examples
+    --------
+    On one track, the rear wheel sees the front wheel's input with the
+    wheelbase delay: |S_rf| = G(f), phase −2πf·(x_f − x_r)/v:
+
+    >>> import numpy as np
+    >>> from fullcar.road import RoadSpectrum, cross_spectral_matrix
+    >>> road = RoadSpectrum.from_class("C")
+    >>> wheels = [[1.2, 0.8], [1.2, -0.8], [-1.7, 0.8], [-1.7, -0.8]]
+    >>> S = cross_spectral_matrix(road, wheels, speed=20.0, f=[2.0])
+    >>> G = road.temporal_psd_hz(2.0, speed=20.0)
+    >>> print(S.shape, round(abs(S[0, 2, 0]) / G, 6), round(float(np.angle(S[0, 2, 0])), 4),
+    ...       round(-2 * np.pi * 2.0 * 2.9 / 20.0, 4))
+    (1, 4, 4) 1.0 -1.8221 -1.8221
+    >>> print(np.allclose(S[0], S[0].conj().T), 0 < (S[0, 1, 0] / G).real < 1)
+    True True
     """
     positions = check_matrix("positions", positions, (None, 2))
     v = positive("speed", speed, "m/s")
