@@ -39,6 +39,7 @@ class RoadEvent:
     Attributes
     ----------
     kind : {"step", "ramp", "bump"}
+        The shape (see the module doc).
     height : float
         h, m: positive up, negative for an event built with ``down=True``.
     length : float
@@ -47,6 +48,20 @@ class RoadEvent:
         m/s.
     arrival : ndarray (r,)
         Time each wheel meets the event, s; NaN for a wheel on a track the event misses.
+
+    Examples
+    --------
+    A 10 cm, 2 m bump on the left track at 10 m/s: the rear wheel (2.9 m
+    behind) meets it 0.29 s after the front one; at mid-bump (0.1 s) the
+    front-left elevation is the full height:
+
+    >>> from fullcar.road import bump
+    >>> wheels = [[1.2, 0.8], [1.2, -0.8], [-1.7, 0.8], [-1.7, -0.8]]
+    >>> event = bump(0.1, 2.0, wheels, speed=10.0, side="left")
+    >>> print(event.kind, event.arrival.round(2).tolist())
+    bump [0.0, nan, 0.29, nan]
+    >>> print(event.displacement([0.1, 0.39]).round(3).tolist())
+    [[0.1, 0.0, 0.0, 0.0], [0.0, 0.0, 0.1, 0.0]]
     """
 
     kind: str
@@ -120,17 +135,118 @@ def _event(kind: str, height, length, positions, speed, start, side, down) -> Ro
 
 def step(height: float, positions, speed: float, start: float = 0.0, side: str = "both",
          down: bool = False) -> RoadEvent:
-    """Ideal step of ``height`` (m) met by the front wheels at ``start`` (s)."""
+    """Ideal step of ``height`` (m) met by the front wheels at ``start`` (s).
+
+    Parameters
+    ----------
+    height : float
+        Step height h, m (> 0; use ``down`` for a step down).
+    positions : array_like, shape (r, 2)
+        (x, y) of each road contact, m (x forward, y left), as a generated
+        model's ``road_input_positions(params)``.
+    speed : float
+        Forward speed, m/s (> 0).
+    start : float, optional
+        Time the front-most wheels reach the event, s (≥ 0).
+    side : {"both", "left", "right"}, optional
+        The tracks the event lies on (left: y > 0).
+    down : bool, optional
+        Mirror the event downwards (z → −z).
+
+    Returns
+    -------
+    RoadEvent
+        The event, with each wheel's arrival time.
+
+    Examples
+    --------
+    A step has no finite rate; its jumps say when each wheel meets it:
+
+    >>> from fullcar.road import step
+    >>> wheels = [[1.2, 0.8], [1.2, -0.8], [-1.7, 0.8], [-1.7, -0.8]]
+    >>> event = step(0.05, wheels, speed=10.0)
+    >>> print([(round(t, 2), i, h) for t, i, h in event.jumps()])
+    [(0.0, 0, 0.05), (0.0, 1, 0.05), (0.29, 2, 0.05), (0.29, 3, 0.05)]
+    """
     return _event("step", height, 0.0, positions, speed, start, side, down)
 
 
 def ramp(height: float, length: float, positions, speed: float, start: float = 0.0, side: str = "both",
          down: bool = False) -> RoadEvent:
-    """Haversine ramp rising (falling, with ``down``) by ``height`` (m) over ``length`` (m)."""
+    """Haversine ramp rising (falling, with ``down``) by ``height`` (m) over ``length`` (m).
+
+    Parameters
+    ----------
+    height : float
+        Rise h, m (> 0; use ``down`` for a fall).
+    length : float
+        Ramp length ℓ, m (> 0).
+    positions : array_like, shape (r, 2)
+        (x, y) of each road contact, m (x forward, y left), as a generated
+        model's ``road_input_positions(params)``.
+    speed : float
+        Forward speed, m/s (> 0).
+    start : float, optional
+        Time the front-most wheels reach the event, s (≥ 0).
+    side : {"both", "left", "right"}, optional
+        The tracks the event lies on (left: y > 0).
+    down : bool, optional
+        Mirror the event downwards (z → −z).
+
+    Returns
+    -------
+    RoadEvent
+        The event, with each wheel's arrival time.
+
+    Examples
+    --------
+    Half-way up (1 m of 2 m, at 0.1 s at 10 m/s) a ramp is at h/2:
+
+    >>> from fullcar.road import ramp
+    >>> wheels = [[1.2, 0.8], [1.2, -0.8], [-1.7, 0.8], [-1.7, -0.8]]
+    >>> event = ramp(0.1, 2.0, wheels, speed=10.0, down=True)
+    >>> print(event.displacement([0.1, 1.0]).round(3).tolist())
+    [[-0.05, -0.05, 0.0, 0.0], [-0.1, -0.1, -0.1, -0.1]]
+    """
     return _event("ramp", height, positive("length", length, "m"), positions, speed, start, side, down)
 
 
 def bump(height: float, length: float, positions, speed: float, start: float = 0.0, side: str = "both",
          down: bool = False) -> RoadEvent:
-    """Haversine bump (a pothole, with ``down``) of ``height`` (m) and ``length`` (m)."""
+    """Haversine bump (a pothole, with ``down``) of ``height`` (m) and ``length`` (m).
+
+    Parameters
+    ----------
+    height : float
+        Bump height h, m (> 0; use ``down`` for a pothole).
+    length : float
+        Bump length ℓ, m (> 0).
+    positions : array_like, shape (r, 2)
+        (x, y) of each road contact, m (x forward, y left), as a generated
+        model's ``road_input_positions(params)``.
+    speed : float
+        Forward speed, m/s (> 0).
+    start : float, optional
+        Time the front-most wheels reach the event, s (≥ 0).
+    side : {"both", "left", "right"}, optional
+        The tracks the event lies on (left: y > 0).
+    down : bool, optional
+        Mirror the event downwards (z → −z).
+
+    Returns
+    -------
+    RoadEvent
+        The event, with each wheel's arrival time.
+
+    Examples
+    --------
+    The steepest rate, at a quarter of the bump, is πhv/ℓ:
+
+    >>> import math
+    >>> from fullcar.road import bump
+    >>> wheels = [[1.2, 0.8], [1.2, -0.8], [-1.7, 0.8], [-1.7, -0.8]]
+    >>> event = bump(0.1, 2.0, wheels, speed=10.0)
+    >>> print(round(float(event.rate([0.05])[0, 0]), 4), round(math.pi * 0.1 * 10.0 / 2.0, 4), "m/s")
+    1.5708 1.5708 m/s
+    """
     return _event("bump", height, positive("length", length, "m"), positions, speed, start, side, down)

@@ -52,6 +52,39 @@ def shaping_filter(spectrum: RoadSpectrum, speed: float, n00: float | None = Non
 
     ``n00`` (cycles/m) is the corner frequency; default the band's lower edge.
     Signals: input ``noise``, state and output ``output``.
+
+    Parameters
+    ----------
+    spectrum : RoadSpectrum
+        The track's spectrum; waviness must be 2.
+    speed : float
+        Forward speed v, m/s (> 0).
+    n00 : float, optional
+        Corner spatial frequency, cycles/m (> 0); default ``spectrum.band[0]``.
+    noise : str, optional
+        Name of the white-noise input.
+    output : str, optional
+        Name of the elevation output (m); the state is ``output + "_state"``.
+    name : str, optional
+        Name of the system.
+
+    Returns
+    -------
+    control.StateSpace
+        One state, one input (``noise``), one output (``output``, m).
+
+    Examples
+    --------
+    The stationary variance from the Lyapunov equation A P + P Aᵀ + ½ B Bᵀ = 0
+    equals the closed form π G_d(n0) n0² / (2 n00), at any speed:
+
+    >>> from scipy.linalg import solve_continuous_lyapunov
+    >>> from fullcar.road import NOISE_INTENSITY, RoadSpectrum, shaping_filter, shaping_filter_variance
+    >>> road = RoadSpectrum.from_class("C")
+    >>> block = shaping_filter(road, speed=20.0)
+    >>> P = solve_continuous_lyapunov(block.A, -NOISE_INTENSITY * block.B @ block.B.T)
+    >>> print(block.input_labels, block.output_labels, f"{P[0, 0]:.4e} {shaping_filter_variance(road):.4e} m^2")
+    ['w'] ['z'] 3.6557e-04 3.6557e-04 m^2
     """
     import control  # lazily: `fullcar road` and `import fullcar.road` need no python-control
 
@@ -65,7 +98,34 @@ def shaping_filter(spectrum: RoadSpectrum, speed: float, n00: float | None = Non
 
 
 def shaping_filter_psd_hz(spectrum: RoadSpectrum, speed: float, f, n00: float | None = None) -> np.ndarray:
-    """Closed-form one-sided PSD (m²/Hz) of :func:`shaping_filter`'s output at ``f`` (Hz)."""
+    """Closed-form one-sided PSD (m²/Hz) of :func:`shaping_filter`'s output at ``f`` (Hz).
+
+    Parameters
+    ----------
+    spectrum : RoadSpectrum
+        The track's spectrum (G_d(n0), n0; waviness 2).
+    speed : float
+        Forward speed v, m/s (> 0).
+    f : array_like
+        Frequencies, Hz.
+    n00 : float, optional
+        Corner spatial frequency, cycles/m; default ``spectrum.band[0]``.
+
+    Returns
+    -------
+    ndarray
+        G_d(n0) n0² v / (f² + (n00 v)²), m²/Hz, the shape of ``f``.
+
+    Examples
+    --------
+    Well above the corner n00·v = 0.22 Hz the filter follows ISO 8608's line:
+
+    >>> from fullcar.road import RoadSpectrum, shaping_filter_psd_hz
+    >>> road = RoadSpectrum.from_class("C")
+    >>> ratio = shaping_filter_psd_hz(road, 20.0, 10.0) / road.temporal_psd_hz(10.0, 20.0)
+    >>> print(round(float(ratio), 4))
+    0.9995
+    """
     v = positive("speed", speed, "m/s")
     n00 = spectrum.band[0] if n00 is None else positive("n00", n00, "cycles/m")
     f = finite_array("f", f)
@@ -73,14 +133,69 @@ def shaping_filter_psd_hz(spectrum: RoadSpectrum, speed: float, f, n00: float | 
 
 
 def shaping_filter_variance(spectrum: RoadSpectrum, n00: float | None = None) -> float:
-    """Closed-form stationary variance (m²) of :func:`shaping_filter`'s output."""
+    """Closed-form stationary variance (m²) of :func:`shaping_filter`'s output.
+
+    Parameters
+    ----------
+    spectrum : RoadSpectrum
+        The track's spectrum (G_d(n0), n0; waviness 2).
+    n00 : float, optional
+        Corner spatial frequency, cycles/m; default ``spectrum.band[0]``.
+
+    Returns
+    -------
+    float
+        σ² = π G_d(n0) n0² / (2 n00), m², independent of speed.
+
+    Examples
+    --------
+    It is the integral of :func:`shaping_filter_psd_hz` over all frequencies:
+
+    >>> import numpy as np
+    >>> from scipy.integrate import quad
+    >>> from fullcar.road import RoadSpectrum, shaping_filter_psd_hz, shaping_filter_variance
+    >>> road = RoadSpectrum.from_class("C")
+    >>> area, _ = quad(lambda f: shaping_filter_psd_hz(road, 20.0, f), 0, np.inf)
+    >>> print(f"{shaping_filter_variance(road):.5e} {area:.5e} m^2")
+    3.65567e-04 3.65567e-04 m^2
+    """
     n00 = spectrum.band[0] if n00 is None else positive("n00", n00, "cycles/m")
     return math.pi * spectrum.gd0 * spectrum.n0**2 / (2 * n00)
 
 
 def integrated_white_noise(spectrum: RoadSpectrum, speed: float, noise: str = "w", output: str = "z",
                            name: str = "road") -> "control.StateSpace":
-    """ż = 2π n0 √(G_d(n0) v) w: exactly the w = 2 PSD G_d(n0) n0² v / f² (not stationary)."""
+    """ż = 2π n0 √(G_d(n0) v) w: exactly the w = 2 PSD G_d(n0) n0² v / f² (not stationary).
+
+    Parameters
+    ----------
+    spectrum : RoadSpectrum
+        The track's spectrum; waviness must be 2.
+    speed : float
+        Forward speed v, m/s (> 0).
+    noise : str, optional
+        Name of the white-noise input.
+    output : str, optional
+        Name of the elevation output (m); the state is ``output + "_state"``.
+    name : str, optional
+        Name of the system.
+
+    Returns
+    -------
+    control.StateSpace
+        One integrator state, input ``noise``, output ``output`` (m).
+
+    Examples
+    --------
+    |H(i2πf)|² times the unit noise PSD is ISO 8608's G(f) without band limits:
+
+    >>> import math
+    >>> from fullcar.road import RoadSpectrum, integrated_white_noise
+    >>> road = RoadSpectrum.from_class("C")
+    >>> H = integrated_white_noise(road, speed=20.0)(2j * math.pi * 2.0)
+    >>> print(f"{abs(H) ** 2:.4e} {road.temporal_psd_hz(2.0, 20.0, band_limited=False):.4e} m^2/Hz")
+    1.2800e-05 1.2800e-05 m^2/Hz
+    """
     import control  # lazily: `fullcar road` and `import fullcar.road` need no python-control
 
     _check_w2(spectrum)
@@ -92,7 +207,37 @@ def integrated_white_noise(spectrum: RoadSpectrum, speed: float, noise: str = "w
 
 def pade_delay(delay: float, order: int, input: str = "front", output: str = "rear",
                name: str = "delay") -> "control.StateSpace":
-    """[order/order] Padé approximation of e^{−s·delay} (delay in s) as a named state-space block."""
+    """[order/order] Padé approximation of e^{−s·delay} (delay in s) as a named state-space block.
+
+    Parameters
+    ----------
+    delay : float
+        τ, s (> 0), e.g. wheelbase over speed.
+    order : int
+        Numerator and denominator degree, 1 to 10.
+    input : str, optional
+        Name of the input signal.
+    output : str, optional
+        Name of the delayed output signal.
+    name : str, optional
+        Name of the system; its states are ``name + "_x0"``, ...
+
+    Returns
+    -------
+    control.StateSpace
+        ``order`` states, one input, one output.
+
+    Examples
+    --------
+    The approximant is all-pass: unit magnitude, phase near −2πfτ at low f:
+
+    >>> import numpy as np
+    >>> from fullcar.road import pade_delay
+    >>> block = pade_delay(0.145, order=4)
+    >>> H = block(2j * np.pi * 3.0)
+    >>> print(block.nstates, round(abs(H), 9), round(float(np.angle(H)), 3), round(-2 * np.pi * 3.0 * 0.145, 3))
+    4 1.0 -2.733 -2.733
+    """
     import control  # lazily: `fullcar road` and `import fullcar.road` need no python-control
 
     delay = positive("delay", delay, "s")
@@ -109,6 +254,27 @@ def pade_phase_error(delay: float, order: int, f) -> np.ndarray:
 
     The Padé approximant is all-pass, so its magnitude is exact and the phase
     is all the error there is.
+
+    Parameters
+    ----------
+    delay : float
+        τ, s (> 0).
+    order : int
+        Padé order, 1 to 10.
+    f : array_like
+        Frequencies, Hz.
+
+    Returns
+    -------
+    ndarray
+        Absolute phase error, rad, the shape of ``f``.
+
+    Examples
+    --------
+    >>> from fullcar.road import pade_phase_error
+    >>> error = pade_phase_error(0.145, 4, [1.0, 3.0, 6.0])
+    >>> print([f"{e:.1e}" for e in error])
+    ['1.7e-08', '2.7e-04', '6.6e-02']
     """
     block = pade_delay(delay, order)
     f = finite_array("f", f)
@@ -118,7 +284,30 @@ def pade_phase_error(delay: float, order: int, f) -> np.ndarray:
 
 
 def pade_bandwidth(delay: float, order: int, tolerance: float = 0.01) -> float:
-    """Highest frequency (Hz) up to which :func:`pade_delay`'s phase error stays below ``tolerance`` (rad)."""
+    """Highest frequency (Hz) up to which :func:`pade_delay`'s phase error stays below ``tolerance`` (rad).
+
+    Parameters
+    ----------
+    delay : float
+        τ, s (> 0).
+    order : int
+        Padé order, 1 to 10.
+    tolerance : float, optional
+        Largest acceptable phase error, rad (> 0).
+
+    Returns
+    -------
+    float
+        The bandwidth, Hz, to 1/2000 of 1/τ; ``inf`` if the error never reaches ``tolerance``.
+
+    Examples
+    --------
+    Doubling the order more than doubles the band of a 0.145 s delay (2.9 m at 20 m/s):
+
+    >>> from fullcar.road import pade_bandwidth
+    >>> print(round(pade_bandwidth(0.145, 4), 2), round(pade_bandwidth(0.145, 8), 2), "Hz")
+    4.65 11.66 Hz
+    """
     delay = positive("delay", delay, "s")
     tolerance = positive("tolerance", tolerance, "rad")
     # The error grows monotonically until it wraps, well before ωτ = 2π(order + 2);
