@@ -83,7 +83,7 @@ PENDING = {
     "fullcar.analysis.covariance", "fullcar.analysis.frequency", "fullcar.analysis.lyapunov",
     "fullcar.analysis.ride", "fullcar.analysis.roadmodel", "fullcar.analysis.signals",
     "fullcar.analysis.timesim", "fullcar.comfort", "fullcar.export", "fullcar.modes", "fullcar.response",
-    "fullcar.road.synthesis", "fullcar.simulate", "fullcar.systems", "fullcar.vehicle",
+    "fullcar.simulate", "fullcar.systems", "fullcar.vehicle",
     #
     #
     # -- design, paper, report, files, validation --------------------------------

@@ -205,7 +205,7 @@ def ramp(height: float, length: float, positions, speed: float, start: float = 0
     >>> from fullcar.road import ramp
     >>> wheels = [[1.2, 0.8], [1.2, -0.8], [-1.7, 0.8], [-1.7, -0.8]]
     >>> event = ramp(0.1, 2.0, wheels, speed=10.0, down=True)
-    >>> print(event.displacement([0.1, 1.0]).round(3).tolist())
+    >>> print((event.displacement([0.1, 1.0]) + 0.0).round(3).tolist())  # + 0.0: no -0.0
     [[-0.05, -0.05, 0.0, 0.0], [-0.1, -0.1, -0.1, -0.1]]
     """
     return _event("ramp", height, positive("length", length, "m"), positions, speed, start, side, down)

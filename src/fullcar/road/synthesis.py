@@ -60,6 +60,22 @@ class HarmonicTracks:
         C_jk, m.
     lateral : ndarray (T,)
         Lateral position y of each track, m (positive left).
+
+    Examples
+    --------
+    The first track carries G_d(n_k)·Δn of variance in each harmonic, so its
+    variance is the band's, σ² = ∫ G_d dn, up to the frequency grid:
+
+    >>> import numpy as np
+    >>> from fullcar.road import RoadSpectrum, synthesize_tracks
+    >>> road = RoadSpectrum.from_class("C")
+    >>> tracks = synthesize_tracks(road, length=2000.0, dx=0.05, lateral=(0.8, -0.8), seed=1)
+    >>> variance = (np.abs(tracks.coefficients[0]) ** 2 / 2).sum()
+    >>> print(tracks.coefficients.shape, round(variance / road.variance(), 2))
+    (2, 5639) 1.02
+    >>> z = tracks.evaluate([0.0, 10.0, 20.0], track=0)
+    >>> print(z.shape)
+    (3,)
     """
 
     frequencies: np.ndarray
@@ -112,6 +128,7 @@ def synthesize_tracks(spectrum: RoadSpectrum, length: float, dx: float, lateral=
     Parameters
     ----------
     spectrum : RoadSpectrum
+        The PSD of every track.
     length : float
         Profile length, m (> 0). For ``"ifft"`` it sets the frequency grid 1/length.
     dx : float
@@ -119,11 +136,20 @@ def synthesize_tracks(spectrum: RoadSpectrum, length: float, dx: float, lateral=
     lateral : sequence of float
         Lateral position of each track, m.
     coherence : {"isotropic", "none", "identical"}
+        Coherency between tracks: :func:`~fullcar.road.coherence.isotropic_coherence`,
+        independent tracks, or one track repeated.
     method : {"ifft", "harmonic"}
+        The frequency grid (see the module doc).
     n_harmonics : int
         Harmonics across the band for ``"harmonic"``.
     seed : int, optional
         Seed of ``numpy.random.default_rng``, an integer >= 0: the same seed gives the same road.
+
+    Returns
+    -------
+    HarmonicTracks
+        K frequencies (cycles/m) and the (T, K) complex coefficients (m) of T
+        = ``len(lateral)`` tracks.
 
     Raises
     ------
@@ -131,6 +157,19 @@ def synthesize_tracks(spectrum: RoadSpectrum, length: float, dx: float, lateral=
         A value outside its range, or a road of more than :data:`MAX_SAMPLES`
         samples (length / dx) or, for ``"harmonic"``, more than
         :data:`MAX_HARMONIC_TERMS` terms to sum.
+
+    Examples
+    --------
+    Identical tracks have identical coefficients; the same seed, the same road:
+
+    >>> import numpy as np
+    >>> from fullcar.road import RoadSpectrum, synthesize_tracks
+    >>> road = RoadSpectrum.from_class("B")
+    >>> tracks = synthesize_tracks(road, 500.0, 0.05, lateral=(0.8, -0.8), coherence="identical", seed=3)
+    >>> again = synthesize_tracks(road, 500.0, 0.05, lateral=(0.8, -0.8), coherence="identical", seed=3)
+    >>> print(np.allclose(tracks.coefficients[0], tracks.coefficients[1]),
+    ...       np.array_equal(tracks.coefficients, again.coefficients))
+    True True
     """
     if not isinstance(spectrum, RoadSpectrum):
         raise ArgumentTypeError(f"spectrum: expected a RoadSpectrum, got {type(spectrum).__name__}")
@@ -197,6 +236,14 @@ class RoadProfile:
         The harmonic description the inputs were evaluated from.
     delays : ndarray (r,)
         Distance of each wheel behind the front-most one, m.
+
+    Examples
+    --------
+    >>> from fullcar.road import RoadSpectrum, wheel_inputs
+    >>> wheels = [[1.2, 0.8], [1.2, -0.8], [-1.7, 0.8], [-1.7, -0.8]]
+    >>> profile = wheel_inputs(RoadSpectrum.from_class("C"), wheels, speed=20.0, length=100.0, seed=1)
+    >>> print(profile.inputs.shape, profile.names, profile.delays.tolist(), profile.time[1])
+    (2000, 4) ('r1', 'r2', 'r3', 'r4') [0.0, 0.0, 2.9, 2.9] 0.0025
     """
 
     distance: np.ndarray
@@ -272,6 +319,7 @@ def wheel_inputs(spectrum: RoadSpectrum, positions, speed: float, length: float,
     Parameters
     ----------
     spectrum : RoadSpectrum
+        The PSD of every track.
     positions : array_like (r, 2)
         (x, y) of each wheel's contact, m (x forward, y left), e.g. a generated
         model's ``road_input_positions(params)``. Wheels with the same y share a track.
@@ -289,6 +337,23 @@ def wheel_inputs(spectrum: RoadSpectrum, positions, speed: float, length: float,
     Returns
     -------
     RoadProfile
+        ``inputs`` of shape (round(length / dx), r), m, at times distance / speed (s).
+
+    Examples
+    --------
+    The rear wheels see the front wheels' tracks 2.9 m (58 samples) later, and
+    the RMS elevation is the ISO 8608 band's σ = √(∫ G_d dn):
+
+    >>> import numpy as np
+    >>> from fullcar.road import RoadSpectrum, wheel_inputs
+    >>> road = RoadSpectrum.from_class("C")
+    >>> wheels = [[1.2, 0.8], [1.2, -0.8], [-1.7, 0.8], [-1.7, -0.8]]
+    >>> profile = wheel_inputs(road, wheels, speed=20.0, length=2000.0, dx=0.05, seed=1)
+    >>> front_left, rear_left = profile.inputs[:, 0], profile.inputs[:, 2]
+    >>> print(np.allclose(rear_left[58:], front_left[:-58]))
+    True
+    >>> print(round(front_left.std() / np.sqrt(road.variance()), 1))
+    1.0
     """
     positions = check_matrix("positions", positions, (None, 2))
     speed = check_speed("speed", speed)
