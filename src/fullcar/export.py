@@ -26,6 +26,9 @@ def export_matrices(model, params: Mapping[str, float] | None, fmt: str, output:
     params : mapping of str to float, optional
         The model's parameters (SI units); default, the default car's set for the model.
     fmt : {"json", "mat", "csv"}
+        JSON (keys ``model``, ``parameters``, ``units``, ``states``,
+        ``inputs``, ``road_inputs``, ``A``, ``B``, ``G``), MATLAB ``.mat``, or
+        CSV rows ``matrix,row,column,value``.
     output : str or path, optional
         File to write (atomically: a failure leaves any old file as it was);
         None returns the text (JSON, CSV; ``"mat"`` needs a file).
@@ -40,6 +43,19 @@ def export_matrices(model, params: Mapping[str, float] | None, fmt: str, output:
     NumericalError
         The matrices hold non-finite entries; strict JSON cannot carry them and
         no other tool could use them.
+
+    Examples
+    --------
+    The quarter car's body row of A: −k_s/m_s and k_s/m_s, then −c_s/m_s and c_s/m_s:
+
+    >>> import json
+    >>> from fullcar.export import export_matrices
+    >>> params = {"m_s": 400.0, "m_u": 40.0, "k_s": 2e4, "c_s": 1500.0, "k_t": 2e5, "c_t": 0.0}
+    >>> data = json.loads(export_matrices("quarter2", params, "json", None))
+    >>> print(data["states"], data["A"][2])
+    ['z_s', 'z_u', 'z_s_dot', 'z_u_dot'] [-50.0, 50.0, -3.75, 3.75]
+    >>> print(export_matrices("quarter2", params, "csv", None).splitlines()[9])
+    A,z_s_dot,z_s,-50.0
     """
     from fullcar.files import atomic_file, json_text
     from fullcar.models import resolve

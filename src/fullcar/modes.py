@@ -56,6 +56,20 @@ class Mode:
     shape : tuple of float
         Real mode shape over the coordinates, scaled so the dominant entry is 1
         (m or rad per unit of the dominant coordinate).
+
+    Examples
+    --------
+    The quarter car's wheel hop is close to the wheel on its two springs,
+    √((k_s + k_t)/m_u)/2π:
+
+    >>> import math
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> hop = car.modes()["wheel hop (wheel)"]
+    >>> p = car.params
+    >>> print(hop.dominant, round(hop.undamped_frequency_hz, 2),
+    ...       round(math.sqrt((p["k_s"] + p["k_t"]) / p["m_u"]) / (2 * math.pi), 2))
+    z_u 11.94 11.94
     """
 
     name: str
@@ -69,7 +83,26 @@ class Mode:
 
 
 class ModalAnalysis:
-    """The modes of a vehicle, sorted by frequency. ``.table()``, ``.to_json()``, ``.plot()``."""
+    """The modes of a vehicle, sorted by frequency. ``.table()``, ``.to_json()``, ``.plot()``.
+
+    Parameters
+    ----------
+    model : str
+        The model's name.
+    coordinates : tuple of str
+        The generalized coordinates the shapes are over.
+    modes : list of Mode
+        The modes, sorted by natural frequency.
+
+    Examples
+    --------
+    >>> from fullcar.vehicle import Vehicle
+    >>> modes = Vehicle("full8").modes()
+    >>> print(len(modes), [m.name for m in modes][:4])
+    8 ['bounce', 'pitch', 'roll', 'seat']
+    >>> print(f"bounce {modes['bounce'].frequency_hz:.2f} Hz, seat {modes['seat'].frequency_hz:.2f} Hz")
+    bounce 0.90 Hz, seat 4.67 Hz
+    """
 
     def __init__(self, model: str, coordinates: tuple[str, ...], modes: list[Mode]):
         self.model = model
@@ -151,7 +184,39 @@ def _name(module, coords: tuple[str, ...], energy: np.ndarray, shape: np.ndarray
 
 
 def modal_analysis(vehicle) -> ModalAnalysis:
-    """Modes of a :class:`~fullcar.vehicle.Vehicle` (damped, from A; undamped, from M and K)."""
+    """Modes of a :class:`~fullcar.vehicle.Vehicle` (damped, from A; undamped, from M and K).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The model and its parameters.
+
+    Returns
+    -------
+    ModalAnalysis
+        One :class:`Mode` per conjugate pair of eigenvalues, sorted by frequency.
+
+    Raises
+    ------
+    NumericalError
+        When ‖A‖₁ / min |λ| exceeds :data:`MAX_SPREAD`.
+
+    Examples
+    --------
+    The quarter car's bounce is close to the body on the springs in series,
+    √(k_eq/m_s)/2π with k_eq = k_s k_t/(k_s + k_t):
+
+    >>> import math
+    >>> from fullcar.modes import modal_analysis
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> bounce = modal_analysis(car)["bounce"]
+    >>> p = car.params
+    >>> k_eq = p["k_s"] * p["k_t"] / (p["k_s"] + p["k_t"])
+    >>> print(round(bounce.undamped_frequency_hz, 2), round(math.sqrt(k_eq / p["m_s"]) / (2 * math.pi), 2),
+    ...       round(bounce.damping_ratio, 3))
+    0.9 0.9 0.153
+    """
     module, params = vehicle.module, vehicle.params
     with np.errstate(over="ignore", invalid="ignore"):  # overflow is refused just below, by name
         so = module.second_order(params)

@@ -34,6 +34,29 @@ def state_map(target: Sequence[str], source: Sequence[str]) -> np.ndarray:
 
     Every target state must exist in the source; extra source states (e.g.
     the seat of an 8-DOF model seen from a 7-DOF one) are ignored.
+
+    Parameters
+    ----------
+    target : sequence of str
+        The state names of the model to map to (n_target,).
+    source : sequence of str
+        The state names of the model to map from (n_source,).
+
+    Returns
+    -------
+    ndarray, shape (n_target, n_source)
+        A 0/1 selection matrix, one 1 per row.
+
+    Raises
+    ------
+    InputError
+        When a target state is not among the source's, naming it.
+
+    Examples
+    --------
+    >>> from fullcar.vehicle import state_map
+    >>> print(state_map(["y1", "y1_dot"], ["y1", "y8", "y1_dot", "y8_dot"]).tolist())
+    [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]]
     """
     index = {name: j for j, name in enumerate(source)}
     missing = [name for name in target if name not in index]
@@ -56,13 +79,26 @@ class RoadMatrices(NamedTuple):
     Attributes
     ----------
     A : ndarray (nz, nz)
+        System matrix, 1/s and 1/s² entries (SI).
     G : ndarray (nz, 2r)
+        Road input matrix, columns r (m) then ṙ (m/s).
     C : ndarray (ny, nz)
+        Output matrix.
     D : ndarray (ny, 2r)
+        Road feedthrough (e.g. tyre load from the road displacement).
     states : tuple of str (nz,)
+        State names.
     outputs : tuple of str (ny,)
+        Output names.
     units : tuple of str (ny,)
         SI unit of each output.
+
+    Examples
+    --------
+    >>> from fullcar.vehicle import Vehicle
+    >>> road = Vehicle("quarter2").road_matrices(["z_s_ddot", "tyre_load"])
+    >>> print(road.A.shape, road.G.shape, road.C.shape, road.D.shape, road.units)
+    (4, 4) (4, 2) (2, 4) (2, 2) ('m/s^2', 'N')
     """
 
     A: np.ndarray
@@ -87,6 +123,26 @@ class Vehicle:
     seat : {"drop", "lump"}
         What seatless models do with the default car's seat (see
         :mod:`fullcar.parameters`); ignored when ``params`` is given.
+
+    Examples
+    --------
+    A quarter car with named signals; standing on a road raised by 1 m, its
+    body and wheel settle 1 m higher (static gain 1):
+
+    >>> import control
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> print(car.states, car.inputs, car.road_inputs)
+    ('z_s', 'z_u', 'z_s_dot', 'z_u_dot') ('u',) ('z_0', 'z_0_dot')
+    >>> road = car.system(inputs="road", outputs=["z_s", "z_u"], road="displacement")
+    >>> print(road.input_labels, control.dcgain(road).round(6).ravel().tolist())
+    ['z_0'] [1.0, 1.0]
+
+    A gain designed on the 7-DOF car acts on the 8-DOF car's states through
+    the state map:
+
+    >>> print(Vehicle("full7").state_map(Vehicle("full8")).shape)
+    (14, 16)
     """
 
     def __init__(self, model: str | ModuleType, params: Mapping[str, float] | None = None, seat: str = "drop"):
