@@ -39,10 +39,22 @@ class SpectralResponse:
     frequency : ndarray (F,)
         Hz.
     outputs : tuple of str
+        Output names (ny,).
     units : tuple of str
         Unit of each output; its PSD is in unit²/Hz.
     psd : ndarray (F, ny)
         One-sided auto-PSDs.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.response import road_response
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.vehicle import Vehicle
+    >>> f = np.linspace(0.1, 30.0, 600)
+    >>> result = road_response(Vehicle("quarter2"), RoadSpectrum.from_class("C"), 20.0, f, ["z_s_ddot"])
+    >>> print(result.psd.shape, result.units, f"{result.rms()['z_s_ddot']:.3f} m/s^2")
+    (600, 1) ('m/s^2',) 0.815 m/s^2
     """
 
     frequency: np.ndarray
@@ -90,6 +102,41 @@ def frequency_response(vehicle, f, outputs: Sequence[str], gain=None, law: str =
     matrix (m, nx) on the vehicle's states, applied as u = −gain·(x − X r)
     (``law="road-relative"``, the default) or as the paper's physically
     unrealisable u = −gain·x (``law="absolute"``); default passive.
+
+    Parameters
+    ----------
+    vehicle : Vehicle or ClosedLoop
+        The road-driven system.
+    f : array_like, shape (F,)
+        Frequencies, Hz.
+    outputs : sequence of str
+        Output and/or state names of ``vehicle``.
+    gain : Controller or array_like (m, nx), optional
+        A state feedback to close first; default passive.
+    law : {"road-relative", "absolute"}, optional
+        How a gain matrix acts (see above).
+
+    Returns
+    -------
+    ndarray, shape (F, ny, r), complex
+        H(f), output units per m of road displacement.
+
+    Examples
+    --------
+    The quarter car's body follows slow road undulations (|H| → 1), and H
+    agrees with python-control's evaluation of the road-displacement system:
+
+    >>> import numpy as np
+    >>> from fullcar.response import frequency_response
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> f = [0.01, 1.0, 10.0]
+    >>> H = frequency_response(car, f, ["z_s", "z_s_ddot"])
+    >>> print(H.shape, np.abs(H[:, 0, 0]).round(3).tolist())
+    (3, 2, 1) [1.0, 2.681, 0.067]
+    >>> system = car.system(inputs="road", outputs=["z_s", "z_s_ddot"], road="displacement")
+    >>> print(np.allclose(H[:, :, 0], [system(2j * np.pi * fk)[:, 0] for fk in f]))
+    True
     """
     from fullcar.analysis import frequency_response as modal_response
 
@@ -109,6 +156,46 @@ def road_response(vehicle, spectrum: RoadSpectrum, speed: float, f, outputs: Seq
     ``coherence`` and ``front_rear`` choose the road's input model (see
     :func:`fullcar.road.cross_spectral_matrix`); ``gain`` and ``law`` close a
     feedback as in :func:`frequency_response`.
+
+    Parameters
+    ----------
+    vehicle : Vehicle or ClosedLoop
+        The road-driven system.
+    spectrum : RoadSpectrum
+        The PSD of each track.
+    speed : float
+        Forward speed, m/s.
+    f : array_like, shape (F,)
+        Frequencies, Hz.
+    outputs : sequence of str, "states" or "all"
+        The outputs whose PSDs to compute.
+    coherence : {"isotropic", "none", "identical"}, optional
+        Coherency between the left and right tracks.
+    front_rear : {"delay", "independent", "simultaneous"}, optional
+        How rear wheels relate to front wheels on a track.
+    gain : Controller or array_like (m, nx), optional
+        A state feedback to close first; default passive.
+    law : {"road-relative", "absolute"}, optional
+        How a gain matrix acts.
+
+    Returns
+    -------
+    SpectralResponse
+        One-sided PSDs (F, ny), output unit²/Hz.
+
+    Examples
+    --------
+    The output PSD is |H|² times the road's: at 1 Hz (near the bounce mode)
+    the body's is amplified by |H(1 Hz)|² = 2.681² = 7.19:
+
+    >>> import numpy as np
+    >>> from fullcar.response import road_response
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.vehicle import Vehicle
+    >>> road = RoadSpectrum.from_class("C")
+    >>> result = road_response(Vehicle("quarter2"), road, 20.0, [1.0], ["z_s"])
+    >>> print(round(float(result.of("z_s")[0] / road.temporal_psd_hz(1.0, 20.0)), 2))
+    7.19
     """
     names = output_list(outputs)
     if isinstance(names, str):  # "states" or "all": the names the system resolves them to

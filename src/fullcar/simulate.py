@@ -52,12 +52,37 @@ class EventResponse:
         The outputs (``outputs``), regular part, in ``units``.
     road : ndarray (N, r)
         Road elevation under each wheel, m.
-    state_names, outputs : tuple of str
+    state_names : tuple of str
+        State names (nz,).
+    outputs : tuple of str
+        Output names (ny,).
     impulses : list of (float, str, float)
         (time s, output name, impulse weight in output-unit·s) of each Dirac
         component an ideal step puts into an output.
     units : tuple of str (ny,)
         SI unit of each output ("" where not given).
+
+    Examples
+    --------
+    A 2 cm step under the quarter car's wheel: the wheel's velocity jumps by
+    c_t·h/m_u (the tyre damper's impulse), the tyre load gets an impulse of
+    c_t·h = 3 N·s, and the car settles 2 cm higher:
+
+    >>> import numpy as np
+    >>> from fullcar.generated import quarter2
+    >>> from fullcar.parameters import default_parameters
+    >>> from fullcar.road import step
+    >>> from fullcar.simulate import road_event_response
+    >>> params = default_parameters("quarter2")
+    >>> event = step(0.02, quarter2.road_input_positions(params), speed=10.0)
+    >>> response = road_event_response(quarter2, params, event, np.linspace(0.0, 5.0, 501))
+    >>> print(response.state_names[3], round(response.states[0, 3], 5),
+    ...       round(params["c_t"] * 0.02 / params["m_u"], 5))
+    z_u_dot 0.08571 0.08571
+    >>> print([(t, name, round(w, 3)) for t, name, w in response.impulses])
+    [(0.0, 'z_u_ddot', 0.086), (0.0, 'tyre_load', 3.0)]
+    >>> print(round(response.states[-1, 0], 3), "m")
+    0.02 m
     """
 
     time: np.ndarray
@@ -190,13 +215,40 @@ def road_event_response(system, *args, outputs="all", gain=None, law: str = "roa
     Parameters
     ----------
     system : Vehicle, ClosedLoop or module
-    event : RoadEvent
-        From :func:`fullcar.road.step`, :func:`~fullcar.road.ramp` or
-        :func:`~fullcar.road.bump`, built for this system's road inputs.
-    t : array_like (N,)
-        Increasing sample times, s, t[0] ≥ 0; the system is at rest at t = 0.
+        The road-driven system, or a generated model module.
+    *args : RoadEvent and array_like, after a mapping for a module
+        ``event, t`` for a Vehicle or closed loop, ``params, event, t`` for a
+        module: ``params`` its parameters (SI units); ``event`` a
+        :class:`~fullcar.road.RoadEvent` from :func:`fullcar.road.step`,
+        :func:`~fullcar.road.ramp` or :func:`~fullcar.road.bump`, built for
+        this system's road inputs; ``t`` (N,) increasing sample times, s,
+        t[0] ≥ 0, the system at rest at t = 0.
     outputs : str or list of str
         For a Vehicle or closed loop: the outputs to report.
+    gain : array_like (m, nx), optional
+        For a module: state feedback gain, N per state unit; default passive.
+    law : {"road-relative", "absolute"}, optional
+        For a module: u = −gain·(x − X r) or the paper's u = −gain·x.
+
+    Returns
+    -------
+    EventResponse
+        States (N, nz), outputs (N, ny) and road (N, r) at ``t``, with the
+        impulses of ideal steps listed apart.
+
+    Examples
+    --------
+    The quarter car over a 5 cm, 2 m bump at 10 m/s, from rest:
+
+    >>> import numpy as np
+    >>> from fullcar.road import bump
+    >>> from fullcar.simulate import road_event_response
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> event = bump(0.05, 2.0, car.road_input_positions(), speed=10.0)
+    >>> response = road_event_response(car, event, np.linspace(0.0, 3.0, 301), outputs=["z_s", "tyre_load"])
+    >>> print(response.values.shape, response.units, f"peak z_s {response.of('z_s').max() * 1e3:.1f} mm")
+    (301, 2) ('m', 'N') peak z_s 23.8 mm
     """
     if isinstance(system, ModuleType):
         if len(args) != 3:
