@@ -82,7 +82,7 @@ PENDING = {
     # -- analysis, road, comfort, vehicle, parameters, errors --------------------
     "fullcar.analysis.covariance", "fullcar.analysis.frequency", "fullcar.analysis.lyapunov",
     "fullcar.analysis.ride", "fullcar.analysis.roadmodel", "fullcar.analysis.signals",
-    "fullcar.analysis.timesim", "fullcar.comfort",
+    "fullcar.analysis.timesim",
     #
     #
     # -- design, paper, report, files, validation --------------------------------

@@ -48,7 +48,38 @@ _INF = math.inf
 
 @dataclass(frozen=True)
 class Weighting:
-    """Parameters of one ISO 8041 frequency weighting (frequencies in Hz)."""
+    """Parameters of one ISO 8041 frequency weighting (frequencies in Hz).
+
+    Parameters
+    ----------
+    f1 : float
+        High-pass corner of the band limit, Hz.
+    f2 : float
+        Low-pass corner of the band limit, Hz.
+    f3 : float
+        Acceleration-velocity transition numerator frequency, Hz (``inf``: none).
+    f4 : float
+        Acceleration-velocity transition denominator frequency, Hz.
+    q4 : float
+        Quality factor of the transition's denominator.
+    f5 : float
+        Upward step numerator frequency, Hz (``inf``: no step).
+    q5 : float
+        Quality factor of the step's numerator.
+    f6 : float
+        Upward step denominator frequency, Hz.
+    q6 : float
+        Quality factor of the step's denominator.
+    gain : float, optional
+        Overall gain K.
+
+    Examples
+    --------
+    >>> from fullcar.comfort import WEIGHTINGS
+    >>> wk = WEIGHTINGS["Wk"]
+    >>> print(wk.f1, wk.f2, wk.f5, wk.f6)
+    0.4 100.0 2.37 3.35
+    """
 
     f1: float
     f2: float
@@ -93,7 +124,30 @@ def _quadratic(s: np.ndarray, f: float, q: float) -> np.ndarray:
 
 
 def weighting_response(name: str, f) -> np.ndarray:
-    """Complex frequency response W(i2πf) of weighting ``name`` at ``f`` (Hz)."""
+    """Complex frequency response W(i2πf) of weighting ``name`` at ``f`` (Hz).
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`WEIGHTINGS`: "Wb", "Wc", "Wd", "We", "Wf", "Wj", "Wk".
+    f : array_like
+        Frequencies, Hz.
+
+    Returns
+    -------
+    ndarray, complex
+        W(i2πf), dimensionless, the shape of ``f``.
+
+    Examples
+    --------
+    ISO 2631-1 Table 3 gives Wk (×1000) 482 at 1 Hz, 531 at 2 Hz, 967 at 4 Hz
+    and 1036 at 8 Hz:
+
+    >>> import numpy as np
+    >>> from fullcar.comfort import weighting_response
+    >>> print((np.abs(weighting_response("Wk", [1.0, 2.0, 4.0, 8.0])) * 1000).round().tolist())
+    [482.0, 531.0, 967.0, 1036.0]
+    """
     p = WEIGHTINGS[choice("weighting", name, tuple(WEIGHTINGS))]
     f = finite_array("f", f)
     s = 2j * math.pi * f
@@ -109,7 +163,38 @@ def weighting_response(name: str, f) -> np.ndarray:
 
 
 def weighted_rms(frequency, psd, name: str) -> float:
-    """a_w = (∫|W|² S df)^½ for a one-sided PSD ``psd`` (unit²/Hz) at ``frequency`` (Hz), trapezoidal."""
+    """a_w = (∫|W|² S df)^½ for a one-sided PSD ``psd`` (unit²/Hz) at ``frequency`` (Hz), trapezoidal.
+
+    Parameters
+    ----------
+    frequency : array_like, shape (F,)
+        Frequencies, Hz, increasing.
+    psd : array_like, shape (F,)
+        One-sided PSD, (m/s²)²/Hz (or (rad/s²)²/Hz for We).
+    name : str
+        The weighting, one of :data:`WEIGHTINGS`.
+
+    Returns
+    -------
+    float
+        The weighted RMS, m/s² (rad/s²).
+
+    Examples
+    --------
+    The quarter car's body acceleration on a class C road at 20 m/s, before
+    and after the vertical weighting Wk:
+
+    >>> import numpy as np
+    >>> from fullcar.comfort import comfort_reactions, weighted_rms
+    >>> from fullcar.response import road_response
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.vehicle import Vehicle
+    >>> f = np.linspace(0.1, 80.0, 1600)
+    >>> body = road_response(Vehicle("quarter2"), RoadSpectrum.from_class("C"), 20.0, f, ["z_s_ddot"])
+    >>> a_w = weighted_rms(f, body.of("z_s_ddot"), "Wk")
+    >>> print(f"{body.rms()['z_s_ddot']:.3f} {a_w:.3f} m/s^2", comfort_reactions(a_w))
+    0.817 0.607 m/s^2 ['a little uncomfortable', 'fairly uncomfortable']
+    """
     frequency = finite_array("frequency", frequency, ndim=1)
     psd = finite_array("psd", psd, ndim=1)
     weight = np.abs(weighting_response(name, frequency)) ** 2
@@ -128,7 +213,24 @@ _REACTIONS = (
 
 
 def comfort_reactions(a_w: float) -> list[str]:
-    """The ISO 2631-1 comfort reactions whose band holds ``a_w`` (m/s²)."""
+    """The ISO 2631-1 comfort reactions whose band holds ``a_w`` (m/s²).
+
+    Parameters
+    ----------
+    a_w : float
+        Overall weighted RMS acceleration (or point vibration total value), m/s² (≥ 0).
+
+    Returns
+    -------
+    list of str
+        One or two labels of ISO 2631-1 Annex C; its bands overlap.
+
+    Examples
+    --------
+    >>> from fullcar.comfort import comfort_reactions
+    >>> print(comfort_reactions(0.2), comfort_reactions(0.9))
+    ['not uncomfortable'] ['fairly uncomfortable', 'uncomfortable']
+    """
     a_w = non_negative("a_w", a_w, "m/s^2")
     return [label for low, high, label in _REACTIONS if low <= a_w < high or (low <= a_w and math.isinf(high))]
 
@@ -139,6 +241,34 @@ def weight_signal(signal, fs: float, name: str, padding: str = "rest") -> np.nda
     ``padding``: "rest" (zero-padded to 2N: the record starts from rest) or
     "periodic" (the record is one period of a periodic signal). The last
     axis is time; units as the input (m/s² or rad/s²).
+
+    Parameters
+    ----------
+    signal : array_like, shape (..., N)
+        Acceleration, m/s² (rad/s² for We), time along the last axis.
+    fs : float
+        Sampling rate, Hz.
+    name : str
+        The weighting, one of :data:`WEIGHTINGS`.
+    padding : {"rest", "periodic"}, optional
+        How the record continues beyond its ends (see above).
+
+    Returns
+    -------
+    ndarray, shape (..., N)
+        The weighted signal, units of ``signal``.
+
+    Examples
+    --------
+    A periodic 4 Hz sine comes out scaled by |Wk(4 Hz)| = 0.967:
+
+    >>> import numpy as np
+    >>> from fullcar.comfort import weight_signal
+    >>> fs = 200.0
+    >>> t = np.arange(2000) / fs
+    >>> weighted = weight_signal(np.sin(2 * np.pi * 4.0 * t), fs, "Wk", padding="periodic")
+    >>> print(round(float(np.abs(weighted).max()), 3))
+    0.967
     """
     x = finite_array("signal", signal)
     fs = positive("fs", fs, "Hz")
@@ -159,6 +289,31 @@ def running_rms(weighted, fs: float, tau: float = 1.0) -> np.ndarray:
     """Running RMS (linear integration over the last ``tau`` s, ISO 2631-1 eq. 2), same shape as ``weighted``.
 
     The first values average over the samples so far (fewer than τ·fs).
+
+    Parameters
+    ----------
+    weighted : array_like, shape (..., N)
+        A weighted signal, m/s², time along the last axis.
+    fs : float
+        Sampling rate, Hz.
+    tau : float, optional
+        Integration time τ, s.
+
+    Returns
+    -------
+    ndarray, shape (..., N)
+        The running RMS, units of ``weighted``.
+
+    Examples
+    --------
+    Over whole periods, a unit sine's running RMS is 1/√2:
+
+    >>> import numpy as np
+    >>> from fullcar.comfort import running_rms
+    >>> fs = 200.0
+    >>> running = running_rms(np.sin(2 * np.pi * 4.0 * np.arange(2000) / fs), fs, tau=1.0)
+    >>> print(running.shape, round(float(running[-1]), 4), round(1 / np.sqrt(2), 4))
+    (2000,) 0.7071 0.7071
     """
     a = finite_array("weighted", weighted)
     fs, tau = positive("fs", fs, "Hz"), positive("tau", tau, "s")
@@ -176,6 +331,7 @@ class VibrationMetrics:
     Attributes
     ----------
     weighting : str or None
+        The weighting applied, or None for a signal given already weighted.
     rms : float
         a_w, signal unit (m/s² or rad/s²).
     mtvv : float
@@ -190,6 +346,14 @@ class VibrationMetrics:
         VDV / (a_w T^¼) (§6.3.3: below 1.75).
     duration : float
         s.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.comfort import vibration_metrics
+    >>> metrics = vibration_metrics(np.ones(400), fs=100.0, weighting=None)
+    >>> print(metrics.rms, metrics.crest_factor, metrics.duration, sorted(metrics.to_dict())[:3])
+    1.0 1.0 4.0 ['crest_factor', 'duration', 'mtvv']
     """
 
     weighting: str | None
@@ -210,6 +374,38 @@ def vibration_metrics(signal, fs: float, weighting: str | None = "Wk", tau: floa
     """Weighted RMS, MTVV, VDV and crest factor of ``signal`` (N,) sampled at ``fs`` Hz.
 
     ``weighting`` None: the metrics of the signal as given (already weighted).
+
+    Parameters
+    ----------
+    signal : array_like, shape (N,)
+        Acceleration, m/s² (rad/s² for We).
+    fs : float
+        Sampling rate, Hz.
+    weighting : str or None, optional
+        One of :data:`WEIGHTINGS`, or None.
+    tau : float, optional
+        Running-RMS integration time, s.
+    padding : {"rest", "periodic"}, optional
+        As :func:`weight_signal`.
+
+    Returns
+    -------
+    VibrationMetrics
+        RMS, MTVV, VDV, crest factor and the §6.3.3 ratios.
+
+    Examples
+    --------
+    For a sine of amplitude A: a_w = A/√2, crest factor √2, and
+    VDV/(a_w T^¼) = (3/8)^¼·√2 = 1.107; here A = |Wk(4 Hz)| = 0.967:
+
+    >>> import numpy as np
+    >>> from fullcar.comfort import vibration_metrics
+    >>> fs = 200.0
+    >>> signal = np.sin(2 * np.pi * 4.0 * np.arange(2000) / fs)
+    >>> m = vibration_metrics(signal, fs, "Wk", padding="periodic")
+    >>> print(f"{m.rms:.3f} m/s^2, crest {m.crest_factor:.3f}, MTVV/a_w {m.mtvv_ratio:.3f}, "
+    ...       f"VDV/(a_w T^1/4) {m.vdv_ratio:.3f}")
+    0.684 m/s^2, crest 1.413, MTVV/a_w 1.000, VDV/(a_w T^1/4) 1.107
     """
     x = finite_array("signal", signal, ndim=1)
     fs = positive("fs", fs, "Hz")
@@ -233,6 +429,27 @@ def point_vibration_total_value(weighted_rms_values: Mapping[str, float],
 
     ``weighted_rms_values``: axis ("x", "y", "z", "rx", "ry", "rz") → weighted RMS of that axis
     (m/s² or rad/s²); ``factors``: axis → (weighting, k), default the seat surface for comfort.
+
+    Parameters
+    ----------
+    weighted_rms_values : mapping of str to float
+        Axis → weighted RMS, m/s² (translations) or rad/s² (rotations).
+    factors : mapping of str to (str, float), optional
+        Axis → (weighting, multiplying factor k); default :data:`SEAT_SURFACE`.
+
+    Returns
+    -------
+    float
+        a_v, m/s².
+
+    Examples
+    --------
+    With k = 1 on the translations, and k = 0.4 m/rad on pitch (ry):
+
+    >>> from fullcar.comfort import point_vibration_total_value
+    >>> print(point_vibration_total_value({"x": 0.3, "y": 0.4, "z": 0.0}),
+    ...       round(point_vibration_total_value({"z": 0.3, "ry": 0.5}), 4))
+    0.5 0.3606
     """
     unknown = [axis for axis in weighted_rms_values if axis not in factors]
     if unknown:
