@@ -80,9 +80,7 @@ def attributes_cover(obj, message: str) -> bool:
 # docstrings are complete; from then on its examples must run too.
 PENDING = {
     # -- analysis, road, comfort, vehicle, parameters, errors --------------------
-    "fullcar.analysis.covariance", "fullcar.analysis.frequency", "fullcar.analysis.lyapunov",
-    "fullcar.analysis.ride", "fullcar.analysis.roadmodel", "fullcar.analysis.signals",
-    "fullcar.analysis.timesim",
+    "fullcar.analysis.frequency", "fullcar.analysis.ride", "fullcar.analysis.timesim",
     #
     #
     # -- design, paper, report, files, validation --------------------------------

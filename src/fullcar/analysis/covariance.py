@@ -53,11 +53,23 @@ class CovarianceResponse:
     Attributes
     ----------
     outputs : tuple of str (ny,)
+        Output names.
     units : tuple of str (ny,)
+        SI unit of each output.
     covariance : ndarray (ny, ny)
         E[y yᵀ], in the product of the outputs' units.
     road : RoadRateModel
         The road model used (its ``fit_error`` and ``delay_order``).
+
+    Examples
+    --------
+    >>> from fullcar.analysis.covariance import covariance_rms
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.vehicle import Vehicle
+    >>> result = covariance_rms(Vehicle("quarter2"), RoadSpectrum.from_class("C"), 20.0,
+    ...                         ["z_s_ddot", "suspension_travel"])
+    >>> print(result.covariance.shape, result.units, f"{result.of('suspension_travel') * 1e3:.2f} mm")
+    (2, 2) ('m/s^2', 'm') 16.08 mm
     """
 
     outputs: tuple[str, ...]
@@ -106,6 +118,58 @@ def augmented_system(A, G, C, D, road: RoadRateModel, outputs=None):
     A_a = [[A, M], [0, A_w]], B_a = [B_1; B_w], C_a = [C, C_2]. A, G, C, D may
     carry a leading batch axis (N, …); so do the results. Raises InputError
     naming the outputs whose variance is infinite (in any set of a batch).
+
+    Parameters
+    ----------
+    A : ndarray ([N,] nz, nz)
+        The system matrix.
+    G : ndarray ([N,] nz, 2r)
+        Road input matrix, columns r (m) then ṙ (m/s).
+    C : ndarray ([N,] ny, nz)
+        Output matrix.
+    D : ndarray ([N,] ny, 2r)
+        Road feedthrough.
+    road : RoadRateModel
+        The road rates' white-noise model.
+    outputs : sequence of str, optional
+        Output names, for the error message.
+
+    Returns
+    -------
+    M : ndarray ([N,] nz, nζ)
+        Road states into the stationary system state z̃.
+    B_1 : ndarray ([N,] nz, nn)
+        White noise into z̃.
+    C_2 : ndarray ([N,] ny, nζ)
+        Road states into the outputs.
+
+    Raises
+    ------
+    InputError
+        Naming outputs with a static response to the road level, or with a
+        direct feed of a white road rate.
+
+    Examples
+    --------
+    The quarter car's absolute heave wanders with the road's level, and is refused:
+
+    >>> from fullcar.analysis.covariance import augmented_system
+    >>> from fullcar.analysis.roadmodel import road_rate_model
+    >>> from fullcar.errors import InputError
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> road = road_rate_model(RoadSpectrum.from_class("C"), car.road_input_positions(), 20.0)
+    >>> plant = car.road_matrices(["z_s_ddot"])
+    >>> M, B1, C2 = augmented_system(plant.A, plant.G, plant.C, plant.D, road, plant.outputs)
+    >>> print(M.shape, B1.shape, C2.shape)
+    (4, 0) (4, 1) (1, 0)
+    >>> plant = car.road_matrices(["z_s"])
+    >>> try:
+    ...     augmented_system(plant.A, plant.G, plant.C, plant.D, road, plant.outputs)
+    ... except InputError as exc:
+    ...     print(str(exc).split(",")[0])
+    outputs: z_s respond statically to the road level
     """
     nr = G.shape[-1] // 2
     G_r, G_d = G[..., :nr], G[..., nr:]
@@ -142,18 +206,42 @@ def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", 
     Parameters
     ----------
     system : Vehicle or ClosedLoop
+        The road-driven system; it must be asymptotically stable.
     spectrum : RoadSpectrum
         The track spectrum; w = 2 is modelled exactly (no band limit), other
         waviness by a rational fit over the band (see :mod:`.roadmodel`).
     speed : float
         m/s.
     outputs : str or list of str
+        Output and/or state names, or "all"; each must have a finite
+        stationary variance (no absolute heave; see the module doc).
     coherence, front_rear, delay_order, rate_cutoff
         The road model, see :func:`fullcar.analysis.roadmodel.road_rate_model`.
 
     Returns
     -------
     CovarianceResponse
+        The (ny, ny) covariance and each output's RMS, in its unit.
+
+    Examples
+    --------
+    The quarter car on a class C road at 20 m/s: the covariance RMS equals the
+    spectral RMS of :func:`fullcar.response.road_response` over a band wide
+    enough to stand for the unlimited road (0.01-200 Hz):
+
+    >>> import numpy as np
+    >>> from fullcar.analysis.covariance import covariance_rms
+    >>> from fullcar.response import road_response
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.vehicle import Vehicle
+    >>> car, road = Vehicle("quarter2"), RoadSpectrum.from_class("C")
+    >>> exact = covariance_rms(car, road, 20.0, ["z_s_ddot", "suspension_travel"])
+    >>> wide = RoadSpectrum(road.gd0, band=(1e-4, 1e3))
+    >>> spectral = road_response(car, wide, 20.0, np.geomspace(0.01, 200.0, 4000), ["z_s_ddot", "suspension_travel"])
+    >>> print({k: round(v, 4) for k, v in exact.rms().items()})
+    {'z_s_ddot': 0.817, 'suspension_travel': 0.0161}
+    >>> print({k: round(v, 4) for k, v in spectral.rms().items()})
+    {'z_s_ddot': 0.817, 'suspension_travel': 0.0161}
     """
     rm = road_system(system, outputs)
     road = road_rate_model(spectrum, system.road_input_positions(), speed, coherence, front_rear, delay_order,

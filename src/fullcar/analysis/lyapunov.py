@@ -33,7 +33,38 @@ CONDITION_LIMIT = 1e3
 
 
 class RoadModes:
-    """The road model's parts of the split solve: P22 and the eigenbasis of A_w (W, W⁻¹B_w, W⁻¹P22W⁻ᵀ)."""
+    """The road model's parts of the split solve: P22 and the eigenbasis of A_w (W, W⁻¹B_w, W⁻¹P22W⁻ᵀ).
+
+    Parameters
+    ----------
+    A_w : ndarray (nζ, nζ)
+        The road model's system matrix, 1/s (stable).
+    B_w : ndarray (nζ, nn)
+        Its white-noise input matrix.
+    intensity : float, optional
+        Noise intensity q of A P + P Aᵀ + q B Bᵀ = 0 (½ for a unit one-sided PSD).
+
+    Attributes
+    ----------
+    P : ndarray (nζ, nζ)
+        The road states' stationary covariance P22.
+    mu : ndarray (nζ,), complex
+        Eigenvalues of A_w.
+    W : ndarray (nζ, nζ), complex
+        Eigenvectors of A_w.
+
+    Examples
+    --------
+    The first-order ISO 8608 shaping filter's variance, π G_d(n0) n0²/(2 n00):
+
+    >>> from fullcar.analysis.lyapunov import RoadModes
+    >>> from fullcar.road import RoadSpectrum, shaping_filter, shaping_filter_variance
+    >>> road = RoadSpectrum.from_class("C")
+    >>> block = shaping_filter(road, speed=20.0)
+    >>> modes = RoadModes(block.A, block.B)
+    >>> print(f"{modes.P[0, 0]:.4e} {shaping_filter_variance(road):.4e} m^2", modes.mu.real.round(3))
+    3.6557e-04 3.6557e-04 m^2 [-1.382]
+    """
 
     def __init__(self, A_w, B_w, intensity: float = NOISE_INTENSITY):
         self.A, self.B, self.intensity = A_w, B_w, intensity
@@ -46,7 +77,27 @@ class RoadModes:
 
 
 def road_modes(A_w, B_w) -> RoadModes:
-    """:class:`RoadModes` of a road model (ζ̇ = A_w ζ + B_w n)."""
+    """:class:`RoadModes` of a road model (ζ̇ = A_w ζ + B_w n).
+
+    Parameters
+    ----------
+    A_w : array_like (nζ, nζ)
+        The road model's system matrix, 1/s.
+    B_w : array_like (nζ, nn)
+        Its white-noise input matrix.
+
+    Returns
+    -------
+    RoadModes
+        With the unit-PSD intensity ``NOISE_INTENSITY`` = ½.
+
+    Examples
+    --------
+    >>> from fullcar.analysis.lyapunov import road_modes
+    >>> modes = road_modes([[-2.0]], [[2.0]])
+    >>> print(modes.P)  # q b²/(2a) = ½·4/4
+    [[0.5]]
+    """
     return RoadModes(np.asarray(A_w, float), np.asarray(B_w, float))
 
 
@@ -72,6 +123,54 @@ def cascade_covariance(A, M, B1, C1, C2, road: RoadModes) -> np.ndarray:
         Σ_y = (C_1V) Y (C_1V)ᵀ + 2 sym((C_1V) X (C_2W)ᵀ) + C_2 P22 C_2ᵀ,
 
     so that the road's factors are shared and P11, P12 are never formed.
+
+    Parameters
+    ----------
+    A : ndarray (N, n, n)
+        The systems' matrices, all asymptotically stable.
+    M : ndarray (N, n, nζ)
+        How the road states drive the systems.
+    B1 : ndarray (N, n, nn)
+        How the white noise drives the systems directly.
+    C1 : ndarray (N, ny, n)
+        Outputs from the systems' states.
+    C2 : ndarray (N, ny, nζ)
+        Outputs from the road states.
+    road : RoadModes
+        The road model's covariance and eigenbasis, shared by all N systems.
+
+    Returns
+    -------
+    ndarray (N, ny, ny)
+        Σ_y, symmetric, in the products of the outputs' units.
+
+    Raises
+    ------
+    InputError
+        When a system is not asymptotically stable.
+
+    Examples
+    --------
+    The full car on a class C road at 20 m/s (22 road states: coherence and
+    Padé delays), against Bartels–Stewart on the whole augmented system:
+
+    >>> import numpy as np
+    >>> from scipy.linalg import solve_continuous_lyapunov
+    >>> from fullcar.analysis.covariance import augmented_system
+    >>> from fullcar.analysis.lyapunov import cascade_covariance
+    >>> from fullcar.analysis.roadmodel import road_rate_model
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("full8")
+    >>> road = road_rate_model(RoadSpectrum.from_class("C"), car.road_input_positions(), 20.0)
+    >>> plant = car.road_matrices(["y5_ddot", "y8_ddot"])
+    >>> M, B1, C2 = augmented_system(plant.A, plant.G, plant.C, plant.D, road, plant.outputs)
+    >>> cov = cascade_covariance(plant.A[None], M[None], B1[None], plant.C[None], C2[None], road.modes)[0]
+    >>> A_a = np.block([[plant.A, M], [np.zeros((road.A.shape[0], plant.A.shape[0])), road.A]])
+    >>> B_a, C_a = np.vstack([B1, road.B]), np.hstack([plant.C, C2])
+    >>> reference = C_a @ solve_continuous_lyapunov(A_a, -0.5 * B_a @ B_a.T) @ C_a.T
+    >>> print(np.sqrt(np.diag(cov)).round(4), np.allclose(cov, reference, rtol=1e-8))
+    [0.6355 0.6642] True
     """
     q = road.intensity
     lam, V = np.linalg.eig(A)

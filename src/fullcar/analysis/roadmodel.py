@@ -65,9 +65,13 @@ class RoadRateModel:
     Attributes
     ----------
     A : ndarray (nζ, nζ)
+        System matrix, 1/s.
     B : ndarray (nζ, nn)
+        Input matrix of the unit white noises.
     C : ndarray (r, nζ)
+        Road rates (m/s) from the states.
     D : ndarray (r, nn)
+        Road rates (m/s) directly from the noises.
     fit_error : float
         Largest error of the modelled road PSDs inside the band from the
         rational fits (coherence: absolute, as a fraction of G; waviness:
@@ -77,6 +81,19 @@ class RoadRateModel:
         Padé order of the wheelbase delays, None without delays.
     modes : RoadModes
         The model's stationary covariance and eigenbasis (for :mod:`.lyapunov`).
+
+    Examples
+    --------
+    For w = 2 one track's rate is white: ṙ = b·n with b = 2π n0 √(G_d(n0) v),
+    no state at all:
+
+    >>> import math
+    >>> from fullcar.analysis.roadmodel import road_rate_model
+    >>> from fullcar.road import RoadSpectrum
+    >>> road = RoadSpectrum.from_class("C")
+    >>> model = road_rate_model(road, [[0.0, 0.0]], speed=20.0)
+    >>> print(model.A.shape, round(float(model.D[0, 0]), 5), round(2 * math.pi * 0.1 * math.sqrt(road.gd0 * 20.0), 5))
+    (0, 0) 0.04496 0.04496
     """
 
     A: np.ndarray
@@ -137,7 +154,33 @@ class _Lti:
 
 
 def pade_realisation(delay: float, order: int) -> _Lti:
-    """[order/order] Padé approximant of e^(−s·delay) as a state-space block (NumPy; delay in s)."""
+    """[order/order] Padé approximant of e^(−s·delay) as a state-space block (NumPy; delay in s).
+
+    Parameters
+    ----------
+    delay : float
+        τ, s (> 0).
+    order : int
+        Numerator and denominator degree (≥ 1).
+
+    Returns
+    -------
+    block
+        An object with arrays ``A`` (order, order), ``B`` (order, 1),
+        ``C`` (1, order) and ``D`` (1, 1), balanced.
+
+    Examples
+    --------
+    All-pass, with the phase of :func:`fullcar.road.pade_delay` (python-control's Padé):
+
+    >>> import numpy as np
+    >>> from fullcar.analysis.roadmodel import pade_realisation
+    >>> block = pade_realisation(0.145, 4)
+    >>> s = 2j * np.pi * 3.0
+    >>> H = (block.C @ np.linalg.solve(s * np.eye(4) - block.A, block.B) + block.D)[0, 0]
+    >>> print(round(abs(H), 9), round(float(np.angle(H)), 3), round(-2 * np.pi * 3.0 * 0.145, 3))
+    1.0 -2.733 -2.733
+    """
     p = order
     k = np.arange(p + 1)
     coeff = np.array([math.factorial(2 * p - j) * math.factorial(p) /
@@ -238,16 +281,36 @@ def road_rate_model(spectrum: RoadSpectrum, positions, speed: float, coherence: 
     Parameters
     ----------
     spectrum : RoadSpectrum
+        The PSD of each track.
     positions : array_like (r, 2)
         (x, y) of each contact, m; wheels with the same y share a track (one or two tracks).
     speed : float
         m/s.
     coherence : {"isotropic", "none", "identical"}
+        Coherency between the two tracks (fitted, independent, or one track).
     front_rear : {"delay", "independent"}
+        Rear wheels see the front wheels' tracks delayed (Padé), or independent copies.
     delay_order : int
         Padé order (1-10) of the wheelbase delays.
     rate_cutoff : float, optional
         Hz; a first-order low-pass on every track rate.
+
+    Returns
+    -------
+    RoadRateModel
+        The model, with its fit error and delay order; cached per arguments.
+
+    Examples
+    --------
+    Four wheels on two coherent tracks with Padé delays of order 8 on the rear
+    wheels; the coherence fit stays within 0.3 % of the track PSD:
+
+    >>> from fullcar.analysis.roadmodel import road_rate_model
+    >>> from fullcar.road import RoadSpectrum
+    >>> wheels = [[1.2, 0.8], [1.2, -0.8], [-1.7, 0.8], [-1.7, -0.8]]
+    >>> model = road_rate_model(RoadSpectrum.from_class("C"), wheels, speed=20.0)
+    >>> print(model.A.shape, model.C.shape, model.delay_order, model.fit_error < 0.003)
+    (22, 22) (4, 22) 8 True
     """
     positions = check_matrix("positions", positions, (None, 2))
     v = positive("speed", speed, "m/s")

@@ -18,6 +18,27 @@ def output_list(outputs) -> str | list[str]:
     """``outputs`` as "states", "all" or a list of names; a single name becomes a one-element list.
 
     A bare string is one name, never split into characters.
+
+    Parameters
+    ----------
+    outputs : str or iterable of str
+        "states", "all", one output name, or several.
+
+    Returns
+    -------
+    str or list of str
+        "states" or "all" as given, else a non-empty list of names.
+
+    Raises
+    ------
+    InputError
+        For an empty list or a non-string name.
+
+    Examples
+    --------
+    >>> from fullcar.analysis.signals import output_list
+    >>> print(output_list("tyre_load"), output_list("all"), output_list(("z_s", "z_u")))
+    ['tyre_load'] all ['z_s', 'z_u']
     """
     if isinstance(outputs, str):
         return outputs if outputs in ("states", "all") else [outputs]
@@ -33,7 +54,28 @@ def output_list(outputs) -> str | list[str]:
 
 
 def road_system(system, outputs):
-    """``system.road_matrices`` for the normalised ``outputs``, with its shapes checked."""
+    """``system.road_matrices`` for the normalised ``outputs``, with its shapes checked.
+
+    Parameters
+    ----------
+    system : Vehicle or ClosedLoop
+        Anything with ``road_matrices(outputs)``.
+    outputs : str or sequence of str
+        As :func:`output_list` accepts.
+
+    Returns
+    -------
+    RoadMatrices
+        A (nz, nz), G (nz, 2r), C (ny, nz), D (ny, 2r), names and units.
+
+    Examples
+    --------
+    >>> from fullcar.analysis.signals import road_system
+    >>> from fullcar.vehicle import Vehicle
+    >>> road = road_system(Vehicle("quarter2"), "tyre_deflection")
+    >>> print(road.outputs, road.units, road.G.shape)
+    ('tyre_deflection',) ('m',) (4, 2)
+    """
     if not hasattr(system, "road_matrices"):
         raise InputError(f"system: expected a Vehicle or a closed loop with road_matrices(), got {type(system).__name__}")
     rm = system.road_matrices(output_list(outputs))
@@ -46,7 +88,28 @@ def road_system(system, outputs):
 
 
 def road_input_names(system, count: int) -> tuple[str, ...]:
-    """Names of the ``count`` road displacement inputs (m): the system's own, else r1, r2, …"""
+    """Names of the ``count`` road displacement inputs (m): the system's own, else r1, r2, …
+
+    Parameters
+    ----------
+    system : object
+        A Vehicle or closed loop; its ``road_inputs`` (displacements, then
+        rates) name the inputs when there are ``2 * count`` of them.
+    count : int
+        Number of road displacement inputs r.
+
+    Returns
+    -------
+    tuple of str
+        ``count`` names.
+
+    Examples
+    --------
+    >>> from fullcar.analysis.signals import road_input_names
+    >>> from fullcar.vehicle import Vehicle
+    >>> print(road_input_names(Vehicle("full8"), 4), road_input_names(object(), 2))
+    ('y01', 'y02', 'y03', 'y04') ('r1', 'r2')
+    """
     names = getattr(system, "road_inputs", None)
     if names is not None and len(names) == 2 * count:
         return tuple(names[:count])
