@@ -80,7 +80,6 @@ def attributes_cover(obj, message: str) -> bool:
 # docstrings are complete; from then on its examples must run too.
 PENDING = {
     # -- analysis, road, comfort, vehicle, parameters, errors --------------------
-    "fullcar.analysis.frequency", "fullcar.analysis.ride", "fullcar.analysis.timesim",
     #
     #
     # -- design, paper, report, files, validation --------------------------------

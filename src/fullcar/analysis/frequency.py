@@ -47,16 +47,30 @@ class FrequencyResponse:
     frequency : ndarray (F,)
         Hz (``omega`` gives rad/s).
     outputs : tuple of str (ny,)
+        Output names.
     inputs : tuple of str (nu,)
         Road displacements (m), or displacements then rates (m/s) for ``inputs="rates"``.
     units : tuple of str (ny,)
         SI unit of each output; H[:, i, j] is in units[i] per input_units[j].
     input_units : tuple of str (nu,)
+        "m" for displacements, "m/s" for rates.
     response : ndarray (F, ny, nu), complex
+        H, output unit per input unit.
     method : {"modal", "solve"}
         How it was computed (see the module doc).
     condition : float
         κ(V) of the eigenvector matrix, 2-norm.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.analysis import frequency_response
+    >>> from fullcar.vehicle import Vehicle
+    >>> H = frequency_response(Vehicle("quarter2"), [0.01, 1.0, 10.0], ["z_s", "tyre_load"])
+    >>> print(H.response.shape, H.inputs, H.units, H.method)
+    (3, 2, 1) ('z_0',) ('m', 'N') modal
+    >>> print(np.abs(H.of("z_s", "z_0")).round(3).tolist())
+    [1.0, 2.681, 0.067]
     """
 
     frequency: np.ndarray
@@ -179,6 +193,24 @@ def frequency_response(system, f=None, outputs="all", *, omega=None, inputs: str
     Returns
     -------
     FrequencyResponse
+        H (F, ny, nu) with the names and units of outputs and inputs.
+
+    Examples
+    --------
+    The modal expansion agrees with one LU solve per frequency, and with
+    python-control's evaluation of the road-displacement system:
+
+    >>> import numpy as np
+    >>> from fullcar.analysis import frequency_response
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("full8")
+    >>> f = np.geomspace(0.1, 30.0, 50)
+    >>> modal = frequency_response(car, f, ["y5_ddot", "y8_ddot"])
+    >>> solved = frequency_response(car, f, ["y5_ddot", "y8_ddot"], method="solve")
+    >>> plant = car.system(inputs="road", outputs=["y5_ddot", "y8_ddot"], road="displacement")
+    >>> print(modal.response.shape, np.allclose(modal.response, solved.response),
+    ...       np.allclose(modal.response[10], plant(2j * np.pi * f[10])))
+    (50, 2, 4) True True
     """
     if (f is None) == (omega is None):
         raise InputError("frequency_response: give exactly one of f (Hz) and omega (rad/s)")

@@ -44,6 +44,7 @@ class RideReport:
     Attributes
     ----------
     response : TimeResponse
+        The simulated time histories.
     metrics : dict
         Output name → ISO 2631-1 metrics (:class:`fullcar.comfort.VibrationMetrics` as a dict,
         plus the unweighted RMS), for every acceleration output.
@@ -51,6 +52,15 @@ class RideReport:
         Axis ("z", "rx", "ry") → output used, and ``a_v``, the point vibration total value (m/s²).
     setup : dict
         What was simulated (model, road, speed, duration, sampling, seed, controller).
+
+    Examples
+    --------
+    >>> from fullcar.analysis.ride import ride
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.vehicle import Vehicle
+    >>> report = ride(Vehicle("quarter2"), RoadSpectrum.from_class("C"), 20.0, 10.0, fs=200.0, seed=1)
+    >>> print(sorted(report.summary()), report.setup["speed_m_s"], report.setup["fs_Hz"])
+    ['metrics', 'occupant', 'setup'] 20.0 200.0
     """
 
     response: TimeResponse
@@ -108,6 +118,50 @@ def ride(system, spectrum: RoadSpectrum, speed: float, duration: float, *, fs: f
     """Simulate ``system`` for ``duration`` s at ``speed`` m/s on ``spectrum`` and evaluate ISO 2631-1 metrics.
 
     ``skip`` (s): the metrics leave out the first seconds (the start from rest).
+
+    Parameters
+    ----------
+    system : Vehicle or ClosedLoop
+        The road-driven system; its acceleration outputs are evaluated.
+    spectrum : RoadSpectrum
+        The PSD of each track.
+    speed : float
+        Forward speed, m/s.
+    duration : float
+        Ride length, s.
+    fs : float, optional
+        Sampling rate, Hz.
+    seed : int, optional
+        Seed of the road phases.
+    coherence : {"isotropic", "none", "identical"}, optional
+        Coherency between tracks.
+    hold : {"foh", "zoh"}, optional
+        How the road moves between samples.
+    label : str, optional
+        What to call the system in ``setup``; default its ``repr``.
+    skip : float, optional
+        Seconds left out of the metrics at the start, s.
+
+    Returns
+    -------
+    RideReport
+        The time response, per-output ISO 2631-1 metrics and the occupant's
+        point vibration total value.
+
+    Examples
+    --------
+    The quarter car's occupant is its body (no seat in the model): a_v is the
+    Wk-weighted RMS of the body's vertical acceleration, below its unweighted RMS:
+
+    >>> from fullcar.analysis.ride import ride
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.vehicle import Vehicle
+    >>> report = ride(Vehicle("quarter2"), RoadSpectrum.from_class("C"), 20.0, 10.0, fs=200.0, seed=1, skip=1.0)
+    >>> body = report.metrics["z_s_ddot"]
+    >>> print(list(report.metrics), report.occupant["z"], body["weighting"])
+    ['z_s_ddot', 'z_u_ddot'] z_s_ddot Wk
+    >>> print(report.occupant["a_v"] == body["rms"], f"{body['rms']:.2f} < {body['unweighted_rms']:.2f} m/s^2")
+    True 0.61 < 0.82 m/s^2
     """
     names = [n for n in _outputs(system) if system.unit(n) in WEIGHTING_BY_UNIT]
     response = simulate_road(system, spectrum, speed, duration, names, fs=fs, seed=seed, coherence=coherence,

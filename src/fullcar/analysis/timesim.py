@@ -59,17 +59,31 @@ class TimeResponse:
     time : ndarray (N,)
         s.
     outputs : tuple of str (ny,)
+        Output names.
     units : tuple of str (ny,)
+        SI unit of each output.
     values : ndarray (R, N, ny)
         Output histories, output units.
     road : ndarray (R, N, r)
         Road displacement under each road input, m.
     road_inputs : tuple of str (r,)
+        Names of the road displacement inputs.
     forces : ndarray (R, N, m) or None
         Actuator forces applied (after saturation), N; None for a passive system.
     saturated : float
         Fraction of force samples at the limit (0 without a limit).
     hold : {"foh", "zoh"}
+        How the road was held between samples.
+
+    Examples
+    --------
+    >>> from fullcar.analysis.timesim import simulate_road
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.vehicle import Vehicle
+    >>> result = simulate_road(Vehicle("quarter2"), RoadSpectrum.from_class("C"), 20.0, 5.0,
+    ...                        ["z_s_ddot", "suspension_travel"], fs=200.0, realisations=2, seed=1)
+    >>> print(result.values.shape, result.road.shape, result.of("z_s_ddot").shape, result.units, result.forces)
+    (2, 1000, 2) (2, 1000, 1) (2, 1000) ('m/s^2', 'm') None
     """
 
     time: np.ndarray
@@ -120,7 +134,44 @@ class TimeResponse:
 
 
 def discretise(A, B, dt: float, hold: str = "foh"):
-    """(Φ, Γ_0, Γ_1) with x_{k+1} = Φ x_k + Γ_0 u_k + Γ_1 u_{k+1}, exact for the hold (Γ_1 = 0 for ZOH)."""
+    """(Φ, Γ_0, Γ_1) with x_{k+1} = Φ x_k + Γ_0 u_k + Γ_1 u_{k+1}, exact for the hold (Γ_1 = 0 for ZOH).
+
+    Parameters
+    ----------
+    A : ndarray (n, n)
+        System matrix, 1/s.
+    B : ndarray (n, m)
+        Input matrix.
+    dt : float
+        Sample interval, s.
+    hold : {"foh", "zoh"}, optional
+        Piecewise-linear or piecewise-constant input between samples.
+
+    Returns
+    -------
+    Phi : ndarray (n, n)
+        e^(A dt).
+    Gamma_0 : ndarray (n, m)
+        Weight of u_k.
+    Gamma_1 : ndarray (n, m)
+        Weight of u_{k+1}; zero for ZOH.
+
+    Examples
+    --------
+    ZOH agrees with ``scipy.signal.cont2discrete``; for a constant input FOH's
+    Γ_0 + Γ_1 is ZOH's Γ:
+
+    >>> import numpy as np
+    >>> from scipy.signal import cont2discrete
+    >>> from fullcar.analysis.timesim import discretise
+    >>> from fullcar.vehicle import Vehicle
+    >>> A, B, _ = Vehicle("quarter2").state_space()
+    >>> Phi, G0, _ = discretise(A, B, 0.01, hold="zoh")
+    >>> Ad, Bd, *_ = cont2discrete((A, B, np.eye(4), np.zeros((4, 1))), 0.01, method="zoh")
+    >>> _, F0, F1 = discretise(A, B, 0.01, hold="foh")
+    >>> print(np.allclose(Phi, Ad), np.allclose(G0, Bd), np.allclose(F0 + F1, Bd))
+    True True True
+    """
     n, m = B.shape
     if hold == "zoh":
         M = np.zeros((n + m, n + m))
@@ -234,13 +285,41 @@ def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=No
     dt : float
         Sample interval, s.
     outputs : str or list of str
+        Output and/or state names, "states" or "all".
     hold : {"foh", "zoh"}
+        How the road moves between samples (see the module doc).
     x0 : array_like (nz,), optional
         Initial state z(0) (the system's own states), SI units, added to the start.
     start : {"rest", "static"}
         z(0) = x0 ("rest", x0 default 0), or x0 plus the static equilibrium on
         the initial road heights, X r_0 with X = −A⁻¹ G_r ("static": no
         start-up jolt from a road that does not begin at 0).
+
+    Returns
+    -------
+    TimeResponse
+        Outputs (R, N, ny) at t_k = k·dt, with the road and, for a closed
+        loop with a limit, the forces.
+
+    Examples
+    --------
+    From rest, the response equals ``scipy.signal.lsim`` (``interp=True``,
+    the same first-order hold) on the road-displacement realisation, whose
+    state starts at ξ(0) = −E r_0:
+
+    >>> import numpy as np
+    >>> from scipy.signal import lsim
+    >>> from fullcar.analysis.timesim import road_realisations, simulate
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.vehicle import Vehicle
+    >>> car, dt = Vehicle("quarter2"), 0.005
+    >>> road = road_realisations(RoadSpectrum.from_class("C"), car.road_input_positions(), 20.0, 10.0, dt, seed=1)[0]
+    >>> result = simulate(car, road, dt, ["z_s_ddot", "suspension_travel"], start="rest")
+    >>> plant = car.system(inputs="road", outputs=["z_s_ddot", "suspension_travel"], road="displacement")
+    >>> E = car.module.road_displacement_realisation(car.params).E
+    >>> _, y, _ = lsim((plant.A, plant.B, plant.C, plant.D), road, result.time, X0=-E @ road[0], interp=True)
+    >>> print(result.values.shape, np.allclose(result.values[0], y, rtol=1e-6, atol=1e-9))
+    (1, 2000, 2) True
     """
     dt = positive("dt", dt, "s")
     choice("hold", hold, HOLDS)
@@ -322,6 +401,43 @@ def road_realisations(spectrum: RoadSpectrum, positions, speed: float, duration:
     The same construction as :func:`fullcar.road.wheel_inputs` (``method="ifft"``,
     profile length v·duration, spacing v·dt), with R independent sets of phases
     drawn at once from ``numpy.random.default_rng(seed)``.
+
+    Parameters
+    ----------
+    spectrum : RoadSpectrum
+        The PSD of each track.
+    positions : array_like (r, 2)
+        (x, y) of each road contact, m.
+    speed : float
+        Forward speed, m/s.
+    duration : float
+        Record length, s.
+    dt : float
+        Sample interval, s; v·dt must resolve the band (< 1/(2 n2)).
+    realisations : int, optional
+        Number R of independent roads.
+    coherence : {"isotropic", "none", "identical"}, optional
+        Coherency between tracks.
+    seed : int, optional
+        Seed of ``numpy.random.default_rng``: the same seed, the same roads.
+
+    Returns
+    -------
+    ndarray (R, N, r)
+        Road elevation under each contact, m, N = round(duration / dt).
+
+    Examples
+    --------
+    The rear wheel (2.9 m behind, 29 samples at 20 m/s and 5 ms) sees the
+    front wheel's track later:
+
+    >>> import numpy as np
+    >>> from fullcar.analysis.timesim import road_realisations
+    >>> from fullcar.road import RoadSpectrum
+    >>> roads = road_realisations(RoadSpectrum.from_class("C"), [[1.2, 0.0], [-1.7, 0.0]], 20.0, 10.0, 0.005,
+    ...                           realisations=3, seed=1)
+    >>> print(roads.shape, np.allclose(roads[:, 29:, 1], roads[:, :-29, 0]))
+    (3, 2000, 2) True
     """
     from fullcar.road.synthesis import COHERENCE_MODELS, _coherency, _factor
 
@@ -363,6 +479,50 @@ def simulate_road(system, spectrum: RoadSpectrum, speed: float, duration: float,
 
     Roads from :func:`road_realisations` under ``system.road_input_positions()``;
     simulation by :func:`simulate`, by default from the static equilibrium on the first road heights.
+
+    Parameters
+    ----------
+    system : Vehicle or ClosedLoop
+        The road-driven system.
+    spectrum : RoadSpectrum
+        The PSD of each track.
+    speed : float
+        Forward speed, m/s.
+    duration : float
+        Record length, s.
+    outputs : str or list of str, optional
+        Output and/or state names, "states" or "all".
+    fs : float, optional
+        Sampling rate, Hz.
+    realisations : int, optional
+        Number R of independent roads.
+    coherence : {"isotropic", "none", "identical"}, optional
+        Coherency between tracks.
+    seed : int, optional
+        Seed of the road phases.
+    hold : {"foh", "zoh"}, optional
+        How the road moves between samples.
+    start : {"static", "rest"}, optional
+        Start from the static equilibrium on the first road heights, or from rest.
+
+    Returns
+    -------
+    TimeResponse
+        Outputs (R, N, ny), N = round(duration·fs).
+
+    Examples
+    --------
+    Four 30 s rides: the body's RMS acceleration is the spectral RMS of
+    :func:`fullcar.response.road_response`, 0.817 m/s², within the scatter of
+    finite records:
+
+    >>> from fullcar.analysis.timesim import simulate_road
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.vehicle import Vehicle
+    >>> result = simulate_road(Vehicle("quarter2"), RoadSpectrum.from_class("C"), 20.0, 30.0, ["z_s_ddot"],
+    ...                        fs=200.0, realisations=4, seed=1)
+    >>> print(result.values.shape, round(result.rms(skip=2.0)["z_s_ddot"], 2), "m/s^2")
+    (4, 6000, 1) 0.82 m/s^2
     """
     fs = positive("fs", fs, "Hz")
     road = road_realisations(spectrum, system.road_input_positions(), speed, duration, 1.0 / fs, realisations,

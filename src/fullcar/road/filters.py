@@ -302,11 +302,14 @@ def pade_bandwidth(delay: float, order: int, tolerance: float = 0.01) -> float:
 
     Examples
     --------
-    Doubling the order more than doubles the band of a 0.145 s delay (2.9 m at 20 m/s):
+    A first-order Padé block keeps a 0.145 s delay (2.9 m at 20 m/s) within
+    0.01 rad up to 0.54 Hz, and no further:
 
-    >>> from fullcar.road import pade_bandwidth
-    >>> print(round(pade_bandwidth(0.145, 4), 2), round(pade_bandwidth(0.145, 8), 2), "Hz")
-    4.65 11.66 Hz
+    >>> from fullcar.road import pade_bandwidth, pade_phase_error
+    >>> band = pade_bandwidth(0.145, 1, tolerance=0.01)
+    >>> below, above = pade_phase_error(0.145, 1, [band, band * 1.01])
+    >>> print(round(band, 2), "Hz", below < 0.01 <= above)
+    0.54 Hz True
     """
     delay = positive("delay", delay, "s")
     tolerance = positive("tolerance", tolerance, "rad")
