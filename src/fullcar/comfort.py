@@ -366,6 +366,13 @@ class VibrationMetrics:
     duration: float
 
     def to_dict(self) -> dict:
+        """The metrics as a plain dict (field name → value), as ``summary.json`` writes them.
+
+        Returns
+        -------
+        dict
+            Field name → value.
+        """
         return asdict(self)
 
 

@@ -123,7 +123,13 @@ class ModalAnalysis:
         raise KeyError(f"no mode {name!r} (modes: {', '.join(m.name for m in self.modes)})")
 
     def table(self) -> str:
-        """A plain-text table for the terminal."""
+        """A plain-text table for the terminal.
+
+        Returns
+        -------
+        str
+            One line per mode: name, dominant coordinate, energy share, f_n (Hz), ζ, f_d (Hz), f_0 (Hz).
+        """
         header = f"{'mode':<28} {'dominant':<9} {'share':>6} {'f_n [Hz]':>9} {'zeta [-]':>9} {'f_d [Hz]':>9} {'f_0 [Hz]':>9}"
         lines = [f"Modes of {self.model} (f_n = |λ|/2π, ζ = −Re λ/|λ|, f_d damped, f_0 undamped)", header,
                  "-" * len(header)]
@@ -133,12 +139,29 @@ class ModalAnalysis:
         return "\n".join(lines)
 
     def to_json(self) -> str:
-        """JSON: ``{"model", "coordinates", "modes": [{name, dominant, …, shape}]}``."""
+        """JSON: ``{"model", "coordinates", "modes": [{name, dominant, …, shape}]}``.
+
+        Returns
+        -------
+        str
+            The JSON text, indented.
+        """
         return json.dumps({"model": self.model, "coordinates": list(self.coordinates),
                            "modes": [asdict(m) for m in self.modes]}, indent=2)
 
     def to_pandas(self):
-        """A pandas DataFrame, one row per mode; needs pandas."""
+        """A pandas DataFrame, one row per mode; needs pandas.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Every :class:`Mode` field but the shape.
+
+        Raises
+        ------
+        MissingDependencyError
+            When pandas is not installed (``pip install 'fullcar[pandas]'``).
+        """
         from fullcar.optional import pandas
 
         pd = pandas()
@@ -146,7 +169,18 @@ class ModalAnalysis:
         return pd.DataFrame([{k: v for k, v in asdict(m).items() if k != "shape"} for m in self.modes])
 
     def plot(self, fig=None):
-        """Bar chart of every mode shape; returns the matplotlib Figure."""
+        """Bar chart of every mode shape; returns the matplotlib Figure.
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure, optional
+            Where to draw; default a new figure.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            One bar chart per mode.
+        """
         import matplotlib.pyplot as plt
 
         n = len(self.modes)

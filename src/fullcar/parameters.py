@@ -139,14 +139,50 @@ class ParameterSet(Mapping):
         return f"ParameterSet(model={self.model!r}, name={self.name!r}, {len(self)} values)"
 
     def entry(self, name: str) -> Parameter:
-        """The :class:`Parameter` (value, unit, source) of ``name``."""
+        """The :class:`Parameter` (value, unit, source) of ``name``.
+
+        Parameters
+        ----------
+        name : str
+            A parameter name of the set.
+
+        Returns
+        -------
+        Parameter
+            Its value, unit and source.
+        """
         return self._entries[name]
 
     def entries(self) -> list[Parameter]:
+        """Every :class:`Parameter` (value, unit, source), in the set's order.
+
+        Returns
+        -------
+        list of Parameter
+            One per value.
+        """
         return list(self._entries.values())
 
     def with_values(self, values: Mapping[str, float] | None = None, **more: float) -> "ParameterSet":
-        """A copy with single values overridden (source "override"); names must already exist."""
+        """A copy with single values overridden (source "override"); names must already exist.
+
+        Parameters
+        ----------
+        values : mapping of str to float, optional
+            Name → new value, SI units.
+        **more : float
+            More name → value overrides.
+
+        Returns
+        -------
+        ParameterSet
+            The new set; this one is unchanged.
+
+        Raises
+        ------
+        ParameterError
+            Listing every unknown name and non-numeric value.
+        """
         if values is not None and not isinstance(values, Mapping):
             raise ParameterError(self.name or self.model,
                                  [f"values: expected a mapping of name to number, got {type(values).__name__}"])
@@ -167,6 +203,13 @@ class ParameterSet(Mapping):
         return ParameterSet(self.model, entries, self.name, self.description, self.checks)
 
     def to_dict(self) -> dict[str, float]:
+        """A plain dict name → value (SI units), e.g. for a generated module's builders.
+
+        Returns
+        -------
+        dict of str to float
+            Every value, in the set's order.
+        """
         return {k: p.value for k, p in self._entries.items()}
 
 

@@ -63,18 +63,46 @@ class SpectralResponse:
     psd: np.ndarray
 
     def of(self, name: str) -> np.ndarray:
-        """The PSD of output ``name`` (unit²/Hz)."""
+        """The PSD of output ``name`` (unit²/Hz).
+
+        Parameters
+        ----------
+        name : str
+            One of ``outputs``.
+
+        Returns
+        -------
+        ndarray (F,)
+            The one-sided PSD, unit²/Hz.
+        """
         if name not in self.outputs:
             raise InputError(f"output: {name!r} is not one of {', '.join(self.outputs)}")
         return self.psd[:, self.outputs.index(name)]
 
     def rms(self) -> dict[str, float]:
-        """RMS of each output over the frequency grid (trapezoidal integral of the PSD), output units."""
+        """RMS of each output over the frequency grid (trapezoidal integral of the PSD), output units.
+
+        Returns
+        -------
+        dict of str to float
+            Output name → RMS.
+        """
         return {name: float(np.sqrt(np.trapezoid(self.psd[:, k], self.frequency)))
                 for k, name in enumerate(self.outputs)}
 
     def to_pandas(self):
-        """A pandas DataFrame of the PSDs indexed by frequency (Hz); needs pandas."""
+        """A pandas DataFrame of the PSDs indexed by frequency (Hz); needs pandas.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One column per output, units in the headers.
+
+        Raises
+        ------
+        MissingDependencyError
+            When pandas is not installed (``pip install 'fullcar[pandas]'``).
+        """
         from fullcar.optional import pandas
 
         pd = pandas()
@@ -83,7 +111,24 @@ class SpectralResponse:
         return pd.DataFrame(self.psd, columns=columns, index=pd.Index(self.frequency, name="frequency [Hz]"))
 
     def plot(self, outputs=None, ax=None, label: str = "", **style):
-        """Log-log PSD plot of the named outputs; returns the Axes."""
+        """Log-log PSD plot of the named outputs; returns the Axes.
+
+        Parameters
+        ----------
+        outputs : list of str, optional
+            Outputs to plot; default all.
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; default a new figure.
+        label : str, optional
+            Prefix of each line's legend label.
+        **style
+            Passed to ``Axes.loglog``.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The plot.
+        """
         import matplotlib.pyplot as plt
 
         ax = ax or plt.subplots(figsize=(6, 4))[1]

@@ -100,7 +100,18 @@ class EventResponse:
         return self.outputs
 
     def of(self, name: str) -> np.ndarray:
-        """The time history of output ``name`` (N,)."""
+        """The time history of output ``name`` (N,).
+
+        Parameters
+        ----------
+        name : str
+            One of ``outputs``.
+
+        Returns
+        -------
+        ndarray (N,)
+            Its regular part, in the output's unit.
+        """
         if name not in self.outputs:
             raise InputError(f"output: {name!r} is not one of {', '.join(self.outputs)}")
         return self.values[:, self.outputs.index(name)]
@@ -108,7 +119,18 @@ class EventResponse:
     output = of
 
     def to_pandas(self):
-        """A pandas DataFrame of the outputs indexed by time (s), columns "name [unit]"; needs pandas."""
+        """A pandas DataFrame of the outputs indexed by time (s), columns "name [unit]"; needs pandas.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One column per output.
+
+        Raises
+        ------
+        MissingDependencyError
+            When pandas is not installed (``pip install 'fullcar[pandas]'``).
+        """
         from fullcar.optional import pandas
 
         pd = pandas()
@@ -118,7 +140,20 @@ class EventResponse:
                             index=pd.Index(self.time, name="time [s]"))
 
     def plot(self, outputs=None, ax=None):
-        """Plot the named outputs (default: all) against time; returns the Axes."""
+        """Plot the named outputs (default: all) against time; returns the Axes.
+
+        Parameters
+        ----------
+        outputs : str or list of str, optional
+            Outputs to plot; default all.
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; default a new figure.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The plot.
+        """
         import matplotlib.pyplot as plt
 
         ax = ax or plt.subplots(figsize=(8, 3))[1]

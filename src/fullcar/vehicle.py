@@ -179,14 +179,17 @@ class Vehicle:
     # -- names ------------------------------------------------------------------
     @property
     def coordinates(self) -> tuple[str, ...]:
+        """The generalized coordinates q (m or rad), from the generated module."""
         return self.module.COORDINATES
 
     @property
     def states(self) -> tuple[str, ...]:
+        """The state names, x = [q, q̇] (m or rad, then m/s or rad/s)."""
         return self.module.STATES
 
     @property
     def inputs(self) -> tuple[str, ...]:
+        """The actuator force inputs u (N)."""
         return self.module.INPUTS
 
     @property
@@ -196,31 +199,83 @@ class Vehicle:
 
     @property
     def outputs(self) -> tuple[str, ...]:
+        """The named outputs the generated module builds (accelerations, travels, tyre loads, ...)."""
         return self.module.OUTPUTS
 
     def with_parameters(self, **values: float) -> "Vehicle":
-        """The same model with single values changed."""
+        """The same model with single values changed.
+
+        Parameters
+        ----------
+        **values : float
+            Parameter name → new value, SI units; names must be the model's.
+
+        Returns
+        -------
+        Vehicle
+            A new vehicle; this one is unchanged.
+        """
         if isinstance(self.params, ParameterSet):
             return Vehicle(self.module, self.params.with_values(values))
         return Vehicle(self.module, dict(self.params) | values)
 
     # -- matrices ---------------------------------------------------------------
     def state_space(self):
-        """(A, B, G) NumPy arrays (read-only); see the generated module."""
+        """(A, B, G) NumPy arrays (read-only); see the generated module.
+
+        Returns
+        -------
+        A : ndarray (nx, nx)
+            ẋ = A x + B u + G w.
+        B : ndarray (nx, m)
+            Actuator forces u (N).
+        G : ndarray (nx, 2r)
+            Road inputs w = [r, ṙ] (m, m/s).
+        """
         return self._memo("state_space", lambda: self.module.state_space(self.params))
 
     def second_order(self):
-        """(M, C, K, F, K_r, C_r) NumPy arrays (read-only)."""
+        """(M, C, K, F, K_r, C_r) NumPy arrays (read-only).
+
+        Returns
+        -------
+        tuple of ndarray
+            M q̈ + C q̇ + K q = F u + K_r r + C_r ṙ: mass (n, n), damping (n, n),
+            stiffness (n, n), force input (n, m), road stiffness (n, r) and
+            road damping (n, r) matrices, SI units.
+        """
         return self._memo("second_order", lambda: self.module.second_order(self.params))
 
     def road_input_positions(self) -> np.ndarray:
-        """(x, y) of each road contact, m."""
+        """(x, y) of each road contact, m.
+
+        Returns
+        -------
+        ndarray (r, 2)
+            x forward and y left of the body's centre of mass, m.
+        """
         return self.module.road_input_positions(self.params)
 
     def output_rows(self, outputs) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray]:
         """(names, C, D, D_road) of ``outputs``: "states", "all", or names of outputs and/or states.
 
         y = C x + D u + D_road w, w = [r, ṙ]; shapes (ny, nx), (ny, m), (ny, 2r).
+
+        Parameters
+        ----------
+        outputs : str or sequence of str
+            "states", "all", or output and/or state names.
+
+        Returns
+        -------
+        names : list of str
+            The output names (ny,).
+        C : ndarray (ny, nx)
+            From the states.
+        D : ndarray (ny, m)
+            From the actuator forces.
+        D_road : ndarray (ny, 2r)
+            From the road inputs [r, ṙ].
         """
         nx = len(self.states)
         if isinstance(outputs, str):
@@ -242,11 +297,33 @@ class Vehicle:
         return names, np.array(rows_c), np.array(rows_d), np.array(rows_r)
 
     def unit(self, name: str) -> str:
-        """SI unit of a state, input, road input or output."""
+        """SI unit of a state, input, road input or output.
+
+        Parameters
+        ----------
+        name : str
+            A signal name of the model.
+
+        Returns
+        -------
+        str
+            Its unit ("m", "m/s^2", "N", ...), or "" for an unknown name.
+        """
         return self.module.UNITS.get(name, "")
 
     def road_matrices(self, outputs: str | Sequence[str] = "states") -> RoadMatrices:
-        """The passive car driven by the road: ẋ = A x + G w, y = C x + D w (actuator forces zero)."""
+        """The passive car driven by the road: ẋ = A x + G w, y = C x + D w (actuator forces zero).
+
+        Parameters
+        ----------
+        outputs : str or sequence of str, optional
+            "states", "all", or output and/or state names.
+
+        Returns
+        -------
+        RoadMatrices
+            A, G, C, D with state and output names and units.
+        """
         names, C, _, D_road = self.output_rows(outputs)
         A, _, G = self.state_space()
         return RoadMatrices(A, G, C, D_road, tuple(self.states), tuple(names), tuple(self.unit(n) for n in names))
@@ -267,6 +344,13 @@ class Vehicle:
             "displacement": road inputs are r only (m), in the realisation
             ξ = x − E r, whose states are named ``xi_<state>`` because their
             velocity entries differ from x while a road input is applied.
+        name : str, optional
+            The system's name; default the model's.
+
+        Returns
+        -------
+        control.StateSpace
+            With named states, inputs and outputs.
         """
         import control  # here, not at module import: `import fullcar.vehicle` stays light (docs/performance.md)
 
@@ -305,12 +389,29 @@ class Vehicle:
 
     # -- other models ---------------------------------------------------------------
     def state_map(self, source: "Vehicle | Sequence[str]") -> np.ndarray:
-        """P with x_self = P x_source, states matched by name (e.g. full7 from full8)."""
+        """P with x_self = P x_source, states matched by name (e.g. full7 from full8).
+
+        Parameters
+        ----------
+        source : Vehicle or sequence of str
+            The other model, or its state names.
+
+        Returns
+        -------
+        ndarray (nx, n_source)
+            See :func:`state_map`.
+        """
         names = source.states if isinstance(source, Vehicle) else list(source)
         return state_map(self.states, names)
 
     def modes(self):
-        """Modal analysis; see :func:`fullcar.modes.modal_analysis`."""
+        """Modal analysis; see :func:`fullcar.modes.modal_analysis`.
+
+        Returns
+        -------
+        ModalAnalysis
+            The modes, sorted by frequency.
+        """
         from fullcar.modes import modal_analysis
 
         return modal_analysis(self)

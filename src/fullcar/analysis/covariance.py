@@ -83,17 +83,45 @@ class CovarianceResponse:
         return np.sqrt(np.clip(np.diag(self.covariance), 0.0, None))
 
     def of(self, name: str) -> float:
-        """RMS of output ``name``, in its unit."""
+        """RMS of output ``name``, in its unit.
+
+        Parameters
+        ----------
+        name : str
+            One of ``outputs``.
+
+        Returns
+        -------
+        float
+            The RMS, in the output's unit.
+        """
         if name not in self.outputs:
             raise InputError(f"output: {name!r} is not one of {', '.join(self.outputs)}")
         return float(self.values[self.outputs.index(name)])
 
     def rms(self) -> dict[str, float]:
-        """RMS of each output, output units (as :meth:`fullcar.response.SpectralResponse.rms`)."""
+        """RMS of each output, output units (as :meth:`fullcar.response.SpectralResponse.rms`).
+
+        Returns
+        -------
+        dict of str to float
+            Output name → RMS.
+        """
         return dict(zip(self.outputs, self.values.tolist()))
 
     def to_pandas(self):
-        """A DataFrame with one row per output: RMS and unit; needs pandas."""
+        """A DataFrame with one row per output: RMS and unit; needs pandas.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Index ``output``; columns ``rms`` and ``unit``.
+
+        Raises
+        ------
+        MissingDependencyError
+            When pandas is not installed (``pip install 'fullcar[pandas]'``).
+        """
         from fullcar.optional import pandas
 
         pd = pandas()
@@ -101,7 +129,18 @@ class CovarianceResponse:
         return pd.DataFrame({"rms": self.values, "unit": list(self.units)}, index=pd.Index(self.outputs, name="output"))
 
     def plot(self, ax=None):
-        """Bar chart of the RMS values (each in its own unit); returns the Axes."""
+        """Bar chart of the RMS values (each in its own unit); returns the Axes.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; default a new figure.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The chart.
+        """
         import matplotlib.pyplot as plt
 
         ax = ax or plt.subplots(figsize=(7, 3))[1]

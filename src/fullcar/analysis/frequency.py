@@ -93,21 +93,62 @@ class FrequencyResponse:
         return names.index(name)
 
     def of(self, output: str, input: str | None = None) -> np.ndarray:
-        """H of ``output`` from ``input`` (F,), or from every input (F, nu); complex."""
+        """H of ``output`` from ``input`` (F,), or from every input (F, nu); complex.
+
+        Parameters
+        ----------
+        output : str
+            One of ``outputs``.
+        input : str, optional
+            One of ``inputs``; default all of them.
+
+        Returns
+        -------
+        ndarray (F,) or (F, nu), complex
+            Output unit per input unit.
+        """
         row = self.response[:, self._index(output, self.outputs, "output")]
         return row if input is None else row[:, self._index(input, self.inputs, "input")]
 
     def magnitude(self) -> np.ndarray:
-        """|H| (F, ny, nu), output unit per input unit."""
+        """|H| (F, ny, nu), output unit per input unit.
+
+        Returns
+        -------
+        ndarray (F, ny, nu)
+            The magnitude of ``response``.
+        """
         return np.abs(self.response)
 
     def phase(self, unwrap: bool = True) -> np.ndarray:
-        """Phase of H (F, ny, nu), rad, unwrapped along frequency by default."""
+        """Phase of H (F, ny, nu), rad, unwrapped along frequency by default.
+
+        Parameters
+        ----------
+        unwrap : bool, optional
+            Unwrap along frequency (no 2π jumps).
+
+        Returns
+        -------
+        ndarray (F, ny, nu)
+            Phase, rad.
+        """
         angle = np.angle(self.response)
         return np.unwrap(angle, axis=0) if unwrap else angle
 
     def to_pandas(self):
-        """A DataFrame indexed by frequency (Hz): |H| and phase (rad) of every output/input pair; needs pandas."""
+        """A DataFrame indexed by frequency (Hz): |H| and phase (rad) of every output/input pair; needs pandas.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Two columns per output/input pair, units in the headers.
+
+        Raises
+        ------
+        MissingDependencyError
+            When pandas is not installed (``pip install 'fullcar[pandas]'``).
+        """
         from fullcar.optional import pandas
 
         pd = pandas()
@@ -122,7 +163,24 @@ class FrequencyResponse:
         return pd.DataFrame(np.column_stack(data), columns=columns, index=index)
 
     def plot(self, outputs=None, inputs=None, axes=None, hz: bool = True):
-        """Bode plot (magnitude, log-log; phase in degrees) of the named pairs; returns the two Axes."""
+        """Bode plot (magnitude, log-log; phase in degrees) of the named pairs; returns the two Axes.
+
+        Parameters
+        ----------
+        outputs : str or list of str, optional
+            Outputs to plot; default all.
+        inputs : str or list of str, optional
+            Inputs to plot; default all.
+        axes : sequence of two matplotlib.axes.Axes, optional
+            Magnitude and phase axes; default a new figure.
+        hz : bool, optional
+            Frequency axis in Hz (else rad/s).
+
+        Returns
+        -------
+        sequence of matplotlib.axes.Axes
+            The magnitude and phase axes.
+        """
         import matplotlib.pyplot as plt
 
         if axes is None:

@@ -69,7 +69,13 @@ class RideReport:
     occupant: dict
 
     def summary(self) -> dict:
-        """The JSON summary: setup, metrics, and actuator force statistics (N) for a closed loop."""
+        """The JSON summary: setup, metrics, and actuator force statistics (N) for a closed loop.
+
+        Returns
+        -------
+        dict
+            Keys ``setup``, ``occupant``, ``metrics`` and, for a closed loop, ``forces``.
+        """
         out = {"setup": self.setup, "occupant": self.occupant, "metrics": self.metrics}
         if self.response.forces is not None:
             forces = self.response.forces[0]
@@ -79,7 +85,18 @@ class RideReport:
         return out
 
     def write(self, directory: str | Path) -> list[Path]:
-        """Write ride.csv, ride.png and summary.json into ``directory`` (created); returns the paths."""
+        """Write ride.csv, ride.png and summary.json into ``directory`` (created); returns the paths.
+
+        Parameters
+        ----------
+        directory : str or os.PathLike
+            The output folder, created if missing.
+
+        Returns
+        -------
+        list of pathlib.Path
+            The three files written.
+        """
         import matplotlib
 
         matplotlib.use("Agg")

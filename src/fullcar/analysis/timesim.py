@@ -97,18 +97,56 @@ class TimeResponse:
     hold: str
 
     def of(self, name: str) -> np.ndarray:
-        """History of output ``name``: (R, N), its unit."""
+        """History of output ``name``: (R, N), its unit.
+
+        Parameters
+        ----------
+        name : str
+            One of ``outputs``.
+
+        Returns
+        -------
+        ndarray (R, N)
+            Every realisation's history, in the output's unit.
+        """
         if name not in self.outputs:
             raise InputError(f"output: {name!r} is not one of {', '.join(self.outputs)}")
         return self.values[:, :, self.outputs.index(name)]
 
     def rms(self, skip: float = 0.0) -> dict[str, float]:
-        """RMS over time (after ``skip`` s) and all realisations, output units."""
+        """RMS over time (after ``skip`` s) and all realisations, output units.
+
+        Parameters
+        ----------
+        skip : float, optional
+            Seconds left out at the start, s.
+
+        Returns
+        -------
+        dict of str to float
+            Output name → RMS.
+        """
         keep = self.time >= self.time[0] + skip
         return {n: float(np.sqrt(np.mean(self.values[:, keep, k] ** 2))) for k, n in enumerate(self.outputs)}
 
     def to_pandas(self, realisation: int = 0):
-        """One realisation as a DataFrame indexed by time (s), columns "name [unit]"; needs pandas."""
+        """One realisation as a DataFrame indexed by time (s), columns "name [unit]"; needs pandas.
+
+        Parameters
+        ----------
+        realisation : int, optional
+            Which of the R realisations.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Outputs, then the road inputs (m).
+
+        Raises
+        ------
+        MissingDependencyError
+            When pandas is not installed (``pip install 'fullcar[pandas]'``).
+        """
         from fullcar.optional import pandas
 
         pd = pandas()
@@ -120,7 +158,22 @@ class TimeResponse:
         return frame
 
     def plot(self, outputs=None, realisation: int = 0, axes=None):
-        """One Axes per output against time for one realisation; returns the Axes."""
+        """One Axes per output against time for one realisation; returns the Axes.
+
+        Parameters
+        ----------
+        outputs : str or list of str, optional
+            Outputs to plot; default all.
+        realisation : int, optional
+            Which of the R realisations.
+        axes : sequence of matplotlib.axes.Axes, optional
+            One per output; default a new figure.
+
+        Returns
+        -------
+        sequence of matplotlib.axes.Axes
+            One per output.
+        """
         import matplotlib.pyplot as plt
 
         names = [outputs] if isinstance(outputs, str) else list(outputs or self.outputs)

@@ -75,7 +75,18 @@ class RoadEvent:
         return (t[:, None] - self.arrival[None, :]) * self.speed
 
     def displacement(self, t) -> np.ndarray:
-        """Road elevation under each wheel at times ``t`` (s): (len(t), r), m."""
+        """Road elevation under each wheel at times ``t`` (s): (len(t), r), m.
+
+        Parameters
+        ----------
+        t : array_like (N,)
+            Times, s.
+
+        Returns
+        -------
+        ndarray (N, r)
+            Elevation, m.
+        """
         s = self._distance(t)
         hit = ~np.isnan(s)
         s = np.where(hit, s, -1.0)
@@ -89,7 +100,18 @@ class RoadEvent:
         return self.height * np.where(hit, z, 0.0)
 
     def rate(self, t) -> np.ndarray:
-        """d/dt of :meth:`displacement`, m/s; for a step it is 0 except at the jump (use the jump instead)."""
+        """d/dt of :meth:`displacement`, m/s; for a step it is 0 except at the jump (use the jump instead).
+
+        Parameters
+        ----------
+        t : array_like (N,)
+            Times, s.
+
+        Returns
+        -------
+        ndarray (N, r)
+            Rate, m/s.
+        """
         s = self._distance(t)
         hit = ~np.isnan(s)
         s = np.where(hit, s, -1.0)
@@ -105,7 +127,13 @@ class RoadEvent:
         return np.where(hit, dz, 0.0)
 
     def jumps(self) -> list[tuple[float, int, float]]:
-        """(time s, input index, height m) of every discontinuity (steps only)."""
+        """(time s, input index, height m) of every discontinuity (steps only).
+
+        Returns
+        -------
+        list of (float, int, float)
+            Sorted by time; empty for ramps and bumps.
+        """
         if self.kind != "step":
             return []
         return sorted((float(t), i, self.height) for i, t in enumerate(self.arrival) if not np.isnan(t))

@@ -129,11 +129,39 @@ class RoadSpectrum:
     @classmethod
     def from_class(cls, road_class: str, waviness: float = 2.0,
                    band: tuple[float, float] = DEFAULT_BAND) -> "RoadSpectrum":
-        """The spectrum of ISO 8608 class ``road_class`` ('A'..'H')."""
+        """The spectrum of ISO 8608 class ``road_class`` ('A'..'H').
+
+        Parameters
+        ----------
+        road_class : str
+            'A'..'H'.
+        waviness : float, optional
+            w (ISO 8608: 2).
+        band : (float, float), optional
+            Spatial band, cycles/m.
+
+        Returns
+        -------
+        RoadSpectrum
+            With the class's geometric-mean G_d(n0).
+        """
         return cls(class_gd0(road_class), waviness, band)
 
     def spatial_psd(self, n, band_limited: bool = True) -> np.ndarray:
-        """G_d(n), one-sided, m³ (m² per cycle/m), at spatial frequencies ``n`` (cycles/m)."""
+        """G_d(n), one-sided, m³ (m² per cycle/m), at spatial frequencies ``n`` (cycles/m).
+
+        Parameters
+        ----------
+        n : array_like
+            Spatial frequencies, cycles/m.
+        band_limited : bool, optional
+            Zero outside the band.
+
+        Returns
+        -------
+        ndarray
+            G_d(n), m³, the shape of ``n``.
+        """
         n = finite_array("n", n)
         with np.errstate(divide="ignore"):
             value = self.gd0 * (np.abs(n) / self.n0) ** (-self.waviness)
@@ -142,12 +170,42 @@ class RoadSpectrum:
         return value
 
     def temporal_psd_hz(self, f, speed: float, band_limited: bool = True) -> np.ndarray:
-        """G(f) = G_d(f / v) / v, one-sided, m²/Hz, at ``f`` (Hz) for speed ``speed`` (m/s)."""
+        """G(f) = G_d(f / v) / v, one-sided, m²/Hz, at ``f`` (Hz) for speed ``speed`` (m/s).
+
+        Parameters
+        ----------
+        f : array_like
+            Frequencies, Hz.
+        speed : float
+            v, m/s.
+        band_limited : bool, optional
+            Zero outside the band.
+
+        Returns
+        -------
+        ndarray
+            G(f), m²/Hz, the shape of ``f``.
+        """
         v = positive("speed", speed, "m/s")
         return self.spatial_psd(finite_array("f", f) / v, band_limited) / v
 
     def temporal_psd_rad(self, omega, speed: float, band_limited: bool = True) -> np.ndarray:
-        """G(ω) = G(f) / (2π), one-sided, m²/(rad/s), at ``omega`` (rad/s) for ``speed`` (m/s)."""
+        """G(ω) = G(f) / (2π), one-sided, m²/(rad/s), at ``omega`` (rad/s) for ``speed`` (m/s).
+
+        Parameters
+        ----------
+        omega : array_like
+            Angular frequencies, rad/s.
+        speed : float
+            v, m/s.
+        band_limited : bool, optional
+            Zero outside the band.
+
+        Returns
+        -------
+        ndarray
+            G(ω), m²/(rad/s), the shape of ``omega``.
+        """
         omega = finite_array("omega", omega)
         return self.temporal_psd_hz(omega / (2 * math.pi), speed, band_limited) / (2 * math.pi)
 
@@ -155,6 +213,11 @@ class RoadSpectrum:
         """σ² = ∫ G_d(n) dn over the band, m² (closed form).
 
         For w = 2 this is G_d(n0) · n0² · (1/n1 − 1/n2).
+
+        Returns
+        -------
+        float
+            σ², m².
         """
         n1, n2 = self.band
         w = self.waviness

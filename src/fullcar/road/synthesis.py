@@ -83,7 +83,24 @@ class HarmonicTracks:
     lateral: np.ndarray
 
     def evaluate(self, x, shift: float = 0.0, track: int = 0, block: int = 4096) -> np.ndarray:
-        """z_track(x − shift) by direct summation (m); ``x`` and ``shift`` in m."""
+        """z_track(x − shift) by direct summation (m); ``x`` and ``shift`` in m.
+
+        Parameters
+        ----------
+        x : array_like
+            Distances, m.
+        shift : float, optional
+            How far behind the profile's origin to read it, m.
+        track : int, optional
+            Which track (row of ``coefficients``).
+        block : int, optional
+            Samples summed at once (memory: block × K).
+
+        Returns
+        -------
+        ndarray
+            Elevation, m, the shape of ``x``.
+        """
         x = np.asarray(x, dtype=float) - shift
         out = np.empty(x.shape)
         c = self.coefficients[track]
@@ -261,6 +278,13 @@ class RoadProfile:
         write leaves any old file as it was) or an open text file. Rows are
         formatted in chunks of :data:`CSV_CHUNK_ROWS`; ``progress`` reports the
         share written on standard error.
+
+        Parameters
+        ----------
+        path_or_file : str, os.PathLike or text file
+            Where to write.
+        progress : bool, optional
+            Report progress on standard error.
         """
         if isinstance(path_or_file, (str, Path)):
             from fullcar.files import atomic_file
@@ -282,7 +306,18 @@ class RoadProfile:
             print(file=sys.stderr)
 
     def to_pandas(self):
-        """A pandas DataFrame indexed by time (s); needs pandas installed."""
+        """A pandas DataFrame indexed by time (s); needs pandas installed.
+
+        Returns
+        -------
+        pandas.DataFrame
+            The distance (m), then each input (m).
+
+        Raises
+        ------
+        MissingDependencyError
+            When pandas is not installed (``pip install 'fullcar[pandas]'``).
+        """
         from fullcar.optional import pandas
 
         pd = pandas()
@@ -292,7 +327,18 @@ class RoadProfile:
         return frame
 
     def plot(self, ax=None):
-        """Plot every input against distance; returns the matplotlib Axes."""
+        """Plot every input against distance; returns the matplotlib Axes.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; default a new figure.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            Elevation (mm) against distance (m).
+        """
         import matplotlib.pyplot as plt
 
         ax = ax or plt.subplots(figsize=(8, 3))[1]
