@@ -218,6 +218,34 @@ def coherence_filters(waviness: float = 2.0, order: int = 3):
     Returns ((zeros, poles, gain) of h_+, (zeros, poles, gain) of h_−, error):
     h_− has a further zero at 0. ``error`` = max over x of
     ||h_+|² − (1+ρ)/2| + ||h_−|² − (1−ρ)/2|, a fraction of the track PSD.
+
+    Parameters
+    ----------
+    waviness : float, optional
+        w of the track PSD, which sets ρ (:func:`fullcar.road.isotropic_coherence`).
+    order : int, optional
+        Number of poles of each filter.
+
+    Returns
+    -------
+    plus : tuple
+        (zeros, poles, gain) of h_+.
+    minus : tuple
+        (zeros, poles, gain) of h_−, its first zero at 0.
+    error : float
+        The fit's largest absolute error, a fraction of the track PSD.
+
+    Examples
+    --------
+    At x → 0 the tracks are fully coherent: |h_+|² → 1, |h_−|² → 0:
+
+    >>> import numpy as np
+    >>> from fullcar.analysis.roadmodel import coherence_filters
+    >>> (zp, pp, kp), (zm, pm, km), error = coherence_filters(2.0)
+    >>> s = 1e-4j
+    >>> plus = kp * np.prod([s - z for z in zp]) / np.prod([s - p for p in pp])
+    >>> print(len(pp), round(abs(plus) ** 2, 3), zm[0], error < 0.003)
+    3 1.0 0.0 True
     """
     x = _COHERENCE_GRID
     rho = isotropic_coherence(x / (2 * math.pi), 1.0, waviness)
