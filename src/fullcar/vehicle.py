@@ -79,7 +79,7 @@ class RoadMatrices(NamedTuple):
     Attributes
     ----------
     A : ndarray (nz, nz)
-        System matrix, 1/s and 1/s² entries (SI).
+        System matrix, SI units (ż = A z + G w).
     G : ndarray (nz, 2r)
         Road input matrix, columns r (m) then ṙ (m/s).
     C : ndarray (ny, nz)
