@@ -97,9 +97,6 @@ class RideReport:
         list of pathlib.Path
             The three files written.
         """
-        import matplotlib
-
-        matplotlib.use("Agg")
         out = Path(directory)
         out.mkdir(parents=True, exist_ok=True)
         frame = self.response.to_pandas(0)
