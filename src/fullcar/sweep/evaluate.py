@@ -14,19 +14,69 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["evaluate_chunk", "metric_column", "single_case"]
+__all__ = ["evaluate_chunk", "metric_column", "metric_columns", "single_case"]
 
 
 def metric_column(name: str, unit: str) -> str:
-    """Column name of a metric: its stationary RMS in its unit."""
+    """Column name of an RMS metric: the output's stationary RMS in its unit.
+
+    Parameters
+    ----------
+    name : str
+        Output or state name.
+    unit : str
+        Its SI unit.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> metric_column("y8_ddot", "m/s^2")
+    'y8_ddot rms [m/s^2]'
+    """
     return f"{name} rms [{unit}]"
 
 
+def metric_columns(spec: dict, module=None) -> list[str]:
+    """The metric columns of a sweep, in the order of its rows' values: the RMS metrics, then the others.
+
+    Parameters
+    ----------
+    spec : dict
+        The normalised spec (:attr:`fullcar.sweep.SweepSpec.data`).
+    module : module, optional
+        The plant's generated module (default: resolved from the spec).
+
+    Returns
+    -------
+    list of str
+        Column names with SI units (:meth:`fullcar.sweep.metrics.Metric.column`).
+
+    Examples
+    --------
+    >>> from fullcar.sweep import parse_spec
+    >>> spec = parse_spec({"model": "quarter2", "metrics": ["tyre_deflection", {"weighted": "z_s_ddot"}]})
+    >>> metric_columns(spec.data)
+    ['tyre_deflection rms [m]', 'z_s_ddot a_w Wk [m/s^2]']
+    """
+    from fullcar.models import resolve
+
+    from .metrics import Metric
+
+    module = module or resolve(spec["model"])
+    extra = [Metric.from_data(m) for m in spec.get("extra_metrics", [])]
+    return ([metric_column(n, module.UNITS.get(n, "")) for n in spec["metrics"]]
+            + [m.column(module.UNITS.get(m.output, "")) for m in extra])
+
+
 def _vehicle(spec: dict, values: dict):
-    from fullcar.parameters import default_parameters
     from fullcar.vehicle import Vehicle
 
-    base = default_parameters(spec["model"]).with_values(spec["base"])
+    from .spec import base_set
+
+    base = base_set(spec["model"], spec["base"])
     return Vehicle(spec["model"], base.with_values(values))
 
 
@@ -37,13 +87,18 @@ def _spectrum(road: str):
 
 
 def single_case(spec: dict, values: dict, scheme: str, road: str, speed: float) -> np.ndarray:
-    """Metrics (len(metrics),) of one case by the single-case API (the reference of the batched path)."""
+    """Metrics (len(metrics) + len(extra_metrics),) of one case by the single-case API (the batched path's reference)."""
     from fullcar.analysis.covariance import covariance_rms
+
+    from .metrics import case_metrics
 
     plant = _vehicle(spec, values)
     system = plant if scheme == "passive" else _loop(spec, plant, scheme, speed)
-    result = covariance_rms(system, _spectrum(road), speed, spec["metrics"], rate_cutoff=spec["rate_cutoff"])
-    return np.array([result.of(m) for m in spec["metrics"]])
+    rms = []
+    if spec["metrics"]:
+        result = covariance_rms(system, _spectrum(road), speed, spec["metrics"], rate_cutoff=spec["rate_cutoff"])
+        rms = [result.of(m) for m in spec["metrics"]]
+    return np.concatenate([rms, case_metrics(spec, system, road, speed)])
 
 
 def _loop(spec: dict, plant, scheme: str, speed: float):
@@ -64,14 +119,22 @@ def _message(exc: BaseException) -> str:
 
 def _batch(spec: dict, names: list[str], points: np.ndarray, road: str, speed: float) -> np.ndarray:
     from fullcar.analysis.batch import batch_rms
-    from fullcar.parameters import default_parameters
 
-    base = dict(default_parameters(spec["model"]).with_values(spec["base"]))
+    from .metrics import batch_metrics
+    from .spec import base_set
+
+    base = dict(base_set(spec["model"], spec["base"]))
     params = base | {n: points[:, j].copy() for j, n in enumerate(names)}
     if not names:
         params = {k: np.full(len(points), v) for k, v in base.items()}
-    return batch_rms(spec["model"], params, spec["metrics"], spectrum=_spectrum(road), speed=speed,
-                     rate_cutoff=spec["rate_cutoff"], chunk=max(1, len(points))).values
+    rms = np.zeros((len(points), 0))
+    if spec["metrics"]:
+        rms = batch_rms(spec["model"], params, spec["metrics"], spectrum=_spectrum(road), speed=speed,
+                        rate_cutoff=spec["rate_cutoff"], chunk=max(1, len(points))).values
+    if not spec.get("extra_metrics"):
+        return rms
+    full = {k: np.broadcast_to(np.asarray(v, dtype=float), (len(points),)) for k, v in params.items()}
+    return np.hstack([rms, batch_metrics(spec, full, road, speed)])
 
 
 def evaluate_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points: np.ndarray,
@@ -105,8 +168,8 @@ def evaluate_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points:
 
     pd = pandas()
     module = resolve(spec["model"])
-    metrics = spec["metrics"]
-    values = np.full((len(cases), len(metrics)), np.nan)
+    columns = metric_columns(spec, module)
+    values = np.full((len(cases), len(columns)), np.nan)
     errors = [""] * len(cases)
     for g in np.unique(group):
         scheme, road, speed = groups[g]
@@ -127,8 +190,8 @@ def evaluate_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points:
              "speed [m/s]": np.array([groups[g][2] for g in group], dtype=float)}
     for j, name in enumerate(parameters):
         table[f"{name} [{module.UNITS.get(name, '')}]"] = points[:, j]
-    for j, name in enumerate(metrics):
-        table[metric_column(name, module.UNITS.get(name, ""))] = values[:, j]
+    for j, name in enumerate(columns):
+        table[name] = values[:, j]
     table["error"] = errors
     return pd.DataFrame(table)
 

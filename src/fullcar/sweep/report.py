@@ -15,7 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .store import read_results
+from .evaluate import metric_columns
+from .metrics import Metric
+from .store import read_manifest, read_results
 
 __all__ = ["sweep_report", "pareto_mask", "sensitivity"]
 
@@ -44,17 +46,21 @@ def sweep_report(results: str | Path, out: str | Path) -> list[Path]:
     from fullcar.files import atomic_directory
 
     table = read_results(results)
-    metrics = [c for c in table.columns if c.endswith("]") and " rms [" in c]
+    spec = read_manifest(results)["spec"]
+    metrics = metric_columns(spec)
+    # The Pareto front minimises: margins that a design wants large enter negated.
+    sense = np.array([-1.0 if m.larger_is_better else 1.0 for m in [Metric.from_data(n) for n in spec["metrics"]]
+                      + [Metric.from_data(m) for m in spec.get("extra_metrics", [])]])
     parameters = [c for c in table.columns if c not in metrics and c not in ("case", "scheme", "road", "speed [m/s]",
                                                                                 "error")]
     ok = table[table["error"] == ""]
     out = Path(out)
     with atomic_directory(out) as staging:
-        written = _write(ok, table, metrics, parameters, staging)
+        written = _write(ok, table, metrics, sense, parameters, staging)
     return [out / p.relative_to(staging) for p in written]
 
 
-def _write(ok, table, metrics, parameters, out: Path) -> list[Path]:
+def _write(ok, table, metrics, sense, parameters, out: Path) -> list[Path]:
     import matplotlib.pyplot as plt
 
     files = []
@@ -75,7 +81,7 @@ def _write(ok, table, metrics, parameters, out: Path) -> list[Path]:
     fig.savefig(files[-1], dpi=120)
     plt.close(fig)
 
-    front = ok[pareto_mask(ok[metrics].to_numpy())]
+    front = ok[pareto_mask(ok[metrics].to_numpy(float) * sense)]
     files.append(out / "pareto.csv")
     front.to_csv(files[-1], index=False)
     fig, ax = plt.subplots(figsize=(7, 5))

@@ -27,9 +27,9 @@ from fullcar.errors import ArgumentTypeError, FullcarError, InputError, MissingD
 
 from .evaluate import evaluate_chunk
 from .spec import SweepSpec, load_spec, parse_spec
-from .store import prepare, read_results, write_chunk
+from .store import chunk_path, finished_chunks, prepare, read_results, write_chunk
 
-__all__ = ["run", "as_spec", "chunk_tasks", "distributed_module", "SweepWorkerError"]
+__all__ = ["run", "as_spec", "chunk_tasks", "distributed_module", "lazy_chunk", "SweepWorkerError"]
 
 
 class SweepWorkerError(FullcarError, RuntimeError):
@@ -98,8 +98,87 @@ class _Progress:
               file=self.stream, flush=True)
 
 
+def _columns_meta(spec: SweepSpec):
+    """An empty results frame with the sweep's columns and dtypes (the ``meta`` of the lazy frame)."""
+    from fullcar.models import resolve
+    from fullcar.optional import pandas
+
+    from .evaluate import metric_columns
+
+    pd = pandas()
+    module = resolve(spec.model)
+    text = pd.Series(["a"]).iloc[:0]  # the string dtype pandas gives the chunks' text columns
+    columns = {"case": pd.Series([], dtype="int64"), "scheme": text, "road": text,
+               "speed [m/s]": pd.Series([], dtype=float)}
+    columns |= {f"{n} [{module.UNITS.get(n, '')}]": pd.Series([], dtype=float) for n in spec.parameters()}
+    columns |= {c: pd.Series([], dtype=float) for c in metric_columns(spec.data, module)}
+    columns["error"] = text
+    return pd.DataFrame(columns)
+
+
+def lazy_chunk(spec_data: dict, spec_hash: str, folder: str, index: int, parameters: list[str], cases, points,
+               groups, group):
+    """One partition of the lazy results frame: the chunk's file if it is finished, else computed and written.
+
+    Parameters
+    ----------
+    spec_data : dict
+        The normalised spec (:attr:`SweepSpec.data`).
+    spec_hash : str
+        Its :attr:`SweepSpec.hash`.
+    folder : str
+        The results folder (where the task runs: a local cluster, or a file system the workers share).
+    index : int
+        The chunk's number.
+    parameters, cases, points, groups, group
+        As for :func:`fullcar.sweep.evaluate.evaluate_chunk`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The chunk's rows, ordered by case.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from fullcar.sweep import parse_spec
+    >>> from fullcar.sweep.store import prepare
+    >>> spec = parse_spec({"model": "quarter2", "metrics": ["tyre_deflection"]})
+    >>> folder = tempfile.mkdtemp()
+    >>> _ = prepare(folder, spec, resume=False)
+    >>> index, cases, points, group = next(chunk_tasks(spec))
+    >>> rows = lazy_chunk(spec.data, spec.hash, folder, index, spec.parameters(), cases, points, spec.groups(), group)
+    >>> print(f"{rows['tyre_deflection rms [m]'].iloc[0] * 1e3:.3f} mm")
+    3.160 mm
+    """
+    from fullcar.optional import pandas
+
+    path = Path(folder)
+    if index in finished_chunks(path, spec_hash, only={index}):
+        return pandas().read_parquet(chunk_path(path, index))
+    frame = evaluate_chunk(spec_data, parameters, cases, points, groups, group)
+    write_chunk(path, index, frame, spec_hash)
+    return frame
+
+
+def _lazy(spec: SweepSpec, folder: Path):
+    """The results as a dask DataFrame of one delayed partition per chunk (nothing runs until it is computed)."""
+    try:
+        import dask
+        import dask.dataframe as dd
+    except ImportError:
+        raise MissingDependencyError("sweep: the lazy form needs dask[dataframe]; install the extra with "
+                                     "pip install 'fullcar[sweep]'") from None
+    task = dask.delayed(lazy_chunk, pure=False)
+    names, groups = spec.parameters(), spec.groups()
+    parts = [task(spec.data, spec.hash, str(folder), index, names, cases, points, groups, group,
+                  dask_key_name=f"fullcar-sweep-chunk-{spec.hash[:12]}-{index}")
+             for index, cases, points, group in chunk_tasks(spec)]
+    return dd.from_delayed(parts, meta=_columns_meta(spec), verify_meta=False)
+
+
 def run(spec, client=None, *, output: str | Path | None = None, resume: bool = False, workers: int | None = None,
-        progress=True):
+        progress=True, lazy: bool = False):
     """Run a sweep; returns the results table (pandas, one row per case, ordered by case number).
 
     Parameters
@@ -116,20 +195,48 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
         Worker processes of the local cluster (default 2).
     progress : bool or file
         Progress lines to standard error (True), to this file, or none (False or None).
+    lazy : bool
+        Return a dask DataFrame at once, one partition per chunk, and compute
+        nothing: ``.compute()`` (on the default scheduler, e.g. ``client``'s)
+        runs the unfinished chunks, writes each chunk's file as its task ends
+        and reads the finished ones, so an interrupted computation resumes.
+        The tasks write where they run: the folder must be theirs too (a local
+        cluster, or a shared file system). ``workers`` and ``progress`` do not apply.
 
     Returns
     -------
-    pandas.DataFrame
+    pandas.DataFrame or dask.dataframe.DataFrame
         Columns ``case``, ``scheme``, ``road``, ``speed [m/s]``, the varied
-        parameters with units, the metrics' RMS ``"<output> rms [unit]"`` and
-        ``error`` (the message of a failed case, "" otherwise).
+        parameters with units, the metrics (:func:`fullcar.sweep.evaluate.metric_columns`,
+        e.g. ``"y8_ddot rms [m/s^2]"``) and ``error`` (the message of a failed
+        case, "" otherwise). Lazy: the same rows, each partition indexed from 0.
+
+    Examples
+    --------
+    The lazy form computes nothing until asked, here on dask's synchronous
+    scheduler (no cluster): three seat dampers of the quarter car.
+
+    >>> import tempfile, dask
+    >>> spec = {"model": "quarter2", "metrics": ["suspension_travel", {"peak": "suspension_travel", "sigma": 3.0}],
+    ...         "grid": {"c_s": [1000.0, 1500.0, 2000.0]}, "chunk": 2}
+    >>> frame = run(spec, output=tempfile.mkdtemp() + "/r", lazy=True)
+    >>> frame.npartitions
+    2
+    >>> with dask.config.set(scheduler="synchronous"):
+    ...     table = frame.compute()
+    >>> print((table["suspension_travel rms [m]"] * 1e3).round(2).tolist())
+    [18.78, 15.97, 14.43]
     """
     spec = as_spec(spec)
     progress = sys.stderr if progress is True else progress or None
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 512):
         raise InputError(f"workers: expected an integer in 1..512, got {workers!r}")
-    distributed = distributed_module()
     folder = Path(output if output is not None else spec.output)
+    if lazy:
+        distributed_module()
+        prepare(folder, spec, resume=resume)
+        return _lazy(spec, folder)
+    distributed = distributed_module()
     done = prepare(folder, spec, resume=resume)
     tasks = list(chunk_tasks(spec, done))
     finished = spec.n_cases - sum(len(t[1]) for t in tasks)

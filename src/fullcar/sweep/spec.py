@@ -46,6 +46,8 @@ import numpy as np
 
 from fullcar.errors import FullcarError, SweepSpecError
 
+from .metrics import Metric, parse_metrics
+
 __all__ = ["SweepSpec", "SweepSpecError", "load_spec", "parse_spec", "PASSIVE", "SAMPLE_METHODS"]
 
 PASSIVE = "passive"
@@ -90,9 +92,25 @@ class SweepSpec:
 
     @property
     def hash(self) -> str:
-        """SHA-256 of the normalised spec without its output path: the same sweep in any folder."""
-        body = {k: v for k, v in self.data.items() if k != "output"}
+        """SHA-256 of the normalised spec without its output path: the same sweep in any folder.
+
+        The files it names (user models, scheme ``.toml`` files) count by
+        content, not by path: an edited scheme file is another sweep, a
+        renamed copy is the same one.
+        """
+        files = self.data.get("files", {})
+        body = {k: v for k, v in self.data.items() if k not in ("output", "files", "model_spec")}
+        for key in ("model", "design_model"):
+            if body.get(key) in files:
+                body[key] = "sha256:" + files[body[key]]
+        body["schemes"] = ["/".join(["sha256:" + files[s.partition("/")[0]]] + ([s.partition("/")[2]] if "/" in s else []))
+                           if s.partition("/")[0] in files else s for s in body["schemes"]]
         return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
+
+    @property
+    def extra_metrics(self) -> list[Metric]:
+        """The weighted, peak and margin metrics (:mod:`.metrics`), in the spec's order."""
+        return [Metric.from_data(m) for m in self.data.get("extra_metrics", [])]
 
     def parameters(self) -> list[str]:
         """The varied parameters: grid names, then sampled names."""
@@ -204,7 +222,7 @@ def _sample(value, problems: list[str]) -> dict | None:
     return {"method": method, "count": count, "seed": seed, "bounds": clean}
 
 
-def _schemes(value, problems: list[str]) -> list[str]:
+def _schemes(value, problems: list[str], files: dict) -> list[str]:
     from fullcar.design import VARIANTS, scheme_names
 
     if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
@@ -218,6 +236,8 @@ def _schemes(value, problems: list[str]) -> list[str]:
         if name not in shipped and not (name.endswith(".toml") and Path(name).is_file()):
             problems.append(f"schemes: {name!r} is neither {PASSIVE!r}, a shipped scheme ({', '.join(shipped)}) "
                             "nor an existing scheme .toml file")
+        elif name not in shipped:
+            files[name] = _content(name)
         if variant and variant not in VARIANTS:
             problems.append(f"schemes: variant {variant!r} of {name!r} is not one of {', '.join(VARIANTS)}")
     if len(set(value)) != len(value):
@@ -239,18 +259,42 @@ def _roads(value, problems: list[str]) -> list[str]:
     return list(value)
 
 
-def _resolve(key: str, value, problems: list[str]):
-    """The generated module a model key names, or None with the problem noted."""
+def _content(path) -> str:
+    """SHA-256 of a file's bytes: what a sweep's hash holds for a file it names (renaming keeps it)."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _resolve(key: str, value, problems: list[str], files: dict):
+    """(generated module, the model's string for the workers) of a model key, or (None, value) with the problem noted.
+
+    A spec ``.toml`` (a user's model) is generated and checked here, in the
+    driver (this loads the symbolic layer, as the CLI does for any command
+    given a spec): the workers import the generated ``.py``, so they need no
+    SymPy. Files (``.py`` or ``.toml``) enter ``files`` by content.
+    """
     from fullcar.models import resolve
 
     if not isinstance(value, str):
-        problems.append(f"{key}: expected a model name or a generated module's .py path, got {value!r}")
-        return None
+        problems.append(f"{key}: expected a model name, a generated module's .py path or a model spec .toml path, "
+                        f"got {value!r}")
+        return None, value
     try:
-        return resolve(value)
+        if value.endswith(".toml"):
+            if not Path(value).is_file():
+                problems.append(f"{key}: no model spec file {value!r}")
+                return None, value
+            from fullcar.derive.writing import module_from_spec
+
+            module = module_from_spec(value)
+            files[module.__file__] = _content(value)
+            return module, module.__file__
+        module = resolve(value)
     except FullcarError as exc:
         problems.append(f"{key}: {exc}")
-        return None
+        return None, value
+    if value.endswith(".py"):
+        files[value] = _content(value)
+    return module, value
 
 
 def parse_spec(data: dict, source: str = "<dict>") -> SweepSpec:
@@ -263,8 +307,9 @@ def parse_spec(data: dict, source: str = "<dict>") -> SweepSpec:
     for key in sorted(set(data) - _KEYS):
         problems.append(f"{key}: unknown key (allowed: {', '.join(sorted(_KEYS))})")
     design_module = None
-    model = data.get("model")
-    module = _resolve("model", model, problems)
+    files: dict[str, str] = {}
+    model_spec = data.get("model") if isinstance(data.get("model"), str) and data["model"].endswith(".toml") else None
+    module, model = _resolve("model", data.get("model"), problems, files)
     design_model = data.get("design_model", "full7")
     output = data.get("output", "sweep-results")
     if not isinstance(output, str) or not output:
@@ -274,22 +319,13 @@ def parse_spec(data: dict, source: str = "<dict>") -> SweepSpec:
         problems.append(f"chunk: expected an integer in 1..1000000 (cases per task), got {chunk!r}")
     speeds = _numbers("speeds", data.get("speeds", [20.0]), problems, positive=True)
     roads = _roads(data.get("roads", ["C"]), problems)
-    schemes = _schemes(data.get("schemes", [PASSIVE]), problems)
+    schemes = _schemes(data.get("schemes", [PASSIVE]), problems, files)
     if any(s != PASSIVE for s in schemes):
-        design_module = _resolve("design_model", design_model, problems)
+        design_module, design_model = _resolve("design_model", design_model, problems, files)
     rate_cutoff = data.get("rate_cutoff")
     if rate_cutoff is not None and (not _number(rate_cutoff) or rate_cutoff <= 0):
         problems.append(f"rate_cutoff: expected a positive number (Hz), got {rate_cutoff!r}")
-    metrics = data.get("metrics")
-    if not isinstance(metrics, list) or not metrics or not all(isinstance(m, str) for m in metrics):
-        problems.append(f"metrics: expected a non-empty list of output names, got {metrics!r}"[:300])
-        metrics = []
-    elif module is not None:
-        known = list(module.OUTPUTS) + list(module.STATES)
-        for name in metrics:
-            if name not in known:
-                problems.append(f"metrics: {name!r} is not an output or state of {module.MODEL} "
-                                f"(outputs: {', '.join(module.OUTPUTS)})")
+    rms_metrics, extra_metrics = parse_metrics(data.get("metrics"), module, problems)
     base = data.get("base", {})
     if not isinstance(base, dict) or not all(_number(v) for v in base.values()):
         problems.append(f"base: expected a table of name = finite number, got {base!r}"[:300])
@@ -319,15 +355,68 @@ def parse_spec(data: dict, source: str = "<dict>") -> SweepSpec:
         raise SweepSpecError(source, problems)
     normal = {"model": model, "design_model": design_model if design_module is not None else None,
               "output": output, "chunk": chunk, "speeds": speeds, "roads": roads, "schemes": schemes,
-              "metrics": metrics, "rate_cutoff": None if rate_cutoff is None else float(rate_cutoff),
+              "metrics": rms_metrics, "rate_cutoff": None if rate_cutoff is None else float(rate_cutoff),
               "base": {k: float(v) for k, v in base.items()}, "grid": grid, "sample": sample}
+    if extra_metrics:  # absent otherwise: a spec of RMS metrics keeps the hash it always had
+        normal["extra_metrics"] = extra_metrics
+    if files:
+        normal["files"] = files
+    if model_spec is not None:
+        normal["model_spec"] = model_spec
     return SweepSpec(normal, source)
+
+
+def base_set(model, base: dict):
+    """The sweep's base parameter set: the default car's set for ``model`` with ``base`` over it.
+
+    A user's model the default car does not map onto (e.g. one with two
+    seats) takes its whole set from ``base``, which must then name every
+    parameter.
+
+    Parameters
+    ----------
+    model : str or module
+        The plant.
+    base : dict
+        Name → value, SI units.
+
+    Returns
+    -------
+    ParameterSet
+
+    Raises
+    ------
+    InputError
+        When the default set does not apply and ``base`` misses parameters.
+
+    Examples
+    --------
+    >>> base_set("quarter2", {"c_s": 1500.0})["c_s"]
+    1500.0
+    """
+    from fullcar.errors import InputError
+    from fullcar.models import resolve
+    from fullcar.parameters import Parameter, ParameterSet, default_parameters
+
+    try:
+        return default_parameters(model).with_values(base)
+    except InputError as exc:
+        module = resolve(model)
+        missing = [n for n in module.PARAMETERS if n not in base]
+        if missing:
+            raise InputError(f"base: the default car gives no set for {module.MODEL} ({exc}); give every parameter "
+                             f"in [base] (missing: {', '.join(missing)})") from None
+        return ParameterSet(module.MODEL, [Parameter(n, float(base[n]), module.UNITS.get(n, ""), "sweep base")
+                                           for n in module.PARAMETERS])
 
 
 def _region_problems(module, base, grid, sample, default_parameters, validate, ParameterError) -> list[str]:
     """Each axis end, with the base set, must be a valid parameter set (e.g. masses > 0, dampers ≥ 0)."""
     problems = []
-    start = dict(default_parameters(module)) | base
+    try:
+        start = dict(base_set(module, base))
+    except FullcarError as exc:
+        return [str(exc)]
     ends = [("base", {})]
     ends += [(f"grid.{n}", {n: v}) for n, axis in grid.items() for v in (min(axis), max(axis))]
     if sample:

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from fullcar.errors import FileError
 
-__all__ = ["MANIFEST", "HASH_KEY", "chunk_path", "write_chunk", "finished_chunks", "prepare", "read_results"]
+__all__ = ["MANIFEST", "HASH_KEY", "chunk_path", "write_chunk", "finished_chunks", "prepare", "read_manifest", "read_results"]
 
 MANIFEST = "_sweep.json"
 HASH_KEY = b"fullcar.sweep.spec_sha256"
@@ -48,14 +48,15 @@ def write_chunk(folder: Path, index: int, frame, spec_hash: str) -> Path:
     return path
 
 
-def finished_chunks(folder: Path, spec_hash: str) -> set[int]:
-    """Indices of the chunk files in ``folder`` that belong to the sweep of ``spec_hash``."""
+def finished_chunks(folder: Path, spec_hash: str, only=None) -> set[int]:
+    """Indices of the chunk files in ``folder`` that belong to the sweep of ``spec_hash`` (among ``only``)."""
     import pyarrow.parquet as pq
 
     done = set()
-    for path in folder.glob("chunk-*.parquet"):
+    paths = folder.glob("chunk-*.parquet") if only is None else [chunk_path(folder, i) for i in only]
+    for path in paths:
         match = _CHUNK.fullmatch(path.name)
-        if not match:
+        if not match or not path.is_file():
             continue
         try:
             meta = pq.read_schema(path).metadata or {}
@@ -96,15 +97,49 @@ def prepare(folder: str | Path, spec, *, resume: bool) -> set[int]:
     return set()
 
 
+def read_manifest(folder: str | Path) -> dict:
+    """The manifest of a results folder: ``spec_sha256``, ``cases``, ``chunk`` and the normalised ``spec``.
+
+    Parameters
+    ----------
+    folder : path
+        A sweep results folder.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    FileError
+        When ``folder`` holds no readable manifest.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from fullcar.sweep import parse_spec
+    >>> spec = parse_spec({"model": "quarter2", "metrics": ["tyre_deflection"]})
+    >>> folder = tempfile.mkdtemp()
+    >>> _ = prepare(folder, spec, resume=False)
+    >>> read_manifest(folder)["cases"]
+    1
+    """
+    path = Path(folder) / MANIFEST
+    if not path.is_file():
+        raise FileError(str(folder), f"is not a sweep results folder (no {MANIFEST})")
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise FileError(str(folder), f"has an unreadable {MANIFEST}: {exc}") from None
+
+
 def read_results(folder: str | Path):
     """The results table (pandas), one row per finished case, ordered by case number."""
     from fullcar.optional import pandas
 
     pd = pandas()
     path = Path(folder)
-    if not (path / MANIFEST).is_file():
-        raise FileError(str(folder), f"is not a sweep results folder (no {MANIFEST})")
-    spec_hash = json.loads((path / MANIFEST).read_text(encoding="utf-8"))["spec_sha256"]
+    spec_hash = read_manifest(folder)["spec_sha256"]
     files = [chunk_path(path, i) for i in sorted(finished_chunks(path, spec_hash))]
     if not files:
         raise FileError(str(folder), "holds no finished chunk of its sweep")

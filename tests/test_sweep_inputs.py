@@ -1,0 +1,118 @@
+"""Sweep inputs and forms: the lazy Dask DataFrame, files hashed by content, a user's model spec by path.
+
+References: the eager run of the same spec (the lazy frame must equal it
+value for value), the chunk files' inode and mtime (a resumed computation
+leaves finished chunks alone), and the single-case API on the user's
+generated model.
+"""
+
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+import pandas as pd
+import pytest
+
+pytest.importorskip("distributed")
+pytest.importorskip("pyarrow")
+pytest.importorskip("dask.dataframe")
+
+from distributed import Client, LocalCluster  # noqa: E402
+
+from fullcar.analysis.covariance import covariance_rms  # noqa: E402
+from fullcar.design import scheme_names  # noqa: E402
+from fullcar.errors import FileError  # noqa: E402
+from fullcar.road import RoadSpectrum  # noqa: E402
+from fullcar.sweep import parse_spec, run  # noqa: E402
+from fullcar.sweep.store import chunk_path  # noqa: E402
+from fullcar.vehicle import Vehicle  # noqa: E402
+
+SPEC = {"model": "quarter2", "chunk": 3, "speeds": [15.0, 25.0], "roads": ["C"],
+        "metrics": ["suspension_travel", "tyre_deflection", {"weighted": "z_s_ddot"},
+                    {"peak": "suspension_travel", "duration": 30.0}],
+        "grid": {"c_s": {"start": 800.0, "stop": 2000.0, "num": 4}}}
+
+
+@pytest.fixture(scope="module")
+def client():
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster, \
+            Client(cluster) as c:
+        yield c
+
+
+def test_lazy_frame_computes_nothing_until_asked_and_equals_the_eager_table(client, tmp_path):
+    """No chunk file before .compute(); after it, the eager run's table value for value; a resume skips chunks."""
+    eager = run(SPEC, client, output=tmp_path / "eager", progress=None)
+    frame = run(SPEC, client, output=tmp_path / "lazy", lazy=True)
+    assert frame.npartitions == 3
+    assert not list((tmp_path / "lazy").glob("chunk-*"))
+    table = client.compute(frame).result().reset_index(drop=True)
+    pd.testing.assert_frame_equal(table, eager, check_exact=True)
+    kept = {i: chunk_path(tmp_path / "lazy", i).stat() for i in (0, 2)}
+    chunk_path(tmp_path / "lazy", 1).unlink()
+    again = run(SPEC, client, output=tmp_path / "lazy", lazy=True, resume=True).compute().reset_index(drop=True)
+    pd.testing.assert_frame_equal(again, eager, check_exact=True)
+    for i, st in kept.items():
+        now = chunk_path(tmp_path / "lazy", i).stat()
+        assert (now.st_ino, now.st_mtime_ns) == (st.st_ino, st.st_mtime_ns)
+    assert chunk_path(tmp_path / "lazy", 1).is_file()
+
+
+def _scheme_copy(folder, name="mine.toml"):
+    from importlib import resources
+
+    text = (resources.files("fullcar.design") / "schemes" / "comfort.toml").read_text(encoding="utf-8")
+    path = folder / name
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_scheme_files_count_by_content_not_by_path(tmp_path, monkeypatch):
+    """A renamed copy of a scheme file is the same sweep; an edited one is another, and --resume refuses it."""
+    monkeypatch.chdir(tmp_path)
+    assert "comfort" in scheme_names()
+    first = _scheme_copy(tmp_path)
+    spec = {"model": "full8", "schemes": ["mine.toml/independent"], "metrics": ["y8_ddot"], "grid": {"k9": [60000.0]}}
+    original = parse_spec(spec).hash
+    shutil.move(first, tmp_path / "renamed.toml")
+    assert parse_spec(dict(spec, schemes=["renamed.toml/independent"])).hash == original
+    assert parse_spec(dict(spec, schemes=["renamed.toml/preview"])).hash != original
+    edited = tmp_path / "renamed.toml"
+    edited.write_text(edited.read_text(encoding="utf-8") + "\n# a comment changes the file\n", encoding="utf-8")
+    changed = parse_spec(dict(spec, schemes=["renamed.toml/independent"]))
+    assert changed.hash != original
+    from fullcar.sweep.store import prepare
+
+    _scheme_copy(tmp_path)
+    prepare(tmp_path / "out", parse_spec(spec), resume=False)
+    with pytest.raises(FileError, match="different sweep"):
+        prepare(tmp_path / "out", changed, resume=True)
+
+
+def test_a_users_model_spec_runs_and_counts_by_content(client, tmp_path):
+    """A user's model spec .toml (tests/test_user_models.py's two-seat half car) as the plant, cases against
+    the single-case API on the module generated from it; its content is in the hash, its path is not."""
+    from test_user_models import SPEC as MODEL_SPEC, VALUES
+
+    path = tmp_path / "twoseat.toml"
+    path.write_text(MODEL_SPEC)
+    spec = {"model": str(path), "metrics": ["susp_f_travel", {"weighted": "z_d_ddot"}],
+            "grid": {"c_sf": [1200.0, 1800.0]}, "speeds": [20.0], "roads": ["C"], "base": VALUES}
+    parsed = parse_spec(spec)
+    table = run(parsed, client, output=tmp_path / "out", progress=None)
+    assert (table["error"] == "").all() and len(table) == 2
+    from fullcar.models import resolve
+
+    module = resolve(parsed.model)
+    assert module.MODEL == "twoseat"
+    for _, row in table.iterrows():
+        car = Vehicle(module, VALUES | {"c_sf": row["c_sf [N*s/m]"]})
+        ref = covariance_rms(car, RoadSpectrum.from_class("C"), 20.0, ["susp_f_travel"]).of("susp_f_travel")
+        assert row["susp_f_travel rms [m]"] == pytest.approx(ref, rel=1e-10, abs=0)
+    assert np.isfinite(table["z_d_ddot a_w Wk [m/s^2]"]).all()
+    moved = tmp_path / "elsewhere.toml"
+    shutil.copy(path, moved)
+    assert parse_spec(dict(spec, model=str(moved))).hash == parsed.hash
+    moved.write_text(MODEL_SPEC.replace('name = "twoseat"', 'name = "twoseat_b"'))  # one name, one model
+    assert parse_spec(dict(spec, model=str(moved))).hash != parsed.hash
