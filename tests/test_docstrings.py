@@ -101,9 +101,6 @@ PENDING = {
     "fullcar.analysis.batch",
     #
     #
-    # -- sweeps --------------------------------------------------------------------
-    "fullcar.sweep.evaluate", "fullcar.sweep.report", "fullcar.sweep.run", "fullcar.sweep.spec",
-    "fullcar.sweep.store",
 }
 
 MODULES = public_modules()

@@ -87,7 +87,33 @@ def _spectrum(road: str):
 
 
 def single_case(spec: dict, values: dict, scheme: str, road: str, speed: float) -> np.ndarray:
-    """Metrics (len(metrics) + len(extra_metrics),) of one case by the single-case API (the batched path's reference)."""
+    """Metrics of one case by the single-case API (the batched path's reference).
+
+    Parameters
+    ----------
+    spec : dict
+        The normalised spec (:attr:`fullcar.sweep.SweepSpec.data`).
+    values : dict
+        The varied parameters' values, SI units.
+    scheme : str
+        ``"passive"`` or ``scheme[/variant]``.
+    road : str
+        ISO 8608 class.
+    speed : float
+        m/s.
+
+    Returns
+    -------
+    ndarray (len(metrics) + len(extra_metrics),)
+        In the order of :func:`metric_columns`.
+
+    Examples
+    --------
+    >>> from fullcar.sweep import parse_spec
+    >>> spec = parse_spec({"model": "quarter2", "metrics": ["suspension_travel"]})
+    >>> print(f"{single_case(spec.data, {'c_s': 1000.0}, 'passive', 'C', 20.0)[0] * 1e3:.2f} mm")
+    16.08 mm
+    """
     from fullcar.analysis.covariance import covariance_rms
 
     from .metrics import case_metrics
@@ -152,6 +178,7 @@ def evaluate_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points:
     points : ndarray (n, len(parameters))
         Parameter values of each case, SI units.
     groups : list of (scheme, road, speed)
+        The sweep's (scheme, ISO 8608 class, speed in m/s) combinations (:meth:`SweepSpec.groups`).
     group : ndarray of int (n,)
         Each case's index into ``groups``.
 
@@ -159,8 +186,18 @@ def evaluate_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points:
     -------
     pandas.DataFrame
         ``case``, ``scheme``, ``road``, ``speed [m/s]``, the parameters, one
-        column per metric (:func:`metric_column`) and ``error`` ("" when the
+        column per metric (:func:`metric_columns`) and ``error`` ("" when the
         case succeeded).
+
+    Examples
+    --------
+    >>> from fullcar.sweep import parse_spec
+    >>> from fullcar.sweep.run import chunk_tasks
+    >>> spec = parse_spec({"model": "quarter2", "metrics": ["suspension_travel"], "grid": {"c_s": [1000.0, 2000.0]}})
+    >>> index, cases, points, group = next(chunk_tasks(spec))
+    >>> rows = evaluate_chunk(spec.data, spec.parameters(), cases, points, spec.groups(), group)
+    >>> print((rows["suspension_travel rms [m]"] * 1e3).round(2).tolist())
+    [16.08, 11.38]
     """
     from fullcar.errors import FullcarError
     from fullcar.models import resolve

@@ -299,7 +299,7 @@ def weighting_system(name: str):
     >>> s = 2j * np.pi * 4.0
     >>> W = (C @ np.linalg.solve(s * np.eye(len(A)) - A, B) + D)[0, 0]
     >>> print(f"{abs(W):.4f} {abs(weighting_response('Wk', [4.0])[0]):.4f}")
-    1.0435 1.0435
+    0.9672 0.9672
     """
     from fullcar.comfort import WEIGHTINGS
     from fullcar.validation import choice
@@ -414,10 +414,13 @@ def stationary_metrics(A, G, C, D, road, names, metrics) -> np.ndarray:
     Parameters
     ----------
     A : ndarray (N, n, n)
+        Dynamics, 1/s.
     G : ndarray (N, n, 2r)
         Road displacement then rate inputs, as in :class:`fullcar.vehicle.RoadMatrices`.
     C : ndarray (N, len(names), n)
+        Output rows on the states.
     D : ndarray (N, len(names), 2r)
+        Output rows on the road displacements and rates.
     road : RoadRateModel
         :func:`fullcar.analysis.roadmodel.road_rate_model` of the systems' contacts.
     names : list of str
@@ -597,7 +600,7 @@ def batch_metrics(spec: dict, params: dict, road: str, speed: float) -> np.ndarr
     >>> params = {k: np.full(3, v) for k, v in default_parameters("quarter2").items()}
     >>> params["c_s"] = np.array([1000.0, 1500.0, 2000.0])
     >>> print(np.round(batch_metrics(spec.data, params, "C", 20.0)[:, 0] * 1e3, 2))
-    [11.27  9.58  8.66]
+    [32.16 26.28 22.77]
     """
     from fullcar.analysis.batch import _positions_groups, output_rows_batch
     from fullcar.models import resolve

@@ -23,7 +23,22 @@ __all__ = ["sweep_report", "pareto_mask", "sensitivity"]
 
 
 def pareto_mask(values: np.ndarray) -> np.ndarray:
-    """Cases (N,) on the Pareto front of ``values`` (N, m), every column minimised."""
+    """Cases on the Pareto front: those no other case beats in every column (all minimised).
+
+    Parameters
+    ----------
+    values : array_like (N, m)
+        Metrics of N cases.
+
+    Returns
+    -------
+    ndarray of bool (N,)
+
+    Examples
+    --------
+    >>> pareto_mask([[1.0, 3.0], [2.0, 2.0], [2.5, 2.5], [3.0, 1.0]]).tolist()
+    [True, True, False, True]
+    """
     values = np.asarray(values, dtype=float)
     keep = np.ones(len(values), dtype=bool)
     for i in range(len(values)):
@@ -34,7 +49,29 @@ def pareto_mask(values: np.ndarray) -> np.ndarray:
 
 
 def sensitivity(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Standardised regression coefficients (p, m) of metrics y (N, m) on parameters x (N, p)."""
+    """Standardised regression coefficients of metrics on parameters (least squares with an intercept).
+
+    Parameters
+    ----------
+    x : ndarray (N, p)
+        Parameter values of N cases.
+    y : ndarray (N, m)
+        Metric values.
+
+    Returns
+    -------
+    ndarray (p, m)
+        Change of each metric, in its standard deviations, per standard deviation of each parameter.
+
+    Examples
+    --------
+    A metric that is a parameter exactly: coefficient 1; an unrelated one: 0.
+
+    >>> import numpy as np
+    >>> x = np.arange(10.0)[:, None]
+    >>> print(np.round(sensitivity(x, np.column_stack([2 * x[:, 0] + 1, np.ones(10)])), 6))
+    [[1. 0.]]
+    """
     xs = (x - x.mean(axis=0)) / np.where(x.std(axis=0) > 0, x.std(axis=0), 1.0)
     ys = (y - y.mean(axis=0)) / np.where(y.std(axis=0) > 0, y.std(axis=0), 1.0)
     coefficients, *_ = np.linalg.lstsq(np.column_stack([np.ones(len(xs)), xs]), ys, rcond=None)
@@ -42,7 +79,35 @@ def sensitivity(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 def sweep_report(results: str | Path, out: str | Path) -> list[Path]:
-    """Write tradeoff.png, pareto.png, pareto.csv, sensitivity.png and summary.csv into ``out``."""
+    """Write tradeoff.png, pareto.png, pareto.csv, sensitivity.png and summary.csv into ``out``.
+
+    The metric columns are the spec's (from the folder's manifest); margins
+    that a design wants large (σ_min, the upper gain margin, the phase
+    margin) are maximised on the Pareto front, every other metric minimised.
+
+    Parameters
+    ----------
+    results : path
+        A sweep results folder.
+    out : path
+        The report folder (written whole, atomically).
+
+    Returns
+    -------
+    list of Path
+        The files written.
+
+    Examples
+    --------
+    >>> import dask
+    >>> from fullcar.sweep import run
+    >>> spec = {"model": "quarter2", "metrics": ["z_s_ddot", "suspension_travel", "tyre_deflection"],
+    ...         "grid": {"c_s": [800.0, 1200.0, 1600.0, 2000.0]}, "output": "results"}
+    >>> with dask.config.set(scheduler="synchronous"):
+    ...     _ = run(spec, lazy=True).compute()
+    >>> [p.name for p in sweep_report("results", "report")]
+    ['tradeoff.png', 'pareto.csv', 'pareto.png', 'sensitivity.png', 'summary.csv']
+    """
     from fullcar.files import atomic_directory
 
     table = read_results(results)

@@ -33,10 +33,32 @@ __all__ = ["run", "as_spec", "chunk_tasks", "distributed_module", "lazy_chunk", 
 
 
 class SweepWorkerError(FullcarError, RuntimeError):
-    """The workers running a chunk died again and again (out of memory, killed): the finished chunks are kept."""
+    """The workers running a chunk died again and again (out of memory, killed): the finished chunks are kept.
+
+    Examples
+    --------
+    >>> issubclass(SweepWorkerError, FullcarError)
+    True
+    """
 
 
 def distributed_module():
+    """The ``distributed`` package, checked with pyarrow (what a sweep needs).
+
+    Returns
+    -------
+    module
+
+    Raises
+    ------
+    MissingDependencyError
+        Naming the extra to install.
+
+    Examples
+    --------
+    >>> distributed_module().__name__
+    'distributed'
+    """
     try:
         import distributed
         import pyarrow  # noqa: F401  (needed to write the chunks)
@@ -47,7 +69,22 @@ def distributed_module():
 
 
 def as_spec(spec) -> SweepSpec:
-    """A :class:`SweepSpec` from a spec, a TOML path or a spec table."""
+    """A :class:`SweepSpec` from a spec, a TOML path or a spec table.
+
+    Parameters
+    ----------
+    spec : SweepSpec, str, Path or dict
+        The sweep.
+
+    Returns
+    -------
+    SweepSpec
+
+    Examples
+    --------
+    >>> as_spec({"model": "quarter2", "metrics": ["tyre_deflection"]}).n_cases
+    1
+    """
     if isinstance(spec, SweepSpec):
         return spec
     if isinstance(spec, dict):
@@ -58,7 +95,33 @@ def as_spec(spec) -> SweepSpec:
 
 
 def chunk_tasks(spec: SweepSpec, skip: set[int] = frozenset()):
-    """(chunk index, case numbers, points, group of each case) for every chunk not in ``skip``."""
+    """The chunks of a sweep: consecutive case numbers cut every ``spec.chunk`` cases.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        The sweep.
+    skip : set of int
+        Chunk indices to leave out (the finished ones).
+
+    Yields
+    ------
+    index : int
+        The chunk's number.
+    cases : ndarray of int (n,)
+        Its case numbers.
+    points : ndarray (n, len(spec.parameters()))
+        Each case's parameter values, SI units.
+    group : ndarray of int (n,)
+        Each case's index into :meth:`SweepSpec.groups`.
+
+    Examples
+    --------
+    >>> spec = as_spec({"model": "quarter2", "metrics": ["tyre_deflection"], "chunk": 2, "speeds": [10.0, 20.0],
+    ...                 "grid": {"c_s": [1000.0, 2000.0, 3000.0]}})
+    >>> [(i, cases.tolist(), group.tolist()) for i, cases, _, group in chunk_tasks(spec, skip={1})]
+    [(0, [0, 1], [0, 0]), (2, [4, 5], [1, 1])]
+    """
     points = spec.points()
     n_points = len(points)
     for index in range(math.ceil(spec.n_cases / spec.chunk)):
@@ -149,7 +212,7 @@ def lazy_chunk(spec_data: dict, spec_hash: str, folder: str, index: int, paramet
     >>> index, cases, points, group = next(chunk_tasks(spec))
     >>> rows = lazy_chunk(spec.data, spec.hash, folder, index, spec.parameters(), cases, points, spec.groups(), group)
     >>> print(f"{rows['tyre_deflection rms [m]'].iloc[0] * 1e3:.3f} mm")
-    3.160 mm
+    4.213 mm
     """
     from fullcar.optional import pandas
 
@@ -225,7 +288,7 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
     >>> with dask.config.set(scheduler="synchronous"):
     ...     table = frame.compute()
     >>> print((table["suspension_travel rms [m]"] * 1e3).round(2).tolist())
-    [18.78, 15.97, 14.43]
+    [16.08, 13.14, 11.38]
     """
     spec = as_spec(spec)
     progress = sys.stderr if progress is True else progress or None

@@ -69,6 +69,13 @@ class SweepSpec:
         The normalised spec (plain JSON types); its hash identifies the sweep.
     source : str
         Where it came from (a path or ``"<dict>"``).
+
+    Examples
+    --------
+    >>> spec = parse_spec({"model": "quarter2", "metrics": ["tyre_deflection"], "speeds": [10.0, 20.0],
+    ...                    "grid": {"c_s": [1000.0, 2000.0]}})
+    >>> spec.n_cases, spec.parameters(), spec.groups()[1]
+    (4, ['c_s'], ('passive', 'C', 20.0))
     """
 
     data: dict
@@ -298,7 +305,32 @@ def _resolve(key: str, value, problems: list[str], files: dict):
 
 
 def parse_spec(data: dict, source: str = "<dict>") -> SweepSpec:
-    """Validate a spec table (as read from TOML); raises :class:`SweepSpecError` listing every problem."""
+    """Validate a spec table (as read from TOML).
+
+    Parameters
+    ----------
+    data : dict
+        The spec (see the module docstring and :mod:`fullcar.sweep.metrics`).
+    source : str
+        Where it came from, for the messages.
+
+    Returns
+    -------
+    SweepSpec
+
+    Raises
+    ------
+    SweepSpecError
+        Listing every problem at once.
+
+    Examples
+    --------
+    >>> try:
+    ...     parse_spec({"model": "quarter2", "metrics": ["nope"], "speeds": []})
+    ... except SweepSpecError as exc:
+    ...     print(len(exc.problems))
+    2
+    """
     from fullcar.parameters import ParameterError, default_parameters, validate
 
     problems: list[str] = []
@@ -430,7 +462,24 @@ def _region_problems(module, base, grid, sample, default_parameters, validate, P
 
 
 def load_spec(path: str | Path) -> SweepSpec:
-    """Read and validate a sweep spec file (TOML)."""
+    """Read and validate a sweep spec file (TOML).
+
+    Parameters
+    ----------
+    path : str or Path
+        The spec file.
+
+    Returns
+    -------
+    SweepSpec
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> _ = Path("sweep.toml").write_text('model = "quarter2"\\nmetrics = ["tyre_deflection"]\\n')
+    >>> load_spec("sweep.toml").model
+    'quarter2'
+    """
     from fullcar.validation import read_toml
 
     return parse_spec(read_toml(path, SweepSpecError), str(path))

@@ -29,11 +29,56 @@ _CHUNK = re.compile(r"chunk-(\d{6,})\.parquet")
 
 
 def chunk_path(folder: Path, index: int) -> Path:
+    """The file of chunk ``index`` in a results folder.
+
+    Parameters
+    ----------
+    folder : Path
+        The results folder.
+    index : int
+        The chunk's number.
+
+    Returns
+    -------
+    Path
+
+    Examples
+    --------
+    >>> chunk_path(Path("out"), 12).name
+    'chunk-000012.parquet'
+    """
     return folder / f"chunk-{index:06d}.parquet"
 
 
 def write_chunk(folder: Path, index: int, frame, spec_hash: str) -> Path:
-    """Write one chunk's rows atomically (a reader sees the whole file or none of it)."""
+    """Write one chunk's rows atomically (a reader sees the whole file or none of it).
+
+    Parameters
+    ----------
+    folder : Path
+        The results folder.
+    index : int
+        The chunk's number.
+    frame : pandas.DataFrame
+        Its rows (:func:`fullcar.sweep.evaluate.evaluate_chunk`).
+    spec_hash : str
+        The sweep's hash, stored in the file's metadata.
+
+    Returns
+    -------
+    Path
+        The file written.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> folder = Path("results")
+    >>> folder.mkdir()
+    >>> write_chunk(folder, 0, pd.DataFrame({"case": [0, 1]}), "ab12").name
+    'chunk-000000.parquet'
+    >>> finished_chunks(folder, "ab12"), finished_chunks(folder, "other")
+    ({0}, set())
+    """
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -49,7 +94,26 @@ def write_chunk(folder: Path, index: int, frame, spec_hash: str) -> Path:
 
 
 def finished_chunks(folder: Path, spec_hash: str, only=None) -> set[int]:
-    """Indices of the chunk files in ``folder`` that belong to the sweep of ``spec_hash`` (among ``only``)."""
+    """Indices of the chunk files in ``folder`` that belong to the sweep of ``spec_hash``.
+
+    Parameters
+    ----------
+    folder : Path
+        The results folder.
+    spec_hash : str
+        The sweep's hash.
+    only : iterable of int, optional
+        Look at these chunks only (default every chunk file).
+
+    Returns
+    -------
+    set of int
+
+    Examples
+    --------
+    >>> finished_chunks(Path("empty"), "ab12")
+    set()
+    """
     import pyarrow.parquet as pq
 
     done = set()
@@ -72,6 +136,32 @@ def prepare(folder: str | Path, spec, *, resume: bool) -> set[int]:
 
     A folder holding another sweep (a different hash in its manifest) is
     refused; so is a folder with results when ``resume`` is not given.
+
+    Parameters
+    ----------
+    folder : str or Path
+        The results folder (created with its manifest when new).
+    spec : SweepSpec
+        The sweep.
+    resume : bool
+        Accept a folder of this sweep and report its finished chunks.
+
+    Returns
+    -------
+    set of int
+        Chunks already finished.
+
+    Raises
+    ------
+    FileError
+        A folder of another sweep, or of this one without ``resume``.
+
+    Examples
+    --------
+    >>> from fullcar.sweep import parse_spec
+    >>> spec = parse_spec({"model": "quarter2", "metrics": ["tyre_deflection"]})
+    >>> prepare("fresh", spec, resume=False), prepare("fresh", spec, resume=True)
+    (set(), set())
     """
     from fullcar.files import check_output_dir, write_text
 
@@ -134,7 +224,32 @@ def read_manifest(folder: str | Path) -> dict:
 
 
 def read_results(folder: str | Path):
-    """The results table (pandas), one row per finished case, ordered by case number."""
+    """The results table (pandas), one row per finished case, ordered by case number.
+
+    Parameters
+    ----------
+    folder : str or Path
+        A sweep results folder.
+
+    Returns
+    -------
+    pandas.DataFrame
+
+    Raises
+    ------
+    FileError
+        Not a results folder, or no finished chunk in it.
+
+    Examples
+    --------
+    >>> import dask
+    >>> from fullcar.sweep import run
+    >>> spec = {"model": "quarter2", "metrics": ["tyre_deflection"], "grid": {"c_s": [1000.0, 2000.0]}}
+    >>> with dask.config.set(scheduler="synchronous"):
+    ...     _ = run(spec, output="done", lazy=True).compute()
+    >>> read_results("done")["case"].tolist()
+    [0, 1]
+    """
     from fullcar.optional import pandas
 
     pd = pandas()
