@@ -11,7 +11,8 @@ with its control schemes, road classes and speeds. Example (SI units)::
     speeds = [20.0]              # m/s
     roads = ["C"]                # ISO 8608 classes
     schemes = ["passive", "comfort/preview"]   # passive, or scheme[/variant]; scheme: shipped name or .toml
-    metrics = ["y8_ddot", "suspension1_travel", "tyre1_deflection"]   # stationary RMS of these outputs
+    metrics = ["y8_ddot", "suspension1_travel", "tyre1_deflection",   # stationary RMS of these outputs
+               {weighted = "y8_ddot"}, {margin = "sigma_min"}]       # and others: see fullcar.sweep.metrics
 
     [base]                       # overrides of the default car's set for the model
     c9 = 1500.0
