@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
 pytest.importorskip("distributed")
@@ -113,9 +114,10 @@ def test_batched_passive_metrics_equal_the_single_case_path():
     """Weighted, peak and margin columns of a batched passive chunk against single_case.
 
     RMS, peaks and margins to 1e-10 relative. The weighted columns to 1e-9:
-    the series weighting (poles at 0.4 Hz beside the road model's) makes the
-    Lyapunov solve sensitive: perturbing A by 1e-16 relative (the batched and
-    scalar builders' rounding difference) moves a_w by 3e-10 (measured).
+    the batched and scalar builders differ by rounding (1e-16 relative in A),
+    which the series weighting's solve amplifies to up to 4.5e-10 (measured
+    over 12 full8 cases; the eigenbasis and Bartels–Stewart solves of one
+    case agree to 6e-11).
     """
     spec = parse_spec({"model": "full8", "chunk": 6, "metrics": [
         "y8_ddot", {"weighted": "y8_ddot"}, {"weighted": "y6_ddot"}, {"peak": "y8_ddot", "duration": 60.0},
@@ -153,6 +155,15 @@ def test_scheme_margins_equal_the_single_case_margins(client, tmp_path):
     assert active["sigma_min(I+L) [-]"] == found["sigma_min"]
     assert [active["gain margin low [-]"], active["gain margin high [-]"]] == found["gain_margin"]
     assert active["phase margin [deg]"] == found["phase_margin_deg"]
+    # The report maximises the phase margin and minimises the lower gain margin: the passive car (180°, 0)
+    # dominates the loop (60°, 0.5), which a minimised phase would put on the front.
+    from fullcar.sweep.report import sweep_report
+
+    run(dict(spec, metrics=[{"margin": "gain_low"}, {"margin": "phase"}]), client, output=tmp_path / "two",
+        progress=None)
+    sweep_report(tmp_path / "two", tmp_path / "report")
+    front = pd.read_csv(tmp_path / "report" / "pareto.csv")
+    assert front["scheme"].tolist() == ["passive"]
 
 
 def test_bad_metric_tables_are_all_reported():

@@ -134,7 +134,8 @@ def _write(ok, table, metrics, sense, parameters, out: Path) -> list[Path]:
     colour = ok[metrics[2]] if len(metrics) > 2 else None
     for scheme, part in ok.groupby("scheme"):
         points = ax.scatter(part[x], part[y], c=None if colour is None else colour[part.index], s=8,
-                            marker="o" if scheme == "passive" else "^", label=scheme, cmap="viridis")
+                            marker="o" if scheme == "passive" else "^", label=scheme,
+                            cmap=None if colour is None else "viridis")
     if colour is not None:
         fig.colorbar(points, ax=ax, label=metrics[2])
     ax.set_xlabel(x)
@@ -146,7 +147,8 @@ def _write(ok, table, metrics, sense, parameters, out: Path) -> list[Path]:
     fig.savefig(files[-1], dpi=120)
     plt.close(fig)
 
-    front = ok[pareto_mask(ok[metrics].to_numpy(float) * sense)]
+    values = ok[metrics].to_numpy(float) * sense
+    front = ok[pareto_mask(values) & ~np.isnan(values).any(axis=1)]  # NaN is neither better nor worse
     files.append(out / "pareto.csv")
     front.to_csv(files[-1], index=False)
     fig, ax = plt.subplots(figsize=(7, 5))
@@ -161,15 +163,19 @@ def _write(ok, table, metrics, sense, parameters, out: Path) -> list[Path]:
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(8, 4))
-    if parameters and len(ok) > len(parameters) + 1:
-        coefficients = sensitivity(ok[parameters].to_numpy(), ok[metrics].to_numpy())
-        width = 0.8 / len(metrics)
-        for j, metric in enumerate(metrics):
+    # A regression needs finite values: a passive car's infinite gain margin, or a peak too short to
+    # estimate (NaN), leaves its metric out of the bars.
+    finite = [m for m in metrics if np.isfinite(ok[m].to_numpy(float)).all()]
+    if parameters and finite and len(ok) > len(parameters) + 1:
+        coefficients = sensitivity(ok[parameters].to_numpy(), ok[finite].to_numpy(float))
+        width = 0.8 / len(finite)
+        for j, metric in enumerate(finite):
             ax.bar(np.arange(len(parameters)) + j * width, coefficients[:, j], width, label=metric)
         ax.set_xticks(np.arange(len(parameters)) + 0.4 - width / 2, parameters)
     ax.axhline(0.0, color="k", lw=0.5)
     ax.set_ylabel("standardised coefficient [-]")
-    ax.legend(fontsize="xx-small")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize="xx-small")
     fig.tight_layout()
     files.append(out / "sensitivity.png")
     fig.savefig(files[-1], dpi=120)
