@@ -36,7 +36,9 @@ def metric_column(name: str, unit: str) -> str:
     >>> metric_column("y8_ddot", "m/s^2")
     'y8_ddot rms [m/s^2]'
     """
-    return f"{name} rms [{unit}]"
+    from .metrics import Metric
+
+    return Metric("rms", name).column(unit)
 
 
 def metric_columns(spec: dict, module=None) -> list[str]:
@@ -63,12 +65,10 @@ def metric_columns(spec: dict, module=None) -> list[str]:
     """
     from fullcar.models import resolve
 
-    from .metrics import Metric
+    from .metrics import spec_metrics
 
     module = module or resolve(spec["model"])
-    extra = [Metric.from_data(m) for m in spec.get("extra_metrics", [])]
-    return ([metric_column(n, module.UNITS.get(n, "")) for n in spec["metrics"]]
-            + [m.column(module.UNITS.get(m.output, "")) for m in extra])
+    return [m.column(module.UNITS.get(m.output, "")) for m in spec_metrics(spec)]
 
 
 def _vehicle(spec: dict, values: dict):

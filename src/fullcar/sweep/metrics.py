@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["KINDS", "MARGINS", "Metric", "parse_metrics", "weighting_system", "davenport_peak",
-           "stationary_metrics", "margin_metrics", "case_metrics", "batch_metrics", "EULER_GAMMA"]
+           "spec_metrics", "stationary_metrics", "margin_metrics", "case_metrics", "batch_metrics", "EULER_GAMMA"]
 
 KINDS = ("rms", "weighted", "peak", "margin")
 #: Margin name → (column, the passive car's value, larger is better).
@@ -144,6 +144,28 @@ class Metric:
     def larger_is_better(self) -> bool:
         """True for the margins that a design wants large (the Pareto front maximises them)."""
         return self.kind == "margin" and MARGINS[self.margin][2]
+
+
+def spec_metrics(spec: dict) -> list[Metric]:
+    """Every metric of a normalised spec, in the order of its columns: the RMS ones, then the tables.
+
+    Parameters
+    ----------
+    spec : dict
+        The normalised spec (:attr:`fullcar.sweep.SweepSpec.data`).
+
+    Returns
+    -------
+    list of Metric
+
+    Examples
+    --------
+    >>> from fullcar.sweep import parse_spec
+    >>> spec = parse_spec({"model": "quarter2", "metrics": [{"margin": "phase"}, "tyre_deflection"]})
+    >>> [m.kind for m in spec_metrics(spec.data)]
+    ['rms', 'margin']
+    """
+    return [Metric.from_data(m) for m in list(spec["metrics"]) + list(spec.get("extra_metrics", []))]
 
 
 def _positive(where: str, value, problems: list[str]) -> float:
@@ -559,7 +581,7 @@ def case_metrics(spec: dict, system, road: str, speed: float) -> np.ndarray:
     >>> case_metrics(spec.data, Vehicle("quarter2"), "C", 20.0).tolist()
     [180.0]
     """
-    metrics = [Metric.from_data(m) for m in spec.get("extra_metrics", [])]
+    metrics = [m for m in spec_metrics(spec) if m.kind != "rms"]
     out = np.full(len(metrics), np.nan)
     stationary = [j for j, m in enumerate(metrics) if m.kind != "margin"]
     if stationary:
@@ -611,7 +633,7 @@ def batch_metrics(spec: dict, params: dict, road: str, speed: float) -> np.ndarr
     from fullcar.models import resolve
 
     module = resolve(spec["model"])
-    metrics = [Metric.from_data(m) for m in spec.get("extra_metrics", [])]
+    metrics = [m for m in spec_metrics(spec) if m.kind != "rms"]
     N = len(next(iter(params.values())))
     out = np.full((N, len(metrics)), np.nan)
     stationary = [j for j, m in enumerate(metrics) if m.kind != "margin"]

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .evaluate import metric_columns
-from .metrics import Metric
+from .metrics import spec_metrics
 from .store import read_manifest, read_results
 
 __all__ = ["sweep_report", "pareto_mask", "sensitivity"]
@@ -114,8 +114,7 @@ def sweep_report(results: str | Path, out: str | Path) -> list[Path]:
     spec = read_manifest(results)["spec"]
     metrics = metric_columns(spec)
     # The Pareto front minimises: margins that a design wants large enter negated.
-    sense = np.array([-1.0 if m.larger_is_better else 1.0 for m in [Metric.from_data(n) for n in spec["metrics"]]
-                      + [Metric.from_data(m) for m in spec.get("extra_metrics", [])]])
+    sense = np.array([-1.0 if m.larger_is_better else 1.0 for m in spec_metrics(spec)])
     parameters = [c for c in table.columns if c not in metrics and c not in ("case", "scheme", "road", "speed [m/s]",
                                                                                 "error")]
     ok = table[table["error"] == ""]

@@ -47,7 +47,7 @@ import numpy as np
 
 from fullcar.errors import FullcarError, SweepSpecError
 
-from .metrics import Metric, parse_metrics
+from .metrics import parse_metrics
 
 __all__ = ["SweepSpec", "SweepSpecError", "load_spec", "parse_spec", "PASSIVE", "SAMPLE_METHODS"]
 
@@ -107,18 +107,18 @@ class SweepSpec:
         renamed copy is the same one.
         """
         files = self.data.get("files", {})
-        body = {k: v for k, v in self.data.items() if k not in ("output", "files", "model_spec")}
-        for key in ("model", "design_model"):
-            if body.get(key) in files:
-                body[key] = "sha256:" + files[body[key]]
-        body["schemes"] = ["/".join(["sha256:" + files[s.partition("/")[0]]] + ([s.partition("/")[2]] if "/" in s else []))
-                           if s.partition("/")[0] in files else s for s in body["schemes"]]
-        return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
 
-    @property
-    def extra_metrics(self) -> list[Metric]:
-        """The weighted, peak and margin metrics (:mod:`.metrics`), in the spec's order."""
-        return [Metric.from_data(m) for m in self.data.get("extra_metrics", [])]
+        def content(name):
+            return "sha256:" + files[name] if name in files else name
+
+        def scheme(entry: str) -> str:
+            name, slash, variant = entry.partition("/")
+            return content(name) + slash + variant
+
+        body = {k: v for k, v in self.data.items() if k not in ("output", "files", "model_spec")}
+        body["model"], body["design_model"] = content(body["model"]), content(body["design_model"])
+        body["schemes"] = [scheme(entry) for entry in body["schemes"]]
+        return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
 
     def parameters(self) -> list[str]:
         """The varied parameters: grid names, then sampled names."""
