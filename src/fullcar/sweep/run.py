@@ -234,8 +234,9 @@ def _lazy(spec: SweepSpec, folder: Path):
                                      "pip install 'fullcar[sweep]'") from None
     task = dask.delayed(lazy_chunk, pure=False)
     names, groups = spec.parameters(), spec.groups()
-    parts = [task(spec.data, spec.hash, str(folder), index, names, cases, points, groups, group,
-                  dask_key_name=f"fullcar-sweep-chunk-{spec.hash[:12]}-{index}")
+    # pure=False: every call of run gets fresh task keys, so a cluster never serves a chunk from a
+    # result it still holds instead of reading or writing the chunk's file.
+    parts = [task(spec.data, spec.hash, str(folder), index, names, cases, points, groups, group)
              for index, cases, points, group in chunk_tasks(spec)]
     return dd.from_delayed(parts, meta=_columns_meta(spec), verify_meta=False)
 
