@@ -171,11 +171,13 @@ def test_bad_metric_tables_are_all_reported():
     bad = ["y8_ddot", {"weighted": "suspension1_travel"}, {"weighted": "y8_ddot", "weighting": "Wz"},
            {"peak": "y8_ddot"}, {"peak": "y8_ddot", "duration": 1.0, "sigma": 3.0}, {"peak": "y8_ddot", "sigma": -1.0},
            {"margin": "delay"}, {"rms": "nope"}, {"mean": "y8_ddot"}, {"weighted": "y6_ddot", "colour": 1},
-           {"weighted": "y6_ddot", "weighting": "Wk"}, "y8_ddot", 3]
+           {"weighted": "y6_ddot", "weighting": "Wk"}, "y8_ddot", 3, {"margin": ["phase"]},
+           {"weighted": "y8_ddot", "weighting": ["Wk"]}]
     with pytest.raises(SweepSpecError) as info:
         parse_spec({"model": "full8", "metrics": bad})
     text = "\n".join(info.value.problems)
     for needle in ("metrics[1]: 'suspension1_travel' is in 'm'", "metrics[2].weighting", "metrics[3]:",
                    "metrics[4]:", "metrics[5].sigma", "metrics[6].margin", "metrics[7]: 'nope'", "metrics[8]:",
-                   "metrics[9].colour", "metrics[10]: weighting Wk", "listed twice: y8_ddot rms", "metrics[12]:"):
+                   "metrics[9].colour", "metrics[10]: weighting Wk", "listed twice: y8_ddot rms", "metrics[12]:",
+                   "metrics[13].margin", "metrics[14].weighting"):
         assert needle in text, needle

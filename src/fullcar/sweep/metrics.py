@@ -196,7 +196,7 @@ def _one(index: int, entry, module, problems: list[str]):
         problems.append(f"{where}.{key}: unknown key of a {kind} metric (allowed: {', '.join(sorted(_KEYS[kind]))})")
     if kind == "margin":
         name = entry["margin"]
-        if name not in MARGINS:
+        if not isinstance(name, str) or name not in MARGINS:
             problems.append(f"{where}.margin: must be one of {', '.join(MARGINS)}, got {name!r}")
             return None
         return {"kind": "margin", "margin": name}
@@ -218,7 +218,7 @@ def _one(index: int, entry, module, problems: list[str]):
                             f"({', '.join(DEFAULT_WEIGHTING)})")
             return None
         weighting = entry.get("weighting", DEFAULT_WEIGHTING.get(unit))
-        if weighting not in WEIGHTINGS:
+        if not isinstance(weighting, str) or weighting not in WEIGHTINGS:
             problems.append(f"{where}.weighting: must be one of {', '.join(WEIGHTINGS)}, got {weighting!r}")
             return None
         wants = "rad/s^2" if weighting in _ROTATIONAL else "m/s^2"
