@@ -15,13 +15,30 @@ from pathlib import Path
 
 import numpy as np
 
-from .store import read_results
+from .evaluate import metric_columns
+from .metrics import spec_metrics
+from .store import read_manifest, read_results
 
 __all__ = ["sweep_report", "pareto_mask", "sensitivity"]
 
 
 def pareto_mask(values: np.ndarray) -> np.ndarray:
-    """Cases (N,) on the Pareto front of ``values`` (N, m), every column minimised."""
+    """Cases on the Pareto front: those no other case beats in every column (all minimised).
+
+    Parameters
+    ----------
+    values : array_like (N, m)
+        Metrics of N cases.
+
+    Returns
+    -------
+    ndarray of bool (N,)
+
+    Examples
+    --------
+    >>> pareto_mask([[1.0, 3.0], [2.0, 2.0], [2.5, 2.5], [3.0, 1.0]]).tolist()
+    [True, True, False, True]
+    """
     values = np.asarray(values, dtype=float)
     keep = np.ones(len(values), dtype=bool)
     for i in range(len(values)):
@@ -32,7 +49,29 @@ def pareto_mask(values: np.ndarray) -> np.ndarray:
 
 
 def sensitivity(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Standardised regression coefficients (p, m) of metrics y (N, m) on parameters x (N, p)."""
+    """Standardised regression coefficients of metrics on parameters (least squares with an intercept).
+
+    Parameters
+    ----------
+    x : ndarray (N, p)
+        Parameter values of N cases.
+    y : ndarray (N, m)
+        Metric values.
+
+    Returns
+    -------
+    ndarray (p, m)
+        Change of each metric, in its standard deviations, per standard deviation of each parameter.
+
+    Examples
+    --------
+    A metric that is a parameter exactly: coefficient 1; an unrelated one: 0.
+
+    >>> import numpy as np
+    >>> x = np.arange(10.0)[:, None]
+    >>> print(np.round(sensitivity(x, np.column_stack([2 * x[:, 0] + 1, np.ones(10)])), 6))
+    [[1. 0.]]
+    """
     xs = (x - x.mean(axis=0)) / np.where(x.std(axis=0) > 0, x.std(axis=0), 1.0)
     ys = (y - y.mean(axis=0)) / np.where(y.std(axis=0) > 0, y.std(axis=0), 1.0)
     coefficients, *_ = np.linalg.lstsq(np.column_stack([np.ones(len(xs)), xs]), ys, rcond=None)
@@ -40,21 +79,52 @@ def sensitivity(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 def sweep_report(results: str | Path, out: str | Path) -> list[Path]:
-    """Write tradeoff.png, pareto.png, pareto.csv, sensitivity.png and summary.csv into ``out``."""
+    """Write tradeoff.png, pareto.png, pareto.csv, sensitivity.png and summary.csv into ``out``.
+
+    The metric columns are the spec's (from the folder's manifest); margins
+    that a design wants large (σ_min, the upper gain margin, the phase
+    margin) are maximised on the Pareto front, every other metric minimised.
+
+    Parameters
+    ----------
+    results : path
+        A sweep results folder.
+    out : path
+        The report folder (written whole, atomically).
+
+    Returns
+    -------
+    list of Path
+        The files written.
+
+    Examples
+    --------
+    >>> import dask
+    >>> from fullcar.sweep import run
+    >>> spec = {"model": "quarter2", "metrics": ["z_s_ddot", "suspension_travel", "tyre_deflection"],
+    ...         "grid": {"c_s": [800.0, 1200.0, 1600.0, 2000.0]}, "output": "results"}
+    >>> with dask.config.set(scheduler="synchronous"):
+    ...     _ = run(spec, lazy=True).compute()
+    >>> [p.name for p in sweep_report("results", "report")]
+    ['tradeoff.png', 'pareto.csv', 'pareto.png', 'sensitivity.png', 'summary.csv']
+    """
     from fullcar.files import atomic_directory
 
     table = read_results(results)
-    metrics = [c for c in table.columns if c.endswith("]") and " rms [" in c]
+    spec = read_manifest(results)["spec"]
+    metrics = metric_columns(spec)
+    # The Pareto front minimises: margins that a design wants large enter negated.
+    sense = np.array([-1.0 if m.larger_is_better else 1.0 for m in spec_metrics(spec)])
     parameters = [c for c in table.columns if c not in metrics and c not in ("case", "scheme", "road", "speed [m/s]",
                                                                                 "error")]
     ok = table[table["error"] == ""]
     out = Path(out)
     with atomic_directory(out) as staging:
-        written = _write(ok, table, metrics, parameters, staging)
+        written = _write(ok, table, metrics, sense, parameters, staging)
     return [out / p.relative_to(staging) for p in written]
 
 
-def _write(ok, table, metrics, parameters, out: Path) -> list[Path]:
+def _write(ok, table, metrics, sense, parameters, out: Path) -> list[Path]:
     import matplotlib.pyplot as plt
 
     files = []
@@ -63,7 +133,8 @@ def _write(ok, table, metrics, parameters, out: Path) -> list[Path]:
     colour = ok[metrics[2]] if len(metrics) > 2 else None
     for scheme, part in ok.groupby("scheme"):
         points = ax.scatter(part[x], part[y], c=None if colour is None else colour[part.index], s=8,
-                            marker="o" if scheme == "passive" else "^", label=scheme, cmap="viridis")
+                            marker="o" if scheme == "passive" else "^", label=scheme,
+                            cmap=None if colour is None else "viridis")
     if colour is not None:
         fig.colorbar(points, ax=ax, label=metrics[2])
     ax.set_xlabel(x)
@@ -75,7 +146,8 @@ def _write(ok, table, metrics, parameters, out: Path) -> list[Path]:
     fig.savefig(files[-1], dpi=120)
     plt.close(fig)
 
-    front = ok[pareto_mask(ok[metrics].to_numpy())]
+    values = ok[metrics].to_numpy(float) * sense
+    front = ok[pareto_mask(values) & ~np.isnan(values).any(axis=1)]  # NaN is neither better nor worse
     files.append(out / "pareto.csv")
     front.to_csv(files[-1], index=False)
     fig, ax = plt.subplots(figsize=(7, 5))
@@ -90,15 +162,19 @@ def _write(ok, table, metrics, parameters, out: Path) -> list[Path]:
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(8, 4))
-    if parameters and len(ok) > len(parameters) + 1:
-        coefficients = sensitivity(ok[parameters].to_numpy(), ok[metrics].to_numpy())
-        width = 0.8 / len(metrics)
-        for j, metric in enumerate(metrics):
+    # A regression needs finite values: a passive car's infinite gain margin, or a peak too short to
+    # estimate (NaN), leaves its metric out of the bars.
+    finite = [m for m in metrics if np.isfinite(ok[m].to_numpy(float)).all()]
+    if parameters and finite and len(ok) > len(parameters) + 1:
+        coefficients = sensitivity(ok[parameters].to_numpy(), ok[finite].to_numpy(float))
+        width = 0.8 / len(finite)
+        for j, metric in enumerate(finite):
             ax.bar(np.arange(len(parameters)) + j * width, coefficients[:, j], width, label=metric)
         ax.set_xticks(np.arange(len(parameters)) + 0.4 - width / 2, parameters)
     ax.axhline(0.0, color="k", lw=0.5)
     ax.set_ylabel("standardised coefficient [-]")
-    ax.legend(fontsize="xx-small")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize="xx-small")
     fig.tight_layout()
     files.append(out / "sensitivity.png")
     fig.savefig(files[-1], dpi=120)
