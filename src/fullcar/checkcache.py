@@ -25,7 +25,20 @@ def _derive_dir() -> Path:
 
 
 def cache_key() -> str:
-    """sha256 over the spec, the transcription, the derivation's sources and the SymPy version."""
+    """sha256 over the spec, the transcription, the derivation's sources and the SymPy version.
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits; it changes when any of those inputs changes.
+
+    Examples
+    --------
+    >>> from fullcar.checkcache import cache_key
+    >>> key = cache_key()
+    >>> len(key), key == cache_key(), set(key) <= set("0123456789abcdef")
+    (64, True, True)
+    """
     root = _derive_dir()
     digest = hashlib.sha256()
     files = sorted(root.glob("*.py")) + [root / "models" / "full8.toml"] + sorted((root / "paper").glob("*.toml"))
@@ -44,7 +57,42 @@ def _folder() -> Path:
 
 
 def paper_findings() -> list[dict]:
-    """The findings of ``fullcar check-paper`` (``{equation, term, printed, derived, kind, note}``), cached."""
+    """The findings of ``fullcar check-paper``, cached by :func:`cache_key`.
+
+    The first call runs the symbolic check (about 10 s of SymPy) and stores
+    ``paper-check-<key>.json`` in ``$FULLCAR_CACHE`` (default
+    ``~/.cache/fullcar``); later calls with the same key read that file.
+
+    Returns
+    -------
+    list of dict
+        One dict per finding, with keys ``equation``, ``term``, ``printed``,
+        ``derived``, ``kind`` (e.g. ``"sign"``, ``"missing-term"``) and ``note``.
+
+    Examples
+    --------
+    The full check (slow on the first call, a file read afterwards):
+
+    >>> from fullcar.checkcache import paper_findings
+    >>> findings = paper_findings()  # doctest: +SKIP
+    >>> len(findings), sorted(findings[0])  # doctest: +SKIP
+    (18, ['derived', 'equation', 'kind', 'note', 'printed', 'term'])
+
+    A cache file under the current key is what a later call returns:
+
+    >>> import json, os
+    >>> from pathlib import Path
+    >>> from fullcar.checkcache import cache_key
+    >>> previous = os.environ.get("FULLCAR_CACHE")
+    >>> os.environ["FULLCAR_CACHE"] = "demo-cache"
+    >>> Path("demo-cache").mkdir()
+    >>> cached = [{"equation": 5, "term": "y5", "kind": "missing-term"}]
+    >>> _ = Path("demo-cache", f"paper-check-{cache_key()}.json").write_text(json.dumps(cached))
+    >>> paper_findings() == cached
+    True
+    >>> if previous is None: del os.environ["FULLCAR_CACHE"]
+    ... else: os.environ["FULLCAR_CACHE"] = previous
+    """
     path = _folder() / f"paper-check-{cache_key()}.json"
     try:
         findings = json.loads(path.read_text(encoding="utf-8"))

@@ -83,16 +83,38 @@ def read_bytes(path: str | os.PathLike, *, what: str = "input file", limit: int 
     Parameters
     ----------
     path : str or path-like
+        The file to read.
     what : str
         What the file is, for messages ("parameter file").
     limit : int
         Largest size read, bytes.
+
+    Returns
+    -------
+    bytes
+        The whole content.
 
     Raises
     ------
     FileError
         Missing, a folder, not a regular file (FIFO, device, socket: never
         opened, so never blocks), larger than ``limit``, or unreadable.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> from fullcar.files import read_bytes
+    >>> _ = Path("data.bin").write_bytes(bytes(range(4)))
+    >>> read_bytes("data.bin")
+    b'\\x00\\x01\\x02\\x03'
+    >>> read_bytes("data.bin", limit=3)
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.FileError: data.bin: is 4 bytes; a input file may be at most 3 bytes
+    >>> read_bytes(".", what="parameter file")
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.FileError: .: is a folder, not a parameter file
     """
     text = _path_text(path, what)
     try:
@@ -137,10 +159,37 @@ def read_bytes(path: str | os.PathLike, *, what: str = "input file", limit: int 
 def read_text(path: str | os.PathLike, *, what: str = "input file", limit: int = MAX_INPUT_BYTES) -> str:
     """The text of a regular file, as strict UTF-8 (a leading BOM dropped); see :func:`read_bytes`.
 
+    Parameters
+    ----------
+    path : str or path-like
+        The file to read.
+    what : str
+        What the file is, for messages ("model spec").
+    limit : int
+        Largest size read, bytes.
+
+    Returns
+    -------
+    str
+        The decoded text, without a leading byte-order mark.
+
     Raises
     ------
     FileError
         As :func:`read_bytes`, or the content is not UTF-8 (the message names the byte and offset).
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> from fullcar.files import read_text
+    >>> _ = Path("spec.toml").write_bytes("\\ufeffm = 1.5  # kg\\n".encode("utf-8"))
+    >>> read_text("spec.toml")
+    'm = 1.5  # kg\\n'
+    >>> _ = Path("latin1.txt").write_bytes("m = 1,5 kg \\u00b5".encode("latin-1"))
+    >>> read_text("latin1.txt")
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.FileError: latin1.txt: is not UTF-8 text (byte 0xb5 at offset 11)
     """
     data = read_bytes(path, what=what, limit=limit)
     try:
@@ -165,8 +214,45 @@ def check_output_file(path: str | os.PathLike, *, flag: str = "-o", suffixes: Se
     """Validate an output file before any work; returns the path to write (symlinks resolved).
 
     The file may exist (a regular, writable file: it will be replaced) or not;
-    its folder must exist and be writable. ``suffixes`` (e.g. ``(".png", ".pdf")``)
-    restricts the file type by its name.
+    its folder must exist and be writable.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The output file.
+    flag : str
+        The command-line flag or argument that named it, for messages.
+    suffixes : sequence of str, optional
+        Allowed file types by name, lower case (e.g. ``(".png", ".pdf")``);
+        default any.
+
+    Returns
+    -------
+    pathlib.Path
+        The absolute path to write, symlinks resolved.
+
+    Raises
+    ------
+    FileError
+        The path is a folder, a device, pipe or socket, read-only, or its
+        folder is missing or not writable.
+    UsageError
+        The file type is not among ``suffixes``, or the path is empty.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> from fullcar.files import check_output_file
+    >>> check_output_file("fig.png", suffixes=(".png", ".pdf")) == Path("fig.png").resolve()
+    True
+    >>> check_output_file("fig.svg", suffixes=(".png", ".pdf"))
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.UsageError: -o fig.svg: the file type '.svg' is not supported; use one of .png, .pdf
+    >>> check_output_file("missing/fig.png")
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.FileError: missing/fig.png: the folder .../missing does not exist; create it first
     """
     text = _path_text(path, flag)
     target = Path(os.path.realpath(text))
@@ -201,6 +287,37 @@ def check_output_dir(path: str | os.PathLike, *, flag: str = "-o") -> Path:
     The folder may exist (it must be a writable folder) or not (the nearest
     existing parent must be a writable folder; the folder is created when the
     results are written).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The output folder.
+    flag : str
+        The command-line flag or argument that named it, for messages.
+
+    Returns
+    -------
+    pathlib.Path
+        The absolute folder path, symlinks resolved; it is not created here.
+
+    Raises
+    ------
+    FileError
+        The path is a file, or the folder (or its nearest existing parent) is
+        not writable.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> from fullcar.files import check_output_dir
+    >>> folder = check_output_dir("results/run1")
+    >>> folder == Path("results/run1").resolve(), folder.exists()
+    (True, False)
+    >>> _ = Path("notes.txt").write_text("x")
+    >>> check_output_dir("notes.txt")
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.FileError: notes.txt: is a file, not a folder; -o needs a folder
     """
     text = _path_text(path, flag)
     target = Path(os.path.realpath(text))
@@ -233,7 +350,45 @@ def atomic_file(path: str | os.PathLike, mode: str = "w", *, flag: str = "-o", e
     """Open a temporary file beside ``path`` for writing; on success it replaces ``path``.
 
     On any exception (including KeyboardInterrupt) the temporary file is
-    removed and ``path`` is untouched. ``mode`` is ``"w"`` or ``"wb"``.
+    removed and ``path`` is untouched. A replaced file keeps its permissions.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file to write (checked first by :func:`check_output_file`).
+    mode : {"w", "wb"}
+        Text or binary.
+    flag : str
+        The command-line flag or argument that named the path, for messages.
+    encoding : str
+        Text encoding (mode ``"w"``).
+    newline : str, optional
+        As for :func:`open` (mode ``"w"``); ``""`` for CSV writers.
+    suffixes : sequence of str, optional
+        Allowed file types by name (see :func:`check_output_file`).
+
+    Yields
+    ------
+    file object
+        The open temporary file; write the whole content to it.
+
+    Examples
+    --------
+    A block that fails leaves the old content, and no temporary file:
+
+    >>> import os
+    >>> from pathlib import Path
+    >>> from fullcar.files import atomic_file
+    >>> with atomic_file("table.csv", newline="") as handle:
+    ...     _ = handle.write("f [Hz],psd [m^2/s^4/Hz]\\n1.0,0.25\\n")
+    >>> try:
+    ...     with atomic_file("table.csv") as handle:
+    ...         _ = handle.write("f [Hz]\\n")
+    ...         raise KeyboardInterrupt
+    ... except KeyboardInterrupt:
+    ...     pass
+    >>> Path("table.csv").read_text().splitlines()[1], [n for n in os.listdir(".") if "table" in n]
+    ('1.0,0.25', ['table.csv'])
     """
     if mode not in ("w", "wb"):
         raise UsageError(f"mode: must be 'w' or 'wb', got {mode!r}")
@@ -269,14 +424,62 @@ def _remove(path: str | Path) -> None:
 
 
 def write_text(path: str | os.PathLike, text: str, *, flag: str = "-o", suffixes: Sequence[str] | None = None) -> Path:
-    """Write ``text`` (UTF-8) to ``path`` atomically; returns the path written."""
+    """Write ``text`` (UTF-8) to ``path`` atomically; returns the path written.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file to write (see :func:`atomic_file`).
+    text : str
+        The whole content.
+    flag : str
+        The command-line flag or argument that named the path, for messages.
+    suffixes : sequence of str, optional
+        Allowed file types by name (see :func:`check_output_file`).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``, as given.
+
+    Examples
+    --------
+    >>> from fullcar.files import write_text
+    >>> path = write_text("report.md", "# Report\\n")
+    >>> path.name, path.read_text(encoding="utf-8")
+    ('report.md', '# Report\\n')
+    """
     with atomic_file(path, "w", flag=flag, suffixes=suffixes) as handle:
         handle.write(text)
     return Path(path)
 
 
 def write_bytes(path: str | os.PathLike, data: bytes, *, flag: str = "-o", suffixes: Sequence[str] | None = None) -> Path:
-    """Write ``data`` to ``path`` atomically; returns the path written."""
+    """Write ``data`` to ``path`` atomically; returns the path written.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file to write (see :func:`atomic_file`).
+    data : bytes
+        The whole content.
+    flag : str
+        The command-line flag or argument that named the path, for messages.
+    suffixes : sequence of str, optional
+        Allowed file types by name (see :func:`check_output_file`).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``, as given.
+
+    Examples
+    --------
+    >>> from fullcar.files import write_bytes
+    >>> path = write_bytes("gain.bin", b"\\x00\\x01", suffixes=(".bin",))
+    >>> path.stat().st_size
+    2
+    """
     with atomic_file(path, "wb", flag=flag, suffixes=suffixes) as handle:
         handle.write(data)
     return Path(path)
@@ -292,6 +495,36 @@ def atomic_directory(path: str | os.PathLike, *, flag: str = "-o") -> Iterator[P
     is removed and ``path`` keeps its old files. Should a target name be taken
     by a folder or a non-regular file, nothing is moved: the new files are kept
     in a folder beside the old ones and the :class:`FileError` names it.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The output folder (checked first by :func:`check_output_dir`).
+    flag : str
+        The command-line flag or argument that named it, for messages.
+
+    Yields
+    ------
+    pathlib.Path
+        The staging folder (inside ``path``) to write the new files into.
+
+    Examples
+    --------
+    >>> import os
+    >>> from fullcar.files import atomic_directory
+    >>> with atomic_directory("out") as staging:
+    ...     _ = (staging / "a.csv").write_text("1\\n")
+    ...     _ = (staging / "b.csv").write_text("2\\n")
+    >>> sorted(os.listdir("out"))
+    ['a.csv', 'b.csv']
+    >>> try:
+    ...     with atomic_directory("out") as staging:
+    ...         _ = (staging / "a.csv").write_text("new\\n")
+    ...         raise RuntimeError("the run failed half-way")
+    ... except RuntimeError:
+    ...     pass
+    >>> sorted(os.listdir("out")), open("out/a.csv").read()
+    (['a.csv', 'b.csv'], '1\\n')
     """
     target = check_output_dir(path, flag=flag)
     shown = os.fspath(path)
@@ -397,10 +630,34 @@ def _first_non_finite(value: object, where: str = "") -> tuple[str, float] | Non
 def json_text(payload: object, *, what: str = "JSON output", indent: int | None = 2) -> str:
     """``payload`` as strict JSON text (ending in a newline).
 
+    Parameters
+    ----------
+    payload : object
+        JSON-serialisable data (dicts, lists, str, int, finite float, bool, None).
+    what : str
+        What the document is, for messages ("controller file").
+    indent : int, optional
+        As for :func:`json.dumps`; None for one line.
+
+    Returns
+    -------
+    str
+        The JSON text, with a final newline.
+
     Raises
     ------
     NumericalError
         A float in ``payload`` is NaN or infinite; the message names where.
+
+    Examples
+    --------
+    >>> from fullcar.files import json_text
+    >>> json_text({"speed_m_per_s": 20.0}, indent=None)
+    '{"speed_m_per_s": 20.0}\\n'
+    >>> json_text({"margins": {"gain": [0.5, float("inf")]}})
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.NumericalError: JSON output: margins.gain[1] = inf is not finite, ...
     """
     found = _first_non_finite(payload)
     if found:

@@ -8,7 +8,29 @@ __all__ = ["pandas"]
 
 
 def pandas():
-    """The pandas module, for the ``to_pandas()`` methods; it is the ``fullcar[pandas]`` extra."""
+    """The pandas module, for the ``to_pandas()`` methods; it is the ``fullcar[pandas]`` extra.
+
+    Returns
+    -------
+    module
+        ``pandas``, imported on first use.
+
+    Raises
+    ------
+    MissingDependencyError
+        pandas is not installed; the message names the extra to install.
+
+    Examples
+    --------
+    >>> from fullcar.errors import MissingDependencyError
+    >>> from fullcar.optional import pandas
+    >>> try:
+    ...     frame = pandas().DataFrame({"speed [m/s]": [20.0]})
+    ...     print(frame.columns[0])
+    ... except MissingDependencyError as error:  # without the extra: one clear message
+    ...     print("speed [m/s]" if "fullcar[pandas]" in str(error) else error)
+    speed [m/s]
+    """
     try:
         import pandas as module
     except ImportError:

@@ -21,7 +21,38 @@ __all__ = ["weighted_cost", "solve_lqr"]
 
 
 def weighted_cost(C: np.ndarray, D: np.ndarray, q: np.ndarray, r: np.ndarray):
-    """(Q, N, R) of the cost ∫ zᵀ diag(q) z + uᵀ diag(r) u, z = C x + D u; symmetrised."""
+    """(Q, N, R) of the cost ∫ zᵀ diag(q) z + uᵀ diag(r) u dt, z = C x + D u; symmetrised.
+
+    Parameters
+    ----------
+    C : ndarray, shape (p, n)
+        Weighted outputs' rows on the state x.
+    D : ndarray, shape (p, m)
+        Weighted outputs' direct feedthrough of the inputs u.
+    q : ndarray, shape (p,)
+        Output weights, 1/(output unit)², >= 0.
+    r : ndarray, shape (m,)
+        Input weights, 1/(input unit)² (1/N² for forces), > 0.
+
+    Returns
+    -------
+    Q : ndarray, shape (n, n)
+        State weight CᵀWC, W = diag(q).
+    N : ndarray, shape (n, m)
+        Cross weight CᵀWD.
+    R : ndarray, shape (m, m)
+        Input weight diag(r) + DᵀWD.
+
+    Examples
+    --------
+    An output z = x + u weighted by 2 and the input by 1: Q = 2, N = 2, R = 1 + 2.
+
+    >>> import numpy as np
+    >>> from fullcar.design.lqr import weighted_cost
+    >>> Q, N, R = weighted_cost(np.array([[1.0]]), np.array([[1.0]]), np.array([2.0]), np.array([1.0]))
+    >>> float(Q[0, 0]), float(N[0, 0]), float(R[0, 0])
+    (2.0, 2.0, 3.0)
+    """
     W = np.diag(q)
     Q = C.T @ W @ C
     R = np.diag(r) + D.T @ W @ D
@@ -34,6 +65,47 @@ def solve_lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.
     Checks, in order: R positive definite, Q − N R⁻¹ Nᵀ positive semi-definite,
     a stabilising solution exists, and its Riccati residual is small relative
     to the equation's terms.
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+        Dynamics ẋ = A x + B u, SI units (1/s).
+    B : ndarray, shape (n, m)
+        Input matrix (state units per input unit and s).
+    Q : ndarray, shape (n, n)
+        State weight, symmetric.
+    R : ndarray, shape (m, m)
+        Input weight, symmetric positive definite.
+    N : ndarray, shape (n, m)
+        Cross weight of the cost ∫ xᵀQx + 2xᵀNu + uᵀRu dt.
+
+    Returns
+    -------
+    K : ndarray, shape (m, n)
+        The optimal gain, u = −K x.
+    S : ndarray, shape (n, n)
+        The stabilising solution of the Riccati equation.
+    poles : ndarray, shape (n,)
+        Eigenvalues of A − B K, rad/s (all with negative real part).
+
+    Raises
+    ------
+    DesignError
+        R not positive definite, Q − N R⁻¹ Nᵀ not positive semi-definite, no
+        stabilising solution, or a solution that fails its residual check.
+
+    Examples
+    --------
+    The scalar problem ẋ = a x + b u has the closed form
+    S = r (a + √(a² + b² q/r)) / b², K = S b / r and the pole −√(a² + b² q/r):
+    with a = 1, b = 1, q = 3, r = 1, S = K = 3 and the pole is −2.
+
+    >>> import numpy as np
+    >>> from fullcar.design.lqr import solve_lqr
+    >>> K, S, poles = solve_lqr(np.array([[1.0]]), np.array([[1.0]]), np.array([[3.0]]),
+    ...                         np.array([[1.0]]), np.zeros((1, 1)))
+    >>> round(float(K[0, 0]), 9), round(float(S[0, 0]), 9), round(float(poles[0].real), 9)
+    (3.0, 3.0, -2.0)
     """
     try:
         chol = linalg.cholesky(R, lower=True)
