@@ -38,7 +38,37 @@ def _short(value: object) -> str:
 
 
 def finite(name: str, value: object) -> float:
-    """``value`` as a float; it must be a finite real number."""
+    """``value`` as a float; it must be a finite real number.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, first in the message.
+    value : object
+        An int, float or NumPy scalar (not a bool).
+
+    Returns
+    -------
+    float
+        ``value`` as a Python float.
+
+    Raises
+    ------
+    ArgumentTypeError
+        Not a real number.
+    InputError
+        NaN, infinite, or an integer beyond the float range.
+
+    Examples
+    --------
+    >>> from fullcar.validation import finite
+    >>> finite("mass", 1500)
+    1500.0
+    >>> finite("mass", float("nan"))
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.InputError: mass: must be finite, got nan
+    """
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ArgumentTypeError(f"{name}: expected a real number, got {type(value).__name__} {_short(value)}")
     try:
@@ -51,7 +81,32 @@ def finite(name: str, value: object) -> float:
 
 
 def positive(name: str, value: object, unit: str = "") -> float:
-    """``value`` as a float; it must be finite and > 0."""
+    """``value`` as a float; it must be finite and > 0.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, first in the message.
+    value : object
+        A real number.
+    unit : str
+        Its SI unit, for the message.
+
+    Returns
+    -------
+    float
+        ``value`` as a Python float.
+
+    Examples
+    --------
+    >>> from fullcar.validation import positive
+    >>> positive("speed", 20, "m/s")
+    20.0
+    >>> positive("speed", 0.0, "m/s")
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.InputError: speed: must be > 0 m/s, got 0.0
+    """
     value = finite(name, value)
     if value <= 0:
         raise InputError(f"{name}: must be > 0{' ' + unit if unit else ''}, got {value}")
@@ -59,7 +114,32 @@ def positive(name: str, value: object, unit: str = "") -> float:
 
 
 def non_negative(name: str, value: object, unit: str = "") -> float:
-    """``value`` as a float; it must be finite and >= 0."""
+    """``value`` as a float; it must be finite and >= 0.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, first in the message.
+    value : object
+        A real number.
+    unit : str
+        Its SI unit, for the message.
+
+    Returns
+    -------
+    float
+        ``value`` as a Python float.
+
+    Examples
+    --------
+    >>> from fullcar.validation import non_negative
+    >>> non_negative("time_constant", 0, "s")
+    0.0
+    >>> non_negative("time_constant", -0.005, "s")
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.InputError: time_constant: must be >= 0 s, got -0.005
+    """
     value = finite(name, value)
     if value < 0:
         raise InputError(f"{name}: must be >= 0{' ' + unit if unit else ''}, got {value}")
@@ -67,7 +147,30 @@ def non_negative(name: str, value: object, unit: str = "") -> float:
 
 
 def speed(name: str, value: object) -> float:
-    """A vehicle speed in m/s, within :data:`SPEED_RANGE`."""
+    """A vehicle speed in m/s, within :data:`SPEED_RANGE`.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, first in the message.
+    value : object
+        The speed, m/s.
+
+    Returns
+    -------
+    float
+        The speed, m/s.
+
+    Examples
+    --------
+    >>> from fullcar.validation import speed
+    >>> speed("speed", 72 / 3.6)
+    20.0
+    >>> speed("speed", 200.0)
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.InputError: speed: must be between 0.1 and 100 m/s (0.36 to 360 km/h), got 200 m/s
+    """
     value = positive(name, value, "m/s")
     low, high = SPEED_RANGE
     if not low <= value <= high:
@@ -77,7 +180,36 @@ def speed(name: str, value: object) -> float:
 
 
 def in_range(name: str, value: object, low: float, high: float, unit: str = "", *, low_open: bool = False) -> float:
-    """``value`` as a float in [low, high] (``low_open``: (low, high]), naming the range and unit."""
+    """``value`` as a float in [low, high] (``low_open``: (low, high]), naming the range and unit.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, first in the message.
+    value : object
+        A real number.
+    low, high : float
+        The bounds, in ``unit``.
+    unit : str
+        The SI unit, for the message.
+    low_open : bool
+        Exclude ``low`` itself.
+
+    Returns
+    -------
+    float
+        ``value`` as a Python float.
+
+    Examples
+    --------
+    >>> from fullcar.validation import in_range
+    >>> in_range("coherence", 0.5, 0.0, 1.0)
+    0.5
+    >>> in_range("input_weights", 0.0, 0.0, 1e30, "1/N^2", low_open=True)
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.InputError: input_weights: must be in (0, 1e+30] 1/N^2, got 0
+    """
     value = finite(name, value)
     below = value <= low if low_open else value < low
     if below or value > high:
@@ -87,7 +219,32 @@ def in_range(name: str, value: object, low: float, high: float, unit: str = "", 
 
 
 def integer(name: str, value: object, minimum: int | None = None, maximum: int | None = None) -> int:
-    """``value`` as an int (not a bool, not a float) within [minimum, maximum]."""
+    """``value`` as an int (not a bool, not a float) within [minimum, maximum].
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, first in the message.
+    value : object
+        An int or NumPy integer.
+    minimum, maximum : int, optional
+        Bounds, inclusive; None for none.
+
+    Returns
+    -------
+    int
+        ``value`` as a Python int.
+
+    Examples
+    --------
+    >>> from fullcar.validation import integer
+    >>> integer("pade_order", 8, 1, 10)
+    8
+    >>> integer("pade_order", 8.0, 1, 10)
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.ArgumentTypeError: pade_order: expected an integer, got float 8.0
+    """
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise ArgumentTypeError(f"{name}: expected an integer, got {type(value).__name__} {_short(value)}")
     value = int(value)
@@ -99,7 +256,30 @@ def integer(name: str, value: object, minimum: int | None = None, maximum: int |
 
 
 def seed(name: str, value: object) -> int | None:
-    """A random seed: None (fresh entropy) or an integer >= 0 (the same seed, the same draw)."""
+    """A random seed: None (fresh entropy) or an integer >= 0 (the same seed, the same draw).
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, first in the message.
+    value : int or None
+        The seed.
+
+    Returns
+    -------
+    int or None
+        The seed, as given.
+
+    Examples
+    --------
+    >>> from fullcar.validation import seed
+    >>> seed("seed", 1), seed("seed", None)
+    (1, None)
+    >>> seed("seed", -1)
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.InputError: seed: must be an integer >= 0, got -1
+    """
     return None if value is None else integer(name, value, minimum=0)
 
 
@@ -111,9 +291,34 @@ def weights_mapping(name: str, value: object, allowed: Sequence[str], *, strictl
     Every problem is collected and raised once, as an :class:`InputError`
     (an :class:`ArgumentTypeError` when ``value`` is not a mapping at all).
 
+    Parameters
+    ----------
+    name : str
+        The argument's name, first in the message.
+    value : mapping of str to float
+        Name → weight.
+    allowed : sequence of str
+        The names a weight may be given for (a model's outputs and states).
+    strictly_positive : bool
+        Refuse zero weights too.
+    unit : str
+        The weights' unit, for the message.
+
+    Returns
+    -------
+    dict of str to float
+        The weights, as floats.
+
     Examples
     --------
-    ``weights_mapping("output_weights", {"y5_ddot": 1.0}, vehicle.outputs, unit="1/(output unit)^2")``
+    >>> from fullcar.validation import weights_mapping
+    >>> weights_mapping("output_weights", {"z_s_ddot": 1}, ("z_s_ddot", "suspension_travel"))
+    {'z_s_ddot': 1.0}
+    >>> weights_mapping("output_weights", {"z_s_dd": 1.0, "suspension_travel": -1.0},
+    ...                 ("z_s_ddot", "suspension_travel"), unit="1/(output unit)^2")
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.InputError: output_weights: 'z_s_dd': unknown name (allowed: z_s_ddot, suspension_travel); suspension_travel: must be >= 0 and <= 1e+30 1/(output unit)^2, got -1
     """
     from collections.abc import Mapping
 
@@ -151,8 +356,9 @@ def finite_matrices(what: str, matrices: dict, rows: Sequence[str], columns: dic
     ----------
     what : str
         Named first in the message (the model).
-    matrices : dict of str to ndarray (n, ·)
-    rows : sequence of str (n,)
+    matrices : dict of str to ndarray, each of shape (n, ·)
+        The matrices by name.
+    rows : sequence of str, length n
         Row names, shared by all matrices.
     columns : dict of str to sequence of str
         Column names of each matrix.
@@ -160,6 +366,18 @@ def finite_matrices(what: str, matrices: dict, rows: Sequence[str], columns: dic
     Raises
     ------
     NumericalError
+        An entry is NaN or infinite; the message names the first by row and column.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.validation import finite_matrices
+    >>> finite_matrices("quarter2", {"A": np.eye(2)}, ["z_s", "z_u"], {"A": ["z_s", "z_u"]})
+    >>> finite_matrices("quarter2", {"A": np.array([[1.0, np.inf], [0.0, 1.0]])}, ["z_s", "z_u"],
+    ...                 {"A": ["z_s", "z_u"]})
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.NumericalError: quarter2: A[z_s, z_u] = inf is not finite (1 such entries): ...
     """
     for name, matrix in matrices.items():
         bad = np.argwhere(~np.isfinite(matrix))
@@ -180,10 +398,38 @@ def riccati_solution_check(A, B, Q, R, S, N=None, *, what: str = "LQ design") ->
 
     Parameters
     ----------
-    A : (n, n), B : (n, m), Q : (n, n), R : (m, m), S : (n, n), N : (n, m), optional
-        The state-space and weight matrices, and the solver's S.
+    A : array_like, shape (n, n)
+        Dynamics, 1/s.
+    B : array_like, shape (n, m)
+        Input matrix.
+    Q : array_like, shape (n, n)
+        State weight.
+    R : array_like, shape (m, m)
+        Input weight.
+    S : array_like, shape (n, n)
+        The solver's solution, to be checked.
+    N : array_like, shape (n, m), optional
+        Cross weight (default zero).
     what : str
         Named in the message (e.g. "lqr_design(full8)").
+
+    Raises
+    ------
+    NumericalError
+        S not finite, not symmetric, not a solution to the tolerance, or not
+        the stabilising one.
+
+    Examples
+    --------
+    For ẋ = x + u, q = 3, r = 1 the stabilising solution is S = 3 (the other
+    root of S² − 2S − 3 = 0, S = −1, gives the unstable loop A − BK = 2):
+
+    >>> from fullcar.validation import riccati_solution_check
+    >>> riccati_solution_check([[1.0]], [[1.0]], [[3.0]], [[1.0]], [[3.0]])
+    >>> riccati_solution_check([[1.0]], [[1.0]], [[3.0]], [[1.0]], [[-1.0]])
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.NumericalError: LQ design: the closed loop is not stable (largest real part of a pole 2 1/s); ...
     """
     A, B, Q, R, S = (np.asarray(x, dtype=float) for x in (A, B, Q, R, S))
     N = np.zeros(B.shape) if N is None else np.asarray(N, dtype=float)
@@ -219,9 +465,31 @@ def lyapunov_solution_check(A, Q, P, *, what: str = "covariance") -> None:
 
     Parameters
     ----------
-    A : (n, n), Q : (n, n), P : (n, n)
+    A : array_like, shape (n, n)
+        Dynamics of a stable system, 1/s.
+    Q : array_like, shape (n, n)
+        Noise intensity term (G W Gᵀ).
+    P : array_like, shape (n, n)
+        The solver's solution (a state covariance), to be checked.
     what : str
         Named in the message (e.g. "road_covariance(full8)").
+
+    Raises
+    ------
+    NumericalError
+        P not finite, not symmetric, not a solution to the tolerance, or with
+        a negative variance.
+
+    Examples
+    --------
+    ẋ = −2x + w with intensity 4 has the stationary variance 4/(2·2) = 1:
+
+    >>> from fullcar.validation import lyapunov_solution_check
+    >>> lyapunov_solution_check([[-2.0]], [[4.0]], [[1.0]])
+    >>> lyapunov_solution_check([[-2.0]], [[4.0]], [[1.1]], what="variance of x")
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.NumericalError: variance of x: the Lyapunov solution has relative residual 0.048, ...
     """
     A, Q, P = (np.asarray(x, dtype=float) for x in (A, Q, P))
     if not np.isfinite(P).all():
@@ -239,7 +507,32 @@ def lyapunov_solution_check(A, Q, P, *, what: str = "covariance") -> None:
 
 
 def finite_array(name: str, value: object, ndim: int | None = None) -> np.ndarray:
-    """``value`` as a float array with only finite entries (and ``ndim`` dimensions if given)."""
+    """``value`` as a float array with only finite entries (and ``ndim`` dimensions if given).
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, first in the message.
+    value : array_like
+        Real numbers.
+    ndim : int, optional
+        The number of dimensions required.
+
+    Returns
+    -------
+    ndarray
+        ``value`` as a float array.
+
+    Examples
+    --------
+    >>> from fullcar.validation import finite_array
+    >>> finite_array("f", [0.5, 1, 2]).tolist()
+    [0.5, 1.0, 2.0]
+    >>> finite_array("f", [0.5, float("nan")])
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.InputError: f: must be finite, got nan at flat index 1
+    """
     try:
         array = np.asarray(value, dtype=float)
     except OverflowError:
@@ -255,7 +548,33 @@ def finite_array(name: str, value: object, ndim: int | None = None) -> np.ndarra
 
 
 def check_matrix(name: str, value: object, shape: tuple[int | None, ...]) -> np.ndarray:
-    """A finite float array of ``shape`` (None matches any size): "A: expected (16, 16), got (16, 14)"."""
+    """A finite float array of ``shape`` (None matches any size): "A: expected (16, 16), got (16, 14)".
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, first in the message.
+    value : array_like
+        Real numbers.
+    shape : tuple of int or None
+        The shape required; None matches any size along that axis.
+
+    Returns
+    -------
+    ndarray
+        ``value`` as a float array of that shape.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.validation import check_matrix
+    >>> check_matrix("gain", np.ones((1, 4)), (1, 4)).shape
+    (1, 4)
+    >>> check_matrix("gain", np.ones((1, 3)), (1, 4))
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.ShapeError: gain: expected (1, 4), got (1, 3)
+    """
     array = finite_array(name, value)
     if array.ndim != len(shape) or any(s is not None and s != a for s, a in zip(shape, array.shape)):
         wanted = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
@@ -264,7 +583,32 @@ def check_matrix(name: str, value: object, shape: tuple[int | None, ...]) -> np.
 
 
 def choice(name: str, value: object, allowed: Sequence[str]) -> str:
-    """``value`` must be one of ``allowed``."""
+    """``value`` must be one of ``allowed``.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, first in the message.
+    value : object
+        The value given.
+    allowed : sequence of str
+        The values accepted.
+
+    Returns
+    -------
+    str
+        ``value``, as given.
+
+    Examples
+    --------
+    >>> from fullcar.validation import choice
+    >>> choice("law", "absolute", ("road-relative", "absolute"))
+    'absolute'
+    >>> choice("law", "relative", ("road-relative", "absolute"))
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.InputError: law: must be one of 'road-relative', 'absolute', got 'relative'
+    """
     if value not in allowed:
         raise InputError(f"{name}: must be one of {', '.join(map(repr, allowed))}, got {value!r}")
     return value  # type: ignore[return-value]
@@ -276,6 +620,34 @@ def read_toml(path: str | Path, error: type, text: str | None = None) -> dict:
     A file that cannot be read (missing, a folder, a FIFO or device, too large,
     not UTF-8) raises :class:`~fullcar.errors.FileError`; bad TOML syntax raises
     ``error(source, [reason])`` naming the file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file, or the name to show for ``text``.
+    error : type
+        The problem-list error class to raise for bad syntax (e.g.
+        :class:`~fullcar.errors.SchemeError`).
+    text : str, optional
+        TOML text to parse instead of reading ``path``.
+
+    Returns
+    -------
+    dict
+        The parsed table.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> from fullcar.errors import SchemeError
+    >>> from fullcar.validation import read_toml
+    >>> _ = Path("mine.toml").write_text('[actuator]\\ntime_constant = 0.005  # s\\n')
+    >>> read_toml("mine.toml", SchemeError)
+    {'actuator': {'time_constant': 0.005}}
+    >>> read_toml("bad.toml", SchemeError, text="[actuator\\n")
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.SchemeError: bad.toml: ...not valid TOML: ...
     """
     from fullcar.files import read_text
 
@@ -293,7 +665,37 @@ _RULES = {"positive": (np.greater, "> 0"), "non-negative": (np.greater_equal, ">
 
 def range_problem(name: str, value, unit: str, kind: str, value_range: str) -> str | None:
     """The problem with ``value`` (a float or a 1-D array of batch rows) for a
-    parameter that must be ``value_range`` ("positive", "non-negative", "any"), or None."""
+    parameter that must be ``value_range`` ("positive", "non-negative", "any"), or None.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name.
+    value : float or array_like, shape (rows,)
+        Its value, or its values over a batch.
+    unit : str
+        Its SI unit.
+    kind : str
+        What it is ("mass", "stiffness"), for the message.
+    value_range : {"positive", "non-negative", "any"}
+        The parameter's declared range.
+
+    Returns
+    -------
+    str or None
+        One line naming the value (or up to five bad batch rows) and the rule;
+        None when the value is allowed.
+
+    Examples
+    --------
+    >>> from fullcar.validation import range_problem
+    >>> print(range_problem("m_s", 400.0, "kg", "mass", "positive"))
+    None
+    >>> range_problem("m_s", -1.0, "kg", "mass", "positive")
+    'm_s = -1.0 kg: a mass must be > 0'
+    >>> range_problem("k_t", [2e5, -1.0, 0.0], "N/m", "stiffness", "non-negative")
+    'k_t: a stiffness must be >= 0 N/m; 1 bad row(s) (row 1: -1)'
+    """
     if value_range not in _RULES:
         return None
     test, rule = _RULES[value_range]
@@ -316,6 +718,41 @@ def parameter_error(model: str, names, units, descriptions, params, batch: bool,
     the parameter's declared range (``ranges``: name → "positive",
     "non-negative" or "any"; the batch builders name the offending rows) and,
     for the batch builders, arrays that are not 1-D or differ in length.
+
+    Parameters
+    ----------
+    model : str
+        The model, named first in the message.
+    names : sequence of str
+        The model's parameter names, in order.
+    units, descriptions : dict of str to str
+        Each parameter's SI unit and description.
+    params : mapping of str to float or array_like
+        What the caller gave.
+    batch : bool
+        Whether arrays of batch rows are allowed (the ``*_batch`` builders).
+    kinds : dict of str to str, optional
+        Each parameter's kind ("mass"), for range messages.
+    ranges : dict of str to str, optional
+        Each parameter's declared range; None skips the range check.
+
+    Returns
+    -------
+    ParameterError
+        The error to raise, listing every problem found.
+
+    Examples
+    --------
+    >>> from fullcar.validation import parameter_error
+    >>> error = parameter_error("quarter2", ["m_s", "k_s"], {"m_s": "kg", "k_s": "N/m"},
+    ...                         {"m_s": "sprung mass", "k_s": "spring stiffness"},
+    ...                         {"m_s": -400.0, "c_s": 1.0}, batch=False,
+    ...                         kinds={"m_s": "mass"}, ranges={"m_s": "positive", "k_s": "positive"})
+    >>> for problem in error.problems:
+    ...     print(problem)
+    k_s: missing (spring stiffness, N/m)
+    'c_s': unknown parameter (expected: m_s, k_s)
+    m_s = -400.0 kg: a mass must be > 0
     """
     if not hasattr(params, "keys"):
         return ParameterError(model, [f"params must be a mapping of name to value, got {type(params).__name__}"])
