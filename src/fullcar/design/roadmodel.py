@@ -43,12 +43,68 @@ COHERENCE_FORMS = ("filters", "correlated")
 
 
 def white_noise_intensity(spectrum: RoadSpectrum, speed: float) -> float:
-    """Two-sided intensity (m²/s², E[w(t)w(t')] = W δ(t − t')) of one track's road velocity, w = 2."""
+    """Two-sided intensity (m²/s², E[w(t)w(t')] = W δ(t − t')) of one track's road velocity, w = 2.
+
+    W = 2π² G_d(n₀) n₀² v: half the one-sided PSD (2πf)² G_d(f/v)/v of the
+    road's vertical velocity, which for waviness 2 is flat.
+
+    Parameters
+    ----------
+    spectrum : RoadSpectrum
+        The road; its waviness is taken as 2 (white velocity).
+    speed : float
+        Vehicle speed, m/s.
+
+    Returns
+    -------
+    float
+        W, m²/s² (per Hz, two-sided).
+
+    Examples
+    --------
+    ISO 8608 class C at 20 m/s, checked against the velocity PSD at 2 Hz:
+
+    >>> import math
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.design.roadmodel import white_noise_intensity
+    >>> road = RoadSpectrum.from_class("C")
+    >>> W = white_noise_intensity(road, 20.0)
+    >>> f"{W:.4e} m^2/s^2"
+    '1.0106e-03 m^2/s^2'
+    >>> velocity_psd = (2 * math.pi * 2.0) ** 2 * float(road.temporal_psd_hz(2.0, 20.0))  # one-sided
+    >>> round(velocity_psd / 2 / W, 9)
+    1.0
+    """
     return 2 * math.pi**2 * spectrum.gd0 * spectrum.n0**2 * speed
 
 
 def tracks(positions: np.ndarray, tolerance: float = 1e-9) -> list[list[int]]:
-    """Road inputs grouped by track (same lateral position), each front-most first."""
+    """Road inputs grouped by track (same lateral position), each front-most first.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (r, 2)
+        Each road input's contact point (x forward, y left), m, as
+        ``Vehicle.road_input_positions()`` gives them.
+    tolerance : float
+        Largest difference of y within one track, m.
+
+    Returns
+    -------
+    list of list of int
+        Row indices of ``positions`` per track, the left-most track first and
+        each track's leading (front-most) input first.
+
+    Examples
+    --------
+    A four-wheel car, front axle 1.2 m ahead and rear axle 1.4 m behind the
+    centre of mass, tracks at y = ±0.75 m:
+
+    >>> import numpy as np
+    >>> from fullcar.design.roadmodel import tracks
+    >>> tracks(np.array([[1.2, 0.75], [1.2, -0.75], [-1.4, 0.75], [-1.4, -0.75]]))
+    [[0, 2], [1, 3]]
+    """
     groups: list[list[int]] = []
     for i in np.argsort(-positions[:, 1], kind="stable"):
         for group in groups:
@@ -69,6 +125,31 @@ def pade_state_space(delay: float, order: int) -> tuple[np.ndarray, np.ndarray, 
     pole pair, each with states of the size of its input. The companion form
     of the same transfer function has entries up to (order/delay)^order
     (~10¹⁵ for order 8 at 0.14 s), which ruins the Riccati equation.
+
+    Parameters
+    ----------
+    delay : float
+        The delay τ, s, > 0.
+    order : int
+        Padé order, 1–10 (as many states).
+
+    Returns
+    -------
+    A, B, C, D : ndarray
+        Shapes (order, order), (order, 1), (1, order), (1, 1); read-only
+        (the result is cached).
+
+    Examples
+    --------
+    All-pass: unit gain at DC and at every frequency.
+
+    >>> import numpy as np
+    >>> from fullcar.design.roadmodel import pade_state_space
+    >>> A, B, C, D = pade_state_space(0.14425, 4)
+    >>> s = 2j * np.pi * 3.0  # 3 Hz
+    >>> H = (C @ np.linalg.solve(s * np.eye(4) - A, B) + D)[0, 0]
+    >>> round(float(abs(H)), 9), round(float((D - C @ np.linalg.solve(A, B))[0, 0]), 9)
+    (1.0, 1.0)
     """
     import control
 
@@ -125,11 +206,31 @@ def coherence_filters(track_width: float, speed: float, waviness: float = 2.0) -
     |H_c|² and |H_d|² approximate (1 ± ρ)/2, ρ the isotropic coherence, so
     the tracks' coherence is (|H_c|² − |H_d|²)/(|H_c|² + |H_d|²).
 
+    Parameters
+    ----------
+    track_width : float
+        Lateral distance B of the two tracks, m.
+    speed : float
+        Vehicle speed v, m/s.
+    waviness : float
+        ISO 8608 waviness w of the road.
+
     Returns
     -------
     dict
         ``a_c, b_c, a_d, b_d`` in rad/s and ``coherence_error``, the largest
         |ρ_fit − ρ| over 0.003 ≤ ωB/v ≤ 30.
+
+    Examples
+    --------
+    The fit is made once in ωB/v, so the corner frequencies scale with v/B:
+
+    >>> from fullcar.design.roadmodel import coherence_filters
+    >>> fit = coherence_filters(1.5, 20.0)
+    >>> round(fit["coherence_error"], 3)
+    0.035
+    >>> round(coherence_filters(1.5, 40.0)["a_c"] / fit["a_c"], 9)
+    2.0
     """
     width = positive("track_width", track_width, "m")
     v = positive("speed", speed, "m/s")
@@ -148,23 +249,43 @@ def coherence_filters(track_width: float, speed: float, waviness: float = 2.0) -
 class RoadModel:
     """The design's model of the road rates (see the module docstring).
 
+    Made by :func:`road_model`; every field is also a constructor argument.
+
     Attributes
     ----------
     variant : str
-    A, B : ndarray (nz, nz), (nz, nw)
-        Exogenous states z driven by white noise w.
-    C, D : ndarray (r, nz), (r, nw)
-        ṙ of every road input.
+        ``"independent"``, ``"preview"`` or ``"preview+coherence"``.
+    A : ndarray, shape (nz, nz)
+        Dynamics of the exogenous states z, ż = A z + B w, 1/s.
+    B : ndarray, shape (nz, nw)
+        How the white noise w drives z.
+    C : ndarray, shape (r, nz)
+        ṙ = C z + D w: the rates of every road input (r of them, the
+        displacement inputs of the vehicle), m/s per unit of z.
+    D : ndarray, shape (r, nw)
+        Direct part of ṙ.
     leaders : tuple of int
         Road inputs whose rates the controller measures (front wheels, or all
         inputs without preview).
-    noise : ndarray (nw, nw)
+    noise : ndarray, shape (nw, nw)
         Two-sided intensity of w, m²/s².
     states : tuple of str
+        Names of z (``preview_<input>_<k>``, ``road_common``, ...).
     delays : dict
         Follower road input → (leader road input, delay in s).
     info : dict
         Padé order, coherence filter poles and their fit error.
+
+    Examples
+    --------
+    Without preview a quarter car's model has no states: the road rate is the
+    white noise itself.
+
+    >>> from fullcar.design import road_model
+    >>> from fullcar.vehicle import Vehicle
+    >>> model = road_model(Vehicle("quarter2"), "independent", speed=20.0)
+    >>> model.A.shape, model.leaders, model.D.tolist(), f"{model.noise[0, 0]:.4e}"
+    ((0, 0), (0,), [[1.0]], '1.0106e-03')
     """
 
     variant: str
@@ -203,6 +324,28 @@ def road_model(vehicle, variant: str, *, speed: float, spectrum: RoadSpectrum | 
         Order of each delay's Padé approximation, 1–10.
     coherence : {"filters", "correlated"}
         How left/right coherence enters ``"preview+coherence"``.
+
+    Returns
+    -------
+    RoadModel
+        ż = A z + B w, ṙ = C z + D w, with the leaders, delays and noise intensity.
+
+    Examples
+    --------
+    Preview on the two-axle pitch-plane car: the rear wheel meets the front
+    wheel's road (2.885 m behind) 0.144 s later at 20 m/s, through a Padé
+    approximation of that delay whose states the controller holds.
+
+    >>> import numpy as np
+    >>> from fullcar.design import road_model
+    >>> from fullcar.vehicle import Vehicle
+    >>> model = road_model(Vehicle("pitch2"), "preview", speed=20.0, pade_order=2)
+    >>> model.states, model.leaders
+    (('preview_z0_r_1', 'preview_z0_r_2'), (0,))
+    >>> model.delays
+    {'z0_r': ('z0_f', 0.14425)}
+    >>> bool(np.linalg.eigvals(model.A).real.max() < 0)
+    True
     """
     choice("variant", variant, VARIANTS)
     choice("coherence", coherence, COHERENCE_FORMS)

@@ -41,7 +41,49 @@ __all__ = ["Scheme", "load_scheme", "scheme_names", "SchemeError"]
 
 @dataclass(frozen=True)
 class Scheme:
-    """A control scheme (see the module docstring). References in SI units; 0 s lag means ideal."""
+    """A control scheme (see the module docstring). References in SI units; 0 s lag means ideal.
+
+    Usually read from a file by :func:`load_scheme`; built directly for a
+    model the shipped schemes (written for the 7- and 8-DOF cars) do not fit.
+
+    Parameters
+    ----------
+    name : str
+        Shown in controller labels (``"comfort / preview"``).
+    outputs : dict of str to float
+        Output name or wildcard pattern (``"suspension*_travel"``) → Bryson
+        reference value in the output's SI unit (m/s², m, N); weight 1/ref².
+    input_reference : float or dict of str to float
+        Reference force, N, of every actuator, or one per actuator name.
+    variant : {"independent", "preview", "preview+coherence"}
+        Road model of the design (:func:`~fullcar.design.roadmodel.road_model`).
+    coherence : {"filters", "correlated"}
+        How left/right coherence enters ``"preview+coherence"``.
+    pade_order : int
+        Padé order of each wheelbase delay, 1–10.
+    time_constant : float
+        Actuator lag, s (0: ideal actuator).
+    force_limit : float
+        Actuator saturation in time simulations, N (0: none).
+    description : str
+        One line for listings.
+    source : str
+        Where the scheme came from (file path or ``"scheme <name>"``); not compared.
+
+    Examples
+    --------
+    A quarter-car scheme: 1 m/s² of body acceleration costs as much as 5 cm
+    of suspension travel or 1 kN of actuator force.
+
+    >>> from fullcar.design import Scheme
+    >>> from fullcar.vehicle import Vehicle
+    >>> scheme = Scheme("ride", {"z_s_ddot": 1.0, "suspension_*": 0.05}, 1000.0)
+    >>> car = Vehicle("quarter2")
+    >>> {k: round(v, 6) for k, v in scheme.output_weights(car.outputs).items()}
+    {'z_s_ddot': 1.0, 'suspension_travel': 400.0}
+    >>> scheme.input_weights(car.inputs)
+    {'u': 1e-06}
+    """
 
     name: str
     outputs: dict
@@ -82,7 +124,20 @@ class Scheme:
 
 
 def scheme_names() -> list[str]:
-    """Names of the shipped schemes."""
+    """Names of the shipped schemes.
+
+    Returns
+    -------
+    list of str
+        Sorted names, each accepted by :func:`load_scheme` and
+        :func:`~fullcar.design.design`.
+
+    Examples
+    --------
+    >>> from fullcar.design import scheme_names
+    >>> scheme_names()
+    ['balanced', 'comfort', 'li-chen', 'road-holding']
+    """
     folder = resources.files("fullcar.design") / "schemes"
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
@@ -108,7 +163,50 @@ def _positive(table: dict, key: str, where: str, problems: list[str], allow_zero
 
 
 def load_scheme(scheme: str | Path) -> Scheme:
-    """A shipped scheme by name (``"comfort"``) or a scheme file by path; every problem reported at once."""
+    """A shipped scheme by name (``"comfort"``) or a scheme file by path; every problem reported at once.
+
+    Parameters
+    ----------
+    scheme : str or Path
+        A name from :func:`scheme_names`, or the path of a ``.toml`` scheme
+        file (format in the module docstring).
+
+    Returns
+    -------
+    Scheme
+        The scheme, with references in SI units.
+
+    Raises
+    ------
+    SchemeError
+        The file breaks the format; ``.problems`` lists every rule it breaks.
+    InputError
+        An unknown shipped name.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> from fullcar.design import load_scheme
+    >>> comfort = load_scheme("comfort")
+    >>> comfort.variant, comfort.time_constant, comfort.force_limit
+    ('preview', 0.01, 3000.0)
+    >>> _ = Path("mine.toml").write_text(
+    ...     '[scheme]\\nname = "mine"\\nvariant = "preview"\\n'
+    ...     '[outputs]\\nz_s_ddot = 1.0\\n[inputs]\\nreference = 1000.0\\n'
+    ...     '[actuator]\\ntime_constant = 0.005\\n')
+    >>> mine = load_scheme("mine.toml")
+    >>> mine.name, mine.outputs, mine.input_reference, mine.time_constant
+    ('mine', {'z_s_ddot': 1.0}, 1000.0, 0.005)
+    >>> _ = Path("bad.toml").write_text('[scheme]\\nname = "bad"\\npade_order = 12\\n[outputs]\\n')
+    >>> from fullcar.errors import SchemeError
+    >>> try:
+    ...     load_scheme("bad.toml")
+    ... except SchemeError as error:
+    ...     print(*error.problems, sep="\\n")
+    [scheme] pade_order = 12: must be an integer from 1 to 10
+    [outputs]: give at least one output with its reference value
+    [inputs]: give reference = <N> or one reference per actuator
+    """
     text = None
     if isinstance(scheme, str) and not scheme.endswith(".toml"):
         if scheme not in scheme_names():
