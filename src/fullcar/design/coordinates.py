@@ -34,6 +34,25 @@ def static_road_response(vehicle) -> np.ndarray:
     """X (2n, r): the state at rest on a road raised by a unit displacement under each road input.
 
     Columns in m (or rad) per m of road; the velocity rows are zero.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The model (n coordinates, r displacement road inputs).
+
+    Returns
+    -------
+    ndarray, shape (2n, r)
+        X = [K⁻¹ K_r; 0]: the static configuration per m of road under each input.
+
+    Examples
+    --------
+    A quarter car on a road raised by 1 m rises by 1 m, body and wheel alike:
+
+    >>> from fullcar.design import static_road_response
+    >>> from fullcar.vehicle import Vehicle
+    >>> static_road_response(Vehicle("quarter2")).ravel().round(12).tolist()
+    [1.0, 1.0, 0.0, 0.0]
     """
     _, _, K, _, K_r, _ = vehicle.second_order()
     n = K.shape[0]
@@ -46,7 +65,37 @@ def deflection_gain(vehicle, gain: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(K_Δ, K_v): the gain ``gain`` (m, 2n) on e = x − X r written as u = −K_Δ Δ − K_v q̇.
 
     Δ are the extensions of the vehicle's ``ELEMENTS`` (m), q̇ the coordinate rates.
-    Shapes (m, elements) in N/m and (m, n) in N·s/m (N·s/rad for rotations).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The model the gain acts on (n coordinates).
+    gain : ndarray, shape (m, 2n)
+        A gain on e = x − X r, e.g. :attr:`Controller.vehicle_gain`.
+
+    Returns
+    -------
+    K_delta : ndarray, shape (m, elements)
+        Gain on the element extensions, N/m.
+    K_v : ndarray, shape (m, n)
+        Gain on the coordinate rates, N·s/m (N·s/rad for rotations).
+
+    Examples
+    --------
+    The same force from deflections as from the coordinates they follow from:
+
+    >>> import numpy as np
+    >>> from fullcar.design import Scheme, deflection_gain, design
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> controller = design(car, Scheme("ride", {"z_s_ddot": 1.0, "suspension_travel": 0.05}, 1000.0))
+    >>> K_delta, K_v = deflection_gain(car, controller.vehicle_gain)
+    >>> car.module.ELEMENTS, K_delta.shape, K_v.shape
+    (('suspension', 'tyre'), (1, 2), (1, 2))
+    >>> q = np.array([0.01, 0.002])  # m: body and wheel heave
+    >>> W = car.module.element_kinematics(car.params).W  # Δ = W q on a flat road
+    >>> bool(np.allclose(K_delta @ W @ q, controller.vehicle_gain[:, :2] @ q))
+    True
     """
     W, _, k, _ = vehicle.module.element_kinematics(vehicle.params)
     _, _, K, _, _, _ = vehicle.second_order()
@@ -58,13 +107,28 @@ def deflection_gain(vehicle, gain: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 class KinematicMap(NamedTuple):
     """q_design = P q_plant (and the same for rates), from the shared elements.
 
+    Made by :func:`kinematic_map`.
+
     Attributes
     ----------
-    P : ndarray (n_design, n_plant)
+    P : ndarray, shape (n_design, n_plant)
+        The map of coordinates (and of their rates).
     elements : tuple of str
         The elements both models share, whose extensions P preserves.
     residual : float
         max |W_design P − W_plant| over the shared elements (m per unit coordinate).
+
+    Examples
+    --------
+    A model maps onto itself by the identity:
+
+    >>> import numpy as np
+    >>> from fullcar.design import kinematic_map
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> mapping = kinematic_map(car, car)
+    >>> bool(np.allclose(mapping.P, np.eye(2))), mapping.elements
+    (True, ('suspension', 'tyre'))
     """
 
     P: np.ndarray
@@ -91,6 +155,28 @@ def kinematic_map(design, plant, tolerance: float = 1e-9) -> KinematicMap:
         P solves W_design P = W_plant[shared] exactly (least squares, checked):
         every shared extension, and so every suspension travel, tyre
         deflection and static road response, is the same in both models.
+
+    Raises
+    ------
+    InputError
+        The models do not share the design model's elements, actuators and
+        road inputs, or their geometries differ.
+
+    Examples
+    --------
+    The 7-DOF design model (seat lumped into the body) onto the 8-DOF car:
+    the body heave at the design model's centre of mass is the plant's heave
+    plus 0.016 m per rad of the plant's pitch ``y7`` (the two centres of mass
+    differ by the seat and driver), and the seat coordinate ``y8`` does not
+    enter.
+
+    >>> from fullcar.design import kinematic_map
+    >>> from fullcar.vehicle import Vehicle
+    >>> mapping = kinematic_map(Vehicle("full7", seat="lump"), Vehicle("full8"))
+    >>> mapping.P.shape, len(mapping.elements), mapping.residual < 1e-12
+    ((7, 8), 8, True)
+    >>> round(float(mapping.P[4, 6]), 3), float(abs(mapping.P[:, 7]).max()) < 1e-12
+    (0.016, True)
     """
     dm, pm = design.module, plant.module
     missing = [e for e in dm.ELEMENTS if e not in pm.ELEMENTS]
