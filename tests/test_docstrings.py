@@ -90,8 +90,8 @@ PENDING = {
     #
     #
     # -- design, paper, report, files, validation --------------------------------
-    "fullcar.design.compare", "fullcar.design.controller", "fullcar.design.evaluate", "fullcar.design.loop",
-    "fullcar.design.synthesis", "fullcar.paper", "fullcar.plots", "fullcar.report",
+    "fullcar.design.compare", "fullcar.design.evaluate", "fullcar.design.synthesis", "fullcar.paper",
+    "fullcar.plots", "fullcar.report",
     #
     #
     # -- batched analysis ----------------------------------------------------------

@@ -35,6 +35,10 @@ __all__ = ["Controller", "load_controller", "static_controller", "feedback_loop"
 class Controller:
     """An LQ state feedback on a design model, with its road model and actuator.
 
+    Made by :func:`~fullcar.design.design`, :func:`~fullcar.design.lqr_design`,
+    :func:`load_controller` or :func:`static_controller`; every field is also
+    a constructor argument.
+
     Attributes
     ----------
     design_model : Vehicle
@@ -51,18 +55,38 @@ class Controller:
     road_offset : ndarray (2n, r)
         X: the design model's static state per m of road under each road input.
     road_model : RoadModel
-    time_constant, force_limit : float
-        Actuator lag (s, 0: ideal) and saturation (N, 0: none).
+        The design's model of the road rates (:func:`~fullcar.design.road_model`).
+    time_constant : float
+        Actuator lag, s (0: ideal actuator).
+    force_limit : float
+        Actuator saturation in time simulations, N (0: none).
     riccati : ndarray (nz, nz)
+        The Riccati solution of the design (empty for loaded or static gains).
     poles : ndarray (nz,)
         Closed-loop poles of the design model, rad/s.
-    output_weights, input_weights : dict
-        The cost's weights, 1/unit².
+    output_weights : dict
+        Output or state name → weight of the cost, 1/(output unit)².
+    input_weights : dict
+        Actuator name → weight of the cost, 1/N².
     design_rms : dict
         Stationary RMS of each weighted output and actuator force on the
         design model under its road model (class C, the design speed), SI units.
     info : dict
         Scheme, variant, speed and road-model details.
+
+    Examples
+    --------
+    >>> from fullcar.design import Scheme, design
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> controller = design(car, Scheme("ride", {"z_s_ddot": 1.0, "suspension_travel": 0.05}, 1000.0))
+    >>> controller.label, controller.states, controller.gain.shape
+    ('ride / independent', ('z_s', 'z_u', 'z_s_dot', 'z_u_dot'), (1, 4))
+    >>> {name: round(rms, 3) for name, rms in controller.design_rms.items()}  # m/s^2, m, N
+    {'z_s_ddot': 0.4, 'suspension_travel': 0.014, 'u_command': 294.4}
+    >>> print(*controller.measured_signals(), sep="\\n")
+    element deflections (suspension, tyre): suspension travel measured, tyre deflection estimated
+    absolute velocities of wheels and body (integrated accelerometers)
     """
 
     design_model: object
@@ -131,6 +155,11 @@ class Controller:
             "absolute": u = −K x, the paper's literal law; it needs absolute
             heights no car can measure, and holds the body at its old height
             when the road rises. Shown only for contrast.
+
+        Returns
+        -------
+        ClosedLoop
+            The plant under this controller.
         """
         if law not in LAWS:
             raise InputError(f"law: must be one of {', '.join(LAWS)}, got {law!r}")
@@ -236,6 +265,33 @@ def load_controller(path: str | Path) -> Controller:
 
     The design model is rebuilt from the model name and parameters in the
     file; the gain, road model and actuator are taken as written.
+
+    Parameters
+    ----------
+    path : str or Path
+        The controller file (JSON).
+
+    Returns
+    -------
+    Controller
+        The controller, ready for :meth:`Controller.close`; its ``riccati``
+        and ``poles`` are empty (not stored in the file).
+
+    Raises
+    ------
+    InputError
+        Not JSON, not a controller file, or a gain that does not fit the model.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.design import Scheme, design, load_controller
+    >>> from fullcar.vehicle import Vehicle
+    >>> controller = design(Vehicle("quarter2"), Scheme("ride", {"z_s_ddot": 1.0}, 1000.0))
+    >>> path = controller.save("ride.json")
+    >>> loaded = load_controller("ride.json")
+    >>> loaded.label, bool(np.array_equal(loaded.gain, controller.gain))
+    ('ride / independent', True)
     """
     from fullcar.validation import finite_array
     from fullcar.vehicle import Vehicle
@@ -276,6 +332,31 @@ def static_controller(vehicle, gain, label: str = "static gain") -> Controller:
     """A controller from a bare gain (m, 2n) on ``vehicle``'s states: ideal actuators, no road model.
 
     Its law is u = −gain·(x − X r) when closed road-relative.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The model whose states (2n of them, m actuators) the gain acts on.
+    gain : array_like, shape (m, 2n)
+        SI units: N/m on displacements, N·s/m on velocities (N/rad, N·s/rad
+        on rotations).
+    label : str
+        The controller's label in tables and plots.
+
+    Returns
+    -------
+    Controller
+        With the independent road model and no Riccati solution.
+
+    Examples
+    --------
+    A skyhook damper of 2000 N·s/m on the body's velocity:
+
+    >>> from fullcar.design import static_controller
+    >>> from fullcar.vehicle import Vehicle
+    >>> skyhook = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]], label="skyhook")
+    >>> skyhook.label, skyhook.inputs, skyhook.time_constant
+    ('skyhook', ('u',), 0.0)
     """
     from fullcar.validation import check_matrix
 
@@ -288,5 +369,40 @@ def static_controller(vehicle, gain, label: str = "static gain") -> Controller:
 
 
 def feedback_loop(vehicle, gain, law: str = "road-relative") -> ClosedLoop:
-    """``vehicle`` under the bare gain ``gain`` on its own states (see :func:`static_controller`)."""
+    """``vehicle`` under the bare gain ``gain`` on its own states (see :func:`static_controller`).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The plant, which is also the model the gain is written for.
+    gain : array_like, shape (m, 2n)
+        u = −gain·(x − X r), SI units.
+    law : {"road-relative", "absolute"}
+        See :meth:`Controller.close`.
+
+    Returns
+    -------
+    ClosedLoop
+        The loop, for any analysis that takes a vehicle.
+
+    Examples
+    --------
+    A skyhook damper triples the damping ratio of the body mode of the
+    quarter car; a zero gain leaves its poles where they were:
+
+    >>> import numpy as np
+    >>> from fullcar.design import feedback_loop
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> def body_damping(poles):
+    ...     slow = poles[np.argmin(abs(poles))]
+    ...     return round(float(-slow.real / abs(slow)), 2)
+    >>> body_damping(np.linalg.eigvals(car.state_space()[0]))
+    0.15
+    >>> body_damping(feedback_loop(car, [[0.0, 0.0, 2000.0, 0.0]]).poles())
+    0.49
+    >>> passive = np.sort_complex(np.linalg.eigvals(car.state_space()[0]))
+    >>> bool(np.allclose(np.sort_complex(feedback_loop(car, np.zeros((1, 4))).poles()), passive))
+    True
+    """
     return static_controller(vehicle, gain).close(vehicle, law=law)

@@ -26,7 +26,42 @@ LAWS = ("road-relative", "absolute")
 
 
 class LoopMatrices(NamedTuple):
-    """ż = A z + B u + G w, u = clip(−K z − K_w w, ±force_limit), y = C z + D_u u + D_w w (see the module)."""
+    """ż = A z + B u + G w, u = clip(−K z − K_w w, ±force_limit), y = C z + D_u u + D_w w (see the module).
+
+    Made by :meth:`ClosedLoop.loop_matrices`, for simulations that saturate
+    the actuators. z has nz entries, u m, w 2r (road heights, then rates), y p.
+
+    Attributes
+    ----------
+    A : ndarray, shape (nz, nz)
+        Open-loop dynamics of plant, actuators and controller road states, 1/s.
+    B : ndarray, shape (nz, m)
+        How the commands u (N) enter.
+    G : ndarray, shape (nz, 2r)
+        How the road w = [r, ṙ] (m, m/s) enters.
+    K : ndarray, shape (m, nz)
+        Feedback gain, N per state unit.
+    K_w : ndarray, shape (m, 2r)
+        Feedthrough of the road into the commands (the road-relative law's K_e X).
+    C : ndarray, shape (p, nz)
+        Output rows on z.
+    D_u : ndarray, shape (p, m)
+        Output rows on u.
+    D_w : ndarray, shape (p, 2r)
+        Output rows on w.
+    force_limit : ndarray, shape (m,), or None
+        Saturation of each command, N; None for none.
+
+    Examples
+    --------
+    >>> from fullcar.design import Scheme, design
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> controller = design(car, Scheme("ride", {"z_s_ddot": 1.0}, 1000.0, force_limit=3000.0))
+    >>> parts = controller.close(car).loop_matrices(["suspension_travel", "z_s_ddot"])
+    >>> parts.A.shape, parts.K.shape, parts.K_w.shape, parts.C.shape, parts.force_limit.tolist()
+    ((4, 4), (1, 4), (1, 2), (2, 4), [3000.0])
+    """
 
     A: np.ndarray
     B: np.ndarray
@@ -45,17 +80,51 @@ class ClosedLoop:
     Every analysis that takes a Vehicle takes a ClosedLoop too: it offers
     :meth:`road_matrices`, :meth:`road_input_positions` and :meth:`unit`.
 
+    Parameters
+    ----------
+    plant : Vehicle
+        The car the controller acts on.
+    controller : Controller
+        The controller.
+    law : {"road-relative", "absolute"}
+        The feedback law (see :meth:`Controller.close`).
+    parts : LoopMatrices
+        The loop's matrices; its output rows (C, D_u, D_w) are not used.
+    states : sequence of str
+        Names of the loop's states.
+    rows : dict of str to (ndarray, ndarray, ndarray)
+        Output name → its rows (C, D_u, D_w) over [z, u, w].
+    units : dict of str to str
+        SI units of outputs the plant does not have (actuator forces).
+
     Attributes
     ----------
     plant : Vehicle
+        The car the controller acts on.
     controller : Controller
+        The controller.
     law : {"road-relative", "absolute"}
+        The feedback law.
     states : tuple of str
         Plant states, then actuator forces, then controller road states.
     outputs : tuple of str
         The plant's outputs and states, all available as outputs.
     realisable : bool
         False for the absolute law: no car measures absolute heights.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.design import Scheme, design
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> loop = design(car, Scheme("ride", {"z_s_ddot": 1.0}, 1000.0, time_constant=0.01)).close(car)
+    >>> loop
+    ClosedLoop('quarter2' under 'ride / independent', road-relative law)
+    >>> loop.states, loop.realisable
+    (('z_s', 'z_u', 'z_s_dot', 'z_u_dot', 'u_actuator'), True)
+    >>> bool(loop.poles().real.max() < 0), loop.unit("u_actuator")
+    (True, 'N')
     """
 
     def __init__(self, plant, controller, law: str, parts: LoopMatrices, states: Sequence[str],
@@ -80,12 +149,26 @@ class ClosedLoop:
 
     @property
     def road_inputs(self) -> tuple[str, ...]:
+        """The plant's road inputs: displacements (m), then their rates (m/s)."""
         return self.plant.road_inputs
 
     def unit(self, name: str) -> str:
+        """The SI unit of output or state ``name`` (e.g. ``"N"`` for an actuator force).
+
+        Parameters
+        ----------
+        name : str
+            An output or state of the loop.
+
+        Returns
+        -------
+        str
+            Its unit.
+        """
         return self._units.get(name) or self.plant.unit(name)
 
     def road_input_positions(self) -> np.ndarray:
+        """The plant's road contact points (x forward, y left), m; shape (r, 2)."""
         return self.plant.road_input_positions()
 
     def _select(self, outputs) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray]:
