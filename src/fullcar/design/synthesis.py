@@ -38,16 +38,61 @@ __all__ = ["design", "lqr_design", "DesignProblem", "design_problem"]
 class DesignProblem:
     """The augmented matrices of one design, as :func:`design` hands them to the Riccati solver.
 
+    Made by :func:`design_problem`. The design state z̄ = [e, f, z] has nd
+    entries (vehicle, actuator forces with a lag, road states), u has m and
+    the road model's white noise w has nw.
+
+    Parameters
+    ----------
+    **items : ndarray, list, dict or str
+        The attributes below, by name.
+
     Attributes
     ----------
-    A, B, G : ndarray
-        ż̄ = A z̄ + B u + G w on the design state z̄ = [e, f, z].
-    Q, N, R : ndarray
-        The cost ∫ z̄ᵀQz̄ + 2z̄ᵀNu + uᵀRu dt.
-    C, D : ndarray
+    A : ndarray, shape (nd, nd)
+        ż̄ = A z̄ + B u + G w, 1/s.
+    B : ndarray, shape (nd, m)
+        How the commands (N) enter.
+    G : ndarray, shape (nd, nw)
+        How the road model's white noise enters.
+    Q : ndarray, shape (nd, nd)
+        State weight of the cost ∫ z̄ᵀQz̄ + 2z̄ᵀNu + uᵀRu dt.
+    N : ndarray, shape (nd, m)
+        Cross weight.
+    R : ndarray, shape (m, m)
+        Input weight, 1/N².
+    C : ndarray, shape (p, nd)
         Weighted outputs z_y = C z̄ + D u (rows ``outputs``).
-    noise : ndarray
-        Intensity of w.
+    D : ndarray, shape (p, m)
+        Their feedthrough of u.
+    noise : ndarray, shape (nw, nw)
+        Two-sided intensity of w, m²/s².
+    road_model : RoadModel
+        The design's road model.
+    road_offset : ndarray, shape (2n, r)
+        X, the static road response (:func:`~fullcar.design.static_road_response`).
+    outputs : list of str
+        The weighted outputs, rows of C.
+    q : ndarray, shape (p,)
+        Their weights, 1/(output unit)².
+    r : ndarray, shape (m,)
+        The actuators' weights, 1/N².
+    states : list of str
+        Names of z̄.
+    variant : str
+        The road model's variant.
+    weights_q : dict
+        Output name → weight.
+    weights_r : dict
+        Actuator name → weight.
+
+    Examples
+    --------
+    >>> from fullcar.design import Scheme, design_problem
+    >>> from fullcar.vehicle import Vehicle
+    >>> problem = design_problem(Vehicle("quarter2"), Scheme("ride", {"z_s_ddot": 1.0}, 1000.0, time_constant=0.01))
+    >>> problem.states, problem.A.shape, problem.B.shape
+    (['z_s', 'z_u', 'z_s_dot', 'z_u_dot', 'u_actuator'], (5, 5), (5, 1))
     """
 
     def __init__(self, **items):
@@ -57,7 +102,47 @@ class DesignProblem:
 def design_problem(vehicle, scheme: Scheme, *, variant: str | None = None, speed: float = 20.0,
                    spectrum: RoadSpectrum | None = None, pade_order: int | None = None,
                    coherence: str | None = None) -> DesignProblem:
-    """The augmented design matrices for ``scheme`` on ``vehicle`` (see :func:`design`)."""
+    """The augmented design matrices for ``scheme`` on ``vehicle`` (see :func:`design`).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The design model.
+    scheme : Scheme
+        References, road model and actuator of the design.
+    variant : {"independent", "preview", "preview+coherence"}, optional
+        Road model; default the scheme's.
+    speed : float
+        m/s; sets the wheelbase delays of preview.
+    spectrum : RoadSpectrum, optional
+        Road for the noise intensity (default ISO 8608 class C).
+    pade_order : int, optional
+        Padé order of each delay (default the scheme's).
+    coherence : {"filters", "correlated"}, optional
+        How coherence enters "preview+coherence" (default the scheme's).
+
+    Returns
+    -------
+    DesignProblem
+        The matrices :func:`~fullcar.design.lqr.solve_lqr` solves.
+
+    Examples
+    --------
+    The design's gain is the LQ gain of these matrices:
+
+    >>> import numpy as np
+    >>> from fullcar.design import Scheme, design, design_problem
+    >>> from fullcar.design.lqr import solve_lqr
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> scheme = Scheme("ride", {"z_s_ddot": 1.0, "suspension_travel": 0.05}, 1000.0)
+    >>> problem = design_problem(car, scheme)
+    >>> problem.outputs, problem.q.round(6).tolist(), problem.r.tolist()
+    (['z_s_ddot', 'suspension_travel'], [1.0, 400.0], [1e-06])
+    >>> K, S, poles = solve_lqr(problem.A, problem.B, problem.Q, problem.R, problem.N)
+    >>> bool(np.allclose(K, design(car, scheme).gain))
+    True
+    """
     variant = variant or scheme.variant
     weights_q = scheme.output_weights(list(vehicle.outputs) + list(vehicle.states))
     weights_r = scheme.input_weights(vehicle.inputs)
@@ -168,10 +253,32 @@ def lqr_design(vehicle, output_weights: Mapping[str, float], input_weights: floa
     Parameters
     ----------
     vehicle : Vehicle
+        The design model, which is also the plant unless the controller is
+        closed around another model.
     output_weights : mapping
         Output or state name → q ≥ 0, in 1/(output unit)².
     input_weights : float or mapping
         r > 0 in 1/N² for every actuator (one float for all).
+
+    Returns
+    -------
+    Controller
+        u = −K (x − X r), labelled ``"lq / independent"``.
+
+    Examples
+    --------
+    Weights q = 1/ref² give the same controller as a scheme of references:
+
+    >>> import numpy as np
+    >>> from fullcar.design import Scheme, design, lqr_design
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> controller = lqr_design(car, {"z_s_ddot": 1.0, "suspension_travel": 400.0}, 1e-6)
+    >>> reference = design(car, Scheme("ride", {"z_s_ddot": 1.0, "suspension_travel": 0.05}, 1000.0))
+    >>> controller.label, bool(np.allclose(controller.gain, reference.gain))
+    ('lq / independent', True)
+    >>> round(controller.design_rms["z_s_ddot"], 2)  # m/s^2 on ISO 8608 class C at 20 m/s
+    0.4
     """
     from fullcar.validation import MAX_WEIGHT, in_range, weights_mapping
 
