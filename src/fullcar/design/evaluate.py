@@ -49,7 +49,30 @@ class Structure:
 
 
 def structure(plant) -> Structure:
-    """Roles of the plant's coordinates, read from its elements' roles and kinematics."""
+    """Roles of the plant's coordinates, read from its elements' roles and kinematics.
+
+    Wheels are the coordinates a ``tyre`` element touches; the seat is the one
+    only ``seat`` elements touch; the rest is the body.
+
+    Parameters
+    ----------
+    plant : Vehicle
+        The model.
+
+    Returns
+    -------
+    Structure
+        Indices of the coordinates (``wheels``, ``seats``, ``body``) and of
+        the elements (``suspensions``, ``tyres``).
+
+    Examples
+    --------
+    >>> from fullcar.design.evaluate import structure
+    >>> from fullcar.vehicle import Vehicle
+    >>> roles = structure(Vehicle("full8"))
+    >>> [int(i) for i in roles.wheels], [int(i) for i in roles.seats], roles.body
+    ([0, 1, 2, 3], [7], (4, 5, 6))
+    """
     module = plant.module
     W = module.element_kinematics(plant.params).W
     roles = [module.ELEMENT_ROLES[e] for e in module.ELEMENTS]
@@ -66,7 +89,31 @@ def structure(plant) -> Structure:
 
 
 def static_tyre_loads(plant, gravity: float = STANDARD_GRAVITY) -> np.ndarray:
-    """Static load (N, positive pressing on the road) on each ``tyre`` element under gravity."""
+    """Static load (N, positive pressing on the road) on each ``tyre`` element under gravity.
+
+    Parameters
+    ----------
+    plant : Vehicle
+        The model.
+    gravity : float
+        Gravitational acceleration, m/s².
+
+    Returns
+    -------
+    ndarray, shape (tyres,)
+        Load on each tyre element, N, in the order of ``structure(plant).tyres``.
+
+    Examples
+    --------
+    A quarter car's tyre carries its whole mass:
+
+    >>> from fullcar.design.evaluate import STANDARD_GRAVITY, static_tyre_loads
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> load = static_tyre_loads(car)[0]
+    >>> round(float(load), 1), round(float(load / ((car.params["m_s"] + car.params["m_u"]) * STANDARD_GRAVITY)), 9)
+    (5070.5, 1.0)
+    """
     M, _, K, _, _, _ = plant.second_order()
     module = plant.module
     translation = np.array([module.UNITS[c] == "m" for c in module.COORDINATES], dtype=float)
@@ -178,7 +225,39 @@ def _event_outputs(system, names, event, t) -> np.ndarray:
 
 
 def final_values(system, names, road) -> np.ndarray:
-    """Exact steady state of the named signals on a road at constant heights ``road`` (m, per road input)."""
+    """Exact steady state of the named signals on a road at constant heights ``road`` (m, per road input).
+
+    Parameters
+    ----------
+    system : Vehicle or ClosedLoop
+        A passive car or a loop.
+    names : sequence of str
+        Evaluation signals: ``<coordinate>_ddot``, ``<suspension>_travel``,
+        ``<tyre>_load``, and for loops ``<input>_force`` and ``<input>_command``.
+    road : array_like, shape (r,)
+        Road height under each displacement road input, m.
+
+    Returns
+    -------
+    ndarray, shape (len(names),)
+        The final values, SI units (m, N, m/s²).
+
+    Examples
+    --------
+    After a 5 cm step the road-relative law comes to rest with no travel and
+    no force; the paper's absolute law holds the body down with a lasting force:
+
+    >>> from fullcar.design import Scheme, design
+    >>> from fullcar.design.evaluate import final_values
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> controller = design(car, Scheme("ride", {"z_s_ddot": 1.0, "suspension_travel": 0.05}, 1000.0))
+    >>> [round(float(v), 6) + 0.0 for v in final_values(controller.close(car), ["suspension_travel", "u_force"], [0.05])]
+    [0.0, 0.0]
+    >>> travel, force = final_values(controller.close(car, law="absolute"), ["suspension_travel", "u_force"], [0.05])
+    >>> f"{travel:.4f} m, {force:.0f} N"
+    '-0.0269 m, -457 N'
+    """
     rm = _SignalSystem(system).road_matrices(list(names))
     nr = rm.G.shape[1] // 2
     road = np.asarray(road, dtype=float)
@@ -187,7 +266,41 @@ def final_values(system, names, road) -> np.ndarray:
 
 
 def margins(loop, f=None) -> dict:
-    """Loop margins at the plant input (see the module docstring); frequencies in Hz, angles in degrees."""
+    """Loop margins at the plant input (see the module docstring); frequencies in Hz, angles in degrees.
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+        The loop, broken at the actuator commands.
+    f : array_like, optional
+        Frequency grid, Hz, for the minimum of σ_min(I + L); refined locally
+        (default 2000 log-spaced points from 0.01 Hz to 1 kHz).
+
+    Returns
+    -------
+    dict
+        ``sigma_min`` (α), ``at_hz`` (where it is reached), ``gain_margin``
+        ([1/(1 + α), 1/(1 − α)], unbounded above as ``inf`` when α ≥ 1) and
+        ``phase_margin_deg`` (2 arcsin(α/2)).
+
+    Examples
+    --------
+    With an actuator lag the LQ cost has no cross term between state and
+    command, and the LQ loop keeps Kalman's guarantee α ≥ 1: gain margin
+    [1/2, ∞), phase margin ≥ 60°.
+
+    >>> import math
+    >>> from fullcar.design import Scheme, design
+    >>> from fullcar.design.evaluate import margins
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> scheme = Scheme("ride", {"z_s_ddot": 1.0, "suspension_travel": 0.05}, 1000.0, time_constant=0.01)
+    >>> result = margins(design(car, scheme).close(car))
+    >>> result["sigma_min"] >= 1, round(result["gain_margin"][0], 2), result["gain_margin"][1] == math.inf
+    (True, 0.5, True)
+    >>> round(result["phase_margin_deg"])
+    60
+    """
     f = np.logspace(-2, 3, 2000) if f is None else np.asarray(f, dtype=float)
     sv = np.linalg.svd(loop.return_difference(f), compute_uv=False)[:, -1]
     k = int(np.argmin(sv))
@@ -204,7 +317,36 @@ def margins(loop, f=None) -> dict:
 
 
 def wheel_hop_damping(system) -> tuple[float, float]:
-    """(ζ, f in Hz) of the least-damped closed-loop mode dominated by wheel motion."""
+    """(ζ, f in Hz) of the least-damped closed-loop mode dominated by wheel motion.
+
+    A mode is a wheel mode when the wheels hold more than half of its kinetic energy.
+
+    Parameters
+    ----------
+    system : Vehicle or ClosedLoop
+        A passive car or a loop.
+
+    Returns
+    -------
+    zeta : float
+        Damping ratio (inf if no wheel mode).
+    frequency : float
+        Its undamped natural frequency, Hz (NaN if no wheel mode).
+
+    Examples
+    --------
+    The quarter car's wheel hop lies near the classic estimate
+    √((k_s + k_t)/m_u)/2π of the wheel between spring and tyre:
+
+    >>> import math
+    >>> from fullcar.design.evaluate import wheel_hop_damping
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> zeta, f = wheel_hop_damping(car)
+    >>> p = car.params
+    >>> round(zeta, 3), round(f, 2), round(math.sqrt((p["k_s"] + p["k_t"]) / p["m_u"]) / (2 * math.pi), 2)
+    (0.222, 11.89, 11.94)
+    """
     plant = getattr(system, "plant", system)
     rm = system.road_matrices("states")
     values, vectors = np.linalg.eig(rm.A)
@@ -248,13 +390,32 @@ def _settling(t: np.ndarray, y: np.ndarray, band: float) -> float:
 class ComparisonTable:
     """One row per case: random-road RMS, ISO 2631 comfort, events, margins (SI units in the column names).
 
+    Made by :func:`evaluate` and :func:`~fullcar.design.compare.compare`;
+    every field is also a constructor argument.
+
     Attributes
     ----------
     rows : list of dict
+        One dict per case, all with the same keys: ``case``, ``law``,
+        ``realisable``, then values whose keys name their unit
+        (``"seat rms [m/s^2]"``, ``"step final travel [m]"``, ...).
     setup : dict
         Road, speed and event choices.
     psd : dict
         case → (frequency Hz, {signal: PSD unit²/Hz}) for plots.
+    steps : dict
+        case → (time s, {signal: response to the step}) for plots.
+
+    Examples
+    --------
+    >>> from fullcar.design.evaluate import evaluate
+    >>> from fullcar.vehicle import Vehicle
+    >>> table = evaluate({"passive": Vehicle("quarter2")})
+    >>> row = table.row("passive")
+    >>> round(row["z_s_ddot rms [m/s^2]"], 2), round(row["travel rms max [m]"] * 1000, 1)  # m/s^2, mm
+    (0.82, 16.1)
+    >>> table.setup["plant"], table.to_csv("passive.csv").name
+    ('quarter2', 'passive.csv')
     """
 
     rows: list
@@ -333,6 +494,31 @@ def evaluate(systems: Mapping[str, object], *, spectrum: RoadSpectrum | None = N
     time_domain : float
         s of random road (seed ``seed``) to simulate in the time domain with the actuators saturating at
         their force limit (0: skip); adds the share of samples at the limit and the saturated RMS values.
+    seed : int
+        Random seed of the time-domain road.
+
+    Returns
+    -------
+    ComparisonTable
+        One row per case, in the order of ``systems``.
+
+    Examples
+    --------
+    An LQ design on the quarter car halves the body's RMS acceleration on an
+    ISO 8608 class C road at 20 m/s, and both settle after the step with no
+    lasting suspension travel:
+
+    >>> from fullcar.design import Scheme, design
+    >>> from fullcar.design.evaluate import evaluate
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> controller = design(car, Scheme("ride", {"z_s_ddot": 1.0, "suspension_travel": 0.05}, 1000.0))
+    >>> table = evaluate({"passive": car, "LQ": controller.close(car)})
+    >>> for row in table.rows:
+    ...     print(f"{row['case']:8} {row['z_s_ddot rms [m/s^2]']:.2f} m/s^2  "
+    ...           f"{row['step final travel [m]'] * 1000:.3f} mm  {row['force rms max [N]']:.0f} N")
+    passive  0.82 m/s^2  0.000 mm  0 N
+    LQ       0.40 m/s^2  0.000 mm  284 N
     """
     spectrum = spectrum or RoadSpectrum.from_class("C")
     v = positive("speed", speed, "m/s")
