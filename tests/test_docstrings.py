@@ -90,7 +90,7 @@ PENDING = {
     #
     #
     # -- design, paper, report, files, validation --------------------------------
-    "fullcar.design.compare", "fullcar.paper", "fullcar.plots", "fullcar.report",
+    "fullcar.paper", "fullcar.plots", "fullcar.report",
     #
     #
     # -- batched analysis ----------------------------------------------------------

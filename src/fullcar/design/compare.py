@@ -45,6 +45,28 @@ def compare(schemes, plant, design_model, *, variants=VARIANTS, spectrum: RoadSp
         How coherence enters "preview+coherence".
     time_domain : float
         s of random road to simulate with saturating actuators (0: skip).
+
+    Returns
+    -------
+    ComparisonTable
+        Rows ``passive``, then ``<scheme> / <variant>`` for every scheme and
+        variant, then the absolute-law contrast.
+
+    Examples
+    --------
+    On the quarter car, the absolute law holds the body down after a step:
+
+    >>> from fullcar.design import Scheme
+    >>> from fullcar.design.compare import compare
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> scheme = Scheme("ride", {"z_s_ddot": 1.0, "suspension_travel": 0.05}, 1000.0)
+    >>> table = compare([scheme], car, car, variants=("independent",))
+    >>> for row in table.rows:
+    ...     print(f"{row['case']:48} {row['step final travel [m]'] * 1000:5.1f} mm")
+    passive                                            0.0 mm
+    ride / independent                                 0.0 mm
+    ride / independent [absolute law, unrealisable]   26.9 mm
     """
     spectrum = spectrum or RoadSpectrum.from_class("C")
     systems = {"passive": plant}
@@ -75,6 +97,31 @@ def write_comparison(table: ComparisonTable, out: str | Path) -> list[Path]:
 
     The files go to a staging folder first (:func:`fullcar.files.atomic_directory`): a failed or
     interrupted run leaves the old set.
+
+    Parameters
+    ----------
+    table : ComparisonTable
+        From :func:`compare` or :func:`~fullcar.design.evaluate.evaluate`.
+    out : str or Path
+        The output folder (created if missing).
+
+    Returns
+    -------
+    list of Path
+        ``comparison.csv``, ``comparison.json``, ``seat_psd.png`` and ``step.png`` in ``out``.
+
+    Examples
+    --------
+    >>> import json
+    >>> from fullcar.design.compare import write_comparison
+    >>> from fullcar.design.evaluate import evaluate
+    >>> from fullcar.vehicle import Vehicle
+    >>> paths = write_comparison(evaluate({"passive": Vehicle("quarter2")}), "comparison")
+    >>> [p.name for p in paths]
+    ['comparison.csv', 'comparison.json', 'seat_psd.png', 'step.png']
+    >>> document = json.loads(paths[1].read_text())
+    >>> document["setup"]["plant"], document["rows"][0]["case"], round(document["rows"][0]["wheel hop [Hz]"], 2)
+    ('quarter2', 'passive', 11.89)
     """
     from fullcar.files import atomic_directory
 
