@@ -90,7 +90,7 @@ PENDING = {
     #
     #
     # -- design, paper, report, files, validation --------------------------------
-    "fullcar.paper", "fullcar.plots", "fullcar.report",
+    "fullcar.paper", "fullcar.plots",
     #
     #
     # -- batched analysis ----------------------------------------------------------

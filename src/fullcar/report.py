@@ -22,7 +22,25 @@ CLAIM_COLUMNS = ("claim", "combine", "condition", "a case", "a signal", "a stati
 
 
 def number(value: float) -> str:
-    """How the report prints a number: four significant digits."""
+    """How the report prints a number: four significant digits.
+
+    Parameters
+    ----------
+    value : float
+        The number, in its SI unit.
+
+    Returns
+    -------
+    str
+        ``f"{value:.4g}"``; the paper test compares the report's numbers with
+        the CSVs to this precision.
+
+    Examples
+    --------
+    >>> from fullcar.report import number
+    >>> number(0.677150907), number(0.000123456), number(3000.0)
+    ('0.6772', '0.0001235', '3000')
+    """
     return f"{value:.4g}"
 
 
@@ -31,7 +49,36 @@ Key = tuple  # (case, signal, statistic)
 
 @dataclass
 class Condition:
-    """``kind`` "ratio": a/b; "change": |a/b − 1|; tested with ``test`` ("<=" or ">=") against ``threshold``."""
+    """``kind`` "ratio": a/b; "change": |a/b − 1|; tested with ``test`` ("<=" or ">=") against ``threshold``.
+
+    A number is named by its key (case, signal, statistic), as in ``results.csv``.
+    :func:`evaluate_claims` fills in the measured fields.
+
+    Parameters
+    ----------
+    kind : {"ratio", "change"}
+        What is measured: a/b, or the relative change |a/b − 1|.
+    a, b : tuple of str
+        Keys (case, signal, statistic) of the two numbers.
+    test : {"<=", ">="}
+        How ``measured`` is compared with ``threshold``.
+    threshold : float
+        The bound (dimensionless).
+    measured : float
+        The measured ratio or change (NaN until evaluated).
+    holds : bool
+        Whether the test holds.
+    a_value, b_value : float
+        The two numbers, SI units (NaN until evaluated).
+
+    Examples
+    --------
+    >>> from fullcar.report import Condition
+    >>> condition = Condition("ratio", ("li-chen", "seat acceleration", "rms"),
+    ...                       ("passive", "seat acceleration", "rms"), "<=", 0.7)
+    >>> condition.text()
+    'seat acceleration rms: li-chen / passive ≤ 0.7'
+    """
 
     kind: str
     a: Key
@@ -53,6 +100,49 @@ class Condition:
 
 @dataclass
 class Claim:
+    """A claim of the paper: its words, the numbers that bear on it, its rule and its verdict.
+
+    The report's claims are defined in this module and measured by
+    :func:`evaluate_claims`.
+
+    Parameters
+    ----------
+    id : str
+        The claim's label, section and letter (``"4.1"``, ``"5b"``).
+    section : str
+        The paper's section.
+    quote : str
+        The claim's words, quoted from the paper.
+    rows : list of tuple of str
+        Keys (case, signal, statistic) of the numbers the report shows for it.
+    conditions : list of Condition
+        The rule's conditions; empty when the claim names nothing to test.
+    combine : {"all", "any"}
+        How the conditions combine into the verdict.
+    rule : str
+        The rule in words.
+    reasons : dict of str to str
+        Verdict → one sentence of reason.
+    verdict : str
+        ``"supported"``, ``"contradicted"`` or ``"not testable as stated"``
+        (empty until evaluated).
+    notes : list of str
+        Remarks shown with the claim.
+
+    Examples
+    --------
+    >>> from fullcar.report import Claim, Condition
+    >>> claim = Claim("x", "4.1", "The vibration is suppressed.",
+    ...               [("passive", "seat acceleration", "rms"), ("LQ", "seat acceleration", "rms")],
+    ...               [Condition("ratio", ("LQ", "seat acceleration", "rms"),
+    ...                          ("passive", "seat acceleration", "rms"), "<=", 0.7)],
+    ...               "all", "supported if the seat RMS falls to at most 70 %",
+    ...               {"supported": "It falls by more than 30 %.", "contradicted": "It does not."})
+    >>> claim.verdict = "supported"
+    >>> claim.reason
+    'It falls by more than 30 %.'
+    """
+
     id: str
     section: str
     quote: str
@@ -66,6 +156,7 @@ class Claim:
 
     @property
     def reason(self) -> str:
+        """The sentence of reason for the verdict (empty before evaluation)."""
         return self.reasons.get(self.verdict, "")
 
 
@@ -184,7 +275,63 @@ def _claims(scheme: str) -> list[Claim]:
 
 
 def evaluate_claims(rows: list[dict], scheme: str) -> list[Claim]:
-    """The claims with their conditions measured on ``rows`` (``PaperResults.results()``) and their verdicts."""
+    """The claims with their conditions measured on ``rows`` (``PaperResults.results()``) and their verdicts.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The numbers, with keys ``case``, ``signal``, ``statistic``, ``unit``
+        and ``value`` (SI units), as ``PaperResults.results()`` gives them
+        and ``results.csv`` holds them.
+    scheme : str
+        The scheme of Figs. 4 and 5, the active case of the claims.
+
+    Returns
+    -------
+    list of Claim
+        Every claim, its conditions measured and its verdict set.
+
+    Raises
+    ------
+    KeyError
+        ``rows`` lacks a number a claim's rule needs.
+
+    Examples
+    --------
+    The full run (``reproduce`` takes a few seconds):
+
+    >>> from fullcar.paper import reproduce
+    >>> from fullcar.report import evaluate_claims
+    >>> results = reproduce()  # doctest: +SKIP
+    >>> claims = evaluate_claims(results.results(), results.setup.scheme)  # doctest: +SKIP
+
+    The verdicts follow from the numbers alone. A car whose every number is
+    the same (an active law that changes nothing) contradicts the claims of
+    improvement and supports the claims that something makes no difference:
+
+    >>> from fullcar.paper import FIG2_MODELS, LAW_VARIANTS
+    >>> effects = ["8-DOF car", "7-DOF design model (floor under the seat)", "8-DOF car without coherence",
+    ...            "8-DOF car without delay (uncorrelated)"]
+    >>> cases = (["passive", "li-chen", "li-chen (8-DOF design)"] + [f"fig2: {label}" for label, *_ in FIG2_MODELS]
+    ...          + [f"law: {label}" for label, *_ in LAW_VARIANTS] + [f"effect: {e}" for e in effects])
+    >>> signals = ["body heave acceleration", "body pitch acceleration", "seat acceleration",
+    ...            "floor acceleration under the seat", "left front working space"]
+    >>> statistics = ["rms", "a_w Wk", "step settling", "active / passive"]
+    >>> rows = [{"case": c, "signal": s, "statistic": t, "unit": "-", "value": 1.0}
+    ...         for c in cases for s in signals for t in statistics]
+    >>> from fullcar.report import evaluate_claims
+    >>> for claim in evaluate_claims(rows, "li-chen"):
+    ...     print(claim.id, claim.verdict)
+    2.3a contradicted
+    2.3b contradicted
+    4.1 contradicted
+    4.2a contradicted
+    4.2b supported
+    5a contradicted
+    5b supported
+    5c contradicted
+    5d not testable as stated
+    """
     values = {(r["case"], r["signal"], r["statistic"]): r["value"] for r in rows}
     claims = _claims(scheme)
     for claim in claims:
@@ -202,7 +349,29 @@ def evaluate_claims(rows: list[dict], scheme: str) -> list[Claim]:
 
 
 def claim_rows(claims: list[Claim]):
-    """Rows of claims.csv (:data:`CLAIM_COLUMNS`); values with ten significant digits."""
+    """Rows of claims.csv (:data:`CLAIM_COLUMNS`); values with ten significant digits.
+
+    Parameters
+    ----------
+    claims : list of Claim
+        Claims measured by :func:`evaluate_claims`.
+
+    Yields
+    ------
+    list of str
+        One row per condition (one per claim without conditions), in the
+        order of :data:`CLAIM_COLUMNS`.
+
+    Examples
+    --------
+    >>> from fullcar.report import CLAIM_COLUMNS, Claim, Condition, claim_rows
+    >>> condition = Condition("ratio", ("LQ", "seat acceleration", "rms"), ("passive", "seat acceleration", "rms"),
+    ...                       "<=", 0.7, measured=0.5273, holds=True, a_value=0.357, b_value=0.677)
+    >>> claim = Claim("4.1", "4.1", "...", [], [condition], "all", "...", {}, verdict="supported")
+    >>> row = dict(zip(CLAIM_COLUMNS, next(claim_rows([claim]))))
+    >>> row["a value"], row["b value"], row["measured"], row["holds"], row["verdict"]
+    ('0.357', '0.677', '0.5273', 'True', 'supported')
+    """
     for claim in claims:
         for c in claim.conditions:
             yield [claim.id, claim.combine, c.kind, *c.a, f"{c.a_value:.10g}", *c.b, f"{c.b_value:.10g}", f"{c.measured:.10g}",
@@ -220,7 +389,60 @@ def _value_table(rows, values) -> list[str]:
 
 
 def render(results, claims: list[Claim], rows: list[dict]) -> str:
-    """report.md: setup, every claim with its numbers, rule and verdict, then errata, schemes, comfort, margins."""
+    """report.md: setup, every claim with its numbers, rule and verdict, then errata, schemes, comfort, margins.
+
+    Parameters
+    ----------
+    results : PaperResults
+        The reproduction (its ``setup``, ``findings``, ``active_psd`` and
+        ``control_laws`` are read).
+    claims : list of Claim
+        From :func:`evaluate_claims` on ``rows``.
+    rows : list of dict
+        ``results.results()``: every number the report quotes.
+
+    Returns
+    -------
+    str
+        The Markdown text, ending in a newline.
+
+    Examples
+    --------
+    The full run writes this as ``report.md`` (``fullcar paper``):
+
+    >>> from fullcar.paper import reproduce
+    >>> from fullcar.report import evaluate_claims, render
+    >>> results = reproduce()  # doctest: +SKIP
+    >>> rows = results.results()  # doctest: +SKIP
+    >>> text = render(results, evaluate_claims(rows, results.setup.scheme), rows)  # doctest: +SKIP
+
+    A quick look at its verdict table, on numbers that are all equal (see
+    :func:`evaluate_claims`) and a stand-in for the results:
+
+    >>> from fullcar.paper import FIG2_MODELS, LAW_VARIANTS
+    >>> effects = ["8-DOF car", "7-DOF design model (floor under the seat)", "8-DOF car without coherence",
+    ...            "8-DOF car without delay (uncorrelated)"]
+    >>> cases = (["passive", "li-chen", "li-chen (8-DOF design)"] + [f"fig2: {label}" for label, *_ in FIG2_MODELS]
+    ...          + [f"law: {label}" for label, *_ in LAW_VARIANTS] + [f"effect: {e}" for e in effects])
+    >>> signals = ["body heave acceleration", "body pitch acceleration", "seat acceleration",
+    ...            "floor acceleration under the seat", "left front working space",
+    ...            "left front dynamic tyre load", "left front actuator force"]
+    >>> statistics = ["rms", "a_w Wk", "step settling", "active / passive", "step peak", "end of step window"]
+    >>> rows = [{"case": c, "signal": s, "statistic": t, "unit": "-", "value": 1.0}
+    ...         for c in cases for s in signals for t in statistics]
+    >>> from types import SimpleNamespace
+    >>> from fullcar.paper import PaperSetup
+    >>> from fullcar.report import evaluate_claims, render
+    >>> stand_in = SimpleNamespace(setup=PaperSetup(), findings=None, active_psd={},
+    ...                            control_laws=SimpleNamespace(rows=[]))
+    >>> text = render(stand_in, evaluate_claims(rows, "li-chen"), rows)
+    >>> print(*text.splitlines()[8:13], sep="\\n")
+    | claim | verdict |
+    |---|---|
+    | 2.3a | contradicted |
+    | 2.3b | contradicted |
+    | 4.1 | contradicted |
+    """
     from fullcar.comfort import comfort_reactions
 
     values = {(r["case"], r["signal"], r["statistic"]): (r["value"], r["unit"]) for r in rows}
