@@ -90,7 +90,6 @@ PENDING = {
     #
     #
     # -- design, paper, report, files, validation --------------------------------
-    "fullcar.paper", "fullcar.plots",
     #
     #
     # -- batched analysis ----------------------------------------------------------

@@ -89,7 +89,50 @@ SETTLING_SHARE = 0.05
 
 @dataclass(frozen=True)
 class PaperSetup:
-    """Every choice of the reproduction (SI units)."""
+    """Every choice of the reproduction (SI units).
+
+    Every field is checked on construction, all problems reported at once.
+
+    Parameters
+    ----------
+    speed : float
+        Vehicle speed, m/s (20 m/s = 72 km/h, the paper's).
+    road_class : str
+        ISO 8608 road class, ``"A"`` to ``"H"``.
+    step_height : float
+        Height of the step of Fig. 5, m, in (0, 0.5].
+    step_side : {"left", "right", "both"}
+        Which wheels meet the step.
+    step_duration : float
+        Length of the step simulation, s.
+    step_dt : float
+        Its sampling interval, s.
+    seat_rule : {"lump", "drop"}
+        How the 7-DOF design model treats the seat: its mass lumped into the
+        body, or dropped.
+    scheme : str
+        The shipped scheme of Figs. 4 and 5 (:func:`fullcar.design.scheme_names`).
+    f_min, f_max : float
+        Frequency grid, Hz, clipped to the road band's image n₁v..n₂v.
+    n_frequencies : int
+        Points of the (log-spaced) grid, 10 to 100 000.
+
+    Raises
+    ------
+    InputError
+        A field outside its domain; the message lists every problem.
+
+    Examples
+    --------
+    >>> from fullcar.paper import PaperSetup
+    >>> setup = PaperSetup()
+    >>> f"{setup.speed * 3.6:g} km/h, class {setup.road_class}, {setup.step_height * 100:g} cm step, {setup.scheme}"
+    '72 km/h, class C, 5 cm step, li-chen'
+    >>> PaperSetup(speed=0.0, road_class="Z")
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.InputError: road_class: ...; speed: must be > 0 m/s, got 0.0
+    """
 
     speed: float = 20.0                  # m/s (72 km/h, the paper's)
     road_class: str = "C"                # ISO 8608
@@ -193,7 +236,56 @@ class _BodySignals:
 
 @dataclass
 class PaperResults:
-    """Everything the reproduction computed; :meth:`results` is the table the report quotes."""
+    """Everything the reproduction computed; :meth:`results` is the table the report quotes.
+
+    Made by :func:`reproduce`; every field is also a constructor argument.
+    Case names are scheme names, ``"<scheme> (8-DOF design)"`` (:data:`EIGHT_DOF`)
+    and the absolute-law contrast (:data:`ABSOLUTE`).
+
+    Attributes
+    ----------
+    setup : PaperSetup
+        The choices of the run.
+    frequency : ndarray, shape (F,)
+        The frequency grid, Hz.
+    fig2 : dict of str to SpectralResponse
+        Fig. 2: passive model label (:data:`FIG2_MODELS`) → PSDs of body and
+        seat (or nearest equivalent) accelerations.
+    fig2_notes : dict of str to str
+        Label → which signal stands in for the seat.
+    passive_psd : SpectralResponse
+        The passive 8-DOF car's PSDs of the reported outputs.
+    active_psd : dict of str to SpectralResponse
+        Case → the same for each closed loop.
+    passive_step : EventResponse
+        The passive 8-DOF car's response to the step.
+    active_step : dict of str to EventResponse
+        Case → the same for each closed loop.
+    designs : dict of str to Controller
+        Scheme → its design on the 7-DOF model, and the 8-DOF design.
+    control_laws : ComparisonTable
+        The paper's scheme under each road model (:data:`LAW_VARIANTS`).
+    effects : dict of str to (float, float)
+        Section 4.2 a: case → (active, passive) seat RMS acceleration, m/s².
+    findings : list of dict or None
+        The paper check's findings, for the errata table.
+    files : list of Path
+        The files written (empty without ``out_dir``).
+
+    Examples
+    --------
+    >>> from fullcar.paper import reproduce
+    >>> results = reproduce()  # doctest: +SKIP
+    >>> active, passive = results.effects["8-DOF car"]  # doctest: +SKIP
+    >>> round(active / passive, 2)  # doctest: +SKIP
+    0.53
+
+    The case label of the paper's literal law, which ``absolute_case`` gives:
+
+    >>> from fullcar.paper import ABSOLUTE, PaperSetup
+    >>> ABSOLUTE.format(scheme=PaperSetup().scheme)
+    'li-chen [absolute law u = -Kx, unrealisable]'
+    """
 
     setup: PaperSetup
     frequency: np.ndarray
@@ -339,11 +431,37 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
     Parameters
     ----------
     setup : PaperSetup
+        Every choice of the run (default: the paper's, as read).
     out_dir : str or Path, optional
         Written as a set: a failed or interrupted run leaves the old files.
     findings : list of dict, optional
         The paper check's findings (``fullcar check-paper --json``), for the
         report's errata table.
+
+    Returns
+    -------
+    PaperResults
+        Every response, design and table; ``files`` lists what was written.
+
+    Examples
+    --------
+    The full run takes several seconds (``fullcar paper`` is this call):
+
+    >>> from fullcar.paper import PaperSetup, reproduce
+    >>> results = reproduce(PaperSetup(), out_dir="paper")  # doctest: +SKIP
+    >>> sorted(path.name for path in results.files)  # doctest: +SKIP
+    ['claims.csv', 'control_laws.csv', 'control_laws_psd.csv', 'fig2.csv', 'fig2_model_comparison.png',
+     'fig4_active_passive_psd.png', 'fig5_step_response.png', 'fig_control_laws.png', 'psd.csv', 'report.md',
+     'results.csv', 'schemes.csv', 'step.csv', 'summary.json']
+    >>> seat = results.passive_psd.rms()["y8_ddot"], results.active_psd["li-chen"].rms()["y8_ddot"]  # doctest: +SKIP
+    >>> [round(rms, 3) for rms in seat]  # m/s^2, passive and active  # doctest: +SKIP
+    [0.664, 0.354]
+
+    Fig. 2's models, the cases ``results.fig2`` holds, are fixed in advance:
+
+    >>> from fullcar.paper import FIG2_MODELS
+    >>> [model for _, model, _, _ in FIG2_MODELS][:5]
+    ['quarter2', 'half4', 'half5', 'full7', 'full8']
     """
     car = Vehicle("full8")
     design_model = Vehicle("full7", seat=setup.seat_rule)

@@ -38,7 +38,41 @@ def _save(fig, path: Path, files: list[Path]) -> None:
 def paper_figures(results, out: Path) -> list[Path]:
     """Write Figs. 2, 4 and 5 and the control-law figure into ``out``; returns the paths.
 
-    Line styles follow the paper: active solid, passive dashed.
+    Line styles follow the paper: active solid, passive dashed. The figures
+    are drawn with whatever matplotlib backend is active; this module selects
+    none.
+
+    Parameters
+    ----------
+    results : PaperResults
+        From :func:`fullcar.paper.reproduce`.
+    out : Path
+        An existing folder.
+
+    Returns
+    -------
+    list of Path
+        ``fig2_model_comparison.png``, ``fig4_active_passive_psd.png``,
+        ``fig5_step_response.png`` and ``fig_control_laws.png`` in ``out``.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> from fullcar.paper import reproduce
+    >>> from fullcar.plots import paper_figures
+    >>> paths = paper_figures(reproduce(), Path("."))  # doctest: +SKIP
+    >>> [path.name for path in paths]  # doctest: +SKIP
+    ['fig2_model_comparison.png', 'fig4_active_passive_psd.png', 'fig5_step_response.png', 'fig_control_laws.png']
+
+    Importing the module leaves the backend as it was (a notebook keeps its own):
+
+    >>> import importlib
+    >>> import matplotlib
+    >>> import fullcar.plots
+    >>> backend = matplotlib.get_backend()
+    >>> _ = importlib.reload(fullcar.plots)
+    >>> matplotlib.get_backend() == backend
+    True
     """
     import matplotlib.pyplot as plt
 

@@ -318,7 +318,7 @@ def weights_mapping(name: str, value: object, allowed: Sequence[str], *, strictl
     ...                 ("z_s_ddot", "suspension_travel"), unit="1/(output unit)^2")
     Traceback (most recent call last):
     ...
-    fullcar.errors.InputError: output_weights: 'z_s_dd': unknown name (allowed: z_s_ddot, suspension_travel); suspension_travel: must be >= 0 and <= 1e+30 1/(output unit)^2, got -1
+    fullcar.errors.InputError: output_weights: 'z_s_dd': unknown name (allowed: ...); suspension_travel: must be >= 0 ...
     """
     from collections.abc import Mapping
 

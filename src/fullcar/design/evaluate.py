@@ -252,7 +252,8 @@ def final_values(system, names, road) -> np.ndarray:
     >>> from fullcar.vehicle import Vehicle
     >>> car = Vehicle("quarter2")
     >>> controller = design(car, Scheme("ride", {"z_s_ddot": 1.0, "suspension_travel": 0.05}, 1000.0))
-    >>> [round(float(v), 6) + 0.0 for v in final_values(controller.close(car), ["suspension_travel", "u_force"], [0.05])]
+    >>> final = final_values(controller.close(car), ["suspension_travel", "u_force"], [0.05])
+    >>> [round(float(v), 6) + 0.0 for v in final]
     [0.0, 0.0]
     >>> travel, force = final_values(controller.close(car, law="absolute"), ["suspension_travel", "u_force"], [0.05])
     >>> f"{travel:.4f} m, {force:.0f} N"
