@@ -12,8 +12,12 @@ exact (matrix exponentials of the loop with an exosystem for the road).
 Margins are taken at the plant input (the actuator commands): with
 α = min_ω σ_min(I + L(iω)), every loop keeps stability for simultaneous gain
 changes in [1/(1 + α), 1/(1 − α)] and phase changes up to ±2 arcsin(α/2)
-(the return-difference bound; LQ designs on their own model have α ≥ 1 when
-all inputs carry one weight).
+(the return-difference bound). An LQ design on its own model has α ≥ 1
+(Kalman's inequality) when all inputs carry one weight and the cost has no
+cross term between state and command: with an actuator lag, or with no
+weighted output that the command moves directly. A weighted acceleration
+under an ideal actuator makes a cross term, and α can fall well below 1
+(about 0.45 for the quarter car weighted on its body acceleration).
 """
 
 from __future__ import annotations
