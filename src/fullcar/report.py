@@ -156,7 +156,23 @@ class Claim:
 
     @property
     def reason(self) -> str:
-        """The sentence of reason for the verdict (empty before evaluation)."""
+        """The sentence of reason for the verdict (empty before evaluation).
+
+        Returns
+        -------
+        str
+            ``reasons[verdict]``, or ``""``.
+
+        Examples
+        --------
+        >>> from fullcar.report import Claim
+        >>> claim = Claim("5d", "5", "...", [], [], "all", "none", {"not testable as stated": "Names no reference."})
+        >>> claim.reason
+        ''
+        >>> claim.verdict = "not testable as stated"
+        >>> claim.reason
+        'Names no reference.'
+        """
         return self.reasons.get(self.verdict, "")
 
 

@@ -160,6 +160,19 @@ class Controller:
         -------
         ClosedLoop
             The plant under this controller.
+
+        Examples
+        --------
+        Designed on the 7-DOF model, applied to the 8-DOF car:
+
+        >>> from fullcar.design import design
+        >>> from fullcar.vehicle import Vehicle
+        >>> controller = design(Vehicle("full7", seat="lump"), "li-chen", variant="independent")
+        >>> loop = controller.close(Vehicle("full8"))
+        >>> loop.plant.model, bool(loop.poles().real.max() < 0)
+        ('full8', True)
+        >>> controller.close(Vehicle("full8"), law="absolute").realisable
+        False
         """
         if law not in LAWS:
             raise InputError(f"law: must be one of {', '.join(LAWS)}, got {law!r}")

@@ -149,7 +149,16 @@ class ClosedLoop:
 
     @property
     def road_inputs(self) -> tuple[str, ...]:
-        """The plant's road inputs: displacements (m), then their rates (m/s)."""
+        """The plant's road inputs: displacements (m), then their rates (m/s).
+
+        Examples
+        --------
+        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.vehicle import Vehicle
+        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> loop.road_inputs
+        ('z_0', 'z_0_dot')
+        """
         return self.plant.road_inputs
 
     def unit(self, name: str) -> str:
@@ -164,11 +173,33 @@ class ClosedLoop:
         -------
         str
             Its unit.
+
+        Examples
+        --------
+        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.vehicle import Vehicle
+        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> loop.unit("suspension_travel"), loop.unit("u_force")
+        ('m', 'N')
         """
         return self._units.get(name) or self.plant.unit(name)
 
     def road_input_positions(self) -> np.ndarray:
-        """The plant's road contact points (x forward, y left), m; shape (r, 2)."""
+        """The plant's road contact points (x forward, y left), m.
+
+        Returns
+        -------
+        ndarray, shape (r, 2)
+            One row per displacement road input.
+
+        Examples
+        --------
+        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.vehicle import Vehicle
+        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> loop.road_input_positions().shape
+        (1, 2)
+        """
         return self.plant.road_input_positions()
 
     def _select(self, outputs) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray]:
