@@ -303,11 +303,37 @@ class PaperResults:
 
     @property
     def absolute_case(self) -> str:
-        """Label of the paper's literal absolute-state law, shown for contrast."""
+        """Label of the paper's literal absolute-state law, shown for contrast.
+
+        Examples
+        --------
+        A method of the results of the full run:
+
+        >>> from fullcar.paper import reproduce
+        >>> results = reproduce()  # doctest: +SKIP
+        >>> results.absolute_case  # doctest: +SKIP
+        'li-chen [absolute law u = -Kx, unrealisable]'
+        """
         return ABSOLUTE.format(scheme=self.setup.scheme)
 
     def rms_table(self) -> list[dict]:
-        """RMS on the random road and peak in the step, passive and every scheme."""
+        """RMS on the random road and peak in the step, passive and every scheme.
+
+        Returns
+        -------
+        list of dict
+            One row per case (``case``, ``rms <output>``, ``seat a_w (Wk)``,
+            ``step peak <output>``, ...), SI units; ``schemes.csv``.
+
+        Examples
+        --------
+        A method of the results of the full run:
+
+        >>> from fullcar.paper import reproduce
+        >>> results = reproduce()  # doctest: +SKIP
+        >>> [row["case"] for row in results.rms_table()][:3]  # doctest: +SKIP
+        ['passive', 'balanced', 'comfort']
+        """
         rows = []
         cases = [("passive", self.passive_psd, self.passive_step)]
         cases += [(name, self.active_psd[name], self.active_step[name]) for name in self.active_psd]
@@ -325,7 +351,22 @@ class PaperResults:
         return rows
 
     def results(self) -> list[dict]:
-        """Every quoted number: rows of case, signal, statistic, unit, value (SI units)."""
+        """Every quoted number: rows of case, signal, statistic, unit, value (SI units).
+
+        Returns
+        -------
+        list of dict
+            The rows of ``results.csv``, which :func:`fullcar.report.evaluate_claims` reads.
+
+        Examples
+        --------
+        A method of the results of the full run:
+
+        >>> from fullcar.paper import reproduce
+        >>> results = reproduce()  # doctest: +SKIP
+        >>> results.results()[0]["case"]  # doctest: +SKIP
+        'fig2: quarter car (2-DOF)'
+        """
         rows = []
 
         def add(case, signal, statistic, unit, value):
@@ -364,7 +405,22 @@ class PaperResults:
         return rows
 
     def summary(self) -> str:
-        """The terminal summary: setup, the scheme table, the files written."""
+        """The terminal summary: setup, the scheme table, the files written.
+
+        Returns
+        -------
+        str
+            What ``fullcar paper`` prints.
+
+        Examples
+        --------
+        A method of the results of the full run:
+
+        >>> from fullcar.paper import reproduce
+        >>> results = reproduce()  # doctest: +SKIP
+        >>> print(results.summary().splitlines()[0])  # doctest: +SKIP
+        Li & Chen (2002) reproduction — full8 car, LQ designed on full7 (seat lump), applied to full8 ...
+        """
         s = self.setup
         lines = [
             "Li & Chen (2002) reproduction — full8 car, LQ designed on full7 "

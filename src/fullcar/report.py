@@ -91,6 +91,19 @@ class Condition:
     b_value: float = math.nan
 
     def text(self) -> str:
+        """The condition in words, as the report prints it.
+
+        Returns
+        -------
+        str
+            E.g. ``"abs(seat acceleration rms: a / b − 1) ≥ 0.1"``.
+
+        Examples
+        --------
+        >>> from fullcar.report import Condition
+        >>> Condition("change", ("a", "seat acceleration", "rms"), ("b", "seat acceleration", "rms"), ">=", 0.1).text()
+        'abs(seat acceleration rms: a / b − 1) ≥ 0.1'
+        """
         shown = f"{self.a[0]} / {self.b[0]}" if self.a[1:] == self.b[1:] else f"({', '.join(self.a)}) / ({', '.join(self.b)})"
         what = f"{self.a[1]} {self.a[2]}" if self.a[1:] == self.b[1:] else ""
         core = f"{what}: {shown}" if what else shown

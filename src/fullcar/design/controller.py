@@ -116,16 +116,48 @@ class Controller:
 
     @property
     def vehicle_gain(self) -> np.ndarray:
-        """K_e (m, 2n): the part acting on e = x − X r."""
+        """K_e (m, 2n): the part acting on e = x − X r, N/m and N·s/m.
+
+        Examples
+        --------
+        >>> from fullcar.design import Scheme, design
+        >>> from fullcar.vehicle import Vehicle
+        >>> controller = design(Vehicle("quarter2"), Scheme("ride", {"z_s_ddot": 1.0}, 1000.0))
+        >>> controller.vehicle_gain.shape
+        (1, 4)
+        """
         return self.gain[:, : self._nx]
 
     @property
     def road_gain(self) -> np.ndarray:
-        """The part acting on the road-model states (preview, coherence filters)."""
+        """The part acting on the road-model states (preview, coherence filters); shape (m, road states).
+
+        Examples
+        --------
+        >>> from fullcar.design import Scheme, design
+        >>> from fullcar.vehicle import Vehicle
+        >>> controller = design(Vehicle("quarter2"), Scheme("ride", {"z_s_ddot": 1.0}, 1000.0))
+        >>> controller.road_gain.shape  # no preview: no road states
+        (1, 0)
+        """
         return self.gain[:, self._nx + self._nf:]
 
     def measured_signals(self) -> list[str]:
-        """What a car must measure or estimate to apply this law."""
+        """What a car must measure or estimate to apply this law.
+
+        Returns
+        -------
+        list of str
+            One line per kind of signal.
+
+        Examples
+        --------
+        >>> from fullcar.design import Scheme, design
+        >>> from fullcar.vehicle import Vehicle
+        >>> controller = design(Vehicle("quarter2"), Scheme("ride", {"z_s_ddot": 1.0}, 1000.0))
+        >>> len(controller.measured_signals())
+        2
+        """
         module = self.design_model.module
         roles = sorted({module.ELEMENT_ROLES[e] for e in module.ELEMENTS})
         needs = [f"element deflections ({', '.join(roles)}): suspension travel measured, tyre deflection estimated",
@@ -138,7 +170,25 @@ class Controller:
         return needs
 
     def deflection_form(self) -> tuple[np.ndarray, np.ndarray]:
-        """(K_Δ, K_v): the vehicle part as u = −K_Δ Δ − K_v q̇ on element deflections and velocities."""
+        """(K_Δ, K_v): the vehicle part as u = −K_Δ Δ − K_v q̇ on element deflections and velocities.
+
+        Returns
+        -------
+        K_delta : ndarray, shape (m, elements)
+            N/m on the extensions of the design model's elements.
+        K_v : ndarray, shape (m, n)
+            N·s/m (N·s/rad) on the coordinate rates.
+
+        See :func:`~fullcar.design.deflection_gain`.
+
+        Examples
+        --------
+        >>> from fullcar.design import Scheme, design
+        >>> from fullcar.vehicle import Vehicle
+        >>> controller = design(Vehicle("quarter2"), Scheme("ride", {"z_s_ddot": 1.0}, 1000.0))
+        >>> [part.shape for part in controller.deflection_form()]
+        [(1, 2), (1, 2)]
+        """
         return deflection_gain(self.design_model, self.vehicle_gain)
 
     # -- the loop ------------------------------------------------------------------
@@ -233,7 +283,27 @@ class Controller:
 
     # -- files ---------------------------------------------------------------------
     def to_dict(self, margins: dict | None = None) -> dict:
-        """The JSON document of ``fullcar design`` (keys ``states``, ``inputs``, ``gain``, ...)."""
+        """The JSON document of ``fullcar design`` (keys ``states``, ``inputs``, ``gain``, ...).
+
+        Parameters
+        ----------
+        margins : dict, optional
+            Loop margins (:func:`~fullcar.design.evaluate.margins`) to store too.
+
+        Returns
+        -------
+        dict
+            JSON-serialisable; SI units, named in the keys where not implied.
+
+        Examples
+        --------
+        >>> from fullcar.design import Scheme, design
+        >>> from fullcar.vehicle import Vehicle
+        >>> controller = design(Vehicle("quarter2"), Scheme("ride", {"z_s_ddot": 1.0}, 1000.0))
+        >>> document = controller.to_dict()
+        >>> document["model"], document["label"], document["actuator"]
+        ('quarter2', 'ride / independent', {'time_constant_s': 0.0, 'force_limit_N': 0.0})
+        """
         def real(z):
             return [[float(v.real), float(v.imag)] for v in z]
 
@@ -267,7 +337,28 @@ class Controller:
         return data
 
     def save(self, path: str | Path, margins: dict | None = None) -> Path:
-        """Write :meth:`to_dict` as strict JSON, atomically (:func:`fullcar.files.write_text`)."""
+        """Write :meth:`to_dict` as strict JSON, atomically (:func:`fullcar.files.write_text`).
+
+        Parameters
+        ----------
+        path : str or Path
+            The file to write; :func:`load_controller` reads it back.
+        margins : dict, optional
+            Loop margins to store with the gain.
+
+        Returns
+        -------
+        Path
+            ``path``.
+
+        Examples
+        --------
+        >>> from fullcar.design import Scheme, design
+        >>> from fullcar.vehicle import Vehicle
+        >>> controller = design(Vehicle("quarter2"), Scheme("ride", {"z_s_ddot": 1.0}, 1000.0))
+        >>> controller.save("ride.json").name
+        'ride.json'
+        """
         from fullcar.files import json_text, write_text
 
         return write_text(path, json_text(self.to_dict(margins), what="controller file"))

@@ -429,13 +429,48 @@ class ComparisonTable:
     steps: dict = field(default_factory=dict)
 
     def to_pandas(self):
-        """A pandas DataFrame indexed by case; needs pandas (the ``fullcar[pandas]`` extra)."""
+        """A pandas DataFrame indexed by case; needs pandas (the ``fullcar[pandas]`` extra).
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per case, the columns of :attr:`rows` (units in their names).
+
+        Examples
+        --------
+        >>> from fullcar.design.evaluate import evaluate
+        >>> from fullcar.vehicle import Vehicle
+        >>> table = evaluate({"passive": Vehicle("quarter2")})
+        >>> frame = table.to_pandas()
+        >>> list(frame.index), round(float(frame.loc["passive", "wheel hop [Hz]"]), 2)
+        (['passive'], 11.89)
+        """
         from fullcar.optional import pandas
 
         return pandas().DataFrame(self.rows).set_index("case")
 
     def to_csv(self, path) -> Path:
-        """Write the table as CSV (one row per case); returns the path."""
+        """Write the table as CSV (one row per case); returns the path.
+
+        Parameters
+        ----------
+        path : str or Path
+            The file to write (replaced as a whole).
+
+        Returns
+        -------
+        Path
+            ``path``.
+
+        Examples
+        --------
+        >>> from fullcar.design.evaluate import evaluate
+        >>> from fullcar.vehicle import Vehicle
+        >>> table = evaluate({"passive": Vehicle("quarter2")})
+        >>> path = table.to_csv("table.csv")
+        >>> path.read_text().splitlines()[0].split(",")[:3]
+        ['case', 'law', 'realisable']
+        """
         path = Path(path)
         tmp = path.with_name(path.name + ".tmp")
         with open(tmp, "w", newline="", encoding="utf-8") as handle:
@@ -447,7 +482,30 @@ class ComparisonTable:
         return path
 
     def row(self, case: str) -> dict:
-        """The row of ``case``."""
+        """The row of ``case``.
+
+        Parameters
+        ----------
+        case : str
+            A case label, as given to :func:`evaluate`.
+
+        Returns
+        -------
+        dict
+            Column → value, SI units named in the columns.
+
+        Examples
+        --------
+        >>> from fullcar.design.evaluate import evaluate
+        >>> from fullcar.vehicle import Vehicle
+        >>> table = evaluate({"passive": Vehicle("quarter2")})
+        >>> table.row("passive")["law"]
+        'passive'
+        >>> table.row("active")
+        Traceback (most recent call last):
+        ...
+        fullcar.errors.InputError: case: 'active' is not one of passive
+        """
         for row in self.rows:
             if row["case"] == case:
                 return row
@@ -456,7 +514,31 @@ class ComparisonTable:
         raise InputError(f"case: {case!r} is not one of {', '.join(r['case'] for r in self.rows)}")
 
     def plot(self, signal: str | None = None, cases=None):
-        """PSD of ``signal`` (default the seat's, else the first) for ``cases``: active solid, passive dashed."""
+        """PSD of ``signal`` (default the first signal) for ``cases``: active solid, passive dashed.
+
+        Parameters
+        ----------
+        signal : str, optional
+            An evaluation signal (``table.setup["seat signal"]`` is the seat's).
+        cases : sequence of str, optional
+            Cases to draw (default all).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure, log-log, PSD in unit²/Hz against Hz.
+
+        Examples
+        --------
+        >>> from fullcar.design.evaluate import evaluate
+        >>> from fullcar.vehicle import Vehicle
+        >>> table = evaluate({"passive": Vehicle("quarter2")})
+        >>> figure = table.plot(table.setup["seat signal"])
+        >>> figure.axes[0].get_xlabel()
+        'frequency [Hz]'
+        >>> import matplotlib.pyplot as plt
+        >>> plt.close(figure)
+        """
         import matplotlib.pyplot as plt
 
         fig, ax = plt.subplots(figsize=(7, 4))

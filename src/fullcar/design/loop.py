@@ -144,7 +144,16 @@ class ClosedLoop:
 
     @property
     def label(self) -> str:
-        """The controller's label, with the law when it is not the road-relative one."""
+        """The controller's label, with the law when it is not the road-relative one.
+
+        Examples
+        --------
+        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.vehicle import Vehicle
+        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> loop.label, feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]], law="absolute").label
+        ('static gain', 'static gain [absolute law, unrealisable]')
+        """
         return self.controller.label + ("" if self.realisable else " [absolute law, unrealisable]")
 
     @property
@@ -216,20 +225,77 @@ class ClosedLoop:
         return list(outputs), C, Du, Dw
 
     def loop_matrices(self, outputs: str | Sequence[str] = "states") -> LoopMatrices:
-        """The loop in parts, for time simulation with saturation (see the module docstring)."""
+        """The loop in parts, for time simulation with saturation (see the module docstring).
+
+        Parameters
+        ----------
+        outputs : str or sequence of str
+            Output and state names, ``"states"`` (the plant's states) or ``"all"``.
+
+        Returns
+        -------
+        LoopMatrices
+            A, B, G, K, K_w of the loop and the output rows C, D_u, D_w.
+
+        Examples
+        --------
+        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.vehicle import Vehicle
+        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> loop.loop_matrices(["suspension_travel"]).C.shape
+        (1, 4)
+        """
         names, C, Du, Dw = self._select(outputs)
         p = self._parts
         return LoopMatrices(p.A, p.B, p.G, p.K, p.K_w, C, Du, Dw, p.force_limit)
 
     def road_matrices(self, outputs: str | Sequence[str] = "states") -> RoadMatrices:
-        """The linear closed loop (no saturation) as a road-driven system."""
+        """The linear closed loop (no saturation) as a road-driven system.
+
+        Parameters
+        ----------
+        outputs : str or sequence of str
+            Output and state names, ``"states"`` (the plant's states) or ``"all"``.
+
+        Returns
+        -------
+        RoadMatrices
+            ż = A z + G w, y = C z + D w with w the road heights and rates, and
+            the names and units of states and outputs.
+
+        Examples
+        --------
+        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.vehicle import Vehicle
+        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> rm = loop.road_matrices(["z_s_ddot", "u_force"])
+        >>> rm.A.shape, rm.D.shape, rm.units
+        ((4, 4), (2, 2), ('m/s^2', 'N'))
+        """
         names, C, Du, Dw = self._select(outputs)
         p = self._parts
         return RoadMatrices(p.A - p.B @ p.K, p.G - p.B @ p.K_w, C - Du @ p.K, Dw - Du @ p.K_w,
                             self.states, tuple(names), tuple(self.unit(n) for n in names))
 
     def force_matrices(self) -> tuple[np.ndarray, np.ndarray]:
-        """(C_f, D_f): the actuator forces of the linear loop, f = C_f z + D_f w (N)."""
+        """(C_f, D_f): the actuator forces of the linear loop, f = C_f z + D_f w (N).
+
+        Returns
+        -------
+        C_f : ndarray, shape (m, nz)
+            Force per unit of the loop's states.
+        D_f : ndarray, shape (m, 2r)
+            Force per unit of road height and rate.
+
+        Examples
+        --------
+        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.vehicle import Vehicle
+        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> C_f, D_f = loop.force_matrices()
+        >>> C_f.tolist()  # the skyhook force -2000 N·s/m times the body velocity
+        [[-0.0, -0.0, -2000.0, -0.0]]
+        """
         p = self._parts
         nf = len(self.controller.inputs) if self.controller.time_constant > 0 else 0
         if nf:
@@ -240,12 +306,46 @@ class ClosedLoop:
         return -p.K, -p.K_w
 
     def poles(self) -> np.ndarray:
-        """Closed-loop poles, rad/s (the road does not move them)."""
+        """Closed-loop poles, rad/s (the road does not move them).
+
+        Returns
+        -------
+        ndarray, shape (nz,)
+            Eigenvalues of A − B K, complex.
+
+        Examples
+        --------
+        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.vehicle import Vehicle
+        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> bool(loop.poles().real.max() < 0)
+        True
+        """
         p = self._parts
         return np.linalg.eigvals(p.A - p.B @ p.K)
 
     def return_difference(self, f) -> np.ndarray:
-        """I + L(i2πf) with the loop broken at the actuator commands, L = K (sI − A)⁻¹ B; shape (F, m, m)."""
+        """I + L(i2πf) with the loop broken at the actuator commands, L = K (sI − A)⁻¹ B; shape (F, m, m).
+
+        Parameters
+        ----------
+        f : array_like, shape (F,)
+            Frequencies, Hz.
+
+        Returns
+        -------
+        ndarray, shape (F, m, m)
+            The return difference at each frequency, complex.
+
+        Examples
+        --------
+        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.vehicle import Vehicle
+        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> T = loop.return_difference([0.0, 1000.0])
+        >>> T.shape, [round(abs(complex(x)), 3) for x in T[:, 0, 0]]  # no gain on heights: 1 at DC
+        ((2, 1, 1), [1.0, 1.0])
+        """
         p = self._parts
         s = 2j * np.pi * np.asarray(f, dtype=float)
         n = p.A.shape[0]

@@ -300,7 +300,24 @@ class RoadModel:
     info: dict
 
     def observer(self) -> tuple[np.ndarray, np.ndarray]:
-        """(A_o, B_o): ż = A_o z + B_o ṙ_lead rebuilds z from the measured leading rates."""
+        """(A_o, B_o): ż = A_o z + B_o ṙ_lead rebuilds z from the measured leading rates.
+
+        Returns
+        -------
+        A_o : ndarray, shape (nz, nz)
+            A − B D_lead⁻¹ C_lead, stable (every filter is minimum phase).
+        B_o : ndarray, shape (nz, leaders)
+            B D_lead⁻¹.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fullcar.design import road_model
+        >>> from fullcar.vehicle import Vehicle
+        >>> A_o, B_o = road_model(Vehicle("pitch2"), "preview", speed=20.0, pade_order=2).observer()
+        >>> A_o.shape, B_o.shape, bool(np.linalg.eigvals(A_o).real.max() < 0)
+        ((2, 2), (2, 1), True)
+        """
         C_lead, D_lead = self.C[list(self.leaders)], self.D[list(self.leaders)]
         inverse = np.linalg.inv(D_lead)
         return self.A - self.B @ inverse @ C_lead, self.B @ inverse

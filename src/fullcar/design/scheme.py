@@ -97,7 +97,30 @@ class Scheme:
     source: str = field(default="", compare=False)
 
     def output_weights(self, outputs) -> dict[str, float]:
-        """Output name → 1/ref², resolving wildcards against ``outputs`` (a model's output names)."""
+        """Output name → 1/ref², resolving wildcards against ``outputs`` (a model's output names).
+
+        Parameters
+        ----------
+        outputs : sequence of str
+            The design model's output and state names.
+
+        Returns
+        -------
+        dict of str to float
+            Weights in 1/(output unit)².
+
+        Raises
+        ------
+        InputError
+            A scheme output matches none of ``outputs``.
+
+        Examples
+        --------
+        >>> from fullcar.design import Scheme
+        >>> scheme = Scheme("ride", {"suspension*_travel": 0.05}, {"u_f": 1000.0, "u_r": 2000.0})
+        >>> {k: round(v) for k, v in scheme.output_weights(["suspension1_travel", "suspension2_travel"]).items()}
+        {'suspension1_travel': 400, 'suspension2_travel': 400}
+        """
         weights, unmatched = {}, []
         known = set(outputs)
         for pattern, ref in self.outputs.items():
@@ -112,7 +135,30 @@ class Scheme:
         return weights
 
     def input_weights(self, inputs) -> dict[str, float]:
-        """Actuator name → 1/ref² (1/N²)."""
+        """Actuator name → 1/ref² (1/N²).
+
+        Parameters
+        ----------
+        inputs : sequence of str
+            The design model's actuators.
+
+        Returns
+        -------
+        dict of str to float
+            Weights in 1/N².
+
+        Raises
+        ------
+        InputError
+            Per-actuator references that do not name exactly ``inputs``.
+
+        Examples
+        --------
+        >>> from fullcar.design import Scheme
+        >>> scheme = Scheme("ride", {"suspension*_travel": 0.05}, {"u_f": 1000.0, "u_r": 2000.0})
+        >>> scheme.input_weights(["u_f", "u_r"])
+        {'u_f': 1e-06, 'u_r': 2.5e-07}
+        """
         if isinstance(self.input_reference, dict):
             missing = [u for u in inputs if u not in self.input_reference]
             unknown = [u for u in self.input_reference if u not in inputs]
