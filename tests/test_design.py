@@ -338,3 +338,19 @@ def test_saturation_caps_the_force_and_a_high_limit_converges_to_the_linear_loop
     low = design(SEVEN, replace(load_scheme("li-chen"), force_limit=400.0)).close(EIGHT)
     run = simulate_road(low, road, 20.0, 2.0, outputs=["u1_force"], fs=500.0, seed=3)
     assert 0 < run.saturated < 1 and np.abs(run.forces).max() <= 400.0 + 1e-9
+
+
+def test_unknown_evaluation_signal_is_one_input_error_naming_it():
+    """final_values with a signal the system lacks raises InputError (a
+    FullcarError) naming the bad name and listing what exists, for a passive
+    car and for a loop alike."""
+    from fullcar.design import Scheme, design
+    from fullcar.design.evaluate import final_values
+    from fullcar.errors import InputError
+    from fullcar.vehicle import Vehicle
+
+    car = Vehicle("quarter2")
+    loop = design(car, Scheme("ride", {"z_s_ddot": 1.0, "suspension_travel": 0.05}, 1000.0)).close(car)
+    for system in (car, loop):
+        with pytest.raises(InputError, match=r"'nope'.*suspension_travel"):
+            final_values(system, ["suspension_travel", "nope"], [0.05])

@@ -32,6 +32,7 @@ import numpy as np
 from scipy import special
 
 from fullcar.comfort import weighting_response
+from fullcar.errors import InputError
 from fullcar.road import RoadSpectrum, bump, step
 from fullcar.validation import positive
 
@@ -189,6 +190,9 @@ class _SignalSystem:
 
     def _rows(self, outputs):
         names = list(self.signals) if isinstance(outputs, str) else list(outputs)
+        unknown = [n for n in names if n not in self.signals]
+        if unknown:
+            raise InputError(f"unknown signal(s) {unknown}; this system offers {sorted(self.signals)}")
         return names, *(np.array([self.signals[n][k] for n in names]) for k in range(3))
 
     def road_matrices(self, outputs):
@@ -471,14 +475,14 @@ class ComparisonTable:
         >>> path.read_text().splitlines()[0].split(",")[:3]
         ['case', 'law', 'realisable']
         """
+        from fullcar.files import atomic_file
+
         path = Path(path)
-        tmp = path.with_name(path.name + ".tmp")
-        with open(tmp, "w", newline="", encoding="utf-8") as handle:
+        with atomic_file(path, "w", flag="path", newline="") as handle:
             writer = csv.DictWriter(handle, fieldnames=list(self.rows[0]))
             writer.writeheader()
             for row in self.rows:
                 writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
-        tmp.replace(path)
         return path
 
     def row(self, case: str) -> dict:
