@@ -87,6 +87,7 @@ class ParameterSet(Mapping):
         self.description = description
         self._entries = {p.name: p for p in entries}
         self.checks = MappingProxyType(dict(checks or {}))
+        self._valid_for = None  # the module validate() accepted this (immutable) set for, if any
 
     def __getitem__(self, key: str) -> float:
         return self._entries[key].value
@@ -290,6 +291,8 @@ def validate(params: Mapping[str, float], model: str | None = None, checks: Mapp
         problems += _geometry_problems(module, params, checks)
     if problems:
         raise ParameterError(where, problems)
+    if isinstance(params, ParameterSet) and checks is params.checks:
+        params._valid_for = module
 
 
 def _geometry_problems(module: ModuleType, params: Mapping[str, float], checks: Mapping) -> list[str]:

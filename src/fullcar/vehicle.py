@@ -104,7 +104,8 @@ class Vehicle:
                                     f"ParameterSet, got {type(params).__name__} {params!r}"[:200])
         elif not isinstance(params, ParameterSet):
             params = dict(params)
-        validate(params, self.module, source=f"{self.model} parameters")
+        if not (isinstance(params, ParameterSet) and params._valid_for is self.module):  # a set is immutable
+            validate(params, self.module, source=f"{self.model} parameters")
         self.params = params
         self._matrices: dict = {}
 

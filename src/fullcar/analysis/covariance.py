@@ -33,17 +33,22 @@ agreement.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
+from scipy import linalg
+
 from fullcar.errors import InputError
 from fullcar.road.iso8608 import RoadSpectrum
 
-from .lyapunov import cascade_covariance
+from .lyapunov import RoadModes, cascade_covariance
 from .roadmodel import RoadRateModel, road_rate_model
 from .signals import road_system
+from .sylvester import Schur, lyapunov, schur, sylvester
 
-__all__ = ["CovarianceResponse", "covariance_rms", "augmented_system"]
+__all__ = ["CovarianceResponse", "covariance_rms", "augmented_system", "triangular_covariance"]
 
 
 @dataclass
@@ -159,5 +164,78 @@ def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", 
     road = road_rate_model(spectrum, system.road_input_positions(), speed, coherence, front_rear, delay_order,
                            rate_cutoff)
     M, B1, C2 = augmented_system(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
-    cov = cascade_covariance(rm.A[None], M[None], B1[None], rm.C[None], C2[None], road.modes)[0]
+    from fullcar.design.loop import ClosedLoop  # here: fullcar.design imports the analysis layer
+
+    if isinstance(system, ClosedLoop):
+        cov = triangular_covariance(rm.A, M, B1, rm.C, C2, road.modes)
+    else:
+        cov = cascade_covariance(rm.A[None], M[None], B1[None], rm.C[None], C2[None], road.modes)[0]
     return CovarianceResponse(tuple(rm.outputs), tuple(rm.units), cov, road)
+
+
+class _RoadFactors(NamedTuple):
+    """A road model in its balanced basis ζ = D_w ζ̃: D_w, the Schur form of D_w⁻¹A_wD_w, D_w⁻¹B_w, P̃22."""
+
+    scale: np.ndarray
+    A: np.ndarray
+    schur: Schur
+    B: np.ndarray
+    P: np.ndarray
+
+
+@functools.lru_cache(maxsize=64)
+def _road_factors(road: RoadModes) -> _RoadFactors:
+    """The road's part of :func:`triangular_covariance`; road models are cached, so each is factored once."""
+    if road.A.shape[0] == 0:
+        return _RoadFactors(np.ones(0), road.A, schur(road.A), road.B, road.P)
+    # Each road state scaled to unit standard deviation (from a first, balanced solve), then solved again.
+    _, (d, _) = linalg.matrix_balance(road.A, permute=False, separate=True)
+    for _ in range(2):
+        A = road.A * (d[None, :] / d[:, None])
+        B = road.B / d[:, None]
+        w = schur(A)
+        P = lyapunov(w, -road.intensity * B @ B.T)
+        d = d * np.sqrt(np.diag(P))
+    return _RoadFactors(d / np.sqrt(np.diag(P)), A, w, B, P)
+
+
+def triangular_covariance(A, M, B1, C1, C2, road: RoadModes) -> np.ndarray:
+    """Σ_y of y = C_1 z̃ + C_2 ζ for one system (see :mod:`.lyapunov`), by Bartels–Stewart on its blocks.
+
+    The augmented matrix [[A, M], [0, A_w]] is block-triangular, so its
+    Lyapunov equation splits into the road's (P22, solved once per road), a
+    Sylvester equation for P12 and a Lyapunov equation for P11, all from the
+    Schur forms of A and A_w. A closed loop's eigenvectors are too
+    ill-conditioned for the eigenbasis route of :func:`.cascade_covariance`
+    (κ(V) above its limit, so it would be solved twice); Schur vectors are
+    orthogonal. Shapes as there, without the batch axis: returns (ny, ny).
+
+    Both parts are solved in a balanced basis (LAPACK ``gebal``, powers of
+    two, so exact): the road's own, and the system's from the augmented
+    matrix. A loop's states span metres, radians and newtons; unscaled, the
+    small entries of P carry the rounding error of the large ones (measured:
+    up to 4·10⁻⁸ relative in RMS values, against about 10⁻¹² balanced).
+    """
+    q = road.intensity
+    rf = _road_factors(road)
+    M = M * rf.scale[None, :]
+    C2 = C2 * rf.scale[None, :]
+    n, nw = A.shape[0], rf.A.shape[0]
+    augmented = np.zeros((n + nw, n + nw))
+    augmented[:n, :n], augmented[:n, n:], augmented[n:, n:] = A, M, rf.A
+    _, (d, _) = linalg.matrix_balance(augmented, permute=False, separate=True, overwrite_a=True)
+    d = d[:n]
+    A = A * (d[None, :] / d[:, None])  # D⁻¹ A D on the state z̃ = D s
+    M, B1, C1 = M / d[:, None], B1 / d[:, None], C1 * d[None, :]
+    a = schur(A)
+    if a.max_real() >= 0:
+        lam = np.linalg.eigvals(A)
+        raise InputError(f"system: not asymptotically stable (eigenvalue {lam[np.argmax(lam.real)]:.4g}); a "
+                         "stationary response needs every eigenvalue in the open left half-plane")
+    P22 = rf.P
+    P12 = sylvester(a, rf.schur, -(M @ P22 + q * B1 @ rf.B.T), trans_b=True)
+    MP = M @ P12.T
+    P11 = lyapunov(a, -(MP + MP.T + q * B1 @ B1.T))
+    cross = C1 @ P12 @ C2.T
+    cov = C1 @ P11 @ C1.T + cross + cross.T + C2 @ P22 @ C2.T
+    return 0.5 * (cov + cov.T)

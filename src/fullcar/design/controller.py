@@ -20,8 +20,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy import linalg
-
 from fullcar.errors import InputError
 
 from .coordinates import deflection_gain, kinematic_map, static_road_response
@@ -135,17 +133,15 @@ class Controller:
         if law not in LAWS:
             raise InputError(f"law: must be one of {', '.join(LAWS)}, got {law!r}")
         plant = plant or self.design_model
-        n_d = len(self.design_model.coordinates)
         if plant is self.design_model:
-            P = np.eye(n_d)
+            P = np.eye(len(self.design_model.coordinates))
         else:
             P = kinematic_map(self.design_model, plant).P
-        Pfull = linalg.block_diag(P, P)
         A, B, G = plant.state_space()
-        nx, m = A.shape[0], B.shape[1]
+        nx, m = B.shape
         nr = G.shape[1] // 2
         rm = self.road_model
-        A_o, B_o = rm.observer() if rm.A.shape[0] else (np.zeros((0, 0)), np.zeros((0, len(rm.leaders))))
+        A_o, B_o = rm.observer()
         nz, nf = A_o.shape[0], self._nf
         n = nx + nf + nz
         A_l = np.zeros((n, n))
@@ -162,8 +158,13 @@ class Controller:
         if nz:
             A_l[nx + nf:, nx + nf:] = A_o
             G_l[nx + nf:, [nr + i for i in rm.leaders]] = B_o
+        # K_e acts on [q, q̇] of the design model, each through q_design = P q_plant.
         K_e = self.vehicle_gain
-        K = np.hstack([K_e @ Pfull, self.gain[:, self._nx:]])
+        n_d = P.shape[0]
+        K = np.empty((m, n))
+        K[:, :nx // 2] = K_e[:, :n_d] @ P
+        K[:, nx // 2:nx] = K_e[:, n_d:] @ P
+        K[:, nx:] = self.gain[:, self._nx:]
         K_w = np.zeros((m, 2 * nr))
         if law == "road-relative":
             K_w[:, :nr] = -K_e @ self.road_offset
@@ -171,23 +172,7 @@ class Controller:
         parts = LoopMatrices(A_l, B_l, G_l, K, K_w, None, None, None, limit)
         force_states = [f"{u}_actuator" for u in self.inputs] if nf else []
         states = list(plant.states) + force_states + list(rm.states)
-        # Output rows: the plant's outputs and states, and the actuator forces when they are states.
-        names, C_p, D_p, D_r = plant.output_rows(list(plant.outputs) + list(plant.states))
-        rows = {}
-        for k, name in enumerate(names):
-            c = np.zeros(n)
-            c[:nx] = C_p[k]
-            if nf:
-                c[nx:nx + nf] = D_p[k]
-                rows[name] = (c, np.zeros(m), D_r[k])
-            else:
-                rows[name] = (c, D_p[k].copy(), D_r[k])
-        units = {}
-        for j, name in enumerate(force_states):
-            c = np.zeros(n)
-            c[nx + j] = 1.0
-            rows[name], units[name] = (c, np.zeros(m), np.zeros(2 * nr)), "N"
-        return ClosedLoop(plant, self, law, parts, states, rows, units)
+        return ClosedLoop(plant, self, law, parts, states, force_states)
 
     # -- files ---------------------------------------------------------------------
     def to_dict(self, margins: dict | None = None) -> dict:
@@ -216,7 +201,7 @@ class Controller:
                            **{k: v for k, v in self.road_model.info.items()}},
             "measured": self.measured_signals(),
             "poles_rad_per_s": real(self.poles),
-            "design_rms": self.design_rms,
+            "design_rms": dict(self.design_rms),
             "info": self.info,
             "parameters": {k: float(v) for k, v in self.design_model.params.items()},
         }

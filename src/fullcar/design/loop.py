@@ -59,13 +59,14 @@ class ClosedLoop:
     """
 
     def __init__(self, plant, controller, law: str, parts: LoopMatrices, states: Sequence[str],
-                 rows: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]], units: dict[str, str]):
+                 force_states: Sequence[str] = ()):
         self.plant, self.controller, self.law = plant, controller, law
-        self._units = units
         self._parts = parts
         self.states = tuple(states)
-        self._rows = rows
-        self.outputs = tuple(rows)
+        # The actuator forces are outputs (in N) when they are states, after the plant's outputs and states.
+        self._forces = {name: len(plant.states) + j for j, name in enumerate(force_states)}
+        self.outputs = tuple(plant.outputs) + tuple(plant.states) + tuple(force_states)
+        self._known = frozenset(self.outputs)
         self.realisable = law == "road-relative"
         self.model = plant.model
 
@@ -83,7 +84,7 @@ class ClosedLoop:
         return self.plant.road_inputs
 
     def unit(self, name: str) -> str:
-        return self._units.get(name) or self.plant.unit(name)
+        return "N" if name in self._forces else self.plant.unit(name)
 
     def road_input_positions(self) -> np.ndarray:
         return self.plant.road_input_positions()
@@ -92,13 +93,27 @@ class ClosedLoop:
         if isinstance(outputs, str):
             outputs = list(self.plant.states) if outputs == "states" else (
                 list(self.outputs) if outputs == "all" else [outputs])
-        unknown = [o for o in outputs if o not in self._rows]
+        unknown = [o for o in outputs if o not in self._known]
         if unknown:
             from fullcar.errors import InputError
 
             raise InputError(f"outputs: {', '.join(map(repr, unknown))} not among the loop's outputs "
                              f"({', '.join(self.outputs)})")
-        C, Du, Dw = (np.array([self._rows[o][k] for o in outputs]) for k in range(3))
+        p = self._parts
+        n, m, nw = p.A.shape[0], p.B.shape[1], p.G.shape[1]
+        nx = len(self.plant.states)
+        at = [k for k, o in enumerate(outputs) if o not in self._forces]
+        C, Du, Dw = np.zeros((len(outputs), n)), np.zeros((len(outputs), m)), np.zeros((len(outputs), nw))
+        if at:
+            _, C_p, D_p, D_r = self.plant.output_rows([outputs[k] for k in at])
+            C[at, :nx], Dw[at] = C_p, D_r
+            if self._forces:  # the actuator forces are states: y = C x + D f
+                C[at, nx:nx + m] = D_p
+            else:
+                Du[at] = D_p
+        for k, o in enumerate(outputs):
+            if o in self._forces:
+                C[k, self._forces[o]] = 1.0
         return list(outputs), C, Du, Dw
 
     def loop_matrices(self, outputs: str | Sequence[str] = "states") -> LoopMatrices:

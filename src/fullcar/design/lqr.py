@@ -17,6 +17,8 @@ from scipy import linalg
 from fullcar.errors import DesignError
 from fullcar.validation import RICCATI_TOLERANCE
 
+from .riccati import care, exogenous_states, split_care
+
 __all__ = ["weighted_cost", "solve_lqr"]
 
 
@@ -33,10 +35,13 @@ def solve_lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.
 
     Checks, in order: R positive definite, Q − N R⁻¹ Nᵀ positive semi-definite,
     a stabilising solution exists, and its Riccati residual is small relative
-    to the equation's terms.
+    to the equation's terms. Trailing states that no input reaches (a
+    design's road model) are split off (:func:`fullcar.design.riccati.split_care`).
     """
+    if not all(np.all(np.isfinite(X)) for X in (A, B, Q, R, N)):
+        raise DesignError("the design matrices are not all finite; check the model's parameters and the weights")
     try:
-        chol = linalg.cholesky(R, lower=True)
+        chol = linalg.cholesky(R, lower=True, check_finite=False)
     except linalg.LinAlgError:
         raise DesignError(f"R: the input weight matrix must be positive definite; eigenvalues "
                           f"{np.linalg.eigvalsh(R).round(12).tolist()}") from None
@@ -46,19 +51,25 @@ def solve_lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.
     if lowest < -1e-9 * max(1.0, float(np.abs(Q).max())):
         raise DesignError(f"Q: the state weight (less its cross term) must be positive semi-definite; "
                           f"its lowest eigenvalue is {lowest:.3g}")
+    k = exogenous_states(A, B)
     try:
-        S = linalg.solve_continuous_are(A, B, Q, R, s=N)
+        if k:
+            S, K, poles = split_care(A, B, Q, R, N, k)
+        else:
+            S = care(A, B, Q, R, N)
+            K = linalg.cho_solve((chol, True), B.T @ S + N.T)
+            poles = None
     except (linalg.LinAlgError, ValueError) as exc:
         raise DesignError(f"the design cannot be stabilised with these weights ({exc}); check that every "
                           "unstable or undamped mode is controllable and seen by the weights") from None
-    K = linalg.cho_solve((chol, True), B.T @ S + N.T)
     residual = A.T @ S + S @ A - (S @ B + N) @ K + Q
     scale = max(float(np.abs(A.T @ S).max()), float(np.abs(Q).max()), 1e-300)
     if not np.all(np.isfinite(S)) or float(np.abs(residual).max()) > RICCATI_TOLERANCE * scale:
         raise DesignError(f"the Riccati solution failed its check (relative residual "
                           f"{float(np.abs(residual).max()) / scale:.2g} > {RICCATI_TOLERANCE:g}); the weights span "
                           "too many orders of magnitude: bring the reference values closer together")
-    poles = np.linalg.eigvals(A - B @ K)
+    if poles is None:
+        poles = np.linalg.eigvals(A - B @ K)
     if poles.real.max() >= 0:
         raise DesignError(f"the design cannot be stabilised: a closed-loop pole at {poles[np.argmax(poles.real)]:.4g} rad/s")
     return K, S, poles

@@ -180,9 +180,17 @@ class RoadModel:
 
     def observer(self) -> tuple[np.ndarray, np.ndarray]:
         """(A_o, B_o): ż = A_o z + B_o ṙ_lead rebuilds z from the measured leading rates."""
+        return self._observer
+
+    @functools.cached_property
+    def _observer(self) -> tuple[np.ndarray, np.ndarray]:
+        # Every loop closed with this controller needs it: computed once, handed out read-only.
         C_lead, D_lead = self.C[list(self.leaders)], self.D[list(self.leaders)]
         inverse = np.linalg.inv(D_lead)
-        return self.A - self.B @ inverse @ C_lead, self.B @ inverse
+        pair = (self.A - self.B @ inverse @ C_lead, self.B @ inverse)
+        for array in pair:
+            array.flags.writeable = False
+        return pair
 
 
 def road_model(vehicle, variant: str, *, speed: float, spectrum: RoadSpectrum | None = None,

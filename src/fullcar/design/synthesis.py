@@ -102,6 +102,43 @@ def design_problem(vehicle, scheme: Scheme, *, variant: str | None = None, speed
                          weights_q=weights_q, weights_r=weights_r)
 
 
+class _DesignRms(Mapping):
+    """The design's stationary RMS (output or command name → RMS, SI units), solved when first read.
+
+    The white road rates through the design loop (Lyapunov, in the balanced
+    basis of LAPACK ``gebal``: the states span metres, radians and newtons).
+    A sweep that closes the loop on another plant never reads it.
+    """
+
+    def __init__(self, A_cl: np.ndarray, noise: np.ndarray, rows: np.ndarray, labels: list[str]):
+        self._inputs = (A_cl, noise, rows)
+        self._labels = labels
+        self._values: dict | None = None
+
+    def _solved(self) -> dict:
+        if self._values is None:
+            A_cl, noise, rows = self._inputs
+            _, (d, _) = linalg.matrix_balance(A_cl, permute=False, separate=True)
+            P = linalg.solve_continuous_lyapunov(A_cl * (d[None, :] / d[:, None]), -noise / np.outer(d, d))
+            scaled = rows * d[None, :]
+            var = np.einsum("ij,jk,ik->i", scaled, P, scaled)
+            self._values = {k: float(np.sqrt(max(x, 0.0))) for k, x in zip(self._labels, var)}
+            self._inputs = None
+        return self._values
+
+    def __getitem__(self, name: str) -> float:
+        return self._solved()[name]
+
+    def __iter__(self):
+        return iter(self._labels)
+
+    def __len__(self) -> int:
+        return len(self._labels)
+
+    def __repr__(self) -> str:
+        return repr(self._solved())
+
+
 def design(vehicle, scheme: Scheme | str = "balanced", *, variant: str | None = None, speed: float = 20.0,
            spectrum: RoadSpectrum | None = None, pade_order: int | None = None,
            coherence: str | None = None) -> Controller:
@@ -145,12 +182,9 @@ def design(vehicle, scheme: Scheme | str = "balanced", *, variant: str | None = 
     problem = design_problem(vehicle, scheme, variant=variant, speed=v, spectrum=spectrum,
                              pade_order=pade_order, coherence=coherence)
     K, S, poles = solve_lqr(problem.A, problem.B, problem.Q, problem.R, problem.N)
-    # Stationary RMS on the design model: the white road rates through the loop (Lyapunov).
-    A_cl = problem.A - problem.B @ K
-    P = linalg.solve_continuous_lyapunov(A_cl, -problem.G @ problem.noise @ problem.G.T)
-    rows = np.vstack([problem.C - problem.D @ K, -K])
-    var = np.einsum("ij,jk,ik->i", rows, P, rows)
     labels = problem.outputs + [f"{u}_command" for u in vehicle.inputs]
+    rms = _DesignRms(problem.A - problem.B @ K, problem.G @ problem.noise @ problem.G.T,
+                     np.vstack([problem.C - problem.D @ K, -K]), labels)
     rm = problem.road_model
     form = coherence or scheme.coherence
     variant_label = problem.variant + (f" ({form})" if problem.variant == "preview+coherence" else "")
@@ -158,8 +192,7 @@ def design(vehicle, scheme: Scheme | str = "balanced", *, variant: str | None = 
             "speed_m_per_s": v, "road_class_for_rms": "C" if spectrum is None else None}
     return Controller(vehicle, f"{scheme.name} / {variant_label}", tuple(problem.states), tuple(vehicle.inputs), K,
                       problem.road_offset, rm, scheme.time_constant, scheme.force_limit, S, poles,
-                      dict(problem.weights_q), dict(problem.weights_r),
-                      {k: float(np.sqrt(max(x, 0.0))) for k, x in zip(labels, var)}, info)
+                      dict(problem.weights_q), dict(problem.weights_r), rms, info)
 
 
 def lqr_design(vehicle, output_weights: Mapping[str, float], input_weights: float | Mapping[str, float]) -> Controller:

@@ -46,14 +46,52 @@ def single_case(spec: dict, values: dict, scheme: str, road: str, speed: float) 
     return np.array([result.of(m) for m in spec["metrics"]])
 
 
-def _loop(spec: dict, plant, scheme: str, speed: float):
+def _loop(spec: dict, plant, scheme: str, speed: float, chosen=None):
+    """``scheme`` ("name" or "name/variant") designed on the spec's design model (seat lumped), closed on ``plant``.
+
+    ``chosen``: the scheme already loaded (a chunk loads each scheme once).
+    """
     from fullcar.design import design
     from fullcar.parameters import derive_set
     from fullcar.vehicle import Vehicle
 
     name, _, variant = scheme.partition("/")
     model = Vehicle(spec["design_model"], derive_set(plant.params, spec["design_model"], "lump"))
-    return design(model, name, variant=variant or None, speed=speed).close(plant)
+    return design(model, chosen or name, variant=variant or None, speed=speed).close(plant)
+
+
+def _designs(spec: dict, names: list[str], points: np.ndarray, scheme: str, road: str, speed: float):
+    """Metrics (n, len(metrics)) and error messages of one scheme's cases, each with its own design.
+
+    What every case shares is built once: the base parameter set, the scheme,
+    the road spectrum (the road models behind the design and the covariance
+    are cached where they are built). Each case is then exactly
+    :func:`single_case`'s computation.
+    """
+    from fullcar.analysis.covariance import covariance_rms
+    from fullcar.design import load_scheme
+    from fullcar.errors import FullcarError
+    from fullcar.parameters import default_parameters
+    from fullcar.vehicle import Vehicle
+
+    metrics = spec["metrics"]
+    values = np.full((len(points), len(metrics)), np.nan)
+    errors = [""] * len(points)
+    try:
+        base = default_parameters(spec["model"]).with_values(spec["base"])
+        chosen = load_scheme(scheme.partition("/")[0])
+        spectrum = _spectrum(road)
+    except (FullcarError, ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
+        return values, [_message(exc)] * len(points)
+    for k, point in enumerate(points):
+        try:
+            plant = Vehicle(spec["model"], base.with_values(dict(zip(names, point.tolist()))))
+            result = covariance_rms(_loop(spec, plant, scheme, speed, chosen), spectrum, speed, metrics,
+                                    rate_cutoff=spec["rate_cutoff"])
+            values[k] = [result.of(m) for m in metrics]
+        except (FullcarError, ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
+            errors[k] = _message(exc)
+    return values, errors
 
 
 def _message(exc: BaseException) -> str:
@@ -117,6 +155,11 @@ def evaluate_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points:
                 continue
             except (FullcarError, ArithmeticError, np.linalg.LinAlgError, ValueError):
                 pass  # retried case by case below, so that only the failing cases are marked
+        else:
+            values[sel], failed = _designs(spec, parameters, points[sel], scheme, road, speed)
+            for k, message in zip(sel, failed):
+                errors[k] = message
+            continue
         for k in sel:
             try:
                 values[k] = single_case(spec, dict(zip(parameters, points[k].tolist())), scheme, road, speed)
