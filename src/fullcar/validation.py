@@ -296,6 +296,8 @@ def range_problem(name: str, value, unit: str, kind: str, value_range: str) -> s
     parameter that must be ``value_range`` ("positive", "non-negative", "any"), or None."""
     if value_range not in _RULES:
         return None
+    if type(value) is float and (value > 0.0 or (value == 0.0 and value_range == "non-negative")):
+        return None  # the common case, a valid float, without building an array (sweeps validate every case)
     test, rule = _RULES[value_range]
     array = np.asarray(value, dtype=float)
     bad = np.flatnonzero(~test(array.reshape(-1), 0.0))

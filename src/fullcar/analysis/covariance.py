@@ -38,7 +38,6 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from scipy import linalg
 
 from fullcar.errors import InputError
 from fullcar.road.iso8608 import RoadSpectrum
@@ -46,7 +45,7 @@ from fullcar.road.iso8608 import RoadSpectrum
 from .lyapunov import RoadModes, cascade_covariance
 from .roadmodel import RoadRateModel, road_rate_model
 from .signals import road_system
-from .sylvester import Schur, lyapunov, schur, sylvester
+from .sylvester import Schur, balance, lyapunov, schur, sylvester
 
 __all__ = ["CovarianceResponse", "covariance_rms", "augmented_system", "triangular_covariance"]
 
@@ -189,7 +188,7 @@ def _road_factors(road: RoadModes) -> _RoadFactors:
     if road.A.shape[0] == 0:
         return _RoadFactors(np.ones(0), road.A, schur(road.A), road.B, road.P)
     # Each road state scaled to unit standard deviation (from a first, balanced solve), then solved again.
-    _, (d, _) = linalg.matrix_balance(road.A, permute=False, separate=True)
+    d = balance(road.A)
     for _ in range(2):
         A = road.A * (d[None, :] / d[:, None])
         B = road.B / d[:, None]
@@ -223,8 +222,7 @@ def triangular_covariance(A, M, B1, C1, C2, road: RoadModes) -> np.ndarray:
     n, nw = A.shape[0], rf.A.shape[0]
     augmented = np.zeros((n + nw, n + nw))
     augmented[:n, :n], augmented[:n, n:], augmented[n:, n:] = A, M, rf.A
-    _, (d, _) = linalg.matrix_balance(augmented, permute=False, separate=True, overwrite_a=True)
-    d = d[:n]
+    d = balance(augmented)[:n]
     A = A * (d[None, :] / d[:, None])  # D⁻¹ A D on the state z̃ = D s
     M, B1, C1 = M / d[:, None], B1 / d[:, None], C1 * d[None, :]
     a = schur(A)

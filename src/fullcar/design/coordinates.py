@@ -21,6 +21,7 @@ at its own centre of mass, the plant's at another), not a match of names.
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import numpy as np
@@ -93,29 +94,46 @@ def kinematic_map(design, plant, tolerance: float = 1e-9) -> KinematicMap:
         deflection and static road response, is the same in both models.
     """
     dm, pm = design.module, plant.module
+    rows = _shared_rows(dm, pm)
+    W_d, E_d, _, _ = dm.element_kinematics(design.params)
+    W_p, E_p, _, _ = pm.element_kinematics(plant.params)
+    W_s, E_s = W_p[rows], E_p[rows]
+    if not np.array_equal(E_d, E_s):
+        raise InputError(f"plant: the shared elements meet the road differently in {design.model} and {plant.model}")
+    P, residual = _solve_map(W_d.shape, W_s.shape, W_d.tobytes(), W_s.tobytes(), float(tolerance),
+                             design.model, plant.model)
+    return KinematicMap(P, tuple(dm.ELEMENTS), residual)
+
+
+@functools.lru_cache(maxsize=64)
+def _shared_rows(dm, pm) -> list[int]:
+    """Rows of the plant's elements that the design model's are, after checking that the two models match."""
     missing = [e for e in dm.ELEMENTS if e not in pm.ELEMENTS]
     if missing:
-        raise InputError(f"plant: {plant.model} lacks the design model's element(s) {', '.join(missing)}")
+        raise InputError(f"plant: {pm.MODEL} lacks the design model's element(s) {', '.join(missing)}")
     wrong_role = [e for e in dm.ELEMENTS if dm.ELEMENT_ROLES[e] != pm.ELEMENT_ROLES[e]
                   or dm.ELEMENT_FORCES[e] != pm.ELEMENT_FORCES[e]]
     if wrong_role:
         raise InputError(f"plant: element(s) {', '.join(wrong_role)} differ in role or actuator between "
-                         f"{design.model} and {plant.model}")
+                         f"{dm.MODEL} and {pm.MODEL}")
     if tuple(dm.INPUTS) != tuple(pm.INPUTS) or tuple(dm.ROAD_INPUTS) != tuple(pm.ROAD_INPUTS):
-        raise InputError(f"plant: {plant.model} has actuators {pm.INPUTS} and road inputs {pm.ROAD_INPUTS[:len(pm.ROAD_INPUTS) // 2]}; "
-                         f"the design model {design.model} has {dm.INPUTS} and {dm.ROAD_INPUTS[:len(dm.ROAD_INPUTS) // 2]}")
-    W_d, E_d, _, _ = dm.element_kinematics(design.params)
-    W_p, E_p, _, _ = pm.element_kinematics(plant.params)
-    rows = [pm.ELEMENTS.index(e) for e in dm.ELEMENTS]
-    W_s, E_s = W_p[rows], E_p[rows]
-    if not np.array_equal(E_d, E_s):
-        raise InputError(f"plant: the shared elements meet the road differently in {design.model} and {plant.model}")
-    if np.linalg.matrix_rank(W_d) < W_d.shape[1]:
-        raise InputError(f"design: the elements of {design.model} do not fix all its coordinates; no map exists")
-    P, *_ = np.linalg.lstsq(W_d, W_s, rcond=None)
+        raise InputError(f"plant: {pm.MODEL} has actuators {pm.INPUTS} and road inputs {pm.ROAD_INPUTS[:len(pm.ROAD_INPUTS) // 2]}; "
+                         f"the design model {dm.MODEL} has {dm.INPUTS} and {dm.ROAD_INPUTS[:len(dm.ROAD_INPUTS) // 2]}")
+    return [pm.ELEMENTS.index(e) for e in dm.ELEMENTS]
+
+
+@functools.lru_cache(maxsize=256)
+def _solve_map(shape_d, shape_s, data_d: bytes, data_s: bytes, tolerance: float, design: str, plant: str):
+    """(P, residual) from the element matrices given by their bytes: a sweep's cases mostly share the geometry."""
+    W_d = np.frombuffer(data_d).reshape(shape_d)
+    W_s = np.frombuffer(data_s).reshape(shape_s)
+    P, _, rank, _ = np.linalg.lstsq(W_d, W_s, rcond=None)
+    if rank < W_d.shape[1]:
+        raise InputError(f"design: the elements of {design} do not fix all its coordinates; no map exists")
     residual = float(np.abs(W_d @ P - W_s).max())
     scale = max(float(np.abs(W_s).max()), 1.0)
     if residual > tolerance * scale:
-        raise InputError(f"plant: no coordinates of {design.model} reproduce {plant.model}'s element extensions "
+        raise InputError(f"plant: no coordinates of {design} reproduce {plant}'s element extensions "
                          f"(residual {residual:.3g}); the geometries differ")
-    return KinematicMap(P, tuple(dm.ELEMENTS), residual)
+    P.flags.writeable = False  # cached: shared by every caller
+    return P, residual

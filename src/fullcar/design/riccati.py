@@ -24,35 +24,61 @@ import numpy as np
 from scipy import linalg
 from scipy.linalg import lapack
 
-from fullcar.analysis.sylvester import Schur, schur, sylvester
+from fullcar.analysis.sylvester import balance, schur, sylvester
 
 __all__ = ["care", "split_care", "exogenous_states"]
 
 
-@functools.lru_cache(maxsize=16)
-def _gges_lwork(n: int) -> int:
-    """The optimal LAPACK workspace of dgges for an n × n pencil (SciPy's own query)."""
-    gges = lapack.get_lapack_funcs("gges", (np.zeros((1, 1)),))
-    result = gges(lambda *x: None, np.eye(n), np.eye(n), lwork=-1)
+_LAPACK = dict(zip(("gges", "tgsen", "gebal", "geqrf", "orgqr", "trcon"),
+                   lapack.get_lapack_funcs(("gges", "tgsen", "gebal", "geqrf", "orgqr", "trcon"),
+                                           (np.zeros((1, 1)),))))
+
+
+@functools.lru_cache(maxsize=64)
+def _lwork(name: str, *shape: int) -> int:
+    """LAPACK's optimal workspace for ``name`` on this shape (the query SciPy makes on every call)."""
+    f = _LAPACK[name]
+    if name == "gges":
+        result = f(lambda *x: None, np.eye(shape[0]), np.eye(shape[0]), lwork=-1)
+    elif name == "geqrf":
+        result = f(np.zeros(shape), lwork=-1)
+    else:  # orgqr: of an (m, m) matrix from n reflectors
+        result = f(np.zeros((shape[0], shape[0])), np.zeros(shape[1]), lwork=-1)
     return int(result[-2][0].real)
 
 
 def _ordered_qz(H: np.ndarray, J: np.ndarray) -> np.ndarray:
-    """Z of the real QZ form of (H, J) with the left-half-plane eigenvalues first (``scipy.linalg.ordqz``)."""
+    """Z of the real QZ form of (H, J) with the left-half-plane eigenvalues first (``scipy.linalg.ordqz``).
+
+    Only Z is needed, so the left Schur vectors are neither formed (dgges)
+    nor updated (dtgsen): the same rotations, so the same Z.
+    """
     n = H.shape[0]
-    gges, tgsen = lapack.get_lapack_funcs(("gges", "tgsen"), (H, J))
-    AA, BB, _, alphar, alphai, beta, Q, Z, _, info = gges(lambda *x: None, H, J, lwork=_gges_lwork(n),
-                                                         overwrite_a=True, overwrite_b=True, sort_t=0)
+    AA, BB, _, alphar, alphai, beta, _, Z, _, info = _LAPACK["gges"](
+        lambda *x: None, H, J, jobvsl=0, lwork=_lwork("gges", n), overwrite_a=True, overwrite_b=True, sort_t=0)
     if info != 0:
         raise linalg.LinAlgError(f"the QZ iteration failed (dgges info {info})")
     alpha = alphar + alphai * 1.0j
     select = np.zeros(n, dtype=bool)
     nonzero = beta != 0
     select[nonzero] = np.real(alpha[nonzero] / beta[nonzero]) < 0.0
-    *_, Z, _, _, _, _, info = tgsen(select, AA, BB, Q, Z, ijob=0, lwork=4 * n + 16, liwork=1)
+    *_, Z, _, _, _, _, info = _LAPACK["tgsen"](select, AA, BB, np.empty((n, n)), Z, ijob=0, wantq=0,
+                                               lwork=4 * n + 16, liwork=1, overwrite_a=True, overwrite_b=True)
     if info != 0:
         raise linalg.LinAlgError("reordering the QZ form failed: the pencil is too ill-conditioned")
     return Z
+
+
+def _full_q(X: np.ndarray) -> np.ndarray:
+    """The full orthogonal factor Q (m, m) of X (m, n) = QR (``scipy.linalg.qr``: dgeqrf then dorgqr)."""
+    m, n = X.shape
+    qr, tau, _, info = _LAPACK["geqrf"](X, lwork=_lwork("geqrf", m, n))
+    Q = np.empty((m, m))
+    Q[:, :n] = qr
+    Q, _, info2 = _LAPACK["orgqr"](Q, tau, lwork=_lwork("orgqr", m, n), overwrite_a=1)
+    if info or info2:
+        raise linalg.LinAlgError("the QR factorisation of the pencil failed")
+    return Q
 
 
 def care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.ndarray) -> np.ndarray:
@@ -102,8 +128,8 @@ def care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.ndarr
     # Balancing that keeps the symplectic structure (Benner): diag(D, D⁻¹, ·), powers of two.
     M = np.abs(H) + np.abs(J)
     np.fill_diagonal(M, 0.0)
-    _, (sca, _) = linalg.matrix_balance(M, separate=1, permute=0)
-    if not np.allclose(sca, np.ones_like(sca)):
+    sca = _LAPACK["gebal"](M, scale=1, permute=0)[3]
+    if np.any(sca != 1.0):  # powers of two: SciPy's allclose(sca, 1) is exact equality
         sca = np.log2(sca)
         s = np.round((sca[m:2 * m] - sca[:m]) / 2)
         sca = 2 ** np.r_[s, -s, sca[2 * m:]]
@@ -111,13 +137,15 @@ def care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.ndarr
         H *= elwisescale
         J *= elwisescale
     # Deflate the pencil to 2m × 2m.
-    q, _ = linalg.qr(H[:, -n:], check_finite=False)
+    q = _full_q(H[:, -n:])
     H = q[:, n:].T.dot(H[:, :2 * m])
     J = q[:2 * m, n:].T.dot(J[:2 * m, :2 * m])
     u = _ordered_qz(H, J)
     u00, u10 = u[:m, :m], u[m:, :m]
     up, ul, uu = linalg.lu(u00, check_finite=False)
-    if 1 / np.linalg.cond(uu) < np.spacing(1.0):
+    # SciPy tests 1/cond₂(U) < ε; LAPACK's estimate of 1/cond₁ of the triangle is the same test, cheaper.
+    rcond, info = _LAPACK["trcon"](uu, norm="1", uplo="U", diag="N")
+    if info != 0 or not rcond >= np.spacing(1.0):
         raise linalg.LinAlgError("Failed to find a finite solution.")
     x = linalg.solve_triangular(ul.T, linalg.solve_triangular(uu.T, u10.T, lower=True, check_finite=False),
                                 unit_diagonal=True, check_finite=False).T.dot(up.T)
@@ -162,11 +190,6 @@ def exogenous_states(A: np.ndarray, B: np.ndarray) -> int:
     return max(k, 0)
 
 
-def _balance(A: np.ndarray) -> np.ndarray:
-    """The power-of-two scaling d of LAPACK ``gebal`` (no permutation): D⁻¹AD has rows and columns of like norms."""
-    return linalg.matrix_balance(A, permute=False, separate=True)[1][0]
-
-
 @functools.lru_cache(maxsize=32)
 def _exogenous_factors(shape: tuple, data: bytes):
     """(d, Schur form of D⁻¹A22D, eigenvalues) of the exogenous block A22, given by its bytes.
@@ -174,7 +197,7 @@ def _exogenous_factors(shape: tuple, data: bytes):
     A sweep's designs share their road model, so this runs once per road model.
     """
     A = np.frombuffer(data).reshape(shape)
-    d = _balance(A)
+    d = balance(A)
     return d, schur(A * (d[None, :] / d[:, None])), np.linalg.eigvals(A)
 
 
@@ -230,7 +253,7 @@ def split_care(A, B, Q, R, N, k: int):
     # The basis x = D x̃: Ã = D⁻¹AD, S̃ = DSD; D1 from the loop with its coupling to the (balanced) road block.
     coupled = np.zeros((n + k, n + k))
     coupled[:n, :n], coupled[:n, n:], coupled[n:, n:] = A_cl, A12 * d2[None, :], a22.Z @ a22.T @ a22.Z.T
-    d1 = _balance(coupled)[:n]
+    d1 = balance(coupled)[:n]
     a11 = schur(A_cl * (d1[None, :] / d1[:, None]))
     outer = d1[:, None] * d2[None, :]
     # (A11 − B1K1)ᵀ S12 + S12 A22 + (S11 A12 + Q12 − K1ᵀ N2ᵀ) = 0, for S̃12 = D1 S12 D2

@@ -22,6 +22,7 @@ from collections.abc import Mapping
 import numpy as np
 from scipy import linalg
 
+from fullcar.analysis.sylvester import balance
 from fullcar.errors import InputError
 from fullcar.road import RoadSpectrum
 from fullcar.validation import positive
@@ -118,7 +119,7 @@ class _DesignRms(Mapping):
     def _solved(self) -> dict:
         if self._values is None:
             A_cl, noise, rows = self._inputs
-            _, (d, _) = linalg.matrix_balance(A_cl, permute=False, separate=True)
+            d = balance(A_cl)
             P = linalg.solve_continuous_lyapunov(A_cl * (d[None, :] / d[:, None]), -noise / np.outer(d, d))
             scaled = rows * d[None, :]
             var = np.einsum("ij,jk,ik->i", scaled, P, scaled)

@@ -88,7 +88,7 @@ def _designs(spec: dict, names: list[str], points: np.ndarray, scheme: str, road
             plant = Vehicle(spec["model"], base.with_values(dict(zip(names, point.tolist()))))
             result = covariance_rms(_loop(spec, plant, scheme, speed, chosen), spectrum, speed, metrics,
                                     rate_cutoff=spec["rate_cutoff"])
-            values[k] = [result.of(m) for m in metrics]
+            values[k] = result.values  # in the order of ``metrics``, as asked
         except (FullcarError, ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
             errors[k] = _message(exc)
     return values, errors
