@@ -54,7 +54,8 @@ def main(rounds: int = 15, per_round: int = 20) -> None:
         for _ in range(rounds):
             t0 = time.perf_counter()
             for _ in range(per_round):
-                design(vehicle, scheme, variant=variant)
+                # design_rms is solved when first read: read it, so that the covariance is in the timing
+                design(vehicle, scheme, variant=variant).design_rms["y5_ddot"]
             t1 = time.perf_counter()
             for _ in range(per_round):
                 bare_scipy(problem)

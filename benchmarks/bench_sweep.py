@@ -2,13 +2,15 @@
 
 Run from the repository root, BLAS single-threaded (one thread per worker process):
 
-    OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_sweep.py
+    OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_sweep.py [passive] [design]
 
 Two sweeps of the 8-DOF car on ISO 8608 class C at 20 m/s:
 
 * passive seat RMS (y8_ddot) over a grid of front spring x damper x seat damper;
-* LQ design ("comfort", independent wheels and with preview) over the seat spring:
-  design on full7 (seat lumped), close on full8, stationary RMS.
+* LQ design ("comfort", independent wheels and with preview) over the body mass m5
+  (every case its own design problem; the seat, lumped into the design model,
+  would leave it unchanged): design on full7 (seat lumped), close on full8,
+  stationary RMS, chunks of 50 designs.
 
 Each sweep's time excludes the cluster's start (the client is made first).
 References, side by side in one run: the single-case API in a loop
@@ -40,10 +42,14 @@ PASSIVE = {"model": "full8", "chunk": 2000, "speeds": [20.0], "roads": ["C"], "s
                                             "c9": {"start": 800.0, "stop": 2500.0, "num": 20}}}
 
 
+DESIGN_CHUNK = 50
+BODY_MASS = (1400.0, 1900.0)  # kg, m5
+
+
 def design_spec(variant: str, n: int) -> dict:
-    return {"model": "full8", "chunk": 5, "speeds": [20.0], "roads": ["C"], "schemes": [f"comfort/{variant}"],
-            "metrics": ["y8_ddot", "suspension1_travel", "tyre1_deflection"],
-            "grid": {"k9": {"start": 50000.0, "stop": 90000.0, "num": n}}}
+    return {"model": "full8", "chunk": DESIGN_CHUNK, "speeds": [20.0], "roads": ["C"],
+            "schemes": [f"comfort/{variant}"], "metrics": ["y8_ddot", "suspension1_travel", "tyre1_deflection"],
+            "grid": {"m5": {"start": BODY_MASS[0], "stop": BODY_MASS[1], "num": n}}}
 
 
 def sweep_rate(spec: dict, workers: int) -> float:
@@ -54,9 +60,8 @@ def sweep_rate(spec: dict, workers: int) -> float:
             tempfile.TemporaryDirectory() as out:
         client.wait_for_workers(workers)
         # Imports and per-process caches (Padé blocks, road models) outside the timing: a small warm-up sweep.
-        warm = spec | {"chunk": 1, "grid": {k: v for k, v in list(spec["grid"].items())[:1]}}
-        warm["grid"] = {k: {"start": 60000.0 if k == "k9" else 15000.0, "stop": 70000.0 if k == "k9" else 16000.0,
-                            "num": 2 * workers} for k in warm["grid"]}
+        name, axis = next(iter(spec["grid"].items()))
+        warm = spec | {"chunk": 1, "grid": {name: axis | {"num": 2 * workers}}}
         run(warm, client, output=os.path.join(out, "warm"), progress=None)
         start = time.perf_counter()
         table = run(spec, client, output=os.path.join(out, "timed"), progress=None)
@@ -75,32 +80,71 @@ def single_passive(n: int) -> float:
 
 def single_design(variant: str, n: int) -> float:
     spectrum = RoadSpectrum.from_class("C")
+    masses = np.linspace(*BODY_MASS, n + 1)
     start = time.perf_counter()
-    for k in np.linspace(50000.0, 90000.0, n):
-        plant = Vehicle("full8").with_parameters(k9=float(k))
+    for i, mass in enumerate(masses):
+        if i == 1:  # the first case (imports, road models built once per process) is not timed
+            start = time.perf_counter()
+        plant = Vehicle("full8").with_parameters(m5=float(mass))
         loop = design(Vehicle("full7", derive_set(plant.params, "full7", "lump")), "comfort", variant=variant,
                       speed=20.0).close(plant)
         covariance_rms(loop, spectrum, 20.0, ["y8_ddot", "suspension1_travel", "tyre1_deflection"])
     return (time.perf_counter() - start) / n
 
 
-def bare_scipy(variant: str, n: int) -> float:
-    """Riccati on the design problem + Lyapunov on its closed loop, nothing else (SciPy only)."""
+def _problems(variant: str, n: int) -> list:
     scheme = load_scheme("comfort")
-    problems = [design_problem(Vehicle("full7", derive_set(Vehicle("full8").with_parameters(k9=float(k)).params,
-                                                          "full7", "lump")), scheme, variant=variant, speed=20.0)
-                for k in np.linspace(50000.0, 90000.0, n)]
-    start = time.perf_counter()
+    return [design_problem(Vehicle("full7", derive_set(Vehicle("full8").with_parameters(m5=float(mass)).params,
+                                                      "full7", "lump")), scheme, variant=variant, speed=20.0)
+            for mass in np.linspace(*BODY_MASS, n)]
+
+
+def _bare(problems: list) -> None:
     for p in problems:
         P = linalg.solve_continuous_are(p.A, p.B, p.Q, p.R, s=p.N)
         K = np.linalg.solve(p.R, p.B.T @ P + p.N.T)
         linalg.solve_continuous_lyapunov(p.A - p.B @ K, -p.G @ p.noise @ p.G.T)
+
+
+def bare_scipy(variant: str, n: int) -> float:
+    """Riccati on the design problem + Lyapunov on its closed loop, nothing else (SciPy only)."""
+    problems = _problems(variant, n)
+    start = time.perf_counter()
+    _bare(problems)
     return (time.perf_counter() - start) / n
 
 
-def main() -> None:
+def chunk_against_bare(variant: str, rounds: int = 5) -> tuple[float, float]:
+    """(chunk, bare) CPU seconds per case: one worker's chunk of DESIGN_CHUNK designs in this process,
+    interleaved with the bare SciPy solves of the same cases, best of ``rounds`` (robust to a loaded machine)."""
+    from fullcar.sweep.evaluate import evaluate_chunk
+    from fullcar.sweep.run import chunk_tasks
+
+    spec = parse_spec(design_spec(variant, DESIGN_CHUNK))
+    _, cases, points, group = next(chunk_tasks(spec))
+    problems = _problems(variant, DESIGN_CHUNK)
+    ours, bare = [], []
+    for _ in range(rounds + 1):  # the first round warms the caches
+        t0 = time.process_time()
+        evaluate_chunk(spec.data, spec.parameters(), cases, points, spec.groups(), group)
+        t1 = time.process_time()
+        _bare(problems)
+        t2 = time.process_time()
+        ours.append(t1 - t0)
+        bare.append(t2 - t1)
+    return min(ours[1:]) / DESIGN_CHUNK, min(bare[1:]) / DESIGN_CHUNK
+
+
+def main(parts=("passive", "design")) -> None:
     print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}, {os.cpu_count()} cores, "
           f"python {sys.version.split()[0]}")
+    if "passive" in parts:
+        passive()
+    if "design" in parts:
+        designs()
+
+
+def passive() -> None:
     n = parse_spec(PASSIVE).n_cases
     one = single_passive(300)
     print(f"\npassive seat RMS, {n} cases, chunk {PASSIVE['chunk']}; single-case API loop {one * 1e3:.3f} ms/case "
@@ -109,17 +153,24 @@ def main() -> None:
     for w, r in rates.items():
         print(f"  {w} worker(s): {r:8.0f} cases/s  {1e6 / r:8.1f} us/case  {r * one:6.1f}x the loop")
     print(f"  scaling 2/1 workers: {rates[2] / rates[1]:.2f}")
-    for variant, cases in (("independent", 80), ("preview", 30)):
-        loop = single_design(variant, 10)
-        bare = bare_scipy(variant, 10)
-        print(f"\nLQ design comfort/{variant}, {cases} cases, chunk 5; single-case API loop {loop * 1e3:.1f} ms/case, "
-              f"bare SciPy Riccati + Lyapunov {bare * 1e3:.1f} ms/case")
+
+
+def designs() -> None:
+    for variant, cases in (("independent", 400), ("preview", 200)):
+        loop = single_design(variant, 20)
+        bare = bare_scipy(variant, 20)
         rates = {w: sweep_rate(design_spec(variant, cases), w) for w in (1, 2)}
+        bare = min(bare, bare_scipy(variant, 20))  # before and after the sweeps: the lower, against a loaded machine
+        print(f"\nLQ design comfort/{variant}, {cases} cases, chunk {DESIGN_CHUNK}; single-case API loop "
+              f"{loop * 1e3:.2f} ms/case, bare SciPy Riccati + Lyapunov {bare * 1e3:.2f} ms/case")
         for w, r in rates.items():
-            print(f"  {w} worker(s): {r:8.1f} cases/s  {1e3 / r:8.1f} ms/case  {r * loop:5.2f}x the loop  "
-                  f"{1 / (r * bare):5.2f}x the bare SciPy cost per case")
+            print(f"  {w} worker(s): {r:8.1f} cases/s  {1e3 / r:8.2f} ms/case  {r * loop:5.2f}x the loop  "
+                  f"wall per case {1 / (r * bare):5.2f}x the bare SciPy cost, per worker {w / (r * bare):5.2f}x")
         print(f"  scaling 2/1 workers: {rates[2] / rates[1]:.2f}")
+        ours, bare_cpu = chunk_against_bare(variant)
+        print(f"  one chunk in-process, CPU time interleaved with the bare solves (best of 5): {ours * 1e3:.2f} "
+              f"ms/case against {bare_cpu * 1e3:.2f} ms/case bare: {ours / bare_cpu:.2f}x")
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:] or ("passive", "design"))  # e.g. `bench_sweep.py design` for the LQ part only
