@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
 from fullcar.errors import InputError
 
 from .coordinates import deflection_gain, kinematic_map, static_road_response
