@@ -318,9 +318,17 @@ class RoadModel:
         >>> A_o.shape, B_o.shape, bool(np.linalg.eigvals(A_o).real.max() < 0)
         ((2, 2), (2, 1), True)
         """
+        return self._observer
+
+    @functools.cached_property
+    def _observer(self) -> tuple[np.ndarray, np.ndarray]:
+        # Every loop closed with this controller needs it: computed once, handed out read-only.
         C_lead, D_lead = self.C[list(self.leaders)], self.D[list(self.leaders)]
         inverse = np.linalg.inv(D_lead)
-        return self.A - self.B @ inverse @ C_lead, self.B @ inverse
+        pair = (self.A - self.B @ inverse @ C_lead, self.B @ inverse)
+        for array in pair:
+            array.flags.writeable = False
+        return pair
 
 
 def road_model(vehicle, variant: str, *, speed: float, spectrum: RoadSpectrum | None = None,
