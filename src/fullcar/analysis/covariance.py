@@ -341,6 +341,53 @@ def triangular_covariance(A, M, B1, C1, C2, road: RoadModes) -> np.ndarray:
     matrix. A loop's states span metres, radians and newtons; unscaled, the
     small entries of P carry the rounding error of the large ones (measured:
     up to 4·10⁻⁸ relative in RMS values, against about 10⁻¹² balanced).
+
+    Parameters
+    ----------
+    A : ndarray (n, n)
+        The system's matrix, asymptotically stable.
+    M : ndarray (n, nζ)
+        How the road states drive the system.
+    B1 : ndarray (n, nn)
+        How the white noise drives the system directly.
+    C1 : ndarray (ny, n)
+        Outputs from the system's states.
+    C2 : ndarray (ny, nζ)
+        Outputs from the road states.
+    road : RoadModes
+        The road model's covariance and factors.
+
+    Returns
+    -------
+    ndarray (ny, ny)
+        Σ_y, symmetric, in the products of the outputs' units.
+
+    Raises
+    ------
+    InputError
+        When the system is not asymptotically stable.
+
+    Examples
+    --------
+    The full car on a class C road at 20 m/s, against Bartels–Stewart on the
+    whole augmented system:
+
+    >>> import numpy as np
+    >>> from scipy.linalg import solve_continuous_lyapunov
+    >>> from fullcar.analysis.covariance import augmented_system, triangular_covariance
+    >>> from fullcar.analysis.roadmodel import road_rate_model
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("full8")
+    >>> road = road_rate_model(RoadSpectrum.from_class("C"), car.road_input_positions(), 20.0)
+    >>> plant = car.road_matrices(["y5_ddot", "y8_ddot"])
+    >>> M, B1, C2 = augmented_system(plant.A, plant.G, plant.C, plant.D, road, plant.outputs)
+    >>> cov = triangular_covariance(plant.A, M, B1, plant.C, C2, road.modes)
+    >>> A_a = np.block([[plant.A, M], [np.zeros((road.A.shape[0], plant.A.shape[0])), road.A]])
+    >>> B_a, C_a = np.vstack([B1, road.B]), np.hstack([plant.C, C2])
+    >>> reference = C_a @ solve_continuous_lyapunov(A_a, -0.5 * B_a @ B_a.T) @ C_a.T
+    >>> print(np.sqrt(np.diag(cov)).round(4), np.allclose(cov, reference, rtol=1e-8))
+    [0.6355 0.6642] True
     """
     q = road.intensity
     rf = _road_factors(road)

@@ -92,10 +92,9 @@ class ClosedLoop:
         The loop's matrices; its output rows (C, D_u, D_w) are not used.
     states : sequence of str
         Names of the loop's states.
-    rows : dict of str to (ndarray, ndarray, ndarray)
-        Output name → its rows (C, D_u, D_w) over [z, u, w].
-    units : dict of str to str
-        SI units of outputs the plant does not have (actuator forces).
+    force_states : sequence of str, optional
+        Names of the actuator-force states (an actuator lag), in the order of
+        the plant's inputs; each is also an output, in N.
 
     Attributes
     ----------

@@ -155,8 +155,10 @@ def _designs(spec: dict, names: list[str], points: np.ndarray, scheme: str, road
     from fullcar.parameters import default_parameters
     from fullcar.vehicle import Vehicle
 
+    from .metrics import case_metrics
+
     metrics = spec["metrics"]
-    values = np.full((len(points), len(metrics)), np.nan)
+    values = np.full((len(points), len(metrics) + len(spec.get("extra_metrics", ()))), np.nan)
     errors = [""] * len(points)
     try:
         base = default_parameters(spec["model"]).with_values(spec["base"])
@@ -167,9 +169,11 @@ def _designs(spec: dict, names: list[str], points: np.ndarray, scheme: str, road
     for k, point in enumerate(points):
         try:
             plant = Vehicle(spec["model"], base.with_values(dict(zip(names, point.tolist()))))
-            result = covariance_rms(_loop(spec, plant, scheme, speed, chosen), spectrum, speed, metrics,
-                                    rate_cutoff=spec["rate_cutoff"])
-            values[k] = result.values  # in the order of ``metrics``, as asked
+            loop = _loop(spec, plant, scheme, speed, chosen)
+            rms = []
+            if metrics:
+                rms = covariance_rms(loop, spectrum, speed, metrics, rate_cutoff=spec["rate_cutoff"]).values
+            values[k] = np.concatenate([rms, case_metrics(spec, loop, road, speed)])  # metric_columns' order
         except (FullcarError, ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
             errors[k] = _message(exc)
     return values, errors
