@@ -1,8 +1,9 @@
 """The Riccati and covariance solvers behind fast designs, against SciPy and against a refined reference.
 
 References: ``scipy.linalg.solve_continuous_are`` on the whole design problem
-(the dense solve that :func:`fullcar.design.riccati.care` reproduces and that
-the split solve replaces); ``scipy.linalg.solve_continuous_lyapunov`` on the
+(the extended-pencil QZ method, independent of the Hamiltonian Schur method of
+:func:`fullcar.design.riccati.care`, and the dense solve that the split solve
+replaces); ``scipy.linalg.solve_continuous_lyapunov`` on the
 whole augmented closed loop [[A, M], [0, A_w]], in the basis that scales
 every state to unit variance (from a first solve), refined by a Newton step
 whose residual is computed in long double: an independent formulation of
@@ -29,9 +30,21 @@ MODEL = Vehicle("full7", derive_set(PLANT.params, "full7", "lump"))
 
 @pytest.mark.parametrize("scheme, variant", [("comfort", "independent"), ("road-holding", "preview"),
                                              ("li-chen", "preview+coherence")])
-def test_care_is_scipys_solution_to_the_last_bit(scheme, variant):
+def test_care_agrees_with_scipys_extended_pencil_and_has_no_larger_residual(scheme, variant):
+    """care (Hamiltonian Schur and a Newton step) against SciPy's
+    solve_continuous_are (the extended-pencil QZ method, an independent
+    formulation): the solutions agree to 1e-10 relative, and care's residual,
+    relative to the equation's largest term, is no larger than SciPy's."""
     p = design_problem(MODEL, load_scheme(scheme), variant=variant)
-    np.testing.assert_array_equal(care(p.A, p.B, p.Q, p.R, p.N), linalg.solve_continuous_are(p.A, p.B, p.Q, p.R, s=p.N))
+    S, S0 = care(p.A, p.B, p.Q, p.R, p.N), linalg.solve_continuous_are(p.A, p.B, p.Q, p.R, s=p.N)
+    assert np.abs(S - S0).max() <= 1e-10 * np.abs(S0).max()
+
+    def residual(X):
+        SA = X @ p.A
+        terms = [SA.T, SA, (X @ p.B + p.N) @ np.linalg.solve(p.R, p.B.T @ X + p.N.T), p.Q]
+        return np.abs(terms[0] + terms[1] - terms[2] + terms[3]).max() / max(np.abs(t).max() for t in terms)
+
+    assert residual(S) <= max(residual(S0), 1e-14)
 
 
 @pytest.mark.parametrize("scheme, variant, speed", [("comfort", "preview", 20.0), ("road-holding", "preview", 8.0),

@@ -1,18 +1,20 @@
-"""The continuous algebraic Riccati equation: SciPy's method, and its split for states no input reaches.
+"""The continuous algebraic Riccati equation, and its split for states no input reaches.
 
-:func:`care` is the algorithm of ``scipy.linalg.solve_continuous_are`` (Arnold
-and Laub's extended pencil, balanced, deflated by a QR step, ordered by QZ;
-the same LAPACK calls in the same order) for real matrices, without that
-function's per-call argument checks and wrappers, which on the 18-state
-designs of a sweep cost as much as its QZ step: the matrices here are built by
-fullcar, and :func:`fullcar.design.lqr.solve_lqr` checks the solution itself.
+:func:`care` solves it by Laub's Hamiltonian Schur method in a balanced basis,
+then takes one Newton (Kleinman) step: a Lyapunov equation in the closed loop
+that corrects the Schur solution's rounding. On the 18-state designs of a
+sweep this is about twice as fast as ``scipy.linalg.solve_continuous_are``
+(whose extended-pencil QZ is built for ill-conditioned R, which fullcar's
+weights never give), and its residual is smaller; the two agree to about
+10⁻¹² relative (tests/test_design_solvers.py).
+:func:`fullcar.design.lqr.solve_lqr` checks every solution it returns.
 
 :func:`split_care` solves designs whose trailing states (road-model states)
 no input reaches and nothing else drives: with A = [[A11, A12], [0, A22]],
 B = [B1; 0], the solution's leading block S11 is the Riccati solution of
 (A11, B1) alone, and S12, S22 follow from a Sylvester and a Lyapunov equation
 in A22, whose Schur form is computed once per distinct A22 (a sweep's
-road model). The dense pencil of a Padé-preview design has 68 rows, its
+road model). The Hamiltonian of a Padé-preview design has 68 rows, its
 split problem 36.
 """
 
@@ -22,67 +24,23 @@ import functools
 
 import numpy as np
 from scipy import linalg
-from scipy.linalg import lapack
 
-from fullcar.analysis.sylvester import balance, schur, sylvester
+from fullcar.analysis.sylvester import balance, lyapunov, schur, sylvester
 
 __all__ = ["care", "split_care", "exogenous_states"]
 
 
-_LAPACK = dict(zip(("gges", "tgsen", "gebal", "geqrf", "orgqr", "trcon"),
-                   lapack.get_lapack_funcs(("gges", "tgsen", "gebal", "geqrf", "orgqr", "trcon"),
-                                           (np.zeros((1, 1)),))))
-
-
-@functools.lru_cache(maxsize=64)
-def _lwork(name: str, *shape: int) -> int:
-    """LAPACK's optimal workspace for ``name`` on this shape (the query SciPy makes on every call)."""
-    f = _LAPACK[name]
-    if name == "gges":
-        result = f(lambda *x: None, np.eye(shape[0]), np.eye(shape[0]), lwork=-1)
-    elif name == "geqrf":
-        result = f(np.zeros(shape), lwork=-1)
-    else:  # orgqr: of an (m, m) matrix from n reflectors
-        result = f(np.zeros((shape[0], shape[0])), np.zeros(shape[1]), lwork=-1)
-    return int(result[-2][0].real)
-
-
-def _ordered_qz(H: np.ndarray, J: np.ndarray) -> np.ndarray:
-    """Z of the real QZ form of (H, J) with the left-half-plane eigenvalues first (``scipy.linalg.ordqz``).
-
-    Only Z is needed, so the left Schur vectors are neither formed (dgges)
-    nor updated (dtgsen): the same rotations, so the same Z.
-    """
-    n = H.shape[0]
-    AA, BB, _, alphar, alphai, beta, _, Z, _, info = _LAPACK["gges"](
-        lambda *x: None, H, J, jobvsl=0, lwork=_lwork("gges", n), overwrite_a=True, overwrite_b=True, sort_t=0)
-    if info != 0:
-        raise linalg.LinAlgError(f"the QZ iteration failed (dgges info {info})")
-    alpha = alphar + alphai * 1.0j
-    select = np.zeros(n, dtype=bool)
-    nonzero = beta != 0
-    select[nonzero] = np.real(alpha[nonzero] / beta[nonzero]) < 0.0
-    *_, Z, _, _, _, _, info = _LAPACK["tgsen"](select, AA, BB, np.empty((n, n)), Z, ijob=0, wantq=0,
-                                               lwork=4 * n + 16, liwork=1, overwrite_a=True, overwrite_b=True)
-    if info != 0:
-        raise linalg.LinAlgError("reordering the QZ form failed: the pencil is too ill-conditioned")
-    return Z
-
-
-def _full_q(X: np.ndarray) -> np.ndarray:
-    """The full orthogonal factor Q (m, m) of X (m, n) = QR (``scipy.linalg.qr``: dgeqrf then dorgqr)."""
-    m, n = X.shape
-    qr, tau, _, info = _LAPACK["geqrf"](X, lwork=_lwork("geqrf", m, n))
-    Q = np.empty((m, m))
-    Q[:, :n] = qr
-    Q, _, info2 = _LAPACK["orgqr"](Q, tau, lwork=_lwork("orgqr", m, n), overwrite_a=1)
-    if info or info2:
-        raise linalg.LinAlgError("the QR factorisation of the pencil failed")
-    return Q
-
-
 def care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.ndarray) -> np.ndarray:
-    """S of AᵀS + SA − (SB + N)R⁻¹(BᵀS + Nᵀ) + Q = 0, as ``solve_continuous_are(A, B, Q, R, s=N)``.
+    """S of AᵀS + SA − (SB + N)R⁻¹(BᵀS + Nᵀ) + Q = 0, the stabilising solution.
+
+    With Ā = A − BR⁻¹Nᵀ, G = BR⁻¹Bᵀ and Q̄ = Q − NR⁻¹Nᵀ, the stable invariant
+    subspace [U₁; U₂] of the Hamiltonian [[Ā, −G], [−Q̄, −Āᵀ]] gives
+    S = U₂U₁⁻¹ (Laub, 1979). The states are first scaled by a diagonal of
+    powers of two (LAPACK ``gebal`` on |Ā| + |G| + |Q̄|), a similarity that
+    keeps the Hamiltonian structure; a design's states span metres, radians
+    and newtons. One Newton step, (A − BK)ᵀΔS + ΔS(A − BK) = −Res(S), then
+    removes the Schur solution's rounding (measured: residuals from 10⁻⁸ to
+    10⁻¹⁶ of the equation's terms).
 
     Parameters
     ----------
@@ -101,8 +59,9 @@ def care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.ndarr
     -------
     ndarray (n, n)
         The stabilising solution, symmetric. Raises ``scipy.linalg.LinAlgError``
-        where SciPy does: no finite solution, or eigenvalues of the pencil too
-        close to the imaginary axis.
+        when the Hamiltonian has no n-dimensional stable invariant subspace
+        (eigenvalues on the imaginary axis: the problem is not stabilisable or
+        not detectable) or U₁ is singular.
 
     Examples
     --------
@@ -113,49 +72,31 @@ def care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.ndarr
     >>> round(float(S[0, 0]), 12)
     1.0
     """
-    m, n = B.shape  # SciPy's names: m states, n inputs
-    H = np.zeros((2 * m + n, 2 * m + n))
-    H[:m, :m] = A
-    H[:m, 2 * m:] = B
-    H[m:2 * m, :m] = -Q
-    H[m:2 * m, m:2 * m] = -A.T
-    H[m:2 * m, 2 * m:] = -N
-    H[2 * m:, :m] = N.T
-    H[2 * m:, m:2 * m] = B.T
-    H[2 * m:, 2 * m:] = R
-    J = np.zeros_like(H)
-    J[:2 * m, :2 * m] = np.eye(2 * m)
-    # Balancing that keeps the symplectic structure (Benner): diag(D, D⁻¹, ·), powers of two.
-    M = np.abs(H) + np.abs(J)
-    np.fill_diagonal(M, 0.0)
-    sca = _LAPACK["gebal"](M, scale=1, permute=0)[3]
-    if np.any(sca != 1.0):  # powers of two: SciPy's allclose(sca, 1) is exact equality
-        sca = np.log2(sca)
-        s = np.round((sca[m:2 * m] - sca[:m]) / 2)
-        sca = 2 ** np.r_[s, -s, sca[2 * m:]]
-        elwisescale = sca[:, None] * np.reciprocal(sca)
-        H *= elwisescale
-        J *= elwisescale
-    # Deflate the pencil to 2m × 2m.
-    q = _full_q(H[:, -n:])
-    H = q[:, n:].T.dot(H[:, :2 * m])
-    J = q[:2 * m, n:].T.dot(J[:2 * m, :2 * m])
-    u = _ordered_qz(H, J)
-    u00, u10 = u[:m, :m], u[m:, :m]
-    up, ul, uu = linalg.lu(u00, check_finite=False)
-    # SciPy tests 1/cond₂(U) < ε; LAPACK's estimate of 1/cond₁ of the triangle is the same test, cheaper.
-    rcond, info = _LAPACK["trcon"](uu, norm="1", uplo="U", diag="N")
-    if info != 0 or not rcond >= np.spacing(1.0):
-        raise linalg.LinAlgError("Failed to find a finite solution.")
-    x = linalg.solve_triangular(ul.T, linalg.solve_triangular(uu.T, u10.T, lower=True, check_finite=False),
-                                unit_diagonal=True, check_finite=False).T.dot(up.T)
-    x *= sca[:m, None] * sca[:m]
-    u_sym = u00.T.dot(u10)
-    n_u_sym = np.linalg.norm(u_sym, 1)
-    u_sym = u_sym - u_sym.T
-    if np.linalg.norm(u_sym, 1) > max(np.spacing(1000.0), 0.1 * n_u_sym):
-        raise linalg.LinAlgError("The associated Hamiltonian pencil has eigenvalues too close to the imaginary axis")
-    return (x + x.T) / 2
+    n = A.shape[0]
+    chol = linalg.cho_factor(R, lower=True, check_finite=False)
+    solved = linalg.cho_solve(chol, np.hstack([B.T, N.T]), check_finite=False)
+    RiBt, RiNt = solved[:, :n], solved[:, n:]
+    Ab, G, Qb = A - B @ RiNt, B @ RiBt, Q - N @ RiNt
+    d = balance(np.abs(Ab) + np.abs(G) + np.abs(Qb))
+    outer = d[:, None] * d[None, :]
+    # x = D x̃: Ã = D⁻¹ĀD, G̃ = D⁻¹GD⁻¹, Q̃ = DQ̄D, and S = D⁻¹S̃D⁻¹.
+    At, Gt, Qt = Ab * (d[None, :] / d[:, None]), G / outer, Qb * outer
+    H = np.block([[At, -(Gt + Gt.T) / 2], [-(Qt + Qt.T) / 2, -At.T]])
+    _, Z, stable = linalg.schur(H, output="real", sort="lhp", check_finite=False)
+    if stable != n:
+        raise linalg.LinAlgError(f"the Hamiltonian has {stable} stable eigenvalues, not {n}: eigenvalues on the "
+                                 "imaginary axis (not stabilisable or not detectable)")
+    U1, U2 = Z[:n, :n], Z[n:, :n]
+    lu = linalg.lu_factor(U1.T, check_finite=False)
+    if not np.all(np.isfinite(lu[0])) or np.abs(np.diag(lu[0])).min() <= np.spacing(1.0) * np.abs(lu[0]).max():
+        raise linalg.LinAlgError("the stable invariant subspace has a singular first block: no finite solution")
+    S = linalg.lu_solve(lu, U2.T, check_finite=False).T / outer
+    S = (S + S.T) / 2
+    K = linalg.cho_solve(chol, B.T @ S + N.T, check_finite=False)
+    SA = S @ A
+    residual = SA.T + SA - (S @ B + N) @ K + Q
+    S = S + lyapunov(schur((A - B @ K).T), -(residual + residual.T) / 2)
+    return (S + S.T) / 2
 
 
 def exogenous_states(A: np.ndarray, B: np.ndarray) -> int:
