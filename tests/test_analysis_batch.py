@@ -40,7 +40,7 @@ def test_batched_covariance_rms_equals_the_one_set_covariance_for_every_set():
     res = batch_rms("full8", params, outputs, spectrum=SPECTRUM, speed=20.0, chunk=16)
     for k in (0, 7, 23, 39):
         one = covariance_rms(_vehicle(params, k), SPECTRUM, 20.0, outputs)
-        np.testing.assert_allclose(res.values[k], one.values, rtol=1e-9)
+        np.testing.assert_allclose(res.values[k], one.values, rtol=1e-10)
 
 
 def test_batched_spectral_rms_equals_road_response_for_every_set():

@@ -10,19 +10,21 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
+from scipy import linalg
 
 pytest.importorskip("distributed")
 pytest.importorskip("pyarrow")
 
 from distributed import Client, LocalCluster  # noqa: E402
 
-from fullcar.analysis.batch import batch_rms  # noqa: E402
 from fullcar.cli import main  # noqa: E402
-from fullcar.analysis.covariance import covariance_rms  # noqa: E402
+from fullcar.analysis.covariance import augmented_system, covariance_rms  # noqa: E402
+from fullcar.analysis.roadmodel import road_rate_model  # noqa: E402
 from fullcar.design import design  # noqa: E402
 from fullcar.errors import FileError, FullcarError  # noqa: E402
-from fullcar.parameters import default_parameters, derive_set  # noqa: E402
+from fullcar.parameters import derive_set  # noqa: E402
 from fullcar.road import RoadSpectrum  # noqa: E402
+from fullcar.road.filters import NOISE_INTENSITY  # noqa: E402
 from fullcar.sweep import SweepSpecError, parse_spec, read_results, run  # noqa: E402
 from fullcar.sweep.store import chunk_path  # noqa: E402
 from fullcar.vehicle import Vehicle  # noqa: E402
@@ -74,27 +76,21 @@ def test_spec_counts_and_reproducible_samples():
 
 
 def test_sweep_cases_equal_single_case_api(client, tmp_path):
-    """20 random passive cases and every scheme case against the public per-case APIs, computed here.
+    """20 random passive cases and every scheme case against the single-case API, to 1e-10 relative.
 
-    References: for a scheme, ``design(full7 lumped, scheme).close(full8)``
-    then :func:`covariance_rms` (the single-case API), to 1e-10 relative.
-    For a passive case, :func:`batch_rms` on that one parameter set, to
-    1e-12: it proves each row holds its own case's numbers. (The batched
-    builders differ from the scalar ``covariance_rms`` by up to 2.5e-9
-    relative in tyre deflections, beyond the issue's 1e-10: pinned by the
-    strict xfail below and reported to the batch layer.)
+    References: :func:`covariance_rms` on a ``Vehicle`` with the case's values
+    (passive), and ``design(full7 lumped, scheme).close(full8)`` then
+    :func:`covariance_rms` (schemes).
     """
     table = run(PASSIVE, client, output=tmp_path / "passive", progress=None)
     assert table["case"].tolist() == list(range(120)) and (table["error"] == "").all()
-    base = dict(default_parameters("full8"))
     rng = np.random.default_rng(7)
     for i in rng.choice(len(table), 20, replace=False):
         row = table.iloc[i]
-        one = base | {n: np.array([row[f"{n} [{u}]"]]) for n, u in (("k2", "N/m"), ("c2", "N*s/m"), ("c9", "N*s/m"))}
-        ref = batch_rms("full8", one, METRICS, spectrum=RoadSpectrum.from_class(row["road"]),
-                        speed=row["speed [m/s]"], chunk=1)
+        car = Vehicle("full8").with_parameters(k2=row["k2 [N/m]"], c2=row["c2 [N*s/m]"], c9=row["c9 [N*s/m]"])
+        ref = covariance_rms(car, RoadSpectrum.from_class(row["road"]), row["speed [m/s]"], METRICS)
         for name in METRICS:
-            assert _column(table, name).iloc[i] == pytest.approx(ref.of(name)[0], rel=1e-12, abs=0)
+            assert _column(table, name).iloc[i] == pytest.approx(ref.of(name), rel=1e-10, abs=0)
     schemes = {"model": "full8", "chunk": 2, "speeds": [20.0], "roads": ["C"], "metrics": METRICS,
                "schemes": ["comfort/independent", "li-chen"], "grid": {"k9": [60000.0, 80000.0]}}
     table = run(schemes, client, output=tmp_path / "schemes", progress=None)
@@ -109,16 +105,45 @@ def test_sweep_cases_equal_single_case_api(client, tmp_path):
             assert _column(table, name)[row.name] == pytest.approx(ref.of(name), rel=1e-10, abs=0)
 
 
-@pytest.mark.xfail(strict=True, reason="batched passive RMS differs from covariance_rms by up to 2.5e-9 relative")
+def _refined_bartels_stewart(car, spectrum, speed, outputs):
+    """Output variances by Bartels–Stewart on the whole augmented [z̃, ζ] system plus one residual correction."""
+    rm = car.road_matrices(outputs)
+    road = road_rate_model(spectrum, car.road_input_positions(), speed)
+    M, B1, C2 = augmented_system(rm.A, rm.G, rm.C, rm.D, road, outputs)
+    A = np.block([[rm.A, M], [np.zeros((road.A.shape[0], rm.A.shape[0])), road.A]])
+    B, C = np.vstack([B1, road.B]), np.hstack([rm.C, C2])
+    Q = NOISE_INTENSITY * B @ B.T
+    P = linalg.solve_continuous_lyapunov(A, -Q)
+    P = P + linalg.solve_continuous_lyapunov(A, -(A @ P + P @ A.T + Q))
+    return np.sqrt(np.diag(C @ P @ C.T))
+
+
 def test_batched_passive_rows_meet_1e10_against_single_case(client, tmp_path):
-    """The issue's contract, 1e-10 relative, for the batched passive rows (reference: covariance_rms)."""
+    """Sweep rows and covariance_rms both sit within 2e-11 of an independent solve, so within 1e-10 of each other.
+
+    Reference: ``scipy.linalg.solve_continuous_lyapunov`` (Bartels–Stewart) on
+    the whole augmented system, not the split solve of
+    :mod:`fullcar.analysis.lyapunov`, plus one residual correction; checked
+    offline against a 34-digit mpmath residual refinement on 16 cases (ISO B
+    and C, 15-30 m/s, these outputs and more): within 1e-13. Against it,
+    before the split solve formed its Sylvester right-hand side in the
+    original coordinates (and refined the road's P22), the batched rows
+    erred by up to 7e-10 and covariance_rms by up to 1.3e-9: neither path
+    was the more accurate one, both lost digits in the same place. Now both
+    stay within 7e-12; plain Bartels–Stewart without the correction errs by
+    up to 7e-10.
+    """
     table = run(PASSIVE, client, output=tmp_path / "p", progress=None)
     for i in range(0, 120, 6):
         row = table.iloc[i]
         car = Vehicle("full8").with_parameters(k2=row["k2 [N/m]"], c2=row["c2 [N*s/m]"], c9=row["c9 [N*s/m]"])
-        ref = covariance_rms(car, RoadSpectrum.from_class(row["road"]), row["speed [m/s]"], METRICS)
-        for name in METRICS:
+        spectrum, speed = RoadSpectrum.from_class(row["road"]), row["speed [m/s]"]
+        ref = covariance_rms(car, spectrum, speed, METRICS)
+        exact = _refined_bartels_stewart(car, spectrum, speed, METRICS)
+        for k, name in enumerate(METRICS):
             assert _column(table, name).iloc[i] == pytest.approx(ref.of(name), rel=1e-10, abs=0)
+            assert _column(table, name).iloc[i] == pytest.approx(exact[k], rel=2e-11, abs=0)
+            assert ref.of(name) == pytest.approx(exact[k], rel=2e-11, abs=0)
 
 
 def test_failed_case_is_recorded_with_its_message(client, tmp_path):

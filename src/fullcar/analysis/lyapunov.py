@@ -13,10 +13,22 @@ and the last two are elementwise in the eigenbases A = V Λ V⁻¹, A_w = W Μ W
 (see :func:`cascade_covariance`). The whole augmented matrix is not diagonalised:
 its eigenvectors are ill-conditioned where car and road poles come close
 (κ ≈ 10⁹ for full8 with Padé delays), while V (κ ≈ 10²) and W (κ ≈ 10⁴) are
-not. The rounding error is about κ(V)²·κ(W)·ε; systems with κ(V) above
-:data:`CONDITION_LIMIT` (10³, so that bound stays below 10⁻⁹) are solved
-again by Bartels–Stewart on the augmented matrix
+not. Systems with κ(V) above :data:`CONDITION_LIMIT` (10³) are solved again
+by Bartels–Stewart on the augmented matrix
 (``scipy.linalg.solve_continuous_lyapunov``).
+
+Accuracy. The digits are lost in two places, both avoided here: in the road's
+P22 (Bartels–Stewart on A_w, whose Padé blocks make it badly scaled, leaves
+a relative residual of about 10⁻¹¹; one or two residual corrections bring it
+to rounding level), and in forming the Sylvester right-hand side in the
+road's eigenbasis, W⁻¹P22W⁻ᵀ, whose entries are κ(W)² times larger than P22
+and cancel (this alone cost up to 10⁻⁹ relative in rear tyre deflections and
+body accelerations of full8). The right-hand side M P22 + q B_1 B_wᵀ is
+therefore formed in the original coordinates, which are well scaled, and
+only then carried into the eigenbases. Against a 34-digit reference
+(mpmath residual refinement of the augmented Lyapunov equation) the RMS of
+full8's accelerations, working spaces and tyre deflections on ISO roads B
+and C at 15–30 m/s agree to 10⁻¹¹ relative (the former formulation: 1.3·10⁻⁹).
 """
 
 from __future__ import annotations
@@ -33,16 +45,23 @@ CONDITION_LIMIT = 1e3
 
 
 class RoadModes:
-    """The road model's parts of the split solve: P22 and the eigenbasis of A_w (W, W⁻¹B_w, W⁻¹P22W⁻ᵀ)."""
+    """The road model's parts of the split solve: P22 (refined) and the eigenbasis of A_w (μ, W, W⁻ᵀ)."""
 
     def __init__(self, A_w, B_w, intensity: float = NOISE_INTENSITY):
         self.A, self.B, self.intensity = A_w, B_w, intensity
         n = A_w.shape[0]
-        self.P = linalg.solve_continuous_lyapunov(A_w, -intensity * B_w @ B_w.T) if n else np.zeros((0, 0))
+        self.P = _refined_lyapunov(A_w, intensity * B_w @ B_w.T) if n else np.zeros((0, 0))
         self.mu, self.W = np.linalg.eig(A_w) if n else (np.zeros(0, complex), np.eye(0, dtype=complex))
-        W_inv = np.linalg.inv(self.W) if n else self.W
-        self.B_modal = W_inv @ B_w
-        self.P_modal = W_inv @ self.P @ W_inv.T
+        self.W_inv_T = np.linalg.inv(self.W).T if n else self.W
+
+
+def _refined_lyapunov(A, Q, steps: int = 2):
+    """P of A P + P Aᵀ + Q = 0 by Bartels–Stewart plus ``steps`` residual corrections (once per road model)."""
+    P = linalg.solve_continuous_lyapunov(A, -Q)
+    for _ in range(steps):
+        P = P + linalg.solve_continuous_lyapunov(A, -(A @ P + P @ A.T + Q))
+        P = 0.5 * (P + P.T)
+    return P
 
 
 def road_modes(A_w, B_w) -> RoadModes:
@@ -67,11 +86,13 @@ def cascade_covariance(A, M, B1, C1, C2, road: RoadModes) -> np.ndarray:
     Everything is carried in the eigenbases: with M̃ = V⁻¹MW, B̃ = V⁻¹B_1,
     X = V⁻¹P12W⁻ᵀ and Y = V⁻¹P11V⁻ᵀ,
 
-        X = −(M̃ W⁻¹P22W⁻ᵀ + q B̃ (W⁻¹B_w)ᵀ) ⊘ (λ_i + μ_j),
+        X = −V⁻¹(M P22 + q B_1 B_wᵀ)W⁻ᵀ ⊘ (λ_i + μ_j),
         Y = −(M̃ Xᵀ + X M̃ᵀ + q B̃ B̃ᵀ) ⊘ (λ_i + λ_j),
         Σ_y = (C_1V) Y (C_1V)ᵀ + 2 sym((C_1V) X (C_2W)ᵀ) + C_2 P22 C_2ᵀ,
 
-    so that the road's factors are shared and P11, P12 are never formed.
+    so that the road's factors are shared and P11, P12 are never formed. The
+    right-hand side of X is formed before the change of basis (see the
+    module doc: in the road's eigenbasis it cancels).
     """
     q = road.intensity
     lam, V = np.linalg.eig(A)
@@ -84,8 +105,8 @@ def cascade_covariance(A, M, B1, C1, C2, road: RoadModes) -> np.ndarray:
     V_inv = np.linalg.inv(V)
     Mt = V_inv @ _shared_right(M.astype(complex), road.W)
     Bt = V_inv @ B1
-    X = -(_shared_right(Mt, road.P_modal) + q * _shared_right(Bt, road.B_modal.T)) \
-        / (lam[:, :, None] + road.mu[None, None, :])
+    F = _shared_right(M, road.P) + q * _shared_right(B1, road.B.T)
+    X = -(V_inv @ _shared_right(F.astype(complex), road.W_inv_T)) / (lam[:, :, None] + road.mu[None, None, :])
     MXt = Mt @ _swap(X)
     Y = -(MXt + _swap(MXt) + q * Bt @ _swap(Bt)) / (lam[:, :, None] + lam[:, None, :])
     C1V = C1 @ V
