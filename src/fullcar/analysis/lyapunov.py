@@ -17,18 +17,20 @@ not. Systems with κ(V) above :data:`CONDITION_LIMIT` (10³) are solved again
 by Bartels–Stewart on the augmented matrix
 (``scipy.linalg.solve_continuous_lyapunov``).
 
-Accuracy. The digits are lost in two places, both avoided here: in the road's
-P22 (Bartels–Stewart on A_w, whose Padé blocks make it badly scaled, leaves
-a relative residual of about 10⁻¹¹; one or two residual corrections bring it
-to rounding level), and in forming the Sylvester right-hand side in the
-road's eigenbasis, W⁻¹P22W⁻ᵀ, whose entries are κ(W)² times larger than P22
-and cancel (this alone cost up to 10⁻⁹ relative in rear tyre deflections and
-body accelerations of full8). The right-hand side M P22 + q B_1 B_wᵀ is
-therefore formed in the original coordinates, which are well scaled, and
-only then carried into the eigenbases. Against a 34-digit reference
-(mpmath residual refinement of the augmented Lyapunov equation) the RMS of
-full8's accelerations, working spaces and tyre deflections on ISO roads B
-and C at 15–30 m/s agree to 10⁻¹¹ relative (the former formulation: 1.3·10⁻⁹).
+Accuracy. A_w is badly scaled (entries from 5·10⁻⁴ to 6·10³ for full8's
+road: the Padé blocks), so P22's entries differ by orders of magnitude, and
+an error small against ‖P22‖ is large against the small entries that the
+outputs read. Two such errors are avoided. Bartels–Stewart's P22 has a
+rounding-level normwise residual, yet one residual correction still moves
+its entries by 1.6·10⁻¹⁴ of max|P22|, worth 10⁻¹¹ in the RMS: it is refined
+by two corrections (once per road model). And the Sylvester right-hand side
+is formed as M P22 + q B_1 B_wᵀ in the original coordinates before it is
+carried into the eigenbases, not as M̃ (W⁻¹P22W⁻ᵀ), whose products mix the
+entries through W (κ ≈ 10⁴): that cost up to 1.3·10⁻⁹ relative in full8's
+rear tyre deflections and body accelerations. Against a 34-digit reference
+(mpmath residual refinement of the augmented Lyapunov equation; 16 cases on
+ISO roads B and C at 15–30 m/s) full8's accelerations, working spaces and
+tyre deflections now agree to 7·10⁻¹² relative.
 """
 
 from __future__ import annotations
