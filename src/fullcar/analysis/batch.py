@@ -22,7 +22,7 @@ from fullcar.errors import InputError
 from fullcar.road import RoadSpectrum, cross_spectral_matrix
 from fullcar.validation import choice, finite_array, positive
 
-from .covariance import augmented_system
+from .covariance import noise_input
 from .lyapunov import cascade_covariance
 from .roadmodel import road_rate_model
 from .signals import output_list
@@ -217,8 +217,8 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
             sel = np.flatnonzero(group == g)
             if method == "covariance":
                 road = road_rate_model(spectrum, positions, speed, coherence, front_rear, delay_order, rate_cutoff)
-                M, B1, C2 = augmented_system(A[sel], G[sel], C[sel], D[sel], road, names)
-                cov = cascade_covariance(A[sel], M, B1, C[sel], C2, road.modes)
+                B1 = noise_input(A[sel], G[sel], C[sel], D[sel], road, names)
+                cov = cascade_covariance(A[sel], G[sel], B1, C[sel], D[sel], road.modes)
                 values[start + sel] = np.sqrt(np.clip(np.diagonal(cov, axis1=1, axis2=2), 0.0, None))
             else:
                 S = cross_spectral_matrix(spectrum, positions, speed, f, coherence, front_rear)

@@ -43,7 +43,7 @@ from .lyapunov import cascade_covariance
 from .roadmodel import RoadRateModel, road_rate_model
 from .signals import road_system
 
-__all__ = ["CovarianceResponse", "covariance_rms", "augmented_system"]
+__all__ = ["CovarianceResponse", "covariance_rms", "augmented_system", "noise_input"]
 
 
 @dataclass
@@ -100,19 +100,64 @@ class CovarianceResponse:
         return ax
 
 
-def augmented_system(A, G, C, D, road: RoadRateModel, outputs=None):
-    """(M, B_1, C_2) of [z̃, ζ] driven by the road model's white noise (see the module doc).
+def noise_input(A, G, C, D, road: RoadRateModel, outputs=None):
+    """B_1, the input of the road model's white noise to the stationary state z̃ (see the module doc).
 
-    A_a = [[A, M], [0, A_w]], B_a = [B_1; B_w], C_a = [C, C_2]. A, G, C, D may
-    carry a leading batch axis (N, …); so do the results. Raises InputError
-    naming the outputs whose variance is infinite (in any set of a batch).
+    Checks first that every output has a finite stationary variance.
+
+    Parameters
+    ----------
+    A : ndarray (n, n) or (N, n, n)
+        The system matrix, 1/s units of its states.
+    G : ndarray (n, 2r) or (N, n, 2r)
+        Its road inputs: the displacements (m) then the rates (m/s) under the r wheels.
+    C : ndarray (ny, n) or (N, ny, n)
+        The outputs' state rows.
+    D : ndarray (ny, 2r) or (N, ny, 2r)
+        The outputs' road rows.
+    road : RoadRateModel
+        The road model (:func:`fullcar.analysis.roadmodel.road_rate_model`).
+    outputs : list of str, optional
+        Output names, for the error messages.
+
+    Returns
+    -------
+    ndarray (n, nn) or (N, n, nn)
+        B_1 = G_ṙ D_w − X_r R_w, with X_r = −A⁻¹G_r the static map and
+        R_w = D_w − C_w A_w⁻¹ B_w the road model's static gain.
+
+    Raises
+    ------
+    InputError
+        Naming the outputs whose variance is infinite (in any set of a batch):
+        a static response to the road level, or a direct feed of the white road rate.
+
+    Examples
+    --------
+    The quarter car on a class C road at 20 m/s: the road rate is white,
+    ṙ = b n with b = 2π n₀ √(G_d(n₀) v) (no road states), and both masses
+    follow the road's level statically (X_r = [1, 1, 0, 0]ᵀ), so the
+    displacement rows of B_1 are −b:
+
+    >>> import math
+    >>> from fullcar.analysis.roadmodel import road_rate_model
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> rm = car.road_matrices(["tyre_deflection"])
+    >>> road = road_rate_model(RoadSpectrum.from_class("C"), car.road_input_positions(), 20.0)
+    >>> B1 = noise_input(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
+    >>> B1.shape
+    (4, 1)
+    >>> b = 2 * math.pi * 0.1 * math.sqrt(256e-6 * 20.0)
+    >>> print(f"{-B1[0, 0]:.6f} {-B1[1, 0]:.6f} {b:.6f}")
+    0.044959 0.044959 0.044959
     """
     nr = G.shape[-1] // 2
     G_r, G_d = G[..., :nr], G[..., nr:]
     D_r, D_d = D[..., :nr], D[..., nr:]
-    A_w, B_w, C_w, D_w = road.A, road.B, road.C, road.D
-    stationary = np.linalg.solve(A_w.T, C_w.T).T if A_w.size else np.zeros((nr, 0))  # C_w A_w⁻¹
-    R_w = D_w - stationary @ B_w
+    B_w, D_w = road.B, road.D
+    R_w = D_w - road.modes.H[:nr] @ B_w
     X_r = -np.linalg.solve(A, G_r)
     static = np.abs((C @ X_r + D_r) @ R_w).max(axis=-1)
     scale = (np.abs(C).sum(axis=-1) * np.abs(X_r).max(axis=(-2, -1))[..., None]
@@ -128,10 +173,19 @@ def augmented_system(A, G, C, D, road: RoadRateModel, outputs=None):
         raise InputError(f"outputs: {', '.join(names[i] for i in direct)} feel the road rate directly (tyre damping), "
                          "which is white on this road, so their variance is infinite; give rate_cutoff (Hz) to "
                          "band-limit the road")
-    M = G_r @ stationary + G_d @ C_w
-    B1 = G_d @ D_w - X_r @ R_w
-    C2 = D_r @ stationary + D_d @ C_w
-    return M, B1, C2
+    return G_d @ D_w - X_r @ R_w
+
+
+def augmented_system(A, G, C, D, road: RoadRateModel, outputs=None):
+    """(M, B_1, C_2) of [z̃, ζ] driven by the road model's white noise (see the module doc).
+
+    A_a = [[A, M], [0, A_w]], B_a = [B_1; B_w], C_a = [C, C_2]. A, G, C, D may
+    carry a leading batch axis (N, …); so do the results. Raises InputError
+    naming the outputs whose variance is infinite (in any set of a batch).
+    M = G H and C_2 = D H with H = [C_w A_w⁻¹; C_w] (``road.modes.H``).
+    """
+    B1 = noise_input(A, G, C, D, road, outputs)
+    return G @ road.modes.H, B1, D @ road.modes.H
 
 
 def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", *, coherence: str = "isotropic",
@@ -158,6 +212,6 @@ def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", 
     rm = road_system(system, outputs)
     road = road_rate_model(spectrum, system.road_input_positions(), speed, coherence, front_rear, delay_order,
                            rate_cutoff)
-    M, B1, C2 = augmented_system(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
-    cov = cascade_covariance(rm.A[None], M[None], B1[None], rm.C[None], C2[None], road.modes)[0]
+    B1 = noise_input(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
+    cov = cascade_covariance(rm.A[None], rm.G[None], B1[None], rm.C[None], rm.D[None], road.modes)[0]
     return CovarianceResponse(tuple(rm.outputs), tuple(rm.units), cov, road)

@@ -89,7 +89,7 @@ class RoadRateModel:
 
     def __post_init__(self):
         if self.modes is None:
-            object.__setattr__(self, "modes", road_modes(self.A, self.B))
+            object.__setattr__(self, "modes", road_modes(self.A, self.B, self.C))
 
 
 class _Lti:
