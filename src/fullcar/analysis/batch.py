@@ -18,13 +18,13 @@ from types import ModuleType
 
 import numpy as np
 
-from fullcar.errors import InputError
+from fullcar.errors import FullcarError, InputError
 from fullcar.road import RoadSpectrum, cross_spectral_matrix
 from fullcar.validation import choice, finite_array, positive
 
 from .covariance import noise_input
 from .lyapunov import cascade_covariance
-from .roadmodel import road_rate_model
+from .roadmodel import COHERENCE, FRONT_REAR, road_rate_model
 from .signals import output_list
 
 __all__ = ["BatchRMS", "batch_rms", "output_rows_batch", "METHODS"]
@@ -34,15 +34,31 @@ METHODS = ("covariance", "spectral")
 
 @dataclass
 class BatchRMS:
-    """RMS of outputs over N parameter sets.
+    """RMS of outputs over N parameter sets, as :func:`batch_rms` returns it.
 
     Attributes
     ----------
     outputs : tuple of str (ny,)
+        Output and/or state names, in the order of ``values``' columns.
     units : tuple of str (ny,)
+        SI unit of each output.
     values : ndarray (N, ny)
-        RMS of each output in each set, output units.
+        RMS of each output in each set, in the output's unit.
     method : {"covariance", "spectral"}
+        How the RMS was computed (see :func:`batch_rms`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.road import RoadSpectrum
+    >>> sets = {"m_s": 480.0, "m_u": 35.0, "k_s": np.array([15e3, 20e3]), "c_s": 1000.0, "k_t": 180e3,
+    ...         "c_t": 0.0}
+    >>> res = batch_rms("quarter2", sets, ["z_s_ddot", "suspension_travel"],
+    ...                 spectrum=RoadSpectrum.from_class("C"), speed=20.0)
+    >>> res.values.shape, res.units
+    ((2, 2), ('m/s^2', 'm'))
+    >>> print(np.round(res.of("z_s_ddot"), 3))
+    [0.806 0.92 ]
     """
 
     outputs: tuple[str, ...]
@@ -51,17 +67,65 @@ class BatchRMS:
     method: str
 
     def of(self, name: str) -> np.ndarray:
-        """RMS of output ``name`` in every set (N,), its unit."""
+        """RMS of one output in every set.
+
+        Parameters
+        ----------
+        name : str
+            One of :attr:`outputs`.
+
+        Returns
+        -------
+        ndarray (N,)
+            In the output's unit.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> res = BatchRMS(("y",), ("m",), np.array([[0.1], [0.2]]), "covariance")
+        >>> res.of("y").tolist()
+        [0.1, 0.2]
+        """
         if name not in self.outputs:
             raise InputError(f"output: {name!r} is not one of {', '.join(self.outputs)}")
         return self.values[:, self.outputs.index(name)]
 
     def rms(self) -> dict[str, np.ndarray]:
-        """Output name → RMS over the sets (N,)."""
+        """Every output's RMS over the sets.
+
+        Returns
+        -------
+        dict of str to ndarray (N,)
+            Output name → RMS in each set, in the output's unit.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> res = BatchRMS(("a", "b"), ("m/s^2", "m"), np.array([[1.0, 0.01], [2.0, 0.02]]), "covariance")
+        >>> {name: v.tolist() for name, v in res.rms().items()}
+        {'a': [1.0, 2.0], 'b': [0.01, 0.02]}
+        """
         return {name: self.values[:, k] for k, name in enumerate(self.outputs)}
 
     def to_pandas(self):
-        """A DataFrame, one row per parameter set, one column per output ("name [unit]"); needs pandas."""
+        """The RMS as a table; needs pandas.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per parameter set (index ``set``), one column per output,
+            named "name [unit]".
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> res = BatchRMS(("y8_ddot",), ("m/s^2",), np.array([[0.5], [0.6]]), "covariance")
+        >>> res.to_pandas()
+             y8_ddot [m/s^2]
+        set
+        0                0.5
+        1                0.6
+        """
         from fullcar.optional import pandas
 
         pd = pandas()
@@ -70,7 +134,31 @@ class BatchRMS:
                             index=pd.RangeIndex(self.values.shape[0], name="set"))
 
     def plot(self, output: str | None = None, ax=None, bins: int = 40):
-        """Histogram of one output's RMS over the sets (default: the first output); returns the Axes."""
+        """Histogram of one output's RMS over the sets.
+
+        Parameters
+        ----------
+        output : str, optional
+            One of :attr:`outputs` (default: the first).
+        ax : matplotlib.axes.Axes, optional
+            Draw here (default: a new figure).
+        bins : int
+            Histogram bins.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import matplotlib.pyplot as plt
+        >>> res = BatchRMS(("y8_ddot",), ("m/s^2",), np.linspace(0.4, 0.6, 50)[:, None], "covariance")
+        >>> ax = res.plot(bins=10)
+        >>> ax.get_xlabel()
+        'RMS y8_ddot [m/s^2]'
+        >>> plt.close(ax.figure)
+        """
         import matplotlib.pyplot as plt
 
         name = output or self.outputs[0]
@@ -86,13 +174,51 @@ def _set(arrays: dict, k: int) -> dict:
 
 
 def output_rows_batch(module: ModuleType, params: dict, outputs: list[str], A, B, G):
-    """C (N, ny, nx) and D_road (N, ny, 2r) of ``outputs`` for a chunk whose [A | B | G] are given.
+    """The output rows C and D_road of a chunk of parameter sets whose [A | B | G] are given.
 
     States are unit rows. An output whose row of ``output_matrices`` equals a
     row of [A | B | G] (a state derivative: the accelerations) at both ends
     of the chunk is read from the batch itself; any other output is built by
     ``output_matrices`` set by set. "Equals" allows 10⁻¹² of the row's size:
     the scalar and the batch builders round differently.
+
+    Parameters
+    ----------
+    module : module
+        A generated model (:func:`fullcar.models.resolve`).
+    params : dict
+        Name → 1-D array (N,) or float, SI units, as given to ``state_space_batch``.
+    outputs : list of str
+        Output and/or state names of the model.
+    A, B, G : ndarray (N, nx, nx), (N, nx, nu), (N, nx, 2r)
+        ``module.state_space_batch(params)``.
+
+    Returns
+    -------
+    C : ndarray (N, ny, nx)
+        Each output's state row.
+    D : ndarray (N, ny, 2r)
+        Its road row: the r displacements (m), then the r rates (m/s).
+
+    Raises
+    ------
+    InputError
+        Naming the outputs that are neither outputs nor states of the model.
+
+    Examples
+    --------
+    The seat's acceleration is the last row of A, a state a unit row:
+
+    >>> import numpy as np
+    >>> from fullcar.generated import full8
+    >>> from fullcar.parameters import default_parameters
+    >>> params = dict(default_parameters("full8")) | {"c9": np.array([900.0, 1800.0])}
+    >>> A, B, G = full8.state_space_batch(params)
+    >>> C, D = output_rows_batch(full8, params, ["y8_ddot", "y5"], A, B, G)
+    >>> C.shape, D.shape
+    ((2, 2, 16), (2, 2, 8))
+    >>> bool(np.array_equal(C[:, 0], A[:, full8.STATES.index("y8_dot")])), C[0, 1].tolist().index(1.0)
+    (True, 4)
     """
     states, names = list(module.STATES), list(module.OUTPUTS)
     N, nx = A.shape[0], A.shape[1]
@@ -162,47 +288,76 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
     Parameters
     ----------
     model : str or module
-        A generated model.
+        A model name (shipped or generated) or its generated module.
     params : dict
         Name → 1-D array of length N (or a float shared by every set), SI
-        units, as for ``state_space_batch``.
+        units, every parameter of the model, as for ``state_space_batch``.
     outputs : str or list of str
-        Output and/or state names.
+        Output and/or state names; "all" (the outputs) or "states".
     spectrum : RoadSpectrum
+        The ISO 8608 track spectrum.
     speed : float
-        m/s.
+        Forward speed, m/s.
     method : {"covariance", "spectral"}
-        "covariance": the stationary RMS (:func:`fullcar.analysis.covariance.covariance_rms`,
-        road model options as there). "spectral": the RMS over the grid ``f``
-        (Hz) with the band-limited spectrum (:func:`fullcar.response.road_response`).
+        "covariance": the stationary RMS, exactly, as
+        :func:`fullcar.analysis.covariance.covariance_rms` (one batched split
+        Lyapunov solve per chunk and road geometry). "spectral": the RMS over
+        the grid ``f`` with the band-limited spectrum, as
+        :func:`fullcar.response.road_response`.
+    coherence : {"isotropic", "none", "identical"}
+        Left/right coherence of the road model (covariance method; the
+        spectral method takes it for the cross-spectral matrix).
+    front_rear : {"delay", "independent"}
+        Front/rear relation of the road model, see
+        :func:`fullcar.analysis.roadmodel.road_rate_model`.
+    delay_order : int
+        Padé order (1-10) of the wheelbase delays (covariance method).
+    rate_cutoff : float, optional
+        Hz: a first-order low-pass on the road rates, needed by outputs that
+        feel the white road rate (tyre loads with tyre damping); covariance method.
+    f : array_like (F,), optional
+        Frequencies, Hz; the spectral method needs it, the covariance method refuses it.
     chunk : int
-        Sets per covariance chunk.
+        Sets per covariance chunk (a chunk of full8 needs about 30 kB per set).
     memory : float
-        Bytes of complex response per spectral chunk.
+        Bytes of complex frequency response per spectral chunk.
 
     Returns
     -------
     BatchRMS
+        ``values`` (N, ny), in the outputs' units.
+
+    Raises
+    ------
+    InputError
+        Every problem with ``method``, ``speed``, ``chunk``, ``memory``, ``f``
+        and the lengths in ``params`` at once; unknown outputs; outputs without
+        a stationary variance (see :func:`fullcar.analysis.covariance.noise_input`).
+
+    Examples
+    --------
+    The quarter car without tyre damping on a white-velocity road (ISO
+    class C, w = 2, ṙ = b n with b = 2π n₀ √(G_d(n₀) v)): the suspension
+    travel's variance is b²(m_s + m_u)/(4 c_s), whatever the springs, a
+    closed form of its Lyapunov equation:
+
+    >>> import numpy as np
+    >>> from fullcar.road import RoadSpectrum
+    >>> sets = {"m_s": 480.0, "m_u": 35.0, "k_s": np.array([12e3, 17e3, 25e3]),
+    ...         "c_s": np.array([800.0, 1000.0, 1500.0]), "k_t": 180e3, "c_t": 0.0}
+    >>> res = batch_rms("quarter2", sets, "suspension_travel", spectrum=RoadSpectrum.from_class("C"), speed=20.0)
+    >>> b = 2 * np.pi * 0.1 * np.sqrt(256e-6 * 20.0)
+    >>> closed = np.sqrt(b**2 * (480.0 + 35.0) / (4 * sets["c_s"]))
+    >>> print(np.round(res.of("suspension_travel") * 1e3, 4), bool(np.allclose(res.values[:, 0], closed, rtol=1e-12)))
+    [18.0361 16.132  13.1717] True
     """
     from fullcar.models import resolve
 
     module = resolve(model)
-    choice("method", method, METHODS)
-    speed = positive("speed", speed, "m/s")
-    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
-        raise InputError(f"chunk: must be a positive integer, got {chunk!r}")
+    speed, memory, f, N = _checked(method, speed, chunk, memory, f, spectrum, coherence, front_rear, delay_order,
+                                   rate_cutoff, params)
     names = output_list(outputs)
     names = list(module.STATES) if names == "states" else list(module.OUTPUTS) if names == "all" else names
-    if method == "spectral":
-        if f is None:
-            raise InputError("f: the spectral method needs a frequency grid (Hz)")
-        f = finite_array("f", f, ndim=1)
-    elif f is not None:
-        raise InputError("f: only the spectral method takes a frequency grid; the covariance is exact")
-    sizes = {np.shape(v)[0] for v in params.values() if np.ndim(v) == 1}
-    if len(sizes) != 1:
-        raise InputError(f"params: expected 1-D arrays of one common length N, got lengths {sorted(sizes)}")
-    N = sizes.pop()
     nr = len(module.ROAD_INPUTS) // 2
     if method == "spectral":
         chunk = max(1, int(memory // (16 * f.size * len(names) * nr)))
@@ -225,6 +380,52 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
                 values[start + sel] = _spectral_rms(A[sel], G[sel], C[sel], D[sel], f, S)
     units = tuple(module.UNITS.get(n, "") for n in names)
     return BatchRMS(tuple(names), units, values, method)
+
+
+def _checked(method, speed, chunk, memory, f, spectrum, coherence, front_rear, delay_order, rate_cutoff, params):
+    """The arguments of :func:`batch_rms` checked, every problem at once: (speed, memory, f, N)."""
+    problems = []
+
+    def check(validate, *args):
+        try:
+            return validate(*args)
+        except FullcarError as exc:
+            problems.append(str(exc))
+
+    check(choice, "method", method, METHODS)
+    check(choice, "coherence", coherence, COHERENCE)
+    check(choice, "front_rear", front_rear, FRONT_REAR)
+    speed = check(positive, "speed", speed, "m/s")
+    memory = check(positive, "memory", memory, "bytes")
+    if rate_cutoff is not None:
+        check(positive, "rate_cutoff", rate_cutoff, "Hz")
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        problems.append(f"chunk: must be a positive integer, got {chunk!r}")
+    if isinstance(delay_order, bool) or not isinstance(delay_order, int) or not 1 <= delay_order <= 10:
+        problems.append(f"delay_order: must be an integer from 1 to 10, got {delay_order!r}")
+    if not isinstance(spectrum, RoadSpectrum):
+        problems.append(f"spectrum: expected a RoadSpectrum, got {type(spectrum).__name__}")
+    if method == "spectral":
+        if f is None:
+            problems.append("f: the spectral method needs a frequency grid (Hz)")
+        else:
+            f = check(finite_array, "f", f, 1)
+    elif f is not None:
+        problems.append("f: only the spectral method takes a frequency grid; the covariance is exact")
+    N = None
+    if not isinstance(params, dict):
+        problems.append(f"params: expected a dict of parameter name → array (N,) or float, got {type(params).__name__}")
+    else:
+        sizes = {np.shape(v)[0] for v in params.values() if np.ndim(v) == 1}
+        if len(sizes) != 1:
+            problems.append(f"params: expected 1-D arrays of one common length N, got lengths {sorted(sizes)}")
+        else:
+            N = sizes.pop()
+    if len(problems) == 1:
+        raise InputError(problems[0])
+    if problems:
+        raise InputError(f"batch_rms: {len(problems)} problems:\n" + "\n".join(f"  - {p}" for p in problems))
+    return speed, memory, f, N
 
 
 def _spectral_rms(A, G, C, D, f, S):
