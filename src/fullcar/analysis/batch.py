@@ -22,8 +22,8 @@ from fullcar.errors import FullcarError, InputError
 from fullcar.road import RoadSpectrum, cross_spectral_matrix
 from fullcar.validation import choice, finite_array, positive
 
-from .covariance import noise_input
-from .lyapunov import cascade_covariance
+from .covariance import augmented_system
+from .lyapunov import road_input_covariance
 from .roadmodel import COHERENCE, FRONT_REAR, road_rate_model
 from .signals import output_list
 
@@ -332,7 +332,7 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
     InputError
         Every problem with ``method``, ``speed``, ``chunk``, ``memory``, ``f``
         and the lengths in ``params`` at once; unknown outputs; outputs without
-        a stationary variance (see :func:`fullcar.analysis.covariance.noise_input`).
+        a stationary variance (see :func:`fullcar.analysis.covariance.augmented_system`).
 
     Examples
     --------
@@ -372,8 +372,8 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
             sel = np.flatnonzero(group == g)
             if method == "covariance":
                 road = road_rate_model(spectrum, positions, speed, coherence, front_rear, delay_order, rate_cutoff)
-                B1 = noise_input(A[sel], G[sel], C[sel], D[sel], road, names)
-                cov = cascade_covariance(A[sel], G[sel], B1, C[sel], D[sel], road.modes)
+                _, B1, _ = augmented_system(A[sel], G[sel], C[sel], D[sel], road, names)
+                cov = road_input_covariance(A[sel], G[sel], B1, C[sel], D[sel], road.modes)
                 values[start + sel] = np.sqrt(np.clip(np.diagonal(cov, axis1=1, axis2=2), 0.0, None))
             else:
                 S = cross_spectral_matrix(spectrum, positions, speed, f, coherence, front_rear)

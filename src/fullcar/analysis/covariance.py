@@ -43,7 +43,7 @@ from .lyapunov import cascade_covariance
 from .roadmodel import RoadRateModel, road_rate_model
 from .signals import road_system
 
-__all__ = ["CovarianceResponse", "covariance_rms", "augmented_system", "noise_input"]
+__all__ = ["CovarianceResponse", "covariance_rms", "augmented_system"]
 
 
 @dataclass
@@ -53,11 +53,23 @@ class CovarianceResponse:
     Attributes
     ----------
     outputs : tuple of str (ny,)
+        Output names.
     units : tuple of str (ny,)
+        SI unit of each output.
     covariance : ndarray (ny, ny)
         E[y yᵀ], in the product of the outputs' units.
     road : RoadRateModel
         The road model used (its ``fit_error`` and ``delay_order``).
+
+    Examples
+    --------
+    >>> from fullcar.analysis.covariance import covariance_rms
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.vehicle import Vehicle
+    >>> result = covariance_rms(Vehicle("quarter2"), RoadSpectrum.from_class("C"), 20.0,
+    ...                         ["z_s_ddot", "suspension_travel"])
+    >>> print(result.covariance.shape, result.units, f"{result.of('suspension_travel') * 1e3:.2f} mm")
+    (2, 2) ('m/s^2', 'm') 16.08 mm
     """
 
     outputs: tuple[str, ...]
@@ -71,17 +83,45 @@ class CovarianceResponse:
         return np.sqrt(np.clip(np.diag(self.covariance), 0.0, None))
 
     def of(self, name: str) -> float:
-        """RMS of output ``name``, in its unit."""
+        """RMS of output ``name``, in its unit.
+
+        Parameters
+        ----------
+        name : str
+            One of ``outputs``.
+
+        Returns
+        -------
+        float
+            The RMS, in the output's unit.
+        """
         if name not in self.outputs:
             raise InputError(f"output: {name!r} is not one of {', '.join(self.outputs)}")
         return float(self.values[self.outputs.index(name)])
 
     def rms(self) -> dict[str, float]:
-        """RMS of each output, output units (as :meth:`fullcar.response.SpectralResponse.rms`)."""
+        """RMS of each output, output units (as :meth:`fullcar.response.SpectralResponse.rms`).
+
+        Returns
+        -------
+        dict of str to float
+            Output name → RMS.
+        """
         return dict(zip(self.outputs, self.values.tolist()))
 
     def to_pandas(self):
-        """A DataFrame with one row per output: RMS and unit; needs pandas."""
+        """A DataFrame with one row per output: RMS and unit; needs pandas.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Index ``output``; columns ``rms`` and ``unit``.
+
+        Raises
+        ------
+        MissingDependencyError
+            When pandas is not installed (``pip install 'fullcar[pandas]'``).
+        """
         from fullcar.optional import pandas
 
         pd = pandas()
@@ -89,7 +129,18 @@ class CovarianceResponse:
         return pd.DataFrame({"rms": self.values, "unit": list(self.units)}, index=pd.Index(self.outputs, name="output"))
 
     def plot(self, ax=None):
-        """Bar chart of the RMS values (each in its own unit); returns the Axes."""
+        """Bar chart of the RMS values (each in its own unit); returns the Axes.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Where to draw; default a new figure.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The chart.
+        """
         import matplotlib.pyplot as plt
 
         ax = ax or plt.subplots(figsize=(7, 3))[1]
@@ -100,64 +151,71 @@ class CovarianceResponse:
         return ax
 
 
-def noise_input(A, G, C, D, road: RoadRateModel, outputs=None):
-    """B_1, the input of the road model's white noise to the stationary state z̃ (see the module doc).
+def augmented_system(A, G, C, D, road: RoadRateModel, outputs=None):
+    """(M, B_1, C_2) of [z̃, ζ] driven by the road model's white noise (see the module doc).
 
-    Checks first that every output has a finite stationary variance.
+    A_a = [[A, M], [0, A_w]], B_a = [B_1; B_w], C_a = [C, C_2]. A, G, C, D may
+    carry a leading batch axis (N, …); so do the results. Raises InputError
+    naming the outputs whose variance is infinite (in any set of a batch).
 
     Parameters
     ----------
-    A : ndarray (n, n) or (N, n, n)
-        The system matrix, 1/s units of its states.
-    G : ndarray (n, 2r) or (N, n, 2r)
-        Its road inputs: the displacements (m) then the rates (m/s) under the r wheels.
-    C : ndarray (ny, n) or (N, ny, n)
-        The outputs' state rows.
-    D : ndarray (ny, 2r) or (N, ny, 2r)
-        The outputs' road rows.
+    A : ndarray ([N,] nz, nz)
+        The system matrix.
+    G : ndarray ([N,] nz, 2r)
+        Road input matrix, columns r (m) then ṙ (m/s).
+    C : ndarray ([N,] ny, nz)
+        Output matrix.
+    D : ndarray ([N,] ny, 2r)
+        Road feedthrough.
     road : RoadRateModel
-        The road model (:func:`fullcar.analysis.roadmodel.road_rate_model`).
-    outputs : list of str, optional
-        Output names, for the error messages.
+        The road rates' white-noise model.
+    outputs : sequence of str, optional
+        Output names, for the error message.
 
     Returns
     -------
-    ndarray (n, nn) or (N, n, nn)
-        B_1 = G_ṙ D_w − X_r R_w, with X_r = −A⁻¹G_r the static map and
-        R_w = D_w − C_w A_w⁻¹ B_w the road model's static gain.
+    M : ndarray ([N,] nz, nζ)
+        Road states into the stationary system state z̃.
+    B_1 : ndarray ([N,] nz, nn)
+        White noise into z̃.
+    C_2 : ndarray ([N,] ny, nζ)
+        Road states into the outputs.
 
     Raises
     ------
     InputError
-        Naming the outputs whose variance is infinite (in any set of a batch):
-        a static response to the road level, or a direct feed of the white road rate.
+        Naming outputs with a static response to the road level, or with a
+        direct feed of a white road rate.
 
     Examples
     --------
-    The quarter car on a class C road at 20 m/s: the road rate is white,
-    ṙ = b n with b = 2π n₀ √(G_d(n₀) v) (no road states), and both masses
-    follow the road's level statically (X_r = [1, 1, 0, 0]ᵀ), so the
-    displacement rows of B_1 are −b:
+    The quarter car's absolute heave wanders with the road's level, and is refused:
 
-    >>> import math
+    >>> from fullcar.analysis.covariance import augmented_system
     >>> from fullcar.analysis.roadmodel import road_rate_model
+    >>> from fullcar.errors import InputError
     >>> from fullcar.road import RoadSpectrum
     >>> from fullcar.vehicle import Vehicle
     >>> car = Vehicle("quarter2")
-    >>> rm = car.road_matrices(["tyre_deflection"])
     >>> road = road_rate_model(RoadSpectrum.from_class("C"), car.road_input_positions(), 20.0)
-    >>> B1 = noise_input(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
-    >>> B1.shape
-    (4, 1)
-    >>> b = 2 * math.pi * 0.1 * math.sqrt(256e-6 * 20.0)
-    >>> print(f"{-B1[0, 0]:.6f} {-B1[1, 0]:.6f} {b:.6f}")
-    0.044959 0.044959 0.044959
+    >>> plant = car.road_matrices(["z_s_ddot"])
+    >>> M, B1, C2 = augmented_system(plant.A, plant.G, plant.C, plant.D, road, plant.outputs)
+    >>> print(M.shape, B1.shape, C2.shape)
+    (4, 0) (4, 1) (1, 0)
+    >>> plant = car.road_matrices(["z_s"])
+    >>> try:
+    ...     augmented_system(plant.A, plant.G, plant.C, plant.D, road, plant.outputs)
+    ... except InputError as exc:
+    ...     print(str(exc).split(",")[0])
+    outputs: z_s respond statically to the road level
     """
     nr = G.shape[-1] // 2
     G_r, G_d = G[..., :nr], G[..., nr:]
     D_r, D_d = D[..., :nr], D[..., nr:]
-    B_w, D_w = road.B, road.D
-    R_w = D_w - road.modes.H[:nr] @ B_w
+    A_w, B_w, C_w, D_w = road.A, road.B, road.C, road.D
+    stationary = np.linalg.solve(A_w.T, C_w.T).T if A_w.size else np.zeros((nr, 0))  # C_w A_w⁻¹
+    R_w = D_w - stationary @ B_w
     X_r = -np.linalg.solve(A, G_r)
     static = np.abs((C @ X_r + D_r) @ R_w).max(axis=-1)
     scale = (np.abs(C).sum(axis=-1) * np.abs(X_r).max(axis=(-2, -1))[..., None]
@@ -173,19 +231,10 @@ def noise_input(A, G, C, D, road: RoadRateModel, outputs=None):
         raise InputError(f"outputs: {', '.join(names[i] for i in direct)} feel the road rate directly (tyre damping), "
                          "which is white on this road, so their variance is infinite; give rate_cutoff (Hz) to "
                          "band-limit the road")
-    return G_d @ D_w - X_r @ R_w
-
-
-def augmented_system(A, G, C, D, road: RoadRateModel, outputs=None):
-    """(M, B_1, C_2) of [z̃, ζ] driven by the road model's white noise (see the module doc).
-
-    A_a = [[A, M], [0, A_w]], B_a = [B_1; B_w], C_a = [C, C_2]. A, G, C, D may
-    carry a leading batch axis (N, …); so do the results. Raises InputError
-    naming the outputs whose variance is infinite (in any set of a batch).
-    M = G H and C_2 = D H with H = [C_w A_w⁻¹; C_w] (``road.modes.H``).
-    """
-    B1 = noise_input(A, G, C, D, road, outputs)
-    return G @ road.modes.H, B1, D @ road.modes.H
+    M = G_r @ stationary + G_d @ C_w
+    B1 = G_d @ D_w - X_r @ R_w
+    C2 = D_r @ stationary + D_d @ C_w
+    return M, B1, C2
 
 
 def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", *, coherence: str = "isotropic",
@@ -196,22 +245,46 @@ def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", 
     Parameters
     ----------
     system : Vehicle or ClosedLoop
+        The road-driven system; it must be asymptotically stable.
     spectrum : RoadSpectrum
         The track spectrum; w = 2 is modelled exactly (no band limit), other
         waviness by a rational fit over the band (see :mod:`.roadmodel`).
     speed : float
         m/s.
     outputs : str or list of str
+        Output and/or state names, or "all"; each must have a finite
+        stationary variance (no absolute heave; see the module doc).
     coherence, front_rear, delay_order, rate_cutoff
         The road model, see :func:`fullcar.analysis.roadmodel.road_rate_model`.
 
     Returns
     -------
     CovarianceResponse
+        The (ny, ny) covariance and each output's RMS, in its unit.
+
+    Examples
+    --------
+    The quarter car on a class C road at 20 m/s: the covariance RMS equals the
+    spectral RMS of :func:`fullcar.response.road_response` over a band wide
+    enough to stand for the unlimited road (0.01-200 Hz):
+
+    >>> import numpy as np
+    >>> from fullcar.analysis.covariance import covariance_rms
+    >>> from fullcar.response import road_response
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.vehicle import Vehicle
+    >>> car, road = Vehicle("quarter2"), RoadSpectrum.from_class("C")
+    >>> exact = covariance_rms(car, road, 20.0, ["z_s_ddot", "suspension_travel"])
+    >>> wide = RoadSpectrum(road.gd0, band=(1e-4, 1e3))
+    >>> spectral = road_response(car, wide, 20.0, np.geomspace(0.01, 200.0, 4000), ["z_s_ddot", "suspension_travel"])
+    >>> print({k: round(v, 4) for k, v in exact.rms().items()})
+    {'z_s_ddot': 0.817, 'suspension_travel': 0.0161}
+    >>> print({k: round(v, 4) for k, v in spectral.rms().items()})
+    {'z_s_ddot': 0.817, 'suspension_travel': 0.0161}
     """
     rm = road_system(system, outputs)
     road = road_rate_model(spectrum, system.road_input_positions(), speed, coherence, front_rear, delay_order,
                            rate_cutoff)
-    B1 = noise_input(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
-    cov = cascade_covariance(rm.A[None], rm.G[None], B1[None], rm.C[None], rm.D[None], road.modes)[0]
+    M, B1, C2 = augmented_system(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
+    cov = cascade_covariance(rm.A[None], M[None], B1[None], rm.C[None], C2[None], road.modes)[0]
     return CovarianceResponse(tuple(rm.outputs), tuple(rm.units), cov, road)

@@ -47,16 +47,30 @@ class FrequencyResponse:
     frequency : ndarray (F,)
         Hz (``omega`` gives rad/s).
     outputs : tuple of str (ny,)
+        Output names.
     inputs : tuple of str (nu,)
         Road displacements (m), or displacements then rates (m/s) for ``inputs="rates"``.
     units : tuple of str (ny,)
         SI unit of each output; H[:, i, j] is in units[i] per input_units[j].
     input_units : tuple of str (nu,)
+        "m" for displacements, "m/s" for rates.
     response : ndarray (F, ny, nu), complex
+        H, output unit per input unit.
     method : {"modal", "solve"}
         How it was computed (see the module doc).
     condition : float
         κ(V) of the eigenvector matrix, 2-norm.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.analysis import frequency_response
+    >>> from fullcar.vehicle import Vehicle
+    >>> H = frequency_response(Vehicle("quarter2"), [0.01, 1.0, 10.0], ["z_s", "tyre_load"])
+    >>> print(H.response.shape, H.inputs, H.units, H.method)
+    (3, 2, 1) ('z_0',) ('m', 'N') modal
+    >>> print(np.abs(H.of("z_s", "z_0")).round(3).tolist())
+    [1.0, 2.681, 0.067]
     """
 
     frequency: np.ndarray
@@ -79,21 +93,62 @@ class FrequencyResponse:
         return names.index(name)
 
     def of(self, output: str, input: str | None = None) -> np.ndarray:
-        """H of ``output`` from ``input`` (F,), or from every input (F, nu); complex."""
+        """H of ``output`` from ``input`` (F,), or from every input (F, nu); complex.
+
+        Parameters
+        ----------
+        output : str
+            One of ``outputs``.
+        input : str, optional
+            One of ``inputs``; default all of them.
+
+        Returns
+        -------
+        ndarray (F,) or (F, nu), complex
+            Output unit per input unit.
+        """
         row = self.response[:, self._index(output, self.outputs, "output")]
         return row if input is None else row[:, self._index(input, self.inputs, "input")]
 
     def magnitude(self) -> np.ndarray:
-        """|H| (F, ny, nu), output unit per input unit."""
+        """|H| (F, ny, nu), output unit per input unit.
+
+        Returns
+        -------
+        ndarray (F, ny, nu)
+            The magnitude of ``response``.
+        """
         return np.abs(self.response)
 
     def phase(self, unwrap: bool = True) -> np.ndarray:
-        """Phase of H (F, ny, nu), rad, unwrapped along frequency by default."""
+        """Phase of H (F, ny, nu), rad, unwrapped along frequency by default.
+
+        Parameters
+        ----------
+        unwrap : bool, optional
+            Unwrap along frequency (no 2π jumps).
+
+        Returns
+        -------
+        ndarray (F, ny, nu)
+            Phase, rad.
+        """
         angle = np.angle(self.response)
         return np.unwrap(angle, axis=0) if unwrap else angle
 
     def to_pandas(self):
-        """A DataFrame indexed by frequency (Hz): |H| and phase (rad) of every output/input pair; needs pandas."""
+        """A DataFrame indexed by frequency (Hz): |H| and phase (rad) of every output/input pair; needs pandas.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Two columns per output/input pair, units in the headers.
+
+        Raises
+        ------
+        MissingDependencyError
+            When pandas is not installed (``pip install 'fullcar[pandas]'``).
+        """
         from fullcar.optional import pandas
 
         pd = pandas()
@@ -108,7 +163,24 @@ class FrequencyResponse:
         return pd.DataFrame(np.column_stack(data), columns=columns, index=index)
 
     def plot(self, outputs=None, inputs=None, axes=None, hz: bool = True):
-        """Bode plot (magnitude, log-log; phase in degrees) of the named pairs; returns the two Axes."""
+        """Bode plot (magnitude, log-log; phase in degrees) of the named pairs; returns the two Axes.
+
+        Parameters
+        ----------
+        outputs : str or list of str, optional
+            Outputs to plot; default all.
+        inputs : str or list of str, optional
+            Inputs to plot; default all.
+        axes : sequence of two matplotlib.axes.Axes, optional
+            Magnitude and phase axes; default a new figure.
+        hz : bool, optional
+            Frequency axis in Hz (else rad/s).
+
+        Returns
+        -------
+        sequence of matplotlib.axes.Axes
+            The magnitude and phase axes.
+        """
         import matplotlib.pyplot as plt
 
         if axes is None:
@@ -179,6 +251,24 @@ def frequency_response(system, f=None, outputs="all", *, omega=None, inputs: str
     Returns
     -------
     FrequencyResponse
+        H (F, ny, nu) with the names and units of outputs and inputs.
+
+    Examples
+    --------
+    The modal expansion agrees with one LU solve per frequency, and with
+    python-control's evaluation of the road-displacement system:
+
+    >>> import numpy as np
+    >>> from fullcar.analysis import frequency_response
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("full8")
+    >>> f = np.geomspace(0.1, 30.0, 50)
+    >>> modal = frequency_response(car, f, ["y5_ddot", "y8_ddot"])
+    >>> solved = frequency_response(car, f, ["y5_ddot", "y8_ddot"], method="solve")
+    >>> plant = car.system(inputs="road", outputs=["y5_ddot", "y8_ddot"], road="displacement")
+    >>> print(modal.response.shape, np.allclose(modal.response, solved.response),
+    ...       np.allclose(modal.response[10], plant(2j * np.pi * f[10])))
+    (50, 2, 4) True True
     """
     if (f is None) == (omega is None):
         raise InputError("frequency_response: give exactly one of f (Hz) and omega (rad/s)")

@@ -10,16 +10,19 @@ A_a P + P A_aᵀ + q B_a B_aᵀ = 0 splits into
     A P11 + P11 Aᵀ + (M P12ᵀ + P12 Mᵀ + q B_1 B_1ᵀ) = 0  (Lyapunov),
 
 and the last two are elementwise in the eigenbases A = V Λ V⁻¹, A_w = W Μ W⁻¹
-(see :func:`cascade_covariance`). The road reaches the system only through
-H = [C_w A_w⁻¹; C_w] (the stationary road displacement and the rate):
-M = G H and C_2 = D H with the system's road matrices G, D, so every product
-with the road's factors (H W, H P22 W⁻ᵀ, H P22 Hᵀ) is taken once per road
-model and a system's share is a product with G or D (2r columns, not nζ). The whole augmented matrix is not diagonalised:
+(see :func:`cascade_covariance`). The whole augmented matrix is not diagonalised:
 its eigenvectors are ill-conditioned where car and road poles come close
 (κ ≈ 10⁹ for full8 with Padé delays), while V (κ ≈ 10²) and W (κ ≈ 10⁴) are
 not. Systems with κ(V) above :data:`CONDITION_LIMIT` (10³) are solved again
 by Bartels–Stewart on the augmented matrix
 (``scipy.linalg.solve_continuous_lyapunov``).
+
+The road reaches a car only through its road inputs: M = G H and C_2 = D H
+with H = [C_w A_w⁻¹; C_w] (the stationary road displacement and the rate)
+and the car's road matrices G, D (2r columns). :func:`road_input_covariance`
+takes G and D, so that every product with the road's factors (H W,
+H P22 W⁻ᵀ, H P22 Hᵀ) is taken once per road model; :func:`cascade_covariance`
+takes any M and C_2.
 
 Accuracy. A_w is badly scaled (entries from 5·10⁻⁴ to 6·10³ for full8's
 road: the Padé blocks), so P22's entries differ by orders of magnitude, and
@@ -34,7 +37,7 @@ entries through W (κ ≈ 10⁴): that cost up to 1.3·10⁻⁹ relative in full
 rear tyre deflections and body accelerations. Against a 34-digit reference
 (mpmath residual refinement of the augmented Lyapunov equation; 16 cases on
 ISO roads B and C at 15–30 m/s) full8's accelerations, working spaces and
-tyre deflections now agree to 7·10⁻¹² relative.
+tyre deflections now agree to 7·10⁻¹² relative, by either function.
 """
 
 from __future__ import annotations
@@ -45,53 +48,75 @@ from scipy import linalg
 from fullcar.errors import InputError
 from fullcar.road.filters import NOISE_INTENSITY
 
-__all__ = ["CONDITION_LIMIT", "RoadModes", "road_modes", "cascade_covariance"]
+__all__ = ["CONDITION_LIMIT", "RoadModes", "road_modes", "cascade_covariance", "road_input_covariance"]
 
 CONDITION_LIMIT = 1e3
 
 
 class RoadModes:
-    """The road model's parts of the split solve, computed once per road model.
+    """The road model's parts of the split solve, computed once per road model: P22 and the eigenbasis of A_w.
+
+    Parameters
+    ----------
+    A_w : ndarray (nζ, nζ)
+        The road model's system matrix, 1/s (stable).
+    B_w : ndarray (nζ, nn)
+        Its white-noise input matrix.
+    intensity : float, optional
+        Noise intensity q of A P + P Aᵀ + q B Bᵀ = 0 (½ for a unit one-sided PSD).
+    C_w : ndarray (r, nζ), optional
+        Its output matrix (the road rates, m/s); needed by :func:`road_input_covariance`.
 
     Attributes
     ----------
-    A, B : ndarray (nζ, nζ), (nζ, nn)
-        The road model's A_w and B_w.
-    H : ndarray (2r, nζ)
-        [C_w A_w⁻¹; C_w]: the stationary road displacements and the rates.
-    intensity : float
-        q, the white noise's intensity in the Lyapunov equation.
     P : ndarray (nζ, nζ)
-        P22, refined by residual correction (see the module doc).
-    mu : ndarray (nζ,) complex
+        The road states' stationary covariance P22, refined by residual
+        correction (see the module doc).
+    mu : ndarray (nζ,), complex
         Eigenvalues of A_w.
-    W : ndarray (nζ, nζ) complex
-        Its eigenvectors.
-    coupling : ndarray (2r + nn, 2nζ) complex
-        [[H W, H P22 W⁻ᵀ], [0, q B_wᵀ W⁻ᵀ]]: V⁻¹[G | B_1] times it gives M̃ and
-        V⁻¹(M P22 + q B_1 B_wᵀ)W⁻ᵀ in one product.
-    HW : ndarray (2r, nζ) complex
-        H W, for C_2 W = D H W.
-    HPH : ndarray (2r, 2r)
-        H P22 Hᵀ, for C_2 P22 C_2ᵀ = D H P22 Hᵀ Dᵀ.
+    W : ndarray (nζ, nζ), complex
+        Eigenvectors of A_w.
+    W_inv_T : ndarray (nζ, nζ), complex
+        W⁻ᵀ.
+    H : ndarray (2r, nζ) or None
+        [C_w A_w⁻¹; C_w]: M = G H and C_2 = D H (None without ``C_w``).
+    HW, HPH : ndarray (2r, nζ) complex, (2r, 2r)
+        H W and H P22 Hᵀ (with ``C_w``).
+    coupling : ndarray (2r + nn, 2nζ), complex
+        [[H W, H P22 W⁻ᵀ], [0, q B_wᵀ W⁻ᵀ]]: V⁻¹[G | B_1] times it is
+        [M̃ | V⁻¹(M P22 + q B_1 B_wᵀ)W⁻ᵀ] (with ``C_w``).
+
+    Examples
+    --------
+    The first-order ISO 8608 shaping filter's variance, π G_d(n0) n0²/(2 n00):
+
+    >>> from fullcar.analysis.lyapunov import RoadModes
+    >>> from fullcar.road import RoadSpectrum, shaping_filter, shaping_filter_variance
+    >>> road = RoadSpectrum.from_class("C")
+    >>> block = shaping_filter(road, speed=20.0)
+    >>> modes = RoadModes(block.A, block.B)
+    >>> print(f"{modes.P[0, 0]:.4e} {shaping_filter_variance(road):.4e} m^2", modes.mu.real.round(3))
+    3.6557e-04 3.6557e-04 m^2 [-1.382]
     """
 
-    def __init__(self, A_w, B_w, C_w, intensity: float = NOISE_INTENSITY):
+    def __init__(self, A_w, B_w, intensity: float = NOISE_INTENSITY, C_w=None):
         self.A, self.B, self.intensity = A_w, B_w, intensity
         n = A_w.shape[0]
-        stationary = np.linalg.solve(A_w.T, C_w.T).T if n else np.zeros((C_w.shape[0], 0))
-        self.H = np.vstack([stationary, C_w])
         self.P = _refined_lyapunov(A_w, intensity * B_w @ B_w.T) if n else np.zeros((0, 0))
         self.mu, self.W = np.linalg.eig(A_w) if n else (np.zeros(0, complex), np.eye(0, dtype=complex))
-        W_inv_T = np.linalg.inv(self.W).T if n else self.W
-        HP = self.H @ self.P
-        self.HW, self.HPH = self.H @ self.W, HP @ self.H.T
-        self.coupling = np.block([[self.HW, HP @ W_inv_T],
-                                  [np.zeros((B_w.shape[1], n)), intensity * B_w.T @ W_inv_T]])
+        self.W_inv_T = np.linalg.inv(self.W).T if n else self.W
+        self.H = self.HW = self.HPH = self.coupling = None
+        if C_w is not None:
+            stationary = np.linalg.solve(A_w.T, C_w.T).T if n else np.zeros((C_w.shape[0], 0))  # C_w A_w⁻¹
+            self.H = np.vstack([stationary, C_w])
+            HP = self.H @ self.P
+            self.HW, self.HPH = self.H @ self.W, HP @ self.H.T
+            self.coupling = np.block([[self.HW, HP @ self.W_inv_T],
+                                      [np.zeros((B_w.shape[1], n)), intensity * B_w.T @ self.W_inv_T]])
 
 
 def _refined_lyapunov(A, Q, steps: int = 2):
-    """P of A P + P Aᵀ + Q = 0 by Bartels–Stewart plus ``steps`` residual corrections (once per road model)."""
+    """P of A P + P Aᵀ + Q = 0 by Bartels–Stewart plus ``steps`` residual corrections."""
     P = linalg.solve_continuous_lyapunov(A, -Q)
     for _ in range(steps):
         P = P + linalg.solve_continuous_lyapunov(A, -(A @ P + P @ A.T + Q))
@@ -99,9 +124,32 @@ def _refined_lyapunov(A, Q, steps: int = 2):
     return P
 
 
-def road_modes(A_w, B_w, C_w) -> RoadModes:
-    """:class:`RoadModes` of a road model (ζ̇ = A_w ζ + B_w n, ṙ = C_w ζ + D_w n)."""
-    return RoadModes(*(np.asarray(m, float) for m in (A_w, B_w, C_w)))
+def road_modes(A_w, B_w, C_w=None) -> RoadModes:
+    """:class:`RoadModes` of a road model (ζ̇ = A_w ζ + B_w n, ṙ = C_w ζ + D_w n).
+
+    Parameters
+    ----------
+    A_w : array_like (nζ, nζ)
+        The road model's system matrix, 1/s.
+    B_w : array_like (nζ, nn)
+        Its white-noise input matrix.
+    C_w : array_like (r, nζ), optional
+        Its output matrix (the road rates); needed by :func:`road_input_covariance`.
+
+    Returns
+    -------
+    RoadModes
+        With the unit-PSD intensity ``NOISE_INTENSITY`` = ½.
+
+    Examples
+    --------
+    >>> from fullcar.analysis.lyapunov import road_modes
+    >>> modes = road_modes([[-2.0]], [[2.0]])
+    >>> print(modes.P)  # q b²/(2a) = ½·4/4
+    [[0.5]]
+    """
+    return RoadModes(np.asarray(A_w, float), np.asarray(B_w, float),
+                     C_w=None if C_w is None else np.asarray(C_w, float))
 
 
 def _swap(X):
@@ -114,24 +162,154 @@ def _shared_right(X, Y):
     return (X.reshape(N * a, b) @ Y).reshape(N, a, Y.shape[1])
 
 
-def cascade_covariance(A, G, B1, C1, D, road: RoadModes) -> np.ndarray:
-    """Σ_y of y = C_1 z̃ + C_2 ζ (see the module doc); leading batch axis N on A, G, B1, C1, D.
+def cascade_covariance(A, M, B1, C1, C2, road: RoadModes) -> np.ndarray:
+    """Σ_y of y = C_1 z̃ + C_2 ζ (see the module doc); leading batch axis N on A, M, B1, C1, C2.
 
-    Shapes: A (N, n, n), G (N, n, 2r) the road inputs [r, ṙ], B1 (N, n, nn),
-    C1 (N, ny, n), D (N, ny, 2r); M = G H and C_2 = D H (H = ``road.H``).
-    Returns (N, ny, ny). Everything is carried in the eigenbases: with
-    M̃ = V⁻¹MW, B̃ = V⁻¹B_1, X = V⁻¹P12W⁻ᵀ and Y = V⁻¹P11V⁻ᵀ,
+    Shapes: A (N, n, n), M (N, n, nζ), B1 (N, n, nn), C1 (N, ny, n), C2 (N, ny, nζ); returns (N, ny, ny).
+    Everything is carried in the eigenbases: with M̃ = V⁻¹MW, B̃ = V⁻¹B_1,
+    X = V⁻¹P12W⁻ᵀ and Y = V⁻¹P11V⁻ᵀ,
 
         X = −V⁻¹(M P22 + q B_1 B_wᵀ)W⁻ᵀ ⊘ (λ_i + μ_j),
         Y = −(M̃ Xᵀ + X M̃ᵀ + q B̃ B̃ᵀ) ⊘ (λ_i + λ_j),
         Σ_y = (C_1V) Y (C_1V)ᵀ + 2 sym((C_1V) X (C_2W)ᵀ) + C_2 P22 C_2ᵀ,
 
-    so that P11, P12 are never formed, and M̃ and the right-hand side of X
-    come from one product of V⁻¹[G | B_1] with ``road.coupling``. The
-    right-hand side's P22 product is taken in the original coordinates
-    (H P22), never in the road's eigenbasis (see the module doc).
+    so that the road's factors are shared and P11, P12 are never formed.
+    X's right-hand side is formed before the change of basis (see the
+    module doc: in the road's eigenbasis it loses digits).
+
+    Parameters
+    ----------
+    A : ndarray (N, n, n)
+        The systems' matrices, all asymptotically stable.
+    M : ndarray (N, n, nζ)
+        How the road states drive the systems.
+    B1 : ndarray (N, n, nn)
+        How the white noise drives the systems directly.
+    C1 : ndarray (N, ny, n)
+        Outputs from the systems' states.
+    C2 : ndarray (N, ny, nζ)
+        Outputs from the road states.
+    road : RoadModes
+        The road model's covariance and eigenbasis, shared by all N systems.
+
+    Returns
+    -------
+    ndarray (N, ny, ny)
+        Σ_y, symmetric, in the products of the outputs' units.
+
+    Raises
+    ------
+    InputError
+        When a system is not asymptotically stable.
+
+    Examples
+    --------
+    The full car on a class C road at 20 m/s (22 road states: coherence and
+    Padé delays), against Bartels–Stewart on the whole augmented system:
+
+    >>> import numpy as np
+    >>> from scipy.linalg import solve_continuous_lyapunov
+    >>> from fullcar.analysis.covariance import augmented_system
+    >>> from fullcar.analysis.lyapunov import cascade_covariance
+    >>> from fullcar.analysis.roadmodel import road_rate_model
+    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("full8")
+    >>> road = road_rate_model(RoadSpectrum.from_class("C"), car.road_input_positions(), 20.0)
+    >>> plant = car.road_matrices(["y5_ddot", "y8_ddot"])
+    >>> M, B1, C2 = augmented_system(plant.A, plant.G, plant.C, plant.D, road, plant.outputs)
+    >>> cov = cascade_covariance(plant.A[None], M[None], B1[None], plant.C[None], C2[None], road.modes)[0]
+    >>> A_a = np.block([[plant.A, M], [np.zeros((road.A.shape[0], plant.A.shape[0])), road.A]])
+    >>> B_a, C_a = np.vstack([B1, road.B]), np.hstack([plant.C, C2])
+    >>> reference = C_a @ solve_continuous_lyapunov(A_a, -0.5 * B_a @ B_a.T) @ C_a.T
+    >>> print(np.sqrt(np.diag(cov)).round(4), np.allclose(cov, reference, rtol=1e-8))
+    [0.6355 0.6642] True
     """
     q = road.intensity
+    lam, V, V_inv = _eigenbasis(A)
+    nw = road.A.shape[0]
+    F = _shared_right(M, road.P) + q * _shared_right(B1, road.B.T)
+    T = V_inv @ np.concatenate([M, F, B1], axis=2)
+    Mt = _shared_right(T[:, :, :nw], road.W)
+    X = _shared_right(T[:, :, nw:2 * nw], road.W_inv_T)
+    C2W = _shared_right(C2.astype(complex), road.W)
+    return _modal_solve(A, lam, V, V_inv, Mt, X, T[:, :, 2 * nw:], C1, C2W, C2 @ road.P @ _swap(C2), road,
+                        lambda k: (M[k], B1[k], C2[k]))
+
+
+def road_input_covariance(A, G, B1, C1, D, road: RoadModes) -> np.ndarray:
+    """Σ_y as :func:`cascade_covariance`, the road reaching the systems through their road inputs.
+
+    M = G H and C_2 = D H with H = ``road.H`` = [C_w A_w⁻¹; C_w] (see the
+    module doc), so that the products with the road's factors are taken
+    once per road model: V⁻¹[G | B_1] times ``road.coupling`` gives M̃ and X's
+    right-hand side in one product of 2r + nn columns, not 2nζ + nn.
+
+    Parameters
+    ----------
+    A : ndarray (N, n, n)
+        The systems' matrices, all asymptotically stable.
+    G : ndarray (N, n, 2r)
+        Their road inputs: the r displacements (m), then the r rates (m/s).
+    B1 : ndarray (N, n, nn)
+        How the white noise drives the systems directly
+        (:func:`fullcar.analysis.covariance.augmented_system`).
+    C1 : ndarray (N, ny, n)
+        Outputs from the systems' states.
+    D : ndarray (N, ny, 2r)
+        Outputs from the road inputs.
+    road : RoadModes
+        Made with ``C_w`` (as every :class:`~fullcar.analysis.roadmodel.RoadRateModel`'s
+        ``modes``), shared by all N systems.
+
+    Returns
+    -------
+    ndarray (N, ny, ny)
+        Σ_y, symmetric, in the products of the outputs' units.
+
+    Raises
+    ------
+    InputError
+        When a system is not asymptotically stable, or ``road`` has no ``C_w``.
+
+    Examples
+    --------
+    The seat's acceleration of the full car with three seat dampers (N·s/m)
+    on a class C road at 20 m/s, against :func:`cascade_covariance` with M
+    and C_2 formed:
+
+    >>> import numpy as np
+    >>> from fullcar.analysis.covariance import augmented_system
+    >>> from fullcar.analysis.roadmodel import road_rate_model
+    >>> from fullcar.generated import full8
+    >>> from fullcar.parameters import default_parameters
+    >>> from fullcar.road import RoadSpectrum
+    >>> params = dict(default_parameters("full8")) | {"c9": np.array([800.0, 1200.0, 2000.0])}
+    >>> A, _, G = full8.state_space_batch(params)
+    >>> C, D = A[:, [15]], G[:, [15]]  # the seat's acceleration, y8_ddot
+    >>> road = road_rate_model(RoadSpectrum.from_class("C"), full8.road_input_positions(default_parameters("full8")),
+    ...                        20.0)
+    >>> M, B1, C2 = augmented_system(A, G, C, D, road)
+    >>> cov = road_input_covariance(A, G, B1, C, D, road.modes)
+    >>> print(np.sqrt(cov[:, 0, 0]).round(4), np.allclose(cov, cascade_covariance(A, M, B1, C, C2, road.modes),
+    ...                                                   rtol=1e-10))
+    [0.6927 0.6714 0.659 ] True
+    """
+    if road.coupling is None:
+        raise InputError("road: its RoadModes were made without C_w, which road_input_covariance needs "
+                         "(use road_rate_model(...).modes)")
+    lam, V, V_inv = _eigenbasis(A)
+    nw, ng = road.A.shape[0], G.shape[2]
+    VG = V_inv @ np.concatenate([G, B1], axis=2)
+    both = _shared_right(VG, road.coupling)
+    C2W = _shared_right(D.astype(complex), road.HW)
+    return _modal_solve(A, lam, V, V_inv, both[:, :, :nw], both[:, :, nw:], VG[:, :, ng:], C1, C2W,
+                        _shared_right(D, road.HPH) @ _swap(D), road,
+                        lambda k: (G[k] @ road.H, B1[k], D[k] @ road.H))
+
+
+def _eigenbasis(A):
+    """λ (N, n), V, V⁻¹ of every system; refuses unstable ones."""
     lam, V = np.linalg.eig(A)
     unstable = np.flatnonzero(lam.real.max(axis=1) >= 0)
     if unstable.size:
@@ -139,23 +317,28 @@ def cascade_covariance(A, G, B1, C1, D, road: RoadModes) -> np.ndarray:
         raise InputError(f"system: {unstable.size} of {A.shape[0]} systems are not asymptotically stable (first: "
                          f"set {k}, eigenvalue {lam[k][np.argmax(lam[k].real)]:.4g}); a stationary response needs "
                          "every eigenvalue in the open left half-plane")
-    V_inv = np.linalg.inv(V)
-    nz, nw, ng = A.shape[1], road.A.shape[0], G.shape[2]
-    VG = V_inv @ np.concatenate([G, B1], axis=2)
-    both = _shared_right(VG, road.coupling)
-    Mt, X = both[:, :, :nw], both[:, :, nw:]
+    return lam, V, np.linalg.inv(V)
+
+
+def _modal_solve(A, lam, V, V_inv, Mt, X, Bt, C1, C2W, C2PC2, road, parts):
+    """Σ_y from M̃, X's right-hand side (overwritten by X), B̃, C_1, C_2W and C_2P22C_2ᵀ (see cascade_covariance).
+
+    ``parts(k)`` gives (M, B_1, C_2) of system k for the Bartels–Stewart
+    fallback of systems with ill-conditioned eigenvectors.
+    """
+    q, nz, nw = road.intensity, A.shape[1], road.A.shape[0]
     X /= -(lam[:, :, None] + road.mu[None, None, :])
-    Bt = VG[:, :, ng:]
     MXt = Mt @ _swap(X)
     Y = -(MXt + _swap(MXt) + q * Bt @ _swap(Bt)) / (lam[:, :, None] + lam[:, None, :])
     C1V = C1 @ V
-    cross = (C1V @ X @ _swap(_shared_right(D.astype(complex), road.HW))).real
-    cov = (C1V @ Y @ _swap(C1V)).real + cross + _swap(cross) + _shared_right(D, road.HPH) @ _swap(D)
+    cross = (C1V @ X @ _swap(C2W)).real
+    cov = (C1V @ Y @ _swap(C1V)).real + cross + _swap(cross) + C2PC2
     # ‖V‖_F ‖V⁻¹‖_F ≥ κ₂(V), a cheap and conservative test; LAPACK's eigenvectors have unit norm, so ‖V‖_F = √n.
     kappa = np.sqrt(nz * np.square(V_inv.view(float)).sum(axis=(1, 2)))
     for k in np.flatnonzero(kappa > CONDITION_LIMIT):
-        A_a = np.block([[A[k], G[k] @ road.H], [np.zeros((nw, nz)), road.A]])
-        B_a = np.vstack([B1[k], road.B])
-        C_a = np.hstack([C1[k], D[k] @ road.H])
+        M, B1, C2 = parts(k)
+        A_a = np.block([[A[k], M], [np.zeros((nw, nz)), road.A]])
+        B_a = np.vstack([B1, road.B])
+        C_a = np.hstack([C1[k], C2])
         cov[k] = C_a @ linalg.solve_continuous_lyapunov(A_a, -q * B_a @ B_a.T) @ C_a.T
     return 0.5 * (cov + _swap(cov))

@@ -41,7 +41,33 @@ SPATIAL_RANGE = (1e-4, 1e3)
 
 
 def class_gd0(road_class: str) -> float:
-    """G_d(n0) in m³ of ISO 8608 class ``road_class`` ('A'..'H', geometric mean)."""
+    """G_d(n0) in m³ of ISO 8608 class ``road_class`` ('A'..'H', geometric mean).
+
+    Parameters
+    ----------
+    road_class : str
+        The ISO 8608 class letter, 'A' (very good) to 'H' (very poor); case
+        and surrounding spaces are ignored.
+
+    Returns
+    -------
+    float
+        The class's geometric-mean G_d(n0), m³ (m² per cycle/m), at
+        n0 = 0.1 cycles/m.
+
+    Raises
+    ------
+    InputError
+        For anything but 'A'..'H'.
+
+    Examples
+    --------
+    ISO 8608's table gives 16, 64 and 256 × 10⁻⁶ m³ for classes A, B and C:
+
+    >>> from fullcar.road.iso8608 import class_gd0
+    >>> print([round(class_gd0(c) * 1e6) for c in "ABC"], round(class_gd0(" c ") * 1e6))
+    [16, 64, 256] 256
+    """
     key = road_class.strip().upper() if isinstance(road_class, str) else None
     if key not in ROAD_CLASSES:
         raise InputError(f"road_class: must be one of {', '.join(ROAD_CLASSES)}, got {road_class!r}")
@@ -63,6 +89,22 @@ class RoadSpectrum:
         :data:`SPATIAL_RANGE`; outside it the PSD is 0.
     n0 : float
         Reference spatial frequency, cycles/m, within :data:`SPATIAL_RANGE`.
+
+    Examples
+    --------
+    A class C road: G_d(n0) = 256 × 10⁻⁶ m³ at n0 = 0.1 cycles/m, at 20 m/s
+    G(f) = G_d(f/v)/v per Hz, and the variance over the band in closed form
+    G_d(n0)·n0²·(1/n1 − 1/n2) for w = 2:
+
+    >>> from fullcar.road.iso8608 import RoadSpectrum
+    >>> road = RoadSpectrum.from_class("C")
+    >>> print(road.gd0 * 1e6, road.band, road.spatial_psd(0.1) * 1e6)
+    256.0 (0.011, 2.83) 256.0
+    >>> print(f"{road.temporal_psd_hz(2.0, speed=20.0):.3e} m^2/Hz")
+    1.280e-05 m^2/Hz
+    >>> n1, n2 = road.band
+    >>> print(f"{road.variance():.4e} {road.gd0 * 0.1**2 * (1/n1 - 1/n2):.4e} m^2")
+    2.3182e-04 2.3182e-04 m^2
     """
 
     gd0: float
@@ -87,11 +129,39 @@ class RoadSpectrum:
     @classmethod
     def from_class(cls, road_class: str, waviness: float = 2.0,
                    band: tuple[float, float] = DEFAULT_BAND) -> "RoadSpectrum":
-        """The spectrum of ISO 8608 class ``road_class`` ('A'..'H')."""
+        """The spectrum of ISO 8608 class ``road_class`` ('A'..'H').
+
+        Parameters
+        ----------
+        road_class : str
+            'A'..'H'.
+        waviness : float, optional
+            w (ISO 8608: 2).
+        band : (float, float), optional
+            Spatial band, cycles/m.
+
+        Returns
+        -------
+        RoadSpectrum
+            With the class's geometric-mean G_d(n0).
+        """
         return cls(class_gd0(road_class), waviness, band)
 
     def spatial_psd(self, n, band_limited: bool = True) -> np.ndarray:
-        """G_d(n), one-sided, m³ (m² per cycle/m), at spatial frequencies ``n`` (cycles/m)."""
+        """G_d(n), one-sided, m³ (m² per cycle/m), at spatial frequencies ``n`` (cycles/m).
+
+        Parameters
+        ----------
+        n : array_like
+            Spatial frequencies, cycles/m.
+        band_limited : bool, optional
+            Zero outside the band.
+
+        Returns
+        -------
+        ndarray
+            G_d(n), m³, the shape of ``n``.
+        """
         n = finite_array("n", n)
         with np.errstate(divide="ignore"):
             value = self.gd0 * (np.abs(n) / self.n0) ** (-self.waviness)
@@ -100,12 +170,42 @@ class RoadSpectrum:
         return value
 
     def temporal_psd_hz(self, f, speed: float, band_limited: bool = True) -> np.ndarray:
-        """G(f) = G_d(f / v) / v, one-sided, m²/Hz, at ``f`` (Hz) for speed ``speed`` (m/s)."""
+        """G(f) = G_d(f / v) / v, one-sided, m²/Hz, at ``f`` (Hz) for speed ``speed`` (m/s).
+
+        Parameters
+        ----------
+        f : array_like
+            Frequencies, Hz.
+        speed : float
+            v, m/s.
+        band_limited : bool, optional
+            Zero outside the band.
+
+        Returns
+        -------
+        ndarray
+            G(f), m²/Hz, the shape of ``f``.
+        """
         v = positive("speed", speed, "m/s")
         return self.spatial_psd(finite_array("f", f) / v, band_limited) / v
 
     def temporal_psd_rad(self, omega, speed: float, band_limited: bool = True) -> np.ndarray:
-        """G(ω) = G(f) / (2π), one-sided, m²/(rad/s), at ``omega`` (rad/s) for ``speed`` (m/s)."""
+        """G(ω) = G(f) / (2π), one-sided, m²/(rad/s), at ``omega`` (rad/s) for ``speed`` (m/s).
+
+        Parameters
+        ----------
+        omega : array_like
+            Angular frequencies, rad/s.
+        speed : float
+            v, m/s.
+        band_limited : bool, optional
+            Zero outside the band.
+
+        Returns
+        -------
+        ndarray
+            G(ω), m²/(rad/s), the shape of ``omega``.
+        """
         omega = finite_array("omega", omega)
         return self.temporal_psd_hz(omega / (2 * math.pi), speed, band_limited) / (2 * math.pi)
 
@@ -113,6 +213,11 @@ class RoadSpectrum:
         """σ² = ∫ G_d(n) dn over the band, m² (closed form).
 
         For w = 2 this is G_d(n0) · n0² · (1/n1 − 1/n2).
+
+        Returns
+        -------
+        float
+            σ², m².
         """
         n1, n2 = self.band
         w = self.waviness
