@@ -12,9 +12,16 @@ Two sweeps of the 8-DOF car on ISO 8608 class C at 20 m/s:
 
 Each sweep's time excludes the cluster's start (the client is made first).
 References, side by side in one run: the single-case API in a loop
-(``covariance_rms(Vehicle)``; ``design().close()`` then ``covariance_rms``)
-and, for the design, the bare SciPy cost of one case: ``solve_continuous_are``
-on the design problem plus ``solve_continuous_lyapunov`` on its closed loop.
+(``covariance_rms(Vehicle)``; ``design().close()`` then ``covariance_rms``),
+for the passive sweep also ``batch_rms`` on all its cases in this process
+(the computation without Dask, Parquet or the driver), and, for the design,
+the bare SciPy cost of one case: ``solve_continuous_are`` on the design
+problem plus ``solve_continuous_lyapunov`` on its closed loop.
+
+The machine is shared: the header prints the load average, and each sweep
+also reports the CPU time of all its processes (driver, scheduler, workers)
+per case, which other load inflates less than the wall-clock rate.
+``bench_sweep.py passive`` or ``bench_sweep.py design`` runs one part.
 """
 
 from __future__ import annotations
@@ -27,9 +34,10 @@ import time
 import numpy as np
 from scipy import linalg
 
+from fullcar.analysis.batch import batch_rms
 from fullcar.analysis.covariance import covariance_rms
 from fullcar.design import design, design_problem, load_scheme
-from fullcar.parameters import derive_set
+from fullcar.parameters import default_parameters, derive_set
 from fullcar.road import RoadSpectrum
 from fullcar.sweep import parse_spec, run
 from fullcar.vehicle import Vehicle
@@ -46,7 +54,23 @@ def design_spec(variant: str, n: int) -> dict:
             "grid": {"k9": {"start": 50000.0, "stop": 90000.0, "num": n}}}
 
 
-def sweep_rate(spec: dict, workers: int) -> float:
+def _cpu_seconds() -> dict[int, float]:
+    """CPU time (user + system, s) of this process and each of its children, by pid."""
+    import psutil
+
+    me = psutil.Process()
+    seconds = {}
+    for proc in [me, *me.children(recursive=True)]:
+        try:
+            times = proc.cpu_times()
+        except psutil.Error:
+            continue
+        seconds[proc.pid] = times.user + times.system
+    return seconds
+
+
+def sweep_rate(spec: dict, workers: int, cpu: list | None = None) -> float:
+    """Cases per second of a sweep on a fresh local cluster; appends the CPU s per case of all processes to ``cpu``."""
     from distributed import Client, LocalCluster
 
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
@@ -58,10 +82,14 @@ def sweep_rate(spec: dict, workers: int) -> float:
         warm["grid"] = {k: {"start": 60000.0 if k == "k9" else 15000.0, "stop": 70000.0 if k == "k9" else 16000.0,
                             "num": 2 * workers} for k in warm["grid"]}
         run(warm, client, output=os.path.join(out, "warm"), progress=None)
+        before = _cpu_seconds()
         start = time.perf_counter()
         table = run(spec, client, output=os.path.join(out, "timed"), progress=None)
         elapsed = time.perf_counter() - start
+        after = _cpu_seconds()
     assert (table["error"] == "").all()
+    if cpu is not None:
+        cpu.append(sum(t - before.get(pid, 0.0) for pid, t in after.items()) / len(table))
     return len(table) / elapsed
 
 
@@ -71,6 +99,19 @@ def single_passive(n: int) -> float:
     for k in np.linspace(12000.0, 26000.0, n):
         covariance_rms(Vehicle("full8").with_parameters(k2=float(k)), spectrum, 20.0, ["y8_ddot"])
     return (time.perf_counter() - start) / n
+
+
+def batched_passive() -> tuple[float, float]:
+    """(wall s, CPU s) per case of ``batch_rms`` on every case of the passive sweep, in this process."""
+    spec = parse_spec(PASSIVE)
+    points = spec.points()
+    params = dict(default_parameters("full8")) | {n: points[:, j].copy() for j, n in enumerate(spec.parameters())}
+    spectrum = RoadSpectrum.from_class("C")
+    batch_rms("full8", {k: (v[:10] if np.ndim(v) else v) for k, v in params.items()}, ["y8_ddot"],
+              spectrum=spectrum, speed=20.0)
+    wall, cpu = time.perf_counter(), time.process_time()
+    batch_rms("full8", params, ["y8_ddot"], spectrum=spectrum, speed=20.0, chunk=PASSIVE["chunk"])
+    return (time.perf_counter() - wall) / len(points), (time.process_time() - cpu) / len(points)
 
 
 def single_design(variant: str, n: int) -> float:
@@ -98,17 +139,22 @@ def bare_scipy(variant: str, n: int) -> float:
     return (time.perf_counter() - start) / n
 
 
-def main() -> None:
-    print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}, {os.cpu_count()} cores, "
-          f"python {sys.version.split()[0]}")
+def passive() -> None:
     n = parse_spec(PASSIVE).n_cases
     one = single_passive(300)
+    wall, cpu = batched_passive()
     print(f"\npassive seat RMS, {n} cases, chunk {PASSIVE['chunk']}; single-case API loop {one * 1e3:.3f} ms/case "
-          f"({1 / one:.0f} cases/s)")
-    rates = {w: sweep_rate(PASSIVE, w) for w in (1, 2)}
-    for w, r in rates.items():
-        print(f"  {w} worker(s): {r:8.0f} cases/s  {1e6 / r:8.1f} us/case  {r * one:6.1f}x the loop")
+          f"({1 / one:.0f} cases/s); batch_rms in this process {wall * 1e6:.1f} us/case ({1 / wall:.0f} cases/s, "
+          f"CPU {cpu * 1e6:.1f} us/case)")
+    cpus: list[float] = []
+    rates = {w: sweep_rate(PASSIVE, w, cpus) for w in (1, 2)}
+    for (w, r), c in zip(rates.items(), cpus):
+        print(f"  {w} worker(s): {r:8.0f} cases/s  {1e6 / r:8.1f} us/case  {r * one:6.1f}x the loop  "
+              f"CPU of all processes {c * 1e6:6.1f} us/case")
     print(f"  scaling 2/1 workers: {rates[2] / rates[1]:.2f}")
+
+
+def lq_design() -> None:
     for variant, cases in (("independent", 80), ("preview", 30)):
         loop = single_design(variant, 10)
         bare = bare_scipy(variant, 10)
@@ -119,6 +165,16 @@ def main() -> None:
             print(f"  {w} worker(s): {r:8.1f} cases/s  {1e3 / r:8.1f} ms/case  {r * loop:5.2f}x the loop  "
                   f"{1 / (r * bare):5.2f}x the bare SciPy cost per case")
         print(f"  scaling 2/1 workers: {rates[2] / rates[1]:.2f}")
+
+
+def main() -> None:
+    parts = sys.argv[1:] or ["passive", "design"]
+    print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}, {os.cpu_count()} cores, "
+          f"python {sys.version.split()[0]}, load average {os.getloadavg()[0]:.1f} (other processes share the cores)")
+    if "passive" in parts:
+        passive()
+    if "design" in parts:
+        lq_design()
 
 
 if __name__ == "__main__":

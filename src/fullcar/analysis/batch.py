@@ -318,7 +318,7 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
     f : array_like (F,), optional
         Frequencies, Hz; the spectral method needs it, the covariance method refuses it.
     chunk : int
-        Sets per covariance chunk (a chunk of full8 needs about 30 kB per set).
+        Sets per covariance chunk (full8 needs about 45 kB per set of the chunk).
     memory : float
         Bytes of complex frequency response per spectral chunk.
 
