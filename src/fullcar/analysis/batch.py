@@ -369,15 +369,18 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
         C, D = output_rows_batch(module, part, names, A, B, G)
         groups, group = _positions_groups(module, part, stop - start)
         for g, positions in enumerate(groups):
-            sel = np.flatnonzero(group == g)
+            # One geometry (the usual case): the chunk as it is, no copies.
+            sel = slice(None) if len(groups) == 1 else np.flatnonzero(group == g)
+            Ag, Gg, Cg, Dg = A[sel], G[sel], C[sel], D[sel]
+            out = values[start:stop]
             if method == "covariance":
                 road = road_rate_model(spectrum, positions, speed, coherence, front_rear, delay_order, rate_cutoff)
-                _, B1, _ = augmented_system(A[sel], G[sel], C[sel], D[sel], road, names)
-                cov = road_input_covariance(A[sel], G[sel], B1, C[sel], D[sel], road.modes)
-                values[start + sel] = np.sqrt(np.clip(np.diagonal(cov, axis1=1, axis2=2), 0.0, None))
+                _, B1, _ = augmented_system(Ag, Gg, Cg, Dg, road, names)
+                cov = road_input_covariance(Ag, Gg, B1, Cg, Dg, road.modes)
+                out[sel] = np.sqrt(np.clip(np.diagonal(cov, axis1=1, axis2=2), 0.0, None))
             else:
                 S = cross_spectral_matrix(spectrum, positions, speed, f, coherence, front_rear)
-                values[start + sel] = _spectral_rms(A[sel], G[sel], C[sel], D[sel], f, S)
+                out[sel] = _spectral_rms(Ag, Gg, Cg, Dg, f, S)
     units = tuple(module.UNITS.get(n, "") for n in names)
     return BatchRMS(tuple(names), units, values, method)
 

@@ -309,8 +309,9 @@ def road_input_covariance(A, G, B1, C1, D, road: RoadModes) -> np.ndarray:
 
 
 def _eigenbasis(A):
-    """λ (N, n), V, V⁻¹ of every system; refuses unstable ones."""
+    """λ (N, n), V, V⁻¹ of every system, complex; refuses unstable ones."""
     lam, V = np.linalg.eig(A)
+    lam, V = lam.astype(complex, copy=False), V.astype(complex, copy=False)  # NumPy returns real ones when it can
     unstable = np.flatnonzero(lam.real.max(axis=1) >= 0)
     if unstable.size:
         k = int(unstable[0])
