@@ -42,7 +42,7 @@ from fullcar.road import RoadSpectrum
 from fullcar.sweep import parse_spec, run
 from fullcar.vehicle import Vehicle
 
-PASSIVE = {"model": "full8", "chunk": 2000, "speeds": [20.0], "roads": ["C"], "schemes": ["passive"],
+PASSIVE = {"model": "full8", "chunk": 5000, "speeds": [20.0], "roads": ["C"], "schemes": ["passive"],
            "metrics": ["y8_ddot"], "grid": {"k2": {"start": 12000.0, "stop": 26000.0, "num": 25},
                                             "c2": {"start": 600.0, "stop": 2400.0, "num": 40},
                                             "c9": {"start": 800.0, "stop": 2500.0, "num": 20}}}
