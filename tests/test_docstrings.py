@@ -86,7 +86,6 @@ PENDING = {
     #
     #
     # -- batched analysis ----------------------------------------------------------
-    "fullcar.analysis.batch",
     #
     #
 }
