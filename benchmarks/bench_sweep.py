@@ -47,7 +47,9 @@ from fullcar.vehicle import Vehicle
 PASSIVE = {"model": "full8", "chunk": 5000, "speeds": [20.0], "roads": ["C"], "schemes": ["passive"],
            "metrics": ["y8_ddot"], "grid": {"k2": {"start": 12000.0, "stop": 26000.0, "num": 25},
                                             "c2": {"start": 600.0, "stop": 2400.0, "num": 40},
-                                            "c9": {"start": 800.0, "stop": 2500.0, "num": 20}}}
+                                            "c9": {"start": 800.0, "stop": 2500.0, "num": 100}}}
+# 10⁵ cases, 20 chunks: the steady rate of a sweep at scale. At 2·10⁴ cases (4 chunks) the fixed
+# costs (first tasks' latency, the final read of the folder) take 15–20 % of a 2-second run.
 
 
 DESIGN_CHUNK = 50
