@@ -57,7 +57,8 @@ def public_callables(module) -> list[tuple[str, object]]:
     found = []
     for name in exported:
         obj = getattr(module, name, None)
-        if (inspect.isfunction(obj) or inspect.isclass(obj)) and obj.__module__ == module.__name__:
+        target = inspect.unwrap(obj) if callable(obj) else obj  # functools.lru_cache and other wrappers
+        if (inspect.isfunction(target) or inspect.isclass(target)) and target.__module__ == module.__name__:
             found.append((f"{module.__name__}.{name}", obj))
     return found
 
@@ -75,34 +76,10 @@ def attributes_cover(obj, message: str) -> bool:
     return bool(missing) and set(missing) <= documented
 
 
-# Modules whose docstrings are still being completed: the section check is
-# expected to fail, strictly, so that a module leaves this list the moment its
-# docstrings are complete; from then on its examples must run too.
-PENDING = {
-    # -- analysis, road, comfort, vehicle, parameters, errors --------------------
-    #
-    #
-    # -- design, paper, report, files, validation --------------------------------
-    #
-    #
-    # -- batched analysis ----------------------------------------------------------
-    #
-    #
-}
-
 MODULES = public_modules()
 
-def cases(*, strict: bool) -> list:
-    return [pytest.param(name, marks=pytest.mark.xfail(strict=strict, reason="docstrings being completed"))
-            if name in PENDING else name for name in MODULES]
 
-
-def test_pending_list_names_real_modules():
-    """Every module marked pending exists, so the list cannot hide a typo."""
-    assert PENDING <= set(MODULES), sorted(PENDING - set(MODULES))
-
-
-@pytest.mark.parametrize("module_name", cases(strict=True))
+@pytest.mark.parametrize("module_name", MODULES)
 def test_public_callables_have_parameters_returns_and_examples(module_name):
     """numpydoc.validate finds no missing docstring, undocumented parameter,
     missing Returns or missing Examples in any public callable of the module."""
@@ -119,7 +96,7 @@ def test_public_callables_have_parameters_returns_and_examples(module_name):
     assert not problems, "\n".join(problems)
 
 
-@pytest.mark.parametrize("module_name", cases(strict=False))
+@pytest.mark.parametrize("module_name", MODULES)
 def test_docstring_examples_run(module_name, tmp_path, monkeypatch):
     """Every Examples section of the module runs under doctest and prints what
     it shows (ELLIPSIS and NORMALIZE_WHITESPACE; no other leniency)."""
