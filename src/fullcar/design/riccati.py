@@ -21,6 +21,7 @@ split problem 36.
 from __future__ import annotations
 
 import functools
+import warnings
 
 import numpy as np
 from scipy import linalg
@@ -87,7 +88,9 @@ def care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.ndarr
         raise linalg.LinAlgError(f"the Hamiltonian has {stable} stable eigenvalues, not {n}: eigenvalues on the "
                                  "imaginary axis (not stabilisable or not detectable)")
     U1, U2 = Z[:n, :n], Z[n:, :n]
-    lu = linalg.lu_factor(U1.T, check_finite=False)
+    with warnings.catch_warnings():  # a singular U₁ is reported below, as one error
+        warnings.simplefilter("ignore", linalg.LinAlgWarning)
+        lu = linalg.lu_factor(U1.T, check_finite=False)
     if not np.all(np.isfinite(lu[0])) or np.abs(np.diag(lu[0])).min() <= np.spacing(1.0) * np.abs(lu[0]).max():
         raise linalg.LinAlgError("the stable invariant subspace has a singular first block: no finite solution")
     S = linalg.lu_solve(lu, U2.T, check_finite=False).T / outer
