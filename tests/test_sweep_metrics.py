@@ -115,9 +115,10 @@ def test_batched_passive_metrics_equal_the_single_case_path():
 
     RMS, peaks and margins to 1e-10 relative. The weighted columns to 1e-9:
     the batched and scalar builders differ by rounding (1e-16 relative in A),
-    which the series weighting's solve amplifies to up to 4.5e-10 (measured
-    over 12 full8 cases; the eigenbasis and Bartels–Stewart solves of one
-    case agree to 6e-11).
+    which the eigenbasis solve of the series weighting system amplifies to up
+    to 4.7e-10 (measured over 12 full8 cases), although the problem itself is
+    well conditioned (a refined dense Bartels–Stewart solve moves by 2e-14
+    under the same perturbation): a known limit, stated in docs/sweeps.md.
     """
     spec = parse_spec({"model": "full8", "chunk": 6, "metrics": [
         "y8_ddot", {"weighted": "y8_ddot"}, {"weighted": "y6_ddot"}, {"peak": "y8_ddot", "duration": 60.0},
