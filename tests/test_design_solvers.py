@@ -123,3 +123,39 @@ def test_design_rms_is_the_design_loops_lyapunov_solution():
     assert list(c.design_rms) == p.outputs + [f"{u}_command" for u in MODEL.inputs]
     np.testing.assert_allclose([c.design_rms[k] for k in c.design_rms], expected, rtol=1e-8)
     assert c.to_dict()["design_rms"] == dict(c.design_rms)
+
+
+@pytest.mark.parametrize("q, r", [(1e10, 1.0), (1e12, 1.0), (1e14, 1.0)])
+def test_weights_spanning_many_decades_still_give_scipys_solution(q, r):
+    """Badly scaled but well-posed weights (the reviewer's cases): where the
+    Hamiltonian Schur form loses the solution, the extended pencil of
+    scipy.linalg.solve_continuous_are still decides, so solve_lqr returns
+    SciPy's gain (reference: that function on the same matrices)."""
+    A, B = np.array([[0.0, 1.0], [-4.0, -0.4]]), np.array([[0.0], [1.0]])
+    Q, R, N = q * np.eye(2), np.array([[r]]), np.zeros((2, 1))
+    K, S, poles = solve_lqr(A, B, Q, R, N)
+    S0 = linalg.solve_continuous_are(A, B, Q, R)
+    np.testing.assert_allclose(S, S0, rtol=1e-8)
+    assert poles.real.max() < 0
+
+
+def test_bad_lqr_matrices_are_one_named_error():
+    """Wrong shapes are a ShapeError naming the matrix and both shapes; a
+    non-symmetric weight is a DesignError naming it (SciPy refuses it too;
+    taking one triangle would give a wrong gain silently)."""
+    from fullcar.errors import ShapeError
+
+    A, B = np.array([[0.0, 1.0], [-4.0, -0.4]]), np.eye(2)
+    Q, R, N = np.eye(2), np.eye(2), np.zeros((2, 2))
+    with pytest.raises(ShapeError, match=r"A: expected a non-empty square"):
+        solve_lqr(np.ones((2, 3)), B, Q, R, N)
+    with pytest.raises(ShapeError, match=r"Q: expected \(2, 2\), got \(3, 3\)"):
+        solve_lqr(A, B, np.eye(3), R, N)
+    with pytest.raises(ShapeError, match=r"R: expected \(2, 2\), got \(1, 2\)"):
+        solve_lqr(A, B, Q, np.ones((1, 2)), N)
+    with pytest.raises(InputError, match="dtype"):
+        solve_lqr(A.astype(complex), B, Q, R, N)
+    with pytest.raises(DesignError, match="R: the weight matrix must be symmetric"):
+        solve_lqr(A, B, Q, np.array([[1.0, 0.0], [5.0, 30.0]]), N)
+    with pytest.raises(DesignError, match="Q: the weight matrix must be symmetric"):
+        solve_lqr(A, B, np.array([[1.0, 2.0], [0.0, 1.0]]), R, N)

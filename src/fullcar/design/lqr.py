@@ -4,7 +4,7 @@ For outputs z = C x + D u weighted by W = diag(q) and inputs by diag(r), the
 cost ∫ zᵀWz + uᵀ diag(r) u dt is ∫ xᵀQx + 2xᵀNu + uᵀRu dt with Q = CᵀWC,
 N = CᵀWD and R = diag(r) + DᵀWD. The gain u = −Kx is K = R⁻¹(BᵀS + Nᵀ), S
 the stabilising solution of the Riccati equation
-AᵀS + SA − (SB + N)R⁻¹(BᵀS + Nᵀ) + Q = 0 (SciPy's ``solve_continuous_are``).
+AᵀS + SA − (SB + N)R⁻¹(BᵀS + Nᵀ) + Q = 0 (:func:`fullcar.design.riccati.care`).
 For a disturbance w entering as G w with intensity V, the same K is the
 H2-optimal state feedback: the gain does not depend on G or V.
 """
@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import linalg
 
-from fullcar.errors import DesignError
+from fullcar.errors import DesignError, InputError, ShapeError
 from fullcar.validation import RICCATI_TOLERANCE
 
 from .riccati import care, exogenous_states, split_care
@@ -59,6 +59,27 @@ def weighted_cost(C: np.ndarray, D: np.ndarray, q: np.ndarray, r: np.ndarray):
     Q = C.T @ W @ C
     R = np.diag(r) + D.T @ W @ D
     return (Q + Q.T) / 2, C.T @ W @ D, (R + R.T) / 2
+
+
+def _matrices(A, B, Q, R, N) -> tuple[np.ndarray, ...]:
+    """The five matrices as real float arrays, their shapes checked against A (n, n) and B (n, m)."""
+    arrays = []
+    for name, X in zip("ABQRN", (A, B, Q, R, N)):
+        X = np.asarray(X)
+        if X.dtype.kind not in "biuf":
+            raise InputError(f"{name}: expected real numbers, got an array of dtype {X.dtype}")
+        arrays.append(X.astype(float))
+    A, B, Q, R, N = arrays
+    if A.ndim != 2 or A.shape[0] != A.shape[1] or A.shape[0] == 0:
+        raise ShapeError(f"A: expected a non-empty square (n, n) matrix, got shape {A.shape}")
+    n = A.shape[0]
+    if B.ndim != 2 or B.shape[0] != n or B.shape[1] == 0:
+        raise ShapeError(f"B: expected ({n}, m) with m >= 1, got {B.shape}")
+    m = B.shape[1]
+    for name, X, shape in (("Q", Q, (n, n)), ("R", R, (m, m)), ("N", N, (n, m))):
+        if X.shape != shape:
+            raise ShapeError(f"{name}: expected {shape}, got {X.shape}")
+    return A, B, Q, R, N
 
 
 def solve_lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.ndarray):
@@ -110,8 +131,13 @@ def solve_lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.
     >>> round(float(K[0, 0]), 9), round(float(S[0, 0]), 9), round(float(poles[0].real), 9)
     (3.0, 3.0, -2.0)
     """
+    A, B, Q, R, N = _matrices(A, B, Q, R, N)
     if not all(np.all(np.isfinite(X)) for X in (A, B, Q, R, N)):
         raise DesignError("the design matrices are not all finite; check the model's parameters and the weights")
+    for name, X in (("Q", Q), ("R", R)):
+        if np.abs(X - X.T).max() > 1e-12 * max(float(np.abs(X).max()), 1e-300):
+            raise DesignError(f"{name}: the weight matrix must be symmetric; largest asymmetry "
+                              f"{float(np.abs(X - X.T).max()):.3g}")
     try:
         chol = linalg.cholesky(R, lower=True, check_finite=False)
     except linalg.LinAlgError:

@@ -41,7 +41,10 @@ def care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.ndarr
     keeps the Hamiltonian structure; a design's states span metres, radians
     and newtons. One Newton step, (A − BK)ᵀΔS + ΔS(A − BK) = −Res(S), then
     removes the Schur solution's rounding (measured: residuals from 10⁻⁸ to
-    10⁻¹⁶ of the equation's terms).
+    10⁻¹⁶ of the equation's terms). When that fails, or leaves a residual
+    above 10⁻¹² of max(|SA|, |Q|) (weights spanning ten or more decades),
+    ``scipy.linalg.solve_continuous_are``'s extended pencil is tried too and
+    the solution with the smaller residual is kept.
 
     Parameters
     ----------
@@ -60,9 +63,8 @@ def care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.ndarr
     -------
     ndarray (n, n)
         The stabilising solution, symmetric. Raises ``scipy.linalg.LinAlgError``
-        when the Hamiltonian has no n-dimensional stable invariant subspace
-        (eigenvalues on the imaginary axis: the problem is not stabilisable or
-        not detectable) or U₁ is singular.
+        when neither method finds one (eigenvalues on the imaginary axis: the
+        problem is not stabilisable or not detectable).
 
     Examples
     --------
@@ -73,6 +75,36 @@ def care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.ndarr
     >>> round(float(S[0, 0]), 12)
     1.0
     """
+    try:
+        S = _hamiltonian_care(A, B, Q, R, N)
+    except linalg.LinAlgError:
+        S = None
+    ours = np.inf if S is None else _relative_residual(A, B, Q, R, N, S)
+    if ours > 1e-12:
+        # Weights spanning many decades can defeat the Hamiltonian's Schur form before they defeat
+        # the extended pencil: then the solution with the smaller residual is kept.
+        try:
+            S0 = linalg.solve_continuous_are(A, B, Q, R, s=N)
+        except (linalg.LinAlgError, ValueError):
+            if S is None:
+                raise
+        else:
+            if _relative_residual(A, B, Q, R, N, S0) < ours:
+                S = S0
+    return S
+
+
+def _relative_residual(A, B, Q, R, N, S) -> float:
+    """max |AᵀS + SA − (SB + N)R⁻¹(BᵀS + Nᵀ) + Q| over max(|SA|, |Q|), the measure solve_lqr checks."""
+    K = np.linalg.solve(R, B.T @ S + N.T)
+    SA = S @ A
+    residual = SA.T + SA - (S @ B + N) @ K + Q
+    scale = max(float(np.abs(SA).max()), float(np.abs(Q).max()), 1e-300)
+    return float(np.abs(residual).max()) / scale if np.all(np.isfinite(residual)) else np.inf
+
+
+def _hamiltonian_care(A, B, Q, R, N) -> np.ndarray:
+    """Laub's method in a balanced basis and one Newton step (see :func:`care`)."""
     n = A.shape[0]
     chol = linalg.cho_factor(R, lower=True, check_finite=False)
     solved = linalg.cho_solve(chol, np.hstack([B.T, N.T]), check_finite=False)
