@@ -22,7 +22,7 @@ from distributed import Client, LocalCluster  # noqa: E402
 
 from fullcar.analysis.covariance import covariance_rms  # noqa: E402
 from fullcar.design import scheme_names  # noqa: E402
-from fullcar.errors import FileError  # noqa: E402
+from fullcar.errors import FileError, SweepSpecError  # noqa: E402
 from fullcar.road import RoadSpectrum  # noqa: E402
 from fullcar.sweep import parse_spec, run  # noqa: E402
 from fullcar.sweep.store import chunk_path  # noqa: E402
@@ -116,3 +116,27 @@ def test_a_users_model_spec_runs_and_counts_by_content(client, tmp_path):
     assert parse_spec(dict(spec, model=str(moved))).hash == parsed.hash
     moved.write_text(MODEL_SPEC.replace('name = "twoseat"', 'name = "twoseat_b"'))  # one name, one model
     assert parse_spec(dict(spec, model=str(moved))).hash != parsed.hash
+
+
+def test_scheme_file_in_a_folder_is_one_scheme_with_or_without_a_variant(tmp_path, monkeypatch):
+    """Scheme paths with folders (relative or absolute) are accepted, the
+    variant split off only after the last '/', and they are the same sweep
+    as the same file named in the current folder (content counts); the rows
+    of one case equal the single-case API's design on the shipped scheme."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "runs").mkdir()
+    _scheme_copy(tmp_path / "runs")
+    _scheme_copy(tmp_path)
+    spec = {"model": "full8", "metrics": ["y8_ddot"], "grid": {"k9": [60000.0]}}
+    here = parse_spec(dict(spec, schemes=["mine.toml/independent"])).hash
+    for entry in ["runs/mine.toml/independent", str(tmp_path / "runs" / "mine.toml") + "/independent"]:
+        assert parse_spec(dict(spec, schemes=[entry])).hash == here, entry
+    assert parse_spec(dict(spec, schemes=["runs/mine.toml"])).hash != here  # the scheme's own variant
+    with pytest.raises(SweepSpecError, match="variant 'preveiw'"):
+        parse_spec(dict(spec, schemes=["comfort/preveiw"]))
+    from fullcar.sweep.evaluate import single_case
+
+    sweep = parse_spec(dict(spec, schemes=["runs/mine.toml/independent"]))
+    shipped = parse_spec(dict(spec, schemes=["comfort/independent"]))
+    np.testing.assert_array_equal(single_case(sweep.data, {"k9": 60000.0}, "runs/mine.toml/independent", "C", 20.0),
+                                  single_case(shipped.data, {"k9": 60000.0}, "comfort/independent", "C", 20.0))

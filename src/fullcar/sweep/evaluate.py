@@ -136,7 +136,9 @@ def _loop(spec: dict, plant, scheme: str, speed: float, chosen=None):
     from fullcar.parameters import derive_set
     from fullcar.vehicle import Vehicle
 
-    name, _, variant = scheme.partition("/")
+    from .spec import split_scheme
+
+    name, variant = split_scheme(scheme)
     model = Vehicle(spec["design_model"], derive_set(plant.params, spec["design_model"], "lump"))
     return design(model, chosen or name, variant=variant or None, speed=speed).close(plant)
 
@@ -156,13 +158,14 @@ def _designs(spec: dict, names: list[str], points: np.ndarray, scheme: str, road
     from fullcar.vehicle import Vehicle
 
     from .metrics import case_metrics
+    from .spec import split_scheme
 
     metrics = spec["metrics"]
     values = np.full((len(points), len(metrics) + len(spec.get("extra_metrics", ()))), np.nan)
     errors = [""] * len(points)
     try:
         base = default_parameters(spec["model"]).with_values(spec["base"])
-        chosen = load_scheme(scheme.partition("/")[0])
+        chosen = load_scheme(split_scheme(scheme)[0])
         spectrum = _spectrum(road)
     except (FullcarError, ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
         return values, [_message(exc)] * len(points)

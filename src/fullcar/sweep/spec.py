@@ -49,7 +49,7 @@ from fullcar.errors import FullcarError, SweepSpecError
 
 from .metrics import parse_metrics
 
-__all__ = ["SweepSpec", "SweepSpecError", "load_spec", "parse_spec", "PASSIVE", "SAMPLE_METHODS"]
+__all__ = ["SweepSpec", "SweepSpecError", "load_spec", "parse_spec", "split_scheme", "PASSIVE", "SAMPLE_METHODS"]
 
 PASSIVE = "passive"
 SAMPLE_METHODS = ("random", "lhs")
@@ -112,8 +112,8 @@ class SweepSpec:
             return "sha256:" + files[name] if name in files else name
 
         def scheme(entry: str) -> str:
-            name, slash, variant = entry.partition("/")
-            return content(name) + slash + variant
+            name, variant = split_scheme(entry)
+            return content(name) + ("/" + variant if variant else "")
 
         body = {k: v for k, v in self.data.items() if k not in ("output", "files", "model_spec")}
         body["model"], body["design_model"] = content(body["model"]), content(body["design_model"])
@@ -230,6 +230,39 @@ def _sample(value, problems: list[str]) -> dict | None:
     return {"method": method, "count": count, "seed": seed, "bounds": clean}
 
 
+def split_scheme(entry: str) -> tuple[str, str]:
+    """(scheme, variant) of a ``schemes`` entry: ``"comfort"``, ``"comfort/preview"``, ``"dir/my.toml/preview"``.
+
+    The variant is what follows the last ``/`` when that is a variant name,
+    or when the entry has one ``/`` and no ``.toml`` after it (so that a
+    misspelt variant of a shipped scheme is reported as one); otherwise the
+    whole entry is the scheme, a path with folders included.
+
+    Parameters
+    ----------
+    entry : str
+        One entry of the spec's ``schemes`` list.
+
+    Returns
+    -------
+    scheme : str
+        A shipped scheme's name or a scheme file's path.
+    variant : str
+        The road-model variant, or "" for the scheme's own.
+
+    Examples
+    --------
+    >>> split_scheme("comfort/preview"), split_scheme("runs/my.toml"), split_scheme("runs/my.toml/preview")
+    (('comfort', 'preview'), ('runs/my.toml', ''), ('runs/my.toml', 'preview'))
+    """
+    from fullcar.design import VARIANTS
+
+    head, slash, tail = entry.rpartition("/")
+    if slash and (tail in VARIANTS or ("/" not in head and not tail.endswith(".toml"))):
+        return head, tail
+    return entry, ""
+
+
 def _schemes(value, problems: list[str], files: dict) -> list[str]:
     from fullcar.design import VARIANTS, scheme_names
 
@@ -240,7 +273,7 @@ def _schemes(value, problems: list[str], files: dict) -> list[str]:
     for entry in value:
         if entry == PASSIVE:
             continue
-        name, _, variant = entry.partition("/")
+        name, variant = split_scheme(entry)
         if name not in shipped and not (name.endswith(".toml") and Path(name).is_file()):
             problems.append(f"schemes: {name!r} is neither {PASSIVE!r}, a shipped scheme ({', '.join(shipped)}) "
                             "nor an existing scheme .toml file")
