@@ -182,3 +182,19 @@ def test_bad_metric_tables_are_all_reported():
                    "metrics[9].colour", "metrics[10]: weighting Wk", "listed twice: y8_ddot rms", "metrics[12]:",
                    "metrics[13].margin", "metrics[14].weighting"):
         assert needle in text, needle
+
+
+def test_huge_grid_and_sample_counts_are_refused_before_anything_is_allocated():
+    """num = 1e20 or 1e10, or sample.count = 1e20: one SweepSpecError naming the
+    field and the allowed range, raised before np.linspace or the sampler
+    would allocate (they used to crash with MemoryError or ValueError)."""
+    from fullcar.errors import SweepSpecError
+    from fullcar.sweep.spec import MAX_CASES
+
+    for num in (10**20, 10**10):
+        with pytest.raises(SweepSpecError, match=rf"grid.c_s.num: expected an integer from 1 to {MAX_CASES}"):
+            parse_spec({"model": "quarter2", "metrics": ["suspension_travel"],
+                        "grid": {"c_s": {"start": 1000.0, "stop": 2000.0, "num": num}}})
+    with pytest.raises(SweepSpecError, match=rf"sample.count: expected an integer from 1 to {MAX_CASES}"):
+        parse_spec({"model": "quarter2", "metrics": ["suspension_travel"],
+                    "sample": {"method": "uniform", "count": 10**20, "bounds": {"c_s": [1000.0, 2000.0]}}})

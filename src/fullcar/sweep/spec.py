@@ -186,8 +186,8 @@ def _grid_axis(name: str, value, problems: list[str]) -> list[float]:
         if not (_number(start) and _number(stop)):
             problems.append(f"{where}: start and stop must be finite numbers, got {start!r}, {stop!r}")
             return []
-        if isinstance(num, bool) or not isinstance(num, int) or num < 1:
-            problems.append(f"{where}.num: expected a positive integer, got {num!r}")
+        if isinstance(num, bool) or not isinstance(num, int) or not 1 <= num <= MAX_CASES:
+            problems.append(f"{where}.num: expected an integer from 1 to {MAX_CASES}, got {num!r}"[:300])
             return []
         if num > 1 and not start < stop:
             problems.append(f"{where}: start must be below stop, got start {start} >= stop {stop}")
@@ -208,8 +208,8 @@ def _sample(value, problems: list[str]) -> dict | None:
     if method not in SAMPLE_METHODS:
         problems.append(f"sample.method: must be one of {', '.join(SAMPLE_METHODS)}, got {method!r}")
     count = value.get("count")
-    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
-        problems.append(f"sample.count: expected a positive integer, got {count!r}")
+    if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= MAX_CASES:
+        problems.append(f"sample.count: expected an integer from 1 to {MAX_CASES}, got {count!r}"[:300])
         count = 1
     seed = value.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
