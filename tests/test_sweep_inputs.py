@@ -140,3 +140,21 @@ def test_scheme_file_in_a_folder_is_one_scheme_with_or_without_a_variant(tmp_pat
     shipped = parse_spec(dict(spec, schemes=["comfort/independent"]))
     np.testing.assert_array_equal(single_case(sweep.data, {"k9": 60000.0}, "runs/mine.toml/independent", "C", 20.0),
                                   single_case(shipped.data, {"k9": 60000.0}, "comfort/independent", "C", 20.0))
+
+
+def test_a_sweep_whose_every_design_must_fail_is_refused_at_once(tmp_path, monkeypatch):
+    """Schemes the base car cannot be designed with (outputs the design model
+    lacks, a plant whose set does not carry to the design model, a scheme file
+    that is not valid TOML) are problems of the spec, reported together,
+    not a sweep that ends with every row failed."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "broken.toml").write_text("this is = = not toml", encoding="utf-8")
+    grid = {"c_s": [1000.0, 2000.0]}
+    with pytest.raises(SweepSpecError, match="cannot be carried to full7"):
+        parse_spec({"model": "quarter2", "schemes": ["comfort"], "metrics": ["suspension_travel"], "grid": grid})
+    with pytest.raises(SweepSpecError) as info:
+        parse_spec({"model": "quarter2", "design_model": "quarter2", "schemes": ["comfort", "broken.toml"],
+                    "metrics": ["suspension_travel"], "grid": grid})
+    assert len(info.value.problems) == 2
+    assert "'comfort' cannot be designed on quarter2" in str(info.value) and "y5_ddot" in str(info.value)
+    assert "'broken.toml' cannot be designed" in str(info.value)

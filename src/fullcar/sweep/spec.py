@@ -417,6 +417,8 @@ def parse_spec(data: dict, source: str = "<dict>") -> SweepSpec:
             problems += _region_problems(module, base, grid, sample, default_parameters, validate, ParameterError)
     if not problems and _point_count({"grid": grid, "sample": sample}) * len(schemes) * len(roads) * len(speeds) > MAX_CASES:
         problems.append(f"the sweep has more than {MAX_CASES} cases; split it into several specs")
+    if not problems and any(s != PASSIVE for s in schemes):
+        problems += _design_problems(module, design_module, base, schemes, speeds[0])
     if problems:
         raise SweepSpecError(source, problems)
     normal = {"model": model, "design_model": design_model if design_module is not None else None,
@@ -430,6 +432,30 @@ def parse_spec(data: dict, source: str = "<dict>") -> SweepSpec:
     if model_spec is not None:
         normal["model_spec"] = model_spec
     return SweepSpec(normal, source)
+
+
+def _design_problems(module, design_module, base: dict, schemes: list[str], speed: float) -> list[str]:
+    """Why the base car's schemes cannot be designed, if they cannot: a sweep in which every case
+    would fail is refused at once (each case's own parameters can still fail on their own)."""
+    from fullcar.design import design_problem, load_scheme
+    from fullcar.errors import FullcarError, one_line
+    from fullcar.parameters import derive_set
+    from fullcar.vehicle import Vehicle
+
+    try:
+        car = Vehicle(design_module, derive_set(base_set(module, base), design_module, "lump"))
+    except FullcarError as exc:
+        return [f"design_model: the plant's base set cannot be carried to {design_module.MODEL}: {one_line(exc)}"]
+    problems = []
+    for entry in schemes:
+        if entry == PASSIVE:
+            continue
+        name, variant = split_scheme(entry)
+        try:
+            design_problem(car, load_scheme(name), variant=variant or None, speed=speed)
+        except FullcarError as exc:
+            problems.append(f"schemes: {entry!r} cannot be designed on {design_module.MODEL}: {one_line(exc)}"[:600])
+    return problems
 
 
 def base_set(model, base: dict):
