@@ -111,6 +111,18 @@ def test_a_users_model_spec_runs_and_counts_by_content(client, tmp_path):
         ref = covariance_rms(car, RoadSpectrum.from_class("C"), 20.0, ["susp_f_travel"]).of("susp_f_travel")
         assert row["susp_f_travel rms [m]"] == pytest.approx(ref, rel=1e-10, abs=0)
     assert np.isfinite(table["z_d_ddot a_w Wk [m/s^2]"]).all()
+    # sweep-report needs no importable model: the module generated for the sweep lives in a
+    # temporary folder that is gone once the sweep's process ends (simulated here).
+    import json
+
+    from fullcar.sweep.report import sweep_report
+
+    manifest = tmp_path / "out" / "_sweep.json"
+    data = json.loads(manifest.read_text(encoding="utf-8"))
+    data["spec"]["model"] = str(tmp_path / "gone" / "twoseat.py")
+    manifest.write_text(json.dumps(data), encoding="utf-8")
+    written = sweep_report(tmp_path / "out", tmp_path / "report")
+    assert any(p.name == "summary.csv" for p in written)
     moved = tmp_path / "elsewhere.toml"
     shutil.copy(path, moved)
     assert parse_spec(dict(spec, model=str(moved))).hash == parsed.hash

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .evaluate import metric_columns
+from fullcar.errors import FileError
 from .metrics import spec_metrics
 from .store import read_manifest, read_results
 
@@ -112,7 +112,7 @@ def sweep_report(results: str | Path, out: str | Path) -> list[Path]:
 
     table = read_results(results)
     spec = read_manifest(results)["spec"]
-    metrics = metric_columns(spec)
+    metrics = _metric_columns(table, spec)
     # The Pareto front minimises: margins that a design wants large enter negated.
     sense = np.array([-1.0 if m.larger_is_better else 1.0 for m in spec_metrics(spec)])
     parameters = [c for c in table.columns if c not in metrics and c not in ("case", "scheme", "road", "speed [m/s]",
@@ -122,6 +122,26 @@ def sweep_report(results: str | Path, out: str | Path) -> list[Path]:
     with atomic_directory(out) as staging:
         written = _write(ok, table, metrics, sense, parameters, staging)
     return [out / p.relative_to(staging) for p in written]
+
+
+def _metric_columns(table, spec: dict) -> list[str]:
+    """The spec's metric columns, found in the table by name and unit.
+
+    The table carries the units; the model need not be importable here (a
+    user's model spec is generated into a folder that is gone after the
+    sweep), so :func:`~.evaluate.metric_columns` is not asked.
+    """
+    columns = []
+    for metric in spec_metrics(spec):
+        stem = metric.column("")
+        prefix = stem[:-1] if stem.endswith("[]") else stem
+        found = [c for c in table.columns if c == stem or (c.startswith(prefix) and c.endswith("]")
+                                                           and "[" not in c[len(prefix):])]
+        if len(found) != 1:
+            raise FileError(f"results: no single column for the metric {stem!r} (found {found}); "
+                            "the folder does not hold this sweep's table")
+        columns.append(found[0])
+    return columns
 
 
 def _write(ok, table, metrics, sense, parameters, out: Path) -> list[Path]:
