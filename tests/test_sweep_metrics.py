@@ -198,3 +198,21 @@ def test_huge_grid_and_sample_counts_are_refused_before_anything_is_allocated():
     with pytest.raises(SweepSpecError, match=rf"sample.count: expected an integer from 1 to {MAX_CASES}"):
         parse_spec({"model": "quarter2", "metrics": ["suspension_travel"],
                     "sample": {"method": "uniform", "count": 10**20, "bounds": {"c_s": [1000.0, 2000.0]}}})
+
+
+def test_davenport_peak_with_too_few_crossings_fails_the_case_with_its_reason():
+    """A duration too short for Davenport's asymptotic form (fewer than e
+    expected crossings) is not a silent NaN: each case's row carries an
+    InputError saying why, and the rest of the sweep is unaffected."""
+    from fullcar.sweep.evaluate import evaluate_chunk
+    from fullcar.sweep.run import chunk_tasks
+
+    spec = parse_spec({"model": "quarter2", "metrics": [{"peak": "suspension_travel", "duration": 0.1}],
+                       "grid": {"c_s": [1000.0, 2000.0]}})
+    _, cases, points, group = next(chunk_tasks(spec))
+    rows = evaluate_chunk(spec.data, spec.parameters(), cases, points, spec.groups(), group)
+    assert rows["error"].str.contains("too few for Davenport's peak factor").all()
+    longer = parse_spec({"model": "quarter2", "metrics": [{"peak": "suspension_travel", "duration": 60.0}],
+                         "grid": {"c_s": [1000.0, 2000.0]}})
+    rows = evaluate_chunk(longer.data, longer.parameters(), cases, points, longer.groups(), group)
+    assert (rows["error"] == "").all() and np.isfinite(rows["suspension_travel peak 60 s [m]"]).all()

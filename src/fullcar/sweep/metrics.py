@@ -505,6 +505,15 @@ def stationary_metrics(A, G, C, D, road, names, metrics) -> np.ndarray:
             m = metrics[j]
             out[:, j] = davenport_peak(sigma[m.output], rate[m.output], m.duration) if m.duration \
                 else m.sigma * sigma[m.output]
+            few = np.flatnonzero(np.isnan(out[:, j]))
+            if m.duration and few.size:
+                # A NaN without a reason is a silently wrong number: the case fails with this message
+                # (a batch is then retried case by case, so only these cases carry it).
+                from fullcar.errors import InputError
+
+                raise InputError(f"peak of {m.output} over {m.duration:g} s: fewer than {MIN_CROSSINGS:.3g} expected "
+                                 "zero crossings, too few for Davenport's peak factor; give a longer duration or a "
+                                 "k-sigma peak")
     for j, m in enumerate(metrics):
         if m.kind == "weighted":
             i = names.index(m.output)
