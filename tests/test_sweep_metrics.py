@@ -216,3 +216,14 @@ def test_davenport_peak_with_too_few_crossings_fails_the_case_with_its_reason():
                          "grid": {"c_s": [1000.0, 2000.0]}})
     rows = evaluate_chunk(longer.data, longer.parameters(), cases, points, longer.groups(), group)
     assert (rows["error"] == "").all() and np.isfinite(rows["suspension_travel peak 60 s [m]"]).all()
+
+
+def test_rate_cutoff_below_the_road_band_is_refused():
+    """rate_cutoff = 1e-6 Hz gave wrong RMS values (the cutoff removes the road
+    itself); the spec now accepts 0.1 Hz to 1e4 Hz and names the range."""
+    from fullcar.errors import SweepSpecError
+
+    for bad in (1e-6, 0.0, 1e5):
+        with pytest.raises(SweepSpecError, match="rate_cutoff: expected a number of Hz from 0.1 to 10000"):
+            parse_spec({"model": "quarter2", "metrics": ["suspension_travel"], "rate_cutoff": bad})
+    assert parse_spec({"model": "quarter2", "metrics": ["suspension_travel"], "rate_cutoff": 50.0}).data["rate_cutoff"] == 50.0

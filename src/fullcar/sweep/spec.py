@@ -58,6 +58,7 @@ _KEYS = {"model", "design_model", "output", "chunk", "speeds", "roads", "schemes
 _SAMPLE_KEYS = {"method", "count", "seed", "bounds"}
 #: Largest number of cases a spec may describe: beyond this the case table itself stops fitting a driver.
 MAX_CASES = 10**8
+RATE_CUTOFF = (0.1, 1e4)  # Hz
 
 
 @dataclass(frozen=True)
@@ -389,8 +390,11 @@ def parse_spec(data: dict, source: str = "<dict>") -> SweepSpec:
     if any(s != PASSIVE for s in schemes):
         design_module, design_model = _resolve("design_model", design_model, problems, files)
     rate_cutoff = data.get("rate_cutoff")
-    if rate_cutoff is not None and (not _number(rate_cutoff) or rate_cutoff <= 0):
-        problems.append(f"rate_cutoff: expected a positive number (Hz), got {rate_cutoff!r}")
+    if rate_cutoff is not None and (not _number(rate_cutoff) or not RATE_CUTOFF[0] <= rate_cutoff <= RATE_CUTOFF[1]):
+        # Below the road band's lowest temporal frequency (ISO 8608 from 0.011 cycles/m, 0.1 Hz at 9 m/s)
+        # the cutoff would remove the road itself, and the rate model's poles would span 10⁸.
+        problems.append(f"rate_cutoff: expected a number of Hz from {RATE_CUTOFF[0]:g} to {RATE_CUTOFF[1]:g}, "
+                        f"got {rate_cutoff!r}")
     rms_metrics, extra_metrics = parse_metrics(data.get("metrics"), module, problems)
     base = data.get("base", {})
     if not isinstance(base, dict) or not all(_number(v) for v in base.values()):
