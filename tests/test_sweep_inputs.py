@@ -170,3 +170,14 @@ def test_a_sweep_whose_every_design_must_fail_is_refused_at_once(tmp_path, monke
     assert len(info.value.problems) == 2
     assert "'comfort' cannot be designed on quarter2" in str(info.value) and "y5_ddot" in str(info.value)
     assert "'broken.toml' cannot be designed" in str(info.value)
+
+
+def test_run_refuses_an_empty_or_non_path_output():
+    """run(output="") used to write its manifest into the current folder, and
+    output=123 raised a bare TypeError: both are one InputError now."""
+    from fullcar.errors import InputError
+
+    spec = {"model": "quarter2", "metrics": ["suspension_travel"]}
+    for bad in ("", 123):
+        with pytest.raises(InputError, match="output: expected a folder path"):
+            run(spec, output=bad, lazy=True)

@@ -17,6 +17,7 @@ its task rescheduled by the scheduler.
 from __future__ import annotations
 
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -295,6 +296,8 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
     progress = sys.stderr if progress is True else progress or None
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 512):
         raise InputError(f"workers: expected an integer in 1..512, got {workers!r}")
+    if output is not None and (not isinstance(output, (str, os.PathLike)) or not str(output)):
+        raise InputError(f"output: expected a folder path, got {output!r}")
     folder = Path(output if output is not None else spec.output)
     if lazy:
         distributed_module()
