@@ -159,3 +159,14 @@ def test_bad_lqr_matrices_are_one_named_error():
         solve_lqr(A, B, Q, np.array([[1.0, 0.0], [5.0, 30.0]]), N)
     with pytest.raises(DesignError, match="Q: the weight matrix must be symmetric"):
         solve_lqr(A, B, np.array([[1.0, 2.0], [0.0, 1.0]]), R, N)
+
+
+def test_no_input_reaching_a_stable_plant_gives_the_zero_gain():
+    """B = 0 on a stable plant is a real problem (nothing to control): K = 0
+    and S solves AᵀS + SA + Q = 0 (reference: scipy's Lyapunov solver), where
+    it used to fail with a zero-size array error."""
+    A = np.array([[0.0, 1.0], [-4.0, -0.4]])
+    K, S, poles = solve_lqr(A, np.zeros((2, 1)), np.eye(2), np.eye(1), np.zeros((2, 1)))
+    np.testing.assert_array_equal(K, 0.0)
+    np.testing.assert_allclose(S, linalg.solve_continuous_lyapunov(A.T, -np.eye(2)), rtol=1e-12)
+    np.testing.assert_allclose(np.sort_complex(poles), np.sort_complex(np.linalg.eigvals(A)))

@@ -151,7 +151,7 @@ def solve_lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.
                           f"its lowest eigenvalue is {lowest:.3g}")
     k = exogenous_states(A, B)
     try:
-        if k:
+        if 0 < k < A.shape[0]:  # every state exogenous (B = 0): the dense solve, K = 0
             S, K, poles = split_care(A, B, Q, R, N, k)
         else:
             S = care(A, B, Q, R, N)
