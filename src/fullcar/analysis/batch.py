@@ -27,7 +27,7 @@ from .lyapunov import road_input_covariance
 from .roadmodel import COHERENCE, FRONT_REAR, road_rate_model
 from .signals import output_list
 
-__all__ = ["BatchRMS", "batch_rms", "output_rows_batch", "METHODS"]
+__all__ = ["BatchRMS", "batch_rms", "output_rows_batch", "METHODS", "contact_geometries"]
 
 METHODS = ("covariance", "spectral")
 
@@ -259,12 +259,43 @@ def output_rows_batch(module: ModuleType, params: dict, outputs: list[str], A, B
     return C, D
 
 
-def _positions_groups(module, params, N):
-    """Unique contact geometries of the sets: (list of (r, 2) arrays, index of each set's group).
+def contact_geometries(module: ModuleType, params: dict, N: int) -> tuple[list[np.ndarray], np.ndarray]:
+    """The distinct road-contact geometries of N parameter sets, and which set has which.
 
     Which varying parameters move the contacts is found by perturbing each by
     10⁻³ (relative) at the first set; the geometry is then evaluated once per
-    distinct combination of those, not once per set.
+    distinct combination of those, not once per set. Sets of one geometry
+    share one road model.
+
+    Parameters
+    ----------
+    module : module
+        A generated model.
+    params : dict
+        Name → float or ndarray (N,), SI units (as :func:`batch_rms` takes).
+    N : int
+        Number of sets.
+
+    Returns
+    -------
+    geometries : list of ndarray (r, 2)
+        Contact positions (x, y) of each distinct geometry, m.
+    group : ndarray of int (N,)
+        Each set's index into ``geometries``.
+
+    Examples
+    --------
+    Springs leave the contacts where they are; the front axle's distance L1 moves them:
+
+    >>> import numpy as np
+    >>> from fullcar.analysis.batch import contact_geometries
+    >>> from fullcar.generated import full8
+    >>> from fullcar.parameters import default_parameters
+    >>> sets = dict(default_parameters("full8")) | {"k2": np.array([15e3, 18e3, 21e3]),
+    ...                                              "L1": np.array([1.2, 1.3, 1.2])}
+    >>> geometries, group = contact_geometries(full8, sets, 3)
+    >>> len(geometries), group.tolist(), geometries[1][:2, 0].tolist()
+    (2, [0, 1, 0], [1.3, 1.3])
     """
     base = _set(params, 0)
     reference = module.road_input_positions(base)
@@ -367,7 +398,7 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
         part = {k: (v[start:stop] if np.ndim(v) else v) for k, v in params.items()}
         A, B, G = module.state_space_batch(part)
         C, D = output_rows_batch(module, part, names, A, B, G)
-        groups, group = _positions_groups(module, part, stop - start)
+        groups, group = contact_geometries(module, part, stop - start)
         for g, positions in enumerate(groups):
             # One geometry (the usual case): the chunk as it is, no copies.
             sel = slice(None) if len(groups) == 1 else np.flatnonzero(group == g)

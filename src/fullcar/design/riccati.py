@@ -95,11 +95,15 @@ def care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.ndarr
     return S
 
 
-def _relative_residual(A, B, Q, R, N, S) -> float:
-    """max |AᵀS + SA − (SB + N)R⁻¹(BᵀS + Nᵀ) + Q| over max(|SA|, |Q|), the measure solve_lqr checks."""
-    K = np.linalg.solve(R, B.T @ S + N.T)
+def _residual(A, B, Q, N, S, K) -> tuple[np.ndarray, np.ndarray]:
+    """(AᵀS + SA − (SB + N)K + Q, SA), with K = R⁻¹(BᵀS + Nᵀ)."""
     SA = S @ A
-    residual = SA.T + SA - (S @ B + N) @ K + Q
+    return SA.T + SA - (S @ B + N) @ K + Q, SA
+
+
+def _relative_residual(A, B, Q, R, N, S) -> float:
+    """max |residual| over max(|SA|, |Q|), the measure solve_lqr checks."""
+    residual, SA = _residual(A, B, Q, N, S, np.linalg.solve(R, B.T @ S + N.T))
     scale = max(float(np.abs(SA).max()), float(np.abs(Q).max()), 1e-300)
     return float(np.abs(residual).max()) / scale if np.all(np.isfinite(residual)) else np.inf
 
@@ -129,8 +133,7 @@ def _hamiltonian_care(A, B, Q, R, N) -> np.ndarray:
     S = linalg.lu_solve(lu, U2.T, check_finite=False).T / outer
     S = (S + S.T) / 2
     K = linalg.cho_solve(chol, B.T @ S + N.T, check_finite=False)
-    SA = S @ A
-    residual = SA.T + SA - (S @ B + N) @ K + Q
+    residual, _ = _residual(A, B, Q, N, S, K)
     S = S + lyapunov(schur((A - B @ K).T), -(residual + residual.T) / 2)
     return (S + S.T) / 2
 

@@ -114,16 +114,20 @@ def single_case(spec: dict, values: dict, scheme: str, road: str, speed: float) 
     >>> print(f"{single_case(spec.data, {'c_s': 1000.0}, 'passive', 'C', 20.0)[0] * 1e3:.2f} mm")
     16.08 mm
     """
+    plant = _vehicle(spec, values)
+    system = plant if scheme == "passive" else _loop(spec, plant, scheme, speed)
+    return _row(spec, system, _spectrum(road), road, speed)
+
+
+def _row(spec: dict, system, spectrum, road: str, speed: float) -> np.ndarray:
+    """One case's metrics, in the order of :func:`metric_columns`: the RMS values, then the table metrics."""
     from fullcar.analysis.covariance import covariance_rms
 
     from .metrics import case_metrics
 
-    plant = _vehicle(spec, values)
-    system = plant if scheme == "passive" else _loop(spec, plant, scheme, speed)
     rms = []
     if spec["metrics"]:
-        result = covariance_rms(system, _spectrum(road), speed, spec["metrics"], rate_cutoff=spec["rate_cutoff"])
-        rms = [result.of(m) for m in spec["metrics"]]
+        rms = covariance_rms(system, spectrum, speed, spec["metrics"], rate_cutoff=spec["rate_cutoff"]).values
     return np.concatenate([rms, case_metrics(spec, system, road, speed)])
 
 
@@ -151,20 +155,16 @@ def _designs(spec: dict, names: list[str], points: np.ndarray, scheme: str, road
     are cached where they are built). Each case is then exactly
     :func:`single_case`'s computation.
     """
-    from fullcar.analysis.covariance import covariance_rms
     from fullcar.design import load_scheme
     from fullcar.errors import FullcarError
-    from fullcar.parameters import default_parameters
     from fullcar.vehicle import Vehicle
 
-    from .metrics import case_metrics
-    from .spec import split_scheme
+    from .spec import base_set, split_scheme
 
-    metrics = spec["metrics"]
-    values = np.full((len(points), len(metrics) + len(spec.get("extra_metrics", ()))), np.nan)
+    values = np.full((len(points), len(spec["metrics"]) + len(spec.get("extra_metrics", ()))), np.nan)
     errors = [""] * len(points)
     try:
-        base = default_parameters(spec["model"]).with_values(spec["base"])
+        base = base_set(spec["model"], spec["base"])  # as single_case: a user model's set may be all in [base]
         chosen = load_scheme(split_scheme(scheme)[0])
         spectrum = _spectrum(road)
     except (FullcarError, ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
@@ -172,11 +172,7 @@ def _designs(spec: dict, names: list[str], points: np.ndarray, scheme: str, road
     for k, point in enumerate(points):
         try:
             plant = Vehicle(spec["model"], base.with_values(dict(zip(names, point.tolist()))))
-            loop = _loop(spec, plant, scheme, speed, chosen)
-            rms = []
-            if metrics:
-                rms = covariance_rms(loop, spectrum, speed, metrics, rate_cutoff=spec["rate_cutoff"]).values
-            values[k] = np.concatenate([rms, case_metrics(spec, loop, road, speed)])  # metric_columns' order
+            values[k] = _row(spec, _loop(spec, plant, scheme, speed, chosen), spectrum, road, speed)
         except (FullcarError, ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
             errors[k] = _message(exc)
     return values, errors

@@ -638,7 +638,7 @@ def batch_metrics(spec: dict, params: dict, road: str, speed: float) -> np.ndarr
     >>> print(np.round(batch_metrics(spec.data, params, "C", 20.0)[:, 0] * 1e3, 2))
     [32.16 26.28 22.77]
     """
-    from fullcar.analysis.batch import _positions_groups, output_rows_batch
+    from fullcar.analysis.batch import contact_geometries, output_rows_batch
     from fullcar.models import resolve
 
     module = resolve(spec["model"])
@@ -650,7 +650,7 @@ def batch_metrics(spec: dict, params: dict, road: str, speed: float) -> np.ndarr
         names = _needed(metrics)
         A, B, G = module.state_space_batch(params)
         C, D = output_rows_batch(module, params, names, A, B, G)
-        geometries, group = _positions_groups(module, params, N)
+        geometries, group = contact_geometries(module, params, N)
         for g, positions in enumerate(geometries):
             sel = np.flatnonzero(group == g)
             out[np.ix_(sel, stationary)] = stationary_metrics(A[sel], G[sel], C[sel], D[sel],
