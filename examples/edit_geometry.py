@@ -27,7 +27,7 @@ import numpy as np
 from fullcar.comfort import weighted_rms
 from fullcar.derive.spec import model_path
 from fullcar.parameters import default_parameters
-from fullcar.response import road_response
+from fullcar.analysis.spectral import road_response
 from fullcar.road import RoadSpectrum
 from fullcar.vehicle import Vehicle
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from fullcar.design.loop import LoopMatrices
+from fullcar.loop import LoopMatrices
 from fullcar.vehicle import RoadMatrices
 
 

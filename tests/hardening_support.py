@@ -33,7 +33,7 @@ def no_work(monkeypatch):
     """Fail the test if the paper pipeline or the paper check starts: paths and values must be
     refused before any work."""
     import fullcar.derive.paper_check as paper_check
-    import fullcar.paper as paper
+    import fullcar.paper.reproduce as paper
 
     def forbidden(*args, **kwargs):
         raise AssertionError("the command started its work before refusing its input")

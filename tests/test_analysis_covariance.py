@@ -1,6 +1,6 @@
 """Covariance (Lyapunov) RMS on random roads (fullcar.analysis.covariance, .roadmodel).
 
-References: the spectral RMS of fullcar.response.road_response (|H|² times
+References: the spectral RMS of fullcar.analysis.spectral.road_response (|H|² times
 the cross-spectral matrix of fullcar.road, integrated on a fine grid over an
 effectively unlimited band), for the quarter car and for full8 with
 coherence and wheelbase delay; fullcar.road.cross_spectral_matrix and the
@@ -22,7 +22,7 @@ from fullcar import road
 from fullcar.analysis.covariance import covariance_rms
 from fullcar.analysis.roadmodel import coherence_filters, road_rate_model
 from fullcar.errors import InputError
-from fullcar.response import road_response
+from fullcar.analysis.spectral import road_response
 from fullcar.vehicle import Vehicle
 
 SPECTRUM = road.RoadSpectrum.from_class("C")

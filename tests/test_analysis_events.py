@@ -1,4 +1,4 @@
-"""road_event_response on a Vehicle or a closed loop (fullcar.simulate).
+"""road_event_response on a Vehicle or a closed loop (fullcar.analysis.events).
 
 References: the generated model's own road-displacement realisation (the
 original module/params call) with the same gain; scipy.signal.lsim of the
@@ -12,7 +12,7 @@ from scipy import signal
 from analysis_loops import LqrLoop
 from fullcar import road
 from fullcar.errors import InputError
-from fullcar.simulate import road_event_response
+from fullcar.analysis.events import road_event_response
 from fullcar.vehicle import Vehicle
 
 

@@ -115,7 +115,7 @@ def test_bad_arguments_raise_one_clear_error():
 def test_a_single_output_name_is_one_output_everywhere():
     """road_response("y8_ddot") once split the name into characters."""
     from fullcar import road
-    from fullcar.response import road_response
+    from fullcar.analysis.spectral import road_response
 
     car = Vehicle("full8")
     spectrum = road.RoadSpectrum.from_class("C")

@@ -189,7 +189,7 @@ def rise_events():
 
 @pytest.mark.parametrize("event_name", ["1 m rise", "5 cm step"])
 def test_road_relative_law_has_no_steady_state_offset_and_the_absolute_law_has(event_name, rise_events):
-    from fullcar.simulate import road_event_response
+    from fullcar.analysis.events import road_event_response
 
     event, _ = rise_events[event_name]
     final_road = event.displacement(np.array([100.0]))[0]
@@ -211,7 +211,7 @@ def test_closed_loop_tends_to_the_passive_car_as_the_input_weight_grows():
     """R → ∞ (reference force → 0): the gain vanishes like reference² and the seat PSD tends to the passive car's."""
     from dataclasses import replace
 
-    from fullcar.response import road_response
+    from fullcar.analysis.spectral import road_response
     from fullcar.road import RoadSpectrum
 
     f = np.logspace(np.log10(0.3), np.log10(40.0), 300)

@@ -2,7 +2,7 @@
 
 References: ``scipy.linalg.solve_continuous_are`` on the whole design problem
 (the extended-pencil QZ method, independent of the Hamiltonian Schur method of
-:func:`fullcar.design.riccati.care`, and the dense solve that the split solve
+:func:`fullcar.linalg.riccati.care`, and the dense solve that the split solve
 replaces); ``scipy.linalg.solve_continuous_lyapunov`` on the
 whole augmented closed loop [[A, M], [0, A_w]], in the basis that scales
 every state to unit variance (from a first solve), refined by a Newton step
@@ -18,7 +18,7 @@ from fullcar.analysis import covariance as cv
 from fullcar.analysis.covariance import covariance_rms
 from fullcar.design import design, design_problem, load_scheme
 from fullcar.design.lqr import solve_lqr
-from fullcar.design.riccati import care, exogenous_states, split_care
+from fullcar.linalg.riccati import care, exogenous_states, split_care
 from fullcar.errors import DesignError, InputError
 from fullcar.parameters import derive_set
 from fullcar.road import RoadSpectrum

@@ -122,6 +122,6 @@ def test_inventory_sees_the_known_public_api():
     entry points that the issues fix as contracts."""
     names = {name for module in MODULES for name, _ in public_callables(importlib.import_module(module))}
     for contract in ["fullcar.design.synthesis.design", "fullcar.analysis.covariance.covariance_rms",
-                     "fullcar.sweep.run.run", "fullcar.vehicle.Vehicle", "fullcar.simulate.road_event_response"]:
+                     "fullcar.sweep.run.run", "fullcar.vehicle.Vehicle", "fullcar.analysis.events.road_event_response"]:
         assert contract in names, contract
     assert os.path.basename(fullcar.__file__) == "__init__.py"

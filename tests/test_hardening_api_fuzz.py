@@ -134,7 +134,7 @@ def test_vehicle_parameter_values(name, value):
 @CASES
 @given(speed=ANY, road_class=ANY, step_height=ANY, n_frequencies=ANY)
 def test_paper_setup(speed, road_class, step_height, n_frequencies):
-    from fullcar.paper import PaperSetup
+    from fullcar.paper.reproduce import PaperSetup
 
     answers_clearly(lambda: PaperSetup(speed=speed, road_class=road_class, step_height=step_height,
                                        n_frequencies=n_frequencies))

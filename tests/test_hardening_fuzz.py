@@ -223,8 +223,8 @@ def paper_argv(hostile):
 
 def test_fuzz_paper(capsys, hostile):
     """The real PaperSetup checks and output-folder checks; reproduce() and the paper check are recorders."""
-    import fullcar.checkcache as checkcache
-    import fullcar.paper as paper
+    import fullcar.paper.checkcache as checkcache
+    import fullcar.paper.reproduce as paper
 
     calls = []
 

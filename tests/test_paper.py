@@ -17,7 +17,7 @@ import re
 import numpy as np
 import pytest
 
-from fullcar.paper import FIG2_MODELS, PaperSetup, reproduce
+from fullcar.paper.reproduce import FIG2_MODELS, PaperSetup, reproduce
 
 QUICK = PaperSetup(n_frequencies=300, step_duration=2.0, step_dt=0.002)
 FILES = {"fig2_model_comparison.png", "fig4_active_passive_psd.png", "fig5_step_response.png", "fig_control_laws.png",

@@ -7,7 +7,7 @@ matplotlib.use("Agg")
 import numpy as np
 
 from fullcar import road
-from fullcar.simulate import road_event_response
+from fullcar.analysis.events import road_event_response
 from fullcar.vehicle import Vehicle
 
 

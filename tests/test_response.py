@@ -12,7 +12,7 @@ import pytest
 from scipy import integrate, linalg
 
 from fullcar import road
-from fullcar.response import frequency_response, road_response
+from fullcar.analysis.spectral import frequency_response, road_response
 from fullcar.vehicle import Vehicle
 
 

@@ -16,7 +16,7 @@ from fullcar import road
 from fullcar.errors import InputError
 from fullcar.parameters import default_parameters
 from fullcar.generated import full8, quarter2
-from fullcar.simulate import road_event_response
+from fullcar.analysis.events import road_event_response
 
 
 def test_step_response_equals_the_closed_form_and_the_damper_jump():

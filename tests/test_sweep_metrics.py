@@ -1,7 +1,7 @@
 """Sweep metrics beyond RMS: ISO 2631-1 weighted RMS, expected peaks and closed-loop margins.
 
 References: fullcar.comfort's weighting responses and weighted_rms applied to
-the output PSD of fullcar.response.road_response (an independent, spectral
+the output PSD of fullcar.analysis.spectral.road_response (an independent, spectral
 route) on a band wide enough to hold every moment; Davenport's closed form on
 Rice's crossing rate from the same PSD's spectral moments; and the
 single-case margins of fullcar.design.evaluate.margins.
@@ -25,7 +25,7 @@ from fullcar.design import design  # noqa: E402
 from fullcar.design.evaluate import margins  # noqa: E402
 from fullcar.errors import InputError  # noqa: E402
 from fullcar.parameters import derive_set  # noqa: E402
-from fullcar.response import road_response  # noqa: E402
+from fullcar.analysis.spectral import road_response  # noqa: E402
 from fullcar.road import RoadSpectrum  # noqa: E402
 from fullcar.sweep import SweepSpecError, parse_spec, run  # noqa: E402
 from fullcar.sweep.evaluate import evaluate_chunk, single_case  # noqa: E402

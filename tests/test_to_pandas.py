@@ -24,8 +24,8 @@ def _results():
     from fullcar.analysis.timesim import simulate_road
     from fullcar.design import design, Scheme
     from fullcar.design.evaluate import evaluate
-    from fullcar.response import road_response
-    from fullcar.simulate import road_event_response
+    from fullcar.analysis.spectral import road_response
+    from fullcar.analysis.events import road_event_response
 
     f = np.linspace(0.5, 20, 40)
     psd = road_response(CAR, SPECTRUM, 20.0, f, ["z_s_ddot"])

@@ -24,10 +24,10 @@ from fullcar.errors import InputError
 from fullcar.export import export_matrices
 from fullcar.models import resolve
 from fullcar.parameters import derive_set, default_car, validate
-from fullcar.response import road_response
+from fullcar.analysis.spectral import road_response
 from fullcar.road import RoadSpectrum, cross_spectral_matrix
 from fullcar.road.events import step
-from fullcar.simulate import road_event_response
+from fullcar.analysis.events import road_event_response
 from fullcar.vehicle import Vehicle
 
 

@@ -179,8 +179,8 @@ def _simulate(args: argparse.Namespace) -> int:
 
 
 def _paper(args: argparse.Namespace) -> int:
-    from fullcar.checkcache import paper_findings
-    from fullcar.paper import PaperSetup, reproduce
+    from fullcar.paper.checkcache import paper_findings
+    from fullcar.paper.reproduce import PaperSetup, reproduce
 
     setup = PaperSetup(road_class=args.road_class, speed=args.speed)
     findings = paper_findings()

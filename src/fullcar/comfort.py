@@ -186,7 +186,7 @@ def weighted_rms(frequency, psd, name: str) -> float:
 
     >>> import numpy as np
     >>> from fullcar.comfort import comfort_reactions, weighted_rms
-    >>> from fullcar.response import road_response
+    >>> from fullcar.analysis.spectral import road_response
     >>> from fullcar.road import RoadSpectrum
     >>> from fullcar.vehicle import Vehicle
     >>> f = np.linspace(0.1, 80.0, 1600)

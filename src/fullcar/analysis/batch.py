@@ -334,7 +334,7 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
         :func:`fullcar.analysis.covariance.covariance_rms` (one batched split
         Lyapunov solve per chunk and road geometry). "spectral": the RMS over
         the grid ``f`` with the band-limited spectrum, as
-        :func:`fullcar.response.road_response`.
+        :func:`fullcar.analysis.spectral.road_response`.
     coherence : {"isotropic", "none", "identical"}
         Left/right coherence of the road model (covariance method; the
         spectral method takes it for the cross-spectral matrix).

@@ -25,7 +25,7 @@ Outputs that feel the white rate directly (D_ṙ D_w ≠ 0: tyre damping in
 wheel accelerations and tyre loads, on a road whose rate is white) have
 infinite variance; give ``rate_cutoff`` to band-limit the road.
 
-Accuracy against the spectral RMS (:func:`fullcar.response.road_response`
+Accuracy against the spectral RMS (:func:`fullcar.analysis.spectral.road_response`
 on an unlimited band): the coherence fit's error (≤ 0.3 % of the track PSD)
 and the Padé delay's phase error; docs/analysis.md lists the measured
 agreement.
@@ -45,7 +45,7 @@ from fullcar.road.iso8608 import RoadSpectrum
 from .lyapunov import RoadModes, cascade_covariance
 from .roadmodel import RoadRateModel, road_rate_model
 from .signals import road_system
-from .sylvester import Schur, balance, lyapunov, schur, sylvester
+from fullcar.linalg.sylvester import Schur, balance, lyapunov, schur, sylvester
 
 __all__ = ["CovarianceResponse", "covariance_rms", "augmented_system", "triangular_covariance"]
 
@@ -104,7 +104,7 @@ class CovarianceResponse:
         return float(self.values[self.outputs.index(name)])
 
     def rms(self) -> dict[str, float]:
-        """RMS of each output, output units (as :meth:`fullcar.response.SpectralResponse.rms`).
+        """RMS of each output, output units (as :meth:`fullcar.analysis.spectral.SpectralResponse.rms`).
 
         Returns
         -------
@@ -269,12 +269,12 @@ def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", 
     Examples
     --------
     The quarter car on a class C road at 20 m/s: the covariance RMS equals the
-    spectral RMS of :func:`fullcar.response.road_response` over a band wide
+    spectral RMS of :func:`fullcar.analysis.spectral.road_response` over a band wide
     enough to stand for the unlimited road (0.01-200 Hz):
 
     >>> import numpy as np
     >>> from fullcar.analysis.covariance import covariance_rms
-    >>> from fullcar.response import road_response
+    >>> from fullcar.analysis.spectral import road_response
     >>> from fullcar.road import RoadSpectrum
     >>> from fullcar.vehicle import Vehicle
     >>> car, road = Vehicle("quarter2"), RoadSpectrum.from_class("C")
@@ -290,7 +290,7 @@ def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", 
     road = road_rate_model(spectrum, system.road_input_positions(), speed, coherence, front_rear, delay_order,
                            rate_cutoff)
     M, B1, C2 = augmented_system(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
-    from fullcar.design.loop import ClosedLoop  # here: fullcar.design imports the analysis layer
+    from fullcar.loop import ClosedLoop  # here: fullcar.design imports the analysis layer
 
     if isinstance(system, ClosedLoop):
         cov = triangular_covariance(rm.A, M, B1, rm.C, C2, road.modes)

@@ -566,7 +566,7 @@ def simulate_road(system, spectrum: RoadSpectrum, speed: float, duration: float,
     Examples
     --------
     Four 30 s rides: the body's RMS acceleration is the spectral RMS of
-    :func:`fullcar.response.road_response`, 0.817 m/s², within the scatter of
+    :func:`fullcar.analysis.spectral.road_response`, 0.817 m/s², within the scatter of
     finite records:
 
     >>> from fullcar.analysis.timesim import simulate_road

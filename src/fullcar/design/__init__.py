@@ -15,7 +15,7 @@
 
 from .controller import Controller, feedback_loop, load_controller, static_controller
 from .coordinates import deflection_gain, kinematic_map, static_road_response
-from .loop import LAWS, ClosedLoop, LoopMatrices
+from fullcar.loop import LAWS, ClosedLoop, LoopMatrices
 from .roadmodel import VARIANTS, road_model
 from .scheme import Scheme, load_scheme, scheme_names
 from .synthesis import design, design_problem, lqr_design

@@ -24,7 +24,7 @@ import numpy as np
 from fullcar.errors import InputError
 
 from .coordinates import deflection_gain, kinematic_map, static_road_response
-from .loop import LAWS, ClosedLoop, LoopMatrices
+from fullcar.loop import LAWS, ClosedLoop, LoopMatrices
 from .roadmodel import RoadModel
 
 __all__ = ["Controller", "load_controller", "static_controller", "feedback_loop"]

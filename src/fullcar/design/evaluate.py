@@ -5,7 +5,7 @@ acceleration of each coordinate (a row of the loop's dynamics), the travel of
 every ``suspension`` element and the dynamic load of every ``tyre`` element
 (from ``element_kinematics``), the seat's coordinate (the one only ``seat``
 elements touch) and the actuator forces. Random-road values are exact for the
-stated road model (spectral: H S Hᴴ by fullcar.response.road_response,
+stated road model (spectral: H S Hᴴ by fullcar.analysis.spectral.road_response,
 isotropic coherence and the exact wheelbase delay); step and bump responses are
 exact (matrix exponentials of the loop with an exosystem for the road).
 
@@ -205,7 +205,7 @@ class _SignalSystem:
                             tuple(self.signals[n][3] for n in names))
 
     def _loop_matrices(self, outputs):
-        from .loop import LoopMatrices
+        from fullcar.loop import LoopMatrices
 
         A, B, G, K, K_w, limit = _parts(self.system)
         names, C, Du, Dw = self._rows(outputs)
@@ -219,15 +219,15 @@ class _SignalSystem:
 
 
 def _psd(system, names, spectrum: RoadSpectrum, speed: float, f: np.ndarray, coherence: str, front_rear: str):
-    """(F, len(names)) one-sided PSDs of the evaluation signals (fullcar.response.road_response)."""
-    from fullcar.response import road_response
+    """(F, len(names)) one-sided PSDs of the evaluation signals (fullcar.analysis.spectral.road_response)."""
+    from fullcar.analysis.spectral import road_response
 
     return road_response(_SignalSystem(system), spectrum, speed, f, list(names), coherence=coherence,
                          front_rear=front_rear).psd
 
 
 def _event_outputs(system, names, event, t) -> np.ndarray:
-    from fullcar.simulate import road_event_response
+    from fullcar.analysis.events import road_event_response
 
     return road_event_response(_SignalSystem(system), event, t, outputs=list(names)).values
 

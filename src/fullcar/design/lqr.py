@@ -4,7 +4,7 @@ For outputs z = C x + D u weighted by W = diag(q) and inputs by diag(r), the
 cost ∫ zᵀWz + uᵀ diag(r) u dt is ∫ xᵀQx + 2xᵀNu + uᵀRu dt with Q = CᵀWC,
 N = CᵀWD and R = diag(r) + DᵀWD. The gain u = −Kx is K = R⁻¹(BᵀS + Nᵀ), S
 the stabilising solution of the Riccati equation
-AᵀS + SA − (SB + N)R⁻¹(BᵀS + Nᵀ) + Q = 0 (:func:`fullcar.design.riccati.care`).
+AᵀS + SA − (SB + N)R⁻¹(BᵀS + Nᵀ) + Q = 0 (:func:`fullcar.linalg.riccati.care`).
 For a disturbance w entering as G w with intensity V, the same K is the
 H2-optimal state feedback: the gain does not depend on G or V.
 """
@@ -17,7 +17,7 @@ from scipy import linalg
 from fullcar.errors import DesignError, InputError, ShapeError
 from fullcar.validation import RICCATI_TOLERANCE
 
-from .riccati import care, exogenous_states, split_care
+from fullcar.linalg.riccati import care, exogenous_states, split_care
 
 __all__ = ["weighted_cost", "solve_lqr"]
 
@@ -88,7 +88,7 @@ def solve_lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.
     Checks, in order: R positive definite, Q − N R⁻¹ Nᵀ positive semi-definite,
     a stabilising solution exists, and its Riccati residual is small relative
     to the equation's terms. Trailing states that no input reaches (a
-    design's road model) are split off (:func:`fullcar.design.riccati.split_care`).
+    design's road model) are split off (:func:`fullcar.linalg.riccati.split_care`).
 
     Parameters
     ----------

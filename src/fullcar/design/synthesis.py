@@ -22,7 +22,7 @@ from collections.abc import Mapping
 import numpy as np
 from scipy import linalg
 
-from fullcar.analysis.sylvester import balance
+from fullcar.linalg.sylvester import balance
 from fullcar.errors import InputError
 from fullcar.road import RoadSpectrum
 from fullcar.validation import positive

@@ -13,7 +13,7 @@ Shapes, with s the distance a wheel has travelled into the event (m):
 * bump:  z = h (1 − cos(2π s / ℓ)) / 2 for 0 ≤ s ≤ ℓ, else 0.
 
 An ideal step has no finite rate: simulate it with a model's road-displacement
-realisation (:func:`fullcar.simulate.road_event_response` does so exactly),
+realisation (:func:`fullcar.analysis.events.road_event_response` does so exactly),
 never as a numerical impulse.
 """
 

@@ -48,7 +48,7 @@ class SpectralResponse:
     Examples
     --------
     >>> import numpy as np
-    >>> from fullcar.response import road_response
+    >>> from fullcar.analysis.spectral import road_response
     >>> from fullcar.road import RoadSpectrum
     >>> from fullcar.vehicle import Vehicle
     >>> f = np.linspace(0.1, 30.0, 600)
@@ -172,7 +172,7 @@ def frequency_response(vehicle, f, outputs: Sequence[str], gain=None, law: str =
     agrees with python-control's evaluation of the road-displacement system:
 
     >>> import numpy as np
-    >>> from fullcar.response import frequency_response
+    >>> from fullcar.analysis.spectral import frequency_response
     >>> from fullcar.vehicle import Vehicle
     >>> car = Vehicle("quarter2")
     >>> f = [0.01, 1.0, 10.0]
@@ -234,7 +234,7 @@ def road_response(vehicle, spectrum: RoadSpectrum, speed: float, f, outputs: Seq
     the body's is amplified by |H(1 Hz)|² = 2.681² = 7.19:
 
     >>> import numpy as np
-    >>> from fullcar.response import road_response
+    >>> from fullcar.analysis.spectral import road_response
     >>> from fullcar.road import RoadSpectrum
     >>> from fullcar.vehicle import Vehicle
     >>> road = RoadSpectrum.from_class("C")

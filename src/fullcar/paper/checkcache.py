@@ -34,7 +34,7 @@ def cache_key() -> str:
 
     Examples
     --------
-    >>> from fullcar.checkcache import cache_key
+    >>> from fullcar.paper.checkcache import cache_key
     >>> key = cache_key()
     >>> len(key), key == cache_key(), set(key) <= set("0123456789abcdef")
     (64, True, True)
@@ -73,7 +73,7 @@ def paper_findings() -> list[dict]:
     --------
     The full check (slow on the first call, a file read afterwards):
 
-    >>> from fullcar.checkcache import paper_findings
+    >>> from fullcar.paper.checkcache import paper_findings
     >>> findings = paper_findings()  # doctest: +SKIP
     >>> len(findings), sorted(findings[0])  # doctest: +SKIP
     (18, ['derived', 'equation', 'kind', 'note', 'printed', 'term'])
@@ -82,7 +82,7 @@ def paper_findings() -> list[dict]:
 
     >>> import json, os
     >>> from pathlib import Path
-    >>> from fullcar.checkcache import cache_key
+    >>> from fullcar.paper.checkcache import cache_key
     >>> previous = os.environ.get("FULLCAR_CACHE")
     >>> os.environ["FULLCAR_CACHE"] = "demo-cache"
     >>> Path("demo-cache").mkdir()

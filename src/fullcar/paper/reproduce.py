@@ -26,7 +26,7 @@ Figures (the paper's numbering), each with the CSV behind it:
 * control laws — the paper's scheme without road knowledge, with wheelbase
   preview, and with preview and coherence both ways (``control_laws_psd.csv``).
 
-``results.csv`` holds every number the report (:mod:`fullcar.report`) quotes.
+``results.csv`` holds every number the report (:mod:`fullcar.paper.report`) quotes.
 """
 
 from __future__ import annotations
@@ -42,9 +42,9 @@ from fullcar.comfort import comfort_reactions, weighted_rms
 from fullcar.design import Controller, design, scheme_names
 from fullcar.design.evaluate import ComparisonTable, evaluate
 from fullcar.errors import ArgumentTypeError, InputError
-from fullcar.response import SpectralResponse, road_response
+from fullcar.analysis.spectral import SpectralResponse, road_response
 from fullcar.road import DEFAULT_BAND, RoadSpectrum, class_gd0, step
-from fullcar.simulate import EventResponse, road_event_response
+from fullcar.analysis.events import EventResponse, road_event_response
 from fullcar.validation import choice, in_range, integer, positive, speed as check_speed
 from fullcar.vehicle import RoadMatrices, Vehicle
 
@@ -124,7 +124,7 @@ class PaperSetup:
 
     Examples
     --------
-    >>> from fullcar.paper import PaperSetup
+    >>> from fullcar.paper.reproduce import PaperSetup
     >>> setup = PaperSetup()
     >>> f"{setup.speed * 3.6:g} km/h, class {setup.road_class}, {setup.step_height * 100:g} cm step, {setup.scheme}"
     '72 km/h, class C, 5 cm step, li-chen'
@@ -274,7 +274,7 @@ class PaperResults:
 
     Examples
     --------
-    >>> from fullcar.paper import reproduce
+    >>> from fullcar.paper.reproduce import reproduce
     >>> results = reproduce()  # doctest: +SKIP
     >>> active, passive = results.effects["8-DOF car"]  # doctest: +SKIP
     >>> round(active / passive, 2)  # doctest: +SKIP
@@ -282,7 +282,7 @@ class PaperResults:
 
     The case label of the paper's literal law, which ``absolute_case`` gives:
 
-    >>> from fullcar.paper import ABSOLUTE, PaperSetup
+    >>> from fullcar.paper.reproduce import ABSOLUTE, PaperSetup
     >>> ABSOLUTE.format(scheme=PaperSetup().scheme)
     'li-chen [absolute law u = -Kx, unrealisable]'
     """
@@ -309,7 +309,7 @@ class PaperResults:
         --------
         A method of the results of the full run:
 
-        >>> from fullcar.paper import reproduce
+        >>> from fullcar.paper.reproduce import reproduce
         >>> results = reproduce()  # doctest: +SKIP
         >>> results.absolute_case  # doctest: +SKIP
         'li-chen [absolute law u = -Kx, unrealisable]'
@@ -329,7 +329,7 @@ class PaperResults:
         --------
         A method of the results of the full run:
 
-        >>> from fullcar.paper import reproduce
+        >>> from fullcar.paper.reproduce import reproduce
         >>> results = reproduce()  # doctest: +SKIP
         >>> [row["case"] for row in results.rms_table()][:3]  # doctest: +SKIP
         ['passive', 'balanced', 'comfort']
@@ -356,13 +356,13 @@ class PaperResults:
         Returns
         -------
         list of dict
-            The rows of ``results.csv``, which :func:`fullcar.report.evaluate_claims` reads.
+            The rows of ``results.csv``, which :func:`fullcar.paper.report.evaluate_claims` reads.
 
         Examples
         --------
         A method of the results of the full run:
 
-        >>> from fullcar.paper import reproduce
+        >>> from fullcar.paper.reproduce import reproduce
         >>> results = reproduce()  # doctest: +SKIP
         >>> results.results()[0]["case"]  # doctest: +SKIP
         'fig2: quarter car (2-DOF)'
@@ -416,7 +416,7 @@ class PaperResults:
         --------
         A method of the results of the full run:
 
-        >>> from fullcar.paper import reproduce
+        >>> from fullcar.paper.reproduce import reproduce
         >>> results = reproduce()  # doctest: +SKIP
         >>> print(results.summary().splitlines()[0])  # doctest: +SKIP
         Li & Chen (2002) reproduction — full8 car, LQ designed on full7 (seat lump), applied to full8 ...
@@ -503,7 +503,7 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
     --------
     The full run takes several seconds (``fullcar paper`` is this call):
 
-    >>> from fullcar.paper import PaperSetup, reproduce
+    >>> from fullcar.paper.reproduce import PaperSetup, reproduce
     >>> results = reproduce(PaperSetup(), out_dir="paper")  # doctest: +SKIP
     >>> sorted(path.name for path in results.files)  # doctest: +SKIP
     ['claims.csv', 'control_laws.csv', 'control_laws_psd.csv', 'fig2.csv', 'fig2_model_comparison.png',
@@ -515,7 +515,7 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
 
     Fig. 2's models, the cases ``results.fig2`` holds, are fixed in advance:
 
-    >>> from fullcar.paper import FIG2_MODELS
+    >>> from fullcar.paper.reproduce import FIG2_MODELS
     >>> [model for _, model, _, _ in FIG2_MODELS][:5]
     ['quarter2', 'half4', 'half5', 'full7', 'full8']
     """
@@ -614,10 +614,10 @@ def _psd_csv(path: Path, frequency, cases: list[tuple[str, SpectralResponse]]) -
 
 
 def _write_files(results: PaperResults, out: Path) -> list[Path]:
-    from fullcar import plots, report
+    from fullcar.paper import figures, report
     from fullcar.files import json_text
 
-    files = plots.paper_figures(results, out)
+    files = figures.paper_figures(results, out)
     table = results.rms_table()
     files.append(_csv(out / "schemes.csv", list(table[0]), ([f"{v:.10g}" if isinstance(v, float) else v
                                                               for v in row.values()] for row in table)))

@@ -72,7 +72,7 @@ class EventResponse:
     >>> from fullcar.generated import quarter2
     >>> from fullcar.parameters import default_parameters
     >>> from fullcar.road import step
-    >>> from fullcar.simulate import road_event_response
+    >>> from fullcar.analysis.events import road_event_response
     >>> params = default_parameters("quarter2")
     >>> event = step(0.02, quarter2.road_input_positions(params), speed=10.0)
     >>> response = road_event_response(quarter2, params, event, np.linspace(0.0, 5.0, 501))
@@ -277,7 +277,7 @@ def road_event_response(system, *args, outputs="all", gain=None, law: str = "roa
 
     >>> import numpy as np
     >>> from fullcar.road import bump
-    >>> from fullcar.simulate import road_event_response
+    >>> from fullcar.analysis.events import road_event_response
     >>> from fullcar.vehicle import Vehicle
     >>> car = Vehicle("quarter2")
     >>> event = bump(0.05, 2.0, car.road_input_positions(), speed=10.0)

@@ -27,7 +27,7 @@ import warnings
 import numpy as np
 from scipy import linalg
 
-from fullcar.analysis.sylvester import balance, lyapunov, schur, sylvester
+from fullcar.linalg.sylvester import balance, lyapunov, schur, sylvester
 
 __all__ = ["care", "split_care", "exogenous_states"]
 

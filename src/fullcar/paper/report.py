@@ -37,7 +37,7 @@ def number(value: float) -> str:
 
     Examples
     --------
-    >>> from fullcar.report import number
+    >>> from fullcar.paper.report import number
     >>> number(0.677150907), number(0.000123456), number(3000.0)
     ('0.6772', '0.0001235', '3000')
     """
@@ -73,7 +73,7 @@ class Condition:
 
     Examples
     --------
-    >>> from fullcar.report import Condition
+    >>> from fullcar.paper.report import Condition
     >>> condition = Condition("ratio", ("li-chen", "seat acceleration", "rms"),
     ...                       ("passive", "seat acceleration", "rms"), "<=", 0.7)
     >>> condition.text()
@@ -100,7 +100,7 @@ class Condition:
 
         Examples
         --------
-        >>> from fullcar.report import Condition
+        >>> from fullcar.paper.report import Condition
         >>> Condition("change", ("a", "seat acceleration", "rms"), ("b", "seat acceleration", "rms"), ">=", 0.1).text()
         'abs(seat acceleration rms: a / b − 1) ≥ 0.1'
         """
@@ -144,7 +144,7 @@ class Claim:
 
     Examples
     --------
-    >>> from fullcar.report import Claim, Condition
+    >>> from fullcar.paper.report import Claim, Condition
     >>> claim = Claim("x", "4.1", "The vibration is suppressed.",
     ...               [("passive", "seat acceleration", "rms"), ("LQ", "seat acceleration", "rms")],
     ...               [Condition("ratio", ("LQ", "seat acceleration", "rms"),
@@ -178,7 +178,7 @@ class Claim:
 
         Examples
         --------
-        >>> from fullcar.report import Claim
+        >>> from fullcar.paper.report import Claim
         >>> claim = Claim("5d", "5", "...", [], [], "all", "none", {"not testable as stated": "Names no reference."})
         >>> claim.reason
         ''
@@ -329,8 +329,8 @@ def evaluate_claims(rows: list[dict], scheme: str) -> list[Claim]:
     --------
     The full run (``reproduce`` takes a few seconds):
 
-    >>> from fullcar.paper import reproduce
-    >>> from fullcar.report import evaluate_claims
+    >>> from fullcar.paper.reproduce import reproduce
+    >>> from fullcar.paper.report import evaluate_claims
     >>> results = reproduce()  # doctest: +SKIP
     >>> claims = evaluate_claims(results.results(), results.setup.scheme)  # doctest: +SKIP
 
@@ -338,7 +338,7 @@ def evaluate_claims(rows: list[dict], scheme: str) -> list[Claim]:
     the same (an active law that changes nothing) contradicts the claims of
     improvement and supports the claims that something makes no difference:
 
-    >>> from fullcar.paper import FIG2_MODELS, LAW_VARIANTS
+    >>> from fullcar.paper.reproduce import FIG2_MODELS, LAW_VARIANTS
     >>> effects = ["8-DOF car", "7-DOF design model (floor under the seat)", "8-DOF car without coherence",
     ...            "8-DOF car without delay (uncorrelated)"]
     >>> cases = (["passive", "li-chen", "li-chen (8-DOF design)"] + [f"fig2: {label}" for label, *_ in FIG2_MODELS]
@@ -348,7 +348,7 @@ def evaluate_claims(rows: list[dict], scheme: str) -> list[Claim]:
     >>> statistics = ["rms", "a_w Wk", "step settling", "active / passive"]
     >>> rows = [{"case": c, "signal": s, "statistic": t, "unit": "-", "value": 1.0}
     ...         for c in cases for s in signals for t in statistics]
-    >>> from fullcar.report import evaluate_claims
+    >>> from fullcar.paper.report import evaluate_claims
     >>> for claim in evaluate_claims(rows, "li-chen"):
     ...     print(claim.id, claim.verdict)
     2.3a contradicted
@@ -393,7 +393,7 @@ def claim_rows(claims: list[Claim]):
 
     Examples
     --------
-    >>> from fullcar.report import CLAIM_COLUMNS, Claim, Condition, claim_rows
+    >>> from fullcar.paper.report import CLAIM_COLUMNS, Claim, Condition, claim_rows
     >>> condition = Condition("ratio", ("LQ", "seat acceleration", "rms"), ("passive", "seat acceleration", "rms"),
     ...                       "<=", 0.7, measured=0.5273, holds=True, a_value=0.357, b_value=0.677)
     >>> claim = Claim("4.1", "4.1", "...", [], [condition], "all", "...", {}, verdict="supported")
@@ -439,8 +439,8 @@ def render(results, claims: list[Claim], rows: list[dict]) -> str:
     --------
     The full run writes this as ``report.md`` (``fullcar paper``):
 
-    >>> from fullcar.paper import reproduce
-    >>> from fullcar.report import evaluate_claims, render
+    >>> from fullcar.paper.reproduce import reproduce
+    >>> from fullcar.paper.report import evaluate_claims, render
     >>> results = reproduce()  # doctest: +SKIP
     >>> rows = results.results()  # doctest: +SKIP
     >>> text = render(results, evaluate_claims(rows, results.setup.scheme), rows)  # doctest: +SKIP
@@ -448,7 +448,7 @@ def render(results, claims: list[Claim], rows: list[dict]) -> str:
     A quick look at its verdict table, on numbers that are all equal (see
     :func:`evaluate_claims`) and a stand-in for the results:
 
-    >>> from fullcar.paper import FIG2_MODELS, LAW_VARIANTS
+    >>> from fullcar.paper.reproduce import FIG2_MODELS, LAW_VARIANTS
     >>> effects = ["8-DOF car", "7-DOF design model (floor under the seat)", "8-DOF car without coherence",
     ...            "8-DOF car without delay (uncorrelated)"]
     >>> cases = (["passive", "li-chen", "li-chen (8-DOF design)"] + [f"fig2: {label}" for label, *_ in FIG2_MODELS]
@@ -460,8 +460,8 @@ def render(results, claims: list[Claim], rows: list[dict]) -> str:
     >>> rows = [{"case": c, "signal": s, "statistic": t, "unit": "-", "value": 1.0}
     ...         for c in cases for s in signals for t in statistics]
     >>> from types import SimpleNamespace
-    >>> from fullcar.paper import PaperSetup
-    >>> from fullcar.report import evaluate_claims, render
+    >>> from fullcar.paper.reproduce import PaperSetup
+    >>> from fullcar.paper.report import evaluate_claims, render
     >>> stand_in = SimpleNamespace(setup=PaperSetup(), findings=None, active_psd={},
     ...                            control_laws=SimpleNamespace(rows=[]))
     >>> text = render(stand_in, evaluate_claims(rows, "li-chen"), rows)

@@ -58,8 +58,8 @@ def paper_figures(results, out: Path) -> list[Path]:
     Examples
     --------
     >>> from pathlib import Path
-    >>> from fullcar.paper import reproduce
-    >>> from fullcar.plots import paper_figures
+    >>> from fullcar.paper.reproduce import reproduce
+    >>> from fullcar.paper.figures import paper_figures
     >>> paths = paper_figures(reproduce(), Path("."))  # doctest: +SKIP
     >>> [path.name for path in paths]  # doctest: +SKIP
     ['fig2_model_comparison.png', 'fig4_active_passive_psd.png', 'fig5_step_response.png', 'fig_control_laws.png']
@@ -68,9 +68,9 @@ def paper_figures(results, out: Path) -> list[Path]:
 
     >>> import importlib
     >>> import matplotlib
-    >>> import fullcar.plots
+    >>> import fullcar.paper.figures
     >>> backend = matplotlib.get_backend()
-    >>> _ = importlib.reload(fullcar.plots)
+    >>> _ = importlib.reload(fullcar.paper.figures)
     >>> matplotlib.get_backend() == backend
     True
     """
