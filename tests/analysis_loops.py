@@ -1,8 +1,9 @@
-"""Hand-built systems implementing the analysis protocol, for the analysis tests.
+"""Hand-built systems implementing the analysis protocol (fullcar.loop.RoadSystem), for the analysis tests.
 
 ``LqrLoop`` closes u = −K x around a Vehicle with a python-control LQR gain and
-exposes ``road_matrices``/``loop_matrices`` the way ``fullcar.design.ClosedLoop``
-does; ``MatrixSystem`` wraps raw matrices (e.g. a near-defective A).
+exposes ``road_matrices``/``loop_matrices`` the way ``fullcar.loop.ClosedLoop``
+does (a FeedbackSystem, written here independently of fullcar's loop);
+``MatrixSystem`` wraps raw matrices (e.g. a near-defective A), with no feedback.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ from fullcar.vehicle import RoadMatrices
 
 class LqrLoop:
     """u = clip(−K x, ±force_limit) around ``vehicle``, K from control.lqr(A, B, Q, R)."""
+
+    feedback = True
 
     def __init__(self, vehicle, q_scale: float = 1e6, r_scale: float = 1e-6, force_limit=None):
         self.vehicle = vehicle
@@ -47,9 +50,12 @@ class LqrLoop:
 class MatrixSystem:
     """ż = A z + G w, y = C z + D w from given matrices, outputs named y1, y2, … (unit "m")."""
 
+    feedback = False
+
     def __init__(self, A, G, C, D, positions=None):
         self.A, self.G, self.C, self.D = (np.asarray(m, dtype=float) for m in (A, G, C, D))
         nr = self.G.shape[1] // 2
+        self.road_inputs = tuple(f"r{i + 1}" for i in range(nr)) + tuple(f"r{i + 1}_dot" for i in range(nr))
         self.positions = np.zeros((nr, 2)) if positions is None else np.asarray(positions, float)
 
     def road_matrices(self, outputs):

@@ -7,19 +7,24 @@ measured leading road rates). With w = [r, ṙ], the plant's road inputs,
     ż = A z + B u + G w,    u = sat(−K z − K_w w),    y = C z + D_u u + D_w w.
 
 The road-relative law has K_w = [K_e X, 0] folded in, so that u = −K_e(x̂ − X r)
-acts on deflections; the paper's absolute law has K_w = 0.
+acts on deflections; the paper's absolute law has K_w = 0. Without saturation
+the loop is :meth:`LoopMatrices.closed`, the one place the law is written.
+
+Every analysis takes a :class:`RoadSystem`: a passive
+:class:`~fullcar.vehicle.Vehicle`, a :class:`ClosedLoop`, or any object with
+the same members.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
 from fullcar.vehicle import RoadMatrices
 
-__all__ = ["ClosedLoop", "LoopMatrices", "LAWS"]
+__all__ = ["ClosedLoop", "LoopMatrices", "RoadSystem", "FeedbackSystem", "LAWS"]
 
 #: "road-relative": u = −K(x − X_r r), realisable; "absolute": u = −K x, the paper's literal law.
 LAWS = ("road-relative", "absolute")
@@ -73,12 +78,123 @@ class LoopMatrices(NamedTuple):
     D_w: np.ndarray
     force_limit: np.ndarray | None
 
+    def closed(self, states: Sequence[str], outputs: Sequence[str], units: Sequence[str]) -> RoadMatrices:
+        """The linear loop (no saturation): u = −K z − K_w w substituted into the parts.
+
+        ż = (A − B K) z + (G − B K_w) w, y = (C − D_u K) z + (D_w − D_u K_w) w.
+
+        Parameters
+        ----------
+        states : sequence of str
+            Names of the nz states.
+        outputs : sequence of str
+            Names of the p output rows.
+        units : sequence of str
+            SI unit of each output.
+
+        Returns
+        -------
+        RoadMatrices
+            The closed loop as a road-driven system.
+
+        Examples
+        --------
+        A zero gain leaves the plant as it is:
+
+        >>> import numpy as np
+        >>> from fullcar.loop import LoopMatrices
+        >>> from fullcar.vehicle import Vehicle
+        >>> car = Vehicle("quarter2")
+        >>> A, B, G = car.state_space()
+        >>> _, C, D_u, D_w = car.output_rows(["z_s_ddot"])
+        >>> parts = LoopMatrices(A, B, G, np.zeros((1, 4)), np.zeros((1, 2)), C, D_u, D_w, None)
+        >>> closed = parts.closed(car.states, ["z_s_ddot"], ["m/s^2"])
+        >>> bool(np.array_equal(closed.A, A)), closed.C.shape, closed.units
+        (True, (1, 4), ('m/s^2',))
+        """
+        return RoadMatrices(self.A - self.B @ self.K, self.G - self.B @ self.K_w, self.C - self.D_u @ self.K,
+                            self.D_w - self.D_u @ self.K_w, tuple(states), tuple(outputs), tuple(units))
+
+
+class RoadSystem(Protocol):
+    """What every analysis takes: a linear system driven by the road, w = [r, ṙ].
+
+    :class:`~fullcar.vehicle.Vehicle` (a passive car) and :class:`ClosedLoop`
+    satisfy it; so can any object with these members. Analyses choose their
+    numerics from :attr:`feedback`, never from the system's class: a loop's
+    closed matrices A − B K have ill-conditioned eigenvectors (the covariance
+    takes the Schur route, not the eigenbasis), and only a loop has actuator
+    commands to saturate (a system with feedback is a :class:`FeedbackSystem`).
+
+    Parameters
+    ----------
+    *args, **kwargs
+        None: a protocol is not instantiated; a class satisfies it by having its members.
+
+    Attributes
+    ----------
+    road_inputs : tuple of str
+        Road displacements (m), then their rates (m/s), in the order of w.
+    feedback : bool
+        True for a loop closed through actuators (then it has ``loop_matrices``),
+        False for a passive system.
+
+    Examples
+    --------
+    >>> from fullcar.design import static_controller
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> loop = static_controller(car, [[0.0, 0.0, 2000.0, 0.0]]).close()
+    >>> [(system.feedback, system.road_matrices(["z_s_ddot"]).A.shape) for system in (car, loop)]
+    [(False, (4, 4)), (True, (4, 4))]
+    """
+
+    @property
+    def road_inputs(self) -> tuple[str, ...]:
+        """Road displacements (m), then their rates (m/s)."""
+
+    @property
+    def feedback(self) -> bool:
+        """True for a loop closed through actuators."""
+
+    def road_matrices(self, outputs: str | Sequence[str]) -> RoadMatrices:
+        """ż = A z + G w, y = C z + D w for ``outputs`` (names, ``"states"`` or ``"all"``)."""
+
+    def road_input_positions(self) -> np.ndarray:
+        """(r, 2) road contact points (x forward, y left), m."""
+
+    def unit(self, name: str) -> str:
+        """The SI unit of output or state ``name``."""
+
+
+class FeedbackSystem(RoadSystem, Protocol):
+    """A :class:`RoadSystem` with feedback (``feedback`` True): its loop in parts, for saturation.
+
+    :class:`ClosedLoop` satisfies it.
+
+    Parameters
+    ----------
+    *args, **kwargs
+        None: a protocol is not instantiated.
+
+    Examples
+    --------
+    >>> from fullcar.design import static_controller
+    >>> from fullcar.vehicle import Vehicle
+    >>> loop = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]]).close()
+    >>> loop.feedback, loop.loop_matrices(["u_force"]).D_u.tolist()
+    (True, [[1.0]])
+    """
+
+    def loop_matrices(self, outputs: str | Sequence[str]) -> LoopMatrices:
+        """The loop's parts with the output rows of ``outputs``; ``road_matrices`` is their ``closed()``."""
+
 
 class ClosedLoop:
     """A plant (:class:`~fullcar.vehicle.Vehicle`) under a controller; made by :meth:`Controller.close`.
 
-    Every analysis that takes a Vehicle takes a ClosedLoop too: it offers
-    :meth:`road_matrices`, :meth:`road_input_positions` and :meth:`unit`.
+    Every analysis that takes a Vehicle takes a ClosedLoop too: both are a
+    :class:`RoadSystem`; a ClosedLoop is a :class:`FeedbackSystem`.
 
     Parameters
     ----------
@@ -110,6 +226,8 @@ class ClosedLoop:
         The plant's outputs and states, all available as outputs.
     realisable : bool
         False for the absolute law: no car measures absolute heights.
+    feedback : bool
+        True (see :class:`RoadSystem`).
 
     Examples
     --------
@@ -126,13 +244,16 @@ class ClosedLoop:
     (True, 'N')
     """
 
+    feedback = True
+
     def __init__(self, plant, controller, law: str, parts: LoopMatrices, states: Sequence[str],
                  force_states: Sequence[str] = ()):
         self.plant, self.controller, self.law = plant, controller, law
         self._parts = parts
         self.states = tuple(states)
-        # The actuator forces are outputs (in N) when they are states, after the plant's outputs and states.
-        self._forces = {name: len(plant.states) + j for j, name in enumerate(force_states)}
+        # The actuator forces are outputs (in N) when they are states, after the plant's outputs and states;
+        # each is the plant's input j.
+        self._forces = {name: j for j, name in enumerate(force_states)}
         self.outputs = tuple(plant.outputs) + tuple(plant.states) + tuple(force_states)
         self._known = frozenset(self.outputs)
         self.realisable = law == "road-relative"
@@ -148,10 +269,10 @@ class ClosedLoop:
 
         Examples
         --------
-        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.design import static_controller
         >>> from fullcar.vehicle import Vehicle
-        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
-        >>> loop.label, feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]], law="absolute").label
+        >>> skyhook = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> skyhook.close().label, skyhook.close(law="absolute").label
         ('static gain', 'static gain [absolute law, unrealisable]')
         """
         return self.controller.label + ("" if self.realisable else " [absolute law, unrealisable]")
@@ -162,9 +283,9 @@ class ClosedLoop:
 
         Examples
         --------
-        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.design import static_controller
         >>> from fullcar.vehicle import Vehicle
-        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> loop = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]]).close()
         >>> loop.road_inputs
         ('z_0', 'z_0_dot')
         """
@@ -185,9 +306,9 @@ class ClosedLoop:
 
         Examples
         --------
-        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.design import static_controller
         >>> from fullcar.vehicle import Vehicle
-        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> loop = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]]).close()
         >>> loop.unit("suspension_travel"), loop.unit("u_force")
         ('m', 'N')
         """
@@ -203,40 +324,81 @@ class ClosedLoop:
 
         Examples
         --------
-        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.design import static_controller
         >>> from fullcar.vehicle import Vehicle
-        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> loop = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]]).close()
         >>> loop.road_input_positions().shape
         (1, 2)
         """
         return self.plant.road_input_positions()
 
-    def _select(self, outputs) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray]:
+    def plant_rows(self, C: np.ndarray, D_u: np.ndarray, D_w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Output rows on the plant, y = C x + D_u f + D_w w (f its actuator forces), as rows on the loop.
+
+        With an actuator lag the forces are states of the loop, so D_u moves
+        into C; without one they are the loop's commands u.
+
+        Parameters
+        ----------
+        C : ndarray, shape (p, nx)
+            Rows on the plant's states.
+        D_u : ndarray, shape (p, m)
+            Rows on the actuator forces, per N.
+        D_w : ndarray, shape (p, 2r)
+            Rows on the road heights and rates.
+
+        Returns
+        -------
+        C : ndarray, shape (p, nz)
+            Rows on the loop's states.
+        D_u : ndarray, shape (p, m)
+            Rows on the loop's commands.
+        D_w : ndarray, shape (p, 2r)
+            Rows on the road, as given.
+
+        Examples
+        --------
+        >>> from fullcar.design import Scheme, design
+        >>> from fullcar.vehicle import Vehicle
+        >>> car = Vehicle("quarter2")
+        >>> loop = design(car, Scheme("ride", {"z_s_ddot": 1.0}, 1000.0, time_constant=0.01)).close(car)
+        >>> _, C, D_u, D_w = car.output_rows(["u_force"])
+        >>> C_z, D_z, _ = loop.plant_rows(C, D_u, D_w)
+        >>> C_z.tolist(), D_z.tolist()  # the force is the actuator's state
+        ([[0.0, 0.0, 0.0, 0.0, 1.0]], [[0.0]])
+        """
+        p = self._parts
+        nx, m = len(self.plant.states), p.B.shape[1]
+        C_z = np.zeros((C.shape[0], p.A.shape[0]))
+        C_z[:, :nx] = C
+        if self._forces:
+            C_z[:, nx:nx + m] = D_u
+            return C_z, np.zeros_like(D_u), D_w
+        return C_z, D_u, D_w
+
+    def _rows(self, outputs) -> tuple[list[str], LoopMatrices]:
+        """The output names and the loop's parts with their rows."""
         if isinstance(outputs, str):
             outputs = list(self.plant.states) if outputs == "states" else (
                 list(self.outputs) if outputs == "all" else [outputs])
-        unknown = [o for o in outputs if o not in self._known]
+        names = list(outputs)
+        unknown = [o for o in names if o not in self._known]
         if unknown:
             from fullcar.errors import InputError
 
             raise InputError(f"outputs: {', '.join(map(repr, unknown))} not among the loop's outputs "
                              f"({', '.join(self.outputs)})")
         p = self._parts
-        n, m, nw = p.A.shape[0], p.B.shape[1], p.G.shape[1]
-        nx = len(self.plant.states)
-        at = [k for k, o in enumerate(outputs) if o not in self._forces]
-        C, Du, Dw = np.zeros((len(outputs), n)), np.zeros((len(outputs), m)), np.zeros((len(outputs), nw))
+        nx, m, nw = len(self.plant.states), p.B.shape[1], p.G.shape[1]
+        C, D_u, D_w = np.zeros((len(names), nx)), np.zeros((len(names), m)), np.zeros((len(names), nw))
+        at = [k for k, o in enumerate(names) if o not in self._forces]
         if at:
-            _, C_p, D_p, D_r = self.plant.output_rows([outputs[k] for k in at])
-            C[at, :nx], Dw[at] = C_p, D_r
-            if self._forces:  # the actuator forces are states: y = C x + D f
-                C[at, nx:nx + m] = D_p
-            else:
-                Du[at] = D_p
-        for k, o in enumerate(outputs):
+            _, C[at], D_u[at], D_w[at] = self.plant.output_rows([names[k] for k in at])
+        for k, o in enumerate(names):
             if o in self._forces:
-                C[k, self._forces[o]] = 1.0
-        return list(outputs), C, Du, Dw
+                D_u[k, self._forces[o]] = 1.0
+        C, D_u, D_w = self.plant_rows(C, D_u, D_w)
+        return names, p._replace(C=C, D_u=D_u, D_w=D_w)
 
     def loop_matrices(self, outputs: str | Sequence[str] = "states") -> LoopMatrices:
         """The loop in parts, for time simulation with saturation (see the module docstring).
@@ -253,18 +415,16 @@ class ClosedLoop:
 
         Examples
         --------
-        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.design import static_controller
         >>> from fullcar.vehicle import Vehicle
-        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> loop = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]]).close()
         >>> loop.loop_matrices(["suspension_travel"]).C.shape
         (1, 4)
         """
-        names, C, Du, Dw = self._select(outputs)
-        p = self._parts
-        return LoopMatrices(p.A, p.B, p.G, p.K, p.K_w, C, Du, Dw, p.force_limit)
+        return self._rows(outputs)[1]
 
     def road_matrices(self, outputs: str | Sequence[str] = "states") -> RoadMatrices:
-        """The linear closed loop (no saturation) as a road-driven system.
+        """The linear closed loop (no saturation) as a road-driven system: :meth:`LoopMatrices.closed`.
 
         Parameters
         ----------
@@ -279,17 +439,15 @@ class ClosedLoop:
 
         Examples
         --------
-        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.design import static_controller
         >>> from fullcar.vehicle import Vehicle
-        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> loop = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]]).close()
         >>> rm = loop.road_matrices(["z_s_ddot", "u_force"])
         >>> rm.A.shape, rm.D.shape, rm.units
         ((4, 4), (2, 2), ('m/s^2', 'N'))
         """
-        names, C, Du, Dw = self._select(outputs)
-        p = self._parts
-        return RoadMatrices(p.A - p.B @ p.K, p.G - p.B @ p.K_w, C - Du @ p.K, Dw - Du @ p.K_w,
-                            self.states, tuple(names), tuple(self.unit(n) for n in names))
+        names, parts = self._rows(outputs)
+        return parts.closed(self.states, names, [self.unit(n) for n in names])
 
     def force_matrices(self) -> tuple[np.ndarray, np.ndarray]:
         """(C_f, D_f): the actuator forces of the linear loop, f = C_f z + D_f w (N).
@@ -303,21 +461,19 @@ class ClosedLoop:
 
         Examples
         --------
-        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.design import static_controller
         >>> from fullcar.vehicle import Vehicle
-        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> loop = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]]).close()
         >>> C_f, D_f = loop.force_matrices()
         >>> C_f.tolist()  # the skyhook force -2000 N·s/m times the body velocity
         [[-0.0, -0.0, -2000.0, -0.0]]
         """
         p = self._parts
-        nf = len(self.controller.inputs) if self.controller.time_constant > 0 else 0
-        if nf:
-            nx = len(self.plant.states)
-            C = np.zeros((nf, p.A.shape[0]))
-            C[:, nx:nx + nf] = np.eye(nf)
-            return C, np.zeros((nf, p.G.shape[1]))
-        return -p.K, -p.K_w
+        if not self._forces:  # ideal actuators: the forces are the commands
+            return -p.K, -p.K_w
+        m = p.B.shape[1]
+        C, _, D = self.plant_rows(np.zeros((m, len(self.plant.states))), np.eye(m), np.zeros((m, p.G.shape[1])))
+        return C, D
 
     def poles(self) -> np.ndarray:
         """Closed-loop poles, rad/s (the road does not move them).
@@ -329,14 +485,13 @@ class ClosedLoop:
 
         Examples
         --------
-        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.design import static_controller
         >>> from fullcar.vehicle import Vehicle
-        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> loop = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]]).close()
         >>> bool(loop.poles().real.max() < 0)
         True
         """
-        p = self._parts
-        return np.linalg.eigvals(p.A - p.B @ p.K)
+        return np.linalg.eigvals(self.road_matrices([]).A)
 
     def return_difference(self, f) -> np.ndarray:
         """I + L(i2πf) with the loop broken at the actuator commands, L = K (sI − A)⁻¹ B; shape (F, m, m).
@@ -353,9 +508,9 @@ class ClosedLoop:
 
         Examples
         --------
-        >>> from fullcar.design import feedback_loop
+        >>> from fullcar.design import static_controller
         >>> from fullcar.vehicle import Vehicle
-        >>> loop = feedback_loop(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
+        >>> loop = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]]).close()
         >>> T = loop.return_difference([0.0, 1000.0])
         >>> T.shape, [round(abs(complex(x)), 3) for x in T[:, 0, 0]]  # no gain on heights: 1 at DC
         ((2, 1, 1), [1.0, 1.0])

@@ -72,9 +72,9 @@ class RoadMatrices(NamedTuple):
     """A road-driven linear system: ż = A z + G w, y = C z + D w, w = [r, ṙ].
 
     r are the road displacements under each road input (m) and ṙ their rates
-    (m/s), in the order of the plant's ``road_inputs``. The passive
-    :class:`Vehicle` and a closed loop (:class:`fullcar.design.ClosedLoop`)
-    both give one, so that every analysis works on either.
+    (m/s), in the order of the plant's ``road_inputs``. Every road system
+    (:class:`fullcar.loop.RoadSystem`: the passive :class:`Vehicle`, a closed
+    loop) gives one, so that every analysis works on either.
 
     Attributes
     ----------
@@ -144,6 +144,9 @@ class Vehicle:
     >>> print(Vehicle("full7").state_map(Vehicle("full8")).shape)
     (14, 16)
     """
+
+    #: A passive car has no feedback: it is a road system (fullcar.loop.RoadSystem) without actuator commands.
+    feedback = False
 
     def __init__(self, model: str | ModuleType, params: Mapping[str, float] | None = None, seat: str = "drop"):
         from fullcar.models import resolve

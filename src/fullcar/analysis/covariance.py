@@ -248,8 +248,11 @@ def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", 
 
     Parameters
     ----------
-    system : Vehicle or ClosedLoop
-        The road-driven system; it must be asymptotically stable.
+    system : RoadSystem
+        The road-driven system (:class:`fullcar.loop.RoadSystem`: a Vehicle,
+        a closed loop); it must be asymptotically stable. With ``feedback``
+        the covariance is solved on Schur forms (:func:`triangular_covariance`),
+        else in the road's and the system's eigenbases.
     spectrum : RoadSpectrum
         The track spectrum; w = 2 is modelled exactly (no band limit), other
         waviness by a rational fit over the band (see :mod:`.roadmodel`).
@@ -290,9 +293,7 @@ def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", 
     road = road_rate_model(spectrum, system.road_input_positions(), speed, coherence, front_rear, delay_order,
                            rate_cutoff)
     M, B1, C2 = augmented_system(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
-    from fullcar.loop import ClosedLoop  # here: fullcar.design imports the analysis layer
-
-    if isinstance(system, ClosedLoop):
+    if system.feedback:  # a loop's eigenvectors are too ill-conditioned for the eigenbasis cascade
         cov = triangular_covariance(rm.A, M, B1, rm.C, C2, road.modes)
     else:
         cov = cascade_covariance(rm.A[None], M[None], B1[None], rm.C[None], C2[None], road.modes)[0]

@@ -13,6 +13,8 @@ from fullcar.errors import InputError
 
 __all__ = ["output_list", "road_system", "road_input_names"]
 
+_ROAD_SYSTEM = ("road_matrices", "road_input_positions", "unit", "road_inputs", "feedback")  # fullcar.loop.RoadSystem
+
 
 def output_list(outputs) -> str | list[str]:
     """``outputs`` as "states", "all" or a list of names; a single name becomes a one-element list.
@@ -58,8 +60,9 @@ def road_system(system, outputs):
 
     Parameters
     ----------
-    system : Vehicle or ClosedLoop
-        Anything with ``road_matrices(outputs)``.
+    system : RoadSystem
+        A Vehicle, a closed loop, or anything with the members of
+        :class:`fullcar.loop.RoadSystem`.
     outputs : str or sequence of str
         As :func:`output_list` accepts.
 
@@ -76,8 +79,10 @@ def road_system(system, outputs):
     >>> print(road.outputs, road.units, road.G.shape)
     ('tyre_deflection',) ('m',) (4, 2)
     """
-    if not hasattr(system, "road_matrices"):
-        raise InputError(f"system: expected a Vehicle or a closed loop with road_matrices(), got {type(system).__name__}")
+    missing = [name for name in _ROAD_SYSTEM if not hasattr(system, name)]
+    if missing:
+        raise InputError(f"system: expected a road system (a Vehicle or a closed loop, fullcar.loop.RoadSystem); "
+                         f"{type(system).__name__} lacks {', '.join(missing)}")
     rm = system.road_matrices(output_list(outputs))
     nz = rm.A.shape[0]
     if rm.A.shape != (nz, nz) or rm.G.shape[0] != nz or rm.G.shape[1] % 2 or rm.C.shape[1] != nz \

@@ -187,9 +187,10 @@ def frequency_response(vehicle, f, outputs: Sequence[str], gain=None, law: str =
 
     f = finite_array("f", f, ndim=1)
     if gain is not None:
-        from fullcar.design import Controller, feedback_loop
+        from fullcar.design import Controller, static_controller
 
-        vehicle = gain.close(vehicle, law=law) if isinstance(gain, Controller) else feedback_loop(vehicle, gain, law=law)
+        controller = gain if isinstance(gain, Controller) else static_controller(vehicle, gain)
+        vehicle = controller.close(vehicle, law=law)
     return modal_response(vehicle, f, output_list(outputs)).response
 
 

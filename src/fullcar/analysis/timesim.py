@@ -18,10 +18,10 @@ Over each step the state moves by one matrix exponential of the augmented
 saturation the recursion ξ_{k+1} = Φ ξ_k + Γ_0 r_k + Γ_1 r_{k+1} is summed as
 a convolution with its kernel (from the eigenbasis of Φ) by zero-padded FFTs,
 every realisation at once (:func:`_linear_response`), falling back to a step
-loop when κ(V) > 10⁶. With a force limit (``loop_matrices().force_limit``) the
-control u = clip(−K z − K_w w, ±limit) is evaluated at every sample and held
-over the step (a controller sampled at the simulation rate): a loop over
-samples, vectorised over realisations.
+loop when κ(V) > 10⁶. With feedback and a force limit
+(``loop_matrices().force_limit``) the control u = clip(−K z − K_w w, ±limit)
+is evaluated at every sample and held over the step (a controller sampled at
+the simulation rate): a loop over samples, vectorised over realisations.
 
 Random roads: the tracks are synthesised by :mod:`fullcar.road.synthesis`'s
 harmonic method on the FFT grid (``method="ifft"``), all realisations at once,
@@ -330,8 +330,9 @@ def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=No
 
     Parameters
     ----------
-    system : Vehicle or ClosedLoop
-        A closed loop whose ``loop_matrices().force_limit`` is set is simulated
+    system : RoadSystem
+        A Vehicle, a closed loop (:class:`fullcar.loop.RoadSystem`). One with
+        ``feedback`` whose ``loop_matrices().force_limit`` is set is simulated
         with the saturated control evaluated at every sample.
     road : array_like (N, r) or (R, N, r)
         Road displacement under each road input at t_k = k·dt, m; R realisations.
@@ -383,8 +384,8 @@ def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=No
     if r.ndim != 3 or r.shape[1] < 2 or not np.isfinite(r).all():
         raise InputError(f"road: expected finite samples (N, r) or (R, N, r) with N >= 2, got shape {np.shape(road)}")
     names = output_list(outputs)
-    limited = _force_limit(system, names)
     rm = road_system(system, names)
+    limited = _force_limit(system, names)
     nr = rm.G.shape[1] // 2
     if r.shape[2] != nr:
         raise InputError(f"road: expected {nr} road inputs (columns), got {r.shape[2]}")
@@ -392,18 +393,19 @@ def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=No
     x0 = np.zeros(nz) if x0 is None else finite_array("x0", x0, ndim=1)
     if x0.shape != (nz,):
         raise InputError(f"x0: expected ({nz},), got {x0.shape}")
+    # The static start is that of the linear system (a loop unsaturated at rest on r_0).
+    static = -np.linalg.solve(rm.A, rm.G[:, :nr]) if start == "static" else np.zeros((nz, nr))
     forces, saturated = None, 0.0
     if limited is None:
         A, G, C, D = rm.A, rm.G, rm.C, rm.D
         E = G[:, nr:]
-        static = -np.linalg.solve(A, G[:, :nr]) if start == "static" else np.zeros_like(E)
         Phi, G0, G1 = discretise(A, A @ E + G[:, :nr], dt, hold)
         # y = C ξ + (C E + D_r) r + D_ṙ ṙ: the states themselves are never formed.
         y = _linear_response(Phi, G0, G1, C, C @ E + D[:, :nr], E - static, r, x0)
         if np.any(D[:, nr:]):
             y += _road_rate(r, dt, hold) @ D[:, nr:].T
     else:
-        z, u, saturated, y = _simulate_saturated(limited, r, _road_rate(r, dt, hold), dt, hold, x0, start)
+        z, u, saturated, y = _simulate_saturated(limited, r, _road_rate(r, dt, hold), dt, hold, x0, static)
         forces = u
     units = tuple(rm.units)
     return TimeResponse(np.arange(r.shape[1]) * dt, tuple(rm.outputs), units, y, r,
@@ -411,14 +413,15 @@ def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=No
 
 
 def _force_limit(system, names):
-    """The loop matrices when the system is a closed loop with a force limit, else None."""
-    if not hasattr(system, "loop_matrices"):
+    """The loop in parts (fullcar.loop.FeedbackSystem) when the system has feedback and a force limit, else None."""
+    if not system.feedback:
         return None
     lm = system.loop_matrices(names)
     return lm if lm.force_limit is not None else None
 
 
-def _simulate_saturated(lm, r, rate, dt, hold, x0, start):
+def _simulate_saturated(lm, r, rate, dt, hold, x0, static):
+    """u = clip(−K z − K_w w) at every sample, held between samples; z(0) = x0 + static r_0."""
     A, B, G, K, K_w = lm.A, lm.B, lm.G, lm.K, lm.K_w
     nr = G.shape[1] // 2
     E = G[:, nr:]
@@ -431,8 +434,6 @@ def _simulate_saturated(lm, r, rate, dt, hold, x0, start):
     road_forcing = r[:, :-1] @ G0.T + r[:, 1:] @ G1.T
     xi = np.empty((R, N, n))
     u = np.empty((R, N, m))
-    # The static start is that of the unsaturated loop (u = −K z − K_w w at rest on r_0).
-    static = -np.linalg.solve(A - B @ K, (G - B @ K_w)[:, :nr]) if start == "static" else np.zeros_like(E)
     xi[:, 0] = x0 + r[:, 0] @ (static - E).T
     hits = 0
     for k in range(N):

@@ -13,13 +13,13 @@
 * :mod:`fullcar.design.evaluate` — poles, margins and the comparison table.
 """
 
-from .controller import Controller, feedback_loop, load_controller, static_controller
+from .controller import Controller, load_controller, static_controller
 from .coordinates import deflection_gain, kinematic_map, static_road_response
 from fullcar.loop import LAWS, ClosedLoop, LoopMatrices
 from .roadmodel import VARIANTS, road_model
 from .scheme import Scheme, load_scheme, scheme_names
 from .synthesis import design, design_problem, lqr_design
 
-__all__ = ["design", "design_problem", "lqr_design", "Controller", "load_controller", "static_controller", "feedback_loop", "ClosedLoop", "LoopMatrices",
+__all__ = ["design", "design_problem", "lqr_design", "Controller", "load_controller", "static_controller", "ClosedLoop", "LoopMatrices",
            "LAWS", "VARIANTS", "Scheme", "load_scheme", "scheme_names", "road_model", "kinematic_map",
            "static_road_response", "deflection_gain"]

@@ -27,7 +27,7 @@ from .coordinates import deflection_gain, kinematic_map, static_road_response
 from fullcar.loop import LAWS, ClosedLoop, LoopMatrices
 from .roadmodel import RoadModel
 
-__all__ = ["Controller", "load_controller", "static_controller", "feedback_loop"]
+__all__ = ["Controller", "load_controller", "static_controller"]
 
 
 @dataclass
@@ -421,7 +421,8 @@ def load_controller(path: str | Path) -> Controller:
 def static_controller(vehicle, gain, label: str = "static gain") -> Controller:
     """A controller from a bare gain (m, 2n) on ``vehicle``'s states: ideal actuators, no road model.
 
-    Its law is u = −gain·(x − X r) when closed road-relative.
+    Its law is u = −gain·(x − X r) when closed road-relative; ``.close()``
+    puts it on ``vehicle`` (:meth:`Controller.close`).
 
     Parameters
     ----------
@@ -440,13 +441,25 @@ def static_controller(vehicle, gain, label: str = "static gain") -> Controller:
 
     Examples
     --------
-    A skyhook damper of 2000 N·s/m on the body's velocity:
+    A skyhook damper of 2000 N·s/m on the body's velocity triples the
+    damping ratio of the quarter car's body mode; a zero gain leaves its
+    poles where they were:
 
+    >>> import numpy as np
     >>> from fullcar.design import static_controller
     >>> from fullcar.vehicle import Vehicle
-    >>> skyhook = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]], label="skyhook")
+    >>> car = Vehicle("quarter2")
+    >>> skyhook = static_controller(car, [[0.0, 0.0, 2000.0, 0.0]], label="skyhook")
     >>> skyhook.label, skyhook.inputs, skyhook.time_constant
     ('skyhook', ('u',), 0.0)
+    >>> def body_damping(poles):
+    ...     slow = poles[np.argmin(abs(poles))]
+    ...     return round(float(-slow.real / abs(slow)), 2)
+    >>> body_damping(np.linalg.eigvals(car.state_space()[0])), body_damping(skyhook.close().poles())
+    (0.15, 0.49)
+    >>> passive = np.sort_complex(np.linalg.eigvals(car.state_space()[0]))
+    >>> bool(np.allclose(np.sort_complex(static_controller(car, np.zeros((1, 4))).close().poles()), passive))
+    True
     """
     from fullcar.validation import check_matrix
 
@@ -456,43 +469,3 @@ def static_controller(vehicle, gain, label: str = "static gain") -> Controller:
     rm = road_model(vehicle, "independent", speed=1.0)
     return Controller(vehicle, label, tuple(vehicle.states), tuple(vehicle.inputs), K, static_road_response(vehicle),
                       rm, 0.0, 0.0, np.zeros((0, 0)), np.array([]), {}, {})
-
-
-def feedback_loop(vehicle, gain, law: str = "road-relative") -> ClosedLoop:
-    """``vehicle`` under the bare gain ``gain`` on its own states (see :func:`static_controller`).
-
-    Parameters
-    ----------
-    vehicle : Vehicle
-        The plant, which is also the model the gain is written for.
-    gain : array_like, shape (m, 2n)
-        u = −gain·(x − X r), SI units.
-    law : {"road-relative", "absolute"}
-        See :meth:`Controller.close`.
-
-    Returns
-    -------
-    ClosedLoop
-        The loop, for any analysis that takes a vehicle.
-
-    Examples
-    --------
-    A skyhook damper triples the damping ratio of the body mode of the
-    quarter car; a zero gain leaves its poles where they were:
-
-    >>> import numpy as np
-    >>> from fullcar.design import feedback_loop
-    >>> from fullcar.vehicle import Vehicle
-    >>> car = Vehicle("quarter2")
-    >>> def body_damping(poles):
-    ...     slow = poles[np.argmin(abs(poles))]
-    ...     return round(float(-slow.real / abs(slow)), 2)
-    >>> body_damping(np.linalg.eigvals(car.state_space()[0]))
-    0.15
-    >>> body_damping(feedback_loop(car, [[0.0, 0.0, 2000.0, 0.0]]).poles())
-    0.49
-    >>> passive = np.sort_complex(np.linalg.eigvals(car.state_space()[0]))
-    >>> bool(np.allclose(np.sort_complex(feedback_loop(car, np.zeros((1, 4))).poles()), passive))
-    True
-    """
-    return static_controller(vehicle, gain).close(vehicle, law=law)

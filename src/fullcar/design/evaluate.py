@@ -33,8 +33,10 @@ from scipy import special
 
 from fullcar.comfort import weighting_response
 from fullcar.errors import InputError
+from fullcar.loop import LoopMatrices
 from fullcar.road import RoadSpectrum, bump, step
 from fullcar.validation import positive
+from fullcar.vehicle import RoadMatrices
 
 __all__ = ["ComparisonTable", "evaluate", "final_values", "margins", "wheel_hop_damping", "structure", "static_tyre_loads",
            "STANDARD_GRAVITY"]
@@ -128,20 +130,10 @@ def static_tyre_loads(plant, gravity: float = STANDARD_GRAVITY) -> np.ndarray:
     return np.array([-k[e] * W[e] @ q for e in tyres])
 
 
-def _parts(system):
-    """(A, B, G, K, K_w, force_limit) of ż = A z + B u + G w, u = −K z − K_w w; a passive car has no u."""
-    if hasattr(system, "loop_matrices"):
-        lm = system.loop_matrices("states")
-        return lm.A, lm.B, lm.G, lm.K, lm.K_w, lm.force_limit
-    A, _, G = system.state_space()
-    return A, np.zeros((A.shape[0], 0)), G, np.zeros((0, A.shape[0])), np.zeros((0, G.shape[1])), None
-
-
-def _signals(system) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, str]]:
-    """name → (C, D_u, D_w, unit): y = C z + D_u u + D_w w over the loop's parts (see :func:`_parts`)."""
-    plant = getattr(system, "plant", system)
-    A, B, G, K, K_w, _ = _parts(system)
-    nz, m = A.shape[0], B.shape[1]
+def _signals(plant) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, str]]:
+    """name → (C, D, D_w, unit): y = C x + D f + D_w w on the plant, f its actuator forces."""
+    A, B, G = plant.state_space()
+    nx, m = B.shape
     module = plant.module
     n = len(module.COORDINATES)
     nr = G.shape[1] // 2
@@ -153,65 +145,68 @@ def _signals(system) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, str]
         name = module.COORDINATES[i]
         out[f"{name}_ddot"] = (A[n + i].copy(), B[n + i].copy(), G[n + i].copy(), module.UNITS[name] + "/s^2")
     for e in st.suspensions:
-        C = np.zeros(nz)
+        C = np.zeros(nx)
         C[:n] = W[e]
         D = np.zeros(2 * nr)
         D[:nr] = E[e]
         out[f"{module.ELEMENTS[e]}_travel"] = (C, none, D, "m")
     for e in st.tyres:
-        C = np.zeros(nz)
+        C = np.zeros(nx)
         C[:n], C[n:2 * n] = -k[e] * W[e], -c[e] * W[e]
         D = np.zeros(2 * nr)
         D[:nr], D[nr:] = -k[e] * E[e], -c[e] * E[e]
         out[f"{module.ELEMENTS[e]}_load"] = (C, none, D, "N")
-    if m:
-        lag = system.controller.time_constant > 0
-        nx = len(plant.states)
-        for j, u in enumerate(plant.inputs):
-            C, Du = np.zeros(nz), np.zeros(m)
-            if lag:
-                C[nx + j] = 1.0  # the actuator's force state
-            else:
-                Du[j] = 1.0
-            out[f"{u}_force"] = (C, Du, np.zeros(2 * nr), "N")
-            out[f"{u}_command"] = (-K[j], none, -K_w[j], "N")  # what saturates
     return out
 
 
 class _SignalSystem:
-    """The evaluation signals of a system, offered as the road-driven system every analysis takes."""
+    """The evaluation signals of a passive car or a loop, as a road system (fullcar.loop.RoadSystem).
+
+    Built on the loop's parts: each signal is a row on the plant (:func:`_signals`), moved into the
+    loop by ClosedLoop.plant_rows; a loop adds its actuator forces and the commands that saturate,
+    −K z − K_w w. A passive car is the zero-gain loop of its own A, B, G. The closed matrices are
+    LoopMatrices.closed, as the loop's own road_matrices.
+    """
 
     def __init__(self, system):
-        self.system = system
-        self.signals = _signals(system)
-        self.road_inputs = getattr(system, "road_inputs", None)
-        if hasattr(system, "loop_matrices"):
-            self.loop_matrices = self._loop_matrices
+        plant = getattr(system, "plant", system)
+        self.system, self.feedback, self.road_inputs = system, system.feedback, system.road_inputs
+        self.states = tuple(system.states)
+        self.signals = _signals(plant)
+        if not system.feedback:
+            A, B, G = plant.state_space()
+            m = B.shape[1]
+            self._parts = LoopMatrices(A, B, G, np.zeros((m, A.shape[0])), np.zeros((m, G.shape[1])),
+                                       None, None, None, None)
+            return
+        self._parts = p = system.loop_matrices(())
+        m, nw = p.B.shape[1], p.G.shape[1]
+        for j, u in enumerate(plant.inputs):
+            self.signals[f"{u}_force"] = (np.zeros(len(plant.states)), np.eye(m)[j], np.zeros(nw), "N")
+        names = list(self.signals)
+        C, D_u, D_w = system.plant_rows(*(np.array([self.signals[n][i] for n in names]) for i in range(3)))
+        self.signals = {n: (C[k], D_u[k], D_w[k], self.signals[n][3]) for k, n in enumerate(names)}
+        for j, u in enumerate(plant.inputs):
+            self.signals[f"{u}_command"] = (-p.K[j], np.zeros(m), -p.K_w[j], "N")  # what saturates
 
-    def _rows(self, outputs):
+    def _rows(self, outputs) -> tuple[list[str], LoopMatrices]:
         names = list(self.signals) if isinstance(outputs, str) else list(outputs)
         unknown = [n for n in names if n not in self.signals]
         if unknown:
             raise InputError(f"unknown signal(s) {unknown}; this system offers {sorted(self.signals)}")
-        return names, *(np.array([self.signals[n][k] for n in names]) for k in range(3))
+        C, D_u, D_w = (np.array([self.signals[n][k] for n in names]) for k in range(3))
+        return names, self._parts._replace(C=C, D_u=D_u, D_w=D_w)
 
-    def road_matrices(self, outputs):
-        from fullcar.vehicle import RoadMatrices
+    def loop_matrices(self, outputs) -> LoopMatrices:
+        """The loop's parts with the rows of the signals ``outputs`` (all of them for a str)."""
+        return self._rows(outputs)[1]
 
-        A, B, G, K, K_w, _ = _parts(self.system)
-        names, C, Du, Dw = self._rows(outputs)
-        states = tuple(getattr(self.system, "states", ()))
-        return RoadMatrices(A - B @ K, G - B @ K_w, C - Du @ K, Dw - Du @ K_w, states, tuple(names),
-                            tuple(self.signals[n][3] for n in names))
+    def road_matrices(self, outputs) -> RoadMatrices:
+        """The linear loop with the signals ``outputs`` as its outputs."""
+        names, parts = self._rows(outputs)
+        return parts.closed(self.states, names, [self.unit(n) for n in names])
 
-    def _loop_matrices(self, outputs):
-        from fullcar.loop import LoopMatrices
-
-        A, B, G, K, K_w, limit = _parts(self.system)
-        names, C, Du, Dw = self._rows(outputs)
-        return LoopMatrices(A, B, G, K, K_w, C, Du, Dw, limit)
-
-    def road_input_positions(self):
+    def road_input_positions(self) -> np.ndarray:
         return self.system.road_input_positions()
 
     def unit(self, name: str) -> str:
@@ -627,27 +622,27 @@ def evaluate(systems: Mapping[str, object], *, spectrum: RoadSpectrum | None = N
     travel = [f"{module.ELEMENTS[e]}_travel" for e in st.suspensions]
     loads = [f"{module.ELEMENTS[e]}_load" for e in st.tyres]
     accel = [f"{module.COORDINATES[i]}_ddot" for i in st.body + st.seats]
+    units = {name: signal[3] for name, signal in _signals(plant).items()}
     seat = f"{module.COORDINATES[st.seats[0]]}_ddot" if st.seats else None
     events = {"step": step(step_height, positions, v, start=0.1),
               "bump": bump(bump_height, bump_length, positions, v, start=0.1)}
     rows, psds, steps = [], {}, {}
     for case, system in systems.items():
-        sig = _signals(system)
-        forces = [f"{u}_force" for u in plant.inputs] if hasattr(system, "loop_matrices") else []
+        forces = [f"{u}_force" for u in plant.inputs] if system.feedback else []
         commands = [f"{u}_command" for u in plant.inputs] if forces else []
         names = accel + travel + loads + forces + commands
         psd = _psd(system, names, spectrum, v, f, coherence, front_rear)
         rms = {n: float(np.sqrt(np.trapezoid(psd[:, k], f))) for k, n in enumerate(names)}
         psds[case] = (f, {n: psd[:, k] for k, n in enumerate(names)})
-        row = {"case": case, "law": getattr(system, "law", "passive"),
-               "realisable": bool(getattr(system, "realisable", True))}
+        row = {"case": case, "law": system.law if system.feedback else "passive",
+               "realisable": bool(system.realisable) if system.feedback else True}
         if seat:
             row["seat rms [m/s^2]"] = rms[seat]
             weight = np.abs(weighting_response("Wk", f)) ** 2
             row["seat a_w Wk [m/s^2]"] = float(np.sqrt(np.trapezoid(weight * psd[:, names.index(seat)], f)))
         for n in accel:
             if n != seat:
-                row[f"{n} rms [{sig[n][3]}]"] = rms[n]
+                row[f"{n} rms [{units[n]}]"] = rms[n]
         row["travel rms max [m]"] = max(rms[n] for n in travel)
         row["tyre load rms / static max [-]"] = max(rms[n] / s for n, s in zip(loads, static))
         if forces:
@@ -679,7 +674,7 @@ def evaluate(systems: Mapping[str, object], *, spectrum: RoadSpectrum | None = N
         zeta, fh = wheel_hop_damping(system)
         row["wheel hop damping [-]"] = zeta
         row["wheel hop [Hz]"] = fh
-        if hasattr(system, "return_difference"):
+        if system.feedback:
             mg = margins(system)
             row["sigma_min(I+L) [-]"] = mg["sigma_min"]
             row["gain margin low [-]"] = mg["gain_margin"][0]
