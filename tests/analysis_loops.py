@@ -2,8 +2,8 @@
 
 ``LqrLoop`` closes u = −K x around a Vehicle with a python-control LQR gain and
 exposes ``road_matrices``/``loop_matrices`` the way ``fullcar.loop.ClosedLoop``
-does (a FeedbackSystem, written here independently of fullcar's loop);
-``MatrixSystem`` wraps raw matrices (e.g. a near-defective A), with no feedback.
+does (written here independently of fullcar's loop); ``MatrixSystem`` wraps raw
+matrices (e.g. a near-defective A), with no feedback and no loop.
 """
 
 from __future__ import annotations
@@ -65,6 +65,9 @@ class MatrixSystem:
 
     def road_input_positions(self):
         return self.positions
+
+    def loop_matrices(self, outputs):
+        return None
 
     def unit(self, name):
         return "m"

@@ -24,7 +24,7 @@ import numpy as np
 
 from fullcar.vehicle import RoadMatrices
 
-__all__ = ["ClosedLoop", "LoopMatrices", "RoadSystem", "FeedbackSystem", "LAWS"]
+__all__ = ["ClosedLoop", "LoopMatrices", "RoadSystem", "LAWS"]
 
 #: "road-relative": u = −K(x − X_r r), realisable; "absolute": u = −K x, the paper's literal law.
 LAWS = ("road-relative", "absolute")
@@ -121,10 +121,15 @@ class RoadSystem(Protocol):
 
     :class:`~fullcar.vehicle.Vehicle` (a passive car) and :class:`ClosedLoop`
     satisfy it; so can any object with these members. Analyses choose their
-    numerics from :attr:`feedback`, never from the system's class: a loop's
-    closed matrices A − B K have ill-conditioned eigenvectors (the covariance
-    takes the Schur route, not the eigenbasis), and only a loop has actuator
-    commands to saturate (a system with feedback is a :class:`FeedbackSystem`).
+    numerics from these members, never from the system's class:
+
+    * ``feedback``: the matrices are a loop's, A − B K, whose eigenvectors can
+      be too ill-conditioned for an eigenbasis (the covariance takes Schur
+      forms instead);
+    * ``loop_matrices(outputs)``: the loop in parts (:class:`LoopMatrices`),
+      for a simulation that saturates the actuator commands; None for a
+      system with no commands to saturate (a passive car, or a view that has
+      only the closed matrices).
 
     Parameters
     ----------
@@ -136,8 +141,7 @@ class RoadSystem(Protocol):
     road_inputs : tuple of str
         Road displacements (m), then their rates (m/s), in the order of w.
     feedback : bool
-        True for a loop closed through actuators (then it has ``loop_matrices``),
-        False for a passive system.
+        True when the matrices are a loop closed through actuators.
 
     Examples
     --------
@@ -147,6 +151,8 @@ class RoadSystem(Protocol):
     >>> loop = static_controller(car, [[0.0, 0.0, 2000.0, 0.0]]).close()
     >>> [(system.feedback, system.road_matrices(["z_s_ddot"]).A.shape) for system in (car, loop)]
     [(False, (4, 4)), (True, (4, 4))]
+    >>> car.loop_matrices(["u_force"]) is None, loop.loop_matrices(["u_force"]).D_u.tolist()
+    (True, [[1.0]])
     """
 
     @property
@@ -155,7 +161,7 @@ class RoadSystem(Protocol):
 
     @property
     def feedback(self) -> bool:
-        """True for a loop closed through actuators."""
+        """True when the matrices are a loop closed through actuators."""
 
     def road_matrices(self, outputs: str | Sequence[str]) -> RoadMatrices:
         """ż = A z + G w, y = C z + D w for ``outputs`` (names, ``"states"`` or ``"all"``)."""
@@ -166,35 +172,15 @@ class RoadSystem(Protocol):
     def unit(self, name: str) -> str:
         """The SI unit of output or state ``name``."""
 
-
-class FeedbackSystem(RoadSystem, Protocol):
-    """A :class:`RoadSystem` with feedback (``feedback`` True): its loop in parts, for saturation.
-
-    :class:`ClosedLoop` satisfies it.
-
-    Parameters
-    ----------
-    *args, **kwargs
-        None: a protocol is not instantiated.
-
-    Examples
-    --------
-    >>> from fullcar.design import static_controller
-    >>> from fullcar.vehicle import Vehicle
-    >>> loop = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]]).close()
-    >>> loop.feedback, loop.loop_matrices(["u_force"]).D_u.tolist()
-    (True, [[1.0]])
-    """
-
-    def loop_matrices(self, outputs: str | Sequence[str]) -> LoopMatrices:
-        """The loop's parts with the output rows of ``outputs``; ``road_matrices`` is their ``closed()``."""
+    def loop_matrices(self, outputs: str | Sequence[str]) -> LoopMatrices | None:
+        """The loop's parts with the rows of ``outputs`` (``road_matrices`` is their ``closed()``), or None."""
 
 
 class ClosedLoop:
     """A plant (:class:`~fullcar.vehicle.Vehicle`) under a controller; made by :meth:`Controller.close`.
 
     Every analysis that takes a Vehicle takes a ClosedLoop too: both are a
-    :class:`RoadSystem`; a ClosedLoop is a :class:`FeedbackSystem`.
+    :class:`RoadSystem`.
 
     Parameters
     ----------

@@ -145,7 +145,7 @@ class Vehicle:
     (14, 16)
     """
 
-    #: A passive car has no feedback: it is a road system (fullcar.loop.RoadSystem) without actuator commands.
+    #: The passive car's matrices are not a loop's (see fullcar.loop.RoadSystem).
     feedback = False
 
     def __init__(self, model: str | ModuleType, params: Mapping[str, float] | None = None, seat: str = "drop"):
@@ -331,6 +331,21 @@ class Vehicle:
         names, C, _, D_road = self.output_rows(outputs)
         A, _, G = self.state_space()
         return RoadMatrices(A, G, C, D_road, tuple(self.states), tuple(names), tuple(self.unit(n) for n in names))
+
+    def loop_matrices(self, outputs: str | Sequence[str] = "states") -> None:
+        """None: a passive car has no actuator commands to saturate (see fullcar.loop.RoadSystem).
+
+        Parameters
+        ----------
+        outputs : str or sequence of str, optional
+            As for :meth:`road_matrices`; a passive car has no loop for any of them.
+
+        Returns
+        -------
+        None
+            Always; a closed loop (fullcar.loop.ClosedLoop) returns its parts.
+        """
+        return None
 
     def system(self, inputs: str = "actuators", outputs: str | Sequence[str] = "states",
                road: str = "rates", name: str | None = None) -> "control.StateSpace":

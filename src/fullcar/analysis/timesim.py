@@ -18,10 +18,10 @@ Over each step the state moves by one matrix exponential of the augmented
 saturation the recursion ξ_{k+1} = Φ ξ_k + Γ_0 r_k + Γ_1 r_{k+1} is summed as
 a convolution with its kernel (from the eigenbasis of Φ) by zero-padded FFTs,
 every realisation at once (:func:`_linear_response`), falling back to a step
-loop when κ(V) > 10⁶. With feedback and a force limit
-(``loop_matrices().force_limit``) the control u = clip(−K z − K_w w, ±limit)
-is evaluated at every sample and held over the step (a controller sampled at
-the simulation rate): a loop over samples, vectorised over realisations.
+loop when κ(V) > 10⁶. With a force limit (``loop_matrices().force_limit``) the
+control u = clip(−K z − K_w w, ±limit) is evaluated at every sample and held
+over the step (a controller sampled at the simulation rate): a loop over
+samples, vectorised over realisations.
 
 Random roads: the tracks are synthesised by :mod:`fullcar.road.synthesis`'s
 harmonic method on the FFT grid (``method="ifft"``), all realisations at once,
@@ -331,9 +331,9 @@ def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=No
     Parameters
     ----------
     system : RoadSystem
-        A Vehicle, a closed loop (:class:`fullcar.loop.RoadSystem`). One with
-        ``feedback`` whose ``loop_matrices().force_limit`` is set is simulated
-        with the saturated control evaluated at every sample.
+        A Vehicle, a closed loop (:class:`fullcar.loop.RoadSystem`). One whose
+        ``loop_matrices().force_limit`` is set is simulated with the saturated
+        control evaluated at every sample.
     road : array_like (N, r) or (R, N, r)
         Road displacement under each road input at t_k = k·dt, m; R realisations.
     dt : float
@@ -413,11 +413,9 @@ def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=No
 
 
 def _force_limit(system, names):
-    """The loop in parts (fullcar.loop.FeedbackSystem) when the system has feedback and a force limit, else None."""
-    if not system.feedback:
-        return None
+    """The loop in parts (fullcar.loop.RoadSystem.loop_matrices) when it has a force limit, else None."""
     lm = system.loop_matrices(names)
-    return lm if lm.force_limit is not None else None
+    return lm if lm is not None and lm.force_limit is not None else None
 
 
 def _simulate_saturated(lm, r, rate, dt, hold, x0, static):

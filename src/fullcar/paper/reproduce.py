@@ -195,6 +195,7 @@ class _BodySignals:
     def __init__(self, system, seat_point: tuple[float, float]):
         self.system = system
         self.vehicle = getattr(system, "plant", system)
+        self.feedback, self.road_inputs = system.feedback, system.road_inputs  # a road system (fullcar.loop)
         module = self.vehicle.module
         body = module.BODIES[module.CORNERS[0]["body"]]
         index = {c: i for i, c in enumerate(module.COORDINATES)}
@@ -232,6 +233,9 @@ class _BodySignals:
 
     def unit(self, name: str) -> str:
         return "rad/s^2" if "pitch" in name else "m/s^2"
+
+    def loop_matrices(self, outputs):
+        return None  # only the closed matrices: no commands to saturate
 
 
 @dataclass
