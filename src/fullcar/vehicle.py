@@ -72,9 +72,9 @@ class RoadMatrices(NamedTuple):
     """A road-driven linear system: ż = A z + G w, y = C z + D w, w = [r, ṙ].
 
     r are the road displacements under each road input (m) and ṙ their rates
-    (m/s), in the order of the plant's ``road_inputs``. The passive
-    :class:`Vehicle` and a closed loop (:class:`fullcar.design.ClosedLoop`)
-    both give one, so that every analysis works on either.
+    (m/s), in the order of the plant's ``road_inputs``. Every road system
+    (:class:`fullcar.loop.RoadSystem`: the passive :class:`Vehicle`, a closed
+    loop) gives one, so that every analysis works on either.
 
     Attributes
     ----------
@@ -144,6 +144,9 @@ class Vehicle:
     >>> print(Vehicle("full7").state_map(Vehicle("full8")).shape)
     (14, 16)
     """
+
+    #: The passive car's matrices are not a loop's (see fullcar.loop.RoadSystem).
+    feedback = False
 
     def __init__(self, model: str | ModuleType, params: Mapping[str, float] | None = None, seat: str = "drop"):
         from fullcar.models import resolve
@@ -328,6 +331,21 @@ class Vehicle:
         names, C, _, D_road = self.output_rows(outputs)
         A, _, G = self.state_space()
         return RoadMatrices(A, G, C, D_road, tuple(self.states), tuple(names), tuple(self.unit(n) for n in names))
+
+    def loop_matrices(self, outputs: str | Sequence[str] = "states") -> None:
+        """None: a passive car has no actuator commands to saturate (see fullcar.loop.RoadSystem).
+
+        Parameters
+        ----------
+        outputs : str or sequence of str, optional
+            As for :meth:`road_matrices`; a passive car has no loop for any of them.
+
+        Returns
+        -------
+        None
+            Always; a closed loop (fullcar.loop.ClosedLoop) returns its parts.
+        """
+        return None
 
     def system(self, inputs: str = "actuators", outputs: str | Sequence[str] = "states",
                road: str = "rates", name: str | None = None) -> "control.StateSpace":
