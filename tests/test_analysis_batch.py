@@ -87,7 +87,7 @@ def test_result_object_and_bad_input():
 
 def test_bad_arguments_are_reported_together_in_one_error():
     """Five wrong arguments, one InputError naming each; a road model without C_w is refused by name."""
-    from fullcar.analysis.lyapunov import road_input_covariance, road_modes
+    from fullcar.analysis.lyapunov import RoadModes, road_input_covariance
 
     with pytest.raises(InputError) as info:
         batch_rms("full8", dict(_sets(4), c2=np.ones(3)), "y8_ddot", spectrum="C", speed=-1.0, chunk=0,
@@ -98,4 +98,4 @@ def test_bad_arguments_are_reported_together_in_one_error():
     A = -np.eye(2)[None]
     with pytest.raises(InputError, match="without C_w"):
         road_input_covariance(A, np.zeros((1, 2, 2)), np.zeros((1, 2, 1)), np.eye(2)[None], np.zeros((1, 2, 2)),
-                              road_modes([[-1.0]], [[1.0]]))
+                              RoadModes(np.array([[-1.0]]), np.array([[1.0]])))

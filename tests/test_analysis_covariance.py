@@ -1,10 +1,10 @@
-"""Covariance (Lyapunov) RMS on random roads (fullcar.analysis.covariance, .roadmodel).
+"""Covariance (Lyapunov) RMS on random roads (fullcar.analysis.covariance; the road model's own
+tests are tests/test_road_statespace.py).
 
 References: the spectral RMS of fullcar.analysis.spectral.road_response (|H|² times
 the cross-spectral matrix of fullcar.road, integrated on a fine grid over an
 effectively unlimited band), for the quarter car and for full8 with
-coherence and wheelbase delay; fullcar.road.cross_spectral_matrix and the
-ISO 8608 PSD for the road model's own spectra.
+coherence and wheelbase delay.
 
 Tolerances: the spectral quadrature (trapezoid on 20 000 log-spaced points
 from 1 mHz to 100 kHz) is good to 10⁻⁴ relative in RMS; the coherence fit
@@ -12,17 +12,15 @@ adds at most fit_error/2 (its PSD error is ≤ fit_error·G); the Padé delay
 of order 10 adds < 10⁻⁵, of order 8 < 5·10⁻⁴ (measured, docs/analysis.md).
 """
 
-import math
-
 import numpy as np
 import pytest
 
 from analysis_loops import LqrLoop
 from fullcar import road
 from fullcar.analysis.covariance import covariance_rms
-from fullcar.analysis.roadmodel import coherence_filters, road_rate_model
-from fullcar.errors import InputError
 from fullcar.analysis.spectral import road_response
+from fullcar.errors import InputError
+from fullcar.road.statespace import coherence_filters
 from fullcar.vehicle import Vehicle
 
 SPECTRUM = road.RoadSpectrum.from_class("C")
@@ -50,12 +48,12 @@ def test_quarter_car_covariance_rms_equals_the_spectral_rms():
 def test_full8_with_coherence_and_delay_agrees_with_the_spectral_rms_within_the_fit_error():
     car = Vehicle("full8")
     res = _compare(car, FULL8_OUTPUTS, rel=coherence_filters()[2] / 2 + 5e-4 + QUADRATURE)
-    assert res.road.delay_order == 8 and res.road.fit_error < 3e-3
+    assert res.road.pade_order == 8 and res.road.fit_error < 3e-3
 
 
 @pytest.mark.parametrize("coherence", ["none", "identical"])
 def test_full8_with_exact_coherence_and_order_10_delay_equals_the_spectral_rms(coherence):
-    _compare(Vehicle("full8"), FULL8_OUTPUTS, 1e-5 + QUADRATURE, coherence=coherence, delay_order=10)
+    _compare(Vehicle("full8"), FULL8_OUTPUTS, 1e-5 + QUADRATURE, coherence=coherence, pade_order=10)
 
 
 def test_closed_loop_covariance_equals_the_closed_loop_spectral_rms():
@@ -64,34 +62,6 @@ def test_closed_loop_covariance_equals_the_closed_loop_spectral_rms():
     # response to the road level are stationary. Of those, the accelerations' spectra decay fast enough
     # at both ends for the truncated quadrature of the reference.
     _compare(loop, ["z_s_ddot"], QUADRATURE)
-
-
-def test_road_model_cross_spectra_match_the_isotropic_road_within_the_fit_error():
-    """Rates: S_ṙ(f) = (2πf)² S_r(f); front/rear independent isolates the coherence fit."""
-    car = Vehicle("full8")
-    positions = car.road_input_positions()
-    model = road_rate_model(SPECTRUM, positions, 20.0, front_rear="independent")
-    f = np.geomspace(0.05, 80.0, 60)
-    s = 2j * math.pi * f
-    H = np.array([model.C @ np.linalg.solve(si * np.eye(model.A.shape[0]) - model.A, model.B) + model.D for si in s])
-    S = np.einsum("fij,fkj->fik", H, H.conj())
-    ref = road.cross_spectral_matrix(UNLIMITED, positions, 20.0, f, front_rear="independent") * \
-        (2 * math.pi * f[:, None, None]) ** 2
-    track = ref[:, 0, 0].real
-    assert np.abs(S - ref).max(axis=(1, 2)).max() <= model.fit_error * track.max()
-    np.testing.assert_array_less(np.abs(S - ref).max(axis=(1, 2)), model.fit_error * track * (1 + 1e-9))
-
-
-def test_general_waviness_rate_filter_matches_the_iso_psd_within_its_stated_error():
-    spectrum = road.RoadSpectrum(SPECTRUM.gd0, waviness=2.5)
-    model = road_rate_model(spectrum, [[0.0, 0.0]], 15.0)
-    n1, n2 = spectrum.band
-    f = np.geomspace(n1 * 15.0, n2 * 15.0, 300)
-    H = np.array([model.C @ np.linalg.solve(2j * math.pi * fi * np.eye(model.A.shape[0]) - model.A, model.B)
-                  + model.D for fi in f])[:, 0, 0]
-    target = (2 * math.pi * f) ** 2 * spectrum.temporal_psd_hz(f, 15.0)
-    assert 0 < model.fit_error < 0.01
-    assert np.abs(np.abs(H) ** 2 / target - 1).max() <= model.fit_error * (1 + 1e-9)
 
 
 def test_outputs_without_a_stationary_variance_are_refused_with_the_reason():

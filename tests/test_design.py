@@ -5,7 +5,8 @@ K = √(q/r)); SciPy's ``solve_continuous_are`` on augmented matrices assembled
 here by hand; optimality (the LQ cost from an initial state is xᵀSx, and any
 other stabilising gain costs more); the LQ return-difference inequality
 σ_min(I + L) ≥ 1 for R = rI; python-control's ``stability_margins`` (the SISO
-stability margin min |1 + L|) and ``control.pade``.
+stability margin min |1 + L|). The road models themselves are tested with the
+road (tests/test_road_statespace.py).
 """
 
 import math
@@ -18,9 +19,8 @@ from fullcar.design import (design, kinematic_map, load_controller, load_scheme,
                             scheme_names, static_road_response)
 from fullcar.design.evaluate import final_values, margins
 from fullcar.design.lqr import solve_lqr
-from fullcar.design.roadmodel import coherence_filters, pade_state_space, road_model
 from fullcar.errors import DesignError, InputError
-from fullcar.road import isotropic_coherence
+from fullcar.road import road_model
 from fullcar.vehicle import Vehicle
 
 SEVEN = Vehicle("full7", seat="lump")
@@ -58,7 +58,7 @@ def test_design_is_optimal_for_its_output_weighted_cost():
             assert _cost(A, B, Q, R, N, other, x0) > best
 
 
-def _hand_assembled(vehicle, scheme, variant, coherence="filters", order=8, speed=20.0):
+def _hand_assembled(vehicle, scheme, variant, coherence_form="filters", order=8, speed=20.0):
     """The augmented design matrices written out independently of fullcar.design.synthesis."""
     A, B, G = vehicle.state_space()
     M, Cd, Kq, F, K_r, C_r = vehicle.second_order()
@@ -66,7 +66,8 @@ def _hand_assembled(vehicle, scheme, variant, coherence="filters", order=8, spee
     nr = K_r.shape[1]
     X = np.vstack([np.linalg.solve(Kq, K_r), np.zeros((n, nr))])
     Gv = np.vstack([np.zeros((n, nr)), np.linalg.solve(M, C_r)])
-    rm = road_model(vehicle, variant, speed=speed, pade_order=order, coherence=coherence)
+    rm = road_model(vehicle.road_input_positions(), vehicle.road_inputs[:nr], variant, speed=speed, pade_order=order,
+                    coherence_form=coherence_form)
     T = scheme.time_constant
     m = B.shape[1]
     nz = rm.A.shape[0]
@@ -82,12 +83,12 @@ def _hand_assembled(vehicle, scheme, variant, coherence="filters", order=8, spee
     return Abar, Bbar, (Q + Q.T) / 2, R
 
 
-@pytest.mark.parametrize("variant, coherence", [("independent", "filters"), ("preview", "filters"),
-                                                ("preview+coherence", "filters"), ("preview+coherence", "correlated")])
-def test_gain_equals_scipy_riccati_on_hand_assembled_augmented_matrices(variant, coherence):
+@pytest.mark.parametrize("variant, form", [("independent", "filters"), ("preview", "filters"),
+                                           ("preview+coherence", "filters"), ("preview+coherence", "correlated")])
+def test_gain_equals_scipy_riccati_on_hand_assembled_augmented_matrices(variant, form):
     scheme = load_scheme("balanced")
-    controller = design(SEVEN, scheme, variant=variant, coherence=coherence)
-    A, B, Q, R = _hand_assembled(SEVEN, scheme, variant, coherence)
+    controller = design(SEVEN, scheme, variant=variant, coherence_form=form)
+    A, B, Q, R = _hand_assembled(SEVEN, scheme, variant, form)
     S = linalg.solve_continuous_are(A, B, Q, R)
     K = np.linalg.solve(R, B.T @ S)
     assert controller.gain.shape == K.shape
@@ -97,8 +98,8 @@ def test_gain_equals_scipy_riccati_on_hand_assembled_augmented_matrices(variant,
 def test_preview_and_coherence_leave_the_feedback_on_vehicle_states_unchanged():
     """The road states are not controllable, so the Riccati solution's vehicle block is the one without them."""
     base = design(SEVEN, "comfort", variant="independent").gain
-    for variant, coherence in [("preview", "filters"), ("preview+coherence", "filters")]:
-        c = design(SEVEN, "comfort", variant=variant, coherence=coherence)
+    for variant, form in [("preview", "filters"), ("preview+coherence", "filters")]:
+        c = design(SEVEN, "comfort", variant=variant, coherence_form=form)
         assert np.allclose(c.gain[:, :base.shape[1]], base, rtol=1e-7, atol=1e-7 * np.abs(base).max())
         assert np.abs(c.road_gain).max() > 0
 
@@ -106,47 +107,9 @@ def test_preview_and_coherence_leave_the_feedback_on_vehicle_states_unchanged():
 def test_correlated_noise_leaves_the_whole_gain_unchanged():
     """The full-state H2 gain does not depend on the noise covariance (conclusion 5b's reason)."""
     preview = design(SEVEN, "balanced", variant="preview")
-    correlated = design(SEVEN, "balanced", variant="preview+coherence", coherence="correlated")
+    correlated = design(SEVEN, "balanced", variant="preview+coherence", coherence_form="correlated")
     assert correlated.road_model.info["correlation"] > 0.3
     assert np.allclose(preview.gain, correlated.gain, rtol=1e-10, atol=1e-10 * np.abs(preview.gain).max())
-
-
-def test_pade_cascade_equals_control_pade_and_is_well_scaled():
-    import control
-
-    f = np.logspace(-1, 2, 60)
-    s = 2j * np.pi * f
-    for order in (1, 2, 5, 8, 10):
-        A, B, C, D = pade_state_space(0.144, order)
-        H = np.array([(C @ np.linalg.solve(x * np.eye(order) - A, B) + D)[0, 0] for x in s])
-        num, den = control.pade(0.144, order)
-        assert np.allclose(H, np.polyval(num, s) / np.polyval(den, s), atol=1e-12)
-        assert np.abs(A).max() < 10 * order / 0.144
-
-
-def test_coherence_filters_reproduce_the_isotropic_coherence_within_their_stated_error():
-    fit = coherence_filters(1.613, 20.0)
-    assert fit["coherence_error"] < 0.05
-    omega = np.logspace(-1, 3, 200)
-    hc = 0.5 * np.abs((1j * omega + fit["b_c"]) / (1j * omega + fit["a_c"])) ** 2
-    hd = 0.5 * np.abs((1j * omega + fit["a_d"]) / (1j * omega + fit["b_d"])) ** 2
-    rho = isotropic_coherence(omega / (2 * np.pi * 20.0), 1.613)
-    assert np.abs((hc - hd) / (hc + hd) - rho).max() <= fit["coherence_error"] + 1e-12
-
-
-def test_observer_rebuilds_the_road_states_from_the_leading_rates():
-    """ẑ(s) = (sI − A_o)⁻¹ B_o ṙ_lead(s) equals z(s) = (sI − A)⁻¹ B w(s) for every noise w: transfer functions agree."""
-    rm = road_model(SEVEN, "preview+coherence", speed=20.0, pade_order=4)
-    A_o, B_o = rm.observer()
-    assert np.linalg.eigvals(A_o).real.max() < 0
-    lead = list(rm.leaders)
-    eye = np.eye(rm.A.shape[0])
-    for f in (0.05, 1.0, 7.0, 40.0):
-        s = 2j * np.pi * f
-        z = np.linalg.solve(s * eye - rm.A, rm.B)
-        rate = rm.C[lead] @ z + rm.D[lead]
-        zhat = np.linalg.solve(s * eye - A_o, B_o @ rate)
-        assert np.allclose(zhat, z, rtol=1e-10, atol=1e-12)
 
 
 def test_kinematic_map_preserves_every_shared_element_extension():
@@ -314,6 +277,20 @@ def test_scheme_file_problems_are_listed_at_once(tmp_path):
     with pytest.raises(SchemeError) as info:
         load_scheme(path)
     assert len(info.value.problems) == 5
+
+
+def test_scheme_key_coherence_is_refused_naming_coherence_form(tmp_path):
+    from fullcar.design.scheme import SchemeError
+
+    path = tmp_path / "old.toml"
+    path.write_text('[scheme]\nname = "old"\nvariant = "preview+coherence"\ncoherence = "correlated"\n'
+                    '[outputs]\ny5_ddot = 1.0\n[inputs]\nreference = 1000.0\n', encoding="utf-8")
+    with pytest.raises(SchemeError) as info:
+        load_scheme(path)
+    assert info.value.problems == ["[scheme] coherence: renamed; write coherence_form = 'correlated' "
+                                   "(one of filters, correlated)"]
+    path.write_text(path.read_text().replace("coherence =", "coherence_form ="), encoding="utf-8")
+    assert load_scheme(path).coherence_form == "correlated"
 
 
 def test_saturation_caps_the_force_and_a_high_limit_converges_to_the_linear_loop():

@@ -47,6 +47,9 @@ def test_the_file_alone_rebuilds_the_road_relative_law(tmp_path):
     (["design", "full7", "--scheme", "nosuch"], "shipped scheme"),
     (["design", "quarter2", "--scheme", "li-chen"], "match none of the model's outputs"),
     (["design", "full7", "--scheme", "li-chen", "--speed", "-3"], "speed: must be > 0"),
+    (["design", "full7", "--scheme", "li-chen", "--coherence", "filters"],
+     "--coherence is now --coherence-form: use --coherence-form filters"),
+    (["design", "full7", "--scheme", "li-chen", "--coherence"], "use --coherence-form filters"),
 ])
 def test_design_refuses_bad_input_in_one_line_with_exit_2(argv, message, capsys):
     assert main(argv) == 2

@@ -303,9 +303,10 @@ def design_argv(hostile):
     return command_line("design", [
         Field(None, st.sampled_from(["full7", "full8"]), st.sampled_from(["quarter2", "nosuch", "", "../x.py"]), True),
         Field("--scheme", schemes, bad_schemes, True),
-        Field("road", st.sampled_from([["--preview"], ["--no-preview"], ["--coherence"], ["--coherence", "correlated"],
-                                       None]),
-              st.sampled_from([["--preview", "--no-preview"], ["--coherence", "psychic"]])),
+        Field("road", st.sampled_from([["--preview"], ["--no-preview"], ["--coherence-form"],
+                                       ["--coherence-form", "correlated"], None]),
+              st.sampled_from([["--preview", "--no-preview"], ["--coherence-form", "psychic"],
+                               ["--coherence", "filters"]])),
         Field("--speed", st.sampled_from(["20", "5", "40"]), NUMBERS),
         Field("--class", st.sampled_from(["C", "D"]), st.sampled_from(["Z", ""])),
         Field("--plant", st.sampled_from(["full8", None]), st.sampled_from(["quarter2", "half4", "nosuch"])),

@@ -19,7 +19,7 @@ from distributed import Client, LocalCluster  # noqa: E402
 
 from fullcar.cli import main  # noqa: E402
 from fullcar.analysis.covariance import augmented_system, covariance_rms  # noqa: E402
-from fullcar.analysis.roadmodel import road_rate_model  # noqa: E402
+from fullcar.road import road_rate_model  # noqa: E402
 from fullcar.design import design  # noqa: E402
 from fullcar.errors import FileError, FullcarError  # noqa: E402
 from fullcar.parameters import derive_set  # noqa: E402

@@ -201,7 +201,7 @@ def _design_vehicle(model: str, params: str | None, seat: str):
 
 
 def _variant(args: argparse.Namespace) -> str | None:
-    if args.coherence:
+    if args.coherence_form:
         return "preview+coherence"
     if args.preview:
         return "preview"
@@ -217,7 +217,7 @@ def _design(args: argparse.Namespace) -> int:
 
     vehicle = _design_vehicle(args.model, args.params, args.seat)
     controller = design(vehicle, args.scheme, variant=_variant(args), speed=args.speed,
-                        spectrum=RoadSpectrum.from_class(args.road_class), coherence=args.coherence or None)
+                        spectrum=RoadSpectrum.from_class(args.road_class), coherence_form=args.coherence_form)
     stated = {vehicle.model: margins(controller.close(vehicle))}
     if args.plant:
         plant = _design_vehicle(args.plant, args.params, args.seat)
@@ -304,6 +304,19 @@ class _Parser(argparse.ArgumentParser):
         error = UsageError(f"{message} (see `{self.prog} --help`)")
         error.prog = self.prog
         raise error
+
+
+class _Renamed(argparse.Action):
+    """A flag that was renamed: using it is one usage error naming the new spelling."""
+
+    def __init__(self, option_strings, dest, new: str, allowed: Sequence[str], **kwargs):
+        super().__init__(option_strings, dest, nargs="?", help=argparse.SUPPRESS, **kwargs)
+        self.new, self.allowed = new, tuple(allowed)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        value = values or self.allowed[0]
+        spelling = value if value in self.allowed else f"[{'|'.join(self.allowed)}]"
+        parser.error(f"{option_string} is now {self.new}: use {self.new} {spelling}")
 
 
 def number(text: str) -> float:
@@ -430,8 +443,10 @@ def _parser() -> argparse.ArgumentParser:
                    "or a scheme .toml file")
     road = p.add_mutually_exclusive_group()
     road.add_argument("--preview", action="store_true", help="wheelbase preview in the road model")
-    road.add_argument("--coherence", nargs="?", const="filters", choices=("filters", "correlated"),
-                      help="preview plus left/right coherence in the road model (default form: filters)")
+    road.add_argument("--coherence-form", nargs="?", const="filters", choices=("filters", "correlated"),
+                      help="preview plus left/right coherence in the road model, as filters (the default) or "
+                      "correlated noise")
+    p.add_argument("--coherence", action=_Renamed, new="--coherence-form", allowed=("filters", "correlated"))
     road.add_argument("--no-preview", action="store_true", help="no road knowledge (independent wheel inputs)")
     p.add_argument("--speed", type=number, default=20.0, help="m/s: the wheelbase delays (default 20)")
     p.add_argument("--class", dest="road_class", default="C", help="ISO 8608 class for the design RMS (default C)")

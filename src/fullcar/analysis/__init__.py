@@ -6,8 +6,8 @@ Every function takes a ``system`` that gives ``road_matrices(outputs)``
 ``fullcar.design.ClosedLoop``.
 
 - :mod:`.frequency`: modal frequency responses (:func:`frequency_response`).
-- :mod:`.roadmodel`: the road as a state-space model driven by white noise.
-- :mod:`.covariance`: stationary RMS by the Lyapunov equation (:func:`covariance_rms`).
+- :mod:`.covariance`: stationary RMS by the Lyapunov equation (:func:`covariance_rms`), on the
+  road's white-noise model (:func:`fullcar.road.road_rate_model`).
 - :mod:`.batch`: RMS over N parameter sets of ``state_space_batch`` (:func:`batch_rms`).
 - :mod:`.timesim`: random-road time simulation (:func:`simulate_road`).
 """

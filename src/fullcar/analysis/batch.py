@@ -19,12 +19,12 @@ from types import ModuleType
 import numpy as np
 
 from fullcar.errors import FullcarError, InputError
-from fullcar.road import RoadSpectrum, cross_spectral_matrix
+from fullcar.road import COHERENCE, FRONT_REAR, RoadSpectrum, cross_spectral_matrix, road_rate_model
+from fullcar.road.statespace import check_pade_order
 from fullcar.validation import choice, finite_array, positive
 
 from .covariance import augmented_system
-from .lyapunov import road_input_covariance
-from .roadmodel import COHERENCE, FRONT_REAR, road_rate_model
+from .lyapunov import road_input_covariance, road_modes
 from .signals import output_list
 
 __all__ = ["BatchRMS", "batch_rms", "output_rows_batch", "METHODS", "contact_geometries"]
@@ -312,7 +312,7 @@ def contact_geometries(module: ModuleType, params: dict, N: int) -> tuple[list[n
 
 def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadSpectrum, speed: float,
               method: str = "covariance", coherence: str = "isotropic", front_rear: str = "delay",
-              delay_order: int = 8, rate_cutoff: float | None = None, f=None, chunk: int = 1024,
+              pade_order: int = 8, rate_cutoff: float | None = None, f=None, chunk: int = 1024,
               memory: float = 2e8) -> BatchRMS:
     """RMS of ``outputs`` for N parameter sets on a random road, passive car.
 
@@ -338,10 +338,10 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
     coherence : {"isotropic", "none", "identical"}
         Left/right coherence of the road model (covariance method; the
         spectral method takes it for the cross-spectral matrix).
-    front_rear : {"delay", "independent"}
+    front_rear : {"delay", "independent", "simultaneous"}
         Front/rear relation of the road model, see
-        :func:`fullcar.analysis.roadmodel.road_rate_model`.
-    delay_order : int
+        :func:`fullcar.road.road_rate_model`.
+    pade_order : int
         Padé order (1-10) of the wheelbase delays (covariance method).
     rate_cutoff : float, optional
         Hz: a first-order low-pass on the road rates, needed by outputs that
@@ -385,7 +385,7 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
     from fullcar.models import resolve
 
     module = resolve(model)
-    speed, memory, f, N = _checked(method, speed, chunk, memory, f, spectrum, coherence, front_rear, delay_order,
+    speed, memory, f, N = _checked(method, speed, chunk, memory, f, spectrum, coherence, front_rear, pade_order,
                                    rate_cutoff, params)
     names = output_list(outputs)
     names = list(module.STATES) if names == "states" else list(module.OUTPUTS) if names == "all" else names
@@ -405,9 +405,9 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
             Ag, Gg, Cg, Dg = A[sel], G[sel], C[sel], D[sel]
             out = values[start:stop]
             if method == "covariance":
-                road = road_rate_model(spectrum, positions, speed, coherence, front_rear, delay_order, rate_cutoff)
+                road = road_rate_model(spectrum, positions, speed, coherence, front_rear, pade_order, rate_cutoff)
                 _, B1, _ = augmented_system(Ag, Gg, Cg, Dg, road, names)
-                cov = road_input_covariance(Ag, Gg, B1, Cg, Dg, road.modes)
+                cov = road_input_covariance(Ag, Gg, B1, Cg, Dg, road_modes(road))
                 out[sel] = np.sqrt(np.clip(np.diagonal(cov, axis1=1, axis2=2), 0.0, None))
             else:
                 S = cross_spectral_matrix(spectrum, positions, speed, f, coherence, front_rear)
@@ -416,7 +416,7 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
     return BatchRMS(tuple(names), units, values, method)
 
 
-def _checked(method, speed, chunk, memory, f, spectrum, coherence, front_rear, delay_order, rate_cutoff, params):
+def _checked(method, speed, chunk, memory, f, spectrum, coherence, front_rear, pade_order, rate_cutoff, params):
     """The arguments of :func:`batch_rms` checked, every problem at once: (speed, memory, f, N)."""
     problems = []
 
@@ -435,8 +435,7 @@ def _checked(method, speed, chunk, memory, f, spectrum, coherence, front_rear, d
         check(positive, "rate_cutoff", rate_cutoff, "Hz")
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         problems.append(f"chunk: must be a positive integer, got {chunk!r}")
-    if isinstance(delay_order, bool) or not isinstance(delay_order, int) or not 1 <= delay_order <= 10:
-        problems.append(f"delay_order: must be an integer from 1 to 10, got {delay_order!r}")
+    check(check_pade_order, pade_order)
     if not isinstance(spectrum, RoadSpectrum):
         problems.append(f"spectrum: expected a RoadSpectrum, got {type(spectrum).__name__}")
     if method == "spectral":

@@ -1,7 +1,7 @@
 """Stationary RMS of any outputs on a random road, exactly, by the Lyapunov equation.
 
 The system (ż = A z + G w, y = C z + D w, w = [r, ṙ]) is driven by the road
-model of :mod:`.roadmodel`: ζ̇ = A_w ζ + B_w n, ṙ = C_w ζ + D_w n. Integrating,
+model of :func:`fullcar.road.road_rate_model`: ζ̇ = A_w ζ + B_w n, ṙ = C_w ζ + D_w n. Integrating,
 the road displacement splits into a random walk along the model's static
 gain R_w = D_w − C_w A_w⁻¹ B_w and a stationary part,
 
@@ -41,9 +41,9 @@ import numpy as np
 
 from fullcar.errors import InputError
 from fullcar.road.iso8608 import RoadSpectrum
+from fullcar.road.statespace import RoadRateModel, road_rate_model
 
-from .lyapunov import RoadModes, cascade_covariance
-from .roadmodel import RoadRateModel, road_rate_model
+from .lyapunov import RoadModes, cascade_covariance, road_modes
 from .signals import road_system
 from fullcar.linalg.sylvester import Schur, balance, lyapunov, schur, sylvester
 
@@ -63,7 +63,7 @@ class CovarianceResponse:
     covariance : ndarray (ny, ny)
         E[y yᵀ], in the product of the outputs' units.
     road : RoadRateModel
-        The road model used (its ``fit_error`` and ``delay_order``).
+        The road model used (its ``fit_error`` and ``pade_order``).
 
     Examples
     --------
@@ -197,9 +197,8 @@ def augmented_system(A, G, C, D, road: RoadRateModel, outputs=None):
     The quarter car's absolute heave wanders with the road's level, and is refused:
 
     >>> from fullcar.analysis.covariance import augmented_system
-    >>> from fullcar.analysis.roadmodel import road_rate_model
     >>> from fullcar.errors import InputError
-    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.road import RoadSpectrum, road_rate_model
     >>> from fullcar.vehicle import Vehicle
     >>> car = Vehicle("quarter2")
     >>> road = road_rate_model(RoadSpectrum.from_class("C"), car.road_input_positions(), 20.0)
@@ -242,7 +241,7 @@ def augmented_system(A, G, C, D, road: RoadRateModel, outputs=None):
 
 
 def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", *, coherence: str = "isotropic",
-                   front_rear: str = "delay", delay_order: int = 8,
+                   front_rear: str = "delay", pade_order: int = 8,
                    rate_cutoff: float | None = None) -> CovarianceResponse:
     """Stationary covariance and RMS of ``outputs`` of ``system`` on the road ``spectrum`` at ``speed`` (m/s).
 
@@ -252,14 +251,14 @@ def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", 
         The road-driven system; it must be asymptotically stable.
     spectrum : RoadSpectrum
         The track spectrum; w = 2 is modelled exactly (no band limit), other
-        waviness by a rational fit over the band (see :mod:`.roadmodel`).
+        waviness by a rational fit over the band (see :mod:`fullcar.road.statespace`).
     speed : float
         m/s.
     outputs : str or list of str
         Output and/or state names, or "all"; each must have a finite
         stationary variance (no absolute heave; see the module doc).
-    coherence, front_rear, delay_order, rate_cutoff
-        The road model, see :func:`fullcar.analysis.roadmodel.road_rate_model`.
+    coherence, front_rear, pade_order, rate_cutoff
+        The road model, see :func:`fullcar.road.road_rate_model`.
 
     Returns
     -------
@@ -287,15 +286,15 @@ def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", 
     {'z_s_ddot': 0.817, 'suspension_travel': 0.0161}
     """
     rm = road_system(system, outputs)
-    road = road_rate_model(spectrum, system.road_input_positions(), speed, coherence, front_rear, delay_order,
+    road = road_rate_model(spectrum, system.road_input_positions(), speed, coherence, front_rear, pade_order,
                            rate_cutoff)
     M, B1, C2 = augmented_system(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
     from fullcar.loop import ClosedLoop  # here: fullcar.design imports the analysis layer
 
     if isinstance(system, ClosedLoop):
-        cov = triangular_covariance(rm.A, M, B1, rm.C, C2, road.modes)
+        cov = triangular_covariance(rm.A, M, B1, rm.C, C2, road_modes(road))
     else:
-        cov = cascade_covariance(rm.A[None], M[None], B1[None], rm.C[None], C2[None], road.modes)[0]
+        cov = cascade_covariance(rm.A[None], M[None], B1[None], rm.C[None], C2[None], road_modes(road))[0]
     return CovarianceResponse(tuple(rm.outputs), tuple(rm.units), cov, road)
 
 
@@ -375,14 +374,14 @@ def triangular_covariance(A, M, B1, C1, C2, road: RoadModes) -> np.ndarray:
     >>> import numpy as np
     >>> from scipy.linalg import solve_continuous_lyapunov
     >>> from fullcar.analysis.covariance import augmented_system, triangular_covariance
-    >>> from fullcar.analysis.roadmodel import road_rate_model
-    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.analysis.lyapunov import road_modes
+    >>> from fullcar.road import RoadSpectrum, road_rate_model
     >>> from fullcar.vehicle import Vehicle
     >>> car = Vehicle("full8")
     >>> road = road_rate_model(RoadSpectrum.from_class("C"), car.road_input_positions(), 20.0)
     >>> plant = car.road_matrices(["y5_ddot", "y8_ddot"])
     >>> M, B1, C2 = augmented_system(plant.A, plant.G, plant.C, plant.D, road, plant.outputs)
-    >>> cov = triangular_covariance(plant.A, M, B1, plant.C, C2, road.modes)
+    >>> cov = triangular_covariance(plant.A, M, B1, plant.C, C2, road_modes(road))
     >>> A_a = np.block([[plant.A, M], [np.zeros((road.A.shape[0], plant.A.shape[0])), road.A]])
     >>> B_a, C_a = np.vstack([B1, road.B]), np.hstack([plant.C, C2])
     >>> reference = C_a @ solve_continuous_lyapunov(A_a, -0.5 * B_a @ B_a.T) @ C_a.T

@@ -42,11 +42,14 @@ tyre deflections now agree to 7·10⁻¹² relative, by either function.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy import linalg
 
 from fullcar.errors import InputError
 from fullcar.road.filters import NOISE_INTENSITY
+from fullcar.road.statespace import RoadRateModel
 
 __all__ = ["CONDITION_LIMIT", "RoadModes", "road_modes", "cascade_covariance", "road_input_covariance"]
 
@@ -124,17 +127,17 @@ def _refined_lyapunov(A, Q, steps: int = 2):
     return P
 
 
-def road_modes(A_w, B_w, C_w=None) -> RoadModes:
-    """:class:`RoadModes` of a road model (ζ̇ = A_w ζ + B_w n, ṙ = C_w ζ + D_w n).
+@functools.lru_cache(maxsize=64)
+def road_modes(road: RoadRateModel) -> RoadModes:
+    """:class:`RoadModes` of a road model (ζ̇ = A_w ζ + B_w n, ṙ = C_w ζ + D_w n), with ``C_w``.
+
+    Cached per model (road models are themselves cached, so a sweep factors
+    each road once).
 
     Parameters
     ----------
-    A_w : array_like (nζ, nζ)
-        The road model's system matrix, 1/s.
-    B_w : array_like (nζ, nn)
-        Its white-noise input matrix.
-    C_w : array_like (r, nζ), optional
-        Its output matrix (the road rates); needed by :func:`road_input_covariance`.
+    road : RoadRateModel
+        :func:`fullcar.road.road_rate_model`'s white-noise model.
 
     Returns
     -------
@@ -143,13 +146,18 @@ def road_modes(A_w, B_w, C_w=None) -> RoadModes:
 
     Examples
     --------
+    One track of waviness 2 is white (no state); with a rate cutoff at f_c
+    it is one state of variance q b² ω_c/2 (ω_c = 2π f_c, b the white gain):
+
+    >>> import math
     >>> from fullcar.analysis.lyapunov import road_modes
-    >>> modes = road_modes([[-2.0]], [[2.0]])
-    >>> print(modes.P)  # q b²/(2a) = ½·4/4
-    [[0.5]]
+    >>> from fullcar.road import RoadSpectrum, road_rate_model
+    >>> road = road_rate_model(RoadSpectrum.from_class("C"), [[0.0, 0.0]], 20.0, rate_cutoff=10.0)
+    >>> b, wc = road.B[0, 0] / road.A[0, 0] * -1, 2 * math.pi * 10.0
+    >>> print(round(float(road_modes(road).P[0, 0] / (0.5 * b**2 * wc / 2)), 9))
+    1.0
     """
-    return RoadModes(np.asarray(A_w, float), np.asarray(B_w, float),
-                     C_w=None if C_w is None else np.asarray(C_w, float))
+    return RoadModes(road.A, road.B, C_w=road.C)
 
 
 def _swap(X):
@@ -210,15 +218,14 @@ def cascade_covariance(A, M, B1, C1, C2, road: RoadModes) -> np.ndarray:
     >>> import numpy as np
     >>> from scipy.linalg import solve_continuous_lyapunov
     >>> from fullcar.analysis.covariance import augmented_system
-    >>> from fullcar.analysis.lyapunov import cascade_covariance
-    >>> from fullcar.analysis.roadmodel import road_rate_model
-    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.analysis.lyapunov import cascade_covariance, road_modes
+    >>> from fullcar.road import RoadSpectrum, road_rate_model
     >>> from fullcar.vehicle import Vehicle
     >>> car = Vehicle("full8")
     >>> road = road_rate_model(RoadSpectrum.from_class("C"), car.road_input_positions(), 20.0)
     >>> plant = car.road_matrices(["y5_ddot", "y8_ddot"])
     >>> M, B1, C2 = augmented_system(plant.A, plant.G, plant.C, plant.D, road, plant.outputs)
-    >>> cov = cascade_covariance(plant.A[None], M[None], B1[None], plant.C[None], C2[None], road.modes)[0]
+    >>> cov = cascade_covariance(plant.A[None], M[None], B1[None], plant.C[None], C2[None], road_modes(road))[0]
     >>> A_a = np.block([[plant.A, M], [np.zeros((road.A.shape[0], plant.A.shape[0])), road.A]])
     >>> B_a, C_a = np.vstack([B1, road.B]), np.hstack([plant.C, C2])
     >>> reference = C_a @ solve_continuous_lyapunov(A_a, -0.5 * B_a @ B_a.T) @ C_a.T
@@ -259,8 +266,7 @@ def road_input_covariance(A, G, B1, C1, D, road: RoadModes) -> np.ndarray:
     D : ndarray (N, ny, 2r)
         Outputs from the road inputs.
     road : RoadModes
-        Made with ``C_w`` (as every :class:`~fullcar.analysis.roadmodel.RoadRateModel`'s
-        ``modes``), shared by all N systems.
+        Made with ``C_w`` (as :func:`road_modes` makes it), shared by all N systems.
 
     Returns
     -------
@@ -280,24 +286,23 @@ def road_input_covariance(A, G, B1, C1, D, road: RoadModes) -> np.ndarray:
 
     >>> import numpy as np
     >>> from fullcar.analysis.covariance import augmented_system
-    >>> from fullcar.analysis.roadmodel import road_rate_model
     >>> from fullcar.generated import full8
     >>> from fullcar.parameters import default_parameters
-    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.road import RoadSpectrum, road_rate_model
     >>> params = dict(default_parameters("full8")) | {"c9": np.array([800.0, 1200.0, 2000.0])}
     >>> A, _, G = full8.state_space_batch(params)
     >>> C, D = A[:, [15]], G[:, [15]]  # the seat's acceleration, y8_ddot
     >>> road = road_rate_model(RoadSpectrum.from_class("C"), full8.road_input_positions(default_parameters("full8")),
     ...                        20.0)
     >>> M, B1, C2 = augmented_system(A, G, C, D, road)
-    >>> cov = road_input_covariance(A, G, B1, C, D, road.modes)
-    >>> print(np.sqrt(cov[:, 0, 0]).round(4), np.allclose(cov, cascade_covariance(A, M, B1, C, C2, road.modes),
+    >>> cov = road_input_covariance(A, G, B1, C, D, road_modes(road))
+    >>> print(np.sqrt(cov[:, 0, 0]).round(4), np.allclose(cov, cascade_covariance(A, M, B1, C, C2, road_modes(road)),
     ...                                                   rtol=1e-10))
     [0.6927 0.6714 0.659 ] True
     """
     if road.coupling is None:
         raise InputError("road: its RoadModes were made without C_w, which road_input_covariance needs "
-                         "(use road_rate_model(...).modes)")
+                         "(use road_modes(road_rate_model(...)))")
     lam, V, V_inv = _eigenbasis(A)
     nw, ng = road.A.shape[0], G.shape[2]
     VG = V_inv @ np.concatenate([G, B1], axis=2)

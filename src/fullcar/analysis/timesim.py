@@ -492,11 +492,12 @@ def road_realisations(spectrum: RoadSpectrum, positions, speed: float, duration:
     >>> print(roads.shape, np.allclose(roads[:, 29:, 1], roads[:, :-29, 0]))
     (3, 2000, 2) True
     """
-    from fullcar.road.synthesis import COHERENCE_MODELS, _coherency, _factor
+    from fullcar.road.coherence import COHERENCE
+    from fullcar.road.synthesis import _coherency, _factor
 
     v = positive("speed", speed, "m/s")
     duration, dt = positive("duration", duration, "s"), positive("dt", dt, "s")
-    choice("coherence", coherence, COHERENCE_MODELS)
+    choice("coherence", coherence, COHERENCE)
     if isinstance(realisations, bool) or not isinstance(realisations, int) or realisations < 1:
         raise InputError(f"realisations: must be a positive integer, got {realisations!r}")
     positions = np.asarray(positions, dtype=float)

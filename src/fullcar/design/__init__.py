@@ -2,7 +2,8 @@
 
 * :func:`design` — an H2-optimal state feedback for the road on a design
   model, with the road's rates as the disturbance and optional wheelbase
-  preview and left/right coherence in the road model; :func:`lqr_design`,
+  preview and left/right coherence in the road model
+  (:func:`fullcar.road.road_model`); :func:`lqr_design`,
   the plain LQ design with weights on named outputs.
 * :class:`Controller` — the gain on road-relative states (deflections and
   velocities, not absolute heights), what it measures, and
@@ -16,10 +17,9 @@
 from .controller import Controller, feedback_loop, load_controller, static_controller
 from .coordinates import deflection_gain, kinematic_map, static_road_response
 from fullcar.loop import LAWS, ClosedLoop, LoopMatrices
-from .roadmodel import VARIANTS, road_model
 from .scheme import Scheme, load_scheme, scheme_names
 from .synthesis import design, design_problem, lqr_design
 
 __all__ = ["design", "design_problem", "lqr_design", "Controller", "load_controller", "static_controller", "feedback_loop", "ClosedLoop", "LoopMatrices",
-           "LAWS", "VARIANTS", "Scheme", "load_scheme", "scheme_names", "road_model", "kinematic_map",
+           "LAWS", "Scheme", "load_scheme", "scheme_names", "kinematic_map",
            "static_road_response", "deflection_gain"]

@@ -13,17 +13,16 @@ import json
 import math
 from pathlib import Path
 
-from fullcar.road import RoadSpectrum
+from fullcar.road import VARIANTS, RoadSpectrum
 
 from .evaluate import ComparisonTable, evaluate
-from .roadmodel import VARIANTS
 from .synthesis import design
 
 __all__ = ["compare", "write_comparison"]
 
 
 def compare(schemes, plant, design_model, *, variants=VARIANTS, spectrum: RoadSpectrum | None = None,
-            speed: float = 20.0, absolute: bool = True, coherence: str = "filters",
+            speed: float = 20.0, absolute: bool = True, coherence_form: str = "filters",
             time_domain: float = 0.0) -> ComparisonTable:
     """Evaluate passive and every scheme × variant on ``plant`` (see :func:`fullcar.design.evaluate.evaluate`).
 
@@ -41,7 +40,7 @@ def compare(schemes, plant, design_model, *, variants=VARIANTS, spectrum: RoadSp
         m/s.
     absolute : bool
         Also show the first scheme's gain under the paper's absolute law u = −Kx.
-    coherence : {"filters", "correlated"}
+    coherence_form : {"filters", "correlated"}
         How coherence enters "preview+coherence".
     time_domain : float
         s of random road to simulate with saturating actuators (0: skip).
@@ -74,7 +73,7 @@ def compare(schemes, plant, design_model, *, variants=VARIANTS, spectrum: RoadSp
     for scheme in schemes:
         for variant in variants:
             controller = design(design_model, scheme, variant=variant, speed=speed, spectrum=spectrum,
-                                coherence=coherence)
+                                coherence_form=coherence_form)
             systems[controller.label] = controller.close(plant)
             first = first or controller
     if absolute and first is not None:

@@ -25,7 +25,7 @@ from fullcar.errors import InputError
 
 from .coordinates import deflection_gain, kinematic_map, static_road_response
 from fullcar.loop import LAWS, ClosedLoop, LoopMatrices
-from .roadmodel import RoadModel
+from fullcar.road.statespace import RoadModel, road_model
 
 __all__ = ["Controller", "load_controller", "static_controller", "feedback_loop"]
 
@@ -54,7 +54,7 @@ class Controller:
     road_offset : ndarray (2n, r)
         X: the design model's static state per m of road under each road input.
     road_model : RoadModel
-        The design's model of the road rates (:func:`~fullcar.design.road_model`).
+        The design's model of the road rates (:func:`~fullcar.road.road_model`).
     time_constant : float
         Actuator lag, s (0: ideal actuator).
     force_limit : float
@@ -450,10 +450,9 @@ def static_controller(vehicle, gain, label: str = "static gain") -> Controller:
     """
     from fullcar.validation import check_matrix
 
-    from .roadmodel import road_model
-
     K = check_matrix("gain", gain, (len(vehicle.inputs), len(vehicle.states)))
-    rm = road_model(vehicle, "independent", speed=1.0)
+    rm = road_model(vehicle.road_input_positions(), vehicle.road_inputs[: len(vehicle.road_inputs) // 2],
+                    "independent", speed=1.0)
     return Controller(vehicle, label, tuple(vehicle.states), tuple(vehicle.inputs), K, static_road_response(vehicle),
                       rm, 0.0, 0.0, np.zeros((0, 0)), np.array([]), {}, {})
 

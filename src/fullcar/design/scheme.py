@@ -6,7 +6,7 @@ A scheme file (shipped in ``fullcar/design/schemes/`` or the user's own)::
     name = "comfort"
     description = "..."
     variant = "preview"          # independent | preview | preview+coherence
-    coherence = "filters"        # filters | correlated (for preview+coherence)
+    coherence_form = "filters"   # filters | correlated (for preview+coherence)
     pade_order = 8               # of each wheelbase delay, 1-10
 
     [outputs]                    # reference values in the output's SI unit: weight 1/ref²
@@ -32,9 +32,8 @@ from importlib import resources
 from pathlib import Path
 
 from fullcar.errors import InputError, SchemeError
+from fullcar.road import COHERENCE_FORMS, VARIANTS
 from fullcar.validation import read_toml
-
-from .roadmodel import COHERENCE_FORMS, VARIANTS
 
 __all__ = ["Scheme", "load_scheme", "scheme_names", "SchemeError"]
 
@@ -56,8 +55,8 @@ class Scheme:
     input_reference : float or dict of str to float
         Reference force, N, of every actuator, or one per actuator name.
     variant : {"independent", "preview", "preview+coherence"}
-        Road model of the design (:func:`~fullcar.design.roadmodel.road_model`).
-    coherence : {"filters", "correlated"}
+        Road model of the design (:func:`~fullcar.road.road_model`).
+    coherence_form : {"filters", "correlated"}
         How left/right coherence enters ``"preview+coherence"``.
     pade_order : int
         Padé order of each wheelbase delay, 1–10.
@@ -89,7 +88,7 @@ class Scheme:
     outputs: dict
     input_reference: float | dict
     variant: str = "independent"
-    coherence: str = "filters"
+    coherence_form: str = "filters"
     pade_order: int = 8
     time_constant: float = 0.0
     force_limit: float = 0.0
@@ -273,14 +272,17 @@ def load_scheme(scheme: str | Path) -> Scheme:
         problems.append("[scheme] name: required, a non-empty string")
         head = head if isinstance(head, dict) else {}
     for key in head:
-        if key not in ("name", "description", "variant", "coherence", "pade_order"):
+        if key == "coherence":
+            problems.append(f"[scheme] coherence: renamed; write coherence_form = {head[key]!r} "
+                            f"(one of {', '.join(COHERENCE_FORMS)})")
+        elif key not in ("name", "description", "variant", "coherence_form", "pade_order"):
             problems.append(f"[scheme] {key}: unknown key")
     variant = head.get("variant", "independent")
     if variant not in VARIANTS:
         problems.append(f"[scheme] variant = {variant!r}: must be one of {', '.join(VARIANTS)}")
-    coherence = head.get("coherence", "filters")
-    if coherence not in COHERENCE_FORMS:
-        problems.append(f"[scheme] coherence = {coherence!r}: must be one of {', '.join(COHERENCE_FORMS)}")
+    coherence_form = head.get("coherence_form", "filters")
+    if coherence_form not in COHERENCE_FORMS:
+        problems.append(f"[scheme] coherence_form = {coherence_form!r}: must be one of {', '.join(COHERENCE_FORMS)}")
     order = head.get("pade_order", 8)
     if isinstance(order, bool) or not isinstance(order, int) or not 1 <= order <= 10:
         problems.append(f"[scheme] pade_order = {order!r}: must be an integer from 1 to 10")
@@ -310,5 +312,5 @@ def load_scheme(scheme: str | Path) -> Scheme:
              if "force_limit" in actuator else 0.0)
     if problems:
         raise SchemeError(source, problems)
-    return Scheme(head["name"], {k: v for k, v in refs.items()}, reference, variant, coherence, order,
+    return Scheme(head["name"], {k: v for k, v in refs.items()}, reference, variant, coherence_form, order,
                   lag, limit, str(head.get("description", "")), source)

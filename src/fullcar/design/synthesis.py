@@ -6,7 +6,7 @@ The design state is [e, f, z] (see :mod:`fullcar.design.controller`):
     ḟ = (u − f)/T                    (with an actuator lag T > 0; else f ≡ u)
     ż = A_road z + B_road w
 
-w is the white noise of the road model (:mod:`fullcar.design.roadmodel`).
+w is the white noise of the road model (:func:`fullcar.road.road_model`).
 The cost weights named outputs z_y = C_y e + D_y f and the commands u. The
 outputs' parts that only the road moves (static warp, the tyre damper's ṙ)
 are left out: no input can change them. The gain on e does not depend on the
@@ -24,13 +24,12 @@ from scipy import linalg
 
 from fullcar.linalg.sylvester import balance
 from fullcar.errors import InputError
-from fullcar.road import RoadSpectrum
+from fullcar.road import RoadSpectrum, road_model
 from fullcar.validation import positive
 
 from .controller import Controller
 from .coordinates import static_road_response
 from .lqr import solve_lqr, weighted_cost
-from .roadmodel import road_model
 from .scheme import Scheme, load_scheme
 
 __all__ = ["design", "lqr_design", "DesignProblem", "design_problem"]
@@ -102,7 +101,7 @@ class DesignProblem:
 
 def design_problem(vehicle, scheme: Scheme, *, variant: str | None = None, speed: float = 20.0,
                    spectrum: RoadSpectrum | None = None, pade_order: int | None = None,
-                   coherence: str | None = None) -> DesignProblem:
+                   coherence_form: str | None = None) -> DesignProblem:
     """The augmented design matrices for ``scheme`` on ``vehicle`` (see :func:`design`).
 
     Parameters
@@ -119,7 +118,7 @@ def design_problem(vehicle, scheme: Scheme, *, variant: str | None = None, speed
         Road for the noise intensity (default ISO 8608 class C).
     pade_order : int, optional
         Padé order of each delay (default the scheme's).
-    coherence : {"filters", "correlated"}, optional
+    coherence_form : {"filters", "correlated"}, optional
         How coherence enters "preview+coherence" (default the scheme's).
 
     Returns
@@ -147,8 +146,9 @@ def design_problem(vehicle, scheme: Scheme, *, variant: str | None = None, speed
     variant = variant or scheme.variant
     weights_q = scheme.output_weights(list(vehicle.outputs) + list(vehicle.states))
     weights_r = scheme.input_weights(vehicle.inputs)
-    rm = road_model(vehicle, variant, speed=speed, spectrum=spectrum,
-                    pade_order=pade_order or scheme.pade_order, coherence=coherence or scheme.coherence)
+    rm = road_model(vehicle.road_input_positions(), vehicle.road_inputs[: len(vehicle.road_inputs) // 2], variant,
+                    speed=speed, spectrum=spectrum, pade_order=pade_order or scheme.pade_order,
+                    coherence_form=coherence_form or scheme.coherence_form)
     A, B, G = vehicle.state_space()
     nx, m = A.shape[0], B.shape[1]
     nr = G.shape[1] // 2
@@ -227,7 +227,7 @@ class _DesignRms(Mapping):
 
 def design(vehicle, scheme: Scheme | str = "balanced", *, variant: str | None = None, speed: float = 20.0,
            spectrum: RoadSpectrum | None = None, pade_order: int | None = None,
-           coherence: str | None = None) -> Controller:
+           coherence_form: str | None = None) -> Controller:
     """An H2-optimal (LQ) controller for the road, designed on ``vehicle``.
 
     Parameters
@@ -246,7 +246,7 @@ def design(vehicle, scheme: Scheme | str = "balanced", *, variant: str | None = 
         gain does not depend on its roughness.
     pade_order : int, optional
         Padé order of each delay (default the scheme's).
-    coherence : {"filters", "correlated"}, optional
+    coherence_form : {"filters", "correlated"}, optional
         How coherence enters "preview+coherence" (default the scheme's).
 
     Returns
@@ -266,13 +266,13 @@ def design(vehicle, scheme: Scheme | str = "balanced", *, variant: str | None = 
     scheme = scheme if isinstance(scheme, Scheme) else load_scheme(scheme)
     v = positive("speed", speed, "m/s")
     problem = design_problem(vehicle, scheme, variant=variant, speed=v, spectrum=spectrum,
-                             pade_order=pade_order, coherence=coherence)
+                             pade_order=pade_order, coherence_form=coherence_form)
     K, S, poles = solve_lqr(problem.A, problem.B, problem.Q, problem.R, problem.N)
     labels = problem.outputs + [f"{u}_command" for u in vehicle.inputs]
     rms = _DesignRms(problem.A - problem.B @ K, problem.G @ problem.noise @ problem.G.T,
                      np.vstack([problem.C - problem.D @ K, -K]), labels)
     rm = problem.road_model
-    form = coherence or scheme.coherence
+    form = coherence_form or scheme.coherence_form
     variant_label = problem.variant + (f" ({form})" if problem.variant == "preview+coherence" else "")
     info = {"scheme": scheme.name, "scheme_source": scheme.source, "variant": problem.variant,
             "speed_m_per_s": v, "road_class_for_rms": "C" if spectrum is None else None}

@@ -551,9 +551,9 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
     passive_step = road_event_response(car, event, t, outputs=list(car.outputs))
     active_step = {name: road_event_response(loop, event, t, outputs=list(car.outputs)) for name, loop in loops.items()}
     laws = {"passive": car}
-    for label, variant, coherence in LAW_VARIANTS:
-        controller = design(design_model, setup.scheme, variant=variant, coherence=coherence, speed=setup.speed,
-                            spectrum=spectrum)
+    for label, variant, coherence_form in LAW_VARIANTS:
+        controller = design(design_model, setup.scheme, variant=variant, coherence_form=coherence_form,
+                            speed=setup.speed, spectrum=spectrum)
         laws[label] = controller.close(car)
     control_laws = evaluate(laws, spectrum=spectrum, speed=setup.speed, f=f, duration=setup.step_duration,
                             dt=setup.step_dt)

@@ -8,6 +8,11 @@ For an isotropic road surface whose track PSD falls as n^(−w), the coherency
 
 which for w = 2 is ρ(n) = 2πnB · K₁(2πnB). It is real: isotropy makes the
 cross-spectrum symmetric. ρ → 1 as nB → 0 and decays for nB ≳ 0.2.
+
+Every road input model of :mod:`fullcar.road` and the analyses names its
+choices from the two tuples here: :data:`COHERENCE` (between parallel
+tracks) and :data:`FRONT_REAR` (between a wheel and the one ahead of it on
+its track).
 """
 
 from __future__ import annotations
@@ -19,7 +24,14 @@ from scipy import special
 
 from fullcar.validation import finite_array, positive
 
-__all__ = ["isotropic_coherence"]
+__all__ = ["COHERENCE", "FRONT_REAR", "isotropic_coherence"]
+
+#: Left/right coherence of parallel tracks: :func:`isotropic_coherence`,
+#: independent tracks, or one track under both sides.
+COHERENCE = ("isotropic", "none", "identical")
+#: A wheel behind another on its track: sees the track later (the physics),
+#: independently of it, or at the same time (τ = 0, fully correlated).
+FRONT_REAR = ("delay", "independent", "simultaneous")
 
 
 def isotropic_coherence(n, track_width: float, waviness: float = 2.0) -> np.ndarray:

@@ -22,6 +22,7 @@ from fullcar.errors import InputError
 from fullcar.validation import finite_array, positive
 
 from .iso8608 import RoadSpectrum
+from .statespace import check_pade_order, pade_state_space
 
 if TYPE_CHECKING:  # python-control is imported only when a block is built
     import control
@@ -209,6 +210,9 @@ def pade_delay(delay: float, order: int, input: str = "front", output: str = "re
                name: str = "delay") -> "control.StateSpace":
     """[order/order] Padé approximation of e^{−s·delay} (delay in s) as a named state-space block.
 
+    The realisation is :func:`fullcar.road.statespace.pade_state_space`'s
+    cascade of all-pass sections, the one every road model uses.
+
     Parameters
     ----------
     delay : float
@@ -240,13 +244,9 @@ def pade_delay(delay: float, order: int, input: str = "front", output: str = "re
     """
     import control  # lazily: `fullcar road` and `import fullcar.road` need no python-control
 
-    delay = positive("delay", delay, "s")
-    if isinstance(order, bool) or not isinstance(order, int) or not 1 <= order <= 10:
-        raise InputError(f"order: must be an integer from 1 to 10 (higher orders are ill-conditioned), got {order!r}")
-    num, den = control.pade(delay, order)
-    system = control.ss(control.tf(num, den))
-    return control.ss(system.A, system.B, system.C, system.D, inputs=[input], outputs=[output],
-                      states=[f"{name}_x{i}" for i in range(system.nstates)], name=name)
+    A, B, C, D = pade_state_space(delay, order)
+    return control.ss(A, B, C, D, inputs=[input], outputs=[output], states=[f"{name}_x{i}" for i in range(len(A))],
+                      name=name)
 
 
 def pade_phase_error(delay: float, order: int, f) -> np.ndarray:
@@ -276,12 +276,10 @@ def pade_phase_error(delay: float, order: int, f) -> np.ndarray:
     >>> print([f"{e:.1e}" for e in error])
     ['1.7e-08', '2.7e-04', '6.6e-02']
     """
-    block = pade_delay(delay, order)
+    A, B, C, D = pade_state_space(delay, order)
     f = finite_array("f", f)
-    # One batched solve of (sI - A) x = B over all frequencies: python-control's
-    # StateSpace.__call__ loops over them in Python, 100x slower at order 8.
+    # One batched solve of (sI - A) x = B over all frequencies.
     s = 2j * math.pi * f.ravel()
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (block.A, block.B, block.C, block.D))
     x = np.linalg.solve(s[:, None, None] * np.eye(A.shape[0]) - A, np.broadcast_to(B, (s.size, *B.shape)))
     response = ((C @ x)[:, 0, 0] + D[0, 0]).reshape(f.shape)
     error = np.angle(response * np.exp(2j * math.pi * f * delay))
@@ -317,6 +315,7 @@ def pade_bandwidth(delay: float, order: int, tolerance: float = 0.01) -> float:
     0.54 Hz True
     """
     delay = positive("delay", delay, "s")
+    order = check_pade_order(order, "order")
     tolerance = positive("tolerance", tolerance, "rad")
     # The error grows monotonically until it wraps, well before ωτ = 2π(order + 2);
     # scan up to there in steps of 1/2000 of a cycle of the delay.

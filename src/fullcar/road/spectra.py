@@ -20,14 +20,10 @@ import numpy as np
 
 from fullcar.validation import check_matrix, choice, finite_array, positive
 
-from .coherence import isotropic_coherence
+from .coherence import COHERENCE, FRONT_REAR, isotropic_coherence
 from .iso8608 import RoadSpectrum
-from .synthesis import COHERENCE_MODELS
 
-__all__ = ["FRONT_REAR", "cross_spectral_matrix"]
-
-
-FRONT_REAR = ("delay", "independent", "simultaneous")
+__all__ = ["cross_spectral_matrix"]
 
 
 def cross_spectral_matrix(spectrum: RoadSpectrum, positions, speed: float, f,
@@ -83,7 +79,7 @@ def cross_spectral_matrix(spectrum: RoadSpectrum, positions, speed: float, f,
     """
     positions = check_matrix("positions", positions, (None, 2))
     v = positive("speed", speed, "m/s")
-    choice("coherence", coherence, COHERENCE_MODELS)
+    choice("coherence", coherence, COHERENCE)
     choice("front_rear", front_rear, FRONT_REAR)
     f = finite_array("f", f, ndim=1)
     g = spectrum.temporal_psd_hz(f, v)

@@ -28,12 +28,11 @@ import numpy as np
 from fullcar.errors import ArgumentTypeError, InputError
 from fullcar.validation import check_matrix, choice, finite, integer, positive, seed as check_seed, speed as check_speed
 
-from .coherence import isotropic_coherence
+from .coherence import COHERENCE, isotropic_coherence
 from .iso8608 import RoadSpectrum
 
-__all__ = ["COHERENCE_MODELS", "HarmonicTracks", "RoadProfile", "synthesize_tracks", "wheel_inputs"]
+__all__ = ["HarmonicTracks", "RoadProfile", "synthesize_tracks", "wheel_inputs"]
 
-COHERENCE_MODELS = ("isotropic", "none", "identical")
 METHODS = ("ifft", "harmonic")
 #: Rows formatted per write of :meth:`RoadProfile.to_csv`.
 CSV_CHUNK_ROWS = 65536
@@ -192,7 +191,7 @@ def synthesize_tracks(spectrum: RoadSpectrum, length: float, dx: float, lateral=
         raise ArgumentTypeError(f"spectrum: expected a RoadSpectrum, got {type(spectrum).__name__}")
     length = positive("length", length, "m")
     dx = positive("dx", dx, "m")
-    choice("coherence", coherence, COHERENCE_MODELS)
+    choice("coherence", coherence, COHERENCE)
     choice("method", method, METHODS)
     seed = check_seed("seed", seed)
     n1, n2 = spectrum.band

@@ -385,10 +385,10 @@ def davenport_peak(sigma, sigma_rate, duration):
 def _covariance(A, G, C, D, road, labels):
     """Σ (N, ny, ny) of outputs rows C, D over the sweep's road model; the cascade of :mod:`.covariance`."""
     from fullcar.analysis.covariance import augmented_system
-    from fullcar.analysis.lyapunov import cascade_covariance
+    from fullcar.analysis.lyapunov import cascade_covariance, road_modes
 
     M, B1, C2 = augmented_system(A, G, C, D, road, labels)
-    return cascade_covariance(A, M, B1, C, C2, road.modes), (M, B1, C2)
+    return cascade_covariance(A, M, B1, C, C2, road_modes(road)), (M, B1, C2)
 
 
 def _weighted(A, G, c, d, road, weighting: str, label: str) -> np.ndarray:
@@ -413,7 +413,7 @@ def _weighted(A, G, c, d, road, weighting: str, label: str) -> np.ndarray:
 
 def _sigmas(A, G, C, D, road, names) -> tuple[np.ndarray, np.ndarray]:
     """(σ_y, σ_ẏ) (N, ny) of the output rows; raises InputError naming outputs whose rate has a white part."""
-    from fullcar.analysis.lyapunov import cascade_covariance
+    from fullcar.analysis.lyapunov import cascade_covariance, road_modes
     from fullcar.errors import InputError
 
     _, (M, B1, C2) = _covariance(A, G, C, D, road, names)
@@ -429,7 +429,7 @@ def _sigmas(A, G, C, D, road, names) -> tuple[np.ndarray, np.ndarray]:
                          "use a k-sigma peak")
     rows = np.concatenate([C, C @ A], axis=1)
     rows2 = np.concatenate([C2, C @ M + C2 @ road.A], axis=1)
-    cov = cascade_covariance(A, M, B1, rows, rows2, road.modes)
+    cov = cascade_covariance(A, M, B1, rows, rows2, road_modes(road))
     var = np.clip(np.diagonal(cov, axis1=1, axis2=2), 0.0, None)
     ny = C.shape[1]
     return np.sqrt(var[:, :ny]), np.sqrt(var[:, ny:])
@@ -449,7 +449,7 @@ def stationary_metrics(A, G, C, D, road, names, metrics) -> np.ndarray:
     D : ndarray (N, len(names), 2r)
         Output rows on the road displacements and rates.
     road : RoadRateModel
-        :func:`fullcar.analysis.roadmodel.road_rate_model` of the systems' contacts.
+        :func:`fullcar.road.road_rate_model` of the systems' contacts.
     names : list of str
         The outputs of the rows of C and D.
     metrics : list of Metric
@@ -470,8 +470,7 @@ def stationary_metrics(A, G, C, D, road, names, metrics) -> np.ndarray:
     A 3-sigma peak is three times the RMS (quarter car on an ISO 8608 class C road at 20 m/s):
 
     >>> from fullcar.analysis.covariance import covariance_rms
-    >>> from fullcar.analysis.roadmodel import road_rate_model
-    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.road import RoadSpectrum, road_rate_model
     >>> from fullcar.vehicle import Vehicle
     >>> car, road = Vehicle("quarter2"), RoadSpectrum.from_class("C")
     >>> rm = car.road_matrices(["suspension_travel"])
@@ -553,8 +552,7 @@ def margin_metrics(system, metrics) -> np.ndarray:
 
 
 def _road_model(spec: dict, road: str, positions, speed: float):
-    from fullcar.analysis.roadmodel import road_rate_model
-    from fullcar.road import RoadSpectrum
+    from fullcar.road import RoadSpectrum, road_rate_model
 
     return road_rate_model(RoadSpectrum.from_class(road), positions, speed, rate_cutoff=spec["rate_cutoff"])
 

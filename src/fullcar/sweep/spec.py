@@ -256,7 +256,7 @@ def split_scheme(entry: str) -> tuple[str, str]:
     >>> split_scheme("comfort/preview"), split_scheme("runs/my.toml"), split_scheme("runs/my.toml/preview")
     (('comfort', 'preview'), ('runs/my.toml', ''), ('runs/my.toml', 'preview'))
     """
-    from fullcar.design import VARIANTS
+    from fullcar.road import VARIANTS
 
     head, slash, tail = entry.rpartition("/")
     if slash and (tail in VARIANTS or ("/" not in head and not tail.endswith(".toml"))):
@@ -265,7 +265,8 @@ def split_scheme(entry: str) -> tuple[str, str]:
 
 
 def _schemes(value, problems: list[str], files: dict) -> list[str]:
-    from fullcar.design import VARIANTS, scheme_names
+    from fullcar.design import scheme_names
+    from fullcar.road import VARIANTS
 
     if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
         problems.append(f"schemes: expected a non-empty list of names, got {value!r}"[:300])
