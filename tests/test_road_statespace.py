@@ -125,6 +125,20 @@ def test_general_waviness_rate_filter_matches_the_iso_psd_within_its_stated_erro
     assert np.abs(np.abs(H) ** 2 / target - 1).max() <= model.fit_error * (1 + 1e-9)
 
 
+def test_general_waviness_model_is_well_scaled_for_the_lyapunov_solve():
+    """The state covariance by Lyapunov (A P + P Aᵀ + ½ B Bᵀ = 0) equals the quadrature of the model's own
+    |C(sI − A)⁻¹B|²; a companion-form realisation of the same Oustaloup filter (entries up to 10¹⁵) missed by 5 %."""
+    from scipy import linalg
+
+    model = road_rate_model(road.RoadSpectrum(SPECTRUM.gd0, waviness=2.5), [[0.0, 0.0]], 20.0)
+    A, B, C = model.A, model.B, model.C
+    assert A.shape == (11, 11) and np.abs(A).max() < 1e4
+    P = linalg.solve_continuous_lyapunov(A, -0.5 * B @ B.T)
+    f = np.geomspace(1e-6, 1e8, 40001)
+    H = np.array([(C @ np.linalg.solve(2j * np.pi * x * np.eye(11) - A, B))[0, 0] for x in f])
+    assert (C @ P @ C.T)[0, 0] == pytest.approx(np.trapezoid(np.abs(H) ** 2, f), rel=1e-5)
+
+
 def test_rate_cutoff_is_a_first_order_low_pass():
     fc = 30.0
     plain, cut = (road_rate_model(SPECTRUM, [[0.0, 0.0]], 20.0, rate_cutoff=c) for c in (None, fc))

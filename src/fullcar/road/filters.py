@@ -278,7 +278,6 @@ def pade_phase_error(delay: float, order: int, f) -> np.ndarray:
     """
     A, B, C, D = pade_state_space(delay, order)
     f = finite_array("f", f)
-    # One batched solve of (sI - A) x = B over all frequencies.
     s = 2j * math.pi * f.ravel()
     x = np.linalg.solve(s[:, None, None] * np.eye(A.shape[0]) - A, np.broadcast_to(B, (s.size, *B.shape)))
     response = ((C @ x)[:, 0, 0] + D[0, 0]).reshape(f.shape)
