@@ -22,7 +22,8 @@ from scipy.linalg import solve_continuous_lyapunov
 from fullcar import road
 from fullcar.analysis.covariance import augmented_system, covariance_rms, triangular_covariance
 from fullcar.analysis.lyapunov import cascade_covariance
-from fullcar.analysis.roadmodel import road_rate_model
+from fullcar.analysis.lyapunov import road_modes
+from fullcar.road.statespace import road_rate_model
 from fullcar.analysis.timesim import simulate
 from fullcar.design import Scheme, design, static_controller
 from fullcar.design.evaluate import _SignalSystem
@@ -140,7 +141,7 @@ def test_loop_covariance_equals_scipy_lyapunov_on_the_augmented_loop(preview_loo
     reference = C_a @ solve_continuous_lyapunov(A_a, -0.5 * B_a @ B_a.T) @ C_a.T
     np.testing.assert_allclose(result.covariance, reference, rtol=1e-8, atol=1e-8 * np.abs(reference).max())
     # A loop takes the Schur-block solver (it has feedback); the answer is that solver's, to the bit.
-    np.testing.assert_array_equal(result.covariance, triangular_covariance(rm.A, M, B1, rm.C, C2, model.modes))
+    np.testing.assert_array_equal(result.covariance, triangular_covariance(rm.A, M, B1, rm.C, C2, road_modes(model)))
 
 
 class _Delegate:
@@ -171,7 +172,7 @@ def test_covariance_chooses_its_solver_from_the_protocol_not_the_class(preview_l
     rm = EIGHT.road_matrices(outputs)
     model = road_rate_model(SPECTRUM, EIGHT.road_input_positions(), 20.0)
     M, B1, C2 = augmented_system(rm.A, rm.G, rm.C, rm.D, model, outputs)
-    cascade = cascade_covariance(rm.A[None], M[None], B1[None], rm.C[None], C2[None], model.modes)[0]
+    cascade = cascade_covariance(rm.A[None], M[None], B1[None], rm.C[None], C2[None], road_modes(model))[0]
     np.testing.assert_array_equal(covariance_rms(EIGHT, SPECTRUM, 20.0, outputs).covariance, cascade)
 
 
