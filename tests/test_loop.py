@@ -21,14 +21,13 @@ from scipy.linalg import solve_continuous_lyapunov
 
 from fullcar import road
 from fullcar.analysis.covariance import augmented_system, covariance_rms, triangular_covariance
-from fullcar.analysis.lyapunov import cascade_covariance
-from fullcar.analysis.lyapunov import road_modes
-from fullcar.road.statespace import road_rate_model
+from fullcar.analysis.lyapunov import cascade_covariance, road_modes
 from fullcar.analysis.timesim import simulate
 from fullcar.design import Scheme, design, static_controller
 from fullcar.design.evaluate import _SignalSystem
 from fullcar.design.coordinates import static_road_response
 from fullcar.loop import LoopMatrices
+from fullcar.road.statespace import road_rate_model
 from fullcar.vehicle import Vehicle
 
 QUARTER = Vehicle("quarter2")
