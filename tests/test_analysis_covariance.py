@@ -1,6 +1,6 @@
 """Covariance (Lyapunov) RMS on random roads (fullcar.analysis.covariance, .roadmodel).
 
-References: the spectral RMS of fullcar.analysis.spectral.road_response (|H|² times
+References: the spectral RMS of fullcar.analysis.road_response (|H|² times
 the cross-spectral matrix of fullcar.road, integrated on a fine grid over an
 effectively unlimited band), for the quarter car and for full8 with
 coherence and wheelbase delay; fullcar.road.cross_spectral_matrix and the
@@ -19,10 +19,9 @@ import pytest
 
 from analysis_loops import LqrLoop
 from fullcar import road
-from fullcar.analysis.covariance import covariance_rms
+from fullcar.analysis import covariance_rms, road_response
 from fullcar.analysis.roadmodel import coherence_filters, road_rate_model
 from fullcar.errors import InputError
-from fullcar.analysis.spectral import road_response
 from fullcar.vehicle import Vehicle
 
 SPECTRUM = road.RoadSpectrum.from_class("C")
@@ -34,8 +33,7 @@ FULL8_OUTPUTS = ["y5_ddot", "y6_ddot", "y7_ddot", "y8_ddot", "suspension1_travel
 
 
 def _compare(system, outputs, rel, **options):
-    spectral = road_response(system if not isinstance(system, LqrLoop) else system.vehicle, UNLIMITED, 20.0, GRID,
-                             outputs, gain=getattr(system, "K", None), law="absolute",  # LqrLoop: u = −Kx
+    spectral = road_response(system, UNLIMITED, 20.0, GRID, outputs,
                              **{k: v for k, v in options.items() if k in ("coherence", "front_rear")}).rms()
     covariance = covariance_rms(system, SPECTRUM, 20.0, outputs, **options)
     for name in outputs:

@@ -95,8 +95,9 @@ def test_bode_plot_draws_magnitude_and_phase():
     matplotlib.use("Agg")
     res = frequency_response(Vehicle("quarter2"), F, ["z_s_ddot", "suspension_travel"])
     axes = res.plot("z_s_ddot")
-    assert len(axes[0].lines) == 1 and len(axes[1].lines) == 1
+    assert len(axes) == 2 and len(axes[0].lines) == 1 and len(axes[1].lines) == 1
     np.testing.assert_allclose(axes[0].lines[0].get_ydata(), np.abs(res.of("z_s_ddot")[:, 0]))
+    np.testing.assert_allclose(np.radians(axes[1].lines[0].get_ydata()), res.phase()[:, 0, 0])
 
 
 def test_bad_arguments_raise_one_clear_error():
@@ -115,7 +116,7 @@ def test_bad_arguments_raise_one_clear_error():
 def test_a_single_output_name_is_one_output_everywhere():
     """road_response("y8_ddot") once split the name into characters."""
     from fullcar import road
-    from fullcar.analysis.spectral import road_response
+    from fullcar.analysis import road_response
 
     car = Vehicle("full8")
     spectrum = road.RoadSpectrum.from_class("C")

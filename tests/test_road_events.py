@@ -16,7 +16,9 @@ from fullcar import road
 from fullcar.errors import InputError
 from fullcar.parameters import default_parameters
 from fullcar.generated import full8, quarter2
-from fullcar.analysis.events import road_event_response
+from fullcar.analysis import road_event_response
+from fullcar.design import feedback_loop
+from fullcar.vehicle import Vehicle
 
 
 def test_step_response_equals_the_closed_form_and_the_damper_jump():
@@ -25,7 +27,7 @@ def test_step_response_equals_the_closed_form_and_the_damper_jump():
     h, t0 = 0.05, 0.1
     event = road.step(h, pos, speed=20.0, start=t0)
     t = np.linspace(0.0, 1.5, 301)
-    res = road_event_response(quarter2, p, event, t)
+    res = road_event_response(Vehicle(quarter2, p), event, t)
     rd = quarter2.road_displacement_realisation(p)
     for k in (25, 100, 300):
         tau = t[k] - t0
@@ -43,7 +45,7 @@ def test_ideal_step_is_the_limit_of_steep_ramps():
     h = 0.02
     event = road.step(h, quarter2.road_input_positions(p), speed=10.0, start=0.05)
     t = np.array([0.2, 0.4, 0.8])
-    exact = road_event_response(quarter2, p, event, t).states
+    exact = road_event_response(Vehicle(quarter2, p), event, t).states
     errors = []
     for width in (4e-3, 2e-3, 1e-3):
         start = 0.05 - width / 2  # centred on the step
@@ -66,7 +68,7 @@ def test_haversine_events_match_an_independent_integration(kind):
     make = road.bump if kind == "bump" else road.ramp
     event = make(0.03, 0.6, pos, speed=8.0, start=0.1, side="left")
     t = np.linspace(0, 2.0, 401)
-    res = road_event_response(full8, p, event, t)
+    res = road_event_response(Vehicle(full8, p), event, t)
     A, B, G = full8.state_space(p)
 
     def rhs(time, x):
@@ -88,11 +90,12 @@ def test_closed_loop_gain_is_applied_road_relative_by_default():
     gain = np.array([[2e4, -1e4, 3e3, 0.0]])
     _, _, K, _, K_r, _ = quarter2.second_order(p)
     X = np.vstack([np.linalg.solve(K, K_r), np.zeros_like(K_r)])
-    res = road_event_response(quarter2, p, event, t, gain=gain)
+    car = Vehicle(quarter2, p)
+    res = road_event_response(feedback_loop(car, gain), event, t)
     expected = -((res.states - res.road @ X.T) @ gain.T)[:, 0]
-    np.testing.assert_allclose(res.output("u_force"), expected, rtol=1e-10, atol=1e-9)
-    res = road_event_response(quarter2, p, event, t, gain=gain, law="absolute")
-    np.testing.assert_allclose(res.output("u_force"), -(res.states @ gain.T)[:, 0], rtol=1e-10, atol=1e-9)
+    np.testing.assert_allclose(res.of("u_force"), expected, rtol=1e-10, atol=1e-9)
+    res = road_event_response(feedback_loop(car, gain, law="absolute"), event, t)
+    np.testing.assert_allclose(res.of("u_force"), -(res.states @ gain.T)[:, 0], rtol=1e-10, atol=1e-9)
 
 
 def test_rear_wheels_meet_the_event_a_wheelbase_later():
@@ -120,6 +123,6 @@ def test_bad_events_are_refused():
         road.step(0.05, pos, 10.0, start=-1.0)
     p = default_parameters("quarter2")
     with pytest.raises(InputError, match="built for 2 road inputs, the model has 1"):
-        road_event_response(quarter2, p, road.step(0.05, pos, 10.0), [0.0, 0.1])
+        road_event_response(Vehicle(quarter2, p), road.step(0.05, pos, 10.0), [0.0, 0.1])
     with pytest.raises(InputError, match="strictly increasing"):
-        road_event_response(quarter2, p, road.step(0.05, [[0.0, 0.0]], 10.0), [0.2, 0.1])
+        road_event_response(Vehicle(quarter2, p), road.step(0.05, [[0.0, 0.0]], 10.0), [0.2, 0.1])

@@ -20,12 +20,11 @@ SPECTRUM = road.RoadSpectrum.from_class("C")
 
 
 def _results():
-    from fullcar.analysis.frequency import frequency_response
-    from fullcar.analysis.timesim import simulate_road
+    from fullcar.analysis import (batch_rms, covariance_rms, frequency_response, road_event_response, road_response,
+                                  simulate_road)
+    from fullcar.analysis.ride import ride
     from fullcar.design import design, Scheme
     from fullcar.design.evaluate import evaluate
-    from fullcar.analysis.spectral import road_response
-    from fullcar.analysis.events import road_event_response
 
     f = np.linspace(0.5, 20, 40)
     psd = road_response(CAR, SPECTRUM, 20.0, f, ["z_s_ddot"])
@@ -38,6 +37,15 @@ def _results():
     yield "EventResponse", ev, lambda frame: np.allclose(frame.to_numpy()[:, 0], ev.of("z_s_ddot"))
     run = simulate_road(CAR, SPECTRUM, 20.0, 1.0, outputs=["z_s_ddot"], fs=200.0, seed=1)
     yield "TimeResponse", run, lambda frame: np.allclose(frame.to_numpy()[:, 0], run.of("z_s_ddot")[0])
+    exact = covariance_rms(CAR, SPECTRUM, 20.0, ["z_s_ddot", "suspension_travel"])
+    yield "CovarianceResponse", exact, lambda frame: list(frame["rms"]) == [exact.of("z_s_ddot"),
+                                                                            exact.of("suspension_travel")]
+    sets = dict(CAR.params) | {"k_s": np.array([15e3, 20e3])}
+    batch = batch_rms("quarter2", sets, "z_s_ddot", spectrum=SPECTRUM, speed=20.0)
+    yield "BatchRMS", batch, lambda frame: np.array_equal(frame["z_s_ddot [m/s^2]"], batch.of("z_s_ddot"))
+    report = ride(CAR, SPECTRUM, 20.0, 2.0, fs=200.0, seed=1)
+    yield "RideReport", report, lambda frame: (frame.loc["z_s_ddot", "rms"] == report.of("z_s_ddot")
+                                               and frame.loc["z_s_ddot", "vdv"] == report.metrics["z_s_ddot"]["vdv"])
     modes = CAR.modes()
     yield "ModalAnalysis", modes, lambda frame: len(frame) == len(modes.modes)
     profile = road.wheel_inputs(SPECTRUM, CAR.road_input_positions(), 20.0, 20.0, seed=1, names=["z_0"])

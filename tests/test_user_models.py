@@ -24,10 +24,9 @@ from fullcar.errors import InputError
 from fullcar.export import export_matrices
 from fullcar.models import resolve
 from fullcar.parameters import derive_set, default_car, validate
-from fullcar.analysis.spectral import road_response
+from fullcar.analysis import road_event_response, road_response
 from fullcar.road import RoadSpectrum, cross_spectral_matrix
 from fullcar.road.events import step
-from fullcar.analysis.events import road_event_response
 from fullcar.vehicle import Vehicle
 
 
@@ -111,7 +110,7 @@ def test_a_road_step_ends_in_the_raised_static_equilibrium(user_model):
     car = Vehicle(module, VALUES)
     event = step(0.05, car.road_input_positions(), speed=10.0)
     t = np.array([0.0, 30.0])
-    result = road_event_response(module, VALUES, event, t)
+    result = road_event_response(car, event, t)
     final = dict(zip(result.state_names, result.states[-1]))
     for name in ("z_wf", "z_wr", "z_b", "z_d", "z_p"):
         assert final[name] == pytest.approx(0.05, abs=1e-9)

@@ -24,6 +24,7 @@ from fullcar.validation import choice, finite_array, positive
 
 from .covariance import augmented_system
 from .lyapunov import road_input_covariance
+from .results import Result
 from .roadmodel import COHERENCE, FRONT_REAR, road_rate_model
 from .signals import output_list
 
@@ -33,7 +34,7 @@ METHODS = ("covariance", "spectral")
 
 
 @dataclass
-class BatchRMS:
+class BatchRMS(Result):
     """RMS of outputs over N parameter sets, as :func:`batch_rms` returns it.
 
     Attributes
@@ -66,29 +67,13 @@ class BatchRMS:
     values: np.ndarray
     method: str
 
-    def of(self, name: str) -> np.ndarray:
-        """RMS of one output in every set.
+    axis = "set"
 
-        Parameters
-        ----------
-        name : str
-            One of :attr:`outputs`.
+    def _samples(self):
+        return range(self.values.shape[0])
 
-        Returns
-        -------
-        ndarray (N,)
-            In the output's unit.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> res = BatchRMS(("y",), ("m",), np.array([[0.1], [0.2]]), "covariance")
-        >>> res.of("y").tolist()
-        [0.1, 0.2]
-        """
-        if name not in self.outputs:
-            raise InputError(f"output: {name!r} is not one of {', '.join(self.outputs)}")
-        return self.values[:, self.outputs.index(name)]
+    def _data(self) -> np.ndarray:
+        return self.values
 
     def rms(self) -> dict[str, np.ndarray]:
         """Every output's RMS over the sets.
@@ -106,67 +91,6 @@ class BatchRMS:
         {'a': [1.0, 2.0], 'b': [0.01, 0.02]}
         """
         return {name: self.values[:, k] for k, name in enumerate(self.outputs)}
-
-    def to_pandas(self):
-        """The RMS as a table; needs pandas.
-
-        Returns
-        -------
-        pandas.DataFrame
-            One row per parameter set (index ``set``), one column per output,
-            named "name [unit]".
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> res = BatchRMS(("y8_ddot",), ("m/s^2",), np.array([[0.5], [0.6]]), "covariance")
-        >>> res.to_pandas()
-             y8_ddot [m/s^2]
-        set
-        0                0.5
-        1                0.6
-        """
-        from fullcar.optional import pandas
-
-        pd = pandas()
-
-        return pd.DataFrame(self.values, columns=[f"{n} [{u}]" for n, u in zip(self.outputs, self.units)],
-                            index=pd.RangeIndex(self.values.shape[0], name="set"))
-
-    def plot(self, output: str | None = None, ax=None, bins: int = 40):
-        """Histogram of one output's RMS over the sets.
-
-        Parameters
-        ----------
-        output : str, optional
-            One of :attr:`outputs` (default: the first).
-        ax : matplotlib.axes.Axes, optional
-            Draw here (default: a new figure).
-        bins : int
-            Histogram bins.
-
-        Returns
-        -------
-        matplotlib.axes.Axes
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> import matplotlib.pyplot as plt
-        >>> res = BatchRMS(("y8_ddot",), ("m/s^2",), np.linspace(0.4, 0.6, 50)[:, None], "covariance")
-        >>> ax = res.plot(bins=10)
-        >>> ax.get_xlabel()
-        'RMS y8_ddot [m/s^2]'
-        >>> plt.close(ax.figure)
-        """
-        import matplotlib.pyplot as plt
-
-        name = output or self.outputs[0]
-        ax = ax or plt.subplots(figsize=(6, 3))[1]
-        ax.hist(self.of(name), bins=bins)
-        ax.set_xlabel(f"RMS {name} [{self.units[self.outputs.index(name)]}]")
-        ax.set_ylabel("parameter sets")
-        return ax
 
 
 def _set(arrays: dict, k: int) -> dict:
@@ -334,7 +258,7 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
         :func:`fullcar.analysis.covariance.covariance_rms` (one batched split
         Lyapunov solve per chunk and road geometry). "spectral": the RMS over
         the grid ``f`` with the band-limited spectrum, as
-        :func:`fullcar.analysis.spectral.road_response`.
+        :func:`fullcar.analysis.road_response`.
     coherence : {"isotropic", "none", "identical"}
         Left/right coherence of the road model (covariance method; the
         spectral method takes it for the cross-spectral matrix).

@@ -25,7 +25,7 @@ Outputs that feel the white rate directly (D_ṙ D_w ≠ 0: tyre damping in
 wheel accelerations and tyre loads, on a road whose rate is white) have
 infinite variance; give ``rate_cutoff`` to band-limit the road.
 
-Accuracy against the spectral RMS (:func:`fullcar.analysis.spectral.road_response`
+Accuracy against the spectral RMS (:func:`fullcar.analysis.road_response`
 on an unlimited band): the coherence fit's error (≤ 0.3 % of the track PSD)
 and the Padé delay's phase error; docs/analysis.md lists the measured
 agreement.
@@ -43,6 +43,7 @@ from fullcar.errors import InputError
 from fullcar.road.iso8608 import RoadSpectrum
 
 from .lyapunov import RoadModes, cascade_covariance
+from .results import Result
 from .roadmodel import RoadRateModel, road_rate_model
 from .signals import road_system
 from fullcar.linalg.sylvester import Schur, balance, lyapunov, schur, sylvester
@@ -51,7 +52,7 @@ __all__ = ["CovarianceResponse", "covariance_rms", "augmented_system", "triangul
 
 
 @dataclass
-class CovarianceResponse:
+class CovarianceResponse(Result):
     """Stationary output covariance on a random road.
 
     Attributes
@@ -81,30 +82,19 @@ class CovarianceResponse:
     covariance: np.ndarray
     road: RoadRateModel
 
+    axis = None
+    quantity = "rms"
+
     @property
     def values(self) -> np.ndarray:
         """RMS of each output (ny,), output units."""
         return np.sqrt(np.clip(np.diag(self.covariance), 0.0, None))
 
-    def of(self, name: str) -> float:
-        """RMS of output ``name``, in its unit.
-
-        Parameters
-        ----------
-        name : str
-            One of ``outputs``.
-
-        Returns
-        -------
-        float
-            The RMS, in the output's unit.
-        """
-        if name not in self.outputs:
-            raise InputError(f"output: {name!r} is not one of {', '.join(self.outputs)}")
-        return float(self.values[self.outputs.index(name)])
+    def _data(self) -> np.ndarray:
+        return self.values
 
     def rms(self) -> dict[str, float]:
-        """RMS of each output, output units (as :meth:`fullcar.analysis.spectral.SpectralResponse.rms`).
+        """RMS of each output, output units (as :meth:`fullcar.analysis.SpectralResponse.rms`).
 
         Returns
         -------
@@ -112,47 +102,6 @@ class CovarianceResponse:
             Output name → RMS.
         """
         return dict(zip(self.outputs, self.values.tolist()))
-
-    def to_pandas(self):
-        """A DataFrame with one row per output: RMS and unit; needs pandas.
-
-        Returns
-        -------
-        pandas.DataFrame
-            Index ``output``; columns ``rms`` and ``unit``.
-
-        Raises
-        ------
-        MissingDependencyError
-            When pandas is not installed (``pip install 'fullcar[pandas]'``).
-        """
-        from fullcar.optional import pandas
-
-        pd = pandas()
-
-        return pd.DataFrame({"rms": self.values, "unit": list(self.units)}, index=pd.Index(self.outputs, name="output"))
-
-    def plot(self, ax=None):
-        """Bar chart of the RMS values (each in its own unit); returns the Axes.
-
-        Parameters
-        ----------
-        ax : matplotlib.axes.Axes, optional
-            Where to draw; default a new figure.
-
-        Returns
-        -------
-        matplotlib.axes.Axes
-            The chart.
-        """
-        import matplotlib.pyplot as plt
-
-        ax = ax or plt.subplots(figsize=(7, 3))[1]
-        ax.bar(range(len(self.outputs)), self.values)
-        ax.set_xticks(range(len(self.outputs)), [f"{n} [{u}]" for n, u in zip(self.outputs, self.units)],
-                      rotation=45, ha="right", fontsize="small")
-        ax.set_ylabel("RMS")
-        return ax
 
 
 def augmented_system(A, G, C, D, road: RoadRateModel, outputs=None):
@@ -269,12 +218,12 @@ def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", 
     Examples
     --------
     The quarter car on a class C road at 20 m/s: the covariance RMS equals the
-    spectral RMS of :func:`fullcar.analysis.spectral.road_response` over a band wide
+    spectral RMS of :func:`fullcar.analysis.road_response` over a band wide
     enough to stand for the unlimited road (0.01-200 Hz):
 
     >>> import numpy as np
     >>> from fullcar.analysis.covariance import covariance_rms
-    >>> from fullcar.analysis.spectral import road_response
+    >>> from fullcar.analysis import road_response
     >>> from fullcar.road import RoadSpectrum
     >>> from fullcar.vehicle import Vehicle
     >>> car, road = Vehicle("quarter2"), RoadSpectrum.from_class("C")

@@ -28,6 +28,7 @@ import numpy as np
 from fullcar.errors import InputError
 from fullcar.validation import choice, finite_array
 
+from .results import Result
 from .signals import road_input_names, road_system
 
 __all__ = ["CONDITION_LIMIT", "FrequencyResponse", "frequency_response", "METHODS", "INPUT_FORMS"]
@@ -39,7 +40,7 @@ INPUT_FORMS = ("displacement", "rates")
 
 
 @dataclass
-class FrequencyResponse:
+class FrequencyResponse(Result):
     """Complex frequency response from road inputs to named outputs.
 
     Attributes
@@ -82,15 +83,28 @@ class FrequencyResponse:
     method: str
     condition: float
 
+    axis = "frequency [Hz]"
+    log = True
+
     @property
     def omega(self) -> np.ndarray:
         """Angular frequency, rad/s, (F,)."""
         return 2 * math.pi * self.frequency
 
-    def _index(self, name: str, names: tuple[str, ...], what: str) -> int:
-        if name not in names:
-            raise InputError(f"{what}: {name!r} is not one of {', '.join(names)}")
-        return names.index(name)
+    def _samples(self):
+        return self.frequency
+
+    def _data(self) -> np.ndarray:
+        return np.moveaxis(self.response, 2, 0)  # (nu, F, ny): one curve per input
+
+    def _traces(self) -> tuple[str, ...]:
+        return self.inputs
+
+    @property
+    def data_units(self) -> tuple[str, ...]:
+        """Each output's unit per input unit."""
+        per = self.input_units[0] if len(set(self.input_units)) == 1 else "input unit"
+        return tuple(f"({u})/({per})" for u in self.units)
 
     def of(self, output: str, input: str | None = None) -> np.ndarray:
         """H of ``output`` from ``input`` (F,), or from every input (F, nu); complex.
@@ -106,8 +120,13 @@ class FrequencyResponse:
         -------
         ndarray (F,) or (F, nu), complex
             Output unit per input unit.
+
+        Raises
+        ------
+        InputError
+            When ``output`` or ``input`` is not one of ``outputs`` or ``inputs``.
         """
-        row = self.response[:, self._index(output, self.outputs, "output")]
+        row = self.response[:, self._index(output)]
         return row if input is None else row[:, self._index(input, self.inputs, "input")]
 
     def magnitude(self) -> np.ndarray:
@@ -136,68 +155,15 @@ class FrequencyResponse:
         angle = np.angle(self.response)
         return np.unwrap(angle, axis=0) if unwrap else angle
 
-    def to_pandas(self):
-        """A DataFrame indexed by frequency (Hz): |H| and phase (rad) of every output/input pair; needs pandas.
-
-        Returns
-        -------
-        pandas.DataFrame
-            Two columns per output/input pair, units in the headers.
-
-        Raises
-        ------
-        MissingDependencyError
-            When pandas is not installed (``pip install 'fullcar[pandas]'``).
-        """
-        from fullcar.optional import pandas
-
-        pd = pandas()
-
-        columns, data = [], []
+    def _columns(self) -> dict:
+        """|H| and its phase (rad) of every output/input pair."""
+        columns = {}
         mag, ph = self.magnitude(), self.phase()
         for i, (out, unit) in enumerate(zip(self.outputs, self.units)):
             for j, (inp, iu) in enumerate(zip(self.inputs, self.input_units)):
-                columns += [f"|{out}/{inp}| [({unit})/({iu})]", f"phase {out}/{inp} [rad]"]
-                data += [mag[:, i, j], ph[:, i, j]]
-        index = pd.Index(self.frequency, name="frequency [Hz]")
-        return pd.DataFrame(np.column_stack(data), columns=columns, index=index)
-
-    def plot(self, outputs=None, inputs=None, axes=None, hz: bool = True):
-        """Bode plot (magnitude, log-log; phase in degrees) of the named pairs; returns the two Axes.
-
-        Parameters
-        ----------
-        outputs : str or list of str, optional
-            Outputs to plot; default all.
-        inputs : str or list of str, optional
-            Inputs to plot; default all.
-        axes : sequence of two matplotlib.axes.Axes, optional
-            Magnitude and phase axes; default a new figure.
-        hz : bool, optional
-            Frequency axis in Hz (else rad/s).
-
-        Returns
-        -------
-        sequence of matplotlib.axes.Axes
-            The magnitude and phase axes.
-        """
-        import matplotlib.pyplot as plt
-
-        if axes is None:
-            axes = plt.subplots(2, 1, sharex=True, figsize=(7, 5))[1]
-        x = self.frequency if hz else self.omega
-        mag, ph = self.magnitude(), self.phase()
-        for out in [outputs] if isinstance(outputs, str) else (outputs or self.outputs):
-            i = self._index(out, self.outputs, "output")
-            for inp in [inputs] if isinstance(inputs, str) else (inputs or self.inputs):
-                j = self._index(inp, self.inputs, "input")
-                axes[0].loglog(x, mag[:, i, j], label=f"{out}/{inp}")
-                axes[1].semilogx(x, np.degrees(ph[:, i, j]))
-        axes[0].set_ylabel("|H| [output unit / input unit]")
-        axes[1].set_ylabel("phase [deg]")
-        axes[1].set_xlabel("frequency [Hz]" if hz else "angular frequency [rad/s]")
-        axes[0].legend(fontsize="small")
-        return axes
+                columns[f"|{out}/{inp}| [({unit})/({iu})]"] = mag[:, i, j]
+                columns[f"phase {out}/{inp} [rad]"] = ph[:, i, j]
+        return columns
 
 
 def _modal(lam, V, G, C, D, s, nr, rates):

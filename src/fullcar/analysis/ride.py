@@ -11,24 +11,23 @@ accelerations (``BODIES``) give the point vibration total value with the
 seat-surface factors (:data:`fullcar.comfort.SEAT_SURFACE`). Which output is
 a coordinate's acceleration is read off the matrices: its output row equals
 the state-derivative row of the coordinate's velocity. :meth:`RideReport.write` writes
-``ride.csv`` (time histories), ``ride.png`` and ``summary.json``, each
-through a temporary file renamed into place, so a failure leaves no
+``ride.csv`` (time histories), ``ride.png`` and ``summary.json`` (strict
+JSON), each through :func:`fullcar.files.atomic_file`, so a failure leaves no
 half-written file.
 """
 
 from __future__ import annotations
 
-import json
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from fullcar.comfort import SEAT_SURFACE, point_vibration_total_value, vibration_metrics
+from fullcar.files import atomic_file, check_output_dir, json_text, write_text
 from fullcar.road.iso8608 import RoadSpectrum
 
+from .results import Result
 from .timesim import TimeResponse, simulate_road
 
 __all__ = ["RideReport", "ride", "WEIGHTING_BY_UNIT"]
@@ -38,7 +37,7 @@ WEIGHTING_BY_UNIT = {"m/s^2": "Wk", "rad/s^2": "We"}
 
 
 @dataclass
-class RideReport:
+class RideReport(Result):
     """A simulated ride and its metrics.
 
     Attributes
@@ -52,6 +51,10 @@ class RideReport:
         Axis ("z", "rx", "ry") → output used, and ``a_v``, the point vibration total value (m/s²).
     setup : dict
         What was simulated (model, road, speed, duration, sampling, seed, controller).
+    outputs : tuple of str
+        The acceleration outputs evaluated (the keys of ``metrics``).
+    units : tuple of str
+        Their units; ``of(name)`` is the weighted RMS a_w, in the output's unit.
 
     Examples
     --------
@@ -61,12 +64,35 @@ class RideReport:
     >>> report = ride(Vehicle("quarter2"), RoadSpectrum.from_class("C"), 20.0, 10.0, fs=200.0, seed=1)
     >>> print(sorted(report.summary()), report.setup["speed_m_s"], report.setup["fs_Hz"])
     ['metrics', 'occupant', 'setup'] 20.0 200.0
+    >>> print(report.outputs, report.of("z_s_ddot") == report.metrics["z_s_ddot"]["rms"])
+    ('z_s_ddot', 'z_u_ddot') True
     """
 
     response: TimeResponse
     metrics: dict
     setup: dict
     occupant: dict
+
+    axis = None
+    quantity = "ISO 2631-1 weighted rms"
+
+    @property
+    def outputs(self) -> tuple[str, ...]:
+        """The acceleration outputs evaluated."""
+        return tuple(self.metrics)
+
+    @property
+    def units(self) -> tuple[str, ...]:
+        """Their units."""
+        return tuple(m["unit"] for m in self.metrics.values())
+
+    def _data(self) -> np.ndarray:
+        return np.array([m["rms"] for m in self.metrics.values()])
+
+    def _columns(self) -> dict:
+        """Every metric of every output: its unit, weighting, a_w, MTVV, VDV, … ."""
+        keys = next(iter(self.metrics.values()), {"unit": ""})
+        return {key: [m[key] for m in self.metrics.values()] for key in keys}
 
     def summary(self) -> dict:
         """The JSON summary: setup, metrics, and actuator force statistics (N) for a closed loop.
@@ -97,33 +123,22 @@ class RideReport:
         list of pathlib.Path
             The three files written.
         """
+        check_output_dir(directory, flag="directory")
         out = Path(directory)
         out.mkdir(parents=True, exist_ok=True)
-        frame = self.response.to_pandas(0)
         paths = [out / "ride.csv", out / "ride.png", out / "summary.json"]
-        _atomic(paths[0], lambda f: frame.to_csv(f, float_format="%.9e"), text=True)
-        names = list(self.metrics) or list(self.response.outputs)
-        axes = self.response.plot(names)
-        _atomic(paths[1], lambda f: axes[0].figure.savefig(f, format="png", dpi=110), text=False)
+        with atomic_file(paths[0], "w", flag="directory", newline="") as handle:
+            self.response.to_pandas(0).to_csv(handle, float_format="%.9e")
+        axes = self.response.plot(list(self.metrics) or list(self.response.outputs))
         import matplotlib.pyplot as plt
 
-        plt.close(axes[0].figure)
-        _atomic(paths[2], lambda f: json.dump(self.summary(), f, indent=2), text=True)
+        try:
+            with atomic_file(paths[1], "wb", flag="directory") as handle:
+                axes[0].figure.savefig(handle, format="png", dpi=110)
+        finally:
+            plt.close(axes[0].figure)
+        write_text(paths[2], json_text(self.summary(), what="summary.json"), flag="directory")
         return paths
-
-
-def _atomic(path: Path, write, text: bool) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w" if text else "wb", **({"encoding": "utf-8", "newline": ""} if text else {})) as f:
-            write(f)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; the result should read like any written file
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def ride(system, spectrum: RoadSpectrum, speed: float, duration: float, *, fs: float = 500.0,

@@ -42,6 +42,7 @@ from fullcar.errors import InputError
 from fullcar.road.iso8608 import RoadSpectrum
 from fullcar.validation import choice, finite_array, positive
 
+from .results import Result
 from .signals import output_list, road_input_names, road_system
 
 __all__ = ["HOLDS", "TimeResponse", "discretise", "simulate", "simulate_road", "road_realisations"]
@@ -51,7 +52,7 @@ _CONDITION_LIMIT = 1e6
 
 
 @dataclass
-class TimeResponse:
+class TimeResponse(Result):
     """Time histories of outputs for R realisations.
 
     Attributes
@@ -96,22 +97,13 @@ class TimeResponse:
     saturated: float
     hold: str
 
-    def of(self, name: str) -> np.ndarray:
-        """History of output ``name``: (R, N), its unit.
+    axis = "time [s]"
 
-        Parameters
-        ----------
-        name : str
-            One of ``outputs``.
+    def _samples(self):
+        return self.time
 
-        Returns
-        -------
-        ndarray (R, N)
-            Every realisation's history, in the output's unit.
-        """
-        if name not in self.outputs:
-            raise InputError(f"output: {name!r} is not one of {', '.join(self.outputs)}")
-        return self.values[:, :, self.outputs.index(name)]
+    def _data(self) -> np.ndarray:
+        return self.values
 
     def rms(self, skip: float = 0.0) -> dict[str, float]:
         """RMS over time (after ``skip`` s) and all realisations, output units.
@@ -128,6 +120,13 @@ class TimeResponse:
         """
         keep = self.time >= self.time[0] + skip
         return {n: float(np.sqrt(np.mean(self.values[:, keep, k] ** 2))) for k, n in enumerate(self.outputs)}
+
+    def _columns(self, realisation: int = 0) -> dict:
+        """One realisation's outputs, then its road inputs (m)."""
+        columns = {f"{n} [{u}]": self.values[realisation, :, k] for k, (n, u) in enumerate(zip(self.outputs, self.units))}
+        for j, name in enumerate(self.road_inputs):
+            columns[f"{name} [m]"] = self.road[realisation, :, j]
+        return columns
 
     def to_pandas(self, realisation: int = 0):
         """One realisation as a DataFrame indexed by time (s), columns "name [unit]"; needs pandas.
@@ -147,43 +146,7 @@ class TimeResponse:
         MissingDependencyError
             When pandas is not installed (``pip install 'fullcar[pandas]'``).
         """
-        from fullcar.optional import pandas
-
-        pd = pandas()
-
-        columns = [f"{n} [{u}]" for n, u in zip(self.outputs, self.units)]
-        frame = pd.DataFrame(self.values[realisation], columns=columns, index=pd.Index(self.time, name="time [s]"))
-        for j, name in enumerate(self.road_inputs):
-            frame[f"{name} [m]"] = self.road[realisation, :, j]
-        return frame
-
-    def plot(self, outputs=None, realisation: int = 0, axes=None):
-        """One Axes per output against time for one realisation; returns the Axes.
-
-        Parameters
-        ----------
-        outputs : str or list of str, optional
-            Outputs to plot; default all.
-        realisation : int, optional
-            Which of the R realisations.
-        axes : sequence of matplotlib.axes.Axes, optional
-            One per output; default a new figure.
-
-        Returns
-        -------
-        sequence of matplotlib.axes.Axes
-            One per output.
-        """
-        import matplotlib.pyplot as plt
-
-        names = [outputs] if isinstance(outputs, str) else list(outputs or self.outputs)
-        if axes is None:
-            axes = plt.subplots(len(names), 1, sharex=True, figsize=(8, 1.8 * len(names) + 0.6), squeeze=False)[1][:, 0]
-        for ax, name in zip(axes, names):
-            ax.plot(self.time, self.of(name)[realisation], lw=0.6)
-            ax.set_ylabel(f"{name}\n[{self.units[self.outputs.index(name)]}]", fontsize="small")
-        axes[-1].set_xlabel("time [s]")
-        return axes
+        return self._frame(self._columns(realisation))
 
 
 def discretise(A, B, dt: float, hold: str = "foh"):
@@ -566,7 +529,7 @@ def simulate_road(system, spectrum: RoadSpectrum, speed: float, duration: float,
     Examples
     --------
     Four 30 s rides: the body's RMS acceleration is the spectral RMS of
-    :func:`fullcar.analysis.spectral.road_response`, 0.817 m/s², within the scatter of
+    :func:`fullcar.analysis.road_response`, 0.817 m/s², within the scatter of
     finite records:
 
     >>> from fullcar.analysis.timesim import simulate_road

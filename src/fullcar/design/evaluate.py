@@ -219,15 +219,15 @@ class _SignalSystem:
 
 
 def _psd(system, names, spectrum: RoadSpectrum, speed: float, f: np.ndarray, coherence: str, front_rear: str):
-    """(F, len(names)) one-sided PSDs of the evaluation signals (fullcar.analysis.spectral.road_response)."""
-    from fullcar.analysis.spectral import road_response
+    """(F, len(names)) one-sided PSDs of the evaluation signals (fullcar.analysis.road_response)."""
+    from fullcar.analysis import road_response
 
     return road_response(_SignalSystem(system), spectrum, speed, f, list(names), coherence=coherence,
                          front_rear=front_rear).psd
 
 
 def _event_outputs(system, names, event, t) -> np.ndarray:
-    from fullcar.analysis.events import road_event_response
+    from fullcar.analysis import road_event_response
 
     return road_event_response(_SignalSystem(system), event, t, outputs=list(names)).values
 

@@ -42,9 +42,8 @@ from fullcar.comfort import comfort_reactions, weighted_rms
 from fullcar.design import Controller, design, scheme_names
 from fullcar.design.evaluate import ComparisonTable, evaluate
 from fullcar.errors import ArgumentTypeError, InputError
-from fullcar.analysis.spectral import SpectralResponse, road_response
+from fullcar.analysis import EventResponse, SpectralResponse, road_event_response, road_response
 from fullcar.road import DEFAULT_BAND, RoadSpectrum, class_gd0, step
-from fullcar.analysis.events import EventResponse, road_event_response
 from fullcar.validation import choice, in_range, integer, positive, speed as check_speed
 from fullcar.vehicle import RoadMatrices, Vehicle
 

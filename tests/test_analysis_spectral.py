@@ -1,4 +1,4 @@
-"""Frequency responses and output PSDs.
+"""Frequency responses and output PSDs (fullcar.analysis.frequency_response, road_response).
 
 References: the static limit (lifting every wheel by 1 m lifts the car by 1 m);
 the stationary covariance of the car driven by the first-order road filter,
@@ -12,13 +12,13 @@ import pytest
 from scipy import integrate, linalg
 
 from fullcar import road
-from fullcar.analysis.spectral import frequency_response, road_response
+from fullcar.analysis import frequency_response, road_response
 from fullcar.vehicle import Vehicle
 
 
 def test_static_limit_lifts_the_car_with_the_road():
     car = Vehicle("full8")
-    H = frequency_response(car, [1e-6], ["y5", "y8", "y1", "y6", "y7"])
+    H = frequency_response(car, [1e-6], ["y5", "y8", "y1", "y6", "y7"]).response
     np.testing.assert_allclose(H[0].sum(axis=1).real, [1, 1, 1, 0, 0], atol=1e-6)
 
 
@@ -33,26 +33,26 @@ def test_filter_driven_quarter_car_variance_equals_the_integrated_psd():
     variance = np.diag(combined.C @ P @ combined.C.T)
     for k, name in enumerate(["z_s_ddot", "suspension_travel"]):
         def integrand(f, name=name):
-            h = frequency_response(car, [f], [name])[0, 0, 0]
+            h = frequency_response(car, [f], name).response[0, 0, 0]
             return abs(h) ** 2 * road.shaping_filter_psd_hz(spectrum, v, [f])[0]
         value = sum(integrate.quad(integrand, a, b, limit=400)[0] for a, b in [(0, 1), (1, 20), (20, 200), (200, 2000)])
         assert value == pytest.approx(variance[k], rel=1e-5), name
 
 
-def test_closed_loop_response_uses_the_gain_road_relative_by_default():
+def test_closed_loop_response_applies_the_gain_road_relative_by_default():
     """u = −K(x − X r) by default (X the static road response), u = −Kx only with law="absolute"."""
-    from fullcar.design import static_road_response
+    from fullcar.design import feedback_loop, static_road_response
 
     car = Vehicle("quarter2")
     K = np.array([[1e4, -5e3, 2e3, 0.0]])
     f = np.array([1.0, 5.0])
-    open_ = frequency_response(car, f, ["u_force"])
+    open_ = frequency_response(car, f, ["u_force"]).response
     names = ["u_force", "z_s", "z_u", "z_s_dot", "z_u_dot"]
-    closed = frequency_response(car, f, names, gain=K)
+    closed = frequency_response(feedback_loop(car, K), f, names).response
     assert not np.any(open_)
     X = static_road_response(car)[:, 0]  # per unit road displacement, the input of H
     np.testing.assert_allclose(closed[:, 0, 0], -(K @ (closed[:, 1:, 0] - X).T)[0], rtol=1e-10)
-    absolute = frequency_response(car, f, names, gain=K, law="absolute")
+    absolute = frequency_response(feedback_loop(car, K, law="absolute"), f, names).response
     np.testing.assert_allclose(absolute[:, 0, 0], -(K @ absolute[:, 1:, 0].T)[0], rtol=1e-10)
 
 
