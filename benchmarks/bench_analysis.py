@@ -7,7 +7,7 @@ Measures for full8 (default car, ISO 8608 class C, 20 m/s):
 1. Frequency response, 2000 frequencies, all 24 outputs from the 8 road inputs
    [r, ṙ]: ``fullcar.analysis.frequency_response`` vs ``control.frequency_response``.
 2. Seat-acceleration RMS with coherence and wheelbase delay: ``covariance_rms``
-   vs the spectral path ``fullcar.analysis.spectral.road_response`` on 2000 frequencies.
+   vs the spectral path ``fullcar.analysis.road_response`` on 2000 frequencies.
 3. 10 s at 1 kHz, four outputs, first-order hold: ``fullcar.analysis.timesim.simulate``
    vs ``scipy.signal.lsim`` (interp=True) of the same system and road.
 4. 1000 realisations of 3. in one batched call: time per realisation vs one lsim call.
@@ -34,12 +34,9 @@ import scipy  # noqa: E402
 from scipy import signal  # noqa: E402
 
 from fullcar import road  # noqa: E402
-from fullcar.analysis import frequency_response  # noqa: E402
-from fullcar.analysis.batch import batch_rms  # noqa: E402
-from fullcar.analysis.covariance import covariance_rms  # noqa: E402
-from fullcar.analysis.timesim import road_realisations, simulate  # noqa: E402
+from fullcar.analysis import batch_rms, covariance_rms, frequency_response, road_response, simulate  # noqa: E402
+from fullcar.analysis.timesim import road_realisations  # noqa: E402
 from fullcar.parameters import default_parameters  # noqa: E402
-from fullcar.analysis.spectral import road_response  # noqa: E402
 from fullcar.vehicle import Vehicle  # noqa: E402
 
 

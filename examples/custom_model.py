@@ -7,10 +7,10 @@ the module, with the script's own parameter values (SI units), gives
 
 - the modes (natural frequencies, damping ratios, dominant coordinates);
 - the seat's acceleration PSD on an ISO 8608 class C road at 20 m/s
-  (``fullcar.analysis.spectral.road_response``), its RMS and ISO 2631-1 Wk-weighted
+  (``fullcar.analysis.road_response``), its RMS and ISO 2631-1 Wk-weighted
   a_w (``fullcar.comfort.weighted_rms``), beside the same RMS computed by hand
   from the generated matrices, |H(i2πf)|² G(f);
-- the exact response to a 5 cm step (``fullcar.analysis.events.road_event_response``).
+- the exact response to a 5 cm step (``fullcar.analysis.road_event_response``).
 
 Run from anywhere (a few seconds):
 
@@ -27,10 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
+from fullcar.analysis import road_event_response, road_response
 from fullcar.comfort import weighted_rms
-from fullcar.analysis.spectral import road_response
 from fullcar.road import RoadSpectrum, step
-from fullcar.analysis.events import road_event_response
 from fullcar.vehicle import Vehicle
 
 SPEC = '''

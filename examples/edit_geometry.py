@@ -24,10 +24,10 @@ from pathlib import Path
 
 import numpy as np
 
+from fullcar.analysis import road_response
 from fullcar.comfort import weighted_rms
 from fullcar.derive.spec import model_path
 from fullcar.parameters import default_parameters
-from fullcar.analysis.spectral import road_response
 from fullcar.road import RoadSpectrum
 from fullcar.vehicle import Vehicle
 

@@ -3,7 +3,7 @@
 The four suspension springs of the 8-DOF car (k2, k4 front; k6, k8 rear) are
 scaled together from 60 % to 140 % of the default car's values
 (``Vehicle.with_parameters``), and each car is driven over an ISO 8608
-class C road at 20 m/s (``fullcar.analysis.spectral.road_response``: exact output
+class C road at 20 m/s (``fullcar.analysis.road_response``: exact output
 PSDs for isotropic coherence and the exact wheelbase delay). Printed per
 stiffness: the seat's RMS and Wk-weighted a_w, the largest working-space
 RMS and the largest dynamic tyre load RMS over the static wheel load.
@@ -22,9 +22,9 @@ import argparse
 
 import numpy as np
 
+from fullcar.analysis import road_response
 from fullcar.comfort import weighted_rms
 from fullcar.design.evaluate import static_tyre_loads
-from fullcar.analysis.spectral import road_response
 from fullcar.road import RoadSpectrum
 from fullcar.vehicle import Vehicle
 

@@ -7,7 +7,7 @@ delay (``fullcar.analysis.timesim.simulate_road``). On the seat's vertical
 acceleration ``fullcar.comfort.vibration_metrics`` gives the Wk-weighted RMS
 a_w, MTVV, VDV and the crest factor. The first seconds (start from rest) are
 dropped. The frequency-domain a_w of the same road
-(``fullcar.analysis.spectral.road_response`` + ``fullcar.comfort.weighted_rms``) is
+(``fullcar.analysis.road_response`` + ``fullcar.comfort.weighted_rms``) is
 printed beside it: the two agree to within the scatter of one finite record.
 
 Run from the repository root (``--quick``: 20 s of road instead of 120 s):
@@ -21,10 +21,9 @@ import argparse
 
 import numpy as np
 
-from fullcar.analysis.timesim import simulate_road
+from fullcar.analysis import road_response, simulate_road
 from fullcar.comfort import comfort_reactions, vibration_metrics, weighted_rms
 from fullcar.design import design
-from fullcar.analysis.spectral import road_response
 from fullcar.road import RoadSpectrum
 from fullcar.vehicle import Vehicle
 

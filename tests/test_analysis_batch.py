@@ -1,6 +1,6 @@
 """Batched RMS over parameter sets (fullcar.analysis.batch).
 
-References: the one-set paths, covariance_rms and fullcar.analysis.spectral.road_response,
+References: the one-set paths, covariance_rms and fullcar.analysis.road_response,
 evaluated set by set on Vehicles built from the same values; chunking must not
 change the numbers.
 """
@@ -14,7 +14,7 @@ from fullcar.analysis.covariance import covariance_rms
 from fullcar.errors import InputError
 from fullcar.generated import full8
 from fullcar.parameters import default_parameters
-from fullcar.analysis.spectral import road_response
+from fullcar.analysis import road_response
 from fullcar.vehicle import Vehicle
 
 SPECTRUM = road.RoadSpectrum.from_class("C")

@@ -1,6 +1,6 @@
 """The analysis layer on the design layer's ClosedLoop (fullcar.design), and `fullcar simulate`.
 
-References: fullcar.analysis.spectral.road_response of the same closed loop (spectral RMS);
+References: fullcar.analysis.road_response of the same closed loop (spectral RMS);
 the summary JSON against the metrics recomputed from the written CSV with
 fullcar.comfort.vibration_metrics, and its point vibration total value against
 ISO 2631-1 eq. 11.
@@ -19,7 +19,7 @@ from fullcar.analysis.timesim import simulate_road
 from fullcar.cli import main
 from fullcar.comfort import vibration_metrics
 from fullcar.design import design
-from fullcar.analysis.spectral import road_response
+from fullcar.analysis import road_response
 from fullcar.vehicle import Vehicle
 
 SPECTRUM = road.RoadSpectrum.from_class("C")

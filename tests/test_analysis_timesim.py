@@ -18,7 +18,7 @@ from fullcar import road
 from fullcar.analysis.covariance import covariance_rms
 from fullcar.analysis.timesim import road_realisations, simulate, simulate_road
 from fullcar.errors import InputError
-from fullcar.analysis.spectral import road_response
+from fullcar.analysis import road_response
 from fullcar.vehicle import Vehicle
 
 SPECTRUM = road.RoadSpectrum.from_class("C")
