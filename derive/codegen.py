@@ -28,7 +28,7 @@ from pathlib import Path
 import jinja2
 import sympy as sp
 
-from fullcar.errors import GenerationError
+from fullcar.errors import ExecutionError
 
 from .lagrange import Derivation, derive
 from .metadata import structure
@@ -99,9 +99,9 @@ def _py(expr: sp.Expr) -> str:
     """Python source for a rational expression; valid for floats and NumPy arrays."""
     for node in sp.preorder_traversal(expr):
         if not isinstance(node, _ALLOWED):
-            raise GenerationError(f"cannot generate code for {type(node).__name__} in {expr}")
+            raise ExecutionError(f"cannot generate code for {type(node).__name__} in {expr}")
         if isinstance(node, sp.Pow) and not node.exp.is_Integer:
-            raise GenerationError(f"non-integer power in {expr}")
+            raise ExecutionError(f"non-integer power in {expr}")
     text = sp.sstr(expr, order="lex")
     return text
 
@@ -143,7 +143,7 @@ def _road_contact_positions(spec: ModelSpec) -> list[tuple[sp.Expr, sp.Expr]]:
         if upper.point is None:  # a wheel: it stands under what it hangs from
             hanger = next((e for e in spec.elements if e.lower.body == upper.body and e.upper.body is not None), None)
             if hanger is None:
-                raise GenerationError(f"{spec.name}: cannot place road input {road.name!r}: its wheel hangs from nothing")
+                raise ExecutionError(f"{spec.name}: cannot place road input {road.name!r}: its wheel hangs from nothing")
             upper = hanger.upper
         positions.append(point_xy(upper))
     return positions
@@ -206,7 +206,7 @@ def _context(d: Derivation, command: str) -> dict:
     spec = d.spec
     n, m, r, ne = len(d.coordinates), len(d.inputs), len(d.road_inputs), len(spec.elements)
     if not (d.M - sp.diag(*[d.M[i, i] for i in range(n)])).is_zero_matrix:
-        raise GenerationError(f"{spec.name}: the mass matrix is not diagonal; the generator needs M diagonal")
+        raise ExecutionError(f"{spec.name}: the mass matrix is not diagonal; the generator needs M diagonal")
     W, E = d.element_jacobian, d.element_road
     k = [el.stiffness if el.stiffness is not None else sp.Integer(0) for el in spec.elements]
     c = [el.damping if el.damping is not None else sp.Integer(0) for el in spec.elements]

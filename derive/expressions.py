@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from fullcar.errors import ExpressionError
+from fullcar.errors import InputError
 
 __all__ = ["parse_expression", "MAX_LENGTH", "MAX_DEPTH", "MAX_EXPONENT", "MAX_DIGITS", "MAX_LITERAL_EXPONENT",
            "MAX_TERMS"]
@@ -50,18 +50,24 @@ _TOKEN = re.compile(
 _LITERAL = re.compile(r"(?P<mantissa>[0-9.]+)(?:[eE](?P<exponent>[+-]?[0-9]+))?\Z", re.ASCII)
 
 
+def _error(text: str, column: int, reason: str) -> InputError:
+    """The error for expression ``text``, pointing at 1-based ``column`` (0: the expression as a whole)."""
+    where = f" at column {column}" if column else ""
+    return InputError(f"{reason}{where} in expression {text!r}")
+
+
 def _number(text: str, column: int, source: str) -> sp.Rational:
     """The exact value of a number literal, refused beyond MAX_DIGITS / MAX_LITERAL_EXPONENT."""
     match = _LITERAL.match(text)
     if match is None:
-        raise ExpressionError(source, column, f"{text!r} is not a decimal number")
+        raise _error(source, column, f"{text!r} is not a decimal number")
     digits = match.group("mantissa").replace(".", "").lstrip("0")
     if len(digits) > MAX_DIGITS:
-        raise ExpressionError(source, column, f"number {text[:20]}... has more than {MAX_DIGITS} digits")
+        raise _error(source, column, f"number {text[:20]}... has more than {MAX_DIGITS} digits")
     exponent = match.group("exponent")
     if exponent is not None and (len(exponent.lstrip("+-")) > 3 or abs(int(exponent)) > MAX_LITERAL_EXPONENT):
-        raise ExpressionError(source, column, f"exponent of {text[:40]!r} is outside "
-                                              f"[-{MAX_LITERAL_EXPONENT}, {MAX_LITERAL_EXPONENT}]")
+        raise _error(source, column, f"exponent of {text[:40]!r} is outside "
+                                     f"[-{MAX_LITERAL_EXPONENT}, {MAX_LITERAL_EXPONENT}]")
     return sp.Rational(text)
 
 
@@ -93,7 +99,7 @@ def _tokenise(text: str) -> list[_Token]:
     while pos < len(text):
         match = _TOKEN.match(text, pos)
         if match is None:
-            raise ExpressionError(
+            raise _error(
                 text,
                 pos + 1,
                 f"character {text[pos]!r} is not allowed (allowed: declared names, "
@@ -133,12 +139,12 @@ class _Parser:
         self.index += 1
         return token
 
-    def _fail(self, token: _Token, reason: str) -> ExpressionError:
-        return ExpressionError(self.text, token.column, reason)
+    def _fail(self, token: _Token, reason: str) -> InputError:
+        return _error(self.text, token.column, reason)
 
     def parse(self) -> sp.Expr:
         if self._peek().kind == "end":
-            raise ExpressionError(self.text, 0, "empty expression")
+            raise _error(self.text, 0, "empty expression")
         result = self._expr()
         token = self._peek()
         if token.kind != "end":
@@ -253,23 +259,23 @@ def parse_expression(text: object, symbols: Mapping[str, sp.Symbol]) -> sp.Expr:
 
     Raises
     ------
-    ExpressionError
+    InputError
         On anything outside the grammar, an unknown name, a call, a division
         by zero or an expression longer than :data:`MAX_LENGTH`.
     """
     if isinstance(text, bool) or not isinstance(text, (str, int, float)):
-        raise ExpressionError(
+        raise _error(
             repr(text), 0, f"expected a string or a number, got {type(text).__name__}"
         )
     if isinstance(text, (int, float)):
         if text != text or text in (float("inf"), float("-inf")):
-            raise ExpressionError(repr(text), 0, "number is not finite")
+            raise _error(repr(text), 0, "number is not finite")
         return _number(repr(abs(text)), 0, repr(text)) * (-1 if text < 0 else 1)
     if len(text) > MAX_LENGTH:
-        raise ExpressionError(
+        raise _error(
             text[:40] + "...", 0, f"expression longer than {MAX_LENGTH} characters"
         )
     parsed = _Parser(text, symbols).parse()
     if _terms(parsed) > MAX_TERMS:
-        raise ExpressionError(text, 0, f"expands to more than {MAX_TERMS} terms")
+        raise _error(text, 0, f"expands to more than {MAX_TERMS} terms")
     return sp.expand(parsed)

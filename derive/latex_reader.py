@@ -18,18 +18,14 @@ from collections.abc import Mapping
 
 import sympy as sp
 
-from fullcar.errors import FullcarError
+from fullcar.errors import InputError
 
-__all__ = ["LatexError", "read_equation"]
+__all__ = ["read_equation"]
 
 
-class LatexError(FullcarError, ValueError):
-    """The LaTeX cannot be read; ``column`` is 1-based."""
-
-    def __init__(self, reason: str, column: int):
-        self.reason = reason
-        self.column = column
-        super().__init__(f"{reason} at column {column}")
+def _error(shown: str, reason: str, column: int) -> InputError:
+    """The error at 1-based ``column``, quoting the equation ``shown`` around it."""
+    return InputError(f"{reason} at column {column}; near {shown[max(column - 30, 0):column + 10]!r}")
 
 
 _EQUATION_NUMBER = re.compile(r"\s*(\\quad\s*\(\d+\)|\\tag\{\d+\})\s*$")
@@ -49,13 +45,13 @@ _TOKEN = re.compile(
 )
 
 
-def _tokens(text: str) -> list[tuple[str, str, int]]:
+def _tokens(text: str, shown: str) -> list[tuple[str, str, int]]:
     out = []
     pos = 0
     while pos < len(text):
         m = _TOKEN.match(text, pos)
         if m is None:
-            raise LatexError(f"cannot read {text[pos:pos + 12]!r}", pos + 1)
+            raise _error(shown, f"cannot read {text[pos:pos + 12]!r}", pos + 1)
         kind = m.lastgroup
         col = pos + 1
         if m.group("dotted"):
@@ -85,8 +81,9 @@ class _Reader:
     primary := name | number | bracketed expr | '\\frac' primary primary.
     ``\\left`` and ``\\right`` are ignored."""
 
-    def __init__(self, text: str, symbols: Mapping[str, sp.Symbol]):
-        self.tokens = _tokens(text)
+    def __init__(self, text: str, symbols: Mapping[str, sp.Symbol], shown: str):
+        self.shown = shown  # the equation as given, for messages
+        self.tokens = _tokens(text, shown)
         self.i = 0
         self.symbols = symbols
 
@@ -141,17 +138,17 @@ class _Reader:
             return numerator / self.primary()
         if kind == "name":
             if text not in self.symbols:
-                raise LatexError(f"unknown symbol {text!r}", col)
+                raise _error(self.shown, f"unknown symbol {text!r}", col)
             return self.symbols[text]
         if kind == "op" and text in _CLOSING:
             inner = self.expr()
             kind2, text2, col2 = self.take()
             if text2 != _CLOSING[text]:
                 found = repr(text2) if text2 else "the end"
-                raise LatexError(f"unbalanced {text!r} opened at column {col}: found {found}", col2)
+                raise _error(self.shown, f"unbalanced {text!r} opened at column {col}: found {found}", col2)
             return inner
         found = repr(text) if text else "the end"
-        raise LatexError(f"expected a symbol, number or bracket, found {found}", col)
+        raise _error(self.shown, f"expected a symbol, number or bracket, found {found}", col)
 
 
 def read_equation(latex: str, symbols: Mapping[str, sp.Symbol]) -> sp.Expr:
@@ -166,21 +163,22 @@ def read_equation(latex: str, symbols: Mapping[str, sp.Symbol]) -> sp.Expr:
 
     Raises
     ------
-    LatexError
-        On an unknown symbol, an unbalanced bracket or anything else unreadable.
+    InputError
+        On an unknown symbol, an unbalanced bracket or anything else
+        unreadable, naming the column and quoting the text around it.
     """
     body = _EQUATION_NUMBER.sub("", latex)
-    reader = _Reader(body, symbols)
+    reader = _Reader(body, symbols, latex)
     lhs = reader.expr()
     kind, text, col = reader.take()
     if text != "=":
         if text in (")", "]", "}"):
-            raise LatexError(f"closing {text!r} was never opened", col)
-        raise LatexError(f"expected '=', found {text!r}" if text else "no '=' in the equation", col)
+            raise _error(latex, f"closing {text!r} was never opened", col)
+        raise _error(latex, f"expected '=', found {text!r}" if text else "no '=' in the equation", col)
     rhs = reader.expr()
     kind, text, col = reader.take()
     if kind != "end":
         if text in (")", "]", "}"):
-            raise LatexError(f"closing {text!r} was never opened", col)
-        raise LatexError(f"unexpected {text!r}", col)
+            raise _error(latex, f"closing {text!r} was never opened", col)
+        raise _error(latex, f"unexpected {text!r}", col)
     return sp.expand(lhs - rhs)

@@ -25,11 +25,11 @@ from pathlib import Path
 import numpy as np
 import sympy as sp
 
-from fullcar.errors import PaperError
-from fullcar.validation import read_toml
+from fullcar.errors import InputError
+from fullcar.files import read_toml
 
 from .lagrange import Derivation, derive
-from .latex_reader import LatexError, read_equation
+from .latex_reader import read_equation
 from .spec import load_spec, model_names, model_path
 
 __all__ = [
@@ -44,6 +44,11 @@ __all__ = [
 ]
 
 PAPER_PATH = Path(__file__).parent / "paper" / "li_chen_2002.toml"
+_PROBLEMS = "problem(s) in the transcription of the printed equations"
+
+
+def _error(source: str, problems: list[str]) -> InputError:
+    return InputError.from_problems(source, problems, _PROBLEMS)
 
 
 @dataclass(frozen=True)
@@ -129,9 +134,9 @@ class PaperCheck:
 
 
 def load_transcription(path: str | Path = PAPER_PATH) -> Transcription:
-    """Read the transcription file; raise :class:`PaperError` on any malformed entry."""
+    """Read the transcription file; raise one :class:`~fullcar.errors.InputError` listing every malformed entry."""
     path = Path(path)
-    data = read_toml(path, PaperError)
+    data = read_toml(path, _PROBLEMS)
     problems = []
     equations = []
     for i, entry in enumerate(data.get("equations", [])):
@@ -168,7 +173,7 @@ def load_transcription(path: str | Path = PAPER_PATH) -> Transcription:
     for key in sorted(set(data) - {"paper", "equations", "definitions", "symbols"}):
         problems.append(f"unknown table [{key}] (allowed: paper, symbols, equations, definitions)")
     if problems:
-        raise PaperError(str(path), problems)
+        raise _error(str(path), problems)
     return Transcription(
         model=model,
         equations=tuple(equations),
@@ -211,8 +216,8 @@ def _symbol_table(transcription: Transcription, derivation: Derivation, params: 
     coordinates = {c: c for c in derivation.coordinates}
     unknown = [f"{pub} = {name!r}" for pub, name in transcription.symbols.items() if name not in groups]
     if unknown:
-        raise PaperError(transcription.source, [f"[symbols] {u}: no such parameter, coordinate, input or road "
-                                                f"input in {derivation.spec.name}" for u in unknown])
+        raise _error(transcription.source, [f"[symbols] {u}: no such parameter, coordinate, input or road "
+                                            f"input in {derivation.spec.name}" for u in unknown])
     for pub, name in transcription.symbols.items():
         add(_compact(pub), name, True)
         if name in coordinates:
@@ -232,10 +237,10 @@ def _coefficients(expr: sp.Expr, terms: list[sp.Symbol], where: str) -> dict[str
     coeffs = {str(t): sp.expand(expr.coeff(t)) for t in terms}
     rest = sp.expand(expr - sum(c * t for c, t in zip(coeffs.values(), terms)))
     if rest != 0:
-        raise PaperError(where, [f"terms that are not linear in the states and inputs: {rest}"])
+        raise _error(where, [f"terms that are not linear in the states and inputs: {rest}"])
     for name, c in coeffs.items():
         if any(t in c.free_symbols for t in terms):
-            raise PaperError(where, [f"the coefficient of {name} contains a state or input: {c}"])
+            raise _error(where, [f"the coefficient of {name} contains a state or input: {c}"])
     return coeffs
 
 
@@ -411,9 +416,9 @@ def check_paper(transcription: Transcription | None = None,
     for eq in transcription.equations:
         coordinate = coordinate_of.get(eq.coordinate)
         if coordinate is None:
-            raise PaperError(transcription.source, [f"equation ({eq.number}): no coordinate {eq.coordinate!r} "
-                                                    f"in {derivation.spec.name} (coordinates: "
-                                                    f"{', '.join(derivation.coordinates)}; or map it in [symbols])"])
+            raise _error(transcription.source, [f"equation ({eq.number}): no coordinate {eq.coordinate!r} "
+                                                f"in {derivation.spec.name} (coordinates: "
+                                                f"{', '.join(derivation.coordinates)}; or map it in [symbols])"])
         eq = PrintedEquation(eq.number, coordinate, eq.latex, eq.readings)
         equations.append(eq)
         latex = eq.latex
@@ -421,12 +426,9 @@ def check_paper(transcription: Transcription | None = None,
             latex = latex.replace(reading.printed, reading.read_as)
         try:
             expr = read_equation(latex, table)
-        except LatexError as exc:
-            raise PaperError(
-                transcription.source,
-                [f"equation ({eq.number}): {exc}; near {latex[max(exc.column - 30, 0):exc.column + 10]!r}. "
-                 "If the print is at fault, record how to read it in [[equations.readings]]."],
-            ) from None
+        except InputError as exc:
+            raise _error(transcription.source, [f"equation ({eq.number}): {exc}. If the print is at fault, record "
+                                                "how to read it in [[equations.readings]]."]) from None
         p = _coefficients(expr, terms, f"equation ({eq.number})")
         d = _coefficients(lhs[eq.coordinate], terms, f"derived equation of {eq.coordinate}")
         printed[eq.number], derived[eq.number] = p, d

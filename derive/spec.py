@@ -3,7 +3,7 @@
 A spec is data: it is read with :mod:`tomllib` and every expression in it goes
 through :func:`fullcar.derive.expressions.parse_expression`. Validation
 collects every problem it finds, each naming the entry and the rule, and raises
-one :class:`~fullcar.errors.SpecError`.
+one :class:`~fullcar.errors.InputError` that lists them all.
 
 Order is meaning: coordinates, parameters, inputs and road inputs keep the
 order the spec lists them in, and that order becomes the order of rows,
@@ -23,7 +23,7 @@ from typing import Any
 
 import sympy as sp
 
-from fullcar.errors import ExpressionError, SpecError
+from fullcar.errors import InputError
 from fullcar.files import read_bytes
 
 from .expressions import parse_expression
@@ -86,6 +86,7 @@ _RESERVED = {"road"}
 MODELS_DIR = Path(__file__).parent / "models"
 #: Limits on a spec's size, so that derivation work stays bounded.
 MAX_SPEC_BYTES = 256_000
+_PROBLEMS = "problem(s) in model spec"
 MAX_COUNTS = {"parameters": 200, "coordinates": 40, "inputs": 40, "road_inputs": 40, "bodies": 40, "elements": 200}
 
 
@@ -221,7 +222,7 @@ def load_spec(path: str | Path) -> ModelSpec:
 
     Raises
     ------
-    SpecError
+    InputError
         Listing every problem: TOML syntax, unknown or missing keys, wrong
         types, bad names, unknown symbols, non-positive masses and so on.
     """
@@ -229,7 +230,7 @@ def load_spec(path: str | Path) -> ModelSpec:
     try:
         raw = read_bytes(path, what="model spec")  # regular files only: a FIFO would block
     except OSError as exc:
-        raise SpecError(str(path), [f"cannot read the file: {exc.strerror}"]) from None
+        raise InputError.from_problems(str(path), [f"cannot read the file: {exc.strerror}"], _PROBLEMS) from None
     return parse_spec(raw, source=str(path))
 
 
@@ -240,11 +241,12 @@ def parse_spec(raw: bytes | str, source: str = "<spec>") -> ModelSpec:
     """
     data_bytes = raw.encode() if isinstance(raw, str) else raw
     if len(data_bytes) > MAX_SPEC_BYTES:
-        raise SpecError(source, [f"the spec is {len(data_bytes)} bytes; at most {MAX_SPEC_BYTES} are read"])
+        raise InputError.from_problems(source, [f"the spec is {len(data_bytes)} bytes; at most {MAX_SPEC_BYTES} are read"],
+                                       _PROBLEMS)
     try:
         data = tomllib.loads(data_bytes.decode("utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise SpecError(source, [f"not valid TOML: {exc}"]) from None
+        raise InputError.from_problems(source, [f"not valid TOML: {exc}"], _PROBLEMS) from None
     return _Validator(source, hashlib.sha256(data_bytes).hexdigest()).run(data)
 
 
@@ -323,7 +325,7 @@ class _Validator:
     def expression(self, text: Any, where: str, kinds: tuple[str, ...]) -> sp.Expr | None:
         try:
             expr = parse_expression(text, self.symbols)
-        except ExpressionError as exc:
+        except InputError as exc:
             self.problem(where, str(exc))
             return None
         for sym in sorted(expr.free_symbols, key=str):
@@ -376,7 +378,7 @@ class _Validator:
             if isinstance(data.get(key), list) and len(data[key]) > most:
                 self.problem(key, f"{len(data[key])} entries; at most {most} are allowed")
         if self.problems:
-            raise SpecError(self.source, self.problems)
+            raise InputError.from_problems(self.source, self.problems, _PROBLEMS)
         names: dict[str, str] = {}
         parameters = self.parameters(self.array(data, "parameters"), names)
         coordinates = self.coordinates(self.array(data, "coordinates"), names)
@@ -387,7 +389,7 @@ class _Validator:
         self.usage(parameters, bodies, elements, inputs, roads)
         self.derived_names(parameters, coordinates, inputs, roads, elements)
         if self.problems:
-            raise SpecError(self.source, self.problems)
+            raise InputError.from_problems(self.source, self.problems, _PROBLEMS)
         return ModelSpec(
             name=model_name,
             title=self.string(model, "title", "model", "") or "",

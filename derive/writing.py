@@ -38,7 +38,7 @@ from pathlib import Path
 
 import sympy as sp
 
-from fullcar.errors import GenerationError
+from fullcar.errors import ExecutionError, InputError
 
 from .codegen import GENERATED_DIR, render_index, render_model
 from .spec import MODELS_DIR, ModelSpec, load_spec, model_names, model_path
@@ -70,13 +70,13 @@ class Rendered:
 
 @contextlib.contextmanager
 def _time_budget(seconds: float, what: str):
-    """Raise GenerationError when the block runs longer than ``seconds`` (main thread, POSIX only)."""
+    """Raise ExecutionError when the block runs longer than ``seconds`` (main thread, POSIX only)."""
     if not hasattr(signal, "setitimer") or threading.current_thread() is not threading.main_thread():
         yield
         return
 
     def expire(signum, frame):
-        raise GenerationError(f"{what}: took longer than the {seconds:g} s budget; simplify the spec")
+        raise ExecutionError(f"{what}: took longer than the {seconds:g} s budget; simplify the spec")
 
     previous = signal.signal(signal.SIGALRM, expire)
     signal.setitimer(signal.ITIMER_REAL, seconds)
@@ -102,7 +102,7 @@ def _spec_paths(models: list[str] | None) -> list[Path]:
         elif name in model_names():
             paths.append(model_path(name))
         else:
-            raise GenerationError(
+            raise InputError(
                 f"no model {name!r}: give a shipped model ({', '.join(model_names())}) or a spec file path"
             )
     return paths
@@ -117,7 +117,7 @@ def _read_manifest(out_dir: Path) -> set[str]:
         if not isinstance(files, list) or not all(isinstance(f, str) and "/" not in f for f in files):
             raise ValueError("files must be a list of file names")
     except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise GenerationError(f"{path}: not a fullcar manifest ({exc}); remove it or choose another --out") from None
+        raise ExecutionError(f"{path}: not a fullcar manifest ({exc}); remove it or choose another --out") from None
     return set(files)
 
 
@@ -134,16 +134,18 @@ def plan(models: list[str] | None = None, out_dir: str | Path | None = None) -> 
 
     Raises
     ------
-    SpecError, ExpressionError
-        For a spec that does not validate.
-    GenerationError
-        A user spec without ``out_dir``, two specs of one name, a render over
-        its time budget.
+    InputError
+        For a spec that does not validate (listing every problem), an unknown
+        model, a user spec without ``out_dir``, two specs of one name, or a
+        module over its size limit.
+    ExecutionError
+        A render over its time budget, or a manifest in ``out_dir`` that is
+        not fullcar's.
     """
     package = out_dir is None or Path(out_dir).resolve() == GENERATED_DIR.resolve()
     out = GENERATED_DIR if out_dir is None else Path(out_dir)
     if out.exists() and not out.is_dir():
-        raise GenerationError(f"--out {out}: exists and is not a folder")
+        raise InputError(f"--out {out}: exists and is not a folder")
     rendered: list[Rendered] = []
     names: dict[str, Path] = {}
     for path in _spec_paths(models):
@@ -151,10 +153,10 @@ def plan(models: list[str] | None = None, out_dir: str | Path | None = None) -> 
         shipped = _is_shipped(path)
         if package and not shipped:
             clash = " (the name of a shipped model)" if spec.name in model_names() else ""
-            raise GenerationError(f"{path}: a user spec{clash} is generated only into a folder of your own: "
-                                  f"give --out DIR")
+            raise InputError(f"{path}: a user spec{clash} is generated only into a folder of your own: "
+                             f"give --out DIR")
         if spec.name in names:
-            raise GenerationError(f"{path}: model name {spec.name!r} is also the name in {names[spec.name]}")
+            raise InputError(f"{path}: model name {spec.name!r} is also the name in {names[spec.name]}")
         names[spec.name] = path
         if shipped:
             spec_file = f"derive/models/{path.name}"
@@ -163,8 +165,8 @@ def plan(models: list[str] | None = None, out_dir: str | Path | None = None) -> 
         with _time_budget(RENDER_SECONDS, f"{path}: deriving and rendering {spec.name}"):
             text = render_model(spec, command=f"fullcar generate {spec.name}", spec_file=spec_file)
         if len(text) > MAX_MODULE_CHARS:
-            raise GenerationError(f"{path}: the generated module of {spec.name} would be {len(text):,} characters "
-                                  f"(at most {MAX_MODULE_CHARS:,}); the expanded matrices are too large")
+            raise InputError(f"{path}: the generated module of {spec.name} would be {len(text):,} characters "
+                             f"(at most {MAX_MODULE_CHARS:,}); the expanded matrices are too large")
         rendered.append(Rendered(out / f"{spec.name}.py", text, spec))
     if package:
         index = sorted(set(names) | set(model_names())) if models else sorted(names)
@@ -210,13 +212,13 @@ print("ok")
 
 
 def _verify(rendered: list[Rendered]) -> None:
-    """compile() every module, then import and evaluate them in a subprocess; GenerationError on any failure."""
+    """compile() every module, then import and evaluate them in a subprocess; ExecutionError on any failure."""
     modules = [r for r in rendered if r.spec is not None]
     for item in rendered:
         try:
             compile(item.text, str(item.path), "exec")
         except (SyntaxError, ValueError) as exc:
-            raise GenerationError(f"{item.path.name}: the generated code does not compile ({exc}); nothing written")
+            raise ExecutionError(f"{item.path.name}: the generated code does not compile ({exc}); nothing written")
     with tempfile.TemporaryDirectory(prefix="fullcar-verify-") as folder:
         for item in modules:
             Path(folder, item.path.name).write_text(item.text, encoding="utf-8")
@@ -225,12 +227,12 @@ def _verify(rendered: list[Rendered]) -> None:
             result = subprocess.run([sys.executable, "-I", "-c", _VERIFY, folder, names], capture_output=True,
                                     text=True, timeout=VERIFY_SECONDS, cwd=folder)
         except subprocess.TimeoutExpired:
-            raise GenerationError(f"importing and evaluating the generated modules took longer than "
-                                  f"{VERIFY_SECONDS:g} s; nothing written") from None
+            raise ExecutionError(f"importing and evaluating the generated modules took longer than "
+                                 f"{VERIFY_SECONDS:g} s; nothing written") from None
     if result.returncode != 0 or result.stdout.strip() != "ok":
         lines = (result.stderr.strip() or result.stdout.strip()).splitlines()
-        raise GenerationError(f"a generated module failed when imported and evaluated at sample values "
-                              f"({lines[-1] if lines else 'no output'}); nothing written")
+        raise ExecutionError(f"a generated module failed when imported and evaluated at sample values "
+                             f"({lines[-1] if lines else 'no output'}); nothing written")
 
 
 def _write_atomic(path: Path, text: str) -> None:
@@ -246,7 +248,7 @@ def generate(models: list[str] | None = None, out_dir: str | Path | None = None)
 
     Raises
     ------
-    GenerationError
+    ExecutionError
         Nothing is written: a module failed to verify, or a file in the way
         was not written by fullcar.
     """
@@ -260,8 +262,8 @@ def _write(rendered: list[Rendered]) -> list[Path]:
     owned = _owned(out, manifest) if out.exists() else set()
     foreign = [r.path for r in rendered if r.path.exists() and r.path.name not in owned]
     if foreign:
-        raise GenerationError(f"not written by fullcar, so not replaced: {', '.join(map(str, foreign))}; "
-                              "move them or choose another --out")
+        raise ExecutionError(f"not written by fullcar, so not replaced: {', '.join(map(str, foreign))}; "
+                             "move them or choose another --out")
     _verify(rendered)
     written = []
     try:
@@ -275,8 +277,8 @@ def _write(rendered: list[Rendered]) -> list[Path]:
                 _write_atomic(item.path, item.text)
                 written.append(item.path)
     except OSError as exc:
-        raise GenerationError(f"cannot write into {out}: {exc.strerror or exc}"
-                              + (f" (written so far: {', '.join(p.name for p in written)})" if written else ""))
+        raise ExecutionError(f"cannot write into {out}: {exc.strerror or exc}"
+                             + (f" (written so far: {', '.join(p.name for p in written)})" if written else ""))
     return written
 
 

@@ -32,8 +32,11 @@ def assert_clear_error(code: int, err: str, *fragments: str) -> None:
 def no_work(monkeypatch):
     """Fail the test if the paper pipeline or the paper check starts: paths and values must be
     refused before any work."""
+    import importlib
+
     import fullcar.derive.paper_check as paper_check
-    import fullcar.paper.reproduce as paper
+
+    paper = importlib.import_module("fullcar.paper.reproduce")  # the module: the package's `reproduce` is the function
 
     def forbidden(*args, **kwargs):
         raise AssertionError("the command started its work before refusing its input")

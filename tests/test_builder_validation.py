@@ -1,5 +1,5 @@
 """Bad parameters reach no matrix: every generated builder, scalar and batch, refuses
-a value outside its parameter's declared range with a ParameterError that names
+a value outside its parameter's declared range with a InputError that names
 the parameter, the value (or the batch rows) and the rule.
 
 Reference: the physical rules themselves (mass and inertia > 0, stiffness and
@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fullcar.derive.spec import load_spec, model_path
-from fullcar.errors import ParameterError
+from fullcar.errors import InputError
 from fullcar.generated import MODELS, load
 from fullcar.parameters import default_parameters
 
@@ -50,7 +50,7 @@ def test_scalar_builders_refuse_a_value_outside_its_range(case):
     params = default_parameters(model).to_dict() | {name: value}
     for build in (module.state_space, module.second_order, module.output_matrices, module.element_kinematics,
                   module.road_input_positions, module.point_positions):
-        with pytest.raises(ParameterError) as info:
+        with pytest.raises(InputError) as info:
             build(params)
         text = str(info.value)
         assert f"{name} = {value}" in text and ("> 0" if rule == "positive" else ">= 0") in text
@@ -66,7 +66,7 @@ def test_batch_builders_name_the_bad_rows(case, size, data):
     rows = sorted(data.draw(st.sets(st.integers(0, size - 1), min_size=1, max_size=size)))
     column = np.full(size, base[name])
     column[rows] = value
-    with pytest.raises(ParameterError) as info:
+    with pytest.raises(InputError) as info:
         module.state_space_batch(base | {name: column})
     text = str(info.value)
     assert f"{name}: " in text and f"{len(rows)} bad row(s)" in text
@@ -78,9 +78,9 @@ def test_a_zero_mass_is_a_parameter_error_not_a_division_by_zero(model):
     module = load(model)
     mass = next(n for n, kind in module.PARAMETER_KINDS.items() if kind == "mass")
     params = default_parameters(model).to_dict() | {mass: 0.0}
-    with pytest.raises(ParameterError, match=rf"{mass} = 0.0 kg: a mass must be > 0"):
+    with pytest.raises(InputError, match=rf"{mass} = 0.0 kg: a mass must be > 0"):
         module.state_space(params)
-    with pytest.raises(ParameterError, match=rf"{mass} = -40.0 kg: a mass must be > 0"):
+    with pytest.raises(InputError, match=rf"{mass} = -40.0 kg: a mass must be > 0"):
         module.state_space(params | {mass: -40.0})
 
 
@@ -91,7 +91,7 @@ def test_every_problem_is_reported_at_once(model):
     ruled = [n for n in module.PARAMETERS if module.PARAMETER_RANGES[n] != "any"]
     bad = params | {ruled[0]: -1.0, ruled[-1]: -2.0, module.PARAMETERS[1]: float("nan")}
     bad.pop(module.PARAMETERS[2])
-    with pytest.raises(ParameterError) as info:
+    with pytest.raises(InputError) as info:
         module.state_space(bad)
     problems = info.value.problems
     assert any(p.startswith(f"{module.PARAMETERS[2]}: missing") for p in problems)
@@ -118,5 +118,5 @@ def test_integers_beyond_the_float_range_are_a_named_parameter_error(batch):
 
     params = default_parameters("full8").to_dict()
     params["m1"] = 10**400
-    with pytest.raises(ParameterError, match="m1: .*beyond the float range"):
+    with pytest.raises(InputError, match="m1: .*beyond the float range"):
         (full8.state_space_batch if batch else full8.state_space)(params)

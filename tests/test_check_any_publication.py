@@ -20,7 +20,7 @@ import pytest
 
 from fullcar.derive.errata import render_errata
 from fullcar.derive.paper_check import check_paper, load_transcription
-from fullcar.errors import PaperError
+from fullcar.errors import InputError
 
 SPEC = '''
 [model]
@@ -172,11 +172,11 @@ def test_one_sign_error_and_one_wrong_lever_arm_are_exactly_the_findings(tmp_pat
 
 def test_unknown_symbols_and_coordinates_are_named(tmp_path):
     path = _transcription(tmp_path, [("z_q", FRONT)])
-    with pytest.raises(PaperError, match="no coordinate 'z_q' in bookhalf"):
+    with pytest.raises(InputError, match="no coordinate 'z_q' in bookhalf"):
         check_paper(load_transcription(path))
     path.write_text(path.read_text().replace("'a' = 'L1'", "'a' = 'L9'"))
-    with pytest.raises(PaperError, match=r"\[symbols\] a = 'L9': no such parameter"):
+    with pytest.raises(InputError, match=r"\[symbols\] a = 'L9': no such parameter"):
         check_paper(load_transcription(path))
     path.write_text(path.read_text().replace('model = "bookhalf.toml"', 'model = "nosuch"'))
-    with pytest.raises(PaperError, match=r"\[paper\] model must be a shipped model"):
+    with pytest.raises(InputError, match=r"\[paper\] model must be a shipped model"):
         load_transcription(path)

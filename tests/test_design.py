@@ -19,7 +19,7 @@ from fullcar.design import (design, kinematic_map, load_controller, load_scheme,
 from fullcar.design.evaluate import final_values, margins
 from fullcar.design.lqr import solve_lqr
 from fullcar.design.roadmodel import coherence_filters, pade_state_space, road_model
-from fullcar.errors import DesignError, InputError
+from fullcar.errors import InputError
 from fullcar.road import isotropic_coherence
 from fullcar.vehicle import Vehicle
 
@@ -297,21 +297,19 @@ def test_bad_design_input_is_refused_with_a_named_error():
 
     with pytest.raises(InputError, match="one behind another"):
         design(car, Scheme("q", {"z_s_ddot": 1.0}, 1000.0), variant="preview")
-    with pytest.raises(DesignError, match="positive definite"):
+    with pytest.raises(InputError, match="positive definite"):
         solve_lqr(np.zeros((1, 1)), np.ones((1, 1)), np.eye(1), np.zeros((1, 1)), np.zeros((1, 1)))
-    with pytest.raises(DesignError, match="positive semi-definite"):
+    with pytest.raises(InputError, match="positive semi-definite"):
         solve_lqr(np.zeros((1, 1)), np.ones((1, 1)), -np.eye(1), np.eye(1), np.zeros((1, 1)))
-    with pytest.raises(DesignError, match="cannot be stabilised"):  # an unstable mode no input reaches
+    with pytest.raises(InputError, match="cannot be stabilised"):  # an unstable mode no input reaches
         solve_lqr(np.diag([1.0, -1.0]), np.array([[0.0], [1.0]]), np.eye(2), np.eye(1), np.zeros((2, 1)))
 
 
 def test_scheme_file_problems_are_listed_at_once(tmp_path):
-    from fullcar.design.scheme import SchemeError
-
     path = tmp_path / "bad.toml"
     path.write_text('[scheme]\nvariant = "psychic"\n[outputs]\ny5_ddot = -1\n[inputs]\nreference = 0\n'
                     '[actuator]\nlag = 1\n', encoding="utf-8")
-    with pytest.raises(SchemeError) as info:
+    with pytest.raises(InputError) as info:
         load_scheme(path)
     assert len(info.value.problems) == 5
 

@@ -10,6 +10,8 @@ whose residual is computed in long double: an independent formulation of
 what :func:`fullcar.analysis.covariance.triangular_covariance` solves by blocks.
 """
 
+import functools
+
 import numpy as np
 import pytest
 from scipy import linalg
@@ -18,8 +20,8 @@ from fullcar.analysis import covariance as cv
 from fullcar.analysis.covariance import covariance_rms
 from fullcar.design import design, design_problem, load_scheme
 from fullcar.design.lqr import solve_lqr
-from fullcar.linalg.riccati import care, exogenous_states, split_care
-from fullcar.errors import DesignError, InputError
+from fullcar.linalg.riccati import care, exogenous_states, riccati_residual, split_care
+from fullcar.errors import InputError, NumericalError
 from fullcar.parameters import derive_set
 from fullcar.road import RoadSpectrum
 from fullcar.vehicle import Vehicle
@@ -33,17 +35,12 @@ MODEL = Vehicle("full7", derive_set(PLANT.params, "full7", "lump"))
 def test_care_agrees_with_scipys_extended_pencil_and_has_no_larger_residual(scheme, variant):
     """care (Hamiltonian Schur and a Newton step) against SciPy's
     solve_continuous_are (the extended-pencil QZ method, an independent
-    formulation): the solutions agree to 1e-10 relative, and care's residual,
-    relative to the equation's largest term, is no larger than SciPy's."""
+    formulation): the solutions agree to 1e-10 relative, and care's residual
+    (riccati_residual, relative to the equation's terms) is no larger than SciPy's."""
     p = design_problem(MODEL, load_scheme(scheme), variant=variant)
     S, S0 = care(p.A, p.B, p.Q, p.R, p.N), linalg.solve_continuous_are(p.A, p.B, p.Q, p.R, s=p.N)
     assert np.abs(S - S0).max() <= 1e-10 * np.abs(S0).max()
-
-    def residual(X):
-        SA = X @ p.A
-        terms = [SA.T, SA, (X @ p.B + p.N) @ np.linalg.solve(p.R, p.B.T @ X + p.N.T), p.Q]
-        return np.abs(terms[0] + terms[1] - terms[2] + terms[3]).max() / max(np.abs(t).max() for t in terms)
-
+    residual = functools.partial(riccati_residual, p.A, p.B, p.Q, p.R, p.N)
     assert residual(S) <= max(residual(S0), 1e-14)
 
 
@@ -68,9 +65,9 @@ def test_unstable_state_no_input_reaches_is_a_design_error():
     """ẋ₂ = x₂ with B = [1; 0]: no gain stabilises it, whether solved dense or split."""
     A = np.array([[-1.0, 1.0], [0.0, 1.0]])
     assert exogenous_states(A, np.array([[1.0], [0.0]])) == 1
-    with pytest.raises(DesignError, match="cannot be stabilised"):
+    with pytest.raises(InputError, match="cannot be stabilised"):
         solve_lqr(A, np.array([[1.0], [0.0]]), np.eye(2), np.eye(1), np.zeros((2, 1)))
-    with pytest.raises(DesignError, match="not all finite"):
+    with pytest.raises(NumericalError, match="not all finite"):
         solve_lqr(np.full((1, 1), np.nan), np.ones((1, 1)), np.eye(1), np.eye(1), np.zeros((1, 1)))
 
 
@@ -140,24 +137,22 @@ def test_weights_spanning_many_decades_still_give_scipys_solution(q, r):
 
 
 def test_bad_lqr_matrices_are_one_named_error():
-    """Wrong shapes are a ShapeError naming the matrix and both shapes; a
-    non-symmetric weight is a DesignError naming it (SciPy refuses it too;
-    taking one triangle would give a wrong gain silently)."""
-    from fullcar.errors import ShapeError
-
+    """Wrong shapes are an InputError naming the matrix and both shapes; so
+    is a non-symmetric weight (SciPy refuses it too; taking one triangle
+    would give a wrong gain silently)."""
     A, B = np.array([[0.0, 1.0], [-4.0, -0.4]]), np.eye(2)
     Q, R, N = np.eye(2), np.eye(2), np.zeros((2, 2))
-    with pytest.raises(ShapeError, match=r"A: expected a non-empty square"):
+    with pytest.raises(InputError, match=r"A: expected a non-empty square"):
         solve_lqr(np.ones((2, 3)), B, Q, R, N)
-    with pytest.raises(ShapeError, match=r"Q: expected \(2, 2\), got \(3, 3\)"):
+    with pytest.raises(InputError, match=r"Q: expected \(2, 2\), got \(3, 3\)"):
         solve_lqr(A, B, np.eye(3), R, N)
-    with pytest.raises(ShapeError, match=r"R: expected \(2, 2\), got \(1, 2\)"):
+    with pytest.raises(InputError, match=r"R: expected \(2, 2\), got \(1, 2\)"):
         solve_lqr(A, B, Q, np.ones((1, 2)), N)
     with pytest.raises(InputError, match="dtype"):
         solve_lqr(A.astype(complex), B, Q, R, N)
-    with pytest.raises(DesignError, match="R: the weight matrix must be symmetric"):
+    with pytest.raises(InputError, match="R: the weight matrix must be symmetric"):
         solve_lqr(A, B, Q, np.array([[1.0, 0.0], [5.0, 30.0]]), N)
-    with pytest.raises(DesignError, match="Q: the weight matrix must be symmetric"):
+    with pytest.raises(InputError, match="Q: the weight matrix must be symmetric"):
         solve_lqr(A, B, np.array([[1.0, 2.0], [0.0, 1.0]]), R, N)
 
 

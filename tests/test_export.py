@@ -11,7 +11,7 @@ import pytest
 from scipy.io import loadmat
 
 from fullcar.parameters import default_parameters, parameters_from_file
-from fullcar.errors import ParameterError
+from fullcar.errors import InputError
 from fullcar.generated import full8
 
 
@@ -47,7 +47,7 @@ def test_mat_and_csv(tmp_path):
 def test_bad_parameter_files_are_refused(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text('k2 = "soft"\nm5 = nan\n')
-    with pytest.raises(ParameterError) as info:
+    with pytest.raises(InputError) as info:
         parameters_from_file(bad, "full8")
     assert "k2: expected a number" in str(info.value) and "m5: not finite" in str(info.value)
     unknown = tmp_path / "unknown.toml"

@@ -6,7 +6,7 @@ import pytest
 import sympy as sp
 
 from fullcar.derive.expressions import parse_expression
-from fullcar.errors import ExpressionError
+from fullcar.errors import InputError
 
 B, L1 = sp.symbols("B L1", positive=True)
 SYMBOLS = {"B": B, "L1": L1}
@@ -48,27 +48,27 @@ def test_arithmetic_is_parsed_exactly(text, expected):
     ],
 )
 def test_hostile_and_malformed_expressions_are_refused(text, message):
-    with pytest.raises(ExpressionError, match=re.escape(message)):
+    with pytest.raises(InputError, match=re.escape(message)):
         parse_expression(text, SYMBOLS)
 
 
 def test_refused_expression_runs_nothing(tmp_path):
     target = tmp_path / "pwned"
-    with pytest.raises(ExpressionError):
+    with pytest.raises(InputError):
         parse_expression(f"__import__('os').system('touch {target}')", SYMBOLS)
     assert not target.exists()
 
 
 @pytest.mark.parametrize("value", [True, None, [1], {"a": 1}, float("nan"), float("inf")])
 def test_wrong_types_are_refused(value):
-    with pytest.raises(ExpressionError):
+    with pytest.raises(InputError):
         parse_expression(value, SYMBOLS)
 
 
 def test_deep_nesting_and_long_input_are_refused():
-    with pytest.raises(ExpressionError, match="nesting"):
+    with pytest.raises(InputError, match="nesting"):
         parse_expression("(" * 60 + "B" + ")" * 60, SYMBOLS)
-    with pytest.raises(ExpressionError, match="longer than"):
+    with pytest.raises(InputError, match="longer than"):
         parse_expression("B+" * 300 + "B", SYMBOLS)
 
 
@@ -80,9 +80,9 @@ from hypothesis import strategies as st
 @given(st.text(alphabet="BL1()+-*/. _'\"[]{}:;,=eE0123456789abcxyz\\\n", max_size=60))
 def test_arbitrary_text_parses_or_is_refused_with_an_expression_error(text):
     """Fuzz: any string either parses to an expression in B and L1 or raises
-    ExpressionError; nothing else escapes (no SyntaxError, RecursionError, ...)."""
+    InputError; nothing else escapes (no SyntaxError, RecursionError, ...)."""
     try:
         expr = parse_expression(text, SYMBOLS)
-    except ExpressionError:
+    except InputError:
         return
     assert expr.free_symbols <= {B, L1}

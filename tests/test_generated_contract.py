@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from conftest import MODELS
-from fullcar.errors import FullcarError, ParameterError
+from fullcar.errors import FullcarError, InputError
 from fullcar.parameters import default_parameters
 from fullcar.generated import MODELS as GENERATED, load
 
@@ -110,15 +110,15 @@ def test_bad_parameters_are_named():
         (good | {"m_s": np.ones(3)}, "m_s: expected a float, got shape (3,)"),
     ]
     for params, message in cases:
-        with pytest.raises(ParameterError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        with pytest.raises(InputError, match=message.replace("(", r"\(").replace(")", r"\)")):
             module.state_space(params)
-    with pytest.raises(ParameterError, match="mapping"):
+    with pytest.raises(InputError, match="mapping"):
         module.state_space([1.0, 2.0])
-    with pytest.raises(ParameterError, match=r"m_s: expected a float or a 1-D array, got shape \(2, 2\)"):
+    with pytest.raises(InputError, match=r"m_s: expected a float or a 1-D array, got shape \(2, 2\)"):
         module.state_space_batch(good | {"m_s": np.ones((2, 2))})
-    with pytest.raises(ParameterError, match="different lengths"):
+    with pytest.raises(InputError, match="different lengths"):
         module.state_space_batch(good | {"m_s": np.ones(3), "m_u": np.ones(4)})
-    assert issubclass(ParameterError, FullcarError)
+    assert issubclass(InputError, FullcarError)
 
 
 @pytest.mark.parametrize("model", MODELS)

@@ -10,7 +10,7 @@ import stat
 import pytest
 
 from fullcar import files
-from fullcar.errors import FileError, NumericalError, UsageError
+from fullcar.errors import FileError, InputError, NumericalError
 
 
 def test_atomic_file_replaces_the_target_only_when_the_block_succeeds(tmp_path):
@@ -56,8 +56,8 @@ def test_keyboard_interrupt_in_the_block_removes_the_temporary_file(tmp_path):
 
 
 @pytest.mark.parametrize("path, kind, fragment", [
-    ("", UsageError, "the path is empty"),
-    ("a\0b", UsageError, "NUL"),
+    ("", InputError, "the path is empty"),
+    ("a\0b", InputError, "NUL"),
     ("/dev/null", FileError, "not a regular file"),
 ])
 def test_output_file_checks(path, kind, fragment):
@@ -66,7 +66,7 @@ def test_output_file_checks(path, kind, fragment):
 
 
 def test_output_file_suffix_check_names_the_allowed_types(tmp_path):
-    with pytest.raises(UsageError, match=r"--plot .*'.txt' is not supported; use one of .png, .pdf"):
+    with pytest.raises(InputError, match=r"--plot .*'.txt' is not supported; use one of .png, .pdf"):
         files.check_output_file(tmp_path / "a.txt", flag="--plot", suffixes=(".png", ".pdf"))
 
 

@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from fullcar import files
-from fullcar.errors import (ArgumentTypeError, FileError, FullcarError, InputError, NumericalError, ParameterError,
-                            UsageError)
+from fullcar.errors import (ArgumentTypeError, ExecutionError, FileError, FullcarError, InputError,
+                            MissingDependencyError, NumericalError)
 from fullcar.parameters import default_parameters, load_parameter_set, parameters_from_file
 from fullcar.vehicle import Vehicle
 from hardening_support import NON_FINITE, assert_clear_error, no_work, run  # noqa: F401 (fixture)
@@ -206,7 +206,7 @@ def test_300_digit_integer_in_a_parameter_file_gives_finite_json_or_a_clear_erro
 def test_parameter_file_with_a_value_where_a_table_belongs(tmp_path, capsys, text, fragment):
     path = tmp_path / "p.toml"
     path.write_text(text)
-    with pytest.raises(ParameterError, match=fragment.replace("[", r"\[").replace("]", r"\]")):
+    with pytest.raises(InputError, match=fragment.replace("[", r"\[").replace("]", r"\]")):
         parameters_from_file(path, "full8")
     code, _, err = run(capsys, "modes", "full8", "--params", str(path))
     assert_clear_error(code, err, fragment)
@@ -304,7 +304,7 @@ def test_vehicle_with_a_list_for_params_is_a_type_error_naming_params():
 @pytest.mark.parametrize("value, fragment", [("a", "m1: expected a number, got str 'a'"),
                                              (10**400, "m1: 1000000000")])
 def test_with_values_refuses_non_numbers_and_huge_integers(value, fragment):
-    with pytest.raises(ParameterError, match=fragment):
+    with pytest.raises(InputError, match=fragment):
         default_parameters("full8").with_values(m1=value)
 
 
@@ -324,36 +324,37 @@ def test_lq_weight_of_1e300_is_refused_with_its_name():
 
 
 def test_riccati_check_accepts_scipy_and_refuses_a_wrong_solution():
-    """Reference: scipy.linalg.solve_continuous_are. Its solution passes; a 1 % error
-    in S, or the anti-stabilising solution, is a NumericalError, not a silent gain."""
+    """Reference: scipy.linalg.solve_continuous_are. Its solution passes the check the
+    tests apply (riccati_residual, solve_lqr's measure); a 1 % error in S, or the
+    anti-stabilising solution, fails it."""
     from scipy.linalg import solve_continuous_are
 
-    from fullcar.validation import riccati_solution_check
+    from checks import assert_riccati_solution
 
     car = Vehicle("quarter2")
     A, B, _ = car.state_space()
     Q, R = np.eye(A.shape[0]), np.array([[1e-6]])
     S = solve_continuous_are(A, B, Q, R)
-    riccati_solution_check(A, B, Q, R, S)
-    with pytest.raises(NumericalError, match="relative residual"):
-        riccati_solution_check(A, B, Q, R, 1.01 * S)
+    assert_riccati_solution(A, B, Q, R, S)
+    with pytest.raises(AssertionError, match="relative residual"):
+        assert_riccati_solution(A, B, Q, R, 1.01 * S)
     anti = -solve_continuous_are(-A, B, Q, R)  # solves the same equation, destabilising
-    with pytest.raises(NumericalError, match="not stable"):
-        riccati_solution_check(A, B, Q, R, anti)
+    with pytest.raises(AssertionError, match="not stable"):
+        assert_riccati_solution(A, B, Q, R, anti)
 
 
 def test_lyapunov_check_accepts_scipy_and_refuses_a_wrong_solution():
     """Reference: scipy.linalg.solve_continuous_lyapunov on the quarter car's road-driven system."""
     from scipy.linalg import solve_continuous_lyapunov
 
-    from fullcar.validation import lyapunov_solution_check
+    from checks import assert_lyapunov_solution
 
     A, _, G = Vehicle("quarter2").state_space()
     Q = G @ G.T
     P = solve_continuous_lyapunov(A, -Q)
-    lyapunov_solution_check(A, Q, P)
-    with pytest.raises(NumericalError, match="relative residual"):
-        lyapunov_solution_check(A, Q, 1.01 * P)
+    assert_lyapunov_solution(A, Q, P)
+    with pytest.raises(AssertionError, match="relative residual"):
+        assert_lyapunov_solution(A, Q, 1.01 * P)
 
 
 def test_fifo_as_model_spec_does_not_block(tmp_path, capsys):
@@ -378,25 +379,35 @@ def test_cli_flag_problem_is_not_reported_as_a_parameter_problem(capsys):
     assert "parameters" not in err
 
 
-def test_latex_error_is_a_fullcar_error_and_a_value_error():
-    from fullcar.derive.latex_reader import LatexError, read_equation
-
-    assert issubclass(LatexError, FullcarError) and issubclass(LatexError, ValueError)
+def test_unreadable_latex_is_an_input_error_naming_the_column():
+    from fullcar.derive.latex_reader import read_equation
     import sympy as sp
 
-    with pytest.raises(FullcarError, match="cannot read"):
+    with pytest.raises(InputError, match=r"cannot read '\\\\unknown' at column 7; near"):
         read_equation(r"m_1 = \unknown", {"m1": sp.Symbol("m1")})
 
 
 def test_parameter_error_is_not_a_key_error_and_is_not_quoted():
-    error = ParameterError("car.toml", ["m1: missing"])
+    error = InputError.from_problems("car.toml", ["m1: missing"], "problem(s) with the parameters")
     assert not isinstance(error, KeyError) and isinstance(error, ValueError)
     assert str(error).startswith("car.toml: 1 problem(s)") and not str(error).startswith("'")
 
 
+def test_a_problem_list_survives_pickling_from_a_worker():
+    import pickle
+
+    error = InputError.from_problems("sweep.toml", ["speeds: empty", "roads: unknown class 'Z'"], "problem(s)")
+    copy = pickle.loads(pickle.dumps(error))
+    assert type(copy) is InputError and str(copy) == str(error)
+    assert copy.problems == error.problems and copy.source == "sweep.toml" and copy.heading == "problem(s)"
+
+
 def test_every_error_class_subclasses_its_builtin():
-    assert issubclass(FileError, OSError) and issubclass(UsageError, ValueError)
+    assert issubclass(FileError, OSError) and issubclass(InputError, ValueError)
     assert issubclass(ArgumentTypeError, TypeError) and issubclass(NumericalError, ValueError)
+    assert issubclass(MissingDependencyError, ImportError) and issubclass(ExecutionError, RuntimeError)
+    assert all(issubclass(c, FullcarError) for c in (FileError, InputError, ArgumentTypeError, NumericalError,
+                                                      MissingDependencyError, ExecutionError))
     error = FileError("/x/y.csv", "cannot write it: No space left on device", errno.ENOSPC)
     assert str(error) == "/x/y.csv: cannot write it: No space left on device" and error.errno == errno.ENOSPC
 

@@ -23,7 +23,7 @@ import pytest
 
 from fullcar.derive import writing
 from fullcar.derive.spec import model_path
-from fullcar.errors import FullcarError, GenerationError
+from fullcar.errors import ExecutionError, FullcarError, InputError
 from fullcar.models import resolve
 
 QUARTER = model_path("quarter2").read_text()
@@ -236,7 +236,7 @@ def test_a_module_that_fails_on_import_is_never_written(tmp_path, monkeypatch):
     spec.write_text(QUARTER.replace('name = "quarter2"', 'name = "mine"', 1))
     real = writing.render_model
     monkeypatch.setattr(writing, "render_model", lambda *a, **k: real(*a, **k) + "\nraise RuntimeError('boom')\n")
-    with pytest.raises(GenerationError, match="failed when imported and evaluated.*boom.*nothing written"):
+    with pytest.raises(ExecutionError, match="failed when imported and evaluated.*boom.*nothing written"):
         writing.generate([str(spec)], tmp_path / "out")
     assert not (tmp_path / "out").exists()
 
@@ -245,7 +245,7 @@ def test_a_user_spec_never_replaces_a_shipped_module(tmp_path):
     spec = tmp_path / "full8.toml"
     spec.write_text(QUARTER.replace('name = "quarter2"', 'name = "full8"', 1))
     shipped = (writing.GENERATED_DIR / "full8.py").read_text()
-    with pytest.raises(GenerationError, match=r"a user spec \(the name of a shipped model\) .* give --out DIR"):
+    with pytest.raises(InputError, match=r"a user spec \(the name of a shipped model\) .* give --out DIR"):
         writing.generate([str(spec)])
     assert (writing.GENERATED_DIR / "full8.py").read_text() == shipped
 
@@ -258,7 +258,7 @@ def test_out_keeps_the_users_own_files(tmp_path):
     out.mkdir()
     (out / "__init__.py").write_text("# mine\n")
     (out / "helpers.py").write_text("X = 1\n")
-    with pytest.raises(GenerationError, match="not written by fullcar, so not replaced: .*__init__.py"):
+    with pytest.raises(ExecutionError, match="not written by fullcar, so not replaced: .*__init__.py"):
         writing.generate([str(spec)], out)
     assert (out / "__init__.py").read_text() == "# mine\n" and not (out / "mine.py").exists()
     (out / "__init__.py").unlink()
@@ -276,7 +276,7 @@ def test_derivation_over_its_time_budget_is_a_named_error(tmp_path, monkeypatch)
     spec = tmp_path / "slow.toml"
     spec.write_text(PITCH.replace('name = "pitch2"', 'name = "slow"', 1))
     monkeypatch.setattr(writing, "RENDER_SECONDS", 1e-3)
-    with pytest.raises(GenerationError, match=r"slow: took longer than the 0.001 s budget"):
+    with pytest.raises(ExecutionError, match=r"slow: took longer than the 0.001 s budget"):
         writing.generate([str(spec)], tmp_path / "out")
     assert not (tmp_path / "out").exists()
 
@@ -285,6 +285,6 @@ def test_out_that_is_a_file_is_a_named_error(tmp_path):
     spec = tmp_path / "mine.toml"
     spec.write_text(QUARTER.replace('name = "quarter2"', 'name = "mine"', 1))
     (tmp_path / "taken").write_text("mine\n")
-    with pytest.raises(GenerationError, match="exists and is not a folder"):
+    with pytest.raises(InputError, match="exists and is not a folder"):
         writing.generate([str(spec)], tmp_path / "taken")
     assert (tmp_path / "taken").read_text() == "mine\n"

@@ -77,14 +77,14 @@ def test_corrected_equations_read_back_as_the_derivation(paper_check):
 
 def test_an_unreadable_print_without_a_reading_is_an_error(paper_check):
     from fullcar.derive.paper_check import check_paper, load_transcription
-    from fullcar.errors import PaperError
+    from fullcar.errors import InputError
 
     shipped = load_transcription()
     eq7 = shipped.equations[6]
     bare = type(eq7)(eq7.number, eq7.coordinate, eq7.latex, ())
     broken = type(shipped)(shipped.model, shipped.equations[:6] + (bare,) + shipped.equations[7:],
                            shipped.definitions, "broken")
-    with pytest.raises(PaperError, match=r"equation \(7\).*never opened.*readings"):
+    with pytest.raises(InputError, match=r"equation \(7\).*never opened.*readings"):
         check_paper(broken, paper_check.derivation)
 
 

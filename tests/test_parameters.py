@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from fullcar.errors import InputError, ParameterError
+from fullcar.errors import InputError
 from fullcar.generated import MODELS, load
 from fullcar.parameters import default_car, default_parameters, derive_set, load_parameter_set, validate
 
@@ -72,12 +72,12 @@ def test_users_load_their_own_set_and_override_single_values(tmp_path):
     assert params["m_s"] == 400.0 and params.entry("k_t").source == "mine"
     stiffer = params.with_values(k_s=3e4)
     assert stiffer["k_s"] == 3e4 and stiffer.entry("k_s").source == "override" and params["k_s"] == 2e4
-    with pytest.raises(ParameterError, match="'k_x': unknown parameter of quarter2"):
+    with pytest.raises(InputError, match="'k_x': unknown parameter of quarter2"):
         params.with_values(k_x=1.0)
 
 
 def problems(params, model):
-    with pytest.raises(ParameterError) as info:
+    with pytest.raises(InputError) as info:
         validate(params, model)
     return info.value.problems
 
@@ -113,19 +113,19 @@ def test_geometry_is_checked():
     assert any("point body.seat_mount at (x, y) = (-0.3, 1.2) m lies outside the footprint" in p for p in outside)
     behind = problems(car.to_dict() | {"L1": -0.2}, "full8")
     assert any("centre of mass must lie between the axles" in p for p in behind)
-    with pytest.raises(ParameterError, match="wheelbase from the axle distances is 2.985 m, the set states 2.885 m"):
+    with pytest.raises(InputError, match="wheelbase from the axle distances is 2.985 m, the set states 2.885 m"):
         validate(car.with_values(L2=1.796))
 
 
 def test_file_errors_name_the_entry(tmp_path):
     path = tmp_path / "bad.toml"
     path.write_text('[set]\nmodel = "quarter2"\n[values.m_s]\nvalue = 400.0\nunit = "kg"\n[values.k_s]\nvalue = "x"\nunit = "N/m"\nsource = "?"\n')
-    with pytest.raises(ParameterError) as info:
+    with pytest.raises(InputError) as info:
         load_parameter_set(path)
     text = str(info.value)
     assert "values.m_s: needs value, unit and source" in text and "values.k_s: value must be a number" in text
     path.write_text(CAR_FILE.format(more="").replace('unit = "kg"', 'unit = "g"'))
-    with pytest.raises(ParameterError, match="m_s: unit 'g' given, the model uses 'kg'"):
+    with pytest.raises(InputError, match="m_s: unit 'g' given, the model uses 'kg'"):
         load_parameter_set(path)
 
 

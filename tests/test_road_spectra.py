@@ -166,9 +166,8 @@ def test_cross_spectral_matrix_agrees_with_synthesized_profiles():
     ],
 )
 def test_bad_road_input_is_refused_clearly(call, message):
-    with pytest.raises(Exception) as info:
+    with pytest.raises(InputError) as info:
         call()
-    assert isinstance(info.value, (InputError,)) or type(info.value).__name__ == "ShapeError"
     assert message in str(info.value)
 
 

@@ -5,13 +5,13 @@ from pathlib import Path
 import pytest
 
 from fullcar.derive.spec import load_spec, model_names, model_path, parse_spec
-from fullcar.errors import SpecError
+from fullcar.errors import InputError
 
 QUARTER = model_path("quarter2").read_text()
 
 
 def refuse(text: str) -> list[str]:
-    with pytest.raises(SpecError) as info:
+    with pytest.raises(InputError) as info:
         parse_spec(text, source="test.toml")
     assert str(info.value).startswith("test.toml:")
     return info.value.problems
@@ -88,7 +88,7 @@ def test_structural_rules():
 
 
 def test_unreadable_file_is_a_spec_error(tmp_path: Path):
-    with pytest.raises(SpecError, match="cannot read"):
+    with pytest.raises(InputError, match="cannot read"):
         load_spec(tmp_path / "absent.toml")
 
 
@@ -100,9 +100,9 @@ from hypothesis import strategies as st
 @given(st.integers(min_value=0, max_value=len(QUARTER) - 1), st.integers(min_value=1, max_value=20),
        st.text(alphabet='"=[]{}.,#\n abc_-0123456789', max_size=12))
 def test_corrupted_specs_raise_only_spec_errors(start, length, insert):
-    """Fuzz: splice junk into a valid spec; the result is valid or a SpecError, never a crash."""
+    """Fuzz: splice junk into a valid spec; the result is valid or a InputError, never a crash."""
     text = QUARTER[:start] + insert + QUARTER[start + length:]
     try:
         parse_spec(text, source="fuzz.toml")
-    except SpecError:
+    except InputError:
         pass

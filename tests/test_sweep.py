@@ -21,11 +21,11 @@ from fullcar.cli import main  # noqa: E402
 from fullcar.analysis.covariance import augmented_system, covariance_rms  # noqa: E402
 from fullcar.analysis.roadmodel import road_rate_model  # noqa: E402
 from fullcar.design import design  # noqa: E402
-from fullcar.errors import FileError, FullcarError  # noqa: E402
+from fullcar.errors import FileError, FullcarError, InputError  # noqa: E402
 from fullcar.parameters import derive_set  # noqa: E402
 from fullcar.road import RoadSpectrum  # noqa: E402
 from fullcar.road.filters import NOISE_INTENSITY  # noqa: E402
-from fullcar.sweep import SweepSpecError, parse_spec, read_results, run  # noqa: E402
+from fullcar.sweep import parse_spec, read_results, run  # noqa: E402
 from fullcar.sweep.store import chunk_path  # noqa: E402
 from fullcar.vehicle import Vehicle  # noqa: E402
 
@@ -51,7 +51,7 @@ def test_bad_spec_lists_every_problem():
            "metrics": ["y8_ddot", "no_such_output"], "colour": "red",
            "grid": {"k2": [], "m5": {"start": -10.0, "stop": 100.0, "num": 3}, "zz": [1.0]},
            "sample": {"method": "sobol", "count": 0, "bounds": {"c9": [3000.0, 1000.0]}}}
-    with pytest.raises(SweepSpecError) as info:
+    with pytest.raises(InputError) as info:
         parse_spec(bad)
     text = "\n".join(info.value.problems)
     for needle in ("colour: unknown key", "speeds:", "roads:", "'nonesuch'", "'sideways'", "'no_such_output'",
@@ -60,7 +60,7 @@ def test_bad_spec_lists_every_problem():
     assert isinstance(info.value, FullcarError)
     region = dict(PASSIVE, grid={"m5": {"start": -10.0, "stop": 100.0, "num": 3}}, sample=None)
     region.pop("sample")
-    with pytest.raises(SweepSpecError, match=r"grid\.m5: .*m5"):
+    with pytest.raises(InputError, match=r"grid\.m5: .*m5"):
         parse_spec(region)
 
 

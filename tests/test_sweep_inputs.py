@@ -22,7 +22,7 @@ from distributed import Client, LocalCluster  # noqa: E402
 
 from fullcar.analysis.covariance import covariance_rms  # noqa: E402
 from fullcar.design import scheme_names  # noqa: E402
-from fullcar.errors import FileError, SweepSpecError  # noqa: E402
+from fullcar.errors import FileError, InputError  # noqa: E402
 from fullcar.road import RoadSpectrum  # noqa: E402
 from fullcar.sweep import parse_spec, run  # noqa: E402
 from fullcar.sweep.store import chunk_path  # noqa: E402
@@ -144,7 +144,7 @@ def test_scheme_file_in_a_folder_is_one_scheme_with_or_without_a_variant(tmp_pat
     for entry in ["runs/mine.toml/independent", str(tmp_path / "runs" / "mine.toml") + "/independent"]:
         assert parse_spec(dict(spec, schemes=[entry])).hash == here, entry
     assert parse_spec(dict(spec, schemes=["runs/mine.toml"])).hash != here  # the scheme's own variant
-    with pytest.raises(SweepSpecError, match="variant 'preveiw'"):
+    with pytest.raises(InputError, match="variant 'preveiw'"):
         parse_spec(dict(spec, schemes=["comfort/preveiw"]))
     from fullcar.sweep.evaluate import single_case
 
@@ -162,9 +162,9 @@ def test_a_sweep_whose_every_design_must_fail_is_refused_at_once(tmp_path, monke
     monkeypatch.chdir(tmp_path)
     (tmp_path / "broken.toml").write_text("this is = = not toml", encoding="utf-8")
     grid = {"c_s": [1000.0, 2000.0]}
-    with pytest.raises(SweepSpecError, match="cannot be carried to full7"):
+    with pytest.raises(InputError, match="cannot be carried to full7"):
         parse_spec({"model": "quarter2", "schemes": ["comfort"], "metrics": ["suspension_travel"], "grid": grid})
-    with pytest.raises(SweepSpecError) as info:
+    with pytest.raises(InputError) as info:
         parse_spec({"model": "quarter2", "design_model": "quarter2", "schemes": ["comfort", "broken.toml"],
                     "metrics": ["suspension_travel"], "grid": grid})
     assert len(info.value.problems) == 2

@@ -27,7 +27,7 @@ from fullcar.errors import InputError  # noqa: E402
 from fullcar.parameters import derive_set  # noqa: E402
 from fullcar.analysis.spectral import road_response  # noqa: E402
 from fullcar.road import RoadSpectrum  # noqa: E402
-from fullcar.sweep import SweepSpecError, parse_spec, run  # noqa: E402
+from fullcar.sweep import parse_spec, run  # noqa: E402
 from fullcar.sweep.evaluate import evaluate_chunk, single_case  # noqa: E402
 from fullcar.sweep.metrics import case_metrics, davenport_peak, weighting_system  # noqa: E402
 from fullcar.sweep.run import chunk_tasks  # noqa: E402
@@ -174,7 +174,7 @@ def test_bad_metric_tables_are_all_reported():
            {"margin": "delay"}, {"rms": "nope"}, {"mean": "y8_ddot"}, {"weighted": "y6_ddot", "colour": 1},
            {"weighted": "y6_ddot", "weighting": "Wk"}, "y8_ddot", 3, {"margin": ["phase"]},
            {"weighted": "y8_ddot", "weighting": ["Wk"]}]
-    with pytest.raises(SweepSpecError) as info:
+    with pytest.raises(InputError) as info:
         parse_spec({"model": "full8", "metrics": bad})
     text = "\n".join(info.value.problems)
     for needle in ("metrics[1]: 'suspension1_travel' is in 'm'", "metrics[2].weighting", "metrics[3]:",
@@ -185,17 +185,16 @@ def test_bad_metric_tables_are_all_reported():
 
 
 def test_huge_grid_and_sample_counts_are_refused_before_anything_is_allocated():
-    """num = 1e20 or 1e10, or sample.count = 1e20: one SweepSpecError naming the
+    """num = 1e20 or 1e10, or sample.count = 1e20: one InputError naming the
     field and the allowed range, raised before np.linspace or the sampler
     would allocate (they used to crash with MemoryError or ValueError)."""
-    from fullcar.errors import SweepSpecError
     from fullcar.sweep.spec import MAX_CASES
 
     for num in (10**20, 10**10):
-        with pytest.raises(SweepSpecError, match=rf"grid.c_s.num: expected an integer from 1 to {MAX_CASES}"):
+        with pytest.raises(InputError, match=rf"grid.c_s.num: expected an integer from 1 to {MAX_CASES}"):
             parse_spec({"model": "quarter2", "metrics": ["suspension_travel"],
                         "grid": {"c_s": {"start": 1000.0, "stop": 2000.0, "num": num}}})
-    with pytest.raises(SweepSpecError, match=rf"sample.count: expected an integer from 1 to {MAX_CASES}"):
+    with pytest.raises(InputError, match=rf"sample.count: expected an integer from 1 to {MAX_CASES}"):
         parse_spec({"model": "quarter2", "metrics": ["suspension_travel"],
                     "sample": {"method": "uniform", "count": 10**20, "bounds": {"c_s": [1000.0, 2000.0]}}})
 
@@ -221,9 +220,8 @@ def test_davenport_peak_with_too_few_crossings_fails_the_case_with_its_reason():
 def test_rate_cutoff_below_the_road_band_is_refused():
     """rate_cutoff = 1e-6 Hz gave wrong RMS values (the cutoff removes the road
     itself); the spec now accepts 0.1 Hz to 1e4 Hz and names the range."""
-    from fullcar.errors import SweepSpecError
 
     for bad in (1e-6, 0.0, 1e5):
-        with pytest.raises(SweepSpecError, match="rate_cutoff: expected a number of Hz from 0.1 to 10000"):
+        with pytest.raises(InputError, match="rate_cutoff: expected a number of Hz from 0.1 to 10000"):
             parse_spec({"model": "quarter2", "metrics": ["suspension_travel"], "rate_cutoff": bad})
     assert parse_spec({"model": "quarter2", "metrics": ["suspension_travel"], "rate_cutoff": 50.0}).data["rate_cutoff"] == 50.0

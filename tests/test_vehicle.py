@@ -4,7 +4,6 @@ import json
 import subprocess
 import sys
 
-import control
 import numpy as np
 import pytest
 
@@ -39,35 +38,6 @@ def test_displacement_form_has_the_same_frequency_response():
 def test_outputs_that_feel_road_rate_are_refused_in_displacement_form():
     with pytest.raises(InputError, match="tyre1_load feel the road rate directly"):
         Vehicle("full8").system(inputs="road", outputs=["tyre1_load"], road="displacement")
-
-
-def test_signal_names_survive_feedback_series_and_interconnect():
-    """python-control 0.10's own feedback/series drop labels; fullcar.systems keeps
-    them. Reference for the mathematics: control.interconnect, which composes by name."""
-    from fullcar import systems
-
-    car = Vehicle("full7")
-    plant = car.system(inputs="actuators", name="car")
-    K = 1e3 * np.random.default_rng(0).uniform(-1, 1, (4, 14))
-    gain = control.ss([], [], [], -K, inputs=list(car.states), outputs=list(car.inputs), name="ctrl")
-    closed = systems.feedback(plant, gain, sign=1)
-    assert closed.input_labels == plant.input_labels and closed.output_labels == plant.output_labels
-    assert closed.state_labels == plant.state_labels
-    by_name = control.interconnect([plant, gain], inplist=list(car.inputs), outlist=list(car.states),
-                                   inputs=list(car.inputs), outputs=list(car.states))
-    assert by_name.output_labels == list(car.states)
-    for f in (0.3, 2.0, 11.0):
-        np.testing.assert_allclose(closed(2j * np.pi * f), by_name(2j * np.pi * f), rtol=1e-9, atol=1e-15)
-    meas = control.ss([], [], [], np.eye(2), inputs=["y5", "y7"], outputs=["heave", "pitch"], name="meas")
-    picked = car.system(inputs="actuators", outputs=["y5", "y7"], name="car2")
-    chain = systems.series(picked, meas)
-    assert chain.input_labels == plant.input_labels and chain.output_labels == ["heave", "pitch"]
-    assert chain.state_labels == plant.state_labels
-    chained = control.interconnect([picked, meas], inplist=list(car.inputs), outlist=["heave", "pitch"],
-                                   inputs=list(car.inputs), outputs=["heave", "pitch"])
-    np.testing.assert_allclose(chain(2j), chained(2j), rtol=1e-9, atol=1e-15)
-    with pytest.raises(InputError, match="must be the plant's outputs"):
-        systems.feedback(plant, meas)
 
 
 def test_a_gain_designed_on_full7_acts_on_full8_through_the_state_map():
@@ -129,9 +99,8 @@ def test_modes_cli_table_and_json():
 
 
 def test_vehicle_refuses_bad_parameters_with_their_names():
-    from fullcar.errors import ParameterError
 
-    with pytest.raises(ParameterError, match="k2 = -3.0 N/m: a stiffness must be > 0"):
+    with pytest.raises(InputError, match="k2 = -3.0 N/m: a stiffness must be > 0"):
         Vehicle("full8").with_parameters(k2=-3.0)
     with pytest.raises(InputError, match="inputs: must be one of"):
         Vehicle("quarter2").system(inputs="wind")

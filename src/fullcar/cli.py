@@ -27,7 +27,7 @@ import traceback
 from collections.abc import Sequence
 from pathlib import Path
 
-from fullcar.errors import FullcarError, UsageError, one_line
+from fullcar.errors import FullcarError, InputError, one_line
 
 __all__ = ["main"]
 
@@ -48,11 +48,7 @@ def _write(text: str, output: str | None) -> None:
 def _model(arg: str):
     """The generated module a model argument means: a shipped name, a generated
     module's ``.py`` path, or a spec ``.toml`` path (generated, checked and
-    imported on the fly; this loads the symbolic layer)."""
-    if arg.endswith(".toml"):
-        from fullcar.derive.writing import module_from_spec
-
-        return module_from_spec(arg)
+    imported on the fly by the resolver; this loads the symbolic layer)."""
     from fullcar.models import resolve
 
     return resolve(arg)
@@ -99,7 +95,7 @@ def _export(args: argparse.Namespace) -> int:
     from fullcar.parameters import parameters_from_file
 
     if args.format == "mat" and not args.output:
-        raise UsageError("--format mat writes a binary file: give -o FILE.mat")
+        raise InputError("--format mat writes a binary file: give -o FILE.mat")
     model = _model(args.model)
     params = parameters_from_file(args.params, model) if args.params else None
     data = export_matrices(model, params, args.format, args.output)
@@ -272,7 +268,7 @@ def _sweep(args: argparse.Namespace) -> int:
         try:
             client = distributed_module().Client(args.scheduler, timeout="20s")
         except (OSError, TimeoutError) as exc:
-            raise UsageError(f"--scheduler: cannot reach a Dask scheduler at {args.scheduler!r}: {exc}") from None
+            raise InputError(f"--scheduler: cannot reach a Dask scheduler at {args.scheduler!r}: {exc}") from None
     try:
         table = run(spec, client, output=args.output, resume=args.resume, workers=args.workers)
     finally:
@@ -297,11 +293,11 @@ _PARAMS_HELP = ("TOML file: a parameter set ([set], [values.<name>]; a full8 set
 
 
 class _Parser(argparse.ArgumentParser):
-    """Reports a malformed command line as a :class:`UsageError` (one line, exit 2)
+    """Reports a malformed command line as an :class:`~fullcar.errors.InputError` (one line, exit 2)
     instead of argparse's usage dump and ``sys.exit``."""
 
     def error(self, message: str):
-        error = UsageError(f"{message} (see `{self.prog} --help`)")
+        error = InputError(f"{message} (see `{self.prog} --help`)")
         error.prog = self.prog
         raise error
 

@@ -14,14 +14,15 @@ Outputs
 
 Inputs
     :func:`read_text` reads regular files only (never a FIFO, device or socket,
-    so it cannot block), up to :data:`MAX_INPUT_BYTES`, as strict UTF-8.
+    so it cannot block), up to :data:`MAX_INPUT_BYTES`, as strict UTF-8;
+    :func:`read_toml` parses such a file as TOML.
 
 JSON
     :func:`json_text` is strict JSON: a non-finite number is an error naming
     where it sits, never ``NaN`` or ``Infinity`` in the output.
 
 Every failure is a :class:`~fullcar.errors.FileError` (an ``OSError``) naming
-the path, or a :class:`~fullcar.errors.UsageError` for a malformed path.
+the path, or an :class:`~fullcar.errors.InputError` for a malformed path or TOML text.
 """
 
 from __future__ import annotations
@@ -35,16 +36,18 @@ import stat
 import tempfile
 import threading
 import time
+import tomllib
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
-from fullcar.errors import ArgumentTypeError, FileError, NumericalError, UsageError
+from fullcar.errors import ArgumentTypeError, FileError, InputError, NumericalError
 
 __all__ = [
     "MAX_INPUT_BYTES",
     "read_bytes",
     "read_text",
+    "read_toml",
     "check_output_file",
     "check_output_dir",
     "atomic_file",
@@ -67,9 +70,9 @@ def _path_text(path: object, flag: str) -> str:
     if isinstance(text, bytes):
         text = os.fsdecode(text)
     if not text:
-        raise UsageError(f"{flag}: the path is empty")
+        raise InputError(f"{flag}: the path is empty")
     if "\0" in text:
-        raise UsageError(f"{flag}: the path {text!r} contains a NUL character")
+        raise InputError(f"{flag}: the path {text!r} contains a NUL character")
     return text
 
 
@@ -199,6 +202,50 @@ def read_text(path: str | os.PathLike, *, what: str = "input file", limit: int =
     return content.removeprefix("\ufeff")
 
 
+def read_toml(path: str | os.PathLike, heading: str, text: str | None = None) -> dict:
+    """The TOML table in file ``path`` (or in ``text``).
+
+    A file that cannot be read (missing, a folder, a FIFO or device, too large,
+    not UTF-8) raises :class:`~fullcar.errors.FileError` (:func:`read_text`);
+    bad TOML syntax raises an :class:`~fullcar.errors.InputError` that lists
+    the one problem under ``heading`` and names the file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file, or the name to show for ``text``.
+    heading : str
+        What a problem is about, e.g. "problem(s) in the control scheme"
+        (:meth:`~fullcar.errors.FullcarError.from_problems`).
+    text : str, optional
+        TOML text to parse instead of reading ``path``.
+
+    Returns
+    -------
+    dict
+        The parsed table.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> from fullcar.files import read_toml
+    >>> _ = Path("mine.toml").write_text('[actuator]\\ntime_constant = 0.005  # s\\n')
+    >>> read_toml("mine.toml", "problem(s) in the control scheme")
+    {'actuator': {'time_constant': 0.005}}
+    >>> read_toml("bad.toml", "problem(s) in the control scheme", text="[actuator\\n")
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.InputError: bad.toml: 1 problem(s) in the control scheme:...not valid TOML: ...
+    """
+    source = str(path) if path is not None else "<text>"
+    if text is None:
+        text = read_text(path, what="TOML file")
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError.from_problems(source, [f"not valid TOML: {exc}"], heading) from None
+
+
 def _probe_file(folder: Path, shown: str, name: str) -> None:
     """Create and remove a file in ``folder``: the one test of writability that
     also catches read-only file systems, quotas and ACLs."""
@@ -236,7 +283,7 @@ def check_output_file(path: str | os.PathLike, *, flag: str = "-o", suffixes: Se
     FileError
         The path is a folder, a device, pipe or socket, read-only, or its
         folder is missing or not writable.
-    UsageError
+    InputError
         The file type is not among ``suffixes``, or the path is empty.
 
     Examples
@@ -248,7 +295,7 @@ def check_output_file(path: str | os.PathLike, *, flag: str = "-o", suffixes: Se
     >>> check_output_file("fig.svg", suffixes=(".png", ".pdf"))
     Traceback (most recent call last):
     ...
-    fullcar.errors.UsageError: -o fig.svg: the file type '.svg' is not supported; use one of .png, .pdf
+    fullcar.errors.InputError: -o fig.svg: the file type '.svg' is not supported; use one of .png, .pdf
     >>> check_output_file("missing/fig.png")
     Traceback (most recent call last):
     ...
@@ -257,7 +304,7 @@ def check_output_file(path: str | os.PathLike, *, flag: str = "-o", suffixes: Se
     text = _path_text(path, flag)
     target = Path(os.path.realpath(text))
     if suffixes is not None and target.suffix.lower() not in suffixes:
-        raise UsageError(f"{flag} {text}: the file type {target.suffix or '(none)'!r} is not supported; "
+        raise InputError(f"{flag} {text}: the file type {target.suffix or '(none)'!r} is not supported; "
                          f"use one of {', '.join(suffixes)}")
     try:
         info = os.stat(target)
@@ -391,7 +438,7 @@ def atomic_file(path: str | os.PathLike, mode: str = "w", *, flag: str = "-o", e
     ('1.0,0.25', ['table.csv'])
     """
     if mode not in ("w", "wb"):
-        raise UsageError(f"mode: must be 'w' or 'wb', got {mode!r}")
+        raise InputError(f"mode: must be 'w' or 'wb', got {mode!r}")
     target = check_output_file(path, flag=flag, suffixes=suffixes)
     shown = os.fspath(path)
     try:

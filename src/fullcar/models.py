@@ -1,10 +1,10 @@
-"""Which generated module a model argument means: a shipped name, a module, or a module's file.
+"""Which generated module a model argument means: a shipped name, a module, a module's file, or a spec.
 
 Everything that takes a model (:class:`~fullcar.vehicle.Vehicle`, parameter
-validation, ``export``, the CLI) resolves it here, so a user's generated
-module works wherever a shipped one does. A spec ``.toml`` path needs the
-symbolic layer to become a module; the CLI does that (``fullcar.derive``)
-and hands the result here.
+validation, ``export``, sweeps, the CLI) resolves it here, so a user's
+generated module works wherever a shipped one does. A user's spec ``.toml``
+path needs the symbolic layer to become a module: only then, and only here
+in the runtime, is :mod:`fullcar.derive` imported.
 
 Modules loaded from files are remembered by their ``MODEL`` name, so that a
 parameter set that names a user's model (``[set] model = "mycar"``) finds it
@@ -161,8 +161,9 @@ def resolve(model: object) -> ModuleType:
     ----------
     model : str, os.PathLike or module
         A shipped model name (``"full8"``), the name of a user model resolved
-        earlier in this process, a generated module's ``.py`` path, or the
-        module itself.
+        earlier in this process, a generated module's ``.py`` path, a user's
+        model spec ``.toml`` path (generated, checked and imported on every
+        call; this loads the symbolic layer), or the module itself.
 
     Returns
     -------
@@ -172,7 +173,8 @@ def resolve(model: object) -> ModuleType:
     Raises
     ------
     InputError
-        For anything else, naming what is accepted.
+        For anything else, naming what is accepted; for a spec that breaks a
+        rule, listing every problem.
 
     Examples
     --------
@@ -185,6 +187,10 @@ def resolve(model: object) -> ModuleType:
         if not is_generated_module(model):
             raise InputError(f"model: module {model.__name__!r} is not a generated model module")
         return _register(model, f"module {model.__name__!r}")
+    if isinstance(model, (str, Path)) and str(model).endswith(".toml"):
+        from fullcar.derive.writing import module_from_spec
+
+        return module_from_spec(model)
     if isinstance(model, Path) or (isinstance(model, str) and model.endswith(".py")):
         return load_module_file(model)
     if isinstance(model, str):
@@ -194,8 +200,5 @@ def resolve(model: object) -> ModuleType:
             return load(model)
         if model in _USER_MODULES:
             return _USER_MODULES[model]
-        if model.endswith(".toml"):
-            raise InputError(f"model: {model!r} is a spec; generate it first (`fullcar generate {model} --out DIR`) "
-                             "and give the generated .py, or give the spec to a `fullcar` command")
     raise InputError(f"model: no generated model {model!r} (available: {', '.join(shipped_names())}; "
-                     "or a generated module's .py path, or a spec .toml path on the command line)")
+                     "or a generated module's .py path, or a model spec .toml path)")

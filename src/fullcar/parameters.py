@@ -39,8 +39,9 @@ from types import MappingProxyType, ModuleType
 
 import numpy as np
 
-from fullcar.errors import InputError, ParameterError
-from fullcar.validation import choice, range_problem, read_toml
+from fullcar.errors import InputError
+from fullcar.files import read_toml
+from fullcar.validation import PARAMETER_PROBLEMS, choice, range_problem
 
 __all__ = [
     "Parameter",
@@ -181,12 +182,13 @@ class ParameterSet(Mapping):
 
         Raises
         ------
-        ParameterError
+        InputError
             Listing every unknown name and non-numeric value.
         """
         if values is not None and not isinstance(values, Mapping):
-            raise ParameterError(self.name or self.model,
-                                 [f"values: expected a mapping of name to number, got {type(values).__name__}"])
+            raise InputError.from_problems(self.name or self.model,
+                                           [f"values: expected a mapping of name to number, got {type(values).__name__}"],
+                                           PARAMETER_PROBLEMS)
         changes = dict(values or {}) | more
         problems = [f"{k!r}: unknown parameter of {self.model} (known: {', '.join(self._entries)})"
                     for k in changes if k not in self._entries]
@@ -198,7 +200,7 @@ class ParameterSet(Mapping):
                     problems.append(problem)
                 numbers[name] = number
         if problems:
-            raise ParameterError(self.name or self.model, problems)
+            raise InputError.from_problems(self.name or self.model, problems, PARAMETER_PROBLEMS)
         entries = [Parameter(p.name, numbers[p.name], p.unit, "override") if p.name in changes else p
                    for p in self._entries.values()]
         return ParameterSet(self.model, entries, self.name, self.description, self.checks)
@@ -275,7 +277,7 @@ def load_parameter_set(path: str | Path | None = None, text: str | None = None) 
 
     Raises
     ------
-    ParameterError
+    InputError
         Listing every problem: missing tables or keys, unknown parameters,
         values out of range or against the geometry.
 
@@ -290,13 +292,13 @@ def load_parameter_set(path: str | Path | None = None, text: str | None = None) 
     quarter2 rig 6 20000.0 N/m
     """
     source = str(path) if path is not None else "<text>"
-    data = read_toml(path, ParameterError, text)
+    data = read_toml(path, PARAMETER_PROBLEMS, text)
     problems: list[str] = []
     meta = _table(data, "set", problems)
     model = meta.get("model")
     if not isinstance(model, str):
         problems.insert(0, "[set] needs model = \"<generated model name>\"")
-        raise ParameterError(source, problems)
+        raise InputError.from_problems(source, problems, PARAMETER_PROBLEMS)
     entries = [e for n, raw in _table(data, "values", problems).items()
                if (e := _read_entry(n, raw, "values", problems))]
     checks = {n: e for n, raw in _table(data, "check", problems).items()
@@ -304,7 +306,7 @@ def load_parameter_set(path: str | Path | None = None, text: str | None = None) 
     for key in sorted(set(data) - {"set", "values", "check"}):
         problems.append(f"unknown table [{key}] (allowed: set, values, check)")
     if problems:
-        raise ParameterError(source, problems)
+        raise InputError.from_problems(source, problems, PARAMETER_PROBLEMS)
     result = ParameterSet(model, entries, str(meta.get("name", "")), str(meta.get("description", "")), checks)
     validate(result, source=source)
     return result
@@ -342,7 +344,7 @@ def parameters_from_file(path: str | Path, model: str, seat: str = "drop") -> Pa
     >>> print(params["k_s"], params.entry("k_s").source, params["m_u"])
     25000.0 override 35.0
     """
-    data = read_toml(path, ParameterError)
+    data = read_toml(path, PARAMETER_PROBLEMS)
     if "set" in data:
         params = load_parameter_set(path)
         choice("seat", seat, SEAT_RULES)
@@ -356,7 +358,7 @@ def parameters_from_file(path: str | Path, model: str, seat: str = "drop") -> Pa
         else:
             values[name] = number
     if problems:
-        raise ParameterError(str(path), problems)
+        raise InputError.from_problems(str(path), problems, PARAMETER_PROBLEMS)
     params = default_parameters(model, seat).with_values(values)
     validate(params, source=str(path))
     return params
@@ -420,7 +422,7 @@ def _module(model) -> ModuleType:
 
 def validate(params: Mapping[str, float], model: str | None = None, checks: Mapping | None = None,
              source: str | None = None) -> None:
-    """Check a parameter mapping against its model; raise one :class:`ParameterError` listing every problem.
+    """Check a parameter mapping against its model; raise one :class:`~fullcar.errors.InputError` listing every problem.
 
     Rules: every required name present and no unknown name; values finite;
     masses, inertias and stiffnesses > 0; dampings ≥ 0; the body's centre of
@@ -441,17 +443,17 @@ def validate(params: Mapping[str, float], model: str | None = None, checks: Mapp
 
     Raises
     ------
-    ParameterError
+    InputError
         Listing every problem at once.
 
     Examples
     --------
-    >>> from fullcar.errors import ParameterError
+    >>> from fullcar.errors import InputError
     >>> from fullcar.parameters import default_parameters, validate
     >>> values = default_parameters("quarter2").to_dict() | {"k_s": -1.0}
     >>> try:
     ...     validate(values, "quarter2")
-    ... except ParameterError as exc:
+    ... except InputError as exc:
     ...     print(exc.problems)
     ['k_s = -1.0 N/m: a stiffness must be > 0']
     """
@@ -490,7 +492,7 @@ def validate(params: Mapping[str, float], model: str | None = None, checks: Mapp
     if not problems:
         problems += _geometry_problems(module, params, checks)
     if problems:
-        raise ParameterError(where, problems)
+        raise InputError.from_problems(where, problems, PARAMETER_PROBLEMS)
     if isinstance(params, ParameterSet) and checks is params.checks:
         params._valid_for = module
 

@@ -1,25 +1,22 @@
 """Argument checks with messages that name the argument, the value and the rule.
 
 One place for the checks every runtime function needs, so that bad input
-fails at the API boundary with a :class:`~fullcar.errors.InputError` or
-:class:`~fullcar.errors.ShapeError`, never deep inside NumPy.
+fails at the API boundary with an :class:`~fullcar.errors.InputError` (or an
+:class:`~fullcar.errors.ArgumentTypeError` for a wrong type), never deep inside NumPy.
 """
 
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 
-from fullcar.errors import ArgumentTypeError, InputError, NumericalError, ParameterError, ShapeError
+from fullcar.errors import ArgumentTypeError, InputError, NumericalError
 
 __all__ = ["positive", "non_negative", "finite", "finite_array", "check_matrix", "choice", "parameter_error",
-           "range_problem", "read_toml", "in_range", "integer", "seed", "weights_mapping", "riccati_solution_check",
-           "MAX_WEIGHT", "RICCATI_TOLERANCE", "SPEED_RANGE", "speed", "finite_matrices",
-           "lyapunov_solution_check"]
+           "range_problem", "in_range", "integer", "seed", "weights_mapping", "MAX_WEIGHT", "SPEED_RANGE", "speed",
+           "finite_matrices", "PARAMETER_PROBLEMS"]
 
 #: Vehicle speeds accepted, m/s (0.36 to 360 km/h): below, the road's spectrum
 #: leaves any vehicle frequency band; above, no road vehicle drives.
@@ -28,8 +25,8 @@ SPEED_RANGE = (0.1, 100.0)
 #: Largest LQ weight accepted (any unit): beyond it the Riccati equation's
 #: terms differ by more than double precision can carry.
 MAX_WEIGHT = 1e30
-#: Largest relative residual ‖AᵀS + SA − (SB + N)R⁻¹(BᵀS + Nᵀ) + Q‖ / scale accepted from a Riccati solver.
-RICCATI_TOLERANCE = 1e-6
+#: The heading of the error listing a parameter set's problems (:meth:`~fullcar.errors.FullcarError.from_problems`).
+PARAMETER_PROBLEMS = "problem(s) with the parameters"
 
 
 def _short(value: object) -> str:
@@ -388,124 +385,6 @@ def finite_matrices(what: str, matrices: dict, rows: Sequence[str], columns: dic
                                  "precision can hold; check the parameters' units")
 
 
-def riccati_solution_check(A, B, Q, R, S, N=None, *, what: str = "LQ design") -> None:
-    """Check a solution S of the continuous Riccati equation; raise :class:`NumericalError` if it is garbage.
-
-    Checks: S finite and symmetric, the relative residual of
-    AᵀS + SA − (SB + N)R⁻¹(BᵀS + Nᵀ) + Q below :data:`RICCATI_TOLERANCE`
-    (scaled by ‖AᵀS‖ + ‖SA‖ + ‖Q‖ + ‖(SB + N)R⁻¹(BᵀS + Nᵀ)‖), and the closed
-    loop A − BK, K = R⁻¹(BᵀS + Nᵀ), stable.
-
-    Parameters
-    ----------
-    A : array_like, shape (n, n)
-        Dynamics, 1/s.
-    B : array_like, shape (n, m)
-        Input matrix.
-    Q : array_like, shape (n, n)
-        State weight.
-    R : array_like, shape (m, m)
-        Input weight.
-    S : array_like, shape (n, n)
-        The solver's solution, to be checked.
-    N : array_like, shape (n, m), optional
-        Cross weight (default zero).
-    what : str
-        Named in the message (e.g. "lqr_design(full8)").
-
-    Raises
-    ------
-    NumericalError
-        S not finite, not symmetric, not a solution to the tolerance, or not
-        the stabilising one.
-
-    Examples
-    --------
-    For ẋ = x + u, q = 3, r = 1 the stabilising solution is S = 3 (the other
-    root of S² − 2S − 3 = 0, S = −1, gives the unstable loop A − BK = 2):
-
-    >>> from fullcar.validation import riccati_solution_check
-    >>> riccati_solution_check([[1.0]], [[1.0]], [[3.0]], [[1.0]], [[3.0]])
-    >>> riccati_solution_check([[1.0]], [[1.0]], [[3.0]], [[1.0]], [[-1.0]])
-    Traceback (most recent call last):
-    ...
-    fullcar.errors.NumericalError: LQ design: the closed loop is not stable (largest real part of a pole 2 1/s); ...
-    """
-    A, B, Q, R, S = (np.asarray(x, dtype=float) for x in (A, B, Q, R, S))
-    N = np.zeros(B.shape) if N is None else np.asarray(N, dtype=float)
-    if not np.isfinite(S).all():
-        raise NumericalError(f"{what}: the Riccati solution is not finite; the weights or the model span "
-                             "more than double precision can hold (rescale the weights, e.g. by Bryson's rule)")
-    try:
-        gain = np.linalg.solve(R, B.T @ S + N.T)
-    except np.linalg.LinAlgError:
-        raise NumericalError(f"{what}: the input weight matrix R is singular") from None
-    coupling = (S @ B + N) @ gain
-    residual = A.T @ S + S @ A - coupling + Q
-    scale = sum(np.linalg.norm(x) for x in (A.T @ S, S @ A, Q, coupling)) or 1.0
-    relative = float(np.linalg.norm(residual) / scale)
-    asymmetry = float(np.linalg.norm(S - S.T) / (np.linalg.norm(S) or 1.0))
-    if not math.isfinite(relative) or relative > RICCATI_TOLERANCE or asymmetry > RICCATI_TOLERANCE:
-        raise NumericalError(f"{what}: the Riccati solution has relative residual {relative:.2g} and asymmetry "
-                             f"{asymmetry:.2g} (allowed: {RICCATI_TOLERANCE:g}); the weights or the model's time "
-                             "scales span more than double precision can resolve (rescale the weights, e.g. by "
-                             "Bryson's rule, or check the parameters' units)")
-    poles = np.linalg.eigvals(A - B @ gain)
-    if not np.isfinite(poles).all() or poles.real.max() >= 0:
-        raise NumericalError(f"{what}: the closed loop is not stable (largest real part of a pole "
-                             f"{poles.real.max():.3g} 1/s); the Riccati solution is not the stabilising one")
-
-
-def lyapunov_solution_check(A, Q, P, *, what: str = "covariance") -> None:
-    """Check a solution P of A P + P Aᵀ + Q = 0; raise :class:`NumericalError` if it is garbage.
-
-    Checks: P finite and symmetric, the relative residual
-    ‖A P + P Aᵀ + Q‖ / (2‖A P‖ + ‖Q‖) below :data:`RICCATI_TOLERANCE`, and the
-    diagonal (variances) >= 0 within that tolerance.
-
-    Parameters
-    ----------
-    A : array_like, shape (n, n)
-        Dynamics of a stable system, 1/s.
-    Q : array_like, shape (n, n)
-        Noise intensity term (G W Gᵀ).
-    P : array_like, shape (n, n)
-        The solver's solution (a state covariance), to be checked.
-    what : str
-        Named in the message (e.g. "road_covariance(full8)").
-
-    Raises
-    ------
-    NumericalError
-        P not finite, not symmetric, not a solution to the tolerance, or with
-        a negative variance.
-
-    Examples
-    --------
-    ẋ = −2x + w with intensity 4 has the stationary variance 4/(2·2) = 1:
-
-    >>> from fullcar.validation import lyapunov_solution_check
-    >>> lyapunov_solution_check([[-2.0]], [[4.0]], [[1.0]])
-    >>> lyapunov_solution_check([[-2.0]], [[4.0]], [[1.1]], what="variance of x")
-    Traceback (most recent call last):
-    ...
-    fullcar.errors.NumericalError: variance of x: the Lyapunov solution has relative residual 0.048, ...
-    """
-    A, Q, P = (np.asarray(x, dtype=float) for x in (A, Q, P))
-    if not np.isfinite(P).all():
-        raise NumericalError(f"{what}: the Lyapunov solution is not finite (an unstable or nearly unstable "
-                             "system, or time scales beyond double precision)")
-    residual = A @ P + P @ A.T + Q
-    scale = 2 * np.linalg.norm(A @ P) + np.linalg.norm(Q) or 1.0
-    relative = float(np.linalg.norm(residual) / scale)
-    asymmetry = float(np.linalg.norm(P - P.T) / (np.linalg.norm(P) or 1.0))
-    negative = float(-min(0.0, np.diag(P).min()) / (np.abs(np.diag(P)).max() or 1.0))
-    if not math.isfinite(relative) or max(relative, asymmetry, negative) > RICCATI_TOLERANCE:
-        raise NumericalError(f"{what}: the Lyapunov solution has relative residual {relative:.2g}, asymmetry "
-                             f"{asymmetry:.2g} and negative variance {negative:.2g} (allowed: {RICCATI_TOLERANCE:g}); "
-                             "the model's time scales span more than double precision can resolve")
-
-
 def finite_array(name: str, value: object, ndim: int | None = None) -> np.ndarray:
     """``value`` as a float array with only finite entries (and ``ndim`` dimensions if given).
 
@@ -540,7 +419,7 @@ def finite_array(name: str, value: object, ndim: int | None = None) -> np.ndarra
     except (TypeError, ValueError):
         raise InputError(f"{name}: expected an array of real numbers, got {type(value).__name__}") from None
     if ndim is not None and array.ndim != ndim:
-        raise ShapeError(f"{name}: expected {ndim}-D, got shape {array.shape}")
+        raise InputError(f"{name}: expected {ndim}-D, got shape {array.shape}")
     bad = np.flatnonzero(~np.isfinite(array))
     if bad.size:
         raise InputError(f"{name}: must be finite, got {array.flat[bad[0]]} at flat index {bad[0]}")
@@ -573,12 +452,12 @@ def check_matrix(name: str, value: object, shape: tuple[int | None, ...]) -> np.
     >>> check_matrix("gain", np.ones((1, 3)), (1, 4))
     Traceback (most recent call last):
     ...
-    fullcar.errors.ShapeError: gain: expected (1, 4), got (1, 3)
+    fullcar.errors.InputError: gain: expected (1, 4), got (1, 3)
     """
     array = finite_array(name, value)
     if array.ndim != len(shape) or any(s is not None and s != a for s, a in zip(shape, array.shape)):
         wanted = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
-        raise ShapeError(f"{name}: expected {wanted}, got {array.shape}")
+        raise InputError(f"{name}: expected {wanted}, got {array.shape}")
     return array
 
 
@@ -612,52 +491,6 @@ def choice(name: str, value: object, allowed: Sequence[str]) -> str:
     if value not in allowed:
         raise InputError(f"{name}: must be one of {', '.join(map(repr, allowed))}, got {value!r}")
     return value  # type: ignore[return-value]
-
-
-def read_toml(path: str | Path, error: type, text: str | None = None) -> dict:
-    """The TOML table in file ``path`` (or in ``text``).
-
-    A file that cannot be read (missing, a folder, a FIFO or device, too large,
-    not UTF-8) raises :class:`~fullcar.errors.FileError`; bad TOML syntax raises
-    ``error(source, [reason])`` naming the file.
-
-    Parameters
-    ----------
-    path : str or Path
-        The file, or the name to show for ``text``.
-    error : type
-        The problem-list error class to raise for bad syntax (e.g.
-        :class:`~fullcar.errors.SchemeError`).
-    text : str, optional
-        TOML text to parse instead of reading ``path``.
-
-    Returns
-    -------
-    dict
-        The parsed table.
-
-    Examples
-    --------
-    >>> from pathlib import Path
-    >>> from fullcar.errors import SchemeError
-    >>> from fullcar.validation import read_toml
-    >>> _ = Path("mine.toml").write_text('[actuator]\\ntime_constant = 0.005  # s\\n')
-    >>> read_toml("mine.toml", SchemeError)
-    {'actuator': {'time_constant': 0.005}}
-    >>> read_toml("bad.toml", SchemeError, text="[actuator\\n")
-    Traceback (most recent call last):
-    ...
-    fullcar.errors.SchemeError: bad.toml: ...not valid TOML: ...
-    """
-    from fullcar.files import read_text
-
-    source = str(path) if path is not None else "<text>"
-    if text is None:
-        text = read_text(path, what="TOML file")
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise error(source, [f"not valid TOML: {exc}"]) from None
 
 
 _RULES = {"positive": (np.greater, "> 0"), "non-negative": (np.greater_equal, ">= 0")}
@@ -713,7 +546,7 @@ def range_problem(name: str, value, unit: str, kind: str, value_range: str) -> s
 
 
 def parameter_error(model: str, names, units, descriptions, params, batch: bool, kinds=None,
-                    ranges=None) -> ParameterError:
+                    ranges=None) -> InputError:
     """The error for a parameter mapping a generated builder refused, naming every problem.
 
     Missing and unknown names, non-numbers, non-finite values, values outside
@@ -740,8 +573,8 @@ def parameter_error(model: str, names, units, descriptions, params, batch: bool,
 
     Returns
     -------
-    ParameterError
-        The error to raise, listing every problem found.
+    InputError
+        The error to raise, listing every problem found on ``.problems``.
 
     Examples
     --------
@@ -757,7 +590,8 @@ def parameter_error(model: str, names, units, descriptions, params, batch: bool,
     m_s = -400.0 kg: a mass must be > 0
     """
     if not hasattr(params, "keys"):
-        return ParameterError(model, [f"params must be a mapping of name to value, got {type(params).__name__}"])
+        return InputError.from_problems(model, [f"params must be a mapping of name to value, got {type(params).__name__}"],
+                                        PARAMETER_PROBLEMS)
     problems = [f"{name}: missing ({descriptions[name]}, {units[name]})" for name in names if name not in params]
     problems += [f"{name!r}: unknown parameter (expected: {', '.join(names)})" for name in params if name not in names]
     lengths = {}
@@ -794,4 +628,4 @@ def parameter_error(model: str, names, units, descriptions, params, batch: bool,
         problems.append("arrays of different lengths: " + ", ".join(f"{k}: {v}" for k, v in lengths.items()))
     if not problems:
         problems.append("values overflow to infinity when combined")
-    return ParameterError(model, problems)
+    return InputError.from_problems(model, problems, PARAMETER_PROBLEMS)

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+from scipy import linalg
 
 from fullcar.errors import InputError
 from fullcar.road.iso8608 import RoadSpectrum
@@ -45,7 +46,7 @@ from fullcar.road.iso8608 import RoadSpectrum
 from .lyapunov import RoadModes, cascade_covariance
 from .roadmodel import RoadRateModel, road_rate_model
 from .signals import road_system
-from fullcar.linalg.sylvester import Schur, balance, lyapunov, schur, sylvester
+from fullcar.linalg.sylvester import Schur, lyapunov, schur, sylvester
 
 __all__ = ["CovarianceResponse", "covariance_rms", "augmented_system", "triangular_covariance"]
 
@@ -315,7 +316,7 @@ def _road_factors(road: RoadModes) -> _RoadFactors:
     if road.A.shape[0] == 0:
         return _RoadFactors(np.ones(0), road.A, schur(road.A), road.B, road.P)
     # Each road state scaled to unit standard deviation (from a first, balanced solve), then solved again.
-    d = balance(road.A)
+    d = linalg.matrix_balance(road.A, permute=False, separate=True)[1][0]
     for _ in range(2):
         A = road.A * (d[None, :] / d[:, None])
         B = road.B / d[:, None]
@@ -396,7 +397,7 @@ def triangular_covariance(A, M, B1, C1, C2, road: RoadModes) -> np.ndarray:
     n, nw = A.shape[0], rf.A.shape[0]
     augmented = np.zeros((n + nw, n + nw))
     augmented[:n, :n], augmented[:n, n:], augmented[n:, n:] = A, M, rf.A
-    d = balance(augmented)[:n]
+    d = linalg.matrix_balance(augmented, permute=False, separate=True)[1][0][:n]
     A = A * (d[None, :] / d[:, None])  # D⁻¹ A D on the state z̃ = D s
     M, B1, C1 = M / d[:, None], B1 / d[:, None], C1 * d[None, :]
     a = schur(A)

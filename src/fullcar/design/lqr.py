@@ -14,10 +14,8 @@ from __future__ import annotations
 import numpy as np
 from scipy import linalg
 
-from fullcar.errors import DesignError, InputError, ShapeError
-from fullcar.validation import RICCATI_TOLERANCE
-
-from fullcar.linalg.riccati import care, exogenous_states, split_care
+from fullcar.errors import InputError, NumericalError
+from fullcar.linalg.riccati import RICCATI_TOLERANCE, care, exogenous_states, riccati_residual, split_care
 
 __all__ = ["weighted_cost", "solve_lqr"]
 
@@ -71,19 +69,19 @@ def _matrices(A, B, Q, R, N) -> tuple[np.ndarray, ...]:
         arrays.append(X.astype(float))
     A, B, Q, R, N = arrays
     if A.ndim != 2 or A.shape[0] != A.shape[1] or A.shape[0] == 0:
-        raise ShapeError(f"A: expected a non-empty square (n, n) matrix, got shape {A.shape}")
+        raise InputError(f"A: expected a non-empty square (n, n) matrix, got shape {A.shape}")
     n = A.shape[0]
     if B.ndim != 2 or B.shape[0] != n or B.shape[1] == 0:
-        raise ShapeError(f"B: expected ({n}, m) with m >= 1, got {B.shape}")
+        raise InputError(f"B: expected ({n}, m) with m >= 1, got {B.shape}")
     m = B.shape[1]
     for name, X, shape in (("Q", Q, (n, n)), ("R", R, (m, m)), ("N", N, (n, m))):
         if X.shape != shape:
-            raise ShapeError(f"{name}: expected {shape}, got {X.shape}")
+            raise InputError(f"{name}: expected {shape}, got {X.shape}")
     return A, B, Q, R, N
 
 
 def solve_lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.ndarray):
-    """(K, S, poles) of the LQ problem; raises :class:`DesignError` naming what is wrong.
+    """(K, S, poles) of the LQ problem; raises an error naming what is wrong.
 
     Checks, in order: R positive definite, Q − N R⁻¹ Nᵀ positive semi-definite,
     a stabilising solution exists, and its Riccati residual is small relative
@@ -114,9 +112,12 @@ def solve_lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.
 
     Raises
     ------
-    DesignError
-        R not positive definite, Q − N R⁻¹ Nᵀ not positive semi-definite, no
-        stabilising solution, or a solution that fails its residual check.
+    InputError
+        Wrong shapes, R not symmetric positive definite, Q not symmetric or
+        Q − N R⁻¹ Nᵀ not positive semi-definite, or no stabilising solution.
+    NumericalError
+        Matrices that are not finite, or a solution that fails its residual
+        check (:func:`fullcar.linalg.riccati.riccati_residual`).
 
     Examples
     --------
@@ -133,22 +134,22 @@ def solve_lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.
     """
     A, B, Q, R, N = _matrices(A, B, Q, R, N)
     if not all(np.all(np.isfinite(X)) for X in (A, B, Q, R, N)):
-        raise DesignError("the design matrices are not all finite; check the model's parameters and the weights")
+        raise NumericalError("the design matrices are not all finite; check the model's parameters and the weights")
     for name, X in (("Q", Q), ("R", R)):
         if np.abs(X - X.T).max() > 1e-12 * max(float(np.abs(X).max()), 1e-300):
-            raise DesignError(f"{name}: the weight matrix must be symmetric; largest asymmetry "
-                              f"{float(np.abs(X - X.T).max()):.3g}")
+            raise InputError(f"{name}: the weight matrix must be symmetric; largest asymmetry "
+                             f"{float(np.abs(X - X.T).max()):.3g}")
     try:
         chol = linalg.cholesky(R, lower=True, check_finite=False)
     except linalg.LinAlgError:
-        raise DesignError(f"R: the input weight matrix must be positive definite; eigenvalues "
-                          f"{np.linalg.eigvalsh(R).round(12).tolist()}") from None
+        raise InputError(f"R: the input weight matrix must be positive definite; eigenvalues "
+                         f"{np.linalg.eigvalsh(R).round(12).tolist()}") from None
     NRi = linalg.cho_solve((chol, True), N.T).T
     reduced = Q - NRi @ N.T
     lowest = float(np.linalg.eigvalsh((reduced + reduced.T) / 2).min())
     if lowest < -1e-9 * max(1.0, float(np.abs(Q).max())):
-        raise DesignError(f"Q: the state weight (less its cross term) must be positive semi-definite; "
-                          f"its lowest eigenvalue is {lowest:.3g}")
+        raise InputError(f"Q: the state weight (less its cross term) must be positive semi-definite; "
+                         f"its lowest eigenvalue is {lowest:.3g}")
     k = exogenous_states(A, B)
     try:
         if 0 < k < A.shape[0]:  # every state exogenous (B = 0): the dense solve, K = 0
@@ -158,16 +159,15 @@ def solve_lqr(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.
             K = linalg.cho_solve((chol, True), B.T @ S + N.T)
             poles = None
     except (linalg.LinAlgError, ValueError) as exc:
-        raise DesignError(f"the design cannot be stabilised with these weights ({exc}); check that every "
-                          "unstable or undamped mode is controllable and seen by the weights") from None
-    residual = A.T @ S + S @ A - (S @ B + N) @ K + Q
-    scale = max(float(np.abs(A.T @ S).max()), float(np.abs(Q).max()), 1e-300)
-    if not np.all(np.isfinite(S)) or float(np.abs(residual).max()) > RICCATI_TOLERANCE * scale:
-        raise DesignError(f"the Riccati solution failed its check (relative residual "
-                          f"{float(np.abs(residual).max()) / scale:.2g} > {RICCATI_TOLERANCE:g}); the weights span "
-                          "too many orders of magnitude: bring the reference values closer together")
+        raise InputError(f"the design cannot be stabilised with these weights ({exc}); check that every "
+                         "unstable or undamped mode is controllable and seen by the weights") from None
+    residual = riccati_residual(A, B, Q, R, N, S, K)
+    if not residual <= RICCATI_TOLERANCE:
+        raise NumericalError(f"the Riccati solution failed its check (relative residual {residual:.2g} > "
+                             f"{RICCATI_TOLERANCE:g}); the weights span too many orders of magnitude: bring the "
+                             "reference values closer together")
     if poles is None:
         poles = np.linalg.eigvals(A - B @ K)
     if poles.real.max() >= 0:
-        raise DesignError(f"the design cannot be stabilised: a closed-loop pole at {poles[np.argmax(poles.real)]:.4g} rad/s")
+        raise InputError(f"the design cannot be stabilised: a closed-loop pole at {poles[np.argmax(poles.real)]:.4g} rad/s")
     return K, S, poles

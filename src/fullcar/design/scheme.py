@@ -31,12 +31,14 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from fullcar.errors import InputError, SchemeError
-from fullcar.validation import read_toml
+from fullcar.errors import InputError
+from fullcar.files import read_toml
 
 from .roadmodel import COHERENCE_FORMS, VARIANTS
 
-__all__ = ["Scheme", "load_scheme", "scheme_names", "SchemeError"]
+__all__ = ["Scheme", "load_scheme", "scheme_names"]
+
+_PROBLEMS = "problem(s) in the control scheme"
 
 
 @dataclass(frozen=True)
@@ -224,10 +226,9 @@ def load_scheme(scheme: str | Path) -> Scheme:
 
     Raises
     ------
-    SchemeError
-        The file breaks the format; ``.problems`` lists every rule it breaks.
     InputError
-        An unknown shipped name.
+        An unknown shipped name, or a file that breaks the format
+        (``.problems`` lists every rule it breaks).
 
     Examples
     --------
@@ -244,10 +245,10 @@ def load_scheme(scheme: str | Path) -> Scheme:
     >>> mine.name, mine.outputs, mine.input_reference, mine.time_constant
     ('mine', {'z_s_ddot': 1.0}, 1000.0, 0.005)
     >>> _ = Path("bad.toml").write_text('[scheme]\\nname = "bad"\\npade_order = 12\\n[outputs]\\n')
-    >>> from fullcar.errors import SchemeError
+    >>> from fullcar.errors import InputError
     >>> try:
     ...     load_scheme("bad.toml")
-    ... except SchemeError as error:
+    ... except InputError as error:
     ...     print(*error.problems, sep="\\n")
     [scheme] pade_order = 12: must be an integer from 1 to 10
     [outputs]: give at least one output with its reference value
@@ -260,10 +261,10 @@ def load_scheme(scheme: str | Path) -> Scheme:
                              f"got {scheme!r}")
         source = f"scheme {scheme}"
         text = (resources.files("fullcar.design") / "schemes" / f"{scheme}.toml").read_text(encoding="utf-8")
-        data = read_toml(source, SchemeError, text=text)
+        data = read_toml(source, _PROBLEMS, text=text)
     else:
         source = str(scheme)
-        data = read_toml(scheme, SchemeError)
+        data = read_toml(scheme, _PROBLEMS)
     problems: list[str] = []
     for key in data:
         if key not in ("scheme", "outputs", "inputs", "actuator"):
@@ -309,6 +310,6 @@ def load_scheme(scheme: str | Path) -> Scheme:
     limit = (_positive(actuator, "force_limit", "[actuator]", problems, allow_zero=True, bounds=(0.0, 1e7))
              if "force_limit" in actuator else 0.0)
     if problems:
-        raise SchemeError(source, problems)
+        raise InputError.from_problems(source, problems, _PROBLEMS)
     return Scheme(head["name"], {k: v for k, v in refs.items()}, reference, variant, coherence, order,
                   lag, limit, str(head.get("description", "")), source)

@@ -22,7 +22,6 @@ from collections.abc import Mapping
 import numpy as np
 from scipy import linalg
 
-from fullcar.linalg.sylvester import balance
 from fullcar.errors import InputError
 from fullcar.road import RoadSpectrum
 from fullcar.validation import positive
@@ -204,7 +203,7 @@ class _DesignRms(Mapping):
     def _solved(self) -> dict:
         if self._values is None:
             A_cl, noise, rows = self._inputs
-            d = balance(A_cl)
+            d = linalg.matrix_balance(A_cl, permute=False, separate=True)[1][0]
             P = linalg.solve_continuous_lyapunov(A_cl * (d[None, :] / d[:, None]), -noise / np.outer(d, d))
             scaled = rows * d[None, :]
             var = np.einsum("ij,jk,ik->i", scaled, P, scaled)

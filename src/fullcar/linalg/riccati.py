@@ -8,7 +8,8 @@ sweep this is about twice as fast as ``scipy.linalg.solve_continuous_are``
 residual is smaller; the two agree to about 10⁻¹² relative
 (tests/test_design_solvers.py). Weights spanning ten or more decades can
 defeat the Hamiltonian's Schur form: then SciPy's solver is tried too.
-:func:`fullcar.design.lqr.solve_lqr` checks every solution it returns.
+:func:`fullcar.design.lqr.solve_lqr` checks every solution it returns by
+:func:`riccati_residual`, the one measure of how well S solves the equation.
 
 :func:`split_care` solves designs whose trailing states (road-model states)
 no input reaches and nothing else drives: with A = [[A11, A12], [0, A22]],
@@ -27,9 +28,12 @@ import warnings
 import numpy as np
 from scipy import linalg
 
-from fullcar.linalg.sylvester import balance, lyapunov, schur, sylvester
+from fullcar.linalg.sylvester import lyapunov, schur, sylvester
 
-__all__ = ["care", "split_care", "exogenous_states"]
+__all__ = ["care", "split_care", "exogenous_states", "riccati_residual", "RICCATI_TOLERANCE"]
+
+#: Largest :func:`riccati_residual` accepted from a Riccati solver.
+RICCATI_TOLERANCE = 1e-6
 
 
 def care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.ndarray) -> np.ndarray:
@@ -80,7 +84,7 @@ def care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.ndarr
         S = _hamiltonian_care(A, B, Q, R, N)
     except linalg.LinAlgError:
         S = None
-    ours = np.inf if S is None else _relative_residual(A, B, Q, R, N, S)
+    ours = np.inf if S is None else riccati_residual(A, B, Q, R, N, S)
     if ours > 1e-12:
         # Weights spanning many decades can defeat the Hamiltonian's Schur form before they defeat
         # the extended pencil: then the solution with the smaller residual is kept.
@@ -90,7 +94,7 @@ def care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, N: np.ndarr
             if S is None:
                 raise
         else:
-            if _relative_residual(A, B, Q, R, N, S0) < ours:
+            if riccati_residual(A, B, Q, R, N, S0) < ours:
                 S = S0
     return S
 
@@ -101,9 +105,40 @@ def _residual(A, B, Q, N, S, K) -> tuple[np.ndarray, np.ndarray]:
     return SA.T + SA - (S @ B + N) @ K + Q, SA
 
 
-def _relative_residual(A, B, Q, R, N, S) -> float:
-    """max |residual| over max(|SA|, |Q|), the measure solve_lqr checks."""
-    residual, SA = _residual(A, B, Q, N, S, np.linalg.solve(R, B.T @ S + N.T))
+def riccati_residual(A, B, Q, R, N, S, K=None) -> float:
+    """How far S is from solving AᵀS + SA − (SB + N)R⁻¹(BᵀS + Nᵀ) + Q = 0, relative to the equation's terms.
+
+    The largest entry of the residual AᵀS + SA − (SB + N)K + Q, with
+    K = R⁻¹(BᵀS + Nᵀ), over the largest entry of SA or Q.
+
+    Parameters
+    ----------
+    A, B, Q, R, N : ndarray
+        As :func:`care`.
+    S : ndarray (n, n)
+        A solution to be measured.
+    K : ndarray (m, n), optional
+        The gain R⁻¹(BᵀS + Nᵀ) if the caller has it; computed otherwise.
+
+    Returns
+    -------
+    float
+        The relative residual; infinite when the residual is not finite.
+        Solutions are accepted up to :data:`RICCATI_TOLERANCE`.
+
+    Examples
+    --------
+    ẋ = x + u with q = 3, r = 1: S = 3 solves S² − 2S − 3 = 0, S = 3.03 does not:
+
+    >>> import numpy as np
+    >>> A = B = R = np.ones((1, 1)); Q, N = 3 * np.ones((1, 1)), np.zeros((1, 1))
+    >>> float(riccati_residual(A, B, Q, R, N, 3 * np.ones((1, 1))))
+    0.0
+    >>> round(float(riccati_residual(A, B, Q, R, N, 3.03 * np.ones((1, 1)))), 4)
+    0.0398
+    """
+    K = np.linalg.solve(R, B.T @ S + N.T) if K is None else K
+    residual, SA = _residual(A, B, Q, N, S, K)
     scale = max(float(np.abs(SA).max()), float(np.abs(Q).max()), 1e-300)
     return float(np.abs(residual).max()) / scale if np.all(np.isfinite(residual)) else np.inf
 
@@ -115,7 +150,7 @@ def _hamiltonian_care(A, B, Q, R, N) -> np.ndarray:
     solved = linalg.cho_solve(chol, np.hstack([B.T, N.T]), check_finite=False)
     RiBt, RiNt = solved[:, :n], solved[:, n:]
     Ab, G, Qb = A - B @ RiNt, B @ RiBt, Q - N @ RiNt
-    d = balance(np.abs(Ab) + np.abs(G) + np.abs(Qb))
+    d = linalg.matrix_balance(np.abs(Ab) + np.abs(G) + np.abs(Qb), permute=False, separate=True)[1][0]
     outer = d[:, None] * d[None, :]
     # x = D x̃: Ã = D⁻¹ĀD, G̃ = D⁻¹GD⁻¹, Q̃ = DQ̄D, and S = D⁻¹S̃D⁻¹.
     At, Gt, Qt = Ab * (d[None, :] / d[:, None]), G / outer, Qb * outer
@@ -177,7 +212,7 @@ def _exogenous_factors(shape: tuple, data: bytes):
     A sweep's designs share their road model, so this runs once per road model.
     """
     A = np.frombuffer(data).reshape(shape)
-    d = balance(A)
+    d = linalg.matrix_balance(A, permute=False, separate=True)[1][0]
     return d, schur(A * (d[None, :] / d[:, None])), np.linalg.eigvals(A)
 
 
@@ -233,7 +268,7 @@ def split_care(A, B, Q, R, N, k: int):
     # The basis x = D x̃: Ã = D⁻¹AD, S̃ = DSD; D1 from the loop with its coupling to the (balanced) road block.
     coupled = np.zeros((n + k, n + k))
     coupled[:n, :n], coupled[:n, n:], coupled[n:, n:] = A_cl, A12 * d2[None, :], a22.Z @ a22.T @ a22.Z.T
-    d1 = balance(coupled)[:n]
+    d1 = linalg.matrix_balance(coupled, permute=False, separate=True)[1][0][:n]
     a11 = schur(A_cl * (d1[None, :] / d1[:, None]))
     outer = d1[:, None] * d2[None, :]
     # (A11 − B1K1)ᵀ S12 + S12 A22 + (S11 A12 + Q12 − K1ᵀ N2ᵀ) = 0, for S̃12 = D1 S12 D2

@@ -19,41 +19,15 @@ import numpy as np
 from scipy import linalg
 from scipy.linalg import lapack
 
-__all__ = ["Schur", "schur", "sylvester", "lyapunov", "balance"]
+__all__ = ["Schur", "schur", "sylvester", "lyapunov"]
 
-_TRSYL, _GEES, _GEBAL = lapack.get_lapack_funcs(("trsyl", "gees", "gebal"), (np.zeros((1, 1)),))
+_TRSYL, _GEES = lapack.get_lapack_funcs(("trsyl", "gees"), (np.zeros((1, 1)),))
 
 
 @functools.lru_cache(maxsize=64)
 def _gees_lwork(n: int) -> int:
     """dgees's optimal workspace for n × n (the query ``scipy.linalg.schur`` makes on every call)."""
     return int(_GEES(lambda *x: None, np.eye(n), lwork=-1)[-2][0].real)
-
-
-def balance(A: np.ndarray) -> np.ndarray:
-    """d (n,) of LAPACK ``gebal`` without permutation: D⁻¹AD (D = diag d, powers of two) has rows and columns of like norm.
-
-    Parameters
-    ----------
-    A : ndarray (n, n)
-        Real.
-
-    Returns
-    -------
-    ndarray (n,)
-        The scaling, as ``scipy.linalg.matrix_balance(A, permute=False, separate=True)[1][0]``.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> A = np.array([[1.0, 1024.0], [1.0 / 1024, 1.0]])
-    >>> d = balance(A)
-    >>> (A * d[None, :] / d[:, None]).tolist()
-    [[1.0, 2.0], [0.5, 1.0]]
-    """
-    if A.shape[0] == 0:
-        return np.ones(0)
-    return _GEBAL(A, scale=1, permute=0)[3]
 
 
 class Schur(NamedTuple):

@@ -10,7 +10,7 @@
 """
 
 from .run import run
-from .spec import SweepSpec, SweepSpecError, load_spec, parse_spec
+from .spec import SweepSpec, load_spec, parse_spec
 from .store import read_results
 
-__all__ = ["run", "SweepSpec", "SweepSpecError", "load_spec", "parse_spec", "read_results"]
+__all__ = ["run", "SweepSpec", "load_spec", "parse_spec", "read_results"]

@@ -24,23 +24,13 @@ from pathlib import Path
 
 import numpy as np
 
-from fullcar.errors import ArgumentTypeError, FullcarError, InputError, MissingDependencyError
+from fullcar.errors import ArgumentTypeError, ExecutionError, InputError, MissingDependencyError
 
 from .evaluate import evaluate_chunk
 from .spec import SweepSpec, load_spec, parse_spec
 from .store import chunk_path, finished_chunks, prepare, read_results, write_chunk
 
-__all__ = ["run", "as_spec", "chunk_tasks", "distributed_module", "lazy_chunk", "SweepWorkerError"]
-
-
-class SweepWorkerError(FullcarError, RuntimeError):
-    """The workers running a chunk died again and again (out of memory, killed): the finished chunks are kept.
-
-    Examples
-    --------
-    >>> issubclass(SweepWorkerError, FullcarError)
-    True
-    """
+__all__ = ["run", "as_spec", "chunk_tasks", "distributed_module", "lazy_chunk"]
 
 
 def distributed_module():
@@ -276,6 +266,12 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
         e.g. ``"y8_ddot rms [m/s^2]"``) and ``error`` (the message of a failed
         case, "" otherwise). Lazy: the same rows, each partition indexed from 0.
 
+    Raises
+    ------
+    ExecutionError
+        The workers running a chunk died again and again (out of memory,
+        killed); the finished chunks are kept for ``resume``.
+
     Examples
     --------
     The lazy form computes nothing until asked, here on dask's synchronous
@@ -328,9 +324,9 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
                 try:
                     frame = future.result()
                 except distributed.KilledWorker as exc:
-                    raise SweepWorkerError(f"chunk {futures[future]}: its workers died while running it ({exc}); "
-                                           f"the finished chunks are kept in {folder}: give the workers more "
-                                           "memory or a smaller chunk, and rerun with --resume") from None
+                    raise ExecutionError(f"chunk {futures[future]}: its workers died while running it ({exc}); "
+                                         f"the finished chunks are kept in {folder}: give the workers more "
+                                         "memory or a smaller chunk, and rerun with --resume") from None
                 write_chunk(folder, futures[future], frame, spec.hash)
                 meter.add(len(frame))
         finally:
