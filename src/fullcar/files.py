@@ -52,7 +52,6 @@ __all__ = [
     "check_output_dir",
     "atomic_file",
     "write_text",
-    "write_bytes",
     "atomic_directory",
     "json_text",
 ]
@@ -498,37 +497,6 @@ def write_text(path: str | os.PathLike, text: str, *, flag: str = "-o", suffixes
     """
     with atomic_file(path, "w", flag=flag, suffixes=suffixes) as handle:
         handle.write(text)
-    return Path(path)
-
-
-def write_bytes(path: str | os.PathLike, data: bytes, *, flag: str = "-o", suffixes: Sequence[str] | None = None) -> Path:
-    """Write ``data`` to ``path`` atomically; returns the path written.
-
-    Parameters
-    ----------
-    path : str or path-like
-        The file to write (see :func:`atomic_file`).
-    data : bytes
-        The whole content.
-    flag : str
-        The command-line flag or argument that named the path, for messages.
-    suffixes : sequence of str, optional
-        Allowed file types by name (see :func:`check_output_file`).
-
-    Returns
-    -------
-    pathlib.Path
-        ``path``, as given.
-
-    Examples
-    --------
-    >>> from fullcar.files import write_bytes
-    >>> path = write_bytes("gain.bin", b"\\x00\\x01", suffixes=(".bin",))
-    >>> path.stat().st_size
-    2
-    """
-    with atomic_file(path, "wb", flag=flag, suffixes=suffixes) as handle:
-        handle.write(data)
     return Path(path)
 
 

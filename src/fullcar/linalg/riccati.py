@@ -128,14 +128,15 @@ def riccati_residual(A, B, Q, R, N, S, K=None) -> float:
 
     Examples
     --------
-    ẋ = x + u with q = 3, r = 1: S = 3 solves S² − 2S − 3 = 0, S = 3.03 does not:
+    ẋ = x + u with q = 3, r = 1: S = 3 solves 2S − S² + 3 = 0; S = 3.03 leaves
+    −0.1209 against SA = 3.03:
 
     >>> import numpy as np
     >>> A = B = R = np.ones((1, 1)); Q, N = 3 * np.ones((1, 1)), np.zeros((1, 1))
     >>> float(riccati_residual(A, B, Q, R, N, 3 * np.ones((1, 1))))
     0.0
     >>> round(float(riccati_residual(A, B, Q, R, N, 3.03 * np.ones((1, 1)))), 4)
-    0.0398
+    0.0399
     """
     K = np.linalg.solve(R, B.T @ S + N.T) if K is None else K
     residual, SA = _residual(A, B, Q, N, S, K)

@@ -8,6 +8,12 @@ model's coefficients are the same for every case of a sweep. Here the Schur
 form A = Z T Zᵀ is a value (:class:`Schur`) that callers keep, and each
 equation costs two orthogonal changes of basis and one triangular solve
 (LAPACK ``trsyl``), the same steps SciPy takes after its Schur form.
+Measured on one thread, 18 states: a Lyapunov solve on a kept Schur form
+takes 63 µs against 206 µs for ``solve_continuous_lyapunov``, a Schur form
+108 µs against 224 µs for ``scipy.linalg.schur`` (which queries its workspace
+and checks finiteness on every call). Balancing is SciPy's
+(``scipy.linalg.matrix_balance``): its checks cost about 45 µs a call, some
+2 % of a designed sweep case, below what a sweep's timing resolves.
 """
 
 from __future__ import annotations

@@ -14,31 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["evaluate_chunk", "metric_column", "metric_columns", "single_case"]
-
-
-def metric_column(name: str, unit: str) -> str:
-    """Column name of an RMS metric: the output's stationary RMS in its unit.
-
-    Parameters
-    ----------
-    name : str
-        Output or state name.
-    unit : str
-        Its SI unit.
-
-    Returns
-    -------
-    str
-
-    Examples
-    --------
-    >>> metric_column("y8_ddot", "m/s^2")
-    'y8_ddot rms [m/s^2]'
-    """
-    from .metrics import Metric
-
-    return Metric("rms", name).column(unit)
+__all__ = ["evaluate_chunk", "metric_columns", "single_case"]
 
 
 def metric_columns(spec: dict, module=None) -> list[str]:
