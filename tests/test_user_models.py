@@ -167,6 +167,15 @@ def test_export_and_the_cli_take_the_model_by_path(user_model, tmp_path):
     assert "r_f" in road.read_text().splitlines()[0] or "r_f" in road.read_text()[:400]
 
 
+def test_the_resolver_generates_a_module_from_the_spec_path(user_model):
+    """Vehicle and resolve take the spec .toml too: the module generated on the fly has
+    the same matrices as the one `fullcar generate` wrote, and is another module object."""
+    spec, _, module = user_model
+    generated = resolve(spec)
+    assert generated.MODEL == "twoseat" and generated is not module
+    np.testing.assert_array_equal(Vehicle(str(spec), VALUES).state_space().A, module.state_space(VALUES).A)
+
+
 def test_no_rule_derives_two_seats_from_one(user_model):
     _, _, module = user_model
     with pytest.raises(InputError, match=r"twoseat has 2 seat\(s\), full8's set one; no rule derives"):
