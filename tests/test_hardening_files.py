@@ -40,7 +40,9 @@ def test_atomic_file_keeps_the_mode_of_the_file_it_replaces_and_a_symlink(tmp_pa
 def test_new_files_get_the_umask_mode_not_the_private_temp_mode(tmp_path):
     umask = os.umask(0o022)
     try:
-        path = files.write_bytes(tmp_path / "a.bin", b"\x00\x01")
+        path = tmp_path / "a.bin"
+        with files.atomic_file(path, "wb", suffixes=(".bin",)) as handle:
+            handle.write(b"\x00\x01")
     finally:
         os.umask(umask)
     assert stat.S_IMODE(path.stat().st_mode) == 0o644
