@@ -223,8 +223,11 @@ def paper_argv(hostile):
 
 def test_fuzz_paper(capsys, hostile):
     """The real PaperSetup checks and output-folder checks; reproduce() and the paper check are recorders."""
+    import importlib
+
     import fullcar.paper.checkcache as checkcache
-    import fullcar.paper.reproduce as paper
+
+    paper = importlib.import_module("fullcar.paper.reproduce")  # the module: the package's `reproduce` is the function
 
     calls = []
 
