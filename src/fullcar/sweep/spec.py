@@ -321,18 +321,17 @@ def _resolve(key: str, value, problems: list[str], files: dict):
         problems.append(f"{key}: expected a model name, a generated module's .py path or a model spec .toml path, "
                         f"got {value!r}")
         return None, value
+    if value.endswith(".toml") and not Path(value).is_file():
+        problems.append(f"{key}: no model spec file {value!r}")
+        return None, value
     try:
-        if value.endswith(".toml"):
-            if not Path(value).is_file():
-                problems.append(f"{key}: no model spec file {value!r}")
-                return None, value
-            module = resolve(value)
-            files[module.__file__] = _content(value)
-            return module, module.__file__
         module = resolve(value)
     except FullcarError as exc:
         problems.append(f"{key}: {exc}")
         return None, value
+    if value.endswith(".toml"):  # the workers import the module generated from it
+        files[module.__file__] = _content(value)
+        return module, module.__file__
     if value.endswith(".py"):
         files[value] = _content(value)
     return module, value
