@@ -1,18 +1,35 @@
-"""Shared fixtures: the shipped specs and their derivations, derived once per session."""
+"""Shared fixtures: the shipped specs and their derivations, each derived once per session when first asked for."""
 
 from __future__ import annotations
 
-import pytest
+import os
+
+# One BLAS thread in every test process and in the processes the tests start (they inherit the
+# environment): the cluster tests compare tables computed in different processes bit for bit,
+# and OpenBLAS's result for a product depends on how many threads split it. One thread per
+# pytest worker also keeps the workers from oversubscribing the cores. Set before NumPy loads.
+os.environ["OPENBLAS_NUM_THREADS"] = "1"
+
+import pytest  # noqa: E402
 
 MODELS = ["quarter2", "pitch2", "half4", "half5", "full7", "full8"]
 
 
+class _Derivations(dict):
+    """``derivations[name]``: the shipped spec's derivation, derived on first use (a module that
+    needs only full8 does not wait for the other five)."""
+
+    def __missing__(self, name: str):
+        from fullcar.derive.lagrange import derive
+        from fullcar.derive.spec import load_spec, model_path
+
+        self[name] = derive(load_spec(model_path(name)))
+        return self[name]
+
+
 @pytest.fixture(scope="session")
 def derivations():
-    from fullcar.derive.lagrange import derive
-    from fullcar.derive.spec import load_spec, model_path
-
-    return {name: derive(load_spec(model_path(name))) for name in MODELS}
+    return _Derivations()
 
 
 @pytest.fixture(scope="session")

@@ -11,6 +11,7 @@ References:
 
 import numpy as np
 import sympy as sp
+from sympy.core.function import AppliedUndef
 from sympy.physics import mechanics as me
 
 
@@ -19,7 +20,9 @@ def random_values(derivation, rng):
 
 
 def numeric(matrix, values):
-    return np.array(matrix.subs(values).evalf(), dtype=float)
+    # xreplace, not subs: every symbol gets a number, so the entries collapse to
+    # numbers as the tree is rebuilt, without subs' pattern matching.
+    return np.array(matrix.xreplace(values), dtype=float)
 
 
 def test_full8_matches_hand_assembly_from_corner_kinematics(derivations):
@@ -109,14 +112,21 @@ def test_full8_matches_sympy_mechanics_lagranges_method(derivations):
     L = me.Lagrangian(N, body, *particles)
     lm = me.LagrangesMethod(L, q, forcelist=loads, frame=N)
     lm.form_lagranges_equations()
-    rest = {x: 0 for x in q} | {x: 0 for x in qd}
     # Linearise by hand from the library's M(q) and forcing f(q, q̇, u, r): M q̈ = f.
-    mass = lm.mass_matrix.subs(rest)
-    forcing = lm.forcing
-    K = -forcing.jacobian(q).subs(rest)
-    C = -forcing.jacobian(qd).subs(rest)
-    F = forcing.jacobian(u).subs(rest)
-    tyre_forcing = forcing.jacobian(r).subs(rest)
+    # The coordinates and their rates become plain symbols first: the same
+    # expressions, but differentiating by a Symbol is far cheaper than by a
+    # function of t.
+    q_plain, qd_plain = sp.symbols("q1:9"), sp.symbols("qd1:9")
+    # xreplace matches whole subtrees from the top, so q̇ = Derivative(q, t) is renamed as a whole.
+    plain = dict(zip(q, q_plain)) | dict(zip(qd, qd_plain))
+    rest = {x: 0 for x in q_plain + qd_plain}
+    mass = lm.mass_matrix.xreplace(plain).xreplace(rest)
+    forcing = lm.forcing.xreplace(plain)
+    assert not forcing.atoms(sp.Derivative, AppliedUndef), "a function of t escaped the renaming"
+    K = -forcing.jacobian(q_plain).xreplace(rest)
+    C = -forcing.jacobian(qd_plain).xreplace(rest)
+    F = forcing.jacobian(u).xreplace(rest)
+    tyre_forcing = forcing.jacobian(r).xreplace(rest)
     rng = np.random.default_rng(88)
     v = random_values(d, rng)
     v_named = {s[str(k)]: val for k, val in v.items()}
