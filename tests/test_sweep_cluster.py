@@ -3,7 +3,10 @@
 Only the loopback address is used. The reference in both tests is the same
 sweep run uninterrupted on an in-process cluster: the tables must agree
 value for value (exact equality), since every case is computed by the same
-code whatever the process it runs in.
+code whatever the process it runs in (with one BLAS thread in every process,
+see conftest.py). The external scheduler and worker are started once for the
+module: the first test sweeps on them, the second resumes its interrupted
+sweep on them.
 """
 
 from __future__ import annotations
@@ -28,20 +31,23 @@ from distributed import Client, LocalCluster  # noqa: E402
 from fullcar.cli import main  # noqa: E402
 from fullcar.sweep import read_results, run  # noqa: E402
 
+# 12 cases in chunks of 5: two full chunks and a short last one.
 PASSIVE = """
 model = "full8"
-chunk = 10
+chunk = 5
 speeds = [20.0, 30.0]
 roads = ["C"]
 schemes = ["passive"]
 metrics = ["y8_ddot", "suspension1_travel", "tyre1_deflection"]
 [grid]
-k2 = {start = 14000.0, stop = 22000.0, num = 5}
-c2 = [800.0, 1200.0, 1600.0, 2000.0]
+k2 = {start = 14000.0, stop = 22000.0, num = 3}
+c2 = [800.0, 2000.0]
 """
 
-# Designs with preview take ~0.2 s per case: slow enough to interrupt midway.
-SCHEMES = """
+# Designs with preview take ~0.2 s per case: slow enough to interrupt midway. The sweep
+# is interrupted at the first chunk that ends after the kill, two or three chunks in.
+CASES = 12
+SCHEMES = f"""
 model = "full8"
 chunk = 1
 speeds = [20.0]
@@ -49,7 +55,7 @@ roads = ["C"]
 schemes = ["comfort/preview"]
 metrics = ["y8_ddot", "suspension1_travel", "tyre1_deflection"]
 [grid]
-k9 = {start = 50000.0, stop = 90000.0, num = 20}
+k9 = {{start = 50000.0, stop = 90000.0, num = {CASES}}}
 """
 
 ENV = os.environ | {"OPENBLAS_NUM_THREADS": "1", "MPLBACKEND": "Agg"}
@@ -77,37 +83,51 @@ def _wait(predicate, timeout: float, what: str) -> None:
         time.sleep(0.05)
 
 
-def test_external_scheduler_and_worker_give_the_local_table(tmp_path):
-    """`dask scheduler` and `dask worker` subprocesses on 127.0.0.1; `fullcar sweep --scheduler` = local run."""
-    reference = _reference(PASSIVE, tmp_path)
+def _stop(processes) -> None:
+    for process in processes:
+        process.send_signal(signal.SIGINT)
+    for process in processes:
+        try:
+            process.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+
+
+@pytest.fixture(scope="module")
+def scheduler():
+    """The address of a `dask scheduler` subprocess on 127.0.0.1 with one `dask worker` subprocess."""
     dask = str(Path(sys.executable).with_name("dask"))
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
-    scheduler = subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
-                                 env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    worker = subprocess.Popen([dask, "worker", address, "--nthreads", "1", "--nworkers", "1", "--host", "127.0.0.1",
-                               "--no-dashboard"], env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    processes = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                                  env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
     try:
+        # No nanny: the worker is this one process, which starts and stops faster.
+        processes.insert(0, subprocess.Popen([dask, "worker", address, "--nthreads", "1", "--no-nanny",
+                                              "--host", "127.0.0.1", "--no-dashboard"],
+                                             env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         with Client(address, timeout="30s") as client:
             client.wait_for_workers(1, timeout=30)
-        assert main(["sweep", str(tmp_path / "spec.toml"), "-o", str(tmp_path / "remote"),
-                     "--scheduler", address]) == 0
+        yield address
     finally:
-        for process in (worker, scheduler):
-            process.send_signal(signal.SIGINT)
-        for process in (worker, scheduler):
-            try:
-                process.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait()
+        _stop(processes)  # the worker first
+
+
+@pytest.mark.slow
+def test_external_scheduler_and_worker_give_the_local_table(tmp_path, scheduler):
+    """`dask scheduler` and `dask worker` subprocesses on 127.0.0.1; `fullcar sweep --scheduler` = local run."""
+    reference = _reference(PASSIVE, tmp_path)
+    assert main(["sweep", str(tmp_path / "spec.toml"), "-o", str(tmp_path / "remote"), "--scheduler", scheduler]) == 0
     remote = pd.read_parquet(tmp_path / "remote").sort_values("case").reset_index(drop=True)
-    assert len(remote) == 40
+    assert len(remote) == 12 and len(list((tmp_path / "remote").glob("chunk-*.parquet"))) == 3
     pd.testing.assert_frame_equal(remote, reference, check_exact=True)
 
 
-def test_sweep_killed_midway_resumes_every_case_once(tmp_path):
-    """SIGKILL of a worker, then SIGINT of the sweep; --resume keeps the finished files and completes the table."""
+@pytest.mark.slow
+def test_sweep_killed_midway_resumes_every_case_once(tmp_path, scheduler):
+    """SIGKILL of a worker, then SIGINT of the sweep; --resume (on the external worker) keeps the
+    finished files and completes the table."""
     reference = _reference(SCHEMES, tmp_path)
     out = tmp_path / "out"
     sweep = subprocess.Popen([sys.executable, "-m", "fullcar.cli", "sweep", str(tmp_path / "spec.toml"), "-o", str(out),
@@ -129,11 +149,11 @@ def test_sweep_killed_midway_resumes_every_case_once(tmp_path):
             sweep.wait()
     assert sweep.returncode == 128 + signal.SIGINT, err.decode()[-2000:]
     finished = {p.name: p.stat() for p in out.glob("chunk-*.parquet")}
-    assert 0 < len(finished) < 20, "the sweep was not interrupted midway"
-    assert main(["sweep", str(tmp_path / "spec.toml"), "-o", str(out), "--resume", "--workers", "1"]) == 0
+    assert 0 < len(finished) < CASES, "the sweep was not interrupted midway"
+    assert main(["sweep", str(tmp_path / "spec.toml"), "-o", str(out), "--resume", "--scheduler", scheduler]) == 0
     for name, st in finished.items():
         now = (out / name).stat()
         assert (now.st_ino, now.st_mtime_ns) == (st.st_ino, st.st_mtime_ns), f"{name} was computed twice"
     table = read_results(out)
-    assert table["case"].tolist() == list(range(20))
+    assert table["case"].tolist() == list(range(CASES))
     pd.testing.assert_frame_equal(table, reference, check_exact=True)
