@@ -37,3 +37,22 @@ def paper_check(derivations):
     from fullcar.derive.paper_check import check_paper
 
     return check_paper(derivation=derivations["full8"])
+
+
+@pytest.fixture
+def cli(capsys):
+    """``cli(*argv)``: ``fullcar ARGV`` run in this process by :func:`fullcar.cli.main` (what the
+    installed command runs), its exit status and output as ``.returncode``, ``.stdout``, ``.stderr``.
+    For tests about a command's result; a test about the process itself (signals, a fresh
+    interpreter's imports) starts one instead."""
+    from types import SimpleNamespace
+
+    from fullcar.cli import main
+
+    def run(*argv: str) -> SimpleNamespace:
+        capsys.readouterr()  # only this command's output
+        code = main(list(argv))
+        out, err = capsys.readouterr()
+        return SimpleNamespace(returncode=code, stdout=out, stderr=err)
+
+    return run

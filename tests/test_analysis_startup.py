@@ -16,6 +16,7 @@ def _modules_after(code: str) -> set[str]:
     return set(out.stdout.split())
 
 
+@pytest.mark.slow
 def test_import_fullcar_vehicle_shows_no_control_and_no_matplotlib_in_importtime():
     out = subprocess.run([sys.executable, "-X", "importtime", "-c", "import fullcar.vehicle"],
                          capture_output=True, text=True, check=True)
@@ -24,6 +25,7 @@ def test_import_fullcar_vehicle_shows_no_control_and_no_matplotlib_in_importtime
     assert not {m for m in imported if m.split(".")[0] in ("control", "matplotlib")}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("argv", [
     ["modes", "quarter2"],
     ["road", "--speed", "20", "--length", "20", "--model", "quarter2"],

@@ -13,8 +13,6 @@ must give exactly those two findings.
 """
 
 import json
-import subprocess
-import sys
 
 import pytest
 
@@ -154,7 +152,7 @@ def test_the_correct_transcription_has_no_findings(tmp_path):
     assert check_paper(load_transcription(path)).findings == []
 
 
-def test_one_sign_error_and_one_wrong_lever_arm_are_exactly_the_findings(tmp_path):
+def test_one_sign_error_and_one_wrong_lever_arm_are_exactly_the_findings(tmp_path, cli):
     path = _transcription(tmp_path, [("z_f", FRONT), ("z_r", REAR), ("z_b", HEAVE_WRONG), ("\\theta", PITCH_WRONG)])
     check = check_paper(load_transcription(path))
     assert [(f.equation, f.term, f.kind) for f in check.findings] == [
@@ -163,8 +161,7 @@ def test_one_sign_error_and_one_wrong_lever_arm_are_exactly_the_findings(tmp_pat
     errata = render_errata(check)
     assert errata.startswith("# Errata: A. Author (1999), equations (1)–(4)")
     assert "bookhalf.toml" in errata and "\\tag{4}" in errata
-    result = subprocess.run([sys.executable, "-m", "fullcar.cli", "check-paper", str(path), "--json"],
-                            capture_output=True, text=True)
+    result = cli("check-paper", str(path), "--json")
     assert result.returncode == 0, result.stderr
     assert [(r["equation"], r["term"], r["kind"]) for r in json.loads(result.stdout)] == [
         (3, "y1_dot", "sign"), (4, "y5", "wrong-symbol")]

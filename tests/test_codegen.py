@@ -2,9 +2,7 @@
 
 import importlib
 import re
-import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,18 +11,14 @@ import sympy as sp
 from fullcar.derive import codegen, writing
 from fullcar.derive.spec import load_spec, model_path
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
 def test_generated_package_is_up_to_date():
     """The same check as `fullcar generate --check`, in-process."""
     diffs = writing.check()
     assert diffs == [], "generated/ is stale; run `fullcar generate`:\n" + "".join(diffs)[:4000]
 
 
-def test_check_command_exits_zero_on_main():
-    result = subprocess.run([sys.executable, "-m", "fullcar.cli", "generate", "--check"],
-                            capture_output=True, text=True, cwd=ROOT)
+def test_check_command_exits_zero_on_main(cli):
+    result = cli("generate", "--check")
     assert result.returncode == 0, result.stdout + result.stderr
 
 
@@ -37,7 +31,7 @@ def test_rendering_is_deterministic_and_carries_no_timestamp():
     assert not re.search(r"\d{4}-\d{2}-\d{2}|\d{2}:\d{2}:\d{2}", first)
 
 
-def test_check_fails_with_a_readable_diff_after_a_spec_edit(tmp_path):
+def test_check_fails_with_a_readable_diff_after_a_spec_edit(tmp_path, cli):
     spec_file = tmp_path / "quarter2.toml"
     spec_file.write_text(model_path("quarter2").read_text())
     out = tmp_path / "gen"
@@ -48,8 +42,7 @@ def test_check_fails_with_a_readable_diff_after_a_spec_edit(tmp_path):
     text = "".join(diffs)
     assert "quarter2.py (checked in)" in text and "quarter2.py (from the spec now)" in text
     assert "-    'c_t': 'tyre damping'," in text and "+    'c_t': 'tyre damper'," in text
-    result = subprocess.run([sys.executable, "-m", "fullcar.cli", "generate", "--check", "--out", str(out), str(spec_file)],
-                            capture_output=True, text=True)
+    result = cli("generate", "--check", "--out", str(out), str(spec_file))
     assert result.returncode == 1 and "stale" in result.stderr and "+++" in result.stdout
 
 

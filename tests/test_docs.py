@@ -3,6 +3,8 @@ every code block of the README runs (python) or names real commands (sh)."""
 
 from __future__ import annotations
 
+import contextlib
+import io
 import re
 import shlex
 import subprocess
@@ -11,6 +13,8 @@ import tomllib
 from pathlib import Path
 
 import pytest
+
+from fullcar.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
@@ -30,18 +34,26 @@ def readme_blocks(language: str) -> list[tuple[str, int, str]]:
     return blocks
 
 
+def fullcar_help(*command: str) -> str:
+    """What `fullcar [COMMAND] --help` prints, run in this process by fullcar.cli.main."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main([*command, "--help"])
+    assert code == 0, err.getvalue()
+    return out.getvalue()
+
+
 def cli_commands() -> set[str]:
     """The subcommands `fullcar --help` lists (its {a,b,...} choice list)."""
-    result = subprocess.run([sys.executable, "-m", "fullcar.cli", "--help"], capture_output=True, text=True,
-                            cwd=ROOT)
-    assert result.returncode == 0, result.stderr
-    choices = re.search(r"\{([a-z0-9,-]+)\}", result.stdout)
-    assert choices, f"no command list in `fullcar --help`:\n{result.stdout}"
+    usage = fullcar_help()
+    choices = re.search(r"\{([a-z0-9,-]+)\}", usage)
+    assert choices, f"no command list in `fullcar --help`:\n{usage}"
     return set(choices.group(1).split(","))
 
 
 # -- the Sphinx site -------------------------------------------------------------
 
+@pytest.mark.slow
 def test_sphinx_site_builds_with_warnings_as_errors(tmp_path):
     """`sphinx-build -W -b html docs OUT` succeeds (any warning fails it: broken
     markup, unresolved page links, autodoc import errors), and the pages a
@@ -83,6 +95,7 @@ def test_docstring_bars_are_escaped_outside_literals():
 PYTHON_BLOCKS = readme_blocks("python")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("heading, line, code", [pytest.param(*block, id=f"line{block[1]}") for block in PYTHON_BLOCKS])
 def test_readme_python_block_runs(heading, line, code):
     """Each ```python block of the README runs on its own, in a fresh interpreter
@@ -126,8 +139,7 @@ def test_readme_shell_blocks_name_existing_commands_and_options():
                 continue
             options = [a.split("=")[0] for a in args[1:] if a.startswith("-")]
             if options:
-                usage = subprocess.run([sys.executable, "-m", "fullcar.cli", args[0], "--help"], capture_output=True,
-                                       text=True, cwd=ROOT).stdout
+                usage = fullcar_help(args[0])
                 problems += [f"line {line}: `fullcar {args[0]}` has no option {o}" for o in options if o not in usage]
     assert calls, "no fullcar command in the README's sh blocks"
     assert not problems, "\n".join(problems)

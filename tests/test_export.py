@@ -3,8 +3,6 @@
 import csv
 import io
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -15,14 +13,10 @@ from fullcar.errors import ParameterError
 from fullcar.generated import full8
 
 
-def run(*args):
-    return subprocess.run([sys.executable, "-m", "fullcar.cli", "export", *args], capture_output=True, text=True)
-
-
-def test_json_has_the_contract_keys_and_the_module_matrices(tmp_path):
+def test_json_has_the_contract_keys_and_the_module_matrices(tmp_path, cli):
     params = tmp_path / "p.toml"
     params.write_text("k2 = 21000.0\nm5 = 1500\n")
-    result = run("full8", "--params", str(params), "--format", "json")
+    result = cli("export", "full8", "--params", str(params), "--format", "json")
     assert result.returncode == 0, result.stderr
     data = json.loads(result.stdout)
     assert {"model", "parameters", "states", "inputs", "road_inputs", "A", "B", "G"} <= set(data)
@@ -33,18 +27,18 @@ def test_json_has_the_contract_keys_and_the_module_matrices(tmp_path):
     assert data["states"] == list(full8.STATES)
 
 
-def test_mat_and_csv(tmp_path):
+def test_mat_and_csv(tmp_path, cli):
     target = tmp_path / "f8.mat"
-    assert run("full8", "--format", "mat", "-o", str(target)).returncode == 0
+    assert cli("export", "full8", "--format", "mat", "-o", str(target)).returncode == 0
     mat = loadmat(target)
     np.testing.assert_array_equal(mat["A"], full8.state_space(default_parameters("full8")).A)
-    result = run("quarter2", "--format", "csv")
+    result = cli("export", "quarter2", "--format", "csv")
     rows = list(csv.reader(io.StringIO(result.stdout)))
     assert rows[0] == ["matrix", "row", "column", "value"]
     assert len(rows) == 1 + 4 * 4 + 4 * 1 + 4 * 2
 
 
-def test_bad_parameter_files_are_refused(tmp_path):
+def test_bad_parameter_files_are_refused(tmp_path, cli):
     bad = tmp_path / "bad.toml"
     bad.write_text('k2 = "soft"\nm5 = nan\n')
     with pytest.raises(ParameterError) as info:
@@ -52,8 +46,8 @@ def test_bad_parameter_files_are_refused(tmp_path):
     assert "k2: expected a number" in str(info.value) and "m5: not finite" in str(info.value)
     unknown = tmp_path / "unknown.toml"
     unknown.write_text("k99 = 1.0\n")
-    result = run("full8", "--params", str(unknown))
+    result = cli("export", "full8", "--params", str(unknown))
     assert result.returncode == 2 and "'k99': unknown parameter" in result.stderr
     assert "Traceback" not in result.stderr
-    result = run("full8", "--format", "mat")
+    result = cli("export", "full8", "--format", "mat")
     assert result.returncode == 2 and "give -o FILE.mat" in result.stderr

@@ -40,6 +40,7 @@ def wait_for(condition, process: subprocess.Popen) -> bool:
     pytest.fail("the command neither started writing nor ended")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("signum, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_interrupted_road_leaves_the_old_csv_whole(tmp_path, signum, status):
     target = tmp_path / "road.csv"
@@ -63,6 +64,7 @@ def test_interrupted_road_leaves_the_old_csv_whole(tmp_path, signum, status):
     assert [p.name for p in tmp_path.iterdir()] == ["road.csv"]
 
 
+@pytest.mark.slow
 def test_interrupted_paper_leaves_the_old_set_whole(tmp_path):
     out = tmp_path / "paper"
     out.mkdir()

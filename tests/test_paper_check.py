@@ -10,8 +10,6 @@ the wheels 2 and 3 swapped and the axles of L1 and L2 swapped.
 """
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -88,13 +86,18 @@ def test_an_unreadable_print_without_a_reading_is_an_error(paper_check):
         check_paper(broken, paper_check.derivation)
 
 
-def run_cli(*args):
-    return subprocess.run([sys.executable, "-m", "fullcar.cli", *args], capture_output=True, text=True, cwd=ROOT)
+def test_cli_json_has_the_contract_keys(cli, paper_check, monkeypatch):
+    """`fullcar check-paper --json` prints the default check (this session's, which is the same
+    computation: the shipped transcription against the full8 derivation) in the contract's form."""
+    import fullcar.derive.paper_check as module
+    from fullcar.derive.spec import load_spec
 
-
-def test_cli_json_has_the_contract_keys():
-    result = run_cli("check-paper", "--json")
+    assert load_spec(module.load_transcription().spec_path()).sha256 == paper_check.derivation.spec.sha256
+    asked = []
+    monkeypatch.setattr(module, "check_paper", lambda transcription=None: asked.append(transcription) or paper_check)
+    result = cli("check-paper", "--json")
     assert result.returncode == 0, result.stderr
+    assert asked == [None]
     rows = json.loads(result.stdout)
     assert {(r["equation"], r["term"]) for r in rows} == set(EXPECTED)
     for r in rows:

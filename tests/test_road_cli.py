@@ -1,8 +1,6 @@
 """`fullcar road` writes time, distance and the four wheel inputs with units in the header."""
 
 import csv
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -11,13 +9,9 @@ from fullcar.parameters import default_parameters
 from fullcar.generated import full8
 
 
-def run(*args):
-    return subprocess.run([sys.executable, "-m", "fullcar.cli", "road", *args], capture_output=True, text=True)
-
-
-def test_road_csv_has_units_and_the_wheelbase_delay(tmp_path):
+def test_road_csv_has_units_and_the_wheelbase_delay(tmp_path, cli):
     out = tmp_path / "road.csv"
-    result = run("--class", "C", "--speed", "20", "--length", "500", "--seed", "1", "--coherence", "isotropic",
+    result = cli("road", "--class", "C", "--speed", "20", "--length", "500", "--seed", "1", "--coherence", "isotropic",
                  "-o", str(out))
     assert result.returncode == 0, result.stderr
     with open(out) as handle:
@@ -33,7 +27,7 @@ def test_road_csv_has_units_and_the_wheelbase_delay(tmp_path):
     # non-integer lag, so compare against linear interpolation of the front.
     shifted = np.interp(data[lag:, 1] - wheelbase, data[:, 1], data[:, 2])
     assert np.abs(shifted - data[lag:, 4]).max() < 0.05 * np.abs(data[:, 2]).max()
-    again = run("--class", "C", "--speed", "20", "--length", "500", "--seed", "1")
+    again = cli("road", "--class", "C", "--speed", "20", "--length", "500", "--seed", "1")
     assert again.returncode == 0 and again.stdout.splitlines()[1] == ",".join(rows[1])
 
 
@@ -42,8 +36,8 @@ def test_road_csv_has_units_and_the_wheelbase_delay(tmp_path):
     (["--speed", "0", "--length", "100"], "speed: must be > 0"),
     (["--speed", "10", "--length", "-5"], "length: must be > 0"),
 ])
-def test_road_cli_errors_are_clear(args, message):
-    result = run(*args)
+def test_road_cli_errors_are_clear(args, message, cli):
+    result = cli("road", *args)
     assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
 
 

@@ -41,10 +41,12 @@ def test_temporal_forms_are_consistent():
 @pytest.mark.parametrize("method", ["ifft", "harmonic"])
 def test_welch_psd_matches_the_target_over_the_band(method):
     s = road.RoadSpectrum.from_class("C")
-    dx = 0.05
+    # The harmonic sum costs samples × harmonics: its profile is sampled at 0.1 m (Nyquist
+    # 5 cycles/m, above the band's 2.83), with segments of the same 204.8 m.
+    dx = 0.05 if method == "ifft" else 0.1
     p = road.wheel_inputs(s, POSITIONS[:1], 20.0, 20_000 if method == "ifft" else 4_000, dx=dx, method=method,
                           n_harmonics=2000, seed=3)
-    nperseg = 2**14 if method == "ifft" else 2**12
+    nperseg = 2**14 if method == "ifft" else 2**11
     n, psd = signal.welch(p.inputs[:, 0], fs=1 / dx, nperseg=nperseg)
     band = (n > 3 * s.band[0]) & (n < 0.8 * s.band[1])
     ratio = psd[band] / s.spatial_psd(n[band])
@@ -95,7 +97,8 @@ def test_synthesized_left_right_coherency_matches_the_model(coherence):
 @pytest.mark.parametrize("method", ["ifft", "harmonic"])
 def test_rear_wheels_see_the_front_track_delayed_by_the_wheelbase_exactly(method):
     s = road.RoadSpectrum.from_class("C")
-    p = road.wheel_inputs(s, POSITIONS, 20.0, 300.0, dx=0.05, method=method, seed=5)
+    # 250 harmonics: the delay does not depend on how many there are, the cost does (ifft ignores it).
+    p = road.wheel_inputs(s, POSITIONS, 20.0, 300.0, dx=0.05, method=method, n_harmonics=250, seed=5)
     wheelbase = POSITIONS[0, 0] - POSITIONS[2, 0]
     # Reference: the harmonic sum itself, evaluated at x − wheelbase.
     for front, rear, track in ((0, 2, 0), (1, 3, 1)):
