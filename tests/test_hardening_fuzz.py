@@ -223,8 +223,12 @@ def paper_argv(hostile):
 
 def test_fuzz_paper(capsys, hostile):
     """The real PaperSetup checks and output-folder checks; reproduce() and the paper check are recorders."""
+    import importlib
+
     import fullcar.paper.checkcache as checkcache
-    import fullcar.paper.reproduce as paper
+
+    # The module, not the function fullcar.paper re-exports under the same name.
+    paper = importlib.import_module("fullcar.paper.reproduce")
 
     calls = []
 
