@@ -9,15 +9,31 @@ import pytest
 import sympy as sp
 
 from fullcar.derive import codegen, writing
-from fullcar.derive.spec import load_spec, model_path
+from fullcar.derive.spec import load_spec, model_names, model_path
 
-def test_generated_package_is_up_to_date():
+
+@pytest.fixture
+def session_derivations(monkeypatch, derivations):
+    """Code generation takes a shipped spec's derivation from this session's instead of deriving it
+    again: derive is a function of the spec's text alone, and the sha256 says the text is the same.
+    Rendering, templates and the comparison with the files stay real."""
+    real = codegen.derive
+
+    def derive(spec):
+        if spec.name in model_names() and derivations[spec.name].spec.sha256 == spec.sha256:
+            return derivations[spec.name]
+        return real(spec)
+
+    monkeypatch.setattr(codegen, "derive", derive)
+
+
+def test_generated_package_is_up_to_date(session_derivations):
     """The same check as `fullcar generate --check`, in-process."""
     diffs = writing.check()
     assert diffs == [], "generated/ is stale; run `fullcar generate`:\n" + "".join(diffs)[:4000]
 
 
-def test_check_command_exits_zero_on_main(cli):
+def test_check_command_exits_zero_on_main(cli, session_derivations):
     result = cli("generate", "--check")
     assert result.returncode == 0, result.stdout + result.stderr
 
