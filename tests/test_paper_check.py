@@ -56,16 +56,25 @@ def test_findings_carry_the_evidence(paper_check):
     assert "L2 printed where L1 belongs" in notes[(7, "y2")]
 
 
-def test_corrected_equations_read_back_as_the_derivation(paper_check):
-    """Round trip: the errata's LaTeX, read by the same reader, has no equation findings."""
+@pytest.fixture(scope="module")
+def derived_latex(paper_check):
+    """errata.equation_latex of each coordinate of the derivation (seconds of SymPy), made once for
+    the two tests of the errata below."""
     from fullcar.derive.errata import equation_latex
+
+    d = paper_check.derivation
+    return {c: equation_latex(d, c) for c in d.coordinates}
+
+
+def test_corrected_equations_read_back_as_the_derivation(paper_check, derived_latex):
+    """Round trip: the errata's LaTeX, read by the same reader, has no equation findings."""
     from fullcar.derive.paper_check import PrintedEquation, Transcription, check_paper, load_transcription
 
     d = paper_check.derivation
     shipped = load_transcription()
     corrected = Transcription(
         model="full8",
-        equations=tuple(PrintedEquation(i + 1, c, equation_latex(d, c), ()) for i, c in enumerate(d.coordinates)),
+        equations=tuple(PrintedEquation(i + 1, c, derived_latex[c], ()) for i, c in enumerate(d.coordinates)),
         definitions=shipped.definitions,
         source="corrected",
     )
@@ -105,9 +114,13 @@ def test_cli_json_has_the_contract_keys(cli, paper_check, monkeypatch):
         assert isinstance(r["equation"], int)
 
 
-def test_checked_in_errata_is_what_the_command_renders(paper_check):
+def test_checked_in_errata_is_what_the_command_renders(paper_check, derived_latex, monkeypatch):
+    import fullcar.derive.errata as errata
     from fullcar.derive.errata import render_errata
 
+    real = errata.equation_latex
+    monkeypatch.setattr(errata, "equation_latex", lambda d, c: derived_latex[c] if d is paper_check.derivation
+                        else real(d, c))
     assert (ROOT / "docs" / "paper-errata.md").read_text() == render_errata(paper_check), (
         "docs/paper-errata.md is stale: run `fullcar check-paper --errata -o docs/paper-errata.md`"
     )
