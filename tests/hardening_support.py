@@ -32,11 +32,8 @@ def assert_clear_error(code: int, err: str, *fragments: str) -> None:
 def no_work(monkeypatch):
     """Fail the test if the paper pipeline or the paper check starts: paths and values must be
     refused before any work."""
-    import importlib
-
     import fullcar.derive.paper_check as paper_check
-
-    paper = importlib.import_module("fullcar.paper.reproduce")  # the module: the package's `reproduce` is the function
+    import fullcar.paper.reproduce as paper
 
     def forbidden(*args, **kwargs):
         raise AssertionError("the command started its work before refusing its input")

@@ -223,11 +223,8 @@ def paper_argv(hostile):
 
 def test_fuzz_paper(capsys, hostile):
     """The real PaperSetup checks and output-folder checks; reproduce() and the paper check are recorders."""
-    import importlib
-
     import fullcar.paper.checkcache as checkcache
-
-    paper = importlib.import_module("fullcar.paper.reproduce")  # the module: the package's `reproduce` is the function
+    import fullcar.paper.reproduce as paper
 
     calls = []
 
