@@ -1,4 +1,4 @@
-"""Shared helpers of the tests/test_hardening_*.py files: run the CLI in-process and judge its answer."""
+"""Shared helpers of the tests in tests/errors/: run the CLI in-process and judge its answer."""
 
 from __future__ import annotations
 

@@ -6,7 +6,7 @@ that corrects the Schur solution's rounding. On the 18-state designs of a
 sweep this is about twice as fast as ``scipy.linalg.solve_continuous_are``
 (whose extended-pencil QZ is built for ill-conditioned weights), and its
 residual is smaller; the two agree to about 10⁻¹² relative
-(tests/test_design_solvers.py). Weights spanning ten or more decades can
+(tests/linalg/test_linalg_solvers.py). Weights spanning ten or more decades can
 defeat the Hamiltonian's Schur form: then SciPy's solver is tried too.
 :func:`fullcar.design.lqr.solve_lqr` checks every solution it returns by
 :func:`riccati_residual`, the one measure of how well S solves the equation.

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 import sympy as sp
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 EXPECTED = {
     (5, "y5"): "missing-term",

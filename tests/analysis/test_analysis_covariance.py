@@ -1,5 +1,5 @@
 """Covariance (Lyapunov) RMS on random roads (fullcar.analysis.covariance; the road model's own
-tests are tests/test_road_statespace.py).
+tests are tests/road/test_road_statespace.py).
 
 References: the spectral RMS of fullcar.analysis.road_response (|H|² times
 the cross-spectral matrix of fullcar.road, integrated on a fine grid over an

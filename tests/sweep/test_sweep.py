@@ -2,7 +2,7 @@
 
 The runs here use an in-process Dask cluster (processes=False): what is tested
 is the sweep's bookkeeping and numbers, not process isolation (that is
-tests/test_sweep_cluster.py).
+tests/sweep/test_sweep_cluster.py).
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ here by hand; optimality (the LQ cost from an initial state is xᵀSx, and any
 other stabilising gain costs more); the LQ return-difference inequality
 σ_min(I + L) ≥ 1 for R = rI; python-control's ``stability_margins`` (the SISO
 stability margin min |1 + L|). The road models themselves are tested with the
-road (tests/test_road_statespace.py).
+road (tests/road/test_road_statespace.py).
 """
 
 import math

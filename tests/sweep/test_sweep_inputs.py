@@ -91,7 +91,7 @@ def test_scheme_files_count_by_content_not_by_path(tmp_path, monkeypatch):
 
 
 def test_a_users_model_spec_runs_and_counts_by_content(client, tmp_path):
-    """A user's model spec .toml (tests/test_user_models.py's two-seat half car) as the plant, cases against
+    """A user's model spec .toml (tests/model/test_user_models.py's two-seat half car) as the plant, cases against
     the single-case API on the module generated from it; its content is in the hash, its path is not."""
     from test_user_models import SPEC as MODEL_SPEC, VALUES
 

@@ -17,7 +17,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from scipy.linalg import solve_continuous_lyapunov
+from scipy.linalg import matrix_balance, solve_continuous_lyapunov
 
 from fullcar import road
 from fullcar.analysis.covariance import augmented_system, covariance_rms, triangular_covariance
@@ -137,8 +137,13 @@ def test_loop_covariance_equals_scipy_lyapunov_on_the_augmented_loop(preview_loo
     n, nw = rm.A.shape[0], model.A.shape[0]
     A_a = np.block([[rm.A, M], [np.zeros((nw, n)), model.A]])
     B_a, C_a = np.vstack([B1, model.B]), np.hstack([rm.C, C2])
-    reference = C_a @ solve_continuous_lyapunov(A_a, -0.5 * B_a @ B_a.T) @ C_a.T
-    np.testing.assert_allclose(result.covariance, reference, rtol=1e-8, atol=1e-8 * np.abs(reference).max())
+    # SciPy's Bartels–Stewart on the loop as it stands loses digits to its scaling (states in m, rad and N:
+    # 1.3e-7 relative measured); a diagonal similarity of powers of two (SciPy's matrix_balance) is exact,
+    # and balanced the two agree to 3e-14.
+    _, (d, _) = matrix_balance(A_a, permute=False, separate=True)
+    balanced = solve_continuous_lyapunov(A_a * (d[None, :] / d[:, None]), -0.5 * (B_a / d[:, None]) @ (B_a / d[:, None]).T)
+    reference = (C_a * d[None, :]) @ balanced @ (C_a * d[None, :]).T
+    np.testing.assert_allclose(result.covariance, reference, rtol=1e-10, atol=1e-10 * np.abs(reference).max())
     # A loop takes the Schur-block solver (it has feedback); the answer is that solver's, to the bit.
     np.testing.assert_array_equal(result.covariance, triangular_covariance(rm.A, M, B1, rm.C, C2, road_modes(model)))
 
