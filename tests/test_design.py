@@ -101,7 +101,7 @@ def test_preview_and_coherence_leave_the_feedback_on_vehicle_states_unchanged():
     for variant, form in [("preview", "filters"), ("preview+coherence", "filters")]:
         c = design(SEVEN, "comfort", variant=variant, coherence_form=form)
         assert np.allclose(c.gain[:, :base.shape[1]], base, rtol=1e-7, atol=1e-7 * np.abs(base).max())
-        assert np.abs(c.road_gain).max() > 0
+        assert np.abs(c.gain[:, base.shape[1]:]).max() > 0
 
 
 def test_correlated_noise_leaves_the_whole_gain_unchanged():

@@ -39,8 +39,8 @@ def test_the_file_alone_rebuilds_the_road_relative_law(tmp_path):
     rng = np.random.default_rng(4)
     x, r, rdot = rng.normal(size=14), rng.normal(size=4), rng.normal(size=4)
     K, X = np.array(data["gain"]), np.array(data["road_offset"]["X_r"])
-    C_f, D_f = loop.force_matrices()
-    assert np.allclose(-K @ (x - X @ r), C_f @ x + D_f @ np.concatenate([r, rdot]), rtol=1e-10)
+    forces = loop.road_matrices([f"{u}_force" for u in car.inputs])
+    assert np.allclose(-K @ (x - X @ r), forces.C @ x + forces.D @ np.concatenate([r, rdot]), rtol=1e-10)
 
 
 @pytest.mark.parametrize("argv, message", [

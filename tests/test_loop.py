@@ -80,9 +80,6 @@ def test_loop_with_an_actuator_lag_equals_the_hand_assembled_augmented_loop():
         np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
     # The actuator's force state and the plant's force output are one signal.
     np.testing.assert_array_equal(closed.C[3], closed.C[4])
-    C_f, D_f = loop.force_matrices()
-    np.testing.assert_array_equal(C_f, closed.C[4:])
-    np.testing.assert_array_equal(D_f, closed.D[4:])
 
 
 def test_loop_matrices_close_to_the_loops_road_matrices(preview_loop):

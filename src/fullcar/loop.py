@@ -435,32 +435,6 @@ class ClosedLoop:
         names, parts = self._rows(outputs)
         return parts.closed(self.states, names, [self.unit(n) for n in names])
 
-    def force_matrices(self) -> tuple[np.ndarray, np.ndarray]:
-        """(C_f, D_f): the actuator forces of the linear loop, f = C_f z + D_f w (N).
-
-        Returns
-        -------
-        C_f : ndarray, shape (m, nz)
-            Force per unit of the loop's states.
-        D_f : ndarray, shape (m, 2r)
-            Force per unit of road height and rate.
-
-        Examples
-        --------
-        >>> from fullcar.design import static_controller
-        >>> from fullcar.vehicle import Vehicle
-        >>> loop = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]]).close()
-        >>> C_f, D_f = loop.force_matrices()
-        >>> C_f.tolist()  # the skyhook force -2000 N·s/m times the body velocity
-        [[-0.0, -0.0, -2000.0, -0.0]]
-        """
-        p = self._parts
-        if not self._forces:  # ideal actuators: the forces are the commands
-            return -p.K, -p.K_w
-        m = p.B.shape[1]
-        C, _, D = self.plant_rows(np.zeros((m, len(self.plant.states))), np.eye(m), np.zeros((m, p.G.shape[1])))
-        return C, D
-
     def poles(self) -> np.ndarray:
         """Closed-loop poles, rad/s (the road does not move them).
 

@@ -285,8 +285,9 @@ def weights_mapping(name: str, value: object, allowed: Sequence[str], *, strictl
     """A mapping name → weight, checked: a mapping (not a list of names), known
     names, finite weights >= 0 (> 0 with ``strictly_positive``) and <= :data:`MAX_WEIGHT`.
 
-    Every problem is collected and raised once, as an :class:`InputError`
-    (an :class:`ArgumentTypeError` when ``value`` is not a mapping at all).
+    Every problem is collected and raised once, as an :class:`InputError` listing
+    them (:meth:`~fullcar.errors.FullcarError.from_problems`), or an
+    :class:`ArgumentTypeError` when ``value`` is not a mapping at all.
 
     Parameters
     ----------
@@ -315,7 +316,9 @@ def weights_mapping(name: str, value: object, allowed: Sequence[str], *, strictl
     ...                 ("z_s_ddot", "suspension_travel"), unit="1/(output unit)^2")
     Traceback (most recent call last):
     ...
-    fullcar.errors.InputError: output_weights: 'z_s_dd': unknown name (allowed: ...); suspension_travel: must be >= 0 ...
+    fullcar.errors.InputError: output_weights: 2 problem(s):
+      - 'z_s_dd': unknown name (allowed: z_s_ddot, suspension_travel)
+      - suspension_travel: must be >= 0 and <= 1e+30 1/(output unit)^2, got -1
     """
     from collections.abc import Mapping
 
@@ -339,7 +342,7 @@ def weights_mapping(name: str, value: object, allowed: Sequence[str], *, strictl
             continue
         weights[key] = number
     if problems:
-        raise InputError(f"{name}: " + "; ".join(problems))
+        raise InputError.from_problems(name, problems)
     return weights
 
 

@@ -29,7 +29,7 @@ from fullcar.errors import InputError
 from fullcar.validation import choice, finite_array
 
 from .results import Result
-from .signals import road_input_names, road_system
+from .signals import road_system
 
 __all__ = ["CONDITION_LIMIT", "FrequencyResponse", "frequency_response", "METHODS", "INPUT_FORMS"]
 
@@ -252,12 +252,6 @@ def frequency_response(system, f=None, outputs="all", *, omega=None, inputs: str
         H = _modal(lam, V, rm.G, rm.C, rm.D, s, nr, rates)
     else:
         H = _solve(rm.A, rm.G, rm.C, rm.D, s, nr, rates)
-    names = road_input_names(system, nr)
-    if rates:
-        all_names = getattr(system, "road_inputs", None)
-        names = tuple(all_names) if all_names is not None and len(all_names) == 2 * nr else \
-            names + tuple(f"{n}_dot" for n in names)
-        input_units = ("m",) * nr + ("m/s",) * nr
-    else:
-        input_units = ("m",) * nr
+    names = tuple(system.road_inputs) if rates else tuple(system.road_inputs[:nr])
+    input_units = ("m",) * nr + ("m/s",) * nr if rates else ("m",) * nr
     return FrequencyResponse(freq, tuple(rm.outputs), names, tuple(rm.units), input_units, H, use, condition)

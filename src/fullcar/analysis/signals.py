@@ -1,4 +1,4 @@
-"""What an analysis reads from a system: output names, road matrices, road input names.
+"""What an analysis reads from a system: output names and road matrices.
 
 One place that turns the user's ``outputs`` argument (a name, a list of names,
 "states" or "all") into a :class:`fullcar.vehicle.RoadMatrices`, so that every
@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 from fullcar.errors import InputError
 
-__all__ = ["output_list", "road_system", "road_input_names"]
+__all__ = ["output_list", "road_system"]
 
 _ROAD_SYSTEM = ("road_matrices", "road_input_positions", "unit", "road_inputs", "feedback", "loop_matrices")  # fullcar.loop.RoadSystem
 
@@ -89,33 +89,7 @@ def road_system(system, outputs):
             or rm.D.shape != (rm.C.shape[0], rm.G.shape[1]):
         raise InputError(f"system: inconsistent road matrices A {rm.A.shape}, G {rm.G.shape}, "
                          f"C {rm.C.shape}, D {rm.D.shape}")
+    if len(system.road_inputs) != rm.G.shape[1]:
+        raise InputError(f"system: road_inputs names {len(system.road_inputs)} signals, G has {rm.G.shape[1]} columns "
+                         "(the road heights, then their rates)")
     return rm
-
-
-def road_input_names(system, count: int) -> tuple[str, ...]:
-    """Names of the ``count`` road displacement inputs (m): the system's own, else r1, r2, …
-
-    Parameters
-    ----------
-    system : object
-        A Vehicle or closed loop; its ``road_inputs`` (displacements, then
-        rates) name the inputs when there are ``2 * count`` of them.
-    count : int
-        Number of road displacement inputs r.
-
-    Returns
-    -------
-    tuple of str
-        ``count`` names.
-
-    Examples
-    --------
-    >>> from fullcar.analysis.signals import road_input_names
-    >>> from fullcar.vehicle import Vehicle
-    >>> print(road_input_names(Vehicle("full8"), 4), road_input_names(object(), 2))
-    ('y01', 'y02', 'y03', 'y04') ('r1', 'r2')
-    """
-    names = getattr(system, "road_inputs", None)
-    if names is not None and len(names) == 2 * count:
-        return tuple(names[:count])
-    return tuple(f"r{i + 1}" for i in range(count))

@@ -43,7 +43,7 @@ from fullcar.road.iso8608 import RoadSpectrum
 from fullcar.validation import choice, finite_array, positive
 
 from .results import Result
-from .signals import output_list, road_input_names, road_system
+from .signals import output_list, road_system
 
 __all__ = ["HOLDS", "TimeResponse", "discretise", "simulate", "simulate_road", "road_realisations"]
 
@@ -372,7 +372,7 @@ def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=No
         forces = u
     units = tuple(rm.units)
     return TimeResponse(np.arange(r.shape[1]) * dt, tuple(rm.outputs), units, y, r,
-                        road_input_names(system, nr), forces, saturated, hold)
+                        tuple(system.road_inputs[:nr]), forces, saturated, hold)
 
 
 def _force_limit(system, names):

@@ -127,20 +127,6 @@ class Controller:
         """
         return self.gain[:, : self._nx]
 
-    @property
-    def road_gain(self) -> np.ndarray:
-        """The part acting on the road-model states (preview, coherence filters); shape (m, road states).
-
-        Examples
-        --------
-        >>> from fullcar.design import Scheme, design
-        >>> from fullcar.vehicle import Vehicle
-        >>> controller = design(Vehicle("quarter2"), Scheme("ride", {"z_s_ddot": 1.0}, 1000.0))
-        >>> controller.road_gain.shape  # no preview: no road states
-        (1, 0)
-        """
-        return self.gain[:, self._nx + self._nf:]
-
     def measured_signals(self) -> list[str]:
         """What a car must measure or estimate to apply this law.
 

@@ -130,7 +130,9 @@ class PaperSetup:
     >>> PaperSetup(speed=0.0, road_class="Z")
     Traceback (most recent call last):
     ...
-    fullcar.errors.InputError: road_class: ...; speed: must be > 0 m/s, got 0.0
+    fullcar.errors.InputError: paper setup: 2 problem(s):
+      - road_class: ...
+      - speed: must be > 0 m/s, got 0.0
     """
 
     speed: float = 20.0                  # m/s (72 km/h, the paper's)
@@ -178,7 +180,7 @@ class PaperSetup:
         check(choice, "step_side", self.step_side, ("both", "left", "right"))
         check(integer, "n_frequencies", self.n_frequencies, 10, MAX_FREQUENCIES)
         if problems:
-            raise InputError("; ".join(problems))
+            raise InputError.from_problems("paper setup", problems)
 
 
 class _BodySignals:

@@ -526,7 +526,7 @@ def margin_metrics(system, metrics) -> np.ndarray:
     Parameters
     ----------
     system : Vehicle or ClosedLoop
-        A closed loop (with ``return_difference``) or a passive car.
+        A closed loop (``feedback``, :class:`fullcar.loop.RoadSystem`) or a passive car.
     metrics : list of Metric
         Margin metrics.
 
@@ -541,7 +541,7 @@ def margin_metrics(system, metrics) -> np.ndarray:
     >>> margin_metrics(Vehicle("quarter2"), [Metric("margin", margin=m) for m in MARGINS]).tolist()
     [1.0, 0.0, inf, 180.0]
     """
-    if not hasattr(system, "return_difference"):
+    if not system.feedback:
         return np.array([MARGINS[m.margin][1] for m in metrics], dtype=float)
     from fullcar.design.evaluate import margins
 
