@@ -82,17 +82,15 @@ def positive(name: str, value: object, unit: str = "") -> float:
 
     Parameters
     ----------
-    name : str
-        The argument's name, first in the message.
-    value : object
-        A real number.
+    name, value
+        As in :func:`finite`.
     unit : str
         Its SI unit, for the message.
 
     Returns
     -------
     float
-        ``value`` as a Python float.
+        ``value`` as a Python float, known to be > 0.
 
     Examples
     --------
@@ -104,28 +102,21 @@ def positive(name: str, value: object, unit: str = "") -> float:
     ...
     fullcar.errors.InputError: speed: must be > 0 m/s, got 0.0
     """
-    value = finite(name, value)
-    if value <= 0:
-        raise InputError(f"{name}: must be > 0{' ' + unit if unit else ''}, got {value}")
-    return value
+    return _signed(name, value, unit, strict=True)
 
 
 def non_negative(name: str, value: object, unit: str = "") -> float:
-    """``value`` as a float; it must be finite and >= 0.
+    """``value`` as a float; it must be finite and >= 0: :func:`positive` with zero allowed.
 
     Parameters
     ----------
-    name : str
-        The argument's name, first in the message.
-    value : object
-        A real number.
-    unit : str
-        Its SI unit, for the message.
+    name, value, unit
+        As in :func:`positive`.
 
     Returns
     -------
     float
-        ``value`` as a Python float.
+        ``value`` as a Python float (0.0 allowed).
 
     Examples
     --------
@@ -137,9 +128,13 @@ def non_negative(name: str, value: object, unit: str = "") -> float:
     ...
     fullcar.errors.InputError: time_constant: must be >= 0 s, got -0.005
     """
+    return _signed(name, value, unit, strict=False)
+
+
+def _signed(name: str, value: object, unit: str, strict: bool) -> float:
     value = finite(name, value)
-    if value < 0:
-        raise InputError(f"{name}: must be >= 0{' ' + unit if unit else ''}, got {value}")
+    if value < 0 or (strict and value == 0):
+        raise InputError(f"{name}: must be {'>' if strict else '>='} 0{' ' + unit if unit else ''}, got {value}")
     return value
 
 
@@ -148,10 +143,8 @@ def speed(name: str, value: object) -> float:
 
     Parameters
     ----------
-    name : str
-        The argument's name, first in the message.
-    value : object
-        The speed, m/s.
+    name, value
+        As in :func:`finite`: the value is the speed in m/s.
 
     Returns
     -------
@@ -181,10 +174,8 @@ def in_range(name: str, value: object, low: float, high: float, unit: str = "", 
 
     Parameters
     ----------
-    name : str
-        The argument's name, first in the message.
-    value : object
-        A real number.
+    name, value
+        As in :func:`finite`.
     low, high : float
         The bounds, in ``unit``.
     unit : str
@@ -195,7 +186,7 @@ def in_range(name: str, value: object, low: float, high: float, unit: str = "", 
     Returns
     -------
     float
-        ``value`` as a Python float.
+        ``value`` as a Python float in [low, high] (or (low, high]).
 
     Examples
     --------
@@ -221,7 +212,7 @@ def integer(name: str, value: object, minimum: int | None = None, maximum: int |
     Parameters
     ----------
     name : str
-        The argument's name, first in the message.
+        As in :func:`finite`.
     value : object
         An int or NumPy integer.
     minimum, maximum : int, optional
@@ -258,7 +249,7 @@ def seed(name: str, value: object) -> int | None:
     Parameters
     ----------
     name : str
-        The argument's name, first in the message.
+        As in :func:`finite`.
     value : int or None
         The seed.
 
@@ -292,7 +283,7 @@ def weights_mapping(name: str, value: object, allowed: Sequence[str], *, strictl
     Parameters
     ----------
     name : str
-        The argument's name, first in the message.
+        As in :func:`finite`.
     value : mapping of str to float
         Name → weight.
     allowed : sequence of str
@@ -394,7 +385,7 @@ def finite_array(name: str, value: object, ndim: int | None = None) -> np.ndarra
     Parameters
     ----------
     name : str
-        The argument's name, first in the message.
+        As in :func:`finite`.
     value : array_like
         Real numbers.
     ndim : int, optional
@@ -403,7 +394,7 @@ def finite_array(name: str, value: object, ndim: int | None = None) -> np.ndarra
     Returns
     -------
     ndarray
-        ``value`` as a float array.
+        ``value`` as a float array, every entry finite.
 
     Examples
     --------
@@ -434,10 +425,8 @@ def check_matrix(name: str, value: object, shape: tuple[int | None, ...]) -> np.
 
     Parameters
     ----------
-    name : str
-        The argument's name, first in the message.
-    value : array_like
-        Real numbers.
+    name, value
+        As in :func:`finite_array`.
     shape : tuple of int or None
         The shape required; None matches any size along that axis.
 
@@ -470,7 +459,7 @@ def choice(name: str, value: object, allowed: Sequence[str]) -> str:
     Parameters
     ----------
     name : str
-        The argument's name, first in the message.
+        As in :func:`finite`.
     value : object
         The value given.
     allowed : sequence of str
@@ -479,7 +468,7 @@ def choice(name: str, value: object, allowed: Sequence[str]) -> str:
     Returns
     -------
     str
-        ``value``, as given.
+        ``value`` itself, one of ``allowed``.
 
     Examples
     --------

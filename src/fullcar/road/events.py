@@ -71,8 +71,10 @@ class RoadEvent:
     arrival: np.ndarray
 
     def _distance(self, t) -> np.ndarray:
+        """How far each wheel is into the event at each of the times ``t``, m; −1 for a wheel it misses."""
         t = finite_array("t", t)
-        return (t[:, None] - self.arrival[None, :]) * self.speed
+        s = (t[:, None] - self.arrival[None, :]) * self.speed
+        return np.where(np.isnan(s), -1.0, s)
 
     def displacement(self, t) -> np.ndarray:
         """Road elevation under each wheel at times ``t`` (s): (len(t), r), m.
@@ -88,8 +90,6 @@ class RoadEvent:
             Elevation, m.
         """
         s = self._distance(t)
-        hit = ~np.isnan(s)
-        s = np.where(hit, s, -1.0)
         if self.kind == "step":
             z = (s >= 0).astype(float)
         elif self.kind == "ramp":
@@ -97,7 +97,7 @@ class RoadEvent:
         else:
             inside = (s >= 0) & (s <= self.length)
             z = np.where(inside, (1 - np.cos(2 * math.pi * s / self.length)) / 2, 0.0)
-        return self.height * np.where(hit, z, 0.0)
+        return self.height * z
 
     def rate(self, t) -> np.ndarray:
         """d/dt of :meth:`displacement`, m/s; for a step it is 0 except at the jump (use the jump instead).
@@ -105,7 +105,7 @@ class RoadEvent:
         Parameters
         ----------
         t : array_like (N,)
-            Times, s.
+            As in :meth:`displacement`.
 
         Returns
         -------
@@ -113,8 +113,6 @@ class RoadEvent:
             Rate, m/s.
         """
         s = self._distance(t)
-        hit = ~np.isnan(s)
-        s = np.where(hit, s, -1.0)
         v, h, ell = self.speed, self.height, self.length
         if self.kind == "step":
             dz = np.zeros_like(s)
@@ -124,7 +122,7 @@ class RoadEvent:
         else:
             inside = (s >= 0) & (s <= ell)
             dz = np.where(inside, h * math.pi * v / ell * np.sin(2 * math.pi * s / ell), 0.0)
-        return np.where(hit, dz, 0.0)
+        return dz
 
     def jumps(self) -> list[tuple[float, int, float]]:
         """(time s, input index, height m) of every discontinuity (steps only).
@@ -209,22 +207,13 @@ def ramp(height: float, length: float, positions, speed: float, start: float = 0
         Rise h, m (> 0; use ``down`` for a fall).
     length : float
         Ramp length ℓ, m (> 0).
-    positions : array_like, shape (r, 2)
-        (x, y) of each road contact, m (x forward, y left), as a generated
-        model's ``road_input_positions(params)``.
-    speed : float
-        Forward speed, m/s (> 0).
-    start : float, optional
-        Time the front-most wheels reach the event, s (≥ 0).
-    side : {"both", "left", "right"}, optional
-        The tracks the event lies on (left: y > 0).
-    down : bool, optional
-        Mirror the event downwards (z → −z).
+    positions, speed, start, side, down
+        As in :func:`step`.
 
     Returns
     -------
     RoadEvent
-        The event, with each wheel's arrival time.
+        Rising from 0 to h over ℓ from each wheel's arrival time on.
 
     Examples
     --------
@@ -245,26 +234,13 @@ def bump(height: float, length: float, positions, speed: float, start: float = 0
 
     Parameters
     ----------
-    height : float
-        Bump height h, m (> 0; use ``down`` for a pothole).
-    length : float
-        Bump length ℓ, m (> 0).
-    positions : array_like, shape (r, 2)
-        (x, y) of each road contact, m (x forward, y left), as a generated
-        model's ``road_input_positions(params)``.
-    speed : float
-        Forward speed, m/s (> 0).
-    start : float, optional
-        Time the front-most wheels reach the event, s (≥ 0).
-    side : {"both", "left", "right"}, optional
-        The tracks the event lies on (left: y > 0).
-    down : bool, optional
-        Mirror the event downwards (z → −z).
+    height, length, positions, speed, start, side, down
+        As in :func:`ramp`: h and ℓ the bump's height and length (``down``: a pothole's depth).
 
     Returns
     -------
     RoadEvent
-        The event, with each wheel's arrival time.
+        Up to h and back to 0 over ℓ from each wheel's arrival time on.
 
     Examples
     --------
