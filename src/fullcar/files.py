@@ -163,12 +163,8 @@ def read_text(path: str | os.PathLike, *, what: str = "input file", limit: int =
 
     Parameters
     ----------
-    path : str or path-like
-        The file to read.
-    what : str
-        What the file is, for messages ("model spec").
-    limit : int
-        Largest size read, bytes.
+    path, what, limit
+        As in :func:`read_bytes`; the file must hold UTF-8 text.
 
     Returns
     -------
@@ -339,7 +335,7 @@ def check_output_dir(path: str | os.PathLike, *, flag: str = "-o") -> Path:
     path : str or path-like
         The output folder.
     flag : str
-        The command-line flag or argument that named it, for messages.
+        As in :func:`check_output_file`.
 
     Returns
     -------

@@ -294,50 +294,38 @@ def triangular_covariance(A, M, B1, C1, C2, road: RoadModes) -> np.ndarray:
 
     Parameters
     ----------
-    A : ndarray (n, n)
-        The system's matrix, asymptotically stable.
-    M : ndarray (n, nζ)
-        How the road states drive the system.
-    B1 : ndarray (n, nn)
-        How the white noise drives the system directly.
-    C1 : ndarray (ny, n)
-        Outputs from the system's states.
-    C2 : ndarray (ny, nζ)
-        Outputs from the road states.
-    road : RoadModes
-        The road model's covariance and factors.
+    A, M, B1, C1, C2, road
+        As in :func:`.cascade_covariance`, for one system: no batch axis.
 
     Returns
     -------
     ndarray (ny, ny)
-        Σ_y, symmetric, in the products of the outputs' units.
+        Σ_y, as :func:`.cascade_covariance` returns it for each system.
 
     Raises
     ------
     InputError
-        When the system is not asymptotically stable.
+        When an eigenvalue of A has a real part ≥ 0: no stationary response.
 
     Examples
     --------
-    The full car on a class C road at 20 m/s, against Bartels–Stewart on the
-    whole augmented system:
+    A skyhook loop on the quarter car (the route :func:`covariance_rms` takes
+    for a loop), class C road at 20 m/s, against the eigenbasis cascade:
 
     >>> import numpy as np
-    >>> from scipy.linalg import solve_continuous_lyapunov
     >>> from fullcar.analysis.covariance import augmented_system, triangular_covariance
-    >>> from fullcar.analysis.lyapunov import road_modes
+    >>> from fullcar.analysis.lyapunov import cascade_covariance, road_modes
+    >>> from fullcar.design import static_controller
     >>> from fullcar.road import RoadSpectrum, road_rate_model
     >>> from fullcar.vehicle import Vehicle
-    >>> car = Vehicle("full8")
-    >>> road = road_rate_model(RoadSpectrum.from_class("C"), car.road_input_positions(), 20.0)
-    >>> plant = car.road_matrices(["y5_ddot", "y8_ddot"])
-    >>> M, B1, C2 = augmented_system(plant.A, plant.G, plant.C, plant.D, road, plant.outputs)
-    >>> cov = triangular_covariance(plant.A, M, B1, plant.C, C2, road_modes(road))
-    >>> A_a = np.block([[plant.A, M], [np.zeros((road.A.shape[0], plant.A.shape[0])), road.A]])
-    >>> B_a, C_a = np.vstack([B1, road.B]), np.hstack([plant.C, C2])
-    >>> reference = C_a @ solve_continuous_lyapunov(A_a, -0.5 * B_a @ B_a.T) @ C_a.T
-    >>> print(np.sqrt(np.diag(cov)).round(4), np.allclose(cov, reference, rtol=1e-8))
-    [0.6355 0.6642] True
+    >>> loop = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]]).close()
+    >>> road = road_rate_model(RoadSpectrum.from_class("C"), loop.road_input_positions(), 20.0)
+    >>> rm = loop.road_matrices(["z_s_ddot", "suspension_travel"])
+    >>> M, B1, C2 = augmented_system(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
+    >>> cov = triangular_covariance(rm.A, M, B1, rm.C, C2, road_modes(road))
+    >>> batch = cascade_covariance(rm.A[None], M[None], B1[None], rm.C[None], C2[None], road_modes(road))
+    >>> print(np.sqrt(np.diag(cov)).round(4), np.allclose(cov, batch[0], rtol=1e-10))
+    [0.6551 0.0114] True
     """
     q = road.intensity
     rf = _road_factors(road)

@@ -254,15 +254,10 @@ def road_input_covariance(A, G, B1, C1, D, road: RoadModes) -> np.ndarray:
 
     Parameters
     ----------
-    A : ndarray (N, n, n)
-        The systems' matrices, all asymptotically stable.
+    A, B1, C1
+        As in :func:`cascade_covariance` (B1 from :func:`fullcar.analysis.covariance.augmented_system`).
     G : ndarray (N, n, 2r)
         Their road inputs: the r displacements (m), then the r rates (m/s).
-    B1 : ndarray (N, n, nn)
-        How the white noise drives the systems directly
-        (:func:`fullcar.analysis.covariance.augmented_system`).
-    C1 : ndarray (N, ny, n)
-        Outputs from the systems' states.
     D : ndarray (N, ny, 2r)
         Outputs from the road inputs.
     road : RoadModes
@@ -271,12 +266,12 @@ def road_input_covariance(A, G, B1, C1, D, road: RoadModes) -> np.ndarray:
     Returns
     -------
     ndarray (N, ny, ny)
-        Σ_y, symmetric, in the products of the outputs' units.
+        Σ_y, as :func:`cascade_covariance` returns it.
 
     Raises
     ------
     InputError
-        When a system is not asymptotically stable, or ``road`` has no ``C_w``.
+        As :func:`cascade_covariance`, and when ``road`` has no ``C_w``.
 
     Examples
     --------

@@ -498,12 +498,8 @@ def simulate_road(system, spectrum: RoadSpectrum, speed: float, duration: float,
 
     Parameters
     ----------
-    system : Vehicle or ClosedLoop
-        The road-driven system.
-    spectrum : RoadSpectrum
-        The PSD of each track.
-    speed : float
-        Forward speed, m/s.
+    system, spectrum, speed
+        As in :func:`fullcar.analysis.road_response`.
     duration : float
         Record length, s.
     outputs : str or list of str, optional

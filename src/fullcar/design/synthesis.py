@@ -105,20 +105,12 @@ def design_problem(vehicle, scheme: Scheme, *, variant: str | None = None, speed
 
     Parameters
     ----------
-    vehicle : Vehicle
-        The design model.
-    scheme : Scheme
-        References, road model and actuator of the design.
-    variant : {"independent", "preview", "preview+coherence"}, optional
-        Road model; default the scheme's.
-    speed : float
-        m/s; sets the wheelbase delays of preview.
+    vehicle, scheme, variant, speed
+        As in :func:`design`, the scheme a :class:`Scheme`.
     spectrum : RoadSpectrum, optional
         Road for the noise intensity (default ISO 8608 class C).
-    pade_order : int, optional
-        Padé order of each delay (default the scheme's).
-    coherence_form : {"filters", "correlated"}, optional
-        How coherence enters "preview+coherence" (default the scheme's).
+    pade_order, coherence_form
+        As in :func:`design`.
 
     Returns
     -------

@@ -179,10 +179,8 @@ def exogenous_states(A: np.ndarray, B: np.ndarray) -> int:
 
     Parameters
     ----------
-    A : ndarray (n, n)
-        System matrix.
-    B : ndarray (n, m)
-        Input matrix.
+    A, B : ndarray
+        As :func:`care`.
 
     Returns
     -------

@@ -87,12 +87,17 @@ def shaping_filter(spectrum: RoadSpectrum, speed: float, n00: float | None = Non
     >>> print(block.input_labels, block.output_labels, f"{P[0, 0]:.4e} {shaping_filter_variance(road):.4e} m^2")
     ['w'] ['z'] 3.6557e-04 3.6557e-04 m^2
     """
-    import control  # lazily: `fullcar road` and `import fullcar.road` need no python-control
-
     _check_w2(spectrum)
     v = positive("speed", speed, "m/s")
     n00 = positive("n00", spectrum.band[0] if n00 is None else n00, "cycles/m")
-    a = -2 * math.pi * n00 * v
+    return _elevation_block(-2 * math.pi * n00 * v, spectrum, v, noise, output, name)
+
+
+def _elevation_block(a: float, spectrum: RoadSpectrum, v: float, noise: str, output: str,
+                     name: str) -> "control.StateSpace":
+    """ż = a z + 2π n0 √(G_d(n0) v) w, y = z: both first-order road models, with their signal names."""
+    import control  # lazily: `fullcar road` and `import fullcar.road` need no python-control
+
     b = 2 * math.pi * spectrum.n0 * math.sqrt(spectrum.gd0 * v)
     return control.ss([[a]], [[b]], [[1.0]], [[0.0]], inputs=[noise], outputs=[output],
                       states=[f"{output}_state"], name=name)
@@ -170,16 +175,8 @@ def integrated_white_noise(spectrum: RoadSpectrum, speed: float, noise: str = "w
 
     Parameters
     ----------
-    spectrum : RoadSpectrum
-        The track's spectrum; waviness must be 2.
-    speed : float
-        Forward speed v, m/s (> 0).
-    noise : str, optional
-        Name of the white-noise input.
-    output : str, optional
-        Name of the elevation output (m); the state is ``output + "_state"``.
-    name : str, optional
-        Name of the system.
+    spectrum, speed, noise, output, name
+        As in :func:`shaping_filter`.
 
     Returns
     -------
@@ -197,13 +194,8 @@ def integrated_white_noise(spectrum: RoadSpectrum, speed: float, noise: str = "w
     >>> print(f"{abs(H) ** 2:.4e} {road.temporal_psd_hz(2.0, 20.0, band_limited=False):.4e} m^2/Hz")
     1.2800e-05 1.2800e-05 m^2/Hz
     """
-    import control  # lazily: `fullcar road` and `import fullcar.road` need no python-control
-
     _check_w2(spectrum)
-    v = positive("speed", speed, "m/s")
-    b = 2 * math.pi * spectrum.n0 * math.sqrt(spectrum.gd0 * v)
-    return control.ss([[0.0]], [[b]], [[1.0]], [[0.0]], inputs=[noise], outputs=[output],
-                      states=[f"{output}_state"], name=name)
+    return _elevation_block(0.0, spectrum, positive("speed", speed, "m/s"), noise, output, name)
 
 
 def pade_delay(delay: float, order: int, input: str = "front", output: str = "rear",
@@ -257,10 +249,8 @@ def pade_phase_error(delay: float, order: int, f) -> np.ndarray:
 
     Parameters
     ----------
-    delay : float
-        τ, s (> 0).
-    order : int
-        Padé order, 1 to 10.
+    delay, order
+        As in :func:`pade_delay`.
     f : array_like
         Frequencies, Hz.
 
@@ -290,10 +280,8 @@ def pade_bandwidth(delay: float, order: int, tolerance: float = 0.01) -> float:
 
     Parameters
     ----------
-    delay : float
-        τ, s (> 0).
-    order : int
-        Padé order, 1 to 10.
+    delay, order
+        As in :func:`pade_delay`.
     tolerance : float, optional
         Largest acceptable phase error, rad (> 0).
 

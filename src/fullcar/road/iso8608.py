@@ -179,7 +179,7 @@ class RoadSpectrum:
         speed : float
             v, m/s.
         band_limited : bool, optional
-            Zero outside the band.
+            As in :meth:`spatial_psd`.
 
         Returns
         -------
@@ -196,10 +196,8 @@ class RoadSpectrum:
         ----------
         omega : array_like
             Angular frequencies, rad/s.
-        speed : float
-            v, m/s.
-        band_limited : bool, optional
-            Zero outside the band.
+        speed, band_limited
+            As in :meth:`temporal_psd_hz`.
 
         Returns
         -------

@@ -68,15 +68,13 @@ def single_case(spec: dict, values: dict, scheme: str, road: str, speed: float) 
     Parameters
     ----------
     spec : dict
-        The normalised spec (:attr:`fullcar.sweep.SweepSpec.data`).
+        As in :func:`fullcar.sweep.metrics.case_metrics`.
     values : dict
         The varied parameters' values, SI units.
     scheme : str
         ``"passive"`` or ``scheme[/variant]``.
-    road : str
-        ISO 8608 class.
-    speed : float
-        m/s.
+    road, speed
+        As in :func:`fullcar.sweep.metrics.case_metrics`.
 
     Returns
     -------

@@ -557,8 +557,11 @@ def _road_model(spec: dict, road: str, positions, speed: float):
     return road_rate_model(RoadSpectrum.from_class(road), positions, speed, rate_cutoff=spec["rate_cutoff"])
 
 
-def _needed(metrics) -> list[str]:
-    return list(dict.fromkeys(m.output for m in metrics if m.kind != "margin"))
+def _table_metrics(spec: dict) -> tuple[list, list[int], list[str]]:
+    """The spec's metrics but RMS, the positions of the stationary ones (weighted, peak) and the outputs they read."""
+    metrics = [m for m in spec_metrics(spec) if m.kind != "rms"]
+    stationary = [j for j, m in enumerate(metrics) if m.kind != "margin"]
+    return metrics, stationary, list(dict.fromkeys(metrics[j].output for j in stationary))
 
 
 def case_metrics(spec: dict, system, road: str, speed: float) -> np.ndarray:
@@ -588,11 +591,9 @@ def case_metrics(spec: dict, system, road: str, speed: float) -> np.ndarray:
     >>> case_metrics(spec.data, Vehicle("quarter2"), "C", 20.0).tolist()
     [180.0]
     """
-    metrics = [m for m in spec_metrics(spec) if m.kind != "rms"]
+    metrics, stationary, names = _table_metrics(spec)
     out = np.full(len(metrics), np.nan)
-    stationary = [j for j, m in enumerate(metrics) if m.kind != "margin"]
     if stationary:
-        names = _needed(metrics)
         rm = system.road_matrices(names)
         model = _road_model(spec, road, system.road_input_positions(), speed)
         out[stationary] = stationary_metrics(rm.A[None], rm.G[None], rm.C[None], rm.D[None], model, names,
@@ -613,13 +614,11 @@ def batch_metrics(spec: dict, params: dict, road: str, speed: float) -> np.ndarr
     Parameters
     ----------
     spec : dict
-        The normalised spec (:attr:`fullcar.sweep.SweepSpec.data`).
+        As in :func:`case_metrics`.
     params : dict
         Parameter name → (N,) array, SI units (every parameter of the model).
-    road : str
-        ISO 8608 class.
-    speed : float
-        m/s.
+    road, speed
+        As in :func:`case_metrics`.
 
     Returns
     -------
@@ -640,12 +639,10 @@ def batch_metrics(spec: dict, params: dict, road: str, speed: float) -> np.ndarr
     from fullcar.models import resolve
 
     module = resolve(spec["model"])
-    metrics = [m for m in spec_metrics(spec) if m.kind != "rms"]
+    metrics, stationary, names = _table_metrics(spec)
     N = len(next(iter(params.values())))
     out = np.full((N, len(metrics)), np.nan)
-    stationary = [j for j, m in enumerate(metrics) if m.kind != "margin"]
     if stationary:
-        names = _needed(metrics)
         A, B, G = module.state_space_batch(params)
         C, D = output_rows_batch(module, params, names, A, B, G)
         geometries, group = contact_geometries(module, params, N)

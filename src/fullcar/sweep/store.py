@@ -55,10 +55,8 @@ def write_chunk(folder: Path, index: int, frame, spec_hash: str) -> Path:
 
     Parameters
     ----------
-    folder : Path
-        The results folder.
-    index : int
-        The chunk's number.
+    folder, index
+        As in :func:`chunk_path`.
     frame : pandas.DataFrame
         Its rows (:func:`fullcar.sweep.evaluate.evaluate_chunk`).
     spec_hash : str
