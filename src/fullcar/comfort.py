@@ -302,7 +302,7 @@ def running_rms(weighted, fs: float, tau: float = 1.0) -> np.ndarray:
     Returns
     -------
     ndarray, shape (..., N)
-        The running RMS, units of ``weighted``.
+        The running RMS at each sample, units of ``weighted``.
 
     Examples
     --------

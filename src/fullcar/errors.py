@@ -202,10 +202,14 @@ class ExecutionError(FullcarError, RuntimeError):
 
     Examples
     --------
+    Code written for the built-in catches it:
+
     >>> from fullcar.errors import ExecutionError
-    >>> exc = ExecutionError("slow: took longer than the 60 s budget; simplify the spec")
-    >>> print(isinstance(exc, RuntimeError))
-    True
+    >>> try:
+    ...     raise ExecutionError("slow: took longer than the 60 s budget; simplify the spec")
+    ... except RuntimeError as exc:
+    ...     print(exc)
+    slow: took longer than the 60 s budget; simplify the spec
     """
 
 

@@ -200,12 +200,8 @@ class ClosedLoop:
 
     Attributes
     ----------
-    plant : Vehicle
-        The car the controller acts on.
-    controller : Controller
-        The controller.
-    law : {"road-relative", "absolute"}
-        The feedback law.
+    plant, controller, law
+        As given.
     states : tuple of str
         Plant states, then actuator forces, then controller road states.
     outputs : tuple of str
@@ -415,7 +411,7 @@ class ClosedLoop:
         Parameters
         ----------
         outputs : str or sequence of str
-            Output and state names, ``"states"`` (the plant's states) or ``"all"``.
+            As in :meth:`loop_matrices`.
 
         Returns
         -------

@@ -146,7 +146,7 @@ class ParameterSet(Mapping):
         Parameters
         ----------
         name : str
-            A parameter name of the set.
+            The name of one of the set's parameters (a key of the set).
 
         Returns
         -------

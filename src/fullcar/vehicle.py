@@ -110,6 +110,11 @@ class RoadMatrices(NamedTuple):
     units: tuple
 
 
+def _module_names(constant: str, doc: str) -> property:
+    """A read-only property: the generated module's tuple of names ``constant``."""
+    return property(lambda self: getattr(self.module, constant), doc=doc)
+
+
 class Vehicle:
     """A generated model with one validated parameter set.
 
@@ -181,30 +186,12 @@ class Vehicle:
         return f"Vehicle({self.model!r}, {len(self.params)} parameters)"
 
     # -- names ------------------------------------------------------------------
-    @property
-    def coordinates(self) -> tuple[str, ...]:
-        """The generalized coordinates q (m or rad), from the generated module."""
-        return self.module.COORDINATES
-
-    @property
-    def states(self) -> tuple[str, ...]:
-        """The state names, x = [q, q̇] (m or rad, then m/s or rad/s)."""
-        return self.module.STATES
-
-    @property
-    def inputs(self) -> tuple[str, ...]:
-        """The actuator force inputs u (N)."""
-        return self.module.INPUTS
-
-    @property
-    def road_inputs(self) -> tuple[str, ...]:
-        """Road displacements (m) then their rates (m/s)."""
-        return self.module.ROAD_INPUTS
-
-    @property
-    def outputs(self) -> tuple[str, ...]:
-        """The named outputs the generated module builds (accelerations, travels, tyre loads, ...)."""
-        return self.module.OUTPUTS
+    coordinates = _module_names("COORDINATES", "The generalized coordinates q (m or rad), from the generated module.")
+    states = _module_names("STATES", "The state names, x = [q, q̇] (m or rad, then m/s or rad/s).")
+    inputs = _module_names("INPUTS", "The actuator force inputs u (N).")
+    road_inputs = _module_names("ROAD_INPUTS", "Road displacements (m) then their rates (m/s).")
+    outputs = _module_names("OUTPUTS", "The named outputs the generated module builds (accelerations, travels, "
+                            "tyre loads, ...).")
 
     def with_parameters(self, **values: float) -> "Vehicle":
         """The same model with single values changed.

@@ -37,6 +37,9 @@ __all__ = ["EventResponse", "road_event_response"]
 class EventResponse(Result):
     """Time response to a road event.
 
+    Made by :func:`road_event_response`: ``values`` holds each output's
+    regular part, ``impulses`` the Dirac parts an ideal step puts into them.
+
     Attributes
     ----------
     time : ndarray (N,)

@@ -321,7 +321,7 @@ class Controller:
         Returns
         -------
         Path
-            ``path``.
+            The file written (:func:`fullcar.files.write_text` returns it).
 
         Examples
         --------

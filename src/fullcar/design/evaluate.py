@@ -463,12 +463,13 @@ class ComparisonTable:
 
         Examples
         --------
-        >>> from fullcar.design.evaluate import evaluate
-        >>> from fullcar.vehicle import Vehicle
-        >>> table = evaluate({"passive": Vehicle("quarter2")})
-        >>> path = table.to_csv("table.csv")
-        >>> path.read_text().splitlines()[0].split(",")[:3]
-        ['case', 'law', 'realisable']
+        Floats are written to six significant digits:
+
+        >>> from fullcar.design.evaluate import ComparisonTable
+        >>> table = ComparisonTable([{"case": "passive", "law": "passive", "realisable": True,
+        ...                           "seat rms [m/s^2]": 0.81234567}])
+        >>> table.to_csv("table.csv").read_text().splitlines()
+        ['case,law,realisable,seat rms [m/s^2]', 'passive,passive,True,0.812346']
         """
         from fullcar.files import atomic_file
 

@@ -445,32 +445,23 @@ def render(results, claims: list[Claim], rows: list[dict]) -> str:
     >>> rows = results.results()  # doctest: +SKIP
     >>> text = render(results, evaluate_claims(rows, results.setup.scheme), rows)  # doctest: +SKIP
 
-    A quick look at its verdict table, on numbers that are all equal (see
-    :func:`evaluate_claims`) and a stand-in for the results:
+    A stand-in for the results with the passive car's numbers only and no
+    claims still gets its tables; its comfort table:
 
-    >>> from fullcar.paper.reproduce import FIG2_MODELS, LAW_VARIANTS
-    >>> effects = ["8-DOF car", "7-DOF design model (floor under the seat)", "8-DOF car without coherence",
-    ...            "8-DOF car without delay (uncorrelated)"]
-    >>> cases = (["passive", "li-chen", "li-chen (8-DOF design)"] + [f"fig2: {label}" for label, *_ in FIG2_MODELS]
-    ...          + [f"law: {label}" for label, *_ in LAW_VARIANTS] + [f"effect: {e}" for e in effects])
-    >>> signals = ["body heave acceleration", "body pitch acceleration", "seat acceleration",
-    ...            "floor acceleration under the seat", "left front working space",
-    ...            "left front dynamic tyre load", "left front actuator force"]
-    >>> statistics = ["rms", "a_w Wk", "step settling", "active / passive", "step peak", "end of step window"]
-    >>> rows = [{"case": c, "signal": s, "statistic": t, "unit": "-", "value": 1.0}
-    ...         for c in cases for s in signals for t in statistics]
     >>> from types import SimpleNamespace
     >>> from fullcar.paper.reproduce import PaperSetup
-    >>> from fullcar.paper.report import evaluate_claims, render
+    >>> from fullcar.paper.report import render
+    >>> statistics = {"seat acceleration": ["a_w Wk", "rms"], "left front dynamic tyre load": ["rms"],
+    ...               "left front working space": ["rms", "step peak", "end of step window"],
+    ...               "left front actuator force": ["rms"]}
+    >>> rows = [{"case": "passive", "signal": signal, "statistic": t, "unit": "-", "value": 0.5}
+    ...         for signal, names in statistics.items() for t in names]
     >>> stand_in = SimpleNamespace(setup=PaperSetup(), findings=None, active_psd={},
     ...                            control_laws=SimpleNamespace(rows=[]))
-    >>> text = render(stand_in, evaluate_claims(rows, "li-chen"), rows)
-    >>> print(*text.splitlines()[8:13], sep="\\n")
-    | claim | verdict |
-    |---|---|
-    | 2.3a | contradicted |
-    | 2.3b | contradicted |
-    | 4.1 | contradicted |
+    >>> print(*render(stand_in, [], rows).splitlines()[19:22], sep="\\n")
+    | case | seat a_w Wk [m/s^2] | likely reaction (ISO 2631-1 Annex C) |
+    |---|---|---|
+    | passive | 0.5 | a little uncomfortable, fairly uncomfortable |
     """
     from fullcar.comfort import comfort_reactions
 

@@ -331,7 +331,7 @@ class RoadProfile:
         Parameters
         ----------
         ax : matplotlib.axes.Axes, optional
-            Where to draw; default a new figure.
+            The Axes to draw on; default those of a new 8 × 3 in figure.
 
         Returns
         -------
