@@ -56,7 +56,7 @@ def output_list(outputs) -> str | list[str]:
 
 
 def road_system(system, outputs):
-    """``system.road_matrices`` for the normalised ``outputs``, with its shapes checked.
+    """``system.road_matrices`` for the normalised ``outputs``, its shapes checked against each other and ``road_inputs``.
 
     Parameters
     ----------
