@@ -56,7 +56,7 @@ def output_list(outputs) -> str | list[str]:
 
 
 def road_system(system, outputs):
-    """``system.road_matrices`` for the normalised ``outputs``, its shapes checked against each other and ``road_inputs``.
+    """``system.road_matrices`` for the normalised ``outputs``, shapes checked with each other and ``road_inputs``.
 
     Parameters
     ----------
