@@ -140,7 +140,9 @@ def test_readme_shell_blocks_name_existing_commands_and_options():
             options = [a.split("=")[0] for a in args[1:] if a.startswith("-")]
             if options:
                 usage = fullcar_help(args[0])
-                problems += [f"line {line}: `fullcar {args[0]}` has no option {o}" for o in options if o not in usage]
+                # Whole flags only: --coherence must not pass because --coherence-form exists.
+                problems += [f"line {line}: `fullcar {args[0]}` has no option {o}" for o in options
+                             if not re.search(rf"(?<![\w-]){re.escape(o)}(?![\w-])", usage)]
     assert calls, "no fullcar command in the README's sh blocks"
     assert not problems, "\n".join(problems)
 

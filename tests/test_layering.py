@@ -43,7 +43,16 @@ def _module_name(path: Path) -> str:
 
 
 def _imports(path: Path) -> list[tuple[int, str]]:
-    """(line, absolute module name) of every import in ``path``, relative imports resolved."""
+    """(line, absolute module name) of every import in ``path``, relative imports resolved.
+
+    Three spellings count besides ``import`` statements: a name from the flat
+    namespace (``from fullcar import evaluate`` imports the module that
+    defines it), a bare ``import fullcar`` (the whole facade, recorded as
+    ``fullcar``), and ``importlib.import_module("fullcar...")`` with a literal
+    (or the literal head of an f-string).
+    """
+    import fullcar
+
     module = _module_name(path)
     package = module if path.name == "__init__.py" else module.rpartition(".")[0]
     found = []
@@ -57,10 +66,22 @@ def _imports(path: Path) -> list[tuple[int, str]]:
             else:
                 target = node.module or ""
             # ``from fullcar.paper import report`` imports the module ``fullcar.paper.report``, not the
-            # package's face; ``from fullcar import road`` likewise the unit ``road``.
-            submodules = [f"{target}.{alias.name}" for alias in node.names
-                          if f"{target}.{alias.name}" in _known_modules() or target == "fullcar"]
-            found += [(node.lineno, name) for name in submodules or [target]]
+            # package's face; ``from fullcar import road`` likewise the unit ``road``; ``from fullcar import
+            # evaluate`` the flat name's home.
+            names = []
+            for alias in node.names:
+                if target == "fullcar" and alias.name in fullcar._HOMES:
+                    names.append(fullcar._HOMES[alias.name])
+                elif f"{target}.{alias.name}" in _known_modules() or target == "fullcar":
+                    names.append(f"{target}.{alias.name}")
+            found += [(node.lineno, name) for name in names or [target]]
+        elif isinstance(node, ast.Call) and node.args and getattr(node.func, "attr", getattr(node.func, "id", None)) \
+                == "import_module":
+            head = node.args[0]
+            if isinstance(head, ast.JoinedStr) and head.values and isinstance(head.values[0], ast.Constant):
+                head = head.values[0]
+            if isinstance(head, ast.Constant) and isinstance(head.value, str):
+                found.append((node.lineno, head.value.rstrip(".")))
     return found
 
 
@@ -78,10 +99,13 @@ def _graph():
         source = _module_name(path)
         here = _unit(source)
         for line, target in _imports(path):
+            where = f"{path.relative_to(ROOT.parent)}:{line}"
+            if target == "fullcar" and here is not None:
+                upward.append(f"{where}: {here} imports the flat namespace `fullcar` (import the defining module)")
+                continue
             there = _unit(target)
             if there is None or here is None:
                 continue
-            where = f"{path.relative_to(ROOT.parent)}:{line}"
             if there == "derive":
                 derive.add((here, where))
                 continue
@@ -163,10 +187,19 @@ def test_the_check_sees_imports_inside_functions(tmp_path, monkeypatch):
     package = tmp_path / "fullcar" / "road"
     package.mkdir(parents=True)
     (package / "__init__.py").write_text("")
-    (package / "hidden.py").write_text("def f():\n    from ..design import thing\n    return thing\n")
+    (package / "hidden.py").write_text(
+        "def f():\n    from ..design import thing\n    return thing\n\n"
+        "def g():\n    from fullcar import compare\n    return compare\n\n"
+        "def h():\n    import importlib\n    return importlib.import_module('fullcar.sweep')\n\n"
+        "def i():\n    import fullcar\n    return fullcar.evaluate\n")
     monkeypatch.setattr(sys.modules[__name__], "ROOT", tmp_path / "fullcar")
-    assert _imports(package / "hidden.py") == [(2, "fullcar.design")]
-    assert any("road (road) imports fullcar.design (design)" in up for up in _graph()[3])
+    found = {target for _, target in _imports(package / "hidden.py") if target.startswith("fullcar")}
+    assert found == {"fullcar.design", "fullcar.design.compare", "fullcar.sweep", "fullcar"}
+    upward = _graph()[3]
+    assert any("road (road) imports fullcar.design (design)" in up for up in upward)
+    assert any("road (road) imports fullcar.design.compare (design)" in up for up in upward)
+    assert any("road (road) imports fullcar.sweep (apps)" in up for up in upward)
+    assert any("imports the flat namespace" in up for up in upward)
 
 
 @pytest.mark.parametrize("unit", sorted(DERIVE_USERS))
@@ -209,6 +242,7 @@ def test_every_runtime_subpackage_is_packaged():
 
 
 def test_flat_names_are_the_objects_their_modules_define():
+    """A flat name is the object under its own name in the module that defines it: no alias, no copy."""
     import importlib
 
     import fullcar
@@ -217,11 +251,27 @@ def test_flat_names_are_the_objects_their_modules_define():
         if name == "__version__":
             continue
         value = getattr(fullcar, name)
-        home = importlib.import_module(fullcar._HOMES[name])
-        assert value is getattr(home, name)
-        assert value.__module__.startswith("fullcar.")
+        assert getattr(importlib.import_module(value.__module__), name) is value, name
     with pytest.raises(AttributeError, match="no attribute 'nosuch'"):
         fullcar.nosuch  # noqa: B018
+
+
+def test_every_runtime_unit_is_reachable_as_an_attribute():
+    import fullcar
+
+    on_disk = {_unit(_module_name(p)) for p in ROOT.rglob("*.py")} - {None}
+    assert on_disk | {"generated", "derive"} == set(fullcar._SUBMODULES)
+
+
+@pytest.mark.slow
+def test_a_fresh_fullcar_reaches_its_packages_without_an_import():
+    """``import fullcar; fullcar.design.design`` works in a new interpreter (lazy, by PEP 562)."""
+    code = ("import fullcar\n"
+            "assert fullcar.design.design.__module__ == 'fullcar.design.synthesis'\n"
+            "assert fullcar.road.step.__module__ == 'fullcar.road.events'\n"
+            "assert fullcar.loop.ClosedLoop.__module__ == 'fullcar.loop'\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
 
 
 @pytest.mark.slow

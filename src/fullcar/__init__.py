@@ -53,10 +53,17 @@ _HOMES = {
     "reproduce": "fullcar.paper.reproduce",
 }
 
+#: The modules and packages, reachable as attributes too (``fullcar.design.design``) without an import.
+_SUBMODULES = frozenset({"errors", "validation", "files", "optional", "linalg", "road", "models", "parameters",
+                         "set_rules", "vehicle", "modes", "comfort", "loop", "analysis", "design", "sweep",
+                         "paper", "export", "cli", "generated", "derive"})
+
 __all__ = ["__version__", *sorted(_HOMES)]
 
 
 def __getattr__(name: str):
+    if name in _SUBMODULES:
+        return importlib.import_module(f"{__name__}.{name}")
     home = _HOMES.get(name)
     if home is None:
         raise AttributeError(f"module 'fullcar' has no attribute {name!r}")
@@ -66,4 +73,4 @@ def __getattr__(name: str):
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_HOMES))
+    return sorted(set(globals()) | set(_HOMES) | _SUBMODULES)

@@ -57,6 +57,7 @@ def test_saturated_simulation_keeps_the_forces_within_the_actuator_limit(loop):
     assert res.saturated > 0  # class E at 25 m/s asks for more than the limit
 
 
+@pytest.mark.slow
 def test_simulate_command_writes_csv_png_and_a_summary_consistent_with_the_csv(tmp_path):
     gain = tmp_path / "gain.json"
     assert main(["design", "full7", "--scheme", "balanced", "-o", str(gain)]) == 0
@@ -80,6 +81,7 @@ def test_simulate_command_writes_csv_png_and_a_summary_consistent_with_the_csv(t
     assert occupant["a_v"] == pytest.approx(expected_av, rel=1e-12)
 
 
+@pytest.mark.slow
 def test_simulate_command_refuses_a_bad_gain_file_without_writing(tmp_path, capsys):
     bad = tmp_path / "gain.json"
     bad.write_text("{}")

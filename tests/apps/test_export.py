@@ -13,6 +13,7 @@ from fullcar.errors import InputError
 from fullcar.generated import full8
 
 
+@pytest.mark.slow
 def test_json_has_the_contract_keys_and_the_module_matrices(tmp_path, cli):
     params = tmp_path / "p.toml"
     params.write_text("k2 = 21000.0\nm5 = 1500\n")
@@ -27,6 +28,7 @@ def test_json_has_the_contract_keys_and_the_module_matrices(tmp_path, cli):
     assert data["states"] == list(full8.STATES)
 
 
+@pytest.mark.slow
 def test_mat_and_csv(tmp_path, cli):
     target = tmp_path / "f8.mat"
     assert cli("export", "full8", "--format", "mat", "-o", str(target)).returncode == 0
@@ -38,6 +40,7 @@ def test_mat_and_csv(tmp_path, cli):
     assert len(rows) == 1 + 4 * 4 + 4 * 1 + 4 * 2
 
 
+@pytest.mark.slow
 def test_bad_parameter_files_are_refused(tmp_path, cli):
     bad = tmp_path / "bad.toml"
     bad.write_text('k2 = "soft"\nm5 = nan\n')

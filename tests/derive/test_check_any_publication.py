@@ -152,6 +152,7 @@ def test_the_correct_transcription_has_no_findings(tmp_path):
     assert check_paper(load_transcription(path)).findings == []
 
 
+@pytest.mark.slow
 def test_one_sign_error_and_one_wrong_lever_arm_are_exactly_the_findings(tmp_path, cli):
     path = _transcription(tmp_path, [("z_f", FRONT), ("z_r", REAR), ("z_b", HEAVE_WRONG), ("\\theta", PITCH_WRONG)])
     check = check_paper(load_transcription(path))

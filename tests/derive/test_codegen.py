@@ -33,6 +33,7 @@ def test_generated_package_is_up_to_date(session_derivations):
     assert diffs == [], "generated/ is stale; run `fullcar generate`:\n" + "".join(diffs)[:4000]
 
 
+@pytest.mark.slow
 def test_check_command_exits_zero_on_main(cli, session_derivations):
     result = cli("generate", "--check")
     assert result.returncode == 0, result.stdout + result.stderr
@@ -47,6 +48,7 @@ def test_rendering_is_deterministic_and_carries_no_timestamp():
     assert not re.search(r"\d{4}-\d{2}-\d{2}|\d{2}:\d{2}:\d{2}", first)
 
 
+@pytest.mark.slow
 def test_check_fails_with_a_readable_diff_after_a_spec_edit(tmp_path, cli):
     spec_file = tmp_path / "quarter2.toml"
     spec_file.write_text(model_path("quarter2").read_text())

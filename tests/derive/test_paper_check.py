@@ -95,6 +95,7 @@ def test_an_unreadable_print_without_a_reading_is_an_error(paper_check):
         check_paper(broken, paper_check.derivation)
 
 
+@pytest.mark.slow
 def test_cli_json_has_the_contract_keys(cli, paper_check, monkeypatch):
     """`fullcar check-paper --json` prints the default check (this session's, which is the same
     computation: the shipped transcription against the full8 derivation) in the contract's form."""

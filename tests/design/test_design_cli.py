@@ -13,6 +13,8 @@ from fullcar.cli import main
 from fullcar.design import design
 from fullcar.vehicle import Vehicle
 
+pytestmark = pytest.mark.slow  # the CLI end to end (or a subprocess) in every test
+
 
 def test_design_json_holds_the_contract_keys_and_the_api_gain(tmp_path):
     path = tmp_path / "gain.json"

@@ -19,6 +19,8 @@ import fullcar.cli as cli
 from fullcar import files
 from hardening_support import assert_clear_error, no_work  # noqa: F401 (fixture)
 
+pytestmark = pytest.mark.slow  # the CLI end to end (or a subprocess) in every test
+
 DOC = Path(__file__).resolve().parents[2] / "docs" / "errors.md"
 ROW = re.compile(r"^\| (?P<kind>[^|]+) \| `(?P<argv>[^`]*)` \| (?P<exit>\d) \| (?P<error>\w+) \| `(?P<fragment>[^`]*)` \|$")
 

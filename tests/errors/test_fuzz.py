@@ -179,6 +179,7 @@ def _big(text):
         return False
 
 
+@pytest.mark.slow
 def test_fuzz_road(capsys, hostile):
     @CLI_CASES
     @given(argv=road_argv(hostile))
@@ -198,6 +199,7 @@ def export_argv(hostile):
     ])
 
 
+@pytest.mark.slow
 def test_fuzz_export(capsys, hostile):
     @CLI_CASES
     @given(argv=export_argv(hostile))
@@ -220,6 +222,7 @@ def modes_argv(hostile):
     ])
 
 
+@pytest.mark.slow
 def test_fuzz_modes(capsys, hostile):
     @CLI_CASES
     @given(argv=modes_argv(hostile))
@@ -237,6 +240,7 @@ def paper_argv(hostile):
     ])
 
 
+@pytest.mark.slow
 def test_fuzz_paper(capsys, hostile):
     """The real PaperSetup checks and output-folder checks; reproduce() and the paper check are recorders."""
     import fullcar.paper.checkcache as checkcache
@@ -268,6 +272,7 @@ def check_paper_argv(hostile):
     ])
 
 
+@pytest.mark.slow
 def test_fuzz_check_paper(capsys, hostile, paper_check):
     """The CLI around the paper check: the session's real check, rendered once by each real
     renderer (the errata take a tenth of a second), then fuzzed options and output paths."""
@@ -296,6 +301,7 @@ def generate_argv(hostile):
     ])
 
 
+@pytest.mark.slow
 def test_fuzz_generate(capsys, hostile):
     """The CLI around code generation (argument parsing, --out validation, exit 1 for stale);
     writing.generate and writing.check are recorders."""
@@ -330,6 +336,7 @@ def design_argv(hostile):
     ])
 
 
+@pytest.mark.slow
 def test_fuzz_design(capsys, hostile):
     """The real design on the real models; the margin scan (a 2000-point SVD sweep) is a recorder."""
     import fullcar.design.evaluate as evaluate
@@ -345,6 +352,7 @@ def test_fuzz_design(capsys, hostile):
         case()
 
 
+@pytest.mark.slow
 def test_fuzz_compare(capsys, hostile):
     """Argument handling and output-folder checks of compare; the comparison itself is a recorder."""
     import fullcar.design.compare as compare

@@ -22,6 +22,8 @@ from fullcar.parameters import default_parameters, load_parameter_set, parameter
 from fullcar.vehicle import Vehicle
 from hardening_support import NON_FINITE, assert_clear_error, no_work, run  # noqa: F401 (fixture)
 
+pytestmark = pytest.mark.slow  # the CLI end to end (or a subprocess) in every test
+
 ROAD = ("road", "--speed", "20", "--length", "10")
 
 

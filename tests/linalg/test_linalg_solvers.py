@@ -10,7 +10,6 @@ whose residual is computed in long double: an independent formulation of
 what :func:`fullcar.analysis.covariance.triangular_covariance` solves by blocks.
 """
 
-import functools
 
 import numpy as np
 import pytest
@@ -35,13 +34,22 @@ MODEL = Vehicle("full7", derive_set(PLANT.params, "full7", "lump"))
 def test_care_agrees_with_scipys_extended_pencil_and_has_no_larger_residual(scheme, variant):
     """care (Hamiltonian Schur and a Newton step) against SciPy's
     solve_continuous_are (the extended-pencil QZ method, an independent
-    formulation): the solutions agree to 1e-10 relative, and care's residual
-    (riccati_residual, relative to the equation's terms) is no larger than SciPy's."""
+    formulation): the solutions agree to 1e-10 relative, and care's residual,
+    relative to the equation's largest term, is no larger than SciPy's. The
+    residual is written here, apart from the runtime's riccati_residual, so that
+    a fault there cannot hide one in care."""
     p = design_problem(MODEL, load_scheme(scheme), variant=variant)
     S, S0 = care(p.A, p.B, p.Q, p.R, p.N), linalg.solve_continuous_are(p.A, p.B, p.Q, p.R, s=p.N)
     assert np.abs(S - S0).max() <= 1e-10 * np.abs(S0).max()
-    residual = functools.partial(riccati_residual, p.A, p.B, p.Q, p.R, p.N)
+
+    def residual(X):
+        SA = X @ p.A
+        terms = [SA.T, SA, (X @ p.B + p.N) @ np.linalg.solve(p.R, p.B.T @ X + p.N.T), p.Q]
+        return np.abs(terms[0] + terms[1] - terms[2] + terms[3]).max() / max(np.abs(t).max() for t in terms)
+
     assert residual(S) <= max(residual(S0), 1e-14)
+    # The runtime's residual is the same measure.
+    assert riccati_residual(p.A, p.B, p.Q, p.R, p.N, S) == pytest.approx(residual(S), rel=1e-6, abs=1e-17)
 
 
 @pytest.mark.parametrize("scheme, variant, speed", [("comfort", "preview", 20.0), ("road-holding", "preview", 8.0),

@@ -145,6 +145,7 @@ def test_road_psd_matches_python_control(user_model):
     np.testing.assert_allclose(result.psd[:, 0], expected, rtol=1e-8)
 
 
+@pytest.mark.slow
 def test_export_and_the_cli_take_the_model_by_path(user_model, tmp_path):
     spec, path, module = user_model
     exported = json.loads(export_matrices(module, VALUES, "json", None))

@@ -89,6 +89,7 @@ def test_body_modes_converge_to_the_lumped_seven_dof_model_as_the_seat_stiffens(
     assert gaps[2] < 1e-4 and gaps[1] / gaps[2] > 5
 
 
+@pytest.mark.slow
 def test_modes_cli_table_and_json():
     table = subprocess.run([sys.executable, "-m", "fullcar.cli", "modes", "full8"], capture_output=True, text=True)
     assert table.returncode == 0 and "bounce" in table.stdout and "f_n [Hz]" in table.stdout
@@ -106,6 +107,7 @@ def test_vehicle_refuses_bad_parameters_with_their_names():
         Vehicle("quarter2").system(inputs="wind")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args", [["modes", "nosuch"], ["export", "nosuch"], ["road", "--model", "nosuch", "--speed", "10", "--length", "50"]])
 def test_unknown_model_is_a_clear_cli_error(args):
     result = subprocess.run([sys.executable, "-m", "fullcar.cli", *args], capture_output=True, text=True)
@@ -113,6 +115,7 @@ def test_unknown_model_is_a_clear_cli_error(args):
     assert "no generated model 'nosuch' (available: full7, full8" in result.stderr and "Traceback" not in result.stderr
 
 
+@pytest.mark.slow
 def test_params_files_are_sets_or_overrides_for_every_command(tmp_path):
     overrides = tmp_path / "soft.toml"
     overrides.write_text("k2 = 12000.0\nk4 = 12000.0\n")

@@ -8,6 +8,8 @@ import pytest
 from fullcar.parameters import default_parameters
 from fullcar.generated import full8
 
+pytestmark = pytest.mark.slow  # the CLI end to end (or a subprocess) in every test
+
 
 def test_road_csv_has_units_and_the_wheelbase_delay(tmp_path, cli):
     out = tmp_path / "road.csv"

@@ -180,6 +180,7 @@ def test_resume_skips_finished_chunks(client, tmp_path):
     assert read_results(tmp_path)["case"].is_unique
 
 
+@pytest.mark.slow
 def test_report_front_is_nondominated_and_files_written(client, tmp_path):
     """Pareto front against a brute-force dominance check; sensitivity against a known linear law."""
     from fullcar.sweep.report import pareto_mask, sensitivity, sweep_report
@@ -201,6 +202,7 @@ def test_report_front_is_nondominated_and_files_written(client, tmp_path):
     assert summary["cases"].tolist() == [120]
 
 
+@pytest.mark.slow
 def test_cli_sweep_refuses_a_bad_spec_with_exit_2(tmp_path, capsys):
     """`fullcar sweep` on a spec with two problems: exit 2, both problems on stderr, no results folder."""
     spec = tmp_path / "bad.toml"
