@@ -22,6 +22,7 @@ and the header names the command, the spec's hash and the versions.
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
 from pathlib import Path
 
@@ -38,7 +39,9 @@ from .spec import ModelSpec
 __all__ = ["GENERATOR_VERSION", "GENERATED_DIR", "render_model", "render_index"]
 
 #: Bumped whenever the template or this module changes what is generated.
-GENERATOR_VERSION = "4"
+GENERATOR_VERSION = "5"
+#: The header line that :func:`seal` replaces by the hash of the module below it.
+MODULE_HASH_LINE = "# module sha256: (to be sealed)"
 #: The folder of the ``fullcar.generated`` package, wherever it is installed
 #: (``generated/`` in a source checkout).
 GENERATED_DIR = Path(importlib.util.find_spec("fullcar.generated").origin).parent
@@ -357,7 +360,18 @@ def render_model(spec: ModelSpec, derivation: Derivation | None = None, command:
     command = command or f"fullcar generate {spec.name}"
     context = _context(d, command)
     context["spec_file"] = spec_file or context["spec_file"]
-    return _environment().get_template("model.py.jinja").render(**context)
+    context["module_hash_line"] = MODULE_HASH_LINE
+    return seal(_environment().get_template("model.py.jinja").render(**context))
+
+
+def seal(text: str) -> str:
+    """``text`` with its header's last line, ``# module sha256: …``, the hash of every line after it.
+
+    The runtime checks it before it imports a module from a file
+    (:func:`fullcar.models.load_module_file`): an edited module is refused, not run.
+    """
+    head, _, body = text.partition(f"\n{MODULE_HASH_LINE}\n")
+    return f"{head}\n# module sha256: {hashlib.sha256(body.encode('utf-8')).hexdigest()}\n{body}"
 
 
 def render_index(models: list[str]) -> str:

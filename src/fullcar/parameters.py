@@ -299,6 +299,7 @@ def load_parameter_set(path: str | Path | None = None, text: str | None = None) 
     if not isinstance(model, str):
         problems.insert(0, "[set] needs model = \"<generated model name>\"")
         raise InputError.from_problems(source, problems, PARAMETER_PROBLEMS)
+    _module(model, source=f"{source}: [set] model")  # a data file never names code to import
     entries = [e for n, raw in _table(data, "values", problems).items()
                if (e := _read_entry(n, raw, "values", problems))]
     checks = {n: e for n, raw in _table(data, "check", problems).items()
@@ -414,10 +415,10 @@ def default_parameters(model: str, seat: str = "drop") -> ParameterSet:
     return derive_set(default_car(), model, seat)
 
 
-def _module(model) -> ModuleType:
+def _module(model, source: str | None = None) -> ModuleType:
     from fullcar.models import resolve
 
-    return resolve(model)
+    return resolve(model, source=source)
 
 
 def validate(params: Mapping[str, float], model: str | None = None, checks: Mapping | None = None,

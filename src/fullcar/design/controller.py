@@ -369,10 +369,10 @@ def load_controller(path: str | Path) -> Controller:
     >>> loaded.label, bool(np.array_equal(loaded.gain, controller.gain))
     ('ride / independent', True)
     """
+    from fullcar.files import read_text
+    from fullcar.models import resolve
     from fullcar.validation import finite_array
     from fullcar.vehicle import Vehicle
-
-    from fullcar.files import read_text
 
     try:
         data = json.loads(read_text(path))
@@ -382,7 +382,8 @@ def load_controller(path: str | Path) -> Controller:
     missing = [k for k in required if not isinstance(data, dict) or k not in data]
     if missing:
         raise InputError(f"{path}: not a fullcar controller file; missing key(s) {', '.join(missing)}")
-    vehicle = Vehicle(data["model"], data["parameters"])
+    # A data file names its model, never code: a .py here is refused before anything is imported.
+    vehicle = Vehicle(resolve(data["model"], source=f"{path}: \"model\""), data["parameters"])
     rm = data["road_model"]
     mats = {k: finite_array(f"{path}: road_model.{k}", rm[k], ndim=2) if rm[k] else None for k in "ABCD"}
     leaders = tuple(vehicle.road_inputs.index(name) for name in rm["leaders"])
