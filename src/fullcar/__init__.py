@@ -45,7 +45,6 @@ _HOMES = {
     "simulate_road": "fullcar.analysis",
     "Scheme": "fullcar.design",
     "Controller": "fullcar.design",
-    "lqr_design": "fullcar.design",
     "load_controller": "fullcar.design",
     "static_controller": "fullcar.design",
     "evaluate": "fullcar.design.evaluate",

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 from scipy import linalg
 
-from fullcar.design import (design, kinematic_map, load_controller, load_scheme, lqr_design,
-                            scheme_names, static_road_response)
+from fullcar.design import (Scheme, design, kinematic_map, load_controller, load_scheme, scheme_names,
+                            static_road_response)
 from fullcar.design.evaluate import final_values, margins
 from fullcar.design.lqr import solve_lqr
 from fullcar.errors import InputError
@@ -40,10 +40,15 @@ def _cost(A, B, Q, R, N, K, x0):
     return float(x0 @ linalg.solve_continuous_lyapunov(Acl.T, -M) @ x0)
 
 
+def _weighted(car, weights: dict, r: float):
+    """The design with weights q (1/unit²) on outputs and r (1/N²) on every actuator: Bryson references q^(-1/2)."""
+    return design(car, Scheme("lq", {name: q ** -0.5 for name, q in weights.items()}, r ** -0.5))
+
+
 def test_design_is_optimal_for_its_output_weighted_cost():
     car = Vehicle("quarter2")
     weights = {"z_s_ddot": 1.0, "suspension_travel": 1e3, "tyre_deflection": 1e4}
-    controller = lqr_design(car, weights, 1e-6)
+    controller = _weighted(car, weights, 1e-6)
     A, B, _ = car.state_space()
     _, C, D, _ = car.output_rows(list(weights))
     W = np.diag(list(weights.values()))
@@ -215,7 +220,7 @@ def test_stability_margin_equals_python_control_for_a_siso_loop():
     import control
 
     car = Vehicle("quarter2")
-    c = lqr_design(car, {"z_s_ddot": 1.0, "suspension_travel": 1e2}, 1e-7)
+    c = _weighted(car, {"z_s_ddot": 1.0, "suspension_travel": 1e2}, 1e-7)
     loop = c.close(car)
     A, B, K = loop._parts.A, loop._parts.B, loop._parts.K
     sm = control.stability_margins(control.ss(A, B, K, 0))[2]
@@ -242,22 +247,10 @@ def test_controller_file_round_trip_gives_the_same_loop(tmp_path):
 
 def test_bad_design_input_is_refused_with_a_named_error():
     car = Vehicle("quarter2")
-    from fullcar.errors import ArgumentTypeError
-
-    with pytest.raises(InputError, match="'wind': unknown name"):
-        lqr_design(car, {"wind": 1.0}, 1.0)
-    with pytest.raises(InputError, match=r"input_weights: must be in \(0"):
-        lqr_design(car, {"z_s_ddot": 1.0}, 0.0)
-    with pytest.raises(InputError, match="z_s_ddot: must be >= 0"):
-        lqr_design(car, {"z_s_ddot": -1.0}, 1.0)
-    with pytest.raises(InputError, match="z_s_ddot: must be >= 0 and <= 1e\\+30"):
-        lqr_design(car, {"z_s_ddot": 1e300}, 1.0)
-    with pytest.raises(ArgumentTypeError, match="expected a mapping"):
-        lqr_design(car, ["z_s_ddot"], 1.0)
+    with pytest.raises(InputError, match="'wind' match none of the model's outputs"):
+        design(car, Scheme("q", {"wind": 1.0}, 1000.0))
     with pytest.raises(InputError, match="shipped scheme"):
         design(SEVEN, "fastest")
-    from fullcar.design import Scheme
-
     with pytest.raises(InputError, match="one behind another"):
         design(car, Scheme("q", {"z_s_ddot": 1.0}, 1000.0), variant="preview")
     with pytest.raises(InputError, match="positive definite"):
@@ -266,6 +259,13 @@ def test_bad_design_input_is_refused_with_a_named_error():
         solve_lqr(np.zeros((1, 1)), np.ones((1, 1)), -np.eye(1), np.eye(1), np.zeros((1, 1)))
     with pytest.raises(InputError, match="cannot be stabilised"):  # an unstable mode no input reaches
         solve_lqr(np.diag([1.0, -1.0]), np.array([[0.0], [1.0]]), np.eye(2), np.eye(1), np.zeros((2, 1)))
+
+
+@pytest.mark.parametrize("option, value", [("pade_order", 0), ("variant", ""), ("coherence_form", "")])
+def test_a_given_option_is_validated_not_replaced_by_the_schemes(option, value):
+    """Only None means "the scheme's": 0 or "" is the caller's value, and refused by name."""
+    with pytest.raises(InputError, match=option):
+        design(SEVEN, "comfort", **{option: value})
 
 
 def test_scheme_file_problems_are_listed_at_once(tmp_path):

@@ -19,7 +19,7 @@ from scipy import linalg
 
 from fullcar import cli
 from fullcar.derive.writing import generate
-from fullcar.design import lqr_design
+from fullcar.design import Scheme, design
 from fullcar.errors import InputError
 from fullcar.export import export_matrices
 from fullcar.models import resolve
@@ -121,14 +121,15 @@ def test_lq_design_solves_the_riccati_equation(user_model):
     """Reference: scipy.linalg.solve_continuous_are on the same Q, R, N."""
     _, _, module = user_model
     car = Vehicle(module, VALUES)
-    design = lqr_design(car, {"z_b_ddot": 1.0, "z_d_ddot": 1.0, "susp_f_travel": 1e4}, 1e-8)
+    # Bryson references: weight 1/ref² (1, 1 and 1e4; the actuators 1e-8 1/N²).
+    controller = design(car, Scheme("lq", {"z_b_ddot": 1.0, "z_d_ddot": 1.0, "susp_f_travel": 1e-2}, 1e4))
     _, C, D, _ = car.output_rows(["z_b_ddot", "z_d_ddot", "susp_f_travel"])
     A, B, _ = car.state_space()
     W = np.diag([1.0, 1.0, 1e4])
     Q, N, R = C.T @ W @ C, C.T @ W @ D, 1e-8 * np.eye(2) + D.T @ W @ D
     S = linalg.solve_continuous_are(A, B, (Q + Q.T) / 2, (R + R.T) / 2, s=N)
-    np.testing.assert_allclose(design.riccati, S, rtol=1e-6, atol=1e-9 * np.abs(S).max())
-    assert np.all(np.linalg.eigvals(A - B @ design.gain).real < 0)
+    np.testing.assert_allclose(controller.riccati, S, rtol=1e-6, atol=1e-9 * np.abs(S).max())
+    assert np.all(np.linalg.eigvals(A - B @ controller.gain).real < 0)
 
 
 def test_road_psd_matches_python_control(user_model):

@@ -3,23 +3,21 @@
 * :func:`design` — an H2-optimal state feedback for the road on a design
   model, with the road's rates as the disturbance and optional wheelbase
   preview and left/right coherence in the road model
-  (:func:`fullcar.road.road_model`); :func:`lqr_design`,
-  the plain LQ design with weights on named outputs.
+  (:func:`fullcar.road.road_model`), for a :class:`Scheme` of reference
+  values on named outputs.
 * :class:`Controller` — the gain on road-relative states (deflections and
   velocities, not absolute heights), what it measures, and
   :meth:`Controller.close`, which applies it to any model of the same car
-  through the kinematic map of shared elements.
-* :class:`ClosedLoop` — the loop, as every analysis takes it.
+  through the kinematic map of shared elements: a :class:`fullcar.loop.ClosedLoop`,
+  the loop as every analysis takes it.
 * :mod:`fullcar.design.scheme` — schemes as TOML data.
 * :mod:`fullcar.design.evaluate` — poles, margins and the comparison table.
 """
 
 from .controller import Controller, load_controller, static_controller
 from .coordinates import deflection_gain, kinematic_map, static_road_response
-from fullcar.loop import LAWS, ClosedLoop, LoopMatrices
 from .scheme import Scheme, load_scheme, scheme_names
-from .synthesis import design, design_problem, lqr_design
+from .synthesis import design, design_problem
 
-__all__ = ["design", "design_problem", "lqr_design", "Controller", "load_controller", "static_controller", "ClosedLoop", "LoopMatrices",
-           "LAWS", "Scheme", "load_scheme", "scheme_names", "kinematic_map",
-           "static_road_response", "deflection_gain"]
+__all__ = ["design", "design_problem", "Controller", "load_controller", "static_controller", "Scheme", "load_scheme",
+           "scheme_names", "kinematic_map", "static_road_response", "deflection_gain"]

@@ -34,9 +34,8 @@ __all__ = ["Controller", "load_controller", "static_controller"]
 class Controller:
     """An LQ state feedback on a design model, with its road model and actuator.
 
-    Made by :func:`~fullcar.design.design`, :func:`~fullcar.design.lqr_design`,
-    :func:`load_controller` or :func:`static_controller`; every field is also
-    a constructor argument.
+    Made by :func:`~fullcar.design.design`, :func:`load_controller` or
+    :func:`static_controller`; every field is also a constructor argument.
 
     Attributes
     ----------

@@ -31,7 +31,7 @@ from .coordinates import static_road_response
 from .lqr import solve_lqr, weighted_cost
 from .scheme import Scheme, load_scheme
 
-__all__ = ["design", "lqr_design", "DesignProblem", "design_problem"]
+__all__ = ["design", "DesignProblem", "design_problem"]
 
 
 class DesignProblem:
@@ -134,12 +134,13 @@ def design_problem(vehicle, scheme: Scheme, *, variant: str | None = None, speed
     >>> bool(np.allclose(K, design(car, scheme).gain))
     True
     """
-    variant = variant or scheme.variant
+    variant = scheme.variant if variant is None else variant
     weights_q = scheme.output_weights(list(vehicle.outputs) + list(vehicle.states))
     weights_r = scheme.input_weights(vehicle.inputs)
     rm = road_model(vehicle.road_input_positions(), vehicle.road_inputs[: len(vehicle.road_inputs) // 2], variant,
-                    speed=speed, spectrum=spectrum, pade_order=pade_order or scheme.pade_order,
-                    coherence_form=coherence_form or scheme.coherence_form)
+                    speed=speed, spectrum=spectrum,
+                    pade_order=scheme.pade_order if pade_order is None else pade_order,
+                    coherence_form=scheme.coherence_form if coherence_form is None else coherence_form)
     A, B, G = vehicle.state_space()
     nx, m = A.shape[0], B.shape[1]
     nr = G.shape[1] // 2
@@ -263,61 +264,10 @@ def design(vehicle, scheme: Scheme | str = "balanced", *, variant: str | None = 
     rms = _DesignRms(problem.A - problem.B @ K, problem.G @ problem.noise @ problem.G.T,
                      np.vstack([problem.C - problem.D @ K, -K]), labels)
     rm = problem.road_model
-    form = coherence_form or scheme.coherence_form
+    form = scheme.coherence_form if coherence_form is None else coherence_form
     variant_label = problem.variant + (f" ({form})" if problem.variant == "preview+coherence" else "")
     info = {"scheme": scheme.name, "scheme_source": scheme.source, "variant": problem.variant,
             "speed_m_per_s": v, "road_class_for_rms": "C" if spectrum is None else None}
     return Controller(vehicle, f"{scheme.name} / {variant_label}", tuple(problem.states), tuple(vehicle.inputs), K,
                       problem.road_offset, rm, scheme.time_constant, scheme.force_limit, S, poles,
                       dict(problem.weights_q), dict(problem.weights_r), rms, info)
-
-
-def lqr_design(vehicle, output_weights: Mapping[str, float], input_weights: float | Mapping[str, float]) -> Controller:
-    """The plain LQ design with weights (not references) on named outputs: ideal actuators, no road model.
-
-    Parameters
-    ----------
-    vehicle : Vehicle
-        The design model, which is also the plant unless the controller is
-        closed around another model.
-    output_weights : mapping
-        Output or state name → q ≥ 0, in 1/(output unit)².
-    input_weights : float or mapping
-        r > 0 in 1/N² for every actuator (one float for all).
-
-    Returns
-    -------
-    Controller
-        u = −K (x − X r), labelled ``"lq / independent"``.
-
-    Examples
-    --------
-    Weights q = 1/ref² give the same controller as a scheme of references:
-
-    >>> import numpy as np
-    >>> from fullcar.design import Scheme, design, lqr_design
-    >>> from fullcar.vehicle import Vehicle
-    >>> car = Vehicle("quarter2")
-    >>> controller = lqr_design(car, {"z_s_ddot": 1.0, "suspension_travel": 400.0}, 1e-6)
-    >>> reference = design(car, Scheme("ride", {"z_s_ddot": 1.0, "suspension_travel": 0.05}, 1000.0))
-    >>> controller.label, bool(np.allclose(controller.gain, reference.gain))
-    ('lq / independent', True)
-    >>> round(controller.design_rms["z_s_ddot"], 2)  # m/s^2 on ISO 8608 class C at 20 m/s
-    0.4
-    """
-    from fullcar.validation import MAX_WEIGHT, in_range, weights_mapping
-
-    q = weights_mapping("output_weights", output_weights, tuple(vehicle.outputs) + tuple(vehicle.states),
-                        unit="1/(output unit)^2")
-    refs = {name: w ** -0.5 for name, w in q.items() if w > 0}
-    if not refs:
-        raise InputError("output_weights: give at least one output with a weight > 0")
-    if isinstance(input_weights, Mapping):
-        r = weights_mapping("input_weights", input_weights, tuple(vehicle.inputs), strictly_positive=True, unit="1/N^2")
-        missing = [u for u in vehicle.inputs if u not in r]
-        if missing:
-            raise InputError(f"input_weights: need every actuator ({', '.join(vehicle.inputs)}); missing {missing}")
-        ref = {u: w ** -0.5 for u, w in r.items()}
-    else:
-        ref = in_range("input_weights", input_weights, 0.0, MAX_WEIGHT, "1/N^2", low_open=True) ** -0.5
-    return design(vehicle, Scheme("lq", refs, ref, source="lqr_design"))
