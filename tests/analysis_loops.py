@@ -19,10 +19,10 @@ from fullcar.vehicle import RoadMatrices
 class LqrLoop:
     """u = clip(−K x, ±force_limit) around ``vehicle``, K from control.lqr(A, B, Q, R)."""
 
-    feedback = True
+    feedback, law, realisable = True, "absolute", False  # −K x on absolute states
 
     def __init__(self, vehicle, q_scale: float = 1e6, r_scale: float = 1e-6, force_limit=None):
-        self.vehicle = vehicle
+        self.vehicle = self.plant = vehicle
         A, B, _ = vehicle.state_space()
         Q = q_scale * np.eye(A.shape[0])
         self.K = np.asarray(control.lqr(A, B, Q, r_scale * np.eye(B.shape[1]))[0])
@@ -48,9 +48,9 @@ class LqrLoop:
 
 
 class MatrixSystem:
-    """ż = A z + G w, y = C z + D w from given matrices, outputs named y1, y2, … (unit "m")."""
+    """ż = A z + G w, y = C z + D w from given matrices, outputs named y1, y2, … (unit "m"); built on no model."""
 
-    feedback = False
+    feedback, law, realisable, plant = False, "passive", True, None
 
     def __init__(self, A, G, C, D, positions=None):
         self.A, self.G, self.C, self.D = (np.asarray(m, dtype=float) for m in (A, G, C, D))

@@ -115,6 +115,33 @@ class LoopMatrices(NamedTuple):
         return RoadMatrices(self.A - self.B @ self.K, self.G - self.B @ self.K_w, self.C - self.D_u @ self.K,
                             self.D_w - self.D_u @ self.K_w, tuple(states), tuple(outputs), tuple(units))
 
+    def return_difference(self, f) -> np.ndarray:
+        """I + L(i2πf) with the loop broken at the actuator commands, L = K (sI − A)⁻¹ B; shape (F, m, m).
+
+        Parameters
+        ----------
+        f : array_like, shape (F,)
+            Frequencies, Hz.
+
+        Returns
+        -------
+        ndarray, shape (F, m, m)
+            The return difference at each frequency, complex.
+
+        Examples
+        --------
+        >>> from fullcar.design import static_controller
+        >>> from fullcar.vehicle import Vehicle
+        >>> loop = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]]).close()
+        >>> T = loop.loop_matrices(()).return_difference([0.0, 1000.0])
+        >>> T.shape, [round(abs(complex(x)), 3) for x in T[:, 0, 0]]  # no gain on heights: 1 at DC
+        ((2, 1, 1), [1.0, 1.0])
+        """
+        s = 2j * np.pi * np.asarray(f, dtype=float)
+        n = self.A.shape[0]
+        X = np.linalg.solve(s[:, None, None] * np.eye(n) - self.A, np.broadcast_to(self.B, (s.size,) + self.B.shape))
+        return np.eye(self.B.shape[1])[None] + np.einsum("mz,fzk->fmk", self.K, X)
+
 
 class RoadSystem(Protocol):
     """What every analysis takes: a linear system driven by the road, w = [r, ṙ].
@@ -142,6 +169,17 @@ class RoadSystem(Protocol):
         Road displacements (m), then their rates (m/s), in the order of w.
     feedback : bool
         True when the matrices are a loop closed through actuators.
+    plant : Vehicle or None
+        The passive car the system is built on, whose model's metadata
+        (coordinates, elements, seats) the analyses read: a Vehicle's is
+        itself, a loop's the car it controls; None for a system built on no
+        model (bare matrices).
+    law : str
+        How the actuators are driven: ``"passive"`` (none), or one of
+        :data:`LAWS`.
+    realisable : bool
+        False when the law needs what no car measures (the absolute law's
+        absolute heights).
 
     Examples
     --------
@@ -153,6 +191,8 @@ class RoadSystem(Protocol):
     [(False, (4, 4)), (True, (4, 4))]
     >>> car.loop_matrices(["u_force"]) is None, loop.loop_matrices(["u_force"]).D_u.tolist()
     (True, [[1.0]])
+    >>> [(system.plant is car, system.law, system.realisable) for system in (car, loop)]
+    [(True, 'passive', True), (True, 'road-relative', True)]
     """
 
     @property
@@ -162,6 +202,18 @@ class RoadSystem(Protocol):
     @property
     def feedback(self) -> bool:
         """True when the matrices are a loop closed through actuators."""
+
+    @property
+    def plant(self):
+        """The passive car (a Vehicle) the system is built on; None for none."""
+
+    @property
+    def law(self) -> str:
+        """``"passive"``, or the loop's law (one of :data:`LAWS`)."""
+
+    @property
+    def realisable(self) -> bool:
+        """False when the law needs what no car measures."""
 
     def road_matrices(self, outputs: str | Sequence[str]) -> RoadMatrices:
         """ż = A z + G w, y = C z + D w for ``outputs`` (names, ``"states"`` or ``"all"``)."""
@@ -448,31 +500,3 @@ class ClosedLoop:
         True
         """
         return np.linalg.eigvals(self.road_matrices([]).A)
-
-    def return_difference(self, f) -> np.ndarray:
-        """I + L(i2πf) with the loop broken at the actuator commands, L = K (sI − A)⁻¹ B; shape (F, m, m).
-
-        Parameters
-        ----------
-        f : array_like, shape (F,)
-            Frequencies, Hz.
-
-        Returns
-        -------
-        ndarray, shape (F, m, m)
-            The return difference at each frequency, complex.
-
-        Examples
-        --------
-        >>> from fullcar.design import static_controller
-        >>> from fullcar.vehicle import Vehicle
-        >>> loop = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]]).close()
-        >>> T = loop.return_difference([0.0, 1000.0])
-        >>> T.shape, [round(abs(complex(x)), 3) for x in T[:, 0, 0]]  # no gain on heights: 1 at DC
-        ((2, 1, 1), [1.0, 1.0])
-        """
-        p = self._parts
-        s = 2j * np.pi * np.asarray(f, dtype=float)
-        n = p.A.shape[0]
-        X = np.linalg.solve(s[:, None, None] * np.eye(n) - p.A, np.broadcast_to(p.B, (s.size,) + p.B.shape))
-        return np.eye(p.B.shape[1])[None] + np.einsum("mz,fzk->fmk", p.K, X)

@@ -150,8 +150,9 @@ class Vehicle:
     (14, 16)
     """
 
-    #: The passive car's matrices are not a loop's (see fullcar.loop.RoadSystem).
-    feedback = False
+    #: The passive car's matrices are not a loop's, no actuator is driven, and nothing needs measuring
+    #: (see fullcar.loop.RoadSystem).
+    feedback, law, realisable = False, "passive", True
 
     def __init__(self, model: str | ModuleType, params: Mapping[str, float] | None = None, seat: str = "drop"):
         from fullcar.models import resolve
@@ -172,6 +173,19 @@ class Vehicle:
             validate(params, self.module, source=f"{self.model} parameters")
         self.params = params
         self._matrices: dict = {}
+
+    @property
+    def plant(self) -> "Vehicle":
+        """The car itself: a passive car is its own plant (see fullcar.loop.RoadSystem).
+
+        Examples
+        --------
+        >>> from fullcar.vehicle import Vehicle
+        >>> car = Vehicle("quarter2")
+        >>> car.plant is car
+        True
+        """
+        return self
 
     def _memo(self, key: str, build):
         """The model's matrices are fixed by its parameters: build each set once, hand it out read-only."""

@@ -86,8 +86,9 @@ def test_result_object_and_bad_input():
 
 
 def test_bad_arguments_are_reported_together_in_one_error():
-    """Five wrong arguments, one InputError naming each; a road model without C_w is refused by name."""
-    from fullcar.analysis.lyapunov import RoadModes, road_input_covariance
+    """Five wrong arguments, one InputError naming each; road columns that do not match the road's inputs are
+    refused with every shape."""
+    from fullcar.analysis.lyapunov import RoadModes, road_covariance
 
     with pytest.raises(InputError) as info:
         batch_rms("full8", dict(_sets(4), c2=np.ones(3)), "y8_ddot", spectrum="C", speed=-1.0, chunk=0,
@@ -96,6 +97,6 @@ def test_bad_arguments_are_reported_together_in_one_error():
     for needle in ("5 problems", "method:", "speed:", "chunk:", "spectrum:", "common length"):
         assert needle in text, needle
     A = -np.eye(2)[None]
-    with pytest.raises(InputError, match="without C_w"):
-        road_input_covariance(A, np.zeros((1, 2, 2)), np.zeros((1, 2, 1)), np.eye(2)[None], np.zeros((1, 2, 2)),
-                              RoadModes(np.array([[-1.0]]), np.array([[1.0]])))
+    with pytest.raises(InputError, match=r"road's k = 1 inputs.*G \(1, 2, 2\)"):
+        road_covariance(A, np.zeros((1, 2, 2)), np.zeros((1, 2, 1)), np.eye(2)[None], np.zeros((1, 2, 2)),
+                        RoadModes(np.array([[-1.0]]), np.array([[1.0]])))

@@ -9,8 +9,8 @@ the static equilibrium −A⁻¹G_r r₀ of the linear loop.
 
 Tolerances: hand assembly and the code form the same products in another
 order (K/τ against (I/τ)K), so agreement is to rounding, 1e-12 relative; the
-dense Bartels–Stewart reference agrees with the Schur-block solver to 1e-8
-(as in triangular_covariance's example).
+balanced dense Bartels–Stewart reference agrees with the block solve of
+fullcar.analysis.lyapunov.road_covariance to 1e-10.
 """
 
 from dataclasses import replace
@@ -20,12 +20,13 @@ import pytest
 from scipy.linalg import matrix_balance, solve_continuous_lyapunov
 
 from fullcar import road
-from fullcar.analysis.covariance import augmented_system, covariance_rms, triangular_covariance
-from fullcar.analysis.lyapunov import cascade_covariance, road_modes
+from fullcar.analysis.covariance import augmented_system, covariance_rms
+from fullcar.analysis.lyapunov import road_covariance, road_modes
 from fullcar.analysis.timesim import simulate
 from fullcar.design import Scheme, design, static_controller
 from fullcar.design.evaluate import _SignalSystem
 from fullcar.design.coordinates import static_road_response
+from fullcar.errors import InputError
 from fullcar.loop import LoopMatrices
 from fullcar.road.statespace import road_rate_model
 from fullcar.vehicle import Vehicle
@@ -94,35 +95,31 @@ def test_loop_matrices_close_to_the_loops_road_matrices(preview_loop):
     assert parts.force_limit is None or parts.force_limit.shape == (4,)
 
 
-def test_evaluation_view_gives_the_loops_own_closed_loop_for_shared_signals(preview_loop):
+def test_evaluation_view_is_the_loop_with_its_commands(preview_loop):
     shared = ["y8_ddot", "y5_ddot", "suspension1_travel", "tyre1_load", "u1_force", "u4_force"]
     view = _SignalSystem(preview_loop)
     mine, loops = view.road_matrices(shared), preview_loop.road_matrices(shared)
-    # One set of parts and one law: the dynamics are the same numbers.
-    np.testing.assert_array_equal(mine.A, loops.A)
-    np.testing.assert_array_equal(mine.G, loops.G)
-    # The rows come from the plant's structure here and from the generated output matrices there.
-    np.testing.assert_allclose(mine.C, loops.C, rtol=1e-12, atol=1e-12 * np.abs(loops.C).max())
-    np.testing.assert_allclose(mine.D, loops.D, rtol=1e-12, atol=1e-12 * np.abs(loops.D).max())
+    for x, y in zip(mine[:4], loops[:4]):  # the loop's own rows: the same numbers
+        np.testing.assert_array_equal(x, y)
     assert mine.units == loops.units and view.feedback and view.road_inputs == EIGHT.road_inputs
-    # The commands, what saturates, are −K z − K_w w of the linear loop.
-    command = view.road_matrices(["u2_command"])
+    assert (view.plant, view.law, view.realisable) == (EIGHT, "road-relative", True)
+    # The commands, what saturates, are −K z − K_w w of the linear loop, beside the loop's rows.
+    both = view.road_matrices(["u2_command", "y8_ddot"])
     parts = preview_loop.loop_matrices(())
-    np.testing.assert_array_equal(command.C[0], -parts.K[1])
-    np.testing.assert_array_equal(command.D[0], -parts.K_w[1])
+    np.testing.assert_array_equal(both.C[0], -parts.K[1])
+    np.testing.assert_array_equal(both.D[0], -parts.K_w[1])
+    np.testing.assert_allclose(both.C[1], loops.C[0], rtol=1e-15, atol=1e-15 * np.abs(loops.C[0]).max())
+    assert both.units == ("N", "m/s^2") and view.loop_matrices(["u2_command"]).force_limit.tolist() == [3000.0] * 4
 
 
-def test_evaluation_view_of_a_passive_car_is_the_zero_gain_loop_of_the_car():
+def test_evaluation_view_of_a_passive_car_is_the_car():
     shared = ["y8_ddot", "suspension3_travel", "tyre2_load"]
     view = _SignalSystem(EIGHT)
-    mine, cars = view.road_matrices(shared), EIGHT.road_matrices(shared)
-    np.testing.assert_array_equal(mine.A, cars.A)
-    np.testing.assert_array_equal(mine.G, cars.G)
-    np.testing.assert_allclose(mine.C, cars.C, rtol=1e-12, atol=1e-12 * np.abs(cars.C).max())
-    np.testing.assert_allclose(mine.D, cars.D, rtol=1e-12, atol=1e-12 * np.abs(cars.D).max())
-    parts = view.loop_matrices(shared)
-    assert not view.feedback and not parts.K.any() and not parts.K_w.any() and parts.force_limit is None
-    assert "u1_force" not in view.signals and "u1_command" not in view.signals
+    for x, y in zip(view.road_matrices(shared)[:4], EIGHT.road_matrices(shared)[:4]):
+        np.testing.assert_array_equal(x, y)
+    assert not view.feedback and view.loop_matrices(shared) is None and view.law == "passive"
+    with pytest.raises(InputError, match="u1_command"):  # a passive car has no commands
+        view.road_matrices(["u1_command"])
 
 
 def test_loop_covariance_equals_scipy_lyapunov_on_the_augmented_loop(preview_loop):
@@ -141,8 +138,9 @@ def test_loop_covariance_equals_scipy_lyapunov_on_the_augmented_loop(preview_loo
     balanced = solve_continuous_lyapunov(A_a * (d[None, :] / d[:, None]), -0.5 * (B_a / d[:, None]) @ (B_a / d[:, None]).T)
     reference = (C_a * d[None, :]) @ balanced @ (C_a * d[None, :]).T
     np.testing.assert_allclose(result.covariance, reference, rtol=1e-10, atol=1e-10 * np.abs(reference).max())
-    # A loop takes the Schur-block solver (it has feedback); the answer is that solver's, to the bit.
-    np.testing.assert_array_equal(result.covariance, triangular_covariance(rm.A, M, B1, rm.C, C2, road_modes(model)))
+    # A loop takes the block solve (it has feedback); the answer is that solve's, to the bit.
+    np.testing.assert_array_equal(result.covariance, road_covariance(rm.A, rm.G, B1, rm.C, rm.D, road_modes(model),
+                                                                     feedback=True))
 
 
 class _Delegate:
@@ -150,7 +148,8 @@ class _Delegate:
 
     def __init__(self, system):
         self.system = system
-        self.feedback, self.road_inputs = system.feedback, system.road_inputs
+        self.feedback, self.road_inputs, self.plant = system.feedback, system.road_inputs, system.plant
+        self.law, self.realisable = system.law, system.realisable
 
     def road_matrices(self, outputs):
         return self.system.road_matrices(outputs)
@@ -170,11 +169,25 @@ def test_covariance_chooses_its_solver_from_the_protocol_not_the_class(preview_l
     for system in (preview_loop, EIGHT):
         direct = covariance_rms(system, SPECTRUM, 20.0, outputs).covariance
         np.testing.assert_array_equal(covariance_rms(_Delegate(system), SPECTRUM, 20.0, outputs).covariance, direct)
-    rm = EIGHT.road_matrices(outputs)
     model = road_rate_model(SPECTRUM, EIGHT.road_input_positions(), 20.0)
-    M, B1, C2 = augmented_system(rm.A, rm.G, rm.C, rm.D, model, outputs)
-    cascade = cascade_covariance(rm.A[None], M[None], B1[None], rm.C[None], C2[None], road_modes(model))[0]
-    np.testing.assert_array_equal(covariance_rms(EIGHT, SPECTRUM, 20.0, outputs).covariance, cascade)
+    for system in (preview_loop, EIGHT):  # the block solve for the loop, the eigenbases for the car
+        rm = system.road_matrices(outputs)
+        _, B1, _ = augmented_system(rm.A, rm.G, rm.C, rm.D, model, outputs)
+        chosen = road_covariance(rm.A, rm.G, B1, rm.C, rm.D, road_modes(model), feedback=system.feedback)
+        np.testing.assert_array_equal(covariance_rms(system, SPECTRUM, 20.0, outputs).covariance, chosen)
+
+
+def test_evaluation_and_ride_read_the_protocol_not_the_class(preview_loop):
+    """A road system that is neither a Vehicle nor a ClosedLoop gets the same comparison row (labels, force
+    limit, structure) and the same occupant as the system it stands for."""
+    from fullcar.analysis.ride import ride
+    from fullcar.design.evaluate import evaluate
+
+    options = {"f": np.logspace(-0.5, 1.5, 60), "duration": 0.5, "dt": 0.01}
+    rows = [evaluate({"case": system}, **options).rows[0] for system in (preview_loop, _Delegate(preview_loop))]
+    assert rows[0] == rows[1] and rows[0]["law"] == "road-relative" and rows[0]["P(|u| > limit) [-]"] > 0
+    occupants = [ride(system, SPECTRUM, 20.0, 1.0, fs=200.0, seed=1).occupant for system in (EIGHT, _Delegate(EIGHT))]
+    assert occupants[0] == occupants[1] and occupants[0]["z"] == "y8_ddot"
 
 
 def test_saturated_simulation_starts_at_the_linear_loops_equilibrium_and_stays_there():

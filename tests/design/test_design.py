@@ -222,7 +222,8 @@ def test_stability_margin_equals_python_control_for_a_siso_loop():
     car = Vehicle("quarter2")
     c = _weighted(car, {"z_s_ddot": 1.0, "suspension_travel": 1e2}, 1e-7)
     loop = c.close(car)
-    A, B, K = loop._parts.A, loop._parts.B, loop._parts.K
+    parts = loop.loop_matrices(())
+    A, B, K = parts.A, parts.B, parts.K
     sm = control.stability_margins(control.ss(A, B, K, 0))[2]
     assert margins(loop, f=np.logspace(-2, 3, 4000))["sigma_min"] == pytest.approx(sm, rel=1e-4)
 

@@ -20,6 +20,7 @@ pytest.importorskip("pyarrow")
 
 from distributed import Client, LocalCluster  # noqa: E402
 
+from fullcar.analysis.covariance import covariance_rms  # noqa: E402
 from fullcar.comfort import WEIGHTINGS, weighted_rms, weighting_response  # noqa: E402
 from fullcar.design import design  # noqa: E402
 from fullcar.design.evaluate import margins  # noqa: E402
@@ -108,6 +109,17 @@ def test_peak_of_an_output_with_a_white_rate_needs_rate_cutoff():
     value = case_metrics(parse_spec({"model": "quarter2", "metrics": metrics, "rate_cutoff": 50.0}).data,
                          car, "C", 20.0)
     assert np.isfinite(value).all() and value[0] > 0
+
+
+def test_a_loops_metrics_take_the_loops_covariance_solve():
+    """A preview loop's k-sigma peaks are k times covariance_rms of the same loop (both take the block solve
+    its feedback chooses; the eigenbasis solve it used to take here was 1.1e-8 off)."""
+    plant = Vehicle("full8")
+    loop = design(Vehicle("full7", derive_set(plant.params, "full7", "lump")), "comfort", variant="preview").close(plant)
+    outputs = ["suspension1_travel", "y8_ddot"]
+    spec = parse_spec({"model": "full8", "metrics": [{"peak": name, "sigma": 3.0} for name in outputs]})
+    rms = covariance_rms(loop, RoadSpectrum.from_class("C"), 20.0, outputs).values
+    np.testing.assert_allclose(case_metrics(spec.data, loop, "C", 20.0), 3 * rms, rtol=1e-14)
 
 
 def test_batched_passive_metrics_equal_the_single_case_path():

@@ -24,7 +24,7 @@ from fullcar.road.statespace import check_pade_order
 from fullcar.validation import choice, finite_array, positive
 
 from .covariance import augmented_system
-from .lyapunov import road_input_covariance, road_modes
+from .lyapunov import road_covariance, road_modes
 from .results import Result
 from .signals import output_list
 
@@ -331,7 +331,7 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
             if method == "covariance":
                 road = road_rate_model(spectrum, positions, speed, coherence, front_rear, pade_order, rate_cutoff)
                 _, B1, _ = augmented_system(Ag, Gg, Cg, Dg, road, names)
-                cov = road_input_covariance(Ag, Gg, B1, Cg, Dg, road_modes(road))
+                cov = road_covariance(Ag, Gg, B1, Cg, Dg, road_modes(road))
                 out[sel] = np.sqrt(np.clip(np.diagonal(cov, axis1=1, axis2=2), 0.0, None))
             else:
                 S = cross_spectral_matrix(spectrum, positions, speed, f, coherence, front_rear)

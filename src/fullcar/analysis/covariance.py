@@ -20,7 +20,7 @@ e.g. the absolute heave) have no stationary variance and are refused; the
 rest (accelerations, working spaces, tyre deflections and loads, …) follow
 from the augmented system [z̃, ζ] and one Lyapunov solve,
 A_a P + P A_aᵀ + ½ B_a B_aᵀ = 0 (``NOISE_INTENSITY`` = ½), Σ_y = C_a P C_aᵀ
-(split into the road's and the car's parts, :mod:`.lyapunov`).
+(split into the road's and the car's parts, :func:`.lyapunov.road_covariance`).
 Outputs that feel the white rate directly (D_ṙ D_w ≠ 0: tyre damping in
 wheel accelerations and tyre loads, on a road whose rate is white) have
 infinite variance; give ``rate_cutoff`` to band-limit the road.
@@ -33,23 +33,19 @@ agreement.
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
-from scipy import linalg
 
 from fullcar.errors import InputError
 from fullcar.road.iso8608 import RoadSpectrum
 from fullcar.road.statespace import RoadRateModel, road_rate_model
 
-from .lyapunov import RoadModes, cascade_covariance, road_modes
+from .lyapunov import road_covariance, road_modes
 from .results import Result
 from .signals import road_system
-from fullcar.linalg.sylvester import Schur, lyapunov, schur, sylvester
 
-__all__ = ["CovarianceResponse", "covariance_rms", "augmented_system", "triangular_covariance"]
+__all__ = ["CovarianceResponse", "covariance_rms", "augmented_system"]
 
 
 @dataclass
@@ -199,9 +195,9 @@ def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", 
     ----------
     system : RoadSystem
         The road-driven system (:class:`fullcar.loop.RoadSystem`: a Vehicle,
-        a closed loop); it must be asymptotically stable. With ``feedback``
-        the covariance is solved on Schur forms (:func:`triangular_covariance`),
-        else in the road's and the system's eigenbases.
+        a closed loop); it must be asymptotically stable. Its ``feedback``
+        chooses the numerics (:func:`.lyapunov.road_covariance`): Schur
+        forms for a loop, else the road's and the system's eigenbases.
     spectrum : RoadSpectrum
         The track spectrum; w = 2 is modelled exactly (no band limit), other
         waviness by a rational fit over the band (see :mod:`fullcar.road.statespace`).
@@ -241,111 +237,6 @@ def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", 
     rm = road_system(system, outputs)
     road = road_rate_model(spectrum, system.road_input_positions(), speed, coherence, front_rear, pade_order,
                            rate_cutoff)
-    M, B1, C2 = augmented_system(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
-    if system.feedback:  # a loop's eigenvectors are too ill-conditioned for the eigenbasis cascade
-        cov = triangular_covariance(rm.A, M, B1, rm.C, C2, road_modes(road))
-    else:
-        cov = cascade_covariance(rm.A[None], M[None], B1[None], rm.C[None], C2[None], road_modes(road))[0]
+    _, B1, _ = augmented_system(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
+    cov = road_covariance(rm.A, rm.G, B1, rm.C, rm.D, road_modes(road), feedback=system.feedback)
     return CovarianceResponse(tuple(rm.outputs), tuple(rm.units), cov, road)
-
-
-class _RoadFactors(NamedTuple):
-    """A road model in its balanced basis ζ = D_w ζ̃: D_w, the Schur form of D_w⁻¹A_wD_w, D_w⁻¹B_w, P̃22."""
-
-    scale: np.ndarray
-    A: np.ndarray
-    schur: Schur
-    B: np.ndarray
-    P: np.ndarray
-
-
-@functools.lru_cache(maxsize=64)
-def _road_factors(road: RoadModes) -> _RoadFactors:
-    """The road's part of :func:`triangular_covariance`; road models are cached, so each is factored once."""
-    if road.A.shape[0] == 0:
-        return _RoadFactors(np.ones(0), road.A, schur(road.A), road.B, road.P)
-    # Each road state scaled to unit standard deviation (from a first, balanced solve), then solved again.
-    d = linalg.matrix_balance(road.A, permute=False, separate=True)[1][0]
-    for _ in range(2):
-        A = road.A * (d[None, :] / d[:, None])
-        B = road.B / d[:, None]
-        w = schur(A)
-        P = lyapunov(w, -road.intensity * B @ B.T)
-        d = d * np.sqrt(np.diag(P))
-    return _RoadFactors(d / np.sqrt(np.diag(P)), A, w, B, P)
-
-
-def triangular_covariance(A, M, B1, C1, C2, road: RoadModes) -> np.ndarray:
-    """Σ_y of y = C_1 z̃ + C_2 ζ for one system (see :mod:`.lyapunov`), by Bartels–Stewart on its blocks.
-
-    The augmented matrix [[A, M], [0, A_w]] is block-triangular, so its
-    Lyapunov equation splits into the road's (P22, solved once per road), a
-    Sylvester equation for P12 and a Lyapunov equation for P11, all from the
-    Schur forms of A and A_w. A closed loop's eigenvectors are too
-    ill-conditioned for the eigenbasis route of :func:`.cascade_covariance`
-    (κ(V) above its limit, so it would be solved twice); Schur vectors are
-    orthogonal. Shapes as there, without the batch axis: returns (ny, ny).
-
-    Both parts are solved in a balanced basis (LAPACK ``gebal``, powers of
-    two, so exact): the road's own, and the system's from the augmented
-    matrix. A loop's states span metres, radians and newtons; unscaled, the
-    small entries of P carry the rounding error of the large ones (measured:
-    up to 4·10⁻⁸ relative in RMS values, against about 10⁻¹² balanced).
-
-    Parameters
-    ----------
-    A, M, B1, C1, C2, road
-        As in :func:`.cascade_covariance`, for one system: no batch axis.
-
-    Returns
-    -------
-    ndarray (ny, ny)
-        Σ_y, as :func:`.cascade_covariance` returns it for each system.
-
-    Raises
-    ------
-    InputError
-        When an eigenvalue of A has a real part ≥ 0: no stationary response.
-
-    Examples
-    --------
-    A skyhook loop on the quarter car (the route :func:`covariance_rms` takes
-    for a loop), class C road at 20 m/s, against the eigenbasis cascade:
-
-    >>> import numpy as np
-    >>> from fullcar.analysis.covariance import augmented_system, triangular_covariance
-    >>> from fullcar.analysis.lyapunov import cascade_covariance, road_modes
-    >>> from fullcar.design import static_controller
-    >>> from fullcar.road import RoadSpectrum, road_rate_model
-    >>> from fullcar.vehicle import Vehicle
-    >>> loop = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]]).close()
-    >>> road = road_rate_model(RoadSpectrum.from_class("C"), loop.road_input_positions(), 20.0)
-    >>> rm = loop.road_matrices(["z_s_ddot", "suspension_travel"])
-    >>> M, B1, C2 = augmented_system(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
-    >>> cov = triangular_covariance(rm.A, M, B1, rm.C, C2, road_modes(road))
-    >>> batch = cascade_covariance(rm.A[None], M[None], B1[None], rm.C[None], C2[None], road_modes(road))
-    >>> print(np.sqrt(np.diag(cov)).round(4), np.allclose(cov, batch[0], rtol=1e-10))
-    [0.6551 0.0114] True
-    """
-    q = road.intensity
-    rf = _road_factors(road)
-    M = M * rf.scale[None, :]
-    C2 = C2 * rf.scale[None, :]
-    n, nw = A.shape[0], rf.A.shape[0]
-    augmented = np.zeros((n + nw, n + nw))
-    augmented[:n, :n], augmented[:n, n:], augmented[n:, n:] = A, M, rf.A
-    d = linalg.matrix_balance(augmented, permute=False, separate=True)[1][0][:n]
-    A = A * (d[None, :] / d[:, None])  # D⁻¹ A D on the state z̃ = D s
-    M, B1, C1 = M / d[:, None], B1 / d[:, None], C1 * d[None, :]
-    a = schur(A)
-    if a.max_real() >= 0:
-        lam = np.linalg.eigvals(A)
-        raise InputError(f"system: not asymptotically stable (eigenvalue {lam[np.argmax(lam.real)]:.4g}); a "
-                         "stationary response needs every eigenvalue in the open left half-plane")
-    P22 = rf.P
-    P12 = sylvester(a, rf.schur, -(M @ P22 + q * B1 @ rf.B.T), trans_b=True)
-    MP = M @ P12.T
-    P11 = lyapunov(a, -(MP + MP.T + q * B1 @ B1.T))
-    cross = C1 @ P12 @ C2.T
-    cov = C1 @ P11 @ C1.T + cross + cross.T + C2 @ P22 @ C2.T
-    return 0.5 * (cov + cov.T)

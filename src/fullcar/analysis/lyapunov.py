@@ -1,43 +1,54 @@
-"""Output covariance of a system driven by a white-noise road model, one system or many at once.
+"""Output covariance of systems driven by a white-noise road model, one system or many at once: :func:`road_covariance`.
 
-The augmented system is block-triangular: the road model (ζ̇ = A_w ζ + B_w n)
-drives the system (z̃̇ = A z̃ + M ζ + B_1 n), y = C_1 z̃ + C_2 ζ. With
-P = [[P11, P12], [P12ᵀ, P22]] and q = ``NOISE_INTENSITY`` (½, unit one-sided PSD),
-A_a P + P A_aᵀ + q B_a B_aᵀ = 0 splits into
+The road model (ζ̇ = A_w ζ + B_w n) reaches the systems through their road
+inputs H ζ (G and D are the systems' road columns, H the road's output map):
+
+    ẋ = A x + G H ζ + B_1 n,    y = C x + D H ζ.
+
+The augmented system is block-triangular. With M = G H, C_2 = D H,
+P = [[P11, P12], [P12ᵀ, P22]] and q the noise intensity (``NOISE_INTENSITY``
+= ½ for a unit one-sided PSD), A_a P + P A_aᵀ + q B_a B_aᵀ = 0 splits into
 
     A_w P22 + P22 A_wᵀ + q B_w B_wᵀ = 0                (the road's own; solved once per road),
     A P12 + P12 A_wᵀ + (M P22 + q B_1 B_wᵀ) = 0         (Sylvester),
     A P11 + P11 Aᵀ + (M P12ᵀ + P12 Mᵀ + q B_1 B_1ᵀ) = 0  (Lyapunov),
 
-and the last two are elementwise in the eigenbases A = V Λ V⁻¹, A_w = W Μ W⁻¹
-(see :func:`cascade_covariance`). The whole augmented matrix is not diagonalised:
-its eigenvectors are ill-conditioned where car and road poles come close
-(κ ≈ 10⁹ for full8 with Padé delays), while V (κ ≈ 10²) and W (κ ≈ 10⁴) are
-not. Systems with κ(V) above :data:`CONDITION_LIMIT` (10³) are solved again
-by Bartels–Stewart on the augmented matrix
-(``scipy.linalg.solve_continuous_lyapunov``).
+and Σ_y = C P11 Cᵀ + 2 sym(C P12 C_2ᵀ) + C_2 P22 C_2ᵀ. :func:`road_covariance`
+chooses how to solve the last two from the systems' ``feedback``
+(:class:`fullcar.loop.RoadSystem`):
 
-The road reaches a car only through its road inputs: M = G H and C_2 = D H
-with H = [C_w A_w⁻¹; C_w] (the stationary road displacement and the rate)
-and the car's road matrices G, D (2r columns). :func:`road_input_covariance`
-takes G and D, so that every product with the road's factors (H W,
-H P22 W⁻ᵀ, H P22 Hᵀ) is taken once per road model; :func:`cascade_covariance`
-takes any M and C_2.
+* passive systems, many at once: elementwise in the eigenbases A = V Λ V⁻¹,
+  A_w = W Μ W⁻¹. The whole augmented matrix is not diagonalised: its
+  eigenvectors are ill-conditioned where car and road poles come close
+  (κ ≈ 10⁹ for full8 with Padé delays), while V (κ ≈ 10²) and W (κ ≈ 10⁴)
+  are not. Systems with κ(V) above :data:`CONDITION_LIMIT` (10³) are solved
+  again as a loop is;
+* loops (A − B K, whose eigenvectors are too ill-conditioned for an
+  eigenbasis: κ(V) = 10⁵–10⁸): Bartels–Stewart on the blocks, from the Schur
+  forms of A and A_w (orthogonal), in a balanced basis.
+
+The road's part (P22, the Schur form and the eigenbasis of A_w, the products
+with H) is a :class:`RoadModes`, made once per road model (:func:`road_modes`
+caches it for :func:`fullcar.road.road_rate_model`'s models, which are
+themselves cached, so a sweep factors each road once).
 
 Accuracy. A_w is badly scaled (entries from 5·10⁻⁴ to 6·10³ for full8's
 road: the Padé blocks), so P22's entries differ by orders of magnitude, and
 an error small against ‖P22‖ is large against the small entries that the
-outputs read. Two such errors are avoided. Bartels–Stewart's P22 has a
-rounding-level normwise residual, yet one residual correction still moves
-its entries by 1.6·10⁻¹⁴ of max|P22|, worth 10⁻¹¹ in the RMS: it is refined
-by two corrections (once per road model). And the Sylvester right-hand side
-is formed as M P22 + q B_1 B_wᵀ in the original coordinates before it is
-carried into the eigenbases, not as M̃ (W⁻¹P22W⁻ᵀ), whose products mix the
-entries through W (κ ≈ 10⁴): that cost up to 1.3·10⁻⁹ relative in full8's
-rear tyre deflections and body accelerations. Against a 34-digit reference
-(mpmath residual refinement of the augmented Lyapunov equation; 16 cases on
-ISO roads B and C at 15–30 m/s) full8's accelerations, working spaces and
-tyre deflections now agree to 7·10⁻¹² relative, by either function.
+outputs read. P22 is solved in the basis that LAPACK ``gebal`` balances
+(powers of two, so exact) on the kept Schur form, then corrected twice by
+its residual: its entries are then within a few rounding errors of a
+40-digit reference, relative to √(P_ii P_jj). In the eigenbases the
+Sylvester right-hand side is formed as V⁻¹(M P22 + q B_1 B_wᵀ)W⁻ᵀ, not as
+M̃ (W⁻¹P22W⁻ᵀ), whose products mix the entries through W (κ ≈ 10⁴): that cost
+up to 1.3·10⁻⁹ relative in full8's rear tyre deflections and body
+accelerations. Against a 34-digit reference (mpmath residual refinement of
+the augmented Lyapunov equation; 16 cases on ISO roads B and C at 15–30 m/s)
+full8's accelerations, working spaces and tyre deflections agree to
+7·10⁻¹² relative. The loops' block solve is balanced on both sides: a loop's
+states span metres, radians and newtons; unscaled, the small entries of P
+carry the rounding error of the large ones (measured: up to 4·10⁻⁸ relative
+in RMS values, against about 10⁻¹¹ balanced).
 """
 
 from __future__ import annotations
@@ -48,16 +59,22 @@ import numpy as np
 from scipy import linalg
 
 from fullcar.errors import InputError
+from fullcar.linalg.sylvester import lyapunov, schur, sylvester
 from fullcar.road.filters import NOISE_INTENSITY
 from fullcar.road.statespace import RoadRateModel
 
-__all__ = ["CONDITION_LIMIT", "RoadModes", "road_modes", "cascade_covariance", "road_input_covariance"]
+__all__ = ["CONDITION_LIMIT", "RoadModes", "road_modes", "road_covariance"]
 
 CONDITION_LIMIT = 1e3
 
 
+def _balance(A):
+    """gebal's diagonal scaling d (powers of two) of A, no permutation: D⁻¹ A D is balanced (D = diag d)."""
+    return linalg.matrix_balance(A, permute=False, separate=True)[1][0] if A.size else np.ones(A.shape[0])
+
+
 class RoadModes:
-    """The road model's parts of the split solve, computed once per road model: P22 and the eigenbasis of A_w.
+    """A road model's part of :func:`road_covariance`, computed once per road model.
 
     Parameters
     ----------
@@ -67,27 +84,20 @@ class RoadModes:
         Its white-noise input matrix.
     intensity : float, optional
         Noise intensity q of A P + P Aᵀ + q B Bᵀ = 0 (½ for a unit one-sided PSD).
-    C_w : ndarray (r, nζ), optional
-        Its output matrix (the road rates, m/s); needed by :func:`road_input_covariance`.
+    H : ndarray (k, nζ), optional
+        How the road states reach the systems: their k road inputs are H ζ
+        (default the identity: the road states themselves).
 
     Attributes
     ----------
+    A, B, intensity, H
+        As given (H the identity by default).
     P : ndarray (nζ, nζ)
-        The road states' stationary covariance P22, refined by residual
-        correction (see the module doc).
+        The road states' stationary covariance P22 (see the module doc).
     mu : ndarray (nζ,), complex
-        Eigenvalues of A_w.
+        Eigenvalues of A_w (computed when first read, as the eigenbasis below).
     W : ndarray (nζ, nζ), complex
         Eigenvectors of A_w.
-    W_inv_T : ndarray (nζ, nζ), complex
-        W⁻ᵀ.
-    H : ndarray (2r, nζ) or None
-        [C_w A_w⁻¹; C_w]: M = G H and C_2 = D H (None without ``C_w``).
-    HW, HPH : ndarray (2r, nζ) complex, (2r, 2r)
-        H W and H P22 Hᵀ (with ``C_w``).
-    coupling : ndarray (2r + nn, 2nζ), complex
-        [[H W, H P22 W⁻ᵀ], [0, q B_wᵀ W⁻ᵀ]]: V⁻¹[G | B_1] times it is
-        [M̃ | V⁻¹(M P22 + q B_1 B_wᵀ)W⁻ᵀ] (with ``C_w``).
 
     Examples
     --------
@@ -102,35 +112,68 @@ class RoadModes:
     3.6557e-04 3.6557e-04 m^2 [-1.382]
     """
 
-    def __init__(self, A_w, B_w, intensity: float = NOISE_INTENSITY, C_w=None):
-        self.A, self.B, self.intensity = A_w, B_w, intensity
+    def __init__(self, A_w, B_w, intensity: float = NOISE_INTENSITY, H=None):
         n = A_w.shape[0]
-        self.P = _refined_lyapunov(A_w, intensity * B_w @ B_w.T) if n else np.zeros((0, 0))
-        self.mu, self.W = np.linalg.eig(A_w) if n else (np.zeros(0, complex), np.eye(0, dtype=complex))
-        self.W_inv_T = np.linalg.inv(self.W).T if n else self.W
-        self.H = self.HW = self.HPH = self.coupling = None
-        if C_w is not None:
-            stationary = np.linalg.solve(A_w.T, C_w.T).T if n else np.zeros((C_w.shape[0], 0))  # C_w A_w⁻¹
-            self.H = np.vstack([stationary, C_w])
-            HP = self.H @ self.P
-            self.HW, self.HPH = self.H @ self.W, HP @ self.H.T
-            self.coupling = np.block([[self.HW, HP @ self.W_inv_T],
-                                      [np.zeros((B_w.shape[1], n)), intensity * B_w.T @ self.W_inv_T]])
+        self.A, self.B, self.intensity = A_w, B_w, intensity
+        self.H = np.eye(n) if H is None else H
+        # The block solve works in the balanced basis ζ = diag(d) ζ̃ (d powers of two: every change is exact).
+        self._scale = d = _balance(A_w)
+        self._A = A_w * (d[None, :] / d[:, None])
+        self._B = B_w / d[:, None]
+        self._H = self.H * d[None, :]
+        self._schur = schur(self._A)
+        Q = intensity * self._B @ self._B.T
+        P = lyapunov(self._schur, -Q)
+        for _ in range(2):  # residual corrections: the small entries the outputs read (see the module doc)
+            P = P + lyapunov(self._schur, -(self._A @ P + P @ self._A.T + Q))
+        self._P = P
+        self.P = P * np.outer(d, d)
+        self._memo: dict = {}
 
+    @functools.cached_property
+    def _eigen(self):
+        """(μ, W, W⁻ᵀ) of A_w: the eigenbasis route's factors, made when a passive system first needs them."""
+        if not self.A.shape[0]:
+            return np.zeros(0, complex), np.eye(0, dtype=complex), np.eye(0, dtype=complex)
+        mu, W = np.linalg.eig(self.A)
+        W = W.astype(complex, copy=False)
+        return mu.astype(complex, copy=False), W, np.linalg.inv(W).T
 
-def _refined_lyapunov(A, Q, steps: int = 2):
-    """P of A P + P Aᵀ + Q = 0 by Bartels–Stewart plus ``steps`` residual corrections."""
-    P = linalg.solve_continuous_lyapunov(A, -Q)
-    for _ in range(steps):
-        P = P + linalg.solve_continuous_lyapunov(A, -(A @ P + P @ A.T + Q))
-        P = 0.5 * (P + P.T)
-    return P
+    @property
+    def mu(self) -> np.ndarray:
+        """Eigenvalues of A_w, 1/s (complex)."""
+        return self._eigen[0]
+
+    @property
+    def W(self) -> np.ndarray:
+        """Eigenvectors of A_w (complex, unit columns)."""
+        return self._eigen[1]
+
+    @functools.cached_property
+    def _coupling(self) -> np.ndarray:
+        """[[H W, H P22 W⁻ᵀ], [0, q B_wᵀ W⁻ᵀ]]: V⁻¹[G | B_1] times it is [M̃ | V⁻¹(M P22 + q B_1 B_wᵀ)W⁻ᵀ]."""
+        _, W, W_inv_T = self._eigen
+        return np.block([[self.H @ W, self.H @ self.P @ W_inv_T],
+                         [np.zeros((self.B.shape[1], W.shape[0])), self.intensity * self.B.T @ W_inv_T]])
+
+    def _rows(self, rates: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(H_y, H_y W, H_y P22 H_yᵀ) of the outputs' rows on the road inputs: H, or [H; H A_w] with the rates.
+
+        H_y is in the balanced basis; the products are the eigenbasis route's, in the original one.
+        """
+        if rates not in self._memo:
+            H = np.vstack([self.H, self.H @ self.A]) if rates else self.H
+            self._memo[rates] = (H * self._scale[None, :], H @ self.W, H @ self.P @ H.T)
+        return self._memo[rates]
 
 
 @functools.lru_cache(maxsize=64)
 def road_modes(road: RoadRateModel) -> RoadModes:
-    """:class:`RoadModes` of a road model (ζ̇ = A_w ζ + B_w n, ṙ = C_w ζ + D_w n), with ``C_w``.
+    """:class:`RoadModes` of a road model (ζ̇ = A_w ζ + B_w n, ṙ = C_w ζ + D_w n) seen through w = [r, ṙ].
 
+    The systems' road inputs are the stationary displacement C_w A_w⁻¹ ζ and
+    the rate C_w ζ: H = [C_w A_w⁻¹; C_w] (their white parts are in the
+    systems' B_1, :func:`fullcar.analysis.covariance.augmented_system`).
     Cached per model (road models are themselves cached, so a sweep factors
     each road once).
 
@@ -157,7 +200,9 @@ def road_modes(road: RoadRateModel) -> RoadModes:
     >>> print(round(float(road_modes(road).P[0, 0] / (0.5 * b**2 * wc / 2)), 9))
     1.0
     """
-    return RoadModes(road.A, road.B, C_w=road.C)
+    n = road.A.shape[0]
+    stationary = np.linalg.solve(road.A.T, road.C.T).T if n else np.zeros((road.C.shape[0], 0))  # C_w A_w⁻¹
+    return RoadModes(road.A, road.B, NOISE_INTENSITY, np.vstack([stationary, road.C]))
 
 
 def _swap(X):
@@ -170,117 +215,57 @@ def _shared_right(X, Y):
     return (X.reshape(N * a, b) @ Y).reshape(N, a, Y.shape[1])
 
 
-def cascade_covariance(A, M, B1, C1, C2, road: RoadModes) -> np.ndarray:
-    """Σ_y of y = C_1 z̃ + C_2 ζ (see the module doc); leading batch axis N on A, M, B1, C1, C2.
+def road_covariance(A, G, B1, C, D, road: RoadModes, *, feedback: bool = False, rates: bool = False) -> np.ndarray:
+    """Σ_y of y = C x + D H ζ for systems ẋ = A x + G H ζ + B_1 n on the road ``road`` (see the module doc).
 
-    Shapes: A (N, n, n), M (N, n, nζ), B1 (N, n, nn), C1 (N, ny, n), C2 (N, ny, nζ); returns (N, ny, ny).
-    Everything is carried in the eigenbases: with M̃ = V⁻¹MW, B̃ = V⁻¹B_1,
-    X = V⁻¹P12W⁻ᵀ and Y = V⁻¹P11V⁻ᵀ,
-
-        X = −V⁻¹(M P22 + q B_1 B_wᵀ)W⁻ᵀ ⊘ (λ_i + μ_j),
-        Y = −(M̃ Xᵀ + X M̃ᵀ + q B̃ B̃ᵀ) ⊘ (λ_i + λ_j),
-        Σ_y = (C_1V) Y (C_1V)ᵀ + 2 sym((C_1V) X (C_2W)ᵀ) + C_2 P22 C_2ᵀ,
-
-    so that the road's factors are shared and P11, P12 are never formed.
-    X's right-hand side is formed before the change of basis (see the
-    module doc: in the road's eigenbasis it loses digits).
+    One system, or N at once along a leading axis of A, G, B1, C, D.
+    ``feedback`` chooses the numerics (:class:`fullcar.loop.RoadSystem`):
+    the eigenbasis route for passive systems, every system at once; the
+    block Bartels–Stewart solve, system by system, for loops.
 
     Parameters
     ----------
-    A : ndarray (N, n, n)
+    A : ndarray ([N,] n, n)
         The systems' matrices, all asymptotically stable.
-    M : ndarray (N, n, nζ)
-        How the road states drive the systems.
-    B1 : ndarray (N, n, nn)
-        How the white noise drives the systems directly.
-    C1 : ndarray (N, ny, n)
+    G : ndarray ([N,] n, k)
+        Their road inputs' columns (k = ``road.H.shape[0]``; for
+        :func:`road_modes`, the r displacements in m, then the r rates in m/s).
+    B1 : ndarray ([N,] n, nn)
+        How the white noise drives the systems directly
+        (:func:`fullcar.analysis.covariance.augmented_system`).
+    C : ndarray ([N,] ny, n)
         Outputs from the systems' states.
-    C2 : ndarray (N, ny, nζ)
-        Outputs from the road states.
+    D : ndarray ([N,] ny, k)
+        Outputs from the road inputs.
     road : RoadModes
-        The road model's covariance and eigenbasis, shared by all N systems.
+        The road model's factors, shared by all N systems.
+    feedback : bool
+        The systems are loops (A − B K): solve them by blocks.
+    rates : bool
+        Also the outputs' rates: Σ of [y; ẏ] (2 ny rows). ẏ must have no
+        white part (C B_1 + D H B_w = 0), else its variance is infinite.
 
     Returns
     -------
-    ndarray (N, ny, ny)
+    ndarray ([N,] ny, ny), or ([N,] 2 ny, 2 ny) with ``rates``
         Σ_y, symmetric, in the products of the outputs' units.
 
     Raises
     ------
     InputError
-        When a system is not asymptotically stable.
-
-    Examples
-    --------
-    The full car on a class C road at 20 m/s (22 road states: coherence and
-    Padé delays), against Bartels–Stewart on the whole augmented system:
-
-    >>> import numpy as np
-    >>> from scipy.linalg import solve_continuous_lyapunov
-    >>> from fullcar.analysis.covariance import augmented_system
-    >>> from fullcar.analysis.lyapunov import cascade_covariance, road_modes
-    >>> from fullcar.road import RoadSpectrum, road_rate_model
-    >>> from fullcar.vehicle import Vehicle
-    >>> car = Vehicle("full8")
-    >>> road = road_rate_model(RoadSpectrum.from_class("C"), car.road_input_positions(), 20.0)
-    >>> plant = car.road_matrices(["y5_ddot", "y8_ddot"])
-    >>> M, B1, C2 = augmented_system(plant.A, plant.G, plant.C, plant.D, road, plant.outputs)
-    >>> cov = cascade_covariance(plant.A[None], M[None], B1[None], plant.C[None], C2[None], road_modes(road))[0]
-    >>> A_a = np.block([[plant.A, M], [np.zeros((road.A.shape[0], plant.A.shape[0])), road.A]])
-    >>> B_a, C_a = np.vstack([B1, road.B]), np.hstack([plant.C, C2])
-    >>> reference = C_a @ solve_continuous_lyapunov(A_a, -0.5 * B_a @ B_a.T) @ C_a.T
-    >>> print(np.sqrt(np.diag(cov)).round(4), np.allclose(cov, reference, rtol=1e-8))
-    [0.6355 0.6642] True
-    """
-    q = road.intensity
-    lam, V, V_inv = _eigenbasis(A)
-    nw = road.A.shape[0]
-    F = _shared_right(M, road.P) + q * _shared_right(B1, road.B.T)
-    T = V_inv @ np.concatenate([M, F, B1], axis=2)
-    Mt = _shared_right(T[:, :, :nw], road.W)
-    X = _shared_right(T[:, :, nw:2 * nw], road.W_inv_T)
-    C2W = _shared_right(C2.astype(complex), road.W)
-    return _modal_solve(A, lam, V, V_inv, Mt, X, T[:, :, 2 * nw:], C1, C2W, C2 @ road.P @ _swap(C2), road,
-                        lambda k: (M[k], B1[k], C2[k]))
-
-
-def road_input_covariance(A, G, B1, C1, D, road: RoadModes) -> np.ndarray:
-    """Σ_y as :func:`cascade_covariance`, the road reaching the systems through their road inputs.
-
-    M = G H and C_2 = D H with H = ``road.H`` = [C_w A_w⁻¹; C_w] (see the
-    module doc), so that the products with the road's factors are taken
-    once per road model: V⁻¹[G | B_1] times ``road.coupling`` gives M̃ and X's
-    right-hand side in one product of 2r + nn columns, not 2nζ + nn.
-
-    Parameters
-    ----------
-    A, B1, C1
-        As in :func:`cascade_covariance` (B1 from :func:`fullcar.analysis.covariance.augmented_system`).
-    G : ndarray (N, n, 2r)
-        Their road inputs: the r displacements (m), then the r rates (m/s).
-    D : ndarray (N, ny, 2r)
-        Outputs from the road inputs.
-    road : RoadModes
-        Made with ``C_w`` (as :func:`road_modes` makes it), shared by all N systems.
-
-    Returns
-    -------
-    ndarray (N, ny, ny)
-        Σ_y, as :func:`cascade_covariance` returns it.
-
-    Raises
-    ------
-    InputError
-        As :func:`cascade_covariance`, and when ``road`` has no ``C_w``.
+        When the shapes disagree, a system is not asymptotically stable, or
+        (``rates``) a rate has a white part.
 
     Examples
     --------
     The seat's acceleration of the full car with three seat dampers (N·s/m)
-    on a class C road at 20 m/s, against :func:`cascade_covariance` with M
-    and C_2 formed:
+    on a class C road at 20 m/s, against Bartels–Stewart on each whole
+    augmented system:
 
     >>> import numpy as np
+    >>> from scipy.linalg import solve_continuous_lyapunov
     >>> from fullcar.analysis.covariance import augmented_system
+    >>> from fullcar.analysis.lyapunov import road_covariance, road_modes
     >>> from fullcar.generated import full8
     >>> from fullcar.parameters import default_parameters
     >>> from fullcar.road import RoadSpectrum, road_rate_model
@@ -290,29 +275,66 @@ def road_input_covariance(A, G, B1, C1, D, road: RoadModes) -> np.ndarray:
     >>> road = road_rate_model(RoadSpectrum.from_class("C"), full8.road_input_positions(default_parameters("full8")),
     ...                        20.0)
     >>> M, B1, C2 = augmented_system(A, G, C, D, road)
-    >>> cov = road_input_covariance(A, G, B1, C, D, road_modes(road))
-    >>> print(np.sqrt(cov[:, 0, 0]).round(4), np.allclose(cov, cascade_covariance(A, M, B1, C, C2, road_modes(road)),
-    ...                                                   rtol=1e-10))
+    >>> cov = road_covariance(A, G, B1, C, D, road_modes(road))
+    >>> def whole(k):  # Bartels–Stewart on set k's whole augmented system
+    ...     A_a = np.block([[A[k], M[k]], [np.zeros((road.A.shape[0], 16)), road.A]])
+    ...     B_a, C_a = np.vstack([B1[k], road.B]), np.hstack([C[k], C2[k]])
+    ...     return C_a @ solve_continuous_lyapunov(A_a, -0.5 * B_a @ B_a.T) @ C_a.T
+    >>> print(np.sqrt(cov[:, 0, 0]).round(4), np.allclose(cov, [whole(k) for k in range(3)], rtol=1e-8))
     [0.6927 0.6714 0.659 ] True
+
+    A loop takes the block solve, one system without the batch axis:
+
+    >>> from fullcar.design import static_controller
+    >>> from fullcar.vehicle import Vehicle
+    >>> loop = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]]).close()
+    >>> road = road_rate_model(RoadSpectrum.from_class("C"), loop.road_input_positions(), 20.0)
+    >>> rm = loop.road_matrices(["z_s_ddot", "suspension_travel"])
+    >>> _, B1, _ = augmented_system(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
+    >>> cov = road_covariance(rm.A, rm.G, B1, rm.C, rm.D, road_modes(road), feedback=True)
+    >>> print(np.sqrt(np.diag(cov)).round(4))
+    [0.6551 0.0114]
     """
-    if road.coupling is None:
-        raise InputError("road: its RoadModes were made without C_w, which road_input_covariance needs "
-                         "(use road_modes(road_rate_model(...)))")
-    lam, V, V_inv = _eigenbasis(A)
-    nw, ng = road.A.shape[0], G.shape[2]
-    VG = V_inv @ np.concatenate([G, B1], axis=2)
-    both = _shared_right(VG, road.coupling)
-    C2W = _shared_right(D.astype(complex), road.HW)
-    return _modal_solve(A, lam, V, V_inv, both[:, :, :nw], both[:, :, nw:], VG[:, :, ng:], C1, C2W,
-                        _shared_right(D, road.HPH) @ _swap(D), road,
-                        lambda k: (G[k] @ road.H, B1[k], D[k] @ road.H))
+    single = np.ndim(A) == 2
+    A, G, B1, C, D = (np.asarray(X, dtype=float)[None] if single else np.asarray(X, dtype=float)
+                      for X in (A, G, B1, C, D))
+    _check_shapes(A, G, B1, C, D, road)
+    if rates:
+        C2, top = D @ road.H, {"axis": (0, 2), "initial": 0.0}
+        white = np.abs(C @ B1 + C2 @ road.B).max(**top)
+        scale = (np.abs(C).max(**top) * np.abs(B1).max(initial=0.0)
+                 + np.abs(C2).max(**top) * np.abs(road.B).max(initial=0.0) + 1e-300)
+        bad = np.flatnonzero(white > 1e-9 * scale)
+        if bad.size:
+            raise InputError(f"rates: the rates of outputs {bad.tolist()} (rows of C) have a white part on this road, "
+                             "so their variance is infinite")
+        # ẏ = C ẋ + D H ζ̇ = C A x + C G H ζ + D (H A_w) ζ: rows on the road inputs and their rates, [H; H A_w].
+        C, D = np.concatenate([C, C @ A], axis=1), np.concatenate(
+            [np.concatenate([D, np.zeros_like(D)], axis=2), np.concatenate([C @ G, D], axis=2)], axis=1)
+    if feedback:
+        cov = np.stack([_blocks(A[k], G[k], B1[k], C[k], D[k], road, rates) for k in range(A.shape[0])])
+    else:
+        cov = _cascade(A, G, B1, C, D, road, rates)
+    return cov[0] if single else cov
+
+
+def _check_shapes(A, G, B1, C, D, road: RoadModes) -> None:
+    k, nn = road.H.shape[0], road.B.shape[1]
+    arrays = (A, G, B1, C, D)
+    if all(X.ndim == 3 for X in arrays):
+        (N, n, _), ny = A.shape, C.shape[1]
+        if tuple(X.shape for X in arrays) == ((N, n, n), (N, n, k), (N, n, nn), (N, ny, n), (N, ny, k)):
+            return
+    raise InputError(f"road_covariance: expected A ([N,] n, n), G ([N,] n, k), B1 ([N,] n, nn), C ([N,] ny, n) and "
+                     f"D ([N,] ny, k), with the road's k = {k} inputs and nn = {nn} noises; got "
+                     + ", ".join(f"{name} {X.shape}" for name, X in zip(("A", "G", "B1", "C", "D"), arrays)))
 
 
 def _eigenbasis(A):
     """λ (N, n), V, V⁻¹ of every system, complex; refuses unstable ones."""
     lam, V = np.linalg.eig(A)
     lam, V = lam.astype(complex, copy=False), V.astype(complex, copy=False)  # NumPy returns real ones when it can
-    unstable = np.flatnonzero(lam.real.max(axis=1) >= 0)
+    unstable = np.flatnonzero(lam.real.max(axis=1, initial=-np.inf) >= 0)
     if unstable.size:
         k = int(unstable[0])
         raise InputError(f"system: {unstable.size} of {A.shape[0]} systems are not asymptotically stable (first: "
@@ -321,25 +343,64 @@ def _eigenbasis(A):
     return lam, V, np.linalg.inv(V)
 
 
-def _modal_solve(A, lam, V, V_inv, Mt, X, Bt, C1, C2W, C2PC2, road, parts):
-    """Σ_y from M̃, X's right-hand side (overwritten by X), B̃, C_1, C_2W and C_2P22C_2ᵀ (see cascade_covariance).
+def _cascade(A, G, B1, C, D, road: RoadModes, rates: bool):
+    """Σ_y of passive systems in the eigenbases, every system at once.
 
-    ``parts(k)`` gives (M, B_1, C_2) of system k for the Bartels–Stewart
-    fallback of systems with ill-conditioned eigenvectors.
+    With M̃ = V⁻¹MW, B̃ = V⁻¹B_1, X = V⁻¹P12W⁻ᵀ and Y = V⁻¹P11V⁻ᵀ,
+
+        X = −V⁻¹(M P22 + q B_1 B_wᵀ)W⁻ᵀ ⊘ (λ_i + μ_j),
+        Y = −(M̃ Xᵀ + X M̃ᵀ + q B̃ B̃ᵀ) ⊘ (λ_i + λ_j),
+        Σ_y = (CV) Y (CV)ᵀ + 2 sym((CV) X (C_2W)ᵀ) + C_2 P22 C_2ᵀ,
+
+    so that the road's factors are shared and P11, P12 are never formed:
+    V⁻¹[G | B_1] times the road's coupling gives M̃ and X's right-hand side in
+    one product of k + nn columns. Systems whose eigenvectors are too
+    ill-conditioned (κ(V) > CONDITION_LIMIT) are solved again by blocks.
     """
-    q, nz, nw = road.intensity, A.shape[1], road.A.shape[0]
+    q, nz, nw, ng = road.intensity, A.shape[1], road.A.shape[0], G.shape[2]
+    lam, V, V_inv = _eigenbasis(A)
+    VG = V_inv @ np.concatenate([G, B1], axis=2)
+    both = _shared_right(VG, road._coupling)
+    Mt, X, Bt = both[:, :, :nw], both[:, :, nw:], VG[:, :, ng:]
+    _, HW, HPH = road._rows(rates)
     X /= -(lam[:, :, None] + road.mu[None, None, :])
     MXt = Mt @ _swap(X)
     Y = -(MXt + _swap(MXt) + q * Bt @ _swap(Bt)) / (lam[:, :, None] + lam[:, None, :])
-    C1V = C1 @ V
-    cross = (C1V @ X @ _swap(C2W)).real
-    cov = (C1V @ Y @ _swap(C1V)).real + cross + _swap(cross) + C2PC2
+    CV = C @ V
+    cross = (CV @ X @ _swap(_shared_right(D.astype(complex), HW))).real
+    cov = (CV @ Y @ _swap(CV)).real + cross + _swap(cross) + _shared_right(D, HPH) @ _swap(D)
     # ‖V‖_F ‖V⁻¹‖_F ≥ κ₂(V), a cheap and conservative test; LAPACK's eigenvectors have unit norm, so ‖V‖_F = √n.
     kappa = np.sqrt(nz * np.square(V_inv.view(float)).sum(axis=(1, 2)))
     for k in np.flatnonzero(kappa > CONDITION_LIMIT):
-        M, B1, C2 = parts(k)
-        A_a = np.block([[A[k], M], [np.zeros((nw, nz)), road.A]])
-        B_a = np.vstack([B1, road.B])
-        C_a = np.hstack([C1[k], C2])
-        cov[k] = C_a @ linalg.solve_continuous_lyapunov(A_a, -q * B_a @ B_a.T) @ C_a.T
+        cov[k] = _blocks(A[k], G[k], B1[k], C[k], D[k], road, rates)
     return 0.5 * (cov + _swap(cov))
+
+
+def _blocks(A, G, B1, C, D, road: RoadModes, rates: bool):
+    """Σ_y of one system by Bartels–Stewart on the blocks, from the Schur forms of A and A_w, balanced.
+
+    The road is in its balanced basis (see :class:`RoadModes`); the system's
+    states are balanced by gebal on the augmented matrix [[A, M], [0, A_w]]:
+    D⁻¹ A D on the state x = D s.
+    """
+    q = road.intensity
+    M = G @ road._H
+    n, nw = A.shape[0], road.A.shape[0]
+    augmented = np.zeros((n + nw, n + nw))
+    augmented[:n, :n], augmented[:n, n:], augmented[n:, n:] = A, M, road._A
+    d = _balance(augmented)[:n]
+    A = A * (d[None, :] / d[:, None])
+    M, B1, C = M / d[:, None], B1 / d[:, None], C * d[None, :]
+    a = schur(A)
+    if a.max_real() >= 0:
+        lam = np.linalg.eigvals(A)
+        raise InputError(f"system: not asymptotically stable (eigenvalue {lam[np.argmax(lam.real)]:.4g}); a "
+                         "stationary response needs every eigenvalue in the open left half-plane")
+    P22 = road._P
+    P12 = sylvester(a, road._schur, -(M @ P22 + q * B1 @ road._B.T), trans_b=True)
+    MP = M @ P12.T
+    P11 = lyapunov(a, -(MP + MP.T + q * B1 @ B1.T))
+    C2 = D @ road._rows(rates)[0]
+    cross = C @ P12 @ C2.T
+    cov = C @ P11 @ C.T + cross + cross.T + C2 @ P22 @ C2.T
+    return 0.5 * (cov + cov.T)

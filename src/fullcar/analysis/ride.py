@@ -192,7 +192,7 @@ def ride(system, spectrum: RoadSpectrum, speed: float, duration: float, *, fs: f
     >>> print(report.occupant["a_v"] == body["rms"], f"{body['rms']:.2f} < {body['unweighted_rms']:.2f} m/s^2")
     True 0.61 < 0.82 m/s^2
     """
-    names = [n for n in _outputs(system) if system.unit(n) in WEIGHTING_BY_UNIT]
+    names = [n for n in system.road_matrices("all").outputs if system.unit(n) in WEIGHTING_BY_UNIT]
     response = simulate_road(system, spectrum, speed, duration, names, fs=fs, seed=seed, coherence=coherence,
                              hold=hold)
     keep = response.time >= skip
@@ -224,11 +224,16 @@ def _acceleration_outputs(vehicle) -> dict[str, str]:
 
 
 def _occupant(system, metrics: dict) -> dict:
-    """The occupant's axes and point vibration total value (see the module doc); {} without metadata."""
-    vehicle = getattr(system, "plant", system)
-    module = getattr(vehicle, "module", None)
-    seats, corners, bodies = (getattr(module, name, None) for name in ("SEATS", "CORNERS", "BODIES"))
-    if bodies is None or (not seats and not corners):
+    """The occupant's axes and point vibration total value (see the module doc); {} without a seat or a corner.
+
+    The axes come from the metadata of the system's plant (fullcar.loop.RoadSystem); a system built on no
+    model has no occupant.
+    """
+    vehicle = system.plant
+    if vehicle is None:
+        return {}
+    seats, corners, bodies = vehicle.module.SEATS, vehicle.module.CORNERS, vehicle.module.BODIES
+    if not seats and not corners:
         return {}
     carrier = seats[0]["carrier"] if seats else corners[0]["body"]
     vertical = seats[0]["coordinate"] if seats else bodies[carrier]["heave"]
@@ -239,7 +244,3 @@ def _occupant(system, metrics: dict) -> dict:
     a_v = point_vibration_total_value({axis: metrics[name]["rms"] for axis, name in chosen.items()})
     return {**chosen, "a_v": a_v, "a_v_unit": "m/s^2", "factors": {a: SEAT_SURFACE[a][1] for a in chosen}}
 
-
-def _outputs(system) -> list[str]:
-    names = getattr(system, "outputs", None)
-    return list(names) if names is not None else list(system.road_matrices("all").outputs)

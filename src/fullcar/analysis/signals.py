@@ -13,7 +13,8 @@ from fullcar.errors import InputError
 
 __all__ = ["output_list", "road_system"]
 
-_ROAD_SYSTEM = ("road_matrices", "road_input_positions", "unit", "road_inputs", "feedback", "loop_matrices")  # fullcar.loop.RoadSystem
+_ROAD_SYSTEM = ("road_matrices", "road_input_positions", "unit", "road_inputs", "feedback", "loop_matrices", "plant", "law",
+                "realisable")  # fullcar.loop.RoadSystem
 
 
 def output_list(outputs) -> str | list[str]:

@@ -1,10 +1,12 @@
 """Evaluation of passive cars and closed loops: random road, step and bump, poles and margins.
 
-Every signal is built from the plant's structure, not from output names: the
-acceleration of each coordinate (a row of the loop's dynamics), the travel of
-every ``suspension`` element and the dynamic load of every ``tyre`` element
-(from ``element_kinematics``), the seat's coordinate (the one only ``seat``
-elements touch) and the actuator forces. Random-road values are exact for the
+Every signal is chosen from the plant's structure, not from output names: the
+acceleration of each body and seat coordinate, the travel of every
+``suspension`` element and the dynamic load of every ``tyre`` element (from
+``element_kinematics``), the seat's coordinate (the one only ``seat``
+elements touch) and the actuator forces; each is the generated model's output
+of that name (every generated model builds them), and a loop adds the
+commands that saturate, −K z − K_w w. Random-road values are exact for the
 stated road model (spectral: H S Hᴴ by fullcar.analysis.spectral.road_response,
 isotropic coherence and the exact wheelbase delay); step and bump responses are
 exact (matrix exponentials of the loop with an exosystem for the road).
@@ -31,7 +33,7 @@ from pathlib import Path
 import numpy as np
 from scipy import special
 
-from fullcar.comfort import weighting_response
+from fullcar.comfort import weighted_rms
 from fullcar.errors import InputError
 from fullcar.loop import LoopMatrices
 from fullcar.road import RoadSpectrum, bump, step
@@ -130,95 +132,57 @@ def static_tyre_loads(plant, gravity: float = STANDARD_GRAVITY) -> np.ndarray:
     return np.array([-k[e] * W[e] @ q for e in tyres])
 
 
-def _signals(plant) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, str]]:
-    """name → (C, D, D_w, unit): y = C x + D f + D_w w on the plant, f its actuator forces."""
-    A, B, G = plant.state_space()
-    nx, m = B.shape
-    module = plant.module
-    n = len(module.COORDINATES)
-    nr = G.shape[1] // 2
-    W, E, k, c = module.element_kinematics(plant.params)
-    st = structure(plant)
-    none = np.zeros(m)
-    out = {}
-    for i in st.body + st.seats:
-        name = module.COORDINATES[i]
-        out[f"{name}_ddot"] = (A[n + i].copy(), B[n + i].copy(), G[n + i].copy(), module.UNITS[name] + "/s^2")
-    for e in st.suspensions:
-        C = np.zeros(nx)
-        C[:n] = W[e]
-        D = np.zeros(2 * nr)
-        D[:nr] = E[e]
-        out[f"{module.ELEMENTS[e]}_travel"] = (C, none, D, "m")
-    for e in st.tyres:
-        C = np.zeros(nx)
-        C[:n], C[n:2 * n] = -k[e] * W[e], -c[e] * W[e]
-        D = np.zeros(2 * nr)
-        D[:nr], D[nr:] = -k[e] * E[e], -c[e] * E[e]
-        out[f"{module.ELEMENTS[e]}_load"] = (C, none, D, "N")
-    return out
-
-
 class _SignalSystem:
-    """The evaluation signals of a passive car or a loop, as a road system (fullcar.loop.RoadSystem).
+    """A road system (fullcar.loop.RoadSystem) with a loop's actuator commands as outputs ``<input>_command``.
 
-    Built on the loop's parts: each signal is a row on the plant (:func:`_signals`), moved into the
-    loop by ClosedLoop.plant_rows; a loop adds its actuator forces and the commands that saturate,
-    −K z − K_w w. A passive car is the zero-gain loop of its own A, B, G. The closed matrices are
-    LoopMatrices.closed, as the loop's own road_matrices.
+    The commands, −K z − K_w w of the loop's parts, are what saturates; every other output is the
+    system's own. A passive car has no commands: its view is the car's own matrices.
     """
 
     def __init__(self, system):
-        plant = getattr(system, "plant", system)
         self.system, self.feedback, self.road_inputs = system, system.feedback, system.road_inputs
-        self.states = tuple(system.states)
-        self.signals = _signals(plant)
-        if not system.feedback:
-            A, B, G = plant.state_space()
-            m = B.shape[1]
-            self._parts = LoopMatrices(A, B, G, np.zeros((m, A.shape[0])), np.zeros((m, G.shape[1])),
-                                       None, None, None, None)
-            return
-        self._parts = p = system.loop_matrices(())
-        m, nw = p.B.shape[1], p.G.shape[1]
-        for j, u in enumerate(plant.inputs):
-            self.signals[f"{u}_force"] = (np.zeros(len(plant.states)), np.eye(m)[j], np.zeros(nw), "N")
-        names = list(self.signals)
-        C, D_u, D_w = system.plant_rows(*(np.array([self.signals[n][i] for n in names]) for i in range(3)))
-        self.signals = {n: (C[k], D_u[k], D_w[k], self.signals[n][3]) for k, n in enumerate(names)}
-        for j, u in enumerate(plant.inputs):
-            self.signals[f"{u}_command"] = (-p.K[j], np.zeros(m), -p.K_w[j], "N")  # what saturates
+        self.plant, self.law, self.realisable = system.plant, system.law, system.realisable
+        self._commands = {f"{u}_command": j for j, u in enumerate(system.plant.inputs)} if system.feedback else {}
 
-    def _rows(self, outputs) -> tuple[list[str], LoopMatrices]:
-        names = list(self.signals) if isinstance(outputs, str) else list(outputs)
-        unknown = [n for n in names if n not in self.signals]
-        if unknown:
-            raise InputError(f"unknown signal(s) {unknown}; this system offers {sorted(self.signals)}")
-        C, D_u, D_w = (np.array([self.signals[n][k] for n in names]) for k in range(3))
-        return names, self._parts._replace(C=C, D_u=D_u, D_w=D_w)
-
-    def loop_matrices(self, outputs) -> LoopMatrices:
-        """The loop's parts with the rows of the signals ``outputs`` (all of them for a str)."""
-        return self._rows(outputs)[1]
+    def loop_matrices(self, outputs) -> LoopMatrices | None:
+        """The loop's parts with the rows of ``outputs``, the commands' among them; None for a passive car."""
+        if isinstance(outputs, str):  # "states" or "all": the system's own
+            return self.system.loop_matrices(outputs)
+        names = list(outputs)
+        own = [n for n in names if n not in self._commands]
+        parts = self.system.loop_matrices(own)
+        if parts is None or len(own) == len(names):
+            return parts
+        m, nw = parts.B.shape[1], parts.G.shape[1]
+        C, D_u, D_w = np.zeros((len(names), parts.A.shape[0])), np.zeros((len(names), m)), np.zeros((len(names), nw))
+        at = [k for k, n in enumerate(names) if n not in self._commands]
+        C[at], D_u[at], D_w[at] = parts.C, parts.D_u, parts.D_w
+        for k, n in enumerate(names):
+            if n in self._commands:
+                C[k], D_w[k] = -parts.K[self._commands[n]], -parts.K_w[self._commands[n]]
+        return parts._replace(C=C, D_u=D_u, D_w=D_w)
 
     def road_matrices(self, outputs) -> RoadMatrices:
-        """The linear loop with the signals ``outputs`` as its outputs."""
-        names, parts = self._rows(outputs)
-        return parts.closed(self.states, names, [self.unit(n) for n in names])
+        """The linear loop with ``outputs`` as its outputs (LoopMatrices.closed, as the loop's own)."""
+        names = outputs if isinstance(outputs, str) else list(outputs)
+        if isinstance(names, str) or not any(n in self._commands for n in names):
+            return self.system.road_matrices(names)
+        states = self.system.road_matrices([]).states
+        return self.loop_matrices(names).closed(states, names, [self.unit(n) for n in names])
 
     def road_input_positions(self) -> np.ndarray:
         return self.system.road_input_positions()
 
     def unit(self, name: str) -> str:
-        return self.signals[name][3]
+        return "N" if name in self._commands else self.system.unit(name)
 
 
 def _psd(system, names, spectrum: RoadSpectrum, speed: float, f: np.ndarray, coherence: str, front_rear: str):
-    """(F, len(names)) one-sided PSDs of the evaluation signals (fullcar.analysis.road_response)."""
+    """The evaluation signals' one-sided PSDs (fullcar.analysis.road_response)."""
     from fullcar.analysis import road_response
 
     return road_response(_SignalSystem(system), spectrum, speed, f, list(names), coherence=coherence,
-                         front_rear=front_rear).psd
+                         front_rear=front_rear)
 
 
 def _event_outputs(system, names, event, t) -> np.ndarray:
@@ -274,8 +238,9 @@ def margins(loop, f=None) -> dict:
 
     Parameters
     ----------
-    loop : ClosedLoop
-        The loop, broken at the actuator commands.
+    loop : RoadSystem
+        A loop (``feedback``, :class:`fullcar.loop.RoadSystem`), broken at
+        the actuator commands of its parts (``loop_matrices``).
     f : array_like, optional
         Frequency grid, Hz, for the minimum of σ_min(I + L); refined locally
         (default 2000 log-spaced points from 0.01 Hz to 1 kHz).
@@ -305,13 +270,17 @@ def margins(loop, f=None) -> dict:
     >>> round(result["phase_margin_deg"])
     60
     """
+    parts = loop.loop_matrices(())
+    if parts is None:
+        raise InputError("loop: has no loop parts (its loop_matrices is None), so it cannot be broken at the "
+                         "actuator commands for margins")
     f = np.logspace(-2, 3, 2000) if f is None else np.asarray(f, dtype=float)
-    sv = np.linalg.svd(loop.return_difference(f), compute_uv=False)[:, -1]
+    sv = np.linalg.svd(parts.return_difference(f), compute_uv=False)[:, -1]
     k = int(np.argmin(sv))
     # Refine around the minimum on a fine local grid.
     lo, hi = f[max(k - 1, 0)], f[min(k + 1, f.size - 1)]
     fine = np.linspace(lo, hi, 200)
-    sv_fine = np.linalg.svd(loop.return_difference(fine), compute_uv=False)[:, -1]
+    sv_fine = np.linalg.svd(parts.return_difference(fine), compute_uv=False)[:, -1]
     j = int(np.argmin(sv_fine))
     alpha = float(min(sv_fine[j], sv[k]))
     at = float(fine[j] if sv_fine[j] <= sv[k] else f[k])
@@ -351,7 +320,7 @@ def wheel_hop_damping(system) -> tuple[float, float]:
     >>> round(zeta, 3), round(f, 2), round(math.sqrt((p["k_s"] + p["k_t"]) / p["m_u"]) / (2 * math.pi), 2)
     (0.222, 11.89, 11.94)
     """
-    plant = getattr(system, "plant", system)
+    plant = system.plant
     rm = system.road_matrices("states")
     values, vectors = np.linalg.eig(rm.A)
     M = np.diag(plant.second_order()[0])
@@ -614,8 +583,7 @@ def evaluate(systems: Mapping[str, object], *, spectrum: RoadSpectrum | None = N
         f = np.logspace(math.log10(low), math.log10(high), 1200)
     f = np.asarray(f, dtype=float)
     t = np.arange(0.0, duration + dt / 2, dt)
-    first = next(iter(systems.values()))
-    plant = getattr(first, "plant", first)
+    plant = next(iter(systems.values())).plant
     positions = plant.road_input_positions()
     static = static_tyre_loads(plant)
     st = structure(plant)
@@ -623,7 +591,6 @@ def evaluate(systems: Mapping[str, object], *, spectrum: RoadSpectrum | None = N
     travel = [f"{module.ELEMENTS[e]}_travel" for e in st.suspensions]
     loads = [f"{module.ELEMENTS[e]}_load" for e in st.tyres]
     accel = [f"{module.COORDINATES[i]}_ddot" for i in st.body + st.seats]
-    units = {name: signal[3] for name, signal in _signals(plant).items()}
     seat = f"{module.COORDINATES[st.seats[0]]}_ddot" if st.seats else None
     events = {"step": step(step_height, positions, v, start=0.1),
               "bump": bump(bump_height, bump_length, positions, v, start=0.1)}
@@ -633,26 +600,26 @@ def evaluate(systems: Mapping[str, object], *, spectrum: RoadSpectrum | None = N
         commands = [f"{u}_command" for u in plant.inputs] if forces else []
         names = accel + travel + loads + forces + commands
         psd = _psd(system, names, spectrum, v, f, coherence, front_rear)
-        rms = {n: float(np.sqrt(np.trapezoid(psd[:, k], f))) for k, n in enumerate(names)}
-        psds[case] = (f, {n: psd[:, k] for k, n in enumerate(names)})
-        row = {"case": case, "law": system.law if system.feedback else "passive",
-               "realisable": bool(system.realisable) if system.feedback else True}
+        rms = psd.rms()
+        psds[case] = (f, {n: psd.of(n) for n in names})
+        row = {"case": case, "law": system.law, "realisable": bool(system.realisable)}
         if seat:
             row["seat rms [m/s^2]"] = rms[seat]
-            weight = np.abs(weighting_response("Wk", f)) ** 2
-            row["seat a_w Wk [m/s^2]"] = float(np.sqrt(np.trapezoid(weight * psd[:, names.index(seat)], f)))
+            row["seat a_w Wk [m/s^2]"] = weighted_rms(f, psd.of(seat), "Wk")
         for n in accel:
             if n != seat:
-                row[f"{n} rms [{units[n]}]"] = rms[n]
+                row[f"{n} rms [{plant.unit(n)}]"] = rms[n]
         row["travel rms max [m]"] = max(rms[n] for n in travel)
         row["tyre load rms / static max [-]"] = max(rms[n] / s for n, s in zip(loads, static))
         if forces:
             row["force rms max [N]"] = max(rms[n] for n in forces)
-            sigma = max(rms[n] for n in commands)
-            row["command rms max [N]"] = sigma
-            limit = system.controller.force_limit
-            # Gaussian response: the share of time the linear loop's command exceeds the limit.
-            row["P(|u| > limit) [-]"] = float(special.erfc(limit / (sigma * math.sqrt(2)))) if limit > 0 else 0.0
+            sigma = [rms[n] for n in commands]
+            row["command rms max [N]"] = max(sigma)
+            parts = system.loop_matrices(())
+            limits = None if parts is None else parts.force_limit
+            # Gaussian response: the share of time the linear loop's command exceeds the limit (the largest).
+            row["P(|u| > limit) [-]"] = 0.0 if limits is None else max(
+                float(special.erfc(limit / (s * math.sqrt(2)))) for limit, s in zip(limits, sigma))
         else:
             row["force rms max [N]"] = row["command rms max [N]"] = row["P(|u| > limit) [-]"] = 0.0
         if time_domain > 0:

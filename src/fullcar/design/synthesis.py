@@ -20,9 +20,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import numpy as np
-from scipy import linalg
 
-from fullcar.errors import InputError
 from fullcar.road import RoadSpectrum, road_model
 from fullcar.validation import positive
 
@@ -183,24 +181,29 @@ def design_problem(vehicle, scheme: Scheme, *, variant: str | None = None, speed
 class _DesignRms(Mapping):
     """The design's stationary RMS (output or command name → RMS, SI units), solved when first read.
 
-    The white road rates through the design loop (Lyapunov, in the balanced
-    basis of LAPACK ``gebal``: the states span metres, radians and newtons).
-    A sweep that closes the loop on another plant never reads it.
+    The white road rates through the design loop: the loop's states [e, f]
+    driven by the road model's states z (a loop, so the block solve of
+    :func:`fullcar.analysis.lyapunov.road_covariance`). A sweep that closes
+    the loop on another plant never reads it.
     """
 
-    def __init__(self, A_cl: np.ndarray, noise: np.ndarray, rows: np.ndarray, labels: list[str]):
-        self._inputs = (A_cl, noise, rows)
+    def __init__(self, A_cl: np.ndarray, G: np.ndarray, noise: np.ndarray, rows: np.ndarray, road_states: int,
+                 labels: list[str]):
+        self._inputs = (A_cl, G, noise, rows, road_states)
         self._labels = labels
         self._values: dict | None = None
 
     def _solved(self) -> dict:
         if self._values is None:
-            A_cl, noise, rows = self._inputs
-            d = linalg.matrix_balance(A_cl, permute=False, separate=True)[1][0]
-            P = linalg.solve_continuous_lyapunov(A_cl * (d[None, :] / d[:, None]), -noise / np.outer(d, d))
-            scaled = rows * d[None, :]
-            var = np.einsum("ij,jk,ik->i", scaled, P, scaled)
-            self._values = {k: float(np.sqrt(max(x, 0.0))) for k, x in zip(self._labels, var)}
+            from fullcar.analysis.lyapunov import RoadModes, road_covariance
+
+            A_cl, G, noise, rows, nz = self._inputs
+            n = A_cl.shape[0] - nz  # the loop's states [e, f], then the road states z, which no input reaches
+            L = np.linalg.cholesky(noise)  # w = L n, n of unit intensity
+            road = RoadModes(A_cl[n:, n:], G[n:] @ L, 1.0)
+            cov = road_covariance(A_cl[:n, :n], A_cl[:n, n:], G[:n] @ L, rows[:, :n], rows[:, n:], road,
+                                  feedback=True)
+            self._values = {k: float(np.sqrt(max(x, 0.0))) for k, x in zip(self._labels, np.diag(cov))}
             self._inputs = None
         return self._values
 
@@ -261,8 +264,8 @@ def design(vehicle, scheme: Scheme | str = "balanced", *, variant: str | None = 
                              pade_order=pade_order, coherence_form=coherence_form)
     K, S, poles = solve_lqr(problem.A, problem.B, problem.Q, problem.R, problem.N)
     labels = problem.outputs + [f"{u}_command" for u in vehicle.inputs]
-    rms = _DesignRms(problem.A - problem.B @ K, problem.G @ problem.noise @ problem.G.T,
-                     np.vstack([problem.C - problem.D @ K, -K]), labels)
+    rms = _DesignRms(problem.A - problem.B @ K, problem.G, problem.noise, np.vstack([problem.C - problem.D @ K, -K]),
+                     problem.road_model.A.shape[0], labels)
     rm = problem.road_model
     form = scheme.coherence_form if coherence_form is None else coherence_form
     variant_label = problem.variant + (f" ({form})" if problem.variant == "preview+coherence" else "")

@@ -195,9 +195,10 @@ class _BodySignals:
 
     def __init__(self, system, seat_point: tuple[float, float]):
         self.system = system
-        self.vehicle = getattr(system, "plant", system)
-        self.feedback, self.road_inputs = system.feedback, system.road_inputs  # a road system (fullcar.loop)
-        module = self.vehicle.module
+        # A road system (fullcar.loop.RoadSystem) on the same plant, under the same law.
+        self.feedback, self.road_inputs, self.plant = system.feedback, system.road_inputs, system.plant
+        self.law, self.realisable = system.law, system.realisable
+        module = self.plant.module
         body = module.BODIES[module.CORNERS[0]["body"]]
         index = {c: i for i, c in enumerate(module.COORDINATES)}
         self.rows = {"body heave acceleration": {index[body["heave"]]: 1.0}}
@@ -220,20 +221,23 @@ class _BodySignals:
                 self.rows["sprung mass acceleration"] = floor
                 self.seat_note = "the sprung mass (no seat and no pitch in this model)"
         self.outputs = tuple(self.rows)
+        # Each signal's unit is its leading coordinate's (the heave's for the floor), per s².
+        self._units = {name: module.UNITS[module.COORDINATES[next(iter(row))]] + "/s^2"
+                       for name, row in self.rows.items()}
 
     def road_matrices(self, outputs):
         # Accelerations are rows of the (closed-loop) dynamics: the velocity half of ż.
         rm = self.system.road_matrices("states")
-        n = len(self.vehicle.coordinates)
+        n = len(self.plant.coordinates)
         C = np.array([sum(w * rm.A[n + i] for i, w in self.rows[o].items()) for o in outputs])
         D = np.array([sum(w * rm.G[n + i] for i, w in self.rows[o].items()) for o in outputs])
         return RoadMatrices(rm.A, rm.G, C, D, rm.states, tuple(outputs), tuple(self.unit(o) for o in outputs))
 
     def road_input_positions(self):
-        return self.vehicle.road_input_positions()
+        return self.plant.road_input_positions()
 
     def unit(self, name: str) -> str:
-        return "rad/s^2" if "pitch" in name else "m/s^2"
+        return self._units[name]
 
     def loop_matrices(self, outputs):
         return None  # only the closed matrices: no commands to saturate

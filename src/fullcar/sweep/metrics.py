@@ -382,16 +382,18 @@ def davenport_peak(sigma, sigma_rate, duration):
     return np.where(crossings >= MIN_CROSSINGS, peak, np.nan)
 
 
-def _covariance(A, G, C, D, road, labels):
-    """Σ (N, ny, ny) of outputs rows C, D over the sweep's road model; the cascade of :mod:`.covariance`."""
+def _covariance(A, G, C, D, road, labels, feedback: bool, rates: bool = False):
+    """Σ (N, ny, ny) of output rows C, D over the sweep's road model (:func:`~fullcar.analysis.lyapunov.road_covariance`)."""
     from fullcar.analysis.covariance import augmented_system
-    from fullcar.analysis.lyapunov import cascade_covariance, road_modes
+    from fullcar.analysis.lyapunov import road_covariance, road_modes
 
-    M, B1, C2 = augmented_system(A, G, C, D, road, labels)
-    return cascade_covariance(A, M, B1, C, C2, road_modes(road)), (M, B1, C2)
+    _, B1, C2 = augmented_system(A, G, C, D, road, labels)
+    if rates:
+        _refuse_white_rates(C, B1, C2, road, labels)
+    return road_covariance(A, G, B1, C, D, road_modes(road), feedback=feedback, rates=rates)
 
 
-def _weighted(A, G, c, d, road, weighting: str, label: str) -> np.ndarray:
+def _weighted(A, G, c, d, road, weighting: str, label: str, feedback: bool) -> np.ndarray:
     """a_w (N,) of the output rows c (N, n), d (N, 2r) through weighting ``weighting``."""
     Af, Bf, Cf, Df = weighting_system(weighting)
     # Scaling the filter's states by s (input s·B_f, output C_f/s) leaves W unchanged; with the coupling
@@ -407,17 +409,14 @@ def _weighted(A, G, c, d, road, weighting: str, label: str) -> np.ndarray:
     G_big = np.concatenate([G, Bf[None, :, 0:1] * d[:, None, :]], axis=1)
     C_big = np.concatenate([Df[0, 0] * c, np.broadcast_to(Cf[0], (N, nf))], axis=1)[:, None, :]
     D_big = Df[0, 0] * d[:, None, :]
-    cov, _ = _covariance(A_big, G_big, C_big, D_big, road, [label])
+    cov = _covariance(A_big, G_big, C_big, D_big, road, [label], feedback)
     return np.sqrt(np.clip(cov[:, 0, 0], 0.0, None))
 
 
-def _sigmas(A, G, C, D, road, names) -> tuple[np.ndarray, np.ndarray]:
-    """(σ_y, σ_ẏ) (N, ny) of the output rows; raises InputError naming outputs whose rate has a white part."""
-    from fullcar.analysis.lyapunov import cascade_covariance, road_modes
+def _refuse_white_rates(C, B1, C2, road, names) -> None:
+    """InputError naming the outputs whose rate has a white part: ẏ = C A z̃ + (C M + C₂ A_w) ζ + (C B₁ + C₂ B_w) n."""
     from fullcar.errors import InputError
 
-    _, (M, B1, C2) = _covariance(A, G, C, D, road, names)
-    # ẏ = C ż̃ + C₂ ζ̇ = (C A) z̃ + (C M + C₂ A_w) ζ + (C B₁ + C₂ B_w) n: finite only without the white term.
     top = {"axis": (0, 2), "initial": 0.0}  # the road model may have no states (one track, waviness 2)
     white = np.abs(C @ B1 + C2 @ road.B).max(**top)
     scale = (np.abs(C).max(**top) * np.abs(B1).max(initial=0.0)
@@ -427,15 +426,16 @@ def _sigmas(A, G, C, D, road, names) -> tuple[np.ndarray, np.ndarray]:
         raise InputError(f"peak: the rate of {', '.join(bad)} has a white part on this road (its spectrum falls as "
                          "1/f, so the crossing rate is unbounded); give rate_cutoff (Hz) to band-limit the road, or "
                          "use a k-sigma peak")
-    rows = np.concatenate([C, C @ A], axis=1)
-    rows2 = np.concatenate([C2, C @ M + C2 @ road.A], axis=1)
-    cov = cascade_covariance(A, M, B1, rows, rows2, road_modes(road))
-    var = np.clip(np.diagonal(cov, axis1=1, axis2=2), 0.0, None)
+
+
+def _sigmas(A, G, C, D, road, names, feedback: bool) -> tuple[np.ndarray, np.ndarray]:
+    """(σ_y, σ_ẏ) (N, ny) of the output rows; raises InputError naming outputs whose rate has a white part."""
+    var = np.clip(np.diagonal(_covariance(A, G, C, D, road, names, feedback, rates=True), axis1=1, axis2=2), 0.0, None)
     ny = C.shape[1]
     return np.sqrt(var[:, :ny]), np.sqrt(var[:, ny:])
 
 
-def stationary_metrics(A, G, C, D, road, names, metrics) -> np.ndarray:
+def stationary_metrics(A, G, C, D, road, names, metrics, *, feedback: bool = False) -> np.ndarray:
     """Weighted and peak metrics (N, len(metrics)) of N systems ż = A z + G w, y = C z + D w on a road model.
 
     Parameters
@@ -454,6 +454,9 @@ def stationary_metrics(A, G, C, D, road, names, metrics) -> np.ndarray:
         The outputs of the rows of C and D.
     metrics : list of Metric
         Weighted and peak metrics of those outputs (margins are :func:`margin_metrics`).
+    feedback : bool
+        The systems are loops (:class:`fullcar.loop.RoadSystem`): the
+        covariance takes the block solve (:func:`~fullcar.analysis.lyapunov.road_covariance`).
 
     Returns
     -------
@@ -490,14 +493,14 @@ def stationary_metrics(A, G, C, D, road, names, metrics) -> np.ndarray:
                                                    for j in peaks)]
         plain = [i for i in rows if names[i] not in davenport]
         if plain:
-            cov, _ = _covariance(A, G, C[:, plain], D[:, plain], road, [names[i] for i in plain])
+            cov = _covariance(A, G, C[:, plain], D[:, plain], road, [names[i] for i in plain], feedback)
             sigma = {names[i]: np.sqrt(np.clip(cov[:, k, k], 0.0, None)) for k, i in enumerate(plain)}
         else:
             sigma = {}
         rate = {}
         if davenport:
             index = [names.index(n) for n in davenport]
-            s, r = _sigmas(A, G, C[:, index], D[:, index], road, davenport)
+            s, r = _sigmas(A, G, C[:, index], D[:, index], road, davenport, feedback)
             sigma |= {n: s[:, k] for k, n in enumerate(davenport)}
             rate = {n: r[:, k] for k, n in enumerate(davenport)}
         for j in peaks:
@@ -516,7 +519,7 @@ def stationary_metrics(A, G, C, D, road, names, metrics) -> np.ndarray:
     for j, m in enumerate(metrics):
         if m.kind == "weighted":
             i = names.index(m.output)
-            out[:, j] = _weighted(A, G, C[:, i], D[:, i], road, m.weighting, m.output)
+            out[:, j] = _weighted(A, G, C[:, i], D[:, i], road, m.weighting, m.output, feedback)
     return out
 
 
@@ -597,7 +600,7 @@ def case_metrics(spec: dict, system, road: str, speed: float) -> np.ndarray:
         rm = system.road_matrices(names)
         model = _road_model(spec, road, system.road_input_positions(), speed)
         out[stationary] = stationary_metrics(rm.A[None], rm.G[None], rm.C[None], rm.D[None], model, names,
-                                             [metrics[j] for j in stationary])[0]
+                                             [metrics[j] for j in stationary], feedback=system.feedback)[0]
     margin = [j for j, m in enumerate(metrics) if m.kind == "margin"]
     if margin:
         out[margin] = margin_metrics(system, [metrics[j] for j in margin])
