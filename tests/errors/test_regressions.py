@@ -309,7 +309,7 @@ def test_with_values_refuses_non_numbers_and_huge_integers(value, fragment):
 
 
 def test_output_weights_as_a_list_is_a_type_error():
-    """The check lqr_design is to call (validation.weights_mapping): a list of names is not a mapping."""
+    """validation.weights_mapping: a list of names is not a mapping of weights."""
     from fullcar.validation import weights_mapping
 
     with pytest.raises(ArgumentTypeError, match="output_weights: expected a mapping of name to weight"):

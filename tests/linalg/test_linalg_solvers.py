@@ -7,7 +7,7 @@ replaces); ``scipy.linalg.solve_continuous_lyapunov`` on the
 whole augmented closed loop [[A, M], [0, A_w]], in the basis that scales
 every state to unit variance (from a first solve), refined by a Newton step
 whose residual is computed in long double: an independent formulation of
-what :func:`fullcar.analysis.covariance.triangular_covariance` solves by blocks.
+what :func:`fullcar.analysis.lyapunov.road_covariance` solves by blocks for a loop.
 """
 
 import functools

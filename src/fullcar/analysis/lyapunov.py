@@ -44,11 +44,13 @@ M̃ (W⁻¹P22W⁻ᵀ), whose products mix the entries through W (κ ≈ 10⁴):
 up to 1.3·10⁻⁹ relative in full8's rear tyre deflections and body
 accelerations. Against a 34-digit reference (mpmath residual refinement of
 the augmented Lyapunov equation; 16 cases on ISO roads B and C at 15–30 m/s)
-full8's accelerations, working spaces and tyre deflections agree to
-7·10⁻¹² relative. The loops' block solve is balanced on both sides: a loop's
-states span metres, radians and newtons; unscaled, the small entries of P
-carry the rounding error of the large ones (measured: up to 4·10⁻⁸ relative
-in RMS values, against about 10⁻¹¹ balanced).
+full8's accelerations, working spaces and tyre deflections agreed to
+7·10⁻¹² relative; with the one balanced P22 above, against the tests'
+long-double-refined solution of the whole system, to 2·10⁻¹² (passive) and
+10⁻¹¹ (twelve loops; docs/analysis.md). The loops' block solve is balanced
+on both sides: a loop's states span metres, radians and newtons; unscaled,
+the small entries of P carry the rounding error of the large ones (measured:
+up to 4·10⁻⁸ relative in RMS values, against about 10⁻¹¹ balanced).
 """
 
 from __future__ import annotations
@@ -311,11 +313,11 @@ def road_covariance(A, G, B1, C, D, road: RoadModes, *, feedback: bool = False, 
         # ẏ = C ẋ + D H ζ̇ = C A x + C G H ζ + D (H A_w) ζ: rows on the road inputs and their rates, [H; H A_w].
         C, D = np.concatenate([C, C @ A], axis=1), np.concatenate(
             [np.concatenate([D, np.zeros_like(D)], axis=2), np.concatenate([C @ G, D], axis=2)], axis=1)
-    if feedback:
-        cov = np.stack([_blocks(A[k], G[k], B1[k], C[k], D[k], road, rates) for k in range(A.shape[0])])
-    else:
+    if not feedback:
         cov = _cascade(A, G, B1, C, D, road, rates)
-    return cov[0] if single else cov
+        return cov[0] if single else cov
+    cov = [_blocks(A[k], G[k], B1[k], C[k], D[k], road, rates) for k in range(A.shape[0])]
+    return cov[0] if single else np.stack(cov)
 
 
 def _check_shapes(A, G, B1, C, D, road: RoadModes) -> None:
