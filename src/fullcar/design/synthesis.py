@@ -20,9 +20,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import numpy as np
-from scipy import linalg
 
-from fullcar.errors import InputError
 from fullcar.road import RoadSpectrum, road_model
 from fullcar.validation import positive
 
@@ -31,7 +29,7 @@ from .coordinates import static_road_response
 from .lqr import solve_lqr, weighted_cost
 from .scheme import Scheme, load_scheme
 
-__all__ = ["design", "lqr_design", "DesignProblem", "design_problem"]
+__all__ = ["design", "DesignProblem", "design_problem"]
 
 
 class DesignProblem:
@@ -134,12 +132,13 @@ def design_problem(vehicle, scheme: Scheme, *, variant: str | None = None, speed
     >>> bool(np.allclose(K, design(car, scheme).gain))
     True
     """
-    variant = variant or scheme.variant
+    variant = scheme.variant if variant is None else variant
     weights_q = scheme.output_weights(list(vehicle.outputs) + list(vehicle.states))
     weights_r = scheme.input_weights(vehicle.inputs)
     rm = road_model(vehicle.road_input_positions(), vehicle.road_inputs[: len(vehicle.road_inputs) // 2], variant,
-                    speed=speed, spectrum=spectrum, pade_order=pade_order or scheme.pade_order,
-                    coherence_form=coherence_form or scheme.coherence_form)
+                    speed=speed, spectrum=spectrum,
+                    pade_order=scheme.pade_order if pade_order is None else pade_order,
+                    coherence_form=scheme.coherence_form if coherence_form is None else coherence_form)
     A, B, G = vehicle.state_space()
     nx, m = A.shape[0], B.shape[1]
     nr = G.shape[1] // 2
@@ -182,24 +181,29 @@ def design_problem(vehicle, scheme: Scheme, *, variant: str | None = None, speed
 class _DesignRms(Mapping):
     """The design's stationary RMS (output or command name → RMS, SI units), solved when first read.
 
-    The white road rates through the design loop (Lyapunov, in the balanced
-    basis of LAPACK ``gebal``: the states span metres, radians and newtons).
-    A sweep that closes the loop on another plant never reads it.
+    The white road rates through the design loop: the loop's states [e, f]
+    driven by the road model's states z (a loop, so the block solve of
+    :func:`fullcar.analysis.lyapunov.road_covariance`). A sweep that closes
+    the loop on another plant never reads it.
     """
 
-    def __init__(self, A_cl: np.ndarray, noise: np.ndarray, rows: np.ndarray, labels: list[str]):
-        self._inputs = (A_cl, noise, rows)
+    def __init__(self, A_cl: np.ndarray, G: np.ndarray, noise: np.ndarray, rows: np.ndarray, road_states: int,
+                 labels: list[str]):
+        self._inputs = (A_cl, G, noise, rows, road_states)
         self._labels = labels
         self._values: dict | None = None
 
     def _solved(self) -> dict:
         if self._values is None:
-            A_cl, noise, rows = self._inputs
-            d = linalg.matrix_balance(A_cl, permute=False, separate=True)[1][0]
-            P = linalg.solve_continuous_lyapunov(A_cl * (d[None, :] / d[:, None]), -noise / np.outer(d, d))
-            scaled = rows * d[None, :]
-            var = np.einsum("ij,jk,ik->i", scaled, P, scaled)
-            self._values = {k: float(np.sqrt(max(x, 0.0))) for k, x in zip(self._labels, var)}
+            from fullcar.analysis.lyapunov import RoadModes, road_covariance
+
+            A_cl, G, noise, rows, nz = self._inputs
+            n = A_cl.shape[0] - nz  # the loop's states [e, f], then the road states z, which no input reaches
+            L = np.linalg.cholesky(noise)  # w = L n, n of unit intensity
+            road = RoadModes(A_cl[n:, n:], G[n:] @ L, 1.0)
+            cov = road_covariance(A_cl[:n, :n], A_cl[:n, n:], G[:n] @ L, rows[:, :n], rows[:, n:], road,
+                                  feedback=True)
+            self._values = {k: float(np.sqrt(max(x, 0.0))) for k, x in zip(self._labels, np.diag(cov))}
             self._inputs = None
         return self._values
 
@@ -260,64 +264,13 @@ def design(vehicle, scheme: Scheme | str = "balanced", *, variant: str | None = 
                              pade_order=pade_order, coherence_form=coherence_form)
     K, S, poles = solve_lqr(problem.A, problem.B, problem.Q, problem.R, problem.N)
     labels = problem.outputs + [f"{u}_command" for u in vehicle.inputs]
-    rms = _DesignRms(problem.A - problem.B @ K, problem.G @ problem.noise @ problem.G.T,
-                     np.vstack([problem.C - problem.D @ K, -K]), labels)
+    rms = _DesignRms(problem.A - problem.B @ K, problem.G, problem.noise, np.vstack([problem.C - problem.D @ K, -K]),
+                     problem.road_model.A.shape[0], labels)
     rm = problem.road_model
-    form = coherence_form or scheme.coherence_form
+    form = scheme.coherence_form if coherence_form is None else coherence_form
     variant_label = problem.variant + (f" ({form})" if problem.variant == "preview+coherence" else "")
     info = {"scheme": scheme.name, "scheme_source": scheme.source, "variant": problem.variant,
             "speed_m_per_s": v, "road_class_for_rms": "C" if spectrum is None else None}
     return Controller(vehicle, f"{scheme.name} / {variant_label}", tuple(problem.states), tuple(vehicle.inputs), K,
                       problem.road_offset, rm, scheme.time_constant, scheme.force_limit, S, poles,
                       dict(problem.weights_q), dict(problem.weights_r), rms, info)
-
-
-def lqr_design(vehicle, output_weights: Mapping[str, float], input_weights: float | Mapping[str, float]) -> Controller:
-    """The plain LQ design with weights (not references) on named outputs: ideal actuators, no road model.
-
-    Parameters
-    ----------
-    vehicle : Vehicle
-        The design model, which is also the plant unless the controller is
-        closed around another model.
-    output_weights : mapping
-        Output or state name → q ≥ 0, in 1/(output unit)².
-    input_weights : float or mapping
-        r > 0 in 1/N² for every actuator (one float for all).
-
-    Returns
-    -------
-    Controller
-        u = −K (x − X r), labelled ``"lq / independent"``.
-
-    Examples
-    --------
-    Weights q = 1/ref² give the same controller as a scheme of references:
-
-    >>> import numpy as np
-    >>> from fullcar.design import Scheme, design, lqr_design
-    >>> from fullcar.vehicle import Vehicle
-    >>> car = Vehicle("quarter2")
-    >>> controller = lqr_design(car, {"z_s_ddot": 1.0, "suspension_travel": 400.0}, 1e-6)
-    >>> reference = design(car, Scheme("ride", {"z_s_ddot": 1.0, "suspension_travel": 0.05}, 1000.0))
-    >>> controller.label, bool(np.allclose(controller.gain, reference.gain))
-    ('lq / independent', True)
-    >>> round(controller.design_rms["z_s_ddot"], 2)  # m/s^2 on ISO 8608 class C at 20 m/s
-    0.4
-    """
-    from fullcar.validation import MAX_WEIGHT, in_range, weights_mapping
-
-    q = weights_mapping("output_weights", output_weights, tuple(vehicle.outputs) + tuple(vehicle.states),
-                        unit="1/(output unit)^2")
-    refs = {name: w ** -0.5 for name, w in q.items() if w > 0}
-    if not refs:
-        raise InputError("output_weights: give at least one output with a weight > 0")
-    if isinstance(input_weights, Mapping):
-        r = weights_mapping("input_weights", input_weights, tuple(vehicle.inputs), strictly_positive=True, unit="1/N^2")
-        missing = [u for u in vehicle.inputs if u not in r]
-        if missing:
-            raise InputError(f"input_weights: need every actuator ({', '.join(vehicle.inputs)}); missing {missing}")
-        ref = {u: w ** -0.5 for u, w in r.items()}
-    else:
-        ref = in_range("input_weights", input_weights, 0.0, MAX_WEIGHT, "1/N^2", low_open=True) ** -0.5
-    return design(vehicle, Scheme("lq", refs, ref, source="lqr_design"))
