@@ -35,7 +35,7 @@ from scipy import signal  # noqa: E402
 
 from fullcar import road  # noqa: E402
 from fullcar.analysis import batch_rms, covariance_rms, frequency_response, road_response, simulate  # noqa: E402
-from fullcar.analysis.timesim import road_realisations  # noqa: E402
+from fullcar.road import wheel_realisations  # noqa: E402
 from fullcar.parameters import default_parameters  # noqa: E402
 from fullcar.vehicle import Vehicle  # noqa: E402
 
@@ -95,7 +95,7 @@ def run() -> tuple[list[tuple[str, str, str]], str]:
     # 3. One 10 s run at 1 kHz against lsim.
     dt = 1e-3
     outputs = ["y8_ddot", "suspension1_travel", "y5_ddot", "tyre3_deflection"]
-    r1 = road_realisations(spectrum, car.road_input_positions(), 20.0, 10.0, dt, 1, seed=1)
+    r1 = wheel_realisations(spectrum, car.road_input_positions(), 20.0 * 10.0, 20.0 * dt, 1, seed=1)
     rm = car.road_matrices(outputs)
     E = rm.G[:, 4:]
     xi_plant = signal.StateSpace(rm.A, rm.A @ E + rm.G[:, :4], rm.C, rm.C @ E + rm.D[:, :4])
@@ -108,7 +108,7 @@ def run() -> tuple[list[tuple[str, str, str]], str]:
     # 4. 1000 realisations batched.
     R = 1000
     start = time.perf_counter()
-    roads = road_realisations(spectrum, car.road_input_positions(), 20.0, 10.0, dt, R, seed=2)
+    roads = wheel_realisations(spectrum, car.road_input_positions(), 20.0 * 10.0, 20.0 * dt, R, seed=2)
     synth = time.perf_counter() - start
     runs = []
     for _ in range(2):
@@ -118,7 +118,7 @@ def run() -> tuple[list[tuple[str, str, str]], str]:
     batch = min(runs) / R
     rows += [(f"`simulate`, {R} realisations in one call, per realisation (seat acceleration)", _fmt(batch), "1"),
              ("one `lsim` call (as 3.)", _fmt(lsim), f"{lsim / batch:.0f}× slower"),
-             (f"(road synthesis, `road_realisations`, per realisation)", _fmt(synth / R), "")]
+             (f"(road synthesis, `wheel_realisations`, per realisation)", _fmt(synth / R), "")]
     del roads
 
     # 5. 10^4 parameter sets.

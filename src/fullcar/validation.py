@@ -16,7 +16,7 @@ from fullcar.errors import ArgumentTypeError, InputError, NumericalError
 
 __all__ = ["positive", "non_negative", "finite", "finite_array", "check_matrix", "choice", "parameter_error",
            "range_problem", "in_range", "integer", "seed", "weights_mapping", "MAX_WEIGHT", "SPEED_RANGE", "speed",
-           "finite_matrices", "PARAMETER_PROBLEMS"]
+           "contact_positions", "finite_matrices", "PARAMETER_PROBLEMS"]
 
 #: Vehicle speeds accepted, m/s (0.36 to 360 km/h): below, the road's spectrum
 #: leaves any vehicle frequency band; above, no road vehicle drives.
@@ -228,6 +228,10 @@ def integer(name: str, value: object, minimum: int | None = None, maximum: int |
     >>> from fullcar.validation import integer
     >>> integer("pade_order", 8, 1, 10)
     8
+    >>> integer("pade_order", 12, 1, 10)
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.InputError: pade_order: must be an integer from 1 to 10, got 12
     >>> integer("pade_order", 8.0, 1, 10)
     Traceback (most recent call last):
     ...
@@ -237,9 +241,11 @@ def integer(name: str, value: object, minimum: int | None = None, maximum: int |
         raise ArgumentTypeError(f"{name}: expected an integer, got {type(value).__name__} {_short(value)}")
     value = int(value)
     if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
-        low = "" if minimum is None else f">= {minimum}"
-        high = "" if maximum is None else f"<= {maximum}"
-        raise InputError(f"{name}: must be an integer {' and '.join(p for p in (low, high) if p)}, got {_short(value)}")
+        if minimum is not None and maximum is not None:
+            rule = f"from {minimum} to {maximum}"
+        else:
+            rule = f">= {minimum}" if minimum is not None else f"<= {maximum}"
+        raise InputError(f"{name}: must be an integer {rule}, got {_short(value)}")
     return value
 
 
@@ -450,6 +456,37 @@ def check_matrix(name: str, value: object, shape: tuple[int | None, ...]) -> np.
     if array.ndim != len(shape) or any(s is not None and s != a for s, a in zip(shape, array.shape)):
         wanted = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
         raise InputError(f"{name}: expected {wanted}, got {array.shape}")
+    return array
+
+
+def contact_positions(name: str, value: object) -> np.ndarray:
+    """(x, y) of each road contact, m: a finite (r, 2) array with at least one row.
+
+    Parameters
+    ----------
+    name, value
+        As in :func:`check_matrix`: the value is (x forward, y left) of each
+        contact, as ``road_input_positions()`` gives them.
+
+    Returns
+    -------
+    ndarray, shape (r, 2)
+        ``value`` as a float array, r >= 1.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.validation import contact_positions
+    >>> contact_positions("positions", [[1.2, 0.0], [-1.7, 0.0]]).shape
+    (2, 2)
+    >>> contact_positions("positions", np.zeros((0, 2)))
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.InputError: positions: expected (x, y) of at least one contact, shape (r, 2) with r >= 1, got (0, 2)
+    """
+    array = check_matrix(name, value, (None, 2))
+    if array.shape[0] == 0:
+        raise InputError(f"{name}: expected (x, y) of at least one contact, shape (r, 2) with r >= 1, got (0, 2)")
     return array
 
 

@@ -16,7 +16,7 @@ from scipy import linalg, signal
 from analysis_loops import LqrLoop
 from fullcar import road
 from fullcar.analysis.covariance import covariance_rms
-from fullcar.analysis.timesim import road_realisations, simulate, simulate_road
+from fullcar.analysis.timesim import simulate, simulate_road
 from fullcar.errors import InputError
 from fullcar.analysis import road_response
 from fullcar.vehicle import Vehicle
@@ -38,7 +38,7 @@ def _lsim(rm, r, dt, hold, x0=0.0):
 def test_simulation_equals_lsim_with_the_same_hold_to_1e10(hold):
     car = Vehicle("full8")
     dt = 1e-3
-    r = road_realisations(SPECTRUM, car.road_input_positions(), 20.0, 3.0, dt, 2, seed=4)
+    r = road.wheel_realisations(SPECTRUM, car.road_input_positions(), 20.0 * 3.0, 20.0 * dt, 2, seed=4)
     res = simulate(car, r, dt, OUTPUTS, hold=hold)
     for q in range(2):
         reference = _lsim(car.road_matrices(OUTPUTS), r[q], dt, hold)
@@ -53,7 +53,7 @@ def test_simulation_equals_lsim_with_the_same_hold_to_1e10(hold):
 def test_closed_loop_without_limit_equals_lsim_of_the_closed_loop():
     loop = LqrLoop(Vehicle("quarter2"), q_scale=1e2, r_scale=1e-4)
     dt = 2e-3
-    r = road_realisations(SPECTRUM, loop.road_input_positions(), 15.0, 4.0, dt, 1, seed=5)[0]
+    r = road.wheel_realisations(SPECTRUM, loop.road_input_positions(), 15.0 * 4.0, 15.0 * dt, 1, seed=5)[0]
     outputs = ["z_s_ddot", "suspension_travel", "u_force"]
     res = simulate(loop, r, dt, outputs)
     reference = _lsim(loop.road_matrices(outputs), r, dt, "foh")
@@ -65,7 +65,7 @@ def test_saturated_loop_equals_a_cont2discrete_step_loop_and_clips_the_force():
     limit = 300.0
     loop = LqrLoop(Vehicle("quarter2"), q_scale=1e2, r_scale=1e-4, force_limit=limit)
     dt = 2e-3
-    r = road_realisations(SPECTRUM, loop.road_input_positions(), 15.0, 2.0, dt, 3, seed=6)
+    r = road.wheel_realisations(SPECTRUM, loop.road_input_positions(), 15.0 * 2.0, 15.0 * dt, 3, seed=6)
     res = simulate(loop, r, dt, ["z_s_ddot", "u_force"])
     lm = loop.loop_matrices(["z_s_ddot", "u_force"])
     E = lm.G[:, 1:]
@@ -120,7 +120,7 @@ def test_rear_wheels_see_the_front_track_delayed_by_the_wheelbase_over_speed():
     speed = 20.0
     steps = 140
     dt = (x.max() - x.min()) / speed / steps  # the delay is a whole number of samples
-    r = road_realisations(SPECTRUM, car.road_input_positions(), speed, 4.0, dt, 1, seed=3)[0]
+    r = road.wheel_realisations(SPECTRUM, car.road_input_positions(), speed * 4.0, speed * dt, 1, seed=3)[0]
     front = [i for i in range(4) if x[i] == x.max()]
     rear = [i for i in range(4) if x[i] == x.min()]
     y = car.road_input_positions()[:, 1]
@@ -141,8 +141,8 @@ def test_result_object_and_bad_input():
     assert len(res.plot()) == 1
     with pytest.raises(InputError, match="road inputs"):
         simulate(car, np.zeros((10, 3)), 0.01, "z_s")
-    with pytest.raises(InputError, match="dt"):
-        road_realisations(SPECTRUM, [[0.0, 0.0]], 20.0, 2.0, 0.05)
+    with pytest.raises(InputError, match="fs: .* fs must be > 2·n2·v = 113.2 Hz"):
+        simulate_road(car, SPECTRUM, 20.0, 2.0, fs=20.0)
 
 
 def test_near_defective_system_is_stepped_and_still_equals_lsim():

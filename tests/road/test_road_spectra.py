@@ -101,7 +101,8 @@ def test_rear_wheels_see_the_front_track_delayed_by_the_wheelbase_exactly(method
     p = road.wheel_inputs(s, POSITIONS, 20.0, 300.0, dx=0.05, method=method, n_harmonics=250, seed=5)
     wheelbase = POSITIONS[0, 0] - POSITIONS[2, 0]
     # Reference: the harmonic sum itself, evaluated at x − wheelbase.
-    for front, rear, track in ((0, 2, 0), (1, 3, 1)):
+    for front, rear in ((0, 2), (1, 3)):
+        track = int(np.flatnonzero(p.tracks.lateral == POSITIONS[front, 1])[0])
         expected = p.tracks.evaluate(p.distance, shift=wheelbase, track=track)
         scale = np.abs(expected).max()
         np.testing.assert_allclose(p.inputs[:, rear], expected, rtol=0, atol=1e-12 * scale)

@@ -24,7 +24,7 @@ from fullcar.design import design  # noqa: E402
 from fullcar.errors import FileError, FullcarError, InputError  # noqa: E402
 from fullcar.parameters import derive_set  # noqa: E402
 from fullcar.road import RoadSpectrum  # noqa: E402
-from fullcar.road.filters import NOISE_INTENSITY  # noqa: E402
+from fullcar.road import NOISE_INTENSITY  # noqa: E402
 from fullcar.sweep import parse_spec, read_results, run  # noqa: E402
 from fullcar.sweep.store import chunk_path  # noqa: E402
 from fullcar.vehicle import Vehicle  # noqa: E402

@@ -19,9 +19,10 @@ from types import ModuleType
 import numpy as np
 
 from fullcar.errors import FullcarError, InputError
-from fullcar.road import COHERENCE, FRONT_REAR, RoadSpectrum, cross_spectral_matrix, road_rate_model
-from fullcar.road.statespace import check_pade_order
-from fullcar.validation import choice, finite_array, positive
+from fullcar.road import (
+    COHERENCE, FRONT_REAR, PADE_ORDER_RANGE, RoadSpectrum, check_spectrum, cross_spectral_matrix, road_rate_model,
+)
+from fullcar.validation import choice, finite_array, integer, positive
 
 from .covariance import augmented_system
 from .lyapunov import road_input_covariance, road_modes
@@ -342,6 +343,7 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
 
 def _checked(method, speed, chunk, memory, f, spectrum, coherence, front_rear, pade_order, rate_cutoff, params):
     """The arguments of :func:`batch_rms` checked, every problem at once: (speed, memory, f, N)."""
+    check_spectrum(spectrum)  # a wrong type, raised at once as by every function that takes a spectrum
     problems = []
 
     def check(validate, *args):
@@ -359,9 +361,7 @@ def _checked(method, speed, chunk, memory, f, spectrum, coherence, front_rear, p
         check(positive, "rate_cutoff", rate_cutoff, "Hz")
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         problems.append(f"chunk: must be a positive integer, got {chunk!r}")
-    check(check_pade_order, pade_order)
-    if not isinstance(spectrum, RoadSpectrum):
-        problems.append(f"spectrum: expected a RoadSpectrum, got {type(spectrum).__name__}")
+    check(integer, "pade_order", pade_order, *PADE_ORDER_RANGE)
     if method == "spectral":
         if f is None:
             problems.append("f: the spectral method needs a frequency grid (Hz)")

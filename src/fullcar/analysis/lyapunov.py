@@ -48,8 +48,7 @@ import numpy as np
 from scipy import linalg
 
 from fullcar.errors import InputError
-from fullcar.road.filters import NOISE_INTENSITY
-from fullcar.road.statespace import RoadRateModel
+from fullcar.road.statespace import NOISE_INTENSITY, RoadRateModel
 
 __all__ = ["CONDITION_LIMIT", "RoadModes", "road_modes", "cascade_covariance", "road_input_covariance"]
 

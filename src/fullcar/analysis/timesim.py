@@ -23,11 +23,11 @@ control u = clip(−K z − K_w w, ±limit) is evaluated at every sample and hel
 over the step (a controller sampled at the simulation rate): a loop over
 samples, vectorised over realisations.
 
-Random roads: the tracks are synthesised by :mod:`fullcar.road.synthesis`'s
-harmonic method on the FFT grid (``method="ifft"``), all realisations at once,
-and every wheel's samples are its track's exact values at X − d (d behind
-the front-most wheel: the delay d/v is a phase shift of each harmonic, not
-rounded to the grid); the hold then interpolates them like any input.
+Random roads: :func:`fullcar.road.wheel_realisations` synthesises them on the
+FFT grid (``method="ifft"``), all realisations at once, profile length v·T
+and spacing v/fs, and every wheel's samples are its track's exact values at
+X − d (d behind the front-most wheel: the delay d/v is a phase shift of each
+harmonic, not rounded to the grid); the hold then interpolates them like any input.
 """
 
 from __future__ import annotations
@@ -39,13 +39,14 @@ import numpy as np
 from scipy import linalg
 
 from fullcar.errors import InputError
-from fullcar.road.iso8608 import RoadSpectrum
+from fullcar.road.iso8608 import RoadSpectrum, check_spectrum
+from fullcar.road.synthesis import wheel_realisations
 from fullcar.validation import choice, finite_array, positive
 
 from .results import Result
 from .signals import output_list, road_system
 
-__all__ = ["HOLDS", "TimeResponse", "discretise", "simulate", "simulate_road", "road_realisations"]
+__all__ = ["HOLDS", "TimeResponse", "discretise", "simulate", "simulate_road"]
 
 HOLDS = ("foh", "zoh")
 _CONDITION_LIMIT = 1e6
@@ -326,11 +327,11 @@ def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=No
 
     >>> import numpy as np
     >>> from scipy.signal import lsim
-    >>> from fullcar.analysis.timesim import road_realisations, simulate
-    >>> from fullcar.road import RoadSpectrum
+    >>> from fullcar.analysis.timesim import simulate
+    >>> from fullcar.road import RoadSpectrum, wheel_realisations
     >>> from fullcar.vehicle import Vehicle
     >>> car, dt = Vehicle("quarter2"), 0.005
-    >>> road = road_realisations(RoadSpectrum.from_class("C"), car.road_input_positions(), 20.0, 10.0, dt, seed=1)[0]
+    >>> road = wheel_realisations(RoadSpectrum.from_class("C"), car.road_input_positions(), 200.0, 20.0 * dt, seed=1)[0]
     >>> result = simulate(car, road, dt, ["z_s_ddot", "suspension_travel"], start="rest")
     >>> plant = car.system(inputs="road", outputs=["z_s_ddot", "suspension_travel"], road="displacement")
     >>> E = car.module.road_displacement_realisation(car.params).E
@@ -409,92 +410,15 @@ def _simulate_saturated(lm, r, rate, dt, hold, x0, static):
     return z, u, hits / u.size, y
 
 
-def road_realisations(spectrum: RoadSpectrum, positions, speed: float, duration: float, dt: float,
-                      realisations: int = 1, coherence: str = "isotropic", seed: int | None = None) -> np.ndarray:
-    """R random roads under every wheel, (R, N, r) in m, sampled every ``dt`` s for ``duration`` s.
-
-    The same construction as :func:`fullcar.road.wheel_inputs` (``method="ifft"``,
-    profile length v·duration, spacing v·dt), with R independent sets of phases
-    drawn at once from ``numpy.random.default_rng(seed)``.
-
-    Parameters
-    ----------
-    spectrum : RoadSpectrum
-        The PSD of each track.
-    positions : array_like (r, 2)
-        (x, y) of each road contact, m.
-    speed : float
-        Forward speed, m/s.
-    duration : float
-        Record length, s.
-    dt : float
-        Sample interval, s; v·dt must resolve the band (< 1/(2 n2)).
-    realisations : int, optional
-        Number R of independent roads.
-    coherence : {"isotropic", "none", "identical"}, optional
-        Coherency between tracks.
-    seed : int, optional
-        Seed of ``numpy.random.default_rng``: the same seed, the same roads.
-
-    Returns
-    -------
-    ndarray (R, N, r)
-        Road elevation under each contact, m, N = round(duration / dt).
-
-    Examples
-    --------
-    The rear wheel (2.9 m behind, 29 samples at 20 m/s and 5 ms) sees the
-    front wheel's track later:
-
-    >>> import numpy as np
-    >>> from fullcar.analysis.timesim import road_realisations
-    >>> from fullcar.road import RoadSpectrum
-    >>> roads = road_realisations(RoadSpectrum.from_class("C"), [[1.2, 0.0], [-1.7, 0.0]], 20.0, 10.0, 0.005,
-    ...                           realisations=3, seed=1)
-    >>> print(roads.shape, np.allclose(roads[:, 29:, 1], roads[:, :-29, 0]))
-    (3, 2000, 2) True
-    """
-    from fullcar.road.coherence import COHERENCE
-    from fullcar.road.synthesis import _coherency, _factor
-
-    v = positive("speed", speed, "m/s")
-    duration, dt = positive("duration", duration, "s"), positive("dt", dt, "s")
-    choice("coherence", coherence, COHERENCE)
-    if isinstance(realisations, bool) or not isinstance(realisations, int) or realisations < 1:
-        raise InputError(f"realisations: must be a positive integer, got {realisations!r}")
-    positions = np.asarray(positions, dtype=float)
-    dx = v * dt
-    n1, n2 = spectrum.band
-    if dx >= 1.0 / (2.0 * n2):
-        raise InputError(f"dt: the road band reaches {n2} cycles/m, so dt must be < 1/(2·n2·v) = "
-                         f"{1 / (2 * n2 * v):.4g} s at {v} m/s, got {dt}")
-    count = int(round(duration / dt))
-    k = np.arange(1, count // 2)
-    n = k / (count * dx)
-    keep = (n >= n1) & (n <= n2)
-    n, k = n[keep], k[keep]
-    if n.size == 0:
-        raise InputError(f"duration: {duration} s at {v} m/s is too short to hold any harmonic of the band")
-    lateral, track_of = np.unique(np.round(positions[:, 1], 9), return_inverse=True)
-    amplitude = np.sqrt(2.0 * spectrum.spatial_psd(n) / (count * dx))
-    factor = _factor(_coherency(lateral, n, coherence, spectrum.waviness))  # (K, T, T)
-    rng = np.random.default_rng(seed)
-    phasors = np.exp(1j * rng.uniform(0.0, 2.0 * math.pi, size=(realisations, n.size, lateral.size)))
-    tracks = amplitude[None, :, None] * np.einsum("kij,rkj->rki", factor, phasors)  # (R, K, T)
-    behind = positions[:, 0].max() - positions[:, 0]
-    spectrum_bins = np.zeros((realisations, positions.shape[0], count // 2 + 1), dtype=complex)
-    for i in range(positions.shape[0]):
-        spectrum_bins[:, i, k] = tracks[:, :, track_of[i]] * np.exp(-2j * math.pi * n * behind[i]) * count / 2
-    return np.swapaxes(np.fft.irfft(spectrum_bins, n=count, axis=2), 1, 2)
-
-
 def simulate_road(system, spectrum: RoadSpectrum, speed: float, duration: float, outputs="all", *,
                   fs: float = 1000.0, realisations: int = 1, coherence: str = "isotropic",
                   seed: int | None = None, hold: str = "foh", start: str = "static") -> TimeResponse:
     """Random-road time responses of ``system``: R realisations of ``duration`` s sampled at ``fs`` Hz.
 
-    Roads from :func:`road_realisations` under ``system.road_input_positions()``;
-    simulation by :func:`simulate`, by default from the static equilibrium on the first road heights.
+    Roads from :func:`fullcar.road.wheel_realisations` under
+    ``system.road_input_positions()`` (profile length v·duration, spacing
+    v/fs); simulation by :func:`simulate`, by default from the static
+    equilibrium on the first road heights.
 
     Parameters
     ----------
@@ -536,7 +460,14 @@ def simulate_road(system, spectrum: RoadSpectrum, speed: float, duration: float,
     >>> print(result.values.shape, round(result.rms(skip=2.0)["z_s_ddot"], 2), "m/s^2")
     (4, 6000, 1) 0.82 m/s^2
     """
-    fs = positive("fs", fs, "Hz")
-    road = road_realisations(spectrum, system.road_input_positions(), speed, duration, 1.0 / fs, realisations,
-                             coherence, seed)
-    return simulate(system, road, 1.0 / fs, outputs, hold=hold, start=start)
+    check_spectrum(spectrum)
+    v = positive("speed", speed, "m/s")
+    duration, fs = positive("duration", duration, "s"), positive("fs", fs, "Hz")
+    dt = 1.0 / fs
+    n2 = spectrum.band[1]
+    if v * dt >= 1.0 / (2.0 * n2):
+        raise InputError(f"fs: the road band reaches {n2} cycles/m, so at {v:g} m/s fs must be > 2·n2·v = "
+                         f"{2 * n2 * v:.4g} Hz, got {fs:g}")
+    road = wheel_realisations(spectrum, system.road_input_positions(), v * duration, v * dt, realisations,
+                              coherence, seed=seed)
+    return simulate(system, road, dt, outputs, hold=hold, start=start)

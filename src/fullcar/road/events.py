@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fullcar.errors import InputError
-from fullcar.validation import check_matrix, choice, finite, finite_array, non_negative, positive
+from fullcar.validation import choice, contact_positions, finite, finite_array, non_negative, positive
 
 __all__ = ["RoadEvent", "step", "ramp", "bump", "SIDES"]
 
@@ -138,7 +138,7 @@ class RoadEvent:
 
 
 def _event(kind: str, height, length, positions, speed, start, side, down) -> RoadEvent:
-    positions = check_matrix("positions", positions, (None, 2))
+    positions = contact_positions("positions", positions)
     height = finite("height", height)
     if height <= 0:
         raise InputError(f"height: must be > 0 m (use down=True for a step down or a pothole), got {height}")

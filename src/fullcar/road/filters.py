@@ -1,14 +1,22 @@
-"""State-space road models: shaping filter, integrated white noise, Padé delay.
+"""Named python-control blocks of the road, for users who build interconnections.
 
-White-noise convention: ``w`` has a one-sided PSD of 1 per Hz, i.e.
-E[w(t) w(t+τ)] = ½ δ(τ) — intensity ``NOISE_INTENSITY`` = ½ in the Lyapunov
-equation A P + P Aᵀ + ½ B Bᵀ = 0. With it the first-order filter
+The road models of fullcar are NumPy matrices from :mod:`fullcar.road.statespace`,
+the one place where the road becomes a linear system (with its white-noise
+convention, :data:`~fullcar.road.statespace.NOISE_INTENSITY` = ½, and its Padé
+diagnostics). This module offers the same road as ``control.StateSpace``
+blocks with named signals, to connect with ``control.interconnect`` or
+``series``: the first-order elevation filter (and the closed forms of its
+output), integrated white noise, and :func:`pade_delay`, a named view of
+:func:`~fullcar.road.statespace.pade_state_space`.
+
+The first-order filter
 
     ż = −2π n00 v z + 2π n0 √(G_d(n0) v) w
 
-gives the one-sided PSD G(f) = G_d(n0) n0² v / (f² + (n00 v)²) (m²/Hz), which
-is ISO 8608's w = 2 line G_d(n0) n0² v / f² above the corner f = n00 v, and
-the stationary variance σ² = π G_d(n0) n0² / (2 n00) (m²), for any speed.
+driven by the unit white noise w gives the one-sided PSD G(f) = G_d(n0) n0² v /
+(f² + (n00 v)²) (m²/Hz), which is ISO 8608's w = 2 line G_d(n0) n0² v / f²
+above the corner f = n00 v, and the stationary variance σ² = π G_d(n0) n0² /
+(2 n00) (m²), for any speed.
 """
 
 from __future__ import annotations
@@ -21,35 +29,30 @@ import numpy as np
 from fullcar.errors import InputError
 from fullcar.validation import finite_array, positive
 
-from .iso8608 import RoadSpectrum
-from .statespace import check_pade_order, pade_state_space
+from .iso8608 import RoadSpectrum, check_spectrum
+from .statespace import pade_state_space
 
 if TYPE_CHECKING:  # python-control is imported only when a block is built
     import control
 
 __all__ = [
-    "NOISE_INTENSITY",
     "shaping_filter",
     "shaping_filter_psd_hz",
     "shaping_filter_variance",
     "integrated_white_noise",
     "pade_delay",
-    "pade_phase_error",
-    "pade_bandwidth",
 ]
-
-#: Two-sided intensity of the unit white noise the filters expect (see module doc).
-NOISE_INTENSITY = 0.5
 
 
 def _check_w2(spectrum: RoadSpectrum) -> None:
+    check_spectrum(spectrum)
     if not math.isclose(spectrum.waviness, 2.0):
         raise InputError(f"waviness: the first-order road filters model w = 2 only, got {spectrum.waviness}")
 
 
 def shaping_filter(spectrum: RoadSpectrum, speed: float, n00: float | None = None,
                    noise: str = "w", output: str = "z", name: str = "road") -> "control.StateSpace":
-    """First-order filter from unit white noise (see module doc) to road elevation (m).
+    """First-order filter from unit white noise (see the module doc) to road elevation (m).
 
     ``n00`` (cycles/m) is the corner frequency; default the band's lower edge.
     Signals: input ``noise``, state and output ``output``.
@@ -132,6 +135,7 @@ def shaping_filter_psd_hz(spectrum: RoadSpectrum, speed: float, f, n00: float | 
     >>> print(round(float(ratio), 4))
     0.9995
     """
+    check_spectrum(spectrum)
     v = positive("speed", speed, "m/s")
     n00 = spectrum.band[0] if n00 is None else positive("n00", n00, "cycles/m")
     f = finite_array("f", f)
@@ -165,7 +169,7 @@ def shaping_filter_variance(spectrum: RoadSpectrum, n00: float | None = None) ->
     >>> print(f"{shaping_filter_variance(road):.5e} {area:.5e} m^2")
     3.65567e-04 3.65567e-04 m^2
     """
-    n00 = spectrum.band[0] if n00 is None else positive("n00", n00, "cycles/m")
+    n00 = check_spectrum(spectrum).band[0] if n00 is None else positive("n00", n00, "cycles/m")
     return math.pi * spectrum.gd0 * spectrum.n0**2 / (2 * n00)
 
 
@@ -202,8 +206,9 @@ def pade_delay(delay: float, order: int, input: str = "front", output: str = "re
                name: str = "delay") -> "control.StateSpace":
     """[order/order] Padé approximation of e^{−s·delay} (delay in s) as a named state-space block.
 
-    The realisation is :func:`fullcar.road.statespace.pade_state_space`'s
-    cascade of all-pass sections, the one every road model uses.
+    A named view of :func:`fullcar.road.statespace.pade_state_space`'s
+    cascade of all-pass sections, the one every road model uses; its phase
+    error is :func:`~fullcar.road.statespace.pade_phase_error`.
 
     Parameters
     ----------
@@ -240,73 +245,3 @@ def pade_delay(delay: float, order: int, input: str = "front", output: str = "re
     return control.ss(A, B, C, D, inputs=[input], outputs=[output], states=[f"{name}_x{i}" for i in range(len(A))],
                       name=name)
 
-
-def pade_phase_error(delay: float, order: int, f) -> np.ndarray:
-    """|phase error| (rad) of :func:`pade_delay` against e^{−i2πf·delay} at ``f`` (Hz).
-
-    The Padé approximant is all-pass, so its magnitude is exact and the phase
-    is all the error there is.
-
-    Parameters
-    ----------
-    delay, order
-        As in :func:`pade_delay`.
-    f : array_like
-        Frequencies, Hz.
-
-    Returns
-    -------
-    ndarray
-        Absolute phase error, rad, the shape of ``f``.
-
-    Examples
-    --------
-    >>> from fullcar.road import pade_phase_error
-    >>> error = pade_phase_error(0.145, 4, [1.0, 3.0, 6.0])
-    >>> print([f"{e:.1e}" for e in error])
-    ['1.7e-08', '2.7e-04', '6.6e-02']
-    """
-    A, B, C, D = pade_state_space(delay, order)
-    f = finite_array("f", f)
-    s = 2j * math.pi * f.ravel()
-    x = np.linalg.solve(s[:, None, None] * np.eye(A.shape[0]) - A, np.broadcast_to(B, (s.size, *B.shape)))
-    response = ((C @ x)[:, 0, 0] + D[0, 0]).reshape(f.shape)
-    error = np.angle(response * np.exp(2j * math.pi * f * delay))
-    return np.abs(error)
-
-
-def pade_bandwidth(delay: float, order: int, tolerance: float = 0.01) -> float:
-    """Highest frequency (Hz) up to which :func:`pade_delay`'s phase error stays below ``tolerance`` (rad).
-
-    Parameters
-    ----------
-    delay, order
-        As in :func:`pade_delay`.
-    tolerance : float, optional
-        Largest acceptable phase error, rad (> 0).
-
-    Returns
-    -------
-    float
-        The bandwidth, Hz, to 1/2000 of 1/τ; ``inf`` if the error never reaches ``tolerance``.
-
-    Examples
-    --------
-    A first-order Padé block keeps a 0.145 s delay (2.9 m at 20 m/s) within
-    0.01 rad up to 0.54 Hz, and no further:
-
-    >>> from fullcar.road import pade_bandwidth, pade_phase_error
-    >>> band = pade_bandwidth(0.145, 1, tolerance=0.01)
-    >>> below, above = pade_phase_error(0.145, 1, [band, band * 1.01])
-    >>> print(round(band, 2), "Hz", below < 0.01 <= above)
-    0.54 Hz True
-    """
-    delay = positive("delay", delay, "s")
-    order = check_pade_order(order, "order")
-    tolerance = positive("tolerance", tolerance, "rad")
-    # The error grows monotonically until it wraps, well before ωτ = 2π(order + 2);
-    # scan up to there in steps of 1/2000 of a cycle of the delay.
-    f = np.arange(1, (order + 2) * 2000 + 1) / (2000 * delay)
-    error = pade_phase_error(delay, order, f)
-    above = np.flatnonzero(error >= tolerance)
-    return float(f[above[0] - 1]) if above.size and above[0] > 0 else float("inf")

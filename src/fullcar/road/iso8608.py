@@ -18,11 +18,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fullcar.errors import InputError
+from fullcar.errors import ArgumentTypeError, InputError
 from fullcar.validation import finite_array, in_range, positive
 
 __all__ = ["ROAD_CLASSES", "N0", "DEFAULT_BAND", "WAVINESS_RANGE", "MAX_GD0", "SPATIAL_RANGE", "class_gd0",
-           "RoadSpectrum"]
+           "RoadSpectrum", "check_spectrum"]
 
 #: ISO 8608 class → geometric-mean G_d(n0) (m³), n0 = 0.1 cycles/m.
 ROAD_CLASSES: dict[str, float] = {c: 16.0 * 4.0**k * 1e-6 for k, c in enumerate("ABCDEFGH")}
@@ -222,3 +222,39 @@ class RoadSpectrum:
         if math.isclose(w, 1.0):
             return self.gd0 * self.n0 * math.log(n2 / n1)
         return self.gd0 * self.n0**w * (n2 ** (1 - w) - n1 ** (1 - w)) / (1 - w)
+
+
+def check_spectrum(spectrum: object, name: str = "spectrum") -> RoadSpectrum:
+    """``spectrum`` itself, which must be a :class:`RoadSpectrum`: the check of every function that takes one.
+
+    Parameters
+    ----------
+    spectrum : object
+        The value given.
+    name : str, optional
+        The argument's name, first in the message.
+
+    Returns
+    -------
+    RoadSpectrum
+        ``spectrum``.
+
+    Raises
+    ------
+    ArgumentTypeError
+        Anything else, a class letter included.
+
+    Examples
+    --------
+    >>> from fullcar.road import RoadSpectrum, check_spectrum
+    >>> check_spectrum(RoadSpectrum.from_class("C")).gd0
+    0.000256
+    >>> check_spectrum("C")
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.ArgumentTypeError: spectrum: expected a RoadSpectrum, e.g. RoadSpectrum.from_class('C'), got str 'C'
+    """
+    if not isinstance(spectrum, RoadSpectrum):
+        raise ArgumentTypeError(f"{name}: expected a RoadSpectrum, e.g. RoadSpectrum.from_class('C'), "
+                                f"got {type(spectrum).__name__} {repr(spectrum)[:60]}")
+    return spectrum

@@ -18,10 +18,10 @@ import math
 
 import numpy as np
 
-from fullcar.validation import check_matrix, choice, finite_array, positive
+from fullcar.validation import choice, contact_positions, finite_array, positive
 
 from .coherence import COHERENCE, FRONT_REAR, isotropic_coherence
-from .iso8608 import RoadSpectrum
+from .iso8608 import RoadSpectrum, check_spectrum
 
 __all__ = ["cross_spectral_matrix"]
 
@@ -77,7 +77,8 @@ def cross_spectral_matrix(spectrum: RoadSpectrum, positions, speed: float, f,
     >>> print(np.allclose(S[0], S[0].conj().T), 0 < (S[0, 1, 0] / G).real < 1)
     True True
     """
-    positions = check_matrix("positions", positions, (None, 2))
+    check_spectrum(spectrum)
+    positions = contact_positions("positions", positions)
     v = positive("speed", speed, "m/s")
     choice("coherence", coherence, COHERENCE)
     choice("front_rear", front_rear, FRONT_REAR)

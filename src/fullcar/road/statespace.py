@@ -27,12 +27,19 @@ same blocks, in the same order:
    track, front to back.
 
 The blocks are composed by a small state-space algebra (in series, side by
-side, outputs mixed), NumPy only. Two views use them:
+side, outputs mixed), NumPy only.
 
-- :func:`road_rate_model` (the analysis): unit white noise n of one-sided PSD
-  1 per Hz (intensity ``NOISE_INTENSITY`` = ½, as :mod:`fullcar.road.filters`),
-  shaped rates, delays counted from the front-most contact (the exact lag
-  between tracks), optional first-order rate cutoff.
+White-noise convention: a unit white noise n has a one-sided PSD of 1 per Hz,
+i.e. E[n(t) n(t+τ)] = ½ δ(τ), the intensity :data:`NOISE_INTENSITY` = ½ in the
+Lyapunov equation A P + P Aᵀ + ½ B Bᵀ = 0. Every white-noise road model of
+fullcar, here and the python-control blocks of :mod:`fullcar.road.filters`,
+expects it.
+
+Two views use the blocks:
+
+- :func:`road_rate_model` (the analysis): unit white noise n, shaped rates,
+  delays counted from the front-most contact (the exact lag between tracks),
+  optional first-order rate cutoff.
 - :func:`road_model` (the preview design): the rates of waviness 2 with the
   gain b moved into the noise intensity (:func:`white_noise_intensity`), the
   delays counted from each track's leading contact, whose rates the
@@ -63,14 +70,19 @@ import numpy as np
 from scipy.linalg import block_diag
 
 from fullcar.errors import InputError
-from fullcar.validation import check_matrix, choice, positive
+from fullcar.validation import choice, contact_positions, finite_array, integer, positive
 
 from .coherence import COHERENCE, FRONT_REAR, isotropic_coherence
-from .iso8608 import RoadSpectrum
+from .iso8608 import RoadSpectrum, check_spectrum
 
 __all__ = ["RoadRateModel", "road_rate_model", "RoadModel", "road_model", "VARIANTS", "COHERENCE_FORMS",
-           "tracks", "white_noise_intensity", "coherence_filters", "pade_coefficients", "pade_state_space",
-           "check_pade_order"]
+           "NOISE_INTENSITY", "PADE_ORDER_RANGE", "tracks", "white_noise_intensity", "coherence_filters",
+           "pade_coefficients", "pade_state_space", "pade_phase_error", "pade_bandwidth"]
+
+#: Two-sided intensity of the unit white noise every white-noise road model expects (see the module doc).
+NOISE_INTENSITY = 0.5
+#: Padé orders accepted, inclusive: higher orders are ill-conditioned.
+PADE_ORDER_RANGE = (1, 10)
 
 #: Road models of the design (:func:`road_model`).
 VARIANTS = ("independent", "preview", "preview+coherence")
@@ -130,43 +142,6 @@ class _Lti:
 
 
 # -- the blocks -----------------------------------------------------------------------------------
-def check_pade_order(value, name: str = "pade_order") -> int:
-    """A Padé order: an integer from 1 to 10 (higher orders are ill-conditioned).
-
-    Parameters
-    ----------
-    value : object
-        The order to check.
-    name : str, optional
-        The argument's name, first in the message.
-
-    Returns
-    -------
-    int
-        ``value``.
-
-    Raises
-    ------
-    InputError
-        ``value`` is not an integer from 1 to 10.
-
-    Examples
-    --------
-    >>> from fullcar.errors import InputError
-    >>> from fullcar.road.statespace import check_pade_order
-    >>> check_pade_order(8)
-    8
-    >>> try:
-    ...     check_pade_order(12)
-    ... except InputError as error:
-    ...     print(error)
-    pade_order: must be an integer from 1 to 10 (higher orders are ill-conditioned), got 12
-    """
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 1 <= value <= 10:
-        raise InputError(f"{name}: must be an integer from 1 to 10 (higher orders are ill-conditioned), got {value!r}")
-    return int(value)
-
-
 def pade_coefficients(order: int) -> np.ndarray:
     """c_0 … c_p of the [p/p] Padé approximant of e^(−σ): N(σ) = Σ c_j (−σ)^j, D(σ) = Σ c_j σ^j.
 
@@ -176,7 +151,7 @@ def pade_coefficients(order: int) -> np.ndarray:
     Parameters
     ----------
     order : int
-        p, 1 to 10.
+        p, within :data:`PADE_ORDER_RANGE` (1 to 10).
 
     Returns
     -------
@@ -191,7 +166,7 @@ def pade_coefficients(order: int) -> np.ndarray:
     >>> print(pade_coefficients(2).tolist())
     [1.0, 0.5, 0.08333333333333333]
     """
-    p = check_pade_order(order, "order")
+    p = integer("order", order, *PADE_ORDER_RANGE)
     f = math.factorial
     return np.array([f(2 * p - j) * f(p) / (f(2 * p) * f(j) * f(p - j)) for j in range(p + 1)])
 
@@ -217,7 +192,7 @@ def pade_state_space(delay: float, order: int) -> tuple[np.ndarray, np.ndarray, 
     delay : float
         The delay τ, s, > 0.
     order : int
-        Padé order, 1–10 (as many states).
+        Padé order, within :data:`PADE_ORDER_RANGE` (1–10; as many states).
 
     Returns
     -------
@@ -239,7 +214,7 @@ def pade_state_space(delay: float, order: int) -> tuple[np.ndarray, np.ndarray, 
     >>> round(float((D - C @ np.linalg.solve(A, B))[0, 0]), 9)
     1.0
     """
-    return _pade_cascade(positive("delay", delay, "s"), check_pade_order(order, "order"))
+    return _pade_cascade(positive("delay", delay, "s"), integer("order", order, *PADE_ORDER_RANGE))
 
 
 @functools.lru_cache(maxsize=64)
@@ -262,6 +237,78 @@ def _pade_cascade(delay: float, order: int):
     for array in arrays:
         array.flags.writeable = False  # cached: shared by every caller
     return arrays
+
+
+def pade_phase_error(delay: float, order: int, f) -> np.ndarray:
+    """|phase error| (rad) of :func:`pade_state_space`'s approximant against e^(−i2πf·delay) at ``f`` (Hz).
+
+    The Padé approximant is all-pass, so its magnitude is exact and the phase
+    is all the error there is; every road model's delays and
+    :func:`fullcar.road.pade_delay` share it.
+
+    Parameters
+    ----------
+    delay, order
+        As in :func:`pade_state_space`.
+    f : array_like
+        Frequencies, Hz.
+
+    Returns
+    -------
+    ndarray
+        Absolute phase error, rad, the shape of ``f``.
+
+    Examples
+    --------
+    >>> from fullcar.road import pade_phase_error
+    >>> error = pade_phase_error(0.145, 4, [1.0, 3.0, 6.0])
+    >>> print([f"{e:.1e}" for e in error])
+    ['1.7e-08', '2.7e-04', '6.6e-02']
+    """
+    A, B, C, D = pade_state_space(delay, order)
+    f = finite_array("f", f)
+    s = 2j * math.pi * f.ravel()
+    x = np.linalg.solve(s[:, None, None] * np.eye(A.shape[0]) - A, np.broadcast_to(B, (s.size, *B.shape)))
+    response = ((C @ x)[:, 0, 0] + D[0, 0]).reshape(f.shape)
+    error = np.angle(response * np.exp(2j * math.pi * f * delay))
+    return np.abs(error)
+
+
+def pade_bandwidth(delay: float, order: int, tolerance: float = 0.01) -> float:
+    """Highest frequency (Hz) up to which :func:`pade_phase_error` stays below ``tolerance`` (rad).
+
+    Parameters
+    ----------
+    delay, order
+        As in :func:`pade_state_space`.
+    tolerance : float, optional
+        Largest acceptable phase error, rad (> 0).
+
+    Returns
+    -------
+    float
+        The bandwidth, Hz, to 1/2000 of 1/τ; ``inf`` if the error never reaches ``tolerance``.
+
+    Examples
+    --------
+    A first-order Padé block keeps a 0.145 s delay (2.9 m at 20 m/s) within
+    0.01 rad up to 0.54 Hz, and no further:
+
+    >>> from fullcar.road import pade_bandwidth, pade_phase_error
+    >>> band = pade_bandwidth(0.145, 1, tolerance=0.01)
+    >>> below, above = pade_phase_error(0.145, 1, [band, band * 1.01])
+    >>> print(round(band, 2), "Hz", below < 0.01 <= above)
+    0.54 Hz True
+    """
+    delay = positive("delay", delay, "s")
+    order = integer("order", order, *PADE_ORDER_RANGE)
+    tolerance = positive("tolerance", tolerance, "rad")
+    # The error grows monotonically until it wraps, well before ωτ = 2π(order + 2);
+    # scan up to there in steps of 1/2000 of a cycle of the delay.
+    f = np.arange(1, (order + 2) * 2000 + 1) / (2000 * delay)
+    error = pade_phase_error(delay, order, f)
+    above = np.flatnonzero(error >= tolerance)
+    return float(f[above[0] - 1]) if above.size and above[0] > 0 else float("inf")
 
 
 def _fit_magnitude(target, x, zeros0, poles0, fixed_zero: bool):
@@ -546,11 +593,12 @@ def road_rate_model(spectrum: RoadSpectrum, positions, speed: float, coherence: 
     >>> print(model.A.shape, model.C.shape, model.pade_order, model.fit_error < 0.003)
     (22, 22) (4, 22) 8 True
     """
-    positions = check_matrix("positions", positions, (None, 2))
+    check_spectrum(spectrum)
+    positions = contact_positions("positions", positions)
     v = positive("speed", speed, "m/s")
     choice("coherence", coherence, COHERENCE)
     choice("front_rear", front_rear, FRONT_REAR)
-    check_pade_order(pade_order)
+    integer("pade_order", pade_order, *PADE_ORDER_RANGE)
     cutoff = None if rate_cutoff is None else positive("rate_cutoff", rate_cutoff, "Hz")
     return _road_rate_model(spectrum, tuple(map(tuple, positions.tolist())), v, coherence, front_rear, int(pade_order),
                             cutoff)
@@ -605,7 +653,8 @@ def white_noise_intensity(spectrum: RoadSpectrum, speed: float) -> float:
     >>> round(velocity_psd / 2 / W, 9)
     1.0
     """
-    return 2 * math.pi**2 * spectrum.gd0 * spectrum.n0**2 * speed
+    check_spectrum(spectrum)
+    return 2 * math.pi**2 * spectrum.gd0 * spectrum.n0**2 * positive("speed", speed, "m/s")
 
 
 @dataclass(frozen=True)
@@ -749,15 +798,15 @@ def road_model(positions, names, variant: str, *, speed: float, spectrum: RoadSp
     >>> bool(np.linalg.eigvals(model.A).real.max() < 0)
     True
     """
-    positions = check_matrix("positions", positions, (None, 2))
+    positions = contact_positions("positions", positions)
     names = tuple(names)
     if len(names) != positions.shape[0]:
         raise InputError(f"names: one per contact ({positions.shape[0]}), got {len(names)}")
     choice("variant", variant, VARIANTS)
     choice("coherence_form", coherence_form, COHERENCE_FORMS)
     v = positive("speed", speed, "m/s")
-    spectrum = spectrum or RoadSpectrum.from_class("C")
-    check_pade_order(pade_order)
+    spectrum = RoadSpectrum.from_class("C") if spectrum is None else check_spectrum(spectrum)
+    integer("pade_order", pade_order, *PADE_ORDER_RANGE)
     intensity = white_noise_intensity(spectrum, v)
     r = len(names)
     if variant == "independent":

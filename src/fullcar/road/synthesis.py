@@ -14,6 +14,13 @@ Methods: ``"ifft"`` puts the harmonics on the FFT grid of the profile
 (n_k = k / length) and evaluates by ``numpy.fft.irfft``; ``"harmonic"`` uses
 ``n_harmonics`` frequencies at the midpoints of equal bins across the band and
 evaluates the sum directly (any distance grid, no periodicity of the length).
+
+One synthesiser: :func:`wheel_realisations` draws R independent roads under
+the wheels at once (the time simulation's random roads); :func:`wheel_inputs`
+is its single realisation with names, times and the harmonic description.
+Wheels with the same y share a track; the tracks are drawn in order of
+increasing y (the right-most first, whose spectrum is the exact one), the
+order the time simulation's roads have always had, so that a seed keeps its road.
 """
 
 from __future__ import annotations
@@ -25,13 +32,15 @@ from pathlib import Path
 
 import numpy as np
 
-from fullcar.errors import ArgumentTypeError, InputError
-from fullcar.validation import check_matrix, choice, finite, integer, positive, seed as check_seed, speed as check_speed
+from fullcar.errors import InputError
+from fullcar.validation import (
+    choice, contact_positions, finite, integer, positive, seed as check_seed, speed as check_speed,
+)
 
 from .coherence import COHERENCE, isotropic_coherence
-from .iso8608 import RoadSpectrum
+from .iso8608 import RoadSpectrum, check_spectrum
 
-__all__ = ["HarmonicTracks", "RoadProfile", "synthesize_tracks", "wheel_inputs"]
+__all__ = ["HarmonicTracks", "RoadProfile", "synthesize_tracks", "wheel_realisations", "wheel_inputs"]
 
 METHODS = ("ifft", "harmonic")
 #: Rows formatted per write of :meth:`RoadProfile.to_csv`.
@@ -41,7 +50,7 @@ CSV_CHUNK_ROWS = 65536
 #: row (810 MB) written at about 65,000 rows/s.
 MAX_SAMPLES = 10_000_000
 #: Most harmonic terms the ``"harmonic"`` method sums (samples × harmonics ×
-#: tracks): about half a minute of work on a 2-core machine.
+#: tracks × realisations): about half a minute of work on a 2-core machine.
 MAX_HARMONIC_TERMS = 250_000_000
 #: Most harmonics of the ``"harmonic"`` method.
 MAX_HARMONICS = 100_000
@@ -100,14 +109,17 @@ class HarmonicTracks:
         ndarray
             Elevation, m, the shape of ``x``.
         """
-        x = np.asarray(x, dtype=float) - shift
-        out = np.empty(x.shape)
-        c = self.coefficients[track]
-        flat, res = x.ravel(), out.ravel()
-        for start in range(0, flat.size, block):
-            phase = 2 * math.pi * np.outer(flat[start:start + block], self.frequencies)
-            res[start:start + block] = np.cos(phase) @ c.real - np.sin(phase) @ c.imag
-        return out
+        return _harmonic_sum(self.frequencies, self.coefficients[track], np.asarray(x, dtype=float) - shift, block)
+
+
+def _harmonic_sum(frequencies: np.ndarray, c: np.ndarray, x: np.ndarray, block: int = 4096) -> np.ndarray:
+    """Re Σ_k c_k e^{i2π n_k x} at every x (m), ``block`` samples at a time (memory: block × K)."""
+    out = np.empty(x.shape)
+    flat, res = x.ravel(), out.ravel()
+    for start in range(0, flat.size, block):
+        phase = 2 * math.pi * np.outer(flat[start:start + block], frequencies)
+        res[start:start + block] = np.cos(phase) @ c.real - np.sin(phase) @ c.imag
+    return out
 
 
 def _coherency(lateral: np.ndarray, n: np.ndarray, coherence: str, waviness: float) -> np.ndarray:
@@ -187,49 +199,123 @@ def synthesize_tracks(spectrum: RoadSpectrum, length: float, dx: float, lateral=
     ...       np.array_equal(tracks.coefficients, again.coefficients))
     True True
     """
-    if not isinstance(spectrum, RoadSpectrum):
-        raise ArgumentTypeError(f"spectrum: expected a RoadSpectrum, got {type(spectrum).__name__}")
+    lateral = np.array([finite("lateral", y) for y in lateral])
+    n, amplitude, _ = _harmonics(spectrum, length, dx, method, n_harmonics, lateral.size, 1)
+    choice("coherence", coherence, COHERENCE)
+    return HarmonicTracks(n, _coefficients(spectrum, n, amplitude, lateral, coherence, seed, 1)[0], lateral)
+
+
+def _harmonics(spectrum, length, dx, method, n_harmonics, tracks: int, realisations: int):
+    """(n_k in cycles/m, |C_k| in m, samples per track) of a road; every argument and size limit checked."""
+    check_spectrum(spectrum)
     length = positive("length", length, "m")
     dx = positive("dx", dx, "m")
-    choice("coherence", coherence, COHERENCE)
     choice("method", method, METHODS)
-    seed = check_seed("seed", seed)
     n1, n2 = spectrum.band
     if dx >= 1.0 / (2.0 * n2):
         raise InputError(f"dx: must be < 1/(2·n2) = {1 / (2 * n2):.4g} m to resolve the band, got {dx}")
-    lateral = np.array([finite("lateral", y) for y in lateral])
     if length < 2 * dx:
         raise InputError(f"length: must be at least two samples, 2·dx = {2 * dx:g} m, got {length:g} m")
     samples = length / dx
     if samples > MAX_SAMPLES:
         raise InputError(f"length: {length:g} m at dx = {dx:g} m is {samples:.3g} samples; at most {MAX_SAMPLES:,} "
                          f"fit in memory (length <= {MAX_SAMPLES * dx:g} m at this dx): synthesize it in pieces")
-    if method == "harmonic":
-        n_harmonics = integer("n_harmonics", n_harmonics, 1, MAX_HARMONICS)
-        terms = samples * n_harmonics * max(lateral.size, 1)
-        if terms > MAX_HARMONIC_TERMS:
-            raise InputError(f"length: the harmonic method would sum {terms:.3g} terms (samples × harmonics × tracks), "
-                             f"more than {MAX_HARMONIC_TERMS:.3g}; use method='ifft' or a shorter road")
+    count = int(round(length / dx))
     if method == "ifft":
-        count = int(round(length / dx))
         k = np.arange(1, count // 2)
         n = k / (count * dx)
-        keep = (n >= n1) & (n <= n2)
-        n = n[keep]
-        dn = 1.0 / (count * dx)
-        weights = np.full(n.size, dn)
+        n = n[(n >= n1) & (n <= n2)]
     else:
+        n_harmonics = integer("n_harmonics", n_harmonics, 1, MAX_HARMONICS)
+        terms = samples * n_harmonics * max(tracks, 1) * realisations
+        if terms > MAX_HARMONIC_TERMS:
+            raise InputError(f"length: the harmonic method would sum {terms:.3g} terms (samples × harmonics × tracks "
+                             f"× realisations), more than {MAX_HARMONIC_TERMS:.3g}; use method='ifft' or a shorter road")
         dn = (n2 - n1) / n_harmonics
         n = n1 + (np.arange(n_harmonics) + 0.5) * dn
-        weights = np.full(n.size, dn)
     if n.size == 0:
         raise InputError(f"length: {length} m is too short to hold any harmonic of the band {n1}-{n2} cycles/m")
-    amplitude = np.sqrt(2.0 * spectrum.spatial_psd(n) * weights)
-    rng = np.random.default_rng(seed)
-    phasors = np.exp(1j * rng.uniform(0.0, 2.0 * math.pi, size=(n.size, lateral.size)))
+    psd = spectrum.spatial_psd(n)
+    amplitude = np.sqrt(2.0 * psd / (count * dx)) if method == "ifft" else np.sqrt(2.0 * psd * dn)
+    return n, amplitude, count
+
+
+def _coefficients(spectrum, n, amplitude, lateral, coherence, seed, realisations: int) -> np.ndarray:
+    """C (R, T, K), m: R independent draws of the harmonic coefficients of the tracks at ``lateral``."""
+    rng = np.random.default_rng(check_seed("seed", seed))
+    phasors = np.exp(1j * rng.uniform(0.0, 2.0 * math.pi, size=(realisations, n.size, lateral.size)))
     factor = _factor(_coherency(lateral, n, coherence, spectrum.waviness))
-    coefficients = amplitude[None, :] * np.einsum("kij,kj->ik", factor, phasors)
-    return HarmonicTracks(n, coefficients, lateral)
+    return amplitude[None, None, :] * np.einsum("kij,rkj->rik", factor, phasors)
+
+
+def wheel_realisations(spectrum: RoadSpectrum, positions, length: float, dx: float = 0.05, realisations: int = 1,
+                       coherence: str = "isotropic", method: str = "ifft", n_harmonics: int = 1000,
+                       seed: int | None = None) -> np.ndarray:
+    """R independent random roads under every wheel: (R, N, r) elevations in m, every ``dx`` m for ``length`` m.
+
+    The one synthesiser of random wheel inputs (see the module doc); the R
+    sets of phases are drawn at once from ``numpy.random.default_rng(seed)``.
+
+    Parameters
+    ----------
+    spectrum : RoadSpectrum
+        The PSD of every track.
+    positions : array_like (r, 2)
+        (x, y) of each wheel's contact, m (x forward, y left), e.g. a
+        vehicle's ``road_input_positions()``. Wheels with the same y share a track.
+    length : float
+        Distance covered, m; length / dx at most :data:`MAX_SAMPLES`.
+    dx : float
+        Distance step, m; must resolve the band (dx < 1 / (2 n2)).
+    realisations : int, optional
+        Number R of independent roads, >= 1.
+    coherence, method, n_harmonics, seed
+        As :func:`synthesize_tracks`.
+
+    Returns
+    -------
+    ndarray (R, N, r)
+        Road elevation under each wheel, m, at the distances k·dx travelled
+        by the front-most wheel, N = round(length / dx).
+
+    Examples
+    --------
+    The rear wheel (2.9 m behind: 29 samples of 0.1 m) sees the front wheel's
+    track later, on each of three roads:
+
+    >>> import numpy as np
+    >>> from fullcar.road import RoadSpectrum, wheel_realisations
+    >>> roads = wheel_realisations(RoadSpectrum.from_class("C"), [[1.2, 0.0], [-1.7, 0.0]], 200.0, 0.1,
+    ...                            realisations=3, seed=1)
+    >>> print(roads.shape, np.allclose(roads[:, 29:, 1], roads[:, :-29, 0]))
+    (3, 2000, 2) True
+    """
+    return _realise(spectrum, positions, length, dx, realisations, coherence, method, n_harmonics, seed)[0]
+
+
+def _realise(spectrum, positions, length, dx, realisations, coherence, method, n_harmonics, seed):
+    """(inputs (R, N, r) in m, frequencies (K,), coefficients (R, T, K), lateral (T,), delays (r,) in m)."""
+    positions = contact_positions("positions", positions)
+    realisations = integer("realisations", realisations, 1)
+    choice("coherence", coherence, COHERENCE)
+    lateral, track_of = np.unique(np.round(positions[:, 1], 9), return_inverse=True)
+    n, amplitude, count = _harmonics(spectrum, length, dx, method, n_harmonics, lateral.size, realisations)
+    coefficients = _coefficients(spectrum, n, amplitude, lateral, coherence, seed, realisations)
+    delays = positions[:, 0].max() - positions[:, 0]
+    r = positions.shape[0]
+    if method == "ifft":
+        bins = np.zeros((realisations, r, count // 2 + 1), dtype=complex)
+        k = np.rint(n * count * dx).astype(int)
+        for i in range(r):
+            bins[:, i, k] = coefficients[:, track_of[i]] * np.exp(-2j * math.pi * n * delays[i]) * count / 2
+        inputs = np.swapaxes(np.fft.irfft(bins, n=count, axis=2), 1, 2)
+    else:
+        distance = np.arange(count) * dx
+        inputs = np.empty((realisations, count, r))
+        for q in range(realisations):
+            for i in range(r):
+                inputs[q, :, i] = _harmonic_sum(n, coefficients[q, track_of[i]], distance - delays[i])
+    return inputs, n, coefficients, lateral, delays
 
 
 @dataclass
@@ -349,13 +435,6 @@ class RoadProfile:
         return ax
 
 
-def _ifft_evaluate(tracks: HarmonicTracks, track: int, shift: float, count: int, dx: float) -> np.ndarray:
-    spectrum = np.zeros(count // 2 + 1, dtype=complex)
-    k = np.rint(tracks.frequencies * count * dx).astype(int)
-    spectrum[k] = tracks.coefficients[track] * np.exp(-2j * math.pi * tracks.frequencies * shift) * count / 2
-    return np.fft.irfft(spectrum, n=count)
-
-
 def wheel_inputs(spectrum: RoadSpectrum, positions, speed: float, length: float, dx: float = 0.05,
                  coherence: str = "isotropic", method: str = "ifft", n_harmonics: int = 1000,
                  seed: int | None = None, names=None) -> RoadProfile:
@@ -400,22 +479,13 @@ def wheel_inputs(spectrum: RoadSpectrum, positions, speed: float, length: float,
     >>> print(round(front_left.std() / np.sqrt(road.variance()), 1))
     1.0
     """
-    positions = check_matrix("positions", positions, (None, 2))
     speed = check_speed("speed", speed)
-    lateral, track_of = np.unique(np.round(positions[:, 1], 9), return_inverse=True)
-    lateral = lateral[::-1]  # left (largest y) first
-    track_of = lateral.size - 1 - track_of
-    tracks = synthesize_tracks(spectrum, length, dx, lateral, coherence, method, n_harmonics, seed)
-    count = int(round(length / dx))
-    distance = np.arange(count) * dx
-    delays = positions[:, 0].max() - positions[:, 0]
-    columns = []
-    for i in range(positions.shape[0]):
-        if method == "ifft":
-            columns.append(_ifft_evaluate(tracks, int(track_of[i]), float(delays[i]), count, dx))
-        else:
-            columns.append(tracks.evaluate(distance, float(delays[i]), int(track_of[i])))
-    names = tuple(names) if names is not None else tuple(f"r{i + 1}" for i in range(positions.shape[0]))
-    if len(names) != positions.shape[0]:
-        raise InputError(f"names: expected {positions.shape[0]} names, got {len(names)}")
-    return RoadProfile(distance, distance / speed, speed, names, np.column_stack(columns), tracks, delays)
+    inputs, n, coefficients, lateral, delays = _realise(spectrum, positions, length, dx, 1, coherence, method,
+                                                       n_harmonics, seed)
+    r = inputs.shape[2]
+    names = tuple(names) if names is not None else tuple(f"r{i + 1}" for i in range(r))
+    if len(names) != r:
+        raise InputError(f"names: expected {r} names, got {len(names)}")
+    distance = np.arange(inputs.shape[1]) * dx
+    return RoadProfile(distance, distance / speed, speed, names, np.ascontiguousarray(inputs[0]),
+                       HarmonicTracks(n, coefficients[0], lateral), delays)
