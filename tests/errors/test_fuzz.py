@@ -521,3 +521,71 @@ def test_parameters_from_file_paths(text):
     from fullcar.parameters import parameters_from_file
 
     answers_clearly(lambda: parameters_from_file(text, "full8"))
+
+
+def _spectrum_entries():
+    """Every public function that takes a spectrum, called with ``spectrum`` and otherwise valid arguments."""
+    from fullcar.analysis import covariance_rms, road_response, simulate_road
+    from fullcar.analysis.batch import batch_rms
+    from fullcar.analysis.ride import ride
+    from fullcar.design import design
+    from fullcar.design.compare import compare
+    from fullcar.design.evaluate import evaluate
+
+    car, full7 = Vehicle("quarter2"), Vehicle("full7")
+    wheels = car.road_input_positions()
+    return {
+        "road_rate_model": lambda s: road.road_rate_model(s, wheels, 20.0),
+        "road_model": lambda s: road.road_model(wheels, ["z_0"], "independent", speed=20.0, spectrum=s),
+        "white_noise_intensity": lambda s: road.white_noise_intensity(s, 20.0),
+        "cross_spectral_matrix": lambda s: road.cross_spectral_matrix(s, wheels, 20.0, [1.0]),
+        "synthesize_tracks": lambda s: road.synthesize_tracks(s, 100.0, 0.05),
+        "wheel_realisations": lambda s: road.wheel_realisations(s, wheels, 100.0),
+        "wheel_inputs": lambda s: road.wheel_inputs(s, wheels, 20.0, 100.0),
+        "shaping_filter": lambda s: road.shaping_filter(s, 20.0),
+        "shaping_filter_psd_hz": lambda s: road.shaping_filter_psd_hz(s, 20.0, [1.0]),
+        "shaping_filter_variance": lambda s: road.shaping_filter_variance(s),
+        "integrated_white_noise": lambda s: road.integrated_white_noise(s, 20.0),
+        "road_response": lambda s: road_response(car, s, 20.0, [1.0], "z_s"),
+        "covariance_rms": lambda s: covariance_rms(car, s, 20.0),
+        "batch_rms": lambda s: batch_rms("quarter2", {}, "z_s", spectrum=s, speed=20.0),
+        "simulate_road": lambda s: simulate_road(car, s, 20.0, 1.0),
+        "ride": lambda s: ride(car, s, 20.0, 10.0),
+        "design": lambda s: design(full7, "comfort", spectrum=s),
+        "evaluate": lambda s: evaluate({"passive": car}, spectrum=s),
+        "compare": lambda s: compare(["comfort"], Vehicle("full8"), full7, spectrum=s),
+    }
+
+
+def test_every_function_that_takes_a_spectrum_refuses_anything_else_with_one_error():
+    from fullcar.errors import ArgumentTypeError
+
+    entries = _spectrum_entries()
+
+    @settings(max_examples=20, derandomize=True, deadline=None, database=None)
+    @given(value=ANY.filter(lambda v: v is not None), entry=st.sampled_from(sorted(entries)))
+    def case(value, entry):
+        with pytest.raises(ArgumentTypeError) as error:
+            entries[entry](value)
+        assert str(error.value).startswith("spectrum: expected a RoadSpectrum, e.g. RoadSpectrum.from_class('C'), "
+                                           f"got {type(value).__name__}"), entry
+
+    case()
+    for entry, call in entries.items():  # a class letter, the likeliest slip, at every entry
+        with pytest.raises(ArgumentTypeError, match=r"^spectrum: expected a RoadSpectrum.*got str 'C'$"):
+            call("C")
+
+
+@pytest.mark.parametrize("call", [
+    lambda s, p: road.road_rate_model(s, p, 20.0),
+    lambda s, p: road.road_model(p, [], "independent", speed=20.0),
+    lambda s, p: road.cross_spectral_matrix(s, p, 20.0, [1.0]),
+    lambda s, p: road.wheel_realisations(s, p, 100.0),
+    lambda s, p: road.wheel_inputs(s, p, 20.0, 100.0),
+    lambda s, p: road.step(0.05, p, 20.0),
+], ids=["road_rate_model", "road_model", "cross_spectral_matrix", "wheel_realisations", "wheel_inputs", "step"])
+def test_no_contact_at_all_is_one_clear_error(call):
+    from fullcar.errors import InputError
+
+    with pytest.raises(InputError, match=r"^positions: expected \(x, y\) of at least one contact"):
+        call(road.RoadSpectrum.from_class("C"), np.zeros((0, 2)))

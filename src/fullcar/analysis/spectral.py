@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fullcar.road import RoadSpectrum, cross_spectral_matrix
+from fullcar.road import RoadSpectrum, check_spectrum, cross_spectral_matrix
 
 from .frequency import frequency_response
 from .results import Result
@@ -125,6 +125,7 @@ def road_response(system, spectrum: RoadSpectrum, speed: float, f, outputs, *, c
     >>> print(round(float(result.of("z_s")[0] / road.temporal_psd_hz(1.0, 20.0)), 2))
     7.19
     """
+    check_spectrum(spectrum)
     response = frequency_response(system, f, outputs)
     H = response.response
     S = cross_spectral_matrix(spectrum, system.road_input_positions(), speed, response.frequency, coherence,

@@ -13,7 +13,7 @@ import json
 import math
 from pathlib import Path
 
-from fullcar.road import VARIANTS, RoadSpectrum
+from fullcar.road import VARIANTS, RoadSpectrum, check_spectrum
 
 from .evaluate import ComparisonTable, evaluate
 from .synthesis import design
@@ -67,7 +67,7 @@ def compare(schemes, plant, design_model, *, variants=VARIANTS, spectrum: RoadSp
     ride / independent                                 0.0 mm
     ride / independent [absolute law, unrealisable]   26.9 mm
     """
-    spectrum = spectrum or RoadSpectrum.from_class("C")
+    spectrum = RoadSpectrum.from_class("C") if spectrum is None else check_spectrum(spectrum)
     systems = {"passive": plant}
     first = None
     for scheme in schemes:

@@ -34,7 +34,7 @@ from scipy import special
 from fullcar.comfort import weighting_response
 from fullcar.errors import InputError
 from fullcar.loop import LoopMatrices
-from fullcar.road import RoadSpectrum, bump, step
+from fullcar.road import RoadSpectrum, bump, check_spectrum, step
 from fullcar.validation import positive
 from fullcar.vehicle import RoadMatrices
 
@@ -607,7 +607,7 @@ def evaluate(systems: Mapping[str, object], *, spectrum: RoadSpectrum | None = N
     passive  0.82 m/s^2  0.000 mm  0 N
     LQ       0.40 m/s^2  0.000 mm  284 N
     """
-    spectrum = spectrum or RoadSpectrum.from_class("C")
+    spectrum = RoadSpectrum.from_class("C") if spectrum is None else check_spectrum(spectrum)
     v = positive("speed", speed, "m/s")
     if f is None:
         low, high = spectrum.band[0] * v, min(50.0, spectrum.band[1] * v)
