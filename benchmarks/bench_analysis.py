@@ -70,7 +70,7 @@ def run() -> tuple[list[tuple[str, str, str]], str]:
     # 1. Frequency response.
     f = np.linspace(0.1, 100.0, 2000)
     plant = car.system(inputs="road", outputs="all")
-    ours, theirs = pair(lambda: frequency_response(car, f, "all", inputs="rates"),
+    ours, theirs = pair(lambda: frequency_response(car, f, "all", road_form="rates"),
                         lambda: control.frequency_response(plant, 2 * np.pi * f), 7, (3, 1))
     rows += [("`frequency_response`, 2000 frequencies × 24 outputs × 8 road inputs", _fmt(ours), "1"),
              ("`control.frequency_response` of the same system", _fmt(theirs), f"{theirs / ours:.1f}× slower")]

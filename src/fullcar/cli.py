@@ -197,7 +197,7 @@ def _design_vehicle(model: str, params: str | None, seat: str):
 
 
 def _variant(args: argparse.Namespace) -> str | None:
-    if args.coherence_form:
+    if args.coherence_form is not None:
         return "preview+coherence"
     if args.preview:
         return "preview"
@@ -209,11 +209,12 @@ def _design(args: argparse.Namespace) -> int:
 
     from fullcar.design import design
     from fullcar.design.evaluate import margins
-    from fullcar.road import RoadSpectrum
+    from fullcar.road import COHERENCE_FORMS, RoadSpectrum
 
     vehicle = _design_vehicle(args.model, args.params, args.seat)
+    form = COHERENCE_FORMS[0] if args.coherence_form is _BARE else args.coherence_form
     controller = design(vehicle, args.scheme, variant=_variant(args), speed=args.speed,
-                        spectrum=RoadSpectrum.from_class(args.road_class), coherence_form=args.coherence_form)
+                        spectrum=RoadSpectrum.from_class(args.road_class), coherence_form=form)
     stated = {vehicle.model: margins(controller.close(vehicle))}
     if args.plant:
         plant = _design_vehicle(args.plant, args.params, args.seat)
@@ -238,11 +239,11 @@ def _design(args: argparse.Namespace) -> int:
 
 def _compare(args: argparse.Namespace) -> int:
     from fullcar.design.compare import compare, write_comparison
-    from fullcar.road import RoadSpectrum
+    from fullcar.road import VARIANTS, RoadSpectrum
 
     plant = _design_vehicle(args.plant, args.params, args.seat)
     design_model = _design_vehicle(args.design_model, args.params, args.seat)
-    table = compare(args.schemes, plant, design_model, variants=args.variants, speed=args.speed,
+    table = compare(args.schemes, plant, design_model, variants=args.variants or VARIANTS, speed=args.speed,
                     spectrum=RoadSpectrum.from_class(args.road_class), absolute=not args.no_absolute,
                     time_domain=args.time_domain)
     files = write_comparison(table, args.out)
@@ -307,12 +308,48 @@ class _Renamed(argparse.Action):
 
     def __init__(self, option_strings, dest, new: str, allowed: Sequence[str], **kwargs):
         super().__init__(option_strings, dest, nargs="?", help=argparse.SUPPRESS, **kwargs)
-        self.new, self.allowed = new, tuple(allowed)
+        self.new, self.allowed = new, allowed
 
     def __call__(self, parser, namespace, values, option_string=None):
         value = values or self.allowed[0]
         spelling = value if value in self.allowed else f"[{'|'.join(self.allowed)}]"
         parser.error(f"{option_string} is now {self.new}: use {self.new} {spelling}")
+
+
+class _Choices(Sequence):
+    """An option's allowed values, the constant ``name`` of ``module``, imported when argparse first reads them.
+
+    Every command builds the whole parser, and the road package, which defines
+    most of these, takes longer to import than a light command takes to run
+    (``fullcar --help`` would wait for NumPy and SciPy). The options that use
+    it name a metavar and list the values in their help (``%(choices)s``), so
+    that building the parser does not read them.
+    """
+
+    def __init__(self, module: str, name: str):
+        self.module, self.name = module, name
+
+    @functools.cached_property
+    def _values(self) -> tuple[str, ...]:
+        import importlib
+
+        return tuple(getattr(importlib.import_module(self.module), self.name))
+
+    def __getitem__(self, index):
+        return self._values[index]
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+
+#: The value of an option given without its optional argument (a non-string, which argparse does not check
+#: against the choices): the command takes the first choice.
+_BARE = object()
+COHERENCE = _Choices("fullcar.road", "COHERENCE")
+COHERENCE_FORMS = _Choices("fullcar.road", "COHERENCE_FORMS")
+VARIANTS = _Choices("fullcar.road", "VARIANTS")
+METHODS = _Choices("fullcar.road.synthesis", "METHODS")
+SEAT_RULES = _Choices("fullcar.parameters", "SEAT_RULES")
 
 
 def number(text: str) -> float:
@@ -396,8 +433,10 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--length", type=number, required=True, help="distance, m")
     p.add_argument("--dx", type=number, default=0.05, help="distance step, m (default 0.05)")
     p.add_argument("--seed", type=integer, help="random seed, an integer >= 0 (same seed, same road)")
-    p.add_argument("--coherence", choices=("isotropic", "none", "identical"), default="isotropic")
-    p.add_argument("--method", choices=("ifft", "harmonic"), default="ifft")
+    p.add_argument("--coherence", choices=COHERENCE, default="isotropic", metavar="COHERENCE",
+                   help="left/right coherence of the tracks: %(choices)s (default %(default)s)")
+    p.add_argument("--method", choices=METHODS, default="ifft", metavar="METHOD",
+                   help="synthesis: %(choices)s (default %(default)s)")
     p.add_argument("--model", default="full8", help="model whose wheel positions to use (default full8): " + _MODEL_HELP)
     p.add_argument("--params", help=_PARAMS_HELP)
     output_file(p, "-o", "--output", help="CSV file (default: standard output)")
@@ -406,8 +445,9 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("modes", help="natural frequencies, damping ratios and mode shapes of a model")
     p.add_argument("model", metavar="MODEL", help=_MODEL_HELP)
     p.add_argument("--params", help=_PARAMS_HELP)
-    p.add_argument("--seat", choices=("drop", "lump"), default="drop",
-                   help="seatless models: drop the default car's seat or lump it into the body")
+    p.add_argument("--seat", choices=SEAT_RULES, default="drop", metavar="SEAT_RULE",
+                   help="seatless models: drop the default car's seat or lump it into the body (%(choices)s; "
+                   "default %(default)s)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     output_file(p, "--plot", metavar="PNG", suffixes=_LAZY_FIGURE_SUFFIXES,
                 help="also save a mode-shape figure (.png, .pdf, .svg ...)")
@@ -421,7 +461,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, default=60.0, help="s (default 60)")
     p.add_argument("--fs", type=float, default=500.0, help="sampling rate, Hz (default 500)")
     p.add_argument("--seed", type=int, help="random seed (same seed, same road)")
-    p.add_argument("--coherence", choices=("isotropic", "none", "identical"), default="isotropic")
+    p.add_argument("--coherence", choices=COHERENCE, default="isotropic", metavar="COHERENCE",
+                   help="left/right coherence of the tracks: %(choices)s (default %(default)s)")
     p.add_argument("--skip", type=float, default=5.0, help="seconds left out of the metrics (default 5)")
     p.add_argument("--gain", help="controller JSON written by `fullcar design` (default: passive)")
     p.add_argument("-o", "--out", default="out/simulate", help="output folder (default out/simulate)")
@@ -439,28 +480,30 @@ def _parser() -> argparse.ArgumentParser:
                    "or a scheme .toml file")
     road = p.add_mutually_exclusive_group()
     road.add_argument("--preview", action="store_true", help="wheelbase preview in the road model")
-    road.add_argument("--coherence-form", nargs="?", const="filters", choices=("filters", "correlated"),
-                      help="preview plus left/right coherence in the road model, as filters (the default) or "
-                      "correlated noise")
-    p.add_argument("--coherence", action=_Renamed, new="--coherence-form", allowed=("filters", "correlated"))
+    road.add_argument("--coherence-form", nargs="?", const=_BARE, choices=COHERENCE_FORMS, metavar="FORM",
+                      help="preview plus left/right coherence in the road model; FORM: %(choices)s (default "
+                      "the first, the coherence filters; correlated: correlated noise)")
+    p.add_argument("--coherence", action=_Renamed, new="--coherence-form", allowed=COHERENCE_FORMS)
     road.add_argument("--no-preview", action="store_true", help="no road knowledge (independent wheel inputs)")
     p.add_argument("--speed", type=number, default=20.0, help="m/s: the wheelbase delays (default 20)")
     p.add_argument("--class", dest="road_class", default="C", help="ISO 8608 class for the design RMS (default C)")
     p.add_argument("--plant", help="also state the margins on this model (e.g. full8)")
     p.add_argument("--params", help=_PARAMS_HELP)
-    p.add_argument("--seat", choices=("drop", "lump"), default="lump",
-                   help="seatless models: lump the default car's seat into the body (default) or drop it")
+    p.add_argument("--seat", choices=SEAT_RULES, default="lump", metavar="SEAT_RULE",
+                   help="seatless models: lump the default car's seat into the body or drop it (%(choices)s; "
+                   "default %(default)s)")
     output_file(p, "-o", "--output", suffixes=(".json",), help="gain JSON file (default: standard output)")
     p.set_defaults(run=_design)
 
     p = sub.add_parser("compare", help="compare passive and control schemes x road models on a plant")
     p.add_argument("--schemes", nargs="+", default=["comfort", "balanced", "road-holding", "li-chen"],
                    help="shipped scheme names or .toml files (default: the four shipped)")
-    p.add_argument("--variants", nargs="+", choices=("independent", "preview", "preview+coherence"),
-                   default=["independent", "preview", "preview+coherence"])
+    p.add_argument("--variants", nargs="+", choices=VARIANTS, metavar="VARIANT",
+                   help="road models of the designs: %(choices)s (default: all)")
     p.add_argument("--plant", default="full8", help="the car the controllers act on (default full8): " + _MODEL_HELP)
     p.add_argument("--design-model", default="full7", help="the model they are designed on (default full7)")
-    p.add_argument("--seat", choices=("drop", "lump"), default="lump", help="seatless models: lump (default) or drop")
+    p.add_argument("--seat", choices=SEAT_RULES, default="lump", metavar="SEAT_RULE",
+                   help="seatless models: %(choices)s (default %(default)s)")
     p.add_argument("--params", help=_PARAMS_HELP)
     p.add_argument("--speed", type=number, default=20.0, help="m/s (default 20)")
     p.add_argument("--class", dest="road_class", default="C", help="ISO 8608 road class (default C)")

@@ -26,6 +26,8 @@ if TYPE_CHECKING:  # python-control is imported only when a system is built
 __all__ = ["Vehicle", "RoadMatrices", "state_map", "INPUT_SETS", "ROAD_FORMS"]
 
 INPUT_SETS = ("actuators", "road", "both")
+#: How the road enters a system (``road_form``): its displacements and their rates
+#: w = [r, ṙ] (m, m/s), or the displacements r (m) alone.
 ROAD_FORMS = ("rates", "displacement")
 
 
@@ -139,7 +141,7 @@ class Vehicle:
     >>> car = Vehicle("quarter2")
     >>> print(car.states, car.inputs, car.road_inputs)
     ('z_s', 'z_u', 'z_s_dot', 'z_u_dot') ('u',) ('z_0', 'z_0_dot')
-    >>> road = car.system(inputs="road", outputs=["z_s", "z_u"], road="displacement")
+    >>> road = car.system(inputs="road", outputs=["z_s", "z_u"], road_form="displacement")
     >>> print(road.input_labels, control.dcgain(road).round(6).ravel().tolist())
     ['z_0'] [1.0, 1.0]
 
@@ -335,7 +337,7 @@ class Vehicle:
         return None
 
     def system(self, inputs: str = "actuators", outputs: str | Sequence[str] = "states",
-               road: str = "rates", name: str | None = None) -> "control.StateSpace":
+               road_form: str = "rates", name: str | None = None) -> "control.StateSpace":
         """A named python-control system.
 
         Parameters
@@ -345,7 +347,7 @@ class Vehicle:
         outputs : "states", "all" or list of str
             The states themselves, every model output, or the named outputs
             and/or states.
-        road : {"rates", "displacement"}
+        road_form : {"rates", "displacement"}
             "rates": road inputs are [r, ṙ] (m, m/s) and the states are x.
             "displacement": road inputs are r only (m), in the realisation
             ξ = x − E r, whose states are named ``xi_<state>`` because their
@@ -361,13 +363,13 @@ class Vehicle:
         import control  # here, not at module import: `import fullcar.vehicle` stays light (docs/performance.md)
 
         choice("inputs", inputs, INPUT_SETS)
-        choice("road", road, ROAD_FORMS)
+        choice("road_form", road_form, ROAD_FORMS)
         names, C, D, D_road = self.output_rows(outputs)
         A, B, G = self.state_space()
         states = list(self.states)
         road_names = list(self.road_inputs)
         D_rate = None
-        if road == "displacement":
+        if road_form == "displacement":
             rd = self.module.road_displacement_realisation(self.params)
             nr = len(road_names) // 2
             road_names = road_names[:nr]
@@ -380,8 +382,8 @@ class Vehicle:
             if inputs != "actuators" and np.any(D_rate):
                 bad = [names[i] for i in np.flatnonzero(np.abs(D_rate).sum(axis=1))]
                 raise InputError(
-                    f"outputs: {', '.join(bad)} feel the road rate directly (tyre damping); with road='displacement' "
-                    "they would need ṙ. Use road='rates' or other outputs."
+                    f"outputs: {', '.join(bad)} feel the road rate directly (tyre damping); with "
+                    "road_form='displacement' they would need ṙ. Use road_form='rates' or other outputs."
                 )
             G = rd.G
             states = [f"xi_{s}" for s in states]

@@ -13,7 +13,7 @@ import pytest
 
 from analysis_loops import LqrLoop, MatrixSystem
 from fullcar.analysis import frequency_response
-from fullcar.analysis.frequency import CONDITION_LIMIT
+from fullcar.analysis.frequency import MODAL_CONDITION_LIMIT
 from fullcar.errors import InputError
 from fullcar.vehicle import Vehicle
 
@@ -37,7 +37,7 @@ def _peak_relative_error(H, R):
 @pytest.mark.parametrize("model", MODELS)
 def test_modal_response_equals_control_frequency_response_within_1e9_of_each_peak(model):
     car = Vehicle(model)
-    rates = frequency_response(car, F, "all", inputs="rates")
+    rates = frequency_response(car, F, "all", road_form="rates")
     assert rates.method == "modal"
     R = _reference(car.system(inputs="road", outputs="all"), F)
     assert _peak_relative_error(rates.response, R) < 1e-9
@@ -55,7 +55,7 @@ def test_closed_loop_response_equals_control_frequency_response_of_the_feedback_
     A, B, G = car.state_space()
     names, C, D_u, D_w = car.output_rows(outputs)
     closed = control.ss(A - B @ loop.K, G, C - D_u @ loop.K, D_w)
-    H = frequency_response(loop, F, outputs, inputs="rates")
+    H = frequency_response(loop, F, outputs, road_form="rates")
     assert _peak_relative_error(H.response, _reference(closed, F)) < 1e-9
 
 
@@ -69,7 +69,7 @@ def test_near_defective_matrix_falls_back_to_solves_and_matches_the_closed_form(
     s = 2j * math.pi * f
     exact = np.stack([1.0 / ((s + 1) * (s + 1 + delta)), 1.0 / (s + 1 + delta)], axis=1)
     auto = frequency_response(system, f, "all")
-    assert auto.condition > CONDITION_LIMIT and auto.method == "solve"
+    assert auto.condition > MODAL_CONDITION_LIMIT and auto.method == "solve"
     np.testing.assert_allclose(auto.response[:, :, 0], exact, rtol=1e-12)
     # The modal expansion on the same matrix loses digits in proportion to κ(V): the reason for the fallback.
     modal = frequency_response(system, f, "all", method="modal")

@@ -27,7 +27,7 @@ def test_filter_driven_quarter_car_variance_equals_the_integrated_psd():
     spectrum = road.RoadSpectrum.from_class("C")
     v = 20.0
     filt = road.shaping_filter(spectrum, v, output="z_0")
-    plant = car.system(inputs="road", outputs=["z_s_ddot", "suspension_travel"], road="displacement")
+    plant = car.system(inputs="road", outputs=["z_s_ddot", "suspension_travel"], road_form="displacement")
     combined = control.series(filt, plant)
     P = linalg.solve_continuous_lyapunov(combined.A, -road.NOISE_INTENSITY * combined.B @ combined.B.T)
     variance = np.diag(combined.C @ P @ combined.C.T)

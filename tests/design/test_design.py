@@ -289,6 +289,21 @@ def test_scheme_key_coherence_is_refused_naming_coherence_form(tmp_path):
     assert load_scheme(path).coherence_form == "correlated"
 
 
+def test_scheme_key_delay_order_is_refused_naming_pade_order_and_a_float_order_is_refused(tmp_path):
+    path = tmp_path / "old.toml"
+    path.write_text('[scheme]\nname = "old"\nvariant = "preview"\ndelay_order = 4\n'
+                    '[outputs]\ny5_ddot = 1.0\n[inputs]\nreference = 1000.0\n', encoding="utf-8")
+    with pytest.raises(InputError) as info:
+        load_scheme(path)
+    assert info.value.problems == ["[scheme] delay_order: renamed; write pade_order = 4 (an integer from 1 to 10)"]
+    path.write_text(path.read_text().replace("delay_order = 4", "pade_order = 4.0"), encoding="utf-8")
+    with pytest.raises(InputError) as info:
+        load_scheme(path)
+    assert info.value.problems == ["[scheme] pade_order: expected an integer, got float 4.0"]
+    path.write_text(path.read_text().replace("pade_order = 4.0", "pade_order = 4"), encoding="utf-8")
+    assert load_scheme(path).pade_order == 4
+
+
 def test_saturation_caps_the_force_and_a_high_limit_converges_to_the_linear_loop():
     """Time simulation with saturation (fullcar.analysis.timesim) samples the control and holds it: with a limit
     far above the command it converges to the exact linear loop at first order in the sample time; with a low

@@ -138,7 +138,7 @@ def test_road_psd_matches_python_control(user_model):
     spectrum = RoadSpectrum.from_class("C")
     f = np.array([0.5, 1.2, 4.0, 11.0])
     result = road_response(car, spectrum, 15.0, f, ["z_d_ddot"])
-    sys = car.system(inputs="road", outputs=["z_d_ddot"], road="displacement")
+    sys = car.system(inputs="road", outputs=["z_d_ddot"], road_form="displacement")
     H = control.frequency_response(sys, 2 * np.pi * f).complex[0]  # (inputs, f)
     S = cross_spectral_matrix(spectrum, car.road_input_positions(), 15.0, f, "isotropic", "delay")
     expected = np.einsum("if,fij,jf->f", H, S, np.conj(H)).real  # H S Hᴴ

@@ -20,7 +20,7 @@ def test_system_has_named_signals_for_each_input_set():
     assert road.input_labels == list(car.road_inputs) and road.output_labels == ["y5_ddot", "y8_ddot", "suspension1_travel"]
     both = car.system(inputs="both", outputs="all")
     assert both.ninputs == 4 + 8 and both.noutputs == len(car.outputs)
-    disp = car.system(inputs="road", outputs=["y5_ddot", "y8_ddot"], road="displacement")
+    disp = car.system(inputs="road", outputs=["y5_ddot", "y8_ddot"], road_form="displacement")
     assert disp.input_labels == ["y01", "y02", "y03", "y04"] and disp.state_labels[0] == "xi_y1"
 
 
@@ -28,7 +28,7 @@ def test_displacement_form_has_the_same_frequency_response():
     """r → body acceleration through [r, ṙ] (ṙ = iω r) equals the ξ-form response."""
     car = Vehicle("full8")
     rates = car.system(inputs="road", outputs=["y5_ddot", "y7_ddot"])
-    disp = car.system(inputs="road", outputs=["y5_ddot", "y7_ddot"], road="displacement")
+    disp = car.system(inputs="road", outputs=["y5_ddot", "y7_ddot"], road_form="displacement")
     for f in (0.5, 1.3, 8.0):
         s = 2j * np.pi * f
         h_rates = rates(s)
@@ -37,7 +37,7 @@ def test_displacement_form_has_the_same_frequency_response():
 
 def test_outputs_that_feel_road_rate_are_refused_in_displacement_form():
     with pytest.raises(InputError, match="tyre1_load feel the road rate directly"):
-        Vehicle("full8").system(inputs="road", outputs=["tyre1_load"], road="displacement")
+        Vehicle("full8").system(inputs="road", outputs=["tyre1_load"], road_form="displacement")
 
 
 def test_a_gain_designed_on_full7_acts_on_full8_through_the_state_map():

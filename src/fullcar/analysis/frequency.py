@@ -13,7 +13,7 @@ With A = V Λ V⁻¹ (one eigendecomposition) and s(sI − A)⁻¹ = I + A(sI �
 so all frequencies are one complex product of (F, n) by (n, ny·r). Its
 rounding error grows with the condition number κ(V) of the eigenvector
 matrix (about κ·ε relative to the response's peak); above
-:data:`CONDITION_LIMIT` = 10⁶, where that bound passes 10⁻¹⁰, the function
+:data:`MODAL_CONDITION_LIMIT` = 10⁶, where that bound passes 10⁻¹⁰, the function
 falls back to one batched LU solve of (sI − A) X = G per frequency, which
 has no such amplification (defective and near-defective A).
 """
@@ -27,16 +27,16 @@ import numpy as np
 
 from fullcar.errors import InputError
 from fullcar.validation import choice, finite_array
+from fullcar.vehicle import ROAD_FORMS
 
 from .results import Result
 from .signals import road_system
 
-__all__ = ["CONDITION_LIMIT", "FrequencyResponse", "frequency_response", "METHODS", "INPUT_FORMS"]
+__all__ = ["MODAL_CONDITION_LIMIT", "FrequencyResponse", "frequency_response", "METHODS"]
 
-#: κ(V) above which the modal expansion gives way to batched solves.
-CONDITION_LIMIT = 1e6
+#: κ(V) above which :func:`frequency_response`'s modal expansion gives way to batched solves.
+MODAL_CONDITION_LIMIT = 1e6
 METHODS = ("auto", "modal", "solve")
-INPUT_FORMS = ("displacement", "rates")
 
 
 @dataclass
@@ -50,7 +50,7 @@ class FrequencyResponse(Result):
     outputs : tuple of str (ny,)
         Output names.
     inputs : tuple of str (nu,)
-        Road displacements (m), or displacements then rates (m/s) for ``inputs="rates"``.
+        Road displacements (m), or displacements then rates (m/s) for ``road_form="rates"``.
     units : tuple of str (ny,)
         SI unit of each output; H[:, i, j] is in units[i] per input_units[j].
     input_units : tuple of str (nu,)
@@ -195,7 +195,7 @@ def _solve(A, G, C, D, s, nr, rates):
     return Hw if rates else Hw[:, :, :nr] + s[:, None, None] * Hw[:, :, nr:]
 
 
-def frequency_response(system, f=None, outputs="all", *, omega=None, inputs: str = "displacement",
+def frequency_response(system, f=None, outputs="all", *, omega=None, road_form: str = "displacement",
                        method: str = "auto") -> FrequencyResponse:
     """H from the road to ``outputs`` of ``system`` at frequencies ``f`` (Hz) or ``omega`` (rad/s).
 
@@ -209,10 +209,11 @@ def frequency_response(system, f=None, outputs="all", *, omega=None, inputs: str
         An output or state name, a list of them, "states" or "all".
     omega : array_like (F,), optional
         rad/s.
-    inputs : {"displacement", "rates"}
-        From the road displacements r (m; r columns) or from w = [r, ṙ] (2r columns).
+    road_form : {"displacement", "rates"}
+        From the road displacements r (m; r columns) or from w = [r, ṙ] (2r
+        columns), as in :meth:`fullcar.vehicle.Vehicle.system`.
     method : {"auto", "modal", "solve"}
-        "auto": modal unless κ(V) > :data:`CONDITION_LIMIT`.
+        "auto": modal unless κ(V) > :data:`MODAL_CONDITION_LIMIT`.
 
     Returns
     -------
@@ -231,7 +232,7 @@ def frequency_response(system, f=None, outputs="all", *, omega=None, inputs: str
     >>> f = np.geomspace(0.1, 30.0, 50)
     >>> modal = frequency_response(car, f, ["y5_ddot", "y8_ddot"])
     >>> solved = frequency_response(car, f, ["y5_ddot", "y8_ddot"], method="solve")
-    >>> plant = car.system(inputs="road", outputs=["y5_ddot", "y8_ddot"], road="displacement")
+    >>> plant = car.system(inputs="road", outputs=["y5_ddot", "y8_ddot"], road_form="displacement")
     >>> print(modal.response.shape, np.allclose(modal.response, solved.response),
     ...       np.allclose(modal.response[10], plant(2j * np.pi * f[10])))
     (50, 2, 4) True True
@@ -239,15 +240,15 @@ def frequency_response(system, f=None, outputs="all", *, omega=None, inputs: str
     if (f is None) == (omega is None):
         raise InputError("frequency_response: give exactly one of f (Hz) and omega (rad/s)")
     freq = finite_array("f", f, ndim=1) if f is not None else finite_array("omega", omega, ndim=1) / (2 * math.pi)
-    choice("inputs", inputs, INPUT_FORMS)
+    choice("road_form", road_form, ROAD_FORMS)
     choice("method", method, METHODS)
     rm = road_system(system, outputs)
     nr = rm.G.shape[1] // 2
-    rates = inputs == "rates"
+    rates = road_form == "rates"
     s = 2j * math.pi * freq
     lam, V = np.linalg.eig(rm.A)
     condition = float(np.linalg.cond(V)) if rm.A.size else 1.0
-    use = method if method != "auto" else ("modal" if condition <= CONDITION_LIMIT else "solve")
+    use = method if method != "auto" else ("modal" if condition <= MODAL_CONDITION_LIMIT else "solve")
     if use == "modal":
         H = _modal(lam, V, rm.G, rm.C, rm.D, s, nr, rates)
     else:

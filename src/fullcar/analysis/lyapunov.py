@@ -13,7 +13,7 @@ and the last two are elementwise in the eigenbases A = V Λ V⁻¹, A_w = W Μ W
 (see :func:`cascade_covariance`). The whole augmented matrix is not diagonalised:
 its eigenvectors are ill-conditioned where car and road poles come close
 (κ ≈ 10⁹ for full8 with Padé delays), while V (κ ≈ 10²) and W (κ ≈ 10⁴) are
-not. Systems with κ(V) above :data:`CONDITION_LIMIT` (10³) are solved again
+not. Systems with κ(V) above :data:`CASCADE_CONDITION_LIMIT` (10³) are solved again
 by Bartels–Stewart on the augmented matrix
 (``scipy.linalg.solve_continuous_lyapunov``).
 
@@ -50,9 +50,10 @@ from scipy import linalg
 from fullcar.errors import InputError
 from fullcar.road.statespace import NOISE_INTENSITY, RoadRateModel
 
-__all__ = ["CONDITION_LIMIT", "RoadModes", "road_modes", "cascade_covariance", "road_input_covariance"]
+__all__ = ["CASCADE_CONDITION_LIMIT", "RoadModes", "road_modes", "cascade_covariance", "road_input_covariance"]
 
-CONDITION_LIMIT = 1e3
+#: κ(V) above which :func:`cascade_covariance` leaves the eigenbasis of A for Bartels–Stewart.
+CASCADE_CONDITION_LIMIT = 1e3
 
 
 class RoadModes:
@@ -335,7 +336,7 @@ def _modal_solve(A, lam, V, V_inv, Mt, X, Bt, C1, C2W, C2PC2, road, parts):
     cov = (C1V @ Y @ _swap(C1V)).real + cross + _swap(cross) + C2PC2
     # ‖V‖_F ‖V⁻¹‖_F ≥ κ₂(V), a cheap and conservative test; LAPACK's eigenvectors have unit norm, so ‖V‖_F = √n.
     kappa = np.sqrt(nz * np.square(V_inv.view(float)).sum(axis=(1, 2)))
-    for k in np.flatnonzero(kappa > CONDITION_LIMIT):
+    for k in np.flatnonzero(kappa > CASCADE_CONDITION_LIMIT):
         M, B1, C2 = parts(k)
         A_a = np.block([[A[k], M], [np.zeros((nw, nz)), road.A]])
         B_a = np.vstack([B1, road.B])

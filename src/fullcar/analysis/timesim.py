@@ -333,7 +333,7 @@ def simulate(system, road, dt: float, outputs="all", *, hold: str = "foh", x0=No
     >>> car, dt = Vehicle("quarter2"), 0.005
     >>> road = wheel_realisations(RoadSpectrum.from_class("C"), car.road_input_positions(), 200.0, 20.0 * dt, seed=1)[0]
     >>> result = simulate(car, road, dt, ["z_s_ddot", "suspension_travel"], start="rest")
-    >>> plant = car.system(inputs="road", outputs=["z_s_ddot", "suspension_travel"], road="displacement")
+    >>> plant = car.system(inputs="road", outputs=["z_s_ddot", "suspension_travel"], road_form="displacement")
     >>> E = car.module.road_displacement_realisation(car.params).E
     >>> _, y, _ = lsim((plant.A, plant.B, plant.C, plant.D), road, result.time, X0=-E @ road[0], interp=True)
     >>> print(result.values.shape, np.allclose(result.values[0], y, rtol=1e-6, atol=1e-9))

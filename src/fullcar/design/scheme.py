@@ -31,13 +31,17 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from fullcar.errors import InputError
+from fullcar.errors import FullcarError, InputError
 from fullcar.files import read_toml
-from fullcar.road import COHERENCE_FORMS, VARIANTS
+from fullcar.road import COHERENCE_FORMS, PADE_ORDER_RANGE, VARIANTS
+from fullcar.validation import integer
 
 __all__ = ["Scheme", "load_scheme", "scheme_names"]
 
 _PROBLEMS = "problem(s) in the control scheme"
+#: [scheme] keys that were renamed: old key → (new key, what it takes).
+_RENAMED = {"coherence": ("coherence_form", f"one of {', '.join(COHERENCE_FORMS)}"),
+            "delay_order": ("pade_order", "an integer from {} to {}".format(*PADE_ORDER_RANGE))}
 
 
 @dataclass(frozen=True)
@@ -249,7 +253,7 @@ def load_scheme(scheme: str | Path) -> Scheme:
     ...     load_scheme("bad.toml")
     ... except InputError as error:
     ...     print(*error.problems, sep="\\n")
-    [scheme] pade_order = 12: must be an integer from 1 to 10
+    [scheme] pade_order: must be an integer from 1 to 10, got 12
     [outputs]: give at least one output with its reference value
     [inputs]: give reference = <N> or one reference per actuator
     """
@@ -273,9 +277,9 @@ def load_scheme(scheme: str | Path) -> Scheme:
         problems.append("[scheme] name: required, a non-empty string")
         head = head if isinstance(head, dict) else {}
     for key in head:
-        if key == "coherence":
-            problems.append(f"[scheme] coherence: renamed; write coherence_form = {head[key]!r} "
-                            f"(one of {', '.join(COHERENCE_FORMS)})")
+        if key in _RENAMED:
+            new, allowed = _RENAMED[key]
+            problems.append(f"[scheme] {key}: renamed; write {new} = {head[key]!r} ({allowed})")
         elif key not in ("name", "description", "variant", "coherence_form", "pade_order"):
             problems.append(f"[scheme] {key}: unknown key")
     variant = head.get("variant", "independent")
@@ -285,8 +289,10 @@ def load_scheme(scheme: str | Path) -> Scheme:
     if coherence_form not in COHERENCE_FORMS:
         problems.append(f"[scheme] coherence_form = {coherence_form!r}: must be one of {', '.join(COHERENCE_FORMS)}")
     order = head.get("pade_order", 8)
-    if isinstance(order, bool) or not isinstance(order, int) or not 1 <= order <= 10:
-        problems.append(f"[scheme] pade_order = {order!r}: must be an integer from 1 to 10")
+    try:
+        integer("[scheme] pade_order", order, *PADE_ORDER_RANGE)
+    except FullcarError as error:
+        problems.append(str(error))
     outputs = data.get("outputs", {})
     if not isinstance(outputs, dict) or not outputs:
         problems.append("[outputs]: give at least one output with its reference value")

@@ -43,7 +43,8 @@ from fullcar.design import Controller, design, scheme_names
 from fullcar.design.evaluate import ComparisonTable, evaluate
 from fullcar.errors import ArgumentTypeError, InputError
 from fullcar.analysis import EventResponse, SpectralResponse, road_event_response, road_response
-from fullcar.road import DEFAULT_BAND, RoadSpectrum, class_gd0, step
+from fullcar.parameters import SEAT_RULES
+from fullcar.road import DEFAULT_BAND, SIDES, RoadSpectrum, class_gd0, step
 from fullcar.validation import choice, in_range, integer, positive, speed as check_speed
 from fullcar.vehicle import RoadMatrices, Vehicle
 
@@ -176,8 +177,8 @@ class PaperSetup:
                 problems.append(f"speed: at {speed:g} m/s the road's band {n1 * speed:.3g}-{n2 * speed:.3g} Hz "
                                 f"misses the frequency grid f_min..f_max = {f_min:g}-{f_max:g} Hz")
         check(choice, "scheme", self.scheme, tuple(scheme_names()))
-        check(choice, "seat_rule", self.seat_rule, ("drop", "lump"))
-        check(choice, "step_side", self.step_side, ("both", "left", "right"))
+        check(choice, "seat_rule", self.seat_rule, SEAT_RULES)
+        check(choice, "step_side", self.step_side, SIDES)
         check(integer, "n_frequencies", self.n_frequencies, 10, MAX_FREQUENCIES)
         if problems:
             raise InputError.from_problems("paper setup", problems)

@@ -396,7 +396,7 @@ def _weighted(A, G, c, d, road, weighting: str, label: str) -> np.ndarray:
     Af, Bf, Cf, Df = weighting_system(weighting)
     # Scaling the filter's states by s (input s·B_f, output C_f/s) leaves W unchanged; with the coupling
     # block B_f c of order one the eigenvectors of the series system stay as well conditioned as the car's
-    # (κ ≈ 6·10² for full8 instead of 2·10⁴), so the fast eigenbasis solve applies (lyapunov.CONDITION_LIMIT).
+    # (κ ≈ 6·10² for full8 instead of 2·10⁴), so the fast eigenbasis solve applies (lyapunov.CASCADE_CONDITION_LIMIT).
     s = 1.0 / max(np.abs(Bf).max() * np.abs(c).max(), 1e-300)
     Bf, Cf = s * Bf, Cf / s
     N, n, nf = A.shape[0], A.shape[1], Af.shape[0]
