@@ -1,12 +1,14 @@
 """Named python-control blocks of the road, for users who build interconnections.
 
-The road models of fullcar are NumPy matrices from :mod:`fullcar.road.statespace`,
-the one place where the road becomes a linear system (with its white-noise
-convention, :data:`~fullcar.road.statespace.NOISE_INTENSITY` = ½, and its Padé
-diagnostics). This module offers the same road as ``control.StateSpace``
-blocks with named signals, to connect with ``control.interconnect`` or
-``series``: the first-order elevation filter (and the closed forms of its
-output), integrated white noise, and :func:`pade_delay`, a named view of
+The road models that fullcar's analyses and designs use are NumPy matrices
+from :mod:`fullcar.road.statespace`, the one place where the road becomes a
+linear system, with its white-noise convention
+(:data:`~fullcar.road.statespace.NOISE_INTENSITY` = ½) and its Padé
+diagnostics. This module is a different product: ``control.StateSpace``
+blocks with named signals, driven by the same unit white noise, to connect
+with ``control.interconnect`` or ``series``. They are the first-order
+elevation filter (with the closed forms of its output's PSD and variance),
+integrated white noise, and :func:`pade_delay`, a named view of
 :func:`~fullcar.road.statespace.pade_state_space`.
 
 The first-order filter
