@@ -31,9 +31,9 @@ side, outputs mixed), NumPy only.
 
 White-noise convention: a unit white noise n has a one-sided PSD of 1 per Hz,
 i.e. E[n(t) n(t+τ)] = ½ δ(τ), the intensity :data:`NOISE_INTENSITY` = ½ in the
-Lyapunov equation A P + P Aᵀ + ½ B Bᵀ = 0. Every white-noise road model of
-fullcar, here and the python-control blocks of :mod:`fullcar.road.filters`,
-expects it.
+Lyapunov equation A P + P Aᵀ + ½ B Bᵀ = 0. The analysis view below and the
+python-control blocks of :mod:`fullcar.road.filters` are driven by it; the
+design view states its own intensity (:func:`white_noise_intensity`).
 
 Two views use the blocks:
 
