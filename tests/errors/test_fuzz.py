@@ -557,23 +557,32 @@ def _spectrum_entries():
     }
 
 
-def test_every_function_that_takes_a_spectrum_refuses_anything_else_with_one_error():
+def _spectrum_error(call, value) -> str:
+    """The one spectrum message ``call(value)`` raises: an ArgumentTypeError's, or a line of batch_rms's
+    InputError, which lists every argument problem at once."""
     from fullcar.errors import ArgumentTypeError
 
+    with pytest.raises(FullcarError) as error:
+        call(value)
+    if isinstance(error.value, ArgumentTypeError):
+        return str(error.value)
+    lines = [line.strip().removeprefix("- ") for line in str(error.value).splitlines()]
+    return next(line for line in lines if line.startswith("spectrum:"))
+
+
+def test_every_function_that_takes_a_spectrum_refuses_anything_else_with_one_message():
     entries = _spectrum_entries()
 
     @settings(max_examples=20, derandomize=True, deadline=None, database=None)
     @given(value=ANY.filter(lambda v: v is not None), entry=st.sampled_from(sorted(entries)))
     def case(value, entry):
-        with pytest.raises(ArgumentTypeError) as error:
-            entries[entry](value)
-        assert str(error.value).startswith("spectrum: expected a RoadSpectrum, e.g. RoadSpectrum.from_class('C'), "
-                                           f"got {type(value).__name__}"), entry
+        assert _spectrum_error(entries[entry], value).startswith(
+            f"spectrum: expected a RoadSpectrum, e.g. RoadSpectrum.from_class('C'), got {type(value).__name__}"), entry
 
     case()
     for entry, call in entries.items():  # a class letter, the likeliest slip, at every entry
-        with pytest.raises(ArgumentTypeError, match=r"^spectrum: expected a RoadSpectrum.*got str 'C'$"):
-            call("C")
+        assert _spectrum_error(call, "C") == ("spectrum: expected a RoadSpectrum, e.g. RoadSpectrum.from_class('C'), "
+                                              "got str 'C'"), entry
 
 
 @pytest.mark.parametrize("call", [

@@ -343,7 +343,6 @@ def batch_rms(model: str | ModuleType, params: dict, outputs, *, spectrum: RoadS
 
 def _checked(method, speed, chunk, memory, f, spectrum, coherence, front_rear, pade_order, rate_cutoff, params):
     """The arguments of :func:`batch_rms` checked, every problem at once: (speed, memory, f, N)."""
-    check_spectrum(spectrum)  # a wrong type, raised at once as by every function that takes a spectrum
     problems = []
 
     def check(validate, *args):
@@ -362,6 +361,7 @@ def _checked(method, speed, chunk, memory, f, spectrum, coherence, front_rear, p
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         problems.append(f"chunk: must be a positive integer, got {chunk!r}")
     check(integer, "pade_order", pade_order, *PADE_ORDER_RANGE)
+    check(check_spectrum, spectrum)
     if method == "spectral":
         if f is None:
             problems.append("f: the spectral method needs a frequency grid (Hz)")
