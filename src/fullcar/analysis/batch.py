@@ -19,9 +19,10 @@ from types import ModuleType
 import numpy as np
 
 from fullcar.errors import FullcarError, InputError
-from fullcar.road import COHERENCE, FRONT_REAR, RoadSpectrum, cross_spectral_matrix, road_rate_model
-from fullcar.road.statespace import check_pade_order
-from fullcar.validation import choice, finite_array, positive
+from fullcar.road import (
+    COHERENCE, FRONT_REAR, PADE_ORDER_RANGE, RoadSpectrum, check_spectrum, cross_spectral_matrix, road_rate_model,
+)
+from fullcar.validation import choice, finite_array, integer, positive
 
 from .covariance import augmented_system
 from .lyapunov import road_covariance, road_modes
@@ -359,9 +360,8 @@ def _checked(method, speed, chunk, memory, f, spectrum, coherence, front_rear, p
         check(positive, "rate_cutoff", rate_cutoff, "Hz")
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         problems.append(f"chunk: must be a positive integer, got {chunk!r}")
-    check(check_pade_order, pade_order)
-    if not isinstance(spectrum, RoadSpectrum):
-        problems.append(f"spectrum: expected a RoadSpectrum, got {type(spectrum).__name__}")
+    check(integer, "pade_order", pade_order, *PADE_ORDER_RANGE)
+    check(check_spectrum, spectrum)
     if method == "spectral":
         if f is None:
             problems.append("f: the spectral method needs a frequency grid (Hz)")

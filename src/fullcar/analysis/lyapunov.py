@@ -21,7 +21,7 @@ chooses how to solve the last two from the systems' ``feedback``
   A_w = W Μ W⁻¹. The whole augmented matrix is not diagonalised: its
   eigenvectors are ill-conditioned where car and road poles come close
   (κ ≈ 10⁹ for full8 with Padé delays), while V (κ ≈ 10²) and W (κ ≈ 10⁴)
-  are not. Systems with κ(V) above :data:`CONDITION_LIMIT` (10³) are solved
+  are not. Systems with κ(V) above :data:`CASCADE_CONDITION_LIMIT` (10³) are solved
   again as a loop is;
 * loops (A − B K, whose eigenvectors are too ill-conditioned for an
   eigenbasis: κ(V) = 10⁵–10⁸): Bartels–Stewart on the blocks, from the Schur
@@ -62,12 +62,12 @@ from scipy import linalg
 
 from fullcar.errors import InputError
 from fullcar.linalg.sylvester import lyapunov, schur, sylvester
-from fullcar.road.filters import NOISE_INTENSITY
-from fullcar.road.statespace import RoadRateModel
+from fullcar.road.statespace import NOISE_INTENSITY, RoadRateModel
 
-__all__ = ["CONDITION_LIMIT", "RoadModes", "road_modes", "road_covariance"]
+__all__ = ["CASCADE_CONDITION_LIMIT", "RoadModes", "road_modes", "road_covariance"]
 
-CONDITION_LIMIT = 1e3
+#: κ(V) above which :func:`road_covariance` leaves the eigenbasis of A for the Schur-block solve.
+CASCADE_CONDITION_LIMIT = 1e3
 
 
 def _balance(A):
@@ -357,7 +357,7 @@ def _cascade(A, G, B1, C, D, road: RoadModes, rates: bool):
     so that the road's factors are shared and P11, P12 are never formed:
     V⁻¹[G | B_1] times the road's coupling gives M̃ and X's right-hand side in
     one product of k + nn columns. Systems whose eigenvectors are too
-    ill-conditioned (κ(V) > CONDITION_LIMIT) are solved again by blocks.
+    ill-conditioned (κ(V) > CASCADE_CONDITION_LIMIT) are solved again by blocks.
     """
     q, nz, nw, ng = road.intensity, A.shape[1], road.A.shape[0], G.shape[2]
     lam, V, V_inv = _eigenbasis(A)
@@ -373,7 +373,7 @@ def _cascade(A, G, B1, C, D, road: RoadModes, rates: bool):
     cov = (CV @ Y @ _swap(CV)).real + cross + _swap(cross) + _shared_right(D, HPH) @ _swap(D)
     # ‖V‖_F ‖V⁻¹‖_F ≥ κ₂(V), a cheap and conservative test; LAPACK's eigenvectors have unit norm, so ‖V‖_F = √n.
     kappa = np.sqrt(nz * np.square(V_inv.view(float)).sum(axis=(1, 2)))
-    for k in np.flatnonzero(kappa > CONDITION_LIMIT):
+    for k in np.flatnonzero(kappa > CASCADE_CONDITION_LIMIT):
         cov[k] = _blocks(A[k], G[k], B1[k], C[k], D[k], road, rates)
     return 0.5 * (cov + _swap(cov))
 
