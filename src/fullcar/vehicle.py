@@ -10,6 +10,7 @@ models by name, so a gain designed on ``full7`` acts on ``full8``.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
 from types import ModuleType
 from typing import TYPE_CHECKING, NamedTuple
@@ -156,9 +157,12 @@ class Vehicle:
     #: (see fullcar.loop.RoadSystem).
     feedback, law, realisable = False, "passive", True
 
-    def __init__(self, model: str | ModuleType, params: Mapping[str, float] | None = None, seat: str = "drop"):
+    def __init__(self, model: str | os.PathLike | ModuleType, params: Mapping[str, float] | None = None,
+                 seat: str = "drop"):
         from fullcar.models import resolve
 
+        if isinstance(model, os.PathLike):
+            model = os.fspath(model)
         if not isinstance(model, (str, ModuleType)) or (isinstance(model, ModuleType) and not hasattr(model, "MODEL")):
             raise ArgumentTypeError(f"model: expected a generated model's name, module or path, got {type(model).__name__} "
                                     f"{model!r}"[:200])

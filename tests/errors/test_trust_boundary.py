@@ -104,7 +104,7 @@ def test_a_python_file_named_on_the_command_line_runs_only_as_generated(tmp_path
     assert reason in err and len(err.strip().splitlines()) == 1
     assert not canary.exists() and ZEN not in out + err
     with pytest.raises(InputError, match=reason):
-        Vehicle(str(modules[which]))
+        Vehicle(modules[which])
     _nothing_ran(canary, capsys)
 
 
@@ -129,5 +129,5 @@ def test_a_module_generate_wrote_still_loads_by_path(tmp_path):
     spec.write_text(model_path("quarter2").read_text().replace('name = "quarter2"', 'name = "mine"'))
     module = spec.with_suffix(".py")
     module.write_text(render_model(load_spec(spec)))
-    assert Vehicle(str(module)).model == "mine"
+    assert Vehicle(module).model == "mine"
     assert main(["export", str(module), "--format", "json", "-o", str(tmp_path / "out.json")]) == 0
