@@ -16,7 +16,6 @@ import builtins
 import hashlib
 import keyword
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,7 +23,7 @@ from typing import Any
 import sympy as sp
 
 from fullcar.errors import InputError
-from fullcar.files import read_bytes
+from fullcar.files import parse_toml, read_bytes
 
 from .expressions import parse_expression
 
@@ -244,9 +243,10 @@ def parse_spec(raw: bytes | str, source: str = "<spec>") -> ModelSpec:
         raise InputError.from_problems(source, [f"the spec is {len(data_bytes)} bytes; at most {MAX_SPEC_BYTES} are read"],
                                        _PROBLEMS)
     try:
-        data = tomllib.loads(data_bytes.decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        text = data_bytes.decode("utf-8")
+    except UnicodeDecodeError as exc:
         raise InputError.from_problems(source, [f"not valid TOML: {exc}"], _PROBLEMS) from None
+    data = parse_toml(text, source, _PROBLEMS)
     return _Validator(source, hashlib.sha256(data_bytes).hexdigest()).run(data)
 
 

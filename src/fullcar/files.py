@@ -45,9 +45,12 @@ from fullcar.errors import ArgumentTypeError, FileError, InputError, NumericalEr
 
 __all__ = [
     "MAX_INPUT_BYTES",
+    "MAX_NESTING",
     "read_bytes",
     "read_text",
     "read_toml",
+    "parse_toml",
+    "parse_json",
     "check_output_file",
     "check_output_dir",
     "atomic_file",
@@ -58,6 +61,8 @@ __all__ = [
 
 #: Largest text input read (model specs, parameter files, transcriptions), bytes.
 MAX_INPUT_BYTES = 16 * 2**20
+#: Deepest nesting of tables, arrays and objects a TOML or JSON input may have (fullcar's formats use 4).
+MAX_NESTING = 32
 
 _HELD_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name))
 
@@ -235,10 +240,97 @@ def read_toml(path: str | os.PathLike, heading: str, text: str | None = None) ->
     source = str(path) if path is not None else "<text>"
     if text is None:
         text = read_text(path, what="TOML file")
+    return parse_toml(text, source, heading)
+
+
+def _deeper_than(value: object, limit: int) -> bool:
+    """Whether dicts and lists nest in ``value`` more than ``limit`` deep (no recursion: any depth is safe)."""
+    stack = [(value, 0)]
+    while stack:
+        item, depth = stack.pop()
+        if isinstance(item, (dict, list)):
+            if depth >= limit:
+                return True
+            stack.extend((child, depth + 1) for child in (item.values() if isinstance(item, dict) else item))
+    return False
+
+
+def parse_toml(text: str, source: str, heading: str) -> dict:
+    """TOML text as a table, or one :class:`~fullcar.errors.InputError` (invalid, or nested too deep).
+
+    Parameters
+    ----------
+    text : str
+        The TOML text.
+    source : str
+        Where it came from, for the message (a path).
+    heading : str
+        What the problems are about ("problem(s) in the control scheme").
+
+    Returns
+    -------
+    dict
+        The parsed table, nested at most :data:`MAX_NESTING` deep.
+
+    Examples
+    --------
+    >>> from fullcar.files import parse_toml
+    >>> parse_toml("a = [[1]]", "mine.toml", "problem(s)")
+    {'a': [[1]]}
+    >>> parse_toml("a = " + "[" * 3000 + "]" * 3000, "deep.toml", "problem(s)")
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.InputError: deep.toml: 1 problem(s):...nested more than 32 tables or arrays deep...
+    """
+    deep = f"nested more than {MAX_NESTING} tables or arrays deep (fullcar's formats need 4)"
     try:
-        return tomllib.loads(text)
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError.from_problems(source, [f"not valid TOML: {exc}"], heading) from None
+    except RecursionError:  # the parser's own stack, far past the limit
+        raise InputError.from_problems(source, [deep], heading) from None
+    if _deeper_than(data, MAX_NESTING):
+        raise InputError.from_problems(source, [deep], heading)
+    return data
+
+
+def parse_json(text: str, source: str, what: str) -> object:
+    """JSON text as Python data, or one :class:`~fullcar.errors.InputError` (invalid, or nested too deep).
+
+    Parameters
+    ----------
+    text : str
+        The JSON text.
+    source : str
+        Where it came from, for the message (a path).
+    what : str
+        What the file should be ("controller file").
+
+    Returns
+    -------
+    object
+        The parsed value, nested at most :data:`MAX_NESTING` deep.
+
+    Examples
+    --------
+    >>> from fullcar.files import parse_json
+    >>> parse_json('{"gain": [[1.0]]}', "gain.json", "controller file")
+    {'gain': [[1.0]]}
+    >>> parse_json("[" * 5000 + "]" * 5000, "deep.json", "controller file")
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.InputError: deep.json: not a controller file: nested more than 32 objects or arrays deep
+    """
+    deep = InputError(f"{source}: not a {what}: nested more than {MAX_NESTING} objects or arrays deep")
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{source}: not a {what} (JSON: {exc})") from None
+    except RecursionError:
+        raise deep from None
+    if _deeper_than(data, MAX_NESTING):
+        raise deep
+    return data
 
 
 def _probe_file(folder: Path, shown: str, name: str) -> None:

@@ -15,7 +15,6 @@ road model. u = −K [e; f; z] needs, on a real car:
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -368,15 +367,12 @@ def load_controller(path: str | Path) -> Controller:
     >>> loaded.label, bool(np.array_equal(loaded.gain, controller.gain))
     ('ride / independent', True)
     """
-    from fullcar.files import read_text
+    from fullcar.files import parse_json, read_text
     from fullcar.models import resolve
     from fullcar.validation import finite_array
     from fullcar.vehicle import Vehicle
 
-    try:
-        data = json.loads(read_text(path))
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{path}: not a controller file (JSON: {exc})") from None
+    data = parse_json(read_text(path), str(path), "controller file")
     required = ("model", "states", "inputs", "gain", "road_offset", "road_model", "actuator", "parameters")
     missing = [k for k in required if not isinstance(data, dict) or k not in data]
     if missing:

@@ -161,14 +161,14 @@ def prepare(folder: str | Path, spec, *, resume: bool) -> set[int]:
     >>> prepare("fresh", spec, resume=False), prepare("fresh", spec, resume=True)
     (set(), set())
     """
-    from fullcar.files import check_output_dir, write_text
+    from fullcar.files import check_output_dir, parse_json, write_text
 
     path = check_output_dir(folder, flag="-o")
     path.mkdir(parents=True, exist_ok=True)
     manifest = path / MANIFEST
     if manifest.exists():
         try:
-            stored = json.loads(manifest.read_text(encoding="utf-8")).get("spec_sha256")
+            stored = parse_json(manifest.read_text(encoding="utf-8"), str(manifest), "manifest").get("spec_sha256")
         except (OSError, ValueError, AttributeError):
             stored = None
         if stored != spec.hash:
@@ -212,11 +212,13 @@ def read_manifest(folder: str | Path) -> dict:
     >>> read_manifest(folder)["cases"]
     1
     """
+    from fullcar.files import parse_json
+
     path = Path(folder) / MANIFEST
     if not path.is_file():
         raise FileError(str(folder), f"is not a sweep results folder (no {MANIFEST})")
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
+        return parse_json(path.read_text(encoding="utf-8"), str(path), "sweep manifest")
     except (OSError, ValueError) as exc:
         raise FileError(str(folder), f"has an unreadable {MANIFEST}: {exc}") from None
 
