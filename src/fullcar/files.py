@@ -255,6 +255,19 @@ def _deeper_than(value: object, limit: int) -> bool:
     return False
 
 
+def _parsed(load, syntax_error, text: str, invalid, deep: Exception):
+    """``load(text)``, nested at most :data:`MAX_NESTING` deep; ``invalid(exc)`` or ``deep`` raised otherwise."""
+    try:
+        data = load(text)
+    except syntax_error as exc:
+        raise invalid(exc) from None
+    except RecursionError:  # the parser's own stack, far past the limit
+        raise deep from None
+    if _deeper_than(data, MAX_NESTING):
+        raise deep
+    return data
+
+
 def parse_toml(text: str, source: str, heading: str) -> dict:
     """TOML text as a table, or one :class:`~fullcar.errors.InputError` (invalid, or nested too deep).
 
@@ -283,54 +296,37 @@ def parse_toml(text: str, source: str, heading: str) -> dict:
     fullcar.errors.InputError: deep.toml: 1 problem(s):...nested more than 32 tables or arrays deep...
     """
     deep = f"nested more than {MAX_NESTING} tables or arrays deep (fullcar's formats need 4)"
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError.from_problems(source, [f"not valid TOML: {exc}"], heading) from None
-    except RecursionError:  # the parser's own stack, far past the limit
-        raise InputError.from_problems(source, [deep], heading) from None
-    if _deeper_than(data, MAX_NESTING):
-        raise InputError.from_problems(source, [deep], heading)
-    return data
+    return _parsed(tomllib.loads, tomllib.TOMLDecodeError, text,
+                   lambda exc: InputError.from_problems(source, [f"not valid TOML: {exc}"], heading),
+                   InputError.from_problems(source, [deep], heading))
 
 
 def parse_json(text: str, source: str, what: str) -> object:
-    """JSON text as Python data, or one :class:`~fullcar.errors.InputError` (invalid, or nested too deep).
+    """JSON text as Python data, refused as :func:`parse_toml` refuses TOML; ``what`` the file should be.
 
     Parameters
     ----------
-    text : str
-        The JSON text.
-    source : str
-        Where it came from, for the message (a path).
+    text, source
+        As in :func:`parse_toml`.
     what : str
-        What the file should be ("controller file").
+        The kind of file, for the message ("controller file").
 
     Returns
     -------
     object
-        The parsed value, nested at most :data:`MAX_NESTING` deep.
+        The parsed value.
 
     Examples
     --------
     >>> from fullcar.files import parse_json
-    >>> parse_json('{"gain": [[1.0]]}', "gain.json", "controller file")
-    {'gain': [[1.0]]}
     >>> parse_json("[" * 5000 + "]" * 5000, "deep.json", "controller file")
     Traceback (most recent call last):
     ...
     fullcar.errors.InputError: deep.json: not a controller file: nested more than 32 objects or arrays deep
     """
-    deep = InputError(f"{source}: not a {what}: nested more than {MAX_NESTING} objects or arrays deep")
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{source}: not a {what} (JSON: {exc})") from None
-    except RecursionError:
-        raise deep from None
-    if _deeper_than(data, MAX_NESTING):
-        raise deep
-    return data
+    return _parsed(json.loads, json.JSONDecodeError, text,
+                   lambda exc: InputError(f"{source}: not a {what} (JSON: {exc})"),
+                   InputError(f"{source}: not a {what}: nested more than {MAX_NESTING} objects or arrays deep"))
 
 
 def _probe_file(folder: Path, shown: str, name: str) -> None:
