@@ -39,6 +39,7 @@ from pathlib import Path
 import sympy as sp
 
 from fullcar.errors import ExecutionError, InputError
+from fullcar.files import write_text
 
 from .codegen import GENERATED_DIR, render_index, render_model
 from .spec import MODELS_DIR, ModelSpec, load_spec, model_names, model_path
@@ -235,12 +236,6 @@ def _verify(rendered: list[Rendered]) -> None:
                              f"({lines[-1] if lines else 'no output'}); nothing written")
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(path)  # atomic: an interrupted run never leaves half a file
-
-
 def generate(models: list[str] | None = None, out_dir: str | Path | None = None) -> list[Path]:
     """Render, verify, then write the generated modules (all shipped models when ``models`` is empty).
 
@@ -260,7 +255,9 @@ def _write(rendered: list[Rendered]) -> list[Path]:
     package = out.resolve() == GENERATED_DIR.resolve()
     manifest = None if package else (_read_manifest(out) if out.exists() else set())
     owned = _owned(out, manifest) if out.exists() else set()
-    foreign = [r.path for r in rendered if r.path.exists() and r.path.name not in owned]
+    # A link is never fullcar's own file, even under an owned name: writing would go through it.
+    foreign = [r.path for r in rendered
+               if r.path.is_symlink() or (r.path.exists() and r.path.name not in owned)]
     if foreign:
         raise ExecutionError(f"not written by fullcar, so not replaced: {', '.join(map(str, foreign))}; "
                              "move them or choose another --out")
@@ -270,11 +267,13 @@ def _write(rendered: list[Rendered]) -> list[Path]:
         out.mkdir(parents=True, exist_ok=True)
         if manifest is not None:
             files = sorted(manifest | {r.path.name for r in rendered})
-            _write_atomic(out / MANIFEST, json.dumps({"generator": "fullcar generate", "files": files}, indent=1)
-                          + "\n")
+            # A temporary file of a name nobody can plant (mkstemp, never following a link), renamed over
+            # the target: an interrupted run never leaves half a file, and nothing outside --out changes.
+            write_text(out / MANIFEST, json.dumps({"generator": "fullcar generate", "files": files}, indent=1)
+                       + "\n", flag="--out")
         for item in rendered:
             if not item.path.exists() or item.path.read_text(encoding="utf-8") != item.text:
-                _write_atomic(item.path, item.text)
+                write_text(item.path, item.text, flag="--out")
                 written.append(item.path)
     except OSError as exc:
         raise ExecutionError(f"cannot write into {out}: {exc.strerror or exc}"

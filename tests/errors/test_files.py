@@ -248,3 +248,33 @@ def test_interrupted_paper_leaves_the_old_set_whole(tmp_path):
     assert process.returncode == 143, err
     assert names == sorted(old)
     assert {n: (out / n).read_text() for n in names} == old
+
+
+@pytest.mark.slow
+def test_generate_out_writes_nothing_outside_out_through_planted_links(tmp_path, capsys):
+    """Links planted at every temporary name `generate --out` used to write through (``.NAME.py.tmp``,
+    ``..fullcar-generated.tmp``) and at the targets themselves leave their victims as they were."""
+    from fullcar.cli import main
+    from fullcar.derive.spec import model_path
+
+    spec = tmp_path / "mycar.toml"
+    spec.write_text(model_path("quarter2").read_text().replace('name = "quarter2"', 'name = "mycar"'))
+    out = tmp_path / "out"
+    out.mkdir()
+    victims = {}
+    for name in (".mycar.py.tmp", "..fullcar-generated.tmp"):
+        victims[name] = tmp_path / f"victim{len(victims)}"
+        victims[name].write_text("precious\n")
+        (out / name).symlink_to(victims[name])
+    assert main(["generate", str(spec), "--out", str(out)]) == 0
+    assert all(victim.read_text() == "precious\n" for victim in victims.values())
+    assert (out / "mycar.py").is_file() and not (out / "mycar.py").is_symlink()
+    # A link planted at a target, even under a name fullcar wrote before, is someone else's: refused.
+    (out / "mycar.py").unlink()
+    target = tmp_path / "victim-target"
+    target.write_text("precious\n")
+    (out / "mycar.py").symlink_to(target)
+    capsys.readouterr()
+    assert main(["generate", str(spec), "--out", str(out)]) == 2
+    assert "not written by fullcar" in capsys.readouterr().err
+    assert target.read_text() == "precious\n"
