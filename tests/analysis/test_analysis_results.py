@@ -43,7 +43,9 @@ def _results():
     psd = road_response(CAR, SPECTRUM, 20.0, f, ["z_s_ddot"])
     yield "SpectralResponse", psd, lambda frame: np.allclose(frame.to_numpy()[:, 0], psd.of("z_s_ddot"))
     frf = frequency_response(CAR, f, ["z_s_ddot"])
-    yield "FrequencyResponse", frf, lambda frame: len(frame) >= f.size
+    h = frf.of("z_s_ddot")[:, 0]
+    yield "FrequencyResponse", frf, lambda frame: (np.allclose(frame.to_numpy()[:, 0], np.abs(h))
+                                                   and np.allclose(frame.to_numpy()[:, 1], np.angle(h)))
     event = road.step(0.01, CAR.road_input_positions(), 10.0)
     t = np.linspace(0, 1, 51)
     ev = road_event_response(CAR, event, t, outputs=["z_s_ddot"])

@@ -92,7 +92,9 @@ def test_loop_matrices_close_to_the_loops_road_matrices(preview_loop):
     np.testing.assert_array_equal(closed.A, A_cl)
     np.testing.assert_array_equal(closed.C, parts.C - parts.D_u @ parts.K)
     np.testing.assert_array_equal(closed.D, parts.D_w - parts.D_u @ parts.K_w)
-    assert parts.force_limit is None or parts.force_limit.shape == (4,)
+    # The scheme's actuator limit reaches every command, for the saturated simulation.
+    np.testing.assert_array_equal(parts.force_limit, np.full(4, preview_loop.controller.force_limit))
+    assert preview_loop.controller.force_limit > 0
 
 
 def test_evaluation_view_is_the_loop_with_its_commands(preview_loop):

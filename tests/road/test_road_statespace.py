@@ -64,7 +64,7 @@ def test_pade_cascade_is_the_pade_transfer_function_and_well_scaled(order):
     closed = np.polyval((c * (-1.0) ** np.arange(order + 1))[::-1], s * tau) / np.polyval(c[::-1], s * tau)
     num, den = control.pade(tau, order)
     np.testing.assert_allclose(H, closed, atol=1e-12)
-    np.testing.assert_allclose(H, np.polyval(num, s) / np.polyval(den, s), atol=1e-11)
+    np.testing.assert_allclose(H, np.polyval(num, s) / np.polyval(den, s), atol=1e-12)  # 2.8e-14 measured
     assert np.abs(A).max() < 10 * order / tau
 
 
@@ -88,6 +88,8 @@ def test_coherence_filters_reproduce_the_isotropic_coherence_within_their_stated
     plus = np.abs(kp * np.prod(s - np.array(zp), 1) / np.prod(s - np.array(pp), 1)) ** 2
     minus = np.abs(km * np.prod(s - np.array(zm), 1) / np.prod(s - np.array(pm), 1)) ** 2
     rho = road.isotropic_coherence(x / (2 * np.pi), 1.0, waviness)
+    # The stated error is the maximum on the fit's own 600-point grid; this grid is finer, so a peak
+    # between two of its points may stand a hair above it.
     assert (np.abs(plus - (1 + rho) / 2) + np.abs(minus - (1 - rho) / 2)).max() <= error * 1.01
 
 
