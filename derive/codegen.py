@@ -39,7 +39,7 @@ from .spec import ModelSpec
 __all__ = ["GENERATOR_VERSION", "GENERATED_DIR", "render_model", "render_index"]
 
 #: Bumped whenever the template or this module changes what is generated.
-GENERATOR_VERSION = "5"
+GENERATOR_VERSION = "6"
 #: The header line that :func:`seal` replaces by the hash of the module below it.
 MODULE_HASH_LINE = "# module sha256: (to be sealed)"
 #: The folder of the ``fullcar.generated`` package, wherever it is installed
@@ -76,7 +76,8 @@ _METADATA_COMMENTS = {
     "CORNERS": "One per road input: road input, wheel coordinate and body, tyre and suspension elements, "
                "actuator, and the body and point (None: its centre of mass) the corner carries.",
     "SEATS": "Each seated mass: its body and coordinate, cushion element, carrying body and mount point.",
-    "ELEMENT_PARAMETERS": "The stiffness and damping parameter of each element (None: absent or not a bare parameter).",
+    "ELEMENT_PARAMETERS": "The stiffness and damping parameter of each element (None: absent or not a bare "
+                          "parameter) and its spring's and damper's motion ratios; a bar's is its torsion stiffness.",
     "LENGTHS": "Each length parameter's role and the point offsets it sets: (point, axis, coefficient), "
                "offset = coefficient * parameter (coefficient None: not that simple).",
 }
@@ -207,15 +208,16 @@ def _outputs(d: Derivation) -> list[tuple[str, str, int, str, str]]:
 
 def _context(d: Derivation, command: str) -> dict:
     spec = d.spec
-    n, m, r, ne = len(d.coordinates), len(d.inputs), len(d.road_inputs), len(spec.elements)
+    lines = d.lines  # the spec's elements, then its anti-roll bars: the rows of W
+    n, m, r, ne = len(d.coordinates), len(d.inputs), len(d.road_inputs), len(lines)
     if not (d.M - sp.diag(*[d.M[i, i] for i in range(n)])).is_zero_matrix:
         raise ExecutionError(f"{spec.name}: the mass matrix is not diagonal; the generator needs M diagonal")
     W, E = d.element_jacobian, d.element_road
-    k = [el.stiffness if el.stiffness is not None else sp.Integer(0) for el in spec.elements]
-    c = [el.damping if el.damping is not None else sp.Integer(0) for el in spec.elements]
+    k = [line.stiffness for line in lines]
+    c = [line.damping for line in lines]
     S = sp.zeros(ne, m)
     for j, u in enumerate(d.inputs):
-        S[next(e for e, el in enumerate(spec.elements) if el.force == u), j] = 1
+        S[next(e for e, line in enumerate(lines) if line.force == u), j] = 1
     Y = sp.Matrix.hstack(
         -sp.diag(*k) * W, -sp.diag(*c) * W, S, -sp.diag(*k) * E, -sp.diag(*c) * E
     ) if ne else sp.zeros(0, 2 * n + m + 2 * r)
@@ -334,10 +336,10 @@ def _context(d: Derivation, command: str) -> dict:
         "eye_flat": _tuple_literal(eye_flat),
         "batch_chunk": BATCH_CHUNK,
         "output_rows": [(o[0], o[1], o[2]) for o in outputs],
-        "elements": [el.name for el in spec.elements],
-        "element_roles": [(el.name, el.role) for el in spec.elements],
+        "elements": [line.name for line in lines],
+        "element_roles": [(line.name, line.role) for line in lines],
         # Python literals: a quoted input name or None.
-        "element_forces": [(el.name, literal(el.force)) for el in spec.elements],
+        "element_forces": [(line.name, literal(line.force)) for line in lines],
         "road_positions": [(_py(x), _py(y)) for x, y in _road_contact_positions(spec)],
         "mode_names": _mode_names(spec),
         "points": _points(spec),

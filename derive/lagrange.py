@@ -8,8 +8,11 @@ road inputs r and actuator forces u, this module forms
   by R = R_y(pitch) · R_x(roll) (body axes x forward, y left, z up; roll
   positive right-hand about x, i.e. left side up; pitch positive right-hand
   about y, i.e. nose down);
-* the elastic potential V = Σ ½ k Δ² and Rayleigh's dissipation
-  D = Σ ½ c Δ̇², Δ the exact vertical extension of each element;
+* the elastic potential V = Σ ½ k (ρ_k Δ)² and Rayleigh's dissipation
+  D = Σ ½ c (ρ_c Δ̇)², Δ the exact vertical extension of each element and
+  ρ_k, ρ_c its spring's and damper's motion ratios (1 unless the spec gives
+  them), plus Σ ½ k_bar θ² of each anti-roll bar, θ = (Δ_left − Δ_right)/t
+  its twist over the track t;
 * the virtual work of the actuators, δW = Σ u δΔ,
 
 and linearises Lagrange's equations d/dt(∂L/∂q̇) − ∂L/∂q + ∂D/∂q̇ = Q about
@@ -34,9 +37,25 @@ from functools import cached_property
 
 import sympy as sp
 
-from .spec import BodySpec, ElementSpec, ModelSpec, PointRef
+from .spec import ANTI_ROLL_BAR_ROLE, BodySpec, ElementSpec, ModelSpec, PointRef
 
-__all__ = ["Derivation", "derive"]
+__all__ = ["Derivation", "Line", "derive"]
+
+
+@dataclass(frozen=True)
+class Line:
+    """One row of the element kinematics: a spec element or an anti-roll bar.
+
+    ``stiffness`` (N/m) and ``damping`` (N·s/m) are along the row, motion
+    ratios included (zero where the line has none); ``force`` the actuator
+    acting along it, or None.
+    """
+
+    name: str
+    role: str
+    stiffness: sp.Expr
+    damping: sp.Expr
+    force: str | None
 
 
 @dataclass(frozen=True)
@@ -58,6 +77,10 @@ class Derivation:
     element_road : sympy.Matrix
         (n_elements, len(road_inputs)): row e is ∂Δ_e/∂r (−1 where the lower
         end of element e is that road input, else 0).
+    lines : tuple of Line
+        The rows of ``element_jacobian``: the spec's elements in its order,
+        then its anti-roll bars (a bar's row is Δ_left − Δ_right, its rate
+        k_bar/t²), each with the stiffness and damping it has along that row.
     """
 
     spec: ModelSpec
@@ -72,6 +95,7 @@ class Derivation:
     C_r: sp.Matrix
     element_jacobian: sp.Matrix
     element_road: sp.Matrix
+    lines: tuple = ()
 
     @cached_property
     def coordinate_symbols(self) -> list[sp.Symbol]:
@@ -187,20 +211,31 @@ def derive(spec: ModelSpec) -> Derivation:
     jacobian_rows = []
     road_rows = []
     actuator_columns = {}
+    extensions = {}
+    lines = []
     for element in spec.elements:
         extension = kin.extension(element, road)
+        extensions[element.name] = extension
         rate = kin.time_derivative(extension)
         if element.lower.road is not None:
             rate -= road_rate[element.lower.road]
         if element.stiffness is not None:
-            potential += element.stiffness * extension**2 / 2
+            potential += element.rate * extension**2 / 2
         if element.damping is not None:
-            dissipation += element.damping * rate**2 / 2
+            dissipation += element.damping_rate * rate**2 / 2
         gradient = [sp.expand(sp.diff(extension, qi).subs(rest)) for qi in kin.q]
         jacobian_rows.append(gradient)
         road_rows.append([sp.diff(extension, s) for s in r])
         if element.force is not None:
             actuator_columns[element.force] = gradient
+        lines.append(Line(element.name, element.role, element.rate if element.stiffness is not None else sp.Integer(0),
+                          element.damping_rate if element.damping is not None else sp.Integer(0), element.force))
+    for bar in spec.anti_roll_bars:
+        difference = extensions[bar.left] - extensions[bar.right]
+        potential += bar.stiffness * (difference / bar.track) ** 2 / 2
+        jacobian_rows.append([sp.expand(sp.diff(difference, qi).subs(rest)) for qi in kin.q])
+        road_rows.append([sp.diff(difference, s) for s in r])
+        lines.append(Line(bar.name, ANTI_ROLL_BAR_ROLE, bar.rate, sp.Integer(0), None))
 
     kinetic = kin.kinetic_energy()
     rest_all = rest | {s: 0 for s in kin.qd} | {s: 0 for s in rd}
@@ -225,4 +260,5 @@ def derive(spec: ModelSpec) -> Derivation:
         C_r=C_r,
         element_jacobian=sp.Matrix(jacobian_rows) if jacobian_rows else sp.zeros(0, n),
         element_road=sp.Matrix(road_rows) if r else sp.zeros(len(jacobian_rows), 0),
+        lines=tuple(lines),
     )

@@ -11,7 +11,8 @@ text, so a user's model works like a shipped one:
   tyre element → suspension element → actuator, and the body and point the
   corner carries;
 * ``SEATS``: each seated mass, its cushion element and where it is mounted;
-* ``ELEMENT_PARAMETERS``: the stiffness and damping parameter of each element;
+* ``ELEMENT_PARAMETERS``: the stiffness and damping parameter of each element
+  (and anti-roll bar), and its spring's and damper's motion ratios;
 * ``LENGTHS``: each length parameter's role (``corner_x``, ``corner_y``,
   ``seat_x``, ``seat_y`` or ``point_x`` …) and every point offset it sets,
   with its coefficient (offset = coefficient × parameter) where the offset is
@@ -30,6 +31,15 @@ __all__ = ["structure"]
 def _bare(expr: sp.Expr | None) -> str | None:
     """The parameter name when ``expr`` is exactly one parameter, else None."""
     return str(expr) if isinstance(expr, sp.Symbol) else None
+
+
+def _ratio(expr: sp.Expr | None) -> str | float | None:
+    """A motion ratio: 1.0 when absent, a number, the parameter's name, or None (not that simple)."""
+    if expr is None:
+        return 1.0
+    if expr.is_Number:
+        return float(expr)
+    return _bare(expr)
 
 
 def _ref(ref: PointRef) -> str | None:
@@ -118,7 +128,12 @@ def structure(spec: ModelSpec) -> dict[str, object]:
         "CORNERS": tuple(corners),
         "SEATS": tuple(seats),
         "ELEMENT_PARAMETERS": {
-            e.name: {"stiffness": _bare(e.stiffness), "damping": _bare(e.damping)} for e in spec.elements
+            e.name: {"stiffness": _bare(e.stiffness), "damping": _bare(e.damping),
+                     "spring_ratio": _ratio(e.spring_ratio), "damper_ratio": _ratio(e.damper_ratio)}
+            for e in spec.elements
+        } | {
+            bar.name: {"stiffness": _bare(bar.stiffness), "damping": None, "spring_ratio": 1.0, "damper_ratio": 1.0}
+            for bar in spec.anti_roll_bars
         },
         "LENGTHS": _lengths(spec, corners, seats),
     }

@@ -38,6 +38,7 @@ __all__ = [
     "BodySpec",
     "PointRef",
     "ElementSpec",
+    "AntiRollBarSpec",
     "ModelSpec",
     "load_spec",
     "parse_spec",
@@ -53,10 +54,14 @@ PARAMETER_UNITS: dict[str, str] = {
     "stiffness": "N/m",
     "damping": "N*s/m",
     "length": "m",
+    "torsion_stiffness": "N*m/rad",
+    "ratio": "1",
 }
 #: What an element is for; output sets (suspension working space, tyre
 #: deflection, tyre load) are built from these roles.
 ELEMENT_ROLES = ("suspension", "tyre", "seat", "other")
+#: The role of an anti-roll bar in the generated ``ELEMENT_ROLES`` (bars have their own spec section).
+ANTI_ROLL_BAR_ROLE = "anti_roll_bar"
 #: The ranges a parameter may declare (``range = ...``), by kind; the first is the default.
 PARAMETER_RANGES: dict[str, tuple[str, ...]] = {
     "mass": ("positive",),
@@ -64,6 +69,8 @@ PARAMETER_RANGES: dict[str, tuple[str, ...]] = {
     "stiffness": ("non-negative", "positive"),
     "damping": ("non-negative", "positive"),
     "length": ("any", "positive", "non-negative"),
+    "torsion_stiffness": ("non-negative", "positive"),
+    "ratio": ("positive",),
 }
 _COORDINATE_UNITS = {"translation": "m", "rotation": "rad"}
 #: ASCII only: ``str.isidentifier`` would accept any Unicode letter, and
@@ -86,7 +93,8 @@ MODELS_DIR = Path(__file__).parent / "models"
 #: Limits on a spec's size, so that derivation work stays bounded.
 MAX_SPEC_BYTES = 256_000
 _PROBLEMS = "problem(s) in model spec"
-MAX_COUNTS = {"parameters": 200, "coordinates": 40, "inputs": 40, "road_inputs": 40, "bodies": 40, "elements": 200}
+MAX_COUNTS = {"parameters": 200, "coordinates": 40, "inputs": 40, "road_inputs": 40, "bodies": 40, "elements": 200,
+              "anti_roll_bars": 20}
 
 
 @dataclass(frozen=True)
@@ -164,7 +172,10 @@ class ElementSpec:
     """A vertical line of action between two points: spring, damper and/or actuator.
 
     Its extension is ``z(upper) - z(lower)``; a positive actuator force pushes
-    the two ends apart.
+    the two ends apart. A motion (installation) ratio is the spring's (or
+    damper's) own travel per unit extension: the spring stores
+    ½·k·(ratio·Δ)², so at the element it acts as k·ratio² (N/m), the damper
+    as c·ratio² (N·s/m). The actuator acts along the element itself.
     """
 
     name: str
@@ -174,6 +185,45 @@ class ElementSpec:
     stiffness: sp.Expr | None
     damping: sp.Expr | None
     force: str | None
+    spring_ratio: sp.Expr | None = None
+    damper_ratio: sp.Expr | None = None
+
+    @property
+    def rate(self) -> sp.Expr | None:
+        """The stiffness at the element's line of action, k·ratio² (N/m); None without a spring."""
+        if self.stiffness is None:
+            return None
+        return sp.expand(self.stiffness * (self.spring_ratio or 1) ** 2)
+
+    @property
+    def damping_rate(self) -> sp.Expr | None:
+        """The damping at the element's line of action, c·ratio² (N·s/m); None without a damper."""
+        if self.damping is None:
+            return None
+        return sp.expand(self.damping * (self.damper_ratio or 1) ** 2)
+
+
+@dataclass(frozen=True)
+class AntiRollBarSpec:
+    """A torsion bar tying two elements (the left and right suspensions of an axle).
+
+    Its twist is θ = (Δ_left − Δ_right)/t, Δ the elements' extensions and
+    ``track`` t (m) the lateral distance between their body points; it stores
+    ½·k_bar·θ² with ``stiffness`` k_bar in N·m/rad. On the difference of the
+    two extensions it acts as a spring of k_bar/t² (N/m): ``rate``.
+    """
+
+    name: str
+    left: str
+    right: str
+    stiffness: sp.Expr
+    track: sp.Expr
+    description: str = ""
+
+    @property
+    def rate(self) -> sp.Expr:
+        """k_bar/t², N/m: the bar's stiffness on Δ_left − Δ_right."""
+        return self.stiffness / self.track**2
 
 
 @dataclass(frozen=True)
@@ -192,6 +242,7 @@ class ModelSpec:
     source: str
     sha256: str
     symbols: dict[str, sp.Symbol] = field(repr=False, compare=False)
+    anti_roll_bars: tuple[AntiRollBarSpec, ...] = ()
 
     @property
     def parameter_names(self) -> list[str]:
@@ -260,6 +311,11 @@ class _Validator:
         self.symbols: dict[str, sp.Symbol] = {}
         self.kinds: dict[str, str] = {}
         self.ranges: dict[str, str] = {}
+        # Names refused as reserved but otherwise well formed: later references to them are not
+        # reported again (one problem for a parameter named ``t``, not one per expression using it).
+        self.refused: set[str] = set()
+        self.element_names: set[str] = set()  # every element named, valid or not
+        self.bar_stiffness: list[sp.Expr] = []  # every bar's stiffness read, valid bar or not
 
     def problem(self, where: str, message: str) -> None:
         self.problems.append(f"{where}: {message}")
@@ -312,9 +368,11 @@ class _Validator:
             return None
         if name in _GENERATED_NAMES or hasattr(builtins, name):
             self.problem(where, f"name {name!r} is reserved: the generated code uses it")
+            self.refused.add(name)
             return None
         if name in _RESERVED:
             self.problem(where, f"name {name!r} is reserved")
+            self.refused.add(name)
             return None
         if name in seen:
             self.problem(where, f"duplicate name {name!r} (already used by {seen[name]})")
@@ -363,7 +421,7 @@ class _Validator:
             data,
             "top level",
             {"model", "parameters", "coordinates", "bodies", "elements"},
-            {"inputs", "road_inputs"},
+            {"inputs", "road_inputs", "anti_roll_bars"},
         )
         model = self.table(data.get("model", {}), "model", {"name"}, {"title", "description"})
         given_name = self.string(model, "name", "model")
@@ -386,7 +444,8 @@ class _Validator:
         roads = self.signals(self.array(data, "road_inputs", False), names, "road_inputs", "m")
         bodies = self.bodies(self.array(data, "bodies"), coordinates)
         elements = self.elements(self.array(data, "elements"), bodies, inputs, roads)
-        self.usage(parameters, bodies, elements, inputs, roads)
+        bars = self.anti_roll_bars(self.array(data, "anti_roll_bars", False), bodies, elements)
+        self.usage(parameters, bodies, elements, inputs, roads, bars)
         self.derived_names(parameters, coordinates, inputs, roads, elements)
         if self.problems:
             raise InputError.from_problems(self.source, self.problems, _PROBLEMS)
@@ -403,6 +462,7 @@ class _Validator:
             source=self.source,
             sha256=self.sha256,
             symbols=dict(self.symbols),
+            anti_roll_bars=tuple(bars),
         )
 
     def parameters(self, entries: list, names: dict[str, str]) -> list[ParameterSpec]:
@@ -422,6 +482,11 @@ class _Validator:
                 self.problem(
                     where, f"unit {unit!r} does not match kind {kind!r} (SI: {PARAMETER_UNITS[kind]})"
                 )
+            raw = entry.get("name")
+            if name is None and kind is not None and raw in self.refused and raw not in self.symbols:
+                self.symbols[raw] = sp.Symbol(raw, positive=True)
+                self.kinds[raw] = kind
+                self.ranges[raw] = entry.get("range", PARAMETER_RANGES[kind][0])
             if name is None or kind is None:
                 continue
             allowed = PARAMETER_RANGES[kind]
@@ -499,6 +564,8 @@ class _Validator:
                 dofs[dof] = coord
                 if coord is None:
                     continue
+                if coord in self.refused:
+                    continue  # its name is reported where it is declared
                 if coord not in coordinate_kind:
                     self.problem(where, f"{dof} coordinate {coord!r} is not declared in [[coordinates]]")
                 elif coordinate_kind[coord] != kind:
@@ -586,11 +653,13 @@ class _Validator:
             where = f"elements[{i}]"
             before = len(self.problems)
             entry = self.table(
-                entry, where, {"name", "upper", "lower"}, {"role", "stiffness", "damping", "force", "description"}
+                entry, where, {"name", "upper", "lower"},
+                {"role", "stiffness", "damping", "force", "description", "spring_ratio", "damper_ratio"}
             )
             name = self.name(entry, where, seen, "element")
             if name is not None:
                 where = f"elements[{i}] ({name})"
+                self.element_names.add(name)
             role = self.string(entry, "role", where, "other")
             if role is not None and role not in ELEMENT_ROLES:
                 self.problem(where, f"role {role!r} is not one of {', '.join(ELEMENT_ROLES)}")
@@ -608,6 +677,15 @@ class _Validator:
             if "damping" in entry:
                 damping = self.expression(entry["damping"], f"{where}.damping", ("damping",))
                 self.positive(damping, f"{where}.damping", allow_zero=True)
+            ratios = {}
+            for key, needs in (("spring_ratio", "stiffness"), ("damper_ratio", "damping")):
+                ratios[key] = None
+                if key not in entry:
+                    continue
+                if needs not in entry:
+                    self.problem(where, f"{key!r} given but the element has no {needs!r}")
+                ratios[key] = self.expression(entry[key], f"{where}.{key}", ("ratio",))
+                self.positive(ratios[key], f"{where}.{key}")
             force = self.string(entry, "force", where)
             if force is not None:
                 if force not in input_names:
@@ -620,12 +698,61 @@ class _Validator:
                 self.problem(where, "needs at least one of 'stiffness', 'damping', 'force'")
             if len(self.problems) > before:
                 continue
-            result.append(ElementSpec(name, role, upper, lower, stiffness, damping, force))
+            result.append(ElementSpec(name, role, upper, lower, stiffness, damping, force,
+                                      ratios["spring_ratio"], ratios["damper_ratio"]))
         for signal in inputs:
             if signal.name not in forces:
                 self.problem("inputs", f"input {signal.name!r} drives no element")
         if not entries:
             self.problem("elements", "at least one element is required")
+        return result
+
+    def anti_roll_bars(self, entries: list, bodies: dict[str, BodySpec],
+                       elements: list[ElementSpec]) -> list[AntiRollBarSpec]:
+        by_name = {e.name: e for e in elements}
+        seen: dict[str, str] = {e.name: "an element" for e in elements}
+        result = []
+        for i, entry in enumerate(entries):
+            where = f"anti_roll_bars[{i}]"
+            before = len(self.problems)
+            entry = self.table(entry, where, {"name", "left", "right", "stiffness"}, {"description"})
+            name = self.name(entry, where, seen, "anti-roll bar")
+            if name is not None:
+                where = f"anti_roll_bars[{i}] ({name})"
+            ends = {}
+            for side in ("left", "right"):
+                element_name = self.string(entry, side, where)
+                if element_name is None:
+                    continue
+                element = by_name.get(element_name)
+                if element is None:
+                    if element_name not in self.element_names:  # else: its own problem is reported
+                        self.problem(where, f"{side} {element_name!r} is not an element "
+                                            f"(elements: {', '.join(sorted(self.element_names))})")
+                    continue
+                point = next((ref for ref in (element.upper, element.lower) if ref.point is not None), None)
+                if point is None:
+                    self.problem(where, f"{side} element {element_name!r} has no end at a named body point, so "
+                                        "it has no lateral position for the bar's lever arm")
+                    continue
+                ends[side] = (element_name, next(p for p in bodies[point.body].points if p.name == point.point).y)
+            stiffness = None
+            if "stiffness" in entry:
+                stiffness = self.expression(entry["stiffness"], f"{where}.stiffness", ("torsion_stiffness",))
+                self.positive(stiffness, f"{where}.stiffness", allow_zero=True)
+                if stiffness is not None:
+                    self.bar_stiffness.append(stiffness)
+            if {"left", "right"} <= entry.keys() and entry["left"] == entry["right"]:
+                self.problem(where, "left and right are the same element")
+            elif len(ends) == 2:
+                track = sp.expand(ends["left"][1] - ends["right"][1])
+                if not track.is_positive:
+                    self.problem(where, f"the track, y(left) - y(right) = {track}, must be positive for all "
+                                        "positive parameter values: left must lie to the left (y up) of right")
+            if len(self.problems) > before or name is None or stiffness is None:
+                continue
+            result.append(AntiRollBarSpec(name, ends["left"][0], ends["right"][0], stiffness, track,
+                                          self.string(entry, "description", where, "") or ""))
         return result
 
     def derived_names(self, parameters, coordinates, inputs, roads, elements) -> None:
@@ -653,14 +780,14 @@ class _Validator:
             if name in declared:
                 self.problem(f"{declared[name]} {name}", f"the name is taken by {what}; rename it")
 
-    def usage(self, parameters, bodies, elements, inputs, roads) -> None:
+    def usage(self, parameters, bodies, elements, inputs, roads, bars=()) -> None:
         used: set[str] = set()
-        exprs = []
+        exprs = list(self.bar_stiffness)
         for body in bodies.values():
             exprs += [body.mass, body.roll_inertia, body.pitch_inertia]
             exprs += [c for p in body.points for c in (p.x, p.y, p.z)]
         for element in elements:
-            exprs += [element.stiffness, element.damping]
+            exprs += [element.stiffness, element.damping, element.spring_ratio, element.damper_ratio]
         for expr in exprs:
             if expr is not None:
                 used |= {str(s) for s in expr.free_symbols}

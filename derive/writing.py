@@ -24,6 +24,7 @@ from __future__ import annotations
 import atexit
 import contextlib
 import difflib
+import hashlib
 import json
 import os
 import re
@@ -204,8 +205,12 @@ for name in names:
         for matrix in (A, B, G, *so, *out, *kin, *extra, *batch):
             if not np.isfinite(matrix).all():
                 raise SystemExit(f"{name}: a matrix is not finite at the sample values {params}")
-        if not np.allclose(batch.A[0], A, rtol=1e-12, atol=0.0):
-            raise SystemExit(f"{name}: the batch and scalar builders disagree at the sample values")
+        # Round-off is relative to the matrix, not to each entry: an exact zero (k*w - k*w) may come out
+        # as 0 from one builder and 1e-16 from the other.
+        tolerance = 64 * np.finfo(float).eps * A.shape[1] * max(np.abs(A).max(), np.abs(batch.A[0]).max())
+        if np.abs(batch.A[0] - A).max() > tolerance:
+            raise SystemExit(f"{name}: the batch and scalar builders disagree at the sample values "
+                             f"(by {np.abs(batch.A[0] - A).max():.3g}, more than round-off {tolerance:.3g})")
         if np.linalg.eigvalsh(so.M).min() <= 0:
             raise SystemExit(f"{name}: the mass matrix is not positive definite at the sample values {params}")
 print("ok")
@@ -386,12 +391,30 @@ def numeric_check_note(out_dir: str | Path | None = None) -> str | None:
     return None
 
 
+_FROM_SPEC: dict[tuple[str, str], Path] = {}
+
+
 def module_from_spec(path: str | Path):
-    """The module a user's spec gives, generated and verified into a fresh temporary folder, then imported."""
+    """The module a user's spec gives, generated and verified into a fresh temporary folder, then imported.
+
+    Once per spec file and content: the same spec again gives the same module, an edited spec a new one
+    (which replaces the old under its model name).
+    """
+    from fullcar.files import read_bytes
     from fullcar.models import load_module_file
 
+    try:
+        digest = hashlib.sha256(read_bytes(Path(path), what="model spec")).hexdigest()
+    except OSError:
+        digest = None  # load_spec reports it
+    key = (str(Path(path).resolve()), digest)
+    if digest is not None and key in _FROM_SPEC and _FROM_SPEC[key].is_file():
+        return load_module_file(_FROM_SPEC[key], origin=path)  # imported already: this only re-registers it
     folder = Path(tempfile.mkdtemp(prefix="fullcar-spec-"))
     atexit.register(shutil.rmtree, folder, ignore_errors=True)  # the module stays imported; its file need not
     rendered = plan([str(path)], folder)
     _write(rendered)
-    return load_module_file(rendered[0].path)
+    module = load_module_file(rendered[0].path, origin=path)
+    if digest is not None:
+        _FROM_SPEC[key] = rendered[0].path
+    return module

@@ -1,0 +1,257 @@
+"""Specs written the way textbooks write cars generate, and the elements real cars have.
+
+* A symmetric roll-plane body on two springs sharing one ``k`` (its exact
+  heave-roll coupling k·w − k·w = 0 comes out as 0 from one builder and as
+  round-off from the other) and a 7-DOF car with shared left/right parameters
+  generate, and their M, C, K agree with the matrices written out by hand.
+* Anti-roll bars (a torsion stiffness k_bar between the left and right
+  suspension of an axle), motion ratios and a per-axle track: a 7-DOF car with
+  front and rear bars against K written out by hand from the bar's energy
+  ½·k_bar·(φ − (z_l − z_r)/t)², and its roll frequency against the closed form
+  for massless wheels, ω² = Σ_axles (K_s·K_t/(K_s + K_t))/I_x with
+  K_s = k·t²/2 + k_bar and K_t = k_t·t²/2.
+
+References: the hand-written matrices below (Newton's laws for each body,
+contact at z_b + y·φ − x·θ, pitch θ positive nose down) and the closed form.
+"""
+
+import numpy as np
+import pytest
+from scipy import linalg
+
+from fullcar.derive.lagrange import derive
+from fullcar.derive.spec import parse_spec
+from fullcar.derive.writing import generate
+from fullcar.models import load_module_file
+
+
+def _params(kinds):
+    return "".join(f'[[parameters]]\nname = "{n}"\nkind = "{k}"\n\n' for n, k in kinds)
+
+
+ROLL_PLANE = '[model]\nname = "rollplane"\n\n' + _params(
+    [("m", "mass"), ("I", "inertia"), ("k", "stiffness"), ("c", "damping"), ("w", "length")]) + '''
+[[coordinates]]
+name = "z"
+kind = "translation"
+
+[[coordinates]]
+name = "phi"
+kind = "rotation"
+
+[[road_inputs]]
+name = "r_l"
+
+[[road_inputs]]
+name = "r_r"
+
+[[bodies]]
+name = "body"
+mass = "m"
+heave = "z"
+roll = "phi"
+roll_inertia = "I"
+
+[[bodies.points]]
+name = "left"
+y = "w"
+
+[[bodies.points]]
+name = "right"
+y = "-w"
+
+[[elements]]
+name = "spring_l"
+role = "suspension"
+upper = "body.left"
+lower = "road.r_l"
+stiffness = "k"
+damping = "c"
+
+[[elements]]
+name = "spring_r"
+role = "suspension"
+upper = "body.right"
+lower = "road.r_r"
+stiffness = "k"
+damping = "c"
+'''
+
+CORNERS = [("fl", "a", "B_f/2", "f"), ("fr", "a", "-B_f/2", "f"), ("rl", "-b", "B_r/2", "r"), ("rr", "-b", "-B_r/2", "r")]
+
+
+def car7(bars: bool = False, ratios: bool = False, name: str = "car7") -> str:
+    """A 7-DOF car with one parameter per axle (left and right share it) and a track per axle."""
+    kinds = [("m_b", "mass"), ("I_x", "inertia"), ("I_y", "inertia"), ("m_uf", "mass"), ("m_ur", "mass"),
+             ("k_f", "stiffness"), ("k_r", "stiffness"), ("c_f", "damping"), ("c_r", "damping"),
+             ("k_t", "stiffness"), ("c_t", "damping"), ("a", "length"), ("b", "length"),
+             ("B_f", "length"), ("B_r", "length")]
+    if bars:
+        kinds += [("k_bf", "torsion_stiffness"), ("k_br", "torsion_stiffness")]
+    if ratios:
+        kinds += [("i_f", "ratio"), ("i_r", "ratio")]
+    text = f'[model]\nname = "{name}"\n\n' + _params(kinds)
+    for coordinate, kind in [("z_b", "translation"), ("phi", "rotation"), ("theta", "rotation")] + [
+            (f"z_{c}", "translation") for c, *_ in CORNERS]:
+        text += f'[[coordinates]]\nname = "{coordinate}"\nkind = "{kind}"\n\n'
+    text += "".join(f'[[inputs]]\nname = "u_{c}"\n\n' for c, *_ in CORNERS)
+    text += "".join(f'[[road_inputs]]\nname = "r_{c}"\n\n' for c, *_ in CORNERS)
+    text += '[[bodies]]\nname = "body"\nmass = "m_b"\nheave = "z_b"\nroll = "phi"\npitch = "theta"\n'
+    text += 'roll_inertia = "I_x"\npitch_inertia = "I_y"\n\n'
+    text += "".join(f'[[bodies.points]]\nname = "{c}"\nx = "{x}"\ny = "{y}"\n\n' for c, x, y, _ in CORNERS)
+    for c, _, _, axle in CORNERS:
+        text += f'[[bodies]]\nname = "wheel_{c}"\nmass = "m_u{axle}"\nheave = "z_{c}"\n\n'
+        text += (f'[[elements]]\nname = "tyre_{c}"\nrole = "tyre"\nupper = "wheel_{c}"\nlower = "road.r_{c}"\n'
+                 'stiffness = "k_t"\ndamping = "c_t"\n\n')
+        text += (f'[[elements]]\nname = "suspension_{c}"\nrole = "suspension"\nupper = "body.{c}"\n'
+                 f'lower = "wheel_{c}"\nstiffness = "k_{axle}"\ndamping = "c_{axle}"\nforce = "u_{c}"\n')
+        if ratios:
+            text += f'spring_ratio = "i_{axle}"\ndamper_ratio = "i_{axle}"\n'
+        text += "\n"
+    if bars:
+        text += ('[[anti_roll_bars]]\nname = "bar_f"\nleft = "suspension_fl"\nright = "suspension_fr"\n'
+                 'stiffness = "k_bf"\n\n[[anti_roll_bars]]\nname = "bar_r"\nleft = "suspension_rl"\n'
+                 'right = "suspension_rr"\nstiffness = "k_br"\n')
+    return text
+
+
+VALUES = {"m_b": 1730.0, "I_x": 818.0, "I_y": 3267.0, "m_uf": 35.0, "m_ur": 30.0, "k_f": 17e3, "k_r": 19e3,
+          "c_f": 1000.0, "c_r": 1200.0, "k_t": 180e3, "c_t": 150.0, "a": 1.189, "b": 1.696,
+          "B_f": 1.595, "B_r": 1.631}
+BARS = {"k_bf": 25e3, "k_br": 9e3}
+
+
+def _generated(tmp_path, text, name):
+    spec = tmp_path / f"{name}.toml"
+    spec.write_text(text)
+    generate([str(spec)], tmp_path / "out")
+    return load_module_file(tmp_path / "out" / f"{name}.py")
+
+
+def _close(got, want):
+    """Agreement to 1e-14 of the matrix's size (entries span N/m to N·m/rad)."""
+    scale = np.abs(want).max()
+    assert np.abs(got - want).max() <= 1e-14 * scale, np.abs(got - want).max() / scale
+
+
+def car7_by_hand(v, bars=None, ratio=(1.0, 1.0)):
+    """M, C, K of the 7-DOF car (z_b, φ, θ, z_fl, z_fr, z_rl, z_rr), written out by hand.
+
+    Corner i at (x_i, y_i) moves by z_b + y_i·φ − x_i·θ; its suspension
+    (stiffness k·ρ², damping c·ρ² with motion ratio ρ) spans corner and wheel,
+    its tyre wheel and road. A bar's twist is (Δ_l − Δ_r)/t with Δ the two
+    suspension extensions: φ − (z_l − z_r)/t.
+    """
+    a, b, tf, tr = v["a"], v["b"], v["B_f"], v["B_r"]
+    out = []
+    for spring, tyre in ((("k_f", "k_r"), "k_t"), (("c_f", "c_r"), "c_t")):
+        sf, sr = v[spring[0]] * ratio[0] ** 2, v[spring[1]] * ratio[1] ** 2
+        kt = v[tyre]
+        K = np.zeros((7, 7))
+        K[0, 0] = 2 * sf + 2 * sr
+        K[0, 2] = K[2, 0] = -2 * sf * a + 2 * sr * b
+        K[1, 1] = sf * tf**2 / 2 + sr * tr**2 / 2
+        K[2, 2] = 2 * sf * a**2 + 2 * sr * b**2
+        for i, (s, x, y) in enumerate([(sf, a, tf / 2), (sf, a, -tf / 2), (sr, -b, tr / 2), (sr, -b, -tr / 2)]):
+            w = 3 + i
+            K[w, w] = s + kt
+            K[w, 0] = K[0, w] = -s
+            K[w, 1] = K[1, w] = -s * y
+            K[w, 2] = K[2, w] = s * x
+        out.append(K)
+    K, C = out
+    if bars:
+        for k_bar, t, left, right in ((bars["k_bf"], tf, 3, 4), (bars["k_br"], tr, 5, 6)):
+            K[1, 1] += k_bar
+            K[1, left] -= k_bar / t
+            K[left, 1] -= k_bar / t
+            K[1, right] += k_bar / t
+            K[right, 1] += k_bar / t
+            K[left, left] += k_bar / t**2
+            K[right, right] += k_bar / t**2
+            K[left, right] -= k_bar / t**2
+            K[right, left] -= k_bar / t**2
+    M = np.diag([v["m_b"], v["I_x"], v["I_y"], v["m_uf"], v["m_uf"], v["m_ur"], v["m_ur"]])
+    return M, C, K
+
+
+@pytest.mark.slow
+def test_a_symmetric_roll_plane_body_on_one_shared_k_generates_and_matches_by_hand(tmp_path):
+    module = _generated(tmp_path, ROLL_PLANE, "rollplane")
+    v = {"m": 900.0, "I": 450.0, "k": 3.3e4, "c": 2.1e3, "w": 0.7}
+    so = module.second_order(v)
+    _close(so.M, np.diag([v["m"], v["I"]]))
+    _close(so.K, np.array([[2 * v["k"], 0.0], [0.0, 2 * v["k"] * v["w"] ** 2]]))
+    _close(so.C, np.array([[2 * v["c"], 0.0], [0.0, 2 * v["c"] * v["w"] ** 2]]))
+    batch = module.state_space_batch({n: np.full(3, x) for n, x in v.items()})
+    _close(batch.A[1], module.state_space(v).A)
+
+
+@pytest.mark.slow
+def test_a_7dof_car_with_shared_left_right_parameters_generates_and_matches_by_hand(tmp_path):
+    module = _generated(tmp_path, car7(), "car7")
+    M, C, K = car7_by_hand(VALUES)
+    so = module.second_order(VALUES)
+    _close(so.M, M)
+    _close(so.C, C)
+    _close(so.K, K)
+
+
+@pytest.mark.slow
+def test_anti_roll_bars_enter_k_as_their_energy_says_and_set_the_roll_frequency(tmp_path):
+    module = _generated(tmp_path, car7(bars=True, name="car7bars"), "car7bars")
+    values = VALUES | BARS
+    M, C, K = car7_by_hand(VALUES, BARS)
+    so = module.second_order(values)
+    _close(so.K, K)
+    _close(so.C, C)
+    # The bar's rate k_bar/t² on the difference of the two wheels, and k_bar itself in the roll row.
+    without = module.second_order(values | {"k_bf": 0.0, "k_br": 0.0}).K
+    assert so.K[3, 3] - without[3, 3] == pytest.approx(BARS["k_bf"] / VALUES["B_f"] ** 2, rel=1e-14)
+    assert so.K[1, 1] - without[1, 1] == pytest.approx(BARS["k_bf"] + BARS["k_br"], rel=1e-12)
+    assert module.ELEMENT_ROLES["bar_f"] == "anti_roll_bar" and module.ELEMENT_PARAMETERS["bar_f"]["stiffness"] == "k_bf"
+    # Roll frequency: with (nearly) massless wheels the roll mode is the body on each axle's roll
+    # stiffness, springs and bar in series with the tyres. The wheels' 1e-4 kg shift it by ~1e-8.
+    light = values | {"m_uf": 1e-4, "m_ur": 1e-4, "c_f": 0.0, "c_r": 0.0, "c_t": 0.0}
+    light_so = module.second_order(light)
+    omega = np.sqrt(linalg.eigh(light_so.K, light_so.M, eigvals_only=True))
+    axles = []
+    for k, k_bar, t in (("k_f", "k_bf", "B_f"), ("k_r", "k_br", "B_r")):
+        spring, tyre = light[k] * light[t] ** 2 / 2 + light[k_bar], light["k_t"] * light[t] ** 2 / 2
+        axles.append(spring * tyre / (spring + tyre))
+    closed = np.sqrt(sum(axles) / light["I_x"])
+    assert np.min(np.abs(omega - closed)) / closed < 1e-6
+    # and the bars stiffen roll alone: the mode nearest the closed form without bars is lower.
+    bare = module.second_order(light | {"k_bf": 0.0, "k_br": 0.0})
+    assert np.sqrt(linalg.eigh(bare.K, bare.M, eigvals_only=True)).min() < closed
+
+
+def test_motion_ratios_scale_spring_and_damper_by_the_ratio_squared():
+    d = derive(parse_spec(car7(ratios=True), source="car7"))
+    values = VALUES | {"i_f": 0.6, "i_r": 0.7}
+    subs = {d.spec.symbol(n): x for n, x in values.items()}
+    M, C, K = car7_by_hand(VALUES, ratio=(0.6, 0.7))
+    _close(np.array(d.K.subs(subs), dtype=float), K)
+    _close(np.array(d.C.subs(subs), dtype=float), C)
+    # The actuator acts along the element: F is the extension's gradient, unscaled.
+    plain = derive(parse_spec(car7(), source="car7"))
+    assert (d.F - plain.F).is_zero_matrix
+
+
+def test_bad_anti_roll_bars_and_ratios_are_each_named():
+    text = car7(bars=True, ratios=True).replace('right = "suspension_fr"', 'right = "suspension_fl"')
+    text = text.replace('right = "suspension_rr"', 'right = "tyre_rr"')
+    text = text.replace('spring_ratio = "i_f"', 'spring_ratio = "k_f"', 1)
+    with pytest.raises(Exception) as info:
+        parse_spec(text, source="bad")
+    problems = info.value.problems
+    assert any("bar_f" in p and "same element" in p for p in problems)
+    assert any("bar_r" in p and "no end at a named body point" in p for p in problems)
+    assert any("spring_ratio" in p and "k_f is a stiffness parameter" in p for p in problems)
+
+
+def test_a_reserved_name_is_one_problem_not_a_cascade():
+    text = ROLL_PLANE.replace('name = "k"', 'name = "t"').replace('stiffness = "k"', 'stiffness = "t"')
+    with pytest.raises(Exception) as info:
+        parse_spec(text, source="reserved")
+    assert info.value.problems == ["parameters[2]: name 't' is reserved: the generated code uses it"]
