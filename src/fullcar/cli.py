@@ -90,6 +90,13 @@ def _generate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _params(args: argparse.Namespace) -> int:
+    from fullcar.parameters import parameter_template
+
+    _write(parameter_template(args.model, args.seat), args.output)
+    return 0
+
+
 def _export(args: argparse.Namespace) -> int:
     from fullcar.export import export_matrices
     from fullcar.parameters import parameters_from_file
@@ -417,6 +424,14 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--check", action="store_true", help="exit 1 with a diff if generated/ is stale")
     output_dir(p, "--out", help="output folder (default: the generated/ package)")
     p.set_defaults(run=_generate)
+
+    p = sub.add_parser("params", help="write a complete, commented parameter set for a model (TOML), to edit")
+    p.add_argument("model", metavar="MODEL", help=_MODEL_HELP)
+    p.add_argument("--seat", choices=SEAT_RULES, default="drop", metavar="SEAT_RULE",
+                   help="seatless models: drop the default car's seat or lump it into the body (%(choices)s; "
+                   "default %(default)s)")
+    output_file(p, "-o", "--output", suffixes=(".toml",), help="TOML file (default: standard output)")
+    p.set_defaults(run=_params)
 
     p = sub.add_parser("export", help="write a model's numeric matrices (JSON, MATLAB .mat or CSV)")
     p.add_argument("model", metavar="MODEL", help=_MODEL_HELP)

@@ -205,15 +205,17 @@ def _closest(phi0: np.ndarray, mass: np.ndarray, shape: np.ndarray) -> int:
 
 def _name(module, coords: tuple[str, ...], energy: np.ndarray, shape: np.ndarray) -> str:
     """The mode's name; two wheels (``CORNERS``' wheel coordinates) hopping together,
-    as an axle's hop or tramp, are named as a pair."""
+    as an axle's hop or tramp, or two seats (``SEATS``) moving together, are named as a pair."""
     first, second = np.argsort(energy)[::-1][:2] if energy.size > 1 else (int(np.argmax(energy)), None)
     name = module.MODE_NAMES[coords[first]]
     if second is None or energy[second] < 0.5 * energy[first]:
         return name
     wheels = {c["wheel"]: c["wheel_body"] for c in module.CORNERS if c["wheel"] is not None}
-    if coords[first] in wheels and coords[second] in wheels:
-        a, b = sorted([wheels[coords[first]], wheels[coords[second]]])
-        return f"wheel hop ({a} {'+' if shape[first] * shape[second] > 0 else '−'} {b})"
+    seats = {s["coordinate"]: s["body"] for s in module.SEATS}
+    for group, label in ((wheels, "wheel hop"), (seats, "seat")):
+        if coords[first] in group and coords[second] in group:
+            a, b = sorted([group[coords[first]], group[coords[second]]])
+            return f"{label} ({a} {'+' if shape[first] * shape[second] > 0 else '−'} {b})"
     return name
 
 

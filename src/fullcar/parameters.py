@@ -50,6 +50,7 @@ __all__ = [
     "default_car",
     "default_parameters",
     "derive_set",
+    "parameter_template",
     "validate",
     "parameters_from_file",
     "SEAT_RULES",
@@ -203,7 +204,9 @@ class ParameterSet(Mapping):
             raise InputError.from_problems(self.name or self.model, problems, PARAMETER_PROBLEMS)
         entries = [Parameter(p.name, numbers[p.name], p.unit, "override") if p.name in changes else p
                    for p in self._entries.values()]
-        return ParameterSet(self.model, entries, self.name, self.description, self.checks)
+        # The checks are the stated geometry: a new length makes new geometry (the wheelbase follows L1 + L2).
+        moved = any(self._entries[name].unit == "m" for name in changes)
+        return ParameterSet(self.model, entries, self.name, self.description, {} if moved else self.checks)
 
     def to_dict(self) -> dict[str, float]:
         """A plain dict name → value (SI units), e.g. for a generated module's builders.
@@ -299,17 +302,22 @@ def load_parameter_set(path: str | Path | None = None, text: str | None = None) 
     if not isinstance(model, str):
         problems.insert(0, "[set] needs model = \"<generated model name>\"")
         raise InputError.from_problems(source, problems, PARAMETER_PROBLEMS)
-    _module(model, source=f"{source}: [set] model")  # a data file never names code to import
+    model = _module(model, source=f"{source}: [set] model").MODEL  # a data file never names code to import
     entries = [e for n, raw in _table(data, "values", problems).items()
                if (e := _read_entry(n, raw, "values", problems))]
     checks = {n: e for n, raw in _table(data, "check", problems).items()
               if (e := _read_entry(n, raw, "check", problems))}
     for key in sorted(set(data) - {"set", "values", "check"}):
         problems.append(f"unknown table [{key}] (allowed: set, values, check)")
-    if problems:
-        raise InputError.from_problems(source, problems, PARAMETER_PROBLEMS)
     result = ParameterSet(model, entries, str(meta.get("name", "")), str(meta.get("description", "")), checks)
-    validate(result, source=source)
+    try:
+        validate(result, source=source)
+    except InputError as exc:  # reported with the problems above, not after they are fixed
+        given = set(_table(data, "values", []))
+        problems += [p for p in exc.problems if not any(p.startswith(f"{n}: missing") for n in given)]
+    if problems:
+        lines = _lines(text if text is not None else Path(path).read_text(encoding="utf-8", errors="replace"))
+        raise InputError.from_problems(source, [_at_line(p, lines) for p in problems], PARAMETER_PROBLEMS)
     return result
 
 
@@ -350,19 +358,62 @@ def parameters_from_file(path: str | Path, model: str, seat: str = "drop") -> Pa
         params = load_parameter_set(path)
         choice("seat", seat, SEAT_RULES)
         return params if params.model == model else derive_set(params, model, seat)
-    problems = []
-    values = {}
+    return _overrides(path, data, model, seat)
+
+
+def _overrides(path, data: dict, model, seat: str) -> ParameterSet:
+    """The default car's set for ``model`` with a file's ``name = value`` lines; every problem at once.
+
+    The default car's stated geometry (its wheelbase) is not a check here: the
+    file's lengths make the geometry.
+    """
+    from fullcar.files import read_text
+
+    base = default_parameters(model, seat)
+    lines = _lines(read_text(path, what="parameter file"))
+    problems, values = [], {}
     for name, value in data.items():
+        if name not in base:
+            problems.append(f"{name!r}: unknown parameter of {base.model} (known: {', '.join(base)})")
+            continue
         number, problem = _as_number(name, value)
         if problem:
             problems.append(problem)
         else:
             values[name] = number
+    params = base.with_values(values)
+    params = ParameterSet(params.model, params.entries(), params.name, params.description, {})
+    try:
+        validate(params, source=str(path))
+    except InputError as exc:
+        problems += exc.problems
     if problems:
-        raise InputError.from_problems(str(path), problems, PARAMETER_PROBLEMS)
-    params = default_parameters(model, seat).with_values(values)
-    validate(params, source=str(path))
+        raise InputError.from_problems(str(path), [_at_line(p, lines) for p in problems], PARAMETER_PROBLEMS)
     return params
+
+
+def _lines(text: str) -> dict[str, int]:
+    """Line number (1-based) of each ``name = ...`` and ``[values.name]`` in a TOML text."""
+    import re
+
+    found: dict[str, int] = {}
+    for number, line in enumerate(text.splitlines(), start=1):
+        match = re.match(r"\s*(?:\[(?:values|check)\.([A-Za-z_][A-Za-z0-9_]*)\]|([A-Za-z_][A-Za-z0-9_]*)\s*=)", line)
+        if match:
+            found.setdefault(match.group(1) or match.group(2), number)
+    return found
+
+
+def _at_line(problem: str, lines: dict[str, int]) -> str:
+    """``problem`` prefixed by the line of the name it starts with, where the file has one."""
+    import re
+
+    match = re.match(r"'?(?:values\.|check\.)?([A-Za-z_][A-Za-z0-9_]*)", problem)
+    if match and match.group(1) in lines:
+        return f"line {lines[match.group(1)]}: {problem}"
+    stated = next((c for c in ("wheelbase", "track_front", "track_rear") if c in lines
+                   and problem.startswith("geometry:") and c.split("_")[0] in problem), None)
+    return f"line {lines[stated]}: {problem}" if stated else problem
 
 
 def default_car() -> ParameterSet:
@@ -522,6 +573,7 @@ def _geometry_problems(module: ModuleType, params: Mapping[str, float], checks: 
             if not inside:
                 problems.append(f"geometry: point {name} at (x, y) = ({px:g}, {py:g}) m lies outside the footprint "
                                 f"x in [{x.min():g}, {x.max():g}], y in [{y.min():g}, {y.max():g}] m")
+    problems += _track_problems(contacts, checks)
     if "wheelbase" in checks and len(contacts):
         x = contacts[:, 0]
         wheelbase = checks["wheelbase"].value if isinstance(checks["wheelbase"], Parameter) else checks["wheelbase"]
@@ -531,7 +583,28 @@ def _geometry_problems(module: ModuleType, params: Mapping[str, float], checks: 
     return problems
 
 
-def derive_set(car: ParameterSet, model, seat: str = "drop") -> ParameterSet:
+def _track_problems(contacts: np.ndarray, checks: Mapping) -> list[str]:
+    """The stated front and rear tracks against the model's: each axle's, or, for a model with one
+    track for both axles, their mean (the default car's single-tread models use the mean)."""
+    if not {"track_front", "track_rear"} <= checks.keys() or not len(contacts):
+        return []
+    x, y = contacts[:, 0], contacts[:, 1]
+    front, rear = np.ptp(y[x == x.max()]), np.ptp(y[x == x.min()])
+    if x.max() == x.min() or front == 0 or rear == 0:
+        return []  # one axle, or one side (a half car): no track to compare
+    stated = [c.value if isinstance(c, Parameter) else float(c) for c in (checks["track_front"], checks["track_rear"])]
+    if math.isclose(front, rear, rel_tol=1e-9):
+        mean = (stated[0] + stated[1]) / 2
+        if not math.isclose(front, mean, rel_tol=1e-6, abs_tol=1e-6):
+            return [f"geometry: the track (one for both axles) is {front:g} m; the set states {stated[0]:g} m "
+                    f"front and {stated[1]:g} m rear, mean {mean:g} m"]
+        return []
+    return [f"geometry: the {axle} track is {got:g} m, the set states {want:g} m"
+            for axle, got, want in (("front", front, stated[0]), ("rear", rear, stated[1]))
+            if not math.isclose(got, want, rel_tol=1e-6, abs_tol=1e-6)]
+
+
+def derive_set(car: ParameterSet, model, seat: str = "drop", template: bool = False) -> ParameterSet:
     """The set for ``model`` that follows from a full car's set by the rules of
     :mod:`fullcar.set_rules`, which read both models' structure.
 
@@ -547,6 +620,9 @@ def derive_set(car: ParameterSet, model, seat: str = "drop") -> ParameterSet:
         The target model.
     seat : {"drop", "lump"}, optional
         For a seatless target: leave the seat and driver out, or fix them to the body.
+    template : bool, optional
+        Fill the values no rule gives (a second seat, motion-ratio parameters)
+        with stated starting values (:func:`parameter_template`).
 
     Returns
     -------
@@ -569,10 +645,70 @@ def derive_set(car: ParameterSet, model, seat: str = "drop") -> ParameterSet:
     source, target = _module(car.model), _module(model)
     if target is source:
         return car
-    carried, keeps_axles = carry_values(source, car, target, seat)
+    carried, keeps_axles = carry_values(source, car, target, seat, template=template)
     seatless = bool(source.SEATS) and not target.SEATS
     name = f"{car.name} ({target.MODEL}{', seat ' + seat if seatless else ''})"
     entries = [Parameter(n, carried[n][0], target.UNITS[n], carried[n][1]) for n in target.PARAMETERS]
     result = ParameterSet(target.MODEL, entries, name, car.description, dict(car.checks) if keeps_axles else {})
     validate(result, target)
     return result
+
+
+def parameter_template(model, seat: str = "drop") -> str:
+    """A complete, commented parameter set (TOML) for any model: a starting point to edit.
+
+    The values follow from the default car by the rules of :func:`derive_set`;
+    where no rule gives a value (a second seat, a motion ratio that is a
+    parameter), a stated starting value fills it, its source beginning with
+    ``template:``. The text loads with :func:`load_parameter_set` as it stands.
+
+    Parameters
+    ----------
+    model : str, os.PathLike or module
+        A shipped model name, a user's spec ``.toml`` or generated ``.py``, or
+        the module; a path is written as ``[set] model`` as given.
+    seat : {"drop", "lump"}, optional
+        For a seatless model: what it does with the default car's seat.
+
+    Returns
+    -------
+    str
+        The TOML text: ``[set]``, then one commented ``[values.<name>]`` per
+        parameter in the model's order (SI units), then the carried checks.
+
+    Examples
+    --------
+    >>> from fullcar.parameters import load_parameter_set, parameter_template
+    >>> text = parameter_template("quarter2")
+    >>> print(text.splitlines()[0])
+    # Parameters of quarter2 (Quarter car (2 DOF)), SI units: a starting point to edit.
+    >>> params = load_parameter_set(text=text)
+    >>> print(params.model, len(params), params["k_s"])
+    quarter2 6 17000.0
+    """
+    import json
+
+    choice("seat", seat, SEAT_RULES)
+    module = _module(model)
+    car = default_car()
+    params = derive_set(car, module, seat, template=True)
+    written = model if isinstance(model, str) else (str(model) if isinstance(model, Path) else module.MODEL)
+    title = (module.__doc__ or "").split(":")[0].strip() or module.MODEL
+    lines = [f"# Parameters of {module.MODEL} ({title}), SI units: a starting point to edit.",
+             f"# Each value follows from the default car ({car.name}, docs/parameters.md) by the rules of",
+             "# fullcar.set_rules; a source starting with \"template:\" is a starting value no rule gives.",
+             "", "[set]", f"name = {json.dumps(module.MODEL + ' (from ' + car.name + ')')}",
+             f"model = {json.dumps(str(written))}",
+             f"description = {json.dumps(car.description)}"]
+    for entry in params.entries():
+        kind, rule = module.PARAMETER_KINDS[entry.name], module.PARAMETER_RANGES[entry.name]
+        allowed = {"positive": "> 0", "non-negative": ">= 0"}.get(rule, "any value")
+        source = entry.source
+        if source in car:  # a value of the car itself: say where the car has it from
+            source = f"{car.name} {source}: {car.entry(source).source}"
+        lines += ["", f"# {module.DESCRIPTIONS[entry.name]} ({kind}, {allowed})", f"[values.{entry.name}]",
+                  f"value = {entry.value!r}", f"unit = {json.dumps(entry.unit)}", f"source = {json.dumps(source)}"]
+    for name, check in params.checks.items():
+        lines += ["", f"# consistency data: checked against the geometry, not a parameter", f"[check.{name}]",
+                  f"value = {check.value!r}", f"unit = {json.dumps(check.unit)}", f"source = {json.dumps(check.source)}"]
+    return "\n".join(lines) + "\n"

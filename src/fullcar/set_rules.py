@@ -19,10 +19,17 @@ names, so they serve a user's model as they serve the shipped ones:
   and the whole body; with neither (a quarter car) the driver's front corner
   and that corner's static share of the body mass;
 * a seat, its cushion and mount come from the source's seat;
-* every length comes from the point offset it sets.
+* a spring or damper with a motion ratio ρ takes the source's rate at the
+  wheel over ρ² (a ratio that is a parameter has no source: see templates);
+* an anti-roll bar takes zero torsion stiffness: the source car has none;
+* every length comes from the point offset it sets; a length that sets the
+  corners of one axle only takes that axle's track from the set's check data
+  (``track_front``, ``track_rear``) where it has them.
 
 Where no rule applies, :class:`~fullcar.errors.InputError` names what is
-missing.
+missing. With ``template=True`` (``fullcar params``) the values no rule gives
+are filled as a starting point, each source saying so: a second seat as the
+first (mirrored to the other side), a motion ratio that is a parameter 1.
 """
 
 from __future__ import annotations
@@ -140,12 +147,50 @@ def _sample_positions(target: ModuleType) -> np.ndarray:
     return target.road_input_positions(dict.fromkeys(target.PARAMETERS, 1.0))
 
 
+def _ratios(target: ModuleType, out: _Assignment, template: bool) -> None:
+    """Motion ratios that are parameters: no source car has them; a template starts them at 1."""
+    if not template:
+        return
+    for info in target.ELEMENT_PARAMETERS.values():
+        for key in ("spring_ratio", "damper_ratio"):
+            if isinstance(info.get(key), str):
+                out.set(info[key], 1.0, "template: 1, the spring (damper) at the wheel; give the installation "
+                                        "ratio", key)
+
+
+def _at_ratio(rate: tuple[float, str], element: dict, key: str, out: _Assignment) -> tuple[float, str]:
+    """(value, source) of an element's spring (damper) parameter for a rate at the wheel: rate/ρ²."""
+    ratio = element.get(key, 1.0)
+    if ratio == 1.0:
+        return rate
+    if isinstance(ratio, str):
+        if ratio not in out.values:
+            out.problems.append(f"no rule gives the motion ratio {ratio}")
+            return rate
+        ratio_value = out.values[ratio][0]
+    elif ratio is None:
+        out.problems.append(f"a {key.replace('_', ' ')} that is not a single parameter or a number")
+        return rate
+    else:
+        ratio_value = float(ratio)
+    return rate[0] / ratio_value**2, f"{rate[1]} (at the wheel) / {ratio}^2"
+
+
+def _tracks(values) -> dict[str, tuple[float, str]]:
+    """The front and rear tracks (m) that a set states as check data, if it states both."""
+    checks = getattr(values, "checks", {})
+    if not {"track_front", "track_rear"} <= checks.keys():
+        return {}
+    return {axle: (float(checks[f"track_{axle}"].value), checks[f"track_{axle}"].source) for axle in ("front", "rear")}
+
+
 def _series(tyre: tuple[float, str], spring: tuple[float, str]) -> tuple[float, float]:
     kt, ks = tyre[0], spring[0]
     return kt * ks / (kt + ks), (kt / (kt + ks)) ** 2
 
 
-def carry_values(source: ModuleType, values, target: ModuleType, seat: str) -> tuple[dict[str, tuple[float, str]], bool]:
+def carry_values(source: ModuleType, values, target: ModuleType, seat: str,
+                 template: bool = False) -> tuple[dict[str, tuple[float, str]], bool]:
     """Values (name → (value, source text)) of ``target``'s parameters from a full car's ``values``.
 
     Returns the values and whether the target keeps the source's axles (so
@@ -161,6 +206,9 @@ def carry_values(source: ModuleType, values, target: ModuleType, seat: str) -> t
         The generated module of the model to carry the values to.
     seat : {"drop", "lump"}
         For a seatless target: leave the source's seat out or fix it to the body.
+    template : bool, optional
+        Fill what no rule gives (a second seat, motion-ratio parameters) with
+        a stated starting value instead of refusing.
 
     Returns
     -------
@@ -190,7 +238,7 @@ def carry_values(source: ModuleType, values, target: ModuleType, seat: str) -> t
     car = _source_car(source, values)
     if not target.SEATS and car.seat is not None:
         car = _lump(car) if seat == "lump" else _Car(car.mass, car.roll_inertia, car.pitch_inertia, car.corners, None)
-    if len(target.SEATS) > (1 if car.seat else 0):
+    if len(target.SEATS) > (1 if car.seat else 0) and not (template and car.seat):
         raise InputError(f"model: {target.MODEL} has {len(target.SEATS)} seat(s), {source.MODEL}'s set "
                          f"{'one' if car.seat else 'none'}; no rule derives the missing seat's values")
     carriers = {c["body"] for c in target.CORNERS}
@@ -199,9 +247,11 @@ def carry_values(source: ModuleType, values, target: ModuleType, seat: str) -> t
     body_name = carriers.pop()
     body = target.BODIES[body_name]
     out = _Assignment(target)
+    _ratios(target, out, template)
     side = 1.0 if car.seat is None or car.seat["mount"][1] >= 0 else -1.0  # the driver's side
     sample = _sample_positions(target)
     mount_of: dict[str, tuple[float, float, float]] = {}
+    corner_points = {c["point"] for c in target.CORNERS if c["point"] is not None}
     share = 1.0
     for corner, (sx, sy) in zip(target.CORNERS, sample):
         if body["roll"] is not None:
@@ -221,10 +271,12 @@ def carry_values(source: ModuleType, values, target: ModuleType, seat: str) -> t
         if corner["wheel"] is not None:
             c = matches[0]
             out.set(target.BODIES[corner["wheel_body"]]["mass"], *c.wheel_mass, f"mass of {corner['wheel_body']}")
-            out.set(tyre["stiffness"], *c.tyre[0], f"{corner['tyre']} stiffness")
-            out.set(tyre["damping"], *c.tyre[1], f"{corner['tyre']} damping")
-            out.set(susp["stiffness"], *c.suspension[0], f"{corner['suspension']} stiffness")
-            out.set(susp["damping"], *c.suspension[1], f"{corner['suspension']} damping")
+            out.set(tyre["stiffness"], *_at_ratio(c.tyre[0], tyre, "spring_ratio", out), f"{corner['tyre']} stiffness")
+            out.set(tyre["damping"], *_at_ratio(c.tyre[1], tyre, "damper_ratio", out), f"{corner['tyre']} damping")
+            out.set(susp["stiffness"], *_at_ratio(c.suspension[0], susp, "spring_ratio", out),
+                    f"{corner['suspension']} stiffness")
+            out.set(susp["damping"], *_at_ratio(c.suspension[1], susp, "damper_ratio", out),
+                    f"{corner['suspension']} damping")
         else:  # the whole axle: each side's suspension in series with its tyre
             series = [_series(c.tyre[0], c.suspension[0]) for c in matches]
             names = ", ".join(c.suspension[0][1] for c in matches)
@@ -249,21 +301,38 @@ def carry_values(source: ModuleType, values, target: ModuleType, seat: str) -> t
             out.set(body["pitch_inertia"], car.pitch_inertia[0] * share, f"{half}{car.pitch_inertia[1]}", "pitch inertia")
         if body["roll"] is not None:
             out.set(body["roll_inertia"], car.roll_inertia[0] * share, car.roll_inertia[1], "roll inertia")
-    for s in target.SEATS:
+    for i, s in enumerate(target.SEATS):
         cushion = target.ELEMENT_PARAMETERS[s["element"]]
-        out.set(target.BODIES[s["body"]]["mass"], *car.seat["mass"], f"mass of {s['body']}")
-        out.set(cushion["stiffness"], *car.seat["stiffness"], f"{s['element']} stiffness")
-        out.set(cushion["damping"], *car.seat["damping"], f"{s['element']} damping")
+        # Only in a template is there an i > 0: the first seat's values, mirrored to the other side.
+        note = "" if i == 0 else f"template: as {target.SEATS[0]['body']}, the first seat; check it: "
+        out.set(target.BODIES[s["body"]]["mass"], car.seat["mass"][0], note + car.seat["mass"][1], f"mass of {s['body']}")
+        out.set(cushion["stiffness"], *_at_ratio((car.seat["stiffness"][0], note + car.seat["stiffness"][1]), cushion,
+                                                 "spring_ratio", out), f"{s['element']} stiffness")
+        out.set(cushion["damping"], *_at_ratio((car.seat["damping"][0], note + car.seat["damping"][1]), cushion,
+                                               "damper_ratio", out), f"{s['element']} damping")
         if s["mount"] is not None:
-            mount_of[s["mount"]] = car.seat["mount"]
+            x, y, z = car.seat["mount"]
+            mount_of[s["mount"]] = (x, y, z) if i == 0 else (x, -y, z)
+    for name, info in target.ELEMENT_PARAMETERS.items():
+        if target.ELEMENT_ROLES[name] == "anti_roll_bar" and info["stiffness"] is not None:
+            out.set(info["stiffness"], 0.0, f"{source.MODEL}'s set has no anti-roll bar: none (0)",
+                    f"{name} stiffness")
     axis_index = {"x": 0, "y": 1, "z": 2}
+    tracks = _tracks(values)
     for name, info in target.LENGTHS.items():
-        use = next(((p, a, k) for p, a, k in info["uses"] if k and p in mount_of), None)
-        if use is None:
+        uses = [(p, a, k) for p, a, k in info["uses"] if k and p in mount_of]
+        if not uses:
             out.problems.append(f"length {name} (role {info['role']}) sets no corner or seat point with a "
                                 "simple offset; no rule gives its value")
             continue
-        point, axis, coefficient = use
+        point, axis, coefficient = uses[0]
+        axles = {np.sign(mount_of[p][0]) for p, _, _ in uses if p in corner_points}
+        if axis == "y" and len(axles) == 1 and all(p in corner_points for p, _, _ in uses) and tracks:
+            axle = "front" if axles.pop() > 0 else "rear"
+            track, source_text = tracks[axle]
+            out.set(name, np.sign(mount_of[point][1]) * track / 2 / coefficient, f"{axle} track ({source_text})",
+                    f"length {name}")
+            continue
         out.set(name, mount_of[point][axis_index[axis]] / coefficient, f"{axis} of {point}", f"length {name}")
     missing = [n for n in target.PARAMETERS if n not in out.values]
     if missing:

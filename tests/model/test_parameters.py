@@ -113,8 +113,12 @@ def test_geometry_is_checked():
     assert any("point body.seat_mount at (x, y) = (-0.3, 1.2) m lies outside the footprint" in p for p in outside)
     behind = problems(car.to_dict() | {"L1": -0.2}, "full8")
     assert any("centre of mass must lie between the axles" in p for p in behind)
+    # A new axle distance makes a new wheelbase; the car's stated one is checked only where it is stated.
+    longer = car.with_values(L2=1.796)
+    validate(longer)
+    assert not longer.checks and car.with_values(k2=2e4).checks == car.checks
     with pytest.raises(InputError, match="wheelbase from the axle distances is 2.985 m, the set states 2.885 m"):
-        validate(car.with_values(L2=1.796))
+        validate(longer, checks=car.checks)
 
 
 def test_file_errors_name_the_entry(tmp_path):

@@ -100,7 +100,8 @@ def test_modes_name_both_seats_and_both_wheels(user_model):
     _, _, module = user_model
     modes = Vehicle(module, VALUES).modes()
     names = {m.name for m in modes}
-    assert {"bounce", "pitch", "seat (driver)", "seat (passenger)",
+    # The two seats share their modes about equally: each is named as the pair, in and out of phase.
+    assert {"bounce", "pitch", "seat (driver + passenger)", "seat (driver − passenger)",
             "wheel hop (wheel_f)", "wheel hop (wheel_r)"} <= names, names
 
 
