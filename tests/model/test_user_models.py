@@ -158,7 +158,7 @@ def test_export_and_the_cli_take_the_model_by_path(user_model, tmp_path):
     out = io.StringIO()
     with redirect_stdout(out):
         assert cli.main(["modes", str(path), "--params", str(params), "--json"]) == 0
-    assert {m["name"] for m in json.loads(out.getvalue())["modes"]} >= {"seat (driver)", "seat (passenger)"}
+    assert {m["name"] for m in json.loads(out.getvalue())["modes"]} >= {"seat (driver + passenger)", "seat (driver − passenger)"}
     out = io.StringIO()
     with redirect_stdout(out):
         assert cli.main(["export", str(spec), "--params", str(params)]) == 0  # the spec itself, by path
