@@ -14,7 +14,7 @@ from pathlib import Path
 import sympy as sp
 
 from .lagrange import Derivation
-from .paper_check import PAPER_PATH, PaperCheck, load_transcription
+from .paper_check import PAPER_PATH, PaperCheck, _monomials, dotted, load_transcription
 from .spec import MODELS_DIR
 
 __all__ = ["findings_table", "findings_json", "equation_latex", "render_errata"]
@@ -22,18 +22,40 @@ __all__ = ["findings_table", "findings_json", "equation_latex", "render_errata"]
 _COLUMNS = ("equation", "term", "printed", "derived", "kind")
 
 
+#: Widest column of the findings table; a longer coefficient shows the terms that differ instead.
+_WIDTH = 44
+
+
+def _differing(check: PaperCheck, equation: int, term: str) -> tuple[str, str] | None:
+    """The printed and derived coefficients' differing terms, "… + term" (shared terms left out)."""
+    spec_term = check.spec_term(term)
+    try:
+        p, d = check.printed[equation][spec_term], check.derived[equation][spec_term]
+    except KeyError:
+        return None
+    pm, dm = _monomials(p), _monomials(d)
+    only_p = sum((c * m for m, c in pm.items() if dm.get(m) != c), sp.Integer(0))
+    only_d = sum((c * m for m, c in dm.items() if pm.get(m) != c), sp.Integer(0))
+    return tuple(f"… + {x}" if x != 0 else "… (the rest)" for x in (only_p, only_d))
+
+
 def findings_table(check: PaperCheck) -> str:
-    """A plain-text table: equation, term, printed and derived coefficient, kind."""
-    rows = [[str(getattr(f, c)) for c in _COLUMNS] for f in check.findings]
+    """A plain-text table: equation, term, printed and derived coefficient, kind.
+
+    A coefficient wider than the column shows only its terms that differ from
+    the other's ("… + …": the terms both share left out), never a cut text.
+    """
+    rows = []
+    for f in check.findings:
+        row = [str(getattr(f, c)) for c in _COLUMNS]
+        if max(len(row[2]), len(row[3])) > _WIDTH and (parts := _differing(check, f.equation, f.term)):
+            row[2], row[3] = parts
+        rows.append(row)
     header = [c for c in _COLUMNS]
-    widths = [min(max(len(r[i]) for r in rows + [header]), 44) for i in range(len(header))]
-
-    def cut(text: str, width: int) -> str:
-        return text if len(text) <= width else text[: width - 1] + "…"
-
-    lines = ["  ".join(cut(h, w).ljust(w) for h, w in zip(header, widths)).rstrip()]
+    widths = [min(max(len(r[i]) for r in rows + [header]), _WIDTH) for i in range(len(header))]
+    lines = ["  ".join(h.ljust(w) for h, w in zip(header, widths)).rstrip()]
     lines.append("  ".join("-" * w for w in widths))
-    lines += ["  ".join(cut(v, w).ljust(w) for v, w in zip(r, widths)).rstrip() for r in rows]
+    lines += ["  ".join(v.ljust(w) for v, w in zip(r, widths)).rstrip() for r in rows]
     lines.append("")
     lines.append(
         f"{len(check.findings)} discrepancies between the printed equations {_span(check, '-')} and the derivation "
@@ -59,11 +81,12 @@ def _grouped(coefficient: sp.Expr, lengths: list[sp.Symbol]) -> sp.Expr:
     return sp.factor_terms(sp.collect(sp.expand(coefficient), monomials))
 
 
-def _signed(coefficient: sp.Expr, symbol_latex: str, lengths: list[sp.Symbol], first: bool) -> str:
+def _signed(coefficient: sp.Expr, symbol_latex: str, lengths: list[sp.Symbol], first: bool,
+            names: dict | None = None) -> str:
     c = _grouped(coefficient, lengths)
     negative = c.could_extract_minus_sign()
     magnitude = -c if negative else c
-    body = "" if magnitude == 1 else sp.latex(magnitude)
+    body = "" if magnitude == 1 else sp.latex(magnitude, symbol_names=names or {})
     if isinstance(magnitude, sp.Add):
         body = rf"\left({body}\right)"
     text = f"{body} {symbol_latex}".strip()
@@ -72,23 +95,41 @@ def _signed(coefficient: sp.Expr, symbol_latex: str, lengths: list[sp.Symbol], f
     return f"- {text}" if negative else f"+ {text}"
 
 
-def _symbol_latex(name: str) -> str:
-    base, _, rest = name.partition("_")
-    head, digits = base.rstrip("0123456789"), base[len(base.rstrip("0123456789")):]
-    core = f"{head}_{{{digits}}}" if digits else head
-    if rest == "dot":
-        return rf"\dot{{{head}}}_{{{digits}}}" if digits else rf"\dot{{{head}}}"
-    if rest == "ddot":
-        return rf"\ddot{{{head}}}_{{{digits}}}" if digits else rf"\ddot{{{head}}}"
-    return core
+_GREEK = {"alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota", "kappa", "lambda", "mu",
+          "nu", "xi", "pi", "rho", "sigma", "tau", "upsilon", "phi", "chi", "psi", "omega"}
 
 
-def equation_latex(derivation: Derivation, coordinate: str) -> str:
+def _name_latex(name: str) -> str:
+    """A spec name in LaTeX: ``y1`` → ``y_{1}``, ``z_s`` → ``z_{s}``, ``k_tf`` → ``k_{tf}``, ``theta`` → ``\\theta``."""
+    head, _, sub = name.partition("_")
+    if not sub:
+        stem = head.rstrip("0123456789")
+        head, sub = (stem, head[len(stem):]) if stem else (head, "")
+    head = rf"\{head}" if head in _GREEK else head
+    return f"{head}_{{{sub}}}" if sub else head
+
+
+def _symbol_latex(name: str, names: dict | None = None) -> str:
+    """A term (``z_s_ddot``, ``y01_dot``) in LaTeX, the publication's symbol where ``names`` has one."""
+    names = names or {}
+    for suffix in ("_ddot", "_dot"):
+        if name.endswith(suffix):
+            base = name[: -len(suffix)]
+            return dotted(names.get(base) or _name_latex(base), suffix[1:])
+    return names.get(name) or _name_latex(name)
+
+
+def equation_latex(derivation: Derivation, coordinate: str, names: dict | None = None) -> str:
     """The derived equation of ``coordinate`` in the paper's layout.
 
     Inertia, damping, stiffness and actuator terms on the left, road terms on
-    the right.
+    the right. ``names`` maps spec names to the publication's LaTeX symbols
+    (the transcription's ``[symbols]`` keys); the rest are written from the
+    spec's names (``z_s`` as ``z_{s}``, ``theta`` as ``\\theta``).
     """
+    names = names or {}
+    symbol_names = {derivation.spec.symbol(p): latex for p, latex in names.items()
+                    if p in derivation.spec.parameter_names}
     i = derivation.coordinates.index(coordinate)
     lengths = [derivation.spec.symbol(p.name) for p in derivation.spec.parameters if p.kind == "length"]
     left: list[tuple[sp.Expr, str]] = []
@@ -104,7 +145,7 @@ def equation_latex(derivation: Derivation, coordinate: str) -> str:
         parts = []
         for coefficient, name in terms:
             if coefficient != 0:
-                parts.append(_signed(coefficient, _symbol_latex(name), lengths, not parts))
+                parts.append(_signed(coefficient, _symbol_latex(name, names), lengths, not parts, symbol_names))
         return " ".join(parts) or "0"
 
     return f"{side(left)} = {side(right)}"
@@ -115,10 +156,18 @@ def _where(path: Path, folder: Path, shown: str) -> str:
     return f"{shown}/{path.name}" if path.resolve().parent == folder.resolve() else str(path)
 
 
-def render_errata(check: PaperCheck) -> str:
-    """The whole errata document, Markdown with LaTeX math."""
+def render_errata(check: PaperCheck, command: str | None = None) -> str:
+    """The whole errata document, Markdown with LaTeX math.
+
+    ``command`` is the command line the header names (default: the command
+    that writes the shipped errata, or ``fullcar check-paper FILE --errata``).
+    """
     d = check.derivation
     t = check.transcription or load_transcription()
+    if command is None:
+        shipped = Path(t.source).resolve() == PAPER_PATH.resolve()
+        command = "fullcar check-paper --errata -o docs/paper-errata.md" if shipped else \
+            f"fullcar check-paper {t.source} --errata"
     span = _span(check, "–")
     cite = t.paper.get("cite") or f"{t.paper.get('authors', 'the publication')} ({t.paper.get('year', 'n.d.')})"
     system = t.paper.get("system") or f"model `{d.spec.name}`"
@@ -127,7 +176,7 @@ def render_errata(check: PaperCheck) -> str:
     out = [
         f"# Errata: {cite}, equations {span}",
         "",
-        "<!-- Generated by `fullcar check-paper --errata -o docs/paper-errata.md`; do not edit. -->",
+        f"<!-- Generated by `{command}`; do not edit. -->",
         "",
         f"The printed equations of motion of {system} were transcribed verbatim into",
         f"`{source}` and compared, coefficient by coefficient, with the Lagrangian",
@@ -181,7 +230,11 @@ def render_errata(check: PaperCheck) -> str:
         "Rendered from the derived M, C, K, F, K_r and C_r by `fullcar check-paper --errata`.",
         "",
     ]
-    number_of = {eq.coordinate: eq.number for eq in t.equations}
-    for i, coordinate in enumerate(d.coordinates, start=1):
-        out += ["$$", f"{equation_latex(d, coordinate)} \\tag{{{number_of.get(coordinate, i)}}}", "$$", ""]
+    # The publication's equations in its order, then any coordinate it prints no equation for.
+    printed = sorted(t.equations, key=lambda eq: eq.number)
+    names = check.publication_names
+    for eq in printed:
+        out += ["$$", f"{equation_latex(d, eq.coordinate, names)} \\tag{{{eq.number}}}", "$$", ""]
+    for coordinate in (c for c in d.coordinates if c not in {eq.coordinate for eq in printed}):
+        out += ["$$", equation_latex(d, coordinate, names), "$$", ""]
     return "\n".join(out).rstrip() + "\n"

@@ -10,7 +10,10 @@ the model gives the same form (``M q̈ + C q̇ + K q − F u − K_r r − C_r �
 Every coefficient that differs is a finding, classified by :func:`classify`.
 An optional ``[symbols]`` table maps the publication's symbols onto the spec's
 (a textbook's ``m_b`` onto ``m5``); symbols not mapped are matched by name
-(``k_1`` is ``k1``, ``z_s`` is ``z_s``). Where the transcription has
+(``k_1`` is ``k1``, ``z_s`` is ``z_s``). Findings name terms and
+coefficients in the publication's symbols: a mapped symbol as the
+transcription writes it (``l_f c_1``, ``\\dot{z}_f``), any other by the spec's
+name (which the print writes the same way). Where the transcription has
 ``[definitions]``, the text's definitions of the symbols are checked against
 the geometry that the printed wheel equations imply.
 """
@@ -19,6 +22,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import re
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -131,6 +135,17 @@ class PaperCheck:
     geometry: dict = field(default_factory=dict)
     derivation: Derivation | None = None
     transcription: Transcription | None = None
+    #: How the publication writes each spec name (a parameter, coordinate, input or road input):
+    #: its ``[symbols]`` key (LaTeX) where it maps one, else absent.
+    publication_names: dict = field(default_factory=dict)
+
+    def shown_term(self, term: str) -> str:
+        """A term (``y1_dot``) as the publication writes it (``\\dot{z}_f``), or as it is."""
+        return _shown_term(term, self.publication_names)
+
+    def spec_term(self, shown: str) -> str:
+        """The term name of the derivation that ``shown`` (a finding's term) stands for."""
+        return next((t for t in self.terms if self.shown_term(t) == shown), shown)
 
 
 def load_transcription(path: str | Path = PAPER_PATH) -> Transcription:
@@ -224,6 +239,28 @@ def _symbol_table(transcription: Transcription, derivation: Derivation, params: 
             coordinates[pub] = name
             coordinates[_compact(pub)] = name
     return table, coordinates
+
+
+def _publication_names(transcription: Transcription) -> dict[str, str]:
+    """Spec name → the publication's symbol for it (the ``[symbols]`` key), the first where several map one."""
+    names: dict[str, str] = {}
+    for pub, name in transcription.symbols.items():
+        names.setdefault(name, pub)
+    return names
+
+
+def dotted(latex: str, dots: str) -> str:
+    """``\\dot{z}_f`` from ``z_f`` (``dots``: "dot" or "ddot"): the dots over the head, not the subscript."""
+    head, rest = re.match(r"(\\[A-Za-z]+|[A-Za-z]+?)(_.*)?$", latex).groups()
+    return rf"\{dots}{{{head}}}{rest or ''}"
+
+
+def _shown_term(term: str, names: dict[str, str]) -> str:
+    for suffix in ("_ddot", "_dot", ""):
+        base = term[: len(term) - len(suffix)] if suffix else term
+        if term.endswith(suffix) and base in names:
+            return dotted(names[base], suffix[1:]) if suffix else names[base]
+    return term
 
 
 def _term_symbols(derivation: Derivation) -> list[sp.Symbol]:
@@ -409,7 +446,13 @@ def check_paper(transcription: Transcription | None = None,
     # The transcription is read with the derivation's symbols so that printed
     # and derived coefficients compare as the same SymPy objects.
     table, coordinate_of = _symbol_table(transcription, derivation, params, terms)
-    lhs = dict(zip(derivation.coordinates, derivation.equations()))
+    # Parameters the publication writes its own way are compared as symbols of its names, so that every
+    # coefficient and note comes out in the publication's symbols.
+    names = _publication_names(transcription)
+    display = {p: sp.Symbol(names[str(p)], positive=True) for p in params if str(p) in names}
+    table = {k: display.get(v, v) for k, v in table.items()}
+    params = [display.get(p, p) for p in params]
+    lhs = {c: e.xreplace(display) for c, e in zip(derivation.coordinates, derivation.equations())}
     printed, derived, findings = {}, {}, []
     exprs: list[tuple[sp.Expr, sp.Expr]] = []  # (printed, derived) of each finding
     equations = []
@@ -449,25 +492,39 @@ def check_paper(transcription: Transcription | None = None,
     by_coordinate = {eq.coordinate: printed[eq.number] for eq in equations}
     geometry = {}
     if set(derivation.coordinates) <= by_coordinate.keys():
-        _annotate(findings, exprs, by_coordinate, derivation, equations)
+        _annotate(findings, exprs, by_coordinate, derivation, equations, display, names)
+    # The publication's order: by equation number (the text's findings, equation 0, last).
+    order = sorted(range(len(findings)), key=lambda i: findings[i].equation)
+    findings = [dataclasses.replace(findings[i], term=_shown_term(findings[i].term, names)) for i in order]
     if transcription.definitions and set(derivation.coordinates) <= by_coordinate.keys():
         geometry = _implied_geometry(by_coordinate, transcription.definitions)
         findings += _text_findings(geometry, transcription.definitions)
     read = dataclasses.replace(transcription, equations=tuple(equations))  # coordinates as the spec names them
-    return PaperCheck(findings, term_names, printed, derived, geometry, derivation, read)
+    return PaperCheck(findings, term_names, printed, derived, geometry, derivation, read, names)
 
 
 def _annotate(findings: list[Finding], exprs: list[tuple[sp.Expr, sp.Expr]],
               printed: dict[str, dict[str, sp.Expr]], derivation: Derivation,
-              equations: list[PrintedEquation]) -> None:
-    """Add to each finding the evidence that the derivation, not the print, is right."""
+              equations: list[PrintedEquation], display: dict | None = None, names: dict | None = None) -> None:
+    """Add to each finding the evidence that the derivation, not the print, is right.
+
+    ``display`` maps spec parameter symbols to the publication's, ``names`` spec names to its symbols.
+    """
+    display, names = display or {}, names or {}
     coords = derivation.coordinates
     number_of = {eq.coordinate: eq.number for eq in equations}
     coordinate_of = {v: k for k, v in number_of.items()}
     spec = derivation.spec
-    stiff = [spec.symbol(e.stiffness.name) for e in spec.elements if isinstance(e.stiffness, sp.Symbol)]
-    damp = [spec.symbol(e.damping.name) for e in spec.elements if isinstance(e.damping, sp.Symbol)]
-    lengths = [spec.symbol(p.name) for p in spec.parameters if p.kind == "length"]
+
+    def symbol(name: str) -> sp.Symbol:
+        return display.get(spec.symbol(name), spec.symbol(name))
+
+    def shown(name: str) -> str:
+        return names.get(name, name)
+
+    stiff = [symbol(e.stiffness.name) for e in spec.elements if isinstance(e.stiffness, sp.Symbol)]
+    damp = [symbol(e.damping.name) for e in spec.elements if isinstance(e.damping, sp.Symbol)]
+    lengths = [symbol(p.name) for p in spec.parameters if p.kind == "length"]
     energy = (_rank_one_evidence(printed, coords, "", stiff, lengths)
               | _rank_one_evidence(printed, coords, "_dot", damp, lengths))
     swap = {**{k: d for k, d in zip(stiff, damp)}, **{d: k for k, d in zip(stiff, damp)}}
@@ -479,8 +536,8 @@ def _annotate(findings: list[Finding], exprs: list[tuple[sp.Expr, sp.Expr]],
             partner = printed[base][f"{own}{dot}"]
             matrix = "C" if dot else "K"
             if sp.expand(partner - printed_here) != 0:
-                extra.append(f"its transpose partner {matrix}[{base},{own}] is printed as {partner}, so the "
-                             f"printed {matrix} is not symmetric")
+                extra.append(f"its transpose partner {matrix}[{shown(base)},{shown(own)}] is printed as {partner}, "
+                             f"so the printed {matrix} is not symmetric")
             counterpart = printed[own][base if dot else f"{base}_dot"]
             if sp.expand(counterpart.subs(swap, simultaneous=True) - derived_here) == 0:
                 other = "stiffness" if dot else "damping"
@@ -492,10 +549,11 @@ def _annotate(findings: list[Finding], exprs: list[tuple[sp.Expr, sp.Expr]],
             column = [str(printed[c][f.term]) for c in coords]
             element = next(e for e in spec.elements if e.force == f.term)
             extra.append(
-                f"by virtual work δW = {f.term}·δΔ the coefficient is −∂Δ/∂{own} for the extension Δ of "
-                f"element {element.name}, whose lever arms the print itself gives in its spring terms; "
-                f"the printed column of {f.term} over ({', '.join(coords)}) is ({', '.join(column)}), which is not "
-                f"−∂Δ/∂q = ({', '.join(str(-x) for x in derivation.F[:, j])})"
+                f"by virtual work δW = {shown(f.term)}·δΔ the coefficient is −∂Δ/∂{shown(own)} for the extension Δ "
+                f"of element {element.name}, whose lever arms the print itself gives in its spring terms; "
+                f"the printed column of {shown(f.term)} over ({', '.join(shown(c) for c in coords)}) is "
+                f"({', '.join(column)}), which is not "
+                f"−∂Δ/∂q = ({', '.join(str((-x).xreplace(display)) for x in derivation.F[:, j])})"
             )
         if extra:
             findings[i] = Finding(f.equation, f.term, f.printed, f.derived, f.kind, f.note + "; " + "; ".join(extra))

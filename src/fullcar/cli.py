@@ -6,7 +6,7 @@ The commands that need the symbolic layer (``check-paper``, ``generate`` and
 other commands never load SymPy or Jinja2.
 
 Exit status (``docs/errors.md``): 0 success; 1 a finding (``generate --check``
-found stale code); 2 bad input of any kind, reported on one line naming the
+found stale code, ``check-paper`` discrepancies unless ``--exit-zero``); 2 bad input of any kind, reported on one line naming the
 argument, the value and the rule; 3 an internal error (a bug: traceback and a
 request to report it); 130 and 143 interrupted by SIGINT or SIGTERM. Output
 paths are validated before any work starts, and outputs are written
@@ -62,10 +62,12 @@ def _check_paper(args: argparse.Namespace) -> int:
     if args.json:
         _write(findings_json(check), args.output)
     elif args.errata:
-        _write(render_errata(check), args.output)
+        command = " ".join(["fullcar check-paper", *([args.transcription] if args.transcription else []), "--errata",
+                            *(["-o", args.output] if args.output else [])])
+        _write(render_errata(check, command), args.output)
     else:
         _write(findings_table(check), args.output)
-    return 0
+    return EXIT_FINDING if check.findings and not args.exit_zero else EXIT_OK
 
 
 def _generate(args: argparse.Namespace) -> int:
@@ -417,6 +419,7 @@ def _parser() -> argparse.ArgumentParser:
     form.add_argument("--json", action="store_true", help="print the findings as a JSON list")
     form.add_argument("--errata", action="store_true", help="print the errata document (Markdown)")
     output_file(p, "-o", "--output", help="write to this file instead of standard output")
+    p.add_argument("--exit-zero", action="store_true", help="exit 0 even when there are findings (default: 1)")
     p.set_defaults(run=_check_paper)
 
     p = sub.add_parser("generate", help="render the NumPy model modules from the specs into generated/")

@@ -106,7 +106,7 @@ def test_cli_json_has_the_contract_keys(cli, paper_check, monkeypatch):
     asked = []
     monkeypatch.setattr(module, "check_paper", lambda transcription=None: asked.append(transcription) or paper_check)
     result = cli("check-paper", "--json")
-    assert result.returncode == 0, result.stderr
+    assert result.returncode == 1, result.stderr  # findings: status 1
     assert asked == [None]
     rows = json.loads(result.stdout)
     assert {(r["equation"], r["term"]) for r in rows} == set(EXPECTED)
@@ -120,8 +120,8 @@ def test_checked_in_errata_is_what_the_command_renders(paper_check, derived_late
     from fullcar.derive.errata import render_errata
 
     real = errata.equation_latex
-    monkeypatch.setattr(errata, "equation_latex", lambda d, c: derived_latex[c] if d is paper_check.derivation
-                        else real(d, c))
+    monkeypatch.setattr(errata, "equation_latex", lambda d, c, names=None: derived_latex[c]
+                        if d is paper_check.derivation and not names else real(d, c, names))
     assert (ROOT / "docs" / "paper-errata.md").read_text() == render_errata(paper_check), (
         "docs/paper-errata.md is stale: run `fullcar check-paper --errata -o docs/paper-errata.md`"
     )

@@ -281,12 +281,12 @@ def test_fuzz_check_paper(capsys, hostile, paper_check):
 
     rendered = {name: getattr(errata, name)(paper_check) for name in ("findings_json", "findings_table", "render_errata")}
     with mock.patch.object(module, "check_paper", lambda transcription=None: paper_check), \
-            mock.patch.multiple(errata, **{name: (lambda text: lambda check: text)(text) for name, text in rendered.items()}):
+            mock.patch.multiple(errata, **{name: (lambda text: lambda check, *_: text)(text) for name, text in rendered.items()}):
         @CLI_CASES
         @given(argv=check_paper_argv(hostile))
         def case(argv):
-            code, out, _ = check_contract(argv, capsys)
-            if code == 0 and "-o" not in argv:
+            code, out, _ = check_contract(argv, capsys, allowed=(1, 2))  # the paper has findings: status 1
+            if code == 1 and "-o" not in argv:
                 assert out.rstrip("\n") in {text.rstrip("\n") for text in rendered.values()}
 
         case()
