@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
+from importlib import resources
 from pathlib import Path
 
 import jinja2
@@ -45,7 +46,7 @@ MODULE_HASH_LINE = "# module sha256: (to be sealed)"
 #: The folder of the ``fullcar.generated`` package, wherever it is installed
 #: (``generated/`` in a source checkout).
 GENERATED_DIR = Path(importlib.util.find_spec("fullcar.generated").origin).parent
-TEMPLATES_DIR = Path(__file__).parent / "templates"
+TEMPLATES_DIR = Path(str(resources.files(__package__) / "templates"))
 #: Batch rows per chunk (measured best of 256..4096 for full8, benchmarks/):
 #: large enough to amortise Python overhead, small enough to stay in cache.
 BATCH_CHUNK = 1024

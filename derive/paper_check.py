@@ -23,6 +23,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import re
+from importlib import resources
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -47,7 +48,7 @@ __all__ = [
     "classify",
 ]
 
-PAPER_PATH = Path(__file__).parent / "paper" / "li_chen_2002.toml"
+PAPER_PATH = Path(str(resources.files(__package__) / "paper" / "li_chen_2002.toml"))
 _PROBLEMS = "problem(s) in the transcription of the printed equations"
 
 

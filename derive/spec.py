@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import builtins
 import hashlib
+from importlib import resources
 import keyword
 import re
 from dataclasses import dataclass, field
@@ -89,7 +90,7 @@ _GENERATED_NAMES = frozenset({
 })
 _RESERVED = {"road"}
 
-MODELS_DIR = Path(__file__).parent / "models"
+MODELS_DIR = Path(str(resources.files(__package__) / "models"))
 #: Limits on a spec's size, so that derivation work stays bounded.
 MAX_SPEC_BYTES = 256_000
 _PROBLEMS = "problem(s) in model spec"

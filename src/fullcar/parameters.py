@@ -433,7 +433,9 @@ def default_car() -> ParameterSet:
     >>> print(car.model, len(car), round(car["L1"] + car["L2"], 3), car.checks["wheelbase"].value)
     full8 31 2.885 2.885
     """
-    text = resources.files("fullcar").joinpath("data/passenger_car.toml").read_text(encoding="utf-8")
+    # Anchored at the data package, not at "fullcar": a folder named fullcar in the working directory
+    # (a clone) can stand in for the top-level package, never for its data package.
+    text = resources.files("fullcar.data").joinpath("passenger_car.toml").read_text(encoding="utf-8")
     return load_parameter_set(text=text)
 
 
