@@ -241,8 +241,9 @@ def _design(args: argparse.Namespace) -> int:
     else:
         sys.stdout.write(json.dumps(controller.to_dict(stated), indent=2, allow_nan=False) + "\n")
     for model, values in stated.items():
+        gain = ", ".join("none" if v is None else f"{v:.3g}" for v in values["gain_margin"])  # none: unbounded
         print(f"margins on {model}: sigma_min(I+L) = {values['sigma_min']:.3f} at {values['at_hz']:.3g} Hz, "
-              f"gain margin {values['gain_margin']}, phase margin {values['phase_margin_deg']:.1f} deg", file=sys.stderr)
+              f"gain margin [{gain}], phase margin {values['phase_margin_deg']:.1f} deg", file=sys.stderr)
     return 0
 
 
@@ -430,9 +431,9 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("params", help="write a complete, commented parameter set for a model (TOML), to edit")
     p.add_argument("model", metavar="MODEL", help=_MODEL_HELP)
-    p.add_argument("--seat", choices=SEAT_RULES, default="drop", metavar="SEAT_RULE",
-                   help="seatless models: drop the default car's seat or lump it into the body (%(choices)s; "
-                   "default %(default)s)")
+    p.add_argument("--seat", choices=SEAT_RULES, default="lump", metavar="SEAT_RULE",
+                   help="seatless models: lump the default car's seat into the body or drop it (%(choices)s; "
+                   "default %(default)s, as in modes and design)")
     output_file(p, "-o", "--output", suffixes=(".toml",), help="TOML file (default: standard output)")
     p.set_defaults(run=_params)
 
@@ -463,9 +464,9 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("modes", help="natural frequencies, damping ratios and mode shapes of a model")
     p.add_argument("model", metavar="MODEL", help=_MODEL_HELP)
     p.add_argument("--params", help=_PARAMS_HELP)
-    p.add_argument("--seat", choices=SEAT_RULES, default="drop", metavar="SEAT_RULE",
-                   help="seatless models: drop the default car's seat or lump it into the body (%(choices)s; "
-                   "default %(default)s)")
+    p.add_argument("--seat", choices=SEAT_RULES, default="lump", metavar="SEAT_RULE",
+                   help="seatless models: lump the default car's seat into the body or drop it (%(choices)s; "
+                   "default %(default)s, as in design and compare)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     output_file(p, "--plot", metavar="PNG", suffixes=_LAZY_FIGURE_SUFFIXES,
                 help="also save a mode-shape figure (.png, .pdf, .svg ...)")
