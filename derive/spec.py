@@ -367,14 +367,14 @@ class _Validator:
         if keyword.iskeyword(name) or keyword.issoftkeyword(name):
             self.problem(where, f"name {name!r} is a Python keyword")
             return None
+        # A reserved name is reported once, then used for the rest of the checks, so that what refers
+        # to it is not reported again (the spec still fails: the problem is recorded).
         if name in _GENERATED_NAMES or hasattr(builtins, name):
             self.problem(where, f"name {name!r} is reserved: the generated code uses it")
             self.refused.add(name)
-            return None
-        if name in _RESERVED:
+        elif name in _RESERVED:
             self.problem(where, f"name {name!r} is reserved")
             self.refused.add(name)
-            return None
         if name in seen:
             self.problem(where, f"duplicate name {name!r} (already used by {seen[name]})")
             return None
@@ -483,11 +483,6 @@ class _Validator:
                 self.problem(
                     where, f"unit {unit!r} does not match kind {kind!r} (SI: {PARAMETER_UNITS[kind]})"
                 )
-            raw = entry.get("name")
-            if name is None and kind is not None and raw in self.refused and raw not in self.symbols:
-                self.symbols[raw] = sp.Symbol(raw, positive=True)
-                self.kinds[raw] = kind
-                self.ranges[raw] = entry.get("range", PARAMETER_RANGES[kind][0])
             if name is None or kind is None:
                 continue
             allowed = PARAMETER_RANGES[kind]
@@ -565,8 +560,6 @@ class _Validator:
                 dofs[dof] = coord
                 if coord is None:
                     continue
-                if coord in self.refused:
-                    continue  # its name is reported where it is declared
                 if coord not in coordinate_kind:
                     self.problem(where, f"{dof} coordinate {coord!r} is not declared in [[coordinates]]")
                 elif coordinate_kind[coord] != kind:
@@ -658,6 +651,7 @@ class _Validator:
                 {"role", "stiffness", "damping", "force", "description", "spring_ratio", "damper_ratio"}
             )
             name = self.name(entry, where, seen, "element")
+            before += name in self.refused  # a reserved name is reported, and the element kept for the checks
             if name is not None:
                 where = f"elements[{i}] ({name})"
                 self.element_names.add(name)
@@ -718,6 +712,7 @@ class _Validator:
             before = len(self.problems)
             entry = self.table(entry, where, {"name", "left", "right", "stiffness"}, {"description"})
             name = self.name(entry, where, seen, "anti-roll bar")
+            before += name in self.refused
             if name is not None:
                 where = f"anti_roll_bars[{i}] ({name})"
             ends = {}

@@ -250,8 +250,13 @@ def test_bad_anti_roll_bars_and_ratios_are_each_named():
     assert any("spring_ratio" in p and "k_f is a stiffness parameter" in p for p in problems)
 
 
-def test_a_reserved_name_is_one_problem_not_a_cascade():
-    text = ROLL_PLANE.replace('name = "k"', 'name = "t"').replace('stiffness = "k"', 'stiffness = "t"')
+@pytest.mark.parametrize("old, new, where", [
+    ('"k2"', '"t"', "parameters[8]"), ('"y5"', '"t"', "coordinates[4]"), ('"wheel1"', '"np"', "bodies[1]"),
+    ('"suspension1"', '"rows"', "elements[1]")])
+def test_a_reserved_name_is_one_problem_not_a_cascade(old, new, where):
+    from fullcar.derive.spec import model_path
+
     with pytest.raises(Exception) as info:
-        parse_spec(text, source="reserved")
-    assert info.value.problems == ["parameters[2]: name 't' is reserved: the generated code uses it"]
+        parse_spec(model_path("full8").read_text().replace(old, new), source="reserved")
+    name = new.strip('"')
+    assert info.value.problems == [f"{where}: name '{name}' is reserved: the generated code uses it"]
