@@ -260,3 +260,42 @@ def test_a_reserved_name_is_one_problem_not_a_cascade(old, new, where):
         parse_spec(model_path("full8").read_text().replace(old, new), source="reserved")
     name = new.strip('"')
     assert info.value.problems == [f"{where}: name '{name}' is reserved: the generated code uses it"]
+
+
+@pytest.mark.slow
+def test_the_default_car_carries_its_two_tracks_and_no_bar_onto_a_per_axle_model(tmp_path):
+    """Reference: the default car's source, Minaker's example: tracks 1.595 m front and
+    1.631 m rear, no anti-roll bar; its one-tread models keep the mean, 1.613 m."""
+    from fullcar.errors import InputError
+    from fullcar.parameters import default_car, default_parameters, validate
+
+    module = _generated(tmp_path, car7(bars=True, name="car7axles"), "car7axles")
+    params = default_parameters(module)
+    assert (params["B_f"], params["B_r"]) == (1.595, 1.631)
+    assert (params["k_bf"], params["k_br"]) == (0.0, 0.0)
+    assert "front track" in params.entry("B_f").source
+    assert default_parameters("full7")["B"] == default_car()["B"] == 1.613
+    with pytest.raises(InputError, match="the front track is 1.7 m, the set states 1.595 m"):
+        validate(params.to_dict() | {"B_f": 1.7}, module, checks=default_car().checks)
+
+
+@pytest.mark.slow
+def test_a_spring_behind_a_motion_ratio_takes_the_wheel_rate_over_its_square(tmp_path):
+    """Reference: the spring's energy ½k(ρΔ)²: the same wheel rate k_wheel needs k = k_wheel/ρ²."""
+    from fullcar.errors import InputError
+    from fullcar.parameters import default_car, default_parameters, load_parameter_set, parameter_template
+
+    text = car7(ratios=True, name="car7ratio").replace('spring_ratio = "i_f"', "spring_ratio = 0.5")
+    text = text.replace('damper_ratio = "i_f"', "damper_ratio = 0.5")
+    text = text.replace('[[parameters]]\nname = "i_f"\nkind = "ratio"\n\n', "")
+    module = _generated(tmp_path, text, "car7ratio")
+    with pytest.raises(InputError, match="no rule gives the motion ratio i_r"):
+        default_parameters(module)
+    params = load_parameter_set(text=parameter_template(module))
+    car = default_car()
+    assert (params["k_f"], params["c_f"]) == (car["k2"] / 0.25, car["c2"] / 0.25)
+    assert (params["i_r"], params["k_r"]) == (1.0, car["k6"])
+    assert params.entry("i_r").source.startswith("template:")
+    # the wheel sees the car's own rate
+    K = module.second_order(params).K
+    assert K[3, 3] == pytest.approx(car["k2"] + car["k1"], rel=1e-14)
