@@ -5,8 +5,9 @@ project. This script copies it into a temporary folder and runs it in a fresh
 interpreter in which importing ``fullcar`` or ``sympy`` fails, with the
 default car's parameter values passed in as a plain dict (SI units). There it
 builds A, B, G for one parameter set, prints the undamped body frequencies,
-and builds 5 sets at once with ``state_space_batch`` (the body mass from
-1500 to 2100 kg).
+builds 5 sets at once with ``state_space_batch`` (the body mass from
+1500 to 2100 kg), and shows the error a bad value gets without fullcar: a
+``ValueError`` naming the parameter, its value and the rule.
 
 Run from anywhere (a second or two):
 
@@ -48,6 +49,10 @@ heave = full8.STATES.index("y5_dot"), full8.STATES.index("y5")
 print("body mass m5 [kg] and the heave row's stiffness term A[y5_dot, y5] [1/s²]:")
 for m, a in zip(masses, batch.A[:, heave[0], heave[1]]):
     print(f"  {m:7.0f}  {a:9.3f}")
+try:
+    full8.state_space(params | {"k2": -17000.0})        # a negative spring: refused, by name
+except ValueError as exc:
+    print(f"bad input: {type(exc).__name__}: {exc}")
 loaded = sorted(name for name in sys.modules if name.split(".")[0] in ("fullcar", "sympy") and sys.modules[name])
 print("fullcar or sympy modules loaded:", loaded or "none")
 '''

@@ -117,6 +117,7 @@ def test_generated_module_alone_loads_neither_fullcar_nor_sympy(outputs):
     out = run(outputs, "generated_alone.py")
     assert "A (16, 16), B (16, 4), G (16, 8)" in out
     assert "fullcar or sympy modules loaded: none" in out
+    assert "bad input: ValueError: full8: 1 problem(s) in the parameters: k2 = -17000.0 N/m: a stiffness must be > 0" in out
     from fullcar.parameters import default_parameters
 
     p = default_parameters("full8")
