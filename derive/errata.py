@@ -36,7 +36,14 @@ def _differing(check: PaperCheck, equation: int, term: str) -> tuple[str, str] |
     pm, dm = _monomials(p), _monomials(d)
     only_p = sum((c * m for m, c in pm.items() if dm.get(m) != c), sp.Integer(0))
     only_d = sum((c * m for m, c in dm.items() if pm.get(m) != c), sp.Integer(0))
-    return tuple(f"… + {x}" if x != 0 else "… (the rest)" for x in (only_p, only_d))
+    if only_p == 0 and only_d == 0:
+        return None  # they agree (a print read one way): nothing differs to show, so the whole text stays
+
+    def shown(x: sp.Expr) -> str:
+        text = str(x)
+        return "… (none)" if x == 0 else f"… - {text[1:]}" if text.startswith("-") else f"… + {text}"
+
+    return shown(only_p), shown(only_d)
 
 
 def findings_table(check: PaperCheck) -> str:
