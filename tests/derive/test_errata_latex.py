@@ -74,3 +74,11 @@ def test_a_long_coefficient_shows_the_term_that_differs_not_a_cut(tmp_path):
     assert "…" not in table.replace("… +", "")  # only the "shared terms left out" marker, never a cut
     row = next(line for line in table.splitlines() if line.startswith("4") and "\\theta " in line)
     assert "… + " in row and "b**2*k_r" in row
+
+
+def test_the_shipped_table_hides_nothing(paper_check):
+    table = findings_table(paper_check)
+    # the print read one way (they agree): shown whole; a sign error over four terms: each term, signed
+    assert r"- L_1(c_2 + c_4) - L_2(c_6 + c_8) - L_4 c_9] \dot{y}_5" in table
+    assert "… + B*L1*k2/2 - B*L1*k4/2 - B*L2*k6/2 + B*L2*k8/2" in table
+    assert "… - B*L1*k2/2 + B*L1*k4/2 + B*L2*k6/2 - B*L2*k8/2" in table
