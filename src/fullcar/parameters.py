@@ -694,13 +694,15 @@ def parameter_template(model, seat: str = "drop") -> str:
     module = _module(model)
     car = default_car()
     params = derive_set(car, module, seat, template=True)
-    written = model if isinstance(model, str) else (str(model) if isinstance(model, Path) else module.MODEL)
+    # A spec path is data and stays as given; a module's .py is code, which a data file never names: its MODEL.
+    written = str(model) if isinstance(model, (str, Path)) and str(model).endswith(".toml") else module.MODEL
     title = (module.__doc__ or "").split(":")[0].strip() or module.MODEL
     lines = [f"# Parameters of {module.MODEL} ({title}), SI units: a starting point to edit.",
              f"# Each value follows from the default car ({car.name}, docs/parameters.md) by the rules of",
              "# fullcar.set_rules; a source starting with \"template:\" is a starting value no rule gives.",
              "", "[set]", f"name = {json.dumps(module.MODEL + ' (from ' + car.name + ')')}",
-             f"model = {json.dumps(str(written))}",
+             f"model = {json.dumps(written)}" + ("  # the spec as given: a path from the working directory"
+                                                 if written.endswith(".toml") else ""),
              f"description = {json.dumps(car.description)}"]
     for entry in params.entries():
         kind, rule = module.PARAMETER_KINDS[entry.name], module.PARAMETER_RANGES[entry.name]
