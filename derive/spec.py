@@ -742,9 +742,13 @@ class _Validator:
                 self.problem(where, "left and right are the same element")
             elif len(ends) == 2:
                 track = sp.expand(ends["left"][1] - ends["right"][1])
+                weak = sorted(str(s) for s in track.free_symbols if self.ranges.get(str(s)) != "positive")
                 if not track.is_positive:
                     self.problem(where, f"the track, y(left) - y(right) = {track}, must be positive for all "
                                         "positive parameter values: left must lie to the left (y up) of right")
+                elif weak:  # the bar's rate is k_bar/t²: no builder may divide by a track that can vanish
+                    self.problem(where, f"the track {track} divides the bar's stiffness, and {', '.join(weak)} "
+                                        "may be zero or negative (declare range = \"positive\")")
             if len(self.problems) > before or name is None or stiffness is None:
                 continue
             result.append(AntiRollBarSpec(name, ends["left"][0], ends["right"][0], stiffness, track,

@@ -26,7 +26,8 @@ from fullcar.models import load_module_file
 
 
 def _params(kinds):
-    return "".join(f'[[parameters]]\nname = "{n}"\nkind = "{k}"\n\n' for n, k in kinds)
+    return "".join(f'[[parameters]]\nname = "{n}"\nkind = "{k}"\n' + ('range = "positive"\n' if n[:2] == "B_" else "")
+                   + "\n" for n, k in kinds)
 
 
 ROLL_PLANE = '[model]\nname = "rollplane"\n\n' + _params(
@@ -248,6 +249,11 @@ def test_bad_anti_roll_bars_and_ratios_are_each_named():
     assert any("bar_f" in p and "same element" in p for p in problems)
     assert any("bar_r" in p and "no end at a named body point" in p for p in problems)
     assert any("spring_ratio" in p and "k_f is a stiffness parameter" in p for p in problems)
+    weak = car7(bars=True).replace('name = "B_r"\nkind = "length"\nrange = "positive"\n', 'name = "B_r"\nkind = "length"\n')
+    with pytest.raises(Exception) as info:
+        parse_spec(weak, source="weak")
+    assert info.value.problems == ['anti_roll_bars[1] (bar_r): the track B_r divides the bar\'s stiffness, and B_r may '
+                                   'be zero or negative (declare range = "positive")']
 
 
 @pytest.mark.parametrize("old, new, where", [
