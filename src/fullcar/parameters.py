@@ -710,7 +710,7 @@ def parameter_template(model, seat: str = "drop") -> str:
         source = entry.source
         if source in car:  # a value of the car itself: say where the car has it from
             source = f"{car.name} {source}: {car.entry(source).source}"
-        lines += ["", f"# {module.DESCRIPTIONS[entry.name]} ({kind}, {allowed})", f"[values.{entry.name}]",
+        lines += ["", f"# {module.DESCRIPTIONS[entry.name] or entry.name} ({kind}, {allowed})", f"[values.{entry.name}]",
                   f"value = {entry.value!r}", f"unit = {json.dumps(entry.unit)}", f"source = {json.dumps(source)}"]
     for name, check in params.checks.items():
         lines += ["", f"# consistency data: checked against the geometry, not a parameter", f"[check.{name}]",
