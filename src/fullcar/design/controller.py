@@ -373,6 +373,10 @@ def load_controller(path: str | Path) -> Controller:
     from fullcar.vehicle import Vehicle
 
     data = parse_json(read_text(path), str(path), "controller file")
+    if isinstance(data, dict) and data.get("kind") == "output-feedback":
+        from .estimation import output_feedback_from_dict
+
+        return output_feedback_from_dict(data, str(path))
     required = ("model", "states", "inputs", "gain", "road_offset", "road_model", "actuator", "parameters")
     missing = [k for k in required if not isinstance(data, dict) or k not in data]
     if missing:

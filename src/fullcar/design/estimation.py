@@ -1,0 +1,676 @@
+"""A controller built from what a car measures: the steady-state Kalman filter and the LQG law.
+
+The estimator's model is the LQ design model (:func:`~fullcar.design.design_problem`,
+state z̄ = [e, f, z]: vehicle, actuator forces, road states) with one
+first-order low-pass state s_j per sensor of finite bandwidth ω_j = 2π f_j:
+
+    ż̄ = A z̄ + B u + G w,     ṡ_j = ω_j (y_j − s_j),     y = C_y z̄ + D_y u + H_y w,
+
+measured as s_j + v_j (ideal sensors: y_j + v_j). w is the road model's
+white noise (intensity W, m²/s²); v the sensor noise, intensity V = S/2 for
+a one-sided PSD S (unit²/Hz). The parts of the signals that only a static
+road moves (a travel sensor's static warp) are not in the design state and
+are left out of the model; the plant's sensors see them (:meth:`OutputFeedback.close`).
+
+The Kalman gain L = (P Cᵀ + N) R⁻¹ with Q = G W Gᵀ, R = H W Hᵀ + V,
+N = G W Hᵀ and P the stabilising solution of the dual Riccati equation
+A P + P Aᵀ − (P Cᵀ + N) R⁻¹ (C P + Nᵀ) + Q = 0
+(:func:`fullcar.linalg.riccati.care` on (Aᵀ, Cᵀ)). The LQG law is
+u = −K ẑ with the LQ gain K (zero on the sensor states, which no cost
+weighs), ẑ̇ = A ẑ + B u + L (y − C ẑ − D u). By the separation principle its
+poles on the design model are those of A − B K and of A − L C
+(:func:`separation_error`).
+
+Loop-transfer recovery (Doyle and Stein, 1979): ``recovery`` = ρ adds a
+fictitious white noise of one-sided PSD ρ (N²/Hz) at every actuator command,
+Q + (ρ/2) B Bᵀ; as ρ grows the loop broken at the plant input tends to the
+LQ loop where the plant allows it, and so do its margins.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from fullcar.errors import InputError, NumericalError
+from fullcar.linalg.riccati import care
+from fullcar.loop import ClosedLoop, LoopMatrices
+
+from .sensors import Measurements, SensorSet, load_sensor_set
+
+__all__ = ["EstimationModel", "estimation_model", "kalman_gain", "OutputFeedback", "lqg", "separation_error",
+           "output_feedback_from_dict", "KIND"]
+
+#: The "kind" of an output-feedback controller file.
+KIND = "output-feedback"
+
+
+@dataclass(frozen=True)
+class EstimationModel:
+    """The estimator's model (see the module docstring); made by :func:`estimation_model`.
+
+    Attributes
+    ----------
+    A, B, G : ndarray
+        ẋ = A x + B u + G w on x = [z̄, s] (na states), u (m), w (nw).
+    C, D, H : ndarray
+        Measured y = C x + D u + H w + v (ny rows).
+    W : ndarray, shape (nw, nw)
+        Two-sided intensity of w.
+    V : ndarray, shape (ny, ny)
+        Two-sided intensity of v (diagonal, S/2).
+    states : tuple of str
+        Names of x: the design states, then ``sensor:<signal>`` per low-pass.
+    measurements : Measurements
+        The sensor set resolved on the design model.
+    design_states : int
+        Length of z̄ (the LQ gain's columns).
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    G: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    H: np.ndarray
+    W: np.ndarray
+    V: np.ndarray
+    states: tuple
+    measurements: Measurements
+    design_states: int
+
+
+def _design_rows(problem, nx: int, m: int, measured: Measurements):
+    """(C, D, H) of the measured signals on the design state [e, f, z] (static road parts dropped)."""
+    rm = problem.road_model
+    nd = problem.A.shape[0]
+    nf = nd - nx - rm.A.shape[0]
+    nr = measured.D_w.shape[1] // 2
+    ny = len(measured.names)
+    C = np.zeros((ny, nd))
+    C[:, :nx] = measured.C
+    D = np.zeros((ny, m))
+    if nf:
+        C[:, nx:nx + nf] = measured.D_u
+    else:
+        D = measured.D_u.copy()
+    rate = measured.D_w[:, nr:]
+    C[:, nx + nf:] = rate @ rm.C
+    return C, D, rate @ rm.D
+
+
+def estimation_model(problem, vehicle, sensors: SensorSet) -> EstimationModel:
+    """The estimator's model of ``sensors`` on a design problem (see the module docstring).
+
+    Parameters
+    ----------
+    problem : DesignProblem
+        The LQ design's augmented matrices (:func:`~fullcar.design.design_problem`).
+    vehicle : Vehicle
+        The design model the problem was built on.
+    sensors : SensorSet
+        What is measured.
+
+    Returns
+    -------
+    EstimationModel
+        The matrices the Kalman filter is designed on.
+
+    Examples
+    --------
+    >>> from fullcar.design import Scheme, design_problem
+    >>> from fullcar.design.estimation import estimation_model
+    >>> from fullcar.design.sensors import Sensor, SensorSet
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> problem = design_problem(car, Scheme("ride", {"z_s_ddot": 1.0}, 1000.0))
+    >>> sensors = SensorSet("s", (Sensor("travel", ("suspension",), 1e-10, 100.0),))
+    >>> model = estimation_model(problem, car, sensors)
+    >>> model.states, model.C.tolist()
+    (('z_s', 'z_u', 'z_s_dot', 'z_u_dot', 'sensor:travel:suspension'), [[0.0, 0.0, 0.0, 0.0, 1.0]])
+    """
+    measured = sensors.resolve(vehicle, problem.road_model.leaders)
+    nx, m = len(vehicle.states), len(vehicle.inputs)
+    Cy, Dy, Hy = _design_rows(problem, nx, m, measured)
+    nd, nw = problem.A.shape[0], problem.G.shape[1]
+    lagged = np.flatnonzero(np.isfinite(measured.bandwidth))
+    ideal = np.flatnonzero(~np.isfinite(measured.bandwidth))
+    ns, ny = lagged.size, len(measured.names)
+    omega = 2 * np.pi * measured.bandwidth[lagged]
+    n = nd + ns
+    A = np.zeros((n, n))
+    A[:nd, :nd] = problem.A
+    A[nd:, :nd] = omega[:, None] * Cy[lagged]
+    A[nd:, nd:] = -np.diag(omega)
+    B = np.vstack([problem.B, omega[:, None] * Dy[lagged]])
+    G = np.vstack([problem.G, omega[:, None] * Hy[lagged]])
+    C, D, H = np.zeros((ny, n)), np.zeros((ny, m)), np.zeros((ny, nw))
+    C[lagged, nd + np.arange(ns)] = 1.0
+    C[ideal, :nd], D[ideal], H[ideal] = Cy[ideal], Dy[ideal], Hy[ideal]
+    V = np.diag(measured.noise_psd / 2)
+    states = tuple(problem.states) + tuple(f"sensor:{measured.names[j]}" for j in lagged)
+    return EstimationModel(A, B, G, C, D, H, problem.noise, V, states, measured, nd)
+
+
+def unobservable_states(A: np.ndarray, C: np.ndarray, states, tolerance: float = 1e-9) -> list[str]:
+    """Names of the states that dominate the modes C cannot see (PBH test: rank [λI − A; C] < n).
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+        Dynamics, 1/s.
+    C : ndarray, shape (ny, n)
+        Measured rows.
+    states : sequence of str
+        Names of the n states.
+    tolerance : float
+        A mode is unobservable when ‖C v‖ < tolerance for its unit
+        eigenvector v, in balanced coordinates with unit-norm rows of C.
+
+    Returns
+    -------
+    list of str
+        Sorted names of the states with at least a tenth of the largest
+        entry of an unobservable mode's eigenvector (empty: observable).
+
+    Examples
+    --------
+    A double integrator seen through its rate only: the position cannot be seen.
+
+    >>> import numpy as np
+    >>> from fullcar.design.estimation import unobservable_states
+    >>> unobservable_states(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0, 1.0]]), ["x", "v"])
+    ['x']
+    """
+    from scipy.linalg import matrix_balance
+
+    n = A.shape[0]
+    if n == 0:
+        return []
+    # In balanced coordinates with unit-norm rows of C, ‖C v‖ of a unit eigenvector v compares across units.
+    _, (scale, _) = matrix_balance(A, permute=False, separate=True)
+    A_b = A * scale[None, :] / scale[:, None]
+    C_b = C * scale[None, :]
+    norms = np.linalg.norm(C_b, axis=1)
+    C_b = C_b[norms > 0] / norms[norms > 0, None]
+    values, vectors = np.linalg.eig(A_b)
+    names: set[str] = set()
+    for vec in vectors.T:
+        vec = vec / np.linalg.norm(vec)
+        if C_b.shape[0] == 0 or np.linalg.norm(C_b @ vec) < tolerance:
+            size = np.abs(vec)
+            names.update(states[i] for i in np.flatnonzero(size >= 0.1 * size.max()))
+    return sorted(names)
+
+
+def kalman_gain(model: EstimationModel, recovery: float = 0.0):
+    """(L, P, poles) of the steady-state Kalman filter of ``model`` (see the module docstring).
+
+    Parameters
+    ----------
+    model : EstimationModel
+        The estimator's model.
+    recovery : float
+        Loop-transfer-recovery noise at the actuator commands, one-sided
+        PSD N²/Hz (0: the plain Kalman filter).
+
+    Returns
+    -------
+    L : ndarray, shape (na, ny)
+        Kalman gain.
+    P : ndarray, shape (na, na)
+        Stationary estimation-error covariance, SI units squared.
+    poles : ndarray, shape (na,)
+        Eigenvalues of A − L C, rad/s.
+
+    Raises
+    ------
+    InputError
+        The sensors leave states unobservable (named), or no stabilising
+        filter exists.
+
+    Examples
+    --------
+    A quarter car seen through its suspension travel and wheel acceleration:
+
+    >>> from fullcar.design import Scheme, design_problem
+    >>> from fullcar.design.estimation import estimation_model, kalman_gain
+    >>> from fullcar.design.sensors import Sensor, SensorSet
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> problem = design_problem(car, Scheme("ride", {"z_s_ddot": 1.0}, 1000.0))
+    >>> sensors = SensorSet("s", (Sensor("travel", ("suspension",), 1e-10, 100.0),
+    ...                           Sensor("acceleration", ("wheel",), 1e-4, 200.0)))
+    >>> L, P, poles = kalman_gain(estimation_model(problem, car, sensors))
+    >>> L.shape, bool(poles.real.max() < 0)
+    ((6, 2), True)
+    """
+    A, C = model.A, model.C
+    hidden = unobservable_states(A, C, model.states)
+    if hidden:
+        raise InputError(f"sensors: the set cannot see state(s) "
+                         f"{', '.join(hidden)}: add a sensor that sees them "
+                         f"(measured: {', '.join(model.measurements.names)})")
+    Q = model.G @ model.W @ model.G.T
+    if recovery > 0:
+        Q = Q + recovery / 2 * model.B @ model.B.T
+    R = model.H @ model.W @ model.H.T + model.V
+    N = model.G @ model.W @ model.H.T
+    Q, R = (Q + Q.T) / 2, (R + R.T) / 2
+    if np.linalg.eigvalsh(R).min() <= 0:
+        raise InputError("sensors: every measured signal needs noise (noise_psd > 0) or white road content; "
+                         f"the measurement intensity is singular for {', '.join(model.measurements.names)}")
+    try:
+        P = care(A.T, C.T, Q, R, N)
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise InputError(f"sensors: no stabilising Kalman filter exists for this set ({exc})") from None
+    P = (P + P.T) / 2
+    L = np.linalg.solve(R, C @ P + N.T).T
+    poles = np.linalg.eigvals(A - L @ C)
+    if not np.all(np.isfinite(L)) or poles.real.max() >= 0:
+        raise NumericalError(f"the Kalman filter is not stable (a pole at {poles[np.argmax(poles.real)]:.4g} rad/s)")
+    return L, P, poles
+
+
+@dataclass
+class OutputFeedback:
+    """An observer-based output feedback: ẑ̇ = A_e ẑ + B_e u + L y, u = −K ẑ, y the measured signals.
+
+    A_e = A − L C and B_e = B − L D of the estimator's model. Made by
+    :func:`lqg` (or :func:`output_feedback_from_dict`); :meth:`close` puts it
+    on a plant as a :class:`~fullcar.loop.ClosedLoop`, every analysis' input.
+
+    Attributes
+    ----------
+    design_model : Vehicle
+        The model it was designed on.
+    label : str
+        E.g. ``"balanced / preview, LQG (production)"``.
+    sensors : SensorSet
+        What it measures; resolved again on each plant.
+    leaders : tuple of int
+        The design road model's leading road inputs (for ``road_rate`` at ``"leading"``).
+    inputs : tuple of str
+        Actuators, N.
+    states : tuple of str
+        Names of ẑ.
+    A_e, B_e, L, K : ndarray
+        The estimator and the gain (SI units).
+    time_constant : float
+        Actuator lag, s.
+    force_limit : float
+        Actuator saturation, N (0: none).
+    info : dict
+        Scheme, variant, speed, sensor set, recovery, the poles.
+    lq : Controller or None
+        The full-state LQ controller it was built from (None when loaded).
+    model : EstimationModel or None
+        The estimator's model (None when loaded).
+    """
+
+    design_model: object
+    label: str
+    sensors: SensorSet
+    leaders: tuple
+    inputs: tuple
+    states: tuple
+    A_e: np.ndarray
+    B_e: np.ndarray
+    L: np.ndarray
+    K: np.ndarray
+    time_constant: float
+    force_limit: float
+    info: dict = field(default_factory=dict)
+    lq: object = None
+    model: EstimationModel | None = None
+
+    def plant_measurements(self, plant) -> Measurements:
+        """The sensor set resolved on ``plant`` (rows on its states), in the order the estimator expects.
+
+        Parameters
+        ----------
+        plant : Vehicle
+            The car.
+
+        Returns
+        -------
+        Measurements
+            Its signals.
+        """
+        return self.sensors.resolve(plant, self.leaders)
+
+    def close(self, plant=None) -> ClosedLoop:
+        """This controller on ``plant`` (default its design model): plant, actuators, sensors and estimator.
+
+        The loop's state is [x, f, s, ẑ]: the plant's, the actuator forces
+        (with a lag), the plant's sensor low-passes and the estimate. The
+        sensors see everything the plant's outputs carry, the static road
+        parts too. Measurement noise enters through L (:meth:`noise_input`).
+
+        Parameters
+        ----------
+        plant : Vehicle, optional
+            Any model whose outputs the sensor set names.
+
+        Returns
+        -------
+        ClosedLoop
+            Law ``"output-feedback"``.
+
+        Examples
+        --------
+        >>> from fullcar.design.estimation import lqg
+        >>> from fullcar.vehicle import Vehicle
+        >>> controller = lqg(Vehicle("full7", seat="lump"), "li-chen", "production")
+        >>> loop = controller.close(Vehicle("full8"))
+        >>> loop.law, bool(loop.poles().real.max() < 0)
+        ('output-feedback', True)
+        """
+        plant = plant or self.design_model
+        measured = self.plant_measurements(plant)
+        if measured.names != self.info["measurements"]:
+            raise InputError(f"plant: its signals {measured.names} differ from the controller's "
+                             f"{tuple(self.info['measurements'])}")
+        A, B, G = plant.state_space()
+        nx, m = B.shape
+        nw = G.shape[1]
+        nf = m if self.time_constant > 0 else 0
+        lagged = np.flatnonzero(np.isfinite(measured.bandwidth))
+        ideal = np.flatnonzero(~np.isfinite(measured.bandwidth))
+        ns, na = lagged.size, self.A_e.shape[0]
+        omega = 2 * np.pi * measured.bandwidth[lagged]
+        n = nx + nf + ns + na
+        # The measured signals' rows on [x, f] and u, by the actuator model.
+        Cm = np.zeros((len(measured.names), nx + nf))
+        Cm[:, :nx] = measured.C
+        Dm = np.zeros((len(measured.names), m))
+        if nf:
+            Cm[:, nx:] = measured.D_u
+        else:
+            Dm = measured.D_u
+        A_l, B_l, G_l = np.zeros((n, n)), np.zeros((n, m)), np.zeros((n, nw))
+        A_l[:nx, :nx] = A
+        G_l[:nx] = G
+        if nf:
+            A_l[:nx, nx:nx + nf] = B
+            A_l[nx:nx + nf, nx:nx + nf] = -np.eye(m) / self.time_constant
+            B_l[nx:nx + nf] = np.eye(m) / self.time_constant
+        else:
+            B_l[:nx] = B
+        s0, e0 = nx + nf, nx + nf + ns
+        A_l[s0:e0, :s0] = omega[:, None] * Cm[lagged]
+        A_l[s0:e0, s0:e0] = -np.diag(omega)
+        B_l[s0:e0] = omega[:, None] * Dm[lagged]
+        G_l[s0:e0] = omega[:, None] * measured.D_w[lagged]
+        L_lag, L_ideal = self.L[:, lagged], self.L[:, ideal]
+        A_l[e0:, s0:e0] = L_lag
+        A_l[e0:, :s0] = L_ideal @ Cm[ideal]
+        A_l[e0:, e0:] = self.A_e
+        B_l[e0:] = self.B_e + L_ideal @ Dm[ideal]
+        G_l[e0:] = L_ideal @ measured.D_w[ideal]
+        K = np.zeros((m, n))
+        K[:, e0:] = self.K
+        limit = np.full(m, self.force_limit) if self.force_limit > 0 else None
+        parts = LoopMatrices(A_l, B_l, G_l, K, np.zeros((m, nw)), None, None, None, limit)
+        force_states = [f"{u}_actuator" for u in plant.inputs] if nf else []
+        states = (list(plant.states) + force_states + [f"sensor:{measured.names[j]}" for j in lagged]
+                  + [f"estimate:{s}" for s in self.states])
+        return ClosedLoop(plant, self, "output-feedback", parts, states, force_states)
+
+    def noise_input(self, loop) -> np.ndarray:
+        """How the sensor noise v enters ``loop``'s state (this controller's loop): (n, ny), L in the estimate's rows.
+
+        Parameters
+        ----------
+        loop : ClosedLoop
+            Made by :meth:`close`.
+
+        Returns
+        -------
+        ndarray, shape (n, ny)
+            Columns per measured signal.
+        """
+        n = loop.loop_matrices(()).A.shape[0]
+        B_v = np.zeros((n, self.L.shape[1]))
+        B_v[n - self.L.shape[0]:] = self.L
+        return B_v
+
+    def noise_psd(self) -> np.ndarray:
+        """One-sided PSD of each measured signal's noise, unit²/Hz (in the order of ``info["measurements"]``).
+
+        Returns
+        -------
+        ndarray, shape (ny,)
+            The sensor set's PSDs.
+        """
+        return np.array(self.info["noise_psd"], dtype=float)
+
+    # -- files ---------------------------------------------------------------------
+    def to_dict(self, margins: dict | None = None) -> dict:
+        """The JSON document (``"kind": "output-feedback"``), read back by :func:`output_feedback_from_dict`.
+
+        Parameters
+        ----------
+        margins : dict, optional
+            Loop margins to store too.
+
+        Returns
+        -------
+        dict
+            JSON-serialisable, SI units.
+
+        Examples
+        --------
+        >>> from fullcar.design.estimation import lqg
+        >>> from fullcar.vehicle import Vehicle
+        >>> document = lqg(Vehicle("full7"), "li-chen", "production").to_dict()
+        >>> document["kind"], document["inputs"], len(document["measurements"])
+        ('output-feedback', ['u1', 'u2', 'u3', 'u4'], 11)
+        """
+        data = {
+            "kind": KIND,
+            "law": "x_hat' = A_e x_hat + B_e u + L y, u = -K x_hat; y the measured signals (SI units)",
+            "model": self.design_model.model,
+            "label": self.label,
+            "inputs": list(self.inputs),
+            "states": list(self.states),
+            "measurements": list(self.info["measurements"]),
+            "sensors": {"name": self.sensors.name, "description": self.sensors.description,
+                        "sensor": [{"kind": s.kind, "at": list(s.at), "noise_psd": s.noise_psd,
+                                    "bandwidth_hz": None if not np.isfinite(s.bandwidth) else s.bandwidth}
+                                   for s in self.sensors.sensors]},
+            "leaders": [self.design_model.road_inputs[i] for i in self.leaders],
+            "A_e": self.A_e.tolist(), "B_e": self.B_e.tolist(), "L": self.L.tolist(), "K": self.K.tolist(),
+            "actuator": {"time_constant_s": self.time_constant, "force_limit_N": self.force_limit},
+            "info": {k: v for k, v in self.info.items()},
+            "parameters": {k: float(v) for k, v in self.design_model.params.items()},
+        }
+        if margins is not None:
+            data["margins"] = margins
+        return data
+
+    def save(self, path: str | Path, margins: dict | None = None) -> Path:
+        """Write :meth:`to_dict` as strict JSON, atomically; :func:`~fullcar.design.load_controller` reads it.
+
+        Parameters
+        ----------
+        path : str or Path
+            The file.
+        margins : dict, optional
+            Loop margins to store with it.
+
+        Returns
+        -------
+        Path
+            The file written.
+        """
+        from fullcar.files import json_text, write_text
+
+        return write_text(path, json_text(self.to_dict(margins), what="controller file"))
+
+
+def output_feedback_from_dict(data: dict, source: str) -> OutputFeedback:
+    """The controller of an ``"output-feedback"`` document (:meth:`OutputFeedback.to_dict`).
+
+    Parameters
+    ----------
+    data : dict
+        The parsed JSON.
+    source : str
+        Where it came from, for errors.
+
+    Returns
+    -------
+    OutputFeedback
+        Ready for :meth:`OutputFeedback.close`; ``lq`` and ``model`` are None.
+
+    Raises
+    ------
+    InputError
+        Missing keys or matrices that do not fit together.
+    """
+    from fullcar.models import resolve
+    from fullcar.validation import finite_array
+    from fullcar.vehicle import Vehicle
+
+    from .sensors import Sensor
+
+    required = ("model", "inputs", "states", "measurements", "sensors", "leaders", "A_e", "B_e", "L", "K",
+                "actuator", "parameters")
+    missing = [k for k in required if k not in data]
+    if missing:
+        raise InputError(f"{source}: not an output-feedback controller file; missing key(s) {', '.join(missing)}")
+    vehicle = Vehicle(resolve(data["model"], source=f"{source}: \"model\""), data["parameters"])
+    mats = {k: finite_array(f"{source}: {k}", data[k], ndim=2) for k in ("A_e", "B_e", "L", "K")}
+    na, m, ny = len(data["states"]), len(data["inputs"]), len(data["measurements"])
+    problems = [f"{k}: expected {shape}, got {mats[k].shape}" for k, shape in
+                (("A_e", (na, na)), ("B_e", (na, m)), ("L", (na, ny)), ("K", (m, na))) if mats[k].shape != shape]
+    if tuple(data["inputs"]) != tuple(vehicle.inputs):
+        problems.append(f"inputs: {data['inputs']} are not the model's {list(vehicle.inputs)}")
+    unknown = [r for r in data["leaders"] if r not in vehicle.road_inputs]
+    if unknown:
+        problems.append(f"leaders: {unknown} are not road inputs of {vehicle.model}")
+    if problems:
+        raise InputError.from_problems(source, problems, "problem(s) in the output-feedback controller file")
+    spec = data["sensors"]
+    sensors = SensorSet(spec["name"], tuple(Sensor(s["kind"], tuple(s["at"]), float(s["noise_psd"]),
+                                                   float("inf") if s["bandwidth_hz"] is None else float(s["bandwidth_hz"]))
+                                            for s in spec["sensor"]), spec.get("description", ""), source)
+    act = data["actuator"]
+    info = dict(data.get("info", {}))
+    info["measurements"] = tuple(data["measurements"])
+    return OutputFeedback(vehicle, data.get("label", "loaded"), sensors,
+                          tuple(vehicle.road_inputs.index(r) for r in data["leaders"]), tuple(data["inputs"]),
+                          tuple(data["states"]), mats["A_e"], mats["B_e"], mats["L"], mats["K"],
+                          float(act["time_constant_s"]), float(act["force_limit_N"]), info)
+
+
+def lqg(vehicle, scheme="balanced", sensors="production", *, variant: str | None = None, speed: float = 20.0,
+        spectrum=None, pade_order: int | None = None, coherence_form: str | None = None,
+        recovery: float = 0.0) -> OutputFeedback:
+    """The LQG output feedback of ``scheme`` with ``sensors``: the LQ gain on a Kalman filter's estimate.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The design model.
+    scheme : Scheme or str
+        As in :func:`~fullcar.design.design`.
+    sensors : SensorSet or str
+        A :class:`~fullcar.design.sensors.SensorSet`, a shipped set's name or a file.
+    variant, speed, spectrum, pade_order, coherence_form
+        As in :func:`~fullcar.design.design` (the road model sets the
+        estimator's road noise too).
+    recovery : float
+        Loop-transfer recovery, N²/Hz (see the module docstring; 0: none).
+
+    Returns
+    -------
+    OutputFeedback
+        With ``lq`` (the full-state design) and ``model`` set.
+
+    Raises
+    ------
+    InputError
+        Signals the model does not have, an unobservable set (naming the
+        states it cannot see), or a bad recovery.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.design.estimation import lqg, separation_error
+    >>> from fullcar.vehicle import Vehicle
+    >>> controller = lqg(Vehicle("full7"), "balanced", "production")
+    >>> controller.label
+    'balanced / preview, LQG (production)'
+    >>> separation_error(controller) < 1e-6
+    True
+    """
+    from fullcar.validation import non_negative
+
+    from .scheme import Scheme, load_scheme
+    from .synthesis import design, design_problem
+
+    recovery = non_negative("recovery", recovery, "N^2/Hz")
+    scheme = scheme if isinstance(scheme, Scheme) else load_scheme(scheme)
+    sensors = sensors if isinstance(sensors, SensorSet) else load_sensor_set(sensors)
+    kwargs = dict(variant=variant, speed=speed, spectrum=spectrum, pade_order=pade_order, coherence_form=coherence_form)
+    lq = design(vehicle, scheme, **kwargs)
+    problem = design_problem(vehicle, scheme, **kwargs)
+    model = estimation_model(problem, vehicle, sensors)
+    L, P, est_poles = kalman_gain(model, recovery)
+    ns = model.A.shape[0] - model.design_states
+    K = np.hstack([lq.gain, np.zeros((lq.gain.shape[0], ns))])
+    A_e = model.A - L @ model.C
+    B_e = model.B - L @ model.D
+    info = dict(lq.info)
+    info.update({"sensors": sensors.name, "sensor_source": sensors.source, "recovery_N2_per_Hz": recovery,
+                 "measurements": model.measurements.names,
+                 "noise_psd": model.measurements.noise_psd.tolist(),
+                 "regulator_poles_rad_per_s": [[float(p.real), float(p.imag)] for p in lq.poles],
+                 "estimator_poles_rad_per_s": [[float(p.real), float(p.imag)] for p in est_poles],
+                 "estimation_error_rms": {s: float(np.sqrt(max(P[i, i], 0.0))) for i, s in enumerate(model.states)}})
+    label = f"{lq.label}, LQG ({sensors.name}" + (f", recovery {recovery:g} N^2/Hz)" if recovery else ")")
+    return OutputFeedback(vehicle, label, sensors, problem.road_model.leaders, tuple(vehicle.inputs), model.states,
+                          A_e, B_e, L, K, scheme.time_constant, scheme.force_limit, info, lq, model)
+
+
+def separation_error(controller: OutputFeedback) -> float:
+    """Largest distance of the LQG poles on the design model from regulator ∪ estimator poles, relative.
+
+    On the estimator's own model (the design model with its sensors, no
+    static road parts) the closed loop's poles are eig(A − B K) ∪ eig(A − L C)
+    exactly; this returns max_k |λ_k − μ_k| / max(1, |μ_k|) after matching
+    the two sets.
+
+    Parameters
+    ----------
+    controller : OutputFeedback
+        Made by :func:`lqg` (needs its ``model``).
+
+    Returns
+    -------
+    float
+        The relative mismatch (round-off: about 1e-10 and below).
+
+    Examples
+    --------
+    >>> from fullcar.design.estimation import lqg, separation_error
+    >>> from fullcar.vehicle import Vehicle
+    >>> separation_error(lqg(Vehicle("full7"), "li-chen", "production")) < 1e-8
+    True
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    model = controller.model
+    A, B, C, D = model.A, model.B, model.C, model.D
+    K, L = controller.K, controller.L
+    n = A.shape[0]
+    loop = np.block([[A, -B @ K], [L @ C, controller.A_e - (controller.B_e + L @ D) @ K]])
+    closed = np.linalg.eigvals(loop)
+    expected = np.concatenate([np.linalg.eigvals(A - B @ K), np.linalg.eigvals(A - L @ C)])
+    cost = np.abs(closed[:, None] - expected[None, :]) / np.maximum(1.0, np.abs(expected))[None, :]
+    rows, cols = linear_sum_assignment(cost)
+    return float(cost[rows, cols].max())
