@@ -627,7 +627,7 @@ def lqg(vehicle, scheme="balanced", sensors="production", *, variant: str | None
     B_e = model.B - L @ model.D
     info = dict(lq.info)
     info.update({"sensors": sensors.name, "sensor_source": sensors.source, "recovery_N2_per_Hz": recovery,
-                 "measurements": model.measurements.names,
+                 "measurements": model.measurements.names, "units": model.measurements.units,
                  "noise_psd": model.measurements.noise_psd.tolist(),
                  "regulator_poles_rad_per_s": [[float(p.real), float(p.imag)] for p in lq.poles],
                  "estimator_poles_rad_per_s": [[float(p.real), float(p.imag)] for p in est_poles],

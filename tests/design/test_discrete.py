@@ -1,0 +1,88 @@
+"""The LQG controller at a sample rate: equal to the continuous one at 1 kHz, its sampled-data loop against solve_ivp."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from scipy import integrate, io
+
+from fullcar.design.discrete import _Plant, _zoh, continuous_covariance, discretise, sampled_covariance
+from fullcar.design.estimation import lqg
+from fullcar.errors import InputError
+from fullcar.road import RoadSpectrum
+from fullcar.vehicle import Vehicle
+
+OUTPUTS = ["y5_ddot", "y6_ddot", "y7_ddot", "suspension1_travel", "suspension3_travel", "tyre1_load", "tyre3_load"]
+
+
+@pytest.fixture(scope="module")
+def controller():
+    return lqg(Vehicle("full7"), "li-chen", "production")
+
+
+def test_discrete_controller_at_1khz_equals_the_continuous_one(controller):
+    """Same plant, road (class C, 20 m/s, rates low-passed at 50 Hz) and sensor noise: every RMS of the 1 kHz
+    controller within 0.5 % of the continuous LQG's (measured: 0.08 %), and closer at 4 kHz (O(h))."""
+    reference = continuous_covariance(controller, outputs=OUTPUTS)
+    errors = {}
+    for rate in (1000.0, 4000.0):
+        sampled = sampled_covariance(discretise(controller, rate), outputs=OUTPUTS)
+        errors[rate] = max(abs(sampled[k] / reference[k] - 1) for k in OUTPUTS)
+    assert errors[1000.0] < 5e-3
+    assert errors[4000.0] < errors[1000.0] / 2
+
+
+def test_sampled_data_response_equals_a_fine_time_simulation(controller):
+    """The exact discretisation with the one-sample delay, between samples too, against solve_ivp of the hybrid
+    loop (plant integrated with the command held, the controller stepped at each sample), from a body displaced
+    by 1 cm with a 0.5 m/s² heave rate disturbance, at 250 Hz: agreement to 1e-7 of the response's size."""
+    ecu = discretise(controller, 250.0)
+    plant = _Plant(controller, controller.design_model, ["y5_ddot", "suspension1_travel"], RoadSpectrum.from_class("C"),
+                   20.0, 50.0, 8)
+    h = 1.0 / ecu.rate
+    X0 = np.zeros(plant.A.shape[0])
+    X0[4], X0[11] = 0.01, 0.05  # y5 (m), y5_dot (m/s)
+    steps, sub = 40, 5
+    Phi, Gam = _zoh(plant.A, plant.B, h)
+    X, xc = X0.copy(), np.zeros(ecu.A.shape[0])
+    exact, simulated = [], []
+    Xs, xcs = X0.copy(), np.zeros(ecu.A.shape[0])
+    for _ in range(steps):
+        u = ecu.C @ xc
+        y = plant.Cy @ X + plant.Dy @ u
+        for j in range(1, sub + 1):
+            P_t, G_t = _zoh(plant.A, plant.B, h * j / sub)
+            exact.append(plant.Co @ (P_t @ X + G_t @ u) + plant.Do @ u)
+        us = ecu.C @ xcs
+        ys = plant.Cy @ Xs + plant.Dy @ us
+        sol = integrate.solve_ivp(lambda t, x: plant.A @ x + plant.B @ us, (0.0, h), Xs, method="DOP853",
+                                  t_eval=h * np.arange(1, sub + 1) / sub, rtol=1e-12, atol=1e-15)
+        simulated.extend(plant.Co @ x + plant.Do @ us for x in sol.y.T)
+        X, xc = Phi @ X + Gam @ u, ecu.A @ xc + ecu.B @ y
+        Xs, xcs = sol.y[:, -1], ecu.A @ xcs + ecu.B @ ys
+    exact, simulated = np.array(exact), np.array(simulated)
+    scale = np.abs(exact).max(axis=0)
+    assert np.all(scale > 0)
+    assert np.abs(exact - simulated).max(axis=0).max() / scale.min() < 1e-7
+    # ... and the quadrature of the intersample variance has converged: 12 nodes against 24.
+    a = sampled_covariance(ecu, outputs=OUTPUTS[:2], nodes=12)
+    b = sampled_covariance(ecu, outputs=OUTPUTS[:2], nodes=24)
+    assert all(abs(a[k] / b[k] - 1) < 1e-10 for k in a)
+
+
+def test_export_json_and_mat_with_named_signals(tmp_path, controller):
+    ecu = discretise(controller, 1000.0)
+    document = json.loads(ecu.save(tmp_path / "ecu.json").read_text())
+    assert document["sample_time_s"] == 1e-3 and document["inputs"][0] == "acceleration:body.corner1"
+    assert document["input_units"][0] == "m/s^2" and document["outputs"] == ["u1", "u2", "u3", "u4"]
+    mat = io.loadmat(ecu.save(tmp_path / "ecu.mat"))
+    assert np.array_equal(mat["A"], ecu.A) and np.array_equal(mat["B"], ecu.B)
+    assert [str(np.ravel(s)[0]) for s in np.ravel(mat["outputs"])] == ["u1", "u2", "u3", "u4"]  # a cell array
+
+
+def test_ideal_sensors_with_white_road_content_cannot_be_sampled():
+    ideal = lqg(Vehicle("full7"), "li-chen", "full-state")
+    with pytest.raises(InputError, match="road_rate:y01.*finite bandwidth"):
+        discretise(ideal, 1000.0)
