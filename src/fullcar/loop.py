@@ -240,8 +240,9 @@ class ClosedLoop:
         The car the controller acts on.
     controller : Controller
         The controller.
-    law : {"road-relative", "absolute"}
-        The feedback law (see :meth:`Controller.close`).
+    law : {"road-relative", "absolute", "output-feedback"}
+        The feedback law (see :meth:`Controller.close`); ``"output-feedback"``
+        for a controller on measured signals (:mod:`fullcar.design.estimation`).
     parts : LoopMatrices
         The loop's matrices; its output rows (C, D_u, D_w) are not used.
     states : sequence of str
@@ -290,7 +291,7 @@ class ClosedLoop:
         self._forces = {name: j for j, name in enumerate(force_states)}
         self.outputs = tuple(plant.outputs) + tuple(plant.states) + tuple(force_states)
         self._known = frozenset(self.outputs)
-        self.realisable = law == "road-relative"
+        self.realisable = law != "absolute"  # the road-relative law and an output feedback use what a car measures
         self.model = plant.model
 
     def __repr__(self) -> str:

@@ -12,12 +12,20 @@
   the loop as every analysis takes it.
 * :mod:`fullcar.design.scheme` — schemes as TOML data.
 * :mod:`fullcar.design.evaluate` — poles, margins and the comparison table.
+* :func:`lqg` — the output feedback from what a car measures: a Kalman
+  filter on a :class:`SensorSet` (:mod:`fullcar.design.sensors`) with the LQ
+  gain (:mod:`fullcar.design.estimation`); at a sample rate
+  (:mod:`fullcar.design.discrete`); its robustness (:mod:`fullcar.design.robustness`)
+  and what estimation costs (:mod:`fullcar.design.estimation_cost`).
 """
 
 from .controller import Controller, load_controller, static_controller
 from .coordinates import deflection_gain, kinematic_map, static_road_response
+from .estimation import OutputFeedback, lqg
 from .scheme import Scheme, load_scheme, scheme_names
+from .sensors import SensorSet, load_sensor_set, sensor_set_names
 from .synthesis import design, design_problem
 
 __all__ = ["design", "design_problem", "Controller", "load_controller", "static_controller", "Scheme", "load_scheme",
-           "scheme_names", "kinematic_map", "static_road_response", "deflection_gain"]
+           "scheme_names", "kinematic_map", "static_road_response", "deflection_gain", "lqg", "OutputFeedback",
+           "SensorSet", "load_sensor_set", "sensor_set_names"]

@@ -282,9 +282,10 @@ class _Plant:
     """The continuous plant with actuator lag, sensor low-passes and a white-noise road, for covariances.
 
     In road-relative coordinates e = x − X r, driven by the road rates only:
-    ė = A e + B f + (G_ṙ − X) ṙ (A X + G_r = 0). The parts of the signals
-    that a static road moves, (C X + D_r) r, are left out: the heights r of
-    an integrated-white-noise road have no stationary variance.
+    ė = A e + B f + (G_ṙ − X) ṙ (A X + G_r = 0). A signal's static part
+    (C X + D_r) r sees only the road's stationary part r_s = C_w A_w⁻¹ ζ
+    (as in :mod:`fullcar.analysis.covariance`): the wandering common level
+    R_w ∫n moves no travel, load or acceleration, which is checked.
     """
 
     def __init__(self, controller: OutputFeedback, plant, outputs, spectrum, speed, rate_cutoff, pade_order):
@@ -316,11 +317,17 @@ class _Plant:
         else:
             Ba[:nx] = B
 
+        level = road.D - road.C @ np.linalg.solve(road.A, road.B)  # R_w: the wandering level per ∫n
+        stationary = road.C @ np.linalg.inv(road.A)  # r_s = C_w A_w⁻¹ ζ
+
         def signal_rows(C, D_u, D_w):
-            """Rows of y = C e + D_u f + D_ṙ ṙ on the joint state, on u and on the road noise n."""
+            """Rows of y = C e + (C X + D_r) r_s + D_u f + D_ṙ ṙ on the joint state, on u and on the road noise n."""
+            static = C @ X + D_w[:, :nr]
+            if np.abs(static @ level).max(initial=0.0) > 1e-9 * max(1.0, np.abs(static).max()):
+                raise InputError("outputs: a signal moves with the road's absolute level; it has no stationary RMS")
             rows = np.zeros((C.shape[0], n))
             rows[:, :nx] = C
-            rows[:, iz:] = D_w[:, nr:] @ road.C
+            rows[:, iz:] = D_w[:, nr:] @ road.C + static @ stationary
             du = np.zeros((C.shape[0], m))
             if nf:
                 rows[:, nx:nx + nf] += D_u

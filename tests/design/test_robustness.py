@@ -1,0 +1,106 @@
+"""Margins of the output-feedback loop, loop-transfer recovery, perturbed cars, and what estimation costs."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from fullcar.analysis import covariance_rms
+from fullcar.design import design
+from fullcar.design.discrete import continuous_covariance
+from fullcar.design.estimation import lqg
+from fullcar.design.estimation_cost import estimation_cost, noise_psd
+from fullcar.design.evaluate import margins
+from fullcar.design.robustness import _InputBreak, input_margins, perturbed_cars, robustness_table
+from fullcar.road import RoadSpectrum
+from fullcar.vehicle import Vehicle
+
+
+@pytest.fixture(scope="module")
+def car():
+    return Vehicle("full7")
+
+
+@pytest.fixture(scope="module")
+def controller(car):
+    return lqg(car, "li-chen", "production")
+
+
+def test_return_difference_at_the_plant_input_equals_controller_times_plant(controller):
+    """Reference: I + L with L = −C(s) P(s) built from its two halves, C(s) = −K (sI − A_e + B_e K)⁻¹ L
+    (the controller with its own command inside) and P(s) = C (sI − A)⁻¹ B + D of the estimator's model
+    (the plant's command-to-sensor transfer, sensor low-passes and actuator lag included)."""
+    loop = controller.close()
+    f = np.array([0.05, 1.3, 11.0, 90.0])
+    T = _InputBreak(loop).loop_matrices(()).return_difference(f)
+    model = controller.model
+    for k, s in enumerate(2j * np.pi * f):
+        n = model.A.shape[0]
+        P = model.C @ np.linalg.solve(s * np.eye(n) - model.A, model.B) + model.D
+        Cs = -controller.K @ np.linalg.solve(s * np.eye(n) - controller.A_e + controller.B_e @ controller.K, controller.L)
+        reference = np.eye(P.shape[1]) - Cs @ P
+        assert np.abs(T[k] - reference).max() <= 1e-9 * np.abs(reference).max()
+
+
+def test_lqg_loses_the_lq_margin_and_recovery_brings_it_back(car, controller):
+    """Li-chen (ideal actuators, a cross term): LQ's σ_min(I + L) = 0.476; the production LQG's falls below 0.01
+    (a slow estimator mode at 0.008 rad/s); recovery of 1e4 N²/Hz brings it back within 1 % of LQ's."""
+    lq = margins(design(car, "li-chen").close())["sigma_min"]
+    plain = input_margins(controller.close())["sigma_min"]
+    recovered = input_margins(lqg(car, "li-chen", "production", recovery=1e4).close())["sigma_min"]
+    assert plain < 0.01 < lq
+    assert abs(recovered / lq - 1) < 0.01
+
+
+def test_perturbed_cars_change_what_they_say(car):
+    cars = perturbed_cars(car)
+    p0 = car.params
+    assert cars["body mass +20 %"].params["m5"] == pytest.approx(1.2 * p0["m5"], rel=1e-12)
+    assert cars["body mass -20 %"].params["m7"] == pytest.approx(0.8 * p0["m7"], rel=1e-12)  # pitch inertia too
+    assert cars["unsprung mass +30 %"].params["m3"] == pytest.approx(1.3 * p0["m3"], rel=1e-12)
+    assert cars["tyre stiffness -20 %"].params["k1"] == pytest.approx(0.8 * p0["k1"], rel=1e-12)
+    assert cars["tyre stiffness -20 %"].params["k2"] == p0["k2"]  # the suspension spring is not a tyre
+    # On full8 the driver sits at the seat mount: the body's inertias grow by m·y² and m·x².
+    full8 = Vehicle("full8")
+    driver = perturbed_cars(full8)["150 kg driver"].params
+    x, y, _ = full8.module.point_positions(full8.params)[list(full8.module.POINTS).index("body.seat_mount")]
+    assert driver["m6"] - full8.params["m6"] == pytest.approx(150.0 * y**2, rel=1e-12)
+    assert driver["m7"] - full8.params["m7"] == pytest.approx(150.0 * x**2, rel=1e-12)
+
+
+def test_nominal_lqg_keeps_every_perturbed_car_stable_and_comfortable(car, controller):
+    rows = robustness_table({"LQG": controller}, car)
+    assert [r["car"] for r in rows][0] == "nominal" and len(rows) == 6
+    assert all(r["stable"] and 0.55 < r["comfort ratio [-]"] < 0.75 for r in rows)
+
+
+def test_continuous_lqg_covariance_equals_the_loops_own_without_noise(controller):
+    """Reference: fullcar.analysis.covariance_rms on the loop made by close() (its own road augmentation)."""
+    outputs = ["y5_ddot", "y7_ddot", "suspension1_travel", "tyre3_load"]
+    quiet = dataclasses.replace(controller.sensors, sensors=tuple(dataclasses.replace(s, noise_psd=0.0)
+                                                                  for s in controller.sensors.sensors))
+    ours = continuous_covariance(dataclasses.replace(controller, sensors=quiet), outputs=outputs)
+    theirs = covariance_rms(controller.close(), RoadSpectrum.from_class("C"), 20.0, outputs, rate_cutoff=50.0).rms()
+    assert all(abs(ours[k] / theirs[k] - 1) < 1e-6 for k in outputs)
+
+
+def test_sensor_noise_psd_integrates_to_the_covariance_noise_share(controller):
+    """The noise's variance by Lyapunov (intensity S/2) equals ∫ of the noise PSD (one-sided S) to 0.5 % (measured 4e-4):
+    a factor-2 slip in either convention would show."""
+    name = "suspension1_travel"
+    quiet = dataclasses.replace(controller.sensors, sensors=tuple(dataclasses.replace(s, noise_psd=0.0)
+                                                                  for s in controller.sensors.sensors))
+    noisy = continuous_covariance(controller, outputs=[name])[name] ** 2
+    road = continuous_covariance(dataclasses.replace(controller, sensors=quiet), outputs=[name])[name] ** 2
+    f = np.logspace(-6, 5, 20000)  # the slow estimator mode (0.0012 Hz) carries noise down to DC
+    spectral = np.trapezoid(noise_psd(controller.close(), [name], f)[:, 0], f)
+    assert spectral == pytest.approx(noisy - road, rel=5e-3)
+
+
+def test_estimation_cost_rows_per_scheme(car):
+    rows = estimation_cost(car, ["li-chen"])
+    assert [r["case"] for r in rows] == ["full-state LQ", "LQG (production)", "LQG (production) at 1000 Hz"]
+    assert rows[0]["comfort rms / LQ [-]"] == 1.0
+    assert all(0.98 < r["comfort rms / LQ [-]"] < 1.02 for r in rows)
