@@ -160,9 +160,14 @@ def _simulate(args: argparse.Namespace) -> int:
 
         system = load_controller(args.gain).close(system)
         label = f"{system.model} under {args.gain}"
+    added = None
+    if system.law == "output-feedback":  # its sensors' noise, realised in the time domain
+        from fullcar.design.estimation_cost import sensor_noise
+
+        added = sensor_noise(system, args.seed)
     spectrum = road.RoadSpectrum.from_class(args.road_class)
     report = ride(system, spectrum, args.speed, args.duration, fs=args.fs, seed=args.seed,
-                  coherence=args.coherence, label=label, skip=args.skip)
+                  coherence=args.coherence, label=label, skip=args.skip, added=added)
     for path in report.write(args.out):
         print(f"wrote {path}", file=sys.stderr)
     for name, m in report.metrics.items():
@@ -213,13 +218,36 @@ def _design(args: argparse.Namespace) -> int:
 
     vehicle = _design_vehicle(args.model, args.params, args.seat)
     form = COHERENCE_FORMS[0] if args.coherence_form is _BARE else args.coherence_form
-    controller = design(vehicle, args.scheme, variant=_variant(args), speed=args.speed,
-                        spectrum=RoadSpectrum.from_class(args.road_class), coherence_form=form)
+    options = dict(variant=_variant(args), speed=args.speed, spectrum=RoadSpectrum.from_class(args.road_class),
+                   coherence_form=form)
+    if args.sensors:
+        from fullcar.design.estimation import lqg
+        from fullcar.design.robustness import input_margins
+
+        margins = input_margins  # broken at the plant input, the estimator keeping its own command
+        controller = lqg(vehicle, args.scheme, args.sensors, recovery=args.recovery, **options)
+    elif args.rate or args.recovery:
+        raise InputError("--rate, --recovery: need --sensors (an output feedback)")
+    else:
+        controller = design(vehicle, args.scheme, **options)
     stated = {vehicle.model: margins(controller.close(vehicle))}
     if args.plant:
         plant = _design_vehicle(args.plant, args.params, args.seat)
         loop = controller.close(plant)
         stated[plant.model] = margins(loop) | {"max_pole_real_per_s": float(loop.poles().real.max())}
+    if args.rate:
+        from fullcar.design.discrete import discretise
+
+        ecu = discretise(controller, args.rate)
+        if args.output:
+            ecu.save(args.output)
+            print(f"wrote {args.output}: {ecu.label}, {ecu.A.shape[0]} states, {len(ecu.inputs)} measured signals",
+                  file=sys.stderr)
+        else:
+            sys.stdout.write(json.dumps(ecu.to_dict(), indent=2, allow_nan=False) + "\n")
+        return 0
+    if args.output and str(args.output).endswith(".mat"):
+        raise InputError(f"-o {args.output}: a .mat file holds a discrete controller; give --rate HZ")
     for values in stated.values():
         # Strict JSON has no infinity: an unbounded upper gain margin is written as null.
         values["gain_margin"] = [v if v != float("inf") else None for v in values["gain_margin"]]
@@ -227,8 +255,9 @@ def _design(args: argparse.Namespace) -> int:
         from fullcar.files import write_text
 
         write_text(args.output, json.dumps(controller.to_dict(stated), indent=2, allow_nan=False) + "\n")
-        print(f"wrote {args.output}: {controller.label}, gain {controller.gain.shape[0]}x{controller.gain.shape[1]}",
-              file=sys.stderr)
+        print(f"wrote {args.output}: {controller.label}, gain {controller.K.shape[0]}x{controller.K.shape[1]}"
+              if args.sensors else f"wrote {args.output}: {controller.label}, gain "
+              f"{controller.gain.shape[0]}x{controller.gain.shape[1]}", file=sys.stderr)
     else:
         sys.stdout.write(json.dumps(controller.to_dict(stated), indent=2, allow_nan=False) + "\n")
     for model, values in stated.items():
@@ -492,7 +521,14 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--seat", choices=SEAT_RULES, default="lump", metavar="SEAT_RULE",
                    help="seatless models: lump the default car's seat into the body or drop it (%(choices)s; "
                    "default %(default)s)")
-    output_file(p, "-o", "--output", suffixes=(".json",), help="gain JSON file (default: standard output)")
+    p.add_argument("--sensors", metavar="FILE|NAME", help="an output feedback (LQG) from this sensor set: "
+                   "production, production+preview, full-state, or a sensor-set .toml file")
+    p.add_argument("--rate", type=number, metavar="HZ", help="with --sensors: the discrete controller at this "
+                   "sample rate, one sample of computation delay (-o .json or .mat)")
+    p.add_argument("--recovery", type=number, default=0.0, metavar="N2_PER_HZ",
+                   help="with --sensors: loop-transfer recovery noise at the actuators (default 0: none)")
+    output_file(p, "-o", "--output", suffixes=(".json", ".mat"), help="gain JSON file, or with --rate .json/.mat "
+                "(default: standard output)")
     p.set_defaults(run=_design)
 
     p = sub.add_parser("compare", help="compare passive and control schemes x road models on a plant")

@@ -143,7 +143,7 @@ class RideReport(Result):
 
 def ride(system, spectrum: RoadSpectrum, speed: float, duration: float, *, fs: float = 500.0,
          seed: int | None = None, coherence: str = "isotropic", hold: str = "foh", label: str = "",
-         skip: float = 0.0) -> RideReport:
+         skip: float = 0.0, added=None) -> RideReport:
     """Simulate ``system`` for ``duration`` s at ``speed`` m/s on ``spectrum`` and evaluate ISO 2631-1 metrics.
 
     ``skip`` (s): the metrics leave out the first seconds (the start from rest).
@@ -170,6 +170,11 @@ def ride(system, spectrum: RoadSpectrum, speed: float, duration: float, *, fs: f
         What to call the system in ``setup``; default its ``repr``.
     skip : float, optional
         Seconds left out of the metrics at the start, s.
+    added : callable, optional
+        ``added(time, names)`` → (N, len(names)) signals added to the
+        simulated outputs before the metrics: a loop's response to something
+        the road does not drive (an output feedback's sensor noise,
+        :func:`fullcar.design.estimation_cost.sensor_noise`).
 
     Returns
     -------
@@ -195,6 +200,8 @@ def ride(system, spectrum: RoadSpectrum, speed: float, duration: float, *, fs: f
     names = [n for n in system.road_matrices("all").outputs if system.unit(n) in WEIGHTING_BY_UNIT]
     response = simulate_road(system, spectrum, speed, duration, names, fs=fs, seed=seed, coherence=coherence,
                              hold=hold)
+    if added is not None:
+        response.values[...] += added(response.time, names)[None]
     keep = response.time >= skip
     metrics = {}
     for name in names:

@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-__all__ = ["noise_psd", "ride_measures", "estimation_cost", "ride_signals"]
+__all__ = ["noise_psd", "ride_measures", "estimation_cost", "ride_signals", "sensor_noise"]
 
 
 def ride_signals(plant) -> dict:
@@ -237,3 +237,60 @@ def estimation_cost(vehicle, schemes=("li-chen", "balanced"), sensors="productio
             row.update({f"{k.split(' [')[0]} / LQ [-]": v / base[k] for k, v in values.items()})
             rows.append(row)
     return rows
+
+
+def sensor_noise(loop, seed: int | None = None):
+    """A realisation of ``loop``'s response to its sensors' noise, for :func:`fullcar.analysis.ride.ride`'s ``added``.
+
+    Each sensor's noise is white of one-sided PSD S up to the Nyquist
+    frequency of the time grid: a sequence of variance S·fs/2 held over each
+    sample, passed through the loop exactly (zero-order hold).
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+        An output-feedback loop (:meth:`~fullcar.design.estimation.OutputFeedback.close`).
+    seed : int, optional
+        Seed of the noise (independent of the road's).
+
+    Returns
+    -------
+    callable
+        ``f(time, names)`` → (N, len(names)), the outputs' noise response.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.design.estimation import lqg
+    >>> from fullcar.design.estimation_cost import sensor_noise
+    >>> from fullcar.vehicle import Vehicle
+    >>> loop = lqg(Vehicle("full7"), "li-chen", "production").close()
+    >>> sensor_noise(loop, seed=1)(np.arange(0.0, 1.0, 0.002), ["suspension1_travel"]).shape
+    (500, 1)
+    """
+    from scipy import linalg
+
+    controller = loop.controller
+
+    def realise(time, names):
+        time = np.asarray(time, dtype=float)
+        dt = float(time[1] - time[0])
+        parts = loop.loop_matrices(list(names))
+        A = parts.A - parts.B @ parts.K
+        C = parts.C - parts.D_u @ parts.K
+        B_v = controller.noise_input(loop)
+        n, ny = B_v.shape
+        M = np.zeros((n + ny, n + ny))
+        M[:n, :n], M[:n, n:] = A * dt, B_v * dt
+        E = linalg.expm(M)
+        Phi, Gam = E[:n, :n], E[:n, n:]
+        rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(2)[1] if seed is not None else None)
+        v = rng.standard_normal((time.size, ny)) * np.sqrt(controller.noise_psd() / (2 * dt))
+        x = np.zeros(n)
+        out = np.empty((time.size, len(names)))
+        for k in range(time.size):
+            out[k] = C @ x
+            x = Phi @ x + Gam @ v[k]
+        return out
+
+    return realise
