@@ -282,6 +282,17 @@ def _compare(args: argparse.Namespace) -> int:
     print(f"{'case':<{width}}" + "".join(f"{k:>32}" for k in keys))
     for row in table.rows:
         print(f"{row['case']:<{width}}" + "".join(f"{row[k]:>32.4g}" for k in keys))
+    if args.sensors:
+        from fullcar.design.estimation_cost import estimation_cost, write_estimation_cost
+
+        rows = estimation_cost(design_model, args.schemes, args.sensors, plant=plant, rate=args.rate,
+                               spectrum=RoadSpectrum.from_class(args.road_class), speed=args.speed)
+        files.append(write_estimation_cost(rows, Path(args.out) / "estimation.csv"))
+        keys = [k for k in rows[0] if k.endswith("/ LQ [-]") or k.startswith("sigma_min")]
+        width = max(len(r["case"]) for r in rows) + 2
+        print(f"\n{'scheme':<14}{'case':<{width}}" + "".join(f"{k:>36}" for k in keys))
+        for row in rows:
+            print(f"{row['scheme']:<14}{row['case']:<{width}}" + "".join(f"{row[k]:>36.4g}" for k in keys))
     print("wrote: " + ", ".join(str(p) for p in files), file=sys.stderr)
     return 0
 
@@ -546,6 +557,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--no-absolute", action="store_true", help="leave out the paper's absolute-law contrast")
     p.add_argument("--time-domain", type=number, default=0.0, metavar="SECONDS",
                    help="also simulate this long a random road with saturating actuators (default 0: skip)")
+    p.add_argument("--sensors", metavar="FILE|NAME", help="also per scheme: full-state LQ, LQG with this sensor "
+                   "set and at --rate, on one road model (estimation.csv)")
+    p.add_argument("--rate", type=number, default=1000.0, metavar="HZ", help="sample rate with --sensors (default 1000)")
     output_dir(p, "-o", "--out", default="out/compare", help="folder for comparison.csv/.json and plots")
     p.set_defaults(run=_compare)
 

@@ -20,10 +20,11 @@ pitch acceleration, every suspension travel and tyre load.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
-__all__ = ["noise_psd", "ride_measures", "estimation_cost", "ride_signals", "sensor_noise"]
+__all__ = ["noise_psd", "ride_measures", "estimation_cost", "write_estimation_cost", "ride_signals", "sensor_noise"]
 
 
 def ride_signals(plant) -> dict:
@@ -192,7 +193,8 @@ def estimation_cost(vehicle, schemes=("li-chen", "balanced"), sensors="productio
     Returns
     -------
     list of dict
-        Keys ``scheme``, ``case``, then ``<signal> rms [unit]`` and ``... / LQ [-]``.
+        Keys ``scheme``, ``case``, then ``<signal> rms [unit]``, ``... / LQ [-]``
+        and ``sigma_min(I+L) [-]`` at the plant input (NaN for the sampled loop).
 
     Examples
     --------
@@ -207,6 +209,8 @@ def estimation_cost(vehicle, schemes=("li-chen", "balanced"), sensors="productio
 
     from .discrete import continuous_covariance, discretise, sampled_covariance
     from .estimation import lqg
+    from .evaluate import margins
+    from .robustness import input_margins
     from .synthesis import design
 
     spectrum = RoadSpectrum.from_class("C") if spectrum is None else spectrum
@@ -225,16 +229,20 @@ def estimation_cost(vehicle, schemes=("li-chen", "balanced"), sensors="productio
                  f"LQG ({label}) at {rate:g} Hz": sampled_covariance(discretise(controller, rate), plant, names,
                                                                     spectrum=spectrum, speed=speed,
                                                                     rate_cutoff=rate_cutoff)}
+        alpha = {"full-state LQ": margins(lq.close(plant))["sigma_min"],
+                 f"LQG ({label})": input_margins(controller.close(plant))["sigma_min"]}
         base = None
         for case, rms in cases.items():
-            values = {"comfort rms [m/s^2]": rms[sig["comfort"]]}
+            values = {"comfort rms [m/s^2]": float(rms[sig["comfort"]])}
             if sig["pitch"]:
-                values["pitch rms [rad/s^2]"] = rms[sig["pitch"]]
-            values["travel rms max [m]"] = max(rms[n] for n in sig["travel"])
-            values["tyre load rms / static max [-]"] = max(rms[n] / s for n, s in zip(sig["loads"], sig["static"]))
+                values["pitch rms [rad/s^2]"] = float(rms[sig["pitch"]])
+            values["travel rms max [m]"] = float(max(rms[n] for n in sig["travel"]))
+            values["tyre load rms / static max [-]"] = float(max(rms[n] / s for n, s in zip(sig["loads"], sig["static"])))
             base = base or values
             row = {"scheme": getattr(scheme, "name", scheme), "case": case, **values}
             row.update({f"{k.split(' [')[0]} / LQ [-]": v / base[k] for k, v in values.items()})
+            # The sampled loop's margins are not those of an LTI loop: not stated.
+            row["sigma_min(I+L) [-]"] = alpha.get(case, math.nan)
             rows.append(row)
     return rows
 
@@ -294,3 +302,39 @@ def sensor_noise(loop, seed: int | None = None):
         return out
 
     return realise
+
+
+def write_estimation_cost(rows: list[dict], path) -> Path:
+    """Write :func:`estimation_cost`'s rows as CSV (six significant digits); returns the path.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows.
+    path : str or Path
+        The file (replaced as a whole).
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Examples
+    --------
+    >>> from fullcar.design.estimation_cost import write_estimation_cost
+    >>> print(write_estimation_cost([{"scheme": "s", "case": "LQ", "comfort rms [m/s^2]": 0.36066732}],
+    ...                             "cost.csv").read_text(), end="")
+    scheme,case,comfort rms [m/s^2]
+    s,LQ,0.360667
+    """
+    import csv
+
+    from fullcar.files import atomic_file
+
+    path = Path(path)
+    with atomic_file(path, "w", flag="-o", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(rows[0]), lineterminator="\n")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
+    return path
