@@ -69,8 +69,8 @@ def van_loan(A: np.ndarray, Q: np.ndarray, h: float) -> tuple[np.ndarray, np.nda
     >>> import numpy as np
     >>> from fullcar.design.discrete import van_loan
     >>> Phi, Qd = van_loan(np.array([[-1.0]]), np.array([[2.0]]), 0.5)
-    >>> round(float(Qd[0, 0]), 12) == round(1 - np.exp(-1.0), 12)
-    True
+    >>> bool(abs(Qd[0, 0] - (1 - np.exp(-1.0))) < 1e-14), bool(abs(Phi[0, 0] - np.exp(-0.5)) < 1e-15)
+    (True, True)
     """
     n = A.shape[0]
     M = np.zeros((2 * n, 2 * n))
@@ -97,8 +97,14 @@ class DiscreteController:
 
     Attributes
     ----------
-    A, B, C, D : ndarray
-        The controller, SI units (D = 0: one sample of computation delay).
+    A : ndarray, shape (nc, nc)
+        State transition per sample.
+    B : ndarray, shape (nc, ny)
+        Measured signals into the state, per their SI unit.
+    C : ndarray, shape (m, nc)
+        The applied commands, N, from the state.
+    D : ndarray, shape (m, ny)
+        Zero: one sample of computation delay.
     rate : float
         Sample rate, Hz.
     inputs : tuple of str
@@ -111,6 +117,15 @@ class DiscreteController:
         The continuous LQG it was designed with (sensor set, actuator, labels).
     info : dict
         Rate, poles, gains' provenance.
+
+    Examples
+    --------
+    >>> from fullcar.design.discrete import discretise
+    >>> from fullcar.design.estimation import lqg
+    >>> from fullcar.vehicle import Vehicle
+    >>> ecu = discretise(lqg(Vehicle("full7"), "li-chen", "production"), 500.0)
+    >>> ecu.label, ecu.outputs, ecu.to_dict()["sample_time_s"]
+    ('li-chen / independent, LQG (production) at 500 Hz', ('u1', 'u2', 'u3', 'u4'), 0.002)
     """
 
     A: np.ndarray
@@ -387,6 +402,15 @@ def continuous_covariance(controller: OutputFeedback, plant=None, outputs=(), *,
     -------
     dict
         Output → RMS, SI units.
+
+    Examples
+    --------
+    >>> from fullcar.design.discrete import continuous_covariance
+    >>> from fullcar.design.estimation import lqg
+    >>> from fullcar.vehicle import Vehicle
+    >>> rms = continuous_covariance(lqg(Vehicle("full7"), "li-chen", "production"), outputs=["suspension1_travel"])
+    >>> round(rms["suspension1_travel"] * 1000, 2)  # mm
+    11.86
     """
     from fullcar.road import RoadSpectrum
 

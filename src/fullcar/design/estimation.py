@@ -53,10 +53,18 @@ class EstimationModel:
 
     Attributes
     ----------
-    A, B, G : ndarray
-        ẋ = A x + B u + G w on x = [z̄, s] (na states), u (m), w (nw).
-    C, D, H : ndarray
-        Measured y = C x + D u + H w + v (ny rows).
+    A : ndarray, shape (na, na)
+        ẋ = A x + B u + G w on x = [z̄, s], 1/s.
+    B : ndarray, shape (na, m)
+        Commands (N) into x.
+    G : ndarray, shape (na, nw)
+        Road white noise into x.
+    C : ndarray, shape (ny, na)
+        Measured y = C x + D u + H w + v.
+    D : ndarray, shape (ny, m)
+        Feedthrough of the commands.
+    H : ndarray, shape (ny, nw)
+        Feedthrough of the road noise (ideal sensors only).
     W : ndarray, shape (nw, nw)
         Two-sided intensity of w.
     V : ndarray, shape (ny, ny)
@@ -67,6 +75,16 @@ class EstimationModel:
         The sensor set resolved on the design model.
     design_states : int
         Length of z̄ (the LQ gain's columns).
+
+    Examples
+    --------
+    >>> from fullcar.design import design_problem, load_scheme, load_sensor_set
+    >>> from fullcar.design.estimation import estimation_model
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("full7")
+    >>> model = estimation_model(design_problem(car, load_scheme("li-chen")), car, load_sensor_set("production"))
+    >>> model.A.shape, model.design_states, model.states[-1]
+    ((25, 25), 14, 'sensor:acceleration:wheel4')
     """
 
     A: np.ndarray
@@ -296,8 +314,14 @@ class OutputFeedback:
         Actuators, N.
     states : tuple of str
         Names of ẑ.
-    A_e, B_e, L, K : ndarray
-        The estimator and the gain (SI units).
+    A_e : ndarray, shape (na, na)
+        A − L C of the estimator's model, 1/s.
+    B_e : ndarray, shape (na, m)
+        B − L D.
+    L : ndarray, shape (na, ny)
+        Kalman gain.
+    K : ndarray, shape (m, na)
+        The LQ gain (zero on the sensor states), N per state unit.
     time_constant : float
         Actuator lag, s.
     force_limit : float
@@ -308,6 +332,14 @@ class OutputFeedback:
         The full-state LQ controller it was built from (None when loaded).
     model : EstimationModel or None
         The estimator's model (None when loaded).
+
+    Examples
+    --------
+    >>> from fullcar.design import lqg
+    >>> from fullcar.vehicle import Vehicle
+    >>> controller = lqg(Vehicle("full7"), "balanced", "production+preview")
+    >>> controller.label, controller.K.shape, controller.L.shape
+    ('balanced / preview, LQG (production+preview)', (4, 47), (47, 13))
     """
 
     design_model: object
@@ -530,6 +562,17 @@ def output_feedback_from_dict(data: dict, source: str) -> OutputFeedback:
     ------
     InputError
         Missing keys or matrices that do not fit together.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.design import lqg
+    >>> from fullcar.design.estimation import output_feedback_from_dict
+    >>> from fullcar.vehicle import Vehicle
+    >>> controller = lqg(Vehicle("full7"), "li-chen", "production")
+    >>> copy = output_feedback_from_dict(controller.to_dict(), "memory")
+    >>> bool(np.array_equal(copy.L, controller.L)), copy.lq is None
+    (True, True)
     """
     from fullcar.models import resolve
     from fullcar.validation import finite_array

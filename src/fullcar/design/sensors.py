@@ -88,8 +88,12 @@ class Measurements:
         ``"<kind>:<at>"`` per signal.
     units : tuple of str
         SI unit of each.
-    C, D_u, D_w : ndarray
-        Rows on the model's states, actuator forces (N) and road inputs.
+    C : ndarray, shape (ny, nx)
+        Rows on the model's states.
+    D_u : ndarray, shape (ny, m)
+        Rows on the actuator forces, per N.
+    D_w : ndarray, shape (ny, 2r)
+        Rows on the road heights (m) and rates (m/s).
     noise_psd : ndarray
         One-sided noise PSD of each signal, unit²/Hz.
     bandwidth : ndarray
@@ -138,8 +142,8 @@ class SensorSet:
     >>> travel.resolve(Vehicle("quarter2")).names
     Traceback (most recent call last):
     ...
-    fullcar.errors.InputError: problem(s) in the sensor set in travel only:
-      [[sensor]] 1 (travel) at 'suspension_travel': matches no suspension element of quarter2 (suspension)
+    fullcar.errors.InputError: travel only: 1 problem(s) in the sensor set:
+      - [[sensor]] 1 (travel) at 'suspension_travel': matches no suspension element of quarter2 (suspension)
     >>> SensorSet("s", (Sensor("travel", ("suspension",), 1e-10, 100.0),)).resolve(Vehicle("quarter2")).names
     ('travel:suspension',)
     """
