@@ -14,7 +14,8 @@ from fullcar.design import design, lqg
 from fullcar.design.discrete import continuous_covariance, discretise, sampled_covariance
 from fullcar.design.estimation_cost import estimation_cost, ride_measures
 from fullcar.design.evaluate import margins
-from fullcar.design.robustness import input_margins, robustness_table
+from fullcar.design.estimation import input_margins
+from fullcar.design.robustness import robustness_table
 from fullcar.vehicle import Vehicle
 
 SCHEMES = ("li-chen", "balanced", "comfort")

@@ -221,8 +221,8 @@ def _design(args: argparse.Namespace) -> int:
     options = dict(variant=_variant(args), speed=args.speed, spectrum=RoadSpectrum.from_class(args.road_class),
                    coherence_form=form)
     if args.sensors:
-        from fullcar.design.estimation import lqg
-        from fullcar.design.robustness import input_margins
+        from fullcar.design import lqg
+        from fullcar.design.estimation import input_margins
 
         margins = input_margins  # broken at the plant input, the estimator keeping its own command
         controller = lqg(vehicle, args.scheme, args.sensors, recovery=args.recovery, **options)

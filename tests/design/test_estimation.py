@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from scipy import linalg
 
-from fullcar.design import design_problem, load_scheme
-from fullcar.design.estimation import estimation_model, kalman_gain, lqg, separation_error
+from fullcar.design import design_problem, load_scheme, lqg
+from fullcar.design.estimation import estimation_model, kalman_gain, separation_error
 from fullcar.design.sensors import Sensor, SensorSet, load_sensor_set, sensor_set_names
 from fullcar.errors import InputError
 from fullcar.vehicle import Vehicle

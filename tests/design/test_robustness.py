@@ -10,10 +10,11 @@ import pytest
 from fullcar.analysis import covariance_rms
 from fullcar.design import design
 from fullcar.design.discrete import continuous_covariance
-from fullcar.design.estimation import lqg
+from fullcar.design import lqg
 from fullcar.design.estimation_cost import estimation_cost, noise_psd
 from fullcar.design.evaluate import margins
-from fullcar.design.robustness import _InputBreak, input_margins, perturbed_cars, robustness_table
+from fullcar.design.estimation import _InputBreak, input_margins
+from fullcar.design.robustness import perturbed_cars, robustness_table
 from fullcar.road import RoadSpectrum
 from fullcar.vehicle import Vehicle
 

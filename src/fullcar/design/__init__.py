@@ -21,10 +21,10 @@
 
 from .controller import Controller, load_controller, static_controller
 from .coordinates import deflection_gain, kinematic_map, static_road_response
-from .estimation import OutputFeedback, lqg
+from .estimation import OutputFeedback
 from .scheme import Scheme, load_scheme, scheme_names
 from .sensors import SensorSet, load_sensor_set, sensor_set_names
-from .synthesis import design, design_problem
+from .synthesis import design, design_problem, lqg
 
 __all__ = ["design", "design_problem", "Controller", "load_controller", "static_controller", "Scheme", "load_scheme",
            "scheme_names", "kinematic_map", "static_road_response", "deflection_gain", "lqg", "OutputFeedback",

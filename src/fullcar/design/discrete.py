@@ -121,7 +121,7 @@ class DiscreteController:
     Examples
     --------
     >>> from fullcar.design.discrete import discretise
-    >>> from fullcar.design.estimation import lqg
+    >>> from fullcar.design import lqg
     >>> from fullcar.vehicle import Vehicle
     >>> ecu = discretise(lqg(Vehicle("full7"), "li-chen", "production"), 500.0)
     >>> ecu.label, ecu.outputs, ecu.to_dict()["sample_time_s"]
@@ -221,7 +221,7 @@ def discretise(controller: OutputFeedback, rate: float) -> DiscreteController:
     --------
     >>> import numpy as np
     >>> from fullcar.design.discrete import discretise
-    >>> from fullcar.design.estimation import lqg
+    >>> from fullcar.design import lqg
     >>> from fullcar.vehicle import Vehicle
     >>> ecu = discretise(lqg(Vehicle("full7"), "li-chen", "production"), 1000.0)
     >>> ecu.A.shape, ecu.B.shape, ecu.C.shape, float(abs(ecu.D).max())
@@ -406,7 +406,7 @@ def continuous_covariance(controller: OutputFeedback, plant=None, outputs=(), *,
     Examples
     --------
     >>> from fullcar.design.discrete import continuous_covariance
-    >>> from fullcar.design.estimation import lqg
+    >>> from fullcar.design import lqg
     >>> from fullcar.vehicle import Vehicle
     >>> rms = continuous_covariance(lqg(Vehicle("full7"), "li-chen", "production"), outputs=["suspension1_travel"])
     >>> round(rms["suspension1_travel"] * 1000, 2)  # mm
@@ -457,7 +457,7 @@ def sampled_covariance(ecu: DiscreteController, plant=None, outputs=(), *, spect
     Examples
     --------
     >>> from fullcar.design.discrete import continuous_covariance, discretise, sampled_covariance
-    >>> from fullcar.design.estimation import lqg
+    >>> from fullcar.design import lqg
     >>> from fullcar.vehicle import Vehicle
     >>> controller = lqg(Vehicle("full7"), "li-chen", "production")
     >>> fast = sampled_covariance(discretise(controller, 1000.0), outputs=["y5_ddot"])["y5_ddot"]

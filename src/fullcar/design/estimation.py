@@ -38,10 +38,10 @@ from fullcar.errors import InputError, NumericalError
 from fullcar.linalg.riccati import care
 from fullcar.loop import ClosedLoop, LoopMatrices
 
-from .sensors import Measurements, SensorSet, load_sensor_set
+from .sensors import Measurements, SensorSet
 
-__all__ = ["EstimationModel", "estimation_model", "kalman_gain", "OutputFeedback", "lqg", "separation_error",
-           "output_feedback_from_dict", "KIND"]
+__all__ = ["EstimationModel", "estimation_model", "kalman_gain", "unobservable_states", "OutputFeedback",
+           "separation_error", "input_margins", "output_feedback_from_dict", "KIND"]
 
 #: The "kind" of an output-feedback controller file.
 KIND = "output-feedback"
@@ -297,7 +297,7 @@ class OutputFeedback:
     """An observer-based output feedback: ẑ̇ = A_e ẑ + B_e u + L y, u = −K ẑ, y the measured signals.
 
     A_e = A − L C and B_e = B − L D of the estimator's model. Made by
-    :func:`lqg` (or :func:`output_feedback_from_dict`); :meth:`close` puts it
+    :func:`~fullcar.design.lqg` (or :func:`output_feedback_from_dict`); :meth:`close` puts it
     on a plant as a :class:`~fullcar.loop.ClosedLoop`, every analysis' input.
 
     Attributes
@@ -393,7 +393,7 @@ class OutputFeedback:
 
         Examples
         --------
-        >>> from fullcar.design.estimation import lqg
+        >>> from fullcar.design import lqg
         >>> from fullcar.vehicle import Vehicle
         >>> controller = lqg(Vehicle("full7", seat="lump"), "li-chen", "production")
         >>> loop = controller.close(Vehicle("full8"))
@@ -495,7 +495,7 @@ class OutputFeedback:
 
         Examples
         --------
-        >>> from fullcar.design.estimation import lqg
+        >>> from fullcar.design import lqg
         >>> from fullcar.vehicle import Vehicle
         >>> document = lqg(Vehicle("full7"), "li-chen", "production").to_dict()
         >>> document["kind"], document["inputs"], len(document["measurements"])
@@ -610,74 +610,61 @@ def output_feedback_from_dict(data: dict, source: str) -> OutputFeedback:
                           float(act["time_constant_s"]), float(act["force_limit_N"]), info)
 
 
-def lqg(vehicle, scheme="balanced", sensors="production", *, variant: str | None = None, speed: float = 20.0,
-        spectrum=None, pade_order: int | None = None, coherence_form: str | None = None,
-        recovery: float = 0.0) -> OutputFeedback:
-    """The LQG output feedback of ``scheme`` with ``sensors``: the LQ gain on a Kalman filter's estimate.
+class _InputBreak:
+    """A loop's parts with the controller's own command kept inside it: only the plant's path is broken."""
+
+    def __init__(self, loop):
+        self.loop = loop
+
+    def loop_matrices(self, outputs):
+        parts = self.loop.loop_matrices(outputs)
+        controller = self.loop.controller
+        na = controller.A_e.shape[0]
+        B_internal = np.zeros_like(parts.B)
+        B_internal[-na:] = controller.B_e
+        # The estimator's u is −K ẑ from inside the controller; the plant (and its sensors) see the broken one.
+        return parts._replace(A=parts.A - B_internal @ parts.K, B=parts.B - B_internal)
+
+
+def input_margins(loop, f=None) -> dict:
+    """Margins at the plant input of an output-feedback loop, broken between the controller's command and the plant.
+
+    The estimator keeps its own copy of the command, as an ECU does, so
+    L(s) = K(s) P(s) with K(s) the whole controller. With
+    α = min_ω σ_min(I + L(iω)) the loop keeps stability for simultaneous gain
+    changes in [1/(1 + α), 1/(1 − α)] and phase changes up to ±2 arcsin(α/2)
+    (:func:`fullcar.design.evaluate.margins`).
 
     Parameters
     ----------
-    vehicle : Vehicle
-        The design model.
-    scheme : Scheme or str
-        As in :func:`~fullcar.design.design`.
-    sensors : SensorSet or str
-        A :class:`~fullcar.design.sensors.SensorSet`, a shipped set's name or a file.
-    variant, speed, spectrum, pade_order, coherence_form
-        As in :func:`~fullcar.design.design` (the road model sets the
-        estimator's road noise too).
-    recovery : float
-        Loop-transfer recovery, N²/Hz (see the module docstring; 0: none).
+    loop : ClosedLoop
+        Made by :meth:`~fullcar.design.estimation.OutputFeedback.close`; a
+        state-feedback loop's margins are :func:`fullcar.design.evaluate.margins`.
+    f : array_like, optional
+        Frequency grid, Hz.
 
     Returns
     -------
-    OutputFeedback
-        With ``lq`` (the full-state design) and ``model`` set.
-
-    Raises
-    ------
-    InputError
-        Signals the model does not have, an unobservable set (naming the
-        states it cannot see), or a bad recovery.
+    dict
+        ``sigma_min``, ``at_hz``, ``gain_margin`` and ``phase_margin_deg`` as
+        in :func:`fullcar.design.evaluate.margins`.
 
     Examples
     --------
-    >>> import numpy as np
-    >>> from fullcar.design.estimation import lqg, separation_error
+    >>> from fullcar.design import lqg
+    >>> from fullcar.design.estimation import input_margins
     >>> from fullcar.vehicle import Vehicle
-    >>> controller = lqg(Vehicle("full7"), "balanced", "production")
-    >>> controller.label
-    'balanced / preview, LQG (production)'
-    >>> separation_error(controller) < 1e-6
+    >>> car = Vehicle("full7")
+    >>> plain = input_margins(lqg(car, "balanced", "production").close())
+    >>> recovered = input_margins(lqg(car, "balanced", "production", recovery=1e6).close())
+    >>> bool(recovered["sigma_min"] > plain["sigma_min"])
     True
     """
-    from fullcar.validation import non_negative
+    from .evaluate import margins
 
-    from .scheme import Scheme, load_scheme
-    from .synthesis import design, design_problem
-
-    recovery = non_negative("recovery", recovery, "N^2/Hz")
-    scheme = scheme if isinstance(scheme, Scheme) else load_scheme(scheme)
-    sensors = sensors if isinstance(sensors, SensorSet) else load_sensor_set(sensors)
-    kwargs = dict(variant=variant, speed=speed, spectrum=spectrum, pade_order=pade_order, coherence_form=coherence_form)
-    lq = design(vehicle, scheme, **kwargs)
-    problem = design_problem(vehicle, scheme, **kwargs)
-    model = estimation_model(problem, vehicle, sensors)
-    L, P, est_poles = kalman_gain(model, recovery)
-    ns = model.A.shape[0] - model.design_states
-    K = np.hstack([lq.gain, np.zeros((lq.gain.shape[0], ns))])
-    A_e = model.A - L @ model.C
-    B_e = model.B - L @ model.D
-    info = dict(lq.info)
-    info.update({"sensors": sensors.name, "sensor_source": sensors.source, "recovery_N2_per_Hz": recovery,
-                 "measurements": model.measurements.names, "units": model.measurements.units,
-                 "noise_psd": model.measurements.noise_psd.tolist(),
-                 "regulator_poles_rad_per_s": [[float(p.real), float(p.imag)] for p in lq.poles],
-                 "estimator_poles_rad_per_s": [[float(p.real), float(p.imag)] for p in est_poles],
-                 "estimation_error_rms": {s: float(np.sqrt(max(P[i, i], 0.0))) for i, s in enumerate(model.states)}})
-    label = f"{lq.label}, LQG ({sensors.name}" + (f", recovery {recovery:g} N^2/Hz)" if recovery else ")")
-    return OutputFeedback(vehicle, label, sensors, problem.road_model.leaders, tuple(vehicle.inputs), model.states,
-                          A_e, B_e, L, K, scheme.time_constant, scheme.force_limit, info, lq, model)
+    if not hasattr(loop.controller, "B_e"):
+        raise InputError("loop: not an output-feedback loop; use fullcar.design.evaluate.margins")
+    return margins(_InputBreak(loop), f)
 
 
 def separation_error(controller: OutputFeedback) -> float:
@@ -691,7 +678,7 @@ def separation_error(controller: OutputFeedback) -> float:
     Parameters
     ----------
     controller : OutputFeedback
-        Made by :func:`lqg` (needs its ``model``).
+        Made by :func:`~fullcar.design.lqg` (needs its ``model``).
 
     Returns
     -------
@@ -700,7 +687,8 @@ def separation_error(controller: OutputFeedback) -> float:
 
     Examples
     --------
-    >>> from fullcar.design.estimation import lqg, separation_error
+    >>> from fullcar.design import lqg
+    >>> from fullcar.design.estimation import separation_error
     >>> from fullcar.vehicle import Vehicle
     >>> separation_error(lqg(Vehicle("full7"), "li-chen", "production")) < 1e-8
     True

@@ -85,7 +85,7 @@ def noise_psd(loop, outputs, f) -> np.ndarray:
     Examples
     --------
     >>> import numpy as np
-    >>> from fullcar.design.estimation import lqg
+    >>> from fullcar.design import lqg
     >>> from fullcar.design.estimation_cost import noise_psd
     >>> from fullcar.vehicle import Vehicle
     >>> loop = lqg(Vehicle("full7"), "li-chen", "production").close()
@@ -208,10 +208,9 @@ def estimation_cost(vehicle, schemes=("li-chen", "balanced"), sensors="productio
     from fullcar.road import RoadSpectrum
 
     from .discrete import continuous_covariance, discretise, sampled_covariance
-    from .estimation import lqg
     from .evaluate import margins
-    from .robustness import input_margins
-    from .synthesis import design
+    from .estimation import input_margins
+    from .synthesis import design, lqg
 
     spectrum = RoadSpectrum.from_class("C") if spectrum is None else spectrum
     plant = plant or vehicle
@@ -269,7 +268,7 @@ def sensor_noise(loop, seed: int | None = None):
     Examples
     --------
     >>> import numpy as np
-    >>> from fullcar.design.estimation import lqg
+    >>> from fullcar.design import lqg
     >>> from fullcar.design.estimation_cost import sensor_noise
     >>> from fullcar.vehicle import Vehicle
     >>> loop = lqg(Vehicle("full7"), "li-chen", "production").close()

@@ -1,13 +1,9 @@
 """Robustness of an output-feedback loop: margins at the plant input, and the nominal controller on perturbed cars.
 
-Margins (:func:`input_margins`): the loop is broken between the controller's
-command and the plant; the estimator keeps its own copy of the command, as an
-ECU does, so L(s) = K(s) P(s) with K(s) the whole controller. With
-α = min_ω σ_min(I + L(iω)) the loop keeps stability for simultaneous gain
-changes in [1/(1 + α), 1/(1 − α)] and phase changes up to ±2 arcsin(α/2)
-(:func:`fullcar.design.evaluate.margins`). LQ's α ≥ 1 does not carry over to
-LQG; loop-transfer recovery (``recovery`` of :func:`~fullcar.design.estimation.lqg`)
-brings it back where the plant allows.
+Margins at the plant input (:func:`fullcar.design.estimation.input_margins`,
+σ_min(I + L) with the estimator keeping its own command): LQ's α ≥ 1 does
+not carry over to LQG; loop-transfer recovery (``recovery`` of
+:func:`~fullcar.design.lqg`) brings it back where the plant allows.
 
 Perturbed cars (:func:`perturbed_cars`), read from the model's metadata (the
 bodies' mass and inertia parameters, the tyres' stiffness parameters):
@@ -24,61 +20,10 @@ import numpy as np
 
 from fullcar.errors import InputError
 
-__all__ = ["input_margins", "perturbed_cars", "robustness_table", "DRIVER_MASS"]
+__all__ = ["perturbed_cars", "robustness_table", "DRIVER_MASS"]
 
 #: Mass of the driver added in :func:`perturbed_cars`, kg.
 DRIVER_MASS = 150.0
-
-
-class _InputBreak:
-    """A loop's parts with the controller's own command kept inside it: only the plant's path is broken."""
-
-    def __init__(self, loop):
-        self.loop = loop
-
-    def loop_matrices(self, outputs):
-        parts = self.loop.loop_matrices(outputs)
-        controller = self.loop.controller
-        na = controller.A_e.shape[0]
-        B_internal = np.zeros_like(parts.B)
-        B_internal[-na:] = controller.B_e
-        # The estimator's u is −K ẑ from inside the controller; the plant (and its sensors) see the broken one.
-        return parts._replace(A=parts.A - B_internal @ parts.K, B=parts.B - B_internal)
-
-
-def input_margins(loop, f=None) -> dict:
-    """Margins at the plant input of an output-feedback loop (see the module docstring).
-
-    Parameters
-    ----------
-    loop : ClosedLoop
-        Made by :meth:`~fullcar.design.estimation.OutputFeedback.close`; a
-        state-feedback loop's margins are :func:`fullcar.design.evaluate.margins`.
-    f : array_like, optional
-        Frequency grid, Hz.
-
-    Returns
-    -------
-    dict
-        ``sigma_min``, ``at_hz``, ``gain_margin`` and ``phase_margin_deg`` as
-        in :func:`fullcar.design.evaluate.margins`.
-
-    Examples
-    --------
-    >>> from fullcar.design.estimation import lqg
-    >>> from fullcar.design.robustness import input_margins
-    >>> from fullcar.vehicle import Vehicle
-    >>> car = Vehicle("full7")
-    >>> plain = input_margins(lqg(car, "balanced", "production").close())
-    >>> recovered = input_margins(lqg(car, "balanced", "production", recovery=1e6).close())
-    >>> bool(recovered["sigma_min"] > plain["sigma_min"])
-    True
-    """
-    from .evaluate import margins
-
-    if not hasattr(loop.controller, "B_e"):
-        raise InputError("loop: not an output-feedback loop; use fullcar.design.evaluate.margins")
-    return margins(_InputBreak(loop), f)
 
 
 def perturbed_cars(vehicle) -> dict:
@@ -164,7 +109,7 @@ def robustness_table(controllers: dict, vehicle, *, spectrum=None, speed: float 
 
     Examples
     --------
-    >>> from fullcar.design.estimation import lqg
+    >>> from fullcar.design import lqg
     >>> from fullcar.design.robustness import robustness_table
     >>> from fullcar.vehicle import Vehicle
     >>> car = Vehicle("full7")
@@ -172,6 +117,7 @@ def robustness_table(controllers: dict, vehicle, *, spectrum=None, speed: float 
     >>> all(row["stable"] for row in rows), len(rows)
     (True, 6)
     """
+    from .estimation import input_margins
     from .estimation_cost import ride_measures
     from .evaluate import margins
 

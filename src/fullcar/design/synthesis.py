@@ -1,4 +1,4 @@
-"""Road-aware LQ synthesis: the design model augmented with actuator and road, solved by Riccati.
+"""Road-aware LQ synthesis: the design model augmented with actuator and road, solved by Riccati; and its LQG.
 
 The design state is [e, f, z] (see :mod:`fullcar.design.controller`):
 
@@ -12,7 +12,8 @@ outputs' parts that only the road moves (static warp, the tyre damper's ṙ)
 are left out: no input can change them. The gain on e does not depend on the
 road model (the road states are not controllable, so the Riccati solution's
 e-block is the one without them); preview and coherence add feedforward
-from the road states.
+from the road states. :func:`lqg` puts the same gain on a Kalman filter's
+estimate from a sensor set (:mod:`fullcar.design.estimation`).
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from .coordinates import static_road_response
 from .lqr import solve_lqr, weighted_cost
 from .scheme import Scheme, load_scheme
 
-__all__ = ["design", "DesignProblem", "design_problem"]
+__all__ = ["design", "lqg", "DesignProblem", "design_problem"]
 
 
 class DesignProblem:
@@ -274,3 +275,74 @@ def design(vehicle, scheme: Scheme | str = "balanced", *, variant: str | None = 
     return Controller(vehicle, f"{scheme.name} / {variant_label}", tuple(problem.states), tuple(vehicle.inputs), K,
                       problem.road_offset, rm, scheme.time_constant, scheme.force_limit, S, poles,
                       dict(problem.weights_q), dict(problem.weights_r), rms, info)
+
+
+def lqg(vehicle, scheme="balanced", sensors="production", *, variant: str | None = None, speed: float = 20.0,
+        spectrum=None, pade_order: int | None = None, coherence_form: str | None = None,
+        recovery: float = 0.0):
+    """The LQG output feedback of ``scheme`` with ``sensors``: the LQ gain on a Kalman filter's estimate.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The design model.
+    scheme : Scheme or str
+        As in :func:`~fullcar.design.design`.
+    sensors : SensorSet or str
+        A :class:`~fullcar.design.sensors.SensorSet`, a shipped set's name or a file.
+    variant, speed, spectrum, pade_order, coherence_form
+        As in :func:`~fullcar.design.design` (the road model sets the
+        estimator's road noise too).
+    recovery : float
+        Loop-transfer recovery, N²/Hz (see the module docstring; 0: none).
+
+    Returns
+    -------
+    OutputFeedback
+        (:class:`~fullcar.design.estimation.OutputFeedback`) with ``lq`` (the full-state design) and ``model`` set.
+
+    Raises
+    ------
+    InputError
+        Signals the model does not have, an unobservable set (naming the
+        states it cannot see), or a bad recovery.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.design import lqg
+    >>> from fullcar.design.estimation import separation_error
+    >>> from fullcar.vehicle import Vehicle
+    >>> controller = lqg(Vehicle("full7"), "balanced", "production")
+    >>> controller.label
+    'balanced / preview, LQG (production)'
+    >>> separation_error(controller) < 1e-6
+    True
+    """
+    from fullcar.validation import non_negative
+
+    from .estimation import OutputFeedback, estimation_model, kalman_gain
+    from .sensors import SensorSet, load_sensor_set
+
+    recovery = non_negative("recovery", recovery, "N^2/Hz")
+    scheme = scheme if isinstance(scheme, Scheme) else load_scheme(scheme)
+    sensors = sensors if isinstance(sensors, SensorSet) else load_sensor_set(sensors)
+    kwargs = dict(variant=variant, speed=speed, spectrum=spectrum, pade_order=pade_order, coherence_form=coherence_form)
+    lq = design(vehicle, scheme, **kwargs)
+    problem = design_problem(vehicle, scheme, **kwargs)
+    model = estimation_model(problem, vehicle, sensors)
+    L, P, est_poles = kalman_gain(model, recovery)
+    ns = model.A.shape[0] - model.design_states
+    K = np.hstack([lq.gain, np.zeros((lq.gain.shape[0], ns))])
+    A_e = model.A - L @ model.C
+    B_e = model.B - L @ model.D
+    info = dict(lq.info)
+    info.update({"sensors": sensors.name, "sensor_source": sensors.source, "recovery_N2_per_Hz": recovery,
+                 "measurements": model.measurements.names, "units": model.measurements.units,
+                 "noise_psd": model.measurements.noise_psd.tolist(),
+                 "regulator_poles_rad_per_s": [[float(p.real), float(p.imag)] for p in lq.poles],
+                 "estimator_poles_rad_per_s": [[float(p.real), float(p.imag)] for p in est_poles],
+                 "estimation_error_rms": {s: float(np.sqrt(max(P[i, i], 0.0))) for i, s in enumerate(model.states)}})
+    label = f"{lq.label}, LQG ({sensors.name}" + (f", recovery {recovery:g} N^2/Hz)" if recovery else ")")
+    return OutputFeedback(vehicle, label, sensors, problem.road_model.leaders, tuple(vehicle.inputs), model.states,
+                          A_e, B_e, L, K, scheme.time_constant, scheme.force_limit, info, lq, model)
