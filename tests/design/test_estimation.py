@@ -105,8 +105,8 @@ def test_separation_principle_holds_on_the_design_model(full7):
 
 def _cost(controller, estimate: bool) -> float:
     """E[zᵀ diag(q) z + uᵀ diag(r) u] on the estimator's model under w and v: LQG (estimate) or LQ (the true state)."""
-    model, lq = controller.model, controller.lq
-    problem = design_problem(controller.design_model, load_scheme(lq.info["scheme"]))
+    model = controller.model
+    problem = controller.problem
     A, B, G, C, D, H, L = model.A, model.B, model.G, model.C, model.D, model.H, controller.L
     n, nd = A.shape[0], model.design_states
     K = controller.K

@@ -202,8 +202,8 @@ def discretise(controller: OutputFeedback, rate: float) -> DiscreteController:
     Parameters
     ----------
     controller : OutputFeedback
-        A continuous LQG from :func:`~fullcar.design.estimation.lqg` (needs its
-        ``model`` and ``lq``).
+        A continuous LQG from :func:`~fullcar.design.lqg` (needs its
+        ``model`` and ``problem``).
     rate : float
         Sample rate, Hz.
 
@@ -230,18 +230,13 @@ def discretise(controller: OutputFeedback, rate: float) -> DiscreteController:
     True
     """
     h = 1.0 / _checked_rate(rate)
-    model, lq = controller.model, controller.lq
-    if model is None or lq is None:
+    model, problem = controller.model, controller.problem
+    if model is None or problem is None:
         raise InputError("controller: a loaded controller has no design model to sample; design it with lqg()")
     white = [n for n, row in zip(model.measurements.names, model.H) if np.abs(row).max() > 0]
     if white:
         raise InputError(f"sensors: {', '.join(white)} carry white road content and have no bandwidth; give them a "
                          "finite bandwidth (Hz) to sample them")
-    from .scheme import load_scheme
-    from .synthesis import design_problem
-
-    problem = design_problem(controller.design_model, load_scheme(lq.info["scheme_source"].removeprefix("scheme ")),
-                             variant=lq.info["variant"], speed=lq.info["speed_m_per_s"])
     A, B = model.A, model.B
     na, m = B.shape
     nd = model.design_states

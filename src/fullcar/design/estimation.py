@@ -332,6 +332,8 @@ class OutputFeedback:
         The full-state LQ controller it was built from (None when loaded).
     model : EstimationModel or None
         The estimator's model (None when loaded).
+    problem : DesignProblem or None
+        The LQ design's matrices (:func:`~fullcar.design.design_problem`; None when loaded).
 
     Examples
     --------
@@ -357,6 +359,7 @@ class OutputFeedback:
     info: dict = field(default_factory=dict)
     lq: object = None
     model: EstimationModel | None = None
+    problem: object = None
 
     def plant_measurements(self, plant) -> Measurements:
         """The sensor set resolved on ``plant`` (rows on its states), in the order the estimator expects.

@@ -16,8 +16,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from fullcar.errors import InputError
 
 __all__ = ["perturbed_cars", "robustness_table", "DRIVER_MASS"]

@@ -173,7 +173,6 @@ class SensorSet:
         InputError
             Every ``at`` that matches nothing of its kind on the model, collected.
         """
-        module = vehicle.module
         nx, m, nw = len(vehicle.states), len(vehicle.inputs), len(vehicle.road_inputs)
         nr = nw // 2
         candidates = _candidates(vehicle, leaders)
@@ -220,7 +219,6 @@ class SensorSet:
             problems.append(f"signal(s) measured twice: {', '.join(repeated)}")
         if problems:
             raise InputError.from_problems(self.source or self.name, problems, _PROBLEMS)
-        del module
         return Measurements(tuple(names), tuple(units), np.array([r[0] for r in rows]).reshape(-1, nx),
                             np.array([r[1] for r in rows]).reshape(-1, m), np.array([r[2] for r in rows]).reshape(-1, nw),
                             np.array(psd, dtype=float), np.array(bandwidth, dtype=float))

@@ -345,4 +345,4 @@ def lqg(vehicle, scheme="balanced", sensors="production", *, variant: str | None
                  "estimation_error_rms": {s: float(np.sqrt(max(P[i, i], 0.0))) for i, s in enumerate(model.states)}})
     label = f"{lq.label}, LQG ({sensors.name}" + (f", recovery {recovery:g} N^2/Hz)" if recovery else ")")
     return OutputFeedback(vehicle, label, sensors, problem.road_model.leaders, tuple(vehicle.inputs), model.states,
-                          A_e, B_e, L, K, scheme.time_constant, scheme.force_limit, info, lq, model)
+                          A_e, B_e, L, K, scheme.time_constant, scheme.force_limit, info, lq, model, problem)
