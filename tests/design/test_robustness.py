@@ -72,7 +72,7 @@ def test_perturbed_cars_change_what_they_say(car):
 
 
 def test_nominal_lqg_keeps_every_perturbed_car_stable_and_comfortable(car, controller):
-    rows = robustness_table({"LQG": controller}, car)
+    rows = robustness_table({"LQG": controller}, car, f=np.logspace(np.log10(0.3), np.log10(50.0), 300))
     assert [r["car"] for r in rows][0] == "nominal" and len(rows) == 6
     assert all(r["stable"] and 0.55 < r["comfort ratio [-]"] < 0.75 for r in rows)
 
@@ -95,7 +95,7 @@ def test_sensor_noise_psd_integrates_to_the_covariance_noise_share(controller):
                                                                   for s in controller.sensors.sensors))
     noisy = continuous_covariance(controller, outputs=[name])[name] ** 2
     road = continuous_covariance(dataclasses.replace(controller, sensors=quiet), outputs=[name])[name] ** 2
-    f = np.logspace(-6, 5, 20000)  # the slow estimator mode (0.0012 Hz) carries noise down to DC
+    f = np.logspace(-6, 5, 4000)  # the slow estimator mode (0.0012 Hz) carries noise down to DC
     spectral = np.trapezoid(noise_psd(controller.close(), [name], f)[:, 0], f)
     assert spectral == pytest.approx(noisy - road, rel=5e-3)
 

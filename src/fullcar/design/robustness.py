@@ -83,7 +83,7 @@ def perturbed_cars(vehicle) -> dict:
     return cars
 
 
-def robustness_table(controllers: dict, vehicle, *, spectrum=None, speed: float = 20.0) -> list[dict]:
+def robustness_table(controllers: dict, vehicle, *, spectrum=None, speed: float = 20.0, f=None) -> list[dict]:
     """Each nominal controller on each perturbed car: stability and the comfort ratio against the passive car.
 
     Parameters
@@ -96,6 +96,8 @@ def robustness_table(controllers: dict, vehicle, *, spectrum=None, speed: float 
         Default ISO 8608 class C.
     speed : float
         m/s.
+    f : array_like, optional
+        Frequency grid of the comfort measure, Hz (default :func:`~fullcar.design.estimation_cost.ride_measures`'s).
 
     Returns
     -------
@@ -121,14 +123,14 @@ def robustness_table(controllers: dict, vehicle, *, spectrum=None, speed: float 
 
     rows = []
     for label, car in perturbed_cars(vehicle).items():
-        passive = ride_measures(car, spectrum=spectrum, speed=speed)
+        passive = ride_measures(car, spectrum=spectrum, speed=speed, f=f)
         for name, controller in controllers.items():
             loop = controller.close(car)
             poles = loop.poles()
             worst = float(poles.real.max())
             row = {"car": label, "controller": name, "max pole real [1/s]": worst, "stable": worst < 0}
             if worst < 0:
-                measures = ride_measures(loop, spectrum=spectrum, speed=speed)
+                measures = ride_measures(loop, spectrum=spectrum, speed=speed, f=f)
                 row["comfort ratio [-]"] = measures["comfort [m/s^2]"] / passive["comfort [m/s^2]"]
                 row["sigma_min(I+L) [-]"] = (input_margins(loop) if hasattr(controller, "B_e")
                                              else margins(loop))["sigma_min"]
