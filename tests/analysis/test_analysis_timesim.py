@@ -157,3 +157,19 @@ def test_near_defective_system_is_stepped_and_still_equals_lsim():
     res = simulate(system, r, dt, "all")
     reference = _lsim(system.road_matrices("all"), r, dt, "foh")
     assert np.abs(res.values[0] - reference).max() < 1e-10 * np.abs(reference).max()
+
+
+def test_real_and_complex_modes_over_more_realisations_than_a_chunk_equal_lsim():
+    """An overdamped quarter car (real eigenvalues of Φ next to a complex pair) and 35 realisations,
+    more than one chunk of the modal recursion, each against its own lsim run, from a given state."""
+    car = Vehicle("quarter2").with_parameters(c_s=2.5e4)
+    assert np.any(np.linalg.eigvals(car.state_space()[0]).imag == 0)
+    dt = 2e-3
+    r = road.wheel_realisations(SPECTRUM, car.road_input_positions(), 20.0 * 0.6, 20.0 * dt, 35, seed=9)
+    outputs = ["z_s_ddot", "suspension_travel", "z_u"]
+    x0 = np.array([0.01, -0.02, 0.1, 0.3])
+    res = simulate(car, r, dt, outputs, x0=x0)
+    rm = car.road_matrices(outputs)
+    for q in (0, 17, 31, 32, 34):
+        reference = _lsim(rm, r[q], dt, "foh", x0)
+        assert (np.abs(res.values[q] - reference).max(axis=0) / np.abs(reference).max(axis=0)).max() < 1e-10

@@ -15,10 +15,12 @@ Holds (as ``scipy.signal.lsim``'s ``interp``):
 
 Over each step the state moves by one matrix exponential of the augmented
 [A, G_ξ, ·] (the lsim construction), exactly for that input. Without
-saturation the recursion ξ_{k+1} = Φ ξ_k + Γ_0 r_k + Γ_1 r_{k+1} is summed as
-a convolution with its kernel (from the eigenbasis of Φ) by zero-padded FFTs,
-every realisation at once (:func:`_linear_response`), falling back to a step
-loop when κ(V) > 10⁶. With a force limit (``loop_matrices().force_limit``) the
+saturation the recursion ξ_{k+1} = Φ ξ_k + Γ_0 r_k + Γ_1 r_{k+1} is run in
+the eigenbasis of Φ, one first-order recursion per mode (one
+``scipy.signal.lfilter`` call per mode of each conjugate pair, over a chunk
+of realisations), so the cost per sample does not depend on the record's
+length (:func:`_linear_response`); a defective or nearly defective Φ
+(κ(V) > 10⁶) is stepped in the state basis instead. With a force limit (``loop_matrices().force_limit``) the
 control u = clip(−K z − K_w w, ±limit) is evaluated at every sample and held
 over the step (a controller sampled at the simulation rate): a loop over
 samples, vectorised over realisations.
@@ -207,60 +209,43 @@ def _linear_response(Phi, G0, G1, C, F, E, r, x0, chunk: int = 32):
 
     (E may include the start: with z(0) = X r_0, pass E − X.)
 
-    With ξ̃ = ξ − G1 r the recursion has one input matrix Γ̃ = Φ G1 + G0, so
-    y is the discrete convolution of r with the kernel h_0 = C G1 + F,
-    h_m = C Φ^(m−1) Γ̃ (m ≥ 1), plus the free response C Φ^k ξ̃_0; both
-    spectra follow in closed form from the eigenbasis of Φ (geometric sums),
-    and the convolution is a product of zero-padded FFTs, ``chunk``
-    realisations at a time. It is the recursion's exact sum, evaluated
-    without a loop over samples.
+    With ξ̃ = ξ − G1 r the recursion has one input matrix Γ̃ = Φ G1 + G0 and
+    y = C ξ̃ + (C G1 + F) r. In the eigenbasis Φ = V Λ V⁻¹ each mode is a
+    first-order recursion η_{k+1} = λ η_k + (V⁻¹ Γ̃ r_k)_mode, run by one
+    ``scipy.signal.lfilter`` call per mode over a chunk of realisations: the
+    recursion itself, summed in compiled code at a fixed cost per sample. Φ
+    is real, so its complex eigenvalues come in conjugate pairs whose
+    LAPACK eigenvectors are exact conjugates: one mode of each pair is run
+    and counted twice in the real part. A defective or nearly defective Φ
+    (κ(V) > 10⁶, where the eigenbasis would lose more than 10⁻¹⁰ of the
+    peak) is stepped in the state basis instead (:func:`_stepped_response`).
     """
-    from scipy import fft
+    from scipy.signal import lfilter
 
-    R, N, nr = r.shape
+    R, N, _ = r.shape
     lam, V = np.linalg.eig(Phi)
-    if np.linalg.cond(V) > _CONDITION_LIMIT:
+    if not np.isfinite(lam).all() or np.linalg.cond(V) > _CONDITION_LIMIT:
         return _stepped_response(Phi, G0, G1, C, F, E, r, x0)
-    V_inv = np.linalg.inv(V)
-    ny = C.shape[0]
-    CV = C @ V
-
-    def modal_product(weights):
-        """(n, ny·nr): the outer products CV[:, n] ⊗ weights[n, :], one row per mode."""
-        return (CV.T[:, :, None] * weights[:, None, :]).reshape(lam.size, ny * nr)
-
-    size = fft.next_fast_len(2 * N - 1, real=True)
-    # Spectra in closed form, z = e^(−2πi k/size): the kernel Σ_{m=1}^{N−1} λ^(m−1) z^m =
-    # z (1 − (λz)^(N−1)) / (1 − λz), and the free response Σ_{m=0}^{N−1} λ^m z^m = (1 − (λz)^N) / (1 − λz),
-    # so nothing is formed in time but the result, and there is one inverse FFT.
-    k = np.arange(size // 2 + 1)
-    z = np.exp(-2j * math.pi * k / size)
-    zN1 = np.exp(-2j * math.pi * k * ((N - 1) / size))  # z^(N−1)
-    kernel = np.empty((lam.size, k.size), dtype=complex)  # (n, F), one contiguous row per mode
-    free = np.empty_like(kernel)
-    for i, value in enumerate(lam):
-        inverse = 1.0 / (1 - value * z)
-        free[i] = inverse
-        np.multiply(z, inverse, out=kernel[i])
-        if abs(value) ** (N - 1) > 1e-18:  # the mode has not died out within the record: keep its tail
-            tail = value ** (N - 1) * zN1
-            kernel[i] *= 1 - tail
-            free[i] = (1 - value * tail * z) * inverse
-    Hf = (modal_product(V_inv @ (Phi @ G1 + G0)).T @ kernel).reshape(ny, nr, -1)
-    Hf += (C @ G1 + F)[:, :, None]
-    Ff = (modal_product(V_inv @ (E + G1)).T @ free).reshape(ny, nr, -1)  # response to ξ̃_0 = −(E + G1) r_0
-    rest = (CV * (V_inv @ x0)[None, :]) @ free if np.any(x0) else None  # (ny, F), from x0
-    y = np.empty((R, N, ny))
-    for start in range(0, R, chunk):
-        part = np.ascontiguousarray(r[start:start + chunk].transpose(0, 2, 1))  # (q, nr, N): time contiguous
-        Rf = fft.rfft(part, size, axis=-1)  # (q, nr, F)
-        r0 = part[:, :, 0]
-        Yf = Hf[None, :, 0] * Rf[:, None, 0] - Ff[None, :, 0] * r0[:, None, 0, None]
-        for j in range(1, nr):
-            Yf += Hf[None, :, j] * Rf[:, None, j] - Ff[None, :, j] * r0[:, None, j, None]
-        if rest is not None:
-            Yf += rest[None]
-        y[start:start + chunk] = fft.irfft(Yf, size, axis=-1)[:, :, :N].transpose(0, 2, 1)
+    V = V.astype(complex, copy=False)
+    keep = np.flatnonzero(lam.imag >= 0)  # one mode of each conjugate pair, and the real modes
+    V_inv = np.linalg.inv(V)[keep]
+    lam = lam[keep].astype(complex, copy=False)
+    inputs = V_inv @ (Phi @ G1 + G0)  # (modes, nr): what r_k adds to each mode
+    start = V_inv @ (E + G1)  # η̃_0 = V⁻¹ x0 − V⁻¹ (E + G1) r_0
+    free = V_inv @ x0
+    CV = (C @ V[:, keep]) * np.where(lam.imag > 0, 2.0, 1.0)  # (ny, modes); a pair's partner is the conjugate
+    direct = C @ G1 + F
+    y = np.empty((R, N, C.shape[0]))
+    for first in range(0, R, chunk):
+        part = np.ascontiguousarray(r[first:first + chunk].transpose(0, 2, 1))  # (q, nr, N): time contiguous
+        u = inputs @ part  # (q, modes, N)
+        eta0 = free - part[:, :, 0] @ start.T  # (q, modes)
+        for i, value in enumerate(lam):
+            # η̃[k] = λ η̃[k−1] + u[k−1] from η̃[0]: b = [0, 1], a = [1, −λ], the state zi = η̃[0].
+            u[:, i], _ = lfilter([0.0, 1.0], [1.0, -value], u[:, i], axis=-1, zi=eta0[:, i, None])
+        out = y[first:first + chunk]
+        np.matmul(part.transpose(0, 2, 1), direct.T, out=out)
+        out += np.matmul(CV, u).real.transpose(0, 2, 1)
     return y
 
 
