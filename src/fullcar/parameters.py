@@ -29,6 +29,7 @@ metadata, so that they serve a user's model as they serve the shipped ones:
 
 from __future__ import annotations
 
+import functools
 import math
 import sys
 from collections.abc import Iterator, Mapping
@@ -382,6 +383,12 @@ def default_car() -> ParameterSet:
     >>> print(car.model, len(car), round(car["L1"] + car["L2"], 3), car.checks["wheelbase"].value)
     full8 31 2.885 2.885
     """
+    return _default_car()
+
+
+@functools.lru_cache(maxsize=1)
+def _default_car() -> ParameterSet:
+    # Parsed once: a ParameterSet is immutable, so every caller can share it.
     text = resources.files("fullcar").joinpath("data/passenger_car.toml").read_text(encoding="utf-8")
     return load_parameter_set(text=text)
 
@@ -412,7 +419,16 @@ def default_parameters(model: str, seat: str = "drop") -> ParameterSet:
     >>> print(round(quarter["m_s"], 2), round(share, 2), quarter["k_s"] == car["k2"])
     482.05 482.05 True
     """
-    return derive_set(default_car(), model, seat)
+    return _default_parameters(_module(model), seat)
+
+
+@functools.lru_cache(maxsize=64)
+def _default_parameters(module: ModuleType, seat: str) -> ParameterSet:
+    # Derived and validated once per model and seat rule (a Vehicle per case costs no TOML parse); shared, immutable.
+    params = derive_set(default_car(), module, seat)
+    if params._valid_for is not module:  # the car's own model: derive_set hands back the unvalidated car
+        validate(params, module)
+    return params
 
 
 def _module(model, source: str | None = None) -> ModuleType:

@@ -138,3 +138,24 @@ def test_derivation_names_what_the_source_set_lacks():
         derive_set(default_parameters("full7"), "half5")
     with pytest.raises(InputError, match="the rules carry a full car's set .* half4 is not one"):
         derive_set(default_parameters("half4"), "quarter2")
+
+
+def test_cached_default_sets_equal_a_fresh_parse_and_cannot_be_changed():
+    """The default car is parsed once; every model's set is derived once and shared (a Vehicle per case
+    costs no TOML parse). Reference: the shipped file parsed again and derived again."""
+    from importlib import resources
+
+    text = resources.files("fullcar").joinpath("data/passenger_car.toml").read_text(encoding="utf-8")
+    fresh = load_parameter_set(text=text)
+    for model in MODELS:
+        for seat in ("drop", "lump"):
+            cached = default_parameters(model, seat)
+            assert cached is default_parameters(model, seat)
+            again = derive_set(fresh, model, seat)
+            assert [(p.name, p.value, p.unit, p.source) for p in cached.entries()] == \
+                   [(p.name, p.value, p.unit, p.source) for p in again.entries()]
+    params = default_parameters("full8")
+    with pytest.raises(TypeError):
+        params["m5"] = 1.0
+    changed = params.with_values(m5=1500.0)
+    assert changed["m5"] == 1500.0 and default_parameters("full8")["m5"] == fresh["m5"]
