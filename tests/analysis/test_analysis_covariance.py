@@ -78,3 +78,35 @@ def test_result_object_accessors_and_frame():
     assert res.rms() == {"z_s_ddot": res.of("z_s_ddot")}
     frame = res.to_pandas()
     assert frame.loc["z_s_ddot", "rms"] == res.of("z_s_ddot") and frame.loc["z_s_ddot", "unit"] == "m/s^2"
+
+
+@pytest.mark.parametrize("speed", [7.3, 23.9])
+@pytest.mark.parametrize("options", [{}, {"coherence": "none"}, {"front_rear": "independent"}])
+def test_a_new_speed_equals_scipy_on_the_whole_augmented_system_to_1e9(speed, options):
+    """The road model at a new speed is the 1 m/s model rescaled (its factors reused); reference:
+    scipy.linalg.solve_continuous_lyapunov on the whole augmented system [z̃, ζ] of the road model
+    composed from its blocks at that speed, and that model's transfer function √v Ĥ(s/v)."""
+    from scipy.linalg import solve_continuous_lyapunov
+
+    from fullcar.analysis.covariance import augmented_system
+    from fullcar.road.statespace import _built_road_rate_model
+
+    car = Vehicle("full8")
+    outputs = ["y8_ddot", "y5_ddot", "y6_ddot", "suspension2_travel", "tyre3_deflection"]
+    rm = car.road_matrices(outputs)
+    positions = car.road_input_positions()
+    args = (SPECTRUM, tuple(map(tuple, positions.tolist())), speed, options.get("coherence", "isotropic"),
+            options.get("front_rear", "delay"), 8, None)
+    built = _built_road_rate_model(*args)
+    scaled = road.road_rate_model(SPECTRUM, positions, speed, **options)
+    assert scaled.speed_scaling is not None and scaled.speed_scaling[1] == speed
+    for s in 2j * np.pi * np.array([0.3, 2.0, 11.0]):
+        h = [m.C @ np.linalg.solve(s * np.eye(m.A.shape[0]) - m.A, m.B) + m.D for m in (built, scaled)]
+        np.testing.assert_allclose(h[1], h[0], rtol=1e-11, atol=1e-13 * np.abs(h[0]).max())
+    M, B1, C2 = augmented_system(rm.A, rm.G, rm.C, rm.D, built)
+    n, nw = rm.A.shape[0], built.A.shape[0]
+    A_a = np.block([[rm.A, M], [np.zeros((nw, n)), built.A]])
+    B_a, C_a = np.vstack([B1, built.B]), np.hstack([rm.C, C2])
+    reference = C_a @ solve_continuous_lyapunov(A_a, -0.5 * B_a @ B_a.T) @ C_a.T
+    result = covariance_rms(car, SPECTRUM, speed, outputs, **options)
+    np.testing.assert_allclose(result.covariance, reference, rtol=1e-9, atol=1e-9 * np.abs(np.diag(reference)).min())

@@ -33,6 +33,7 @@ agreement.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -162,13 +163,12 @@ def augmented_system(A, G, C, D, road: RoadRateModel, outputs=None):
     nr = G.shape[-1] // 2
     G_r, G_d = G[..., :nr], G[..., nr:]
     D_r, D_d = D[..., :nr], D[..., nr:]
-    A_w, B_w, C_w, D_w = road.A, road.B, road.C, road.D
-    stationary = np.linalg.solve(A_w.T, C_w.T).T if A_w.size else np.zeros((nr, 0))  # C_w A_w⁻¹
-    R_w = D_w - stationary @ B_w
+    D_w = road.D
+    H, R_w, R_w_size = _road_terms(road)
     X_r = -np.linalg.solve(A, G_r)
     static = np.abs((C @ X_r + D_r) @ R_w).max(axis=-1)
     scale = (np.abs(C).sum(axis=-1) * np.abs(X_r).max(axis=(-2, -1))[..., None]
-             + np.abs(D_r).sum(axis=-1)) * np.abs(R_w).max() + 1e-300
+             + np.abs(D_r).sum(axis=-1)) * R_w_size + 1e-300
     names = list(outputs) if outputs is not None else [f"output {i}" for i in range(C.shape[-2])]
     dc = np.flatnonzero((static > 1e-9 * scale).reshape(-1, len(names)).any(axis=0))
     if dc.size:
@@ -180,10 +180,26 @@ def augmented_system(A, G, C, D, road: RoadRateModel, outputs=None):
         raise InputError(f"outputs: {', '.join(names[i] for i in direct)} feel the road rate directly (tyre damping), "
                          "which is white on this road, so their variance is infinite; give rate_cutoff (Hz) to "
                          "band-limit the road")
-    M = G_r @ stationary + G_d @ C_w
     B1 = G_d @ D_w - X_r @ R_w
-    C2 = D_r @ stationary + D_d @ C_w
-    return M, B1, C2
+    return G @ H, B1, D @ H  # M = G_r C_w A_w⁻¹ + G_ṙ C_w, C_2 likewise
+
+
+@functools.lru_cache(maxsize=64)
+def _road_terms(road: RoadRateModel):
+    """(H = [C_w A_w⁻¹; C_w], R_w = D_w − C_w A_w⁻¹ B_w, max |R_w|) of a road model, once per model.
+
+    A model rescaled to a speed v (``speed_scaling``) has the 1 m/s model's C_w A_w⁻¹, v times its C_w
+    and √v times its R_w.
+    """
+    if road.speed_scaling is not None:
+        unit, v = road.speed_scaling
+        H, R_w, size = _road_terms(unit)
+        r = H.shape[0] // 2
+        return np.vstack([H[:r], road.C]), np.sqrt(v) * R_w, np.sqrt(v) * size
+    A_w, B_w, C_w = road.A, road.B, road.C
+    stationary = np.linalg.solve(A_w.T, C_w.T).T if A_w.size else np.zeros((C_w.shape[0], 0))
+    R_w = road.D - stationary @ B_w
+    return np.vstack([stationary, C_w]), R_w, float(np.abs(R_w).max())
 
 
 def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", *, coherence: str = "isotropic",

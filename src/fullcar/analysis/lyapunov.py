@@ -131,6 +131,44 @@ class RoadModes:
         self._P = P
         self.P = P * np.outer(d, d)
         self._memo: dict = {}
+        self._unit = None  # (the 1 m/s modes, H's row factors, v) when made by at_speed
+
+    def at_speed(self, v: float, displacements: int) -> "RoadModes":
+        """These modes for the road model rescaled to the speed ``v`` (:func:`fullcar.road.road_rate_model`'s Notes).
+
+        With A_w → v A_w and B_w → √v B_w, P22 is unchanged (v (A P + P Aᵀ) +
+        v q B Bᵀ = 0), the eigenvalues and the Schur form's T scale by v and
+        the eigenvectors, Z and the balancing stay; the rows of H on the rates
+        (all but the first ``displacements``) scale by v, those on the
+        stationary displacements C_w A_w⁻¹ do not. No factorisation is repeated.
+
+        Parameters
+        ----------
+        v : float
+            The speed factor, > 0.
+        displacements : int
+            How many leading rows of H are displacements (unscaled).
+
+        Returns
+        -------
+        RoadModes
+            The rescaled modes, sharing this one's factors.
+        """
+        scaled = object.__new__(RoadModes)
+        root = np.sqrt(v)
+        rows = np.ones(self.H.shape[0])
+        rows[displacements:] = v
+        scaled.A, scaled.B, scaled.intensity = v * self.A, root * self.B, self.intensity
+        scaled.H = self.H * rows[:, None]
+        scaled._scale = d = self._scale
+        scaled._A, scaled._B, scaled._H = v * self._A, root * self._B, scaled.H * d[None, :]
+        scaled._schur = type(self._schur)(v * self._schur.T, self._schur.Z)
+        scaled._P, scaled.P = self._P, self.P
+        scaled._memo = {}
+        scaled._unit = (self, rows, v)
+        mu, W, W_inv_T = self._eigen
+        scaled.__dict__["_eigen"] = (v * mu, W, W_inv_T)
+        return scaled
 
     @functools.cached_property
     def _eigen(self):
@@ -154,9 +192,15 @@ class RoadModes:
     @functools.cached_property
     def _coupling(self) -> np.ndarray:
         """[[H W, H P22 W⁻ᵀ], [0, q B_wᵀ W⁻ᵀ]]: V⁻¹[G | B_1] times it is [M̃ | V⁻¹(M P22 + q B_1 B_wᵀ)W⁻ᵀ]."""
+        if self._unit is not None:  # rescaled: H's rows by their factors, B_w by √v
+            unit, rows, v = self._unit
+            return unit._coupling * np.concatenate([rows, np.full(self.B.shape[1], np.sqrt(v))])[:, None]
         _, W, W_inv_T = self._eigen
-        return np.block([[self.H @ W, self.H @ self.P @ W_inv_T],
-                         [np.zeros((self.B.shape[1], W.shape[0])), self.intensity * self.B.T @ W_inv_T]])
+        k, nw = self.H.shape
+        coupling = np.zeros((k + self.B.shape[1], 2 * nw), dtype=complex)
+        coupling[:k, :nw], coupling[:k, nw:] = self.H @ W, self.H @ self.P @ W_inv_T
+        coupling[k:, nw:] = self.intensity * self.B.T @ W_inv_T
+        return coupling
 
     def _rows(self, rates: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(H_y, H_y W, H_y P22 H_yᵀ) of the outputs' rows on the road inputs: H, or [H; H A_w] with the rates.
@@ -164,8 +208,14 @@ class RoadModes:
         H_y is in the balanced basis; the products are the eigenbasis route's, in the original one.
         """
         if rates not in self._memo:
-            H = np.vstack([self.H, self.H @ self.A]) if rates else self.H
-            self._memo[rates] = (H * self._scale[None, :], H @ self.W, H @ self.P @ H.T)
+            if self._unit is not None:  # rescaled: each row by its factor (H A_w's rows by v more)
+                unit, rows, v = self._unit
+                f = np.concatenate([rows, v * rows]) if rates else rows
+                H_y, HW, HPH = unit._rows(rates)
+                self._memo[rates] = (H_y * f[:, None], HW * f[:, None], HPH * np.outer(f, f))
+            else:
+                H = np.vstack([self.H, self.H @ self.A]) if rates else self.H
+                self._memo[rates] = (H * self._scale[None, :], H @ self.W, H @ self.P @ H.T)
         return self._memo[rates]
 
 
@@ -202,13 +252,16 @@ def road_modes(road: RoadRateModel) -> RoadModes:
     >>> print(round(float(road_modes(road).P[0, 0] / (0.5 * b**2 * wc / 2)), 9))
     1.0
     """
+    if road.speed_scaling is not None:  # the 1 m/s model rescaled: its factors rescaled, none recomputed
+        unit, v = road.speed_scaling
+        return road_modes(unit).at_speed(v, road.C.shape[0])
     n = road.A.shape[0]
     stationary = np.linalg.solve(road.A.T, road.C.T).T if n else np.zeros((road.C.shape[0], 0))  # C_w A_w⁻¹
     return RoadModes(road.A, road.B, NOISE_INTENSITY, np.vstack([stationary, road.C]))
 
 
 def _swap(X):
-    return np.swapaxes(X, -1, -2)
+    return X.swapaxes(-1, -2)  # the method: np.swapaxes' dispatch costs more than the view
 
 
 def _shared_right(X, Y):

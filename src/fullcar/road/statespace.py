@@ -64,7 +64,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.linalg import block_diag
@@ -533,6 +533,10 @@ class RoadRateModel:
         separate: see ``pade_order``.
     pade_order : int or None
         Padé order of the wheelbase delays, None without delays.
+    speed_scaling : tuple or None
+        (the model at 1 m/s, v) when this model is that one rescaled to the
+        speed v (m/s), as :func:`road_rate_model` makes it without a rate
+        cutoff; None for a model composed at its own speed.
 
     Examples
     --------
@@ -553,6 +557,7 @@ class RoadRateModel:
     D: np.ndarray
     fit_error: float
     pade_order: int | None
+    speed_scaling: tuple | None = field(default=None, repr=False)
 
 
 def road_rate_model(spectrum: RoadSpectrum, positions, speed: float, coherence: str = "isotropic",
@@ -582,6 +587,17 @@ def road_rate_model(spectrum: RoadSpectrum, positions, speed: float, coherence: 
     RoadRateModel
         The model, with its fit error and Padé order; cached per arguments.
 
+    Notes
+    -----
+    Without a rate cutoff every pole and zero of the model is proportional
+    to v and its gain to √v: the rates' transfer function is
+    H_v(s) = √v Ĥ(s/v), Ĥ the model at 1 m/s. That model (Â, B̂, Ĉ, D̂) is
+    built once per spectrum, geometry and road options, and the model at v
+    is its rescaled realisation (v Â, √v B̂, v Ĉ, √v D̂): no filter is
+    converted or composed again for a new speed, and the stationary
+    covariance of its states is that of the 1 m/s model
+    (:func:`fullcar.analysis.lyapunov.road_modes` reuses its factors).
+
     Examples
     --------
     Four wheels on two coherent tracks with Padé delays of order 8 on the rear
@@ -607,6 +623,19 @@ def road_rate_model(spectrum: RoadSpectrum, positions, speed: float, coherence: 
 @functools.lru_cache(maxsize=64)
 def _road_rate_model(spectrum, positions, v, coherence, front_rear, pade_order, rate_cutoff) -> RoadRateModel:
     """Cached body of :func:`road_rate_model`: sweeps and repeated calls reuse the same road."""
+    if rate_cutoff is not None:  # a cutoff in Hz does not scale with the speed
+        return _built_road_rate_model(spectrum, positions, v, coherence, front_rear, pade_order, rate_cutoff)
+    unit = _built_road_rate_model(spectrum, positions, 1.0, coherence, front_rear, pade_order, None)
+    if v == 1.0:
+        return unit
+    root = math.sqrt(v)
+    return RoadRateModel(v * unit.A, root * unit.B, v * unit.C, root * unit.D, unit.fit_error, unit.pade_order,
+                         (unit, v))
+
+
+@functools.lru_cache(maxsize=64)
+def _built_road_rate_model(spectrum, positions, v, coherence, front_rear, pade_order, rate_cutoff) -> RoadRateModel:
+    """The road model composed from its blocks at speed v (m/s)."""
     positions = np.array(positions, dtype=float)
     rate, error = _rate_filter(spectrum, v)
     if rate_cutoff is not None:
