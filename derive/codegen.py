@@ -14,7 +14,9 @@ divided by the masses, from common-subexpression-eliminated straight-line
 code) with three gathers and one small matrix product. The batch builder
 evaluates the non-zero entries of the same block as CSE'd array expressions
 over cache-sized chunks of rows, writing each straight into its column of
-the output.
+the output. The batched output rows take the element kinematics W and the
+coefficients k, c the same way (their non-zero entries as CSE'd array
+expressions over all N sets), then one vectorised assignment per output.
 
 Output is deterministic: no timestamps, sorted nothing that the spec orders,
 and the header names the command, the spec's hash and the versions.
@@ -39,7 +41,7 @@ from .spec import ModelSpec
 __all__ = ["GENERATOR_VERSION", "GENERATED_DIR", "render_model", "render_index"]
 
 #: Bumped whenever the template or this module changes what is generated.
-GENERATOR_VERSION = "5"
+GENERATOR_VERSION = "6"
 #: The header line that :func:`seal` replaces by the hash of the module below it.
 MODULE_HASH_LINE = "# module sha256: (to be sealed)"
 #: The folder of the ``fullcar.generated`` package, wherever it is installed
@@ -275,6 +277,18 @@ def _context(d: Derivation, command: str) -> dict:
     batch_writes = list(zip(flat, batch_values))
     eye_flat = [i * ncol + n + i for i in range(n)]
 
+    # Batched element kinematics and coefficients (the output rows of travels, deflections, tyre loads):
+    # the non-zero entries of W, k and c as CSE'd array expressions.
+    w_nonzero = [(e, j) for e in range(ne) for j in range(n) if sp.expand(W[e, j]) != 0]
+    k_nonzero = [e for e in range(ne) if sp.expand(k[e]) != 0]
+    c_nonzero = [e for e in range(ne) if sp.expand(c[e]) != 0]
+    element_lines, element_values = _cse_lines([sp.expand(W[e, j]) for e, j in w_nonzero]
+                                               + [sp.expand(k[e]) for e in k_nonzero]
+                                               + [sp.expand(c[e]) for e in c_nonzero])
+    targets = ([f"W[:, {e * n + j}]" for e, j in w_nonzero] + [f"k[:, {e}]" for e in k_nonzero]
+               + [f"c[:, {e}]" for e in c_nonzero])
+    element_writes = list(zip(targets, element_values))
+
     outputs = _outputs(d)
     road_names = d.road_inputs + [f"{x}_dot" for x in d.road_inputs]
     units = {p.name: p.unit for p in spec.parameters}
@@ -333,6 +347,8 @@ def _context(d: Derivation, command: str) -> dict:
         "batch_writes": batch_writes,
         "eye_flat": _tuple_literal(eye_flat),
         "batch_chunk": BATCH_CHUNK,
+        "element_lines": element_lines,
+        "element_writes": element_writes,
         "output_rows": [(o[0], o[1], o[2]) for o in outputs],
         "elements": [el.name for el in spec.elements],
         "element_roles": [(el.name, el.role) for el in spec.elements],

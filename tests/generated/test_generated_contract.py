@@ -139,3 +139,28 @@ def test_element_kinematics_assemble_the_stiffness_damping_and_road_matrices(mod
             S[e, module.INPUTS.index(module.ELEMENT_FORCES[name])] = 1.0
     assert np.allclose(W.T @ S, F, atol=1e-12)
     assert set(module.ELEMENT_ROLES) == set(module.ELEMENTS)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_batched_output_rows_equal_the_scalar_builder_set_by_set(model):
+    """Every output of ``output_matrices_batch`` (travels, deflections, tyre loads from the batched element
+    kinematics; accelerations from ``state_space_batch``) against ``output_matrices`` of each set, with
+    lengths, masses and coefficients all varying; a subset of outputs keeps its order."""
+    module = load(model)
+    base = default_parameters(model)
+    rng = np.random.default_rng(7)
+    N = 6
+    params = {name: base[name] * rng.uniform(0.7, 1.3, N) for name in module.PARAMETERS}
+    rows = module.output_matrices_batch(params)
+    assert rows.C.shape == (N, len(module.OUTPUTS), len(module.STATES))
+    for k in range(N):
+        one = module.output_matrices({name: float(v[k]) for name, v in params.items()})
+        for batched, single in zip(rows, one):
+            np.testing.assert_allclose(batched[k], single, rtol=1e-14, atol=1e-14 * max(np.abs(single).max(), 1.0))
+    chosen = list(module.OUTPUTS[::-2])
+    part = module.output_matrices_batch(params, chosen, module.state_space_batch(params))
+    index = [module.OUTPUTS.index(name) for name in chosen]
+    for batched, whole in zip(part, rows):
+        np.testing.assert_array_equal(batched, whole[:, index])
+    with pytest.raises(InputError, match="outputs: nope are not outputs"):
+        module.output_matrices_batch(params, ["nope"])

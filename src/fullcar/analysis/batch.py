@@ -101,11 +101,10 @@ def _set(arrays: dict, k: int) -> dict:
 def output_rows_batch(module: ModuleType, params: dict, outputs: list[str], A, B, G):
     """The output rows C and D_road of a chunk of parameter sets whose [A | B | G] are given.
 
-    States are unit rows. An output whose row of ``output_matrices`` equals a
-    row of [A | B | G] (a state derivative: the accelerations) at both ends
-    of the chunk is read from the batch itself; any other output is built by
-    ``output_matrices`` set by set. "Equals" allows 10⁻¹² of the row's size:
-    the scalar and the batch builders round differently.
+    States are unit rows; every other output's rows come from the model's
+    batched builder ``output_matrices_batch`` (accelerations as rows of
+    [A | B | G], travels, deflections and tyre loads from the batched
+    element kinematics), for all sets at once.
 
     Parameters
     ----------
@@ -147,40 +146,19 @@ def output_rows_batch(module: ModuleType, params: dict, outputs: list[str], A, B
     """
     states, names = list(module.STATES), list(module.OUTPUTS)
     N, nx = A.shape[0], A.shape[1]
-    nw = G.shape[2]
-    C = np.zeros((N, len(outputs), nx))
-    D = np.zeros((N, len(outputs), nw))
     unknown = [o for o in outputs if o not in states and o not in names]
     if unknown:
         raise InputError(f"outputs: {', '.join(unknown)} are neither outputs ({', '.join(names)}) nor states of "
                          f"{module.MODEL}")
-    derived = [o for o in outputs if o in names]
-    first, last = (module.output_matrices(_set(params, k)) for k in (0, N - 1))
-    from_rows, per_set = {}, []
-    for o in derived:
-        i = names.index(o)
-        match = None
-        for k, out in ((0, first), (N - 1, last)):
-            row = np.concatenate([out.C[i], out.D[i], out.D_road[i]])
-            block = np.concatenate([A[k], B[k], G[k]], axis=1)
-            close = np.abs(block - row).max(axis=1) <= 1e-12 * max(np.abs(row).max(), 1e-300)
-            hits = set(np.flatnonzero(close).tolist())
-            match = hits if match is None else match & hits
-        if match:
-            from_rows[o] = min(match)
-        else:
-            per_set.append(o)
+    C = np.zeros((N, len(outputs), nx))
+    D = np.zeros((N, len(outputs), G.shape[2]))
+    derived = [j for j, o in enumerate(outputs) if o in names]
+    if derived:
+        rows = module.output_matrices_batch(params, [outputs[j] for j in derived], (A, B, G))
+        C[:, derived], D[:, derived] = rows.C, rows.D_road
     for j, o in enumerate(outputs):
         if o in states:
             C[:, j, states.index(o)] = 1.0
-        elif o in from_rows:
-            C[:, j], D[:, j] = A[:, from_rows[o]], G[:, from_rows[o]]
-    if per_set:
-        rows = [names.index(o) for o in per_set]
-        cols = [outputs.index(o) for o in per_set]
-        for k in range(N):
-            out = module.output_matrices(_set(params, k))
-            C[k, cols], D[k, cols] = out.C[rows], out.D_road[rows]
     return C, D
 
 
