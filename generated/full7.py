@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 90eb0722a24af7fd1ef1ed05750d219bdeaf0b8b34a0083afe8a0a44c0736d05
 # generator: fullcar 0.1.0 (codegen 6), SymPy 1.14.0
-# module sha256: 6e0258279e65022ecf458f53fb24dd69a032fed7503ecc90c7a38d1d8e735d05
+# module sha256: 3fac33fddc5d2064eb707aeeff48fea0f9ee09bab3e20d071ff75d5701a637cf
 """Full car without seat (7 DOF): numeric model builders for `full7`.
 
 Four unsprung masses and body heave/roll/pitch; Li & Chen (2002) Fig. 3, the controller design model.
@@ -722,18 +722,32 @@ def state_space(params) -> StateSpace:
     return _new_tuple(StateSpace, (out[_A], out[_B], out[_G]))
 
 
-def state_space_batch(params) -> StateSpace:
+def state_space_batch(params, out=None) -> StateSpace:
     """A, B, G for N parameter sets (``params``: name → 1-D array of length N, or float).
 
     Returns arrays of shape (N, 2n, 2n), (N, 2n, m), (N, 2n, 2r): views into
-    one (N, 2n, 2n + m + 2r) buffer, filled chunk by chunk.
+    one (N, 2n, 2n + m + 2r) buffer, filled chunk by chunk. ``out``, that
+    buffer given (a writeable C-contiguous float64 array of that shape, e.g.
+    from an earlier call; its contents are overwritten): repeated builds then
+    allocate nothing.
     """
     cols, size = _batch_values(params)
-    out = np.zeros((size, _NX, _NCOL))
+    shape = (size, _NX, _NCOL)
+    given = out is not None
+    if not given:
+        out = np.zeros(shape)
+    elif not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float64
+              and out.flags.c_contiguous and out.flags.writeable):
+        from fullcar.errors import InputError  # only on bad input: importing this module loads nothing but NumPy
+
+        raise InputError(f"out: expected a writeable C-contiguous float64 array of shape {shape}, got "
+                         f"{type(out).__name__} {getattr(out, 'shape', '')} {getattr(out, 'dtype', '')}".rstrip())
     flat = out.reshape(size, _NX * _NCOL)
     for start in range(0, size, _CHUNK):
         stop = min(start + _CHUNK, size)
         rows = flat[start:stop]
+        if given:
+            rows[...] = 0.0  # chunk by chunk, while it is in cache
         _lower_batch(tuple(c[start:stop] for c in cols), rows)
         rows[:, _EYE] = 1.0
     return StateSpace(out[:, :, :_NX], out[:, :, _NX:_NX + _M], out[:, :, _NX + _M:])

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 6979b0a0f2d4f651c10d50eceb4a23c1baf7f54ce70b514d677b37b0539a5bba
 # generator: fullcar 0.1.0 (codegen 6), SymPy 1.14.0
-# module sha256: 4db3470ae5bccc75db85950b27e51225a5d8bfd9d8d290a4bfe441d124e2c404
+# module sha256: 7a718ce5d20a67fd947d22aa82b6f9bf811bc3606228bb177ea778a1e4189457
 """Half car (4 DOF): numeric model builders for `half4`.
 
 One side of the car in the pitch plane: body heave and pitch, front and rear unsprung masses.
@@ -467,18 +467,32 @@ def state_space(params) -> StateSpace:
     return _new_tuple(StateSpace, (out[_A], out[_B], out[_G]))
 
 
-def state_space_batch(params) -> StateSpace:
+def state_space_batch(params, out=None) -> StateSpace:
     """A, B, G for N parameter sets (``params``: name → 1-D array of length N, or float).
 
     Returns arrays of shape (N, 2n, 2n), (N, 2n, m), (N, 2n, 2r): views into
-    one (N, 2n, 2n + m + 2r) buffer, filled chunk by chunk.
+    one (N, 2n, 2n + m + 2r) buffer, filled chunk by chunk. ``out``, that
+    buffer given (a writeable C-contiguous float64 array of that shape, e.g.
+    from an earlier call; its contents are overwritten): repeated builds then
+    allocate nothing.
     """
     cols, size = _batch_values(params)
-    out = np.zeros((size, _NX, _NCOL))
+    shape = (size, _NX, _NCOL)
+    given = out is not None
+    if not given:
+        out = np.zeros(shape)
+    elif not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float64
+              and out.flags.c_contiguous and out.flags.writeable):
+        from fullcar.errors import InputError  # only on bad input: importing this module loads nothing but NumPy
+
+        raise InputError(f"out: expected a writeable C-contiguous float64 array of shape {shape}, got "
+                         f"{type(out).__name__} {getattr(out, 'shape', '')} {getattr(out, 'dtype', '')}".rstrip())
     flat = out.reshape(size, _NX * _NCOL)
     for start in range(0, size, _CHUNK):
         stop = min(start + _CHUNK, size)
         rows = flat[start:stop]
+        if given:
+            rows[...] = 0.0  # chunk by chunk, while it is in cache
         _lower_batch(tuple(c[start:stop] for c in cols), rows)
         rows[:, _EYE] = 1.0
     return StateSpace(out[:, :, :_NX], out[:, :, _NX:_NX + _M], out[:, :, _NX + _M:])

@@ -164,3 +164,24 @@ def test_batched_output_rows_equal_the_scalar_builder_set_by_set(model):
         np.testing.assert_array_equal(batched, whole[:, index])
     with pytest.raises(InputError, match="outputs: nope are not outputs"):
         module.output_matrices_batch(params, ["nope"])
+
+
+@pytest.mark.parametrize("model", ["quarter2", "full8"])
+def test_batch_builder_into_a_given_buffer_equals_a_fresh_build(model):
+    """``out=``: a buffer full of NaN from before is overwritten entry for entry as a fresh build fills it,
+    across more than one chunk of sets; a buffer of the wrong shape or type is refused by name."""
+    module = load(model)
+    base = default_parameters(model)
+    N = 2 * module._CHUNK + 3
+    rng = np.random.default_rng(3)
+    params = {name: base[name] * rng.uniform(0.8, 1.2, N) for name in module.PARAMETERS}
+    fresh = module.state_space_batch(params)
+    nx = len(module.STATES)
+    buffer = np.full((N, nx, nx + len(module.INPUTS) + len(module.ROAD_INPUTS)), np.nan)
+    again = module.state_space_batch(params, out=buffer)
+    for a, b in zip(again, fresh):
+        np.testing.assert_array_equal(a, b)
+    assert np.shares_memory(again.A, buffer)
+    for bad in (buffer[:-1], buffer.astype(np.float32), np.asfortranarray(buffer), [[0.0]]):
+        with pytest.raises(InputError, match="out: expected a writeable C-contiguous float64 array"):
+            module.state_space_batch(params, out=bad)
