@@ -3,16 +3,23 @@
 Run: ``.venv/bin/python benchmarks/bench_analysis.py [--write docs/performance.md]``
 (sets OPENBLAS_NUM_THREADS=1 before NumPy loads; every figure is single-threaded).
 
-Measures for full8 (default car, ISO 8608 class C, 20 m/s):
+Measures for full8 (default car, ISO 8608 class C, 20 m/s); every pair is
+checked equal before it is timed:
 1. Frequency response, 2000 frequencies, all 24 outputs from the 8 road inputs
    [r, ṙ]: ``fullcar.analysis.frequency_response`` vs ``control.frequency_response``.
 2. Seat-acceleration RMS with coherence and wheelbase delay: ``covariance_rms``
    vs the spectral path ``fullcar.analysis.road_response`` on 2000 frequencies.
-3. 10 s at 1 kHz, four outputs, first-order hold: ``fullcar.analysis.timesim.simulate``
-   vs ``scipy.signal.lsim`` (interp=True) of the same system and road.
-4. 1000 realisations of 3. in one batched call: time per realisation vs one lsim call.
-5. Seat-acceleration RMS for 10⁴ parameter sets: ``batch_rms`` (covariance) vs
-   ``covariance_rms`` and ``road_response`` called per set (timed on a subset, scaled).
+3. Cold covariance: ``covariance_rms`` at a speed not seen before (a new road
+   model each call) vs one ``scipy.linalg.solve_continuous_lyapunov`` on the
+   same augmented system (equal to 1e-9).
+4. 10 s and 60 s at 1 kHz, four outputs, first-order hold: ``simulate`` vs
+   ``scipy.signal.lsim`` (interp=True) of the same system and road (equal to
+   1e-10 of each output's peak); the cost per sample at both lengths.
+5. 1000 realisations of 10 s in one batched call: time per realisation vs one lsim call.
+6. Per-case setup: ``Vehicle("full8")`` vs the same set parsed from the TOML and derived again.
+7. RMS for 10⁴ parameter sets: ``batch_rms`` (covariance) on the seat alone and on
+   the six metrics of ``examples/sweep-passive.toml`` vs ``covariance_rms`` and
+   ``road_response`` called per set (timed on a subset, scaled).
 """
 
 from __future__ import annotations
@@ -23,6 +30,7 @@ os.environ["OPENBLAS_NUM_THREADS"] = "1"
 os.environ["OMP_NUM_THREADS"] = "1"
 
 import argparse  # noqa: E402
+import datetime  # noqa: E402
 import platform  # noqa: E402
 import re  # noqa: E402
 import time  # noqa: E402
@@ -31,12 +39,13 @@ from pathlib import Path  # noqa: E402
 import control  # noqa: E402
 import numpy as np  # noqa: E402
 import scipy  # noqa: E402
-from scipy import signal  # noqa: E402
+from scipy import linalg, signal  # noqa: E402
 
 from fullcar import road  # noqa: E402
 from fullcar.analysis import batch_rms, covariance_rms, frequency_response, road_response, simulate  # noqa: E402
+from fullcar.analysis.covariance import augmented_system  # noqa: E402
 from fullcar.road import wheel_realisations  # noqa: E402
-from fullcar.parameters import default_parameters  # noqa: E402
+from fullcar.parameters import default_parameters, derive_set, load_parameter_set  # noqa: E402
 from fullcar.vehicle import Vehicle  # noqa: E402
 
 
@@ -63,6 +72,7 @@ def _fmt(seconds: float) -> str:
 
 
 def run() -> tuple[list[tuple[str, str, str]], str]:
+    load_start = os.getloadavg()
     car = Vehicle("full8")
     spectrum = road.RoadSpectrum.from_class("C")
     rows = []
@@ -92,20 +102,59 @@ def run() -> tuple[list[tuple[str, str, str]], str]:
              ("the same spectral RMS with batched solves (`road_response` before this issue)", _fmt(before),
               f"{before / ours:.1f}× slower")]
 
-    # 3. One 10 s run at 1 kHz against lsim.
+    # 3. Cold covariance: a new speed every call against one SciPy Lyapunov solve of the same augmented system.
+    seat = ["y8_ddot"]
+    rm = car.road_matrices(seat)
+    speeds = iter(np.linspace(10.0, 30.0, 100_000))
+
+    def augmented(speed):
+        model = road.road_rate_model(spectrum, car.road_input_positions(), speed)
+        M, B1, C2 = augmented_system(rm.A, rm.G, rm.C, rm.D, model)
+        n, nw = rm.A.shape[0], model.A.shape[0]
+        A_a = np.block([[rm.A, M], [np.zeros((nw, n)), model.A]])
+        return A_a, np.vstack([B1, model.B]), np.hstack([rm.C, C2])
+
+    A_a, B_a, C_a = augmented(20.0)
+    Q_a = 0.5 * B_a @ B_a.T
+    exact = C_a @ linalg.solve_continuous_lyapunov(A_a, -Q_a) @ C_a.T
+    check = covariance_rms(car, spectrum, 19.123, seat).covariance
+    A_c, B_c, C_c = augmented(19.123)
+    reference = C_c @ linalg.solve_continuous_lyapunov(A_c, -0.5 * B_c @ B_c.T) @ C_c.T
+    assert np.allclose(check, reference, rtol=1e-9, atol=0), (check, reference)
+    ours, theirs = pair(lambda: covariance_rms(car, spectrum, next(speeds), seat),
+                        lambda: C_a @ linalg.solve_continuous_lyapunov(A_a, -Q_a) @ C_a.T, 9, (20, 20))
+    warm, _ = pair(lambda: covariance_rms(car, spectrum, 20.0, seat), lambda: None, 9, (20, 1))
+    rows += [(f"`covariance_rms` at a new speed each call (cold road model), seat acceleration", _fmt(ours), "1"),
+             (f"one `solve_continuous_lyapunov` on the same augmented system ({A_a.shape[0]} states)", _fmt(theirs),
+              f"{theirs / ours:.2f}× the cold call"),
+             ("`covariance_rms` at a speed seen before (cached road model)", _fmt(warm), f"{warm / ours:.2f}")]
+    del exact
+
+    # 4. 10 s and 60 s at 1 kHz against lsim.
     dt = 1e-3
     outputs = ["y8_ddot", "suspension1_travel", "y5_ddot", "tyre3_deflection"]
-    r1 = wheel_realisations(spectrum, car.road_input_positions(), 20.0 * 10.0, 20.0 * dt, 1, seed=1)
     rm = car.road_matrices(outputs)
     E = rm.G[:, 4:]
     xi_plant = signal.StateSpace(rm.A, rm.A @ E + rm.G[:, :4], rm.C, rm.C @ E + rm.D[:, :4])
-    t = np.arange(r1.shape[1]) * dt
-    ours, lsim = pair(lambda: simulate(car, r1, dt, outputs),
-                      lambda: signal.lsim(xi_plant, r1[0], t, X0=-E @ r1[0, 0], interp=True), 7, (3, 1))
-    rows += [("`simulate`, 10 s at 1 kHz (10⁴ samples), 4 outputs, FOH", _fmt(ours), "1"),
-             ("`scipy.signal.lsim` (interp=True) of the same system", _fmt(lsim), f"{lsim / ours:.1f}× slower")]
+    per_sample, lsim10 = {}, None
+    for seconds in (10, 60):
+        r1 = wheel_realisations(spectrum, car.road_input_positions(), 20.0 * seconds, 20.0 * dt, 1, seed=1)
+        t = np.arange(r1.shape[1]) * dt
+        y_ours = simulate(car, r1, dt, outputs, start="rest").values[0]
+        y_lsim = signal.lsim(xi_plant, r1[0], t, X0=-E @ r1[0, 0], interp=True)[1]
+        error = (np.abs(y_ours - y_lsim).max(axis=0) / np.abs(y_lsim).max(axis=0)).max()
+        assert error < 1e-10, error
+        ours, lsim = pair(lambda: simulate(car, r1, dt, outputs, start="rest"),
+                          lambda: signal.lsim(xi_plant, r1[0], t, X0=-E @ r1[0, 0], interp=True), 5, (3, 1))
+        per_sample[seconds] = ours / t.size
+        lsim10 = lsim if seconds == 10 else lsim10
+        rows += [(f"`simulate`, {seconds} s at 1 kHz ({t.size:,} samples), 4 outputs, FOH "
+                  f"(equal to lsim to {error:.1e} of the peak)", _fmt(ours), "1"),
+                 ("`scipy.signal.lsim` (interp=True) of the same system", _fmt(lsim), f"{lsim / ours:.1f}× slower")]
+    rows += [("`simulate`, cost per sample at 10 s / at 60 s", f"{per_sample[10] * 1e9:.0f} / "
+              f"{per_sample[60] * 1e9:.0f} ns", f"{per_sample[60] / per_sample[10]:.2f}")]
 
-    # 4. 1000 realisations batched.
+    # 5. 1000 realisations batched.
     R = 1000
     start = time.perf_counter()
     roads = wheel_realisations(spectrum, car.road_input_positions(), 20.0 * 10.0, 20.0 * dt, R, seed=2)
@@ -117,19 +166,43 @@ def run() -> tuple[list[tuple[str, str, str]], str]:
         runs.append(time.perf_counter() - start)
     batch = min(runs) / R
     rows += [(f"`simulate`, {R} realisations in one call, per realisation (seat acceleration)", _fmt(batch), "1"),
-             ("one `lsim` call (as 3.)", _fmt(lsim), f"{lsim / batch:.0f}× slower"),
+             ("one `lsim` call (10 s, as 4.)", _fmt(lsim10), f"{lsim10 / batch:.0f}× slower"),
              (f"(road synthesis, `wheel_realisations`, per realisation)", _fmt(synth / R), "")]
     del roads
 
-    # 5. 10^4 parameter sets.
+    # 6. Per-case setup: the default set is parsed and derived once.
+    text = (Path(road.__file__).parents[1] / "data" / "passenger_car.toml").read_text(encoding="utf-8")
+
+    def reparsed():
+        return Vehicle("full8", derive_set(load_parameter_set(text=text), "full8"))
+
+    assert dict(reparsed().params) == dict(Vehicle("full8").params)
+    ours, theirs = pair(lambda: Vehicle("full8"), reparsed, 9, (200, 20))
+    rows += [("`Vehicle(\"full8\")`, default parameters (parsed once, shared)", _fmt(ours), "1"),
+             ("the same with the default TOML parsed and the set derived again", _fmt(theirs),
+              f"{theirs / ours:.1f}× slower")]
+
+    # 7. 10^4 parameter sets: the seat alone and the six metrics of examples/sweep-passive.toml.
     N = 10_000
     base = dict(default_parameters("full8"))
     rng = np.random.default_rng(0)
     sets = dict(base, k2=base["k2"] * rng.uniform(0.6, 1.4, N), c2=base["c2"] * rng.uniform(0.6, 1.4, N),
                 k9=base["k9"] * rng.uniform(0.6, 1.4, N), c9=base["c9"] * rng.uniform(0.6, 1.4, N))
-    start = time.perf_counter()
-    batch_rms("full8", sets, "y8_ddot", spectrum=spectrum, speed=20.0)
-    batched = time.perf_counter() - start
+    six = ["y8_ddot", "y5_ddot", "suspension1_travel", "suspension3_travel", "tyre1_deflection", "tyre3_deflection"]
+    timings = {}
+    for name, metrics in (("seat", ["y8_ddot"]), ("six", six)):
+        batch_rms("full8", {k: v[:50] if np.ndim(v) else v for k, v in sets.items()}, metrics, spectrum=spectrum,
+                  speed=20.0)
+        best = float("inf")
+        for _ in range(2):
+            start = time.perf_counter()
+            result = batch_rms("full8", sets, metrics, spectrum=spectrum, speed=20.0)
+            best = min(best, time.perf_counter() - start)
+        timings[name] = best
+        for k in (0, N // 2, N - 1):
+            single = covariance_rms(Vehicle("full8", {n: float(v[k]) if np.ndim(v) else v for n, v in sets.items()}),
+                                    spectrum, 20.0, metrics).values
+            assert np.allclose(result.values[k], single, rtol=1e-10, atol=0), (k, result.values[k], single)
     sub = 100
 
     def per_set(fn):
@@ -140,12 +213,19 @@ def run() -> tuple[list[tuple[str, str, str]], str]:
 
     loop_cov = per_set(lambda v: covariance_rms(v, spectrum, 20.0, "y8_ddot"))
     loop_spec = per_set(lambda v: road_response(v, spectrum, 20.0, f, ["y8_ddot"]))
-    rows += [(f"`batch_rms`, seat-acceleration RMS for {N:,} parameter sets (covariance)", _fmt(batched), "1"),
+    batched = timings["seat"]
+    rows += [(f"`batch_rms`, seat-acceleration RMS for {N:,} parameter sets (covariance)", _fmt(batched),
+              f"1 ({N / batched:,.0f} cases/s)"),
+             (f"`batch_rms`, the six metrics of `examples/sweep-passive.toml`, {N:,} sets", _fmt(timings["six"]),
+              f"{timings['six'] / batched:.2f} ({N / timings['six']:,.0f} cases/s)"),
              (f"`covariance_rms` per set (timed on {sub}, scaled)", _fmt(loop_cov), f"{loop_cov / batched:.1f}× slower"),
              (f"`road_response` per set, 2000 frequencies (timed on {sub}, scaled)", _fmt(loop_spec),
               f"{loop_spec / batched:.1f}× slower")]
 
-    header = (f"Machine: {platform.machine()}, CPython {platform.python_version()}, NumPy {np.__version__}, "
+    load = [", ".join(f"{x:.2f}" for x in values) for values in (load_start, os.getloadavg())]
+    header = (f"Run {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC (the end), load average "
+              f"{load[0]} at the start and {load[1]} at the end (1, 5, 15 min; {os.cpu_count()} cores). "
+              f"Machine: {platform.machine()}, CPython {platform.python_version()}, NumPy {np.__version__}, "
               f"SciPy {scipy.__version__}, python-control {control.__version__}; "
               f"OPENBLAS_NUM_THREADS=1 (single-threaded BLAS). Model full8 (16 states, 8 road inputs), "
               f"ISO 8608 class C, 20 m/s.")

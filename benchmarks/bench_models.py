@@ -1,33 +1,40 @@
 """Benchmark: generated builders against sympy.lambdify and subs, side by side in one run.
 
 Run: ``.venv/bin/python benchmarks/bench_models.py [--write docs/performance.md]``
+(sets OPENBLAS_NUM_THREADS=1 before NumPy loads).
 
-Measures for full8:
+Measures for full8 (every pair checked equal first):
 1. A, B, G for one parameter set: generated ``state_space`` vs ``sympy.lambdify``
-   (NumPy backend, CSE on) of the same three matrices vs ``Matrix.subs``.
-2. ``state_space_batch`` for N = 100 000 vs the memory-write bound (allocate
-   and write, contiguously, an array of the output's shape) and vs a loop over
-   the scalar builder.
+   (NumPy backend, with and without CSE) of the same three matrices vs ``Matrix.subs``.
+2. ``state_space_batch`` for N = 100 000, allocating and into a given ``out=``
+   buffer, vs the allocate-and-first-touch bound (allocate and write,
+   contiguously, an array of the output's shape) and vs a loop over the
+   scalar builder.
 3. What the physical range checks (masses > 0, dampings >= 0, ...) cost: the
    same module with the checks cut out of its source, timed in turn with it.
 """
 
 from __future__ import annotations
 
-import argparse
 import os
+
+os.environ["OPENBLAS_NUM_THREADS"] = "1"
+os.environ["OMP_NUM_THREADS"] = "1"
+
+import argparse  # noqa: E402
+import datetime  # noqa: E402
 import platform
-import re
-import time
-import types
-from pathlib import Path
+import re  # noqa: E402
+import time  # noqa: E402
+import types  # noqa: E402
+from pathlib import Path  # noqa: E402
 
-import numpy as np
-import sympy as sp
+import numpy as np  # noqa: E402
+import sympy as sp  # noqa: E402
 
-from fullcar.derive.lagrange import derive
-from fullcar.derive.spec import load_spec, model_path
-from fullcar.generated import full8
+from fullcar.derive.lagrange import derive  # noqa: E402
+from fullcar.derive.spec import load_spec, model_path  # noqa: E402
+from fullcar.generated import full8  # noqa: E402
 
 
 def best_of(fn, repeat: int, number: int) -> float:
@@ -96,16 +103,19 @@ def main() -> None:
     symbols = [d.spec.symbol(n) for n in names]
     rng = np.random.default_rng(0)
     values = {n: float(rng.uniform(0.5, 2.0)) for n in names}
+    load_start = os.getloadavg()
     lambdified = sp.lambdify(symbols, [A, B, G], "numpy", cse=True)
+    plain = sp.lambdify(symbols, [A, B, G], "numpy")
     substitution = {d.spec.symbol(n): v for n, v in values.items()}
     ours = full8.state_space(values)
-    theirs = lambdified(*[values[n] for n in names])
-    for x, y in zip(ours, theirs):
-        np.testing.assert_allclose(x, y, rtol=1e-12, atol=1e-12)
+    for fn in (lambdified, plain):
+        theirs = fn(*[values[n] for n in names])
+        for x, y in zip(ours, theirs):
+            np.testing.assert_allclose(x, y, rtol=1e-12, atol=1e-12)
 
-    t_gen, t_lam = best_of_interleaved(
-        [lambda: full8.state_space(values), lambda: lambdified(*[values[n] for n in names])],
-        repeat=15, numbers=[10_000, 2_000])
+    t_gen, t_lam, t_plain = best_of_interleaved(
+        [lambda: full8.state_space(values), lambda: lambdified(*[values[n] for n in names]),
+         lambda: plain(*[values[n] for n in names])], repeat=15, numbers=[10_000, 2_000, 2_000])
     t_subs = best_of(lambda: (A.subs(substitution), B.subs(substitution), G.subs(substitution)), repeat=3, number=3)
 
     N = args.batch
@@ -116,7 +126,12 @@ def main() -> None:
         out[...] = 1.0
         return out
 
-    t_batch, t_bound = best_of_interleaved([lambda: full8.state_space_batch(batch), bound], repeat=7, numbers=[1, 1])
+    buffer = np.empty(shape)
+    for x, y in zip(full8.state_space_batch(batch), full8.state_space_batch(batch, out=buffer)):
+        np.testing.assert_array_equal(x, y)
+    t_batch, t_out, t_bound = best_of_interleaved(
+        [lambda: full8.state_space_batch(batch), lambda: full8.state_space_batch(batch, out=buffer), bound],
+        repeat=7, numbers=[1, 1, 1])
 
     loop_n = min(N, 20_000)
     rows = [{n: float(batch[n][i]) for n in names} for i in range(loop_n)]
@@ -142,7 +157,10 @@ def main() -> None:
     scalar_cost, batch_cost = t_read - t_read_unchecked, t_bread - t_bread_unchecked
     gib = np.prod(shape) * 8 / 1e9
 
+    load = [", ".join(f"{x:.2f}" for x in values) for values in (load_start, os.getloadavg())]
     lines = [
+        f"Run {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC (the end), load average {load[0]} "
+        f"at the start and {load[1]} at the end (1, 5, 15 min; {os.cpu_count()} cores). "
         f"Machine: {platform.machine()}, {platform.python_implementation()} {platform.python_version()}, "
         f"NumPy {np.__version__}, SymPy {sp.__version__}, OPENBLAS_NUM_THREADS="
         f"{os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}. Model full8 (16 states, 4 actuators, 8 road inputs).",
@@ -151,9 +169,14 @@ def main() -> None:
         "|---|---|---|",
         f"| `full8.state_space` (A, B, G), one parameter set | {t_gen * 1e6:.1f} µs | 1 |",
         f"| `sympy.lambdify` (NumPy, cse=True) of the same A, B, G | {t_lam * 1e6:.1f} µs | {t_lam / t_gen:.1f}× slower |",
+        f"| `sympy.lambdify` (NumPy, no CSE) of the same A, B, G | {t_plain * 1e6:.1f} µs | "
+        f"{t_plain / t_gen:.1f}× slower |",
         f"| `Matrix.subs` of A, B, G | {t_subs * 1e3:.0f} ms | {t_subs / t_gen:,.0f}× slower |",
         f"| `state_space_batch`, N = {N:,} ({gib:.2f} GB out) | {t_batch:.3f} s | 1 |",
-        f"| memory-write bound: allocate and fill an array of that shape | {t_bound:.3f} s | batch is {t_batch / t_bound:.2f}× the bound |",
+        f"| `state_space_batch(..., out=buffer)`, the same N into a buffer of an earlier call | {t_out:.3f} s | "
+        f"{t_out / t_batch:.2f} |",
+        f"| memory-write bound: allocate and fill an array of that shape | {t_bound:.3f} s | batch is "
+        f"{t_batch / t_bound:.2f}× the bound ({t_out / t_bound:.2f}× with `out=`) |",
         f"| loop of `state_space` into batch arrays (timed on {loop_n:,}, scaled) | {t_loop:.2f} s | {t_loop / t_batch:.1f}× slower than batch |",
         f"| parameter range checks in `state_space` (its argument reader with minus without them) | "
         f"{scalar_cost * 1e6:.2f} µs | {scalar_cost / t_gen:.1%} of a build |",

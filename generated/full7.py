@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 90eb0722a24af7fd1ef1ed05750d219bdeaf0b8b34a0083afe8a0a44c0736d05
 # generator: fullcar 0.1.0 (codegen 6), SymPy 1.14.0
-# module sha256: 3fac33fddc5d2064eb707aeeff48fea0f9ee09bab3e20d071ff75d5701a637cf
+# module sha256: 269f954c86331a09d5c2030bc3b3977b6fcf7813533582ca832c7b31916cc9ac
 """Full car without seat (7 DOF): numeric model builders for `full7`.
 
 Four unsprung masses and body heave/roll/pitch; Li & Chen (2002) Fig. 3, the controller design model.
@@ -735,7 +735,7 @@ def state_space_batch(params, out=None) -> StateSpace:
     shape = (size, _NX, _NCOL)
     given = out is not None
     if not given:
-        out = np.zeros(shape)
+        out = np.zeros(shape)  # the kernel's zeroed pages: cheaper than zeroing them here (measured)
     elif not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float64
               and out.flags.c_contiguous and out.flags.writeable):
         from fullcar.errors import InputError  # only on bad input: importing this module loads nothing but NumPy
@@ -747,7 +747,7 @@ def state_space_batch(params, out=None) -> StateSpace:
         stop = min(start + _CHUNK, size)
         rows = flat[start:stop]
         if given:
-            rows[...] = 0.0  # chunk by chunk, while it is in cache
+            rows[...] = 0.0  # chunk by chunk, so that the writes below find it in cache
         _lower_batch(tuple(c[start:stop] for c in cols), rows)
         rows[:, _EYE] = 1.0
     return StateSpace(out[:, :, :_NX], out[:, :, _NX:_NX + _M], out[:, :, _NX + _M:])

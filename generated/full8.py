@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 0af9fbbcc2eb2e9011b09405dd423f11d50544a931f6f9e750310ed16126ba77
 # generator: fullcar 0.1.0 (codegen 6), SymPy 1.14.0
-# module sha256: ff89adfedde351f1094f1a474de508a41e88465da6f2a34c465fabc39338bd90
+# module sha256: acad6a2090c63434b21d8a7e743fa04dc417579946125d5174f6f3eff7efaa06
 """Full car with driver seat (8 DOF): numeric model builders for `full8`.
 
 Four unsprung masses, body heave/roll/pitch and a driver seat; Li & Chen (2002) eqs. (1)-(8).
@@ -810,7 +810,7 @@ def state_space_batch(params, out=None) -> StateSpace:
     shape = (size, _NX, _NCOL)
     given = out is not None
     if not given:
-        out = np.zeros(shape)
+        out = np.zeros(shape)  # the kernel's zeroed pages: cheaper than zeroing them here (measured)
     elif not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float64
               and out.flags.c_contiguous and out.flags.writeable):
         from fullcar.errors import InputError  # only on bad input: importing this module loads nothing but NumPy
@@ -822,7 +822,7 @@ def state_space_batch(params, out=None) -> StateSpace:
         stop = min(start + _CHUNK, size)
         rows = flat[start:stop]
         if given:
-            rows[...] = 0.0  # chunk by chunk, while it is in cache
+            rows[...] = 0.0  # chunk by chunk, so that the writes below find it in cache
         _lower_batch(tuple(c[start:stop] for c in cols), rows)
         rows[:, _EYE] = 1.0
     return StateSpace(out[:, :, :_NX], out[:, :, _NX:_NX + _M], out[:, :, _NX + _M:])

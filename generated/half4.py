@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 6979b0a0f2d4f651c10d50eceb4a23c1baf7f54ce70b514d677b37b0539a5bba
 # generator: fullcar 0.1.0 (codegen 6), SymPy 1.14.0
-# module sha256: 7a718ce5d20a67fd947d22aa82b6f9bf811bc3606228bb177ea778a1e4189457
+# module sha256: e402188f45208ac720b70b036aae0d61e363e078e992235dc6e381a59e33da03
 """Half car (4 DOF): numeric model builders for `half4`.
 
 One side of the car in the pitch plane: body heave and pitch, front and rear unsprung masses.
@@ -480,7 +480,7 @@ def state_space_batch(params, out=None) -> StateSpace:
     shape = (size, _NX, _NCOL)
     given = out is not None
     if not given:
-        out = np.zeros(shape)
+        out = np.zeros(shape)  # the kernel's zeroed pages: cheaper than zeroing them here (measured)
     elif not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float64
               and out.flags.c_contiguous and out.flags.writeable):
         from fullcar.errors import InputError  # only on bad input: importing this module loads nothing but NumPy
@@ -492,7 +492,7 @@ def state_space_batch(params, out=None) -> StateSpace:
         stop = min(start + _CHUNK, size)
         rows = flat[start:stop]
         if given:
-            rows[...] = 0.0  # chunk by chunk, while it is in cache
+            rows[...] = 0.0  # chunk by chunk, so that the writes below find it in cache
         _lower_batch(tuple(c[start:stop] for c in cols), rows)
         rows[:, _EYE] = 1.0
     return StateSpace(out[:, :, :_NX], out[:, :, _NX:_NX + _M], out[:, :, _NX + _M:])

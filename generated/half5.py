@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: d89187afad55917beb1350abf5d0118c014aa48fb874f1d7d5aa254811459534
 # generator: fullcar 0.1.0 (codegen 6), SymPy 1.14.0
-# module sha256: c132e44468b00a3fa2515f331d15fdba899653f34de851d5e8e4e6762db21bbe
+# module sha256: 6afed766ba2085b82b0b0ca7956b52819550cb873b636e08349b289722c6fedc
 """Half car with seat (5 DOF): numeric model builders for `half5`.
 
 Pitch-plane half car with a seat and driver mass on the body; Li & Chen (2002) Fig. 1(c).
@@ -538,7 +538,7 @@ def state_space_batch(params, out=None) -> StateSpace:
     shape = (size, _NX, _NCOL)
     given = out is not None
     if not given:
-        out = np.zeros(shape)
+        out = np.zeros(shape)  # the kernel's zeroed pages: cheaper than zeroing them here (measured)
     elif not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float64
               and out.flags.c_contiguous and out.flags.writeable):
         from fullcar.errors import InputError  # only on bad input: importing this module loads nothing but NumPy
@@ -550,7 +550,7 @@ def state_space_batch(params, out=None) -> StateSpace:
         stop = min(start + _CHUNK, size)
         rows = flat[start:stop]
         if given:
-            rows[...] = 0.0  # chunk by chunk, while it is in cache
+            rows[...] = 0.0  # chunk by chunk, so that the writes below find it in cache
         _lower_batch(tuple(c[start:stop] for c in cols), rows)
         rows[:, _EYE] = 1.0
     return StateSpace(out[:, :, :_NX], out[:, :, _NX:_NX + _M], out[:, :, _NX + _M:])

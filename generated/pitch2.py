@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: add75dc4da81aa692ba097c3464d800b0856a5b2a6fe8e5a1a88d5aefde54b20
 # generator: fullcar 0.1.0 (codegen 6), SymPy 1.14.0
-# module sha256: 097b206328cded562fb6cfd8ed8ac759fb9c0d1cd2aeeff9c56d3ebe1d63f153
+# module sha256: 350c33523f942f3b1cc010eb469f332cae0ba976b2c805d0593e5c9c3fbe1915
 """Bounce and pitch (2 DOF): numeric model builders for `pitch2`.
 
 Rigid body in heave and pitch on front and rear suspension springs, dampers and actuators; no wheel masses.
@@ -378,7 +378,7 @@ def state_space_batch(params, out=None) -> StateSpace:
     shape = (size, _NX, _NCOL)
     given = out is not None
     if not given:
-        out = np.zeros(shape)
+        out = np.zeros(shape)  # the kernel's zeroed pages: cheaper than zeroing them here (measured)
     elif not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float64
               and out.flags.c_contiguous and out.flags.writeable):
         from fullcar.errors import InputError  # only on bad input: importing this module loads nothing but NumPy
@@ -390,7 +390,7 @@ def state_space_batch(params, out=None) -> StateSpace:
         stop = min(start + _CHUNK, size)
         rows = flat[start:stop]
         if given:
-            rows[...] = 0.0  # chunk by chunk, while it is in cache
+            rows[...] = 0.0  # chunk by chunk, so that the writes below find it in cache
         _lower_batch(tuple(c[start:stop] for c in cols), rows)
         rows[:, _EYE] = 1.0
     return StateSpace(out[:, :, :_NX], out[:, :, _NX:_NX + _M], out[:, :, _NX + _M:])

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 7254c329fdd0b5c3ceee1fa652c8a478a2449c2d20cf202814fe0f8c17840131
 # generator: fullcar 0.1.0 (codegen 6), SymPy 1.14.0
-# module sha256: ce793e11873519bde8523185fae94508a88169b18583dc4b241473b43be31d33
+# module sha256: 9460298ba512c0bca3c317e37b13425faa032e74c11b5bace1865d59c577c254
 """Quarter car (2 DOF): numeric model builders for `quarter2`.
 
 One corner: sprung mass on a suspension spring, damper and actuator; unsprung mass on the tyre.
@@ -347,7 +347,7 @@ def state_space_batch(params, out=None) -> StateSpace:
     shape = (size, _NX, _NCOL)
     given = out is not None
     if not given:
-        out = np.zeros(shape)
+        out = np.zeros(shape)  # the kernel's zeroed pages: cheaper than zeroing them here (measured)
     elif not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float64
               and out.flags.c_contiguous and out.flags.writeable):
         from fullcar.errors import InputError  # only on bad input: importing this module loads nothing but NumPy
@@ -359,7 +359,7 @@ def state_space_batch(params, out=None) -> StateSpace:
         stop = min(start + _CHUNK, size)
         rows = flat[start:stop]
         if given:
-            rows[...] = 0.0  # chunk by chunk, while it is in cache
+            rows[...] = 0.0  # chunk by chunk, so that the writes below find it in cache
         _lower_batch(tuple(c[start:stop] for c in cols), rows)
         rows[:, _EYE] = 1.0
     return StateSpace(out[:, :, :_NX], out[:, :, _NX:_NX + _M], out[:, :, _NX + _M:])
