@@ -173,3 +173,17 @@ def test_real_and_complex_modes_over_more_realisations_than_a_chunk_equal_lsim()
     for q in (0, 17, 31, 32, 34):
         reference = _lsim(rm, r[q], dt, "foh", x0)
         assert (np.abs(res.values[q] - reference).max(axis=0) / np.abs(reference).max(axis=0)).max() < 1e-10
+
+
+def test_many_realisations_stepped_together_across_blocks_and_chunks_equal_lsim():
+    """Enough realisations for the vectorised modal steps (modes × realisations ≥ 128), more than one chunk
+    of them (256) and a record longer than one time block (1024 samples); each checked one against lsim."""
+    car = Vehicle("full8")
+    dt = 1e-3
+    r = road.wheel_realisations(SPECTRUM, car.road_input_positions(), 20.0 * 1.2, 20.0 * dt, 260, seed=12)
+    x0 = np.linspace(0.01, -0.01, 16)
+    res = simulate(car, r, dt, OUTPUTS, x0=x0)
+    rm = car.road_matrices(OUTPUTS)
+    for q in (0, 255, 256, 259):
+        reference = _lsim(rm, r[q], dt, "foh", x0)
+        assert (np.abs(res.values[q] - reference).max(axis=0) / np.abs(reference).max(axis=0)).max() < 1e-10

@@ -211,14 +211,17 @@ def _linear_response(Phi, G0, G1, C, F, E, r, x0, chunk: int = 32):
 
     With ξ̃ = ξ − G1 r the recursion has one input matrix Γ̃ = Φ G1 + G0 and
     y = C ξ̃ + (C G1 + F) r. In the eigenbasis Φ = V Λ V⁻¹ each mode is a
-    first-order recursion η_{k+1} = λ η_k + (V⁻¹ Γ̃ r_k)_mode, run by one
-    ``scipy.signal.lfilter`` call per mode over a chunk of realisations: the
-    recursion itself, summed in compiled code at a fixed cost per sample. Φ
-    is real, so its complex eigenvalues come in conjugate pairs whose
-    LAPACK eigenvectors are exact conjugates: one mode of each pair is run
-    and counted twice in the real part. A defective or nearly defective Φ
-    (κ(V) > 10⁶, where the eigenbasis would lose more than 10⁻¹⁰ of the
-    peak) is stepped in the state basis instead (:func:`_stepped_response`).
+    first-order recursion η_{k+1} = λ η_k + (V⁻¹ Γ̃ r_k)_mode, summed in
+    compiled code at a fixed cost per sample: for a few sequences (modes ×
+    realisations below :data:`_STEP_WIDTH`) one ``scipy.signal.lfilter`` call
+    per mode over a chunk of realisations; for many, one vectorised step per
+    sample over all of them at once (:func:`_modal_steps`), whose Python cost
+    per step is shared by the sequences. Φ is real, so its complex
+    eigenvalues come in conjugate pairs whose LAPACK eigenvectors are exact
+    conjugates: one mode of each pair is run and counted twice in the real
+    part. A defective or nearly defective Φ (κ(V) > 10⁶, where the eigenbasis
+    would lose more than 10⁻¹⁰ of the peak) is stepped in the state basis
+    instead (:func:`_stepped_response`).
     """
     from scipy.signal import lfilter
 
@@ -234,8 +237,12 @@ def _linear_response(Phi, G0, G1, C, F, E, r, x0, chunk: int = 32):
     start = V_inv @ (E + G1)  # η̃_0 = V⁻¹ x0 − V⁻¹ (E + G1) r_0
     free = V_inv @ x0
     CV = (C @ V[:, keep]) * np.where(lam.imag > 0, 2.0, 1.0)  # (ny, modes); a pair's partner is the conjugate
-    direct = C @ G1 + F
-    y = np.empty((R, N, C.shape[0]))
+    y = r @ (C @ G1 + F).T
+    if lam.size * R >= _STEP_WIDTH:
+        for first in range(0, R, _STEP_CHUNK):
+            part = r[first:first + _STEP_CHUNK]
+            _modal_steps(lam, inputs, CV, part, free - part[:, 0] @ start.T, y[first:first + _STEP_CHUNK])
+        return y
     for first in range(0, R, chunk):
         part = np.ascontiguousarray(r[first:first + chunk].transpose(0, 2, 1))  # (q, nr, N): time contiguous
         u = inputs @ part  # (q, modes, N)
@@ -243,10 +250,38 @@ def _linear_response(Phi, G0, G1, C, F, E, r, x0, chunk: int = 32):
         for i, value in enumerate(lam):
             # η̃[k] = λ η̃[k−1] + u[k−1] from η̃[0]: b = [0, 1], a = [1, −λ], the state zi = η̃[0].
             u[:, i], _ = lfilter([0.0, 1.0], [1.0, -value], u[:, i], axis=-1, zi=eta0[:, i, None])
-        out = y[first:first + chunk]
-        np.matmul(part.transpose(0, 2, 1), direct.T, out=out)
-        out += np.matmul(CV, u).real.transpose(0, 2, 1)
+        y[first:first + chunk] += np.matmul(CV, u).real.transpose(0, 2, 1)
     return y
+
+
+#: Modes × realisations from which :func:`_linear_response` steps all sequences at once rather than
+#: calling lfilter per mode (lfilter costs ~30 ns per sample and sequence, a vectorised step ~3 µs
+#: plus ~2 ns per sequence).
+_STEP_WIDTH = 128
+_STEP_CHUNK, _STEP_BLOCK = 256, 1024  # realisations and samples per block of the stepped modal sum
+
+
+def _modal_steps(lam, inputs, CV, r, eta, y):
+    """y (q, N, ny) += Re(CV η̃_k) for η̃_{k+1} = λ η̃_k + inputs r_k from η̃_0 = ``eta`` (q, modes), in time blocks."""
+    q, N, _ = r.shape
+    step = np.empty_like(eta)
+    # inputs with the real and imaginary part of each mode side by side: a real product is the complex array
+    weights = np.ascontiguousarray(np.stack([inputs.real.T, inputs.imag.T], axis=-1).reshape(inputs.shape[1], -1))
+    rows = np.stack([CV.real.T, -CV.imag.T], axis=1).reshape(-1, CV.shape[0])  # Re(CV η) from [Re η, Im η]
+    for t0 in range(0, N, _STEP_BLOCK):
+        t1 = min(t0 + _STEP_BLOCK, N)
+        L = t1 - t0
+        block = np.ascontiguousarray(r[:, t0:t1].transpose(1, 0, 2)).reshape(L * q, -1)  # time first
+        X = (block @ weights).view(complex).reshape(L, q, lam.size)  # the inputs (L, q, modes)
+        # In place, X[j] becomes η̃[t0 + j + 1] = λ η̃[t0 + j] + u[t0 + j].
+        np.multiply(eta, lam, out=step)
+        X[0] += step
+        for j in range(1, L):
+            np.multiply(X[j - 1], lam, out=step)
+            X[j] += step
+        y[:, t0] += (eta @ CV.T).real
+        y[:, t0 + 1:t1] += (X[:-1].reshape(-1, lam.size).view(float) @ rows).reshape(L - 1, q, -1).transpose(1, 0, 2)
+        eta = X[-1].copy()
 
 
 def _stepped_response(Phi, G0, G1, C, F, E, r, x0):
