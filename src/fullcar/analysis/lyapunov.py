@@ -153,6 +153,23 @@ class RoadModes:
         -------
         RoadModes
             The rescaled modes, sharing this one's factors.
+
+        Examples
+        --------
+        The road's covariance P22 at 20 m/s, from the 1 m/s modes, against SciPy's
+        Lyapunov solve on the model at 20 m/s:
+
+        >>> import numpy as np
+        >>> from scipy.linalg import solve_continuous_lyapunov
+        >>> from fullcar.analysis.lyapunov import road_modes
+        >>> from fullcar.road import RoadSpectrum, road_rate_model
+        >>> wheels = [[1.2, 0.8], [1.2, -0.8], [-1.7, 0.8], [-1.7, -0.8]]
+        >>> unit, fast = (road_rate_model(RoadSpectrum.from_class("C"), wheels, v) for v in (1.0, 20.0))
+        >>> scaled = road_modes(unit).at_speed(20.0, 4)
+        >>> P = solve_continuous_lyapunov(fast.A, -0.5 * fast.B @ fast.B.T)
+        >>> H = scaled.H  # the road inputs H ζ: stationary displacements, then rates
+        >>> print(bool(np.allclose(H @ scaled.P @ H.T, H @ P @ H.T, rtol=1e-8, atol=1e-10 * np.abs(H @ P @ H.T).max())))
+        True
         """
         scaled = object.__new__(RoadModes)
         root = np.sqrt(v)
