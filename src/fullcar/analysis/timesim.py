@@ -17,11 +17,12 @@ Over each step the state moves by one matrix exponential of the augmented
 [A, G_ξ, ·] (the lsim construction), exactly for that input. Without
 saturation the recursion ξ_{k+1} = Φ ξ_k + Γ_0 r_k + Γ_1 r_{k+1} is run in
 the eigenbasis of Φ, one first-order recursion per mode (one
-``scipy.signal.lfilter`` call per mode of each conjugate pair, over a chunk
-of realisations), so the cost per sample does not depend on the record's
-length (:func:`_linear_response`); a defective or nearly defective Φ
-(κ(V) > 10⁶) is stepped in the state basis instead. With a force limit (``loop_matrices().force_limit``) the
-control u = clip(−K z − K_w w, ±limit) is evaluated at every sample and held
+``scipy.signal.lfilter`` call per mode of each conjugate pair over a chunk of
+realisations, or, for many realisations, one vectorised step per sample over
+all of them), so the cost per sample does not depend on the record's length
+(:func:`_linear_response`); a defective or nearly defective Φ (κ(V) > 10⁶)
+is stepped in the state basis instead. With a force limit
+(``loop_matrices().force_limit``) the control u = clip(−K z − K_w w, ±limit) is evaluated at every sample and held
 over the step (a controller sampled at the simulation rate): a loop over
 samples, vectorised over realisations.
 
@@ -34,7 +35,6 @@ harmonic, not rounded to the grid); the hold then interpolates them like any inp
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
