@@ -37,7 +37,8 @@ __all__ = ["resolve", "is_generated_module", "load_module_file", "shipped_names"
 #: What a generated module must provide for the runtime to use it.
 _REQUIRED = ("MODEL", "PARAMETERS", "COORDINATES", "STATES", "INPUTS", "ROAD_INPUTS", "OUTPUTS", "UNITS",
              "PARAMETER_KINDS", "PARAMETER_RANGES", "BODIES", "CORNERS", "SEATS", "LENGTHS",
-             "state_space", "state_space_batch", "second_order", "output_matrices", "road_input_positions")
+             "state_space", "state_space_batch", "second_order", "output_matrices", "output_matrices_batch",
+             "road_input_positions")
 _USER_MODULES: dict[str, ModuleType] = {}
 #: What each user model (by name) and module (by module name) was made from: its spec, else its file.
 #: A module freshly loaded from the origin of the registered one replaces it (the model was regenerated).

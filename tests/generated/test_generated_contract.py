@@ -139,3 +139,49 @@ def test_element_kinematics_assemble_the_stiffness_damping_and_road_matrices(mod
             S[e, module.INPUTS.index(module.ELEMENT_FORCES[name])] = 1.0
     assert np.allclose(W.T @ S, F, atol=1e-12)
     assert set(module.ELEMENT_ROLES) == set(module.ELEMENTS)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_batched_output_rows_equal_the_scalar_builder_set_by_set(model):
+    """Every output of ``output_matrices_batch`` (travels, deflections, tyre loads from the batched element
+    kinematics; accelerations from ``state_space_batch``) against ``output_matrices`` of each set, with
+    lengths, masses and coefficients all varying; a subset of outputs keeps its order."""
+    module = load(model)
+    base = default_parameters(model)
+    rng = np.random.default_rng(7)
+    N = 6
+    params = {name: base[name] * rng.uniform(0.7, 1.3, N) for name in module.PARAMETERS}
+    rows = module.output_matrices_batch(params)
+    assert rows.C.shape == (N, len(module.OUTPUTS), len(module.STATES))
+    for k in range(N):
+        one = module.output_matrices({name: float(v[k]) for name, v in params.items()})
+        for batched, single in zip(rows, one):
+            np.testing.assert_allclose(batched[k], single, rtol=1e-14, atol=1e-14 * max(np.abs(single).max(), 1.0))
+    chosen = list(module.OUTPUTS[::-2])
+    part = module.output_matrices_batch(params, chosen, module.state_space_batch(params))
+    index = [module.OUTPUTS.index(name) for name in chosen]
+    for batched, whole in zip(part, rows):
+        np.testing.assert_array_equal(batched, whole[:, index])
+    with pytest.raises(InputError, match="outputs: nope are not outputs"):
+        module.output_matrices_batch(params, ["nope"])
+
+
+@pytest.mark.parametrize("model", ["quarter2", "full8"])
+def test_batch_builder_into_a_given_buffer_equals_a_fresh_build(model):
+    """``out=``: a buffer full of NaN from before is overwritten entry for entry as a fresh build fills it,
+    across more than one chunk of sets; a buffer of the wrong shape or type is refused by name."""
+    module = load(model)
+    base = default_parameters(model)
+    N = 2 * module._CHUNK + 3
+    rng = np.random.default_rng(3)
+    params = {name: base[name] * rng.uniform(0.8, 1.2, N) for name in module.PARAMETERS}
+    fresh = module.state_space_batch(params)
+    nx = len(module.STATES)
+    buffer = np.full((N, nx, nx + len(module.INPUTS) + len(module.ROAD_INPUTS)), np.nan)
+    again = module.state_space_batch(params, out=buffer)
+    for a, b in zip(again, fresh):
+        np.testing.assert_array_equal(a, b)
+    assert np.shares_memory(again.A, buffer)
+    for bad in (buffer[:-1], buffer.astype(np.float32), np.asfortranarray(buffer), [[0.0]]):
+        with pytest.raises(InputError, match="out: expected a writeable C-contiguous float64 array"):
+            module.state_space_batch(params, out=bad)
