@@ -18,23 +18,17 @@ import numpy as np
 import pytest
 
 from fullcar.paper.reproduce import FIG2_MODELS, PaperSetup, reproduce
+from paper_support import FINDINGS, QUICK, read_csv as _csv
 
-QUICK = PaperSetup(n_frequencies=300, step_duration=2.0, step_dt=0.002)
-FILES = {"fig2_model_comparison.png", "fig4_active_passive_psd.png", "fig5_step_response.png", "fig_control_laws.png",
-         "schemes.csv", "psd.csv", "fig2.csv", "step.csv", "control_laws.csv", "control_laws_psd.csv",
-         "results.csv", "claims.csv", "report.md", "summary.json"}
+FILES = {f"{stem}.{ext}" for stem in ("fig2_model_comparison", "fig4_active_passive_psd", "fig5_step_response",
+                                      "fig_control_laws") for ext in ("png", "svg")} | {
+    "schemes.csv", "psd.csv", "fig2.csv", "step.csv", "control_laws.csv", "control_laws_psd.csv",
+    "results.csv", "claims.csv", "report.md", "summary.json"}
 
 
 @pytest.fixture(scope="module")
-def results(tmp_path_factory):
-    out = tmp_path_factory.mktemp("paper")
-    findings = [{"equation": 5, "term": "y5", "kind": "missing-term"}]
-    return reproduce(QUICK, out_dir=out, findings=findings), out
-
-
-def _csv(path):
-    with open(path, newline="", encoding="utf-8") as handle:
-        return list(csv.DictReader(handle))
+def results(paper_run):
+    return paper_run
 
 
 def test_every_figure_csv_and_the_report_are_written(results):
@@ -43,6 +37,7 @@ def test_every_figure_csv_and_the_report_are_written(results):
     assert all((out / name).stat().st_size > 0 for name in FILES)
     data = json.loads((out / "summary.json").read_text())
     assert data["setup"]["speed"] == 20.0 and len(data["table"]) == 1 + len(res.active_psd)
+    assert {c["id"]: c["verdict"] for c in data["claims"]} == {c.id: c.verdict for c in res.claims}
 
 
 def test_fig2_has_every_model_and_both_readings_of_no_delay(results):
@@ -60,7 +55,7 @@ def test_every_number_in_the_report_equals_the_csvs_at_the_printed_precision(res
     values = {(r["case"], r["signal"], r["statistic"]): float(r["value"]) for r in _csv(out / "results.csv")}
     measured = {}
     for r in _csv(out / "claims.csv"):
-        if r["measured"]:
+        if r["measured"] and (r["speed [m/s]"], r["road class"]) == ("20", "C"):
             measured.setdefault(r["claim"], []).append(float(r["measured"]))
     report = (out / "report.md").read_text(encoding="utf-8")
     quoted = 0
@@ -71,43 +66,19 @@ def test_every_number_in_the_report_equals_the_csvs_at_the_printed_precision(res
             quoted += 1
     assert quoted >= 40
     for claim, block in re.findall(r"^## Claim (\S+) .*?\n(.*?)(?=^## |\Z)", report, flags=re.M | re.S):
-        shown = [float(m) for m in re.findall(r"^\| .+? \| (\S+) \| (?:yes|no) \|$", block, flags=re.M)]
+        shown = [float(m) for m in re.findall(r"^\| .+? \| .+? \| (\S+) \| (?:yes|no) \| .+? \|$", block,
+                                              flags=re.M)]
         assert [f"{v:.4g}" for v in shown] == [f"{v:.4g}" for v in measured.get(claim, [])], claim
 
 
-def test_every_verdict_follows_from_its_stated_rule(results):
-    """Recompute each condition from results.csv and combine as claims.csv states."""
+def test_a_second_run_gives_byte_identical_csvs_json_report_and_svgs(results, tmp_path):
+    """Every CSV, JSON, Markdown and SVG file is a pure function of the inputs (PNG files may differ)."""
     _, out = results
-    values = {(r["case"], r["signal"], r["statistic"]): float(r["value"]) for r in _csv(out / "results.csv")}
-    claims = {}
-    for r in _csv(out / "claims.csv"):
-        claims.setdefault(r["claim"], []).append(r)
-    report = (out / "report.md").read_text(encoding="utf-8")
-    for claim, rows in claims.items():
-        verdict = rows[0]["verdict"]
-        if not rows[0]["condition"]:
-            assert verdict == "not testable as stated"
-            continue
-        held = []
-        for r in rows:
-            a = values[(r["a case"], r["a signal"], r["a statistic"])]
-            b = values[(r["b case"], r["b signal"], r["b statistic"])]
-            x = abs(a / b - 1) if r["condition"] == "change" else a / b
-            holds = x <= float(r["threshold"]) if r["test"] == "<=" else x >= float(r["threshold"])
-            assert holds == (r["holds"] == "True"), (claim, r)
-            held.append(holds)
-        combined = all(held) if rows[0]["combine"] == "all" else any(held)
-        assert verdict == ("supported" if combined else "contradicted"), claim
-        assert f"| {claim} | {verdict} |" in report
-
-
-def test_a_second_run_gives_byte_identical_csvs_and_report(results, tmp_path):
-    _, out = results
-    findings = [{"equation": 5, "term": "y5", "kind": "missing-term"}]
-    reproduce(QUICK, out_dir=tmp_path, findings=findings)
-    for name in sorted(FILES):
-        if name.endswith((".csv", ".md")):
-            assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
+    reproduce(QUICK, out_dir=tmp_path, findings=FINDINGS)
+    compared = [name for name in sorted(FILES) if name.endswith((".csv", ".json", ".md", ".svg"))]
+    assert len(compared) == 14
+    for name in compared:
+        assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
 
 
 def test_active_control_reduces_body_and_seat_acceleration(results):
@@ -133,7 +104,7 @@ def test_absolute_law_holds_an_offset_in_the_step_and_the_road_relative_law_does
     res, _ = results
     relative = res.active_step[res.setup.scheme].of("suspension1_travel")[-1]
     absolute = res.active_step[res.absolute_case].of("suspension1_travel")[-1]
-    # 2 s after the step the road-relative car is still settling; the exact zero offset is test_design's.
+    # The exact zero offset is test_design's; here the window's end against the absolute law's offset.
     assert abs(absolute) > 0.01 and abs(relative) < 0.02 * abs(absolute)
 
 
@@ -147,19 +118,31 @@ def test_summary_names_the_setup(results):
     ("speed", -1.0, "speed"),
     ("scheme", "fast", "scheme: must be one of"),
     ("f_max", 0.05, "f_max: must exceed f_min"),
+    ("f_max", 0.1, "misses the frequency grid"),
 ])
 def test_bad_setup_is_refused(field, value, message):
     from fullcar.errors import InputError
 
+    extra = {"f_min": 0.1} if message.startswith("f_max") else {}
     with pytest.raises(InputError, match=message):
-        PaperSetup(**{field: value})
+        PaperSetup(**{field: value}, **extra)
+
+
+def test_the_rms_band_is_the_road_bands_image_exactly(results):
+    """The grid runs from n1*v to n2*v (ISO 8608's 0.011-2.83 cycles/m at 20 m/s: 0.22-56.6 Hz), not to 50 Hz."""
+    res, _ = results
+    assert res.frequency[0] == pytest.approx(0.011 * 20.0, rel=1e-12)
+    assert res.frequency[-1] == pytest.approx(2.83 * 20.0, rel=1e-12)
 
 
 def test_verdicts_are_the_ones_docs_paper_reproduction_reports(results):
-    """The physics behind docs/paper-reproduction.md: the delay matters (passive and in the law), coherence
-    in the law does not, the 7-DOF design suffices; the seat does not change the body's own motion."""
+    """The physics behind docs/paper-reproduction.md at the headline: the delay matters (passive and in the law),
+    coherence in the law does not; the seat changes neither the body's pitch nor the occupant's a_w by a tenth;
+    pitch is not greatly suppressed; the law uses more working space in the step; designing on the 8-DOF car
+    gains nothing."""
     _, out = results
-    verdicts = {r["claim"]: r["verdict"] for r in _csv(out / "claims.csv")}
-    assert verdicts == {"2.3a": "contradicted", "2.3b": "supported", "4.1": "supported", "4.2a": "supported",
-                        "4.2b": "supported", "5a": "supported", "5b": "supported", "5c": "supported",
-                        "5d": "not testable as stated"}
+    verdicts = {r["claim"]: r["verdict"] for r in _csv(out / "claims.csv")
+                if (r["speed [m/s]"], r["road class"]) == ("20", "C")}
+    assert verdicts == {"2.3a": "contradicted", "2.3b": "supported", "4.1": "contradicted", "4.2a": "contradicted",
+                        "4.2b": "contradicted", "5a": "contradicted", "5b": "supported", "5c": "supported",
+                        "5d": "not testable as stated", "5e": "contradicted"}

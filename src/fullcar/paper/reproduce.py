@@ -26,14 +26,16 @@ Figures (the paper's numbering), each with the CSV behind it:
 * control laws — the paper's scheme without road knowledge, with wheelbase
   preview, and with preview and coherence both ways (``control_laws_psd.csv``).
 
-``results.csv`` holds every number the report (:mod:`fullcar.paper.report`) quotes.
+``results.csv`` holds every number the report (:mod:`fullcar.paper.report`) quotes;
+the claims' rules are :mod:`fullcar.paper.claims`, judged again at other speeds
+and road classes by :mod:`fullcar.paper.robustness`; the files are written by
+:mod:`fullcar.paper.output`.
 """
 
 from __future__ import annotations
 
-import csv
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -77,6 +79,19 @@ SIGNALS = {"y5_ddot": "body heave acceleration", "y6_ddot": "body roll accelerat
            "suspension1_travel": "left front working space", "suspension2_travel": "right front working space",
            "tyre1_load": "left front dynamic tyre load", "u1_force": "left front actuator force"}
 
+#: Physical units of the reported outputs.
+UNITS = {"y5_ddot": "m/s^2", "y6_ddot": "rad/s^2", "y7_ddot": "rad/s^2", "y8_ddot": "m/s^2",
+         "suspension1_travel": "m", "suspension2_travel": "m", "tyre1_load": "N", "u1_force": "N"}
+#: Outputs whose peak in the step is reported (Fig. 5 and the body's pitch).
+STEP_PEAKS = ("y5_ddot", "y7_ddot", "y8_ddot", "suspension1_travel", "suspension2_travel")
+#: Outputs whose settling after the step is reported.
+STEP_SETTLING = ("y5_ddot", "y7_ddot", "y8_ddot")
+#: Frequencies, Hz, at which Fig. 2's seat PSDs are quoted: the seat mode and the wheel hop.
+SPOT_FREQUENCIES = (4.0, 12.0)
+
+#: When the front wheels meet the step, s.
+STEP_START = 0.1
+
 #: Largest step height, m: a kerb; beyond it a linear ride model says little.
 MAX_STEP_HEIGHT = 0.5
 #: Most time samples of the step simulation.
@@ -104,7 +119,7 @@ class PaperSetup:
     step_side : {"left", "right", "both"}
         Which wheels meet the step.
     step_duration : float
-        Length of the step simulation, s.
+        Length of the step simulation, s (5 s: the passive car settles).
     step_dt : float
         Its sampling interval, s.
     seat_rule : {"lump", "drop"}
@@ -112,8 +127,9 @@ class PaperSetup:
         body, or dropped.
     scheme : str
         The shipped scheme of Figs. 4 and 5 (:func:`fullcar.design.scheme_names`).
-    f_min, f_max : float
-        Frequency grid, Hz, clipped to the road band's image n₁v..n₂v.
+    f_min, f_max : float or None
+        Frequency grid, Hz, clipped to the road band's image n₁v..n₂v
+        (``None``: the band's edge itself, so the RMS integrates exactly n₁v..n₂v).
     n_frequencies : int
         Points of the (log-spaced) grid, 10 to 100 000.
 
@@ -140,12 +156,12 @@ class PaperSetup:
     road_class: str = "C"                # ISO 8608
     step_height: float = 0.05            # m
     step_side: str = "left"
-    step_duration: float = 3.0           # s
+    step_duration: float = 5.0           # s
     step_dt: float = 0.001               # s
     seat_rule: str = "lump"              # how the 7-DOF design model treats the seat
     scheme: str = "li-chen"              # the scheme of Figs. 4 and 5 (shipped: fullcar.design.scheme_names())
-    f_min: float = 0.1                   # Hz (raised to the road band's lower edge n1·v)
-    f_max: float = 50.0                  # Hz (lowered to n2·v)
+    f_min: float | None = None           # Hz (None: the road band's lower edge n1·v; raised to it)
+    f_max: float | None = None           # Hz (None: the road band's upper edge n2·v; lowered to it)
     n_frequencies: int = 1500
 
     def __post_init__(self):
@@ -167,8 +183,8 @@ class PaperSetup:
         if duration is not None and dt is not None and duration / dt > MAX_STEP_SAMPLES:
             problems.append(f"step_dt: step_duration / step_dt = {duration / dt:.3g} samples, more than "
                             f"{MAX_STEP_SAMPLES:,}; take a larger step_dt or a shorter step_duration")
-        f_min = check(positive, "f_min", self.f_min, "Hz")
-        f_max = check(positive, "f_max", self.f_max, "Hz")
+        f_min = 0.0 if self.f_min is None else check(positive, "f_min", self.f_min, "Hz")
+        f_max = math.inf if self.f_max is None else check(positive, "f_max", self.f_max, "Hz")
         if f_min is not None and f_max is not None and f_max <= f_min:
             problems.append(f"f_max: must exceed f_min = {f_min:g} Hz, got {f_max:g}")
         elif speed is not None and f_min is not None and f_max is not None:
@@ -273,12 +289,24 @@ class PaperResults:
         Case → the same for each closed loop.
     designs : dict of str to Controller
         Scheme → its design on the 7-DOF model, and the 8-DOF design.
-    control_laws : ComparisonTable
-        The paper's scheme under each road model (:data:`LAW_VARIANTS`).
-    effects : dict of str to (float, float)
-        Section 4.2 a: case → (active, passive) seat RMS acceleration, m/s².
+    control_laws : ComparisonTable or None
+        The paper's scheme under each road model (:data:`LAW_VARIANTS`), with
+        margins and events (``None`` in a run for the claims only).
+    law_psd : dict of str to SpectralResponse
+        The same laws' PSDs of body pitch and seat acceleration (the claims'
+        numbers, computed alike in every run).
+    effects : dict of str to dict of str to (float, float)
+        Section 4.2 a: case → signal → (active, passive) RMS, SI units.
     findings : list of dict or None
         The paper check's findings, for the errata table.
+    wheelbase : float
+        The 8-DOF car's wheelbase, m: the rear wheels meet the step L/v after the front.
+    claims : list of Claim
+        The claims evaluated on :meth:`results` (:mod:`fullcar.paper.claims`;
+        a full run only).
+    robustness : Robustness or None
+        The claims at every operating condition (:mod:`fullcar.paper.robustness`;
+        a full run only).
     files : list of Path
         The files written (empty without ``out_dir``).
 
@@ -286,7 +314,7 @@ class PaperResults:
     --------
     >>> from fullcar.paper.reproduce import reproduce
     >>> results = reproduce()  # doctest: +SKIP
-    >>> active, passive = results.effects["8-DOF car"]  # doctest: +SKIP
+    >>> active, passive = results.effects["8-DOF car"]["seat acceleration"]  # doctest: +SKIP
     >>> round(active / passive, 2)  # doctest: +SKIP
     0.53
 
@@ -306,9 +334,13 @@ class PaperResults:
     passive_step: EventResponse
     active_step: dict[str, EventResponse]
     designs: dict[str, Controller]
-    control_laws: ComparisonTable
-    effects: dict[str, tuple[float, float]]
+    control_laws: ComparisonTable | None
+    law_psd: dict[str, SpectralResponse]
+    effects: dict[str, dict[str, tuple[float, float]]]
     findings: list | None = None
+    wheelbase: float = math.nan
+    claims: list = field(default_factory=list)
+    robustness: object = None
     files: list[Path] = field(default_factory=list)
 
     @property
@@ -345,20 +377,47 @@ class PaperResults:
         ['passive', 'balanced', 'comfort']
         """
         rows = []
-        cases = [("passive", self.passive_psd, self.passive_step)]
-        cases += [(name, self.active_psd[name], self.active_step[name]) for name in self.active_psd]
-        for name, psd, stepped in cases:
+        cases = [("passive", self.passive_psd, self.passive_step, None)]
+        cases += [(name, self.active_psd[name], self.active_step[name], self.road_model(name))
+                  for name in self.active_psd]
+        for name, psd, stepped, road_model in cases:
             rms = psd.rms()
-            row = {"case": name}
+            row = {"case": name, "road model in the design": road_model or "none (passive)"}
             for out in REPORTED:
                 row[f"rms {out}"] = rms[out]
             row["seat a_w (Wk)"] = weighted_rms(psd.frequency, psd.of("y8_ddot"), "Wk")
-            for out in ("y5_ddot", "y8_ddot", "suspension1_travel"):
+            for out in STEP_PEAKS:
                 row[f"step peak {out}"] = float(np.abs(stepped.of(out)).max())
-            row["step settling y5_ddot"] = _settling(stepped.time, stepped.of("y5_ddot"))
+            for out in STEP_SETTLING:
+                row[f"step settling {out}"] = _settling(stepped.time, stepped.of(out))
             row["step end suspension1_travel"] = float(stepped.of("suspension1_travel")[-1])
             rows.append(row)
         return rows
+
+    def road_model(self, case: str) -> str:
+        """The road model a case's law was designed with (``"independent"``, ``"preview"``, ...).
+
+        Parameters
+        ----------
+        case : str
+            A case of ``active_psd`` (a scheme, the 8-DOF design or the absolute law).
+
+        Returns
+        -------
+        str
+            The design's road-model variant (``fullcar.design``), with "absolute
+            law" added for the paper's literal law.
+
+        Examples
+        --------
+        >>> from fullcar.paper.reproduce import reproduce
+        >>> results = reproduce()  # doctest: +SKIP
+        >>> results.road_model("li-chen"), results.road_model("balanced")  # doctest: +SKIP
+        ('independent', 'preview')
+        """
+        scheme = self.setup.scheme if case == self.absolute_case else case
+        variant = self.designs[scheme].road_model.variant
+        return f"{variant}, absolute law" if case == self.absolute_case else variant
 
     def results(self) -> list[dict]:
         """Every quoted number: rows of case, signal, statistic, unit, value (SI units).
@@ -366,7 +425,8 @@ class PaperResults:
         Returns
         -------
         list of dict
-            The rows of ``results.csv``, which :func:`fullcar.paper.report.evaluate_claims` reads.
+            The rows of ``results.csv``, which :func:`fullcar.paper.claims.evaluate_claims` reads;
+            each (case, signal, statistic) once.
 
         Examples
         --------
@@ -385,33 +445,41 @@ class PaperResults:
         for label, response in self.fig2.items():
             for name, value in response.rms().items():
                 add(f"fig2: {label}", name, "rms", response.units[response.outputs.index(name)], value)
-        units = {"y5_ddot": "m/s^2", "y6_ddot": "rad/s^2", "y7_ddot": "rad/s^2", "y8_ddot": "m/s^2",
-                 "suspension1_travel": "m", "suspension2_travel": "m", "tyre1_load": "N", "u1_force": "N"}
+            seat = response.outputs[-1]
+            add(f"fig2: {label}", seat, "a_w Wk", "m/s^2", weighted_rms(response.frequency, response.of(seat), "Wk"))
+            for f0 in SPOT_FREQUENCIES:
+                add(f"fig2: {label}", seat, f"psd at {f0:g} Hz", "(m/s^2)^2/Hz", _psd_at(response, seat, f0))
         for row in self.rms_table():
             case = row["case"]
             for out in REPORTED:
-                add(case, SIGNALS[out], "rms", units[out], row[f"rms {out}"])
+                add(case, SIGNALS[out], "rms", UNITS[out], row[f"rms {out}"])
             add(case, "seat acceleration", "a_w Wk", "m/s^2", row["seat a_w (Wk)"])
-            for out in ("y5_ddot", "y8_ddot", "suspension1_travel"):
-                add(case, SIGNALS[out], "step peak", units[out], row[f"step peak {out}"])
-            add(case, "body heave acceleration", "step settling", "s", row["step settling y5_ddot"])
+            for out in STEP_PEAKS:
+                add(case, SIGNALS[out], "step peak", UNITS[out], row[f"step peak {out}"])
+            for out in STEP_SETTLING:
+                add(case, SIGNALS[out], "step settling", "s", row[f"step settling {out}"])
             add(case, "left front working space", "end of step window", "m", row["step end suspension1_travel"])
-        columns = {"seat a_w Wk [m/s^2]": ("seat acceleration", "a_w Wk", "m/s^2"),
-                   "y7_ddot rms [rad/s^2]": ("body pitch acceleration", "rms", "rad/s^2"),
-                   "travel rms max [m]": ("working space", "largest rms", "m"),
+        for label, response in self.law_psd.items():
+            add(f"law: {label}", "seat acceleration", "a_w Wk", "m/s^2",
+                weighted_rms(response.frequency, response.of("y8_ddot"), "Wk"))
+            add(f"law: {label}", "body pitch acceleration", "rms", "rad/s^2", response.rms()["y7_ddot"])
+        # The law's margins and road holding: the comparison table's (not needed by the claims).
+        columns = {"travel rms max [m]": ("working space", "largest rms", "m"),
                    "tyre load rms / static max [-]": ("dynamic tyre load / static load", "largest rms", "-"),
                    "sigma_min(I+L) [-]": ("loop at the actuators", "sigma_min(I+L)", "-"),
                    "phase margin [deg]": ("loop at the actuators", "phase margin", "deg"),
                    "wheel hop damping [-]": ("wheel hop", "damping ratio", "-")}
-        for row in self.control_laws.rows:
+        for row in self.control_laws.rows if self.control_laws is not None else ():
             for column, (signal, statistic, unit) in columns.items():
                 value = row.get(column, math.nan)
                 if math.isfinite(value):
                     add(f"law: {row['case']}", signal, statistic, unit, value)
-        for case, (active, passive) in self.effects.items():
-            add(f"effect: {case}", "seat acceleration", "active rms", "m/s^2", active)
-            add(f"effect: {case}", "seat acceleration", "passive rms", "m/s^2", passive)
-            add(f"effect: {case}", "seat acceleration", "active / passive", "-", active / passive)
+        for case, signals in self.effects.items():
+            for signal, (active, passive) in signals.items():
+                unit = "rad/s^2" if "pitch" in signal else "m/s^2"
+                add(f"effect: {case}", signal, "active rms", unit, active)
+                add(f"effect: {case}", signal, "passive rms", unit, passive)
+                add(f"effect: {case}", signal, "active / passive", "-", active / passive)
         return rows
 
     def summary(self) -> str:
@@ -477,6 +545,11 @@ class PaperResults:
         return "\n".join(lines)
 
 
+def _psd_at(response: SpectralResponse, name: str, f0: float) -> float:
+    """The PSD of ``name`` at ``f0`` Hz, interpolated linearly between grid points."""
+    return float(np.interp(f0, response.frequency, response.of(name)))
+
+
 def _settling(t: np.ndarray, y: np.ndarray) -> float:
     """Time after which |y| stays below SETTLING_SHARE of its peak, s."""
     above = np.flatnonzero(np.abs(y) > SETTLING_SHARE * np.abs(y).max())
@@ -491,8 +564,14 @@ def _seat_point(car: Vehicle) -> tuple[float, float, float]:
 
 
 def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = None,
-              findings: list | None = None) -> PaperResults:
+              findings: list | None = None, *, full: bool = True) -> PaperResults:
     """Run the reproduction; with ``out_dir``, write figures, CSVs, ``report.md`` and JSON there.
+
+    With ``full=False`` only what the claims' rules read is computed (the
+    paper's scheme, its 8-DOF design and the law variants, without the other
+    schemes, the absolute law and the laws' margins and events); every number
+    both runs compute is computed the same way, so a claim's numbers do not
+    depend on which run gave them (:mod:`fullcar.paper.robustness`).
 
     Parameters
     ----------
@@ -503,6 +582,8 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
     findings : list of dict, optional
         The paper check's findings (``fullcar check-paper --json``), for the
         report's errata table.
+    full : bool
+        Compute everything (default), or only the claims' numbers.
 
     Returns
     -------
@@ -533,8 +614,8 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
     design_model = Vehicle("full7", seat=setup.seat_rule)
     spectrum = RoadSpectrum.from_class(setup.road_class)
     # The road has no content outside its band: the grid covers the band's image at this speed.
-    low = max(setup.f_min, spectrum.band[0] * setup.speed)
-    high = min(setup.f_max, spectrum.band[1] * setup.speed)
+    low = max(setup.f_min or 0.0, spectrum.band[0] * setup.speed)
+    high = min(setup.f_max or math.inf, spectrum.band[1] * setup.speed)
     f = np.logspace(math.log10(low), math.log10(high), setup.n_frequencies)
     seat_x, seat_y, front_x = _seat_point(car)
     fig2, notes = {}, {}
@@ -546,18 +627,19 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
         fig2[label] = road_response(signals, spectrum, setup.speed, f, list(signals.outputs), coherence=coherence,
                                     front_rear=front_rear)
         notes[label] = signals.seat_note
-    designs = {name: design(design_model, name, speed=setup.speed, spectrum=spectrum) for name in scheme_names()}
+    names = scheme_names() if full else [setup.scheme]
+    designs = {name: design(design_model, name, speed=setup.speed, spectrum=spectrum) for name in names}
     loops = {name: c.close(car) for name, c in designs.items()}
     # The paper's claim that the 7-DOF design suffices, against the same scheme designed on the 8-DOF car.
     full_design = EIGHT_DOF.format(scheme=setup.scheme)
     designs[full_design] = design(car, setup.scheme, speed=setup.speed, spectrum=spectrum)
     loops[full_design] = designs[full_design].close(car)
-    absolute = ABSOLUTE.format(scheme=setup.scheme)
-    loops[absolute] = designs[setup.scheme].close(car, law="absolute")
+    if full:
+        loops[ABSOLUTE.format(scheme=setup.scheme)] = designs[setup.scheme].close(car, law="absolute")
     passive_psd = road_response(car, spectrum, setup.speed, f, list(REPORTED))
     active_psd = {name: road_response(loop, spectrum, setup.speed, f, list(REPORTED)) for name, loop in loops.items()}
     t = np.arange(0.0, setup.step_duration + setup.step_dt / 2, setup.step_dt)
-    event = step(setup.step_height, car.road_input_positions(), setup.speed, start=0.1, side=setup.step_side)
+    event = step(setup.step_height, car.road_input_positions(), setup.speed, start=STEP_START, side=setup.step_side)
     passive_step = road_event_response(car, event, t, outputs=list(car.outputs))
     active_step = {name: road_event_response(loop, event, t, outputs=list(car.outputs)) for name, loop in loops.items()}
     laws = {"passive": car}
@@ -565,19 +647,31 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
         controller = design(design_model, setup.scheme, variant=variant, coherence_form=coherence_form,
                             speed=setup.speed, spectrum=spectrum)
         laws[label] = controller.close(car)
-    control_laws = evaluate(laws, spectrum=spectrum, speed=setup.speed, f=f, duration=setup.step_duration,
-                            dt=setup.step_dt)
+    law_psd = {label: road_response(loop, spectrum, setup.speed, f, ["y7_ddot", "y8_ddot"])
+               for label, loop in laws.items() if label != "passive"}
+    control_laws = (evaluate(laws, spectrum=spectrum, speed=setup.speed, f=f, duration=setup.step_duration,
+                             dt=setup.step_dt) if full else None)
     effects = _control_effects(designs[setup.scheme], car, design_model, spectrum, setup, f, (seat_x, seat_y, front_x))
     results = PaperResults(setup, f, fig2, notes, passive_psd, active_psd, passive_step, active_step, designs,
-                           control_laws, effects, findings)
+                           control_laws, law_psd, effects, findings,
+                           float(np.ptp(car.road_input_positions()[:, 0])))
+    if full:
+        from fullcar.paper.claims import evaluate_claims
+        from fullcar.paper.robustness import robustness
+
+        results.claims = evaluate_claims(results.results(), setup.scheme)
+        results.robustness = robustness(setup, results.claims)
     if out_dir is not None:
-        results.files = _write(results, Path(out_dir))
+        from fullcar.paper.output import write
+
+        results.files = write(results, Path(out_dir))
     return results
 
 
-def _control_effects(controller, car, design_model, spectrum, setup, f, seat) -> dict[str, tuple[float, float]]:
-    """Section 4.2 a: the scheme's effect (active and passive seat RMS) on the 8-DOF car, on the 7-DOF
-    model it was designed on, and on the 8-DOF car without coherence or without the delay."""
+def _control_effects(controller, car, design_model, spectrum, setup, f, seat) -> dict[str, dict]:
+    """Section 4.2 a: the scheme's effect (active and passive RMS of body pitch and of the seat, or the floor
+    under it) on the 8-DOF car, on the 7-DOF model it was designed on, and on the 8-DOF car without coherence
+    or without the delay."""
     seat_x, seat_y, front_x = seat
     shift = float(design_model.road_input_positions()[:, 0].max()) - front_x
     cases = {"8-DOF car": (car, "isotropic", "delay"),
@@ -588,85 +682,10 @@ def _control_effects(controller, car, design_model, spectrum, setup, f, seat) ->
     for label, (plant, coherence, front_rear) in cases.items():
         point = (seat_x + (shift if plant is design_model else 0.0), seat_y)
         passive = _BodySignals(plant, point)
-        values = []
-        seat = passive.outputs[-1]  # the seat, or the floor under it
-        for system in (_BodySignals(controller.close(plant), point), passive):
-            psd = road_response(system, spectrum, setup.speed, f, [seat], coherence=coherence, front_rear=front_rear)
-            values.append(psd.rms()[seat])
-        out[label] = (values[0], values[1])
+        names = ["body pitch acceleration", passive.outputs[-1]]  # the seat, or the floor under it
+        rms = [road_response(system, spectrum, setup.speed, f, names, coherence=coherence,
+                             front_rear=front_rear).rms()
+               for system in (_BodySignals(controller.close(plant), point), passive)]
+        out[label] = {name: (rms[0][name], rms[1][name]) for name in names}
     return out
 
-
-def _write(results: PaperResults, out: Path) -> list[Path]:
-    """Write every output to a staging folder, then move them into ``out`` as a
-    set (:func:`fullcar.files.atomic_directory`): a failed or interrupted run
-    leaves the old set of files, never a mixture of old and new."""
-    from fullcar.files import atomic_directory
-
-    with atomic_directory(out) as staging:
-        written = _write_files(results, staging)
-    return [out / path.relative_to(staging) for path in written]
-
-
-def _csv(path: Path, header: list[str], rows) -> Path:
-    with open(path, "w", newline="", encoding="utf-8") as handle:
-        writer = csv.writer(handle, lineterminator="\n")
-        writer.writerow(header)
-        writer.writerows(rows)
-    return path
-
-
-def _psd_csv(path: Path, frequency, cases: list[tuple[str, SpectralResponse]]) -> Path:
-    header = ["frequency [Hz]"] + [f"{c} | {o} [({u})^2/Hz]" for c, r in cases for o, u in zip(r.outputs, r.units)]
-    rows = ([f"{freq:.6g}"] + [f"{r.psd[k, j]:.6e}" for _, r in cases for j in range(len(r.outputs))]
-            for k, freq in enumerate(frequency))
-    return _csv(path, header, rows)
-
-
-def _write_files(results: PaperResults, out: Path) -> list[Path]:
-    from fullcar.paper import figures, report
-    from fullcar.files import json_text
-
-    files = figures.paper_figures(results, out)
-    table = results.rms_table()
-    files.append(_csv(out / "schemes.csv", list(table[0]), ([f"{v:.10g}" if isinstance(v, float) else v
-                                                              for v in row.values()] for row in table)))
-    files.append(_psd_csv(out / "psd.csv", results.frequency,
-                          [("passive", results.passive_psd)] + list(results.active_psd.items())))
-    files.append(_psd_csv(out / "fig2.csv", results.frequency, list(results.fig2.items())))
-    cases = [("passive", results.passive_step)] + list(results.active_step.items())
-    names = ("y5_ddot", "y8_ddot", "suspension1_travel", "suspension2_travel")
-    files.append(_csv(out / "step.csv", ["time [s]"] + [f"{c} | {n} [{s.units[s.outputs.index(n)]}]"
-                                                        for c, s in cases for n in names],
-                      ([f"{t:.6g}"] + [f"{s.of(n)[k]:.6e}" for _, s in cases for n in names]
-                       for k, t in enumerate(results.passive_step.time))))
-    files.append(results.control_laws.to_csv(out / "control_laws.csv"))
-    law_cases = list(results.control_laws.psd)
-    seat = results.control_laws.setup["seat signal"]
-    pitch = "y7_ddot"
-    files.append(_csv(out / "control_laws_psd.csv",
-                      ["frequency [Hz]"] + [f"{c} | {n} [({u})^2/Hz]" for c in law_cases
-                                            for n, u in ((seat, "m/s^2"), (pitch, "rad/s^2"))],
-                      ([f"{freq:.6g}"] + [f"{results.control_laws.psd[c][1][n][k]:.6e}" for c in law_cases
-                                          for n in (seat, pitch)]
-                       for k, freq in enumerate(results.frequency))))
-    rows = results.results()
-    files.append(_csv(out / "results.csv", ["case", "signal", "statistic", "unit", "value"],
-                      ([r["case"], r["signal"], r["statistic"], r["unit"], f"{r['value']:.10g}"] for r in rows)))
-    claims = report.evaluate_claims(rows, results.setup.scheme)
-    files.append(_csv(out / "claims.csv", list(report.CLAIM_COLUMNS), report.claim_rows(claims)))
-    path = out / "report.md"
-    path.write_text(report.render(results, claims, rows), encoding="utf-8")
-    files.append(path)
-    path = out / "summary.json"
-    path.write_text(json_text({
-        "setup": asdict(results.setup),
-        "law": "road-relative u = -K(x - X_r r) unless the case says absolute",
-        "schemes": {name: {"label": d.label, "output_weights": d.output_weights, "input_weights": d.input_weights,
-                           "measured": d.measured_signals()}
-                    for name, d in results.designs.items()},
-        "table": table,
-        "claims": [{"id": c.id, "verdict": c.verdict} for c in claims],
-    }, what="summary.json"), encoding="utf-8")
-    files.append(path)
-    return files
