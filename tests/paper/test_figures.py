@@ -24,7 +24,7 @@ def made(paper_run):
 
 def _case(label: str) -> str:
     """The case a label names: the legend's remarks after ': ' or ' (coincides' are not part of it."""
-    return label.split(" (coincides")[0].split(": the floor")[0].split(": the sprung")[0]
+    return label.split(" (coincides")[0].split("; in (b):")[0]
 
 
 def _lines(fig):

@@ -18,7 +18,7 @@ half-written file.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -55,6 +55,8 @@ class RideReport(Result):
         The acceleration outputs evaluated (the keys of ``metrics``).
     units : tuple of str
         Their units; ``of(name)`` is the weighted RMS a_w, in the output's unit.
+    labels : dict
+        Output → a readable name from the model's metadata, for :meth:`figure`.
 
     Examples
     --------
@@ -72,6 +74,8 @@ class RideReport(Result):
     metrics: dict
     setup: dict
     occupant: dict
+    #: Output → a readable name for plots ("seat acceleration", "wheel 1 (left front) acceleration").
+    labels: dict = field(default_factory=dict, repr=False)
 
     axis = None
     quantity = "ISO 2631-1 weighted rms"
@@ -129,16 +133,94 @@ class RideReport(Result):
         paths = [out / "ride.csv", out / "ride.png", out / "summary.json"]
         with atomic_file(paths[0], "w", flag="directory", newline="") as handle:
             self.response.to_pandas(0).to_csv(handle, float_format="%.9e")
-        axes = self.response.plot(list(self.metrics) or list(self.response.outputs))
-        import matplotlib.pyplot as plt
-
-        try:
-            with atomic_file(paths[1], "wb", flag="directory") as handle:
-                axes[0].figure.savefig(handle, format="png", dpi=110)
-        finally:
-            plt.close(axes[0].figure)
+        figure = self.figure()
+        with atomic_file(paths[1], "wb", flag="directory") as handle:
+            figure.savefig(handle, format="png", dpi=200)
         write_text(paths[2], json_text(self.summary(), what="summary.json"), flag="directory")
         return paths
+
+
+    def figure(self, window: float = 5.0):
+        """ride.png: per output, a ``window``-s excerpt (left) and the 1 s running RMS over the ride (right).
+
+        A long random record drawn whole is a solid block; the excerpt shows the
+        signal, the running RMS how steady it is, the dashed line its RMS over
+        the evaluated record. Names are readable (:attr:`labels`), units SI.
+
+        Parameters
+        ----------
+        window : float
+            Length of the excerpt, s, from the start of the evaluated record.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            Made without pyplot (no backend is chosen).
+
+        Examples
+        --------
+        >>> from fullcar.analysis.ride import ride
+        >>> from fullcar.road import RoadSpectrum
+        >>> from fullcar.vehicle import Vehicle
+        >>> report = ride(Vehicle("quarter2"), RoadSpectrum.from_class("C"), 20.0, 10.0, fs=200.0, seed=1)
+        >>> fig = report.figure()
+        >>> fig.axes[0].get_title(loc="left"), fig.axes[0].get_ylabel()
+        ('body heave acceleration', '[m/s^2]')
+        """
+        from matplotlib.figure import Figure
+
+        names = list(self.metrics) or list(self.response.outputs)
+        t = self.response.time
+        skip = float(self.setup.get("skip_s", 0.0) or 0.0)
+        fs = 1.0 / float(t[1] - t[0]) if t.size > 1 else 1.0
+        height = 1.2 + 1.3 * len(names)
+        fig = Figure(figsize=(7.0, height))
+        axes = fig.subplots(len(names), 2, squeeze=False, sharex="col")
+        fig.subplots_adjust(left=0.1, right=0.98, bottom=0.6 / height, top=1 - 0.75 / height, wspace=0.25,
+                            hspace=0.6)
+        keep = t >= skip
+        excerpt = keep & (t <= skip + window)
+        n = max(1, int(round(fs)))
+        for row, name in zip(axes, names):
+            y = self.response.of(name)[0]
+            unit = self.metrics.get(name, {}).get("unit") or self.response.units[self.response.outputs.index(name)]
+            row[0].plot(t[excerpt], y[excerpt], lw=0.8, color="C0")
+            running = np.sqrt(np.convolve(y[keep] ** 2, np.ones(n) / n, mode="valid"))
+            row[1].plot(t[keep][n - 1:], running, lw=0.8, color="C0")
+            row[1].axhline(float(np.sqrt(np.mean(y[keep] ** 2))), color="black", ls="--", lw=0.8)
+            row[0].set_ylabel(f"[{unit}]", fontsize=8)
+            row[0].set_title(self.labels.get(name, name), loc="left", fontsize=8)
+            for ax in row:
+                ax.tick_params(labelsize=8)
+                ax.grid(True, lw=0.3)
+        axes[0, 0].set_title(f"first {window:g} s", loc="right", fontsize=8)
+        axes[0, 1].set_title("1 s running RMS; dashed: RMS of the ride", fontsize=8)
+        for ax in axes[-1]:
+            ax.set_xlabel("time [s]", fontsize=9)
+        fig.suptitle(f"ride: G_d(n0) = {self.setup.get('gd0_m3', 0):.3g} m³, {self.setup.get('speed_m_s', 0):g} m/s, "
+                     f"{self.setup.get('duration_s', 0):g} s", fontsize=9)
+        return fig
+
+
+def _readable(system, names) -> dict:
+    """Output → "<body> <motion> acceleration" from the plant's metadata (BODIES, SEATS, DESCRIPTIONS)."""
+    module = getattr(getattr(system, "plant", None), "module", None)
+    if module is None:
+        return {}
+    seats = {seat["body"] for seat in getattr(module, "SEATS", ())}
+    carried = {corner["body"] for corner in getattr(module, "CORNERS", ())}
+    by_coordinate = {}
+    for body, roles in module.BODIES.items():
+        for role in ("heave", "roll", "pitch"):
+            if roles.get(role):
+                if body in seats:
+                    what = "seat"
+                elif body in carried:
+                    what = f"body {role}"
+                else:
+                    what = module.DESCRIPTIONS.get(roles["mass"], body).split(", ")[-1]
+                by_coordinate[roles[role]] = f"{what} acceleration"
+    return {name: by_coordinate.get(name.removesuffix("_ddot"), name) for name in names}
 
 
 def ride(system, spectrum: RoadSpectrum, speed: float, duration: float, *, fs: float = 500.0,
@@ -205,7 +287,7 @@ def ride(system, spectrum: RoadSpectrum, speed: float, duration: float, *, fs: f
     setup = {"system": label or repr(system), "gd0_m3": spectrum.gd0, "waviness": spectrum.waviness,
              "band_cycles_per_m": list(spectrum.band), "speed_m_s": speed, "duration_s": duration,
              "fs_Hz": fs, "seed": seed, "coherence": coherence, "hold": hold, "skip_s": skip}
-    return RideReport(response, metrics, setup, occupant)
+    return RideReport(response, metrics, setup, occupant, _readable(system, names))
 
 
 def _acceleration_outputs(vehicle) -> dict[str, str]:

@@ -140,18 +140,20 @@ def _write_files(table: ComparisonTable, out: Path) -> list[Path]:
     files.append(path)
     fig = table.plot(table.setup["seat signal"])
     files.append(out / "seat_psd.png")
-    fig.savefig(files[-1], dpi=120)
+    fig.savefig(files[-1], dpi=200)
     plt.close(fig)
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig, ax = plt.subplots(figsize=(7, 4))
     travel = table.setup["travel signals"][0]
     for case, (t, outputs) in table.steps.items():
-        ax.plot(t, outputs[travel], "--" if case == "passive" else "-", lw=1, label=case)
+        ax.plot(t, 1e3 * outputs[travel], label=case, **table.case_style(case))
     ax.set_xlabel("time [s]")
-    ax.set_ylabel(f"{travel} [m]")
-    ax.set_title(f"step of {table.setup['step height [m]']} m under every wheel")
-    ax.legend(fontsize="xx-small")
+    ax.set_ylabel(f"{travel} [mm] (positive = extension)")
+    ax.set_title(f"{table.setup['step height [m]'] * 100:g} cm step under every wheel at "
+                 f"{table.setup['speed [m/s]']:g} m/s, {table.setup['plant']}", fontsize=9)
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=8)
     fig.tight_layout()
     files.append(out / "step.png")
-    fig.savefig(files[-1], dpi=120)
+    fig.savefig(files[-1], dpi=200)
     plt.close(fig)
     return files

@@ -495,7 +495,7 @@ class ComparisonTable:
         Returns
         -------
         matplotlib.figure.Figure
-            The figure, log-log, PSD in unit²/Hz against Hz.
+            The figure, log-log, PSD in the signal's (unit)²/Hz against Hz.
 
         Examples
         --------
@@ -503,24 +503,81 @@ class ComparisonTable:
         >>> from fullcar.vehicle import Vehicle
         >>> table = evaluate({"passive": Vehicle("quarter2")})
         >>> figure = table.plot(table.setup["seat signal"])
-        >>> figure.axes[0].get_xlabel()
-        'frequency [Hz]'
+        >>> figure.axes[0].get_xlabel(), figure.axes[0].get_ylabel()
+        ('frequency [Hz]', 'PSD of z_s_ddot [(m/s^2)²/Hz]')
         >>> import matplotlib.pyplot as plt
         >>> plt.close(figure)
         """
         import matplotlib.pyplot as plt
 
         fig, ax = plt.subplots(figsize=(7, 4))
+        name = signal or next(iter(next(iter(self.psd.values()))[1]))
         for case in cases or list(self.psd):
             f, spectra = self.psd[case]
-            name = signal or next(iter(spectra))
-            style = "--" if case == "passive" else "-"
-            ax.loglog(f, spectra[name], style, label=case)
+            ax.loglog(f, spectra[name], label=case, **self.case_style(case))
+        unit = self.unit(name)
         ax.set_xlabel("frequency [Hz]")
-        ax.set_ylabel(f"PSD of {signal or 'the first signal'} [unit²/Hz]")
-        ax.legend(fontsize="x-small")
+        ax.set_ylabel(f"PSD of {name} [({unit})²/Hz]" if unit else f"PSD of {name} [(its unit)²/Hz]")
+        ax.set_title(f"{self.setup.get('plant', '')}, G_d(n0) = {self.setup.get('road class / G_d(n0) [m^3]', 0):.3g} "
+                     f"m³, {self.setup.get('speed [m/s]', 0):g} m/s", fontsize=9)
+        ax.grid(True, which="major", lw=0.3)
+        ax.legend(fontsize=8)
         fig.tight_layout()
         return fig
+
+    def unit(self, signal: str) -> str:
+        """The SI unit of an evaluation signal, read from the rows' column names ("" if none names it).
+
+        Parameters
+        ----------
+        signal : str
+            A signal of ``psd`` or ``steps``.
+
+        Returns
+        -------
+        str
+            E.g. ``"m/s^2"`` for an acceleration, ``"m"`` for a travel, ``"N"`` for a load or force.
+
+        Examples
+        --------
+        >>> from fullcar.design.evaluate import evaluate
+        >>> from fullcar.vehicle import Vehicle
+        >>> table = evaluate({"passive": Vehicle("quarter2")})
+        >>> table.unit(table.setup["seat signal"]), table.unit(table.setup["travel signals"][0])
+        ('m/s^2', 'm')
+        """
+        keys = list(self.rows[0]) if self.rows else []
+        for key in keys:
+            if key.startswith(f"{signal} rms [") or (signal == self.setup.get("seat signal") and
+                                                    key.startswith("seat rms [")):
+                return key.rsplit("[", 1)[1].rstrip("]")
+        if signal in self.setup.get("travel signals", ()):
+            return "m"
+        return "N" if signal.endswith(("_load", "_force", "_command")) else ""
+
+    def case_style(self, case: str) -> dict:
+        """One colour per case (its place in ``rows``), passive dashed, active solid: the same in every plot.
+
+        Parameters
+        ----------
+        case : str
+            A case of the table.
+
+        Returns
+        -------
+        dict
+            ``color``, ``linestyle`` and ``linewidth`` for ``Axes.plot``.
+
+        Examples
+        --------
+        >>> from fullcar.design.evaluate import evaluate
+        >>> from fullcar.vehicle import Vehicle
+        >>> evaluate({"passive": Vehicle("quarter2")}).case_style("passive")["linestyle"]
+        '--'
+        """
+        cases = [row["case"] for row in self.rows]
+        index = cases.index(case) if case in cases else len(cases)
+        return {"color": f"C{index % 10}", "linestyle": "--" if case == "passive" else "-", "linewidth": 1.2}
 
 
 def evaluate(systems: Mapping[str, object], *, spectrum: RoadSpectrum | None = None, speed: float = 20.0,

@@ -158,14 +158,15 @@ def figure_2(results):
     fig, axes = _figure(5.0, 1, 2, bottom=0.36)
     a, b = axes[0]
     for label, response in results.fig2.items():
-        if "body pitch acceleration" in response.outputs:
-            a.plot(response.frequency, response.of("body pitch acceleration"), label=label, **style(label))
         note = results.fig2_notes[label]
-        b.plot(response.frequency, response.of(response.outputs[-1]), **style(label),
-               label=label if note == "the seat" else f"{label}: {note.split(' (')[0]}")
+        # One label per model in both panels, so that the figure's one legend names each model once.
+        shown = label if note == "the seat" else f"{label}; in (b): {note.split(' (')[0]}"
+        if "body pitch acceleration" in response.outputs:
+            a.plot(response.frequency, response.of("body pitch acceleration"), label=shown, **style(label))
+        b.plot(response.frequency, response.of(response.outputs[-1]), label=shown, **style(label))
     _log_axes(a, "rad/s²", "(a) body pitch acceleration")
     _log_axes(b, "m/s²", "(b) seat acceleration (or the floor under it)")
-    _legend(fig, (b, a), ncol=2)
+    _legend(fig, (b,), ncol=2)
     fig.suptitle(f"Fig. 2 — passive models, {_road(s)}")
     return fig
 
