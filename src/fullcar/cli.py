@@ -175,6 +175,10 @@ def _simulate(args: argparse.Namespace) -> int:
 
 
 def _paper(args: argparse.Namespace) -> int:
+    if "numpy" not in sys.modules:
+        # The paper's matrices are at most ~50 x 50: BLAS threads only add synchronisation (7 s of CPU against
+        # 11 s with two threads here). A user's own setting wins.
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     from fullcar.paper.checkcache import paper_findings
     from fullcar.paper.reproduce import PaperSetup, reproduce
 

@@ -70,6 +70,13 @@ FIG2_MODELS = (("quarter car (2-DOF)", "quarter2", "isotropic", "delay"),
                ("8-DOF without delay: front/rear uncorrelated", "full8", "isotropic", "independent"),
                ("8-DOF without delay: tau = 0, fully correlated", "full8", "isotropic", "simultaneous"))
 
+#: Fig. 2's models the claims' rules read (a claims-only run computes these only).
+CLAIM_FIG2 = tuple(m for m in FIG2_MODELS if m[0] in ("full car (7-DOF, no seat)", "8-DOF: seat, coherence, delay",
+                                                      "8-DOF without left/right coherence",
+                                                      "8-DOF without delay: front/rear uncorrelated"))
+#: Window of the control-law table's own events (a step and a bump under every wheel), s.
+LAW_EVENT_DURATION = 3.0
+
 #: Outputs reported for every control case (the paper's 8-DOF symbols).
 REPORTED = ("y5_ddot", "y6_ddot", "y7_ddot", "y8_ddot", "suspension1_travel", "suspension2_travel",
             "tyre1_load", "u1_force")
@@ -619,7 +626,7 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
     f = np.logspace(math.log10(low), math.log10(high), setup.n_frequencies)
     seat_x, seat_y, front_x = _seat_point(car)
     fig2, notes = {}, {}
-    for label, model, coherence, front_rear in FIG2_MODELS:
+    for label, model, coherence, front_rear in FIG2_MODELS if full else CLAIM_FIG2:
         vehicle = car if model == "full8" else Vehicle(model, seat=setup.seat_rule)
         # The seat mount, from this model's own centre of mass (its front axle moves with the lumped seat).
         shift = float(vehicle.road_input_positions()[:, 0].max()) - front_x
@@ -649,7 +656,7 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
         laws[label] = controller.close(car)
     law_psd = {label: road_response(loop, spectrum, setup.speed, f, ["y7_ddot", "y8_ddot"])
                for label, loop in laws.items() if label != "passive"}
-    control_laws = (evaluate(laws, spectrum=spectrum, speed=setup.speed, f=f, duration=setup.step_duration,
+    control_laws = (evaluate(laws, spectrum=spectrum, speed=setup.speed, f=f, duration=LAW_EVENT_DURATION,
                              dt=setup.step_dt) if full else None)
     effects = _control_effects(designs[setup.scheme], car, design_model, spectrum, setup, f, (seat_x, seat_y, front_x))
     results = PaperResults(setup, f, fig2, notes, passive_psd, active_psd, passive_step, active_step, designs,
