@@ -126,8 +126,10 @@ def test_coinciding_laws_are_both_drawn_and_the_legend_says_so(made):
 def test_pngs_are_200_dpi_at_7_inches_and_every_figure_has_an_svg(paper_run):
     from PIL import Image
 
+    from fullcar.paper.report import FIGURES
+
     res, out = paper_run
-    for stem, _ in __import__("fullcar.paper.report", fromlist=["FIGURES"]).FIGURES:
+    for stem, _ in FIGURES:
         with Image.open(out / f"{stem}.png") as image:
             assert image.size[0] == 7 * 200
         assert (out / f"{stem}.svg").read_text(encoding="utf-8").startswith("<?xml")

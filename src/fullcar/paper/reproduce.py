@@ -547,6 +547,10 @@ class PaperResults:
             lines.append(f"  {row['case']:<48} seat a_w {row['seat a_w Wk [m/s^2]']:.4f} m/s², "
                          f"pitch {row['y7_ddot rms [rad/s^2]']:.4f} rad/s², "
                          f"tyre load/static {row['tyre load rms / static max [-]']:.4f}")
+        if self.claims:
+            lines += ["", "Verdicts (report.md: rules, factors, robustness at 10-30 m/s and road classes B-D):"]
+            lines += [f"  {c.id:<5} {c.verdict}" for c in self.claims]
+            lines += [f"  changes: {change}" for change in self.robustness.changes()]
         if self.files:
             lines += ["", "wrote: " + ", ".join(str(p) for p in self.files)]
         return "\n".join(lines)
