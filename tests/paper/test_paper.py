@@ -59,12 +59,12 @@ def test_every_number_in_the_report_equals_the_csvs_at_the_printed_precision(res
             measured.setdefault(r["claim"], []).append(float(r["measured"]))
     report = (out / "report.md").read_text(encoding="utf-8")
     quoted = 0
-    for case, signal, statistic, value, _unit in re.findall(r"^\| (.+?) \| (.+?) \| (.+?) \| (\S+) \| (\S*) \|$",
+    for case, signal, statistic, value, _unit in re.findall(r"^\| (.+?) \| (.+?) \| (.+?) \| (\S+) \| (\S*) \| .+ \|$",
                                                            report, flags=re.M):
         if (case, signal, statistic) in values:
             assert value == f"{values[(case, signal, statistic)]:.4g}", (case, signal, statistic)
             quoted += 1
-    assert quoted >= 40
+    assert quoted >= 60
     for claim, block in re.findall(r"^## Claim (\S+) .*?\n(.*?)(?=^## |\Z)", report, flags=re.M | re.S):
         shown = [float(m) for m in re.findall(r"^\| .+? \| .+? \| (\S+) \| (?:yes|no) \| .+? \|$", block,
                                               flags=re.M)]
@@ -146,3 +146,39 @@ def test_verdicts_are_the_ones_docs_paper_reproduction_reports(results):
     assert verdicts == {"2.3a": "contradicted", "2.3b": "supported", "4.1": "contradicted", "4.2a": "contradicted",
                         "4.2b": "contradicted", "5a": "contradicted", "5b": "supported", "5c": "supported",
                         "5d": "not testable as stated", "5e": "contradicted"}
+
+
+def test_every_table_says_which_road_model_each_design_used(results):
+    """The claims' value tables, the schemes and the comfort table name each design's road model; the paper's
+    scheme knows no road, the shipped preview schemes and the preview laws do."""
+    res, out = results
+    report = (out / "report.md").read_text(encoding="utf-8")
+    assert report.count("| road model in the design |") >= 2 + len(res.claims)
+    assert "| li-chen | body pitch acceleration | rms | " in report
+    assert re.search(r"^\| li-chen \| body pitch acceleration \| rms \| \S+ \| rad/s\^2 \| independent \|$", report, re.M)
+    assert re.search(r"^\| balanced \| preview \| ", report, re.M)
+    assert re.search(r"^\| law: wheelbase preview \| seat acceleration \| a_w Wk \| \S+ \| m/s\^2 \| preview \|$",
+                     report, re.M)
+
+
+def test_results_csv_names_each_number_once(results):
+    _, out = results
+    keys = [(r["case"], r["signal"], r["statistic"]) for r in _csv(out / "results.csv")]
+    assert len(keys) == len(set(keys))
+
+
+def test_the_report_explains_what_the_paper_leaves_unstated_and_every_odd_label(results):
+    from fullcar.parameters import default_car
+
+    _, out = results
+    report = (out / "report.md").read_text(encoding="utf-8")
+    unstated = report.split("## What the paper leaves unstated", 1)[1].split("\n## ", 1)[0]
+    assert "no vehicle data" in unstated
+    for entry in default_car().entries():
+        assert f"| {entry.name} | {entry.value:g} | {entry.unit} | {entry.source} |" in unstated
+    errata = report.split("## Errata", 1)[1].split("\n## ", 1)[0]
+    assert "| text | y2 | text-definition |" in errata and "| 0 |" not in errata
+    glossary = report.split("## How to read the tables", 1)[1]
+    for label in ("fig2: <model>", "law: <road model>", "effect: <car>", "a_w Wk", "sigma_min(I+L)", "equation 0",
+                  "step settling"):
+        assert f"| {label} |" in glossary

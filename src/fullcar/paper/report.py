@@ -115,11 +115,26 @@ def _robustness(results, values) -> list[str]:
     return out
 
 
-def _value_table(keys, values) -> list[str]:
-    out = ["| case | signal | statistic | value | unit |", "|---|---|---|---|---|"]
+def _road_model(results, case: str) -> str:
+    """What the law of a case was designed to know of the road (every table says it)."""
+    from fullcar.paper.reproduce import LAW_VARIANTS
+
+    if case in results.active_psd:
+        return results.road_model(case)
+    if case.startswith("law: "):
+        variants = {label: variant for label, variant, _ in LAW_VARIANTS}
+        return variants.get(case[5:], "none (passive)")
+    if case.startswith("effect: "):
+        return results.road_model(results.setup.scheme)
+    return "none (passive)"
+
+
+def _value_table(keys, values, results=None) -> list[str]:
+    out = ["| case | signal | statistic | value | unit | road model in the design |", "|---|---|---|---|---|---|"]
     for key in keys:
         value, unit = values[key]
-        out.append(f"| {key[0]} | {key[1]} | {key[2]} | {number(value)} | {unit} |")
+        model = _road_model(results, key[0]) if results is not None else "—"
+        out.append(f"| {key[0]} | {key[1]} | {key[2]} | {number(value)} | {unit} | {model} |")
     return out
 
 
@@ -129,7 +144,7 @@ def _claims(results, values) -> list[str]:
         out += ["", f"## Claim {claim.id} (section {claim.section})", "", f"> {claim.quote}", ""]
         if claim.named:
             out += [f"Signals the paper names: {', '.join(claim.named)} ({claim.source}).", ""]
-        out += _value_table(claim.rows, values)
+        out += _value_table(claim.rows, values, results)
         out += ["", f"Rule: {claim.rule}.", ""]
         if claim.factors:
             out += ["| factor | condition | measured | holds | factor verdict |", "|---|---|---|---|---|"]
