@@ -621,6 +621,11 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
     >>> [model for _, model, _, _ in FIG2_MODELS][:5]
     ['quarter2', 'half4', 'half5', 'full7', 'full8']
     """
+    if full:
+        from fullcar.paper.robustness import start
+
+        # The other operating conditions need nothing of this run: they start now, beside it.
+        finish_robustness = start(setup)
     car = Vehicle("full8")
     design_model = Vehicle("full7", seat=setup.seat_rule)
     spectrum = RoadSpectrum.from_class(setup.road_class)
@@ -668,10 +673,9 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
                            float(np.ptp(car.road_input_positions()[:, 0])))
     if full:
         from fullcar.paper.claims import evaluate_claims
-        from fullcar.paper.robustness import robustness
 
         results.claims = evaluate_claims(results.results(), setup.scheme)
-        results.robustness = robustness(setup, results.claims)
+        results.robustness = finish_robustness(results.claims)
     if out_dir is not None:
         from fullcar.paper.output import write
 

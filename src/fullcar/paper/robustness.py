@@ -17,7 +17,7 @@ from dataclasses import dataclass, replace
 
 from fullcar.paper.claims import Claim, evaluate_claims
 
-__all__ = ["SPEEDS", "ROAD_CLASSES", "Robustness", "conditions", "robustness"]
+__all__ = ["SPEEDS", "ROAD_CLASSES", "Robustness", "conditions", "robustness", "start"]
 
 #: Speeds of the robustness table, m/s (20 m/s = 72 km/h, the paper's).
 SPEEDS = (10.0, 20.0, 30.0)
@@ -150,13 +150,85 @@ def robustness(setup, headline: list[Claim]) -> Robustness:
     >>> sorted(table.claims)[0]  # doctest: +SKIP
     (10.0, 'C')
     """
+    return _assemble(setup, headline, _other_conditions(setup))
+
+
+def _other_conditions(setup) -> dict:
+    """The claims at every condition but the headline, each from a claims-only run."""
     from fullcar.paper.reproduce import reproduce
 
     out = {}
-    for speed, road_class in conditions(setup):
-        if (speed, road_class) == (float(setup.speed), setup.road_class):
-            out[(speed, road_class)] = headline
-            continue
+    for speed, road_class in conditions(setup)[1:]:
         run = reproduce(replace(setup, speed=speed, road_class=road_class), full=False)
         out[(speed, road_class)] = evaluate_claims(run.results(), setup.scheme)
-    return Robustness(out)
+    return out
+
+
+def _assemble(setup, headline: list[Claim], others: dict) -> Robustness:
+    first, *rest = conditions(setup)
+    return Robustness({first: headline, **{condition: others[condition] for condition in rest}})
+
+
+def _child(setup, send) -> None:
+    try:
+        send.send(_other_conditions(setup))
+    except BaseException:  # the parent computes them itself, and so raises the error with its traceback
+        send.send(None)
+    finally:
+        send.close()
+
+
+def start(setup):
+    """Begin the other conditions' runs beside the headline's: in a forked process on Linux, else later.
+
+    The claims-only runs need nothing of the headline run, so on Linux a
+    forked process computes them while the headline run and its figures
+    proceed (two cores finish ``fullcar paper`` sooner); elsewhere, or if the
+    process fails, they run in this process when asked for. Either way the
+    numbers are the same, computed by the same code.
+
+    Parameters
+    ----------
+    setup : PaperSetup
+        The headline's setup.
+
+    Returns
+    -------
+    callable
+        ``finish(headline)``: given the headline's evaluated claims, the
+        :class:`Robustness` table (waits for the runs).
+
+    Examples
+    --------
+    >>> from fullcar.paper.reproduce import PaperSetup, reproduce
+    >>> from fullcar.paper.robustness import start
+    >>> setup = PaperSetup()
+    >>> finish = start(setup)  # doctest: +SKIP
+    >>> results = reproduce(setup, full=False)  # doctest: +SKIP
+    >>> from fullcar.paper.claims import evaluate_claims
+    >>> table = finish(evaluate_claims(results.results(), setup.scheme))  # doctest: +SKIP
+    >>> len(table.claims)  # doctest: +SKIP
+    5
+    """
+    import multiprocessing
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return lambda headline: robustness(setup, headline)
+    context = multiprocessing.get_context("fork")
+    receive, send = context.Pipe(duplex=False)
+    process = context.Process(target=_child, args=(setup, send), daemon=True)
+    process.start()
+    send.close()
+
+    def finish(headline: list[Claim]) -> Robustness:
+        try:
+            others = receive.recv()
+        except EOFError:
+            others = None
+        finally:
+            receive.close()
+            process.join()
+        return robustness(setup, headline) if others is None else _assemble(setup, headline, others)
+
+    return finish
