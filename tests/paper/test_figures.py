@@ -106,7 +106,8 @@ def test_fig5_travel_in_mm_long_enough_to_settle_and_marks_the_rear_axle(made):
     peak = np.abs(res.active_step[res.setup.scheme].of("suspension1_travel")).max()
     assert np.abs(active.get_ydata()).max() == pytest.approx(1e3 * peak)
     rear = next(line for line in travel.get_lines() if line.get_label().startswith("rear axle"))
-    assert rear.get_xdata()[0] == pytest.approx(STEP_START + res.wheelbase / res.setup.speed)
+    # The default car's wheelbase a + b = 1.189 + 1.696 m (docs/parameters.md); the step meets the front at STEP_START.
+    assert rear.get_xdata()[0] == pytest.approx(STEP_START + (1.189 + 1.696) / res.setup.speed)
     # The passive car settles inside the window: its working space ends within 1 % of its peak.
     passive = res.passive_step.of("suspension1_travel")
     assert abs(passive[-1]) < 0.01 * np.abs(passive).max()

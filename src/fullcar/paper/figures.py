@@ -192,7 +192,7 @@ def figure_4(results):
     2
     """
     s = results.setup
-    fig, axes = _figure(3.6, 1, 2, bottom=0.25)
+    fig, axes = _figure(3.8, 1, 2, bottom=0.24, top=0.85)
     for ax, name, unit, title in ((axes[0, 0], "y7_ddot", "rad/s²", "(a) body pitch acceleration"),
                                   (axes[0, 1], "y8_ddot", "m/s²", "(b) seat acceleration")):
         ax.plot(results.frequency, results.active_psd[s.scheme].of(name), label=f"active ({s.scheme}, 7-DOF design)",
@@ -224,12 +224,10 @@ def figure_5(results):
     >>> fig.axes[2].get_ylabel()  # doctest: +SKIP
     'left front working space [mm]'
     """
-    from fullcar.paper.reproduce import STEP_START
-
     s = results.setup
     fig, axes = _figure(5.8, 2, 2, bottom=0.18, top=0.9, sharex=True)
     t = results.passive_step.time
-    rear = STEP_START + results.wheelbase / s.speed
+    rear = results.step_start + results.wheelbase / s.speed
     absolute = results.active_step.get(results.absolute_case)
     panels = (("y5_ddot", "(a) body (heave) acceleration", "m/s²", 1.0),
               ("y8_ddot", "(b) seat acceleration", "m/s²", 1.0),

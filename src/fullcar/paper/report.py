@@ -115,25 +115,11 @@ def _robustness(results, values) -> list[str]:
     return out
 
 
-def _road_model(results, case: str) -> str:
-    """What the law of a case was designed to know of the road (every table says it)."""
-    from fullcar.paper.reproduce import LAW_VARIANTS
-
-    if case in results.active_psd:
-        return results.road_model(case)
-    if case.startswith("law: "):
-        variants = {label: variant for label, variant, _ in LAW_VARIANTS}
-        return variants.get(case[5:], "none (passive)")
-    if case.startswith("effect: "):
-        return results.road_model(results.setup.scheme)
-    return "none (passive)"
-
-
 def _value_table(keys, values, results=None) -> list[str]:
     out = ["| case | signal | statistic | value | unit | road model in the design |", "|---|---|---|---|---|---|"]
     for key in keys:
         value, unit = values[key]
-        model = _road_model(results, key[0]) if results is not None else "—"
+        model = results.road_model(key[0]) if results is not None else "—"
         out.append(f"| {key[0]} | {key[1]} | {key[2]} | {number(value)} | {unit} | {model} |")
     return out
 

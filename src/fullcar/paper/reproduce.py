@@ -308,6 +308,8 @@ class PaperResults:
         The paper check's findings, for the errata table.
     wheelbase : float
         The 8-DOF car's wheelbase, m: the rear wheels meet the step L/v after the front.
+    step_start : float
+        When the front wheels meet the step, s.
     claims : list of Claim
         The claims evaluated on :meth:`results` (:mod:`fullcar.paper.claims`;
         a full run only).
@@ -346,6 +348,7 @@ class PaperResults:
     effects: dict[str, dict[str, tuple[float, float]]]
     findings: list | None = None
     wheelbase: float = math.nan
+    step_start: float = STEP_START
     claims: list = field(default_factory=list)
     robustness: object = None
     files: list[Path] = field(default_factory=list)
@@ -407,13 +410,16 @@ class PaperResults:
         Parameters
         ----------
         case : str
-            A case of ``active_psd`` (a scheme, the 8-DOF design or the absolute law).
+            A case of ``results.csv``: a scheme, the 8-DOF design, the absolute
+            law, ``"law: <label>"`` (:data:`LAW_VARIANTS`), ``"effect: <car>"``
+            (the paper's scheme) or a passive case.
 
         Returns
         -------
         str
             The design's road-model variant (``fullcar.design``), with "absolute
-            law" added for the paper's literal law.
+            law" added for the paper's literal law; ``"none (passive)"`` for a
+            passive car.
 
         Examples
         --------
@@ -422,6 +428,12 @@ class PaperResults:
         >>> results.road_model("li-chen"), results.road_model("balanced")  # doctest: +SKIP
         ('independent', 'preview')
         """
+        if case.startswith("law: "):
+            return {label: variant for label, variant, _ in LAW_VARIANTS}.get(case[5:], "none (passive)")
+        if case.startswith("effect: "):
+            case = self.setup.scheme
+        if case not in self.designs and case != self.absolute_case:
+            return "none (passive)"
         scheme = self.setup.scheme if case == self.absolute_case else case
         variant = self.designs[scheme].road_model.variant
         return f"{variant}, absolute law" if case == self.absolute_case else variant
@@ -625,7 +637,7 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
         from fullcar.paper.robustness import start
 
         # The other operating conditions need nothing of this run: they start now, beside it.
-        finish_robustness = start(setup)
+        finish_robustness = start(setup, _claims_only)
     car = Vehicle("full8")
     design_model = Vehicle("full7", seat=setup.seat_rule)
     spectrum = RoadSpectrum.from_class(setup.road_class)
@@ -681,6 +693,11 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
 
         results.files = write(results, Path(out_dir))
     return results
+
+
+def _claims_only(setup: PaperSetup) -> PaperResults:
+    """A run for the claims' numbers only (:mod:`fullcar.paper.robustness`)."""
+    return reproduce(setup, full=False)
 
 
 def _control_effects(controller, car, design_model, spectrum, setup, f, seat) -> dict[str, dict]:

@@ -4,7 +4,7 @@ The paper's own condition (72 km/h, the setup's road class) stays the
 headline; the claims are judged again at 10, 20 and 30 m/s on the headline's
 road class and on ISO 8608 classes B, C and D at the headline's speed. Each
 condition is a run of :func:`fullcar.paper.reproduce.reproduce` with
-``full=False`` (spectral analysis on the same grid size, the step simulated
+``full=False`` (passed in as ``run``: this module does not import it) (spectral analysis on the same grid size, the step simulated
 exactly): the claims' numbers only, computed as in the headline run. Road
 classes scale the road's PSD by a constant, so on a linear car every ratio,
 and so every verdict, is the same on B, C and D — the table shows it rather
@@ -122,7 +122,7 @@ class Robustness:
         return out
 
 
-def robustness(setup, headline: list[Claim]) -> Robustness:
+def robustness(setup, headline: list[Claim], run) -> Robustness:
     """Judge every claim at every condition of :func:`conditions`.
 
     Parameters
@@ -131,6 +131,9 @@ def robustness(setup, headline: list[Claim]) -> Robustness:
         The headline's setup; the other conditions change its speed or road class only.
     headline : list of Claim
         The headline run's evaluated claims (reused, not recomputed).
+    run : callable
+        ``run(setup)``: a claims-only run at ``setup``, whose ``results()`` rows
+        the claims read (``reproduce(setup, full=False)``).
 
     Returns
     -------
@@ -146,21 +149,20 @@ def robustness(setup, headline: list[Claim]) -> Robustness:
     >>> from fullcar.paper.robustness import robustness
     >>> setup = PaperSetup()
     >>> results = reproduce(setup, full=False)  # doctest: +SKIP
-    >>> table = robustness(setup, evaluate_claims(results.results(), setup.scheme))  # doctest: +SKIP
+    >>> run = lambda s: reproduce(s, full=False)
+    >>> table = robustness(setup, evaluate_claims(results.results(), setup.scheme), run)  # doctest: +SKIP
     >>> sorted(table.claims)[0]  # doctest: +SKIP
     (10.0, 'C')
     """
-    return _assemble(setup, headline, _other_conditions(setup))
+    return _assemble(setup, headline, _other_conditions(setup, run))
 
 
-def _other_conditions(setup) -> dict:
+def _other_conditions(setup, run) -> dict:
     """The claims at every condition but the headline, each from a claims-only run."""
-    from fullcar.paper.reproduce import reproduce
-
     out = {}
     for speed, road_class in conditions(setup)[1:]:
-        run = reproduce(replace(setup, speed=speed, road_class=road_class), full=False)
-        out[(speed, road_class)] = evaluate_claims(run.results(), setup.scheme)
+        results = run(replace(setup, speed=speed, road_class=road_class))
+        out[(speed, road_class)] = evaluate_claims(results.results(), setup.scheme)
     return out
 
 
@@ -169,16 +171,16 @@ def _assemble(setup, headline: list[Claim], others: dict) -> Robustness:
     return Robustness({first: headline, **{condition: others[condition] for condition in rest}})
 
 
-def _child(setup, send) -> None:
+def _child(setup, run, send) -> None:
     try:
-        send.send(_other_conditions(setup))
+        send.send(_other_conditions(setup, run))
     except BaseException:  # the parent computes them itself, and so raises the error with its traceback
         send.send(None)
     finally:
         send.close()
 
 
-def start(setup):
+def start(setup, run):
     """Begin the other conditions' runs beside the headline's: in a forked process on Linux, else later.
 
     The claims-only runs need nothing of the headline run, so on Linux a
@@ -191,6 +193,8 @@ def start(setup):
     ----------
     setup : PaperSetup
         The headline's setup.
+    run : callable
+        ``run(setup)``: a claims-only run (as for :func:`robustness`).
 
     Returns
     -------
@@ -203,7 +207,7 @@ def start(setup):
     >>> from fullcar.paper.reproduce import PaperSetup, reproduce
     >>> from fullcar.paper.robustness import start
     >>> setup = PaperSetup()
-    >>> finish = start(setup)  # doctest: +SKIP
+    >>> finish = start(setup, lambda s: reproduce(s, full=False))  # doctest: +SKIP
     >>> results = reproduce(setup, full=False)  # doctest: +SKIP
     >>> from fullcar.paper.claims import evaluate_claims
     >>> table = finish(evaluate_claims(results.results(), setup.scheme))  # doctest: +SKIP
@@ -214,10 +218,10 @@ def start(setup):
     import sys
 
     if not sys.platform.startswith("linux"):
-        return lambda headline: robustness(setup, headline)
+        return lambda headline: robustness(setup, headline, run)
     context = multiprocessing.get_context("fork")
     receive, send = context.Pipe(duplex=False)
-    process = context.Process(target=_child, args=(setup, send), daemon=True)
+    process = context.Process(target=_child, args=(setup, run, send), daemon=True)
     process.start()
     send.close()
 
@@ -229,6 +233,6 @@ def start(setup):
         finally:
             receive.close()
             process.join()
-        return robustness(setup, headline) if others is None else _assemble(setup, headline, others)
+        return robustness(setup, headline, run) if others is None else _assemble(setup, headline, others)
 
     return finish
