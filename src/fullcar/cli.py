@@ -85,7 +85,14 @@ def _generate(args: argparse.Namespace) -> int:
             print(note, file=sys.stderr)
         print(f"{out_dir or writing.GENERATED_DIR}: up to date", file=sys.stderr)
         return 0
-    for path in writing.generate(args.models, out_dir):
+    if out_dir is None:
+        written = writing.generate(args.models, out_dir)
+    else:
+        from fullcar.files import exclusive_lock
+
+        with exclusive_lock(out_dir, flag="--out", notify=lambda line: print(line, file=sys.stderr)):
+            written = writing.generate(args.models, out_dir)
+    for path in written:
         print(f"wrote {path}", file=sys.stderr)
     return 0
 
@@ -258,6 +265,7 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
+    from fullcar.errors import ExecutionError
     from fullcar.sweep import run
     from fullcar.sweep.run import as_spec
 
@@ -268,22 +276,32 @@ def _sweep(args: argparse.Namespace) -> int:
 
         try:
             client = distributed_module().Client(args.scheduler, timeout="20s")
-        except (OSError, TimeoutError) as exc:
-            raise InputError(f"--scheduler: cannot reach a Dask scheduler at {args.scheduler!r}: {exc}") from None
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
+            raise InputError(f"--scheduler: cannot reach a Dask scheduler at {args.scheduler!r} ({exc}); give an "
+                             "address such as tcp://127.0.0.1:8786") from None
     try:
         table = run(spec, client, output=args.output, resume=args.resume, workers=args.workers)
     finally:
         if client is not None:
             client.close()
-    failed = int((table["error"] != "").sum())
-    print(f"wrote {args.output or spec.output}: {len(table)} cases, {failed} failed", file=sys.stderr)
+    failed = table["error"] != ""
+    folder = args.output or spec.output
+    if failed.all():
+        raise ExecutionError(f"every one of the {len(table)} cases failed; the rows are in {folder}; the first "
+                             f"case's error: {table['error'].iloc[0]}")
+    print(f"wrote {folder}: {len(table)} cases, {int(failed.sum())} failed", file=sys.stderr)
     return 0
 
 
 def _sweep_report(args: argparse.Namespace) -> int:
     from fullcar.sweep.report import sweep_report
+    from fullcar.sweep.store import audit
 
     files = sweep_report(args.results, args.out)
+    missing = audit(args.results).summary()
+    if missing:
+        print(f"fullcar sweep-report: {missing}; the report covers the finished cases only (finish the sweep "
+              "with --resume)", file=sys.stderr)
     print("wrote: " + ", ".join(str(p) for p in files), file=sys.stderr)
     return 0
 

@@ -17,6 +17,10 @@ Inputs
     so it cannot block), up to :data:`MAX_INPUT_BYTES`, as strict UTF-8;
     :func:`read_toml` parses such a file as TOML.
 
+One writer
+    :func:`exclusive_lock` holds a lock file in an output folder for a whole
+    run (created with ``O_CREAT | O_EXCL``, like git's ``index.lock``).
+
 JSON
     :func:`json_text` is strict JSON: a non-finite number is an error naming
     where it sits, never ``NaN`` or ``Infinity`` in the output.
@@ -32,7 +36,9 @@ import math
 import os
 import shutil
 import signal
+import socket
 import stat
+import sys
 import tempfile
 import threading
 import time
@@ -57,6 +63,7 @@ __all__ = [
     "write_text",
     "atomic_directory",
     "json_text",
+    "exclusive_lock",
 ]
 
 #: Largest text input read (model specs, parameter files, transcriptions), bytes.
@@ -763,3 +770,172 @@ def json_text(payload: object, *, what: str = "JSON output", indent: int | None 
         raise NumericalError(f"{what}: {found[0]} = {found[1]} is not finite, and strict JSON has no NaN or "
                              "Infinity; the inputs give a result that double precision cannot hold")
     return json.dumps(payload, indent=indent, allow_nan=False) + "\n"
+
+
+#: The lock file :func:`exclusive_lock` holds in a folder (a dot name: Parquet readers skip it).
+LOCK_NAME = ".fullcar.lock"
+#: A lock file still empty this long after it was made is a crash's leftover: a holder writes it at once.
+_EMPTY_LOCK_SECONDS = 10.0
+
+
+def _lock_holder(lock: Path) -> tuple[dict, bool]:
+    """(what the lock file says, whether its holder is gone): a process of this host that no longer runs."""
+    try:
+        fd = os.open(lock, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0))
+        try:
+            text = os.read(fd, 4096).decode("utf-8", errors="replace")
+            age = time.time() - os.fstat(fd).st_mtime
+        finally:
+            os.close(fd)
+    except FileNotFoundError:
+        return {}, True  # released meanwhile
+    try:
+        holder = json.loads(text)
+        pid = holder["pid"]
+        if not isinstance(holder, dict) or isinstance(pid, bool) or not isinstance(pid, int) or pid <= 0:
+            raise ValueError
+    except (ValueError, KeyError, TypeError):
+        return {"text": text[:80]}, age > _EMPTY_LOCK_SECONDS
+    if holder.get("host") != socket.gethostname():
+        return holder, False  # another machine's process: its state cannot be seen from here
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return holder, True
+    except OSError:
+        pass  # it exists (another user's)
+    return holder, False
+
+
+def _describe(holder: dict) -> str:
+    if "pid" not in holder:
+        return f"an unknown process (the lock reads {holder.get('text', '')!r})"
+    return (f"process {holder['pid']} on {holder.get('host', '?')}, started {holder.get('started', '?')}"
+            + (f" ({holder['command']})" if holder.get("command") else ""))
+
+
+def _clear_stale(lock: Path, seen: os.stat_result, notify) -> None:
+    """Remove a dead holder's lock, unless another run cleared and retook it first (a breaker lock orders them)."""
+    breaker = lock.with_name(lock.name + ".break")
+    try:
+        fd = os.open(breaker, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+    except FileExistsError:
+        try:
+            if time.time() - breaker.stat().st_mtime > _EMPTY_LOCK_SECONDS:
+                breaker.unlink()  # a breaker is held for microseconds: this one's holder died
+        except OSError:
+            pass
+        return
+    try:
+        now = os.lstat(lock)
+        if (now.st_ino, now.st_dev, now.st_mtime_ns) == (seen.st_ino, seen.st_dev, seen.st_mtime_ns):
+            holder, gone = _lock_holder(lock)
+            if gone:
+                lock.unlink()
+                if notify:
+                    notify(f"{lock}: removed the stale lock of {_describe(holder)}, which no longer runs")
+    except FileNotFoundError:
+        pass
+    finally:
+        os.close(fd)
+        _remove(breaker)
+
+
+@contextmanager
+def exclusive_lock(folder: str | os.PathLike, *, flag: str = "-o", notify=None) -> Iterator[Path]:
+    """Be the one writer of ``folder`` for the block: hold ``folder/.fullcar.lock``.
+
+    The lock file is created with ``O_CREAT | O_EXCL`` (it exists, or this
+    call made it: two runs never both succeed), holds the holder's pid, host,
+    start time and command line, and is removed when the block ends, by
+    success, an exception, SIGINT or SIGTERM (which the command line turns
+    into exceptions). A lock left by a killed run (SIGKILL, a power cut) is
+    recognised as stale when its process no longer runs on this host, and
+    removed, with a note to ``notify``. ``folder`` is created if missing, and
+    removed again at the end if it is still empty.
+
+    Parameters
+    ----------
+    folder : str or path-like
+        The output folder (checked first by :func:`check_output_dir`).
+    flag : str
+        The command-line flag or argument that named it, for messages.
+    notify : callable, optional
+        Called with one line when a stale lock is removed (e.g. ``print``).
+
+    Yields
+    ------
+    pathlib.Path
+        The lock file.
+
+    Raises
+    ------
+    FileError
+        Another run holds the lock: the message names its process, host,
+        start time and command, and the file to remove if that process is gone.
+
+    Examples
+    --------
+    >>> from fullcar.files import exclusive_lock
+    >>> with exclusive_lock("results") as lock:
+    ...     try:
+    ...         with exclusive_lock("results"):
+    ...             pass
+    ...     except FileError as exc:
+    ...         print(str(exc).split(":")[1].strip())
+    is in use by another fullcar run
+    >>> lock.exists()
+    False
+    """
+    target = check_output_dir(folder, flag=flag)
+    shown = os.fspath(folder)
+    created = not target.exists()
+    try:
+        target.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise _os_error(shown, "create the folder", exc) from None
+    lock = target / LOCK_NAME
+    for attempt in range(3):
+        try:
+            fd = os.open(lock, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0), 0o644)
+            break
+        except FileExistsError:
+            try:
+                seen = os.lstat(lock)
+            except FileNotFoundError:
+                continue
+            if not stat.S_ISREG(seen.st_mode):
+                raise FileError(shown, f"{lock} is not a regular file (a link, folder or device), so it is not "
+                                       "fullcar's lock file; remove it") from None
+            holder, gone = _lock_holder(lock)
+            if gone and attempt < 2:
+                _clear_stale(lock, seen, notify)
+                continue
+            raise FileError(shown, f"is in use by another fullcar run: {_describe(holder)}; wait for it to end, "
+                                   f"or, if that process is gone, remove {lock}") from None
+        except OSError as exc:
+            raise _os_error(shown, "create its lock file", exc) from None
+    else:
+        raise FileError(shown, f"its lock file {lock} keeps changing hands; try again")
+    started = time.strftime("%Y-%m-%dT%H:%M:%S%z")
+    info = {"pid": os.getpid(), "host": socket.gethostname(), "started": started,
+            "command": " ".join(sys.argv)[:200]}
+    try:
+        os.write(fd, json.dumps(info).encode())
+        mine = os.fstat(fd)
+    finally:
+        os.close(fd)
+    try:
+        yield lock
+    finally:
+        try:
+            now = os.lstat(lock)
+            if (now.st_ino, now.st_dev) == (mine.st_ino, mine.st_dev):
+                os.unlink(lock)
+        except OSError:
+            pass
+        if created:
+            try:
+                target.rmdir()
+            except OSError:
+                pass  # it holds the outputs

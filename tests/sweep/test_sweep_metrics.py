@@ -200,13 +200,13 @@ def test_huge_grid_and_sample_counts_are_refused_before_anything_is_allocated():
     """num = 1e20 or 1e10, or sample.count = 1e20: one InputError naming the
     field and the allowed range, raised before np.linspace or the sampler
     would allocate (they used to crash with MemoryError or ValueError)."""
-    from fullcar.sweep.spec import MAX_CASES
+    from fullcar.sweep.spec import MAX_AXIS, MAX_SAMPLES
 
     for num in (10**20, 10**10):
-        with pytest.raises(InputError, match=rf"grid.c_s.num: expected an integer from 1 to {MAX_CASES}"):
+        with pytest.raises(InputError, match=rf"grid.c_s.num: expected an integer from 1 to {MAX_AXIS}"):
             parse_spec({"model": "quarter2", "metrics": ["suspension_travel"],
                         "grid": {"c_s": {"start": 1000.0, "stop": 2000.0, "num": num}}})
-    with pytest.raises(InputError, match=rf"sample.count: expected an integer from 1 to {MAX_CASES}"):
+    with pytest.raises(InputError, match=rf"sample.count: expected an integer from 1 to {MAX_SAMPLES}"):
         parse_spec({"model": "quarter2", "metrics": ["suspension_travel"],
                     "sample": {"method": "uniform", "count": 10**20, "bounds": {"c_s": [1000.0, 2000.0]}}})
 

@@ -14,7 +14,34 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["evaluate_chunk", "metric_columns", "single_case"]
+__all__ = ["evaluate_chunk", "metric_columns", "single_case", "task_spec", "timed_chunk"]
+
+#: What a chunk's evaluation reads of the normalised spec: the grid, samples and ties are not among it
+#: (each task carries its own cases' points), so a task's payload does not grow with the grid.
+_TASK_KEYS = ("model", "design_model", "base", "metrics", "extra_metrics", "rate_cutoff")
+
+
+def task_spec(spec: dict) -> dict:
+    """The part of a normalised spec that one chunk's evaluation needs (a few hundred bytes).
+
+    Parameters
+    ----------
+    spec : dict
+        The normalised spec (:attr:`fullcar.sweep.SweepSpec.data`).
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> from fullcar.sweep import parse_spec
+    >>> spec = parse_spec({"model": "quarter2", "metrics": ["tyre_deflection"],
+    ...                    "grid": {"c_s": {"start": 500.0, "stop": 3000.0, "num": 10000}}})
+    >>> sorted(task_spec(spec.data))
+    ['base', 'design_model', 'metrics', 'model', 'rate_cutoff']
+    """
+    return {k: spec[k] for k in _TASK_KEYS if k in spec}
 
 
 def metric_columns(spec: dict, module=None) -> list[str]:
@@ -252,3 +279,44 @@ def evaluate_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points:
     table["error"] = errors
     return pd.DataFrame(table)
 
+
+
+def timed_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points: np.ndarray,
+                groups: list[tuple[str, str, float]], group: np.ndarray):
+    """:func:`evaluate_chunk`, group by group, with each scheme's measured time: what a weighted ETA needs.
+
+    Parameters
+    ----------
+    spec, parameters, cases, points, groups, group
+        As for :func:`evaluate_chunk`.
+
+    Returns
+    -------
+    frame : pandas.DataFrame
+        The rows of :func:`evaluate_chunk` (each (road, speed) group is its own batch there too).
+    seconds : dict
+        Scheme → (seconds, cases) spent in this chunk (``time.perf_counter``).
+
+    Examples
+    --------
+    >>> from fullcar.sweep import parse_spec
+    >>> from fullcar.sweep.run import chunk_tasks
+    >>> spec = parse_spec({"model": "quarter2", "metrics": ["suspension_travel"], "grid": {"c_s": [1e3, 2e3]}})
+    >>> index, cases, points, group = next(chunk_tasks(spec))
+    >>> frame, seconds = timed_chunk(spec.data, spec.parameters(), cases, points, spec.groups(), group)
+    >>> len(frame), list(seconds), seconds["passive"][1]
+    (2, ['passive'], 2)
+    """
+    import time
+
+    from fullcar.optional import pandas
+
+    parts, seconds = [], {}
+    for g in np.unique(group):
+        sel = np.flatnonzero(group == g)
+        start = time.perf_counter()
+        parts.append(evaluate_chunk(spec, parameters, cases[sel], points[sel], groups, group[sel]))
+        spent, count = seconds.get(groups[g][0], (0.0, 0))
+        seconds[groups[g][0]] = (spent + time.perf_counter() - start, count + len(sel))
+    frame = parts[0] if len(parts) == 1 else pandas().concat(parts, ignore_index=True)
+    return frame, seconds

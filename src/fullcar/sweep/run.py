@@ -1,17 +1,25 @@
-"""Running a sweep on dask.distributed: chunks as tasks, each finished chunk written at once.
+"""Running a sweep: chunks as tasks, in this process or on dask.distributed, each finished chunk written at once.
 
 The cases are numbered in the spec's order (schemes, roads, speeds, then
 parameter points innermost) and cut into chunks of ``spec.chunk``
 consecutive cases; chunk i is the file ``chunk-{i:06d}.parquet``. The
-driver submits every unfinished chunk, writes each result as it arrives
-(the workers need no shared file system), and prints a progress line with
-cases done, rate and ETA. With ``resume`` the chunks already in the folder
-(with this spec's hash) are skipped, so no case is computed twice; a chunk
-interrupted midway is computed again as a whole.
+driver holds the folder's lock (:func:`fullcar.files.exclusive_lock`) for the
+whole run, submits every unfinished chunk, writes each result as it arrives
+(the workers need no shared file system) with its checksum in the manifest,
+and prints a progress line with cases done, rate and an ETA weighted by
+each scheme's measured cost per case. With ``resume`` the chunks already in
+the folder (with this spec's hash and their recorded checksums) are skipped,
+so no case is computed twice; a chunk interrupted midway, edited or
+truncated is computed again as a whole.
 
-Without a client a ``LocalCluster`` of worker processes (one thread each)
-runs on this machine; a worker killed midway is replaced by its nanny and
-its task rescheduled by the scheduler.
+A small sweep runs in this process: below :data:`IN_PROCESS_SECONDS` of
+estimated work a local cluster's start (worker processes importing NumPy,
+SciPy and fullcar) costs more than it saves. Otherwise, without a client, a
+``LocalCluster`` of worker processes (one thread each) runs on this machine; a
+worker killed midway is replaced by its nanny and its task rescheduled by
+the scheduler. Each task carries only its own cases' points and the part of
+the spec that evaluates them (:func:`~fullcar.sweep.evaluate.task_spec`),
+never the grid.
 """
 
 from __future__ import annotations
@@ -26,11 +34,21 @@ import numpy as np
 
 from fullcar.errors import ArgumentTypeError, ExecutionError, InputError, MissingDependencyError
 
-from .evaluate import evaluate_chunk
-from .spec import SweepSpec, load_spec, parse_spec
-from .store import chunk_path, finished_chunks, prepare, read_results, write_chunk
+from .evaluate import evaluate_chunk, task_spec, timed_chunk
+from .spec import PASSIVE, SweepSpec, load_spec, parse_spec
+from .store import audit, chunk_path, prepare, read_manifest, read_results, write_chunk, write_manifest, write_record
 
-__all__ = ["run", "as_spec", "chunk_tasks", "distributed_module", "lazy_chunk"]
+__all__ = ["run", "as_spec", "chunk_tasks", "distributed_module", "lazy_chunk", "estimate_seconds",
+           "IN_PROCESS_SECONDS", "CASE_SECONDS"]
+
+#: Work (s of one core, estimated by :func:`estimate_seconds`) below which a sweep without a client runs in
+#: this process. Measured here (``benchmarks/bench_sweep.py``): a local cluster of 2 workers takes 3–4 s to
+#: start and import, so it pays only when half the work saves more than that.
+IN_PROCESS_SECONDS = 6.0
+#: A priori cost of one case, s of one core (docs/sweeps.md, "Sizing"): a passive case in a batch and a
+#: designed case (LQ design on the design model, closed on the plant). The ETA replaces them by the
+#: measured costs as chunks finish.
+CASE_SECONDS = {PASSIVE: 2e-4, "design": 6e-3}
 
 
 def distributed_module():
@@ -88,6 +106,8 @@ def as_spec(spec) -> SweepSpec:
 def chunk_tasks(spec: SweepSpec, skip: set[int] = frozenset()):
     """The chunks of a sweep: consecutive case numbers cut every ``spec.chunk`` cases.
 
+    Only each chunk's own points are built (:meth:`SweepSpec.points_at`).
+
     Parameters
     ----------
     spec : SweepSpec
@@ -113,14 +133,50 @@ def chunk_tasks(spec: SweepSpec, skip: set[int] = frozenset()):
     >>> [(i, cases.tolist(), group.tolist()) for i, cases, _, group in chunk_tasks(spec, skip={1})]
     [(0, [0, 1], [0, 0]), (2, [4, 5], [1, 1])]
     """
-    points = spec.points()
-    n_points = len(points)
+    n_points = spec.n_cases // max(len(spec.groups()), 1)
     for index in range(math.ceil(spec.n_cases / spec.chunk)):
         if index in skip:
             continue
         cases = np.arange(index * spec.chunk, min((index + 1) * spec.chunk, spec.n_cases))
         group, point = np.divmod(cases, n_points)
-        yield index, cases, points[point], group
+        yield index, cases, spec.points_at(point), group
+
+
+def _case_seconds(scheme: str) -> float:
+    return CASE_SECONDS[PASSIVE if scheme == PASSIVE else "design"]
+
+
+def estimate_seconds(spec: SweepSpec, skip: set[int] = frozenset()) -> float:
+    """A priori work of a sweep's unfinished chunks, s of one core (:data:`CASE_SECONDS` per case).
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        The sweep.
+    skip : set of int
+        Finished chunks.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> spec = as_spec({"model": "quarter2", "metrics": ["tyre_deflection"], "grid": {"c_s": [1e3, 2e3]}})
+    >>> estimate_seconds(spec)
+    0.0004
+    """
+    groups = spec.groups()
+    n_points = spec.n_cases // max(len(groups), 1)
+    total = 0.0
+    for index in range(math.ceil(spec.n_cases / spec.chunk)):
+        if index in skip:
+            continue
+        first, stop = index * spec.chunk, min((index + 1) * spec.chunk, spec.n_cases)
+        for g in range(first // n_points, (stop - 1) // n_points + 1):
+            n = min(stop, (g + 1) * n_points) - max(first, g * n_points)
+            total += n * _case_seconds(groups[g][0])
+    return total
 
 
 def _local_client(workers: int | None):
@@ -130,26 +186,91 @@ def _local_client(workers: int | None):
     return distributed.Client(cluster), cluster
 
 
+def _close_local(client, cluster) -> None:
+    """Stop a local cluster whose work is done without the nannies' "still alive ... killing" warnings.
+
+    The workers are retired through the scheduler first (each exits on its
+    own once told), so that closing the cluster does not race a worker still
+    tearing down under load against the nanny's 4 s kill timer.
+    """
+    try:
+        client.retire_workers(close_workers=True, remove=True)
+    except Exception:  # noqa: BLE001  (a cluster already gone: closing below is all that is left)
+        pass
+    client.close()
+    cluster.close()
 
 
 class _Progress:
-    """One line per second at most: cases done of total, rate since start, ETA."""
+    """One line per second at most: cases done of total, rate, and an ETA weighted by each scheme's cost.
 
-    def __init__(self, total: int, done: int, stream):
-        self.total, self.done, self.start_done = total, done, done
+    The ETA is the remaining cases of each scheme times that scheme's measured
+    seconds per case (its a priori :data:`CASE_SECONDS`, scaled by what the
+    measured schemes ran at, until one of its chunks finishes), divided by
+    the parallelism observed so far (measured task seconds per wall second).
+    """
+
+    def __init__(self, spec: SweepSpec, tasks: list, done: int, stream):
+        groups = spec.groups()
+        self.total, self.done, self.start_done = spec.n_cases, done, done
+        self.left: dict[str, int] = {}
+        for _, _, _, group in tasks:
+            for g, n in zip(*np.unique(group, return_counts=True)):
+                self.left[groups[g][0]] = self.left.get(groups[g][0], 0) + int(n)
+        self.cost: dict[str, list[float]] = {}
+        self.work, self.shown = 0.0, -1
         self.stream, self.start, self.last = stream, time.perf_counter(), 0.0
 
-    def add(self, n: int, force: bool = False) -> None:
-        self.done += n
+    def per_case(self, scheme: str) -> float:
+        if scheme in self.cost:
+            return self.cost[scheme][0] / self.cost[scheme][1]
+        measured = [(c[0] / c[1]) / _case_seconds(s) for s, c in self.cost.items()]
+        return _case_seconds(scheme) * (float(np.mean(measured)) if measured else 1.0)
+
+    def eta(self, elapsed: float) -> float:
+        remaining = sum(n * self.per_case(s) for s, n in self.left.items())
+        parallel = self.work / elapsed if elapsed > 0 and self.work > 0 else 1.0
+        return remaining / max(parallel, 1e-9)
+
+    def add(self, seconds: dict, force: bool = False) -> None:
+        for scheme, (spent, cases) in seconds.items():
+            self.done += cases
+            self.left[scheme] = self.left.get(scheme, 0) - cases
+            self.work += spent
+            cost = self.cost.setdefault(scheme, [0.0, 0])
+            cost[0] += spent
+            cost[1] += cases
         now = time.perf_counter()
-        if self.stream is None or (now - self.last < 1.0 and not force):
+        if self.stream is None or (now - self.last < 1.0 and not force) or (force and self.done == self.shown):
             return
-        self.last = now
-        rate = (self.done - self.start_done) / max(now - self.start, 1e-9)
-        eta = (self.total - self.done) / rate if rate > 0 else float("inf")
+        self.last, self.shown = now, self.done
+        elapsed = now - self.start
+        rate = (self.done - self.start_done) / max(elapsed, 1e-9)
         share = 100.0 * self.done / max(self.total, 1)
-        print(f"sweep: {self.done}/{self.total} cases ({share:.0f}%), {rate:.0f} cases/s, ETA {eta:.0f} s",
-              file=self.stream, flush=True)
+        print(f"sweep: {self.done}/{self.total} cases ({share:.0f}%), {rate:.0f} cases/s, "
+              f"ETA {self.eta(elapsed):.0f} s", file=self.stream, flush=True)
+
+
+class _Records:
+    """The manifest's chunk records, written as chunks finish: at most once a second (and never more than
+    5 % of the time), and at the end; a chunk whose record a kill lost is computed again by ``--resume``."""
+
+    def __init__(self, folder: Path):
+        self.folder, self.body = folder, read_manifest(folder)
+        self.last, self.cost, self.pending = time.perf_counter(), 0.0, False
+
+    def add(self, index: int, record: dict) -> None:
+        self.body["chunks"][str(index)] = record
+        self.pending = True
+        if time.perf_counter() - self.last > max(1.0, 20 * self.cost):
+            self.flush()
+
+    def flush(self) -> None:
+        if self.pending:
+            start = time.perf_counter()
+            write_manifest(self.folder, self.body)
+            self.last = time.perf_counter()
+            self.cost, self.pending = self.last - start, False
 
 
 def _columns_meta(spec: SweepSpec):
@@ -177,7 +298,7 @@ def lazy_chunk(spec_data: dict, spec_hash: str, folder: str, index: int, paramet
     Parameters
     ----------
     spec_data : dict
-        The normalised spec (:attr:`SweepSpec.data`).
+        The normalised spec (:attr:`SweepSpec.data`), or its :func:`~fullcar.sweep.evaluate.task_spec`.
     spec_hash : str
         Its :attr:`SweepSpec.hash`.
     folder : str
@@ -208,10 +329,10 @@ def lazy_chunk(spec_data: dict, spec_hash: str, folder: str, index: int, paramet
     from fullcar.optional import pandas
 
     path = Path(folder)
-    if index in finished_chunks(path, spec_hash, only={index}):
+    if index in audit(path, only={index}).good:
         return pandas().read_parquet(chunk_path(path, index))
     frame = evaluate_chunk(spec_data, parameters, cases, points, groups, group)
-    write_chunk(path, index, frame, spec_hash)
+    write_record(path, index, write_chunk(path, index, frame, spec_hash))
     return frame
 
 
@@ -227,13 +348,14 @@ def _lazy(spec: SweepSpec, folder: Path):
     names, groups = spec.parameters(), spec.groups()
     # pure=False: every call of run gets fresh task keys, so a cluster never serves a chunk from a
     # result it still holds instead of reading or writing the chunk's file.
-    parts = [task(spec.data, spec.hash, str(folder), index, names, cases, points, groups, group)
+    data = task_spec(spec.data)
+    parts = [task(data, spec.hash, str(folder), index, names, cases, points, groups, group)
              for index, cases, points, group in chunk_tasks(spec)]
     return dd.from_delayed(parts, meta=_columns_meta(spec), verify_meta=False)
 
 
 def run(spec, client=None, *, output: str | Path | None = None, resume: bool = False, workers: int | None = None,
-        progress=True, lazy: bool = False):
+        progress=True, lazy: bool = False, in_process: bool | None = None):
     """Run a sweep; returns the results table (pandas, one row per case, ordered by case number).
 
     Parameters
@@ -241,13 +363,16 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
     spec : SweepSpec, path or dict
         The sweep (:mod:`fullcar.sweep.spec`).
     client : distributed.Client, optional
-        Run on this cluster; default a local cluster of ``workers`` processes.
+        Run on this cluster; default this process for a small sweep, else a
+        local cluster of ``workers`` processes.
     output : path, optional
-        Results folder (default the spec's ``output``).
+        Results folder (default the spec's ``output``): new, empty, or this
+        sweep's with ``resume``. Locked for the run (:func:`fullcar.files.exclusive_lock`).
     resume : bool
         Finish a sweep already started in ``output``, skipping its finished chunks.
     workers : int, optional
-        Worker processes of the local cluster (default 2).
+        Worker processes of a local cluster (default 2); given, it asks for that cluster whatever the
+        sweep's size.
     progress : bool or file
         Progress lines to standard error (True), to this file, or none (False or None).
     lazy : bool
@@ -256,28 +381,44 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
         runs the unfinished chunks, writes each chunk's file as its task ends
         and reads the finished ones, so an interrupted computation resumes.
         The tasks write where they run: the folder must be theirs too (a local
-        cluster, or a shared file system). ``workers`` and ``progress`` do not apply.
+        cluster, or a shared file system). The folder is locked while it is
+        prepared only. ``workers``, ``progress`` and ``in_process`` do not apply.
+    in_process : bool, optional
+        Evaluate the chunks in this process (True) or on a cluster (False);
+        default: in this process when neither ``client`` nor ``workers`` is given
+        and the estimated work (:func:`estimate_seconds`) is below :data:`IN_PROCESS_SECONDS`.
 
     Returns
     -------
     pandas.DataFrame or dask.dataframe.DataFrame
         Columns ``case``, ``scheme``, ``road``, ``speed [m/s]``, the varied
-        parameters with units, the metrics (:func:`fullcar.sweep.evaluate.metric_columns`,
+        and tied parameters with units, the metrics (:func:`fullcar.sweep.evaluate.metric_columns`,
         e.g. ``"y8_ddot rms [m/s^2]"``) and ``error`` (the message of a failed
         case, "" otherwise). Lazy: the same rows, each partition indexed from 0.
 
     Raises
     ------
+    FileError
+        The folder is another run's (locked), another sweep's, of other files,
+        or this sweep's without ``resume``.
     ExecutionError
         The workers running a chunk died again and again (out of memory,
         killed); the finished chunks are kept for ``resume``.
 
     Examples
     --------
-    The lazy form computes nothing until asked, here on dask's synchronous
-    scheduler (no cluster): three seat dampers of the quarter car.
+    Three seat dampers of the quarter car, in this process (a small sweep):
 
-    >>> import tempfile, dask
+    >>> import tempfile
+    >>> table = run({"model": "quarter2", "metrics": ["suspension_travel"], "grid": {"c_s": [1e3, 2e3]}},
+    ...             output=tempfile.mkdtemp() + "/r", progress=False)
+    >>> print((table["suspension_travel rms [m]"] * 1e3).round(2).tolist())
+    [16.08, 11.38]
+
+    The lazy form computes nothing until asked, here on dask's synchronous
+    scheduler (no cluster):
+
+    >>> import dask
     >>> spec = {"model": "quarter2", "metrics": ["suspension_travel", {"peak": "suspension_travel", "sigma": 3.0}],
     ...         "grid": {"c_s": [1000.0, 1500.0, 2000.0]}, "chunk": 2}
     >>> frame = run(spec, output=tempfile.mkdtemp() + "/r", lazy=True)
@@ -288,54 +429,87 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
     >>> print((table["suspension_travel rms [m]"] * 1e3).round(2).tolist())
     [16.08, 13.14, 11.38]
     """
+    from fullcar.files import exclusive_lock
+
     spec = as_spec(spec)
     progress = sys.stderr if progress is True else progress or None
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 512):
         raise InputError(f"workers: expected an integer in 1..512, got {workers!r}")
     if output is not None and (not isinstance(output, (str, os.PathLike)) or not str(output)):
         raise InputError(f"output: expected a folder path, got {output!r}")
+    if in_process is not None and not isinstance(in_process, bool):
+        raise ArgumentTypeError(f"in_process: expected True, False or None, got {in_process!r}")
     folder = Path(output if output is not None else spec.output)
+
+    def note(line: str) -> None:
+        if progress is not None:
+            print(line, file=progress, flush=True)
+
     if lazy:
         distributed_module()
-        prepare(folder, spec, resume=resume)
+        with exclusive_lock(folder, flag="-o", notify=note):
+            prepare(folder, spec, resume=resume, notify=note)
         return _lazy(spec, folder)
+    with exclusive_lock(folder, flag="-o", notify=note):
+        done = prepare(folder, spec, resume=resume, notify=note)
+        here = in_process if in_process is not None else (
+            client is None and workers is None and estimate_seconds(spec, done) < IN_PROCESS_SECONDS)
+        tasks = list(chunk_tasks(spec, done))
+        finished = spec.n_cases - sum(len(t[1]) for t in tasks)
+        if done:
+            note(f"sweep: resuming, {len(done)} chunk(s) ({finished} cases) already finished")
+        meter = _Progress(spec, tasks, finished, progress)
+        records = _Records(folder)
+        try:
+            if here:
+                _run_here(spec, tasks, folder, records, meter)
+            else:
+                _run_cluster(spec, tasks, folder, records, meter, client, workers, note)
+        finally:
+            records.flush()
+        meter.add({}, force=True)
+        return read_results(folder)
+
+
+def _finish(spec: SweepSpec, folder: Path, index: int, frame, seconds: dict, records: _Records, meter) -> None:
+    records.add(index, write_chunk(folder, index, frame, spec.hash))
+    meter.add(seconds)
+
+
+def _run_here(spec: SweepSpec, tasks: list, folder: Path, records: _Records, meter) -> None:
+    data, names, groups = task_spec(spec.data), spec.parameters(), spec.groups()
+    for index, cases, points, group in tasks:
+        frame, seconds = timed_chunk(data, names, cases, points, groups, group)
+        _finish(spec, folder, index, frame, seconds, records, meter)
+
+
+def _run_cluster(spec: SweepSpec, tasks: list, folder: Path, records: _Records, meter, client, workers, note) -> None:
     distributed = distributed_module()
-    done = prepare(folder, spec, resume=resume)
-    tasks = list(chunk_tasks(spec, done))
-    finished = spec.n_cases - sum(len(t[1]) for t in tasks)
     own = None
     if client is None:
         client, own = _local_client(workers)
     try:
-        dashboard = client.scheduler_info().get("services", {}).get("dashboard")
-        if progress is not None and dashboard:
-            print(f"sweep: dashboard at {client.dashboard_link}", file=progress)
-        meter = _Progress(spec.n_cases, finished, progress)
-        if progress is not None and done:
-            print(f"sweep: resuming, {len(done)} chunk(s) ({finished} cases) already finished", file=progress)
-        groups = spec.groups()
-        names = spec.parameters()
-        # The spec is small (a few kB) and goes with every task: nothing to scatter, no shared state
-        # between runs on one client. pure=False: each run's tasks have their own keys.
-        futures = {client.submit(evaluate_chunk, spec.data, names, cases, points, groups, group, pure=False): index
+        if client.scheduler_info().get("services", {}).get("dashboard"):
+            note(f"sweep: dashboard at {client.dashboard_link}")
+        data, names, groups = task_spec(spec.data), spec.parameters(), spec.groups()
+        # Each task carries its own cases and the few hundred bytes of the spec that evaluate them, never
+        # the grid: nothing to scatter, no shared state between runs on one client. pure=False: each
+        # run's tasks have their own keys.
+        futures = {client.submit(timed_chunk, data, names, cases, points, groups, group, pure=False): index
                    for index, cases, points, group in tasks}
         try:
             for future in distributed.as_completed(futures):
                 try:
-                    frame = future.result()
+                    frame, seconds = future.result()
                 except distributed.KilledWorker as exc:
                     raise ExecutionError(f"chunk {futures[future]}: its workers died while running it ({exc}); "
                                          f"the finished chunks are kept in {folder}: give the workers more "
                                          "memory or a smaller chunk, and rerun with --resume") from None
-                write_chunk(folder, futures[future], frame, spec.hash)
-                meter.add(len(frame))
+                _finish(spec, folder, futures[future], frame, seconds, records, meter)
         finally:
             pending = [f for f in futures if not f.done()]
             if pending:
                 client.cancel(pending)
-        meter.add(0, force=True)
     finally:
         if own is not None:
-            client.close()
-            own.close()
-    return read_results(folder)
+            _close_local(client, own)

@@ -27,17 +27,31 @@ with its control schemes, road classes and speeds. Example (SI units)::
     seed = 1                     # default 0: a sweep is reproducible
     bounds = {k9 = [50000.0, 90000.0]}
 
+    [tie]                        # parameters that follow a varied one, case by case
+    k4 = "k2"                    # the other front spring moves with k2: both sides of the axle
+    c4 = {as = "c2", scale = 1.0}   # value = scale × c2
+
+A tied parameter is a column of the table like a varied one; it follows a
+grid or sampled parameter (never another tie, and never one in ``[base]``).
+
 Nothing in a spec is evaluated: names are checked against the model's
-parameters and outputs, numbers must be finite. Every problem is collected
+parameters and outputs, numbers must be finite, speeds within
+:data:`fullcar.validation.SPEED_RANGE`. Every problem is collected
 and one :class:`~fullcar.errors.InputError` lists them at once: unknown keys and names,
 empty axes, bounds the wrong way round, and axis ends outside the
-parameters' valid region (each axis end is validated with the base set).
+parameters' valid region (each axis end is validated with the base set and
+the ties).
+
+Sizes have budgets, checked from the counts before anything is allocated:
+at most :data:`MAX_AXIS` values per grid axis, :data:`MAX_SAMPLES` samples,
+:data:`MAX_CASES` cases and :data:`MAX_TASKS` chunks; a spec over a budget
+is refused with the limit and the way around it.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
-import itertools
 import json
 import math
 from dataclasses import dataclass
@@ -54,10 +68,17 @@ __all__ = ["SweepSpec", "load_spec", "parse_spec", "split_scheme", "PASSIVE", "S
 PASSIVE = "passive"
 SAMPLE_METHODS = ("random", "lhs")
 _KEYS = {"model", "design_model", "output", "chunk", "speeds", "roads", "schemes", "metrics", "rate_cutoff",
-         "base", "grid", "sample"}
+         "base", "grid", "sample", "tie"}
 _SAMPLE_KEYS = {"method", "count", "seed", "bounds"}
-#: Largest number of cases a spec may describe: beyond this the case table itself stops fitting a driver.
-MAX_CASES = 10**8
+#: Largest number of cases a spec may describe: the results table of 10⁷ cases with ten columns is
+#: 0.8 GB in the driver, which reads it back at the end.
+MAX_CASES = 10**7
+#: Largest grid axis (values): the normalised spec, in the manifest, lists every value (10⁵ are ~2 MB of JSON).
+MAX_AXIS = 10**5
+#: Largest sample count: the samples are drawn at once in the driver ((count, d) floats: 10⁶ × 10 are 80 MB).
+MAX_SAMPLES = 10**6
+#: Most chunks (tasks) a sweep may have: the driver holds one future per chunk, the manifest one record.
+MAX_TASKS = 10**5
 RATE_CUTOFF = (0.1, 1e4)  # Hz
 _PROBLEMS = "problem(s) in the sweep spec"
 
@@ -123,18 +144,44 @@ class SweepSpec:
         return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
 
     def parameters(self) -> list[str]:
-        """The varied parameters: grid names, then sampled names."""
-        return list(self.data["grid"]) + list(self.data["sample"]["bounds"] if self.data["sample"] else [])
+        """The table's parameter columns: grid names, then sampled names, then tied names."""
+        return (list(self.data["grid"]) + list(self.data["sample"]["bounds"] if self.data["sample"] else [])
+                + list(self.data.get("tie", {})))
 
     def points(self) -> np.ndarray:
-        """Parameter points (P, len(parameters())), SI units: the grid product times the samples."""
-        grid = list(itertools.product(*self.data["grid"].values())) or [()]
+        """Parameter points (P, len(parameters())), SI units: the grid product times the samples, then the ties."""
+        return self.points_at(np.arange(_point_count(self.data)))
+
+    def points_at(self, index) -> np.ndarray:
+        """The parameter points of the given point numbers (n, len(parameters())), SI units.
+
+        Point p is grid point p // count with sample p % count (the last grid
+        axis varies fastest, samples innermost); only the rows asked for are
+        built, so a chunk costs its own size whatever the grid's.
+
+        Examples
+        --------
+        >>> spec = parse_spec({"model": "quarter2", "metrics": ["tyre_deflection"],
+        ...                    "grid": {"c_s": [1e3, 2e3], "k_s": [1e4, 2e4, 3e4]}, "tie": {"c_t": "c_s"}})
+        >>> spec.points_at([4]).tolist()
+        [[2000.0, 20000.0, 2000.0]]
+        """
+        index = np.asarray(index, dtype=np.int64)
         sample = self.data["sample"]
-        if not sample:
-            return np.array(grid, dtype=float).reshape(len(grid), -1)
-        drawn = _draw(sample)
-        rows = [g + tuple(s) for g in grid for s in drawn.tolist()]
-        return np.array(rows, dtype=float)
+        count = sample["count"] if sample else 1
+        grid_index, sample_index = np.divmod(index, count)
+        axes = list(self.data["grid"].values())
+        columns = []
+        if axes:
+            for axis, at in zip(axes, np.unravel_index(grid_index, [len(a) for a in axes])):
+                columns.append(np.asarray(axis, dtype=float)[at])
+        if sample:
+            drawn = _drawn(json.dumps(sample, sort_keys=True))
+            columns += list(drawn[sample_index].T)
+        names = self.parameters()
+        for name, rule in self.data.get("tie", {}).items():
+            columns.append(rule["scale"] * columns[names.index(rule["as"])])
+        return np.column_stack(columns) if columns else np.zeros((len(index), 0))
 
     def groups(self) -> list[tuple[str, str, float]]:
         """(scheme, road class, speed m/s) in the order cases run through them (points innermost)."""
@@ -148,6 +195,14 @@ class SweepSpec:
 def _point_count(data: dict) -> int:
     n = math.prod(len(v) for v in data["grid"].values())
     return n * (data["sample"]["count"] if data["sample"] else 1)
+
+
+@functools.lru_cache(maxsize=4)
+def _drawn(sample: str) -> np.ndarray:
+    """The samples of a ``sample`` table (as sorted JSON), drawn once per process."""
+    drawn = _draw(json.loads(sample))
+    drawn.setflags(write=False)
+    return drawn
 
 
 def _draw(sample: dict) -> np.ndarray:
@@ -177,6 +232,70 @@ def _numbers(where: str, value, problems: list[str], *, positive: bool = False) 
     return [float(v) for v in value]
 
 
+def _speeds(value, problems: list[str]) -> list[float]:
+    """The speeds, m/s, each within the domain every road and paper function enforces."""
+    from fullcar.validation import speed
+
+    speeds = _numbers("speeds", value, problems, positive=True)
+    for k, v in enumerate(speeds):
+        try:
+            speed(f"speeds[{k}]", v)
+        except FullcarError as exc:
+            problems.append(str(exc))
+    return speeds
+
+
+def _ties(value, varied: list[str], base: dict, problems: list[str]) -> dict:
+    """``[tie]``: name = "source" or {as = "source", scale = number}: name takes scale × source's value."""
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        problems.append(f"tie: expected a table of name = \"parameter\" or {{as, scale}}, got {type(value).__name__}")
+        return {}
+    ties = {}
+    for name, rule in value.items():
+        where = f"tie.{name}"
+        if isinstance(rule, str):
+            rule = {"as": rule}
+        if not isinstance(rule, dict) or set(rule) - {"as", "scale"} or not isinstance(rule.get("as"), str):
+            problems.append(f"{where}: expected \"parameter\" or {{as = \"parameter\", scale = number}}, "
+                            f"got {rule!r}"[:300])
+            continue
+        scale = rule.get("scale", 1.0)
+        if not _number(scale) or scale <= 0:
+            problems.append(f"{where}.scale: expected a positive finite number, got {scale!r}")
+            continue
+        source = rule["as"]
+        if name in varied or name in base:
+            problems.append(f"{where}: {name} is also in {'[base]' if name in base else 'the grid or samples'}; "
+                            "give it one of them")
+        elif source in value:
+            problems.append(f"{where}: follows {source}, which is itself tied; tie {name} to what {source} follows")
+        elif source not in varied:
+            problems.append(f"{where}: follows {source!r}, which is not a grid or sampled parameter "
+                            f"(varied: {', '.join(varied) or 'none'}); a fixed value goes in [base]")
+        else:
+            ties[name] = {"as": source, "scale": float(scale)}
+    return ties
+
+
+def _size_problems(grid: dict, sample: dict | None, groups: int, chunk: int) -> list[str]:
+    """The case and task budgets, from the counts alone (nothing is allocated)."""
+    points = math.prod(len(v) for v in grid.values()) * (sample["count"] if sample else 1)
+    cases = points * groups
+    if cases > MAX_CASES:
+        axes = " x ".join(str(len(v)) for v in grid.values()) or "1"
+        return [f"the sweep has {cases} cases (grid {axes}"
+                + (f", x {sample['count']} samples" if sample else "") + f", x {groups} scheme/road/speed "
+                f"combination(s)); at most {MAX_CASES}: split it into several specs, each with its own -o (e.g. "
+                "one per value of an outer axis), or sample the space ([sample] with method = \"lhs\") instead "
+                "of a full grid"]
+    if isinstance(chunk, int) and chunk >= 1 and -(-cases // chunk) > MAX_TASKS:
+        return [f"chunk: {chunk} cases per task make {-(-cases // chunk)} tasks; at most {MAX_TASKS}: "
+                f"set chunk = {-(-cases // MAX_TASKS)} or more"]
+    return []
+
+
 def _grid_axis(name: str, value, problems: list[str]) -> list[float]:
     where = f"grid.{name}"
     if isinstance(value, dict):
@@ -188,13 +307,17 @@ def _grid_axis(name: str, value, problems: list[str]) -> list[float]:
         if not (_number(start) and _number(stop)):
             problems.append(f"{where}: start and stop must be finite numbers, got {start!r}, {stop!r}")
             return []
-        if isinstance(num, bool) or not isinstance(num, int) or not 1 <= num <= MAX_CASES:
-            problems.append(f"{where}.num: expected an integer from 1 to {MAX_CASES}, got {num!r}"[:300])
+        if isinstance(num, bool) or not isinstance(num, int) or not 1 <= num <= MAX_AXIS:
+            problems.append(f"{where}.num: expected an integer from 1 to {MAX_AXIS} (values per axis), got {num!r}; "
+                            "for a finer look at a parameter, sample it ([sample]) or sweep a narrower range"[:300])
             return []
         if num > 1 and not start < stop:
             problems.append(f"{where}: start must be below stop, got start {start} >= stop {stop}")
             return []
         return np.linspace(float(start), float(stop), num).tolist()
+    if isinstance(value, list) and len(value) > MAX_AXIS:
+        problems.append(f"{where}: {len(value)} values; at most {MAX_AXIS} per axis")
+        return []
     return _numbers(where, value, problems)
 
 
@@ -210,8 +333,9 @@ def _sample(value, problems: list[str]) -> dict | None:
     if method not in SAMPLE_METHODS:
         problems.append(f"sample.method: must be one of {', '.join(SAMPLE_METHODS)}, got {method!r}")
     count = value.get("count")
-    if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= MAX_CASES:
-        problems.append(f"sample.count: expected an integer from 1 to {MAX_CASES}, got {count!r}"[:300])
+    if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= MAX_SAMPLES:
+        problems.append(f"sample.count: expected an integer from 1 to {MAX_SAMPLES}, got {count!r}; for more "
+                        "points split the sweep into several specs, each with its own seed and -o"[:300])
         count = 1
     seed = value.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
@@ -382,7 +506,7 @@ def parse_spec(data: dict, source: str = "<dict>") -> SweepSpec:
     chunk = data.get("chunk", 256)
     if isinstance(chunk, bool) or not isinstance(chunk, int) or not 1 <= chunk <= 10**6:
         problems.append(f"chunk: expected an integer in 1..1000000 (cases per task), got {chunk!r}")
-    speeds = _numbers("speeds", data.get("speeds", [20.0]), problems, positive=True)
+    speeds = _speeds(data.get("speeds", [20.0]), problems)
     roads = _roads(data.get("roads", ["C"]), problems)
     schemes = _schemes(data.get("schemes", [PASSIVE]), problems, files)
     if any(s != PASSIVE for s in schemes):
@@ -408,17 +532,19 @@ def parse_spec(data: dict, source: str = "<dict>") -> SweepSpec:
     sampled = list(sample["bounds"]) if sample else []
     for name in sorted(set(grid) & set(sampled)):
         problems.append(f"{name}: both a grid axis and a sampled parameter; give it one of them")
+    ties = _ties(data.get("tie"), list(grid) + sampled, base, problems)
+    size = _size_problems(grid, sample, len(schemes) * len(roads) * len(speeds), chunk)
+    problems += size
     if module is not None:
         names = set(module.PARAMETERS) if hasattr(module, "PARAMETERS") else set(default_parameters(module))
-        for where, keys in (("base", base), ("grid", grid), ("sample.bounds", sampled)):
+        for where, keys in (("base", base), ("grid", grid), ("sample.bounds", sampled), ("tie", ties)):
             for name in keys:
                 if name not in names:
                     problems.append(f"{where}.{name}: unknown parameter of {module.MODEL} "
                                     f"(known: {', '.join(sorted(names))})")
         if not problems:
-            problems += _region_problems(module, base, grid, sample, validate)
-    if not problems and _point_count({"grid": grid, "sample": sample}) * len(schemes) * len(roads) * len(speeds) > MAX_CASES:
-        problems.append(f"the sweep has more than {MAX_CASES} cases; split it into several specs")
+            problems += _region_problems(module, base, grid, sample, ties, validate)
+
     if not problems and any(s != PASSIVE for s in schemes):
         problems += _design_problems(module, design_module, base, schemes, speeds[0])
     if problems:
@@ -429,6 +555,8 @@ def parse_spec(data: dict, source: str = "<dict>") -> SweepSpec:
               "base": {k: float(v) for k, v in base.items()}, "grid": grid, "sample": sample}
     if extra_metrics:  # absent otherwise: a spec of RMS metrics keeps the hash it always had
         normal["extra_metrics"] = extra_metrics
+    if ties:  # likewise
+        normal["tie"] = ties
     if files:
         normal["files"] = files
     if model_spec is not None:
@@ -507,8 +635,8 @@ def base_set(model, base: dict):
     return defaults.with_values(base)
 
 
-def _region_problems(module, base, grid, sample, validate) -> list[str]:
-    """Each axis end, with the base set, must be a valid parameter set (e.g. masses > 0, dampers ≥ 0)."""
+def _region_problems(module, base, grid, sample, ties, validate) -> list[str]:
+    """Each axis end, with the base set and the ties, must be a valid parameter set (e.g. masses > 0, dampers ≥ 0)."""
     problems = []
     try:
         start = dict(base_set(module, base))
@@ -519,6 +647,7 @@ def _region_problems(module, base, grid, sample, validate) -> list[str]:
     if sample:
         ends += [(f"sample.bounds.{n}", {n: v}) for n, pair in sample["bounds"].items() for v in pair]
     for where, change in ends:
+        change |= {n: rule["scale"] * change[rule["as"]] for n, rule in ties.items() if rule["as"] in change}
         try:
             validate(start | change, module, source=where)
         except InputError as exc:
