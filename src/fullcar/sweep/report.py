@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fullcar.errors import FileError
+from fullcar.errors import ExecutionError, FileError
 from .metrics import spec_metrics
 from .store import read_manifest, read_results
 
@@ -136,6 +136,8 @@ def sweep_report(results: str | Path, out: str | Path) -> list[Path]:
     ------
     FileError
         Not a results folder, a malformed manifest, an edited chunk, or no finished chunk.
+    ExecutionError
+        Every case failed (the first error is quoted).
 
     Examples
     --------
@@ -151,6 +153,9 @@ def sweep_report(results: str | Path, out: str | Path) -> list[Path]:
 
     manifest = read_manifest(results)
     table = read_results(results)
+    if (table["error"] != "").all():
+        raise ExecutionError(f"{results}: every one of the {len(table)} cases failed, so there is nothing to plot; "
+                             f"the first case's error: {table['error'].iloc[0]}")
     spec = manifest["spec"]
     metrics = _metric_columns(table, spec)
     # The Pareto front minimises: margins that a design wants large enter negated.

@@ -432,7 +432,7 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
     from fullcar.files import exclusive_lock
 
     spec = as_spec(spec)
-    progress = sys.stderr if progress is True else progress or None
+    progress = sys.stderr if progress is True else None if progress is False or progress is None else progress
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 512):
         raise InputError(f"workers: expected an integer in 1..512, got {workers!r}")
     if output is not None and (not isinstance(output, (str, os.PathLike)) or not str(output)):

@@ -430,10 +430,13 @@ def _manifest_problems(body) -> list[str]:
         if spec.get("sample") is not None and not isinstance(spec["sample"], dict):
             problems.append(f"spec.sample: expected an object or null, got {type(spec['sample']).__name__}")
         if not problems:
-            from .metrics import spec_metrics
+            from .metrics import KINDS, spec_metrics
 
             try:
-                spec_metrics(spec)
+                for metric in spec_metrics(spec):
+                    if metric.kind not in KINDS:
+                        raise ValueError(f"unknown kind {metric.kind!r}")
+                    metric.column("")
             except (KeyError, TypeError, ValueError, AttributeError) as exc:
                 problems.append(f"spec.metrics: not a list of fullcar metrics ({type(exc).__name__}: {exc})"[:200])
     chunks = body.get("chunks", {})
