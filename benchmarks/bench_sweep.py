@@ -24,6 +24,12 @@ The machine is shared: the header prints the load average, and each sweep
 also reports the CPU time of all its processes (driver, scheduler, workers)
 per case, which other load inflates less than the wall-clock rate.
 ``bench_sweep.py passive`` or ``bench_sweep.py design`` runs one part.
+
+``bench_sweep.py small``: sweeps as a user starts them (``run(spec)``, no
+client: in this process below ``IN_PROCESS_SECONDS`` of estimated work, else
+a fresh local cluster, its start included) against the single-case API in a
+plain loop over the same cases, side by side in this process; the ratio
+loop time / sweep time must stay at or above 1 (a sweep never loses to the loop).
 """
 
 from __future__ import annotations
@@ -42,6 +48,7 @@ from fullcar.design import design, design_problem, load_scheme
 from fullcar.parameters import default_parameters, derive_set
 from fullcar.road import RoadSpectrum
 from fullcar.sweep import parse_spec, run
+from fullcar.sweep.run import IN_PROCESS_SECONDS, estimate_seconds
 from fullcar.vehicle import Vehicle
 
 PASSIVE = {"model": "full8", "chunk": 5000, "speeds": [20.0], "roads": ["C"], "schemes": ["passive"],
@@ -210,14 +217,66 @@ def designs() -> None:
               f"ms/case against {bare_cpu * 1e3:.2f} ms/case bare: {ours / bare_cpu:.2f}x")
 
 
-def main(parts=("passive", "design")) -> None:
+def _loop_seconds(spec: dict) -> float:
+    """The single-case API over every case of a one-axis spec, in a plain loop (what a user would write)."""
+    name, axis = next(iter(spec["grid"].items()))
+    values = np.linspace(axis["start"], axis["stop"], axis["num"])
+    spectrum = RoadSpectrum.from_class("C")
+    scheme = spec["schemes"][0]
+    start = time.perf_counter()
+    for value in values:
+        plant = Vehicle("full8").with_parameters(**{name: float(value)})
+        system = plant
+        if scheme != "passive":
+            model = Vehicle("full7", derive_set(plant.params, "full7", "lump"))
+            system = design(model, scheme.split("/")[0], variant=scheme.split("/")[1], speed=20.0).close(plant)
+        covariance_rms(system, spectrum, 20.0, spec["metrics"])
+    return time.perf_counter() - start
+
+
+def small() -> None:
+    print(f"\nsmall sweeps, run(spec) with no client (in this process below {IN_PROCESS_SECONDS:g} s of estimated "
+          "work, else a local cluster of 2 workers, its start included) against a plain single-case loop")
+    cases = [("passive", 20), ("passive", 2000), ("passive", 20000), ("comfort/independent", 10),
+             ("comfort/independent", 200), ("comfort/independent", 1500)]
+
+    def small_spec(scheme, n):
+        axis = {"m5": {"start": BODY_MASS[0], "stop": BODY_MASS[1], "num": n}}
+        return {"model": "full8", "chunk": 5000 if scheme == "passive" else DESIGN_CHUNK, "speeds": [20.0],
+                "roads": ["C"], "schemes": [scheme], "metrics": ["y8_ddot"], "grid": axis}
+
+    # Both sides warm: imports (a sweep's pandas and pyarrow among them) and per-process caches outside the
+    # timing, as for a user's second sweep in one session; the one-off import cost is printed apart.
+    start = time.perf_counter()
+    for scheme in ("passive", "comfort/independent"):
+        with tempfile.TemporaryDirectory() as out:
+            run(small_spec(scheme, 2), output=os.path.join(out, "r"), progress=None)
+        _loop_seconds(small_spec(scheme, 2))
+    print(f"  warm-up (imports, caches; once per process): {time.perf_counter() - start:.2f} s")
+    for scheme, n in cases:
+        spec = small_spec(scheme, n)
+        parsed = parse_spec(spec)
+        where = "here" if estimate_seconds(parsed) < IN_PROCESS_SECONDS else "cluster"
+        loop = _loop_seconds(spec)
+        with tempfile.TemporaryDirectory() as out:
+            start = time.perf_counter()
+            table = run(spec, output=os.path.join(out, "r"), progress=None)
+            swept = time.perf_counter() - start
+        assert (table["error"] == "").all()
+        print(f"  {scheme:20s} {n:6d} cases ({where:7s}, estimated {estimate_seconds(parsed):6.2f} s): "
+              f"loop {loop:7.2f} s, sweep {swept:7.2f} s, loop/sweep {loop / swept:5.2f}")
+
+
+def main(parts=("passive", "design", "small")) -> None:
     print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}, {os.cpu_count()} cores, "
           f"python {sys.version.split()[0]}, load average {os.getloadavg()[0]:.1f} (other processes share the cores)")
     if "passive" in parts:
         passive()
     if "design" in parts:
         designs()
+    if "small" in parts:
+        small()
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:] or ("passive", "design"))  # e.g. `bench_sweep.py design` for the LQ part only
+    main(sys.argv[1:] or ("passive", "design", "small"))  # e.g. `bench_sweep.py design` for the LQ part only

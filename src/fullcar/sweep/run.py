@@ -186,19 +186,24 @@ def _local_client(workers: int | None):
     return distributed.Client(cluster), cluster
 
 
-def _close_local(client, cluster) -> None:
-    """Stop a local cluster whose work is done without the nannies' "still alive ... killing" warnings.
+#: s a local worker may take to exit once told to (the nannies' own limit is 4 s, which a loaded machine's
+#: interpreter teardown exceeds, and they then print "Worker process still alive ... killing").
+_WORKER_EXIT_SECONDS = 60.0
 
-    The workers are retired through the scheduler first (each exits on its
-    own once told), so that closing the cluster does not race a worker still
-    tearing down under load against the nanny's 4 s kill timer.
-    """
-    try:
-        client.retire_workers(close_workers=True, remove=True)
-    except Exception:  # noqa: BLE001  (a cluster already gone: closing below is all that is left)
-        pass
+
+async def _close_nannies(cluster, timeout: float) -> None:
+    import asyncio
+
+    await asyncio.gather(*(w.close(timeout=timeout) for w in list(cluster.workers.values())))
+
+
+def _close_local(client, cluster) -> None:
+    """Stop a local cluster whose work is done, each worker exiting on its own (no "killing" warnings)."""
     client.close()
-    cluster.close()
+    try:
+        cluster.sync(_close_nannies, cluster, _WORKER_EXIT_SECONDS)
+    finally:
+        cluster.close()
 
 
 class _Progress:
