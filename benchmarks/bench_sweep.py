@@ -217,10 +217,17 @@ def designs() -> None:
               f"ms/case against {bare_cpu * 1e3:.2f} ms/case bare: {ours / bare_cpu:.2f}x")
 
 
+#: The loop is timed on at most this many cases and scaled to the sweep's (its cost per case is constant).
+LOOP_CASES = 300
+
+
 def _loop_seconds(spec: dict) -> float:
-    """The single-case API over every case of a one-axis spec, in a plain loop (what a user would write)."""
+    """The single-case API over the cases of a one-axis spec in a plain loop (what a user would write):
+    timed on at most LOOP_CASES of them, evenly spread, and scaled to all."""
     name, axis = next(iter(spec["grid"].items()))
     values = np.linspace(axis["start"], axis["stop"], axis["num"])
+    values, scale = values[::max(1, len(values) // LOOP_CASES)], len(values)
+    scale /= len(values)
     spectrum = RoadSpectrum.from_class("C")
     scheme = spec["schemes"][0]
     start = time.perf_counter()
@@ -231,12 +238,12 @@ def _loop_seconds(spec: dict) -> float:
             model = Vehicle("full7", derive_set(plant.params, "full7", "lump"))
             system = design(model, scheme.split("/")[0], variant=scheme.split("/")[1], speed=20.0).close(plant)
         covariance_rms(system, spectrum, 20.0, spec["metrics"])
-    return time.perf_counter() - start
+    return (time.perf_counter() - start) * scale
 
 
 def small() -> None:
     print(f"\nsmall sweeps, run(spec) with no client (in this process below {IN_PROCESS_SECONDS:g} s of estimated "
-          "work, else a local cluster of 2 workers, its start included) against a plain single-case loop")
+          f"work, else a local cluster of 2 workers, its start included) against a plain single-case loop (timed on at most {LOOP_CASES} of the cases, scaled)")
     cases = [("passive", 20), ("passive", 2000), ("passive", 20000), ("comfort/independent", 10),
              ("comfort/independent", 200), ("comfort/independent", 1500)]
 

@@ -245,3 +245,30 @@ def test_speeds_outside_the_physics_and_a_bad_scheduler_are_one_clear_error(tmp_
     err = capsys.readouterr().err
     assert "--scheduler: cannot reach a Dask scheduler at 'not a url'" in err and "Traceback" not in err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_an_interrupted_sweep_says_how_many_cases_are_missing_and_resumes(tmp_path, monkeypatch):
+    """Interrupted at its third chunk (in this process): the stop note counts the missing cases, the two
+    finished chunks are recorded, and --resume computes the other ten only."""
+    import sys
+
+    module = sys.modules["fullcar.sweep.run"]
+    real, calls = module.timed_chunk, []
+
+    def interrupted(*args):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(*args)
+
+    monkeypatch.setattr(module, "timed_chunk", interrupted)
+    lines = _Lines()
+    with pytest.raises(KeyboardInterrupt):
+        run(SPEC, output=tmp_path / "out", progress=lines)
+    assert "sweep: stopped with 20 of 24 cases missing; the 2 finished chunk(s) are kept" in "".join(lines)
+    assert audit(tmp_path / "out").good == {0, 1} and not (tmp_path / "out" / LOCK_NAME).exists()
+    monkeypatch.setattr(module, "timed_chunk", real)
+    stamps = {i: chunk_path(tmp_path / "out", i).stat().st_mtime_ns for i in (0, 1)}
+    table = _quiet(output=tmp_path / "out", resume=True)
+    assert table["case"].tolist() == list(range(24))
+    assert {i: chunk_path(tmp_path / "out", i).stat().st_mtime_ns for i in (0, 1)} == stamps

@@ -470,8 +470,13 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
                 _run_here(spec, tasks, folder, records, meter)
             else:
                 _run_cluster(spec, tasks, folder, records, meter, client, workers, note)
-        finally:
+        except BaseException:
             records.flush()
+            state = audit(folder, records.body)
+            note(f"sweep: stopped with {state.missing_cases} of {state.cases} cases missing; the "
+                 f"{len(state.good)} finished chunk(s) are kept: finish with --resume")
+            raise
+        records.flush()
         meter.add({}, force=True)
         return read_results(folder)
 
