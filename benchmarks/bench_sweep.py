@@ -34,6 +34,7 @@ loop time / sweep time must stay at or above 1 (a sweep never loses to the loop)
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 import tempfile
@@ -243,7 +244,8 @@ def _loop_seconds(spec: dict) -> float:
 
 def small() -> None:
     print(f"\nsmall sweeps, run(spec) with no client (in this process below {IN_PROCESS_SECONDS:g} s of estimated "
-          f"work, else a local cluster of 2 workers, its start included) against a plain single-case loop (timed on at most {LOOP_CASES} of the cases, scaled)")
+          "work, else a local cluster of 2 workers, its start included) against a plain single-case loop "
+          f"(timed on at most {LOOP_CASES} of the cases, scaled)")
     cases = [("passive", 20), ("passive", 2000), ("passive", 20000), ("comfort/independent", 10),
              ("comfort/independent", 200), ("comfort/independent", 1500)]
 
@@ -264,11 +266,14 @@ def small() -> None:
         spec = small_spec(scheme, n)
         parsed = parse_spec(spec)
         where = "here" if estimate_seconds(parsed) < IN_PROCESS_SECONDS else "cluster"
-        loop = _loop_seconds(spec)
-        with tempfile.TemporaryDirectory() as out:
-            start = time.perf_counter()
-            table = run(spec, output=os.path.join(out, "r"), progress=None)
-            swept = time.perf_counter() - start
+        # The smallest sweeps take a fraction of a second: best of three, interleaved, against the load's noise.
+        loop, swept = math.inf, math.inf
+        for _ in range(3 if n <= 20 else 1):
+            loop = min(loop, _loop_seconds(spec))
+            with tempfile.TemporaryDirectory() as out:
+                start = time.perf_counter()
+                table = run(spec, output=os.path.join(out, "r"), progress=None)
+                swept = min(swept, time.perf_counter() - start)
         assert (table["error"] == "").all()
         print(f"  {scheme:20s} {n:6d} cases ({where:7s}, estimated {estimate_seconds(parsed):6.2f} s): "
               f"loop {loop:7.2f} s, sweep {swept:7.2f} s, loop/sweep {loop / swept:5.2f}")

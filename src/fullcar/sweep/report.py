@@ -44,6 +44,17 @@ _STYLE = {"font.size": 9, "axes.titlesize": 9, "axes.labelsize": 9, "xtick.label
 def condition_title(road: str, speed: float) -> str:
     """The title of an operating condition's panel.
 
+    Parameters
+    ----------
+    road : str
+        ISO 8608 class.
+    speed : float
+        m/s.
+
+    Returns
+    -------
+    str
+
     Examples
     --------
     >>> condition_title("C", 20.0)

@@ -74,6 +74,19 @@ def chunk_path(folder: Path, index: int) -> Path:
 def chunk_cases(index: int, cases: int, chunk: int) -> int:
     """How many cases chunk ``index`` holds in a sweep of ``cases`` cases cut every ``chunk``.
 
+    Parameters
+    ----------
+    index : int
+        The chunk's number.
+    cases : int
+        Cases of the sweep.
+    chunk : int
+        Cases per chunk.
+
+    Returns
+    -------
+    int
+
     Examples
     --------
     >>> chunk_cases(0, 12, 5), chunk_cases(2, 12, 5)
@@ -128,6 +141,17 @@ def write_chunk(folder: Path, index: int, frame, spec_hash: str) -> dict:
 def record_path(folder: Path, index: int) -> Path:
     """The checksum file a lazy task writes beside chunk ``index`` (folded into the manifest by the next run).
 
+    Parameters
+    ----------
+    folder : Path
+        The results folder.
+    index : int
+        The chunk's number.
+
+    Returns
+    -------
+    Path
+
     Examples
     --------
     >>> record_path(Path("out"), 12).name
@@ -138,6 +162,15 @@ def record_path(folder: Path, index: int) -> Path:
 
 def write_record(folder: Path, index: int, record: dict) -> None:
     """Write a chunk's record (:func:`write_chunk`) to its checksum file, atomically.
+
+    Parameters
+    ----------
+    folder : Path
+        The results folder.
+    index : int
+        The chunk's number.
+    record : dict
+        ``sha256``, ``bytes`` and ``cases``, as :func:`write_chunk` returns.
 
     Examples
     --------
@@ -186,6 +219,8 @@ class Audit:
         Cases the sweep has.
     chunks : int
         Chunks it has.
+    chunk : int
+        Cases per chunk.
     good : set of int
         Chunks whose file carries the sweep's hash and the recorded sha256.
     records : dict
@@ -195,6 +230,12 @@ class Audit:
     edited : set of int
         The chunks among ``problems`` whose content differs from what was written:
         never read as results.
+
+    Examples
+    --------
+    >>> state = Audit(cases=10, chunks=2, chunk=5, good={0}, problems={1: "absent"})
+    >>> state.missing_cases, state.summary()
+    (5, '5 of 10 cases missing: chunk 1 absent')
     """
 
     cases: int
@@ -394,6 +435,13 @@ def prepare(folder: str | Path, spec, *, resume: bool, notify=None) -> set[int]:
 
 def write_manifest(folder: str | Path, body: dict) -> None:
     """Write a results folder's manifest atomically (see :func:`read_manifest` for its keys).
+
+    Parameters
+    ----------
+    folder : str or Path
+        The results folder.
+    body : dict
+        The manifest.
 
     Examples
     --------
