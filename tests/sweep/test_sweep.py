@@ -197,9 +197,10 @@ def test_report_front_is_nondominated_and_files_written(client, tmp_path):
     run(PASSIVE, client, output=tmp_path / "r", progress=None)
     assert main(["sweep-report", str(tmp_path / "r"), "-o", str(tmp_path / "rep")]) == 0
     names = sorted(p.name for p in (tmp_path / "rep").iterdir())
-    assert names == ["pareto.csv", "pareto.png", "sensitivity.png", "summary.csv", "tradeoff.png"]
+    assert names == ["pareto.csv", "pareto.png", "pareto.svg", "sensitivity.csv", "sensitivity.png",
+                     "sensitivity.svg", "summary.csv", "tradeoff.png", "tradeoff.svg"]
     summary = pd.read_csv(tmp_path / "rep" / "summary.csv")
-    assert summary["cases"].tolist() == [120]
+    assert summary["cases"].tolist() == [30] * 4  # one row per road and speed
 
 
 @pytest.mark.slow
