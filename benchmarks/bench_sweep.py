@@ -26,8 +26,9 @@ per case, which other load inflates less than the wall-clock rate.
 ``bench_sweep.py passive`` or ``bench_sweep.py design`` runs one part.
 
 ``bench_sweep.py small``: sweeps as a user starts them (``run(spec)``, no
-client: in this process below ``IN_PROCESS_SECONDS`` of estimated work, else
-a fresh local cluster, its start included) against the single-case API in a
+client: in this process below ``IN_PROCESS_SECONDS`` of estimated work or
+when fewer than ``FREE_CORES`` cores are free, else a fresh local cluster,
+its start included) against the single-case API in a
 plain loop over the same cases, side by side in this process; the ratio
 loop time / sweep time must stay at or above 1 (a sweep never loses to the loop).
 """
@@ -49,7 +50,7 @@ from fullcar.design import design, design_problem, load_scheme
 from fullcar.parameters import default_parameters, derive_set
 from fullcar.road import RoadSpectrum
 from fullcar.sweep import parse_spec, run
-from fullcar.sweep.run import IN_PROCESS_SECONDS, estimate_seconds
+from fullcar.sweep.run import FREE_CORES, IN_PROCESS_SECONDS, _free_cores, estimate_seconds
 from fullcar.vehicle import Vehicle
 
 PASSIVE = {"model": "full8", "chunk": 5000, "speeds": [20.0], "roads": ["C"], "schemes": ["passive"],
@@ -244,10 +245,11 @@ def _loop_seconds(spec: dict) -> float:
 
 def small() -> None:
     print(f"\nsmall sweeps, run(spec) with no client (in this process below {IN_PROCESS_SECONDS:g} s of estimated "
-          "work, else a local cluster of 2 workers, its start included) against a plain single-case loop "
+          f"work or below {FREE_CORES:g} free cores, else a local cluster of 2 workers, its start included) "
+          "against a plain single-case loop "
           f"(timed on at most {LOOP_CASES} of the cases, scaled)")
     cases = [("passive", 20), ("passive", 2000), ("passive", 20000), ("comfort/independent", 10),
-             ("comfort/independent", 200), ("comfort/independent", 1500)]
+             ("comfort/independent", 200), ("comfort/independent", 2500)]
 
     def small_spec(scheme, n):
         axis = {"m5": {"start": BODY_MASS[0], "stop": BODY_MASS[1], "num": n}}
@@ -265,7 +267,8 @@ def small() -> None:
     for scheme, n in cases:
         spec = small_spec(scheme, n)
         parsed = parse_spec(spec)
-        where = "here" if estimate_seconds(parsed) < IN_PROCESS_SECONDS else "cluster"
+        here = estimate_seconds(parsed) < IN_PROCESS_SECONDS or _free_cores() < FREE_CORES
+        where = "here" if here else "cluster"
         # The smallest sweeps take a fraction of a second: best of three, interleaved, against the load's noise.
         loop, swept = math.inf, math.inf
         for _ in range(3 if n <= 20 else 1):

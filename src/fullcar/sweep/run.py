@@ -14,7 +14,8 @@ truncated is computed again as a whole.
 
 A small sweep runs in this process: below :data:`IN_PROCESS_SECONDS` of
 estimated work a local cluster's start (worker processes importing NumPy,
-SciPy and fullcar) costs more than it saves. Otherwise, without a client, a
+SciPy and fullcar) costs more than it saves; so it does on a machine whose
+cores are taken (fewer than :data:`FREE_CORES` free). Otherwise, without a client, a
 ``LocalCluster`` of worker processes (one thread each) runs on this machine; a
 worker killed midway is replaced by its nanny and its task rescheduled by
 the scheduler. Each task carries only its own cases' points and the part of
@@ -39,12 +40,16 @@ from .spec import PASSIVE, SweepSpec, load_spec, parse_spec
 from .store import audit, chunk_path, prepare, read_manifest, read_results, write_chunk, write_manifest, write_record
 
 __all__ = ["run", "as_spec", "chunk_tasks", "distributed_module", "lazy_chunk", "estimate_seconds",
-           "IN_PROCESS_SECONDS", "CASE_SECONDS"]
+           "IN_PROCESS_SECONDS", "CASE_SECONDS", "FREE_CORES"]
 
 #: Work (s of one core, estimated by :func:`estimate_seconds`) below which a sweep without a client runs in
-#: this process. Measured here (``benchmarks/bench_sweep.py``): a local cluster of 2 workers takes 3–4 s to
-#: start and import, so it pays only when half the work saves more than that.
-IN_PROCESS_SECONDS = 6.0
+#: this process. Measured here (``benchmarks/bench_sweep.py``, idle machine): a local cluster of 2 workers
+#: takes 3–4 s to start and import and then runs 1.6–1.8× the rate of one process, so it is ahead only
+#: beyond about 3.5 s / (1 − 1/1.7) ≈ 8.5 s of work.
+IN_PROCESS_SECONDS = 10.0
+#: Cores that must be free (CPU count less the 1-minute load average) for a local cluster to be started:
+#: on a machine whose cores are taken the workers share them with the driver and gain nothing.
+FREE_CORES = 1.5
 #: A priori cost of one case, s of one core (docs/sweeps.md, "Sizing"): a passive case in a batch and a
 #: designed case (LQ design on the design model, closed on the plant). The ETA replaces them by the
 #: measured costs as chunks finish.
@@ -140,6 +145,13 @@ def chunk_tasks(spec: SweepSpec, skip: set[int] = frozenset()):
         cases = np.arange(index * spec.chunk, min((index + 1) * spec.chunk, spec.n_cases))
         group, point = np.divmod(cases, n_points)
         yield index, cases, spec.points_at(point), group
+
+
+def _free_cores() -> float:
+    try:
+        return (os.cpu_count() or 1) - os.getloadavg()[0]
+    except OSError:  # no load average on this platform
+        return float(os.cpu_count() or 1)
 
 
 def _case_seconds(scheme: str) -> float:
@@ -391,7 +403,8 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
     in_process : bool, optional
         Evaluate the chunks in this process (True) or on a cluster (False);
         default: in this process when neither ``client`` nor ``workers`` is given
-        and the estimated work (:func:`estimate_seconds`) is below :data:`IN_PROCESS_SECONDS`.
+        and the estimated work (:func:`estimate_seconds`) is below :data:`IN_PROCESS_SECONDS`,
+        or fewer than :data:`FREE_CORES` cores are free (CPU count less the load average).
 
     Returns
     -------
@@ -457,8 +470,8 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
         return _lazy(spec, folder)
     with exclusive_lock(folder, flag="-o", notify=note):
         done = prepare(folder, spec, resume=resume, notify=note)
-        here = in_process if in_process is not None else (
-            client is None and workers is None and estimate_seconds(spec, done) < IN_PROCESS_SECONDS)
+        here = in_process if in_process is not None else (client is None and workers is None and (
+            estimate_seconds(spec, done) < IN_PROCESS_SECONDS or _free_cores() < FREE_CORES))
         tasks = list(chunk_tasks(spec, done))
         finished = spec.n_cases - sum(len(t[1]) for t in tasks)
         if done:
