@@ -170,6 +170,7 @@ def test_a_sweep_whose_every_case_failed_exits_2_and_its_report_says_why(tmp_pat
     (lambda m: m | {"spec": {k: v for k, v in m["spec"].items() if k != "roads"}}, "spec.roads: expected list"),
     (lambda m: m | {"chunks": [1, 2]}, "chunks: expected an object"),
     (lambda m: m | {"chunks": {"0": {"sha256": "x"}}}, "chunks: expected an object"),
+    (lambda m: m | {"spec": m["spec"] | {"tie": {"k4": 3}}}, "spec.tie: expected an object"),
 ])
 def test_odd_manifests_give_one_clear_error(tmp_path, capsys, change, needle):
     out = tmp_path / "out"
@@ -189,7 +190,7 @@ def test_odd_manifests_give_one_clear_error(tmp_path, capsys, change, needle):
     ({f"{p}{i}": [1.0e3 * (2 if p == "c" else 20), 1.1e3 * (2 if p == "c" else 20)]
       for p in "kc" for i in range(1, 9)} | {f"m{i}": [30.0, 31.0] for i in range(1, 9)} | {"c9": [1e3, 2e3],
                                                                                          "k9": [6e4, 7e4]},
-     None, "the sweep has 67108864 cases"),
+     None, "the sweep has 67108864 cases (grid 26 axes of 2 to 2 values"),
     ({"k2": {"start": 1e4, "stop": 3e4, "num": 10**8}}, None, "grid.k2.num: expected an integer from 1 to 100000"),
     ({}, {"count": 10**8, "bounds": {"k2": [1e4, 3e4]}}, "sample.count: expected an integer from 1 to 1000000"),
 ])

@@ -129,8 +129,9 @@ def test_sigterm_midway_releases_the_lock_and_resume_completes(tmp_path):
     recorded = json.loads((out / "_sweep.json").read_text())["chunks"]
     assert recorded, "the finished chunks were not recorded"
     stats = {i: (out / f"chunk-{int(i):06d}.parquet").stat().st_mtime_ns for i in recorded}
-    resumed = subprocess.run([sys.executable, "-m", "fullcar.cli", "sweep", str(spec), "-o", str(out), "--resume",
-                              "--workers", "1"], capture_output=True, text=True, timeout=300)
+    # Resumed in this process (the sweep is small): a second cluster start would only cost time.
+    resumed = subprocess.run([sys.executable, "-m", "fullcar.cli", "sweep", str(spec), "-o", str(out), "--resume"],
+                             capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     for i, mtime in stats.items():
         assert (out / f"chunk-{int(i):06d}.parquet").stat().st_mtime_ns == mtime, f"chunk {i} computed twice"

@@ -284,7 +284,9 @@ def _size_problems(grid: dict, sample: dict | None, groups: int, chunk: int) -> 
     points = math.prod(len(v) for v in grid.values()) * (sample["count"] if sample else 1)
     cases = points * groups
     if cases > MAX_CASES:
-        axes = " x ".join(str(len(v)) for v in grid.values()) or "1"
+        lengths = [len(v) for v in grid.values()]
+        axes = (" x ".join(map(str, lengths)) if len(lengths) <= 8 else f"{len(lengths)} axes of "
+                f"{min(lengths)} to {max(lengths)} values") if lengths else "1"
         return [f"the sweep has {cases} cases (grid {axes}"
                 + (f", x {sample['count']} samples" if sample else "") + f", x {groups} scheme/road/speed "
                 f"combination(s)); at most {MAX_CASES}: split it into several specs, each with its own -o (e.g. "

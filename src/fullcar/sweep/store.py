@@ -477,6 +477,10 @@ def _manifest_problems(body) -> list[str]:
                 problems.append(f"spec.{key}: expected {kind.__name__}, got {type(spec.get(key)).__name__}")
         if spec.get("sample") is not None and not isinstance(spec["sample"], dict):
             problems.append(f"spec.sample: expected an object or null, got {type(spec['sample']).__name__}")
+        tie = spec.get("tie", {})
+        if not isinstance(tie, dict) or not all(isinstance(r, dict) and isinstance(r.get("as"), str)
+                                                for r in tie.values()):
+            problems.append("spec.tie: expected an object of name -> {as, scale}")
         if not problems:
             from .metrics import KINDS, spec_metrics
 
