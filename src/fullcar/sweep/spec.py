@@ -152,6 +152,11 @@ class SweepSpec:
         """Parameter points (P, len(parameters())), SI units: the grid product times the samples, then the ties."""
         return self.points_at(np.arange(_point_count(self.data)))
 
+    @functools.cached_property
+    def _axes(self) -> list[np.ndarray]:
+        """The grid axes as arrays, converted once (a chunk indexes them: 10⁵ values, 2000 chunks)."""
+        return [np.asarray(axis, dtype=float) for axis in self.data["grid"].values()]
+
     def points_at(self, index) -> np.ndarray:
         """The parameter points of the given point numbers (n, len(parameters())), SI units.
 
@@ -170,11 +175,11 @@ class SweepSpec:
         sample = self.data["sample"]
         count = sample["count"] if sample else 1
         grid_index, sample_index = np.divmod(index, count)
-        axes = list(self.data["grid"].values())
+        axes = self._axes
         columns = []
         if axes:
             for axis, at in zip(axes, np.unravel_index(grid_index, [len(a) for a in axes])):
-                columns.append(np.asarray(axis, dtype=float)[at])
+                columns.append(axis[at])
         if sample:
             drawn = _drawn(json.dumps(sample, sort_keys=True))
             columns += list(drawn[sample_index].T)
