@@ -106,7 +106,8 @@ print(sorted({m.split(".")[0] for m in sys.modules if m.startswith(("control", "
 @pytest.mark.slow
 def test_sigterm_midway_releases_the_lock_and_resume_completes(tmp_path):
     """`fullcar sweep` on a local cluster, SIGTERM after its first chunk: exit 143, no lock left, the
-    recorded chunks kept; --resume completes the table, equal to an uninterrupted run; no nanny kill warning."""
+    recorded chunks kept; --resume completes the table, equal to an uninterrupted run, and its cluster stops
+    without a nanny's kill warning."""
     spec = tmp_path / "spec.toml"
     spec.write_text('model = "full8"\nchunk = 1\nschemes = ["comfort/preview"]\nmetrics = ["y8_ddot"]\n'
                     '[grid]\nk9 = {start = 50000.0, stop = 90000.0, num = 10}\n')
@@ -129,16 +130,16 @@ def test_sigterm_midway_releases_the_lock_and_resume_completes(tmp_path):
     recorded = json.loads((out / "_sweep.json").read_text())["chunks"]
     assert recorded, "the finished chunks were not recorded"
     stats = {i: (out / f"chunk-{int(i):06d}.parquet").stat().st_mtime_ns for i in recorded}
-    # Resumed in this process (the sweep is small): a second cluster start would only cost time.
-    resumed = subprocess.run([sys.executable, "-m", "fullcar.cli", "sweep", str(spec), "-o", str(out), "--resume"],
-                             capture_output=True, text=True, timeout=300)
+    # Resumed on a cluster too: a run that ends stops its workers without the nannies' kill warning.
+    resumed = subprocess.run([sys.executable, "-m", "fullcar.cli", "sweep", str(spec), "-o", str(out), "--resume",
+                              "--workers", "1"], capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     for i, mtime in stats.items():
         assert (out / f"chunk-{int(i):06d}.parquet").stat().st_mtime_ns == mtime, f"chunk {i} computed twice"
     table = pd.read_parquet(out).sort_values("case").reset_index(drop=True)
     whole = run(spec, output=tmp_path / "whole", progress=None)
     pd.testing.assert_frame_equal(table, whole, check_exact=True)
-    assert "still alive" not in err + resumed.stderr
+    assert "still alive" not in resumed.stderr
 
 
 def test_report_is_grouped_by_operating_condition(tmp_path):

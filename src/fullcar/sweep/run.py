@@ -209,11 +209,13 @@ async def _close_nannies(cluster, timeout: float) -> None:
     await asyncio.gather(*(w.close(timeout=timeout) for w in list(cluster.workers.values())))
 
 
-def _close_local(client, cluster) -> None:
-    """Stop a local cluster whose work is done, each worker exiting on its own (no "killing" warnings)."""
+def _close_local(client, cluster, done: bool = True) -> None:
+    """Stop a local cluster: when its work is ``done``, each worker exiting on its own (no "killing"
+    warnings); after an interrupt or a failure at once (a worker busy with a task is killed)."""
     client.close()
     try:
-        cluster.sync(_close_nannies, cluster, _WORKER_EXIT_SECONDS)
+        if done:
+            cluster.sync(_close_nannies, cluster, _WORKER_EXIT_SECONDS)
     finally:
         cluster.close()
 
@@ -508,7 +510,7 @@ def _run_here(spec: SweepSpec, tasks: list, folder: Path, records: _Records, met
 
 def _run_cluster(spec: SweepSpec, tasks: list, folder: Path, records: _Records, meter, client, workers, note) -> None:
     distributed = distributed_module()
-    own = None
+    own, done = None, False
     if client is None:
         client, own = _local_client(workers)
     try:
@@ -533,6 +535,7 @@ def _run_cluster(spec: SweepSpec, tasks: list, folder: Path, records: _Records, 
             pending = [f for f in futures if not f.done()]
             if pending:
                 client.cancel(pending)
+        done = True
     finally:
         if own is not None:
-            _close_local(client, own)
+            _close_local(client, own, done)
