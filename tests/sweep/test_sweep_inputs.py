@@ -8,7 +8,9 @@ generated model.
 
 from __future__ import annotations
 
+import importlib.util
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -90,10 +92,20 @@ def test_scheme_files_count_by_content_not_by_path(tmp_path, monkeypatch):
         prepare(tmp_path / "out", changed, resume=True)
 
 
+def _user_model():
+    # Loaded by path: the module lives in another test folder, which is on sys.path only when pytest has
+    # collected it, so a plain import works in the full suite and fails when this file runs alone.
+    path = Path(__file__).parents[1] / "model" / "test_user_models.py"
+    spec = importlib.util.spec_from_file_location("user_models_spec", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.SPEC, module.VALUES
+
+
 def test_a_users_model_spec_runs_and_counts_by_content(client, tmp_path):
     """A user's model spec .toml (tests/model/test_user_models.py's two-seat half car) as the plant, cases against
     the single-case API on the module generated from it; its content is in the hash, its path is not."""
-    from test_user_models import SPEC as MODEL_SPEC, VALUES
+    MODEL_SPEC, VALUES = _user_model()
 
     path = tmp_path / "twoseat.toml"
     path.write_text(MODEL_SPEC)
