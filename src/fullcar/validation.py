@@ -16,7 +16,7 @@ from fullcar.errors import ArgumentTypeError, InputError, NumericalError
 
 __all__ = ["positive", "non_negative", "finite", "finite_array", "check_matrix", "choice", "parameter_error",
            "range_problem", "in_range", "integer", "seed", "weights_mapping", "MAX_WEIGHT", "SPEED_RANGE", "speed",
-           "contact_positions", "finite_matrices", "PARAMETER_PROBLEMS"]
+           "contact_positions", "finite_matrices", "PARAMETER_PROBLEMS", "names_problem"]
 
 #: Vehicle speeds accepted, m/s (0.36 to 360 km/h): below, the road's spectrum
 #: leaves any vehicle frequency band; above, no road vehicle drives.
@@ -658,3 +658,60 @@ def parameter_error(model: str, names, units, descriptions, params, batch: bool,
     if not problems:
         problems.append("values overflow to infinity when combined")
     return InputError.from_problems(model, problems, PARAMETER_PROBLEMS)
+
+
+def names_problem(name: str, given: Sequence, expected: Sequence[str], whose: str = "the model") -> str | None:
+    """What differs between the names ``given`` and the ``expected`` ones, in words, or None if they are equal.
+
+    A shape message cannot tell two inputs swapped ("expected (4, 34), got
+    (4, 34)"); this one names what differs: unknown names, missing names, or
+    the same names in another order (and where).
+
+    Parameters
+    ----------
+    name : str
+        What the names are (``"inputs"``, ``"states"``), first in the message.
+    given : sequence
+        The names given (e.g. read from a file).
+    expected : sequence of str
+        The names required, in order.
+    whose : str
+        Whose names they are, for the message.
+
+    Returns
+    -------
+    str or None
+        One sentence, or None when ``given`` equals ``expected`` in order.
+
+    Examples
+    --------
+    >>> from fullcar.validation import names_problem
+    >>> print(names_problem("inputs", ["u1", "u2"], ["u1", "u2"]))
+    None
+    >>> names_problem("inputs", ["u2", "u1"], ["u1", "u2"])
+    "inputs: the same names as the model's in another order: position 0 holds 'u2', the model's is 'u1'; position 1 holds 'u1', the model's is 'u2'"
+    >>> names_problem("states", ["z_s", "zu"], ["z_s", "z_u"])
+    "states: 'zu' is not one of the model's (missing: 'z_u')"
+    """
+    given = list(given)
+    expected = list(expected)
+    if given == expected:
+        return None
+    if not all(isinstance(g, str) for g in given):
+        bad = next(g for g in given if not isinstance(g, str))
+        return f"{name}: expected names (strings), got {type(bad).__name__} {_short(bad)}"
+    unknown = [g for g in given if g not in expected]
+    missing = [e for e in expected if e not in given]
+    repeated = sorted({g for g in given if given.count(g) > 1})
+    shown = lambda names: ", ".join(map(repr, names[:6])) + (f" and {len(names) - 6} more" if len(names) > 6 else "")
+    if unknown or missing:
+        parts = [f"{shown(unknown)} {'is' if len(unknown) == 1 else 'are'} not one of {whose}'s"] if unknown else []
+        if missing:
+            parts.append(f"missing: {shown(missing)}")
+        text = parts[0] + (f" ({parts[1]})" if len(parts) == 2 else "")
+        return f"{name}: {text}"
+    if repeated:
+        return f"{name}: listed more than once: {shown(repeated)}"
+    moved = [i for i, (g, e) in enumerate(zip(given, expected)) if g != e]
+    where = "; ".join(f"position {i} holds {given[i]!r}, {whose}'s is {expected[i]!r}" for i in moved[:4])
+    return f"{name}: the same names as {whose}'s in another order: {where}" + ("; ..." if len(moved) > 4 else "")

@@ -315,7 +315,7 @@ def test_saturation_caps_the_force_and_a_high_limit_converges_to_the_linear_loop
     from fullcar.road import RoadSpectrum
 
     road = RoadSpectrum.from_class("D")
-    high = design(SEVEN, replace(load_scheme("li-chen"), force_limit=1e9)).close(EIGHT)
+    high = design(SEVEN, replace(load_scheme("li-chen"), force_limit=1e7)).close(EIGHT)
     free = design(SEVEN, "li-chen").close(EIGHT)
     errors = []
     for fs in (500.0, 1000.0):

@@ -36,7 +36,8 @@ from fullcar.files import read_toml
 from fullcar.road import COHERENCE_FORMS, PADE_ORDER_RANGE, VARIANTS
 from fullcar.validation import integer
 
-__all__ = ["Scheme", "load_scheme", "scheme_names"]
+__all__ = ["Scheme", "load_scheme", "scheme_names", "value_problems", "REFERENCE_RANGE", "LAG_RANGE",
+           "FORCE_LIMIT_RANGE"]
 
 _PROBLEMS = "problem(s) in the control scheme"
 #: [scheme] keys that were renamed: old key → (new key, what it takes).
@@ -100,6 +101,17 @@ class Scheme:
     force_limit: float = 0.0
     description: str = ""
     source: str = field(default="", compare=False)
+
+    def __post_init__(self):
+        """Every field within its domain (the ranges of the module docstring); all problems raised at once."""
+        problems = (_name_problems("name", self.name)
+                    + value_problems(self.outputs, self.input_reference, self.variant, self.coherence_form,
+                                     self.pade_order, self.time_constant, self.force_limit, _CONSTRUCTOR_WHERE))
+        if not isinstance(self.description, str):
+            problems.append(f"description: expected a str, got {type(self.description).__name__}")
+        if problems:
+            shown = self.name if isinstance(self.name, str) and self.name else "?"
+            raise InputError.from_problems(self.source or f"Scheme {shown!r}", problems, _PROBLEMS)
 
     def output_weights(self, outputs) -> dict[str, float]:
         """Output name → 1/ref², resolving wildcards against ``outputs`` (a model's output names).
@@ -196,21 +208,104 @@ def scheme_names() -> list[str]:
 #: Reference values accepted (in the output's unit): their weights 1/ref² stay within
 #: what the Riccati solver can balance against each other.
 REFERENCE_RANGE = (1e-9, 1e9)
+#: Actuator lags accepted, s (0 also: an ideal actuator); a controller's actuator obeys the same range.
+LAG_RANGE = (1e-5, 10.0)
+#: Force limits accepted, N (0 also: no saturation); a controller's actuator obeys the same range.
+FORCE_LIMIT_RANGE = (0.0, 1e7)
+
+#: How :func:`value_problems` names each field (``{key}``: the output, actuator or actuator setting), in a
+#: scheme file (its tables) and in the constructor.
+_FILE_WHERE = {"outputs": "[outputs] {key}", "inputs": "[inputs] {key}", "reference": "[inputs] reference",
+               "variant": "[scheme] variant", "coherence_form": "[scheme] coherence_form",
+               "pade_order": "[scheme] pade_order", "actuator": "[actuator] {key}", "outputs_table": "[outputs]",
+               "inputs_table": "[inputs]"}
+_CONSTRUCTOR_WHERE = {"outputs": "outputs[{key!r}]", "inputs": "input_reference[{key!r}]",
+                      "reference": "input_reference", "variant": "variant", "coherence_form": "coherence_form",
+                      "pade_order": "pade_order", "actuator": "{key}", "outputs_table": "outputs",
+                      "inputs_table": "input_reference"}
 
 
-def _positive(table: dict, key: str, where: str, problems: list[str], allow_zero: bool = False,
-              bounds: tuple[float, float] = (0.0, float("inf"))):
-    value = table[key]
+def _number_problem(label: str, value, bounds: tuple[float, float], allow_zero: bool = False) -> str | None:
+    """The problem with one number of a scheme (a reference, a lag, a limit), or None."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        problems.append(f"{where} {key} = {value!r}: must be a number")
-        return None
+        return f"{label} = {value!r}: must be a number"
     low, high = bounds
     if allow_zero and value == 0:
-        return 0.0
-    if not (low < value <= high) or value != value:
-        problems.append(f"{where} {key} = {value!r}: must be {'0 or ' if allow_zero else ''}in ({low:g}, {high:g}]")
         return None
-    return float(value)
+    if not (low < value <= high):  # NaN fails this too
+        return f"{label} = {value!r}: must be {'0 or ' if allow_zero else ''}in ({low:g}, {high:g}]"
+    return None
+
+
+def _name_problems(key: str, value) -> list[str]:
+    return [] if isinstance(value, str) and value else [f"{key}: required, a non-empty string, got {value!r}"]
+
+
+def value_problems(outputs, input_reference, variant, coherence_form, pade_order, time_constant, force_limit,
+                   where: dict | None = None) -> list[str]:
+    """Every problem with the values of a state-feedback scheme (the ranges of the module docstring).
+
+    One table of rules for the file loader and the constructor alike; a new
+    kind of scheme adds its own function beside this one.
+
+    Parameters
+    ----------
+    outputs : dict of str to float
+        Output name or pattern → reference value (SI units).
+    input_reference : float or dict of str to float
+        Reference force(s), N.
+    variant, coherence_form, pade_order
+        The road model's choices.
+    time_constant, force_limit : float
+        Actuator lag, s, and limit, N (0: ideal, none).
+    where : dict, optional
+        How to name each field in the messages (default: the scheme file's tables).
+
+    Returns
+    -------
+    list of str
+        One sentence per problem; empty when every value is allowed.
+
+    Examples
+    --------
+    >>> from fullcar.design.scheme import value_problems
+    >>> value_problems({"z_s_ddot": 0.0}, 1000.0, "independent", "filters", 8, float("nan"), 0.0)
+    ['[outputs] z_s_ddot = 0.0: must be in (1e-09, 1e+09]', '[actuator] time_constant = nan: must be 0 or in (1e-05, 10]']
+    """
+    where = _FILE_WHERE if where is None else where
+    problems: list[str] = []
+
+    def add(problem):
+        if problem:
+            problems.append(problem)
+
+    if variant not in VARIANTS:
+        problems.append(f"{where['variant']} = {variant!r}: must be one of {', '.join(VARIANTS)}")
+    if coherence_form not in COHERENCE_FORMS:
+        problems.append(f"{where['coherence_form']} = {coherence_form!r}: must be one of {', '.join(COHERENCE_FORMS)}")
+    try:
+        integer(where["pade_order"], pade_order, *PADE_ORDER_RANGE)
+    except FullcarError as error:
+        problems.append(str(error))
+    if not isinstance(outputs, dict) or not outputs:
+        problems.append(f"{where['outputs_table']}: give at least one output with its reference value")
+    else:
+        for name, ref in outputs.items():
+            if not isinstance(name, str) or not name:
+                problems.append(f"{where['outputs_table']}: output names must be non-empty strings, got {name!r}")
+            else:
+                add(_number_problem(where["outputs"].format(key=name), ref, REFERENCE_RANGE))
+    if isinstance(input_reference, dict) or input_reference is None:
+        if not input_reference:
+            problems.append(f"{where['inputs_table']}: give reference = <N> or one reference per actuator")
+        for name, ref in (input_reference or {}).items():
+            add(_number_problem(where["inputs"].format(key=name), ref, REFERENCE_RANGE))
+    else:
+        add(_number_problem(where["reference"], input_reference, REFERENCE_RANGE))
+    add(_number_problem(where["actuator"].format(key="time_constant"), time_constant, LAG_RANGE, allow_zero=True))
+    add(_number_problem(where["actuator"].format(key="force_limit"), force_limit, FORCE_LIMIT_RANGE,
+                        allow_zero=True))
+    return problems
 
 
 def load_scheme(scheme: str | Path) -> Scheme:
@@ -283,29 +378,18 @@ def load_scheme(scheme: str | Path) -> Scheme:
         elif key not in ("name", "description", "variant", "coherence_form", "pade_order"):
             problems.append(f"[scheme] {key}: unknown key")
     variant = head.get("variant", "independent")
-    if variant not in VARIANTS:
-        problems.append(f"[scheme] variant = {variant!r}: must be one of {', '.join(VARIANTS)}")
     coherence_form = head.get("coherence_form", "filters")
-    if coherence_form not in COHERENCE_FORMS:
-        problems.append(f"[scheme] coherence_form = {coherence_form!r}: must be one of {', '.join(COHERENCE_FORMS)}")
     order = head.get("pade_order", 8)
-    try:
-        integer("[scheme] pade_order", order, *PADE_ORDER_RANGE)
-    except FullcarError as error:
-        problems.append(str(error))
     outputs = data.get("outputs", {})
-    if not isinstance(outputs, dict) or not outputs:
-        problems.append("[outputs]: give at least one output with its reference value")
-        outputs = {}
-    refs = {name: _positive(outputs, name, "[outputs]", problems, bounds=REFERENCE_RANGE) for name in outputs}
+    outputs = outputs if isinstance(outputs, dict) else {}
     inputs = data.get("inputs", {})
     reference: float | dict | None = None
     if not isinstance(inputs, dict) or not inputs:
-        problems.append("[inputs]: give reference = <N> or one reference per actuator")
+        reference = None  # value_problems names it
     elif set(inputs) == {"reference"}:
-        reference = _positive(inputs, "reference", "[inputs]", problems, bounds=REFERENCE_RANGE)
+        reference = inputs["reference"]
     else:
-        reference = {name: _positive(inputs, name, "[inputs]", problems, bounds=REFERENCE_RANGE) for name in inputs}
+        reference = dict(inputs)
     actuator = data.get("actuator", {})
     if not isinstance(actuator, dict):
         problems.append("[actuator]: must be a table")
@@ -313,11 +397,10 @@ def load_scheme(scheme: str | Path) -> Scheme:
     for key in actuator:
         if key not in ("time_constant", "force_limit"):
             problems.append(f"[actuator] {key}: unknown key (allowed: time_constant, force_limit)")
-    lag = (_positive(actuator, "time_constant", "[actuator]", problems, allow_zero=True, bounds=(1e-5, 10.0))
-           if "time_constant" in actuator else 0.0)
-    limit = (_positive(actuator, "force_limit", "[actuator]", problems, allow_zero=True, bounds=(0.0, 1e7))
-             if "force_limit" in actuator else 0.0)
+    lag, limit = actuator.get("time_constant", 0.0), actuator.get("force_limit", 0.0)
+    problems += value_problems(outputs, reference, variant, coherence_form, order, lag, limit)
     if problems:
         raise InputError.from_problems(source, problems, _PROBLEMS)
-    return Scheme(head["name"], {k: v for k, v in refs.items()}, reference, variant, coherence_form, order,
-                  lag, limit, str(head.get("description", "")), source)
+    reference = {k: float(v) for k, v in reference.items()} if isinstance(reference, dict) else float(reference)
+    return Scheme(head["name"], {k: float(v) for k, v in outputs.items()}, reference, variant, coherence_form, order,
+                  float(lag), float(limit), str(head.get("description", "")), source)
