@@ -9,7 +9,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from fullcar.errors import InputError
-from fullcar.validation import choice, finite_matrices
+from fullcar.validation import choice, finite_matrices, time_scales
 
 __all__ = ["export_matrices", "FORMATS"]
 
@@ -72,6 +72,7 @@ def export_matrices(model, params: Mapping[str, float] | None, fmt: str, output:
         A, B, G = module.state_space(values)
     columns = {"A": module.STATES, "B": module.INPUTS, "G": module.ROAD_INPUTS}
     finite_matrices(model, {"A": A, "B": B, "G": G}, module.STATES, columns)
+    time_scales(model, A)  # what modes refuses, export refuses: no tool could use such matrices
     if fmt == "mat":
         from scipy.io import savemat
 

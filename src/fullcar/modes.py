@@ -22,15 +22,9 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy import linalg
 
-from fullcar.errors import NumericalError
-from fullcar.validation import finite_matrices
+from fullcar.validation import finite_matrices, time_scales
 
-__all__ = ["Mode", "ModalAnalysis", "modal_analysis", "MAX_SPREAD"]
-
-#: Largest ‖A‖ / min |λ| accepted. An eigenvalue of A is computed with an
-#: absolute error of about eps·‖A‖, so beyond 1e10 the slowest mode keeps fewer
-#: than 6 correct digits, and its shape (hence its name) none.
-MAX_SPREAD = 1e10
+__all__ = ["Mode", "ModalAnalysis", "modal_analysis"]
 
 
 @dataclass(frozen=True)
@@ -259,14 +253,7 @@ def modal_analysis(vehicle) -> ModalAnalysis:
     coords = module.COORDINATES
     finite_matrices(module.MODEL, {"A": A}, module.STATES, {"A": module.STATES})
     eigenvalues, vectors = np.linalg.eig(A)
-    slowest = float(np.abs(eigenvalues).min())
-    with np.errstate(over="ignore"):
-        spread = float(np.linalg.norm(A, 1) / slowest) if slowest > 0 else math.inf
-    if not spread <= MAX_SPREAD:
-        raise NumericalError(f"{module.MODEL}: the model's time scales span too far for double precision: "
-                             f"‖A‖₁ / min |λ| = {spread:.3g} (allowed: {MAX_SPREAD:g}; the default car has "
-                             "about 1e3); the stiffness/mass ratios differ by too many orders of magnitude "
-                             "(check the parameters' units)")
+    time_scales(module.MODEL, A, eigenvalues)
     # One mode per conjugate pair (keep Im ≥ 0); real eigenvalues each stand alone.
     chosen = [k for k in range(2 * n) if eigenvalues[k].imag > 1e-9 or abs(eigenvalues[k].imag) <= 1e-9]
     w0, phi0 = linalg.eigh(so.K, so.M)  # M-orthonormal undamped shapes

@@ -23,6 +23,7 @@ from fullcar.road import (
     COHERENCE, FRONT_REAR, PADE_ORDER_RANGE, RoadSpectrum, check_spectrum, cross_spectral_matrix, road_rate_model,
 )
 from fullcar.validation import choice, finite_array, integer, positive
+from fullcar.validation import speed as check_speed
 
 from .covariance import augmented_system
 from .lyapunov import road_covariance, road_modes
@@ -354,7 +355,7 @@ def _checked(method, speed, chunk, memory, f, spectrum, coherence, front_rear, p
     check(choice, "method", method, METHODS)
     check(choice, "coherence", coherence, COHERENCE)
     check(choice, "front_rear", front_rear, FRONT_REAR)
-    speed = check(positive, "speed", speed, "m/s")
+    speed = check(check_speed, "speed", speed)
     memory = check(positive, "memory", memory, "bytes")
     if rate_cutoff is not None:
         check(positive, "rate_cutoff", rate_cutoff, "Hz")

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fullcar.errors import InputError
-from fullcar.validation import choice, finite_array
+from fullcar.validation import choice, frequencies
 from fullcar.vehicle import ROAD_FORMS
 
 from .results import Result
@@ -239,7 +239,7 @@ def frequency_response(system, f=None, outputs="all", *, omega=None, road_form: 
     """
     if (f is None) == (omega is None):
         raise InputError("frequency_response: give exactly one of f (Hz) and omega (rad/s)")
-    freq = finite_array("f", f, ndim=1) if f is not None else finite_array("omega", omega, ndim=1) / (2 * math.pi)
+    freq = frequencies("f", f) if f is not None else frequencies("omega", omega) / (2 * math.pi)
     choice("road_form", road_form, ROAD_FORMS)
     choice("method", method, METHODS)
     rm = road_system(system, outputs)

@@ -9,12 +9,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from fullcar.errors import InputError
+from fullcar.errors import ArgumentTypeError, InputError
+from fullcar.validation import time_scales
 
-__all__ = ["output_list", "road_system"]
+__all__ = ["output_list", "road_system", "ROAD_SYSTEM_MEMBERS"]
 
-_ROAD_SYSTEM = ("road_matrices", "road_input_positions", "unit", "road_inputs", "feedback", "loop_matrices", "plant", "law",
-                "realisable")  # fullcar.loop.RoadSystem
+#: The members of fullcar.loop.RoadSystem, what every analysis reads from a system.
+ROAD_SYSTEM_MEMBERS = ("road_matrices", "road_input_positions", "unit", "road_inputs", "feedback", "loop_matrices",
+                       "plant", "law", "realisable")
 
 
 def output_list(outputs) -> str | list[str]:
@@ -80,10 +82,16 @@ def road_system(system, outputs):
     >>> print(road.outputs, road.units, road.G.shape)
     ('tyre_deflection',) ('m',) (4, 2)
     """
-    missing = [name for name in _ROAD_SYSTEM if not hasattr(system, name)]
-    if missing:
-        raise InputError(f"system: expected a road system (a Vehicle or a closed loop, fullcar.loop.RoadSystem); "
+    missing = [name for name in ROAD_SYSTEM_MEMBERS if not hasattr(system, name)]
+    if missing or isinstance(system, type):
+        if isinstance(system, type):
+            raise ArgumentTypeError(f"system: expected a road system (a Vehicle or a closed loop), got the class "
+                                    f"{system.__name__} itself; make one, e.g. Vehicle('full8')")
+        raise ArgumentTypeError(f"system: expected a road system (a Vehicle or a closed loop, fullcar.loop.RoadSystem); "
                          f"{type(system).__name__} lacks {', '.join(missing)}")
+    plant = system.plant
+    if plant is not None:  # parameters a model cannot be computed with (m = 1e-300 kg) give NaN, never a number
+        time_scales(plant.model, plant.state_space()[0])
     rm = system.road_matrices(output_list(outputs))
     nz = rm.A.shape[0]
     if rm.A.shape != (nz, nz) or rm.G.shape[0] != nz or rm.G.shape[1] % 2 or rm.C.shape[1] != nz \

@@ -41,7 +41,8 @@ from scipy import linalg
 from fullcar.errors import InputError
 from fullcar.road.iso8608 import RoadSpectrum, check_spectrum
 from fullcar.road.synthesis import wheel_realisations
-from fullcar.validation import choice, finite_array, positive
+from fullcar.validation import choice, finite_array, integer, positive, time_samples
+from fullcar.validation import speed as check_speed
 
 from .results import Result
 from .signals import output_list, road_system
@@ -461,8 +462,9 @@ def simulate_road(system, spectrum: RoadSpectrum, speed: float, duration: float,
     (4, 6000, 1) 0.82 m/s^2
     """
     check_spectrum(spectrum)
-    v = positive("speed", speed, "m/s")
+    v = check_speed("speed", speed)
     duration, fs = positive("duration", duration, "s"), positive("fs", fs, "Hz")
+    time_samples("duration", duration, fs, integer("realisations", realisations, 1))
     dt = 1.0 / fs
     n2 = spectrum.band[1]
     if v * dt >= 1.0 / (2.0 * n2):

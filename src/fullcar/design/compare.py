@@ -15,7 +15,10 @@ from pathlib import Path
 
 from fullcar.road import VARIANTS, RoadSpectrum, check_spectrum
 
-from .evaluate import ComparisonTable, evaluate
+from fullcar.validation import non_negative, time_samples
+from fullcar.validation import speed as check_speed
+
+from .evaluate import TIME_DOMAIN_FS, ComparisonTable, evaluate
 from .synthesis import design
 
 __all__ = ["compare", "write_comparison"]
@@ -68,6 +71,9 @@ def compare(schemes, plant, design_model, *, variants=VARIANTS, spectrum: RoadSp
     ride / independent [absolute law, unrealisable]   26.9 mm
     """
     spectrum = RoadSpectrum.from_class("C") if spectrum is None else check_spectrum(spectrum)
+    check_speed("speed", speed)  # before any design: the budget and domain of evaluate's, up front
+    if non_negative("time_domain", time_domain, "s"):
+        time_samples("time_domain", time_domain, TIME_DOMAIN_FS)
     systems = {"passive": plant}
     first = None
     for scheme in schemes:

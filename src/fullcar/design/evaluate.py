@@ -34,10 +34,13 @@ import numpy as np
 from scipy import special
 
 from fullcar.comfort import weighted_rms
-from fullcar.errors import InputError
+from fullcar.analysis.signals import ROAD_SYSTEM_MEMBERS
+from fullcar.errors import ArgumentTypeError, InputError, NumericalError
 from fullcar.loop import LoopMatrices
 from fullcar.road import RoadSpectrum, bump, check_spectrum, step
-from fullcar.validation import positive
+from fullcar.validation import frequencies, non_negative, positive, time_samples
+from fullcar.validation import seed as check_seed
+from fullcar.validation import speed as check_speed
 from fullcar.vehicle import RoadMatrices
 
 __all__ = ["ComparisonTable", "evaluate", "final_values", "margins", "wheel_hop_damping", "structure", "static_tyre_loads",
@@ -229,7 +232,12 @@ def final_values(system, names, road) -> np.ndarray:
     rm = _SignalSystem(system).road_matrices(list(names))
     nr = rm.G.shape[1] // 2
     road = np.asarray(road, dtype=float)
-    z = -np.linalg.solve(rm.A, rm.G[:, :nr] @ road)
+    try:
+        z = -np.linalg.solve(rm.A, rm.G[:, :nr] @ road)
+    except np.linalg.LinAlgError:
+        raise NumericalError("the system has no static equilibrium on a raised road (its state matrix is singular: "
+                             "a pole at 0 rad/s); a design that leaves a mode undamped and unsprung has no final "
+                             "values") from None
     return rm.C @ z + rm.D[:, :nr] @ road
 
 
@@ -270,11 +278,16 @@ def margins(loop, f=None) -> dict:
     >>> round(result["phase_margin_deg"])
     60
     """
+    road_system_argument("loop", loop, "a closed loop, e.g. controller.close(Vehicle('full8'))")
     parts = loop.loop_matrices(())
     if parts is None:
         raise InputError("loop: has no loop parts (its loop_matrices is None), so it cannot be broken at the "
                          "actuator commands for margins")
-    f = np.logspace(-2, 3, 2000) if f is None else np.asarray(f, dtype=float)
+    poles = np.linalg.eigvals(parts.A - parts.B @ parts.K)
+    if not np.isfinite(poles).all() or poles.real.max() >= 0:
+        raise InputError(f"loop: unstable (closed-loop pole at {poles[np.argmax(poles.real)]:.4g} rad/s): stability "
+                         "margins describe a stable loop only")
+    f = np.logspace(-2, 3, 2000) if f is None else frequencies("f", f)
     sv = np.linalg.svd(parts.return_difference(f), compute_uv=False)[:, -1]
     k = int(np.argmin(sv))
     # Refine around the minimum on a fine local grid.
@@ -345,7 +358,7 @@ def _saturated_run(system, seat, loads, static, spectrum, speed, duration, seed)
 
     view = _SignalSystem(system)
     names = ([seat] if seat else []) + loads
-    res = simulate_road(view, spectrum, speed, duration, outputs=names, fs=500.0, seed=seed)
+    res = simulate_road(view, spectrum, speed, duration, outputs=names, fs=TIME_DOMAIN_FS, seed=seed)
     rms = res.rms(skip=min(2.0, duration / 4))
     out = {"time-domain saturated share [-]": float(res.saturated)}
     if seat:
@@ -523,6 +536,85 @@ class ComparisonTable:
         return fig
 
 
+def _is_road_system(value) -> bool:
+    return not isinstance(value, type) and all(hasattr(value, name) for name in ROAD_SYSTEM_MEMBERS)
+
+
+def road_system_argument(name: str, value, wanted: str = "a Vehicle or a closed loop (fullcar.loop.RoadSystem)"):
+    """``value`` if it is a road system (fullcar.loop.RoadSystem, duck-typed), else an ArgumentTypeError.
+
+    Parameters
+    ----------
+    name : str
+        The argument, first in the message.
+    value : object
+        What was given.
+    wanted : str
+        What is accepted, in words.
+
+    Returns
+    -------
+    object
+        ``value``.
+
+    Examples
+    --------
+    >>> from fullcar.design.evaluate import road_system_argument
+    >>> from fullcar.vehicle import Vehicle
+    >>> road_system_argument("system", Vehicle)
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.ArgumentTypeError: system: expected a Vehicle or a closed loop (fullcar.loop.RoadSystem), got the class Vehicle
+    """
+    if not _is_road_system(value):
+        shown = f"the class {value.__name__}" if isinstance(value, type) else f"{type(value).__name__} {value!r}"[:120]
+        raise ArgumentTypeError(f"{name}: expected {wanted}, got {shown}")
+    return value
+
+
+#: Sampling rate of the time-domain runs of :func:`evaluate` (``time_domain``), Hz.
+TIME_DOMAIN_FS = 500.0
+
+
+def _arguments(systems, speed, f, step_height, bump_height, bump_length, duration, dt, settle_band, time_domain,
+               seed) -> float:
+    """Every argument of :func:`evaluate` within its domain, all problems raised at once; returns the speed."""
+    if not isinstance(systems, Mapping):
+        raise ArgumentTypeError(f"systems: expected a mapping of case label to Vehicle or closed loop, e.g. "
+                                f"{{'passive': car}}, got {type(systems).__name__}")
+    if not systems:
+        raise InputError("systems: give at least one case, e.g. {'passive': Vehicle('full8')}")
+    problems: list[str] = []
+
+    def check(test, *args):
+        try:
+            return test(*args)
+        except (InputError, ArgumentTypeError) as exc:
+            problems.append(str(exc))
+            return None
+
+    for label, system in systems.items():
+        if check(road_system_argument, f"systems[{label!r}]", system) is not None:
+            models = {getattr(s.plant, "model", None) for s in systems.values() if _is_road_system(s)}
+            if len(models) > 1:
+                problems.append(f"systems: every case must act on one plant model, got {', '.join(sorted(models))}")
+                break
+    v = check(check_speed, "speed", speed)
+    if f is not None:
+        check(frequencies, "f", f)
+    for name, value, unit in (("step_height", step_height, "m"), ("bump_height", bump_height, "m"),
+                              ("bump_length", bump_length, "m"), ("settle_band", settle_band, "m")):
+        check(positive, name, value, unit)
+    if check(positive, "dt", dt, "s") is not None and check(positive, "duration", duration, "s") is not None:
+        check(time_samples, "duration", duration, 1.0 / dt)
+    if check(non_negative, "time_domain", time_domain, "s"):
+        check(time_samples, "time_domain", time_domain, TIME_DOMAIN_FS)
+    check(check_seed, "seed", seed)
+    if problems:
+        raise InputError.from_problems("evaluate", problems, "problem(s) with the arguments")
+    return v
+
+
 def evaluate(systems: Mapping[str, object], *, spectrum: RoadSpectrum | None = None, speed: float = 20.0,
              coherence: str = "isotropic", front_rear: str = "delay", f=None, step_height: float = 0.05,
              bump_height: float = 0.05, bump_length: float = 2.0, duration: float = 4.0, dt: float = 0.002,
@@ -577,11 +669,12 @@ def evaluate(systems: Mapping[str, object], *, spectrum: RoadSpectrum | None = N
     LQ       0.40 m/s^2  0.000 mm  284 N
     """
     spectrum = RoadSpectrum.from_class("C") if spectrum is None else check_spectrum(spectrum)
-    v = positive("speed", speed, "m/s")
+    v = _arguments(systems, speed, f, step_height, bump_height, bump_length, duration, dt, settle_band, time_domain,
+                   seed)
     if f is None:
         low, high = spectrum.band[0] * v, min(50.0, spectrum.band[1] * v)
         f = np.logspace(math.log10(low), math.log10(high), 1200)
-    f = np.asarray(f, dtype=float)
+    f = frequencies("f", f)
     t = np.arange(0.0, duration + dt / 2, dt)
     plant = next(iter(systems.values())).plant
     positions = plant.road_input_positions()

@@ -22,7 +22,8 @@ from collections.abc import Mapping
 import numpy as np
 
 from fullcar.road import RoadSpectrum, road_model
-from fullcar.validation import positive
+from fullcar.validation import instance
+from fullcar.validation import speed as check_speed
 
 from .controller import Controller
 from .coordinates import static_road_response
@@ -96,6 +97,14 @@ class DesignProblem:
         self.__dict__.update(items)
 
 
+def _design_model(vehicle):
+    """The design model must be a Vehicle (a name is not one: ``Vehicle("full7", seat="lump")``)."""
+    from fullcar.vehicle import Vehicle
+
+    example = f"Vehicle({vehicle!r})" if isinstance(vehicle, str) else 'Vehicle("full7", seat="lump")'
+    return instance("vehicle", vehicle, Vehicle, f"a Vehicle, e.g. {example}")
+
+
 def design_problem(vehicle, scheme: Scheme, *, variant: str | None = None, speed: float = 20.0,
                    spectrum: RoadSpectrum | None = None, pade_order: int | None = None,
                    coherence_form: str | None = None) -> DesignProblem:
@@ -132,6 +141,8 @@ def design_problem(vehicle, scheme: Scheme, *, variant: str | None = None, speed
     >>> bool(np.allclose(K, design(car, scheme).gain))
     True
     """
+    _design_model(vehicle)
+    instance("scheme", scheme, Scheme, "a Scheme (fullcar.design.load_scheme reads a name or a file)")
     variant = scheme.variant if variant is None else variant
     weights_q = scheme.output_weights(list(vehicle.outputs) + list(vehicle.states))
     weights_r = scheme.input_weights(vehicle.inputs)
@@ -258,8 +269,9 @@ def design(vehicle, scheme: Scheme | str = "balanced", *, variant: str | None = 
     >>> bool(loop.poles().real.max() < 0)
     True
     """
+    _design_model(vehicle)
     scheme = scheme if isinstance(scheme, Scheme) else load_scheme(scheme)
-    v = positive("speed", speed, "m/s")
+    v = check_speed("speed", speed)
     problem = design_problem(vehicle, scheme, variant=variant, speed=v, spectrum=spectrum,
                              pade_order=pade_order, coherence_form=coherence_form)
     K, S, poles = solve_lqr(problem.A, problem.B, problem.Q, problem.R, problem.N)

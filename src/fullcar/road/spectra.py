@@ -18,7 +18,8 @@ import math
 
 import numpy as np
 
-from fullcar.validation import choice, contact_positions, finite_array, positive
+from fullcar.validation import choice, contact_positions, finite_array
+from fullcar.validation import speed as check_speed
 
 from .coherence import COHERENCE, FRONT_REAR, isotropic_coherence
 from .iso8608 import RoadSpectrum, check_spectrum
@@ -79,7 +80,7 @@ def cross_spectral_matrix(spectrum: RoadSpectrum, positions, speed: float, f,
     """
     check_spectrum(spectrum)
     positions = contact_positions("positions", positions)
-    v = positive("speed", speed, "m/s")
+    v = check_speed("speed", speed)
     choice("coherence", coherence, COHERENCE)
     choice("front_rear", front_rear, FRONT_REAR)
     f = finite_array("f", f, ndim=1)

@@ -71,6 +71,7 @@ from scipy.linalg import block_diag
 
 from fullcar.errors import InputError
 from fullcar.validation import choice, contact_positions, finite_array, integer, positive
+from fullcar.validation import speed as check_speed
 
 from .coherence import COHERENCE, FRONT_REAR, isotropic_coherence
 from .iso8608 import RoadSpectrum, check_spectrum
@@ -595,7 +596,7 @@ def road_rate_model(spectrum: RoadSpectrum, positions, speed: float, coherence: 
     """
     check_spectrum(spectrum)
     positions = contact_positions("positions", positions)
-    v = positive("speed", speed, "m/s")
+    v = check_speed("speed", speed)
     choice("coherence", coherence, COHERENCE)
     choice("front_rear", front_rear, FRONT_REAR)
     integer("pade_order", pade_order, *PADE_ORDER_RANGE)
@@ -654,7 +655,7 @@ def white_noise_intensity(spectrum: RoadSpectrum, speed: float) -> float:
     1.0
     """
     check_spectrum(spectrum)
-    return 2 * math.pi**2 * spectrum.gd0 * spectrum.n0**2 * positive("speed", speed, "m/s")
+    return 2 * math.pi**2 * spectrum.gd0 * spectrum.n0**2 * check_speed("speed", speed)
 
 
 @dataclass(frozen=True)
@@ -804,7 +805,7 @@ def road_model(positions, names, variant: str, *, speed: float, spectrum: RoadSp
         raise InputError(f"names: one per contact ({positions.shape[0]}), got {len(names)}")
     choice("variant", variant, VARIANTS)
     choice("coherence_form", coherence_form, COHERENCE_FORMS)
-    v = positive("speed", speed, "m/s")
+    v = check_speed("speed", speed)
     spectrum = RoadSpectrum.from_class("C") if spectrum is None else check_spectrum(spectrum)
     integer("pade_order", pade_order, *PADE_ORDER_RANGE)
     intensity = white_noise_intensity(spectrum, v)
