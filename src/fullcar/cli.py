@@ -150,8 +150,11 @@ def _simulate(args: argparse.Namespace) -> int:
     from fullcar import road
     from fullcar.analysis.ride import ride
     from fullcar.parameters import parameters_from_file
+    from fullcar.validation import seed, time_samples
     from fullcar.vehicle import Vehicle
 
+    seed("--seed", args.seed)
+    time_samples("--duration", args.duration, args.fs)  # the budget before any model is built
     params = parameters_from_file(args.params, args.model) if args.params else None
     system = Vehicle(args.model, params)
     label = f"{system.model}, passive"
@@ -465,7 +468,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="left/right coherence of the tracks: %(choices)s (default %(default)s)")
     p.add_argument("--skip", type=float, default=5.0, help="seconds left out of the metrics (default 5)")
     p.add_argument("--gain", help="controller JSON written by `fullcar design` (default: passive)")
-    p.add_argument("-o", "--out", default="out/simulate", help="output folder (default out/simulate)")
+    output_dir(p, "-o", "--out", default="out/simulate", help="folder for ride.csv, ride.png and summary.json, "
+               "written as one set (default out/simulate)")
     p.set_defaults(run=_simulate)
 
     p = sub.add_parser("paper", help="reproduce Li & Chen (2002): models, LQ control, random and step roads")
@@ -602,6 +606,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:  # the environment (disk full, permissions), not the program
         where = f"{exc.filename}: " if exc.filename else ""
         print(f"{command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except MemoryError:
+        print(f"{command}: error: out of memory: the input asks for more memory than this machine has free; "
+              "give smaller sizes (the budgets in docs/errors.md say which)", file=sys.stderr)
+        return EXIT_INPUT
+    except RecursionError:
+        print(f"{command}: error: the input is nested too deeply to process (a recursion limit was reached); "
+              "simplify it", file=sys.stderr)
         return EXIT_INPUT
     except KeyboardInterrupt as exc:
         signum = exc.signum if isinstance(exc, Terminated) else signal.SIGINT

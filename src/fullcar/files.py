@@ -30,8 +30,10 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import shutil
 import signal
+import socket
 import stat
 import tempfile
 import threading
@@ -56,6 +58,7 @@ __all__ = [
     "atomic_file",
     "write_text",
     "atomic_directory",
+    "remove_stale_staging",
     "json_text",
 ]
 
@@ -630,7 +633,8 @@ def atomic_directory(path: str | os.PathLike, *, flag: str = "-o") -> Iterator[P
     created = not target.exists()
     try:
         target.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=".fullcar-new-", dir=target))
+        remove_stale_staging(target)
+        staging = Path(tempfile.mkdtemp(prefix=_staging_prefix(), dir=target))
     except OSError as exc:
         raise _os_error(shown, "create the folder", exc) from None
     try:
@@ -644,6 +648,88 @@ def atomic_directory(path: str | os.PathLike, *, flag: str = "-o") -> Iterator[P
                 pass
         raise
     _commit(staging, target, shown)
+
+
+#: A staging folder's name: the process and host that write it, then mkdtemp's random part.
+_STAGING = re.compile(r"^\.fullcar-new-(?:(?P<pid>\d+)@(?P<host>[A-Za-z0-9._]+)-)?[A-Za-z0-9_]+$")
+#: Staging folders named without a process (written by earlier versions) are stale after this long, s.
+_UNNAMED_STAGING_AGE = 3600.0
+
+
+def _host() -> str:
+    return re.sub(r"[^A-Za-z0-9.]", "_", socket.gethostname())[:40] or "host"
+
+
+def _staging_prefix() -> str:
+    return f".fullcar-new-{os.getpid()}@{_host()}-"
+
+
+def _running(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # EPERM: it runs, as another user
+        return True
+    return True
+
+
+def remove_stale_staging(folder: str | os.PathLike) -> list[Path]:
+    """Remove the staging folders that killed runs left in ``folder``; returns those removed.
+
+    :func:`atomic_directory` names its staging folder after the process and
+    host that write it (``.fullcar-new-<pid>@<host>-<random>``). A run killed
+    by SIGKILL or a power cut leaves it behind; the next run into the same
+    folder removes every one whose process no longer runs on this host. A
+    folder of another host, or of a live process, is left alone; one without
+    a process in its name (from an earlier version) is removed once it is
+    an hour old. Links are never followed.
+
+    Parameters
+    ----------
+    folder : str or path-like
+        An output folder.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The staging folders removed.
+
+    Examples
+    --------
+    A folder left by process 999999999 of this host (no such process runs):
+
+    >>> import os
+    >>> from pathlib import Path
+    >>> from fullcar import files
+    >>> from fullcar.files import remove_stale_staging
+    >>> ours = files._staging_prefix()  # .fullcar-new-<this pid>@<this host>-
+    >>> leftover = Path("out") / (ours.replace(f"-{os.getpid()}@", "-999999999@") + "abc123")
+    >>> leftover.mkdir(parents=True)
+    >>> [p.name.startswith(".fullcar-new-999999999@") for p in remove_stale_staging("out")], leftover.exists()
+    ([True], False)
+    """
+    removed = []
+    host = _host()
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for entry in entries:
+        match = _STAGING.match(entry.name)
+        if not match or not entry.is_dir(follow_symlinks=False):
+            continue
+        if match["pid"] is not None:
+            stale = match["host"] == host and not _running(int(match["pid"]))
+        else:
+            try:
+                stale = time.time() - entry.stat(follow_symlinks=False).st_mtime > _UNNAMED_STAGING_AGE
+            except OSError:
+                stale = False
+        if stale:
+            shutil.rmtree(entry.path, ignore_errors=True)
+            removed.append(Path(entry.path))
+    return removed
 
 
 def _commit(staging: Path, target: Path, shown: str) -> None:

@@ -189,15 +189,15 @@ def test_integer_beyond_the_float_range_in_a_parameter_file(tmp_path, capsys):
     assert_clear_error(code, err, "m1:", "400 digits", "beyond the float range")
 
 
-def test_300_digit_integer_in_a_parameter_file_gives_finite_json_or_a_clear_error(tmp_path, capsys):
+def test_300_digit_integer_in_a_parameter_file_is_refused_by_export_as_by_modes(tmp_path, capsys):
+    """A stiffness of 1e300 N/m passes the parameter checks but gives matrices no tool can use: export once
+    wrote them (exit 0) while modes refused them; both now give the same error."""
     path = tmp_path / "p.toml"
     path.write_text(f"k2 = {'9' * 300}\n")
-    code, out, err = run(capsys, "export", "full8", "--params", str(path))
-    assert code == 0, err
-    data = json.loads(out)  # strict JSON: json.loads accepts NaN, so check explicitly
-    assert np.isfinite(np.array(data["A"])).all() and not NON_FINITE.search(out)
-    code, out, err = run(capsys, "modes", "full8", "--params", str(path))
-    assert_clear_error(code, err, "time scales span too far")
+    for command in ("export", "modes"):
+        code, out, err = run(capsys, command, "full8", "--params", str(path))
+        assert_clear_error(code, err, "time scales span too far")
+        assert out == ""
 
 
 @pytest.mark.parametrize("text, fragment", [

@@ -12,8 +12,8 @@ seat-surface factors (:data:`fullcar.comfort.SEAT_SURFACE`). Which output is
 a coordinate's acceleration is read off the matrices: its output row equals
 the state-derivative row of the coordinate's velocity. :meth:`RideReport.write` writes
 ``ride.csv`` (time histories), ``ride.png`` and ``summary.json`` (strict
-JSON), each through :func:`fullcar.files.atomic_file`, so a failure leaves no
-half-written file.
+JSON) as one set (:func:`fullcar.files.atomic_directory`): a failure leaves the
+old set.
 """
 
 from __future__ import annotations
@@ -24,8 +24,10 @@ from pathlib import Path
 import numpy as np
 
 from fullcar.comfort import SEAT_SURFACE, point_vibration_total_value, vibration_metrics
-from fullcar.files import atomic_file, check_output_dir, json_text, write_text
+from fullcar.errors import InputError
+from fullcar.files import atomic_directory, json_text
 from fullcar.road.iso8608 import RoadSpectrum
+from fullcar.validation import non_negative, positive
 
 from .results import Result
 from .timesim import TimeResponse, simulate_road
@@ -111,7 +113,12 @@ class RideReport(Result):
         return out
 
     def write(self, directory: str | Path) -> list[Path]:
-        """Write ride.csv, ride.png and summary.json into ``directory`` (created); returns the paths.
+        """Write ride.csv, ride.png and summary.json into ``directory`` (created) as one set; returns the paths.
+
+        The three files are written to a staging folder inside ``directory`` and
+        moved in together (:func:`fullcar.files.atomic_directory`): a failure or
+        an interrupt at any point leaves the old set, never a new ``ride.csv``
+        beside an old ``ride.png``.
 
         Parameters
         ----------
@@ -123,22 +130,19 @@ class RideReport(Result):
         list of pathlib.Path
             The three files written.
         """
-        check_output_dir(directory, flag="directory")
-        out = Path(directory)
-        out.mkdir(parents=True, exist_ok=True)
-        paths = [out / "ride.csv", out / "ride.png", out / "summary.json"]
-        with atomic_file(paths[0], "w", flag="directory", newline="") as handle:
-            self.response.to_pandas(0).to_csv(handle, float_format="%.9e")
-        axes = self.response.plot(list(self.metrics) or list(self.response.outputs))
         import matplotlib.pyplot as plt
 
-        try:
-            with atomic_file(paths[1], "wb", flag="directory") as handle:
-                axes[0].figure.savefig(handle, format="png", dpi=110)
-        finally:
-            plt.close(axes[0].figure)
-        write_text(paths[2], json_text(self.summary(), what="summary.json"), flag="directory")
-        return paths
+        names = ["ride.csv", "ride.png", "summary.json"]
+        with atomic_directory(directory, flag="directory") as staging:
+            with open(staging / names[0], "w", encoding="utf-8", newline="") as handle:
+                self.response.to_pandas(0).to_csv(handle, float_format="%.9e")
+            axes = self.response.plot(list(self.metrics) or list(self.response.outputs))
+            try:
+                axes[0].figure.savefig(staging / names[1], format="png", dpi=110)
+            finally:
+                plt.close(axes[0].figure)
+            (staging / names[2]).write_text(json_text(self.summary(), what="summary.json"), encoding="utf-8")
+        return [Path(directory) / name for name in names]
 
 
 def ride(system, spectrum: RoadSpectrum, speed: float, duration: float, *, fs: float = 500.0,
@@ -192,6 +196,8 @@ def ride(system, spectrum: RoadSpectrum, speed: float, duration: float, *, fs: f
     >>> print(report.occupant["a_v"] == body["rms"], f"{body['rms']:.2f} < {body['unweighted_rms']:.2f} m/s^2")
     True 0.61 < 0.82 m/s^2
     """
+    if non_negative("skip", skip, "s") >= positive("duration", duration, "s"):
+        raise InputError(f"skip: must be shorter than the ride's duration ({duration:g} s), got {skip:g} s")
     names = [n for n in system.road_matrices("all").outputs if system.unit(n) in WEIGHTING_BY_UNIT]
     response = simulate_road(system, spectrum, speed, duration, names, fs=fs, seed=seed, coherence=coherence,
                              hold=hold)
