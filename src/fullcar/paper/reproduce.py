@@ -44,7 +44,7 @@ from fullcar.design.evaluate import ComparisonTable, evaluate
 from fullcar.errors import ArgumentTypeError, InputError
 from fullcar.analysis import EventResponse, SpectralResponse, road_event_response, road_response
 from fullcar.parameters import SEAT_RULES
-from fullcar.road import DEFAULT_BAND, SIDES, RoadSpectrum, class_gd0, step
+from fullcar.road import DEFAULT_BAND, SIDES, RoadSpectrum, class_gd0, class_letter, step
 from fullcar.validation import choice, in_range, integer, positive, speed as check_speed
 from fullcar.vehicle import RoadMatrices, Vehicle
 
@@ -159,7 +159,8 @@ class PaperSetup:
                 problems.append(str(exc))
                 return None
 
-        check(class_gd0, self.road_class)
+        if check(class_gd0, self.road_class) is not None:  # "c" and "C" are one road, reported as "C"
+            object.__setattr__(self, "road_class", class_letter(self.road_class))
         speed = check(check_speed, "speed", self.speed)
         check(in_range, "step_height", self.step_height, 0.0, MAX_STEP_HEIGHT, "m", low_open=True)
         duration = check(positive, "step_duration", self.step_duration, "s")

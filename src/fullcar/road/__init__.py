@@ -16,7 +16,7 @@ from .filters import (
     shaping_filter_psd_hz,
     shaping_filter_variance,
 )
-from .iso8608 import DEFAULT_BAND, N0, ROAD_CLASSES, RoadSpectrum, check_spectrum, class_gd0
+from .iso8608 import DEFAULT_BAND, N0, ROAD_CLASSES, RoadSpectrum, check_spectrum, class_gd0, class_letter
 from .spectra import cross_spectral_matrix
 from .statespace import (
     COHERENCE_FORMS,
@@ -35,7 +35,7 @@ from .statespace import (
 from .synthesis import HarmonicTracks, RoadProfile, synthesize_tracks, wheel_inputs, wheel_realisations
 
 __all__ = [
-    "ROAD_CLASSES", "N0", "DEFAULT_BAND", "class_gd0", "RoadSpectrum", "check_spectrum",
+    "ROAD_CLASSES", "N0", "DEFAULT_BAND", "class_gd0", "class_letter", "RoadSpectrum", "check_spectrum",
     "COHERENCE", "FRONT_REAR", "isotropic_coherence",
     "HarmonicTracks", "RoadProfile", "synthesize_tracks", "wheel_realisations", "wheel_inputs",
     "shaping_filter", "shaping_filter_psd_hz", "shaping_filter_variance", "integrated_white_noise", "pade_delay",

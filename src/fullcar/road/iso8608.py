@@ -22,7 +22,7 @@ from fullcar.errors import ArgumentTypeError, InputError
 from fullcar.validation import finite_array, in_range, positive
 
 __all__ = ["ROAD_CLASSES", "N0", "DEFAULT_BAND", "WAVINESS_RANGE", "MAX_GD0", "SPATIAL_RANGE", "class_gd0",
-           "RoadSpectrum", "check_spectrum"]
+           "class_letter", "RoadSpectrum", "check_spectrum"]
 
 #: ISO 8608 class → geometric-mean G_d(n0) (m³), n0 = 0.1 cycles/m.
 ROAD_CLASSES: dict[str, float] = {c: 16.0 * 4.0**k * 1e-6 for k, c in enumerate("ABCDEFGH")}
@@ -68,10 +68,40 @@ def class_gd0(road_class: str) -> float:
     >>> print([round(class_gd0(c) * 1e6) for c in "ABC"], round(class_gd0(" c ") * 1e6))
     [16, 64, 256] 256
     """
-    key = road_class.strip().upper() if isinstance(road_class, str) else None
+    return ROAD_CLASSES[class_letter(road_class)]
+
+
+def class_letter(value: str) -> str:
+    """The ISO 8608 class letter ``value`` names, as one upper-case letter: "c" and " C " are the road "C".
+
+    Every place that keeps a class (a sweep's cases, the paper's setup) keeps
+    this spelling, so one road is one road however it was typed.
+
+    Parameters
+    ----------
+    value : str
+        'A'..'H'; case and surrounding spaces are ignored.
+
+    Returns
+    -------
+    str
+        The upper-case letter.
+
+    Raises
+    ------
+    InputError
+        For anything but 'A'..'H'.
+
+    Examples
+    --------
+    >>> from fullcar.road.iso8608 import class_letter
+    >>> class_letter("c"), class_letter(" C ")
+    ('C', 'C')
+    """
+    key = value.strip().upper() if isinstance(value, str) else None
     if key not in ROAD_CLASSES:
-        raise InputError(f"road_class: must be one of {', '.join(ROAD_CLASSES)}, got {road_class!r}")
-    return ROAD_CLASSES[key]
+        raise InputError(f"road_class: must be one of {', '.join(ROAD_CLASSES)}, got {value!r}")
+    return key
 
 
 @dataclass(frozen=True)

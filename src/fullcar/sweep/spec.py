@@ -290,17 +290,20 @@ def _schemes(value, problems: list[str], files: dict) -> list[str]:
 
 
 def _roads(value, problems: list[str]) -> list[str]:
-    from fullcar.road.iso8608 import class_gd0
+    from fullcar.road.iso8608 import class_letter
 
     if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
         problems.append(f"roads: expected a non-empty list of ISO 8608 classes, got {value!r}"[:300])
         return []
+    letters = []
     for road in value:
         try:
-            class_gd0(road)
+            letters.append(class_letter(road))  # "c" and "C" are one road: one case, labelled "C"
         except FullcarError as exc:
             problems.append(f"roads: {exc}")
-    return list(value)
+    if len(set(letters)) != len(letters):
+        problems.append(f"roads: a class listed twice (case and spaces do not count): {value!r}"[:300])
+    return letters
 
 
 def _content(path) -> str:
