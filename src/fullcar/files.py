@@ -260,6 +260,8 @@ def _deeper_than(value: object, limit: int) -> bool:
 
 def _parsed(load, syntax_error, text: str, invalid, deep: Exception):
     """``load(text)``, nested at most :data:`MAX_NESTING` deep; ``invalid(exc)`` or ``deep`` raised otherwise."""
+    if not isinstance(text, str):
+        raise ArgumentTypeError(f"text: expected the document as a str, got {type(text).__name__}")
     try:
         data = load(text)
     except syntax_error as exc:

@@ -22,6 +22,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy import linalg
 
+from fullcar.errors import ArgumentTypeError
 from fullcar.validation import finite_matrices, time_scales
 
 __all__ = ["Mode", "ModalAnalysis", "modal_analysis"]
@@ -245,6 +246,9 @@ def modal_analysis(vehicle) -> ModalAnalysis:
     ...       round(bounce.damping_ratio, 3))
     0.9 0.9 0.153
     """
+    if isinstance(vehicle, type) or not all(hasattr(vehicle, name) for name in ("module", "params")):
+        raise ArgumentTypeError(f"vehicle: expected a Vehicle, e.g. Vehicle('full8'), got "
+                                f"{'the class ' + vehicle.__name__ if isinstance(vehicle, type) else type(vehicle).__name__}")
     module, params = vehicle.module, vehicle.params
     with np.errstate(over="ignore", invalid="ignore"):  # overflow is refused just below, by name
         so = module.second_order(params)

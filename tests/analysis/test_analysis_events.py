@@ -62,7 +62,7 @@ def test_smooth_bump_equals_lsim_on_a_fine_grid(loop):
 def test_wrong_arguments_raise_one_clear_error():
     car = Vehicle("quarter2")
     event = road.step(0.05, car.road_input_positions(), 10.0)
-    with pytest.raises(ArgumentTypeError, match="system: expected a road system .* lacks road_matrices"):
+    with pytest.raises(ArgumentTypeError, match="system: expected a Vehicle or a closed loop .* lacks road_matrices"):
         road_event_response(car.module, event, [0.0, 0.1])
     with pytest.raises(InputError, match="event: expected a RoadEvent"):
         road_event_response(car, car.params, [0.0, 0.1])

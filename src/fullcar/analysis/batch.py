@@ -22,7 +22,7 @@ from fullcar.errors import FullcarError, InputError
 from fullcar.road import (
     COHERENCE, FRONT_REAR, PADE_ORDER_RANGE, RoadSpectrum, check_spectrum, cross_spectral_matrix, road_rate_model,
 )
-from fullcar.validation import choice, finite_array, integer, positive
+from fullcar.validation import choice, frequencies, integer, positive
 from fullcar.validation import speed as check_speed
 
 from .covariance import augmented_system
@@ -367,13 +367,17 @@ def _checked(method, speed, chunk, memory, f, spectrum, coherence, front_rear, p
         if f is None:
             problems.append("f: the spectral method needs a frequency grid (Hz)")
         else:
-            f = check(finite_array, "f", f, 1)
+            f = check(frequencies, "f", f)
     elif f is not None:
         problems.append("f: only the spectral method takes a frequency grid; the covariance is exact")
     N = None
     if not isinstance(params, dict):
         problems.append(f"params: expected a dict of parameter name → array (N,) or float, got {type(params).__name__}")
     else:
+        wrong = [k for k, v in params.items() if isinstance(v, bool) or not isinstance(v, (np.ndarray, int, float))]
+        if wrong:
+            problems.append(f"params: {', '.join(map(str, wrong[:6]))}: expected a NumPy array (N,) or a float each, "
+                            f"got {type(params[wrong[0]]).__name__}")
         sizes = {np.shape(v)[0] for v in params.values() if np.ndim(v) == 1}
         if len(sizes) != 1:
             problems.append(f"params: expected 1-D arrays of one common length N, got lengths {sorted(sizes)}")

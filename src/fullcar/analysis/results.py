@@ -29,7 +29,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from fullcar.errors import InputError
+from fullcar.errors import ArgumentTypeError, InputError
 
 __all__ = ["Result"]
 
@@ -183,6 +183,10 @@ class Result:
 
         names = list(self.outputs) if outputs is None else [outputs] if isinstance(outputs, str) else list(outputs)
         indices = [self._index(name) for name in names]
+        data = self._data()
+        panels = 2 if np.iscomplexobj(data) else 1
+        if axes is not None:
+            axes = _checked_axes(axes, 1 if self.axis is None else panels * len(names))
         if self.axis is None:
             ax = plt.subplots(figsize=(7, 3))[1] if axes is None else axes[0]
             ax.bar(range(len(names)), [self.of(name) for name in names], label=label or None, **style)
@@ -192,8 +196,6 @@ class Result:
             if label:
                 ax.legend(fontsize="small")
             return [ax]
-        data = self._data()
-        panels = 2 if np.iscomplexobj(data) else 1
         if axes is None:
             rows = panels * len(names)
             axes = list(plt.subplots(rows, 1, sharex=True, squeeze=False, figsize=(7, 1.2 + 1.8 * rows))[1][:, 0])
@@ -215,3 +217,21 @@ class Result:
                 below.set_ylabel(f"phase {name}\n[deg]", fontsize="small")
         axes[-1].set_xlabel(self.axis)
         return axes
+
+
+def _checked_axes(axes, needed: int) -> list:
+    """``axes`` as a list of ``needed`` matplotlib Axes (what a previous ``plot`` call returned)."""
+    from matplotlib.axes import Axes
+
+    given = [axes] if isinstance(axes, Axes) else axes
+    try:
+        axes = list(given)
+    except TypeError:
+        raise ArgumentTypeError(f"axes: expected a list of matplotlib Axes, got {type(axes).__name__}") from None
+    wrong = [type(a).__name__ for a in axes if not isinstance(a, Axes)]
+    if wrong:
+        raise ArgumentTypeError(f"axes: expected matplotlib Axes, got {', '.join(sorted(set(wrong)))}")
+    if len(axes) != needed:
+        raise InputError(f"axes: expected {needed} Axes (one per panel, as a previous plot() returned them), "
+                         f"got {len(axes)}")
+    return given if isinstance(given, list) else axes  # the caller's own list, drawn on again

@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from fullcar.errors import ArgumentTypeError, InputError
 from fullcar.validation import time_scales
 
-__all__ = ["output_list", "road_system", "ROAD_SYSTEM_MEMBERS"]
+__all__ = ["output_list", "road_system", "ROAD_SYSTEM_MEMBERS", "is_road_system", "road_system_argument"]
 
 #: The members of fullcar.loop.RoadSystem, what every analysis reads from a system.
 ROAD_SYSTEM_MEMBERS = ("road_matrices", "road_input_positions", "unit", "road_inputs", "feedback", "loop_matrices",
@@ -58,6 +58,65 @@ def output_list(outputs) -> str | list[str]:
     return list(outputs)
 
 
+def is_road_system(value) -> bool:
+    """Whether ``value`` is a road system (an instance with every member of fullcar.loop.RoadSystem).
+
+    Parameters
+    ----------
+    value : object
+        Anything.
+
+    Returns
+    -------
+    bool
+        True for a Vehicle or a closed loop (not their classes).
+
+    Examples
+    --------
+    >>> from fullcar.analysis.signals import is_road_system
+    >>> from fullcar.vehicle import Vehicle
+    >>> is_road_system(Vehicle("quarter2")), is_road_system(Vehicle), is_road_system("quarter2")
+    (True, False, False)
+    """
+    return not isinstance(value, type) and all(hasattr(value, name) for name in ROAD_SYSTEM_MEMBERS)
+
+
+def road_system_argument(name: str, value, wanted: str = "a Vehicle or a closed loop (fullcar.loop.RoadSystem)"):
+    """``value`` if it is a road system (fullcar.loop.RoadSystem, duck-typed), else an ArgumentTypeError.
+
+    Parameters
+    ----------
+    name : str
+        The argument, first in the message.
+    value : object
+        What was given.
+    wanted : str
+        What is accepted, in words.
+
+    Returns
+    -------
+    object
+        ``value``.
+
+    Examples
+    --------
+    >>> from fullcar.analysis.signals import road_system_argument
+    >>> from fullcar.vehicle import Vehicle
+    >>> road_system_argument("system", Vehicle)
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.ArgumentTypeError: system: expected a Vehicle or a closed loop (fullcar.loop.RoadSystem), got the class Vehicle; make one, e.g. Vehicle('full8')
+    """
+    if not is_road_system(value):
+        if isinstance(value, type):
+            shown = f"the class {value.__name__}; make one, e.g. Vehicle('full8')"
+        else:
+            missing = [member for member in ROAD_SYSTEM_MEMBERS if not hasattr(value, member)]
+            shown = f"{type(value).__name__} {value!r}"[:80] + f", which lacks {', '.join(missing)}"
+        raise ArgumentTypeError(f"{name}: expected {wanted}, got {shown}")
+    return value
+
+
 def road_system(system, outputs):
     """``system.road_matrices`` for the normalised ``outputs``, shapes checked with each other and ``road_inputs``.
 
@@ -82,13 +141,7 @@ def road_system(system, outputs):
     >>> print(road.outputs, road.units, road.G.shape)
     ('tyre_deflection',) ('m',) (4, 2)
     """
-    missing = [name for name in ROAD_SYSTEM_MEMBERS if not hasattr(system, name)]
-    if missing or isinstance(system, type):
-        if isinstance(system, type):
-            raise ArgumentTypeError(f"system: expected a road system (a Vehicle or a closed loop), got the class "
-                                    f"{system.__name__} itself; make one, e.g. Vehicle('full8')")
-        raise ArgumentTypeError(f"system: expected a road system (a Vehicle or a closed loop, fullcar.loop.RoadSystem); "
-                         f"{type(system).__name__} lacks {', '.join(missing)}")
+    road_system_argument("system", system)
     plant = system.plant
     if plant is not None:  # parameters a model cannot be computed with (m = 1e-300 kg) give NaN, never a number
         time_scales(plant.model, plant.state_space()[0])

@@ -45,7 +45,7 @@ from fullcar.validation import choice, finite_array, integer, positive, time_sam
 from fullcar.validation import speed as check_speed
 
 from .results import Result
-from .signals import output_list, road_system
+from .signals import output_list, road_system, road_system_argument
 
 __all__ = ["HOLDS", "TimeResponse", "discretise", "simulate", "simulate_road"]
 
@@ -461,6 +461,7 @@ def simulate_road(system, spectrum: RoadSpectrum, speed: float, duration: float,
     >>> print(result.values.shape, round(result.rms(skip=2.0)["z_s_ddot"], 2), "m/s^2")
     (4, 6000, 1) 0.82 m/s^2
     """
+    road_system_argument("system", system)
     check_spectrum(spectrum)
     v = check_speed("speed", speed)
     duration, fs = positive("duration", duration, "s"), positive("fs", fs, "Hz")

@@ -13,6 +13,7 @@ import json
 import math
 from pathlib import Path
 
+from fullcar.errors import ArgumentTypeError
 from fullcar.road import VARIANTS, RoadSpectrum, check_spectrum
 
 from fullcar.validation import non_negative, time_samples
@@ -71,6 +72,10 @@ def compare(schemes, plant, design_model, *, variants=VARIANTS, spectrum: RoadSp
     ride / independent [absolute law, unrealisable]   26.9 mm
     """
     spectrum = RoadSpectrum.from_class("C") if spectrum is None else check_spectrum(spectrum)
+    for name, value in (("schemes", schemes), ("variants", variants)):
+        if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
+            raise ArgumentTypeError(f"{name}: expected a list, e.g. ['comfort'], got {type(value).__name__} "
+                                    f"{value!r}"[:200])
     check_speed("speed", speed)  # before any design: the budget and domain of evaluate's, up front
     if non_negative("time_domain", time_domain, "s"):
         time_samples("time_domain", time_domain, TIME_DOMAIN_FS)

@@ -775,8 +775,9 @@ def static_controller(vehicle, gain, label: str = "static gain") -> Controller:
     >>> bool(np.allclose(np.sort_complex(static_controller(car, np.zeros((1, 4))).close().poles()), passive))
     True
     """
-    from fullcar.validation import check_matrix
+    from fullcar.validation import check_matrix, instance
 
+    instance("vehicle", vehicle, Vehicle, "a Vehicle, e.g. Vehicle('quarter2')")
     K = check_matrix("gain", gain, (len(vehicle.inputs), len(vehicle.states)))
     rm = road_model(vehicle.road_input_positions(), vehicle.road_inputs[: len(vehicle.road_inputs) // 2],
                     "independent", speed=1.0)

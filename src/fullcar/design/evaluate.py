@@ -34,7 +34,7 @@ import numpy as np
 from scipy import special
 
 from fullcar.comfort import weighted_rms
-from fullcar.analysis.signals import ROAD_SYSTEM_MEMBERS
+from fullcar.analysis.signals import is_road_system, road_system_argument
 from fullcar.errors import ArgumentTypeError, InputError, NumericalError
 from fullcar.loop import LoopMatrices
 from fullcar.road import RoadSpectrum, bump, check_spectrum, step
@@ -233,6 +233,8 @@ def final_values(system, names, road) -> np.ndarray:
     nr = rm.G.shape[1] // 2
     road = np.asarray(road, dtype=float)
     try:
+        if np.linalg.cond(rm.A) > 1e12:
+            raise np.linalg.LinAlgError("singular")
         z = -np.linalg.solve(rm.A, rm.G[:, :nr] @ road)
     except np.linalg.LinAlgError:
         raise NumericalError("the system has no static equilibrium on a raised road (its state matrix is singular: "
@@ -536,42 +538,6 @@ class ComparisonTable:
         return fig
 
 
-def _is_road_system(value) -> bool:
-    return not isinstance(value, type) and all(hasattr(value, name) for name in ROAD_SYSTEM_MEMBERS)
-
-
-def road_system_argument(name: str, value, wanted: str = "a Vehicle or a closed loop (fullcar.loop.RoadSystem)"):
-    """``value`` if it is a road system (fullcar.loop.RoadSystem, duck-typed), else an ArgumentTypeError.
-
-    Parameters
-    ----------
-    name : str
-        The argument, first in the message.
-    value : object
-        What was given.
-    wanted : str
-        What is accepted, in words.
-
-    Returns
-    -------
-    object
-        ``value``.
-
-    Examples
-    --------
-    >>> from fullcar.design.evaluate import road_system_argument
-    >>> from fullcar.vehicle import Vehicle
-    >>> road_system_argument("system", Vehicle)
-    Traceback (most recent call last):
-    ...
-    fullcar.errors.ArgumentTypeError: system: expected a Vehicle or a closed loop (fullcar.loop.RoadSystem), got the class Vehicle
-    """
-    if not _is_road_system(value):
-        shown = f"the class {value.__name__}" if isinstance(value, type) else f"{type(value).__name__} {value!r}"[:120]
-        raise ArgumentTypeError(f"{name}: expected {wanted}, got {shown}")
-    return value
-
-
 #: Sampling rate of the time-domain runs of :func:`evaluate` (``time_domain``), Hz.
 TIME_DOMAIN_FS = 500.0
 
@@ -595,7 +561,7 @@ def _arguments(systems, speed, f, step_height, bump_height, bump_length, duratio
 
     for label, system in systems.items():
         if check(road_system_argument, f"systems[{label!r}]", system) is not None:
-            models = {getattr(s.plant, "model", None) for s in systems.values() if _is_road_system(s)}
+            models = {getattr(s.plant, "model", None) for s in systems.values() if is_road_system(s)}
             if len(models) > 1:
                 problems.append(f"systems: every case must act on one plant model, got {', '.join(sorted(models))}")
                 break
