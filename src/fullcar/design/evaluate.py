@@ -233,7 +233,8 @@ def final_values(system, names, road) -> np.ndarray:
     nr = rm.G.shape[1] // 2
     road = np.asarray(road, dtype=float)
     try:
-        if np.linalg.cond(rm.A) > 1e12:
+        # A pole at rounding level next to ‖A‖ is a pole at 0 (the loops of the shipped designs stay below 1e11).
+        if np.abs(np.linalg.eigvals(rm.A)).min(initial=np.inf) <= 1e-13 * np.linalg.norm(rm.A, 1):
             raise np.linalg.LinAlgError("singular")
         z = -np.linalg.solve(rm.A, rm.G[:, :nr] @ road)
     except np.linalg.LinAlgError:
