@@ -1,9 +1,10 @@
-"""Every row of the input-class × command table in docs/errors.md is what the CLI answers.
+"""Every row of the tables of cases in docs/errors.md is what fullcar answers.
 
-The table is read from the document itself, so the document cannot drift from
-the program: each row's command line runs in-process, and its exit status,
-error class (the FullcarError subclass the CLI printed) and message fragment
-must be the row's.
+The tables are read from the document itself, so the document cannot drift
+from the program: each row's command line runs in-process, and its exit
+status, error class (the FullcarError subclass the CLI printed) and message
+fragment must be the row's; each row of the Python API table is evaluated,
+and the error it raises must be the row's class with the row's fragment.
 """
 
 from __future__ import annotations
@@ -25,19 +26,25 @@ DOC = Path(__file__).resolve().parents[2] / "docs" / "errors.md"
 ROW = re.compile(r"^\| (?P<kind>[^|]+) \| `(?P<argv>[^`]*)` \| (?P<exit>\d) \| (?P<error>\w+) \| `(?P<fragment>[^`]*)` \|$")
 
 
-def table_rows() -> list[dict]:
+API_ROW = re.compile(r"^\| (?P<kind>[^|]+) \| `(?P<call>[^`]*)` \| (?P<error>\w+) \| `(?P<fragment>[^`]*)` \|$")
+
+
+def table_rows(heading: str = "## Input classes × commands", row: re.Pattern = ROW) -> list[dict]:
     text = DOC.read_text(encoding="utf-8")
-    section = text[text.index("## Input classes × commands"):]
-    return [m.groupdict() for line in section.splitlines() if (m := ROW.match(line))]
+    section = text[text.index(heading):]
+    section = section[: section.find("\n## ", 1) if "\n## " in section[1:] else None]
+    return [m.groupdict() for line in section.splitlines() if (m := row.match(line))]
 
 
 ROWS = table_rows()
+API_ROWS = table_rows("## Python API cases", API_ROW)
 
 
 def test_the_table_has_a_row_for_every_command():
     commands = {shlex.split(row["argv"].replace("{", "").replace("}", ""))[0] for row in ROWS}
-    assert commands == {"road", "export", "modes", "paper", "check-paper", "generate"}
-    assert len(ROWS) >= 50
+    assert commands == {"road", "export", "modes", "paper", "check-paper", "generate", "simulate", "design",
+                        "compare"}
+    assert len(ROWS) >= 70 and len(API_ROWS) >= 15
 
 
 @pytest.fixture
@@ -79,3 +86,31 @@ def test_row(row, places, capsys, monkeypatch, no_work):
     assert code == int(row["exit"]), err
     assert_clear_error(code, err, row["fragment"])
     assert raised == [row["error"]], err
+
+
+def api_namespace() -> dict:
+    import numpy as np
+
+    import fullcar
+    from fullcar.design import static_controller
+    from fullcar.road import RoadSpectrum
+    from fullcar.vehicle import Vehicle
+
+    names = {name: getattr(fullcar, name) for name in fullcar.__all__ if name != "__version__"}
+    car = Vehicle("quarter2")
+    return {**names, "fullcar": fullcar, "np": np, "car": car, "road": RoadSpectrum.from_class("C"),
+            "ride": fullcar.Scheme("ride", {"z_s_ddot": 1.0}, 1000.0), "design": fullcar.design.design,
+            "skyhook": static_controller(car, [[0.0, 0.0, 2000.0, 0.0]])}
+
+
+@pytest.mark.parametrize("row", API_ROWS, ids=[row["kind"] for row in API_ROWS])
+def test_api_row(row):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from fullcar import errors
+
+    with pytest.raises(getattr(errors, row["error"])) as info:
+        eval(row["call"], api_namespace())  # noqa: S307 - the document's own rows
+    assert type(info.value).__name__ == row["error"]
+    assert row["fragment"] in str(info.value)
