@@ -46,6 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from fullcar.errors import FullcarError, InputError
+from fullcar.validation import speed as check_speed
 
 from .metrics import parse_metrics
 
@@ -386,6 +387,11 @@ def parse_spec(data: dict, source: str = "<dict>") -> SweepSpec:
     if isinstance(chunk, bool) or not isinstance(chunk, int) or not 1 <= chunk <= 10**6:
         problems.append(f"chunk: expected an integer in 1..1000000 (cases per task), got {chunk!r}")
     speeds = _numbers("speeds", data.get("speeds", [20.0]), problems, positive=True)
+    for speed in speeds:  # the physical domain of every speed (docs/errors.md), before any case runs
+        try:
+            check_speed("speeds", speed)
+        except FullcarError as exc:
+            problems.append(str(exc))
     roads = _roads(data.get("roads", ["C"]), problems)
     schemes = _schemes(data.get("schemes", [PASSIVE]), problems, files)
     if any(s != PASSIVE for s in schemes):
