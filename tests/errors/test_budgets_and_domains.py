@@ -50,7 +50,7 @@ def test_the_budget_is_a_limit_not_a_guess():
     assert time_samples("duration", MAX_TIME_SAMPLES / 500.0, 500.0) == MAX_TIME_SAMPLES
     with pytest.raises(InputError, match="at most 1,000,000"):
         time_samples("duration", (MAX_TIME_SAMPLES + 1) / 500.0, 500.0)
-    with pytest.raises(InputError, match="× 11 realisations is 1.1e\+06 samples"):
+    with pytest.raises(InputError, match=r"× 11 realisations is 1.1e\+06 samples"):
         time_samples("duration", MAX_TIME_SAMPLES / 5000.0, 500.0, realisations=11)
 
 

@@ -288,8 +288,9 @@ def margins(loop, f=None) -> dict:
                          "actuator commands for margins")
     poles = np.linalg.eigvals(parts.A - parts.B @ parts.K)
     if not np.isfinite(poles).all() or poles.real.max() >= 0:
-        raise InputError(f"loop: unstable (closed-loop pole at {poles[np.argmax(poles.real)]:.4g} rad/s): stability "
-                         "margins describe a stable loop only")
+        on = getattr(getattr(loop, "plant", None), "model", None)
+        raise InputError(f"loop: unstable{' on ' + on if on else ''} (closed-loop pole at "
+                         f"{poles[np.argmax(poles.real)]:.4g} rad/s): stability margins describe a stable loop only")
     f = np.logspace(-2, 3, 2000) if f is None else frequencies("f", f)
     sv = np.linalg.svd(parts.return_difference(f), compute_uv=False)[:, -1]
     k = int(np.argmin(sv))
