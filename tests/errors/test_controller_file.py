@@ -193,3 +193,54 @@ def test_close_on_a_model_name_is_a_type_error_naming_the_fix():
     controller = static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]])
     with pytest.raises(ArgumentTypeError, match=r"plant: expected a Vehicle \(e.g. Vehicle\('quarter2'\)\)"):
         controller.close("quarter2")
+
+
+def _leaves(value, path=()):
+    if isinstance(value, dict):
+        for key, item in value.items():
+            yield from _leaves(item, path + (key,))
+    elif isinstance(value, list) and value:
+        for index, item in enumerate(value[:3]):  # the first rows and entries of each matrix
+            yield from _leaves(item, path + (index,))
+    else:
+        yield path
+
+
+@pytest.fixture(scope="module")
+def leaves(document):
+    return list(_leaves(document))
+
+
+def test_a_leaf_of_the_file_replaced_by_anything_is_a_result_or_one_fullcar_error(tmp_path, document, leaves):
+    """Hypothesis: one value anywhere in the document (a key's value, a matrix entry,
+    a name) replaced by a value of another kind (100 derandomised cases). The loader returns a stable controller or raises a FullcarError;
+    never another exception."""
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    values = st.one_of(st.none(), st.booleans(), st.integers(-10**400, 10**400), st.floats(allow_nan=True),
+                       st.text(max_size=8), st.just([]), st.just({}), st.just([[1.0, 2.0], [3.0]]),
+                       st.just(["u1", "u1"]), st.just(1e300), st.just(-1e300))
+    path = tmp_path / "gain.json"
+
+    @settings(max_examples=100, derandomize=True, deadline=None, database=None)
+    @given(index=st.integers(0, len(leaves) - 1), value=values)
+    def case(index, value):
+        broken = copy.deepcopy(document)
+        *parents, last = leaves[index]
+        target = broken
+        for key in parents:
+            target = target[key]
+        target[last] = value
+        try:
+            text = json.dumps(broken)
+        except (ValueError, OverflowError):
+            return
+        path.write_text(text, encoding="utf-8")
+        try:
+            controller = load_controller(path)
+        except FullcarError:
+            return
+        assert controller.poles.real.max() < 0
+
+    case()

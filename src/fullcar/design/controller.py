@@ -23,7 +23,7 @@ import numpy as np
 from fullcar.errors import ArgumentTypeError, InputError, NumericalError
 from fullcar.loop import LAWS, ClosedLoop, LoopMatrices
 from fullcar.road.statespace import RoadModel, road_model
-from fullcar.validation import names_problem
+from fullcar.validation import names_problem, time_scales
 from fullcar.vehicle import Vehicle
 
 from .coordinates import deflection_gain, kinematic_map, static_road_response
@@ -447,7 +447,7 @@ def _kind(data, source: str) -> str:
                                                         if isinstance(version, int) and version < CONTROLLER_FORMAT
                                                         else ": it was written by a newer fullcar"))
     kind = data.get("kind", "state-feedback")
-    if kind not in _KINDS:
+    if not isinstance(kind, str) or kind not in _KINDS:
         raise InputError(f"{source}: \"kind\": must be one of {', '.join(map(repr, _KINDS))}, got {kind!r}"[:300])
     return kind
 
@@ -604,7 +604,10 @@ def _state_feedback(data: dict, source: str) -> Controller:
         try:
             # A data file names its model, never code: a .py here is refused before anything is imported.
             vehicle = Vehicle(resolve(data["model"], source=f"{source}: \"model\""), data["parameters"])
+            with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused just below, by name
+                time_scales(vehicle.model, vehicle.state_space()[0])  # parameters no analysis can compute with
         except FullcarError as exc:
+            vehicle = None
             problems.append(f"model {data['model']!r}: {one_line(exc)}"[:600])
     if vehicle is None or not usable:
         problems = problems or ["the file cannot be checked against its model"]
@@ -612,7 +615,7 @@ def _state_feedback(data: dict, source: str) -> Controller:
 
     nr = len(vehicle.road_inputs) // 2
     displacement = list(vehicle.road_inputs[:nr])
-    lag = float(actuator["time_constant_s"]) > 0
+    lag = actuator["time_constant_s"] > 0  # no float() yet: an integer beyond the float range is a listed problem
     inputs = _names(data["inputs"], "inputs", problems)
     road_states = _names(rm["states"], "road_model.states", problems)
     leaders = _names(rm["leaders"], "road_model.leaders", problems)
