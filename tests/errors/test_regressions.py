@@ -20,7 +20,7 @@ from fullcar.errors import (ArgumentTypeError, ExecutionError, FileError, Fullca
                             MissingDependencyError, NumericalError)
 from fullcar.parameters import default_parameters, load_parameter_set, parameters_from_file
 from fullcar.vehicle import Vehicle
-from hardening_support import NON_FINITE, assert_clear_error, no_work, run  # noqa: F401 (fixture)
+from hardening_support import assert_clear_error, no_work, run  # noqa: F401 (fixture)
 
 pytestmark = pytest.mark.slow  # the CLI end to end (or a subprocess) in every test
 
