@@ -99,6 +99,8 @@ MISUSES = [
     ("step response with k_t = 1e300", lambda: road_event_response(
         CAR.with_parameters(k_t=1e300), step(0.05, POSITIONS, 20.0), np.linspace(0, 1, 50)), NumericalError,
      "time scales span too far"),
+    ("design with k_t = 1e300", lambda: design(CAR.with_parameters(k_t=1e300), RIDE), NumericalError,
+     "time scales span too far"),
     ("simulation with k_t = 1e300", lambda: simulate_road(CAR.with_parameters(k_t=1e300), ROAD, 20.0, 0.2),
      NumericalError, "time scales span too far"),
     ("final values of a singular loop", lambda: __import__("fullcar.design.evaluate", fromlist=["final_values"])

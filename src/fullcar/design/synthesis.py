@@ -22,7 +22,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from fullcar.road import RoadSpectrum, road_model
-from fullcar.validation import instance
+from fullcar.validation import instance, time_scales
 from fullcar.validation import speed as check_speed
 
 from .controller import Controller
@@ -98,11 +98,15 @@ class DesignProblem:
 
 
 def _design_model(vehicle):
-    """The design model must be a Vehicle (a name is not one: ``Vehicle("full7", seat="lump")``)."""
+    """The design model must be a Vehicle (a name is not one: ``Vehicle("full7", seat="lump")``) whose time scales
+    double precision can hold (:func:`fullcar.validation.time_scales`)."""
     from fullcar.vehicle import Vehicle
 
     example = f"Vehicle({vehicle!r})" if isinstance(vehicle, str) else 'Vehicle("full7", seat="lump")'
-    return instance("vehicle", vehicle, Vehicle, f"a Vehicle, e.g. {example}")
+    instance("vehicle", vehicle, Vehicle, f"a Vehicle, e.g. {example}")
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused by name
+        time_scales(vehicle.model, vehicle.state_space()[0])  # k = 1e300 N/m: no design can be computed
+    return vehicle
 
 
 def design_problem(vehicle, scheme: Scheme, *, variant: str | None = None, speed: float = 20.0,
