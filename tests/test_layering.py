@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parents[1] / "src" / "fullcar"
 
 #: Ground floor first. A unit is a top-level module or subpackage of ``fullcar``.
 LAYERS = (
-    ("base", {"errors", "validation", "files", "optional"}),
+    ("base", {"errors", "validation", "files", "optional", "schema"}),
     ("numerics", {"linalg"}),
     ("road", {"road"}),
     ("model", {"models", "parameters", "set_rules", "data", "vehicle", "modes", "comfort", "generated"}),

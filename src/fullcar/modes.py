@@ -22,15 +22,10 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy import linalg
 
-from fullcar.errors import NumericalError
-from fullcar.validation import finite_matrices
+from fullcar.errors import ArgumentTypeError
+from fullcar.validation import finite_matrices, time_scales
 
-__all__ = ["Mode", "ModalAnalysis", "modal_analysis", "MAX_SPREAD"]
-
-#: Largest ‖A‖ / min |λ| accepted. An eigenvalue of A is computed with an
-#: absolute error of about eps·‖A‖, so beyond 1e10 the slowest mode keeps fewer
-#: than 6 correct digits, and its shape (hence its name) none.
-MAX_SPREAD = 1e10
+__all__ = ["Mode", "ModalAnalysis", "modal_analysis"]
 
 
 @dataclass(frozen=True)
@@ -253,6 +248,9 @@ def modal_analysis(vehicle) -> ModalAnalysis:
     ...       round(bounce.damping_ratio, 3))
     0.9 0.9 0.153
     """
+    if isinstance(vehicle, type) or not all(hasattr(vehicle, name) for name in ("module", "params")):
+        raise ArgumentTypeError(f"vehicle: expected a Vehicle, e.g. Vehicle('full8'), got "
+                                f"{'the class ' + vehicle.__name__ if isinstance(vehicle, type) else type(vehicle).__name__}")
     module, params = vehicle.module, vehicle.params
     with np.errstate(over="ignore", invalid="ignore"):  # overflow is refused just below, by name
         so = module.second_order(params)
@@ -261,14 +259,7 @@ def modal_analysis(vehicle) -> ModalAnalysis:
     coords = module.COORDINATES
     finite_matrices(module.MODEL, {"A": A}, module.STATES, {"A": module.STATES})
     eigenvalues, vectors = np.linalg.eig(A)
-    slowest = float(np.abs(eigenvalues).min())
-    with np.errstate(over="ignore"):
-        spread = float(np.linalg.norm(A, 1) / slowest) if slowest > 0 else math.inf
-    if not spread <= MAX_SPREAD:
-        raise NumericalError(f"{module.MODEL}: the model's time scales span too far for double precision: "
-                             f"‖A‖₁ / min |λ| = {spread:.3g} (allowed: {MAX_SPREAD:g}; the default car has "
-                             "about 1e3); the stiffness/mass ratios differ by too many orders of magnitude "
-                             "(check the parameters' units)")
+    time_scales(module.MODEL, A, eigenvalues)
     # One mode per conjugate pair (keep Im ≥ 0); real eigenvalues each stand alone.
     chosen = [k for k in range(2 * n) if eigenvalues[k].imag > 1e-9 or abs(eigenvalues[k].imag) <= 1e-9]
     w0, phi0 = linalg.eigh(so.K, so.M)  # M-orthonormal undamped shapes

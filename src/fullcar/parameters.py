@@ -472,6 +472,7 @@ def default_parameters(model: str, seat: str = "drop") -> ParameterSet:
     >>> print(round(quarter["m_s"], 2), round(share, 2), quarter["k_s"] == car["k2"])
     482.05 482.05 True
     """
+    choice("seat", seat, SEAT_RULES)  # before the cache, which would hash any value it is given
     return _default_parameters(_module(model), seat)
 
 

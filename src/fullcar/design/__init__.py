@@ -19,7 +19,8 @@
   and what estimation costs (:mod:`fullcar.design.estimation_cost`).
 """
 
-from .controller import Controller, load_controller, static_controller
+from .controller import Controller, static_controller
+from .loading import load_controller
 from .coordinates import deflection_gain, kinematic_map, static_road_response
 from .estimation import OutputFeedback
 from .scheme import Scheme, load_scheme, scheme_names

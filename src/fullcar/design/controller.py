@@ -20,13 +20,25 @@ from pathlib import Path
 
 import numpy as np
 
-from fullcar.errors import InputError
-
-from .coordinates import deflection_gain, kinematic_map, static_road_response
+from fullcar.errors import ArgumentTypeError, InputError, NumericalError
 from fullcar.loop import LAWS, ClosedLoop, LoopMatrices
 from fullcar.road.statespace import RoadModel, road_model
+from fullcar.schema import matrix
+from fullcar.validation import names_problem
+from fullcar.vehicle import Vehicle
 
-__all__ = ["Controller", "load_controller", "static_controller"]
+from .coordinates import deflection_gain, kinematic_map, static_road_response
+from .scheme import FORCE_LIMIT_RANGE, LAG_RANGE
+
+__all__ = ["Controller", "static_controller", "stable_poles", "actuator_problems", "CONTROLLER_FORMAT", "MAX_GAIN"]
+
+#: The version of the controller file that :meth:`Controller.save` writes and :func:`load_controller` reads
+#: (its ``"format"`` key). Version 1 is the first versioned one; files without the key are older.
+CONTROLLER_FORMAT = 1
+#: Largest gain entry accepted (N/m, N·s/m, N/N, ...): the shipped designs stay below 1e5; beyond 1e15 the
+#: closed loop's poles lie more than 1e12 times the car's own apart, where double precision loses them.
+MAX_GAIN = 1e15
+_PROBLEMS = "problem(s) in the controller"
 
 
 @dataclass
@@ -101,6 +113,23 @@ class Controller:
     input_weights: dict
     design_rms: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        """Types, names and shapes against the design model, actuator ranges; every problem raised at once."""
+        if not isinstance(self.design_model, Vehicle):
+            raise ArgumentTypeError(f"design_model: expected a Vehicle, got {type(self.design_model).__name__} "
+                                    f"{self.design_model!r}"[:200])
+        if not isinstance(self.road_model, RoadModel):
+            raise ArgumentTypeError(f"road_model: expected a RoadModel (fullcar.road.road_model), got "
+                                    f"{type(self.road_model).__name__}")
+        problems = controller_problems(self)
+        if problems:
+            shown = self.label if isinstance(self.label, str) else "?"
+            raise InputError.from_problems(f"Controller {shown!r}", problems, _PROBLEMS)
+        self.states, self.inputs = tuple(self.states), tuple(self.inputs)
+        self.gain = np.asarray(self.gain, dtype=float)
+        self.road_offset = np.asarray(self.road_offset, dtype=float)
+        self.time_constant, self.force_limit = float(self.time_constant), float(self.force_limit)
 
     # -- blocks of the gain ------------------------------------------------------
     @property
@@ -209,6 +238,9 @@ class Controller:
         """
         if law not in LAWS:
             raise InputError(f"law: must be one of {', '.join(LAWS)}, got {law!r}")
+        if plant is not None and not isinstance(plant, Vehicle):
+            raise ArgumentTypeError(f"plant: expected a Vehicle (e.g. Vehicle({plant!r})), got "
+                                    f"{type(plant).__name__} {plant!r}"[:200])
         plant = plant or self.design_model
         if plant is self.design_model:
             P = np.eye(len(self.design_model.coordinates))
@@ -278,6 +310,8 @@ class Controller:
             return [[float(v.real), float(v.imag)] for v in z]
 
         data = {
+            "format": CONTROLLER_FORMAT,
+            "kind": "state-feedback",
             "law": "u = -K (x - X_r r): gain K on the design state [x - X_r r, actuator forces, road states]",
             "model": self.design_model.model,
             "label": self.label,
@@ -334,74 +368,149 @@ class Controller:
         return write_text(path, json_text(self.to_dict(margins), what="controller file"))
 
 
-def load_controller(path: str | Path) -> Controller:
-    """A controller from the JSON that :meth:`Controller.save` (``fullcar design -o``) wrote.
 
-    The design model is rebuilt from the model name and parameters in the
-    file; the gain, road model and actuator are taken as written.
+
+def actuator_problems(time_constant, force_limit, where: str) -> list[str]:
+    """The problems of an actuator's lag and force limit against the scheme loader's ranges.
 
     Parameters
     ----------
-    path : str or Path
-        The controller file (JSON).
+    time_constant : float
+        First-order lag, s; 0 for an ideal actuator, else in :data:`~fullcar.design.scheme.LAG_RANGE`.
+    force_limit : float
+        Saturation, N; 0 for none, else in :data:`~fullcar.design.scheme.FORCE_LIMIT_RANGE`.
+    where : str
+        Prefix of the keys in the messages (``"actuator."``).
 
     Returns
     -------
-    Controller
-        The controller, ready for :meth:`Controller.close`; its ``riccati``
-        and ``poles`` are empty (not stored in the file).
+    list of str
+        Empty when both are allowed.
+
+    Examples
+    --------
+    >>> from fullcar.design.controller import actuator_problems
+    >>> actuator_problems(0.005, 0.0, "actuator.")
+    []
+    >>> actuator_problems(1e300, -1.0, "actuator.")  # doctest: +NORMALIZE_WHITESPACE
+    ['actuator.time_constant = 1e+300 s: must be 0 or in (1e-05, 10] s',
+     'actuator.force_limit = -1.0 N: must be 0 or in (0, 1e+07] N']
+    """
+    problems = []
+    for key, value, (low, high), unit in ((f"{where}time_constant", time_constant, LAG_RANGE, "s"),
+                                          (f"{where}force_limit", force_limit, FORCE_LIMIT_RANGE, "N")):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            problems.append(f"{key}: expected a number, got {type(value).__name__}")
+        elif value != 0 and not low < value <= high:
+            problems.append(f"{key} = {value!r} {unit}: must be 0 or in ({low:g}, {high:g}] {unit}")
+    return problems
+
+
+def controller_problems(controller: Controller) -> list[str]:
+    """Every problem of a state-feedback controller's fields against its design model (see :class:`Controller`).
+
+    Parameters
+    ----------
+    controller : Controller
+        Its ``design_model`` a Vehicle and its ``road_model`` a RoadModel.
+
+    Returns
+    -------
+    list of str
+        One sentence per problem: names, shapes, finiteness, the gain's size, the actuator's ranges.
+
+    Examples
+    --------
+    >>> from fullcar.design import static_controller
+    >>> from fullcar.design.controller import controller_problems
+    >>> from fullcar.vehicle import Vehicle
+    >>> controller_problems(static_controller(Vehicle("quarter2"), [[0.0, 0.0, 2000.0, 0.0]]))
+    []
+    """
+    c, model = controller, controller.design_model
+    problems = actuator_problems(c.time_constant, c.force_limit, "")
+    if not isinstance(c.label, str):
+        problems.append(f"label: expected a str, got {type(c.label).__name__}")
+    lag = not problems and c.time_constant > 0
+    expected_states = list(model.states) + ([f"{u}_actuator" for u in model.inputs] if lag else []) + list(
+        c.road_model.states)
+    for name, given, expected in (("inputs", c.inputs, model.inputs), ("states", c.states, expected_states)):
+        try:
+            problem = names_problem(name, given, expected, f"{model.model}")
+        except TypeError:
+            problem = f"{name}: expected a sequence of names, got {type(given).__name__}"
+        if problem:
+            problems.append(problem)
+    m, nz = len(model.inputs), len(expected_states)
+    gain = matrix(c.gain, "gain", (m, nz), problems)
+    if gain is not None and np.abs(gain).max(initial=0.0) > MAX_GAIN:
+        i, j = np.unravel_index(np.argmax(np.abs(gain)), gain.shape)
+        problems.append(f"gain[{model.inputs[i]}, {expected_states[j]}] = {gain[i, j]:.3g}: beyond {MAX_GAIN:g}, "
+                        "where the closed loop's poles are out of double precision's reach")
+    nr = len(model.road_inputs) // 2
+    matrix(c.road_offset, "road_offset", (len(model.states), nr), problems)
+    rm = c.road_model
+    if tuple(rm.leaders) and (min(rm.leaders) < 0 or max(rm.leaders) >= nr):
+        problems.append(f"road_model.leaders: indices must lie in 0..{nr - 1}, got {tuple(rm.leaders)}")
+    for key, value in (("output_weights", c.output_weights), ("input_weights", c.input_weights),
+                       ("design_rms", c.design_rms), ("info", c.info)):
+        if not isinstance(value, dict) and not hasattr(value, "keys"):
+            problems.append(f"{key}: expected a mapping, got {type(value).__name__}")
+    return problems
+
+
+def stable_poles(controller: Controller, source: str = "controller") -> np.ndarray:
+    """The closed-loop poles of ``controller`` on its design model, rad/s; an error unless all are stable.
+
+    Parameters
+    ----------
+    controller : Controller
+        The controller to check.
+    source : str
+        Named first in the message (the file).
+
+    Returns
+    -------
+    ndarray, shape (nz,)
+        The poles, every real part < 0.
 
     Raises
     ------
     InputError
-        Not JSON, not a controller file, or a gain that does not fit the model.
+        A pole with real part >= 0: the gain does not stabilise its design model.
+    NumericalError
+        The poles cannot be computed (non-finite closed-loop matrix).
 
     Examples
     --------
-    >>> import numpy as np
-    >>> from fullcar.design import Scheme, design, load_controller
+    A skyhook damper keeps the quarter car stable; a negative one of 10⁶ N·s/m does not:
+
+    >>> from fullcar.design import static_controller
+    >>> from fullcar.design.controller import stable_poles
     >>> from fullcar.vehicle import Vehicle
-    >>> controller = design(Vehicle("quarter2"), Scheme("ride", {"z_s_ddot": 1.0}, 1000.0))
-    >>> path = controller.save("ride.json")
-    >>> loaded = load_controller("ride.json")
-    >>> loaded.label, bool(np.array_equal(loaded.gain, controller.gain))
-    ('ride / independent', True)
+    >>> car = Vehicle("quarter2")
+    >>> bool(stable_poles(static_controller(car, [[0.0, 0.0, 2000.0, 0.0]])).real.max() < 0)
+    True
+    >>> stable_poles(static_controller(car, [[0.0, 0.0, -1e6, 0.0]]), "skyhook")
+    Traceback (most recent call last):
+    ...
+    fullcar.errors.InputError: skyhook: the gain does not stabilise quarter2: closed-loop pole at +2.04e+03 rad/s (2 of 4 poles ...
     """
-    from fullcar.files import parse_json, read_text
-    from fullcar.models import resolve
-    from fullcar.validation import finite_array
-    from fullcar.vehicle import Vehicle
-
-    data = parse_json(read_text(path), str(path), "controller file")
-    if isinstance(data, dict) and data.get("kind") == "output-feedback":
-        from .estimation import output_feedback_from_dict
-
-        return output_feedback_from_dict(data, str(path))
-    required = ("model", "states", "inputs", "gain", "road_offset", "road_model", "actuator", "parameters")
-    missing = [k for k in required if not isinstance(data, dict) or k not in data]
-    if missing:
-        raise InputError(f"{path}: not a fullcar controller file; missing key(s) {', '.join(missing)}")
-    # A data file names its model, never code: a .py here is refused before anything is imported.
-    vehicle = Vehicle(resolve(data["model"], source=f"{path}: \"model\""), data["parameters"])
-    rm = data["road_model"]
-    mats = {k: finite_array(f"{path}: road_model.{k}", rm[k], ndim=2) if rm[k] else None for k in "ABCD"}
-    leaders = tuple(vehicle.road_inputs.index(name) for name in rm["leaders"])
-    nr = len(vehicle.road_inputs) // 2
-    nz = len(rm["states"])
-    A = mats["A"] if nz else np.zeros((0, 0))
-    B = mats["B"] if nz else np.zeros((0, len(leaders)))
-    C = mats["C"] if nz else np.zeros((nr, 0))
-    D = mats["D"] if mats["D"] is not None else np.eye(nr)
-    road = RoadModel(rm["variant"], A, B, C, D, leaders, np.eye(B.shape[1]), tuple(rm["states"]), {}, {})
-    gain = finite_array(f"{path}: gain", data["gain"], ndim=2)
-    expected = (len(vehicle.inputs), len(data["states"]))
-    if gain.shape != expected or tuple(data["inputs"]) != tuple(vehicle.inputs):
-        raise InputError(f"{path}: gain: expected {expected} for inputs {vehicle.inputs}, got {gain.shape}")
-    X = finite_array(f"{path}: road_offset.X_r", data["road_offset"]["X_r"], ndim=2)
-    act = data["actuator"]
-    return Controller(vehicle, data.get("label", "loaded"), tuple(data["states"]), tuple(data["inputs"]), gain, X, road,
-                      float(act["time_constant_s"]), float(act["force_limit_N"]), np.zeros((0, 0)), np.array([]),
-                      data.get("output_weights", {}), data.get("input_weights", {}), info=data.get("info", {}))
+    try:
+        with np.errstate(all="ignore"):
+            poles = controller.close().poles()
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise NumericalError(f"{source}: the closed loop's poles cannot be computed in double precision ({exc}); "
+                             "check the gain's units") from None
+    if not np.isfinite(poles).all():
+        raise NumericalError(f"{source}: the closed loop's poles are not finite; check the gain's units")
+    worst = poles[np.argmax(poles.real)]
+    if worst.real >= 0:
+        unstable = int(np.count_nonzero(poles.real >= 0))
+        raise InputError(f"{source}: the gain does not stabilise {controller.design_model.model}: closed-loop pole at "
+                         f"{worst.real:+.3g} rad/s ({unstable} of {poles.size} poles with real part >= 0); a "
+                         "controller must stabilise its design model")
+    return poles
 
 
 def static_controller(vehicle, gain, label: str = "static gain") -> Controller:
@@ -447,8 +556,9 @@ def static_controller(vehicle, gain, label: str = "static gain") -> Controller:
     >>> bool(np.allclose(np.sort_complex(static_controller(car, np.zeros((1, 4))).close().poles()), passive))
     True
     """
-    from fullcar.validation import check_matrix
+    from fullcar.validation import check_matrix, instance
 
+    instance("vehicle", vehicle, Vehicle, "a Vehicle, e.g. Vehicle('quarter2')")
     K = check_matrix("gain", gain, (len(vehicle.inputs), len(vehicle.states)))
     rm = road_model(vehicle.road_input_positions(), vehicle.road_inputs[: len(vehicle.road_inputs) // 2],
                     "independent", speed=1.0)

@@ -29,6 +29,7 @@ LQ loop where the plant allows it, and so do its margins.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -38,6 +39,7 @@ from fullcar.errors import InputError, NumericalError
 from fullcar.linalg.riccati import care
 from fullcar.loop import ClosedLoop, LoopMatrices
 
+from .controller import CONTROLLER_FORMAT, MAX_GAIN, actuator_problems, stable_poles
 from .sensors import Measurements, SensorSet
 
 __all__ = ["EstimationModel", "estimation_model", "kalman_gain", "unobservable_states", "OutputFeedback",
@@ -505,6 +507,7 @@ class OutputFeedback:
         ('output-feedback', ['u1', 'u2', 'u3', 'u4'], 11)
         """
         data = {
+            "format": CONTROLLER_FORMAT,
             "kind": KIND,
             "law": "x_hat' = A_e x_hat + B_e u + L y, u = -K x_hat; y the measured signals (SI units)",
             "model": self.design_model.model,
@@ -564,7 +567,8 @@ def output_feedback_from_dict(data: dict, source: str) -> OutputFeedback:
     Raises
     ------
     InputError
-        Missing keys or matrices that do not fit together.
+        Every problem at once: key types (a schema per key), names against the model, matrix shapes,
+        the sensor set, actuator ranges, a loop its design model cannot hold (an unstable pole).
 
     Examples
     --------
@@ -577,40 +581,90 @@ def output_feedback_from_dict(data: dict, source: str) -> OutputFeedback:
     >>> bool(np.array_equal(copy.L, controller.L)), copy.lq is None
     (True, True)
     """
+    from fullcar.errors import FullcarError, one_line
     from fullcar.models import resolve
-    from fullcar.validation import finite_array
+    from fullcar.schema import key_problems, matrix, name_list
+    from fullcar.validation import names_problem
     from fullcar.vehicle import Vehicle
 
-    from .sensors import Sensor
+    from .sensors import parse_sensor_set
 
-    required = ("model", "inputs", "states", "measurements", "sensors", "leaders", "A_e", "B_e", "L", "K",
-                "actuator", "parameters")
-    missing = [k for k in required if k not in data]
-    if missing:
-        raise InputError(f"{source}: not an output-feedback controller file; missing key(s) {', '.join(missing)}")
-    vehicle = Vehicle(resolve(data["model"], source=f"{source}: \"model\""), data["parameters"])
-    mats = {k: finite_array(f"{source}: {k}", data[k], ndim=2) for k in ("A_e", "B_e", "L", "K")}
-    na, m, ny = len(data["states"]), len(data["inputs"]), len(data["measurements"])
-    problems = [f"{k}: expected {shape}, got {mats[k].shape}" for k, shape in
-                (("A_e", (na, na)), ("B_e", (na, m)), ("L", (na, ny)), ("K", (m, na))) if mats[k].shape != shape]
-    if tuple(data["inputs"]) != tuple(vehicle.inputs):
-        problems.append(f"inputs: {data['inputs']} are not the model's {list(vehicle.inputs)}")
-    unknown = [r for r in data["leaders"] if r not in vehicle.road_inputs]
-    if unknown:
+    problems: list[str] = []
+    usable = key_problems(data, _FILE_KEYS, "", problems)
+    actuator = data.get("actuator") if isinstance(data.get("actuator"), dict) else None
+    if actuator is not None and key_problems(actuator, _ACTUATOR_KEYS, "actuator.", problems):
+        problems += actuator_problems(actuator["time_constant_s"], actuator["force_limit_N"], "actuator.")
+    sensors = None
+    if isinstance(data.get("sensors"), dict) and key_problems(data["sensors"], _SENSORS_KEYS, "sensors.", problems):
+        # Stored as the sensor-set format, with JSON's null for an ideal sensor's infinite bandwidth.
+        entries = data["sensors"]["sensor"]
+        document = {"sensors": {k: data["sensors"][k] for k in ("name", "description") if k in data["sensors"]},
+                    "sensor": [dict(e, bandwidth=math.inf if e.get("bandwidth_hz", 0) is None else e.get("bandwidth_hz"))
+                               if isinstance(e, dict) else e for e in entries]}
+        for entry in document["sensor"]:
+            if isinstance(entry, dict):
+                entry.pop("bandwidth_hz", None)
+        try:
+            sensors = parse_sensor_set(document, source)
+        except FullcarError as exc:
+            problems += list(getattr(exc, "problems", ())) or [one_line(exc)]
+    vehicle = None
+    if isinstance(data.get("model"), str) and isinstance(data.get("parameters"), dict):
+        try:
+            # A data file names its model, never code: a .py here is refused before anything is imported.
+            vehicle = Vehicle(resolve(data["model"], source=f"{source}: \"model\""), data["parameters"])
+        except FullcarError as exc:
+            problems.append(f"model {data['model']!r}: {one_line(exc)}"[:600])
+    if vehicle is None or not usable or actuator is None or sensors is None:
+        raise InputError.from_problems(source, problems or ["the file cannot be checked against its model"], _PROBLEMS)
+    inputs = name_list(data["inputs"], "inputs", problems)
+    if inputs is not None and (problem := names_problem("inputs", inputs, vehicle.inputs, vehicle.model)):
+        problems.append(problem)
+    states = name_list(data["states"], "states", problems)
+    measurements = name_list(data["measurements"], "measurements", problems)
+    leaders = name_list(data["leaders"], "leaders", problems)
+    if leaders is not None and (unknown := [r for r in leaders if r not in vehicle.road_inputs]):
         problems.append(f"leaders: {unknown} are not road inputs of {vehicle.model}")
-    if problems:
-        raise InputError.from_problems(source, problems, "problem(s) in the output-feedback controller file")
-    spec = data["sensors"]
-    sensors = SensorSet(spec["name"], tuple(Sensor(s["kind"], tuple(s["at"]), float(s["noise_psd"]),
-                                                   float("inf") if s["bandwidth_hz"] is None else float(s["bandwidth_hz"]))
-                                            for s in spec["sensor"]), spec.get("description", ""), source)
-    act = data["actuator"]
+        leaders = None
+    mats = {}
+    if states is not None and measurements is not None and inputs is not None:
+        na, m, ny = len(states), len(inputs), len(measurements)
+        for key, shape in (("A_e", (na, na)), ("B_e", (na, m)), ("L", (na, ny)), ("K", (m, na))):
+            mats[key] = matrix(data[key], key, shape, problems)
+        for key in ("L", "K"):
+            if mats[key] is not None and np.abs(mats[key]).max(initial=0.0) > MAX_GAIN:
+                problems.append(f"{key}: an entry of {np.abs(mats[key]).max():.3g} is beyond {MAX_GAIN:g}, where the "
+                                "closed loop's poles are out of double precision's reach")
+    if leaders is not None and measurements is not None:
+        try:
+            resolved = sensors.resolve(vehicle, tuple(vehicle.road_inputs.index(r) for r in leaders))
+            if list(resolved.names) != measurements:
+                problems.append(f"measurements: the sensor set gives {list(resolved.names)[:6]} on "
+                                f"{vehicle.model}, the file lists {measurements[:6]}"[:400])
+        except FullcarError as exc:
+            problems.append(f"sensors: {one_line(exc)}"[:400])
+    if problems or any(v is None for v in mats.values()) or not mats:
+        raise InputError.from_problems(source, problems or ["the controller cannot be built"], _PROBLEMS)
     info = dict(data.get("info", {}))
-    info["measurements"] = tuple(data["measurements"])
-    return OutputFeedback(vehicle, data.get("label", "loaded"), sensors,
-                          tuple(vehicle.road_inputs.index(r) for r in data["leaders"]), tuple(data["inputs"]),
-                          tuple(data["states"]), mats["A_e"], mats["B_e"], mats["L"], mats["K"],
-                          float(act["time_constant_s"]), float(act["force_limit_N"]), info)
+    info["measurements"] = tuple(measurements)
+    controller = OutputFeedback(vehicle, data.get("label", "loaded"), sensors,
+                                tuple(vehicle.road_inputs.index(r) for r in leaders), tuple(inputs), tuple(states),
+                                mats["A_e"], mats["B_e"], mats["L"], mats["K"], float(actuator["time_constant_s"]),
+                                float(actuator["force_limit_N"]), info)
+    stable_poles(controller, source)
+    return controller
+
+
+#: The schema of an output-feedback controller file: key → (JSON type, required).
+_FILE_KEYS = {
+    "format": (int, True), "kind": (str, True), "law": (str, False), "model": (str, True), "label": (str, False),
+    "inputs": (list, True), "states": (list, True), "measurements": (list, True), "sensors": (dict, True),
+    "leaders": (list, True), "A_e": (list, True), "B_e": (list, True), "L": (list, True), "K": (list, True),
+    "actuator": (dict, True), "info": (dict, False), "parameters": (dict, True), "margins": (dict, False),
+}
+_SENSORS_KEYS = {"name": (str, True), "description": (str, False), "sensor": (list, True)}
+_ACTUATOR_KEYS = {"time_constant_s": ((int, float), True), "force_limit_N": ((int, float), True)}
+_PROBLEMS = "problem(s) in the output-feedback controller file"
 
 
 class _InputBreak:
@@ -618,6 +672,10 @@ class _InputBreak:
 
     def __init__(self, loop):
         self.loop = loop
+
+    def __getattr__(self, name):
+        # Everything but the broken point is the loop's own (margins checks it is a whole road system).
+        return getattr(self.loop, name)
 
     def loop_matrices(self, outputs):
         parts = self.loop.loop_matrices(outputs)

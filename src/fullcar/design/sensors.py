@@ -43,7 +43,7 @@ import numpy as np
 from fullcar.errors import InputError
 from fullcar.files import read_toml
 
-__all__ = ["Sensor", "SensorSet", "Measurements", "load_sensor_set", "sensor_set_names", "SENSOR_KINDS"]
+__all__ = ["Sensor", "SensorSet", "Measurements", "load_sensor_set", "parse_sensor_set", "sensor_set_names", "SENSOR_KINDS"]
 
 #: Kinds of sensor and the unit of what each measures.
 SENSOR_KINDS = {"acceleration": "m/s^2", "travel": "m", "force": "N", "road_rate": "m/s", "state": ""}
@@ -351,6 +351,43 @@ def load_sensor_set(sensors: str | Path) -> SensorSet:
     else:
         source = str(sensors)
         data = read_toml(sensors, _PROBLEMS)
+    return parse_sensor_set(data, source)
+
+
+def parse_sensor_set(data: dict, source: str) -> SensorSet:
+    """A sensor set from its parsed document (the ``.toml`` format of :func:`load_sensor_set`), every problem at once.
+
+    Controller files store their sensor set in the same shape, so one rule set
+    checks both.
+
+    Parameters
+    ----------
+    data : dict
+        ``{"sensors": {"name", "description"}, "sensor": [{"kind", "at", "noise_psd", "bandwidth"}, ...]}``;
+        ``bandwidth`` in Hz (``inf``: ideal), ``noise_psd`` one-sided, unit²/Hz.
+    source : str
+        Named in the error (the file).
+
+    Returns
+    -------
+    SensorSet
+
+    Raises
+    ------
+    InputError
+        ``.problems`` lists every rule the document breaks.
+
+    Examples
+    --------
+    >>> from fullcar.design.sensors import parse_sensor_set
+    >>> data = {"sensors": {"name": "travel only"},
+    ...         "sensor": [{"kind": "travel", "at": "suspension*", "noise_psd": 1e-10, "bandwidth": 100.0}]}
+    >>> parse_sensor_set(data, "memory").sensors[0].bandwidth
+    100.0
+    """
+    if not isinstance(data, dict):
+        raise InputError(f"{source}: a sensor set must be a table with [sensors] and [[sensor]], got "
+                         f"{type(data).__name__}")
     problems: list[str] = []
     for key in data:
         if key not in ("sensors", "sensor"):
