@@ -25,7 +25,7 @@ LAYERS = (
     ("base", {"errors", "validation", "files", "optional"}),
     ("numerics", {"linalg"}),
     ("road", {"road"}),
-    ("model", {"models", "parameters", "set_rules", "data", "vehicle", "modes", "comfort", "generated"}),
+    ("model", {"models", "parameters", "limits", "set_rules", "data", "vehicle", "modes", "comfort", "generated"}),
     ("loop", {"loop"}),
     ("analysis", {"analysis"}),
     ("design", {"design"}),

@@ -304,8 +304,8 @@ def load_parameter_set(path: str | Path | None = None, text: str | None = None) 
                if (e := _read_entry(n, raw, "values", problems))]
     checks = {n: e for n, raw in _table(data, "check", problems).items()
               if (e := _read_entry(n, raw, "check", problems))}
-    for key in sorted(set(data) - {"set", "values", "check"}):
-        problems.append(f"unknown table [{key}] (allowed: set, values, check)")
+    for key in sorted(set(data) - {"set", "values", "check", "limits"}):  # [limits]: fullcar.limits reads it
+        problems.append(f"unknown table [{key}] (allowed: set, values, check, limits)")
     if problems:
         raise InputError.from_problems(source, problems, PARAMETER_PROBLEMS)
     result = ParameterSet(model, entries, str(meta.get("name", "")), str(meta.get("description", "")), checks)
@@ -353,6 +353,8 @@ def parameters_from_file(path: str | Path, model: str, seat: str = "drop") -> Pa
     problems = []
     values = {}
     for name, value in data.items():
+        if name == "limits" and isinstance(value, dict):  # fullcar.limits reads it
+            continue
         number, problem = _as_number(name, value)
         if problem:
             problems.append(problem)

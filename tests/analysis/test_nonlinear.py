@@ -1,0 +1,82 @@
+"""Simulation with limits against the linear exact simulation and against SciPy's Radau with events."""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fullcar.analysis.events import road_event_response
+from fullcar.analysis.nonlinear import simulate_limits, simulate_road_limits
+from fullcar.analysis.timesim import simulate
+from fullcar.limits import default_limits, no_limits
+from fullcar.road import RoadSpectrum, bump, step, wheel_realisations
+from fullcar.vehicle import Vehicle
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _ivp_reference import reference  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def car():
+    return Vehicle("full8")
+
+
+def _linear_names(car):
+    module = car.module
+    travel = [f"{c['suspension']}_travel" for c in module.CORNERS]
+    loads = [f"{c['tyre']}_load" for c in module.CORNERS]
+    return [f"{q}_ddot" for q in module.COORDINATES] + travel + loads
+
+
+def test_far_limits_equal_the_linear_exact_simulation_on_a_random_road(car):
+    """No limits: the march is timesim.simulate's exact first-order hold, to 1e-9 of each output's peak."""
+    road = wheel_realisations(RoadSpectrum.from_class("D"), car.road_input_positions(), 20.0, 20.0 / 500,
+                              realisations=2, seed=3)
+    names = _linear_names(car)
+    linear = simulate(car, road, 1 / 500, names, start="static")
+    limited = simulate_limits(car, road, 1 / 500, no_limits(car), start="static")
+    assert limited.outputs == tuple(names)
+    error = np.abs(limited.values - linear.values).max(axis=(0, 1)) / np.abs(linear.values).max(axis=(0, 1))
+    assert error.max() < 1e-9, dict(zip(names, error))
+
+
+def test_far_limits_equal_the_exact_event_response(car):
+    """Stops 10 m away and a tyre that also pulls: road_event_response's exact bump, to 1e-9 of the peak."""
+    event = bump(0.05, 2.0, car.road_input_positions(), speed=15.0, start=0.05, side="left")
+    t = np.linspace(0.0, 1.5, 751)
+    names = _linear_names(car)
+    linear = road_event_response(car, event, t, outputs=names)
+    far = default_limits(car).replace_all(bump_clearance=10.0, rebound_clearance=10.0, tyre_lift_off=False,
+                                          damper=None)
+    limited = simulate_limits(car, event, t, far)
+    assert np.abs(limited.values[0] - linear.values).max() < 1e-9 * np.abs(linear.values).max()
+    assert np.abs(limited.states[0] - linear.states).max() < 1e-9 * np.abs(linear.states).max()
+
+
+def test_lift_off_and_stops_equal_radau_with_events():
+    """A 10 cm bump at 20 m/s: the wheel leaves the road and both stops are hit; Radau (rtol 1e-10, events
+    at every switching surface, restarted there) agrees to 1e-6 of each state's peak."""
+    car = Vehicle("quarter2")
+    limits = default_limits(car).replace_all(damper=None, bump_clearance=0.04, rebound_clearance=0.02)
+    event = bump(0.1, 0.5, car.road_input_positions(), speed=20.0, start=0.02)
+    t = np.linspace(0.0, 0.25, 251)
+    limited = simulate_limits(car, event, t, limits)
+    assert limited.time_off_ground().max() > 0.01 and limited.tyre_load.min() == 0.0
+    assert limited.stop_force.max() > 1000 and limited.stop_force.min() < -1000  # bump and rebound stops
+    x = reference(car, limits, event, 0.25, t)
+    assert np.abs(limited.states[0] - x).max(axis=0).max() / np.abs(x).max() < 1e-6
+    assert (np.abs(limited.states[0] - x).max(axis=0) / np.abs(x).max(axis=0)).max() < 1e-6
+
+
+def test_passive_damper_curve_never_supplies_energy(car):
+    """The default car's asymmetric, digressive dampers: F·v <= 0 on every sample, on a rough road and a step."""
+    limits = default_limits(car)
+    rough = simulate_road_limits(car, RoadSpectrum.from_class("E"), 20.0, 2.0, limits, fs=500.0, realisations=2,
+                                 seed=2)
+    hit = simulate_limits(car, step(0.08, car.road_input_positions(), 20.0, start=0.05), np.linspace(0, 1, 501),
+                          limits)
+    for response in (rough, hit):
+        assert np.all(response.damper_force * response.travel_rate <= 0)
+        assert np.all(response.damper_power() >= 0)
+        assert np.abs(response.damper_force).max() > 100
