@@ -80,3 +80,20 @@ def test_passive_damper_curve_never_supplies_energy(car):
         assert np.all(response.damper_force * response.travel_rate <= 0)
         assert np.all(response.damper_power() >= 0)
         assert np.abs(response.damper_force).max() > 100
+
+
+def test_a_pothole_is_two_ideal_steps_in_the_linear_and_the_limited_simulation():
+    """The pothole's exact linear response is the sum of a step down and a step up ℓ/v later (superposition),
+    and the simulation with far limits equals it."""
+    car = Vehicle("quarter2")
+    from fullcar.road import pothole
+
+    positions, v = car.road_input_positions(), 10.0
+    t = np.linspace(0.0, 1.0, 501)
+    hole = road_event_response(car, pothole(0.03, 0.5, positions, v, start=0.1), t, outputs=["z_s", "tyre_load"])
+    down = road_event_response(car, step(0.03, positions, v, start=0.1, down=True), t, outputs=["z_s", "tyre_load"])
+    up = road_event_response(car, step(0.03, positions, v, start=0.1 + 0.5 / v), t, outputs=["z_s", "tyre_load"])
+    assert np.allclose(hole.values, down.values + up.values, rtol=0, atol=1e-12 * np.abs(down.values).max())
+    limited = simulate_limits(car, pothole(0.03, 0.5, positions, v, start=0.1), t, no_limits(car))
+    load = limited.values[0, :, limited.outputs.index("tyre_load")]
+    assert np.abs(load - hole.values[:, 1]).max() < 1e-9 * np.abs(hole.values[:, 1]).max()

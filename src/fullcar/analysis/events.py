@@ -123,7 +123,9 @@ def _coefficients(event: RoadEvent, t_mid: float, omega: float) -> np.ndarray:
         if np.isnan(a) or t_mid < a:
             continue
         inside = event.kind != "step" and t_mid < a + event.length / event.speed
-        if event.kind == "step" or (event.kind == "ramp" and not inside):
+        if event.kind == "pothole":
+            out[i] = (h if inside else 0.0, 0.0, 0.0)
+        elif event.kind == "step" or (event.kind == "ramp" and not inside):
             out[i] = (h, 0.0, 0.0)
         elif inside:  # h/2 − h/2 cos Ω(t − a)
             out[i] = (h / 2, -h / 2 * math.cos(omega * a), -h / 2 * math.sin(omega * a))

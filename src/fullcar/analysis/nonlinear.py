@@ -122,14 +122,17 @@ class NonlinearResponse(Result):
     >>> import numpy as np
     >>> from fullcar.analysis.nonlinear import simulate_limits
     >>> from fullcar.limits import default_limits
-    >>> from fullcar.road import step
+    A 5 cm deep, 0.5 m long pothole at 10 m/s: the wheel drops into it and
+    leaves the road for 47 ms:
+
+    >>> from fullcar.road import pothole
     >>> from fullcar.vehicle import Vehicle
     >>> car = Vehicle("quarter2")
-    >>> event = step(0.1, car.road_input_positions(), speed=10.0)
+    >>> event = pothole(0.05, 0.5, car.road_input_positions(), speed=10.0)
     >>> response = simulate_limits(car, event, np.linspace(0.0, 1.0, 1001), default_limits(car))
     >>> print(response.values.shape, f"min tyre load {response.tyre_load.min():.0f} N",
     ...       f"off the ground {response.time_off_ground().max() * 1e3:.0f} ms")
-    (1, 1001, 4) min tyre load 0 N off the ground 15 ms
+    (1, 1001, 4) min tyre load 0 N off the ground 47 ms
     """
 
     time: np.ndarray
@@ -550,9 +553,9 @@ def _march(plan: _Plan, road: _Road, z0: np.ndarray):
         return augmented[key]
 
     for k in range(K):
+        if k in road.jumps:  # states are reported right-continuous, as the linear event response does
+            z[k] = _jump(plan, z[k], road.jumps[k], road, k)
         current = z[k].copy()
-        if k in road.jumps:
-            current = _jump(plan, current, road.jumps[k], road, k)
         e = road.starts[k]
         tau, kind = float(road.steps[k]), int(road.kinds[k])
         S, Tw = road.exo[kind]

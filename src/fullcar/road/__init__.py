@@ -8,7 +8,7 @@ PSDs are one-sided.
 """
 
 from .coherence import COHERENCE, FRONT_REAR, isotropic_coherence
-from .events import SIDES, RoadEvent, bump, ramp, step
+from .events import SIDES, RoadEvent, bump, pothole, ramp, speed_hump, step
 from .filters import (
     integrated_white_noise,
     pade_delay,
@@ -42,5 +42,5 @@ __all__ = [
     "cross_spectral_matrix",
     "RoadRateModel", "road_rate_model", "RoadModel", "road_model", "VARIANTS", "COHERENCE_FORMS", "tracks",
     "white_noise_intensity", "NOISE_INTENSITY", "PADE_ORDER_RANGE", "pade_phase_error", "pade_bandwidth",
-    "SIDES", "RoadEvent", "step", "ramp", "bump",
+    "SIDES", "RoadEvent", "step", "ramp", "bump", "speed_hump", "pothole",
 ]

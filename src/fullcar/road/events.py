@@ -1,4 +1,4 @@
-"""Deterministic road inputs: ideal steps, haversine ramps and bumps.
+"""Deterministic road inputs: ideal steps, haversine ramps and bumps, speed humps and potholes.
 
 Heights and lengths are positive; ``down=True`` turns an event into a step
 down, a ramp down or a pothole (z → −z). Every event starts when the
@@ -10,7 +10,15 @@ Shapes, with s the distance a wheel has travelled into the event (m):
 
 * step:  z = h for s ≥ 0;
 * ramp:  z = h (1 − cos(π s / ℓ)) / 2 for 0 ≤ s ≤ ℓ, then h;
-* bump:  z = h (1 − cos(2π s / ℓ)) / 2 for 0 ≤ s ≤ ℓ, else 0.
+* bump:  z = h (1 − cos(2π s / ℓ)) / 2 for 0 ≤ s ≤ ℓ, else 0;
+* pothole: z = −d for 0 ≤ s < ℓ, else 0: a sharp-edged pit, two ideal steps
+  (:func:`pothole`).
+
+A speed hump (:func:`speed_hump`) is a bump of the sinusoidal profile
+(UK Department for Transport, Traffic Advisory Leaflet 9/98, "Sinusoidal,
+'H' and 'S' humps": 75 mm high, 3.7 m long, the ramp a sine curve). The
+contact is a point: a real tyre's footprint rounds a pothole's edges, so the
+pothole here is the harsher upper bound.
 
 An ideal step has no finite rate: simulate it with a model's road-displacement
 realisation (:func:`fullcar.analysis.events.road_event_response` does so exactly),
@@ -27,7 +35,7 @@ import numpy as np
 from fullcar.errors import InputError
 from fullcar.validation import choice, contact_positions, finite, finite_array, non_negative, positive
 
-__all__ = ["RoadEvent", "step", "ramp", "bump", "SIDES"]
+__all__ = ["RoadEvent", "step", "ramp", "bump", "speed_hump", "pothole", "SIDES"]
 
 SIDES = ("both", "left", "right")
 
@@ -38,7 +46,7 @@ class RoadEvent:
 
     Attributes
     ----------
-    kind : {"step", "ramp", "bump"}
+    kind : {"step", "ramp", "bump", "pothole"}
         The shape (see the module doc).
     height : float
         h, m: positive up, negative for an event built with ``down=True``.
@@ -94,6 +102,8 @@ class RoadEvent:
             z = (s >= 0).astype(float)
         elif self.kind == "ramp":
             z = np.where(s < 0, 0.0, np.where(s >= self.length, 1.0, (1 - np.cos(math.pi * s / self.length)) / 2))
+        elif self.kind == "pothole":
+            z = ((s >= 0) & (s < self.length)).astype(float)
         else:
             inside = (s >= 0) & (s <= self.length)
             z = np.where(inside, (1 - np.cos(2 * math.pi * s / self.length)) / 2, 0.0)
@@ -114,7 +124,7 @@ class RoadEvent:
         """
         s = self._distance(t)
         v, h, ell = self.speed, self.height, self.length
-        if self.kind == "step":
+        if self.kind in ("step", "pothole"):
             dz = np.zeros_like(s)
         elif self.kind == "ramp":
             inside = (s >= 0) & (s <= ell)
@@ -125,16 +135,21 @@ class RoadEvent:
         return dz
 
     def jumps(self) -> list[tuple[float, int, float]]:
-        """(time s, input index, height m) of every discontinuity (steps only).
+        """(time s, input index, height m) of every discontinuity (steps; a pothole's two edges).
 
         Returns
         -------
         list of (float, int, float)
             Sorted by time; empty for ramps and bumps.
         """
-        if self.kind != "step":
-            return []
-        return sorted((float(t), i, self.height) for i, t in enumerate(self.arrival) if not np.isnan(t))
+        met = [(float(t), i) for i, t in enumerate(self.arrival) if not np.isnan(t)]
+        if self.kind == "step":
+            return sorted((t, i, self.height) for t, i in met)
+        if self.kind == "pothole":
+            out = met and [(t, i, self.height) for t, i in met] + [(t + self.length / self.speed, i, -self.height)
+                                                                  for t, i in met]
+            return sorted(out)
+        return []
 
 
 def _event(kind: str, height, length, positions, speed, start, side, down) -> RoadEvent:
@@ -254,3 +269,61 @@ def bump(height: float, length: float, positions, speed: float, start: float = 0
     1.5708 1.5708 m/s
     """
     return _event("bump", height, positive("length", length, "m"), positions, speed, start, side, down)
+
+
+def speed_hump(positions, speed: float, height: float = 0.075, length: float = 3.7, start: float = 0.0,
+               side: str = "both") -> RoadEvent:
+    """A sinusoidal speed hump (UK DfT Traffic Advisory Leaflet 9/98): a haversine bump, 75 mm by 3.7 m.
+
+    Parameters
+    ----------
+    positions, speed, start, side
+        As in :func:`step`.
+    height : float, optional
+        m (the leaflet's 75 mm by default).
+    length : float, optional
+        m along the road (3.7 m by default).
+
+    Returns
+    -------
+    RoadEvent
+        A ``"bump"`` event.
+
+    Examples
+    --------
+    >>> from fullcar.road import speed_hump
+    >>> event = speed_hump([[1.2, 0.8], [-1.7, 0.8]], speed=30 / 3.6)
+    >>> event.kind, event.height, event.length
+    ('bump', 0.075, 3.7)
+    """
+    return bump(height, length, positions, speed, start, side)
+
+
+def pothole(depth: float, length: float, positions, speed: float, start: float = 0.0,
+            side: str = "both") -> RoadEvent:
+    """A sharp-edged pothole: the road falls by ``depth`` (m) for ``length`` (m), two ideal steps.
+
+    Parameters
+    ----------
+    depth : float
+        d, m (> 0).
+    length : float
+        ℓ, m (> 0) along the road.
+    positions, speed, start, side
+        As in :func:`step`.
+
+    Returns
+    -------
+    RoadEvent
+        A ``"pothole"`` event: a step down at each wheel's arrival, back up ℓ/v later.
+
+    Examples
+    --------
+    >>> from fullcar.road import pothole
+    >>> event = pothole(0.05, 0.5, [[1.2, 0.8], [-1.7, 0.8]], speed=10.0)
+    >>> [(round(t, 2), i, h) for t, i, h in event.jumps()]
+    [(0.0, 0, -0.05), (0.05, 0, 0.05), (0.29, 1, -0.05), (0.34, 1, 0.05)]
+    >>> (event.displacement([0.02, 0.06]) + 0.0).tolist()
+    [[-0.05, 0.0], [0.0, 0.0]]
+    """
+    return _event("pothole", depth, positive("length", length, "m"), positions, speed, start, side, True)
