@@ -122,6 +122,7 @@ class NonlinearResponse(Result):
     >>> import numpy as np
     >>> from fullcar.analysis.nonlinear import simulate_limits
     >>> from fullcar.limits import default_limits
+
     A 5 cm deep, 0.5 m long pothole at 10 m/s: the wheel drops into it and
     leaves the road for 47 ms:
 
