@@ -631,10 +631,9 @@ def _split(plan, z, e, tau, kind, aug, pieces):
         grid = np.linspace(0.0, 1.0, _SCAN + 1)
         for b in range(g.shape[1]):
             values = (grid[:, None] ** powers[None]) @ g[:, b]
-            below = np.flatnonzero(values < -tols[b])
-            if not below.size:
+            if not np.any(values < -tols[b]):
                 continue
-            j = below[0]
+            j = int(np.flatnonzero(values < 0)[0])  # the first sign change brackets the crossing
             if j == 0:
                 first = 0.0
                 break

@@ -12,12 +12,14 @@
   the loop as every analysis takes it.
 * :mod:`fullcar.design.scheme` — schemes as TOML data.
 * :mod:`fullcar.design.evaluate` — poles, margins and the comparison table.
+* :func:`semi_active_law` — skyhook, groundhook, hybrid and clipped-optimal dampers from semi-active schemes.
 """
 
 from .controller import Controller, load_controller, static_controller
 from .coordinates import deflection_gain, kinematic_map, static_road_response
 from .scheme import Scheme, load_scheme, scheme_names
+from .semiactive import semi_active_law
 from .synthesis import design, design_problem
 
 __all__ = ["design", "design_problem", "Controller", "load_controller", "static_controller", "Scheme", "load_scheme",
-           "scheme_names", "kinematic_map", "static_road_response", "deflection_gain"]
+           "scheme_names", "kinematic_map", "static_road_response", "deflection_gain", "semi_active_law"]

@@ -20,6 +20,21 @@ A scheme file (shipped in ``fullcar/design/schemes/`` or the user's own)::
     time_constant = 0.005        # s, first-order lag in design and plant (0: ideal; else 1e-5 to 10)
     force_limit = 3000.0         # N, saturation in time simulations (0: none; else up to 1e7)
 
+A semi-active scheme (``kind = "semi-active"`` in ``[scheme]``; the default
+kind is ``"active"``) drives each corner's damper between its minimum and
+maximum damping (``damping_range`` of :mod:`fullcar.limits`) instead of an
+actuator; :func:`fullcar.design.semi_active_law` turns it into the law::
+
+    [semi_active]
+    law = "hybrid"               # skyhook | groundhook | hybrid | clipped-optimal
+    sky = 2500.0                 # N s/m on the body's velocity over the corner
+    ground = 2000.0              # N s/m on the wheel's velocity
+    mix = 0.5                    # hybrid: share of skyhook (skyhook 1, groundhook 0)
+
+``clipped-optimal`` clips an LQ force (the passive damper plus an ideal
+actuator designed from ``[outputs]`` and ``[inputs]``, no road model) to what
+the damper can give; the other laws need no ``[outputs]`` or ``[inputs]``.
+
 Bryson's rule: an output at its reference value costs as much as an
 actuator at its reference force. References lie in (1e-9, 1e9] (SI units).
 """
@@ -36,7 +51,28 @@ from fullcar.files import read_toml
 from fullcar.road import COHERENCE_FORMS, PADE_ORDER_RANGE, VARIANTS
 from fullcar.validation import integer
 
-__all__ = ["Scheme", "load_scheme", "scheme_names"]
+__all__ = ["Scheme", "SemiActive", "load_scheme", "scheme_names", "KINDS", "SEMI_ACTIVE_LAWS"]
+
+#: What a scheme drives: actuators (an LQ design) or semi-active dampers.
+KINDS = ("active", "semi-active")
+SEMI_ACTIVE_LAWS = ("skyhook", "groundhook", "hybrid", "clipped-optimal")
+
+
+@dataclass(frozen=True)
+class SemiActive:
+    """A semi-active law's data (see the module docstring): the law and its gains, N·s/m.
+
+    Examples
+    --------
+    >>> from fullcar.design import load_scheme
+    >>> load_scheme("skyhook").semi_active
+    SemiActive(law='skyhook', sky=2500.0, ground=0.0, mix=1.0)
+    """
+
+    law: str
+    sky: float = 0.0
+    ground: float = 0.0
+    mix: float = 1.0
 
 _PROBLEMS = "problem(s) in the control scheme"
 #: [scheme] keys that were renamed: old key → (new key, what it takes).
@@ -100,6 +136,12 @@ class Scheme:
     force_limit: float = 0.0
     description: str = ""
     source: str = field(default="", compare=False)
+    semi_active: SemiActive | None = None
+
+    @property
+    def kind(self) -> str:
+        """``"semi-active"`` with a semi-active law, else ``"active"``."""
+        return "active" if self.semi_active is None else "semi-active"
 
     def output_weights(self, outputs) -> dict[str, float]:
         """Output name → 1/ref², resolving wildcards against ``outputs`` (a model's output names).
@@ -174,21 +216,34 @@ class Scheme:
         return {u: 1.0 / self.input_reference**2 for u in inputs}
 
 
-def scheme_names() -> list[str]:
-    """Names of the shipped schemes.
+def scheme_names(kind: str = "active") -> list[str]:
+    """Names of the shipped schemes of one kind.
+
+    Parameters
+    ----------
+    kind : {"active", "semi-active"}, optional
+        Actuator schemes (for :func:`~fullcar.design.design`) or semi-active ones
+        (for :func:`~fullcar.design.semi_active_law`).
 
     Returns
     -------
     list of str
-        Sorted names, each accepted by :func:`load_scheme` and
-        :func:`~fullcar.design.design`.
+        Sorted names, each accepted by :func:`load_scheme`.
 
     Examples
     --------
     >>> from fullcar.design import scheme_names
     >>> scheme_names()
     ['balanced', 'comfort', 'li-chen', 'road-holding']
+    >>> scheme_names("semi-active")
+    ['clipped-optimal', 'groundhook', 'hybrid', 'skyhook']
     """
+    if kind not in KINDS:
+        raise InputError(f"kind: must be one of {', '.join(KINDS)}, got {kind!r}")
+    return [name for name in _shipped() if load_scheme(name).kind == kind]
+
+
+def _shipped() -> list[str]:
     folder = resources.files("fullcar.design") / "schemes"
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
@@ -259,8 +314,8 @@ def load_scheme(scheme: str | Path) -> Scheme:
     """
     text = None
     if isinstance(scheme, str) and not scheme.endswith(".toml"):
-        if scheme not in scheme_names():
-            raise InputError(f"scheme: must be a shipped scheme ({', '.join(scheme_names())}) or a .toml file, "
+        if scheme not in _shipped():
+            raise InputError(f"scheme: must be a shipped scheme ({', '.join(_shipped())}) or a .toml file, "
                              f"got {scheme!r}")
         source = f"scheme {scheme}"
         text = (resources.files("fullcar.design") / "schemes" / f"{scheme}.toml").read_text(encoding="utf-8")
@@ -270,8 +325,8 @@ def load_scheme(scheme: str | Path) -> Scheme:
         data = read_toml(scheme, _PROBLEMS)
     problems: list[str] = []
     for key in data:
-        if key not in ("scheme", "outputs", "inputs", "actuator"):
-            problems.append(f"[{key}]: unknown table (allowed: scheme, outputs, inputs, actuator)")
+        if key not in ("scheme", "outputs", "inputs", "actuator", "semi_active"):
+            problems.append(f"[{key}]: unknown table (allowed: scheme, outputs, inputs, actuator, semi_active)")
     head = data.get("scheme", {})
     if not isinstance(head, dict) or not isinstance(head.get("name"), str) or not head.get("name"):
         problems.append("[scheme] name: required, a non-empty string")
@@ -280,8 +335,9 @@ def load_scheme(scheme: str | Path) -> Scheme:
         if key in _RENAMED:
             new, allowed = _RENAMED[key]
             problems.append(f"[scheme] {key}: renamed; write {new} = {head[key]!r} ({allowed})")
-        elif key not in ("name", "description", "variant", "coherence_form", "pade_order"):
+        elif key not in ("name", "description", "variant", "coherence_form", "pade_order", "kind"):
             problems.append(f"[scheme] {key}: unknown key")
+    semi, lq = _semi_active(head, data, problems)
     variant = head.get("variant", "independent")
     if variant not in VARIANTS:
         problems.append(f"[scheme] variant = {variant!r}: must be one of {', '.join(VARIANTS)}")
@@ -294,13 +350,16 @@ def load_scheme(scheme: str | Path) -> Scheme:
     except FullcarError as error:
         problems.append(str(error))
     outputs = data.get("outputs", {})
-    if not isinstance(outputs, dict) or not outputs:
+    if (not isinstance(outputs, dict) or not outputs) and lq:
         problems.append("[outputs]: give at least one output with its reference value")
+    if not isinstance(outputs, dict):
         outputs = {}
     refs = {name: _positive(outputs, name, "[outputs]", problems, bounds=REFERENCE_RANGE) for name in outputs}
     inputs = data.get("inputs", {})
     reference: float | dict | None = None
-    if not isinstance(inputs, dict) or not inputs:
+    if not lq and not inputs:
+        reference = 1000.0  # unused: a semi-active law with no LQ design
+    elif not isinstance(inputs, dict) or not inputs:
         problems.append("[inputs]: give reference = <N> or one reference per actuator")
     elif set(inputs) == {"reference"}:
         reference = _positive(inputs, "reference", "[inputs]", problems, bounds=REFERENCE_RANGE)
@@ -320,4 +379,46 @@ def load_scheme(scheme: str | Path) -> Scheme:
     if problems:
         raise InputError.from_problems(source, problems, _PROBLEMS)
     return Scheme(head["name"], {k: v for k, v in refs.items()}, reference, variant, coherence_form, order,
-                  lag, limit, str(head.get("description", "")), source)
+                  lag, limit, str(head.get("description", "")), source, semi)
+
+
+def _semi_active(head: dict, data: dict, problems: list[str]) -> tuple[SemiActive | None, bool]:
+    """The ``[semi_active]`` table of a ``kind = "semi-active"`` scheme, and whether an LQ design is needed."""
+    kind = head.get("kind", "active")
+    table = data.get("semi_active")
+    if kind not in KINDS:
+        problems.append(f"[scheme] kind = {kind!r}: must be one of {', '.join(KINDS)}")
+        return None, True
+    if kind == "active":
+        if table is not None:
+            problems.append('[semi_active]: only for kind = "semi-active" in [scheme]')
+        return None, True
+    if not isinstance(table, dict):
+        problems.append(f"[semi_active]: required for a semi-active scheme, with law = one of "
+                        f"{', '.join(SEMI_ACTIVE_LAWS)}")
+        return None, False
+    law = table.get("law")
+    if law not in SEMI_ACTIVE_LAWS:
+        problems.append(f"[semi_active] law = {law!r}: must be one of {', '.join(SEMI_ACTIVE_LAWS)}")
+    gains = {}
+    for key in table:
+        if key == "law":
+            continue
+        if key not in ("sky", "ground", "mix"):
+            problems.append(f"[semi_active] {key}: unknown key (allowed: law, sky, ground, mix)")
+            continue
+        value = table[key]
+        top = 1.0 if key == "mix" else 1e6
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= top:
+            problems.append(f"[semi_active] {key} = {value!r}: must be a number in [0, {top:g}]"
+                            + ("" if key == "mix" else " N s/m"))
+            continue
+        gains[key] = float(value)
+    defaults = {"skyhook": {"mix": 1.0}, "groundhook": {"mix": 0.0}}.get(law, {})
+    for key in ("sky", "ground") if law == "hybrid" else ("sky",) if law == "skyhook" else (
+            ("ground",) if law == "groundhook" else ()):
+        if key not in gains:
+            problems.append(f"[semi_active] {key}: required for law = {law!r} (N s/m)")
+    if law not in SEMI_ACTIVE_LAWS:
+        return None, False
+    return SemiActive(law, **(defaults | gains)), law == "clipped-optimal"

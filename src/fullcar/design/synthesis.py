@@ -21,6 +21,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from fullcar.errors import InputError
 from fullcar.road import RoadSpectrum, road_model
 from fullcar.validation import positive
 
@@ -259,6 +260,8 @@ def design(vehicle, scheme: Scheme | str = "balanced", *, variant: str | None = 
     True
     """
     scheme = scheme if isinstance(scheme, Scheme) else load_scheme(scheme)
+    if scheme.semi_active is not None:
+        raise InputError(f"scheme: {scheme.name!r} is semi-active; use fullcar.design.semi_active_law")
     v = positive("speed", speed, "m/s")
     problem = design_problem(vehicle, scheme, variant=variant, speed=v, spectrum=spectrum,
                              pade_order=pade_order, coherence_form=coherence_form)
