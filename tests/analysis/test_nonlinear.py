@@ -97,3 +97,28 @@ def test_a_pothole_is_two_ideal_steps_in_the_linear_and_the_limited_simulation()
     limited = simulate_limits(car, pothole(0.03, 0.5, positions, v, start=0.1), t, no_limits(car))
     load = limited.values[0, :, limited.outputs.index("tyre_load")]
     assert np.abs(load - hole.values[:, 1]).max() < 1e-9 * np.abs(hole.values[:, 1]).max()
+
+
+def test_an_active_loop_with_far_limits_is_the_linear_loop_and_its_actuator_stays_within_its_limits():
+    """Quarter car under an LQ design with an actuator lag: no limits → road_event_response of the loop to 1e-9;
+    a 600 N force limit and a 20 kN/s rate limit → the applied force never passes either, and it moves at the
+    rate limit somewhere (the limit binds)."""
+    from dataclasses import replace
+
+    from fullcar.design import Scheme, design
+
+    car = Vehicle("quarter2")
+    loop = design(car, Scheme("ride", {"z_s_ddot": 0.2, "suspension_travel": 0.05}, 1000.0,
+                              time_constant=0.01)).close(car)
+    event = bump(0.05, 1.0, car.road_input_positions(), speed=15.0, start=0.05)
+    t = np.linspace(0.0, 1.0, 1001)
+    linear = road_event_response(loop, event, t, outputs=["z_s_ddot", "suspension_travel"])
+    free = simulate_limits(loop, event, t, no_limits(car))
+    assert np.abs(free.values[0, :, [0, 2]].T - linear.values).max() < 1e-9 * np.abs(linear.values).max()
+    tight = no_limits(car)
+    tight = type(tight)((replace(tight.corners[0], force_limit=600.0, rate_limit=20000.0),))
+    limited = simulate_limits(loop, event, t, tight)
+    force = limited.actuator_force[0, :, 0]
+    assert np.abs(force).max() <= 600.0 * (1 + 1e-9) and np.abs(free.actuator_force).max() > 800.0
+    rate = np.abs(np.diff(force)) / np.diff(t)
+    assert rate.max() <= 20000.0 * (1 + 1e-6) and rate.max() > 19000.0

@@ -239,8 +239,10 @@ def _curve_element(kind, corner, row, column, knots, slopes, intercepts, scale):
     for p in range(m + 1):
         bounds[p, 0] = (1.0, -knots[p - 1]) if p > 0 else (0.0, 1.0)
         bounds[p, 1] = (-1.0, knots[p]) if p < m else (0.0, 1.0)
-    return _Element(kind, corner, np.atleast_2d(row), column, coef, bounds,
-                    lambda s, k=knots: np.searchsorted(k, s[:, 0], side="right"), scale)
+    element = _Element(kind, corner, np.atleast_2d(row), column, coef, bounds,
+                       lambda s, k=knots: np.searchsorted(k, s[:, 0], side="right"), scale)
+    element.knots = knots
+    return element
 
 
 def _points_element(kind, corner, row, column, points, scale):
@@ -400,6 +402,20 @@ class _Plan:
             self.slices.append(slice(start, start + e.rows.shape[0]))
             start += e.rows.shape[0]
         self.strides = np.cumprod([1] + [e.pieces for e in self.elements])[:-1].astype(np.int64)
+        # One-channel curves, the most of the elements, are checked all at once at every step.
+        self.curves = [i for i, e in enumerate(self.elements) if hasattr(e, "knots")]
+        self.others = [i for i, e in enumerate(self.elements) if not hasattr(e, "knots")]
+        width = max([self.elements[i].knots.size for i in self.curves], default=0)
+        self.curve_rows = np.array([self.elements[i].rows[0] for i in self.curves]).reshape(-1, self.nY)
+        self.knots = np.full((len(self.curves), max(width, 1)), np.inf)
+        self.low = np.full((len(self.curves), width + 1), -np.inf)
+        self.high = np.full((len(self.curves), width + 1), np.inf)
+        for row, i in enumerate(self.curves):
+            knots = self.elements[i].knots
+            self.knots[row, :knots.size] = knots
+            self.low[row, 1:knots.size + 1] = knots
+            self.high[row, :knots.size] = knots
+        self.curve_tol = np.array([self.elements[i].tol for i in self.curves])
         self._modes: dict = {}
         self.accel_names = [f"{q}_ddot" for q in module.COORDINATES]
         self.units = [vehicle.unit(n) for n in self.accel_names]
@@ -458,18 +474,29 @@ class _Plan:
 
     def pieces(self, Y: np.ndarray) -> np.ndarray:
         """(R, elements) pieces at Y (R, nY)."""
-        if not self.elements:
-            return np.zeros((Y.shape[0], 0), dtype=np.int64)
-        sigma = Y @ self.channels.T
-        return np.column_stack([e.piece(sigma[:, s]) for e, s in zip(self.elements, self.slices)])
+        out = np.zeros((Y.shape[0], len(self.elements)), dtype=np.int64)
+        if self.curves:
+            sigma = Y @ self.curve_rows.T
+            out[:, self.curves] = (sigma[:, :, None] >= self.knots[None]).sum(axis=2)
+        if self.others:
+            sigma = Y @ self.channels.T
+            for i in self.others:
+                out[:, i] = self.elements[i].piece(sigma[:, self.slices[i]])
+        return out
 
     def outside(self, Y: np.ndarray, pieces: np.ndarray) -> np.ndarray:
         """(R,) True where Y has left the pieces by more than the tolerance."""
         bad = np.zeros(Y.shape[0], dtype=bool)
-        if not self.elements:
+        if self.curves:
+            sigma = Y @ self.curve_rows.T
+            p = pieces[:, self.curves]
+            rows = np.arange(len(self.curves))[None, :]
+            bad |= ((sigma < self.low[rows, p] - self.curve_tol) | (sigma > self.high[rows, p] + self.curve_tol)).any(axis=1)
+        if not self.others:
             return bad
         sigma = Y @ self.channels.T
-        for e, (element, s) in enumerate(zip(self.elements, self.slices)):
+        for e in self.others:
+            element, s = self.elements[e], self.slices[e]
             b = element.bounds[pieces[:, e]]  # (R, nb, k+1)
             values = np.einsum("rbk,rk->rb", b[:, :, :-1], sigma[:, s]) + b[:, :, -1]
             bad |= (values < -element.tol).any(axis=1)
