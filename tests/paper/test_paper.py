@@ -22,7 +22,7 @@ from fullcar.paper.reproduce import FIG2_MODELS, PaperSetup, reproduce
 QUICK = PaperSetup(n_frequencies=300, step_duration=2.0, step_dt=0.002)
 FILES = {"fig2_model_comparison.png", "fig4_active_passive_psd.png", "fig5_step_response.png", "fig_control_laws.png",
          "schemes.csv", "psd.csv", "fig2.csv", "step.csv", "control_laws.csv", "control_laws_psd.csv",
-         "results.csv", "claims.csv", "report.md", "summary.json"}
+         "results.csv", "claims.csv", "report.md", "summary.json", "limits_step.csv", "fig_limits_step.png"}
 
 
 @pytest.fixture(scope="module")
@@ -163,3 +163,16 @@ def test_verdicts_are_the_ones_docs_paper_reproduction_reports(results):
     assert verdicts == {"2.3a": "contradicted", "2.3b": "supported", "4.1": "supported", "4.2a": "supported",
                         "4.2b": "supported", "5a": "supported", "5b": "supported", "5c": "supported",
                         "5d": "not testable as stated"}
+
+
+def test_the_report_states_the_steps_lift_off_and_shows_the_run_with_limits(results):
+    """The li-chen step's linear tyre load falls below 0 N (lift-off); the run with limits never does."""
+    res, out = results
+    text = (out / "report.md").read_text(encoding="utf-8")
+    section = text[text.index("## Limits: the step"):]
+    linear = next(line for line in section.splitlines() if line.startswith("| li-chen | linear |"))
+    limited = next(line for line in section.splitlines() if line.startswith("| li-chen | with limits |"))
+    assert float(linear.split("|")[3]) < 0 and linear.split("|")[5].strip() == "yes"
+    assert float(limited.split("|")[3]) == 0.0 and float(limited.split("|")[6]) > 0
+    header = (out / "limits_step.csv").read_text(encoding="utf-8").splitlines()[0]
+    assert header.startswith("time [s],linear | tyre1_load total [N]")

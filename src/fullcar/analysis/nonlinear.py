@@ -26,7 +26,10 @@ channel's boundary a polynomial in time, located by a sign scan of that
 polynomial on 16 points then Brent's method to 1e-15 s; the new mode
 starts from there. A boundary crossed and re-crossed inside one step without
 showing at the end or at a scan point is not seen (the vector field is
-continuous, so the error is the size of that excursion). An ideal step
+continuous, so the error is the size of that excursion); neither is a
+trajectory that runs along a boundary, where each piece sends it back to
+the other: after 24 splits in one step the rest of it is finished in the
+piece it is on. An ideal step
 (events) moves z by E·h, the tyre damper's impulse, as in the linear model,
 except that a lifted tyre, or a tyre that only pushes meeting a step down,
 gets no impulse.
@@ -59,7 +62,7 @@ from .results import Result
 
 __all__ = ["DamperLaw", "NonlinearResponse", "simulate_limits", "simulate_road_limits"]
 
-_TERMS, _SCAN, _MAX_SWITCHES = 40, 16, 200
+_TERMS, _SCAN, _MAX_SWITCHES, _GRAZING = 40, 16, 200, 24
 
 
 class DamperLaw(NamedTuple):
@@ -503,14 +506,15 @@ class _Plan:
         return bad
 
     def boundary_rows(self, pieces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Boundaries of one realisation's pieces as rows over Y (nb, nY), with their tolerances."""
-        rows, tols = [], []
+        """Boundaries of one realisation's pieces as rows over Y (nb, nY), their tolerances and elements."""
+        rows, tols, owners = [], [], []
         for e, element in enumerate(self.elements):
             for b in element.bounds[pieces[e]]:
                 if np.any(b[:-1]):
                     rows.append(b[:-1] @ element.rows + b[-1] * self._one())
                     tols.append(element.tol)
-        return (np.array(rows) if rows else np.zeros((0, self.nY))), np.array(tols)
+                    owners.append(e)
+        return (np.array(rows) if rows else np.zeros((0, self.nY))), np.array(tols), owners
 
     def forces(self, Y: np.ndarray) -> list[np.ndarray]:
         """Each element's correction force at Y (..., nY)."""
@@ -643,7 +647,7 @@ def _split(plan, z, e, tau, kind, aug, pieces):
     """Advance one realisation over [0, τ], splitting at every switching instant."""
     Z = np.concatenate([z, e])
     left = tau
-    for _ in range(_MAX_SWITCHES):
+    for count in range(_MAX_SWITCHES):
         code = plan.mode(pieces)
         Maug, T = aug(code, kind)
         h = left
@@ -652,17 +656,20 @@ def _split(plan, z, e, tau, kind, aug, pieces):
             h /= 2
             terms = _taylor(Maug, Z, h)
         powers = np.arange(terms.shape[0])
-        rows, tols = plan.boundary_rows(pieces)
+        rows, tols, owners = plan.boundary_rows(pieces)
         g = (terms @ T.T) @ rows.T if rows.size else np.zeros((terms.shape[0], 0))  # (n, nb): coefficients in s=t/h
-        first = math.inf
+        first, forced = math.inf, None
         grid = np.linspace(0.0, 1.0, _SCAN + 1)
-        for b in range(g.shape[1]):
+        # A trajectory that runs along a boundary (both pieces give the same force there, and each sends it
+        # back to the other) is finished in the current piece: the force is continuous, so the error is of
+        # the size of the excursion, below the boundaries' tolerance times the pieces' slopes.
+        for b in range(g.shape[1] if count < _GRAZING else 0):
             values = (grid[:, None] ** powers[None]) @ g[:, b]
             if not np.any(values < -tols[b]):
                 continue
             j = int(np.flatnonzero(values < 0)[0])  # the first sign change brackets the crossing
-            if j == 0:
-                first = 0.0
+            if j == 0:  # already (within the tolerance) on the far side: the element moves on now
+                first, forced = 0.0, (owners[b], grid[int(np.flatnonzero(values < -tols[b])[0])])
                 break
             root = optimize.brentq(lambda s: (s ** powers) @ g[:, b], grid[j - 1], grid[j], xtol=1e-15 / h)
             first = min(first, root)
@@ -675,8 +682,13 @@ def _split(plan, z, e, tau, kind, aug, pieces):
         Z = (first ** powers) @ terms
         left -= first * h
         # The new pieces: where the trajectory goes just past the switch.
-        ahead = ((first + 1e-7) ** powers) @ terms if first * h + 1e-7 * h < h else Z + 1e-7 * h * (Maug @ Z)
-        pieces = plan.pieces((T @ ahead)[None])[0]
+        if forced is not None:
+            owner, at = forced
+            pieces = pieces.copy()
+            pieces[owner] = plan.pieces((T @ ((at ** powers) @ terms))[None])[0][owner]
+        else:
+            ahead = ((first + 1e-7) ** powers) @ terms if first + 1e-7 < 1 else Z + 1e-7 * h * (Maug @ Z)
+            pieces = plan.pieces((T @ ahead)[None])[0]
         if left <= 1e-15:
             return Z[:plan.nz]
     raise NumericalError(f"limits: more than {_MAX_SWITCHES} switches within one step of {tau:g} s "

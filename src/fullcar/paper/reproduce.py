@@ -517,8 +517,8 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
     >>> results = reproduce(PaperSetup(), out_dir="paper")  # doctest: +SKIP
     >>> sorted(path.name for path in results.files)  # doctest: +SKIP
     ['claims.csv', 'control_laws.csv', 'control_laws_psd.csv', 'fig2.csv', 'fig2_model_comparison.png',
-     'fig4_active_passive_psd.png', 'fig5_step_response.png', 'fig_control_laws.png', 'psd.csv', 'report.md',
-     'results.csv', 'schemes.csv', 'step.csv', 'summary.json']
+     'fig4_active_passive_psd.png', 'fig5_step_response.png', 'fig_control_laws.png', 'fig_limits_step.png',
+     'limits_step.csv', 'psd.csv', 'report.md', 'results.csv', 'schemes.csv', 'step.csv', 'summary.json']
     >>> seat = results.passive_psd.rms()["y8_ddot"], results.active_psd["li-chen"].rms()["y8_ddot"]  # doctest: +SKIP
     >>> [round(rms, 3) for rms in seat]  # m/s^2, passive and active  # doctest: +SKIP
     [0.664, 0.354]
@@ -626,6 +626,7 @@ def _psd_csv(path: Path, frequency, cases: list[tuple[str, SpectralResponse]]) -
 def _write_files(results: PaperResults, out: Path) -> list[Path]:
     from fullcar.paper import figures, report
     from fullcar.files import json_text
+    from fullcar.paper.limits import limits_section
 
     files = figures.paper_figures(results, out)
     table = results.rms_table()
@@ -656,7 +657,7 @@ def _write_files(results: PaperResults, out: Path) -> list[Path]:
     claims = report.evaluate_claims(rows, results.setup.scheme)
     files.append(_csv(out / "claims.csv", list(report.CLAIM_COLUMNS), report.claim_rows(claims)))
     path = out / "report.md"
-    path.write_text(report.render(results, claims, rows), encoding="utf-8")
+    path.write_text(report.render(results, claims, rows) + limits_section(results, out, files), encoding="utf-8")
     files.append(path)
     path = out / "summary.json"
     path.write_text(json_text({
