@@ -32,7 +32,7 @@ RUNS = {
     "parameter_sweep.py": ["--quick"],
 }
 # Not run here: the study behind docs/control.md takes about a minute.
-NOT_RUN = {"control_study.py"}
+NOT_RUN = {"control_study.py", "limits_study.py"}
 
 
 @pytest.fixture(scope="module")

@@ -152,17 +152,32 @@ def _simulate(args: argparse.Namespace) -> int:
     from fullcar.parameters import parameters_from_file
     from fullcar.vehicle import Vehicle
 
+    from fullcar.validation import seed
+
+    seed("--seed", args.seed)
     params = parameters_from_file(args.params, args.model) if args.params else None
-    system = Vehicle(args.model, params)
+    system = car = Vehicle(args.model, params)
     label = f"{system.model}, passive"
     if args.gain:
         from fullcar.design import load_controller
 
         system = load_controller(args.gain).close(system)
         label = f"{system.model} under {args.gain}"
+    limits = _limits(args, car)
     spectrum = road.RoadSpectrum.from_class(args.road_class)
     report = ride(system, spectrum, args.speed, args.duration, fs=args.fs, seed=args.seed,
-                  coherence=args.coherence, label=label, skip=args.skip)
+                  coherence=args.coherence, label=label, skip=args.skip, limits=limits)
+    print(f"seed {report.setup['seed']} (give --seed {report.setup['seed']} for the same road)", file=sys.stderr)
+    if args.with_limits or args.semi_active:
+        from fullcar.analysis.nonlinear import simulate_road_limits
+        from fullcar.design import semi_active_law
+
+        law = semi_active_law(car, args.semi_active, speed=args.speed) if args.semi_active else None
+        limited = simulate_road_limits(car if law else system, spectrum, args.speed, args.duration, limits,
+                                       fs=args.fs, seed=report.setup["seed"], coherence=args.coherence,
+                                       semi_active=law)
+        report.corners["with_limits"] = {"limits": limits.source, "semi_active": args.semi_active,
+                                         **limited.summary(args.skip)}
     for path in report.write(args.out):
         print(f"wrote {path}", file=sys.stderr)
     for name, m in report.metrics.items():
@@ -171,7 +186,30 @@ def _simulate(args: argparse.Namespace) -> int:
     if report.occupant:
         axes = ", ".join(f"{a} {report.occupant[a]}" for a in ("z", "rx", "ry") if a in report.occupant)
         print(f"point vibration total value a_v {report.occupant['a_v']:.4g} m/s^2 ({axes})")
+    _print_corners(report.corners)
     return 0
+
+
+def _limits(args, car):
+    """The car's limits: --limits FILE, else the default car's."""
+    from fullcar.limits import default_limits, load_limits
+
+    return load_limits(args.limits, car) if args.limits else default_limits(car)
+
+
+def _print_corners(corners: dict) -> None:
+    for name, m in corners.get("travel", {}).items():
+        print(f"{name}: rms {m['rms_m'] * 1000:.4g} mm, peak {m['peak_m'] * 1000:.4g} mm")
+    for name, m in corners.get("tyre_load", {}).items():
+        print(f"{name}: rms {m['rms_N']:.4g} N, smallest total {m['min_total_N']:.4g} N (static {m['static_N']:.4g} N)")
+    if "validity" in corners:
+        print("linear model valid: " + ", ".join(f"{k} {v:.3g}" if not isinstance(v, bool) else f"{k} {v}"
+                                                 for k, v in corners["validity"].items()))
+    if "with_limits" in corners:
+        m = corners["with_limits"]
+        print(f"with limits: travel peak {m['travel_peak_m'] * 1000:.4g} mm, smallest tyre load "
+              f"{m['min_tyre_load_N']:.4g} N, off the ground {m['time_off_ground_s'] * 1000:.4g} ms, actuator "
+              f"mean power {max(m['actuator_mean_power_W']):.4g} W, damper power {sum(m['damper_mean_power_W']):.4g} W")
 
 
 def _paper(args: argparse.Namespace) -> int:
@@ -243,18 +281,44 @@ def _compare(args: argparse.Namespace) -> int:
 
     plant = _design_vehicle(args.plant, args.params, args.seat)
     design_model = _design_vehicle(args.design_model, args.params, args.seat)
+    from fullcar.design.limited import table_flags
+
     table = compare(args.schemes, plant, design_model, variants=args.variants or VARIANTS, speed=args.speed,
                     spectrum=RoadSpectrum.from_class(args.road_class), absolute=not args.no_absolute,
                     time_domain=args.time_domain)
+    limits = _limits(args, plant)
+    table_flags(table.rows, limits)
     files = write_comparison(table, args.out)
     keys = [k for k in table.rows[0] if k.startswith(("seat a_w", "travel rms", "tyre load", "force rms",
-                                                       "step final travel", "sigma_min", "time-domain saturated"))]
+                                                       "step final travel", "sigma_min", "time-domain saturated",
+                                                       "P(lift-off)", "P(stop)"))]
     width = max(len(r["case"]) for r in table.rows) + 2
     print(f"{'case':<{width}}" + "".join(f"{k:>32}" for k in keys))
     for row in table.rows:
         print(f"{row['case']:<{width}}" + "".join(f"{row[k]:>32.4g}" for k in keys))
+    if args.with_limits or args.semi_active:
+        _compare_limits(args, plant, limits)
     print("wrote: " + ", ".join(str(p) for p in files), file=sys.stderr)
     return 0
+
+
+def _compare_limits(args, plant, limits) -> None:
+    """The passive car and each semi-active scheme, with and without the limits, on one road and a step."""
+    import numpy as np
+
+    from fullcar.design import semi_active_law
+    from fullcar.design.limited import limited_comparison
+    from fullcar.road import RoadSpectrum, step
+
+    cases = {"passive": plant} | {name: semi_active_law(plant, name, speed=args.speed) for name in args.semi_active}
+    rows = limited_comparison(plant, cases, limits, spectrum=RoadSpectrum.from_class(args.road_class),
+                              speed=args.speed, duration=args.time_domain or 10.0, fs=500.0, seed=1,
+                              event=step(0.05, plant.road_input_positions(), args.speed, start=0.1),
+                              event_time=np.arange(0.0, 3.0005, 0.002))
+    keys = [k for k in rows[0] if k not in ("case", "limits")]
+    print("\nwith limits (" + limits.source + "; seed 1): " + ", ".join(keys))
+    for row in rows:
+        print(f"{row['case']:<18}{row['limits'][:10]:<12}" + "".join(f"{row[k]:>11.4g}" for k in keys))
 
 
 def _sweep(args: argparse.Namespace) -> int:
@@ -460,11 +524,16 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--speed", type=float, default=20.0, help="m/s (default 20)")
     p.add_argument("--duration", type=float, default=60.0, help="s (default 60)")
     p.add_argument("--fs", type=float, default=500.0, help="sampling rate, Hz (default 500)")
-    p.add_argument("--seed", type=int, help="random seed (same seed, same road)")
+    p.add_argument("--seed", type=int, help="random seed >= 0 (same seed, same road; default: drawn and recorded)")
     p.add_argument("--coherence", choices=COHERENCE, default="isotropic", metavar="COHERENCE",
                    help="left/right coherence of the tracks: %(choices)s (default %(default)s)")
     p.add_argument("--skip", type=float, default=5.0, help="seconds left out of the metrics (default 5)")
     p.add_argument("--gain", help="controller JSON written by `fullcar design` (default: passive)")
+    p.add_argument("--limits", help="TOML file with a [limits] table (default: the default car's limits)")
+    p.add_argument("--with-limits", action="store_true",
+                   help="also simulate the same road with the limits (stops, lift-off, dampers, actuators)")
+    p.add_argument("--semi-active", metavar="SCHEME",
+                   help="with limits, semi-active dampers under this scheme (e.g. skyhook) on the passive car")
     p.add_argument("-o", "--out", default="out/simulate", help="output folder (default out/simulate)")
     p.set_defaults(run=_simulate)
 
@@ -510,6 +579,11 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--no-absolute", action="store_true", help="leave out the paper's absolute-law contrast")
     p.add_argument("--time-domain", type=number, default=0.0, metavar="SECONDS",
                    help="also simulate this long a random road with saturating actuators (default 0: skip)")
+    p.add_argument("--limits", help="TOML file with a [limits] table (default: the default car's limits)")
+    p.add_argument("--with-limits", action="store_true",
+                   help="also simulate the passive car with and without the limits (random road and step)")
+    p.add_argument("--semi-active", nargs="+", default=[], metavar="SCHEME",
+                   help="semi-active schemes to add to the run with limits (e.g. skyhook clipped-optimal)")
     output_dir(p, "-o", "--out", default="out/compare", help="folder for comparison.csv/.json and plots")
     p.set_defaults(run=_compare)
 

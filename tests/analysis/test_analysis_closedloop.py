@@ -88,3 +88,28 @@ def test_simulate_command_refuses_a_bad_gain_file_without_writing(tmp_path, caps
     assert main(["simulate", "quarter2", "--gain", str(bad), "-o", str(tmp_path / "out")]) == 2
     assert "not a fullcar controller file" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.slow
+def test_simulate_records_its_seed_rates_seat_and_body_only_and_runs_the_same_road_with_limits(tmp_path, capsys):
+    """No --seed: one is drawn and recorded, and giving it back gives the same road; a negative seed is one
+    clear error; ISO metrics only for seat and body (no wheel); travel, tyre load, the validity flags and
+    the run with semi-active dampers and limits in the summary."""
+    out = tmp_path / "a"
+    assert main(["simulate", "full8", "--duration", "3", "--skip", "1", "-o", str(out)]) == 0
+    first = json.loads((out / "summary.json").read_text())
+    seed = first["setup"]["seed"]
+    assert isinstance(seed, int) and seed >= 0
+    again = tmp_path / "b"
+    assert main(["simulate", "full8", "--duration", "3", "--skip", "1", "--seed", str(seed), "--semi-active",
+                 "skyhook", "-o", str(again)]) == 0
+    second = json.loads((again / "summary.json").read_text())
+    assert second["metrics"] == first["metrics"] and second["setup"]["seed"] == seed
+    assert set(first["metrics"]) == {"y5_ddot", "y6_ddot", "y7_ddot", "y8_ddot"}
+    assert set(first["travel"]) == {f"suspension{i}_travel" for i in range(1, 5)}
+    assert first["tyre_load"]["tyre1_load"]["static_N"] > 5000 and 0 < first["validity"]["P_lift_off"] < 1e-3
+    assert second["with_limits"]["semi_active"] == "skyhook" and second["with_limits"]["min_tyre_load_N"] > 0
+    capsys.readouterr()
+    assert main(["simulate", "full8", "--seed", "-3", "-o", str(tmp_path / "c")]) == 2
+    err = capsys.readouterr().err
+    assert "--seed: must be an integer >= 0, got -3" in err and err.count("error") == 1

@@ -1,10 +1,17 @@
 """A random-road ride: one time simulation, its ISO 2631-1 metrics, and the files that record it.
 
 :func:`ride` simulates a system (a Vehicle or a closed loop) on an ISO 8608
-road (:func:`fullcar.analysis.timesim.simulate_road`) and evaluates every
-acceleration output: translations (unit m/s²) with Wk, rotations (rad/s²)
-with We (ISO 2631-1 seat-surface weightings, the weighting chosen from the
-output's unit in the model's metadata). The occupant is the first of the
+road (:func:`fullcar.analysis.timesim.simulate_road`) and evaluates the
+accelerations ISO 2631-1 rates, those of the seat and the body (not the
+wheels, the coordinates the model's ``CORNERS`` name as wheels):
+translations (unit m/s²) with Wk, rotations (rad/s²) with We (seat-surface
+weightings, the weighting chosen from the output's unit in the model's
+metadata). It also reports each corner's suspension travel and tyre load
+(RMS, peak, the smallest total load) and, given the car's limits, the
+Gaussian probabilities of leaving the linear model
+(:func:`fullcar.analysis.validity.gaussian_flags`). Without a seed it draws
+one and records it, so the same road can be run again (passive and active
+alike). The occupant is the first of the
 model's ``SEATS`` (else the body the first corner carries, ``CORNERS``);
 its vertical acceleration (z) and its carrier's roll (rx) and pitch (ry)
 accelerations (``BODIES``) give the point vibration total value with the
@@ -25,7 +32,9 @@ import numpy as np
 
 from fullcar.comfort import SEAT_SURFACE, point_vibration_total_value, vibration_metrics
 from fullcar.files import atomic_file, check_output_dir, json_text, write_text
+from fullcar.limits import static_element_forces
 from fullcar.road.iso8608 import RoadSpectrum
+from fullcar.validation import seed as check_seed
 
 from .results import Result
 from .timesim import TimeResponse, simulate_road
@@ -50,7 +59,10 @@ class RideReport(Result):
     occupant : dict
         Axis ("z", "rx", "ry") → output used, and ``a_v``, the point vibration total value (m/s²).
     setup : dict
-        What was simulated (model, road, speed, duration, sampling, seed, controller).
+        What was simulated (model, road, speed, duration, sampling, the seed used, controller).
+    corners : dict
+        ``travel`` and ``tyre_load``: output name → statistics (m; N, with the static and smallest total
+        load), and with limits ``validity`` (Gaussian probabilities); empty for a system with no corners.
     outputs : tuple of str
         The acceleration outputs evaluated (the keys of ``metrics``).
     units : tuple of str
@@ -63,15 +75,16 @@ class RideReport(Result):
     >>> from fullcar.vehicle import Vehicle
     >>> report = ride(Vehicle("quarter2"), RoadSpectrum.from_class("C"), 20.0, 10.0, fs=200.0, seed=1)
     >>> print(sorted(report.summary()), report.setup["speed_m_s"], report.setup["fs_Hz"])
-    ['metrics', 'occupant', 'setup'] 20.0 200.0
+    ['metrics', 'occupant', 'setup', 'travel', 'tyre_load'] 20.0 200.0
     >>> print(report.outputs, report.of("z_s_ddot") == report.metrics["z_s_ddot"]["rms"])
-    ('z_s_ddot', 'z_u_ddot') True
+    ('z_s_ddot',) True
     """
 
     response: TimeResponse
     metrics: dict
     setup: dict
     occupant: dict
+    corners: dict = None
 
     axis = None
     quantity = "ISO 2631-1 weighted rms"
@@ -100,9 +113,10 @@ class RideReport(Result):
         Returns
         -------
         dict
-            Keys ``setup``, ``occupant``, ``metrics`` and, for a closed loop, ``forces``.
+            Keys ``setup``, ``occupant``, ``metrics``, ``travel``, ``tyre_load`` (and ``validity`` with limits)
+            and, for a closed loop, ``forces``.
         """
-        out = {"setup": self.setup, "occupant": self.occupant, "metrics": self.metrics}
+        out = {"setup": self.setup, "occupant": self.occupant, "metrics": self.metrics, **(self.corners or {})}
         if self.response.forces is not None:
             forces = self.response.forces[0]
             out["forces"] = {"rms_N": np.sqrt(np.mean(forces**2, axis=0)).tolist(),
@@ -143,7 +157,7 @@ class RideReport(Result):
 
 def ride(system, spectrum: RoadSpectrum, speed: float, duration: float, *, fs: float = 500.0,
          seed: int | None = None, coherence: str = "isotropic", hold: str = "foh", label: str = "",
-         skip: float = 0.0) -> RideReport:
+         skip: float = 0.0, limits=None) -> RideReport:
     """Simulate ``system`` for ``duration`` s at ``speed`` m/s on ``spectrum`` and evaluate ISO 2631-1 metrics.
 
     ``skip`` (s): the metrics leave out the first seconds (the start from rest).
@@ -161,7 +175,7 @@ def ride(system, spectrum: RoadSpectrum, speed: float, duration: float, *, fs: f
     fs : float, optional
         Sampling rate, Hz.
     seed : int, optional
-        Seed of the road phases.
+        Seed of the road phases (>= 0); default one drawn afresh, recorded in ``setup``.
     coherence : {"isotropic", "none", "identical"}, optional
         Coherency between tracks.
     hold : {"foh", "zoh"}, optional
@@ -170,6 +184,8 @@ def ride(system, spectrum: RoadSpectrum, speed: float, duration: float, *, fs: f
         What to call the system in ``setup``; default its ``repr``.
     skip : float, optional
         Seconds left out of the metrics at the start, s.
+    limits : Limits, optional
+        The car's limits (:mod:`fullcar.limits`): adds the Gaussian validity flags.
 
     Returns
     -------
@@ -188,13 +204,17 @@ def ride(system, spectrum: RoadSpectrum, speed: float, duration: float, *, fs: f
     >>> report = ride(Vehicle("quarter2"), RoadSpectrum.from_class("C"), 20.0, 10.0, fs=200.0, seed=1, skip=1.0)
     >>> body = report.metrics["z_s_ddot"]
     >>> print(list(report.metrics), report.occupant["z"], body["weighting"])
-    ['z_s_ddot', 'z_u_ddot'] z_s_ddot Wk
+    ['z_s_ddot'] z_s_ddot Wk
     >>> print(report.occupant["a_v"] == body["rms"], f"{body['rms']:.2f} < {body['unweighted_rms']:.2f} m/s^2")
     True 0.61 < 0.82 m/s^2
     """
-    names = [n for n in system.road_matrices("all").outputs if system.unit(n) in WEIGHTING_BY_UNIT]
-    response = simulate_road(system, spectrum, speed, duration, names, fs=fs, seed=seed, coherence=coherence,
-                             hold=hold)
+    seed = check_seed("seed", seed)
+    if seed is None:
+        seed = int(np.random.SeedSequence().generate_state(1)[0])
+    names = _rated(system)
+    travel, loads = _corner_outputs(system)
+    response = simulate_road(system, spectrum, speed, duration, names + travel + loads, fs=fs, seed=seed,
+                             coherence=coherence, hold=hold)
     keep = response.time >= skip
     metrics = {}
     for name in names:
@@ -205,7 +225,53 @@ def ride(system, spectrum: RoadSpectrum, speed: float, duration: float, *, fs: f
     setup = {"system": label or repr(system), "gd0_m3": spectrum.gd0, "waviness": spectrum.waviness,
              "band_cycles_per_m": list(spectrum.band), "speed_m_s": speed, "duration_s": duration,
              "fs_Hz": fs, "seed": seed, "coherence": coherence, "hold": hold, "skip_s": skip}
-    return RideReport(response, metrics, setup, occupant)
+    return RideReport(response, metrics, setup, occupant, _corners(system, response, keep, travel, loads, limits))
+
+
+def _rated(system) -> list[str]:
+    """The acceleration outputs ISO 2631-1 rates: every one but the wheels' (``CORNERS``)."""
+    names = [n for n in system.road_matrices("all").outputs if system.unit(n) in WEIGHTING_BY_UNIT]
+    vehicle = system.plant
+    if vehicle is None:
+        return names
+    wheels = {_acceleration_outputs(vehicle).get(c["wheel"]) for c in vehicle.module.CORNERS}
+    return [n for n in names if n not in wheels]
+
+
+def _corner_outputs(system) -> tuple[list[str], list[str]]:
+    """Each corner's ``<suspension>_travel`` and ``<tyre>_load`` outputs (those the model builds)."""
+    vehicle = system.plant
+    if vehicle is None:
+        return [], []
+    known = set(system.road_matrices("all").outputs)
+    corners = vehicle.module.CORNERS
+    travel = [f"{c['suspension']}_travel" for c in corners if f"{c['suspension']}_travel" in known]
+    loads = [f"{c['tyre']}_load" for c in corners if f"{c['tyre']}_load" in known]
+    return travel, loads
+
+
+def _corners(system, response, keep, travel, loads, limits) -> dict:
+    """Travel and tyre-load statistics, and with limits the Gaussian validity flags."""
+    from .validity import gaussian_flags
+
+    if not travel and not loads:
+        return {}
+    vehicle = system.plant
+    module = vehicle.module
+    static = static_element_forces(vehicle)
+    n0 = [float(static[module.ELEMENTS.index(c["tyre"])]) for c in module.CORNERS]
+    out = {"travel": {}, "tyre_load": {}}
+    for name in travel:
+        x = response.of(name)[0, keep]
+        out["travel"][name] = {"rms_m": float(np.sqrt(np.mean(x**2))), "peak_m": float(np.abs(x).max())}
+    for name, static_load in zip(loads, n0):
+        x = response.of(name)[0, keep]
+        out["tyre_load"][name] = {"rms_N": float(np.sqrt(np.mean(x**2))), "static_N": static_load,
+                                  "min_total_N": float(static_load + x.min())}
+    if limits is not None and len(travel) == len(loads) == len(limits.corners):
+        rms = [[out["travel"][n]["rms_m"] for n in travel], [out["tyre_load"][n]["rms_N"] for n in loads]]
+        out["validity"] = gaussian_flags(limits, n0, *rms)
+    return out
 
 
 def _acceleration_outputs(vehicle) -> dict[str, str]:

@@ -22,7 +22,7 @@ from fullcar.comfort import vibration_metrics
 from fullcar.limits import Limits, no_limits
 from fullcar.road import RoadEvent, RoadSpectrum
 
-__all__ = ["limited_comparison", "occupant_coordinates"]
+__all__ = ["limited_comparison", "occupant_coordinates", "table_flags"]
 
 
 def occupant_coordinates(vehicle) -> tuple[str, str]:
@@ -129,3 +129,46 @@ def _free(plant, limits: Limits, law) -> Limits:
         return free
     return Limits(tuple(type(c)(damping_range=lim.damping_range) for c, lim in zip(free.corners, limits.corners)),
                   "none")
+
+
+def table_flags(rows: list[dict], limits: Limits) -> list[dict]:
+    """Each comparison row (:class:`fullcar.design.evaluate.ComparisonTable`) with its validity flags added.
+
+    From the row's own exact values: the Gaussian share of time a tyre is off the road,
+    ½ erfc(1 / (ρ√2)) with ρ the largest "tyre load rms / static" ratio, and at a stop,
+    ½ erfc(c / (σ√2)) with σ the largest travel RMS and c the smallest clearance; and the step's peak
+    travel against that clearance.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The table's rows; changed in place and returned.
+    limits : Limits
+        The car's limits.
+
+    Returns
+    -------
+    list of dict
+        The rows, with ``P(lift-off) [-]``, ``P(stop) [-]`` and ``step travel / clearance [-]``.
+
+    Examples
+    --------
+    >>> from fullcar.design.limited import table_flags
+    >>> from fullcar.limits import CornerLimits, Limits
+    >>> row = {"tyre load rms / static max [-]": 0.25, "travel rms max [m]": 0.02, "step peak travel [m]": 0.06}
+    >>> flags = table_flags([row], Limits((CornerLimits(bump_clearance=0.08, rebound_clearance=0.1),)))[0]
+    >>> f"{flags['P(lift-off) [-]']:.2e}", f"{flags['P(stop) [-]']:.2e}", flags["step travel / clearance [-]"]
+    ('3.17e-05', '3.17e-05', 0.75)
+    """
+    from scipy.special import erfc
+
+    clearance = min(min(c.bump_clearance, c.rebound_clearance) for c in limits.corners)
+    for row in rows:
+        ratio, sigma = row.get("tyre load rms / static max [-]"), row.get("travel rms max [m]")
+        if ratio is not None:
+            row["P(lift-off) [-]"] = float(0.5 * erfc(1.0 / (ratio * np.sqrt(2.0)))) if ratio > 0 else 0.0
+        if sigma is not None:
+            row["P(stop) [-]"] = float(0.5 * erfc(clearance / (sigma * np.sqrt(2.0)))) if sigma > 0 else 0.0
+        if "step peak travel [m]" in row:
+            row["step travel / clearance [-]"] = float(row["step peak travel [m]"] / clearance)
+    return rows
