@@ -9,6 +9,7 @@ PSDs are one-sided.
 
 from .coherence import COHERENCE, FRONT_REAR, isotropic_coherence
 from .events import SIDES, RoadEvent, bump, pothole, ramp, speed_hump, step
+from .measured import MeasuredProfile, read_profile
 from .filters import (
     integrated_white_noise,
     pade_delay,
@@ -42,5 +43,5 @@ __all__ = [
     "cross_spectral_matrix",
     "RoadRateModel", "road_rate_model", "RoadModel", "road_model", "VARIANTS", "COHERENCE_FORMS", "tracks",
     "white_noise_intensity", "NOISE_INTENSITY", "PADE_ORDER_RANGE", "pade_phase_error", "pade_bandwidth",
-    "SIDES", "RoadEvent", "step", "ramp", "bump", "speed_hump", "pothole",
+    "SIDES", "RoadEvent", "step", "ramp", "bump", "speed_hump", "pothole", "MeasuredProfile", "read_profile",
 ]
