@@ -104,9 +104,9 @@ def radau(car, limits, road, dt, t_end, rtol=1e-10, atol=1e-12):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="10 s instead of 60 s, 0.5 s of Radau, 100 roads")
+    parser.add_argument("--quick", action="store_true", help="10 s instead of 60 s, 0.2 s of Radau, 100 roads")
     args = parser.parse_args()
-    duration, t_ref, many = (10.0, 0.5, 100) if args.quick else (60.0, 2.0, 1000)
+    duration, t_ref, many = (10.0, 0.2, 100) if args.quick else (60.0, 0.5, 1000)
     car = Vehicle("full8")
     limits = default_limits(car).replace_all(damper=None)
     fs, speed = 1000.0, 25.0
@@ -134,12 +134,12 @@ def main() -> None:
     roads = wheel_realisations(RoadSpectrum.from_class("C"), car.road_input_positions(), 20.0 * 2.0, 20.0 / fs,
                                realisations=many, seed=3)
     start = time.perf_counter()
-    one = simulate_limits(car, roads[:1], 1 / fs, default_limits(car), start="static")
+    one = simulate_limits(car, roads[:1], 1 / fs, limits, start="static")
     t_one = time.perf_counter() - start
     start = time.perf_counter()
-    batch = simulate_limits(car, roads, 1 / fs, default_limits(car), start="static")
+    batch = simulate_limits(car, roads, 1 / fs, limits, start="static")
     t_batch = time.perf_counter() - start
-    print(f"3. {many} realisations x 2 s at 1 kHz (class C, 20 m/s, all default limits) batched: {t_batch:.1f} s, "
+    print(f"3. {many} realisations x 2 s at 1 kHz (class C, 20 m/s, stops and lift-off) batched: {t_batch:.1f} s, "
           f"{t_batch / many * 1e3:.1f} ms per realisation against {t_one * 1e3:.0f} ms for one alone "
           f"({t_one * many / t_batch:.0f}x); {batch.switches} split steps; first realisation equal to the lone "
           f"run: {np.abs(batch.states[0] - one.states[0]).max():.1e}")

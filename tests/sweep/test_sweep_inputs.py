@@ -181,3 +181,4 @@ def test_run_refuses_an_empty_or_non_path_output():
     for bad in ("", 123):
         with pytest.raises(InputError, match="output: expected a folder path"):
             run(spec, output=bad, lazy=True)
+

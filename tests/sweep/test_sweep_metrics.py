@@ -237,3 +237,28 @@ def test_rate_cutoff_below_the_road_band_is_refused():
         with pytest.raises(InputError, match="rate_cutoff: expected a number of Hz from 0.1 to 10000"):
             parse_spec({"model": "quarter2", "metrics": ["suspension_travel"], "rate_cutoff": bad})
     assert parse_spec({"model": "quarter2", "metrics": ["suspension_travel"], "rate_cutoff": 50.0}).data["rate_cutoff"] == 50.0
+
+
+def test_an_exceed_metric_is_the_gaussian_share_of_time_past_its_level():
+    """P(travel < −b) = Φ(−b/σ) (scipy.stats.norm) with σ the exact stationary RMS (covariance_rms)."""
+    from scipy.stats import norm
+
+    from fullcar.analysis.covariance import covariance_rms
+    from fullcar.models import resolve
+    from fullcar.road import RoadSpectrum, road_rate_model
+    from fullcar.sweep.metrics import Metric, parse_metrics, stationary_metrics
+    from fullcar.vehicle import Vehicle
+
+    problems = []
+    _, extra = parse_metrics([{"exceed": "suspension_travel", "level": -0.03}, {"exceed": "tyre_load", "level": 0}],
+                             resolve("quarter2"), problems)
+    assert extra == [{"kind": "exceed", "output": "suspension_travel", "level": -0.03}]
+    assert len(problems) == 1 and "level: expected a finite, non-zero number" in problems[0]
+    metric = Metric.from_data(extra[0])
+    assert metric.column("m") == "P(suspension_travel < -0.03) [-]"
+    car, road = Vehicle("quarter2"), RoadSpectrum.from_class("E")
+    rm = car.road_matrices(["suspension_travel"])
+    model = road_rate_model(road, car.road_input_positions(), 20.0)
+    p = stationary_metrics(rm.A[None], rm.G[None], rm.C[None], rm.D[None], model, ["suspension_travel"], [metric])
+    sigma = covariance_rms(car, road, 20.0, ["suspension_travel"]).of("suspension_travel")
+    assert p[0, 0] == pytest.approx(norm.cdf(-0.03 / sigma), rel=1e-9) and p[0, 0] > 1e-3

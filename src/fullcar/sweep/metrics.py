@@ -9,6 +9,7 @@ before) and tables, one metric each (SI units)::
       {peak = "suspension1_travel", duration = 60.0},   # expected largest |y| in 60 s: "... peak 60 s [m]"
       {peak = "tyre1_deflection", sigma = 3.0},         # 3 σ: "tyre1_deflection peak 3 sigma [m]"
       {margin = "sigma_min"},                           # min_f σ_min(I + L): "sigma_min(I+L) [-]"
+      {exceed = "suspension1_travel", level = -0.08},   # share of time below: "P(suspension1_travel < -0.08) [-]"
     ]
 
 All are exact for the sweep's road model, the one :func:`~fullcar.analysis.covariance.covariance_rms`
@@ -27,6 +28,10 @@ uses (ISO 8608 road, isotropic coherence, Padé wheelbase delay):
   part (body accelerations when the tyres have damping, on a road whose rate
   is white) fails with a message asking for ``rate_cutoff``; so does N < e.
   With ``sigma`` k: k σ_y.
+* **exceed**: the validity flag of a linear result (:mod:`fullcar.limits`): the share of time
+  the stationary Gaussian output passes ``level`` (in its unit; below a negative level, above a
+  positive one), ½ erfc(|level| / (σ√2)): a travel against a stop's clearance, a dynamic tyre
+  load against minus the static load (lift-off), a command against the actuator's limit.
 * **margin**: at the plant input, from :func:`fullcar.design.evaluate.margins`
   (``sigma_min``, ``gain_low``, ``gain_high``, ``phase``). A passive car has
   no loop (L = 0): σ_min(I + L) = 1 and no gain or phase change of its absent
@@ -44,7 +49,7 @@ import numpy as np
 __all__ = ["KINDS", "MARGINS", "Metric", "parse_metrics", "weighting_system", "davenport_peak",
            "spec_metrics", "stationary_metrics", "margin_metrics", "case_metrics", "batch_metrics", "EULER_GAMMA"]
 
-KINDS = ("rms", "weighted", "peak", "margin")
+KINDS = ("rms", "weighted", "peak", "margin", "exceed")
 #: Margin name → (column, the passive car's value, larger is better).
 MARGINS = {"sigma_min": ("sigma_min(I+L) [-]", 1.0, True),
            "gain_low": ("gain margin low [-]", 0.0, False),
@@ -58,7 +63,7 @@ EULER_GAMMA = 0.5772156649015329
 #: Davenport's factor is asymptotic in the number of crossings N; below e (√(2 ln N) < √2) it is refused.
 MIN_CROSSINGS = math.e
 _KEYS = {"rms": {"rms"}, "weighted": {"weighted", "weighting"}, "peak": {"peak", "duration", "sigma"},
-         "margin": {"margin"}}
+         "margin": {"margin"}, "exceed": {"exceed", "level"}}
 
 
 @dataclass(frozen=True)
@@ -67,7 +72,7 @@ class Metric:
 
     Attributes
     ----------
-    kind : {"rms", "weighted", "peak", "margin"}
+    kind : {"rms", "weighted", "peak", "margin", "exceed"}
     output : str
         The output or state measured ("" for a margin).
     weighting : str
@@ -78,6 +83,8 @@ class Metric:
         The multiple of σ of a k-sigma ``peak``, else 0.
     margin : str
         One of :data:`MARGINS` for a ``margin``, else "".
+    level : float
+        The level of an ``exceed``, in the output's unit, else 0.
 
     Examples
     --------
@@ -91,6 +98,7 @@ class Metric:
     duration: float = 0.0
     sigma: float = 0.0
     margin: str = ""
+    level: float = 0.0
 
     @classmethod
     def from_data(cls, data) -> Metric:
@@ -138,6 +146,8 @@ class Metric:
         if self.kind == "peak":
             what = f"{self.duration:g} s" if self.duration else f"{self.sigma:g} sigma"
             return f"{self.output} peak {what} [{unit}]"
+        if self.kind == "exceed":
+            return f"P({self.output} {'<' if self.level < 0 else '>'} {self.level:g}) [-]"
         return MARGINS[self.margin][0]
 
     @property
@@ -209,6 +219,13 @@ def _one(index: int, entry, module, problems: list[str]):
         return None
     if kind == "rms":
         return output
+    if kind == "exceed":
+        level = entry.get("level")
+        if isinstance(level, bool) or not isinstance(level, (int, float)) or not math.isfinite(level) or level == 0:
+            problems.append(f"{where}.level: expected a finite, non-zero number in {output!r}'s unit "
+                            f"(negative: the share of time below it), got {level!r}")
+            return None
+        return {"kind": "exceed", "output": output, "level": float(level)}
     unit = module.UNITS.get(output, "") if module is not None else ""
     if kind == "weighted":
         if module is None:  # the model itself is wrong (reported): its units are unknown
@@ -486,7 +503,7 @@ def stationary_metrics(A, G, C, D, road, names, metrics, *, feedback: bool = Fal
     """
     N = A.shape[0]
     out = np.full((N, len(metrics)), np.nan)
-    peaks = [j for j, m in enumerate(metrics) if m.kind == "peak"]
+    peaks = [j for j, m in enumerate(metrics) if m.kind in ("peak", "exceed")]
     if peaks:
         rows = sorted({names.index(metrics[j].output) for j in peaks})
         davenport = [names[i] for i in rows if any(metrics[j].duration and metrics[j].output == names[i]
@@ -505,6 +522,12 @@ def stationary_metrics(A, G, C, D, road, names, metrics, *, feedback: bool = Fal
             rate = {n: r[:, k] for k, n in enumerate(davenport)}
         for j in peaks:
             m = metrics[j]
+            if m.kind == "exceed":
+                from scipy.special import erfc
+
+                with np.errstate(divide="ignore"):
+                    out[:, j] = 0.5 * erfc(abs(m.level) / (sigma[m.output] * math.sqrt(2.0)))
+                continue
             out[:, j] = davenport_peak(sigma[m.output], rate[m.output], m.duration) if m.duration \
                 else m.sigma * sigma[m.output]
             few = np.flatnonzero(np.isnan(out[:, j]))
