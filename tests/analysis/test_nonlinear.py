@@ -122,3 +122,19 @@ def test_an_active_loop_with_far_limits_is_the_linear_loop_and_its_actuator_stay
     assert np.abs(force).max() <= 600.0 * (1 + 1e-9) and np.abs(free.actuator_force).max() > 800.0
     rate = np.abs(np.diff(force)) / np.diff(t)
     assert rate.max() <= 20000.0 * (1 + 1e-6) and rate.max() > 19000.0
+
+
+def test_an_event_over_speed_is_each_speeds_own_run_and_with_no_limits_the_linear_exact_one():
+    from fullcar.analysis.speed_sweep import event_over_speed
+    from fullcar.road import speed_hump
+
+    car = Vehicle("quarter2")
+    positions = car.road_input_positions()
+    speeds = [4.0, 12.0]
+    sweep = event_over_speed(car, lambda v: speed_hump(positions, v), speeds, no_limits(car), duration=2.0, dt=0.002)
+    t = np.arange(0.0, 2.001, 0.002)
+    for k, v in enumerate(speeds):
+        linear = road_event_response(car, speed_hump(positions, v), t, outputs=["z_s_ddot", "suspension_travel"])
+        assert sweep.values[k, 0] == pytest.approx(np.abs(linear.values[:, 0]).max(), rel=1e-9)
+        assert sweep.values[k, 1] == pytest.approx(np.abs(linear.values[:, 1]).max(), rel=1e-9)
+    assert sweep.to_pandas().shape == (2, 4)
