@@ -311,8 +311,9 @@ def _compare_limits(args, plant, limits) -> None:
     from fullcar.road import RoadSpectrum, step
 
     cases = {"passive": plant} | {name: semi_active_law(plant, name, speed=args.speed) for name in args.semi_active}
+    duration = args.time_domain or 10.0
     rows = limited_comparison(plant, cases, limits, spectrum=RoadSpectrum.from_class(args.road_class),
-                              speed=args.speed, duration=args.time_domain or 10.0, fs=500.0, seed=1,
+                              speed=args.speed, duration=duration, fs=500.0, seed=1, skip=min(2.0, duration / 4),
                               event=step(0.05, plant.road_input_positions(), args.speed, start=0.1),
                               event_time=np.arange(0.0, 3.0005, 0.002))
     keys = [k for k in rows[0] if k not in ("case", "limits")]

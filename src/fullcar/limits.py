@@ -65,10 +65,14 @@ class CornerLimits:
 
     Attributes
     ----------
-    bump_clearance, rebound_clearance : float
-        m from the static ride height to the stop's first contact.
-    bump_stop, rebound_stop : tuple of (float, float)
-        (penetration m, force N) points of the stop's curve, from (0, 0).
+    bump_clearance : float
+        m from the static ride height to the bump stop's first contact.
+    rebound_clearance : float
+        m from the static ride height to the rebound stop's first contact.
+    bump_stop : tuple of (float, float)
+        (penetration m, force N) points of the bump stop's curve, from (0, 0).
+    rebound_stop : tuple of (float, float)
+        The same for the rebound stop.
     tyre_lift_off : bool
         True: the tyre only pushes (its load never falls below 0 N).
     damper : tuple of (float, float) or None
@@ -163,6 +167,16 @@ class Limits:
 def no_limits(vehicle) -> Limits:
     """Limits that never act: the linear model (no stops, a tyre that also pulls, linear dampers, ideal actuators).
 
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The model (its number of corners).
+
+    Returns
+    -------
+    Limits
+        One CornerLimits() per corner.
+
     Examples
     --------
     >>> from fullcar.limits import no_limits
@@ -175,6 +189,16 @@ def no_limits(vehicle) -> Limits:
 
 def corner_sides(vehicle) -> list[str]:
     """"front" or "rear" for each corner: its road contact's x ≥ 0 or < 0 (metadata and parameters).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The model.
+
+    Returns
+    -------
+    list of str
+        One per corner, in the order of ``CORNERS``.
 
     Examples
     --------

@@ -81,6 +81,15 @@ class DamperLaw(NamedTuple):
         N per road unit.
     label : str
         For tables ("skyhook", "clipped-optimal", ...).
+
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.analysis.nonlinear import DamperLaw
+    >>> law = DamperLaw(np.zeros((1, 4)), np.zeros((1, 2)), "none")
+    >>> law.gain.shape, law.label
+    ((1, 4), 'none')
     """
 
     gain: np.ndarray
@@ -105,14 +114,20 @@ class NonlinearResponse(Result):
         The outputs.
     states : ndarray (R, N, nz)
         The system's states.
-    travel, travel_rate : ndarray (R, N, corners)
-        Suspension extension from static (m) and its rate (m/s).
+    travel : ndarray (R, N, corners)
+        Suspension extension from static, m.
+    travel_rate : ndarray (R, N, corners)
+        Its rate, m/s.
     tyre_load : ndarray (R, N, corners)
         Total tyre load, N (static plus dynamic; 0 while lifted off).
     static_load : ndarray (corners,)
         Static tyre loads, N.
-    damper_force, stop_force, actuator_force : ndarray (R, N, corners)
-        Forces pushing each suspension's ends apart, N.
+    damper_force : ndarray (R, N, corners)
+        Damper force pushing each suspension's ends apart, N.
+    stop_force : ndarray (R, N, corners)
+        The stops' force, the same sign, N.
+    actuator_force : ndarray (R, N, corners)
+        The actuator's applied force, the same sign, N.
     road : ndarray (R, N, r)
         Road displacement under each road input, m.
     switches : int

@@ -36,6 +36,14 @@ class SpeedSweep(Result):
         m/s^2, m, N, s.
     values : ndarray (S, 4)
         One row per speed.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.analysis.speed_sweep import SpeedSweep
+    >>> sweep = SpeedSweep(np.array([5.0]), ("travel peak",), ("m",), np.array([[0.05]]))
+    >>> sweep.of("travel peak").tolist()
+    [0.05]
     """
 
     speeds: np.ndarray

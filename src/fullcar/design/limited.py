@@ -28,6 +28,16 @@ __all__ = ["limited_comparison", "occupant_coordinates", "table_flags"]
 def occupant_coordinates(vehicle) -> tuple[str, str]:
     """(seat coordinate, body heave coordinate) from the metadata: the first seat, else the body's heave.
 
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The model.
+
+    Returns
+    -------
+    tuple of str
+        The seat's coordinate (the body's heave without a seat) and the first corner's body's heave.
+
     Examples
     --------
     >>> from fullcar.design.limited import occupant_coordinates
@@ -107,6 +117,10 @@ def limited_comparison(plant, cases: Mapping[str, object], limits: Limits, *, sp
     >>> bool(rows[3]["seat a_w Wk [m/s^2]"] < rows[1]["seat a_w Wk [m/s^2]"])
     True
     """
+    if not 0 <= skip < duration:
+        from fullcar.errors import InputError
+
+        raise InputError(f"skip: must be in [0, duration = {duration:g}) s, got {skip!r}")
     seat, body = occupant_coordinates(plant)
     rows = []
     for label, case in cases.items():

@@ -62,6 +62,17 @@ SEMI_ACTIVE_LAWS = ("skyhook", "groundhook", "hybrid", "clipped-optimal")
 class SemiActive:
     """A semi-active law's data (see the module docstring): the law and its gains, N·s/m.
 
+    Attributes
+    ----------
+    law : str
+        One of :data:`SEMI_ACTIVE_LAWS`.
+    sky : float
+        Skyhook gain, N·s/m.
+    ground : float
+        Groundhook gain, N·s/m.
+    mix : float
+        Share of skyhook in the demand (1 skyhook, 0 groundhook).
+
     Examples
     --------
     >>> from fullcar.design import load_scheme
@@ -110,6 +121,8 @@ class Scheme:
         One line for listings.
     source : str
         Where the scheme came from (file path or ``"scheme <name>"``); not compared.
+    semi_active : SemiActive, optional
+        A semi-active law's data: the scheme drives dampers, not actuators (``kind``).
 
     Examples
     --------

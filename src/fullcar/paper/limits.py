@@ -51,6 +51,16 @@ def limits_section(results, out: str | Path | None = None, files: list | None = 
     -------
     str
         Markdown, starting with a blank line and ending in a newline.
+
+    Examples
+    --------
+    ``fullcar paper`` appends it to ``report.md``:
+
+    >>> from fullcar.paper.limits import limits_section
+    >>> from fullcar.paper.reproduce import reproduce
+    >>> text = limits_section(reproduce())  # doctest: +SKIP
+    >>> text.splitlines()[1]  # doctest: +SKIP
+    '## Limits: the step with bump stops, tyre lift-off and actuator limits'
     """
     setup = results.setup
     car = Vehicle("full8")

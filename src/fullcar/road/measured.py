@@ -42,8 +42,10 @@ class MeasuredProfile:
     ----------
     distance : ndarray (n,)
         Along the road, m, increasing.
-    left, right : ndarray (n,)
-        Elevation of each track, m.
+    left : ndarray (n,)
+        Elevation of the left track, m.
+    right : ndarray (n,)
+        Elevation of the right track, m.
     source : str
         The file.
 
