@@ -168,6 +168,10 @@ def _simulate(args: argparse.Namespace) -> int:
     report = ride(system, spectrum, args.speed, args.duration, fs=args.fs, seed=args.seed,
                   coherence=args.coherence, label=label, skip=args.skip, limits=limits)
     print(f"seed {report.setup['seed']} (give --seed {report.setup['seed']} for the same road)", file=sys.stderr)
+    if system.feedback:
+        from fullcar.analysis.validity import actuator_flags
+
+        report.corners["validity"] = report.corners.get("validity", {}) | {"actuator": actuator_flags(system, limits)}
     if args.with_limits or args.semi_active:
         from fullcar.analysis.nonlinear import simulate_road_limits
         from fullcar.design import semi_active_law
@@ -203,8 +207,15 @@ def _print_corners(corners: dict) -> None:
     for name, m in corners.get("tyre_load", {}).items():
         print(f"{name}: rms {m['rms_N']:.4g} N, smallest total {m['min_total_N']:.4g} N (static {m['static_N']:.4g} N)")
     if "validity" in corners:
+        flags = {k: v for k, v in corners["validity"].items() if k != "actuator"}
         print("linear model valid: " + ", ".join(f"{k} {v:.3g}" if not isinstance(v, bool) else f"{k} {v}"
-                                                 for k, v in corners["validity"].items()))
+                                                 for k, v in flags.items()))
+        if "actuator" in corners["validity"]:
+            a = corners["validity"]["actuator"]
+            assumed = ("ideal" if None in a["loop_bandwidth_Hz"]
+                       else f"{max(a['loop_bandwidth_Hz']):.4g} Hz")
+            print(f"actuator bandwidth assumed {assumed}, the car's {a['limit_bandwidth_Hz']:.4g} Hz"
+                  + (" (the controller assumes a faster actuator)" if a["too_fast"] else ""))
     if "with_limits" in corners:
         m = corners["with_limits"]
         print(f"with limits: travel peak {m['travel_peak_m'] * 1000:.4g} mm, smallest tyre load "

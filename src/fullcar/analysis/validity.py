@@ -17,7 +17,7 @@ import math
 import numpy as np
 from scipy import special
 
-__all__ = ["event_flags", "gaussian_flags"]
+__all__ = ["actuator_flags", "event_flags", "gaussian_flags"]
 
 
 def _beyond(level: float, sigma: float) -> float:
@@ -113,3 +113,49 @@ def event_flags(limits, static_load, travel, dynamic_load, command=None) -> dict
         out["saturates"] = bool(any(np.abs(command[:, j]).max() > c.force_limit for j, c in enumerate(limits.corners)))
     out["valid"] = not (out["lift_off"] or out["reaches_stop"] or out.get("saturates", False))
     return out
+
+
+def actuator_flags(system, limits) -> dict:
+    """Whether a loop assumes a faster actuator than the car's (``actuator_bandwidth`` of the limits).
+
+    The loop's actuator bandwidth is 1/(2πτ) of its first-order lag τ, read off the loop's matrices (a
+    command that enters only an actuator-force state); an ideal actuator has an infinite one.
+
+    Parameters
+    ----------
+    system : Vehicle or ClosedLoop
+        The system (a passive car has no actuator).
+    limits : Limits
+        The car's limits.
+
+    Returns
+    -------
+    dict
+        ``loop_bandwidth_Hz`` (per command, None for an ideal actuator; empty for a passive car),
+        ``limit_bandwidth_Hz`` (the smallest corner's) and ``too_fast`` (True when the loop assumes more
+        than the limit).
+
+    Examples
+    --------
+    >>> from fullcar.analysis.validity import actuator_flags
+    >>> from fullcar.design import Scheme, design
+    >>> from fullcar.limits import default_limits
+    >>> from fullcar.vehicle import Vehicle
+    >>> car = Vehicle("quarter2")
+    >>> loop = design(car, Scheme("ride", {"z_s_ddot": 1.0}, 1000.0)).close(car)  # an ideal actuator
+    >>> flags = actuator_flags(loop, default_limits(car))
+    >>> flags["loop_bandwidth_Hz"], flags["limit_bandwidth_Hz"], flags["too_fast"]
+    ([None], 16.0, True)
+    """
+    parts = system.loop_matrices(())
+    limit = min(c.bandwidth for c in limits.corners)
+    if parts is None:
+        return {"loop_bandwidth_Hz": [], "limit_bandwidth_Hz": limit, "too_fast": False}
+    nx = len(system.plant.states)
+    bands = []
+    for u in range(parts.B.shape[1]):
+        column = parts.B[:, u]
+        lagged = not np.any(column[:nx])
+        bands.append(float(column[np.flatnonzero(column)[0]] / (2 * math.pi)) if lagged else None)
+    fastest = max(math.inf if b is None else b for b in bands)
+    return {"loop_bandwidth_Hz": bands, "limit_bandwidth_Hz": limit, "too_fast": bool(fastest > limit)}
