@@ -53,7 +53,7 @@ _HOMES = {
 }
 
 #: The modules and packages, reachable as attributes too (``fullcar.design.design``) without an import.
-_SUBMODULES = frozenset({"errors", "validation", "files", "optional", "linalg", "road", "models", "parameters",
+_SUBMODULES = frozenset({"errors", "validation", "files", "optional", "linalg", "road", "models", "parameters", "limits",
                          "set_rules", "vehicle", "modes", "comfort", "loop", "analysis", "design", "sweep",
                          "paper", "export", "cli", "generated", "derive"})
 
