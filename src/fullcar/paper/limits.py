@@ -77,13 +77,13 @@ def limits_section(results, out: str | Path | None = None, files: list | None = 
              f"{r * 1000:g} mm from the static ride height, a tyre that only pushes, asymmetric digressive dampers, "
              f"{limits.corners[0].force_limit:g} N actuators; all assumed, `docs/limits.md`) the same step runs by "
              "`fullcar.analysis.nonlinear.simulate_limits` (exact between switches, split at each).", "",
-             "| case | run | min tyre load [N] | corner | lift-off | time off ground [ms] | travel peak [mm] | "
+             "| case | run | min tyre load [N] | corner | lift-off | time off ground, worst tyre [ms] | travel peak [mm] | "
              "reaches a stop | peak seat [m/s^2] |", "|---|---|---|---|---|---|---|---|---|"]
     series = {}
     for label, (system, linear) in cases.items():
         travel, load, peak_seat = _linear(linear, car, [seat])
         corner = int(np.argmin(load.min(axis=0)))
-        off = float(np.sum((load[:, corner] <= 0)[:-1] * np.diff(t)))
+        off = float(np.max(np.sum((load <= 0)[:-1] * np.diff(t)[:, None], axis=0)))
         stop = bool((travel < -b).any() or (travel > r).any())
         lines.append(f"| {label} | linear | {load.min():.1f} | {module.CORNERS[corner]['tyre']} | "
                      f"{'yes' if load.min() < 0 else 'no'} | {off * 1000:.0f} (load < 0) | "
@@ -93,7 +93,7 @@ def limits_section(results, out: str | Path | None = None, files: list | None = 
         names = list(limited.outputs)
         lines.append(f"| {label} | with limits | {limited.tyre_load.min():.1f} | {module.CORNERS[lc]['tyre']} | "
                      f"{'yes' if limited.tyre_load.min() <= 0 else 'no'} | "
-                     f"{limited.time_off_ground()[0, lc] * 1000:.0f} | {np.abs(limited.travel).max() * 1000:.1f} | "
+                     f"{limited.time_off_ground()[0].max() * 1000:.0f} | {np.abs(limited.travel).max() * 1000:.1f} | "
                      f"{'yes' if np.abs(limited.stop_force).max() > 0 else 'no'} | "
                      f"{np.abs(limited.values[0, :, names.index(seat)]).max():.3g} |")
         series[label] = (travel, load, limited)
