@@ -53,8 +53,8 @@ _HOMES = {
 }
 
 #: The modules and packages, reachable as attributes too (``fullcar.design.design``) without an import.
-_SUBMODULES = frozenset({"errors", "validation", "files", "optional", "schema", "linalg", "road", "models", "parameters",
-                         "set_rules", "vehicle", "modes", "comfort", "loop", "analysis", "design", "sweep",
+_SUBMODULES = frozenset({"errors", "validation", "files", "optional", "schema", "linalg", "road", "models",
+                         "parameters", "limits", "set_rules", "vehicle", "modes", "comfort", "loop", "analysis", "design", "sweep",
                          "paper", "export", "cli", "generated", "derive"})
 
 __all__ = ["__version__", *sorted(_HOMES)]

@@ -308,8 +308,8 @@ def load_parameter_set(path: str | Path | None = None, text: str | None = None) 
                if (e := _read_entry(n, raw, "values", problems))]
     checks = {n: e for n, raw in _table(data, "check", problems).items()
               if (e := _read_entry(n, raw, "check", problems))}
-    for key in sorted(set(data) - {"set", "values", "check"}):
-        problems.append(f"unknown table [{key}] (allowed: set, values, check)")
+    for key in sorted(set(data) - {"set", "values", "check", "limits"}):  # [limits]: fullcar.limits reads it
+        problems.append(f"unknown table [{key}] (allowed: set, values, check, limits)")
     result = ParameterSet(model, entries, str(meta.get("name", "")), str(meta.get("description", "")), checks)
     try:
         validate(result, source=source)
@@ -374,6 +374,8 @@ def _overrides(path, data: dict, model, seat: str) -> ParameterSet:
     lines = _lines(read_text(path, what="parameter file"))
     problems, values = [], {}
     for name, value in data.items():
+        if name == "limits" and isinstance(value, dict):  # fullcar.limits reads it
+            continue
         if name not in base:
             problems.append(f"{name!r}: unknown parameter of {base.model} (known: {', '.join(base)})")
             continue

@@ -18,9 +18,8 @@ def test_ride_figure_names_each_output_and_shows_an_excerpt_and_the_running_rms(
     report = ride(Vehicle("full8"), RoadSpectrum.from_class("C"), 20.0, 8.0, fs=200.0, seed=1)
     fig = report.figure(window=2.0)
     names = [ax.get_title(loc="left") for ax in fig.axes[0::2]]
-    assert names[:5] == ["wheel 1 (left front) acceleration", "wheel 2 (right front) acceleration",
-                         "wheel 3 (left rear) acceleration", "wheel 4 (right rear) acceleration",
-                         "body heave acceleration"]
+    # ISO 2631-1 rates the seat and the body, not the wheels: only those are simulated for the metrics and drawn.
+    assert names[0] == "body heave acceleration" and not any(n.startswith("wheel") for n in names)
     assert names[-1] == "seat acceleration" and not any("_ddot" in n for n in names)
     excerpt = fig.axes[0].get_lines()[0].get_xdata()
     assert excerpt.max() <= 2.0 + 1e-12

@@ -23,7 +23,7 @@ from paper_support import FINDINGS, QUICK, read_csv as _csv
 FILES = {f"{stem}.{ext}" for stem in ("fig2_model_comparison", "fig4_active_passive_psd", "fig5_step_response",
                                       "fig_control_laws") for ext in ("png", "svg")} | {
     "schemes.csv", "psd.csv", "fig2.csv", "step.csv", "control_laws.csv", "control_laws_psd.csv",
-    "results.csv", "claims.csv", "report.md", "summary.json"}
+    "results.csv", "claims.csv", "report.md", "summary.json", "limits_step.csv", "fig_limits_step.png"}
 
 
 @pytest.fixture(scope="module")
@@ -76,7 +76,7 @@ def test_a_second_run_gives_byte_identical_csvs_json_report_and_svgs(results, tm
     _, out = results
     reproduce(QUICK, out_dir=tmp_path, findings=FINDINGS)
     compared = [name for name in sorted(FILES) if name.endswith((".csv", ".json", ".md", ".svg"))]
-    assert len(compared) == 14
+    assert len(compared) == 15
     for name in compared:
         assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
 
@@ -182,3 +182,16 @@ def test_the_report_explains_what_the_paper_leaves_unstated_and_every_odd_label(
     for label in ("fig2: <model>", "law: <road model>", "effect: <car>", "a_w Wk", "sigma_min(I+L)", "equation 0",
                   "step settling"):
         assert f"| {label} |" in glossary
+
+
+def test_the_report_states_the_steps_lift_off_and_shows_the_run_with_limits(results):
+    """The li-chen step's linear tyre load falls below 0 N (lift-off); the run with limits never does."""
+    res, out = results
+    text = (out / "report.md").read_text(encoding="utf-8")
+    section = text[text.index("## Limits: the step"):]
+    linear = next(line for line in section.splitlines() if line.startswith("| li-chen | linear |"))
+    limited = next(line for line in section.splitlines() if line.startswith("| li-chen | with limits |"))
+    assert float(linear.split("|")[3]) < 0 and linear.split("|")[5].strip() == "yes"
+    assert float(limited.split("|")[3]) == 0.0 and float(limited.split("|")[6]) > 0
+    header = (out / "limits_step.csv").read_text(encoding="utf-8").splitlines()[0]
+    assert header.startswith("time [s],linear | tyre1_load total [N]")

@@ -17,6 +17,7 @@
   gain (:mod:`fullcar.design.estimation`); at a sample rate
   (:mod:`fullcar.design.discrete`); its robustness (:mod:`fullcar.design.robustness`)
   and what estimation costs (:mod:`fullcar.design.estimation_cost`).
+* :func:`semi_active_law` — skyhook, groundhook, hybrid and clipped-optimal dampers from semi-active schemes.
 """
 
 from .controller import Controller, static_controller
@@ -24,9 +25,10 @@ from .loading import load_controller
 from .coordinates import deflection_gain, kinematic_map, static_road_response
 from .estimation import OutputFeedback
 from .scheme import Scheme, load_scheme, scheme_names
+from .semiactive import semi_active_law
 from .sensors import SensorSet, load_sensor_set, sensor_set_names
 from .synthesis import design, design_problem, lqg
 
 __all__ = ["design", "design_problem", "Controller", "load_controller", "static_controller", "Scheme", "load_scheme",
            "scheme_names", "kinematic_map", "static_road_response", "deflection_gain", "lqg", "OutputFeedback",
-           "SensorSet", "load_sensor_set", "sensor_set_names"]
+           "SensorSet", "load_sensor_set", "sensor_set_names", "semi_active_law"]

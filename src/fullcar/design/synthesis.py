@@ -22,6 +22,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from fullcar.errors import InputError
 from fullcar.road import RoadSpectrum, road_model
 from fullcar.validation import instance, time_scales
 from fullcar.validation import speed as check_speed
@@ -276,6 +277,8 @@ def design(vehicle, scheme: Scheme | str = "balanced", *, variant: str | None = 
     """
     _design_model(vehicle)
     scheme = scheme if isinstance(scheme, Scheme) else load_scheme(scheme)
+    if scheme.semi_active is not None:
+        raise InputError(f"scheme: {scheme.name!r} is semi-active; use fullcar.design.semi_active_law")
     v = check_speed("speed", speed)
     problem = design_problem(vehicle, scheme, variant=variant, speed=v, spectrum=spectrum,
                              pade_order=pade_order, coherence_form=coherence_form)

@@ -19,7 +19,8 @@ __all__ = ["write", "FILES"]
 FILES = ("fig2_model_comparison.png", "fig2_model_comparison.svg", "fig4_active_passive_psd.png",
          "fig4_active_passive_psd.svg", "fig5_step_response.png", "fig5_step_response.svg",
          "fig_control_laws.png", "fig_control_laws.svg", "schemes.csv", "psd.csv", "fig2.csv", "step.csv",
-         "control_laws.csv", "control_laws_psd.csv", "results.csv", "claims.csv", "report.md", "summary.json")
+         "control_laws.csv", "control_laws_psd.csv", "results.csv", "claims.csv", "limits_step.csv",
+         "fig_limits_step.png", "report.md", "summary.json")
 
 
 def write(results, out: Path) -> list[Path]:
@@ -48,7 +49,7 @@ def write(results, out: Path) -> list[Path]:
     >>> files = write(reproduce(), Path("paper"))  # doctest: +SKIP
     >>> from fullcar.paper.output import FILES
     >>> len(FILES)
-    18
+    20
     """
     from fullcar.files import atomic_directory
 
@@ -83,6 +84,7 @@ def _psd_csv(path: Path, frequency, cases) -> Path:
 def _write_files(results, out: Path) -> list[Path]:
     from fullcar.files import json_text
     from fullcar.paper import claims as claim_module, figures, report
+    from fullcar.paper.limits import limits_section
 
     files = figures.paper_figures(results, out)
     table = results.rms_table()
@@ -112,7 +114,8 @@ def _write_files(results, out: Path) -> list[Path]:
                   for row in claim_module.claim_rows(claims, speed, road_class)]
     files.append(_csv(out / "claims.csv", list(claim_module.CLAIM_COLUMNS), claim_rows))
     path = out / "report.md"
-    path.write_text(report.render(results, rows), encoding="utf-8")
+    # The limits section writes its own CSV and figure beside the report, so it takes the folder.
+    path.write_text(report.render(results, rows) + limits_section(results, out, files), encoding="utf-8")
     files.append(path)
     path = out / "summary.json"
     path.write_text(json_text({

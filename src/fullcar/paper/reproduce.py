@@ -622,8 +622,8 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
     >>> results = reproduce(PaperSetup(), out_dir="paper")  # doctest: +SKIP
     >>> sorted(path.name for path in results.files)  # doctest: +SKIP
     ['claims.csv', 'control_laws.csv', 'control_laws_psd.csv', 'fig2.csv', 'fig2_model_comparison.png',
-     'fig4_active_passive_psd.png', 'fig5_step_response.png', 'fig_control_laws.png', 'psd.csv', 'report.md',
-     'results.csv', 'schemes.csv', 'step.csv', 'summary.json']
+     'fig4_active_passive_psd.png', 'fig5_step_response.png', 'fig_control_laws.png', 'fig_limits_step.png',
+     'limits_step.csv', 'psd.csv', 'report.md', 'results.csv', 'schemes.csv', 'step.csv', 'summary.json']
     >>> seat = results.passive_psd.rms()["y8_ddot"], results.active_psd["li-chen"].rms()["y8_ddot"]  # doctest: +SKIP
     >>> [round(rms, 3) for rms in seat]  # m/s^2, passive and active  # doctest: +SKIP
     [0.664, 0.354]
