@@ -231,7 +231,7 @@ def derive(spec: ModelSpec) -> Derivation:
         lines.append(Line(element.name, element.role, element.rate if element.stiffness is not None else sp.Integer(0),
                           element.damping_rate if element.damping is not None else sp.Integer(0), element.force))
     for bar in spec.anti_roll_bars:
-        difference = extensions[bar.left] - extensions[bar.right]
+        difference = bar.left_sign * extensions[bar.left] - bar.right_sign * extensions[bar.right]
         potential += bar.stiffness * (difference / bar.track) ** 2 / 2
         jacobian_rows.append([sp.expand(sp.diff(difference, qi).subs(rest)) for qi in kin.q])
         road_rows.append([sp.diff(difference, s) for s in r])

@@ -208,10 +208,13 @@ class ElementSpec:
 class AntiRollBarSpec:
     """A torsion bar tying two elements (the left and right suspensions of an axle).
 
-    Its twist is θ = (Δ_left − Δ_right)/t, Δ the elements' extensions and
-    ``track`` t (m) the lateral distance between their body points; it stores
-    ½·k_bar·θ² with ``stiffness`` k_bar in N·m/rad. On the difference of the
-    two extensions it acts as a spring of k_bar/t² (N/m): ``rate``.
+    Its twist is θ = (Δ_left − Δ_right)/t, Δ the body-side deflections of the
+    two elements (each element's extension times its ``left_sign`` or
+    ``right_sign``: +1 where the body point is the element's upper end, −1
+    where the element is written the other way up) and ``track`` t (m) the
+    lateral distance between their body points; it stores ½·k_bar·θ² with
+    ``stiffness`` k_bar in N·m/rad. On the difference of the two deflections
+    it acts as a spring of k_bar/t² (N/m): ``rate``.
     """
 
     name: str
@@ -220,6 +223,8 @@ class AntiRollBarSpec:
     stiffness: sp.Expr
     track: sp.Expr
     description: str = ""
+    left_sign: int = 1
+    right_sign: int = 1
 
     @property
     def rate(self) -> sp.Expr:
@@ -726,12 +731,15 @@ class _Validator:
                         self.problem(where, f"{side} {element_name!r} is not an element "
                                             f"(elements: {', '.join(sorted(self.element_names))})")
                     continue
-                point = next((ref for ref in (element.upper, element.lower) if ref.point is not None), None)
-                if point is None:
+                # The end at a named point is the body side; +1 where it is the upper end (the extension is
+                # then the body-side deflection), -1 where the element is written the other way up.
+                mounts = [(ref, sign) for ref, sign in ((element.upper, 1), (element.lower, -1))
+                          if ref.point is not None]
+                if not mounts:
                     self.problem(where, f"{side} element {element_name!r} has no end at a named body point, so "
                                         "it has no lateral position for the bar's lever arm")
                     continue
-                ends[side] = (element_name, next(p for p in bodies[point.body].points if p.name == point.point).y)
+                ends[side] = (element_name, mounts)
             stiffness = None
             if "stiffness" in entry:
                 stiffness = self.expression(entry["stiffness"], f"{where}.stiffness", ("torsion_stiffness",))
@@ -741,7 +749,23 @@ class _Validator:
             if {"left", "right"} <= entry.keys() and entry["left"] == entry["right"]:
                 self.problem(where, "left and right are the same element")
             elif len(ends) == 2:
-                track = sp.expand(ends["left"][1] - ends["right"][1])
+                pairs = [(a, b) for a in ends["left"][1] for b in ends["right"][1] if a[0].body == b[0].body]
+                if len(pairs) != 1:
+                    shown = {side: " or ".join(str(ref) for ref, _ in ends[side][1]) for side in ends}
+                    reason = "are on different bodies" if not pairs else "could be on either end of an element"
+                    self.problem(where, f"the bar's body points, {shown['left']} (left) and {shown['right']} "
+                                        f"(right), {reason}: a bar is mounted on one body, its two ends at "
+                                        "one named point of that body each")
+                    continue
+                (left_ref, left_sign), (right_ref, right_sign) = pairs[0]
+                body_points = {p.name: p for p in bodies[left_ref.body].points}
+                left_point, right_point = body_points[left_ref.point], body_points[right_ref.point]
+                if sp.simplify(left_point.x - right_point.x) != 0:
+                    self.problem(where, f"its ends {left_ref} (x = {left_point.x}) and {right_ref} "
+                                        f"(x = {right_point.x}) are not on one axle: a bar ties the left and right "
+                                        "corners at the same x")
+                    continue
+                track = sp.expand(left_point.y - right_point.y)
                 weak = sorted(str(s) for s in track.free_symbols if self.ranges.get(str(s)) != "positive")
                 if not track.is_positive:
                     self.problem(where, f"the track, y(left) - y(right) = {track}, must be positive for all "
@@ -749,10 +773,11 @@ class _Validator:
                 elif weak:  # the bar's rate is k_bar/t²: no builder may divide by a track that can vanish
                     self.problem(where, f"the track {track} divides the bar's stiffness, and {', '.join(weak)} "
                                         "may be zero or negative (declare range = \"positive\")")
-            if len(self.problems) > before or name is None or stiffness is None:
+            if len(self.problems) > before or name is None or stiffness is None or len(ends) != 2:
                 continue
             result.append(AntiRollBarSpec(name, ends["left"][0], ends["right"][0], stiffness, track,
-                                          self.string(entry, "description", where, "") or ""))
+                                          self.string(entry, "description", where, "") or "",
+                                          left_sign, right_sign))
         return result
 
     def derived_names(self, parameters, coordinates, inputs, roads, elements) -> None:

@@ -305,3 +305,43 @@ def test_a_spring_behind_a_motion_ratio_takes_the_wheel_rate_over_its_square(tmp
     # the wheel sees the car's own rate
     K = module.second_order(params).K
     assert K[3, 3] == pytest.approx(car["k2"] + car["k1"], rel=1e-14)
+
+
+def _stiffness(text, values):
+    d = derive(parse_spec(text, source="car"))
+    return np.array(d.K.subs({d.spec.symbol(n): x for n, x in values.items()}), dtype=float)
+
+
+def test_a_bar_on_a_suspension_written_upside_down_still_twists_with_roll():
+    """Reference: car7_by_hand (the bar's energy ½k_bar(φ − (z_l − z_r)/t)²), whichever way each
+    element names its ends: the bar twists with the body-side deflections, not the extensions."""
+    values = VALUES | BARS
+    normal = car7(bars=True)
+    flipped = normal.replace('upper = "body.fr"\nlower = "wheel_fr"', 'upper = "wheel_fr"\nlower = "body.fr"')
+    assert flipped != normal
+    K = _stiffness(flipped, values)
+    _close(K, _stiffness(normal, values))
+    _close(K, car7_by_hand(VALUES, BARS)[2])
+
+
+def test_a_diagonal_bar_and_a_bar_across_two_bodies_are_each_one_problem():
+    diagonal = car7(bars=True).replace('right = "suspension_fr"', 'right = "suspension_rr"')
+    diagonal = diagonal.replace('left = "suspension_rl"\nright = "suspension_rr"',
+                                'left = "suspension_rl"\nright = "suspension_fr"')
+    with pytest.raises(Exception) as info:
+        parse_spec(diagonal, source="diagonal")
+    assert info.value.problems == [
+        "anti_roll_bars[0] (bar_f): its ends body.fl (x = a) and body.rr (x = -b) are not on one axle: "
+        "a bar ties the left and right corners at the same x",
+        "anti_roll_bars[1] (bar_r): its ends body.rl (x = -b) and body.fr (x = a) are not on one axle: "
+        "a bar ties the left and right corners at the same x"]
+    # The right end on a wheel: tyre_fr attached at a point of wheel_fr, on the same axle.
+    across = car7(bars=True).replace('heave = "z_fr"\n', 'heave = "z_fr"\n\n[[bodies.points]]\nname = "hub"\n'
+                                     'x = "a"\ny = "-B_f/2"\n')
+    across = across.replace('upper = "wheel_fr"\nlower = "road.r_fr"', 'upper = "wheel_fr.hub"\nlower = "road.r_fr"')
+    across = across.replace('right = "suspension_fr"', 'right = "tyre_fr"')
+    with pytest.raises(Exception) as info:
+        parse_spec(across, source="across")
+    assert info.value.problems == [
+        "anti_roll_bars[0] (bar_f): the bar's body points, body.fl (left) and wheel_fr.hub (right), are on "
+        "different bodies: a bar is mounted on one body, its two ends at one named point of that body each"]
