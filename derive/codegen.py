@@ -253,7 +253,11 @@ def _context(d: Derivation, command: str) -> dict:
                 a, b = -E[e, col - 2 * n - m], k[e]
             else:
                 a, b = -E[e, col - 2 * n - m - r], c[e]
-            assert sp.expand(a * b - value) == 0
+            # cancel, not expand: a bar's rate k_bar/t² over a track that is a sum (w_l + w_r) leaves
+            # rational terms that only cancel over a common denominator.
+            if sp.cancel(a * b - value) != 0:
+                raise ExecutionError(f"{spec.name}: the output row of {lines[e].name} (column {col}) does not "
+                                     f"factor into kinematics times coefficient: {a} * {b} != {value}")
             row_i.append(atom(a))
             row_j.append(atom(b))
         yi.append(row_i)

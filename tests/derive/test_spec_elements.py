@@ -345,3 +345,124 @@ def test_a_diagonal_bar_and_a_bar_across_two_bodies_are_each_one_problem():
     assert info.value.problems == [
         "anti_roll_bars[0] (bar_f): the bar's body points, body.fl (left) and wheel_fr.hub (right), are on "
         "different bodies: a bar is mounted on one body, its two ends at one named point of that body each"]
+
+
+ROLL_BAR_PER_SIDE = """[model]
+name = "rollbar"
+
+[[parameters]]
+name = "m"
+kind = "mass"
+[[parameters]]
+name = "I"
+kind = "inertia"
+[[parameters]]
+name = "m_w"
+kind = "mass"
+[[parameters]]
+name = "k"
+kind = "stiffness"
+[[parameters]]
+name = "k_t"
+kind = "stiffness"
+[[parameters]]
+name = "k_bar"
+kind = "torsion_stiffness"
+[[parameters]]
+name = "w_l"
+kind = "length"
+range = "positive"
+[[parameters]]
+name = "w_r"
+kind = "length"
+range = "positive"
+
+[[coordinates]]
+name = "z"
+kind = "translation"
+[[coordinates]]
+name = "phi"
+kind = "rotation"
+[[coordinates]]
+name = "z_l"
+kind = "translation"
+[[coordinates]]
+name = "z_r"
+kind = "translation"
+
+[[road_inputs]]
+name = "r_l"
+[[road_inputs]]
+name = "r_r"
+
+[[bodies]]
+name = "body"
+mass = "m"
+heave = "z"
+roll = "phi"
+roll_inertia = "I"
+[[bodies.points]]
+name = "left"
+y = "w_l"
+[[bodies.points]]
+name = "right"
+y = "-w_r"
+
+[[bodies]]
+name = "wheel_l"
+mass = "m_w"
+heave = "z_l"
+[[bodies]]
+name = "wheel_r"
+mass = "m_w"
+heave = "z_r"
+
+[[elements]]
+name = "spring_l"
+role = "suspension"
+upper = "body.left"
+lower = "wheel_l"
+stiffness = "k"
+[[elements]]
+name = "spring_r"
+role = "suspension"
+upper = "body.right"
+lower = "wheel_r"
+stiffness = "k"
+[[elements]]
+name = "tyre_l"
+role = "tyre"
+upper = "wheel_l"
+lower = "road.r_l"
+stiffness = "k_t"
+[[elements]]
+name = "tyre_r"
+role = "tyre"
+upper = "wheel_r"
+lower = "road.r_r"
+stiffness = "k_t"
+
+[[anti_roll_bars]]
+name = "bar"
+left = "spring_l"
+right = "spring_r"
+stiffness = "k_bar"
+"""
+
+
+@pytest.mark.slow
+def test_a_bar_over_a_track_that_is_a_sum_of_half_tracks_generates_and_matches_by_hand(tmp_path):
+    """Reference: K by hand from the energy, (z, φ, z_l, z_r), half-tracks w_l left and w_r right:
+    ½k(z + w_l·φ − z_l)² + ½k(z − w_r·φ − z_r)² + ½k_t(z_l² + z_r²) + ½k_bar(φ − (z_l − z_r)/t)²,
+    t = w_l + w_r. The bar's rate k_bar/t² over that sum once crashed the generator."""
+    module = _generated(tmp_path, ROLL_BAR_PER_SIDE, "rollbar")
+    v = {"m": 900.0, "I": 450.0, "m_w": 40.0, "k": 3.3e4, "k_t": 2.0e5, "k_bar": 1.2e4, "w_l": 0.71, "w_r": 0.78}
+    t = v["w_l"] + v["w_r"]
+    left, right = np.array([1.0, v["w_l"], -1.0, 0.0]), np.array([1.0, -v["w_r"], 0.0, -1.0])
+    bar = np.array([0.0, 1.0, -1.0 / t, 1.0 / t])
+    K = (v["k"] * (np.outer(left, left) + np.outer(right, right)) + v["k_t"] * np.diag([0.0, 0.0, 1.0, 1.0])
+         + v["k_bar"] * np.outer(bar, bar))
+    so = module.second_order(v)
+    _close(so.K, K)
+    _close(so.M, np.diag([v["m"], v["I"], v["m_w"], v["m_w"]]))
+    assert module.ELEMENT_ROLES["bar"] == "anti_roll_bar"
