@@ -20,7 +20,17 @@ import sympy as sp
 
 from fullcar.errors import InputError
 
-__all__ = ["read_equation"]
+__all__ = ["read_equation", "MAX_EQUATION_CHARS", "MAX_EXPONENT", "MAX_TERMS"]
+
+#: Limits that keep reading bounded whatever the input: the length of one
+#: equation (Li & Chen's longest is about 900 characters), the size of an
+#: exponent, and the number of terms the equation can expand to (an upper
+#: bound counted before SymPy expands it: (a + b)^n counts 2^n).
+MAX_EQUATION_CHARS = 4000
+MAX_EXPONENT = 64
+MAX_TERMS = 10_000
+#: The largest number (in bits) a power of a printed number may reach.
+_MAX_POWER_BITS = 1024
 
 
 def _error(shown: str, reason: str, column: int) -> InputError:
@@ -110,13 +120,19 @@ class _Reader:
         kind, text, _ = self.peek()
         return kind in ("name", "number") or (kind == "op" and text in _CLOSING)
 
+    def divide(self, numerator: sp.Expr, col: int, denominator: sp.Expr) -> sp.Expr:
+        if sp.expand(denominator) == 0:
+            raise _error(self.shown, "division by zero", col)
+        return numerator / denominator
+
     def term(self) -> sp.Expr:
         result = self.factor()
         while True:
             kind, text, _ = self.peek()
             if kind == "op" and text == "/":
                 self.take()
-                result = result / self.factor()
+                col = self.peek()[2]
+                result = self.divide(result, col, self.factor())
             elif self._starts_primary():
                 result = result * self.factor()
             else:
@@ -126,7 +142,16 @@ class _Reader:
         base = self.primary()
         if self.peek()[1] == "^":
             self.take()
-            base = base ** self.primary()
+            col = self.peek()[2]
+            exponent = self.primary()
+            if not (exponent.is_Integer and abs(exponent) <= MAX_EXPONENT):
+                raise _error(self.shown, f"the exponent {exponent} is not an integer from {-MAX_EXPONENT} to "
+                                         f"{MAX_EXPONENT}", col)
+            if exponent < 0 and sp.expand(base) == 0:
+                raise _error(self.shown, "division by zero", col)
+            if base.is_Rational and max(abs(base.p), base.q).bit_length() * abs(exponent) > _MAX_POWER_BITS:
+                raise _error(self.shown, f"the power of a number exceeds {_MAX_POWER_BITS} bits", col)
+            base = base ** exponent
         return base
 
     def primary(self) -> sp.Expr:
@@ -135,7 +160,8 @@ class _Reader:
             return sp.Integer(text)
         if kind == "frac":
             numerator = self.primary()
-            return numerator / self.primary()
+            col = self.peek()[2]
+            return self.divide(numerator, col, self.primary())
         if kind == "name":
             if text not in self.symbols:
                 raise _error(self.shown, f"unknown symbol {text!r}", col)
@@ -164,9 +190,14 @@ def read_equation(latex: str, symbols: Mapping[str, sp.Symbol]) -> sp.Expr:
     Raises
     ------
     InputError
-        On an unknown symbol, an unbalanced bracket or anything else
-        unreadable, naming the column and quoting the text around it.
+        On an unknown symbol, an unbalanced bracket, a division by zero, an
+        exponent that is not an integer within :data:`MAX_EXPONENT`, or
+        anything else unreadable, naming the column and quoting the text
+        around it; on an equation longer than :data:`MAX_EQUATION_CHARS` or
+        one that would expand to more than :data:`MAX_TERMS` terms.
     """
+    if len(latex) > MAX_EQUATION_CHARS:
+        raise InputError(f"the equation has {len(latex)} characters, more than the {MAX_EQUATION_CHARS} allowed")
     body = _EQUATION_NUMBER.sub("", latex)
     reader = _Reader(body, symbols, latex)
     lhs = reader.expr()
@@ -181,4 +212,23 @@ def read_equation(latex: str, symbols: Mapping[str, sp.Symbol]) -> sp.Expr:
         if text in (")", "]", "}"):
             raise _error(latex, f"closing {text!r} was never opened", col)
         raise _error(latex, f"unexpected {text!r}", col)
+    if _terms_bound(lhs - rhs) > MAX_TERMS:
+        raise InputError(f"the equation would expand to more than {MAX_TERMS} terms (a power of a sum counts "
+                         "its terms to that power)")
     return sp.expand(lhs - rhs)
+
+
+def _terms_bound(expr: sp.Expr) -> int:
+    """An upper bound on the number of terms of ``sp.expand(expr)``, capped just above :data:`MAX_TERMS`."""
+    cap = MAX_TERMS + 1
+    if expr.is_Add:
+        return min(cap, sum(_terms_bound(a) for a in expr.args))
+    if expr.is_Mul:
+        count = 1
+        for a in expr.args:
+            count = min(cap, count * _terms_bound(a))
+        return count
+    if expr.is_Pow and expr.exp.is_Integer:
+        base = _terms_bound(expr.base)
+        return 1 if base == 1 else min(cap, base ** min(abs(int(expr.exp)), cap.bit_length()))
+    return 1

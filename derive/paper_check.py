@@ -34,7 +34,7 @@ from fullcar.errors import InputError
 from fullcar.files import read_toml
 
 from .lagrange import Derivation, derive
-from .latex_reader import read_equation
+from .latex_reader import MAX_EQUATION_CHARS, read_equation
 from .spec import load_spec, model_names, model_path
 
 __all__ = [
@@ -50,6 +50,8 @@ __all__ = [
 
 PAPER_PATH = Path(str(resources.files(__package__) / "paper" / "li_chen_2002.toml"))
 _PROBLEMS = "problem(s) in the transcription of the printed equations"
+#: At most this many printed equations (a spec has at most 40 coordinates).
+MAX_EQUATIONS = 40
 
 
 def _error(source: str, problems: list[str]) -> InputError:
@@ -155,16 +157,43 @@ def load_transcription(path: str | Path = PAPER_PATH) -> Transcription:
     data = read_toml(path, _PROBLEMS)
     problems = []
     equations = []
-    for i, entry in enumerate(data.get("equations", [])):
+    entries = data.get("equations", [])
+    if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
+        problems.append("[[equations]] must be an array of tables")
+        entries = []
+    if len(entries) > MAX_EQUATIONS:
+        problems.append(f"{len(entries)} [[equations]], more than the {MAX_EQUATIONS} allowed")
+        entries = entries[:MAX_EQUATIONS]
+    numbers: dict[int, str] = {}
+    for i, entry in enumerate(entries):
         where = f"equations[{i}]"
         missing = {"number", "coordinate", "latex"} - entry.keys()
         if missing:
             problems.append(f"{where}: missing {', '.join(sorted(missing))}")
             continue
+        number = entry["number"]
+        bad = len(problems)
+        if not isinstance(number, int) or isinstance(number, bool) or number < 1:
+            problems.append(f"{where}.number: must be a positive integer (the printed equation number), "
+                            f"got {number!r}")
+        elif number in numbers:
+            problems.append(f"{where}.number: equation ({number}) is already {numbers[number]}")
+        else:
+            numbers[number] = where
+        for key in ("coordinate", "latex"):
+            if not isinstance(entry[key], str):
+                problems.append(f"{where}.{key}: must be a string, got {type(entry[key]).__name__}")
+        if isinstance(entry["latex"], str) and len(entry["latex"]) > MAX_EQUATION_CHARS:
+            problems.append(f"{where}.latex: {len(entry['latex'])} characters, more than the "
+                            f"{MAX_EQUATION_CHARS} allowed")
+        if len(problems) > bad:
+            continue
         readings = []
-        for j, r in enumerate(entry.get("readings", [])):
-            if {"term", "printed", "read_as", "note"} - r.keys():
-                problems.append(f"{where}.readings[{j}]: needs term, printed, read_as and note")
+        listed = entry.get("readings", [])
+        for j, r in enumerate(listed if isinstance(listed, list) else [listed]):
+            keys = ("term", "printed", "read_as", "note")
+            if not isinstance(r, dict) or set(keys) - r.keys() or not all(isinstance(r[k], str) for k in keys):
+                problems.append(f"{where}.readings[{j}]: needs term, printed, read_as and note (strings)")
                 continue
             if entry["latex"].count(r["printed"]) != 1:
                 problems.append(
@@ -172,10 +201,8 @@ def load_transcription(path: str | Path = PAPER_PATH) -> Transcription:
                 )
                 continue
             readings.append(Reading(r["term"], r["printed"], r["read_as"], r["note"]))
-        equations.append(
-            PrintedEquation(int(entry["number"]), entry["coordinate"], entry["latex"], tuple(readings))
-        )
-    if not equations:
+        equations.append(PrintedEquation(number, entry["coordinate"], entry["latex"], tuple(readings)))
+    if not entries:
         problems.append("no [[equations]]")
     paper = data.get("paper", {})
     model = paper.get("model", "full8") if isinstance(paper, dict) else None
@@ -271,14 +298,15 @@ def _term_symbols(derivation: Derivation) -> list[sp.Symbol]:
     return [sp.Symbol(n, real=True) for n in names]
 
 
-def _coefficients(expr: sp.Expr, terms: list[sp.Symbol], where: str) -> dict[str, sp.Expr]:
+def _coefficients(expr: sp.Expr, terms: list[sp.Symbol], where: str, source: str) -> dict[str, sp.Expr]:
+    """The coefficient of each term in ``expr``; an error naming ``source`` and ``where`` if it is not linear."""
     coeffs = {str(t): sp.expand(expr.coeff(t)) for t in terms}
     rest = sp.expand(expr - sum(c * t for c, t in zip(coeffs.values(), terms)))
     if rest != 0:
-        raise _error(where, [f"terms that are not linear in the states and inputs: {rest}"])
+        raise _error(source, [f"{where}: terms that are not linear in the states and inputs: {rest}"])
     for name, c in coeffs.items():
         if any(t in c.free_symbols for t in terms):
-            raise _error(where, [f"the coefficient of {name} contains a state or input: {c}"])
+            raise _error(source, [f"{where}: the coefficient of {name} contains a state or input: {c}"])
     return coeffs
 
 
@@ -457,24 +485,33 @@ def check_paper(transcription: Transcription | None = None,
     printed, derived, findings = {}, {}, []
     exprs: list[tuple[sp.Expr, sp.Expr]] = []  # (printed, derived) of each finding
     equations = []
+    problems = []  # every equation's, raised once after all are read
+    readable = []
     for eq in transcription.equations:
         coordinate = coordinate_of.get(eq.coordinate)
         if coordinate is None:
-            raise _error(transcription.source, [f"equation ({eq.number}): no coordinate {eq.coordinate!r} "
-                                                f"in {derivation.spec.name} (coordinates: "
-                                                f"{', '.join(derivation.coordinates)}; or map it in [symbols])"])
+            problems.append(f"equation ({eq.number}): no coordinate {eq.coordinate!r} in {derivation.spec.name} "
+                            f"(coordinates: {', '.join(derivation.coordinates)}; or map it in [symbols])")
+            continue
         eq = PrintedEquation(eq.number, coordinate, eq.latex, eq.readings)
-        equations.append(eq)
         latex = eq.latex
         for reading in eq.readings:
             latex = latex.replace(reading.printed, reading.read_as)
         try:
             expr = read_equation(latex, table)
         except InputError as exc:
-            raise _error(transcription.source, [f"equation ({eq.number}): {exc}. If the print is at fault, record "
-                                                "how to read it in [[equations.readings]]."]) from None
-        p = _coefficients(expr, terms, f"equation ({eq.number})")
-        d = _coefficients(lhs[eq.coordinate], terms, f"derived equation of {eq.coordinate}")
+            problems.append(f"equation ({eq.number}): {exc}. If the print is at fault, record how to read it in "
+                            "[[equations.readings]].")
+            continue
+        try:
+            readable.append((eq, _coefficients(expr, terms, f"equation ({eq.number})", transcription.source)))
+        except InputError as exc:
+            problems += exc.problems
+    if problems:
+        raise _error(transcription.source, problems)
+    for eq, p in readable:
+        equations.append(eq)
+        d = _coefficients(lhs[eq.coordinate], terms, f"derived equation of {eq.coordinate}", derivation.spec.name)
         printed[eq.number], derived[eq.number] = p, d
         readings = {r.term: r for r in eq.readings}
         for name in term_names:

@@ -186,3 +186,47 @@ def test_unknown_symbols_and_coordinates_are_named(tmp_path):
     path.write_text(path.read_text().replace('model = "bookhalf.toml"', 'model = "nosuch"'))
     with pytest.raises(InputError, match=r"\[paper\] model must be a shipped model"):
         load_transcription(path)
+
+
+def test_bad_equation_numbers_and_an_overlong_equation_are_all_one_error(tmp_path, capsys):
+    """A number that is not a positive integer, a repeated number and an equation over the length
+    limit are each a problem of the file, listed together, and the command exits 2 (bad input)."""
+    from fullcar.cli import main
+    from fullcar.derive.latex_reader import MAX_EQUATION_CHARS
+
+    long = "k_f z_f" + " + k_f z_f" * (MAX_EQUATION_CHARS // 10) + r" = 0 \quad (4)"
+    path = _transcription(tmp_path, [("z_f", FRONT), ("z_r", REAR), ("z_b", HEAVE), ("\\theta", long)])
+    text = path.read_text().replace("number = 1\n", 'number = "one"\n').replace("number = 3\n", "number = 2\n")
+    path.write_text(text)
+    with pytest.raises(InputError) as info:
+        load_transcription(path)
+    assert info.value.source == str(path)
+    assert info.value.problems == [
+        "equations[0].number: must be a positive integer (the printed equation number), got 'one'",
+        "equations[2].number: equation (2) is already equations[1]",
+        f"equations[3].latex: {len(long)} characters, more than the {MAX_EQUATION_CHARS} allowed"]
+    assert main(["check-paper", str(path)]) == 2
+    assert "equations[0].number" in capsys.readouterr().err
+
+
+def test_a_zero_denominator_and_unbounded_powers_are_named_by_file_and_equation(tmp_path):
+    """Each equation's problem is collected: a division by zero (once read as zoo·z_f), an exponent
+    beyond the limit, a power of a sum too large to expand and a term not linear in the states are
+    one error naming the file."""
+    from fullcar.derive.latex_reader import MAX_EXPONENT
+
+    front = FRONT.replace("+ k_{tf} z_f", r"+ \frac{k_{tf}}{0} z_f")
+    rear = REAR.replace("k_r(z_r", f"k_r^{{{MAX_EXPONENT + 1}}}(z_r")
+    heave = HEAVE.replace("(k_f + k_r) z_b", "((k_f + k_r + a)^{8})^{8} z_b")
+    pitch = PITCH.replace("a k_f z_f", "a k_f z_f^{2}")
+    path = _transcription(tmp_path, [("z_f", front), ("z_r", rear), ("z_b", heave), ("\\theta", pitch)])
+    with pytest.raises(InputError) as info:
+        check_paper(load_transcription(path))
+    assert info.value.source == str(path)
+    problems = info.value.problems
+    assert len(problems) == 4, problems
+    assert problems[0].startswith("equation (1): division by zero at column")
+    assert problems[1].startswith(f"equation (2): the exponent {MAX_EXPONENT + 1} is not an integer from "
+                                  f"-{MAX_EXPONENT} to {MAX_EXPONENT} at column")
+    assert problems[2].startswith("equation (3): the equation would expand to more than 10000 terms")
+    assert problems[3].startswith("equation (4): terms that are not linear in the states and inputs")
