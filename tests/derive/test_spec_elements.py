@@ -305,3 +305,164 @@ def test_a_spring_behind_a_motion_ratio_takes_the_wheel_rate_over_its_square(tmp
     # the wheel sees the car's own rate
     K = module.second_order(params).K
     assert K[3, 3] == pytest.approx(car["k2"] + car["k1"], rel=1e-14)
+
+
+def _stiffness(text, values):
+    d = derive(parse_spec(text, source="car"))
+    return np.array(d.K.subs({d.spec.symbol(n): x for n, x in values.items()}), dtype=float)
+
+
+def test_a_bar_on_a_suspension_written_upside_down_still_twists_with_roll():
+    """Reference: car7_by_hand (the bar's energy ½k_bar(φ − (z_l − z_r)/t)²), whichever way each
+    element names its ends: the bar twists with the body-side deflections, not the extensions."""
+    values = VALUES | BARS
+    normal = car7(bars=True)
+    flipped = normal.replace('upper = "body.fr"\nlower = "wheel_fr"', 'upper = "wheel_fr"\nlower = "body.fr"')
+    assert flipped != normal
+    K = _stiffness(flipped, values)
+    _close(K, _stiffness(normal, values))
+    _close(K, car7_by_hand(VALUES, BARS)[2])
+
+
+def test_a_diagonal_bar_and_a_bar_across_two_bodies_are_each_one_problem():
+    diagonal = car7(bars=True).replace('right = "suspension_fr"', 'right = "suspension_rr"')
+    diagonal = diagonal.replace('left = "suspension_rl"\nright = "suspension_rr"',
+                                'left = "suspension_rl"\nright = "suspension_fr"')
+    with pytest.raises(Exception) as info:
+        parse_spec(diagonal, source="diagonal")
+    assert info.value.problems == [
+        "anti_roll_bars[0] (bar_f): its ends body.fl (x = a) and body.rr (x = -b) are not on one axle: "
+        "a bar ties the left and right corners at the same x",
+        "anti_roll_bars[1] (bar_r): its ends body.rl (x = -b) and body.fr (x = a) are not on one axle: "
+        "a bar ties the left and right corners at the same x"]
+    # The right end on a wheel: tyre_fr attached at a point of wheel_fr, on the same axle.
+    across = car7(bars=True).replace('heave = "z_fr"\n', 'heave = "z_fr"\n\n[[bodies.points]]\nname = "hub"\n'
+                                     'x = "a"\ny = "-B_f/2"\n')
+    across = across.replace('upper = "wheel_fr"\nlower = "road.r_fr"', 'upper = "wheel_fr.hub"\nlower = "road.r_fr"')
+    across = across.replace('right = "suspension_fr"', 'right = "tyre_fr"')
+    with pytest.raises(Exception) as info:
+        parse_spec(across, source="across")
+    assert info.value.problems == [
+        "anti_roll_bars[0] (bar_f): the bar's body points, body.fl (left) and wheel_fr.hub (right), are on "
+        "different bodies: a bar is mounted on one body, its two ends at one named point of that body each"]
+
+
+ROLL_BAR_PER_SIDE = """[model]
+name = "rollbar"
+
+[[parameters]]
+name = "m"
+kind = "mass"
+[[parameters]]
+name = "I"
+kind = "inertia"
+[[parameters]]
+name = "m_w"
+kind = "mass"
+[[parameters]]
+name = "k"
+kind = "stiffness"
+[[parameters]]
+name = "k_t"
+kind = "stiffness"
+[[parameters]]
+name = "k_bar"
+kind = "torsion_stiffness"
+[[parameters]]
+name = "w_l"
+kind = "length"
+range = "positive"
+[[parameters]]
+name = "w_r"
+kind = "length"
+range = "positive"
+
+[[coordinates]]
+name = "z"
+kind = "translation"
+[[coordinates]]
+name = "phi"
+kind = "rotation"
+[[coordinates]]
+name = "z_l"
+kind = "translation"
+[[coordinates]]
+name = "z_r"
+kind = "translation"
+
+[[road_inputs]]
+name = "r_l"
+[[road_inputs]]
+name = "r_r"
+
+[[bodies]]
+name = "body"
+mass = "m"
+heave = "z"
+roll = "phi"
+roll_inertia = "I"
+[[bodies.points]]
+name = "left"
+y = "w_l"
+[[bodies.points]]
+name = "right"
+y = "-w_r"
+
+[[bodies]]
+name = "wheel_l"
+mass = "m_w"
+heave = "z_l"
+[[bodies]]
+name = "wheel_r"
+mass = "m_w"
+heave = "z_r"
+
+[[elements]]
+name = "spring_l"
+role = "suspension"
+upper = "body.left"
+lower = "wheel_l"
+stiffness = "k"
+[[elements]]
+name = "spring_r"
+role = "suspension"
+upper = "body.right"
+lower = "wheel_r"
+stiffness = "k"
+[[elements]]
+name = "tyre_l"
+role = "tyre"
+upper = "wheel_l"
+lower = "road.r_l"
+stiffness = "k_t"
+[[elements]]
+name = "tyre_r"
+role = "tyre"
+upper = "wheel_r"
+lower = "road.r_r"
+stiffness = "k_t"
+
+[[anti_roll_bars]]
+name = "bar"
+left = "spring_l"
+right = "spring_r"
+stiffness = "k_bar"
+"""
+
+
+@pytest.mark.slow
+def test_a_bar_over_a_track_that_is_a_sum_of_half_tracks_generates_and_matches_by_hand(tmp_path):
+    """Reference: K by hand from the energy, (z, φ, z_l, z_r), half-tracks w_l left and w_r right:
+    ½k(z + w_l·φ − z_l)² + ½k(z − w_r·φ − z_r)² + ½k_t(z_l² + z_r²) + ½k_bar(φ − (z_l − z_r)/t)²,
+    t = w_l + w_r. The bar's rate k_bar/t² over that sum once crashed the generator."""
+    module = _generated(tmp_path, ROLL_BAR_PER_SIDE, "rollbar")
+    v = {"m": 900.0, "I": 450.0, "m_w": 40.0, "k": 3.3e4, "k_t": 2.0e5, "k_bar": 1.2e4, "w_l": 0.71, "w_r": 0.78}
+    t = v["w_l"] + v["w_r"]
+    left, right = np.array([1.0, v["w_l"], -1.0, 0.0]), np.array([1.0, -v["w_r"], 0.0, -1.0])
+    bar = np.array([0.0, 1.0, -1.0 / t, 1.0 / t])
+    K = (v["k"] * (np.outer(left, left) + np.outer(right, right)) + v["k_t"] * np.diag([0.0, 0.0, 1.0, 1.0])
+         + v["k_bar"] * np.outer(bar, bar))
+    so = module.second_order(v)
+    _close(so.K, K)
+    _close(so.M, np.diag([v["m"], v["I"], v["m_w"], v["m_w"]]))
+    assert module.ELEMENT_ROLES["bar"] == "anti_roll_bar"
