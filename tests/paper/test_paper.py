@@ -22,7 +22,7 @@ from paper_support import FINDINGS, QUICK, read_csv as _csv
 
 FILES = {f"{stem}.{ext}" for stem in ("fig2_model_comparison", "fig4_active_passive_psd", "fig5_step_response",
                                       "fig_control_laws") for ext in ("png", "svg")} | {
-    "schemes.csv", "psd.csv", "fig2.csv", "step.csv", "control_laws.csv", "control_laws_psd.csv",
+    "schemes.csv", "psd.csv", "fig2.csv", "step.csv", "control_laws.csv", "control_laws_psd.csv", "estimation_cost.csv",
     "results.csv", "claims.csv", "report.md", "summary.json"}
 
 
@@ -76,7 +76,7 @@ def test_a_second_run_gives_byte_identical_csvs_json_report_and_svgs(results, tm
     _, out = results
     reproduce(QUICK, out_dir=tmp_path, findings=FINDINGS)
     compared = [name for name in sorted(FILES) if name.endswith((".csv", ".json", ".md", ".svg"))]
-    assert len(compared) == 14
+    assert len(compared) == 15
     for name in compared:
         assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
 

@@ -19,7 +19,8 @@ __all__ = ["write", "FILES"]
 FILES = ("fig2_model_comparison.png", "fig2_model_comparison.svg", "fig4_active_passive_psd.png",
          "fig4_active_passive_psd.svg", "fig5_step_response.png", "fig5_step_response.svg",
          "fig_control_laws.png", "fig_control_laws.svg", "schemes.csv", "psd.csv", "fig2.csv", "step.csv",
-         "control_laws.csv", "control_laws_psd.csv", "results.csv", "claims.csv", "report.md", "summary.json")
+         "control_laws.csv", "control_laws_psd.csv", "estimation_cost.csv", "results.csv", "claims.csv", "report.md",
+         "summary.json")
 
 
 def write(results, out: Path) -> list[Path]:
@@ -48,7 +49,7 @@ def write(results, out: Path) -> list[Path]:
     >>> files = write(reproduce(), Path("paper"))  # doctest: +SKIP
     >>> from fullcar.paper.output import FILES
     >>> len(FILES)
-    18
+    19
     """
     from fullcar.files import atomic_directory
 
@@ -81,6 +82,7 @@ def _psd_csv(path: Path, frequency, cases) -> Path:
 
 
 def _write_files(results, out: Path) -> list[Path]:
+    from fullcar.design.estimation_cost import write_estimation_cost
     from fullcar.files import json_text
     from fullcar.paper import claims as claim_module, figures, report
 
@@ -105,6 +107,7 @@ def _write_files(results, out: Path) -> list[Path]:
                                                   for n, u in ((seat, "m/s^2"), (pitch, "rad/s^2"))],
                             results.frequency, [results.control_laws.psd[c][1][n] for c in law_cases
                                                 for n in (seat, pitch)]))
+    files.append(write_estimation_cost(results.estimation, out / "estimation_cost.csv"))
     rows = results.results()
     files.append(_csv(out / "results.csv", ["case", "signal", "statistic", "unit", "value"],
                       ([r["case"], r["signal"], r["statistic"], r["unit"], f"{r['value']:.10g}"] for r in rows)))

@@ -50,6 +50,11 @@ GLOSSARY = (
     ("end of step window", "the value at the window's last sample"),
     ("sigma_min(I+L)", "the smallest singular value of the return difference at the actuator commands over "
                        "frequency (1 is the ideal; its inverse bounds the tolerable multiplicative error)"),
+    ("estimation: <scheme>: <case>", "the scheme as full-state LQ, as LQG with a sensor set, or as that LQG "
+                                     "at a sample rate (`estimation_cost.csv`)"),
+    ("covariance rms", "RMS from the closed loop's state covariance on a white-noise road model (road rates "
+                       "low-passed at 50 Hz); *largest*: over the four corners; */ full-state LQ*: over the same "
+                       "scheme's full-state LQ value"),
     ("wheel hop damping", "the damping ratio of the least damped wheel-hop mode"),
     ("tyre load rms / static", "the largest dynamic tyre load RMS over the static wheel load (road holding)"),
     ("equation 0", "in the errata: the text after equation (8) that defines the symbols, not an equation"),
@@ -243,6 +248,38 @@ def _margins(results, values) -> list[str]:
     return out
 
 
+def _estimation(results, values) -> list[str]:
+    s = results.setup
+    models = {row["case"]: row["road model in the design"] for row in results.rms_table()}
+    out = ["", "## What estimation costs: full-state LQ against LQG", "",
+           f"Per scheme (designed on the 7-DOF model, applied to the 8-DOF car, class {s.road_class} at "
+           f"{s.speed:g} m/s): the full-state LQ law the other tables use; LQG, the same gain on a steady-state "
+           "Kalman filter's estimate from the sensor set the case names (*production*: the shipped production "
+           "set, with its noise); and that LQG discretised at the rate the case names with one sample of "
+           "computation delay, evaluated sampled-data on the continuous car (`estimation_cost.csv`). The numbers "
+           "are covariance RMS values (not ISO-weighted a_w) on a white-noise road model with the road rates "
+           "low-passed at 50 Hz, so they compare within this table, not with the spectral RMS of the others. "
+           "sigma_min(I+L) at the actuator commands; the sampled loop states none (not an LTI loop in continuous "
+           "time).", "",
+           "| scheme (road model in the design) | case | seat rms [m/s^2] | pitch rms [rad/s^2] | "
+           "working space rms [m] | tyre load rms / static | seat / LQ | working space / LQ | "
+           "tyre load / LQ | sigma_min(I+L) |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
+    keys = (("seat acceleration", "covariance rms"), ("body pitch acceleration", "covariance rms"),
+            ("working space", "largest covariance rms"),
+            ("dynamic tyre load / static load", "largest covariance rms"),
+            ("seat acceleration", "covariance rms / full-state LQ"),
+            ("working space", "largest covariance rms / full-state LQ"),
+            ("dynamic tyre load / static load", "largest covariance rms / full-state LQ"),
+            ("loop at the actuators", "sigma_min(I+L)"))
+    for row in results.estimation:
+        case = f"estimation: {row['scheme']}: {row['case']}"
+        cells = [number(values[(case, *key)][0]) if (case, *key) in values else "—" for key in keys]
+        scheme = f"{row['scheme']} ({models.get(row['scheme'], '?')})"
+        out.append(f"| {scheme} | {row['case']} | " + " | ".join(cells) + " |")
+    return out
+
+
 def _glossary(results, values) -> list[str]:
     out = ["", "## How to read the tables", "", "| label | meaning |", "|---|---|"]
     return out + [f"| {label} | {meaning} |" for label, meaning in GLOSSARY]
@@ -254,7 +291,7 @@ def _glossary(results, values) -> list[str]:
 SECTIONS = (
     ("header", _header), ("verdicts", _verdicts), ("robustness", _robustness), ("claims", _claims),
     ("figures", _figures), ("unstated", _unstated), ("errata", _errata), ("schemes", _schemes),
-    ("comfort", _comfort), ("margins", _margins), ("glossary", _glossary),
+    ("comfort", _comfort), ("margins", _margins), ("estimation", _estimation), ("glossary", _glossary),
 )
 
 

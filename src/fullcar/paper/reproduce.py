@@ -55,6 +55,24 @@ __all__ = ["PaperSetup", "PaperResults", "reproduce", "ABSOLUTE", "EIGHT_DOF", "
 #: Case labels beside the scheme names.
 ABSOLUTE = "{scheme} [absolute law u = -Kx, unrealisable]"
 EIGHT_DOF = "{scheme} (8-DOF design)"
+#: The control-law section's estimation cost (:func:`fullcar.design.estimation_cost.estimation_cost`): the
+#: paper's scheme and these, each as full-state LQ, LQG with the sensor set and that LQG at the rate (Hz).
+ESTIMATION_SCHEMES = ("balanced",)
+ESTIMATION_SENSORS = "production"
+ESTIMATION_RATE = 1000.0
+#: Its columns as results.csv rows: column → (signal, statistic, unit). "covariance rms": on the white-noise
+#: road model of ``estimation_cost`` (rates low-passed at 50 Hz), not the spectral band of the other tables.
+ESTIMATION_COLUMNS = {
+    "comfort rms [m/s^2]": ("seat acceleration", "covariance rms", "m/s^2"),
+    "pitch rms [rad/s^2]": ("body pitch acceleration", "covariance rms", "rad/s^2"),
+    "travel rms max [m]": ("working space", "largest covariance rms", "m"),
+    "tyre load rms / static max [-]": ("dynamic tyre load / static load", "largest covariance rms", "-"),
+    "comfort rms / LQ [-]": ("seat acceleration", "covariance rms / full-state LQ", "-"),
+    "travel rms max / LQ [-]": ("working space", "largest covariance rms / full-state LQ", "-"),
+    "tyre load rms / static max / LQ [-]": ("dynamic tyre load / static load",
+                                            "largest covariance rms / full-state LQ", "-"),
+    "sigma_min(I+L) [-]": ("loop at the actuators", "sigma_min(I+L)", "-"),
+}
 #: Road models of the control-law comparison: (label, variant, coherence form).
 LAW_VARIANTS = (("no road knowledge", "independent", None),
                 ("wheelbase preview", "preview", None),
@@ -317,6 +335,9 @@ class PaperResults:
     robustness : Robustness or None
         The claims at every operating condition (:mod:`fullcar.paper.robustness`;
         a full run only).
+    estimation : list of dict
+        The control-law section's estimation cost, the rows of
+        :func:`fullcar.design.estimation_cost.estimation_cost` (a full run only).
     files : list of Path
         The files written (empty without ``out_dir``).
 
@@ -352,6 +373,7 @@ class PaperResults:
     step_start: float = STEP_START
     claims: list = field(default_factory=list)
     robustness: object = None
+    estimation: list = field(default_factory=list)
     files: list[Path] = field(default_factory=list)
 
     @property
@@ -494,6 +516,11 @@ class PaperResults:
                 value = row.get(column, math.nan)
                 if math.isfinite(value):
                     add(f"law: {row['case']}", signal, statistic, unit, value)
+        for row in self.estimation:
+            for column, (signal, statistic, unit) in ESTIMATION_COLUMNS.items():
+                value = row.get(column, math.nan)
+                if math.isfinite(value):  # the sampled loop states no sigma_min
+                    add(f"estimation: {row['scheme']}: {row['case']}", signal, statistic, unit, value)
         for case, signals in self.effects.items():
             for signal, (active, passive) in signals.items():
                 unit = "rad/s^2" if "pitch" in signal else "m/s^2"
@@ -637,8 +664,9 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
     if full:
         from fullcar.paper.robustness import start
 
-        # The other operating conditions need nothing of this run: they start now, beside it.
-        finish_robustness = start(setup, _claims_only)
+        # The other operating conditions and the estimation cost need nothing of this run: they start now,
+        # beside it.
+        finish_robustness = start(setup, _claims_only, _estimation_cost)
     car = Vehicle("full8")
     design_model = Vehicle("full7", seat=setup.seat_rule)
     spectrum = RoadSpectrum.from_class(setup.road_class)
@@ -688,7 +716,7 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
         from fullcar.paper.claims import evaluate_claims
 
         results.claims = evaluate_claims(results.results(), setup.scheme)
-        results.robustness = finish_robustness(results.claims)
+        results.robustness, results.estimation = finish_robustness(results.claims)
     if out_dir is not None:
         from fullcar.paper.output import write
 
@@ -699,6 +727,18 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
 def _claims_only(setup: PaperSetup) -> PaperResults:
     """A run for the claims' numbers only (:mod:`fullcar.paper.robustness`)."""
     return reproduce(setup, full=False)
+
+
+def _estimation_cost(setup: PaperSetup) -> list[dict]:
+    """The control-law section's estimation cost: per scheme (the paper's, then :data:`ESTIMATION_SCHEMES`),
+    full-state LQ, LQG with :data:`ESTIMATION_SENSORS` and that LQG at :data:`ESTIMATION_RATE`, designed on
+    the 7-DOF model and applied to the 8-DOF car, at the headline's road class and speed."""
+    from fullcar.design.estimation_cost import estimation_cost
+
+    schemes = [setup.scheme] + [s for s in ESTIMATION_SCHEMES if s != setup.scheme]
+    return estimation_cost(Vehicle("full7", seat=setup.seat_rule), schemes, ESTIMATION_SENSORS,
+                           plant=Vehicle("full8"), rate=ESTIMATION_RATE,
+                           spectrum=RoadSpectrum.from_class(setup.road_class), speed=setup.speed)
 
 
 def _control_effects(controller, car, design_model, spectrum, setup, f, seat) -> dict[str, dict]:

@@ -171,17 +171,17 @@ def _assemble(setup, headline: list[Claim], others: dict) -> Robustness:
     return Robustness({first: headline, **{condition: others[condition] for condition in rest}})
 
 
-def _child(setup, run, send) -> None:
+def _child(setup, run, side, send) -> None:
     try:
-        send.send(_other_conditions(setup, run))
+        send.send((_other_conditions(setup, run), side(setup) if side else None))
     except BaseException:  # the parent computes them itself, and so raises the error with its traceback
         send.send(None)
     finally:
         send.close()
 
 
-def start(setup, run):
-    """Begin the other conditions' runs beside the headline's: in a forked process on Linux, else later.
+def start(setup, run, side=None):
+    """Begin the other conditions' runs (and ``side``) beside the headline's: in a forked process on Linux, else later.
 
     The claims-only runs need nothing of the headline run, so on Linux a
     forked process computes them while the headline run and its figures
@@ -195,12 +195,17 @@ def start(setup, run):
         The headline's setup.
     run : callable
         ``run(setup)``: a claims-only run (as for :func:`robustness`).
+    side : callable, optional
+        ``side(setup)``: more work that needs nothing of the headline run (the
+        control-law section's estimation cost), computed in the same process
+        after the runs.
 
     Returns
     -------
     callable
         ``finish(headline)``: given the headline's evaluated claims, the
-        :class:`Robustness` table (waits for the runs).
+        :class:`Robustness` table and ``side(setup)`` (None without ``side``),
+        as a pair (waits for the runs).
 
     Examples
     --------
@@ -210,29 +215,35 @@ def start(setup, run):
     >>> finish = start(setup, lambda s: reproduce(s, full=False))  # doctest: +SKIP
     >>> results = reproduce(setup, full=False)  # doctest: +SKIP
     >>> from fullcar.paper.claims import evaluate_claims
-    >>> table = finish(evaluate_claims(results.results(), setup.scheme))  # doctest: +SKIP
+    >>> table, _ = finish(evaluate_claims(results.results(), setup.scheme))  # doctest: +SKIP
     >>> len(table.claims)  # doctest: +SKIP
     5
     """
     import multiprocessing
     import sys
 
+    def here(headline: list[Claim]):
+        return robustness(setup, headline, run), side(setup) if side else None
+
     if not sys.platform.startswith("linux"):
-        return lambda headline: robustness(setup, headline, run)
+        return here
     context = multiprocessing.get_context("fork")
     receive, send = context.Pipe(duplex=False)
-    process = context.Process(target=_child, args=(setup, run, send), daemon=True)
+    process = context.Process(target=_child, args=(setup, run, side, send), daemon=True)
     process.start()
     send.close()
 
-    def finish(headline: list[Claim]) -> Robustness:
+    def finish(headline: list[Claim]):
         try:
-            others = receive.recv()
+            done = receive.recv()
         except EOFError:
-            others = None
+            done = None
         finally:
             receive.close()
             process.join()
-        return robustness(setup, headline, run) if others is None else _assemble(setup, headline, others)
+        if done is None:
+            return here(headline)
+        others, extra = done
+        return _assemble(setup, headline, others), extra
 
     return finish
