@@ -249,7 +249,7 @@ def _design(args: argparse.Namespace) -> int:
 
         margins = input_margins  # broken at the plant input, the estimator keeping its own command
         controller = lqg(vehicle, args.scheme, args.sensors, recovery=args.recovery, **options)
-    elif args.rate or args.recovery:
+    elif args.rate is not None or args.recovery:
         raise InputError("--rate, --recovery: need --sensors (an output feedback)")
     else:
         controller = design(vehicle, args.scheme, **options)
@@ -258,7 +258,7 @@ def _design(args: argparse.Namespace) -> int:
         plant = _design_vehicle(args.plant, args.params, args.seat)
         loop = controller.close(plant)
         stated[plant.model] = margins(loop) | {"max_pole_real_per_s": float(loop.poles().real.max())}
-    if args.rate:
+    if args.rate is not None:
         from fullcar.design.discrete import discretise
 
         ecu = discretise(controller, args.rate)
@@ -580,7 +580,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--sensors", metavar="FILE|NAME", help="an output feedback (LQG) from this sensor set: "
                    "production, production+preview, full-state, or a sensor-set .toml file")
     p.add_argument("--rate", type=number, metavar="HZ", help="with --sensors: the discrete controller at this "
-                   "sample rate, one sample of computation delay (-o .json or .mat)")
+                   "sample rate (1 Hz to 100 kHz), one sample of computation delay (-o .json or .mat)")
     p.add_argument("--recovery", type=number, default=0.0, metavar="N2_PER_HZ",
                    help="with --sensors: loop-transfer recovery noise at the actuators (default 0: none)")
     output_file(p, "-o", "--output", suffixes=(".json", ".mat"), help="gain JSON file, or with --rate .json/.mat "

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -9,8 +10,8 @@ import pytest
 from scipy import linalg
 
 from fullcar.design import design_problem, load_scheme, lqg
-from fullcar.design.estimation import estimation_model, kalman_gain, separation_error
-from fullcar.design.sensors import Sensor, SensorSet, load_sensor_set, sensor_set_names
+from fullcar.design.estimation import estimation_model, kalman_gain, separation_error, unobservable_states
+from fullcar.design.sensors import Sensor, SensorSet, load_sensor_set, parse_sensor_set, sensor_set_names
 from fullcar.errors import InputError
 from fullcar.vehicle import Vehicle
 
@@ -55,14 +56,56 @@ def test_bad_sensor_files_get_one_error_each(tmp_path, full7):
     assert len(error.value.problems) == 2 and "body.nose" in error.value.problems[1]
 
 
-def test_unobservable_set_names_the_states_it_cannot_see():
-    """A force sensor alone sees none of the quarter car's motion: the error names its four states."""
+def test_pbh_test_sees_an_unobservable_combination_at_a_repeated_eigenvalue():
+    """Reference: the PBH rank of [λI − A; C] by hand. Two equal modes seen through their sum: a − b cannot be
+    seen; undetectable at λ = 0 (a filter needs it), detectable at λ = −1. A per-eigenvector test misses both."""
+    C = np.array([[1.0, 1.0]])
+    assert unobservable_states(np.zeros((2, 2)), C, ["a", "b"], detectable=True) == ["a", "b"]
+    assert unobservable_states(-np.eye(2), C, ["a", "b"]) == ["a", "b"]
+    assert unobservable_states(-np.eye(2), C, ["a", "b"], detectable=True) == []
+    assert unobservable_states(np.diag([-1.0, -2.0]), C, ["a", "b"]) == []  # distinct modes, both seen
+
+
+def test_force_sensor_alone_is_detectable_and_the_filter_keeps_the_passive_poles():
+    """A force sensor sees none of the quarter car's motion, but its modes decay: the Kalman filter exists and
+    its poles contain the passive car's four (eig of Vehicle.state_space's A) to 1e-9 relative."""
     car = Vehicle("quarter2")
-    problem = design_problem(car, _quarter_scheme())
-    only_force = SensorSet("force only", (Sensor("force", ("u",), 1.0, 100.0),))
-    with pytest.raises(InputError, match="cannot see state") as error:
-        kalman_gain(estimation_model(problem, car, only_force))
-    assert all(state in str(error.value) for state in ("z_s,", "z_u,", "z_s_dot", "z_u_dot"))
+    model = estimation_model(design_problem(car, _quarter_scheme()), car,
+                             SensorSet("force only", (Sensor("force", ("u",), 1.0, 100.0),)))
+    assert unobservable_states(model.A, model.C, model.states) == ["z_s", "z_s_dot", "z_u", "z_u_dot"]
+    _, _, poles = kalman_gain(model)
+    passive = np.linalg.eigvals(car.state_space()[0])
+    assert all(np.abs(poles - p).min() <= 1e-9 * abs(p) for p in passive)
+
+
+def test_an_undetectable_set_names_the_states_it_cannot_see():
+    """The quarter car's body made free (ż_s = 0: a mode at 0) and seen by a force sensor only: refused, naming z_s."""
+    car = Vehicle("quarter2")
+    model = estimation_model(design_problem(car, _quarter_scheme()), car,
+                             SensorSet("force only", (Sensor("force", ("u",), 1.0, 100.0),)))
+    A = model.A.copy()
+    A[model.states.index("z_s")] = 0.0
+    with pytest.raises(InputError, match="cannot see state.*z_s.*do not decay") as error:
+        kalman_gain(dataclasses.replace(model, A=A))
+    assert "force:u" in str(error.value)
+
+
+def test_fast_sensors_up_to_the_bandwidth_cap_are_observable_and_beyond_it_refused(full7):
+    """Travel sensors at the cap (1e5 Hz) see every state (no false 'cannot see'); at 1e10 Hz the set is refused
+    by the sensor-set rules, in a file and in code, naming the bandwidth and the allowed range."""
+    production = load_sensor_set("production")
+
+    def travel_at(bandwidth):
+        return dataclasses.replace(production, sensors=tuple(
+            dataclasses.replace(s, bandwidth=bandwidth) if s.kind == "travel" else s for s in production.sensors))
+
+    model = estimation_model(design_problem(full7, load_scheme("li-chen")), full7, travel_at(1e5))
+    assert unobservable_states(model.A, model.C, model.states) == []
+    with pytest.raises(InputError, match=r"bandwidth = 10000000000.0: must be a number in \(0, 100000\] Hz"):
+        travel_at(1e10).resolve(full7)
+    with pytest.raises(InputError, match=r"bandwidth = 10000000000.0"):
+        parse_sensor_set({"sensors": {"name": "fast"}, "sensor": [
+            {"kind": "travel", "at": "suspension*", "noise_psd": 1e-10, "bandwidth": 1e10}]}, "memory")
 
 
 def _quarter_scheme():
@@ -89,11 +132,24 @@ def test_kalman_gain_equals_python_control_and_scipy(full7, scheme, sensors):
     assert np.abs(P - P_scipy).max() <= 1e-9 * np.abs(P_scipy).max()
     NRi = N @ np.linalg.inv(R)
     _, P_ref, _ = control.lqe(model.A - NRi @ model.C, np.eye(model.A.shape[0]), model.C, (Q - NRi @ N.T + (Q - NRi @ N.T).T) / 2, R)
-    L_ref = np.linalg.solve(R, model.C @ P_ref + N.T).T
     assert np.abs(P - P_ref).max() <= 1e-9 * np.abs(P_ref).max()
-    # L = (P Cᵀ + N) R⁻¹ with R as small as 5e-11 m²: compared as L R, the gain's own scale. L itself agrees to
-    # 5e-8 per column, the references' accuracy: their Riccati residual is 5e-11, fullcar's 2e-16.
-    assert np.abs((L - L_ref) @ R).max() <= 1e-9 * np.abs(L_ref @ R).max()
+    # L = (P Cᵀ + N) R⁻¹ with R as small as 5e-11 m² magnifies the references' Riccati residual (5e-11 relative)
+    # into L (5e-8). One Newton–Kleinman step in defect-correction form on SciPy's P, (A − L_k C) ΔP + ΔP (A − L_k C)ᵀ
+    # = −Res(P_k), brings the reference's residual to round-off (2e-16); L itself then agrees to 1e-9 of its
+    # largest entry and per measured signal's column (measured: 4e-14 li-chen, 3e-11 balanced and full-state).
+    A, C = model.A, model.C
+
+    def defect(P):
+        return A @ P + P @ A.T - (P @ C.T + N) @ np.linalg.solve(R, C @ P + N.T) + Q
+
+    L_k = np.linalg.solve(R, C @ P_scipy + N.T).T
+    dP = linalg.solve_continuous_lyapunov(A - L_k @ C, -defect(P_scipy))
+    P_newton = P_scipy + (dP + dP.T) / 2
+    assert np.abs(defect(P_newton)).max() <= 1e-14 * max(np.abs(A @ P_newton).max(), np.abs(Q).max())
+    L_ref = np.linalg.solve(R, C @ P_newton + N.T).T
+    assert np.abs(L - L_ref).max() <= 1e-9 * np.abs(L_ref).max()
+    columns = np.abs(L_ref).max(axis=0)
+    assert np.all(np.abs(L - L_ref).max(axis=0) <= 1e-9 * columns)
     residual = model.A @ P + P @ model.A.T - (P @ model.C.T + N) @ np.linalg.solve(R, model.C @ P + N.T) + Q
     assert np.abs(residual).max() <= 1e-12 * max(np.abs(model.A @ P).max(), np.abs(Q).max())
 

@@ -190,10 +190,15 @@ class DiscreteController:
         return write_text(path, json_text(document, what="discrete controller file"), suffixes=(".json",))
 
 
-def _checked_rate(rate) -> float:
-    from fullcar.validation import positive
+#: Sample rates a discrete controller may have, Hz: below 1 Hz no ride motion is controlled; above 100 kHz (the
+#: sensor bandwidths' cap) the hold matrices differ from the identity by little more than round-off.
+RATE_RANGE = (1.0, 1e5)
 
-    return positive("rate", rate, "Hz")
+
+def _checked_rate(rate) -> float:
+    from fullcar.validation import in_range
+
+    return in_range("rate", rate, *RATE_RANGE, "Hz")
 
 
 def discretise(controller: OutputFeedback, rate: float) -> DiscreteController:
@@ -205,7 +210,7 @@ def discretise(controller: OutputFeedback, rate: float) -> DiscreteController:
         A continuous LQG from :func:`~fullcar.design.lqg` (needs its
         ``model`` and ``problem``).
     rate : float
-        Sample rate, Hz.
+        Sample rate, Hz, in [1, 1e5] (:data:`RATE_RANGE`).
 
     Returns
     -------
@@ -215,7 +220,8 @@ def discretise(controller: OutputFeedback, rate: float) -> DiscreteController:
     Raises
     ------
     InputError
-        A sensor with white road content and no bandwidth, or a controller loaded from a file.
+        A rate outside :data:`RATE_RANGE`, a sensor with white road content and no bandwidth, or a controller
+        loaded from a file.
 
     Examples
     --------

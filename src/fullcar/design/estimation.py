@@ -174,8 +174,18 @@ def estimation_model(problem, vehicle, sensors: SensorSet) -> EstimationModel:
     return EstimationModel(A, B, G, C, D, H, problem.noise, V, states, measured, nd)
 
 
-def unobservable_states(A: np.ndarray, C: np.ndarray, states, tolerance: float = 1e-9) -> list[str]:
-    """Names of the states that dominate the modes C cannot see (PBH test: rank [λI − A; C] < n).
+def unobservable_states(A: np.ndarray, C: np.ndarray, states, tolerance: float = 1e-9, *,
+                        detectable: bool = False) -> list[str]:
+    """Names of the states of the modes C cannot see: PBH rank test, rank [λI − A; C] < n, per eigenvalue cluster.
+
+    In balanced coordinates (``scipy.linalg.matrix_balance``) with unit-norm
+    rows of C, the eigenvalues of A are grouped into clusters of nearly equal
+    values (within ``tolerance``·‖A‖, so a repeated eigenvalue is one
+    cluster); for each cluster with mean λ the singular values of
+    [λI − A; ‖A‖ C] below ``tolerance``·‖A‖ count its unobservable
+    directions, their right singular vectors span them. A repeated eigenvalue
+    with one unobservable combination of its eigenvectors is found, which a
+    test per eigenvector misses.
 
     Parameters
     ----------
@@ -186,14 +196,17 @@ def unobservable_states(A: np.ndarray, C: np.ndarray, states, tolerance: float =
     states : sequence of str
         Names of the n states.
     tolerance : float
-        A mode is unobservable when ‖C v‖ < tolerance for its unit
-        eigenvector v, in balanced coordinates with unit-norm rows of C.
+        Relative to ‖A‖ (2-norm, at least 1): the rank threshold and the width of an eigenvalue cluster.
+    detectable : bool
+        Report only the modes that do not decay, Re λ ≥ −``tolerance``·‖A‖
+        (undetectable: what a Kalman filter cannot do without); stable
+        unobservable modes are then allowed.
 
     Returns
     -------
     list of str
         Sorted names of the states with at least a tenth of the largest
-        entry of an unobservable mode's eigenvector (empty: observable).
+        entry of an unobservable direction (empty: observable, or detectable).
 
     Examples
     --------
@@ -203,25 +216,49 @@ def unobservable_states(A: np.ndarray, C: np.ndarray, states, tolerance: float =
     >>> from fullcar.design.estimation import unobservable_states
     >>> unobservable_states(np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0, 1.0]]), ["x", "v"])
     ['x']
+
+    Two equal decaying modes seen through their sum: their difference is unobservable but decays (detectable).
+
+    >>> A, C = -np.eye(2), np.array([[1.0, 1.0]])
+    >>> unobservable_states(A, C, ["a", "b"]), unobservable_states(A, C, ["a", "b"], detectable=True)
+    (['a', 'b'], [])
     """
     from scipy.linalg import matrix_balance
 
     n = A.shape[0]
     if n == 0:
         return []
-    # In balanced coordinates with unit-norm rows of C, ‖C v‖ of a unit eigenvector v compares across units.
     _, (scale, _) = matrix_balance(A, permute=False, separate=True)
     A_b = A * scale[None, :] / scale[:, None]
     C_b = C * scale[None, :]
     norms = np.linalg.norm(C_b, axis=1)
     C_b = C_b[norms > 0] / norms[norms > 0, None]
-    values, vectors = np.linalg.eig(A_b)
+    size = max(float(np.linalg.norm(A_b, 2)), 1.0)
+    threshold = tolerance * size
+    values = np.linalg.eigvals(A_b)
+    # Clusters of (nearly) equal eigenvalues: a repeated eigenvalue's unobservable subspace is tested as a whole.
+    order = np.argsort(values.real, kind="stable")
+    clusters: list[list[complex]] = []
+    for lam in values[order]:
+        for cluster in clusters:
+            if abs(lam - np.mean(cluster)) <= max(threshold, 1e-6 * abs(lam)):
+                cluster.append(lam)
+                break
+        else:
+            clusters.append([lam])
     names: set[str] = set()
-    for vec in vectors.T:
-        vec = vec / np.linalg.norm(vec)
-        if C_b.shape[0] == 0 or np.linalg.norm(C_b @ vec) < tolerance:
-            size = np.abs(vec)
-            names.update(states[i] for i in np.flatnonzero(size >= 0.1 * size.max()))
+    for cluster in clusters:
+        lam = complex(np.mean(cluster))
+        if detectable and lam.real < -threshold:
+            continue
+        spread = max(abs(x - lam) for x in cluster)
+        M = np.vstack([lam * np.eye(n) - A_b, size * C_b])
+        _, sv, Vh = np.linalg.svd(M)
+        small = np.flatnonzero(sv <= threshold + 2 * spread)
+        if small.size:
+            # Entries in balanced coordinates: a state's share of the unobservable directions, across units.
+            share = np.linalg.norm(Vh[small].conj().T, axis=1)
+            names.update(states[i] for i in np.flatnonzero(share >= 0.1 * share.max()))
     return sorted(names)
 
 
@@ -248,8 +285,8 @@ def kalman_gain(model: EstimationModel, recovery: float = 0.0):
     Raises
     ------
     InputError
-        The sensors leave states unobservable (named), or no stabilising
-        filter exists.
+        The sensors leave a mode that does not decay unobservable (the set
+        is not detectable; its states named), or no stabilising filter exists.
 
     Examples
     --------
@@ -268,11 +305,11 @@ def kalman_gain(model: EstimationModel, recovery: float = 0.0):
     ((6, 2), True)
     """
     A, C = model.A, model.C
-    hidden = unobservable_states(A, C, model.states)
+    hidden = unobservable_states(A, C, model.states, detectable=True)
     if hidden:
         raise InputError(f"sensors: the set cannot see state(s) "
-                         f"{', '.join(hidden)}: add a sensor that sees them "
-                         f"(measured: {', '.join(model.measurements.names)})")
+                         f"{', '.join(hidden)}, whose modes do not decay (a Kalman filter needs every such mode "
+                         f"seen): add a sensor that sees them (measured: {', '.join(model.measurements.names)})")
     Q = model.G @ model.W @ model.G.T
     if recovery > 0:
         Q = Q + recovery / 2 * model.B @ model.B.T
@@ -475,14 +512,24 @@ class OutputFeedback:
         return B_v
 
     def noise_psd(self) -> np.ndarray:
-        """One-sided PSD of each measured signal's noise, unit²/Hz (in the order of ``info["measurements"]``).
+        """One-sided PSD of each measured signal's noise, unit²/Hz, in the order of the estimator's measurements.
+
+        Read from the sensor set resolved on the design model (checked by
+        the sensor-set rules when loaded), not from the file's ``info``.
 
         Returns
         -------
         ndarray, shape (ny,)
             The sensor set's PSDs.
+
+        Examples
+        --------
+        >>> from fullcar.design import lqg
+        >>> from fullcar.vehicle import Vehicle
+        >>> lqg(Vehicle("full7"), "li-chen", "production").noise_psd().shape
+        (11,)
         """
-        return np.array(self.info["noise_psd"], dtype=float)
+        return np.array(self.plant_measurements(self.design_model).noise_psd, dtype=float)
 
     # -- files ---------------------------------------------------------------------
     def to_dict(self, margins: dict | None = None) -> dict:

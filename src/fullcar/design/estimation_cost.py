@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from fullcar.errors import InputError
+
 __all__ = ["noise_psd", "ride_measures", "estimation_cost", "write_estimation_cost", "ride_signals", "sensor_noise"]
 
 
@@ -256,7 +258,8 @@ def sensor_noise(loop, seed: int | None = None):
     Parameters
     ----------
     loop : ClosedLoop
-        An output-feedback loop (:meth:`~fullcar.design.estimation.OutputFeedback.close`).
+        An output-feedback loop (:meth:`~fullcar.design.estimation.OutputFeedback.close`) without a force
+        limit: the noise response is superposed on the road's, exact for a linear loop only.
     seed : int, optional
         Seed of the noise (independent of the road's).
 
@@ -264,6 +267,11 @@ def sensor_noise(loop, seed: int | None = None):
     -------
     callable
         ``f(time, names)`` → (N, len(names)), the outputs' noise response.
+
+    Raises
+    ------
+    InputError
+        The controller has a force limit (its saturation would not act on the noise).
 
     Examples
     --------
@@ -278,6 +286,11 @@ def sensor_noise(loop, seed: int | None = None):
     from scipy import linalg
 
     controller = loop.controller
+    if controller.force_limit > 0:
+        # The noise response is added to the road's, which is exact by superposition for a linear loop only.
+        raise InputError(f"controller: {controller.label} saturates its commands at {controller.force_limit:g} N, and "
+                         "the sensor noise's response is added after the simulation, outside that saturation: give "
+                         "the controller force_limit_N = 0 (a linear loop) to simulate it with its sensor noise")
 
     def realise(time, names):
         time = np.asarray(time, dtype=float)

@@ -254,14 +254,18 @@ def margins(loop, f=None) -> dict:
         the actuator commands of its parts (``loop_matrices``).
     f : array_like, optional
         Frequency grid, Hz, for the minimum of σ_min(I + L); refined locally
-        (default 2000 log-spaced points from 0.01 Hz to 1 kHz).
+        (default 2000 log-spaced points from 0.01 Hz to 1 kHz). The return
+        difference at DC, I − K A⁻¹ B, is evaluated exactly as well and
+        joins the minimum (skipped when the open loop has a pole at 0).
 
     Returns
     -------
     dict
-        ``sigma_min`` (α), ``at_hz`` (where it is reached), ``gain_margin``
-        ([1/(1 + α), 1/(1 − α)], unbounded above as ``inf`` when α ≥ 1) and
-        ``phase_margin_deg`` (2 arcsin(α/2)).
+        ``sigma_min`` (α), ``at_hz`` (where it is reached; 0.0 for DC),
+        ``gain_margin`` ([1/(1 + α), 1/(1 − α)], unbounded above as ``inf``
+        when α ≥ 1), ``phase_margin_deg`` (2 arcsin(α/2)) and
+        ``at_grid_edge`` (True when the minimum is at the grid's first or
+        last point and not at DC: the true minimum may lie beyond the grid).
 
     Examples
     --------
@@ -301,9 +305,27 @@ def margins(loop, f=None) -> dict:
     j = int(np.argmin(sv_fine))
     alpha = float(min(sv_fine[j], sv[k]))
     at = float(fine[j] if sv_fine[j] <= sv[k] else f[k])
+    # DC is exact and often the weakest point of an output feedback (slow estimator modes), below any grid.
+    dc = _dc_sigma_min(parts)
+    if dc < alpha:
+        alpha, at = dc, 0.0
+    edge = at > 0 and (k == 0 or k == f.size - 1)
     upper = math.inf if alpha >= 1 else 1 / (1 - alpha)
     return {"sigma_min": alpha, "at_hz": at, "gain_margin": [1 / (1 + alpha), upper],
-            "phase_margin_deg": math.degrees(2 * math.asin(min(alpha / 2, 1.0)))}
+            "phase_margin_deg": math.degrees(2 * math.asin(min(alpha / 2, 1.0))), "at_grid_edge": bool(edge)}
+
+
+def _dc_sigma_min(parts: LoopMatrices) -> float:
+    """σ_min(I + L(0)) = σ_min(I − K A⁻¹ B); inf (no DC point) when the open loop has a pole at 0."""
+    A = parts.A
+    if np.abs(np.linalg.eigvals(A)).min(initial=np.inf) <= 1e-13 * max(np.linalg.norm(A, 1), 1.0):
+        return math.inf
+    try:
+        X = np.linalg.solve(A, parts.B)
+    except np.linalg.LinAlgError:
+        return math.inf
+    T = np.eye(parts.B.shape[1]) - parts.K @ X
+    return float(np.linalg.svd(T, compute_uv=False)[-1]) if np.isfinite(T).all() else math.inf
 
 
 def wheel_hop_damping(system) -> tuple[float, float]:

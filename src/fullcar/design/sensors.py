@@ -10,7 +10,7 @@ A sensor-set file (shipped in ``fullcar/design/sensors/`` or the user's own)::
     kind = "acceleration"            # acceleration | travel | force | road_rate | state
     at = ["body.corner1", "body.corner2"]  # names or wildcard patterns, resolved on the model
     noise_psd = 1.0e-5               # one-sided PSD of the sensor noise, unit²/Hz (>= 0)
-    bandwidth = 100.0                # Hz: first-order low-pass of the sensor (inf: an ideal sensor)
+    bandwidth = 100.0                # Hz, <= 1e5: first-order low-pass of the sensor (inf: an ideal sensor)
 
 What ``at`` names, per kind, read from the model's generated metadata:
 
@@ -48,6 +48,9 @@ __all__ = ["Sensor", "SensorSet", "Measurements", "load_sensor_set", "parse_sens
 #: Kinds of sensor and the unit of what each measures.
 SENSOR_KINDS = {"acceleration": "m/s^2", "travel": "m", "force": "N", "road_rate": "m/s", "state": ""}
 _PROBLEMS = "problem(s) in the sensor set"
+#: The fastest finite sensor low-pass, Hz. A faster pole (beyond −6e5 rad/s) sits 1e6 times above the car's
+#: slowest modes and the estimator's matrices lose to round-off what the sensor sees; give ``inf`` instead.
+MAX_BANDWIDTH = 1e5
 
 
 @dataclass(frozen=True)
@@ -63,7 +66,7 @@ class Sensor:
     noise_psd : float
         One-sided PSD of its white noise, unit²/Hz, >= 0.
     bandwidth : float
-        Corner of its first-order low-pass, Hz (inf: ideal).
+        Corner of its first-order low-pass, Hz, at most :data:`MAX_BANDWIDTH` in a file (inf: ideal).
 
     Examples
     --------
@@ -171,7 +174,8 @@ class SensorSet:
         Raises
         ------
         InputError
-            Every ``at`` that matches nothing of its kind on the model, collected.
+            Every ``at`` that matches nothing of its kind on the model, every noise PSD or bandwidth out of
+            range, collected.
         """
         nx, m, nw = len(vehicle.states), len(vehicle.inputs), len(vehicle.road_inputs)
         nr = nw // 2
@@ -179,6 +183,7 @@ class SensorSet:
         names, units, rows, psd, bandwidth, problems = [], [], [], [], [], []
         X = None
         for k, sensor in enumerate(self.sensors, 1):
+            problems += _value_problems(k, sensor.noise_psd, sensor.bandwidth)  # a set built in code, not parsed
             known = candidates[sensor.kind]
             for pattern in sensor.at:
                 if pattern == "leading" and sensor.kind == "road_rate":
@@ -222,6 +227,18 @@ class SensorSet:
         return Measurements(tuple(names), tuple(units), np.array([r[0] for r in rows]).reshape(-1, nx),
                             np.array([r[1] for r in rows]).reshape(-1, m), np.array([r[2] for r in rows]).reshape(-1, nw),
                             np.array(psd, dtype=float), np.array(bandwidth, dtype=float))
+
+
+def _value_problems(k: int, psd, band) -> list[str]:
+    """What is wrong with sensor ``k``'s noise PSD and bandwidth (the sensor-set rules), as messages."""
+    problems = []
+    if isinstance(psd, bool) or not isinstance(psd, (int, float)) or not (0 <= psd < math.inf):
+        problems.append(f"[[sensor]] {k} noise_psd = {psd!r}: must be a number >= 0 (one-sided PSD, unit^2/Hz)")
+    if (isinstance(band, bool) or not isinstance(band, (int, float)) or not band > 0
+            or MAX_BANDWIDTH < band < math.inf):
+        problems.append(f"[[sensor]] {k} bandwidth = {band!r}: must be a number in (0, {MAX_BANDWIDTH:g}] Hz, or inf "
+                        "for an ideal sensor")
+    return problems
 
 
 def _candidates(vehicle, leaders) -> dict[str, list[str]]:
@@ -339,7 +356,7 @@ def load_sensor_set(sensors: str | Path) -> SensorSet:
     ...     print(*error.problems, sep="\\n")
     [[sensor]] 1 kind = 'gyro': must be one of acceleration, travel, force, road_rate, state
     [[sensor]] 1 noise_psd = -1.0: must be a number >= 0 (one-sided PSD, unit^2/Hz)
-    [[sensor]] 1 bandwidth = 0: must be a number > 0 (Hz; inf for an ideal sensor)
+    [[sensor]] 1 bandwidth = 0: must be a number in (0, 100000] Hz, or inf for an ideal sensor
     """
     if isinstance(sensors, str) and not sensors.endswith(".toml"):
         if sensors not in sensor_set_names():
@@ -419,12 +436,8 @@ def parse_sensor_set(data: dict, source: str) -> SensorSet:
         if not isinstance(at, list) or not at or not all(isinstance(a, str) and a for a in at):
             problems.append(f"[[sensor]] {k} at = {entry.get('at')!r}: must be a name or a list of names")
             at = []
-        psd = entry.get("noise_psd")
-        if isinstance(psd, bool) or not isinstance(psd, (int, float)) or not (0 <= psd < math.inf):
-            problems.append(f"[[sensor]] {k} noise_psd = {psd!r}: must be a number >= 0 (one-sided PSD, unit^2/Hz)")
-        band = entry.get("bandwidth")
-        if isinstance(band, bool) or not isinstance(band, (int, float)) or not band > 0:
-            problems.append(f"[[sensor]] {k} bandwidth = {band!r}: must be a number > 0 (Hz; inf for an ideal sensor)")
+        psd, band = entry.get("noise_psd"), entry.get("bandwidth")
+        problems += _value_problems(k, psd, band)
         if not problems:
             parsed.append(Sensor(kind, tuple(at), float(psd), float(band)))
     if problems:
