@@ -45,6 +45,27 @@ def test_return_difference_at_the_plant_input_equals_controller_times_plant(cont
         assert np.abs(T[k] - reference).max() <= 1e-9 * np.abs(reference).max()
 
 
+def test_margins_include_dc_below_the_frequency_grid_and_flag_a_grid_edge(car, controller):
+    """The production LQG's σ_min(I + L) falls towards DC (a slow estimator mode): the default grid (0.01 Hz to
+    1 kHz) alone gives 0.0074 at its bottom edge; with DC evaluated exactly the minimum is DC's, 0.00154. References:
+    LoopMatrices.return_difference at f = 0 (a complex solve at s = 0) and a grid reaching 1e-6 Hz (agree to 1e-6)."""
+    loop = controller.close()
+    found = input_margins(loop)
+    grid = np.logspace(-2, 3, 2000)
+    on_grid = np.linalg.svd(_InputBreak(loop).loop_matrices(()).return_difference(grid), compute_uv=False)[:, -1]
+    assert int(np.argmin(on_grid)) == 0 and found["sigma_min"] < 0.25 * on_grid.min()
+    dc = np.linalg.svd(_InputBreak(loop).loop_matrices(()).return_difference([0.0])[0], compute_uv=False)[-1]
+    assert found["at_hz"] == 0.0 and not found["at_grid_edge"]
+    assert found["sigma_min"] == pytest.approx(dc, rel=1e-9)
+    deep = input_margins(loop, np.logspace(-6, 3, 3000))["sigma_min"]
+    assert deep == pytest.approx(found["sigma_min"], rel=1e-6)
+    # A grid that stops above the LQ loop's minimum (li-chen, 11.8 Hz) says so; one that holds it does not.
+    lq = design(car, "li-chen").close()
+    assert margins(lq, np.logspace(0.0, 1.0, 300))["at_grid_edge"]  # min at 10 Hz, its top; DC gives 0.67
+    inside = margins(lq)
+    assert not inside["at_grid_edge"] and 11 < inside["at_hz"] < 12.5
+
+
 def test_lqg_loses_the_lq_margin_and_recovery_brings_it_back(car, controller):
     """Li-chen (ideal actuators, a cross term): LQ's σ_min(I + L) = 0.476; the production LQG's falls below 0.01
     (a slow estimator mode at 0.008 rad/s); recovery of 1e4 N²/Hz brings it back within 1 % of LQ's."""
