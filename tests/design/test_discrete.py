@@ -88,3 +88,9 @@ def test_ideal_sensors_with_white_road_content_cannot_be_sampled():
     ideal = lqg(Vehicle("full7"), "li-chen", "full-state")
     with pytest.raises(InputError, match="road_rate:y01.*finite bandwidth"):
         discretise(ideal, 1000.0)
+
+
+@pytest.mark.parametrize("rate", [0.0, -5.0, 0.5, 1e9, float("inf")])
+def test_sample_rates_outside_1_hz_to_100_khz_are_refused(controller, rate):
+    with pytest.raises(InputError, match=r"rate: must be (in \[1, 100000\] Hz|finite)"):
+        discretise(controller, rate)

@@ -202,3 +202,19 @@ def test_output_feedback_file_round_trip(tmp_path, full7):
     loaded = load_controller(path)
     a, b = controller.close().poles(), loaded.close().poles()
     assert np.allclose(np.sort_complex(a), np.sort_complex(b), rtol=1e-12)
+
+
+def test_noise_psds_come_from_the_checked_sensor_set_not_the_files_info(full7):
+    """A file without "info" loads and gives its noise PSDs; a tampered info.noise_psd is not read: the PSDs are
+    the sensor set's own (production: 1e-5 (m/s²)²/Hz for an accelerometer, in the order of the measurements)."""
+    from fullcar.design.estimation import output_feedback_from_dict
+
+    controller = lqg(full7, "li-chen", "production")
+    expected = controller.model.measurements.noise_psd
+    document = controller.to_dict()
+    document["info"]["noise_psd"] = [-1.0] * len(expected)
+    assert np.array_equal(output_feedback_from_dict(document, "memory").noise_psd(), expected)
+    del document["info"]
+    loaded = output_feedback_from_dict(document, "memory")
+    assert np.array_equal(loaded.noise_psd(), expected)
+    assert np.array_equal(controller.noise_psd(), expected)

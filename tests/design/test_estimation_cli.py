@@ -32,6 +32,13 @@ def test_design_at_a_rate_exports_mat_and_refuses_without_sensors(tmp_path, caps
     assert float(mat["sample_time_s"].item()) == 0.002 and mat["B"].shape[1] == 11
     assert main(["design", "full7", "--scheme", "li-chen", "--rate", "500"]) != 0
     assert "--rate, --recovery: need --sensors" in capsys.readouterr().err
+    assert main(["design", "full7", "--scheme", "li-chen", "--rate", "0"]) != 0  # not the continuous controller
+    assert "--rate, --recovery: need --sensors" in capsys.readouterr().err
+    for rate in ("0", "1e9"):
+        out = tmp_path / f"ecu-{rate}.json"
+        assert main(["design", "full7", "--scheme", "li-chen", "--sensors", "production", "--rate", rate,
+                     "-o", str(out)]) != 0
+        assert "rate: must be in [1, 100000] Hz" in capsys.readouterr().err and not out.exists()
 
 
 def test_simulate_runs_the_output_feedback_with_sensor_noise(tmp_path):

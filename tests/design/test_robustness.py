@@ -126,3 +126,14 @@ def test_estimation_cost_rows_per_scheme(car):
     assert [r["case"] for r in rows] == ["full-state LQ", "LQG (production)", "LQG (production) at 1000 Hz"]
     assert rows[0]["comfort rms / LQ [-]"] == 1.0
     assert all(0.98 < r["comfort rms / LQ [-]"] < 1.02 for r in rows)
+
+
+def test_sensor_noise_is_refused_for_a_controller_that_saturates(car):
+    """balanced saturates at 3000 N: its noise response, added after the road simulation, would bypass the
+    saturation, so sensor_noise refuses it with the reason; li-chen (no limit) is a linear loop and runs."""
+    from fullcar.design.estimation_cost import sensor_noise
+    from fullcar.errors import InputError
+
+    with pytest.raises(InputError, match="saturates its commands at 3000 N.*outside that saturation"):
+        sensor_noise(lqg(car, "balanced", "production").close())
+    assert sensor_noise(lqg(car, "li-chen", "production").close(), seed=1)(np.arange(0.0, 0.1, 0.01), ["y5_ddot"]).shape == (10, 1)
