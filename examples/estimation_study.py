@@ -36,7 +36,7 @@ def loop_margins(loop):
 def main() -> None:
     plant, seven = Vehicle("full8"), Vehicle("full7", seat="lump")
     print("## Full-state LQ against LQG (spectral, sensor noise included; margins at the plant input)\n")
-    head = ("seat a_w", "pitch", "travel", "load/stat", "sigma", "GM low", "GM high", "PM deg", "noise share")
+    head = ("seat a_w", "pitch", "travel", "load/stat", "sigma", "at Hz", "GM low", "GM high", "PM deg", "noise share")
     print(f"{'case':<52}" + "".join(f"{h:>12}" for h in head))
     rows = {"passive": ride_measures(plant)}
     print(f"{'passive':<52}{rows['passive']['comfort [m/s^2]']:>12.4g}{rows['passive']['pitch rms [rad/s^2]']:>12.4g}"
@@ -47,7 +47,7 @@ def main() -> None:
             m = ride_measures(loop)
             g = loop_margins(loop)
             values = (m["comfort [m/s^2]"], m["pitch rms [rad/s^2]"], m["travel rms max [m]"],
-                      m["tyre load rms / static max [-]"], g["sigma_min"], g["gain_margin"][0], g["gain_margin"][1],
+                      m["tyre load rms / static max [-]"], g["sigma_min"], g["at_hz"], g["gain_margin"][0], g["gain_margin"][1],
                       g["phase_margin_deg"], m.get("noise share of comfort [-]", 0.0))
             print(f"{scheme + ' / ' + case:<52}" + "".join(f"{v:>12.4g}" for v in values))
 

@@ -284,8 +284,10 @@ def _design(args: argparse.Namespace) -> int:
     else:
         sys.stdout.write(json.dumps(controller.to_dict(stated), indent=2, allow_nan=False) + "\n")
     for model, values in stated.items():
-        gain = ", ".join("none" if v is None else f"{v:.3g}" for v in values["gain_margin"])  # none: unbounded
-        print(f"margins on {model}: sigma_min(I+L) = {values['sigma_min']:.3f} at {values['at_hz']:.3g} Hz, "
+        gain = ", ".join("none" if v is None else f"{v:.5g}" for v in values["gain_margin"])  # none: unbounded
+        where = ("DC (0 Hz)" if values["at_hz"] == 0 else f"{values['at_hz']:.3g} Hz"
+                 + (", the grid's edge: the minimum may lie beyond" if values["at_grid_edge"] else ""))
+        print(f"margins on {model}: sigma_min(I+L) = {values['sigma_min']:.3g} at {where}, "
               f"gain margin [{gain}], phase margin {values['phase_margin_deg']:.1f} deg", file=sys.stderr)
     return 0
 
