@@ -341,7 +341,8 @@ def test_fuzz_design(capsys, hostile):
     """The real design on the real models; the margin scan (a 2000-point SVD sweep) is a recorder."""
     import fullcar.design.evaluate as evaluate
 
-    stand_in = {"sigma_min": 1.0, "at_hz": 1.0, "gain_margin": [0.5, float("inf")], "phase_margin_deg": 60.0}
+    stand_in = {"sigma_min": 1.0, "at_hz": 1.0, "gain_margin": [0.5, float("inf")], "phase_margin_deg": 60.0,
+                "at_grid_edge": False}
     with mock.patch.object(evaluate, "margins", lambda loop: dict(stand_in)):
         @settings(max_examples=250, derandomize=True, deadline=None, database=None,
                   suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
