@@ -180,10 +180,11 @@ def unobservable_states(A: np.ndarray, C: np.ndarray, states, tolerance: float =
 
     In balanced coordinates (``scipy.linalg.matrix_balance``) with unit-norm
     rows of C, the eigenvalues of A are grouped into clusters of nearly equal
-    values (within ``tolerance``·‖A‖, so a repeated eigenvalue is one
-    cluster); for each cluster with mean λ the singular values of
-    [λI − A; ‖A‖ C] below ``tolerance``·‖A‖ count its unobservable
-    directions, their right singular vectors span them. A repeated eigenvalue
+    values (within the larger of ``tolerance``·‖A‖ and 1e-6 |λ|, so a
+    repeated eigenvalue, split by round-off, is one cluster); for each
+    cluster with mean λ and spread δ the singular values of [λI − A; ‖A‖ C]
+    below ``tolerance``·‖A‖ + 2δ count its unobservable directions, their
+    right singular vectors span them. A repeated eigenvalue
     with one unobservable combination of its eigenvectors is found, which a
     test per eigenvector misses.
 
