@@ -295,7 +295,7 @@ def _design(args: argparse.Namespace) -> int:
 
         margins = input_margins  # broken at the plant input, the estimator keeping its own command
         controller = lqg(vehicle, args.scheme, args.sensors, recovery=args.recovery, **options)
-    elif args.rate or args.recovery:
+    elif args.rate is not None or args.recovery:
         raise InputError("--rate, --recovery: need --sensors (an output feedback)")
     else:
         controller = design(vehicle, args.scheme, **options)
@@ -304,7 +304,7 @@ def _design(args: argparse.Namespace) -> int:
         plant = _design_vehicle(args.plant, args.params, args.seat)
         loop = controller.close(plant)
         stated[plant.model] = margins(loop) | {"max_pole_real_per_s": float(loop.poles().real.max())}
-    if args.rate:
+    if args.rate is not None:
         from fullcar.design.discrete import discretise
 
         ecu = discretise(controller, args.rate)
@@ -330,8 +330,10 @@ def _design(args: argparse.Namespace) -> int:
     else:
         sys.stdout.write(json.dumps(controller.to_dict(stated), indent=2, allow_nan=False) + "\n")
     for model, values in stated.items():
-        gain = ", ".join("none" if v is None else f"{v:.3g}" for v in values["gain_margin"])  # none: unbounded
-        print(f"margins on {model}: sigma_min(I+L) = {values['sigma_min']:.3f} at {values['at_hz']:.3g} Hz, "
+        gain = ", ".join("none" if v is None else f"{v:.5g}" for v in values["gain_margin"])  # none: unbounded
+        where = ("DC (0 Hz)" if values["at_hz"] == 0 else f"{values['at_hz']:.3g} Hz"
+                 + (", the grid's edge: the minimum may lie beyond" if values["at_grid_edge"] else ""))
+        print(f"margins on {model}: sigma_min(I+L) = {values['sigma_min']:.3g} at {where}, "
               f"gain margin [{gain}], phase margin {values['phase_margin_deg']:.1f} deg", file=sys.stderr)
     return 0
 
@@ -658,7 +660,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--sensors", metavar="FILE|NAME", help="an output feedback (LQG) from this sensor set: "
                    "production, production+preview, full-state, or a sensor-set .toml file")
     p.add_argument("--rate", type=number, metavar="HZ", help="with --sensors: the discrete controller at this "
-                   "sample rate, one sample of computation delay (-o .json or .mat)")
+                   "sample rate (1 Hz to 100 kHz), one sample of computation delay (-o .json or .mat)")
     p.add_argument("--recovery", type=number, default=0.0, metavar="N2_PER_HZ",
                    help="with --sensors: loop-transfer recovery noise at the actuators (default 0: none)")
     output_file(p, "-o", "--output", suffixes=(".json", ".mat"), help="gain JSON file, or with --rate .json/.mat "
