@@ -95,7 +95,7 @@ def test_a_killed_paper_run_leaves_a_staging_folder_that_the_next_run_removes(tm
     kept = out / "fullcar-new-20261217-080000"  # a blocked set kept for the user (named in its error)
     kept.mkdir()
 
-    def paper_files(results, staging):
+    def paper_files(results, staging, pending=None):
         (staging / "summary.json").write_text('{"new": true}\n')
         return [staging / "summary.json"]
 

@@ -22,7 +22,7 @@ from fullcar.limits import default_limits, static_element_forces
 from fullcar.road import step
 from fullcar.vehicle import Vehicle
 
-__all__ = ["limits_section"]
+__all__ = ["limits_study", "limits_section"]
 
 
 def _linear(response, car, names):
@@ -35,42 +35,50 @@ def _linear(response, car, names):
     return travel, load, seat
 
 
-def limits_section(results, out: str | Path | None = None, files: list | None = None) -> str:
-    """The report's "Limits" section for a reproduction; with ``out``, also its CSV and figure.
+def limits_study(setup, step_start: float) -> dict:
+    """The step against the default car's limits, computed from the setup alone (no headline run needed).
+
+    ``fullcar paper`` runs it in the forked process beside the headline run
+    (:func:`fullcar.paper.robustness.start`), so it costs no wall time; it
+    designs the paper's scheme on the 7-DOF model as the headline run does
+    (the same deterministic design) and applies it to the 8-DOF car.
 
     Parameters
     ----------
-    results : PaperResults
-        The reproduction (its setup, step responses and the design of its scheme are read).
-    out : path, optional
-        Folder to write ``limits_step.csv`` and ``fig_limits_step.png`` into.
-    files : list, optional
-        The reproduction's list of written files, extended with these.
+    setup : PaperSetup
+        The headline's setup (scheme, road class and speed of the design; the step).
+    step_start : float
+        When the front wheels meet the step, s (the reproduction's ``STEP_START``).
 
     Returns
     -------
-    str
-        Markdown, starting with a blank line and ending in a newline.
+    dict
+        Plain data (it crosses a pipe): ``lines`` (the Markdown section), ``t`` (s),
+        ``tyres``, ``suspensions``, ``scheme``, and the scheme's ``load``/``travel`` (N, m) linear and
+        ``limited_load``/``limited_travel`` with limits, each of shape (len(t), corners).
 
     Examples
     --------
-    ``fullcar paper`` appends it to ``report.md``:
-
-    >>> from fullcar.paper.limits import limits_section
-    >>> from fullcar.paper.reproduce import reproduce
-    >>> text = limits_section(reproduce())  # doctest: +SKIP
-    >>> text.splitlines()[1]  # doctest: +SKIP
+    >>> from fullcar.paper.limits import limits_study
+    >>> from fullcar.paper.reproduce import PaperSetup
+    >>> study = limits_study(PaperSetup(step_duration=1.0), 0.1)  # doctest: +SKIP
+    >>> study["lines"][1]  # doctest: +SKIP
     '## Limits: the step with bump stops, tyre lift-off and actuator limits'
     """
-    setup = results.setup
+    from fullcar.analysis.events import road_event_response
+    from fullcar.design import design
+    from fullcar.road import RoadSpectrum
+
     car = Vehicle("full8")
     module = car.module
     limits = default_limits(car)
-    event = step(setup.step_height, car.road_input_positions(), setup.speed, start=0.1, side=setup.step_side)
-    t = results.passive_step.time
+    controller = design(Vehicle("full7", seat=setup.seat_rule), setup.scheme, speed=setup.speed,
+                        spectrum=RoadSpectrum.from_class(setup.road_class))
+    event = step(setup.step_height, car.road_input_positions(), setup.speed, start=step_start, side=setup.step_side)
+    t = np.arange(0.0, setup.step_duration + setup.step_dt / 2, setup.step_dt)
     seat = f"{module.SEATS[0]['coordinate']}_ddot"
-    loop = results.designs[setup.scheme].close(car)
-    cases = {"passive": (car, results.passive_step), setup.scheme: (loop, results.active_step[setup.scheme])}
+    loop = controller.close(car)
+    cases = {"passive": car, setup.scheme: loop}
     b, r = limits.corners[0].bump_clearance, limits.corners[0].rebound_clearance
     lines = ["", "## Limits: the step with bump stops, tyre lift-off and actuator limits", "",
              f"The step above is linear. With the default car's limits (bump stop {b * 1000:g} mm and rebound stop "
@@ -80,7 +88,8 @@ def limits_section(results, out: str | Path | None = None, files: list | None = 
              "| case | run | min tyre load [N] | corner | lift-off | time off ground, worst tyre [ms] | travel peak [mm] | "
              "reaches a stop | peak seat [m/s^2] |", "|---|---|---|---|---|---|---|---|---|"]
     series = {}
-    for label, (system, linear) in cases.items():
+    for label, system in cases.items():
+        linear = road_event_response(system, event, t, outputs=list(car.outputs))
         travel, load, peak_seat = _linear(linear, car, [seat])
         corner = int(np.argmin(load.min(axis=0)))
         off = float(np.max(np.sum((load <= 0)[:-1] * np.diff(t)[:, None], axis=0)))
@@ -101,20 +110,52 @@ def limits_section(results, out: str | Path | None = None, files: list | None = 
     lines += ["", f"The linear `{setup.scheme}` step is outside the linear model where its tyre load is below 0 N: "
               f"the wheel would have to pull the road ({load.min():.1f} N). Files: `limits_step.csv`, "
               "`fig_limits_step.png`."]
+    return {"lines": lines, "t": t, "tyres": [c["tyre"] for c in module.CORNERS],
+            "suspensions": [c["suspension"] for c in module.CORNERS], "scheme": setup.scheme,
+            "travel": travel, "load": load, "limited_travel": limited.travel[0], "limited_load": limited.tyre_load[0]}
+
+
+def limits_section(study: dict, out: str | Path | None = None, files: list | None = None) -> str:
+    """The report's "Limits" section from :func:`limits_study`; with ``out``, also its CSV and figure.
+
+    Parameters
+    ----------
+    study : dict
+        What :func:`limits_study` returned.
+    out : path, optional
+        Folder to write ``limits_step.csv`` and ``fig_limits_step.png`` into.
+    files : list, optional
+        The reproduction's list of written files, extended with these.
+
+    Returns
+    -------
+    str
+        Markdown, starting with a blank line and ending in a newline.
+
+    Examples
+    --------
+    ``fullcar paper`` appends it to ``report.md``:
+
+    >>> from fullcar.paper.limits import limits_section, limits_study
+    >>> from fullcar.paper.reproduce import PaperSetup
+    >>> text = limits_section(limits_study(PaperSetup(), 0.1))  # doctest: +SKIP
+    >>> text.splitlines()[1]  # doctest: +SKIP
+    '## Limits: the step with bump stops, tyre lift-off and actuator limits'
+    """
     if out is not None:
-        written = _write(Path(out), t, module, setup.scheme, travel, load, limited)
+        written = _write(Path(out), study)
         if files is not None:
             files.extend(written)
-    return "\n".join(lines) + "\n"
+    return "\n".join(study["lines"]) + "\n"
 
 
-def _write(out: Path, t, module, scheme, travel, load, limited) -> list[Path]:
-    tyres = [c["tyre"] for c in module.CORNERS]
-    suspensions = [c["suspension"] for c in module.CORNERS]
+def _write(out: Path, study: dict) -> list[Path]:
+    t, scheme, tyres, suspensions = study["t"], study["scheme"], study["tyres"], study["suspensions"]
+    travel, load = study["travel"], study["load"]
     header = (["time [s]"] + [f"linear | {n}_load total [N]" for n in tyres]
               + [f"with limits | {n}_load total [N]" for n in tyres]
               + [f"linear | {n}_travel [m]" for n in suspensions] + [f"with limits | {n}_travel [m]" for n in suspensions])
-    data = np.column_stack([t, load, limited.tyre_load[0], travel, limited.travel[0]])
+    data = np.column_stack([t, load, study["limited_load"], travel, study["limited_travel"]])
     csv_path = out / "limits_step.csv"
     with atomic_file(csv_path, "w", newline="") as handle:
         handle.write(",".join(header) + "\n")
@@ -128,12 +169,12 @@ def _write(out: Path, t, module, scheme, travel, load, limited) -> list[Path]:
     corner = int(np.argmin(load.min(axis=0)))
     fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
     axes[0].plot(t, load[:, corner], label="linear")
-    axes[0].plot(t, limited.tyre_load[0, :, corner], "--", label="with limits")
+    axes[0].plot(t, study["limited_load"][:, corner], "--", label="with limits")
     axes[0].axhline(0.0, color="k", lw=0.5)
     axes[0].set_ylabel(f"{tyres[corner]} load [N]")
     axes[0].legend()
     axes[1].plot(t, travel[:, corner] * 1000, label="linear")
-    axes[1].plot(t, limited.travel[0, :, corner] * 1000, "--", label="with limits")
+    axes[1].plot(t, study["limited_travel"][:, corner] * 1000, "--", label="with limits")
     axes[1].set_ylabel(f"{suspensions[corner]} travel [mm]")
     axes[1].set_xlabel("time [s]")
     fig.suptitle(f"{scheme}: the step, linear and with limits")

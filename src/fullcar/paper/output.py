@@ -23,7 +23,7 @@ FILES = ("fig2_model_comparison.png", "fig2_model_comparison.svg", "fig4_active_
          "limits_step.csv", "fig_limits_step.png", "report.md", "summary.json")
 
 
-def write(results, out: Path) -> list[Path]:
+def write(results, out: Path, *, pending=None) -> list[Path]:
     """Write every output of a full run into ``out`` as a set.
 
     The files go to a staging folder first and move into ``out`` together
@@ -36,6 +36,10 @@ def write(results, out: Path) -> list[Path]:
         A full run (``reproduce(..., full=True)``), its claims evaluated.
     out : Path
         The folder; created if missing.
+    pending : callable, optional
+        ``pending(results)`` fills in what the forked process computes (the
+        other conditions, the estimation cost, the step with limits); called
+        after the figures, which need none of it, so both cores stay busy.
 
     Returns
     -------
@@ -54,7 +58,7 @@ def write(results, out: Path) -> list[Path]:
     from fullcar.files import atomic_directory
 
     with atomic_directory(out) as staging:
-        written = _write_files(results, staging)
+        written = _write_files(results, staging, pending=pending)
     return [out / path.relative_to(staging) for path in written]
 
 
@@ -81,13 +85,15 @@ def _psd_csv(path: Path, frequency, cases) -> Path:
     return _table_csv(path, header, frequency, [r.psd[:, j] for _, r in cases for j in range(len(r.outputs))])
 
 
-def _write_files(results, out: Path) -> list[Path]:
+def _write_files(results, out: Path, pending=None) -> list[Path]:
     from fullcar.design.estimation_cost import write_estimation_cost
     from fullcar.files import json_text
     from fullcar.paper import claims as claim_module, figures, report
     from fullcar.paper.limits import limits_section
 
     files = figures.paper_figures(results, out)
+    if pending is not None:
+        pending(results)
     table = results.rms_table()
     files.append(_csv(out / "schemes.csv", list(table[0]), ([f"{v:.10g}" if isinstance(v, float) else v
                                                               for v in row.values()] for row in table)))
@@ -117,7 +123,8 @@ def _write_files(results, out: Path) -> list[Path]:
     files.append(_csv(out / "claims.csv", list(claim_module.CLAIM_COLUMNS), claim_rows))
     path = out / "report.md"
     # The limits section writes its own CSV and figure beside the report, so it takes the folder.
-    path.write_text(report.render(results, rows) + limits_section(results, out, files), encoding="utf-8")
+    limits = limits_section(results.limits, out, files) if results.limits is not None else ""
+    path.write_text(report.render(results, rows) + limits, encoding="utf-8")
     files.append(path)
     path = out / "summary.json"
     path.write_text(json_text({

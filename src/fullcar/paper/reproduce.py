@@ -338,6 +338,8 @@ class PaperResults:
     estimation : list of dict
         The control-law section's estimation cost, the rows of
         :func:`fullcar.design.estimation_cost.estimation_cost` (a full run only).
+    limits : dict or None
+        The step against the car's limits, :func:`fullcar.paper.limits.limits_study` (a full run only).
     files : list of Path
         The files written (empty without ``out_dir``).
 
@@ -374,6 +376,7 @@ class PaperResults:
     claims: list = field(default_factory=list)
     robustness: object = None
     estimation: list = field(default_factory=list)
+    limits: dict | None = None
     files: list[Path] = field(default_factory=list)
 
     @property
@@ -664,9 +667,9 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
     if full:
         from fullcar.paper.robustness import start
 
-        # The other operating conditions and the estimation cost need nothing of this run: they start now,
-        # beside it.
-        finish_robustness = start(setup, _claims_only, _estimation_cost)
+        # The other operating conditions, the estimation cost and the step with limits need nothing of this
+        # run: they start now, beside it.
+        finish_robustness = start(setup, _claims_only, _side_work)
     car = Vehicle("full8")
     design_model = Vehicle("full7", seat=setup.seat_rule)
     spectrum = RoadSpectrum.from_class(setup.road_class)
@@ -712,21 +715,35 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
     results = PaperResults(setup, f, fig2, notes, passive_psd, active_psd, passive_step, active_step, designs,
                            control_laws, law_psd, effects, findings,
                            float(np.ptp(car.road_input_positions()[:, 0])))
+    pending = None
     if full:
         from fullcar.paper.claims import evaluate_claims
 
         results.claims = evaluate_claims(results.results(), setup.scheme)
-        results.robustness, results.estimation = finish_robustness(results.claims)
+
+        def pending(results):
+            results.robustness, (results.estimation, results.limits) = finish_robustness(results.claims)
     if out_dir is not None:
         from fullcar.paper.output import write
 
-        results.files = write(results, Path(out_dir))
+        # The figures are drawn while the forked process finishes; what it computed is waited for after them.
+        results.files = write(results, Path(out_dir), pending=pending)
+    elif pending is not None:
+        pending(results)
     return results
 
 
 def _claims_only(setup: PaperSetup) -> PaperResults:
     """A run for the claims' numbers only (:mod:`fullcar.paper.robustness`)."""
     return reproduce(setup, full=False)
+
+
+def _side_work(setup: PaperSetup) -> tuple[list[dict], dict]:
+    """What the forked process computes after the other conditions: the estimation cost and the step with
+    limits (:func:`fullcar.paper.limits.limits_study`)."""
+    from fullcar.paper.limits import limits_study
+
+    return _estimation_cost(setup), limits_study(setup, STEP_START)
 
 
 def _estimation_cost(setup: PaperSetup) -> list[dict]:
