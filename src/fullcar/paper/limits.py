@@ -110,7 +110,9 @@ def limits_study(setup, step_start: float) -> dict:
     lines += ["", f"The linear `{setup.scheme}` step is outside the linear model where its tyre load is below 0 N: "
               f"the wheel would have to pull the road ({load.min():.1f} N). Files: `limits_step.csv`, "
               "`fig_limits_step.png`."]
-    return {"lines": lines, "t": t, "tyres": [c["tyre"] for c in module.CORNERS],
+    title = (f"{setup.scheme}: {setup.step_height * 1000:g} mm step at {setup.speed:g} m/s "
+             f"({setup.speed * 3.6:g} km/h), linear and with limits")
+    return {"lines": lines, "title": title, "t": t, "tyres": [c["tyre"] for c in module.CORNERS],
             "suspensions": [c["suspension"] for c in module.CORNERS], "scheme": setup.scheme,
             "travel": travel, "load": load, "limited_travel": limited.travel[0], "limited_load": limited.tyre_load[0]}
 
@@ -150,7 +152,7 @@ def limits_section(study: dict, out: str | Path | None = None, files: list | Non
 
 
 def _write(out: Path, study: dict) -> list[Path]:
-    t, scheme, tyres, suspensions = study["t"], study["scheme"], study["tyres"], study["suspensions"]
+    t, tyres, suspensions = study["t"], study["tyres"], study["suspensions"]
     travel, load = study["travel"], study["load"]
     header = (["time [s]"] + [f"linear | {n}_load total [N]" for n in tyres]
               + [f"with limits | {n}_load total [N]" for n in tyres]
@@ -161,27 +163,22 @@ def _write(out: Path, study: dict) -> list[Path]:
         handle.write(",".join(header) + "\n")
         for row in data:
             handle.write(",".join(f"{v:.6e}" for v in row) + "\n")
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # no pyplot: a library call must not choose the user's backend
 
     corner = int(np.argmin(load.min(axis=0)))
-    fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    fig = Figure(figsize=(7, 5))
+    axes = fig.subplots(2, 1, sharex=True)
     axes[0].plot(t, load[:, corner], label="linear")
     axes[0].plot(t, study["limited_load"][:, corner], "--", label="with limits")
     axes[0].axhline(0.0, color="k", lw=0.5)
     axes[0].set_ylabel(f"{tyres[corner]} load [N]")
-    axes[0].legend()
+    axes[0].legend(fontsize=8)
     axes[1].plot(t, travel[:, corner] * 1000, label="linear")
     axes[1].plot(t, study["limited_travel"][:, corner] * 1000, "--", label="with limits")
-    axes[1].set_ylabel(f"{suspensions[corner]} travel [mm]")
+    axes[1].set_ylabel(f"{suspensions[corner]} travel [mm]\n(positive = extension)")
     axes[1].set_xlabel("time [s]")
-    fig.suptitle(f"{scheme}: the step, linear and with limits")
+    fig.suptitle(study["title"], fontsize=10)
     fig_path = out / "fig_limits_step.png"
-    try:
-        with atomic_file(fig_path, "wb") as handle:
-            fig.savefig(handle, format="png", dpi=110)
-    finally:
-        plt.close(fig)
+    with atomic_file(fig_path, "wb") as handle:
+        fig.savefig(handle, format="png", dpi=200)
     return [csv_path, fig_path]
