@@ -30,7 +30,8 @@ from fullcar.vehicle import Vehicle
 from .coordinates import deflection_gain, kinematic_map, static_road_response
 from .scheme import FORCE_LIMIT_RANGE, LAG_RANGE
 
-__all__ = ["Controller", "static_controller", "stable_poles", "actuator_problems", "CONTROLLER_FORMAT", "MAX_GAIN"]
+__all__ = ["Controller", "static_controller", "stable_poles", "actuator_problems", "ACTUATOR_KEYS", "CONTROLLER_FORMAT",
+           "MAX_GAIN"]
 
 #: The version of the controller file that :meth:`Controller.save` writes and :func:`load_controller` reads
 #: (its ``"format"`` key). Version 1 is the first versioned one; files without the key are older.
@@ -368,6 +369,10 @@ class Controller:
         return write_text(path, json_text(self.to_dict(margins), what="controller file"))
 
 
+
+
+#: The schema of a controller file's ``actuator`` table (both kinds): key → (JSON type, required).
+ACTUATOR_KEYS = {"time_constant_s": ((int, float), True), "force_limit_N": ((int, float), True)}
 
 
 def actuator_problems(time_constant, force_limit, where: str) -> list[str]:

@@ -472,13 +472,11 @@ def sampled_covariance(ecu: DiscreteController, plant=None, outputs=(), *, spect
     c = ecu.continuous
     plant = plant or c.design_model
     p = _Plant(c, plant, outputs, spectrum, speed, rate_cutoff, pade_order)
-    keep = np.arange(p.A.shape[0])
     h = 1.0 / ecu.rate
-    A, B, Bn = p.A[np.ix_(keep, keep)], p.B[keep], p.Bn[keep]
-    n, nc = A.shape[0], ecu.A.shape[0]
+    A, B, Bn = p.A, p.B, p.Bn
     Phi, Gam = _zoh(A, B, h)
     _, Qw = van_loan(A, Bn @ p.noise @ Bn.T, h)
-    Cy, Dy = p.Cy[:, keep], p.Dy
+    Cy, Dy = p.Cy, p.Dy
     Rv = np.diag(p.noise_psd / h / 2)
     # Joint state [X_k, x_c,k]; the applied command u_k = C_c x_c,k.
     Cc = ecu.C
@@ -487,7 +485,7 @@ def sampled_covariance(ecu: DiscreteController, plant=None, outputs=(), *, spect
     if np.abs(np.linalg.eigvals(J)).max() >= 1:
         raise NumericalError(f"the sampled-data loop at {ecu.rate:g} Hz is unstable")
     Sigma = linalg.solve_discrete_lyapunov(J, Wj)
-    Co, Do = p.Co[:, keep], p.Do
+    Co, Do = p.Co, p.Do
     x, w = np.polynomial.legendre.leggauss(nodes)
     tau, weight = (x + 1) * h / 2, w / 2
     total = np.zeros((len(p.names), len(p.names)))

@@ -39,7 +39,7 @@ from fullcar.errors import InputError, NumericalError
 from fullcar.linalg.riccati import care
 from fullcar.loop import ClosedLoop, LoopMatrices
 
-from .controller import CONTROLLER_FORMAT, MAX_GAIN, actuator_problems, stable_poles
+from .controller import ACTUATOR_KEYS, CONTROLLER_FORMAT, MAX_GAIN, actuator_problems, stable_poles
 from .sensors import Measurements, SensorSet
 
 __all__ = ["EstimationModel", "estimation_model", "kalman_gain", "unobservable_states", "OutputFeedback",
@@ -640,7 +640,7 @@ def output_feedback_from_dict(data: dict, source: str) -> OutputFeedback:
     problems: list[str] = []
     usable = key_problems(data, _FILE_KEYS, "", problems)
     actuator = data.get("actuator") if isinstance(data.get("actuator"), dict) else None
-    if actuator is not None and key_problems(actuator, _ACTUATOR_KEYS, "actuator.", problems):
+    if actuator is not None and key_problems(actuator, ACTUATOR_KEYS, "actuator.", problems):
         problems += actuator_problems(actuator["time_constant_s"], actuator["force_limit_N"], "actuator.")
     sensors = None
     if isinstance(data.get("sensors"), dict) and key_problems(data["sensors"], _SENSORS_KEYS, "sensors.", problems):
@@ -711,7 +711,6 @@ _FILE_KEYS = {
     "actuator": (dict, True), "info": (dict, False), "parameters": (dict, True), "margins": (dict, False),
 }
 _SENSORS_KEYS = {"name": (str, True), "description": (str, False), "sensor": (list, True)}
-_ACTUATOR_KEYS = {"time_constant_s": ((int, float), True), "force_limit_N": ((int, float), True)}
 _PROBLEMS = "problem(s) in the output-feedback controller file"
 
 
@@ -807,7 +806,6 @@ def separation_error(controller: OutputFeedback) -> float:
     model = controller.model
     A, B, C, D = model.A, model.B, model.C, model.D
     K, L = controller.K, controller.L
-    n = A.shape[0]
     loop = np.block([[A, -B @ K], [L @ C, controller.A_e - (controller.B_e + L @ D) @ K]])
     closed = np.linalg.eigvals(loop)
     expected = np.concatenate([np.linalg.eigvals(A - B @ K), np.linalg.eigvals(A - L @ C)])

@@ -23,7 +23,7 @@ from fullcar.schema import key_problems, matrix, name_list
 from fullcar.validation import names_problem, time_scales
 from fullcar.vehicle import Vehicle
 
-from .controller import CONTROLLER_FORMAT, MAX_GAIN, Controller, actuator_problems, stable_poles
+from .controller import ACTUATOR_KEYS, CONTROLLER_FORMAT, MAX_GAIN, Controller, actuator_problems, stable_poles
 from .coordinates import static_road_response
 from .estimation import output_feedback_from_dict
 
@@ -127,7 +127,6 @@ _ROAD_MODEL_KEYS = {"variant": (str, True), "states": (list, True), "leaders": (
                     "delays_s": (dict, False), "A": (list, True), "B": (list, True), "C": (list, True),
                     "D": (list, True)}
 _ROAD_OFFSET_KEYS = {"rows": (list, True), "columns": (list, True), "X_r": (list, True)}
-_ACTUATOR_KEYS = {"time_constant_s": ((int, float), True), "force_limit_N": ((int, float), True)}
 def _state_feedback(data: dict, source: str) -> Controller:
     """Read a state-feedback controller file (format 1): its schema, then the loop's stability."""
     problems: list[str] = []
@@ -142,7 +141,7 @@ def _state_feedback(data: dict, source: str) -> Controller:
     if offset is not None:
         usable &= key_problems(offset, _ROAD_OFFSET_KEYS, "road_offset.", problems)
     if actuator is not None:
-        usable &= key_problems(actuator, _ACTUATOR_KEYS, "actuator.", problems)
+        usable &= key_problems(actuator, ACTUATOR_KEYS, "actuator.", problems)
         if usable:
             problems += actuator_problems(actuator["time_constant_s"], actuator["force_limit_N"], "actuator.")
     vehicle = None

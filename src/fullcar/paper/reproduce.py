@@ -34,6 +34,7 @@ and road classes by :mod:`fullcar.paper.robustness`; the files are written by
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -720,9 +721,7 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
         from fullcar.paper.claims import evaluate_claims
 
         results.claims = evaluate_claims(results.results(), setup.scheme)
-
-        def pending(results):
-            results.robustness, (results.estimation, results.limits) = finish_robustness(results.claims)
+        pending = functools.partial(_complete, finish=finish_robustness)
     if out_dir is not None:
         from fullcar.paper.output import write
 
@@ -731,6 +730,11 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
     elif pending is not None:
         pending(results)
     return results
+
+
+def _complete(results: PaperResults, finish) -> None:
+    """Fill in what the forked process computed (:func:`fullcar.paper.robustness.start`'s ``finish``)."""
+    results.robustness, (results.estimation, results.limits) = finish(results.claims)
 
 
 def _claims_only(setup: PaperSetup) -> PaperResults:
