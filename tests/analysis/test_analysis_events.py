@@ -38,6 +38,43 @@ def test_step_response_equals_the_closed_form_of_the_generated_realisation():
     assert res.outputs == tuple(car.module.OUTPUTS) and res.units[0] == "m/s^2"
 
 
+def test_long_record_at_1khz_keeps_the_closed_form_to_the_last_sample():
+    """5 s at 1 kHz: runs of equal intervals far longer than one power block (events.POWER_BLOCK)."""
+    car = Vehicle("full8")
+    h = 0.05
+    event = road.step(h, car.road_input_positions(), speed=20.0, start=0.1, side="left")
+    t = np.arange(0.0, 5.0 + 5e-4, 1e-3)
+    res = road_event_response(car, event, t, outputs="all")
+    rd = car.module.road_displacement_realisation(car.params)
+    picks = np.r_[np.arange(0, t.size, 97), t.size - 1]
+    tau = t[picks, None] - event.arrival[None, :]
+    xi = np.zeros((picks.size, rd.A.shape[0]))
+    for k in range(picks.size):
+        for i in np.flatnonzero(tau[k] >= 0):
+            xi[k] += np.linalg.solve(rd.A, (expm(rd.A * tau[k, i]) - np.eye(rd.A.shape[0])) @ rd.G[:, i] * h)
+    expected = xi @ rd.C.T + (h * (tau >= 0)) @ rd.D_road.T
+    peak = np.abs(expected).max(axis=0)
+    assert np.all(np.abs(res.values[picks] - expected).max(axis=0) <= 1e-9 * peak + 1e-14)
+
+
+def test_blocked_powers_equal_the_sample_by_sample_recursion():
+    """x_{k+1} = P_{which[k]} x_k, runs of 1 to 3 blocks long and shorter than the power threshold."""
+    from fullcar.analysis import events
+
+    rng = np.random.default_rng(3)
+    n = 7
+    P = np.stack([np.linalg.qr(rng.standard_normal((n, n)))[0] * 0.995 for _ in range(3)])
+    runs = [(0, 1), (1, 3), (0, events.POWER_BLOCK), (2, 5), (0, 3 * events.POWER_BLOCK + 7), (1, 2),
+            (2, events.POWER_BLOCK + 1)]
+    which = np.concatenate([np.full(length, j) for j, length in runs])
+    x0 = rng.standard_normal(n)
+    expected = np.empty((which.size + 1, n))
+    expected[0] = x0
+    for k, j in enumerate(which):
+        expected[k + 1] = P[j] @ expected[k]
+    np.testing.assert_allclose(events._propagate(P, which, x0), expected, rtol=0, atol=1e-13)
+
+
 def _lsim_reference(system, event, t, outputs):
     rm = system.road_matrices(outputs)
     nr = rm.G.shape[1] // 2

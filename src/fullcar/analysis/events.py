@@ -10,8 +10,8 @@ the coefficients at its breakpoint: ξ stays continuous, the states z jump by
 E·h (the tyre damper's impulse, physically), and outputs that feel ṙ
 directly (D_ṙ ≠ 0) receive an impulse of weight D_ṙ·h, reported in
 ``impulses`` rather than smeared over a sample. The propagators are built
-once per distinct (interval, piece); the loop over samples is one matrix
-product each. Random roads: :mod:`fullcar.analysis.timesim`.
+once per distinct (interval, piece); a run of equal intervals advances a
+block of samples per product (powers of its propagator). Random roads: :mod:`fullcar.analysis.timesim`.
 """
 
 from __future__ import annotations
@@ -198,6 +198,48 @@ def road_event_response(system, event: RoadEvent, t, *, outputs="all") -> EventR
     return _respond(_realisation(system, outputs), event, t)
 
 
+#: Samples advanced by one product in a run of equal propagators (see :func:`_propagate`).
+POWER_BLOCK = 64
+
+
+def _propagate(propagators: np.ndarray, which: np.ndarray, first: np.ndarray) -> np.ndarray:
+    """The states of x_{k+1} = P_{which[k]} x_k from x_0 = ``first``; shape (len(which) + 1, n).
+
+    Uniform sampling makes long runs of one propagator P. A run advances a
+    block of up to :data:`POWER_BLOCK` samples at a time, x_{k+i} = P^i x_k for
+    i = 1 … block, with the powers P, P², … made once per propagator by
+    repeated products: the same products the sample-by-sample recursion
+    makes, in one NumPy call per block instead of one per sample.
+    """
+    n = first.size
+    state = np.empty((which.size + 1, n))
+    state[0] = first
+    change = np.flatnonzero(np.diff(which)) + 1
+    starts = np.concatenate([[0], change]).astype(int)
+    ends = np.concatenate([change, [which.size]]).astype(int)
+    powers: dict[int, np.ndarray] = {}
+    for a, b in zip(starts, ends):
+        j = int(which[a])
+        k = a
+        if b - a < 4:  # a short run (at a breakpoint) costs less sample by sample than its powers
+            for k in range(a, b):
+                state[k + 1] = propagators[j] @ state[k]
+            continue
+        stack = powers.get(j)
+        if stack is None or stack.shape[0] < min(POWER_BLOCK, b - a):
+            depth = min(POWER_BLOCK, max(b - a, 0 if stack is None else stack.shape[0]))
+            stack = np.empty((depth, n, n))
+            stack[0] = propagators[j]
+            for i in range(1, depth):
+                stack[i] = propagators[j] @ stack[i - 1]
+            powers[j] = stack
+        while k < b:
+            m = min(stack.shape[0], b - k)
+            state[k + 1:k + 1 + m] = stack[:m] @ state[k]
+            k += m
+    return state
+
+
 def _respond(model: _Realisation, event: RoadEvent, t) -> EventResponse:
     nx, nr = model.A.shape[0], model.G.shape[1]
     if event.arrival.size != nr:
@@ -212,21 +254,21 @@ def _respond(model: _Realisation, event: RoadEvent, t) -> EventResponse:
     steps = np.diff(grid)
     piece_of = np.searchsorted(breaks, grid[:-1], side="right")  # intervals [grid_k, grid_k+1) by piece
     # One propagator per distinct (step, piece); steps equal to 1e-15 s share one.
-    keys = np.column_stack([np.round(steps, 15), piece_of])
-    unique, which = np.unique(keys, axis=0, return_inverse=True)
+    # (Two one-dimensional sorts: np.unique over rows sorts a structured view, several times slower.)
+    _, step_id = np.unique(np.round(steps, 15), return_inverse=True)
+    unique, representative, which = np.unique(step_id.ravel() * (breaks.size + 1) + piece_of, return_index=True,
+                                     return_inverse=True)
     which = which.ravel()
-    propagators = np.empty((unique.shape[0], nx + 3, nx + 3))
-    for j, (dt, piece) in enumerate(unique):
-        k = int(np.flatnonzero(which == j)[0])
+    propagators = np.empty((unique.size, nx + 3, nx + 3))
+    for j, k in enumerate(representative):
         P = _coefficients(event, grid[k] + 0.5 * steps[k], omega)
         augmented = np.zeros((nx + 3, nx + 3))
         augmented[:nx, :nx], augmented[:nx, nx:], augmented[nx:, nx:] = model.A, model.G @ P, exo
         propagators[j] = expm(augmented * steps[k])
-    # The state [ξ, e] with e = [1, cos Ωt, sin Ωt] is continuous across pieces: one product per interval.
-    state = np.zeros((grid.size, nx + 3))
-    state[0, nx:] = (1.0, 1.0, 0.0)
-    for k, j in enumerate(which):
-        state[k + 1] = propagators[j] @ state[k]
+    # The state [ξ, e] with e = [1, cos Ωt, sin Ωt] is continuous across pieces.
+    rest = np.zeros(nx + 3)
+    rest[nx:] = (1.0, 1.0, 0.0)
+    state = _propagate(propagators, which, rest)
     xis = state[np.searchsorted(grid, t), :nx]
     r = event.displacement(t)
     rate = event.rate(t)
