@@ -88,19 +88,23 @@ def cross_spectral_matrix(spectrum: RoadSpectrum, positions, speed: float, f,
     n = f / v
     r = positions.shape[0]
     out = np.empty((f.size, r, r), dtype=complex)
+    coherencies = {}  # by lateral distance: four wheels on two tracks have two
     for i in range(r):
-        for j in range(r):
+        for j in range(i + 1):  # S is Hermitian: the upper triangle is the lower one conjugated
             lateral = abs(positions[i, 1] - positions[j, 1])
             if lateral < 1e-9 or coherence == "identical":
-                gamma = np.ones_like(n)
+                gamma = 1.0
             elif coherence == "none":
-                gamma = np.zeros_like(n)
+                gamma = 0.0
             else:
-                gamma = isotropic_coherence(n, lateral, spectrum.waviness)
+                if lateral not in coherencies:
+                    coherencies[lateral] = isotropic_coherence(n, lateral, spectrum.waviness)
+                gamma = coherencies[lateral]
             lag = (positions[i, 0] - positions[j, 0]) / v
             if front_rear == "independent" and abs(lag) > 0:
-                gamma = np.zeros_like(n)
+                gamma = 0.0
             if front_rear == "simultaneous":
                 lag = 0.0
-            out[:, i, j] = g * gamma * np.exp(2j * math.pi * f * lag)
+            out[:, i, j] = g * gamma * np.exp(2j * math.pi * f * lag) if lag else g * gamma
+            out[:, j, i] = np.conj(out[:, i, j])
     return out
