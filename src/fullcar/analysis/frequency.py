@@ -14,8 +14,9 @@ so all frequencies are one complex product of (F, n) by (n, ny·r). Its
 rounding error grows with the condition number κ(V) of the eigenvector
 matrix (about κ·ε relative to the response's peak); above
 :data:`MODAL_CONDITION_LIMIT` = 10⁶, where that bound passes 10⁻¹⁰, the function
-falls back to one batched LU solve of (sI − A) X = G per frequency, which
-has no such amplification (defective and near-defective A).
+falls back to a solve of (sI − A) X = G in the balanced complex Schur form
+of A (:func:`fullcar.linalg.resolvent.schur_resolvent`), which has no such
+amplification (defective and near-defective A).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fullcar.errors import InputError
+from fullcar.linalg.resolvent import schur_resolvent
 from fullcar.validation import choice, frequencies
 from fullcar.vehicle import ROAD_FORMS
 
@@ -188,10 +190,7 @@ def _modal(lam, V, G, C, D, s, nr, rates):
 
 
 def _solve(A, G, C, D, s, nr, rates):
-    n = A.shape[0]
-    resolvent = s[:, None, None] * np.eye(n)[None] - A[None]
-    X = np.linalg.solve(resolvent, np.broadcast_to(G.astype(complex), (s.size,) + G.shape))
-    Hw = C @ X + D[None]
+    Hw = schur_resolvent(A, G, C, s) + D[None]
     return Hw if rates else Hw[:, :, :nr] + s[:, None, None] * Hw[:, :, nr:]
 
 
@@ -222,7 +221,7 @@ def frequency_response(system, f=None, outputs="all", *, omega=None, road_form: 
 
     Examples
     --------
-    The modal expansion agrees with one LU solve per frequency, and with
+    The modal expansion agrees with the Schur-form solve, and with
     python-control's evaluation of the road-displacement system:
 
     >>> import numpy as np
