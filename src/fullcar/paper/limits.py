@@ -39,7 +39,7 @@ def limits_study(setup, step_start: float) -> dict:
     """The step against the default car's limits, computed from the setup alone (no headline run needed).
 
     ``fullcar paper`` runs it in the forked process beside the headline run
-    (:func:`fullcar.paper.robustness.start`), so it costs no wall time; it
+    (:func:`fullcar.paper.forked.beside`), so it costs no wall time; it
     designs the paper's scheme on the 7-DOF model as the headline run does
     (the same deterministic design) and applies it to the 8-DOF car.
 

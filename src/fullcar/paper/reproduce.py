@@ -666,11 +666,12 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
     ['quarter2', 'half4', 'half5', 'full7', 'full8']
     """
     if full:
-        from fullcar.paper.robustness import start
+        from fullcar.paper.forked import beside
+        from fullcar.paper.robustness import other_conditions
 
         # The other operating conditions, the estimation cost and the step with limits need nothing of this
-        # run: they start now, beside it.
-        finish_robustness = start(setup, _claims_only, _side_work)
+        # run: they start now, beside it, in two processes.
+        others, side = beside(other_conditions, setup, _claims_only), beside(_side_work, setup)
     car = Vehicle("full8")
     design_model = Vehicle("full7", seat=setup.seat_rule)
     spectrum = RoadSpectrum.from_class(setup.road_class)
@@ -721,7 +722,7 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
         from fullcar.paper.claims import evaluate_claims
 
         results.claims = evaluate_claims(results.results(), setup.scheme)
-        pending = functools.partial(_complete, finish=finish_robustness)
+        pending = functools.partial(_complete, others=others, side=side)
     if out_dir is not None:
         from fullcar.paper.output import write
 
@@ -732,9 +733,12 @@ def reproduce(setup: PaperSetup = PaperSetup(), out_dir: str | Path | None = Non
     return results
 
 
-def _complete(results: PaperResults, finish) -> None:
-    """Fill in what the forked process computed (:func:`fullcar.paper.robustness.start`'s ``finish``)."""
-    results.robustness, (results.estimation, results.limits) = finish(results.claims)
+def _complete(results: PaperResults, others, side) -> None:
+    """Fill in what the forked processes computed (:func:`fullcar.paper.forked.beside`'s ``finish`` callables)."""
+    from fullcar.paper.robustness import assemble
+
+    results.robustness = assemble(results.setup, results.claims, others())
+    results.estimation, results.limits = side()
 
 
 def _claims_only(setup: PaperSetup) -> PaperResults:
@@ -743,8 +747,8 @@ def _claims_only(setup: PaperSetup) -> PaperResults:
 
 
 def _side_work(setup: PaperSetup) -> tuple[list[dict], dict]:
-    """What the forked process computes after the other conditions: the estimation cost and the step with
-    limits (:func:`fullcar.paper.limits.limits_study`)."""
+    """What a forked process computes beside the headline run: the estimation cost and the step with limits
+    (:func:`fullcar.paper.limits.limits_study`)."""
     from fullcar.paper.limits import limits_study
 
     return _estimation_cost(setup), limits_study(setup, STEP_START)

@@ -17,7 +17,7 @@ from dataclasses import dataclass, replace
 
 from fullcar.paper.claims import Claim, evaluate_claims
 
-__all__ = ["SPEEDS", "ROAD_CLASSES", "Robustness", "conditions", "robustness", "start"]
+__all__ = ["SPEEDS", "ROAD_CLASSES", "Robustness", "assemble", "conditions", "other_conditions", "robustness"]
 
 #: Speeds of the robustness table, m/s (20 m/s = 72 km/h, the paper's).
 SPEEDS = (10.0, 20.0, 30.0)
@@ -154,40 +154,15 @@ def robustness(setup, headline: list[Claim], run) -> Robustness:
     >>> sorted(table.claims)[0]  # doctest: +SKIP
     (10.0, 'C')
     """
-    return _assemble(setup, headline, _other_conditions(setup, run))
+    return assemble(setup, headline, other_conditions(setup, run))
 
 
-def _other_conditions(setup, run) -> dict:
-    """The claims at every condition but the headline, each from a claims-only run."""
-    out = {}
-    for speed, road_class in conditions(setup)[1:]:
-        results = run(replace(setup, speed=speed, road_class=road_class))
-        out[(speed, road_class)] = evaluate_claims(results.results(), setup.scheme)
-    return out
+def other_conditions(setup, run) -> dict:
+    """The claims at every condition of :func:`conditions` but the headline, each from a claims-only run.
 
-
-def _assemble(setup, headline: list[Claim], others: dict) -> Robustness:
-    first, *rest = conditions(setup)
-    return Robustness({first: headline, **{condition: others[condition] for condition in rest}})
-
-
-def _child(setup, run, side, send) -> None:
-    try:
-        send.send((_other_conditions(setup, run), side(setup) if side else None))
-    except BaseException:  # the parent computes them itself, and so raises the error with its traceback
-        send.send(None)
-    finally:
-        send.close()
-
-
-def start(setup, run, side=None):
-    """Begin the other conditions' runs (and ``side``) beside the headline's: in a forked process on Linux, else later.
-
-    The claims-only runs need nothing of the headline run, so on Linux a
-    forked process computes them while the headline run and its figures
-    proceed (two cores finish ``fullcar paper`` sooner); elsewhere, or if the
-    process fails, they run in this process when asked for. Either way the
-    numbers are the same, computed by the same code.
+    ``fullcar paper`` computes them in a forked process beside the headline
+    run (:func:`fullcar.paper.forked.beside`); :func:`assemble` joins them to
+    the headline's claims.
 
     Parameters
     ----------
@@ -195,55 +170,48 @@ def start(setup, run, side=None):
         The headline's setup.
     run : callable
         ``run(setup)``: a claims-only run (as for :func:`robustness`).
-    side : callable, optional
-        ``side(setup)``: more work that needs nothing of the headline run (the
-        control-law section's estimation cost), computed in the same process
-        after the runs.
 
     Returns
     -------
-    callable
-        ``finish(headline)``: given the headline's evaluated claims, the
-        :class:`Robustness` table and ``side(setup)`` (None without ``side``),
-        as a pair (waits for the runs).
+    dict of (float, str) to list of Claim
+        Condition (speed in m/s, road class) → its evaluated claims.
+    """
+    out = {}
+    for speed, road_class in conditions(setup)[1:]:
+        results = run(replace(setup, speed=speed, road_class=road_class))
+        out[(speed, road_class)] = evaluate_claims(results.results(), setup.scheme)
+    return out
+
+
+def assemble(setup, headline: list[Claim], others: dict) -> Robustness:
+    """The :class:`Robustness` table from the headline's claims and :func:`other_conditions`' result.
+
+    Parameters
+    ----------
+    setup : PaperSetup
+        The headline's setup.
+    headline : list of Claim
+        The headline run's evaluated claims.
+    others : dict
+        :func:`other_conditions`' result.
+
+    Returns
+    -------
+    Robustness
+        The claims at each condition, in :func:`conditions`' order.
 
     Examples
     --------
-    >>> from fullcar.paper.reproduce import PaperSetup, reproduce
-    >>> from fullcar.paper.robustness import start
+    >>> from fullcar.paper.claims import claims, evaluate_claims
+    >>> from fullcar.paper.reproduce import PaperSetup
+    >>> from fullcar.paper.robustness import assemble, conditions
     >>> setup = PaperSetup()
-    >>> finish = start(setup, lambda s: reproduce(s, full=False))  # doctest: +SKIP
-    >>> results = reproduce(setup, full=False)  # doctest: +SKIP
-    >>> from fullcar.paper.claims import evaluate_claims
-    >>> table, _ = finish(evaluate_claims(results.results(), setup.scheme))  # doctest: +SKIP
-    >>> len(table.claims)  # doctest: +SKIP
-    5
+    >>> keys = {key for claim in claims(setup.scheme) for c in claim.conditions for key in (c.a, c.b)}
+    >>> flat = evaluate_claims([{"case": c, "signal": s, "statistic": t, "value": 1.0} for c, s, t in keys],
+    ...                        setup.scheme)
+    >>> table = assemble(setup, flat, {condition: flat for condition in conditions(setup)[1:]})
+    >>> list(table.claims) == conditions(setup), table.changes()
+    (True, [])
     """
-    import multiprocessing
-    import sys
-
-    def here(headline: list[Claim]):
-        return robustness(setup, headline, run), side(setup) if side else None
-
-    if not sys.platform.startswith("linux"):
-        return here
-    context = multiprocessing.get_context("fork")
-    receive, send = context.Pipe(duplex=False)
-    process = context.Process(target=_child, args=(setup, run, side, send), daemon=True)
-    process.start()
-    send.close()
-
-    def finish(headline: list[Claim]):
-        try:
-            done = receive.recv()
-        except EOFError:
-            done = None
-        finally:
-            receive.close()
-            process.join()
-        if done is None:
-            return here(headline)
-        others, extra = done
-        return _assemble(setup, headline, others), extra
-
-    return finish
+    first, *rest = conditions(setup)
+    return Robustness({first: headline, **{condition: others[condition] for condition in rest}})

@@ -1,0 +1,73 @@
+"""Work beside the reproduction: a function run in a forked process while this one goes on, its result sent back.
+
+``fullcar paper``'s other operating conditions, its estimation cost and its
+step with limits need nothing of the headline run, so each starts at once in a
+forked process and the two cores finish sooner. Elsewhere than Linux (no
+``fork``), or when the forked process fails (an exception, a crash, a result
+that cannot be pickled), the function runs in this process when its result is
+asked for: the numbers are the same, computed by the same code, and an error
+is raised here with its traceback.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import sys
+from collections.abc import Callable
+
+__all__ = ["beside"]
+
+
+def _child(function, args, send) -> None:
+    try:
+        send.send((function(*args),))
+    except BaseException:  # this process's caller computes it itself, and so raises the error with its traceback
+        send.send(None)
+    finally:
+        send.close()
+
+
+def beside(function: Callable, *args) -> Callable[[], object]:
+    """Start ``function(*args)`` in a forked process (on Linux); the returned callable waits for its result.
+
+    Parameters
+    ----------
+    function : callable
+        Work that needs nothing this process computes after the call; it must
+        not write files (its result comes back by pickling).
+    *args
+        Its arguments.
+
+    Returns
+    -------
+    callable
+        ``finish()``: the result of ``function(*args)``, from the forked
+        process, or computed here if there is none or it failed.
+
+    Examples
+    --------
+    >>> import math
+    >>> from fullcar.paper.forked import beside
+    >>> finish = beside(math.hypot, 3.0, 4.0)
+    >>> finish()
+    5.0
+    """
+    if not sys.platform.startswith("linux"):
+        return lambda: function(*args)
+    context = multiprocessing.get_context("fork")
+    receive, send = context.Pipe(duplex=False)
+    process = context.Process(target=_child, args=(function, args, send), daemon=True)
+    process.start()
+    send.close()
+
+    def finish():
+        try:
+            done = receive.recv()
+        except EOFError:  # the process died without sending
+            done = None
+        finally:
+            receive.close()
+            process.join()
+        return function(*args) if done is None else done[0]
+
+    return finish

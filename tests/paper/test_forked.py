@@ -1,0 +1,57 @@
+"""forked.beside: a forked process and the in-process fallback give the same result; a failure there is
+computed again here, so an error raises with its own type. robustness.other_conditions + assemble: one table
+per condition, in conditions' order."""
+
+import os
+import sys
+
+import pytest
+
+from fullcar.paper.claims import claims, evaluate_claims
+from fullcar.paper.forked import beside
+from fullcar.paper.robustness import assemble, conditions, other_conditions
+from paper_support import QUICK
+
+
+class _Flat:
+    """A stand-in run: every number the claims read is 1 (the verdicts then follow from the rules alone)."""
+
+    def results(self):
+        keys = {key for claim in claims(QUICK.scheme) for c in claim.conditions for key in (c.a, c.b)}
+        return [{"case": c, "signal": s, "statistic": t, "unit": "-", "value": 1.0} for c, s, t in keys]
+
+
+def _where(tag):
+    return tag, os.getpid()
+
+
+def test_result_comes_from_a_forked_process_and_equals_the_in_process_one(monkeypatch):
+    tag, pid = beside(_where, "x")()
+    assert tag == "x" and pid != os.getpid()  # computed in another process
+    monkeypatch.setattr(sys, "platform", "win32")
+    assert beside(_where, "x")() == ("x", os.getpid())
+
+
+def test_a_failure_in_the_forked_process_is_computed_again_here():
+    parent = os.getpid()
+
+    def only_here():
+        if os.getpid() != parent:
+            raise RuntimeError("fails in the child only")
+        return 42
+
+    assert beside(only_here)() == 42
+
+    def always():
+        raise ValueError("bad")
+
+    with pytest.raises(ValueError, match="bad"):
+        beside(always)()
+
+
+def test_other_conditions_and_assemble_give_one_table_per_condition_in_order():
+    headline = evaluate_claims(_Flat().results(), QUICK.scheme)
+    others = beside(other_conditions, QUICK, lambda s: _Flat())()
+    table = assemble(QUICK, headline, others)
+    assert list(table.claims) == conditions(QUICK)
+    assert all([c.verdict for c in v] == [c.verdict for c in headline] for v in table.claims.values())
