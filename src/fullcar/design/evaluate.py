@@ -36,6 +36,7 @@ from scipy import special
 from fullcar.comfort import weighted_rms
 from fullcar.analysis.signals import is_road_system, road_system_argument
 from fullcar.errors import ArgumentTypeError, InputError, NumericalError
+from fullcar.limits import STANDARD_GRAVITY, static_element_forces
 from fullcar.loop import LoopMatrices
 from fullcar.road import RoadSpectrum, bump, check_spectrum, step
 from fullcar.validation import frequencies, non_negative, positive, time_samples
@@ -43,10 +44,9 @@ from fullcar.validation import seed as check_seed
 from fullcar.validation import speed as check_speed
 from fullcar.vehicle import RoadMatrices
 
-__all__ = ["ComparisonTable", "evaluate", "final_values", "margins", "wheel_hop_damping", "structure", "static_tyre_loads",
-           "STANDARD_GRAVITY"]
+__all__ = ["ComparisonTable", "evaluate", "final_values", "margins", "wheel_hop_damping", "structure",
+           "static_tyre_loads"]
 
-STANDARD_GRAVITY = 9.80665  # m/s²
 
 
 @dataclass(frozen=True)
@@ -119,20 +119,15 @@ def static_tyre_loads(plant, gravity: float = STANDARD_GRAVITY) -> np.ndarray:
     --------
     A quarter car's tyre carries its whole mass:
 
-    >>> from fullcar.design.evaluate import STANDARD_GRAVITY, static_tyre_loads
+    >>> from fullcar.design.evaluate import static_tyre_loads
+    >>> from fullcar.limits import STANDARD_GRAVITY
     >>> from fullcar.vehicle import Vehicle
     >>> car = Vehicle("quarter2")
     >>> load = static_tyre_loads(car)[0]
     >>> round(float(load), 1), round(float(load / ((car.params["m_s"] + car.params["m_u"]) * STANDARD_GRAVITY)), 9)
     (5070.5, 1.0)
     """
-    M, _, K, _, _, _ = plant.second_order()
-    module = plant.module
-    translation = np.array([module.UNITS[c] == "m" for c in module.COORDINATES], dtype=float)
-    q = np.linalg.solve(K, -gravity * np.diag(M) * translation)
-    W, _, k, _ = module.element_kinematics(plant.params)
-    tyres = structure(plant).tyres
-    return np.array([-k[e] * W[e] @ q for e in tyres])
+    return static_element_forces(plant, gravity)[list(structure(plant).tyres)]
 
 
 class _SignalSystem:
