@@ -161,27 +161,57 @@ def augmented_system(A, G, C, D, road: RoadRateModel, outputs=None):
     outputs: z_s respond statically to the road level
     """
     nr = G.shape[-1] // 2
-    G_r, G_d = G[..., :nr], G[..., nr:]
-    D_r, D_d = D[..., :nr], D[..., nr:]
-    D_w = road.D
-    H, R_w, R_w_size = _road_terms(road)
+    H, R_w, _ = _road_terms(road)
+    X_r, static, direct = _static_map(A, G, C, D, road.speed_scaling[0] if road.speed_scaling else road)
+    names = list(outputs) if outputs is not None else [f"output {i}" for i in range(C.shape[-2])]
+    if static:
+        raise InputError(f"outputs: {', '.join(names[i] for i in static)} respond statically to the road level, so "
+                         "their variance on an ISO 8608 road is unbounded; use relative outputs (accelerations, "
+                         "working spaces, tyre deflections)")
+    if direct:
+        raise InputError(f"outputs: {', '.join(names[i] for i in direct)} feel the road rate directly (tyre damping), "
+                         "which is white on this road, so their variance is infinite; give rate_cutoff (Hz) to "
+                         "band-limit the road")
+    B1 = G[..., nr:] @ road.D - X_r @ R_w
+    return G @ H, B1, D @ H  # M = G_r C_w A_w⁻¹ + G_ṙ C_w, C_2 likewise
+
+
+def _static_map(A, G, C, D, unit: RoadRateModel):
+    """(X_r = −A⁻¹G_r, outputs with a static response to the road level, outputs fed a white rate).
+
+    Both refusals are the same at every speed (R_w and D_w scale by √v, :func:`_road_terms`), so
+    they are decided on the 1 m/s model ``unit``, and for one system once per car, outputs and road
+    (:func:`_one_static_map`, keyed by the matrices' content).
+    """
+    if A.ndim == 2:
+        arrays = tuple(np.asarray(X, dtype=float) for X in (A, G, C, D))
+        return _one_static_map(tuple(X.shape for X in arrays), b"".join(X.tobytes() for X in arrays), unit)
+    return _decide(A, G, C, D, unit)
+
+
+@functools.lru_cache(maxsize=64)
+def _one_static_map(shapes: tuple, data: bytes, unit: RoadRateModel):
+    """:func:`_decide` for the one system whose A, G, C, D have these shapes and bytes (X_r read-only)."""
+    sizes = np.cumsum([0] + [int(np.prod(shape)) for shape in shapes])
+    flat = np.frombuffer(data)
+    X_r, static, direct = _decide(*(flat[a:b].reshape(shape) for a, b, shape in zip(sizes, sizes[1:], shapes)), unit)
+    X_r.flags.writeable = False
+    return X_r, static, direct
+
+
+def _decide(A, G, C, D, unit: RoadRateModel):
+    """:func:`_static_map`, computed; the refusals as tuples of output indices (in any set of a batch)."""
+    nr = G.shape[-1] // 2
+    G_r, D_r, D_d = G[..., :nr], D[..., :nr], D[..., nr:]
+    _, R_w, R_w_size = _road_terms(unit)
     X_r = -np.linalg.solve(A, G_r)
     static = np.abs((C @ X_r + D_r) @ R_w).max(axis=-1)
     scale = (np.abs(C).sum(axis=-1) * np.abs(X_r).max(axis=(-2, -1))[..., None]
              + np.abs(D_r).sum(axis=-1)) * R_w_size + 1e-300
-    names = list(outputs) if outputs is not None else [f"output {i}" for i in range(C.shape[-2])]
-    dc = np.flatnonzero((static > 1e-9 * scale).reshape(-1, len(names)).any(axis=0))
-    if dc.size:
-        raise InputError(f"outputs: {', '.join(names[i] for i in dc)} respond statically to the road level, so their "
-                         "variance on an ISO 8608 road is unbounded; use relative outputs (accelerations, working "
-                         "spaces, tyre deflections)")
-    direct = np.flatnonzero((np.abs(D_d @ D_w).max(axis=-1) > 0).reshape(-1, len(names)).any(axis=0))
-    if direct.size:
-        raise InputError(f"outputs: {', '.join(names[i] for i in direct)} feel the road rate directly (tyre damping), "
-                         "which is white on this road, so their variance is infinite; give rate_cutoff (Hz) to "
-                         "band-limit the road")
-    B1 = G_d @ D_w - X_r @ R_w
-    return G @ H, B1, D @ H  # M = G_r C_w A_w⁻¹ + G_ṙ C_w, C_2 likewise
+    ny = C.shape[-2]
+    dc = np.flatnonzero((static > 1e-9 * scale).reshape(-1, ny).any(axis=0))
+    direct = np.flatnonzero((np.abs(D_d @ unit.D).max(axis=-1) > 0).reshape(-1, ny).any(axis=0))
+    return X_r, tuple(dc.tolist()), tuple(direct.tolist())
 
 
 @functools.lru_cache(maxsize=64)

@@ -56,6 +56,8 @@ up to 4·10⁻⁸ relative in RMS values, against about 10⁻¹¹ balanced).
 from __future__ import annotations
 
 import functools
+import math
+from typing import NamedTuple
 
 import numpy as np
 from scipy import linalg
@@ -131,7 +133,7 @@ class RoadModes:
         self._P = P
         self.P = P * np.outer(d, d)
         self._memo: dict = {}
-        self._unit = None  # (the 1 m/s modes, H's row factors, v) when made by at_speed
+        self._unit = None  # (the 1 m/s modes, v, powers of v of H's rows) when made by at_speed
 
     def at_speed(self, v: float, displacements: int) -> "RoadModes":
         """These modes for the road model rescaled to the speed ``v`` (:func:`fullcar.road.road_rate_model`'s Notes).
@@ -172,20 +174,44 @@ class RoadModes:
         True
         """
         scaled = object.__new__(RoadModes)
-        root = np.sqrt(v)
-        rows = np.ones(self.H.shape[0])
-        rows[displacements:] = v
-        scaled.A, scaled.B, scaled.intensity = v * self.A, root * self.B, self.intensity
-        scaled.H = self.H * rows[:, None]
-        scaled._scale = d = self._scale
-        scaled._A, scaled._B, scaled._H = v * self._A, root * self._B, scaled.H * d[None, :]
-        scaled._schur = type(self._schur)(v * self._schur.T, self._schur.Z)
+        powers = np.zeros(self.H.shape[0], dtype=int)
+        powers[displacements:] = 1
+        scaled.A, scaled.B, scaled.intensity = v * self.A, np.sqrt(v) * self.B, self.intensity
+        scaled.H = self.H * (v**powers)[:, None]
+        scaled._scale = self._scale
         scaled._P, scaled.P = self._P, self.P
         scaled._memo = {}
-        scaled._unit = (self, rows, v)
+        scaled._unit = (self, v, powers)
         mu, W, W_inv_T = self._eigen
         scaled.__dict__["_eigen"] = (v * mu, W, W_inv_T)
         return scaled
+
+    def _speed(self) -> tuple["RoadModes", float, np.ndarray]:
+        """(the 1 m/s modes, v, p): these are its modes with H's row i times v^p_i and B_w times √v.
+
+        For modes not made by :meth:`at_speed`: (these, 1, zeros).
+        """
+        if self._unit is None:
+            return self, 1.0, np.zeros(self.H.shape[0], dtype=int)
+        return self._unit
+
+    # The block solve's balanced factors of rescaled modes, made when a loop first needs them.
+    @functools.cached_property
+    def _A(self):
+        return self._unit[1] * self._unit[0]._A
+
+    @functools.cached_property
+    def _B(self):
+        return np.sqrt(self._unit[1]) * self._unit[0]._B
+
+    @functools.cached_property
+    def _H(self):
+        return self.H * self._scale[None, :]
+
+    @functools.cached_property
+    def _schur(self):
+        unit, v, _ = self._unit
+        return type(unit._schur)(v * unit._schur.T, unit._schur.Z)
 
     @functools.cached_property
     def _eigen(self):
@@ -208,10 +234,7 @@ class RoadModes:
 
     @functools.cached_property
     def _coupling(self) -> np.ndarray:
-        """[[H W, H P22 W⁻ᵀ], [0, q B_wᵀ W⁻ᵀ]]: V⁻¹[G | B_1] times it is [M̃ | V⁻¹(M P22 + q B_1 B_wᵀ)W⁻ᵀ]."""
-        if self._unit is not None:  # rescaled: H's rows by their factors, B_w by √v
-            unit, rows, v = self._unit
-            return unit._coupling * np.concatenate([rows, np.full(self.B.shape[1], np.sqrt(v))])[:, None]
+        """[[H W, H P22 W⁻ᵀ], [0, q B_wᵀ W⁻ᵀ]]: V⁻¹ G and V⁻¹ B_1 times its rows give M̃ and V⁻¹(M P22 + q B_1 B_wᵀ)W⁻ᵀ."""
         _, W, W_inv_T = self._eigen
         k, nw = self.H.shape
         coupling = np.zeros((k + self.B.shape[1], 2 * nw), dtype=complex)
@@ -226,8 +249,8 @@ class RoadModes:
         """
         if rates not in self._memo:
             if self._unit is not None:  # rescaled: each row by its factor (H A_w's rows by v more)
-                unit, rows, v = self._unit
-                f = np.concatenate([rows, v * rows]) if rates else rows
+                unit, v, powers = self._unit
+                f = v ** (np.concatenate([powers, powers + 1]) if rates else powers)
                 H_y, HW, HPH = unit._rows(rates)
                 self._memo[rates] = (H_y * f[:, None], HW * f[:, None], HPH * np.outer(f, f))
             else:
@@ -403,7 +426,30 @@ def _check_shapes(A, G, B1, C, D, road: RoadModes) -> None:
 
 
 def _eigenbasis(A):
-    """λ (N, n), V, V⁻¹ of every system, complex; refuses unstable ones."""
+    """λ (N, n), V, V⁻¹ of every system, complex, and κ (N,), a bound on each κ₂(V); refuses unstable ones.
+
+    One system (N = 1) is looked up by the content of its matrix (:func:`_one_eigenbasis`).
+    """
+    return _one_eigenbasis(A.shape, A.tobytes()) if A.shape[0] == 1 else _factor(A)
+
+
+@functools.lru_cache(maxsize=64)
+def _one_eigenbasis(shape: tuple, data: bytes):
+    """:func:`_factor` of the one system (1, n, n) whose matrix has these bytes, read-only.
+
+    A car's matrix is fixed by its parameters, so the analyses of one car at
+    many speeds and on many roads factor it once. Keyed by content, the cache
+    is exact (a changed matrix is another key) and serves a Vehicle, a loop or
+    a user's system alike; hashing the bytes costs about 1 µs for 16 states.
+    """
+    factors = _factor(np.frombuffer(data).reshape(shape))
+    for array in factors:
+        array.flags.writeable = False
+    return factors
+
+
+def _factor(A):
+    """λ, V, V⁻¹, κ of :func:`_eigenbasis`, computed."""
     lam, V = np.linalg.eig(A)
     lam, V = lam.astype(complex, copy=False), V.astype(complex, copy=False)  # NumPy returns real ones when it can
     unstable = np.flatnonzero(lam.real.max(axis=1, initial=-np.inf) >= 0)
@@ -412,7 +458,9 @@ def _eigenbasis(A):
         raise InputError(f"system: {unstable.size} of {A.shape[0]} systems are not asymptotically stable (first: "
                          f"set {k}, eigenvalue {lam[k][np.argmax(lam[k].real)]:.4g}); a stationary response needs "
                          "every eigenvalue in the open left half-plane")
-    return lam, V, np.linalg.inv(V)
+    V_inv = np.linalg.inv(V)
+    # ‖V‖_F ‖V⁻¹‖_F ≥ κ₂(V), a cheap and conservative test; LAPACK's eigenvectors have unit norm, so ‖V‖_F = √n.
+    return lam, V, V_inv, np.sqrt(A.shape[1] * np.square(V_inv.view(float)).sum(axis=(1, 2)))
 
 
 def _cascade(A, G, B1, C, D, road: RoadModes, rates: bool):
@@ -424,28 +472,97 @@ def _cascade(A, G, B1, C, D, road: RoadModes, rates: bool):
         Y = −(M̃ Xᵀ + X M̃ᵀ + q B̃ B̃ᵀ) ⊘ (λ_i + λ_j),
         Σ_y = (CV) Y (CV)ᵀ + 2 sym((CV) X (C_2W)ᵀ) + C_2 P22 C_2ᵀ,
 
-    so that the road's factors are shared and P11, P12 are never formed:
-    V⁻¹[G | B_1] times the road's coupling gives M̃ and X's right-hand side in
-    one product of k + nn columns. Systems whose eigenvectors are too
-    ill-conditioned (κ(V) > CASCADE_CONDITION_LIMIT) are solved again by blocks.
+    so that the road's factors are shared and P11, P12 are never formed.
+    On a road rescaled to the speed v (:meth:`RoadModes.at_speed`) every term
+    is a polynomial in v whose coefficients (:func:`_factors`) depend on the
+    systems and the 1 m/s road alone: M̃ and V⁻¹ M P22 W⁻ᵀ are a + v b,
+    C_2 W and C_2 P22 C_2ᵀ polynomials of degree 1–4 (H's rows on the rates
+    scale by v, those of their rates by v²), μ = v μ̂ and B_w = √v B̂_w. A
+    system analysed at many speeds reuses them (:func:`_one_factors`); a new
+    speed costs the dozen small products below. Systems whose eigenvectors
+    are too ill-conditioned (κ(V) > CASCADE_CONDITION_LIMIT) are solved by blocks.
     """
-    q, nz, nw, ng = road.intensity, A.shape[1], road.A.shape[0], G.shape[2]
-    lam, V, V_inv = _eigenbasis(A)
-    VG = V_inv @ np.concatenate([G, B1], axis=2)
-    both = _shared_right(VG, road._coupling)
-    Mt, X, Bt = both[:, :, :nw], both[:, :, nw:], VG[:, :, ng:]
-    _, HW, HPH = road._rows(rates)
-    X /= -(lam[:, :, None] + road.mu[None, None, :])
-    MXt = Mt @ _swap(X)
-    Y = -(MXt + _swap(MXt) + q * Bt @ _swap(Bt)) / (lam[:, :, None] + lam[:, None, :])
-    CV = C @ V
-    cross = (CV @ X @ _swap(_shared_right(D.astype(complex), HW))).real
-    cov = (CV @ Y @ _swap(CV)).real + cross + _swap(cross) + _shared_right(D, HPH) @ _swap(D)
-    # ‖V‖_F ‖V⁻¹‖_F ≥ κ₂(V), a cheap and conservative test; LAPACK's eigenvectors have unit norm, so ‖V‖_F = √n.
-    kappa = np.sqrt(nz * np.square(V_inv.view(float)).sum(axis=(1, 2)))
-    for k in np.flatnonzero(kappa > CASCADE_CONDITION_LIMIT):
-        cov[k] = _blocks(A[k], G[k], B1[k], C[k], D[k], road, rates)
+    unit, v, powers = road._speed()
+    out_powers = np.concatenate([powers, powers + 1]) if rates else powers
+    if A.shape[0] == 1:
+        arrays = (A, G, C, D)
+        f = _one_factors(tuple(X.shape for X in arrays), b"".join(X.tobytes() for X in arrays), unit,
+                         tuple(powers.tolist()), tuple(out_powers.tolist()), rates)
+    else:
+        f = _factors(A, G, C, D, unit, powers, out_powers, rates)
+    fallback = f.fallback
+    if fallback.size == A.shape[0]:
+        return np.stack([_blocks(A[k], G[k], B1[k], C[k], D[k], road, rates) for k in range(A.shape[0])])
+    q, k, nw = unit.intensity, G.shape[2], unit.A.shape[0]
+    Bt = f.V_inv @ B1
+    GH = _polynomial(f.GH, v)
+    X = GH[:, :, nw:] + math.sqrt(v) * _shared_right(Bt, unit._coupling[k:, nw:])
+    X /= -(f.lam[:, :, None] + v * unit.mu[None, None, :])
+    MXt = GH[:, :, :nw] @ _swap(X)
+    Y = -(MXt + _swap(MXt) + q * Bt @ _swap(Bt)) / f.lam_sum
+    cross = (f.CV @ X @ _swap(_polynomial(f.E, v))).real
+    cov = (f.CV @ Y @ _swap(f.CV)).real + cross + _swap(cross) + _polynomial(f.F, v)
+    for j in fallback:
+        cov[j] = _blocks(A[j], G[j], B1[j], C[j], D[j], road, rates)
     return 0.5 * (cov + _swap(cov))
+
+
+def _polynomial(coefficients, v: float):
+    """Σ_p v^p c_p (a new array unless there is one term)."""
+    total = coefficients[0]
+    for p, c in enumerate(coefficients[1:], 1):
+        total = total + v**p * c
+    return total
+
+
+class _Factors(NamedTuple):
+    """What :func:`_cascade` needs of N systems on a 1 m/s road, the speed aside (lists: coefficients of v^p)."""
+
+    lam: np.ndarray      # (N, n) eigenvalues
+    V_inv: np.ndarray    # (N, n, n)
+    fallback: np.ndarray  # indices of the systems with κ₂(V) ≤ ‖V‖_F ‖V⁻¹‖_F above CASCADE_CONDITION_LIMIT
+    lam_sum: np.ndarray  # (N, n, n) λ_i + λ_j
+    GH: list             # (N, n, 2nw): [M̃ | V⁻¹ M P22 W⁻ᵀ]
+    CV: np.ndarray       # (N, ny, n)
+    E: list              # (N, ny, nw): C_2 W
+    F: list              # (N, ny, ny): C_2 P22 C_2ᵀ
+
+
+def _factors(A, G, C, D, unit: RoadModes, powers, out_powers, rates: bool) -> _Factors:
+    """:class:`_Factors` of systems (N, …) on the 1 m/s road ``unit``; H's row i scales by v^powers[i]."""
+    lam, V, V_inv, kappa = _eigenbasis(A)
+    k = G.shape[2]
+    coupling = unit._coupling[:k]
+    VG = V_inv @ G
+    GH = [_shared_right(VG[:, :, powers == p], coupling[powers == p]) for p in range(powers.max(initial=0) + 1)]
+    _, HW, HPH = unit._rows(rates)
+    groups = [out_powers == p for p in range(out_powers.max(initial=0) + 1)]
+    E = [_shared_right(D[:, :, g].astype(complex), HW[g]) for g in groups]
+    F = [np.zeros((A.shape[0], C.shape[1], C.shape[1])) for _ in range(2 * len(groups) - 1)]
+    for a, ga in enumerate(groups):
+        Dga = _shared_right(D[:, :, ga], HPH[ga])
+        for b, gb in enumerate(groups):
+            F[a + b] += Dga[:, :, gb] @ _swap(D[:, :, gb])
+    return _Factors(lam, V_inv, np.flatnonzero(kappa > CASCADE_CONDITION_LIMIT), lam[:, :, None] + lam[:, None, :], GH, C @ V, E, F)
+
+
+@functools.lru_cache(maxsize=64)
+def _one_factors(shapes: tuple, data: bytes, unit: RoadModes, powers: tuple, out_powers: tuple,
+                 rates: bool) -> _Factors:
+    """:func:`_factors` of the one system whose A, G, C, D have these shapes and bytes, read-only.
+
+    A car's matrices are fixed by its parameters: one car at many speeds is
+    factored once per outputs and road geometry. Keyed by content, the cache
+    is exact (changed matrices are another key) for a Vehicle, a loop or a
+    user's system alike.
+    """
+    sizes = np.cumsum([0] + [int(np.prod(shape)) for shape in shapes])
+    flat = np.frombuffer(data)
+    A, G, C, D = (flat[a:b].reshape(shape) for a, b, shape in zip(sizes, sizes[1:], shapes))
+    f = _factors(A, G, C, D, unit, np.array(powers, dtype=int), np.array(out_powers, dtype=int), rates)
+    for array in (f.lam, f.V_inv, f.fallback, f.lam_sum, f.CV, *f.GH, *f.E, *f.F):
+        array.flags.writeable = False
+    return f
 
 
 def _blocks(A, G, B1, C, D, road: RoadModes, rates: bool):

@@ -7,7 +7,10 @@ analysis accepts the same forms.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
+
+import numpy as np
 
 from fullcar.errors import ArgumentTypeError, InputError
 from fullcar.validation import time_scales
@@ -117,6 +120,13 @@ def road_system_argument(name: str, value, wanted: str = "a Vehicle or a closed 
     return value
 
 
+@functools.lru_cache(maxsize=64)
+def _time_scales_checked(model: str, shape: tuple, data: bytes) -> None:
+    """:func:`fullcar.validation.time_scales` of the matrix with these bytes, once (its eigenvalues cost as
+    much as a small analysis; a refusal raises again on every call, it is not cached)."""
+    time_scales(model, np.frombuffer(data).reshape(shape))
+
+
 def road_system(system, outputs):
     """``system.road_matrices`` for the normalised ``outputs``, shapes checked with each other and ``road_inputs``.
 
@@ -144,7 +154,8 @@ def road_system(system, outputs):
     road_system_argument("system", system)
     plant = system.plant
     if plant is not None:  # parameters a model cannot be computed with (m = 1e-300 kg) give NaN, never a number
-        time_scales(plant.model, plant.state_space()[0])
+        A = np.asarray(plant.state_space()[0], dtype=float)
+        _time_scales_checked(plant.model, A.shape, A.tobytes())
     rm = system.road_matrices(output_list(outputs))
     nz = rm.A.shape[0]
     if rm.A.shape != (nz, nz) or rm.G.shape[0] != nz or rm.G.shape[1] % 2 or rm.C.shape[1] != nz \
