@@ -110,3 +110,138 @@ def test_a_new_speed_equals_scipy_on_the_whole_augmented_system_to_1e9(speed, op
     reference = C_a @ solve_continuous_lyapunov(A_a, -0.5 * B_a @ B_a.T) @ C_a.T
     result = covariance_rms(car, SPECTRUM, speed, outputs, **options)
     np.testing.assert_allclose(result.covariance, reference, rtol=1e-9, atol=1e-9 * np.abs(np.diag(reference)).min())
+
+
+# -- the cold covariance: the car's factors cached by content, the road rescaled with speed ------------------
+COLD_OUTPUTS = ["y8_ddot", "y5_ddot", "y7_ddot", "suspension2_travel", "suspension3_travel", "tyre1_deflection",
+                "tyre4_deflection"]
+
+
+def _empty_caches():
+    """Forget every factor the covariance caches per system (the uncached path)."""
+    from fullcar.analysis import covariance, lyapunov, signals
+
+    for cache in (lyapunov._one_factors, lyapunov._one_eigenbasis, covariance._one_static_map,
+                  signals._time_scales_checked):
+        cache.cache_clear()
+
+
+def _scipy_covariance(system, spectrum, speed, outputs, **options):
+    """C_a P C_aᵀ by scipy.linalg.solve_continuous_lyapunov on the whole augmented system [z̃, ζ], with the
+    road model composed from its blocks at ``speed`` (not the rescaled 1 m/s model), balanced first by SciPy's
+    matrix_balance (a similarity by powers of two, so exact: unbalanced, SciPy loses digits on a loop)."""
+    from scipy.linalg import matrix_balance, solve_continuous_lyapunov
+
+    from fullcar.analysis.covariance import augmented_system
+    from fullcar.road.statespace import _built_road_rate_model
+
+    positions = tuple(map(tuple, system.road_input_positions().tolist()))
+    built = _built_road_rate_model(spectrum, positions, speed, options.get("coherence", "isotropic"),
+                                   options.get("front_rear", "delay"), 8, None)
+    assert built.speed_scaling is None
+    rm = system.road_matrices(outputs)
+    M, B1, C2 = augmented_system(rm.A, rm.G, rm.C, rm.D, built, outputs)
+    n, nw = rm.A.shape[0], built.A.shape[0]
+    A_a = np.block([[rm.A, M], [np.zeros((nw, n)), built.A]])
+    B_a, C_a = np.vstack([B1, built.B]), np.hstack([rm.C, C2])
+    _, (d, _) = matrix_balance(A_a, permute=False, separate=True)
+    B_d = B_a / d[:, None]
+    P = solve_continuous_lyapunov(A_a * (d[None, :] / d[:, None]), -0.5 * B_d @ B_d.T)
+    return (C_a * d[None, :]) @ P @ (C_a * d[None, :]).T
+
+
+def _assert_scipy(covariance, reference, rtol=1e-9):
+    np.testing.assert_allclose(covariance, reference, rtol=rtol, atol=rtol * np.abs(np.diag(reference)).min())
+
+
+GEOMETRY = {"L1": 1.31, "L2": 1.52, "B": 1.48}  # m: another wheelbase split and track
+
+
+@pytest.mark.parametrize("case", ["new speed", "new spectrum", "new waviness", "new geometry", "new damper"])
+def test_cold_covariance_cached_and_uncached_equal_scipy_to_1e9(case):
+    """A car analysed before (its factors cached with the 1 m/s road) at a new speed, on a new spectrum, a
+    new car of another geometry (new road model) or of the same geometry (the road's factors reused): each
+    equal to SciPy's Lyapunov solve on its whole augmented system to 1e-9, the cached call equal to the
+    uncached one to the bit, and the car factored once."""
+    from fullcar.analysis import lyapunov
+    from fullcar.parameters import default_parameters
+
+    car, spectrum, speed = Vehicle("full8"), SPECTRUM, 23.9
+    covariance_rms(car, SPECTRUM, 20.0, COLD_OUTPUTS)  # what was analysed before
+    if case == "new speed":
+        pass
+    elif case == "new spectrum":
+        spectrum = road.RoadSpectrum.from_class("D")
+    elif case == "new waviness":
+        spectrum = road.RoadSpectrum(SPECTRUM.gd0, waviness=2.5)
+    else:
+        changes = GEOMETRY if case == "new geometry" else {"c2": 1400.0, "c6": 900.0}
+        car = Vehicle("full8", dict(default_parameters("full8")) | changes)
+    reference = _scipy_covariance(car, spectrum, speed, COLD_OUTPUTS)
+    info = lyapunov._one_factors.cache_info
+    before = info()
+    cold = covariance_rms(car, spectrum, speed, COLD_OUTPUTS).covariance
+    assert info().hits == before.hits + (case == "new speed")  # the car and its road seen before
+    _assert_scipy(cold, reference)
+    again = covariance_rms(car, spectrum, speed * 1.37, COLD_OUTPUTS)  # and a further new speed
+    assert info().hits == before.hits + 1 + (case == "new speed")
+    _assert_scipy(again.covariance, _scipy_covariance(car, spectrum, speed * 1.37, COLD_OUTPUTS))
+    _empty_caches()
+    np.testing.assert_array_equal(covariance_rms(car, spectrum, speed, COLD_OUTPUTS).covariance, cold)
+    assert info().hits == 0 and info().misses == 1
+
+
+def test_a_changed_matrix_is_not_served_the_cached_factors():
+    """The cache is keyed by the matrices' content: the same system object with a changed A (in place)
+    is solved again, equal to SciPy's solve of the new system."""
+    from analysis_loops import MatrixSystem
+
+    rm = Vehicle("full8").road_matrices(COLD_OUTPUTS[:3])
+    system = MatrixSystem(rm.A.copy(), rm.G, rm.C, rm.D, Vehicle("full8").road_input_positions())
+    first = covariance_rms(system, SPECTRUM, 20.0, ["y1", "y2", "y3"]).covariance
+    system.A[:, 8:] *= 1.3  # every damper 30 % harder
+    changed = covariance_rms(system, SPECTRUM, 20.0, ["y1", "y2", "y3"]).covariance
+    assert not np.allclose(changed, first, rtol=1e-3)
+    _assert_scipy(changed, _scipy_covariance(system, SPECTRUM, 20.0, ["y1", "y2", "y3"]))
+
+
+class _Declared:
+    """``system`` with its ``feedback`` declared anew (a user's road system may say either)."""
+
+    def __init__(self, system, feedback: bool):
+        self.system, self.feedback = system, feedback
+        self.road_inputs, self.plant, self.law, self.realisable = (system.road_inputs, system.plant, system.law,
+                                                                   system.realisable)
+
+    def __getattr__(self, name):
+        return getattr(self.system, name)
+
+
+@pytest.fixture(scope="module")
+def designed_loop():
+    """The balanced scheme designed on full7 and closed on full8: 36 states, κ(V) ≈ 4·10⁸."""
+    from fullcar.design import design
+
+    return design(Vehicle("full7", seat="lump"), "balanced").close(Vehicle("full8"))
+
+
+@pytest.mark.parametrize("feedback", [True, False])
+def test_an_ill_conditioned_loop_takes_the_schur_path_cached_and_uncached(designed_loop, feedback, monkeypatch):
+    """A loop's eigenvectors are too ill-conditioned for the eigenbasis route: as a loop (feedback) it is
+    solved by Schur blocks, and declared passive (a user's system) the cascade sees κ(V) > 10³ and falls back
+    to them. At a new speed, cached and uncached, equal to SciPy on the balanced augmented system to 1e-9."""
+    from fullcar.analysis import lyapunov
+
+    system = _Declared(designed_loop, feedback)
+    outputs = ["y8_ddot", "y5_ddot", "suspension1_travel", "suspension4_travel", "u1_force"]
+    rm = system.road_matrices(outputs)
+    assert lyapunov._factor(rm.A[None])[3][0] > 1e3 * lyapunov.CASCADE_CONDITION_LIMIT
+    calls = []
+    blocks = lyapunov._blocks
+    monkeypatch.setattr(lyapunov, "_blocks", lambda *args: calls.append(1) or blocks(*args))
+    covariance_rms(system, SPECTRUM, 20.0, outputs)
+    _empty_caches()
+    results = [covariance_rms(system, SPECTRUM, 17.3, outputs).covariance for _ in range(2)]  # uncached, cached
+    assert len(calls) == 3
+    np.testing.assert_array_equal(results[1], results[0])
+    _assert_scipy(results[0], _scipy_covariance(system, SPECTRUM, 17.3, outputs))
