@@ -121,7 +121,7 @@ def _empty_caches():
     """Forget every factor the covariance caches per system (the uncached path)."""
     from fullcar.analysis import covariance, lyapunov, signals
 
-    for cache in (lyapunov._one_factors, lyapunov._one_eigenbasis, covariance._one_static_map,
+    for cache in (lyapunov._one_factors, covariance._one_static_map,
                   signals._time_scales_checked):
         cache.cache_clear()
 
@@ -159,10 +159,10 @@ GEOMETRY = {"L1": 1.31, "L2": 1.52, "B": 1.48}  # m: another wheelbase split and
 
 @pytest.mark.parametrize("case", ["new speed", "new spectrum", "new waviness", "new geometry", "new damper"])
 def test_cold_covariance_cached_and_uncached_equal_scipy_to_1e9(case):
-    """A car analysed before (its factors cached with the 1 m/s road) at a new speed, on a new spectrum, a
-    new car of another geometry (new road model) or of the same geometry (the road's factors reused): each
-    equal to SciPy's Lyapunov solve on its whole augmented system to 1e-9, the cached call equal to the
-    uncached one to the bit, and the car factored once."""
+    """A car analysed before (its factors cached) at a new speed or on a new spectrum, or a new car of
+    another geometry (a new road model) or of the same geometry: each equal to SciPy's Lyapunov solve on its
+    whole augmented system to 1e-9, the cached call equal to the uncached one to the bit, the car factored
+    once."""
     from fullcar.analysis import lyapunov
     from fullcar.parameters import default_parameters
 
@@ -181,10 +181,11 @@ def test_cold_covariance_cached_and_uncached_equal_scipy_to_1e9(case):
     info = lyapunov._one_factors.cache_info
     before = info()
     cold = covariance_rms(car, spectrum, speed, COLD_OUTPUTS).covariance
-    assert info().hits == before.hits + (case == "new speed")  # the car and its road seen before
+    seen = case in ("new speed", "new spectrum", "new waviness")  # the car analysed before
+    assert info().hits == before.hits + seen
     _assert_scipy(cold, reference)
     again = covariance_rms(car, spectrum, speed * 1.37, COLD_OUTPUTS)  # and a further new speed
-    assert info().hits == before.hits + 1 + (case == "new speed")
+    assert info().hits == before.hits + 1 + seen
     _assert_scipy(again.covariance, _scipy_covariance(car, spectrum, speed * 1.37, COLD_OUTPUTS))
     _empty_caches()
     np.testing.assert_array_equal(covariance_rms(car, spectrum, speed, COLD_OUTPUTS).covariance, cold)
@@ -235,7 +236,7 @@ def test_an_ill_conditioned_loop_takes_the_schur_path_cached_and_uncached(design
     system = _Declared(designed_loop, feedback)
     outputs = ["y8_ddot", "y5_ddot", "suspension1_travel", "suspension4_travel", "u1_force"]
     rm = system.road_matrices(outputs)
-    assert lyapunov._factor(rm.A[None])[3][0] > 1e3 * lyapunov.CASCADE_CONDITION_LIMIT
+    assert lyapunov._eigenbasis(rm.A[None])[3][0] > 1e3 * lyapunov.CASCADE_CONDITION_LIMIT
     calls = []
     blocks = lyapunov._blocks
     monkeypatch.setattr(lyapunov, "_blocks", lambda *args: calls.append(1) or blocks(*args))

@@ -56,7 +56,6 @@ up to 4·10⁻⁸ relative in RMS values, against about 10⁻¹¹ balanced).
 from __future__ import annotations
 
 import functools
-import math
 from typing import NamedTuple
 
 import numpy as np
@@ -186,15 +185,6 @@ class RoadModes:
         scaled.__dict__["_eigen"] = (v * mu, W, W_inv_T)
         return scaled
 
-    def _speed(self) -> tuple["RoadModes", float, np.ndarray]:
-        """(the 1 m/s modes, v, p): these are its modes with H's row i times v^p_i and B_w times √v.
-
-        For modes not made by :meth:`at_speed`: (these, 1, zeros).
-        """
-        if self._unit is None:
-            return self, 1.0, np.zeros(self.H.shape[0], dtype=int)
-        return self._unit
-
     # The block solve's balanced factors of rescaled modes, made when a loop first needs them.
     @functools.cached_property
     def _A(self):
@@ -234,7 +224,10 @@ class RoadModes:
 
     @functools.cached_property
     def _coupling(self) -> np.ndarray:
-        """[[H W, H P22 W⁻ᵀ], [0, q B_wᵀ W⁻ᵀ]]: V⁻¹ G and V⁻¹ B_1 times its rows give M̃ and V⁻¹(M P22 + q B_1 B_wᵀ)W⁻ᵀ."""
+        """[[H W, H P22 W⁻ᵀ], [0, q B_wᵀ W⁻ᵀ]]: V⁻¹[G | B_1] times it is [M̃ | V⁻¹(M P22 + q B_1 B_wᵀ)W⁻ᵀ]."""
+        if self._unit is not None:  # rescaled: H's rows by their factors, B_w by √v
+            unit, v, powers = self._unit
+            return unit._coupling * np.concatenate([v**powers, np.full(self.B.shape[1], np.sqrt(v))])[:, None]
         _, W, W_inv_T = self._eigen
         k, nw = self.H.shape
         coupling = np.zeros((k + self.B.shape[1], 2 * nw), dtype=complex)
@@ -426,30 +419,7 @@ def _check_shapes(A, G, B1, C, D, road: RoadModes) -> None:
 
 
 def _eigenbasis(A):
-    """λ (N, n), V, V⁻¹ of every system, complex, and κ (N,), a bound on each κ₂(V); refuses unstable ones.
-
-    One system (N = 1) is looked up by the content of its matrix (:func:`_one_eigenbasis`).
-    """
-    return _one_eigenbasis(A.shape, A.tobytes()) if A.shape[0] == 1 else _factor(A)
-
-
-@functools.lru_cache(maxsize=64)
-def _one_eigenbasis(shape: tuple, data: bytes):
-    """:func:`_factor` of the one system (1, n, n) whose matrix has these bytes, read-only.
-
-    A car's matrix is fixed by its parameters, so the analyses of one car at
-    many speeds and on many roads factor it once. Keyed by content, the cache
-    is exact (a changed matrix is another key) and serves a Vehicle, a loop or
-    a user's system alike; hashing the bytes costs about 1 µs for 16 states.
-    """
-    factors = _factor(np.frombuffer(data).reshape(shape))
-    for array in factors:
-        array.flags.writeable = False
-    return factors
-
-
-def _factor(A):
-    """λ, V, V⁻¹, κ of :func:`_eigenbasis`, computed."""
+    """λ (N, n), V, V⁻¹ of every system, complex, and κ (N,), a bound on each κ₂(V); refuses unstable ones."""
     lam, V = np.linalg.eig(A)
     lam, V = lam.astype(complex, copy=False), V.astype(complex, copy=False)  # NumPy returns real ones when it can
     unstable = np.flatnonzero(lam.real.max(axis=1, initial=-np.inf) >= 0)
@@ -472,95 +442,71 @@ def _cascade(A, G, B1, C, D, road: RoadModes, rates: bool):
         Y = −(M̃ Xᵀ + X M̃ᵀ + q B̃ B̃ᵀ) ⊘ (λ_i + λ_j),
         Σ_y = (CV) Y (CV)ᵀ + 2 sym((CV) X (C_2W)ᵀ) + C_2 P22 C_2ᵀ,
 
-    so that the road's factors are shared and P11, P12 are never formed.
-    On a road rescaled to the speed v (:meth:`RoadModes.at_speed`) every term
-    is a polynomial in v whose coefficients (:func:`_factors`) depend on the
-    systems and the 1 m/s road alone: M̃ and V⁻¹ M P22 W⁻ᵀ are a + v b,
-    C_2 W and C_2 P22 C_2ᵀ polynomials of degree 1–4 (H's rows on the rates
-    scale by v, those of their rates by v²), μ = v μ̂ and B_w = √v B̂_w. A
-    system analysed at many speeds reuses them (:func:`_one_factors`); a new
-    speed costs the dozen small products below. Systems whose eigenvectors
-    are too ill-conditioned (κ(V) > CASCADE_CONDITION_LIMIT) are solved by blocks.
+    so that the road's factors are shared and P11, P12 are never formed:
+    [V⁻¹G | V⁻¹B_1] times the road's coupling gives M̃ and X's right-hand
+    side in one product of k + nn columns. What depends on the systems alone
+    (λ, V⁻¹, V⁻¹G, CV, λ_i + λ_j: :func:`_factors`) is made once per system
+    (:func:`_one_factors`), and the road's factors once per road and speed
+    (:meth:`RoadModes.at_speed`): a system analysed before, at a new speed or
+    on a new road, costs the dozen small products below. Systems whose
+    eigenvectors are too ill-conditioned (κ(V) > CASCADE_CONDITION_LIMIT) are
+    solved by blocks.
     """
-    unit, v, powers = road._speed()
-    out_powers = np.concatenate([powers, powers + 1]) if rates else powers
     if A.shape[0] == 1:
         arrays = (A, G, C, D)
-        f = _one_factors(tuple(X.shape for X in arrays), b"".join(X.tobytes() for X in arrays), unit,
-                         tuple(powers.tolist()), tuple(out_powers.tolist()), rates)
+        f = _one_factors(tuple(X.shape for X in arrays), b"".join(X.tobytes() for X in arrays))
     else:
-        f = _factors(A, G, C, D, unit, powers, out_powers, rates)
-    fallback = f.fallback
-    if fallback.size == A.shape[0]:
-        return np.stack([_blocks(A[k], G[k], B1[k], C[k], D[k], road, rates) for k in range(A.shape[0])])
-    q, k, nw = unit.intensity, G.shape[2], unit.A.shape[0]
+        f = _factors(A, G, C, D)
+    if f.fallback.size == A.shape[0]:
+        return np.stack([_blocks(A[j], G[j], B1[j], C[j], D[j], road, rates) for j in range(A.shape[0])])
+    q, nw = road.intensity, road.A.shape[0]
     Bt = f.V_inv @ B1
-    GH = _polynomial(f.GH, v)
-    X = GH[:, :, nw:] + math.sqrt(v) * _shared_right(Bt, unit._coupling[k:, nw:])
-    X /= -(f.lam[:, :, None] + v * unit.mu[None, None, :])
-    MXt = GH[:, :, :nw] @ _swap(X)
+    both = _shared_right(np.concatenate([f.VG, Bt], axis=2), road._coupling)
+    Mt, X = both[:, :, :nw], both[:, :, nw:]
+    _, HW, HPH = road._rows(rates)
+    X /= -(f.lam[:, :, None] + road.mu[None, None, :])
+    MXt = Mt @ _swap(X)
     Y = -(MXt + _swap(MXt) + q * Bt @ _swap(Bt)) / f.lam_sum
-    cross = (f.CV @ X @ _swap(_polynomial(f.E, v))).real
-    cov = (f.CV @ Y @ _swap(f.CV)).real + cross + _swap(cross) + _polynomial(f.F, v)
-    for j in fallback:
+    cross = (f.CV @ X @ _swap(_shared_right(f.D, HW))).real
+    cov = (f.CV @ Y @ _swap(f.CV)).real + cross + _swap(cross) + _shared_right(D, HPH) @ _swap(D)
+    for j in f.fallback:
         cov[j] = _blocks(A[j], G[j], B1[j], C[j], D[j], road, rates)
     return 0.5 * (cov + _swap(cov))
 
 
-def _polynomial(coefficients, v: float):
-    """Σ_p v^p c_p (a new array unless there is one term)."""
-    total = coefficients[0]
-    for p, c in enumerate(coefficients[1:], 1):
-        total = total + v**p * c
-    return total
-
-
 class _Factors(NamedTuple):
-    """What :func:`_cascade` needs of N systems on a 1 m/s road, the speed aside (lists: coefficients of v^p)."""
+    """What :func:`_cascade` needs of N systems that depends on them alone."""
 
-    lam: np.ndarray      # (N, n) eigenvalues
-    V_inv: np.ndarray    # (N, n, n)
+    lam: np.ndarray       # (N, n) eigenvalues of A
+    V_inv: np.ndarray     # (N, n, n) inverse eigenvectors
     fallback: np.ndarray  # indices of the systems with κ₂(V) ≤ ‖V‖_F ‖V⁻¹‖_F above CASCADE_CONDITION_LIMIT
-    lam_sum: np.ndarray  # (N, n, n) λ_i + λ_j
-    GH: list             # (N, n, 2nw): [M̃ | V⁻¹ M P22 W⁻ᵀ]
-    CV: np.ndarray       # (N, ny, n)
-    E: list              # (N, ny, nw): C_2 W
-    F: list              # (N, ny, ny): C_2 P22 C_2ᵀ
+    lam_sum: np.ndarray   # (N, n, n) λ_i + λ_j
+    VG: np.ndarray        # (N, n, k) V⁻¹ G
+    CV: np.ndarray        # (N, ny, n) C V
+    D: np.ndarray         # (N, ny, k) D, complex
 
 
-def _factors(A, G, C, D, unit: RoadModes, powers, out_powers, rates: bool) -> _Factors:
-    """:class:`_Factors` of systems (N, …) on the 1 m/s road ``unit``; H's row i scales by v^powers[i]."""
+def _factors(A, G, C, D) -> _Factors:
+    """:class:`_Factors` of systems (N, …)."""
     lam, V, V_inv, kappa = _eigenbasis(A)
-    k = G.shape[2]
-    coupling = unit._coupling[:k]
-    VG = V_inv @ G
-    GH = [_shared_right(VG[:, :, powers == p], coupling[powers == p]) for p in range(powers.max(initial=0) + 1)]
-    _, HW, HPH = unit._rows(rates)
-    groups = [out_powers == p for p in range(out_powers.max(initial=0) + 1)]
-    E = [_shared_right(D[:, :, g].astype(complex), HW[g]) for g in groups]
-    F = [np.zeros((A.shape[0], C.shape[1], C.shape[1])) for _ in range(2 * len(groups) - 1)]
-    for a, ga in enumerate(groups):
-        Dga = _shared_right(D[:, :, ga], HPH[ga])
-        for b, gb in enumerate(groups):
-            F[a + b] += Dga[:, :, gb] @ _swap(D[:, :, gb])
-    return _Factors(lam, V_inv, np.flatnonzero(kappa > CASCADE_CONDITION_LIMIT), lam[:, :, None] + lam[:, None, :], GH, C @ V, E, F)
+    return _Factors(lam, V_inv, np.flatnonzero(kappa > CASCADE_CONDITION_LIMIT), lam[:, :, None] + lam[:, None, :],
+                    V_inv @ G, C @ V, D.astype(complex))
 
 
 @functools.lru_cache(maxsize=64)
-def _one_factors(shapes: tuple, data: bytes, unit: RoadModes, powers: tuple, out_powers: tuple,
-                 rates: bool) -> _Factors:
+def _one_factors(shapes: tuple, data: bytes) -> _Factors:
     """:func:`_factors` of the one system whose A, G, C, D have these shapes and bytes, read-only.
 
-    A car's matrices are fixed by its parameters: one car at many speeds is
-    factored once per outputs and road geometry. Keyed by content, the cache
-    is exact (changed matrices are another key) for a Vehicle, a loop or a
-    user's system alike.
+    A car's matrices are fixed by its parameters, so the analyses of one car
+    at many speeds and on many roads factor it once per set of outputs.
+    Keyed by content, the cache is exact (changed matrices are another key)
+    and serves a Vehicle, a loop or a user's system alike; hashing the bytes
+    costs about a microsecond for 16 states.
     """
     sizes = np.cumsum([0] + [int(np.prod(shape)) for shape in shapes])
     flat = np.frombuffer(data)
-    A, G, C, D = (flat[a:b].reshape(shape) for a, b, shape in zip(sizes, sizes[1:], shapes))
-    f = _factors(A, G, C, D, unit, np.array(powers, dtype=int), np.array(out_powers, dtype=int), rates)
-    for array in (f.lam, f.V_inv, f.fallback, f.lam_sum, f.CV, *f.GH, *f.E, *f.F):
+    f = _factors(*(flat[a:b].reshape(shape) for a, b, shape in zip(sizes, sizes[1:], shapes)))
+    for array in f:
         array.flags.writeable = False
     return f
 
