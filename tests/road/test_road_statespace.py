@@ -223,3 +223,24 @@ def test_design_view_refuses_what_it_cannot_model():
 def test_tracks_group_left_first_and_front_first():
     positions = np.array([[-1.4, -0.75], [1.2, 0.75], [1.2, -0.75], [-1.4, 0.75]])
     assert tracks(positions) == [[1, 3], [2, 0]]
+
+
+@pytest.mark.parametrize("road_class", ["A", "D", "H"])
+def test_a_road_class_is_class_c_rescaled_with_the_same_transfer_function_and_spectra(road_class):
+    """Waviness 2: the model of any class is class C's 1 m/s model rescaled, B and D times √(G_d/G_d,C) and
+    √v; reference: the model composed from its blocks for that class at that speed (its transfer function)
+    and the cross-spectral matrix of fullcar.road (|H|² against S_ṙ)."""
+    from fullcar.road.statespace import _built_road_rate_model
+
+    spectrum = road.RoadSpectrum.from_class(road_class)
+    scaled = road_rate_model(spectrum, FULL8, 17.0)
+    unit, v, gain = scaled.speed_scaling
+    assert v == 17.0 and gain == pytest.approx(math.sqrt(spectrum.gd0 / SPECTRUM.gd0), rel=1e-15)
+    assert unit is road_rate_model(SPECTRUM, FULL8, 1.0)
+    built = _built_road_rate_model(spectrum, tuple(map(tuple, FULL8.tolist())), 17.0, "isotropic", "delay", 8, None)
+    f = np.array([0.2, 1.5, 9.0])
+    h = _response(built, f)
+    np.testing.assert_allclose(_response(scaled, f), h, rtol=1e-11, atol=1e-13 * np.abs(h).max())
+    psd = road.cross_spectral_matrix(spectrum, FULL8, 17.0, f)
+    rate = (2 * math.pi * f)[:, None, None] ** 2 * psd
+    np.testing.assert_allclose(_spectra(scaled, f), rate, rtol=3e-3 * 2, atol=3e-3 * np.abs(rate).max())

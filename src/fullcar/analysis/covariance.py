@@ -179,7 +179,7 @@ def augmented_system(A, G, C, D, road: RoadRateModel, outputs=None):
 def _static_map(A, G, C, D, unit: RoadRateModel):
     """(X_r = −A⁻¹G_r, outputs with a static response to the road level, outputs fed a white rate).
 
-    Both refusals are the same at every speed (R_w and D_w scale by √v, :func:`_road_terms`), so
+    Both refusals are the same at every speed and gain (R_w and D_w scale by √v g, :func:`_road_terms`), so
     they are decided on the 1 m/s model ``unit``, and for one system once per car, outputs and road
     (:func:`_one_static_map`, keyed by the matrices' content).
     """
@@ -218,14 +218,15 @@ def _decide(A, G, C, D, unit: RoadRateModel):
 def _road_terms(road: RoadRateModel):
     """(H = [C_w A_w⁻¹; C_w], R_w = D_w − C_w A_w⁻¹ B_w, max |R_w|) of a road model, once per model.
 
-    A model rescaled to a speed v (``speed_scaling``) has the 1 m/s model's C_w A_w⁻¹, v times its C_w
-    and √v times its R_w.
+    A model rescaled to a speed v with a gain g (``speed_scaling``) has the 1 m/s model's C_w A_w⁻¹, v
+    times its C_w and √v g times its R_w.
     """
     if road.speed_scaling is not None:
-        unit, v = road.speed_scaling
+        unit, v, gain = road.speed_scaling
         H, R_w, size = _road_terms(unit)
         r = H.shape[0] // 2
-        return np.vstack([H[:r], road.C]), np.sqrt(v) * R_w, np.sqrt(v) * size
+        factor = np.sqrt(v) * gain
+        return np.vstack([H[:r], road.C]), factor * R_w, factor * size
     A_w, B_w, C_w = road.A, road.B, road.C
     stationary = np.linalg.solve(A_w.T, C_w.T).T if A_w.size else np.zeros((C_w.shape[0], 0))
     R_w = road.D - stationary @ B_w

@@ -30,7 +30,12 @@ chooses how to solve the last two from the systems' ``feedback``
 The road's part (P22, the Schur form and the eigenbasis of A_w, the products
 with H) is a :class:`RoadModes`, made once per road model (:func:`road_modes`
 caches it for :func:`fullcar.road.road_rate_model`'s models, which are
-themselves cached, so a sweep factors each road once).
+themselves cached, so a sweep factors each road once; a model at a new speed
+or of a new road class is the 1 m/s class C model rescaled, and so are its
+factors, :meth:`RoadModes.at_speed`). The systems' part of the eigenbasis
+route (λ, V⁻¹, V⁻¹G, CV) is cached for one system by the content of its
+matrices: a car analysed again, at any speed or on any road, is not factored
+again.
 
 Accuracy. A_w is badly scaled (entries from 5·10⁻⁴ to 6·10³ for full8's
 road: the Padé blocks), so P22's entries differ by orders of magnitude, and
@@ -132,12 +137,12 @@ class RoadModes:
         self._P = P
         self.P = P * np.outer(d, d)
         self._memo: dict = {}
-        self._unit = None  # (the 1 m/s modes, v, powers of v of H's rows) when made by at_speed
+        self._unit = None  # (the 1 m/s modes, v, powers of v of H's rows, gain) when made by at_speed
 
-    def at_speed(self, v: float, displacements: int) -> "RoadModes":
+    def at_speed(self, v: float, displacements: int, gain: float = 1.0) -> "RoadModes":
         """These modes for the road model rescaled to the speed ``v`` (:func:`fullcar.road.road_rate_model`'s Notes).
 
-        With A_w → v A_w and B_w → √v B_w, P22 is unchanged (v (A P + P Aᵀ) +
+        With A_w → v A_w and B_w → √v g B_w, P22 → g² P22 (v (A P + P Aᵀ) +
         v q B Bᵀ = 0), the eigenvalues and the Schur form's T scale by v and
         the eigenvectors, Z and the balancing stay; the rows of H on the rates
         (all but the first ``displacements``) scale by v, those on the
@@ -149,6 +154,8 @@ class RoadModes:
             The speed factor, > 0.
         displacements : int
             How many leading rows of H are displacements (unscaled).
+        gain : float, optional
+            g, the factor of the noise inputs B_w (a road class's, :func:`fullcar.road.road_rate_model`).
 
         Returns
         -------
@@ -175,12 +182,12 @@ class RoadModes:
         scaled = object.__new__(RoadModes)
         powers = np.zeros(self.H.shape[0], dtype=int)
         powers[displacements:] = 1
-        scaled.A, scaled.B, scaled.intensity = v * self.A, np.sqrt(v) * self.B, self.intensity
+        scaled.A, scaled.B, scaled.intensity = v * self.A, (np.sqrt(v) * gain) * self.B, self.intensity
         scaled.H = self.H * (v**powers)[:, None]
         scaled._scale = self._scale
-        scaled._P, scaled.P = self._P, self.P
+        scaled._P, scaled.P = (self._P, self.P) if gain == 1.0 else (gain**2 * self._P, gain**2 * self.P)
         scaled._memo = {}
-        scaled._unit = (self, v, powers)
+        scaled._unit = (self, v, powers, gain)
         mu, W, W_inv_T = self._eigen
         scaled.__dict__["_eigen"] = (v * mu, W, W_inv_T)
         return scaled
@@ -192,7 +199,8 @@ class RoadModes:
 
     @functools.cached_property
     def _B(self):
-        return np.sqrt(self._unit[1]) * self._unit[0]._B
+        unit, v, _, gain = self._unit
+        return (np.sqrt(v) * gain) * unit._B
 
     @functools.cached_property
     def _H(self):
@@ -200,7 +208,7 @@ class RoadModes:
 
     @functools.cached_property
     def _schur(self):
-        unit, v, _ = self._unit
+        unit, v, _, _ = self._unit
         return type(unit._schur)(v * unit._schur.T, unit._schur.Z)
 
     @functools.cached_property
@@ -225,9 +233,12 @@ class RoadModes:
     @functools.cached_property
     def _coupling(self) -> np.ndarray:
         """[[H W, H P22 W⁻ᵀ], [0, q B_wᵀ W⁻ᵀ]]: V⁻¹[G | B_1] times it is [M̃ | V⁻¹(M P22 + q B_1 B_wᵀ)W⁻ᵀ]."""
-        if self._unit is not None:  # rescaled: H's rows by their factors, B_w by √v
-            unit, v, powers = self._unit
-            return unit._coupling * np.concatenate([v**powers, np.full(self.B.shape[1], np.sqrt(v))])[:, None]
+        if self._unit is not None:  # rescaled: H's rows by their factors, P22 by g², B_w by √v g
+            unit, v, powers, gain = self._unit
+            coupling = unit._coupling * np.concatenate([v**powers, np.full(self.B.shape[1], np.sqrt(v) * gain)])[:, None]
+            if gain != 1.0:
+                coupling[:powers.size, coupling.shape[1] // 2:] *= gain**2
+            return coupling
         _, W, W_inv_T = self._eigen
         k, nw = self.H.shape
         coupling = np.zeros((k + self.B.shape[1], 2 * nw), dtype=complex)
@@ -242,10 +253,10 @@ class RoadModes:
         """
         if rates not in self._memo:
             if self._unit is not None:  # rescaled: each row by its factor (H A_w's rows by v more)
-                unit, v, powers = self._unit
+                unit, v, powers, gain = self._unit
                 f = v ** (np.concatenate([powers, powers + 1]) if rates else powers)
                 H_y, HW, HPH = unit._rows(rates)
-                self._memo[rates] = (H_y * f[:, None], HW * f[:, None], HPH * np.outer(f, f))
+                self._memo[rates] = (H_y * f[:, None], HW * f[:, None], HPH * (gain**2 * np.outer(f, f)))
             else:
                 H = np.vstack([self.H, self.H @ self.A]) if rates else self.H
                 self._memo[rates] = (H * self._scale[None, :], H @ self.W, H @ self.P @ H.T)
@@ -286,8 +297,8 @@ def road_modes(road: RoadRateModel) -> RoadModes:
     1.0
     """
     if road.speed_scaling is not None:  # the 1 m/s model rescaled: its factors rescaled, none recomputed
-        unit, v = road.speed_scaling
-        return road_modes(unit).at_speed(v, road.C.shape[0])
+        unit, v, gain = road.speed_scaling
+        return road_modes(unit).at_speed(v, road.C.shape[0], gain)
     n = road.A.shape[0]
     stationary = np.linalg.solve(road.A.T, road.C.T).T if n else np.zeros((road.C.shape[0], 0))  # C_w A_w⁻¹
     return RoadModes(road.A, road.B, NOISE_INTENSITY, np.vstack([stationary, road.C]))

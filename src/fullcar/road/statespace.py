@@ -64,7 +64,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.linalg import block_diag
@@ -74,7 +74,7 @@ from fullcar.validation import choice, contact_positions, finite_array, integer,
 from fullcar.validation import speed as check_speed
 
 from .coherence import COHERENCE, FRONT_REAR, isotropic_coherence
-from .iso8608 import RoadSpectrum, check_spectrum
+from .iso8608 import ROAD_CLASSES, RoadSpectrum, check_spectrum
 
 __all__ = ["RoadRateModel", "road_rate_model", "RoadModel", "road_model", "VARIANTS", "COHERENCE_FORMS",
            "NOISE_INTENSITY", "PADE_ORDER_RANGE", "tracks", "white_noise_intensity", "coherence_filters",
@@ -535,9 +535,11 @@ class RoadRateModel:
     pade_order : int or None
         Padé order of the wheelbase delays, None without delays.
     speed_scaling : tuple or None
-        (the model at 1 m/s, v) when this model is that one rescaled to the
-        speed v (m/s), as :func:`road_rate_model` makes it without a rate
-        cutoff; None for a model composed at its own speed.
+        (the model at 1 m/s, v, g) when this model is that one rescaled to
+        the speed v (m/s) and its noise inputs (B, D) by the gain g, as
+        :func:`road_rate_model` makes it without a rate cutoff (g ≠ 1 for a
+        waviness of 2 other than class C's G_d); None for a model composed at
+        its own speed.
 
     Examples
     --------
@@ -597,7 +599,11 @@ def road_rate_model(spectrum: RoadSpectrum, positions, speed: float, coherence: 
     is its rescaled realisation (v Â, √v B̂, v Ĉ, √v D̂): no filter is
     converted or composed again for a new speed, and the stationary
     covariance of its states is that of the 1 m/s model
-    (:func:`fullcar.analysis.lyapunov.road_modes` reuses its factors).
+    (:func:`fullcar.analysis.lyapunov.road_modes` reuses its factors). For
+    a waviness of 2 the model is also linear in b = 2π n0 √(G_d(n0) v)
+    alone (the rate is b times white noise; no band, no fit): every such
+    spectrum is class C's model with B and D times g = √(G_d / G_d,C), so a
+    new road class reuses the factors too.
 
     Examples
     --------
@@ -626,12 +632,17 @@ def _road_rate_model(spectrum, positions, v, coherence, front_rear, pade_order, 
     """Cached body of :func:`road_rate_model`: sweeps and repeated calls reuse the same road."""
     if rate_cutoff is not None:  # a cutoff in Hz does not scale with the speed
         return _built_road_rate_model(spectrum, positions, v, coherence, front_rear, pade_order, rate_cutoff)
+    gain = 1.0
+    if math.isclose(spectrum.waviness, 2.0) and spectrum.gd0 != ROAD_CLASSES["C"]:
+        # w = 2: the model is linear in b = 2π n0 √(G_d v) alone (no band, no fit): class C's, times the gain.
+        gain = math.sqrt(spectrum.gd0 / ROAD_CLASSES["C"])
+        spectrum = replace(spectrum, gd0=ROAD_CLASSES["C"])
     unit = _built_road_rate_model(spectrum, positions, 1.0, coherence, front_rear, pade_order, None)
-    if v == 1.0:
+    if v == 1.0 and gain == 1.0:
         return unit
-    root = math.sqrt(v)
+    root = math.sqrt(v) * gain
     return RoadRateModel(v * unit.A, root * unit.B, v * unit.C, root * unit.D, unit.fit_error, unit.pade_order,
-                         (unit, v))
+                         (unit, v, gain))
 
 
 @functools.lru_cache(maxsize=64)
