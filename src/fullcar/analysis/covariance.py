@@ -42,7 +42,7 @@ from fullcar.errors import InputError
 from fullcar.road.iso8608 import RoadSpectrum
 from fullcar.road.statespace import RoadRateModel, road_rate_model
 
-from .lyapunov import road_covariance, road_modes
+from .lyapunov import _Content, road_covariance, road_modes
 from .results import Result
 from .signals import road_system
 
@@ -184,17 +184,14 @@ def _static_map(A, G, C, D, unit: RoadRateModel):
     (:func:`_one_static_map`, keyed by the matrices' content).
     """
     if A.ndim == 2:
-        arrays = tuple(np.asarray(X, dtype=float) for X in (A, G, C, D))
-        return _one_static_map(tuple(X.shape for X in arrays), b"".join(X.tobytes() for X in arrays), unit)
+        return _one_static_map(_Content(A, G, C, D), unit)
     return _decide(A, G, C, D, unit)
 
 
 @functools.lru_cache(maxsize=64)
-def _one_static_map(shapes: tuple, data: bytes, unit: RoadRateModel):
-    """:func:`_decide` for the one system whose A, G, C, D have these shapes and bytes (X_r read-only)."""
-    sizes = np.cumsum([0] + [int(np.prod(shape)) for shape in shapes])
-    flat = np.frombuffer(data)
-    X_r, static, direct = _decide(*(flat[a:b].reshape(shape) for a, b, shape in zip(sizes, sizes[1:], shapes)), unit)
+def _one_static_map(content: _Content, unit: RoadRateModel):
+    """:func:`_decide` for one system (A, G, C, D), once per content and road (X_r read-only)."""
+    X_r, static, direct = _decide(*content.arrays, unit)
     X_r.flags.writeable = False
     return X_r, static, direct
 

@@ -463,11 +463,7 @@ def _cascade(A, G, B1, C, D, road: RoadModes, rates: bool):
     eigenvectors are too ill-conditioned (κ(V) > CASCADE_CONDITION_LIMIT) are
     solved by blocks.
     """
-    if A.shape[0] == 1:
-        arrays = (A, G, C, D)
-        f = _one_factors(tuple(X.shape for X in arrays), b"".join(X.tobytes() for X in arrays))
-    else:
-        f = _factors(A, G, C, D)
+    f = _one_factors(_Content(A, G, C, D)) if A.shape[0] == 1 else _factors(A, G, C, D)
     if f.fallback.size == A.shape[0]:
         return np.stack([_blocks(A[j], G[j], B1[j], C[j], D[j], road, rates) for j in range(A.shape[0])])
     q, nw = road.intensity, road.A.shape[0]
@@ -504,19 +500,37 @@ def _factors(A, G, C, D) -> _Factors:
                     V_inv @ G, C @ V, D.astype(complex))
 
 
-@functools.lru_cache(maxsize=64)
-def _one_factors(shapes: tuple, data: bytes) -> _Factors:
-    """:func:`_factors` of the one system whose A, G, C, D have these shapes and bytes, read-only.
+class _Content:
+    """Arrays as a cache key: hashed and compared by their shapes and bytes, carrying the arrays themselves.
 
-    A car's matrices are fixed by its parameters, so the analyses of one car
-    at many speeds and on many roads factor it once per set of outputs.
-    Keyed by content, the cache is exact (changed matrices are another key)
-    and serves a Vehicle, a loop or a user's system alike; hashing the bytes
-    costs about a microsecond for 16 states.
+    A car's matrices are fixed by its parameters; keyed by content, a cache of
+    what is derived from them is exact (changed matrices are another key) and
+    serves a Vehicle, a loop or a user's system alike. Hashing the bytes costs
+    a few microseconds for a 16-state car.
     """
-    sizes = np.cumsum([0] + [int(np.prod(shape)) for shape in shapes])
-    flat = np.frombuffer(data)
-    f = _factors(*(flat[a:b].reshape(shape) for a, b, shape in zip(sizes, sizes[1:], shapes)))
+
+    __slots__ = ("arrays", "_key", "_hash")
+
+    def __init__(self, *arrays):
+        self.arrays = arrays
+        self._key = tuple(X.shape for X in arrays), b"".join(X.tobytes() for X in arrays)
+        self._hash = hash(self._key)
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, _Content) and self._key == other._key
+
+
+@functools.lru_cache(maxsize=64)
+def _one_factors(content: _Content) -> _Factors:
+    """:func:`_factors` of one system (A, G, C, D), once per content, read-only.
+
+    The analyses of one car at many speeds and on many roads factor it once
+    per set of outputs.
+    """
+    f = _factors(*content.arrays)
     for array in f:
         array.flags.writeable = False
     return f
