@@ -67,7 +67,6 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.linalg import block_diag
 
 from fullcar.errors import InputError
 from fullcar.validation import choice, contact_positions, finite_array, integer, positive
@@ -95,6 +94,15 @@ _SAME = 1e-9  # m: contacts closer than this along or across the road share a po
 
 
 # -- the algebra ----------------------------------------------------------------------------------
+def _block_diagonal(blocks) -> np.ndarray:
+    """scipy.linalg.block_diag of 2-D float arrays, without its per-call checks (a new geometry composes dozens)."""
+    rows, cols = np.cumsum([(0, 0)] + [b.shape for b in blocks], axis=0).T
+    out = np.zeros((rows[-1], cols[-1]))
+    for b, r, c in zip(blocks, rows, cols):
+        out[r:r + b.shape[0], c:c + b.shape[1]] = b
+    return out
+
+
 class _Lti:
     """ẋ = A x + B u, y = C x + D u; composed in series, side by side, or with its outputs mixed."""
 
@@ -124,17 +132,18 @@ class _Lti:
 
     def then(self, other: "_Lti") -> "_Lti":
         """Self's outputs feed ``other``: other ∘ self, self's states first."""
-        n1, n2 = self.A.shape[0], other.A.shape[0]
-        A = np.block([[self.A, np.zeros((n1, n2))], [other.B @ self.C, other.A]])
-        B = np.vstack([self.B, other.B @ self.D])
-        C = np.hstack([other.D @ self.C, other.C])
+        n1 = self.A.shape[0]
+        A = np.zeros((n1 + other.A.shape[0],) * 2)
+        A[:n1, :n1], A[n1:, :n1], A[n1:, n1:] = self.A, other.B @ self.C, other.A
+        B = np.concatenate([self.B, other.B @ self.D])
+        C = np.concatenate([other.D @ self.C, other.C], axis=1)
         return _Lti(A, B, C, other.D @ self.D)
 
     @staticmethod
     def side_by_side(blocks) -> "_Lti":
         """Independent blocks: inputs, states and outputs stacked in turn."""
-        return _Lti(block_diag(*[b.A for b in blocks]), block_diag(*[b.B for b in blocks]),
-                    block_diag(*[b.C for b in blocks]), block_diag(*[b.D for b in blocks]))
+        return _Lti(*(_block_diagonal([getattr(b, name) for b in blocks]) for name in "ABCD"))
+
 
     def mix(self, M) -> "_Lti":
         """Outputs replaced by M @ outputs."""
