@@ -9,9 +9,11 @@ checked equal before it is timed:
    [r, ṙ]: ``fullcar.analysis.frequency_response`` vs ``control.frequency_response``.
 2. Seat-acceleration RMS with coherence and wheelbase delay: ``covariance_rms``
    vs the spectral path ``fullcar.analysis.road_response`` on 2000 frequencies.
-3. Cold covariance: ``covariance_rms`` at a speed not seen before (a new road
-   model each call) vs one ``scipy.linalg.solve_continuous_lyapunov`` on the
-   same augmented system (equal to 1e-9).
+3. Cold covariance: ``covariance_rms`` at a speed not seen before, on a road
+   class not seen before, and the first call of a new car (same geometry; new
+   geometry, so a new road model) vs one
+   ``scipy.linalg.solve_continuous_lyapunov`` on the same augmented system
+   (each equal to 1e-9), in CPU time (``time.process_time``) and wall time.
 4. 10 s and 60 s at 1 kHz, four outputs, first-order hold: ``simulate`` vs
    ``scipy.signal.lsim`` (interp=True) of the same system and road (equal to
    1e-10 of each output's peak); the cost per sample at both lengths.
@@ -63,6 +65,22 @@ def pair(ours, theirs, repeat: int = 7, number: tuple[int, int] = (1, 1)) -> tup
     return best_times[0], best_times[1]
 
 
+def interleaved(functions: dict, repeat: int, number: int) -> tuple[dict, dict]:
+    """Best mean CPU time (``time.process_time``) and best mean wall time of each function, all timed in
+    turn in every repeat (a shared machine's load hits them alike)."""
+    for fn in functions.values():
+        fn()
+    cpu, wall = dict.fromkeys(functions, float("inf")), dict.fromkeys(functions, float("inf"))
+    for _ in range(repeat):
+        for key, fn in functions.items():
+            start_cpu, start_wall = time.process_time(), time.perf_counter()
+            for _ in range(number):
+                fn()
+            cpu[key] = min(cpu[key], (time.process_time() - start_cpu) / number)
+            wall[key] = min(wall[key], (time.perf_counter() - start_wall) / number)
+    return cpu, wall
+
+
 def _fmt(seconds: float) -> str:
     if seconds < 1e-3:
         return f"{seconds * 1e6:.1f} µs"
@@ -102,33 +120,58 @@ def run() -> tuple[list[tuple[str, str, str]], str]:
              ("the same spectral RMS with batched solves (`road_response` before this issue)", _fmt(before),
               f"{before / ours:.1f}× slower")]
 
-    # 3. Cold covariance: a new speed every call against one SciPy Lyapunov solve of the same augmented system.
+    # 3. Cold covariance: a new speed, road class or car every call against one SciPy Lyapunov solve of the same
+    # augmented system, in CPU time (and wall time) interleaved.
     seat = ["y8_ddot"]
-    rm = car.road_matrices(seat)
-    speeds = iter(np.linspace(10.0, 30.0, 100_000))
 
-    def augmented(speed):
-        model = road.road_rate_model(spectrum, car.road_input_positions(), speed)
-        M, B1, C2 = augmented_system(rm.A, rm.G, rm.C, rm.D, model)
-        n, nw = rm.A.shape[0], model.A.shape[0]
-        A_a = np.block([[rm.A, M], [np.zeros((nw, n)), model.A]])
-        return A_a, np.vstack([B1, model.B]), np.hstack([rm.C, C2])
+    def augmented(system, spectrum_, speed):
+        """(A_a, B_a, C_a) of ``system`` on the road model covariance_rms uses (the 1 m/s model rescaled)."""
+        rm_ = system.road_matrices(seat)
+        model = road.road_rate_model(spectrum_, system.road_input_positions(), speed)
+        M, B1, C2 = augmented_system(rm_.A, rm_.G, rm_.C, rm_.D, model)
+        n, nw = rm_.A.shape[0], model.A.shape[0]
+        return (np.block([[rm_.A, M], [np.zeros((nw, n)), model.A]]), np.vstack([B1, model.B]),
+                np.hstack([rm_.C, C2]))
 
-    A_a, B_a, C_a = augmented(20.0)
+    def scipy_covariance(system, spectrum_, speed):
+        A_a, B_a, C_a = augmented(system, spectrum_, speed)
+        return C_a @ linalg.solve_continuous_lyapunov(A_a, -0.5 * B_a @ B_a.T) @ C_a.T
+
+    repeat, number = 9, 5
+    base = dict(default_parameters("full8"))
+    new_cars = {"damper": iter([Vehicle("full8", base | {"c2": c}) for c in np.linspace(900.0, 1100.0, 60)]),
+                "geometry": iter([Vehicle("full8", base | {"L1": a}) for a in np.linspace(1.10, 1.28, 60)])}
+    checks = [(car, spectrum, 19.123), (car, road.RoadSpectrum.from_class("D"), 20.0),
+              (Vehicle("full8", base | {"c2": 1234.0}), spectrum, 20.0),
+              (Vehicle("full8", base | {"L1": 1.3}), spectrum, 20.0)]
+    for system, spectrum_, speed in checks:
+        ours_, exact = covariance_rms(system, spectrum_, speed, seat).covariance, scipy_covariance(system, spectrum_,
+                                                                                                   speed)
+        assert np.allclose(ours_, exact, rtol=1e-9, atol=0), (ours_, exact)
+    A_a, B_a, C_a = augmented(car, spectrum, 20.0)
     Q_a = 0.5 * B_a @ B_a.T
-    exact = C_a @ linalg.solve_continuous_lyapunov(A_a, -Q_a) @ C_a.T
-    check = covariance_rms(car, spectrum, 19.123, seat).covariance
-    A_c, B_c, C_c = augmented(19.123)
-    reference = C_c @ linalg.solve_continuous_lyapunov(A_c, -0.5 * B_c @ B_c.T) @ C_c.T
-    assert np.allclose(check, reference, rtol=1e-9, atol=0), (check, reference)
-    ours, theirs = pair(lambda: covariance_rms(car, spectrum, next(speeds), seat),
-                        lambda: C_a @ linalg.solve_continuous_lyapunov(A_a, -Q_a) @ C_a.T, 9, (20, 20))
-    warm, _ = pair(lambda: covariance_rms(car, spectrum, 20.0, seat), lambda: None, 9, (20, 1))
-    rows += [(f"`covariance_rms` at a new speed each call (cold road model), seat acceleration", _fmt(ours), "1"),
-             (f"one `solve_continuous_lyapunov` on the same augmented system ({A_a.shape[0]} states)", _fmt(theirs),
-              f"{theirs / ours:.2f}× the cold call"),
-             ("`covariance_rms` at a speed seen before (cached road model)", _fmt(warm), f"{warm / ours:.2f}")]
-    del exact
+    speeds = iter(np.linspace(10.0, 30.0, 100_000))
+    classes = iter([road.RoadSpectrum(g) for g in np.geomspace(1e-5, 1e-3, 60)])
+    cpu, wall = interleaved({
+        "scipy": lambda: C_a @ linalg.solve_continuous_lyapunov(A_a, -Q_a) @ C_a.T,
+        "speed": lambda: covariance_rms(car, spectrum, next(speeds), seat),
+        "class": lambda: covariance_rms(car, next(classes), 20.0, seat),
+        "warm": lambda: covariance_rms(car, spectrum, 20.0, seat),
+        "damper": lambda: covariance_rms(next(new_cars["damper"]), spectrum, 20.0, seat),
+        "geometry": lambda: covariance_rms(next(new_cars["geometry"]), spectrum, 20.0, seat)}, repeat, number)
+
+    def row(label, key):
+        return (label, f"{_fmt(cpu[key])} CPU ({_fmt(wall[key])} wall)",
+                f"{cpu[key] / cpu['scipy']:.2f} ({wall[key] / wall['scipy']:.2f})")
+
+    rows += [row(f"one `solve_continuous_lyapunov` on the augmented system ({A_a.shape[0]} states), the anchor",
+                 "scipy"),
+             row("`covariance_rms`, seat acceleration, at a new speed each call (cold: the car seen before)", "speed"),
+             row("`covariance_rms` on a new road class each call (w = 2, another G_d; the car seen before)", "class"),
+             row("`covariance_rms` at a speed seen before (warm)", "warm"),
+             row("`covariance_rms`, first call of a new car of the same geometry (another c2)", "damper"),
+             row("`covariance_rms`, first call of a new car of a new geometry (another L1: a new road model)",
+                 "geometry")]
 
     # 4. 10 s and 60 s at 1 kHz against lsim.
     dt = 1e-3
