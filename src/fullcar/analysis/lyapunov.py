@@ -235,7 +235,8 @@ class RoadModes:
         """[[H W, H P22 W⁻ᵀ], [0, q B_wᵀ W⁻ᵀ]]: V⁻¹[G | B_1] times it is [M̃ | V⁻¹(M P22 + q B_1 B_wᵀ)W⁻ᵀ]."""
         if self._unit is not None:  # rescaled: H's rows by their factors, P22 by g², B_w by √v g
             unit, v, powers, gain = self._unit
-            coupling = unit._coupling * np.concatenate([v**powers, np.full(self.B.shape[1], np.sqrt(v) * gain)])[:, None]
+            rows = np.concatenate([v**powers, np.full(self.B.shape[1], np.sqrt(v) * gain)])
+            coupling = unit._coupling * rows[:, None]
             if gain != 1.0:
                 coupling[:powers.size, coupling.shape[1] // 2:] *= gain**2
             return coupling

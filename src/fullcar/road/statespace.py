@@ -144,7 +144,6 @@ class _Lti:
         """Independent blocks: inputs, states and outputs stacked in turn."""
         return _Lti(*(_block_diagonal([getattr(b, name) for b in blocks]) for name in "ABCD"))
 
-
     def mix(self, M) -> "_Lti":
         """Outputs replaced by M @ outputs."""
         M = np.asarray(M, dtype=float)
