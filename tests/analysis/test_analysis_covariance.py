@@ -4,7 +4,11 @@ tests are tests/road/test_road_statespace.py).
 References: the spectral RMS of fullcar.analysis.road_response (|H|² times
 the cross-spectral matrix of fullcar.road, integrated on a fine grid over an
 effectively unlimited band), for the quarter car and for full8 with
-coherence and wheelbase delay.
+coherence and wheelbase delay; for the cold covariance (a new speed, road
+class, waviness, geometry or car, the cached and uncached paths) SciPy's
+scipy.linalg.solve_continuous_lyapunov on the whole augmented system with the
+road model composed at that speed, balanced by scipy.linalg.matrix_balance,
+to 1e-9 (measured: 3e-13 to 4e-11).
 
 Tolerances: the spectral quadrature (trapezoid on 20 000 log-spaced points
 from 1 mHz to 100 kHz) is good to 10⁻⁴ relative in RMS; the coherence fit
