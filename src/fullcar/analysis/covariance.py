@@ -42,7 +42,7 @@ from fullcar.errors import InputError
 from fullcar.road.iso8608 import RoadSpectrum
 from fullcar.road.statespace import RoadRateModel, road_rate_model
 
-from .lyapunov import road_covariance, road_modes
+from .lyapunov import _Content, road_covariance, road_modes
 from .results import Result
 from .signals import road_system
 
@@ -161,41 +161,69 @@ def augmented_system(A, G, C, D, road: RoadRateModel, outputs=None):
     outputs: z_s respond statically to the road level
     """
     nr = G.shape[-1] // 2
-    G_r, G_d = G[..., :nr], G[..., nr:]
-    D_r, D_d = D[..., :nr], D[..., nr:]
-    D_w = road.D
-    H, R_w, R_w_size = _road_terms(road)
+    H, R_w, _ = _road_terms(road)
+    X_r, static, direct = _static_map(A, G, C, D, road.speed_scaling[0] if road.speed_scaling else road)
+    names = list(outputs) if outputs is not None else [f"output {i}" for i in range(C.shape[-2])]
+    if static:
+        raise InputError(f"outputs: {', '.join(names[i] for i in static)} respond statically to the road level, so "
+                         "their variance on an ISO 8608 road is unbounded; use relative outputs (accelerations, "
+                         "working spaces, tyre deflections)")
+    if direct:
+        raise InputError(f"outputs: {', '.join(names[i] for i in direct)} feel the road rate directly (tyre damping), "
+                         "which is white on this road, so their variance is infinite; give rate_cutoff (Hz) to "
+                         "band-limit the road")
+    B1 = G[..., nr:] @ road.D - X_r @ R_w
+    return G @ H, B1, D @ H  # M = G_r C_w A_w⁻¹ + G_ṙ C_w, C_2 likewise
+
+
+def _static_map(A, G, C, D, unit: RoadRateModel):
+    """(X_r = −A⁻¹G_r, outputs with a static response to the road level, outputs fed a white rate).
+
+    Both refusals are the same at every speed and gain (R_w and D_w scale by √v g, :func:`_road_terms`), so
+    they are decided on the 1 m/s model ``unit``, and for one system once per car, outputs and road
+    (:func:`_one_static_map`, keyed by the matrices' content).
+    """
+    if A.ndim == 2:
+        return _one_static_map(_Content(A, G, C, D), unit)
+    return _decide(A, G, C, D, unit)
+
+
+@functools.lru_cache(maxsize=64)
+def _one_static_map(content: _Content, unit: RoadRateModel):
+    """:func:`_decide` for one system (A, G, C, D), once per content and road (X_r read-only)."""
+    X_r, static, direct = _decide(*content.arrays, unit)
+    X_r.flags.writeable = False
+    return X_r, static, direct
+
+
+def _decide(A, G, C, D, unit: RoadRateModel):
+    """:func:`_static_map`, computed; the refusals as tuples of output indices (in any set of a batch)."""
+    nr = G.shape[-1] // 2
+    G_r, D_r, D_d = G[..., :nr], D[..., :nr], D[..., nr:]
+    _, R_w, R_w_size = _road_terms(unit)
     X_r = -np.linalg.solve(A, G_r)
     static = np.abs((C @ X_r + D_r) @ R_w).max(axis=-1)
     scale = (np.abs(C).sum(axis=-1) * np.abs(X_r).max(axis=(-2, -1))[..., None]
              + np.abs(D_r).sum(axis=-1)) * R_w_size + 1e-300
-    names = list(outputs) if outputs is not None else [f"output {i}" for i in range(C.shape[-2])]
-    dc = np.flatnonzero((static > 1e-9 * scale).reshape(-1, len(names)).any(axis=0))
-    if dc.size:
-        raise InputError(f"outputs: {', '.join(names[i] for i in dc)} respond statically to the road level, so their "
-                         "variance on an ISO 8608 road is unbounded; use relative outputs (accelerations, working "
-                         "spaces, tyre deflections)")
-    direct = np.flatnonzero((np.abs(D_d @ D_w).max(axis=-1) > 0).reshape(-1, len(names)).any(axis=0))
-    if direct.size:
-        raise InputError(f"outputs: {', '.join(names[i] for i in direct)} feel the road rate directly (tyre damping), "
-                         "which is white on this road, so their variance is infinite; give rate_cutoff (Hz) to "
-                         "band-limit the road")
-    B1 = G_d @ D_w - X_r @ R_w
-    return G @ H, B1, D @ H  # M = G_r C_w A_w⁻¹ + G_ṙ C_w, C_2 likewise
+    ny = C.shape[-2]
+    dc = np.flatnonzero((static > 1e-9 * scale).reshape(-1, ny).any(axis=0))
+    direct = np.flatnonzero((np.abs(D_d @ unit.D).max(axis=-1) > 0).reshape(-1, ny).any(axis=0))
+    return X_r, tuple(dc.tolist()), tuple(direct.tolist())
 
 
 @functools.lru_cache(maxsize=64)
 def _road_terms(road: RoadRateModel):
     """(H = [C_w A_w⁻¹; C_w], R_w = D_w − C_w A_w⁻¹ B_w, max |R_w|) of a road model, once per model.
 
-    A model rescaled to a speed v (``speed_scaling``) has the 1 m/s model's C_w A_w⁻¹, v times its C_w
-    and √v times its R_w.
+    A model rescaled to a speed v with a gain g (``speed_scaling``) has the 1 m/s model's C_w A_w⁻¹, v
+    times its C_w and √v g times its R_w.
     """
     if road.speed_scaling is not None:
-        unit, v = road.speed_scaling
+        unit, v, gain = road.speed_scaling
         H, R_w, size = _road_terms(unit)
         r = H.shape[0] // 2
-        return np.vstack([H[:r], road.C]), np.sqrt(v) * R_w, np.sqrt(v) * size
+        factor = np.sqrt(v) * gain
+        return np.vstack([H[:r], road.C]), factor * R_w, factor * size
     A_w, B_w, C_w = road.A, road.B, road.C
     stationary = np.linalg.solve(A_w.T, C_w.T).T if A_w.size else np.zeros((C_w.shape[0], 0))
     R_w = road.D - stationary @ B_w

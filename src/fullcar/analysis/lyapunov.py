@@ -30,7 +30,12 @@ chooses how to solve the last two from the systems' ``feedback``
 The road's part (P22, the Schur form and the eigenbasis of A_w, the products
 with H) is a :class:`RoadModes`, made once per road model (:func:`road_modes`
 caches it for :func:`fullcar.road.road_rate_model`'s models, which are
-themselves cached, so a sweep factors each road once).
+themselves cached, so a sweep factors each road once; a model at a new speed
+or of a new road class is the 1 m/s class C model rescaled, and so are its
+factors, :meth:`RoadModes.at_speed`). The systems' part of the eigenbasis
+route (λ, V⁻¹, V⁻¹G, CV) is cached for one system by the content of its
+matrices: a car analysed again, at any speed or on any road, is not factored
+again.
 
 Accuracy. A_w is badly scaled (entries from 5·10⁻⁴ to 6·10³ for full8's
 road: the Padé blocks), so P22's entries differ by orders of magnitude, and
@@ -56,6 +61,7 @@ up to 4·10⁻⁸ relative in RMS values, against about 10⁻¹¹ balanced).
 from __future__ import annotations
 
 import functools
+from typing import NamedTuple
 
 import numpy as np
 from scipy import linalg
@@ -131,12 +137,12 @@ class RoadModes:
         self._P = P
         self.P = P * np.outer(d, d)
         self._memo: dict = {}
-        self._unit = None  # (the 1 m/s modes, H's row factors, v) when made by at_speed
+        self._unit = None  # (the 1 m/s modes, v, powers of v of H's rows, gain) when made by at_speed
 
-    def at_speed(self, v: float, displacements: int) -> "RoadModes":
+    def at_speed(self, v: float, displacements: int, gain: float = 1.0) -> "RoadModes":
         """These modes for the road model rescaled to the speed ``v`` (:func:`fullcar.road.road_rate_model`'s Notes).
 
-        With A_w → v A_w and B_w → √v B_w, P22 is unchanged (v (A P + P Aᵀ) +
+        With A_w → v A_w and B_w → √v g B_w, P22 → g² P22 (v (A P + P Aᵀ) +
         v q B Bᵀ = 0), the eigenvalues and the Schur form's T scale by v and
         the eigenvectors, Z and the balancing stay; the rows of H on the rates
         (all but the first ``displacements``) scale by v, those on the
@@ -148,6 +154,8 @@ class RoadModes:
             The speed factor, > 0.
         displacements : int
             How many leading rows of H are displacements (unscaled).
+        gain : float, optional
+            g, the factor of the noise inputs B_w (a road class's, :func:`fullcar.road.road_rate_model`).
 
         Returns
         -------
@@ -172,20 +180,36 @@ class RoadModes:
         True
         """
         scaled = object.__new__(RoadModes)
-        root = np.sqrt(v)
-        rows = np.ones(self.H.shape[0])
-        rows[displacements:] = v
-        scaled.A, scaled.B, scaled.intensity = v * self.A, root * self.B, self.intensity
-        scaled.H = self.H * rows[:, None]
-        scaled._scale = d = self._scale
-        scaled._A, scaled._B, scaled._H = v * self._A, root * self._B, scaled.H * d[None, :]
-        scaled._schur = type(self._schur)(v * self._schur.T, self._schur.Z)
-        scaled._P, scaled.P = self._P, self.P
+        powers = np.zeros(self.H.shape[0], dtype=int)
+        powers[displacements:] = 1
+        scaled.A, scaled.B, scaled.intensity = v * self.A, (np.sqrt(v) * gain) * self.B, self.intensity
+        scaled.H = self.H * (v**powers)[:, None]
+        scaled._scale = self._scale
+        scaled._P, scaled.P = (self._P, self.P) if gain == 1.0 else (gain**2 * self._P, gain**2 * self.P)
         scaled._memo = {}
-        scaled._unit = (self, rows, v)
+        scaled._unit = (self, v, powers, gain)
         mu, W, W_inv_T = self._eigen
         scaled.__dict__["_eigen"] = (v * mu, W, W_inv_T)
         return scaled
+
+    # The block solve's balanced factors of rescaled modes, made when a loop first needs them.
+    @functools.cached_property
+    def _A(self):
+        return self._unit[1] * self._unit[0]._A
+
+    @functools.cached_property
+    def _B(self):
+        unit, v, _, gain = self._unit
+        return (np.sqrt(v) * gain) * unit._B
+
+    @functools.cached_property
+    def _H(self):
+        return self.H * self._scale[None, :]
+
+    @functools.cached_property
+    def _schur(self):
+        unit, v, _, _ = self._unit
+        return type(unit._schur)(v * unit._schur.T, unit._schur.Z)
 
     @functools.cached_property
     def _eigen(self):
@@ -209,9 +233,13 @@ class RoadModes:
     @functools.cached_property
     def _coupling(self) -> np.ndarray:
         """[[H W, H P22 W⁻ᵀ], [0, q B_wᵀ W⁻ᵀ]]: V⁻¹[G | B_1] times it is [M̃ | V⁻¹(M P22 + q B_1 B_wᵀ)W⁻ᵀ]."""
-        if self._unit is not None:  # rescaled: H's rows by their factors, B_w by √v
-            unit, rows, v = self._unit
-            return unit._coupling * np.concatenate([rows, np.full(self.B.shape[1], np.sqrt(v))])[:, None]
+        if self._unit is not None:  # rescaled: H's rows by their factors, P22 by g², B_w by √v g
+            unit, v, powers, gain = self._unit
+            rows = np.concatenate([v**powers, np.full(self.B.shape[1], np.sqrt(v) * gain)])
+            coupling = unit._coupling * rows[:, None]
+            if gain != 1.0:
+                coupling[:powers.size, coupling.shape[1] // 2:] *= gain**2
+            return coupling
         _, W, W_inv_T = self._eigen
         k, nw = self.H.shape
         coupling = np.zeros((k + self.B.shape[1], 2 * nw), dtype=complex)
@@ -226,10 +254,10 @@ class RoadModes:
         """
         if rates not in self._memo:
             if self._unit is not None:  # rescaled: each row by its factor (H A_w's rows by v more)
-                unit, rows, v = self._unit
-                f = np.concatenate([rows, v * rows]) if rates else rows
+                unit, v, powers, gain = self._unit
+                f = v ** (np.concatenate([powers, powers + 1]) if rates else powers)
                 H_y, HW, HPH = unit._rows(rates)
-                self._memo[rates] = (H_y * f[:, None], HW * f[:, None], HPH * np.outer(f, f))
+                self._memo[rates] = (H_y * f[:, None], HW * f[:, None], HPH * (gain**2 * np.outer(f, f)))
             else:
                 H = np.vstack([self.H, self.H @ self.A]) if rates else self.H
                 self._memo[rates] = (H * self._scale[None, :], H @ self.W, H @ self.P @ H.T)
@@ -270,8 +298,8 @@ def road_modes(road: RoadRateModel) -> RoadModes:
     1.0
     """
     if road.speed_scaling is not None:  # the 1 m/s model rescaled: its factors rescaled, none recomputed
-        unit, v = road.speed_scaling
-        return road_modes(unit).at_speed(v, road.C.shape[0])
+        unit, v, gain = road.speed_scaling
+        return road_modes(unit).at_speed(v, road.C.shape[0], gain)
     n = road.A.shape[0]
     stationary = np.linalg.solve(road.A.T, road.C.T).T if n else np.zeros((road.C.shape[0], 0))  # C_w A_w⁻¹
     return RoadModes(road.A, road.B, NOISE_INTENSITY, np.vstack([stationary, road.C]))
@@ -403,7 +431,7 @@ def _check_shapes(A, G, B1, C, D, road: RoadModes) -> None:
 
 
 def _eigenbasis(A):
-    """λ (N, n), V, V⁻¹ of every system, complex; refuses unstable ones."""
+    """λ (N, n), V, V⁻¹ of every system, complex, and κ (N,), a bound on each κ₂(V); refuses unstable ones."""
     lam, V = np.linalg.eig(A)
     lam, V = lam.astype(complex, copy=False), V.astype(complex, copy=False)  # NumPy returns real ones when it can
     unstable = np.flatnonzero(lam.real.max(axis=1, initial=-np.inf) >= 0)
@@ -412,7 +440,9 @@ def _eigenbasis(A):
         raise InputError(f"system: {unstable.size} of {A.shape[0]} systems are not asymptotically stable (first: "
                          f"set {k}, eigenvalue {lam[k][np.argmax(lam[k].real)]:.4g}); a stationary response needs "
                          "every eigenvalue in the open left half-plane")
-    return lam, V, np.linalg.inv(V)
+    V_inv = np.linalg.inv(V)
+    # ‖V‖_F ‖V⁻¹‖_F ≥ κ₂(V), a cheap and conservative test; LAPACK's eigenvectors have unit norm, so ‖V‖_F = √n.
+    return lam, V, V_inv, np.sqrt(A.shape[1] * np.square(V_inv.view(float)).sum(axis=(1, 2)))
 
 
 def _cascade(A, G, B1, C, D, road: RoadModes, rates: bool):
@@ -425,27 +455,86 @@ def _cascade(A, G, B1, C, D, road: RoadModes, rates: bool):
         Σ_y = (CV) Y (CV)ᵀ + 2 sym((CV) X (C_2W)ᵀ) + C_2 P22 C_2ᵀ,
 
     so that the road's factors are shared and P11, P12 are never formed:
-    V⁻¹[G | B_1] times the road's coupling gives M̃ and X's right-hand side in
-    one product of k + nn columns. Systems whose eigenvectors are too
-    ill-conditioned (κ(V) > CASCADE_CONDITION_LIMIT) are solved again by blocks.
+    [V⁻¹G | V⁻¹B_1] times the road's coupling gives M̃ and X's right-hand
+    side in one product of k + nn columns. What depends on the systems alone
+    (λ, V⁻¹, V⁻¹G, CV, λ_i + λ_j: :func:`_factors`) is made once per system
+    (:func:`_one_factors`), and the road's factors once per road and speed
+    (:meth:`RoadModes.at_speed`): a system analysed before, at a new speed or
+    on a new road, costs the dozen small products below. Systems whose
+    eigenvectors are too ill-conditioned (κ(V) > CASCADE_CONDITION_LIMIT) are
+    solved by blocks.
     """
-    q, nz, nw, ng = road.intensity, A.shape[1], road.A.shape[0], G.shape[2]
-    lam, V, V_inv = _eigenbasis(A)
-    VG = V_inv @ np.concatenate([G, B1], axis=2)
-    both = _shared_right(VG, road._coupling)
-    Mt, X, Bt = both[:, :, :nw], both[:, :, nw:], VG[:, :, ng:]
+    f = _one_factors(_Content(A, G, C, D)) if A.shape[0] == 1 else _factors(A, G, C, D)
+    if f.fallback.size == A.shape[0]:
+        return np.stack([_blocks(A[j], G[j], B1[j], C[j], D[j], road, rates) for j in range(A.shape[0])])
+    q, nw = road.intensity, road.A.shape[0]
+    Bt = f.V_inv @ B1
+    both = _shared_right(np.concatenate([f.VG, Bt], axis=2), road._coupling)
+    Mt, X = both[:, :, :nw], both[:, :, nw:]
     _, HW, HPH = road._rows(rates)
-    X /= -(lam[:, :, None] + road.mu[None, None, :])
+    X /= -(f.lam[:, :, None] + road.mu[None, None, :])
     MXt = Mt @ _swap(X)
-    Y = -(MXt + _swap(MXt) + q * Bt @ _swap(Bt)) / (lam[:, :, None] + lam[:, None, :])
-    CV = C @ V
-    cross = (CV @ X @ _swap(_shared_right(D.astype(complex), HW))).real
-    cov = (CV @ Y @ _swap(CV)).real + cross + _swap(cross) + _shared_right(D, HPH) @ _swap(D)
-    # ‖V‖_F ‖V⁻¹‖_F ≥ κ₂(V), a cheap and conservative test; LAPACK's eigenvectors have unit norm, so ‖V‖_F = √n.
-    kappa = np.sqrt(nz * np.square(V_inv.view(float)).sum(axis=(1, 2)))
-    for k in np.flatnonzero(kappa > CASCADE_CONDITION_LIMIT):
-        cov[k] = _blocks(A[k], G[k], B1[k], C[k], D[k], road, rates)
+    Y = -(MXt + _swap(MXt) + q * Bt @ _swap(Bt)) / f.lam_sum
+    cross = (f.CV @ X @ _swap(_shared_right(f.D, HW))).real
+    cov = (f.CV @ Y @ _swap(f.CV)).real + cross + _swap(cross) + _shared_right(D, HPH) @ _swap(D)
+    for j in f.fallback:
+        cov[j] = _blocks(A[j], G[j], B1[j], C[j], D[j], road, rates)
     return 0.5 * (cov + _swap(cov))
+
+
+class _Factors(NamedTuple):
+    """What :func:`_cascade` needs of N systems that depends on them alone."""
+
+    lam: np.ndarray       # (N, n) eigenvalues of A
+    V_inv: np.ndarray     # (N, n, n) inverse eigenvectors
+    fallback: np.ndarray  # indices of the systems with κ₂(V) ≤ ‖V‖_F ‖V⁻¹‖_F above CASCADE_CONDITION_LIMIT
+    lam_sum: np.ndarray   # (N, n, n) λ_i + λ_j
+    VG: np.ndarray        # (N, n, k) V⁻¹ G
+    CV: np.ndarray        # (N, ny, n) C V
+    D: np.ndarray         # (N, ny, k) D, complex
+
+
+def _factors(A, G, C, D) -> _Factors:
+    """:class:`_Factors` of systems (N, …)."""
+    lam, V, V_inv, kappa = _eigenbasis(A)
+    return _Factors(lam, V_inv, np.flatnonzero(kappa > CASCADE_CONDITION_LIMIT), lam[:, :, None] + lam[:, None, :],
+                    V_inv @ G, C @ V, D.astype(complex))
+
+
+class _Content:
+    """Arrays as a cache key: hashed and compared by their shapes and bytes, carrying the arrays themselves.
+
+    A car's matrices are fixed by its parameters; keyed by content, a cache of
+    what is derived from them is exact (changed matrices are another key) and
+    serves a Vehicle, a loop or a user's system alike. Hashing the bytes costs
+    a few microseconds for a 16-state car.
+    """
+
+    __slots__ = ("arrays", "_key", "_hash")
+
+    def __init__(self, *arrays):
+        self.arrays = arrays
+        self._key = tuple(X.shape for X in arrays), b"".join(X.tobytes() for X in arrays)
+        self._hash = hash(self._key)
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, _Content) and self._key == other._key
+
+
+@functools.lru_cache(maxsize=64)
+def _one_factors(content: _Content) -> _Factors:
+    """:func:`_factors` of one system (A, G, C, D), once per content, read-only.
+
+    The analyses of one car at many speeds and on many roads factor it once
+    per set of outputs.
+    """
+    f = _factors(*content.arrays)
+    for array in f:
+        array.flags.writeable = False
+    return f
 
 
 def _blocks(A, G, B1, C, D, road: RoadModes, rates: bool):

@@ -64,17 +64,16 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy.linalg import block_diag
 
 from fullcar.errors import InputError
 from fullcar.validation import choice, contact_positions, finite_array, integer, positive
 from fullcar.validation import speed as check_speed
 
 from .coherence import COHERENCE, FRONT_REAR, isotropic_coherence
-from .iso8608 import RoadSpectrum, check_spectrum
+from .iso8608 import ROAD_CLASSES, RoadSpectrum, check_spectrum
 
 __all__ = ["RoadRateModel", "road_rate_model", "RoadModel", "road_model", "VARIANTS", "COHERENCE_FORMS",
            "NOISE_INTENSITY", "PADE_ORDER_RANGE", "tracks", "white_noise_intensity", "coherence_filters",
@@ -95,6 +94,15 @@ _SAME = 1e-9  # m: contacts closer than this along or across the road share a po
 
 
 # -- the algebra ----------------------------------------------------------------------------------
+def _block_diagonal(blocks) -> np.ndarray:
+    """scipy.linalg.block_diag of 2-D float arrays, without its per-call checks (a new geometry composes dozens)."""
+    rows, cols = np.cumsum([(0, 0)] + [b.shape for b in blocks], axis=0).T
+    out = np.zeros((rows[-1], cols[-1]))
+    for b, r, c in zip(blocks, rows, cols):
+        out[r:r + b.shape[0], c:c + b.shape[1]] = b
+    return out
+
+
 class _Lti:
     """ẋ = A x + B u, y = C x + D u; composed in series, side by side, or with its outputs mixed."""
 
@@ -124,17 +132,17 @@ class _Lti:
 
     def then(self, other: "_Lti") -> "_Lti":
         """Self's outputs feed ``other``: other ∘ self, self's states first."""
-        n1, n2 = self.A.shape[0], other.A.shape[0]
-        A = np.block([[self.A, np.zeros((n1, n2))], [other.B @ self.C, other.A]])
-        B = np.vstack([self.B, other.B @ self.D])
-        C = np.hstack([other.D @ self.C, other.C])
+        n1 = self.A.shape[0]
+        A = np.zeros((n1 + other.A.shape[0],) * 2)
+        A[:n1, :n1], A[n1:, :n1], A[n1:, n1:] = self.A, other.B @ self.C, other.A
+        B = np.concatenate([self.B, other.B @ self.D])
+        C = np.concatenate([other.D @ self.C, other.C], axis=1)
         return _Lti(A, B, C, other.D @ self.D)
 
     @staticmethod
     def side_by_side(blocks) -> "_Lti":
         """Independent blocks: inputs, states and outputs stacked in turn."""
-        return _Lti(block_diag(*[b.A for b in blocks]), block_diag(*[b.B for b in blocks]),
-                    block_diag(*[b.C for b in blocks]), block_diag(*[b.D for b in blocks]))
+        return _Lti(*(_block_diagonal([getattr(b, name) for b in blocks]) for name in "ABCD"))
 
     def mix(self, M) -> "_Lti":
         """Outputs replaced by M @ outputs."""
@@ -535,9 +543,11 @@ class RoadRateModel:
     pade_order : int or None
         Padé order of the wheelbase delays, None without delays.
     speed_scaling : tuple or None
-        (the model at 1 m/s, v) when this model is that one rescaled to the
-        speed v (m/s), as :func:`road_rate_model` makes it without a rate
-        cutoff; None for a model composed at its own speed.
+        (the model at 1 m/s, v, g) when this model is that one rescaled to
+        the speed v (m/s) and its noise inputs (B, D) by the gain g, as
+        :func:`road_rate_model` makes it without a rate cutoff (g ≠ 1 for a
+        waviness of 2 other than class C's G_d); None for a model composed at
+        its own speed.
 
     Examples
     --------
@@ -597,7 +607,11 @@ def road_rate_model(spectrum: RoadSpectrum, positions, speed: float, coherence: 
     is its rescaled realisation (v Â, √v B̂, v Ĉ, √v D̂): no filter is
     converted or composed again for a new speed, and the stationary
     covariance of its states is that of the 1 m/s model
-    (:func:`fullcar.analysis.lyapunov.road_modes` reuses its factors).
+    (:func:`fullcar.analysis.lyapunov.road_modes` reuses its factors). For
+    a waviness of 2 the model is also linear in b = 2π n0 √(G_d(n0) v)
+    alone (the rate is b times white noise; no band, no fit): every such
+    spectrum is class C's model with B and D times g = √(G_d / G_d,C), so a
+    new road class reuses the factors too.
 
     Examples
     --------
@@ -626,12 +640,17 @@ def _road_rate_model(spectrum, positions, v, coherence, front_rear, pade_order, 
     """Cached body of :func:`road_rate_model`: sweeps and repeated calls reuse the same road."""
     if rate_cutoff is not None:  # a cutoff in Hz does not scale with the speed
         return _built_road_rate_model(spectrum, positions, v, coherence, front_rear, pade_order, rate_cutoff)
+    gain = 1.0
+    if math.isclose(spectrum.waviness, 2.0) and spectrum.gd0 != ROAD_CLASSES["C"]:
+        # w = 2: the model is linear in b = 2π n0 √(G_d v) alone (no band, no fit): class C's, times the gain.
+        gain = math.sqrt(spectrum.gd0 / ROAD_CLASSES["C"])
+        spectrum = replace(spectrum, gd0=ROAD_CLASSES["C"])
     unit = _built_road_rate_model(spectrum, positions, 1.0, coherence, front_rear, pade_order, None)
-    if v == 1.0:
+    if v == 1.0 and gain == 1.0:
         return unit
-    root = math.sqrt(v)
+    root = math.sqrt(v) * gain
     return RoadRateModel(v * unit.A, root * unit.B, v * unit.C, root * unit.D, unit.fit_error, unit.pade_order,
-                         (unit, v))
+                         (unit, v, gain))
 
 
 @functools.lru_cache(maxsize=64)
