@@ -42,16 +42,20 @@ from .spec import ModelSpec
 __all__ = ["GENERATOR_VERSION", "GENERATED_DIR", "render_model", "render_index"]
 
 #: Bumped whenever the template or this module changes what is generated.
-GENERATOR_VERSION = "7"
+GENERATOR_VERSION = "8"
 #: The header line that :func:`seal` replaces by the hash of the module below it.
 MODULE_HASH_LINE = "# module sha256: (to be sealed)"
 #: The folder of the ``fullcar.generated`` package, wherever it is installed
 #: (``generated/`` in a source checkout).
 GENERATED_DIR = Path(importlib.util.find_spec("fullcar.generated").origin).parent
 TEMPLATES_DIR = Path(str(resources.files(__package__) / "templates"))
-#: Batch rows per chunk (measured best of 256..4096 for full8, benchmarks/):
-#: large enough to amortise Python overhead, small enough to stay in cache.
-BATCH_CHUNK = 1024
+#: Batch sets per chunk of the arithmetic (measured best of 1024..8192 for full8,
+#: benchmarks/): large enough to amortise the ~200 NumPy calls per chunk, small
+#: enough for its planes to stay in cache.
+BATCH_CHUNK = 4096
+#: Sets per block of the scatter into the output (measured best of 256..1024):
+#: a block of the output in cache while its entries are written.
+BATCH_BLOCK = 512
 
 _ALLOWED = (sp.Add, sp.Mul, sp.Pow, sp.Symbol, sp.Rational)
 
@@ -118,6 +122,40 @@ def _cse_lines(exprs: list[sp.Expr]) -> tuple[list[str], list[str]]:
     replacements, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("_x"), order="canonical")
     lines = [f"{sym} = {_py(value)}" for sym, value in replacements]
     return lines, [_py(e) for e in reduced]
+
+
+def _batch_planes(inverse_mass: list[sp.Expr], wty: sp.Matrix, n: int) -> tuple[list[str], list[str], list[int]]:
+    """(assignment lines, plane writes, flat positions) of the batch builder's lower half (M⁻¹ Wᵀ Y).
+
+    Entry (i, j) is (1/M[i, i]) · (WᵀY)[i, j]. The distinct entries of WᵀY
+    (the stiffness and damping blocks are symmetric, many entries a bare
+    coefficient) and the inverse masses are CSE'd together; each non-zero
+    entry is then one ufunc writing straight into its plane (``out=``), with
+    no temporary and no copy: about a third fewer array passes than CSE of
+    the expanded entries (measured on full8).
+    """
+    nonzero = [(i, j) for i in range(wty.rows) for j in range(wty.cols) if sp.expand(wty[i, j]) != 0]
+    values = [sp.expand(wty[i, j]) for i, j in nonzero]
+    distinct = list(dict.fromkeys(values))
+    replacements, reduced = sp.cse(inverse_mass + distinct, symbols=sp.numbered_symbols("_x"), order="canonical")
+    lines = [f"{sym} = {_py(value)}" for sym, value in replacements]
+    names = []
+    for position, expr in enumerate(reduced):
+        if isinstance(expr, (sp.Symbol, sp.Number)):
+            names.append(_py(expr))
+        else:  # a compound expression: once, under a name of its own
+            lines.append(f"_s{position} = {_py(expr)}")
+            names.append(f"_s{position}")
+    writes = []
+    for plane, ((i, _), value) in enumerate(zip(nonzero, values)):
+        which = len(inverse_mass) + distinct.index(value)
+        if reduced[which] == 1:
+            writes.append(f"planes[{plane}] = {names[i]}")
+        elif reduced[which] == -1:
+            writes.append(f"np.negative({names[i]}, out=planes[{plane}])")
+        else:
+            writes.append(f"np.multiply({names[i]}, {names[which]}, out=planes[{plane}])")
+    return lines, writes, [(n + i) * wty.cols + j for i, j in nonzero]
 
 
 def _tuple_literal(values) -> str:
@@ -226,7 +264,7 @@ def _context(d: Derivation, command: str) -> dict:
     ) if ne else sp.zeros(0, 2 * n + m + 2 * r)
     ncol = Y.cols
 
-    # Atoms: 0 and 1 first, then every distinct factor, in first-use order.
+    # Atoms: 0 and 1 first, then every distinct entry, in first-use order.
     atoms: list[sp.Expr] = [sp.Integer(0), sp.Integer(1)]
     index: dict[sp.Expr, int] = {sp.Integer(0): 0, sp.Integer(1): 1}
 
@@ -237,37 +275,16 @@ def _context(d: Derivation, command: str) -> dict:
             atoms.append(expr)
         return index[expr]
 
-    yi, yj = [], []
-    for e in range(ne):
-        row_i, row_j = [], []
-        for col in range(ncol):
-            # Y[e, col] is a product of a kinematic factor and a coefficient.
-            value = sp.expand(Y[e, col])
-            if col < n:
-                a, b = -W[e, col], k[e]
-            elif col < 2 * n:
-                a, b = -W[e, col - n], c[e]
-            elif col < 2 * n + m:
-                a, b = S[e, col - 2 * n], sp.Integer(1)
-            elif col < 2 * n + m + r:
-                a, b = -E[e, col - 2 * n - m], k[e]
-            else:
-                a, b = -E[e, col - 2 * n - m - r], c[e]
-            # cancel, not expand: a bar's rate k_bar/t² over a track that is a sum (w_l + w_r) leaves
-            # rational terms that only cancel over a common denominator.
-            if sp.cancel(a * b - value) != 0:
-                raise ExecutionError(f"{spec.name}: the output row of {lines[e].name} (column {col}) does not "
-                                     f"factor into kinematics times coefficient: {a} * {b} != {value}")
-            row_i.append(atom(a))
-            row_j.append(atom(b))
-        yi.append(row_i)
-        yj.append(row_j)
-    # Wᵀ with each row j already divided by M[j, j]: the scalar builder then
-    # needs no division pass over the result.
+    # Wᵀ with each row j already divided by M[j, j], and Y entry by entry: the
+    # scalar builder's lower half is then one gather of each and one product,
+    # with no division or multiplication pass over arrays. Each Y[e, col] is
+    # a product (coefficient × kinematic factor) made in the straight-line
+    # code, where a multiplication costs less than a NumPy call.
     wtm_idx = [[atom(W[e, j] / d.M[j, j]) for e in range(ne)] for j in range(n)]
+    y_idx = [[atom(Y[e, col]) for col in range(ncol)] for e in range(ne)]
     # The atoms so far are all that state_space needs; the rest (W itself,
     # masses, coefficients) serve the other builders and come after them, so
-    # that state_space converts the shorter prefix only.
+    # that state_space computes and packs the shorter prefix only.
     n_state_atoms = len(atoms)
     w_idx = [[atom(W[e, j]) for j in range(n)] for e in range(ne)]
     mass_idx = [atom(d.M[i, i]) for i in range(n)]
@@ -276,12 +293,8 @@ def _context(d: Derivation, command: str) -> dict:
     atom_lines, atom_values = _cse_lines(atoms[2:])
     state_atom_lines, state_atom_values = _cse_lines(atoms[2:n_state_atoms])
 
-    # Batch: the non-zero entries of the lower block M⁻¹ Wᵀ Y.
-    lower = sp.diag(*[1 / d.M[i, i] for i in range(n)]) * (W.T * Y) if ne else sp.zeros(n, ncol)
-    nonzero = [(i, j) for i in range(n) for j in range(ncol) if sp.expand(lower[i, j]) != 0]
-    batch_lines, batch_values = _cse_lines([sp.expand(lower[i, j]) for i, j in nonzero])
-    flat = [(n + i) * ncol + j for i, j in nonzero]
-    batch_writes = list(zip(flat, batch_values))
+    batch_lines, batch_writes, flat = _batch_planes([1 / d.M[i, i] for i in range(n)],
+                                                     W.T * Y if ne else sp.zeros(n, ncol), n)
     eye_flat = [i * ncol + n + i for i in range(n)]
 
     # Batched element kinematics and coefficients (the output rows of travels, deflections, tyre loads):
@@ -341,8 +354,9 @@ def _context(d: Derivation, command: str) -> dict:
         "atom_values": atom_values,
         "state_atom_lines": state_atom_lines,
         "state_atom_values": state_atom_values,
-        "yi": _index_array(yi) if ne else "np.zeros((0, %d), dtype=np.intp)" % ncol,
-        "yj": _index_array(yj) if ne else "np.zeros((0, %d), dtype=np.intp)" % ncol,
+        "n_atoms": len(atoms),
+        "n_state_atoms": n_state_atoms,
+        "y_idx": _index_array(y_idx) if ne else "np.zeros((0, %d), dtype=np.intp)" % ncol,
         "w_idx": _index_array(w_idx),
         "wtm_idx": _index_array(wtm_idx),
         "mass_idx": _tuple_literal(mass_idx),
@@ -354,6 +368,9 @@ def _context(d: Derivation, command: str) -> dict:
         "batch_writes": batch_writes,
         "eye_flat": _tuple_literal(eye_flat),
         "batch_chunk": BATCH_CHUNK,
+        "batch_block": BATCH_BLOCK,
+        "batch_planes": len(flat),
+        "batch_places": _tuple_literal(flat + eye_flat),
         "element_lines": element_lines,
         "element_writes": element_writes,
         "output_rows": [(o[0], o[1], o[2]) for o in outputs],

@@ -111,11 +111,12 @@ def test_batch_builder_equals_the_symbolic_matrices_row_by_row(model, references
     ref = references[model]
     rng = np.random.default_rng(5)
     kinds = {p.name: p.kind for p in derivations[model].spec.parameters}
-    n = 2500  # more than two chunks
+    chunk, block = module._CHUNK, module._BLOCK
+    n = 2 * chunk + 5  # more than two chunks of the arithmetic, each several blocks of the scatter
     batch = {name: NOMINAL[kinds[name]] * 10 ** rng.uniform(-1, 1, n) for name in module.PARAMETERS}
     A, B, G = module.state_space_batch(batch)
     assert A.shape == (n, len(module.STATES), len(module.STATES))
-    for i in (0, 1023, 1024, 2047, 2048, n - 1):
+    for i in (0, block - 1, block, chunk - 1, chunk, chunk + block, 2 * chunk, n - 1):
         expected = ref({name: float(v[i]) for name, v in batch.items()})
         close(A[i], expected["A"], f"A[{i}]")
         close(B[i], expected["B"], f"B[{i}]")
