@@ -12,6 +12,10 @@ Measures for full8 (every pair checked equal first):
    scalar builder.
 3. What the physical range checks (masses > 0, dampings >= 0, ...) cost: the
    same module with the checks cut out of its source, timed in turn with it.
+
+Times are CPU time of this process (``time.process_time``, which counts the
+kernel's page faults of a fresh allocation too), best of several repeats
+taken in turn: on a shared machine wall time measures the other processes.
 """
 
 from __future__ import annotations
@@ -38,36 +42,36 @@ from fullcar.generated import full8  # noqa: E402
 
 
 def best_of(fn, repeat: int, number: int) -> float:
-    """Best mean time per call in seconds over ``repeat`` runs of ``number`` calls."""
+    """Best mean CPU time per call in seconds over ``repeat`` runs of ``number`` calls."""
     fn()
     times = []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start = time.process_time()
         for _ in range(number):
             fn()
-        times.append((time.perf_counter() - start) / number)
+        times.append((time.process_time() - start) / number)
     return min(times)
 
 
 def best_of_interleaved(fns, repeat: int, numbers) -> list[float]:
-    """Best mean time per call of each function, timing them in turn in every
+    """Best mean CPU time per call of each function, timing them in turn in every
     repeat so that a drift in the machine's speed hits all of them alike."""
     for fn in fns:
         fn()
     best = [float("inf")] * len(fns)
     for _ in range(repeat):
         for k, (fn, number) in enumerate(zip(fns, numbers)):
-            start = time.perf_counter()
+            start = time.process_time()
             for _ in range(number):
                 fn()
-            best[k] = min(best[k], (time.perf_counter() - start) / number)
+            best[k] = min(best[k], (time.process_time() - start) / number)
     return best
 
 
 def without_range_checks(module) -> types.ModuleType:
     """``module`` re-executed from its source with the parameter range checks removed."""
     text = Path(module.__file__).read_text(encoding="utf-8")
-    scalar = re.compile(r" and t\[\d+\] >=? 0\.0")
+    scalar = re.compile(r" and (?:t\[\d+\]|\w+) >=? 0\.0")
     batch = re.compile(r"    if not \(all\(\(arrays\[i\] > 0\.0\).*\n        _fail\(params, batch=True\)\n")
     stripped, n_scalar = scalar.subn("", text)
     stripped, n_batch = batch.subn("", stripped)
@@ -115,7 +119,7 @@ def main() -> None:
 
     t_gen, t_lam, t_plain = best_of_interleaved(
         [lambda: full8.state_space(values), lambda: lambdified(*[values[n] for n in names]),
-         lambda: plain(*[values[n] for n in names])], repeat=15, numbers=[10_000, 2_000, 2_000])
+         lambda: plain(*[values[n] for n in names])], repeat=21, numbers=[10_000, 2_000, 2_000])
     t_subs = best_of(lambda: (A.subs(substitution), B.subs(substitution), G.subs(substitution)), repeat=3, number=3)
 
     N = args.batch
@@ -126,12 +130,17 @@ def main() -> None:
         out[...] = 1.0
         return out
 
-    buffer = np.empty(shape)
-    for x, y in zip(full8.state_space_batch(batch), full8.state_space_batch(batch, out=buffer)):
+    buffer = np.full(shape, np.nan)
+    fresh = full8.state_space_batch(batch)
+    for x, y in zip(fresh, full8.state_space_batch(batch, out=buffer)):
         np.testing.assert_array_equal(x, y)
+    for i in (0, N // 2, N - 1):
+        for x, y in zip(fresh, full8.state_space({n: float(batch[n][i]) for n in names})):
+            np.testing.assert_allclose(x[i], y, rtol=1e-12, atol=1e-12 * np.abs(y).max())
+    del fresh
     t_batch, t_out, t_bound = best_of_interleaved(
         [lambda: full8.state_space_batch(batch), lambda: full8.state_space_batch(batch, out=buffer), bound],
-        repeat=7, numbers=[1, 1, 1])
+        repeat=9, numbers=[1, 1, 1])
 
     loop_n = min(N, 20_000)
     rows = [{n: float(batch[n][i]) for n in names} for i in range(loop_n)]
@@ -146,12 +155,14 @@ def main() -> None:
     t_loop = best_of(loop, repeat=3, number=1) * N / loop_n
 
     # The checks are the only difference between the two modules' argument
-    # readers (_values, _batch_values), which are timed here: a whole build is
+    # readers (_state_atoms, which reads, checks and makes the atoms of
+    # state_space, and _batch_values), which are timed here: a whole build is
     # too noisy on a shared machine to show a difference of a few per cent.
     unchecked = without_range_checks(full8)
     np.testing.assert_array_equal(unchecked.state_space(values).A, full8.state_space(values).A)
     t_read, t_read_unchecked = best_of_interleaved(
-        [lambda: full8._values(values), lambda: unchecked._values(values)], repeat=31, numbers=[20_000] * 2)
+        [lambda: full8._state_atoms(values), lambda: unchecked._state_atoms(values)], repeat=31,
+        numbers=[20_000] * 2)
     t_bread, t_bread_unchecked = best_of_interleaved(
         [lambda: full8._batch_values(batch), lambda: unchecked._batch_values(batch)], repeat=15, numbers=[5, 5])
     scalar_cost, batch_cost = t_read - t_read_unchecked, t_bread - t_bread_unchecked
@@ -163,7 +174,8 @@ def main() -> None:
         f"at the start and {load[1]} at the end (1, 5, 15 min; {os.cpu_count()} cores). "
         f"Machine: {platform.machine()}, {platform.python_implementation()} {platform.python_version()}, "
         f"NumPy {np.__version__}, SymPy {sp.__version__}, OPENBLAS_NUM_THREADS="
-        f"{os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}. Model full8 (16 states, 4 actuators, 8 road inputs).",
+        f"{os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}. Model full8 (16 states, 4 actuators, 8 road inputs). "
+        "Times: CPU time of the process, best of repeats taken in turn.",
         "",
         "| what | time | ratio |",
         "|---|---|---|",

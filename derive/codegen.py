@@ -90,13 +90,13 @@ _METADATA_COMMENTS = {
 }
 
 
-def _range_check(indices: list[int], op: str) -> str:
-    """Source of the test that every t[i], i in ``indices``, is ``op`` 0 (empty for no indices).
+def _range_check(values: list[str], op: str) -> str:
+    """Source of the test that every one of ``values`` is ``op`` 0 (empty for no values).
 
     A chain of comparisons, not min(): inside an ``if`` CPython specialises
     each float comparison, which measured ~3x cheaper than one min() call.
     """
-    return " and ".join(f"t[{i}] {op} 0.0" for i in indices)
+    return " and ".join(f"{v} {op} 0.0" for v in values)
 
 
 def _block(value) -> str:
@@ -383,8 +383,13 @@ def _context(d: Derivation, command: str) -> dict:
         "points": _points(spec),
         "positive_idx": literal(positive),
         "non_negative_idx": literal(non_negative),
-        "scalar_range_check": " and ".join(filter(None, [_range_check(positive, ">"),
-                                                          _range_check(non_negative, ">=")])) or "True",
+        "scalar_range_check": " and ".join(filter(None, [_range_check([f"t[{i}]" for i in positive], ">"),
+                                                          _range_check([f"t[{i}]" for i in non_negative], ">=")]))
+        or "True",
+        # The same test on the values unpacked into local names (the atom functions).
+        "named_range_check": " and ".join(filter(None, [
+            _range_check([spec.parameter_names[i] for i in positive], ">"),
+            _range_check([spec.parameter_names[i] for i in non_negative], ">=")])) or "True",
         "metadata": [(name, _METADATA_COMMENTS[name], _block(value)) for name, value in structure(spec).items()],
     }
 

@@ -81,7 +81,7 @@ _NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,63}\Z", re.ASCII)
 #: variables (NumPy, the tuple and row arguments, its module-level names), and
 #: every builtin, so that no spec name can shadow one of them.
 _GENERATED_NAMES = frozenset({
-    "np", "math", "operator", "t", "rows", "params", "out", "annotations", "NamedTuple",
+    "np", "math", "operator", "struct", "t", "rows", "planes", "good", "params", "out", "annotations", "NamedTuple",
     "MODEL", "SPEC_SHA256", "PARAMETERS", "COORDINATES", "STATES", "INPUTS", "ROAD_INPUTS", "OUTPUTS",
     "ELEMENTS", "ELEMENT_ROLES", "ELEMENT_FORCES", "MODE_NAMES", "POINTS", "UNITS", "DESCRIPTIONS",
     "PARAMETER_KINDS", "PARAMETER_RANGES", "COORDINATE_KINDS", "BODIES", "CORNERS", "SEATS",

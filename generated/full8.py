@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 0af9fbbcc2eb2e9011b09405dd423f11d50544a931f6f9e750310ed16126ba77
 # generator: fullcar 0.1.0 (codegen 8), SymPy 1.14.0
-# module sha256: b78e47ba53d80030ea9a3c95d58aaa3962b5c5259d5cab185094deaaaad49d8d
+# module sha256: a3cbf63615ebe76c8ed2b71af5166b2a69aa8a6d331ba660887e3f538995a6f8
 """Full car with driver seat (8 DOF): numeric model builders for `full8`.
 
 Four unsprung masses, body heave/roll/pitch and a driver seat; Li & Chen (2002) eqs. (1)-(8).
@@ -475,8 +475,17 @@ _PACK_ATOMS = struct.Struct("90d").pack
 _PACK_STATE_ATOMS = struct.Struct("75d").pack
 
 
-def _atoms(t):
-    m1, m2, m3, m4, m5, m6, m7, k1, k2, k3, k4, k5, k6, k7, k8, c1, c2, c3, c4, c5, c6, c7, c8, B, L1, L2, m8, k9, c9, L3, L4 = t
+def _atoms(params):
+    # Reads and checks params as _values does, on the values as local names: a call and a
+    # subscript per ruled value fewer (about 3% of state_space, measured).
+    try:
+        t = _GET(params)
+        m1, m2, m3, m4, m5, m6, m7, k1, k2, k3, k4, k5, k6, k7, k8, c1, c2, c3, c4, c5, c6, c7, c8, B, L1, L2, m8, k9, c9, L3, L4 = t
+        good = len(params) == 31 and math.isfinite(sum(t)) and m1 > 0.0 and m2 > 0.0 and m3 > 0.0 and m4 > 0.0 and m5 > 0.0 and m6 > 0.0 and m7 > 0.0 and k1 > 0.0 and k2 > 0.0 and k3 > 0.0 and k4 > 0.0 and k5 > 0.0 and k6 > 0.0 and k7 > 0.0 and k8 > 0.0 and B > 0.0 and m8 > 0.0 and k9 > 0.0 and c1 >= 0.0 and c2 >= 0.0 and c3 >= 0.0 and c4 >= 0.0 and c5 >= 0.0 and c6 >= 0.0 and c7 >= 0.0 and c8 >= 0.0 and c9 >= 0.0
+    except (KeyError, TypeError, ValueError, OverflowError):
+        good = False
+    if not good:
+        _fail(params, batch=False)
     _x0 = 1/m1
     _x1 = 1/m2
     _x2 = 1/m3
@@ -489,9 +498,16 @@ def _atoms(t):
     return _PACK_ATOMS(0.0, 1.0, _x0, -_x0, _x1, -_x1, _x2, -_x2, _x3, -_x3, _x4, -_x4, _x7, -_x7, -L3*_x5, -L1*_x8, L2*_x8, -L4*_x8, 1/m8, -k1, -c1, k1, c1, k2, -k2, -_x6*k2, L1*k2, c2, -c2, -_x6*c2, L1*c2, -k3, -c3, k3, c3, k4, -k4, _x6*k4, L1*k4, c4, -c4, _x6*c4, L1*c4, -k5, -c5, k5, c5, k6, -k6, -_x6*k6, -L2*k6, c6, -c6, -_x6*c6, -L2*c6, -k7, -c7, k7, c7, k8, -k8, _x6*k8, -L2*k8, c8, -c8, _x6*c8, -L2*c8, k9, L3*k9, L4*k9, -k9, c9, L3*c9, L4*c9, -c9, -1, _x6, -L1, -_x6, L2, -L3, -L4, m1, m2, m3, m4, m5, m6, m7, m8)
 
 
-def _state_atoms(t):
-    # The prefix of _atoms that state_space uses.
-    m1, m2, m3, m4, m5, m6, m7, k1, k2, k3, k4, k5, k6, k7, k8, c1, c2, c3, c4, c5, c6, c7, c8, B, L1, L2, m8, k9, c9, L3, L4 = t
+def _state_atoms(params):
+    # The prefix of _atoms that state_space uses; reads and checks params as _atoms does.
+    try:
+        t = _GET(params)
+        m1, m2, m3, m4, m5, m6, m7, k1, k2, k3, k4, k5, k6, k7, k8, c1, c2, c3, c4, c5, c6, c7, c8, B, L1, L2, m8, k9, c9, L3, L4 = t
+        good = len(params) == 31 and math.isfinite(sum(t)) and m1 > 0.0 and m2 > 0.0 and m3 > 0.0 and m4 > 0.0 and m5 > 0.0 and m6 > 0.0 and m7 > 0.0 and k1 > 0.0 and k2 > 0.0 and k3 > 0.0 and k4 > 0.0 and k5 > 0.0 and k6 > 0.0 and k7 > 0.0 and k8 > 0.0 and B > 0.0 and m8 > 0.0 and k9 > 0.0 and c1 >= 0.0 and c2 >= 0.0 and c3 >= 0.0 and c4 >= 0.0 and c5 >= 0.0 and c6 >= 0.0 and c7 >= 0.0 and c8 >= 0.0 and c9 >= 0.0
+    except (KeyError, TypeError, ValueError, OverflowError):
+        good = False
+    if not good:
+        _fail(params, batch=False)
     _x0 = 1/m1
     _x1 = 1/m2
     _x2 = 1/m3
@@ -806,7 +822,7 @@ def _batch_values(params):
 
 def _lower(params):
     """(atoms, Wᵀ Y) for one parameter set."""
-    a = np.frombuffer(_atoms(_values(params)))
+    a = np.frombuffer(_atoms(params))
     return a, a[_WT] @ a[_Y]
 
 
@@ -815,7 +831,7 @@ def state_space(params) -> StateSpace:
 
     Returns views into one (2n, 2n + m + 2r) buffer.
     """
-    a = np.frombuffer(_state_atoms(_values(params)))
+    a = np.frombuffer(_state_atoms(params))
     out = _TEMPLATE.copy()
     np.dot(a[_WT_OVER_MASS], a[_Y], out=out[_N:])
     # tuple.__new__ is what StateSpace._make uses, without its argument parsing.
@@ -880,7 +896,7 @@ def output_matrices(params) -> OutputMatrices:
 
 
 def _output_matrices(params, A, B, G) -> OutputMatrices:
-    a = np.frombuffer(_atoms(_values(params)))
+    a = np.frombuffer(_atoms(params))
     W = a[_W]
     k = a[_STIFFNESS]
     c = a[_DAMPING]
@@ -951,7 +967,7 @@ def output_matrices_batch(params, outputs=None, state_space=None) -> OutputMatri
 
 def element_kinematics(params) -> ElementKinematics:
     """W (elements, n), E (elements, r), stiffness and damping (elements,) for one parameter set (SI units)."""
-    a = np.frombuffer(_atoms(_values(params)))
+    a = np.frombuffer(_atoms(params))
     return ElementKinematics(a[_W], _ELEMENT_ROAD.copy(), a[_STIFFNESS], a[_DAMPING])
 
 

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 6979b0a0f2d4f651c10d50eceb4a23c1baf7f54ce70b514d677b37b0539a5bba
 # generator: fullcar 0.1.0 (codegen 8), SymPy 1.14.0
-# module sha256: 01c60ba015082b256a14727346934e8b4f8a54aa5de065344eb9c08c492476c7
+# module sha256: ce156bfe63852442275ef03eb817eac6062d94cabefbf3b2e4476650b8d222b9
 """Half car (4 DOF): numeric model builders for `half4`.
 
 One side of the car in the pitch plane: body heave and pitch, front and rear unsprung masses.
@@ -311,17 +311,33 @@ _PACK_ATOMS = struct.Struct("36d").pack
 _PACK_STATE_ATOMS = struct.Struct("29d").pack
 
 
-def _atoms(t):
-    m_f, m_r, m_b, I_p, k_tf, k_f, k_tr, k_r, c_tf, c_f, c_tr, c_r, a, b = t
+def _atoms(params):
+    # Reads and checks params as _values does, on the values as local names: a call and a
+    # subscript per ruled value fewer (about 3% of state_space, measured).
+    try:
+        t = _GET(params)
+        m_f, m_r, m_b, I_p, k_tf, k_f, k_tr, k_r, c_tf, c_f, c_tr, c_r, a, b = t
+        good = len(params) == 14 and math.isfinite(sum(t)) and m_f > 0.0 and m_r > 0.0 and m_b > 0.0 and I_p > 0.0 and k_tf > 0.0 and k_f > 0.0 and k_tr > 0.0 and k_r > 0.0 and c_tf >= 0.0 and c_f >= 0.0 and c_tr >= 0.0 and c_r >= 0.0
+    except (KeyError, TypeError, ValueError, OverflowError):
+        good = False
+    if not good:
+        _fail(params, batch=False)
     _x0 = 1/m_f
     _x1 = 1/m_r
     _x2 = 1/I_p
     return _PACK_ATOMS(0.0, 1.0, _x0, -_x0, _x1, -_x1, 1/m_b, -_x2*a, _x2*b, -k_tf, -c_tf, k_tf, c_tf, k_f, -k_f, a*k_f, c_f, -c_f, a*c_f, -k_tr, -c_tr, k_tr, c_tr, k_r, -k_r, -b*k_r, c_r, -c_r, -b*c_r, -1, -a, b, m_f, m_r, m_b, I_p)
 
 
-def _state_atoms(t):
-    # The prefix of _atoms that state_space uses.
-    m_f, m_r, m_b, I_p, k_tf, k_f, k_tr, k_r, c_tf, c_f, c_tr, c_r, a, b = t
+def _state_atoms(params):
+    # The prefix of _atoms that state_space uses; reads and checks params as _atoms does.
+    try:
+        t = _GET(params)
+        m_f, m_r, m_b, I_p, k_tf, k_f, k_tr, k_r, c_tf, c_f, c_tr, c_r, a, b = t
+        good = len(params) == 14 and math.isfinite(sum(t)) and m_f > 0.0 and m_r > 0.0 and m_b > 0.0 and I_p > 0.0 and k_tf > 0.0 and k_f > 0.0 and k_tr > 0.0 and k_r > 0.0 and c_tf >= 0.0 and c_f >= 0.0 and c_tr >= 0.0 and c_r >= 0.0
+    except (KeyError, TypeError, ValueError, OverflowError):
+        good = False
+    if not good:
+        _fail(params, batch=False)
     _x0 = 1/m_f
     _x1 = 1/m_r
     _x2 = 1/I_p
@@ -490,7 +506,7 @@ def _batch_values(params):
 
 def _lower(params):
     """(atoms, Wᵀ Y) for one parameter set."""
-    a = np.frombuffer(_atoms(_values(params)))
+    a = np.frombuffer(_atoms(params))
     return a, a[_WT] @ a[_Y]
 
 
@@ -499,7 +515,7 @@ def state_space(params) -> StateSpace:
 
     Returns views into one (2n, 2n + m + 2r) buffer.
     """
-    a = np.frombuffer(_state_atoms(_values(params)))
+    a = np.frombuffer(_state_atoms(params))
     out = _TEMPLATE.copy()
     np.dot(a[_WT_OVER_MASS], a[_Y], out=out[_N:])
     # tuple.__new__ is what StateSpace._make uses, without its argument parsing.
@@ -564,7 +580,7 @@ def output_matrices(params) -> OutputMatrices:
 
 
 def _output_matrices(params, A, B, G) -> OutputMatrices:
-    a = np.frombuffer(_atoms(_values(params)))
+    a = np.frombuffer(_atoms(params))
     W = a[_W]
     k = a[_STIFFNESS]
     c = a[_DAMPING]
@@ -635,7 +651,7 @@ def output_matrices_batch(params, outputs=None, state_space=None) -> OutputMatri
 
 def element_kinematics(params) -> ElementKinematics:
     """W (elements, n), E (elements, r), stiffness and damping (elements,) for one parameter set (SI units)."""
-    a = np.frombuffer(_atoms(_values(params)))
+    a = np.frombuffer(_atoms(params))
     return ElementKinematics(a[_W], _ELEMENT_ROAD.copy(), a[_STIFFNESS], a[_DAMPING])
 
 

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: d89187afad55917beb1350abf5d0118c014aa48fb874f1d7d5aa254811459534
 # generator: fullcar 0.1.0 (codegen 8), SymPy 1.14.0
-# module sha256: 6516f51d3fefde29b90439730a2b40b87cfaf612c907af1cf48b6790237d9011
+# module sha256: 5ac2c9df3a2d11b39c5d859edf7cc85970510afd5fc29ecc65ed266a54ae35c2
 """Half car with seat (5 DOF): numeric model builders for `half5`.
 
 Pitch-plane half car with a seat and driver mass on the body; Li & Chen (2002) Fig. 1(c).
@@ -342,8 +342,17 @@ _PACK_ATOMS = struct.Struct("47d").pack
 _PACK_STATE_ATOMS = struct.Struct("38d").pack
 
 
-def _atoms(t):
-    m_f, m_r, m_b, I_p, k_tf, k_f, k_tr, k_r, c_tf, c_f, c_tr, c_r, a, b, m_s, k_s, c_s, l_s = t
+def _atoms(params):
+    # Reads and checks params as _values does, on the values as local names: a call and a
+    # subscript per ruled value fewer (about 3% of state_space, measured).
+    try:
+        t = _GET(params)
+        m_f, m_r, m_b, I_p, k_tf, k_f, k_tr, k_r, c_tf, c_f, c_tr, c_r, a, b, m_s, k_s, c_s, l_s = t
+        good = len(params) == 18 and math.isfinite(sum(t)) and m_f > 0.0 and m_r > 0.0 and m_b > 0.0 and I_p > 0.0 and k_tf > 0.0 and k_f > 0.0 and k_tr > 0.0 and k_r > 0.0 and m_s > 0.0 and k_s > 0.0 and c_tf >= 0.0 and c_f >= 0.0 and c_tr >= 0.0 and c_r >= 0.0 and c_s >= 0.0
+    except (KeyError, TypeError, ValueError, OverflowError):
+        good = False
+    if not good:
+        _fail(params, batch=False)
     _x0 = 1/m_f
     _x1 = 1/m_r
     _x2 = 1/m_b
@@ -351,9 +360,16 @@ def _atoms(t):
     return _PACK_ATOMS(0.0, 1.0, _x0, -_x0, _x1, -_x1, _x2, -_x2, -_x3*a, _x3*b, -_x3*l_s, 1/m_s, -k_tf, -c_tf, k_tf, c_tf, k_f, -k_f, a*k_f, c_f, -c_f, a*c_f, -k_tr, -c_tr, k_tr, c_tr, k_r, -k_r, -b*k_r, c_r, -c_r, -b*c_r, k_s, k_s*l_s, -k_s, c_s, c_s*l_s, -c_s, -1, -a, b, -l_s, m_f, m_r, m_b, I_p, m_s)
 
 
-def _state_atoms(t):
-    # The prefix of _atoms that state_space uses.
-    m_f, m_r, m_b, I_p, k_tf, k_f, k_tr, k_r, c_tf, c_f, c_tr, c_r, a, b, m_s, k_s, c_s, l_s = t
+def _state_atoms(params):
+    # The prefix of _atoms that state_space uses; reads and checks params as _atoms does.
+    try:
+        t = _GET(params)
+        m_f, m_r, m_b, I_p, k_tf, k_f, k_tr, k_r, c_tf, c_f, c_tr, c_r, a, b, m_s, k_s, c_s, l_s = t
+        good = len(params) == 18 and math.isfinite(sum(t)) and m_f > 0.0 and m_r > 0.0 and m_b > 0.0 and I_p > 0.0 and k_tf > 0.0 and k_f > 0.0 and k_tr > 0.0 and k_r > 0.0 and m_s > 0.0 and k_s > 0.0 and c_tf >= 0.0 and c_f >= 0.0 and c_tr >= 0.0 and c_r >= 0.0 and c_s >= 0.0
+    except (KeyError, TypeError, ValueError, OverflowError):
+        good = False
+    if not good:
+        _fail(params, batch=False)
     _x0 = 1/m_f
     _x1 = 1/m_r
     _x2 = 1/m_b
@@ -542,7 +558,7 @@ def _batch_values(params):
 
 def _lower(params):
     """(atoms, Wᵀ Y) for one parameter set."""
-    a = np.frombuffer(_atoms(_values(params)))
+    a = np.frombuffer(_atoms(params))
     return a, a[_WT] @ a[_Y]
 
 
@@ -551,7 +567,7 @@ def state_space(params) -> StateSpace:
 
     Returns views into one (2n, 2n + m + 2r) buffer.
     """
-    a = np.frombuffer(_state_atoms(_values(params)))
+    a = np.frombuffer(_state_atoms(params))
     out = _TEMPLATE.copy()
     np.dot(a[_WT_OVER_MASS], a[_Y], out=out[_N:])
     # tuple.__new__ is what StateSpace._make uses, without its argument parsing.
@@ -616,7 +632,7 @@ def output_matrices(params) -> OutputMatrices:
 
 
 def _output_matrices(params, A, B, G) -> OutputMatrices:
-    a = np.frombuffer(_atoms(_values(params)))
+    a = np.frombuffer(_atoms(params))
     W = a[_W]
     k = a[_STIFFNESS]
     c = a[_DAMPING]
@@ -687,7 +703,7 @@ def output_matrices_batch(params, outputs=None, state_space=None) -> OutputMatri
 
 def element_kinematics(params) -> ElementKinematics:
     """W (elements, n), E (elements, r), stiffness and damping (elements,) for one parameter set (SI units)."""
-    a = np.frombuffer(_atoms(_values(params)))
+    a = np.frombuffer(_atoms(params))
     return ElementKinematics(a[_W], _ELEMENT_ROAD.copy(), a[_STIFFNESS], a[_DAMPING])
 
 

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: add75dc4da81aa692ba097c3464d800b0856a5b2a6fe8e5a1a88d5aefde54b20
 # generator: fullcar 0.1.0 (codegen 8), SymPy 1.14.0
-# module sha256: 1bd2eb52806cc89764f411caac772b25fcc396b5778c6de11e8795e7022ecf5f
+# module sha256: d0be217d8d3250dd25db97abe1655b75dd3cdd598fd943363e08380119ddb934
 """Bounce and pitch (2 DOF): numeric model builders for `pitch2`.
 
 Rigid body in heave and pitch on front and rear suspension springs, dampers and actuators; no wheel masses.
@@ -249,15 +249,31 @@ _PACK_ATOMS = struct.Struct("21d").pack
 _PACK_STATE_ATOMS = struct.Struct("17d").pack
 
 
-def _atoms(t):
-    m, I_p, k_f, k_r, c_f, c_r, a, b = t
+def _atoms(params):
+    # Reads and checks params as _values does, on the values as local names: a call and a
+    # subscript per ruled value fewer (about 3% of state_space, measured).
+    try:
+        t = _GET(params)
+        m, I_p, k_f, k_r, c_f, c_r, a, b = t
+        good = len(params) == 8 and math.isfinite(sum(t)) and m > 0.0 and I_p > 0.0 and k_f > 0.0 and k_r > 0.0 and c_f >= 0.0 and c_r >= 0.0
+    except (KeyError, TypeError, ValueError, OverflowError):
+        good = False
+    if not good:
+        _fail(params, batch=False)
     _x0 = 1/I_p
     return _PACK_ATOMS(0.0, 1.0, 1/m, -_x0*a, _x0*b, -k_f, a*k_f, -c_f, a*c_f, k_f, c_f, -k_r, -b*k_r, -c_r, -b*c_r, k_r, c_r, -a, b, m, I_p)
 
 
-def _state_atoms(t):
-    # The prefix of _atoms that state_space uses.
-    m, I_p, k_f, k_r, c_f, c_r, a, b = t
+def _state_atoms(params):
+    # The prefix of _atoms that state_space uses; reads and checks params as _atoms does.
+    try:
+        t = _GET(params)
+        m, I_p, k_f, k_r, c_f, c_r, a, b = t
+        good = len(params) == 8 and math.isfinite(sum(t)) and m > 0.0 and I_p > 0.0 and k_f > 0.0 and k_r > 0.0 and c_f >= 0.0 and c_r >= 0.0
+    except (KeyError, TypeError, ValueError, OverflowError):
+        good = False
+    if not good:
+        _fail(params, batch=False)
     _x0 = 1/I_p
     return _PACK_STATE_ATOMS(0.0, 1.0, 1/m, -_x0*a, _x0*b, -k_f, a*k_f, -c_f, a*c_f, k_f, c_f, -k_r, -b*k_r, -c_r, -b*c_r, k_r, c_r)
 
@@ -392,7 +408,7 @@ def _batch_values(params):
 
 def _lower(params):
     """(atoms, Wᵀ Y) for one parameter set."""
-    a = np.frombuffer(_atoms(_values(params)))
+    a = np.frombuffer(_atoms(params))
     return a, a[_WT] @ a[_Y]
 
 
@@ -401,7 +417,7 @@ def state_space(params) -> StateSpace:
 
     Returns views into one (2n, 2n + m + 2r) buffer.
     """
-    a = np.frombuffer(_state_atoms(_values(params)))
+    a = np.frombuffer(_state_atoms(params))
     out = _TEMPLATE.copy()
     np.dot(a[_WT_OVER_MASS], a[_Y], out=out[_N:])
     # tuple.__new__ is what StateSpace._make uses, without its argument parsing.
@@ -466,7 +482,7 @@ def output_matrices(params) -> OutputMatrices:
 
 
 def _output_matrices(params, A, B, G) -> OutputMatrices:
-    a = np.frombuffer(_atoms(_values(params)))
+    a = np.frombuffer(_atoms(params))
     W = a[_W]
     k = a[_STIFFNESS]
     c = a[_DAMPING]
@@ -537,7 +553,7 @@ def output_matrices_batch(params, outputs=None, state_space=None) -> OutputMatri
 
 def element_kinematics(params) -> ElementKinematics:
     """W (elements, n), E (elements, r), stiffness and damping (elements,) for one parameter set (SI units)."""
-    a = np.frombuffer(_atoms(_values(params)))
+    a = np.frombuffer(_atoms(params))
     return ElementKinematics(a[_W], _ELEMENT_ROAD.copy(), a[_STIFFNESS], a[_DAMPING])
 
 

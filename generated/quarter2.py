@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 7254c329fdd0b5c3ceee1fa652c8a478a2449c2d20cf202814fe0f8c17840131
 # generator: fullcar 0.1.0 (codegen 8), SymPy 1.14.0
-# module sha256: 79ad12b11f37609f4a07207e89069bbed5dd632edca1be6a6c5b77af3a0befe0
+# module sha256: d0b503d93ee26adc7677c25e510fda3d255b2ccc9722776842cb0d6d5b187f27
 """Quarter car (2 DOF): numeric model builders for `quarter2`.
 
 One corner: sprung mass on a suspension spring, damper and actuator; unsprung mass on the tyre.
@@ -233,15 +233,31 @@ _PACK_ATOMS = struct.Struct("16d").pack
 _PACK_STATE_ATOMS = struct.Struct("13d").pack
 
 
-def _atoms(t):
-    m_s, m_u, k_s, c_s, k_t, c_t = t
+def _atoms(params):
+    # Reads and checks params as _values does, on the values as local names: a call and a
+    # subscript per ruled value fewer (about 3% of state_space, measured).
+    try:
+        t = _GET(params)
+        m_s, m_u, k_s, c_s, k_t, c_t = t
+        good = len(params) == 6 and math.isfinite(sum(t)) and m_s > 0.0 and m_u > 0.0 and k_s > 0.0 and k_t > 0.0 and c_s >= 0.0 and c_t >= 0.0
+    except (KeyError, TypeError, ValueError, OverflowError):
+        good = False
+    if not good:
+        _fail(params, batch=False)
     _x0 = 1/m_u
     return _PACK_ATOMS(0.0, 1.0, 1/m_s, -_x0, _x0, -k_s, k_s, -c_s, c_s, -k_t, -c_t, k_t, c_t, -1, m_s, m_u)
 
 
-def _state_atoms(t):
-    # The prefix of _atoms that state_space uses.
-    m_s, m_u, k_s, c_s, k_t, c_t = t
+def _state_atoms(params):
+    # The prefix of _atoms that state_space uses; reads and checks params as _atoms does.
+    try:
+        t = _GET(params)
+        m_s, m_u, k_s, c_s, k_t, c_t = t
+        good = len(params) == 6 and math.isfinite(sum(t)) and m_s > 0.0 and m_u > 0.0 and k_s > 0.0 and k_t > 0.0 and c_s >= 0.0 and c_t >= 0.0
+    except (KeyError, TypeError, ValueError, OverflowError):
+        good = False
+    if not good:
+        _fail(params, batch=False)
     _x0 = 1/m_u
     return _PACK_STATE_ATOMS(0.0, 1.0, 1/m_s, -_x0, _x0, -k_s, k_s, -c_s, c_s, -k_t, -c_t, k_t, c_t)
 
@@ -356,7 +372,7 @@ def _batch_values(params):
 
 def _lower(params):
     """(atoms, Wᵀ Y) for one parameter set."""
-    a = np.frombuffer(_atoms(_values(params)))
+    a = np.frombuffer(_atoms(params))
     return a, a[_WT] @ a[_Y]
 
 
@@ -365,7 +381,7 @@ def state_space(params) -> StateSpace:
 
     Returns views into one (2n, 2n + m + 2r) buffer.
     """
-    a = np.frombuffer(_state_atoms(_values(params)))
+    a = np.frombuffer(_state_atoms(params))
     out = _TEMPLATE.copy()
     np.dot(a[_WT_OVER_MASS], a[_Y], out=out[_N:])
     # tuple.__new__ is what StateSpace._make uses, without its argument parsing.
@@ -430,7 +446,7 @@ def output_matrices(params) -> OutputMatrices:
 
 
 def _output_matrices(params, A, B, G) -> OutputMatrices:
-    a = np.frombuffer(_atoms(_values(params)))
+    a = np.frombuffer(_atoms(params))
     W = a[_W]
     k = a[_STIFFNESS]
     c = a[_DAMPING]
@@ -501,7 +517,7 @@ def output_matrices_batch(params, outputs=None, state_space=None) -> OutputMatri
 
 def element_kinematics(params) -> ElementKinematics:
     """W (elements, n), E (elements, r), stiffness and damping (elements,) for one parameter set (SI units)."""
-    a = np.frombuffer(_atoms(_values(params)))
+    a = np.frombuffer(_atoms(params))
     return ElementKinematics(a[_W], _ELEMENT_ROAD.copy(), a[_STIFFNESS], a[_DAMPING])
 
 

@@ -258,7 +258,8 @@ def test_bad_anti_roll_bars_and_ratios_are_each_named():
 
 @pytest.mark.parametrize("old, new, where", [
     ('"k2"', '"t"', "parameters[8]"), ('"y5"', '"t"', "coordinates[4]"), ('"wheel1"', '"np"', "bodies[1]"),
-    ('"suspension1"', '"rows"', "elements[1]")])
+    ('"suspension1"', '"rows"', "elements[1]"), ('"k2"', '"planes"', "parameters[8]"),
+    ('"k2"', '"good"', "parameters[8]")])
 def test_a_reserved_name_is_one_problem_not_a_cascade(old, new, where):
     from fullcar.derive.spec import model_path
 
