@@ -185,3 +185,26 @@ def test_batch_builder_into_a_given_buffer_equals_a_fresh_build(model):
     for bad in (buffer[:-1], buffer.astype(np.float32), np.asfortranarray(buffer), [[0.0]]):
         with pytest.raises(InputError, match="out: expected a writeable C-contiguous float64 array"):
             module.state_space_batch(params, out=bad)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_scalar_builders_return_fresh_writeable_arrays_equal_to_the_second_order_form(model):
+    """The atoms are read from a read-only byte buffer: every returned array must still be the caller's
+    own (writeable, shared with no later call), and A, B, G equal M⁻¹ applied to the second-order
+    matrices (reference: ``np.linalg.solve`` on ``second_order``, a different product of the atoms)."""
+    module = load(model)
+    params = default_parameters(model).to_dict()
+    first, second = module.state_space(params), module.state_space(params)
+    for x in (*first, *module.element_kinematics(params), *module.second_order(params)):
+        assert x.flags.writeable
+    first.A[...] = np.nan
+    for x, y in zip(second, module.state_space(params)):
+        np.testing.assert_array_equal(x, y)
+    n = len(module.COORDINATES)
+    so = module.second_order(params)
+    expected = {"K": -np.linalg.solve(so.M, so.K), "C": -np.linalg.solve(so.M, so.C), "B": np.linalg.solve(so.M, so.F),
+                "G": np.linalg.solve(so.M, np.hstack([so.K_r, so.C_r]))}
+    actual = {"K": second.A[n:, :n], "C": second.A[n:, n:], "B": second.B[n:], "G": second.G[n:]}
+    for name, want in expected.items():
+        np.testing.assert_allclose(actual[name], want, rtol=1e-12, atol=1e-12 * np.abs(want).max(), err_msg=name)
+    np.testing.assert_array_equal(second.A[:n], np.hstack([np.zeros((n, n)), np.eye(n)]))
