@@ -9,12 +9,13 @@ The numeric structure comes straight from the derivation:
 with W = ∂Δ/∂q and E = ∂Δ/∂r the element kinematics and S_u the actuator
 selection. The lower half of [A | B | G] is therefore M⁻¹ Wᵀ Y with
 Y = [−diag(k)W, −diag(c)W, S_u, −diag(k)E, −diag(c)E]: the scalar builder makes
-it from a handful of "atoms" (the distinct entries of W, k, c and of Wᵀ
-divided by the masses, from common-subexpression-eliminated straight-line
-code) with three gathers and one small matrix product. The batch builder
-evaluates the non-zero entries of the same block as CSE'd array expressions
-over cache-sized chunks of rows, writing each straight into its column of
-the output. The batched output rows take the element kinematics W and the
+it from a handful of "atoms" (the distinct entries of Wᵀ divided by the
+masses and of Y, from common-subexpression-eliminated straight-line code,
+packed as float64 bytes) with two gathers and one small matrix product. The
+batch builder evaluates (1/M_ii)·(WᵀY)_ij, the distinct entries of WᵀY as
+CSE'd array expressions over cache-sized chunks of sets, each non-zero entry
+written into a contiguous plane by one ufunc, and places the planes into the
+output block by block. The batched output rows take the element kinematics W and the
 coefficients k, c the same way (their non-zero entries as CSE'd array
 expressions over all N sets), then one vectorised assignment per output.
 
