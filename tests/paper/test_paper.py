@@ -21,9 +21,9 @@ from fullcar.paper.reproduce import FIG2_MODELS, PaperSetup, reproduce
 from paper_support import FINDINGS, QUICK, read_csv as _csv
 
 FILES = {f"{stem}.{ext}" for stem in ("fig2_model_comparison", "fig4_active_passive_psd", "fig5_step_response",
-                                      "fig_control_laws") for ext in ("png", "svg")} | {
+                                      "fig_control_laws", "fig_limits_step") for ext in ("png", "svg")} | {
     "schemes.csv", "psd.csv", "fig2.csv", "step.csv", "control_laws.csv", "control_laws_psd.csv", "estimation_cost.csv",
-    "results.csv", "claims.csv", "report.md", "summary.json", "limits_step.csv", "fig_limits_step.png"}
+    "results.csv", "claims.csv", "report.md", "summary.json", "limits_step.csv"}
 
 
 @pytest.fixture(scope="module")

@@ -14,11 +14,23 @@ pyplot: no backend is chosen or changed, and a notebook keeps its own.
 
 from __future__ import annotations
 
+import functools
+import struct
+import zlib
 from pathlib import Path
 
+import matplotlib as mpl
 import numpy as np
+from matplotlib.artist import Artist
+from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg, get_hinting_flag
+from matplotlib.figure import Figure
+from matplotlib.path import Path as MplPath
+from matplotlib.text import Text
+from matplotlib.ticker import AutoLocator, LogFormatter, LogLocator, NullLocator, ScalarFormatter
+from matplotlib.transforms import IdentityTransform
 
-__all__ = ["WIDTH", "STYLES", "style", "figure_2", "figure_4", "figure_5", "figure_control_laws", "paper_figures"]
+__all__ = ["WIDTH", "STYLES", "style", "figure_2", "figure_4", "figure_5", "figure_control_laws",
+           "figure_limits_step", "paper_figures", "save"]
 
 #: Figure width, in: a page's text width, at which every font is ≥ 8 pt.
 WIDTH = 7.0
@@ -49,6 +61,8 @@ STYLES = {
     "balanced": ("#843c39", "-"),
     "comfort": ("#e7ba52", "-"),
     "road-holding": ("#3182bd", "-"),
+    # The scheme's run with the car's limits, against its linear run (drawn in the scheme's style).
+    "with limits": ("#e6550d", "--"),
 }
 _RC = {"font.size": FONT, "axes.titlesize": FONT, "axes.labelsize": FONT, "xtick.labelsize": SMALL,
        "ytick.labelsize": SMALL, "legend.fontsize": SMALL, "figure.titlesize": FONT + 1, "svg.hashsalt": "fullcar",
@@ -91,9 +105,18 @@ def style(name: str, scheme: str = "li-chen") -> dict:
     return {"color": color, "linestyle": ls}
 
 
-def _figure(height: float, rows: int, cols: int, *, bottom: float, top: float = 0.88, sharex: bool = False):
-    from matplotlib.figure import Figure
+def _styled(make):
+    """``make`` run under the figures' rc (:data:`_RC`): its texts take their sizes from it when made."""
 
+    @functools.wraps(make)
+    def styled(*args, **kwargs):
+        with mpl.rc_context(_RC):
+            return make(*args, **kwargs)
+
+    return styled
+
+
+def _figure(height: float, rows: int, cols: int, *, bottom: float, top: float = 0.88, sharex: bool = False):
     fig = Figure(figsize=(WIDTH, height))
     axes = fig.subplots(rows, cols, sharex=sharex, squeeze=False)
     fig.subplots_adjust(left=0.1, right=0.98, bottom=bottom, top=top, wspace=0.3, hspace=0.35)
@@ -101,19 +124,125 @@ def _figure(height: float, rows: int, cols: int, *, bottom: float, top: float = 
 
 
 def _log_axes(ax, unit: str, title: str) -> None:
-    from matplotlib.ticker import LogFormatter, LogLocator, NullLocator
-
     ax.set_xscale("log")
     ax.set_yscale("log")
-    for axis in (ax.xaxis, ax.yaxis):
-        # Decades only, no minor ticks: each tick is an object matplotlib lays out at every save.
-        axis.set_major_locator(LogLocator(base=10.0, numticks=8))
-        axis.set_major_formatter(LogFormatter(labelOnlyBase=True))
-        axis.set_minor_locator(NullLocator())
+    _ticks(ax, log=True)
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel(f"PSD [({unit})²/Hz]")
     ax.set_title(title)
-    ax.grid(True, which="major", lw=0.3)
+
+
+def _ticks(ax, *, log: bool = False, grid: bool = True, xlabels: bool = True):
+    """Give ``ax`` a :class:`_Ticks` artist in place of matplotlib's tick objects; returns it."""
+    ticks = _Ticks(ax, log=log, grid=grid, xlabels=xlabels)
+    ax.add_artist(ticks)
+    return ticks
+
+
+class _Ticks(Artist):
+    """One Axes' tick marks, grid lines and tick labels, drawn in one pass.
+
+    matplotlib's Axis makes five artists per tick (a grid line, two marks,
+    two labels), creates them at the first save and lays each out again at
+    every save: two thirds of these figures' drawing time. This draws the
+    same marks (outward, ``xtick.major.size`` long), grid lines and labels
+    (``xtick.labelsize``, ``xtick.major.pad`` from the mark) from
+    matplotlib's own locator and formatter, one path per kind and one text
+    artist restamped per label, and places the axis labels clear of the
+    tick labels as matplotlib does (``axes.labelpad`` beyond them).
+    """
+
+    def __init__(self, ax, *, log: bool, grid: bool, xlabels: bool):
+        super().__init__()
+        self.set_zorder(1.4)  # under the lines, and before the axes' axis labels, which it places
+        self.grid, self.xlabels = grid, xlabels
+        rc = mpl.rcParams
+        self.fontsize = rc["xtick.labelsize"]
+        self.size, self.width = rc["xtick.major.size"], rc["xtick.major.width"]
+        self.pad, self.labelpad = rc["xtick.major.pad"], rc["axes.labelpad"]
+        self.grid_color, self.grid_width = rc["grid.color"], 0.3
+        self.tickers = []
+        for axis in (ax.xaxis, ax.yaxis):
+            locator = LogLocator(base=10.0, numticks=8) if log else AutoLocator()
+            formatter = LogFormatter(labelOnlyBase=True) if log else ScalarFormatter(useOffset=False)
+            locator.set_axis(axis)
+            formatter.set_axis(axis)
+            if not log:
+                formatter.set_scientific(False)  # no offset text to place
+            self.tickers.append((axis, locator, formatter))
+            axis.set_major_locator(NullLocator())
+            axis.set_minor_locator(NullLocator())
+        # Fixed axis-label coordinates: matplotlib would otherwise measure every tick label (and make a tick) to place them.
+        ax.xaxis.set_label_coords(0.5, 0.0)
+        ax.yaxis.set_label_coords(0.0, 0.5)
+        self.stamp = Text(fontsize=self.fontsize, color=rc["xtick.color"], transform=IdentityTransform())
+
+    def positions(self, which: int):
+        """(values, labels) of the x (0) or y (1) axis's ticks inside its view."""
+        axis, locator, formatter = self.tickers[which]
+        low, high = sorted(axis.get_view_interval())
+        values = locator.tick_values(low, high)
+        ends = axis.get_transform().transform([low, high])
+        at = axis.get_transform().transform(values)
+        slack = 1e-10 * (ends[1] - ends[0])
+        values = [v for v, t in zip(values, at) if ends[0] - slack <= t <= ends[1] + slack]
+        return values, formatter.format_ticks(values)
+
+    def draw(self, renderer):
+        if not self.get_visible():
+            return
+        ax = self.axes
+        dpi = ax.get_figure(root=True).dpi
+        px = dpi / 72.0
+        box = ax.bbox
+        (xs, xlabels), (ys, ylabels) = self.positions(0), self.positions(1)
+        x = ax.transData.transform([(v, 1.0) for v in xs])[:, 0] if xs else []
+        y = ax.transData.transform([(1.0, v) for v in ys])[:, 1] if ys else []
+        renderer.open_group("ticks", gid=self.get_gid())
+        gc = renderer.new_gc()
+        gc.set_antialiased(True)
+        if self.grid:
+            segments = [((u, box.y0), (u, box.y1)) for u in x] + [((box.x0, v), (box.x1, v)) for v in y]
+            gc.set_linewidth(self.grid_width)
+            gc.set_foreground(self.grid_color)
+            gc.set_capstyle("projecting")
+            renderer.draw_path(gc, _segments(segments), IdentityTransform())
+        length = self.size * px
+        segments = [((u, box.y0), (u, box.y0 - length)) for u in x] + [((box.x0, v), (box.x0 - length, v))
+                                                                       for v in y]
+        gc.set_linewidth(self.width)
+        gc.set_foreground(self.stamp.get_color())
+        gc.set_capstyle("butt")
+        renderer.draw_path(gc, _segments(segments), IdentityTransform())
+        gc.restore()
+        gap = (self.size + self.pad) * px
+        stamp = self.stamp
+        stamp.set_figure(ax.get_figure(root=True))
+        low = box.y0
+        if self.xlabels:
+            stamp.set(ha="center", va="top")
+            for u, label in zip(x, xlabels):
+                stamp.set(x=u, y=box.y0 - gap, text=label)
+                stamp.draw(renderer)
+                low = min(low, stamp.get_window_extent(renderer).y0)
+        left = box.x0
+        stamp.set(ha="right", va="center_baseline")
+        for v, label in zip(y, ylabels):
+            stamp.set(x=box.x0 - gap, y=v, text=label)
+            stamp.draw(renderer)
+            left = min(left, stamp.get_window_extent(renderer).x0)
+        renderer.close_group("ticks")
+        ax.xaxis.label.set_y((low - self.labelpad * px - box.y0) / box.height)
+        ax.yaxis.label.set_x((left - self.labelpad * px - box.x0) / box.width)
+        self.stale = False
+
+
+def _segments(segments) -> MplPath:
+    """One path of separate straight segments ((x0, y0), (x1, y1)), display coordinates."""
+    if not segments:
+        return MplPath(np.zeros((0, 2)))
+    vertices = np.asarray(segments, dtype=float).reshape(-1, 2)
+    return MplPath(vertices, np.tile([MplPath.MOVETO, MplPath.LINETO], len(segments)).astype(MplPath.code_type))
 
 
 def _road(setup) -> str:
@@ -134,6 +263,7 @@ def _same(a: np.ndarray, b: np.ndarray) -> bool:
     return bool(np.max(np.abs(a - b)) <= COINCIDE * np.max(np.abs(b)))
 
 
+@_styled
 def figure_2(results):
     """Fig. 2: the passive models' PSDs of body pitch (a) and seat (b) acceleration.
 
@@ -171,6 +301,7 @@ def figure_2(results):
     return fig
 
 
+@_styled
 def figure_4(results):
     """Fig. 4: the paper's scheme (solid) against the passive car (dashed), PSDs of pitch and seat.
 
@@ -204,6 +335,7 @@ def figure_4(results):
     return fig
 
 
+@_styled
 def figure_5(results):
     """Fig. 5: the step — body and seat acceleration, left and right front working space in mm.
 
@@ -233,7 +365,7 @@ def figure_5(results):
               ("y8_ddot", "(b) seat acceleration", "m/s²", 1.0),
               ("suspension1_travel", "(c) left front working space", "mm", 1e3),
               ("suspension2_travel", "(d) right front working space", "mm", 1e3))
-    for ax, (name, title, unit, scale) in zip(axes.flat, panels):
+    for i, (ax, (name, title, unit, scale)) in enumerate(zip(axes.flat, panels)):
         ax.plot(t, scale * results.active_step[s.scheme].of(name), label=f"active ({s.scheme}, 7-DOF design)",
                 **style(s.scheme, s.scheme))
         ax.plot(t, scale * results.passive_step.of(name), label="passive", **style("passive"))
@@ -243,7 +375,7 @@ def figure_5(results):
         ax.axvline(rear, color="0.6", lw=0.8, ls=(0, (1, 2)), label=f"rear axle meets the step ({rear:.3g} s)")
         ax.set_title(title)
         ax.set_ylabel(f"{title[4:]} [{unit}]")
-        ax.grid(True, lw=0.3)
+        _ticks(ax, xlabels=i >= 2)  # the top row shares the bottom row's time axis
     for ax in axes[1]:
         ax.set_xlabel("time [s]")
     axes[1, 0].text(0.99, 0.97, "positive = extension", transform=axes[1, 0].transAxes, ha="right", va="top",
@@ -257,6 +389,7 @@ def figure_5(results):
     return fig
 
 
+@_styled
 def figure_control_laws(results):
     """The paper's scheme under each road model in its design: PSDs of pitch and seat acceleration.
 
@@ -309,6 +442,50 @@ def figure_control_laws(results):
     return fig
 
 
+@_styled
+def figure_limits_step(study: dict):
+    """The paper's step with the car's limits: the worst tyre's load and its corner's travel, linear and limited.
+
+    Parameters
+    ----------
+    study : dict
+        From :func:`fullcar.paper.limits.limits_study`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from fullcar.paper.limits import limits_study
+    >>> from fullcar.paper.reproduce import PaperSetup
+    >>> from fullcar.paper.figures import figure_limits_step
+    >>> fig = figure_limits_step(limits_study(PaperSetup(step_duration=1.0), 0.1))  # doctest: +SKIP
+    >>> fig.axes[1].get_ylabel()  # doctest: +SKIP
+    'suspension3 travel [mm]\\n(positive = extension)'
+    """
+    t, load, travel = study["t"], study["load"], study["travel"]
+    corner = int(np.argmin(load.min(axis=0)))
+    fig, axes = _figure(5.0, 2, 1, bottom=0.1, top=0.9, sharex=True)
+    fig.subplots_adjust(left=0.13, hspace=0.12)
+    top, bottom = axes[:, 0]
+    linear, limited = style(study["scheme"], study["scheme"]), style("with limits")
+    top.plot(t, load[:, corner], label="linear", **linear)
+    top.plot(t, study["limited_load"][:, corner], label="with limits", **limited)
+    top.axhline(0.0, color="k", lw=0.5)
+    top.set_ylabel(f"{study['tyres'][corner]} load [N]")
+    top.legend(fontsize=SMALL)
+    bottom.plot(t, travel[:, corner] * 1000, label="linear", **linear)
+    bottom.plot(t, study["limited_travel"][:, corner] * 1000, label="with limits", **limited)
+    bottom.set_ylabel(f"{study['suspensions'][corner]} travel [mm]\n(positive = extension)")
+    bottom.set_xlabel("time [s]")
+    bottom.set_xlim(t[0], t[-1])
+    _ticks(top, xlabels=False)
+    _ticks(bottom)
+    fig.suptitle(study["title"])
+    return fig
+
+
 def paper_figures(results, out: Path) -> list[Path]:
     """Write Figs. 2, 4 and 5 and the control-law figure into ``out``, each as PNG and SVG; returns the paths.
 
@@ -341,19 +518,137 @@ def paper_figures(results, out: Path) -> list[Path]:
     >>> matplotlib.get_backend() == matplotlib.get_backend()
     True
     """
-    import matplotlib
-
     files: list[Path] = []
     makers = (("fig2_model_comparison", figure_2), ("fig4_active_passive_psd", figure_4),
               ("fig5_step_response", figure_5), ("fig_control_laws", figure_control_laws))
-    with matplotlib.rc_context(_RC):
-        for stem, make in makers:
-            fig = make(results)
-            # compress_level 1: a quarter of the default encoding time for a few per cent more bytes.
-            for suffix, options in ((".png", {"dpi": DPI, "metadata": {"Software": None},
-                                             "pil_kwargs": {"compress_level": 1}}),
-                                    (".svg", {"metadata": {"Date": None}})):
-                path = out / f"{stem}{suffix}"
-                fig.savefig(path, **options)
-                files.append(path)
+    for stem, make in makers:
+        files += save(make(results), out / stem)
     return files
+
+
+def save(fig, stem: Path, *, atomic: bool = False) -> list[Path]:
+    """Write ``fig`` as ``stem.png`` (:data:`DPI`) and ``stem.svg`` (deterministic); returns both paths.
+
+    The PNG is drawn by :class:`_Canvas` (matplotlib's Agg renderer, each
+    unrotated string drawn in one piece) and written by :func:`_png`; the SVG
+    by matplotlib's SVG backend with the rc of :data:`_RC` (text as text,
+    fixed id salt) and no date.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        A figure of this module.
+    stem : Path
+        The path without suffix.
+    atomic : bool
+        Write each file through :func:`fullcar.files.atomic_file` (for a
+        folder that is not already a staging folder).
+
+    Returns
+    -------
+    list of Path
+        ``stem.png`` and ``stem.svg``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from matplotlib.figure import Figure
+    >>> from fullcar.paper.figures import save
+    >>> fig = Figure(figsize=(7, 2))
+    >>> _ = fig.subplots().plot([0, 1], [0, 1])
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     [p.name for p in save(fig, Path(folder) / "line")]
+    ['line.png', 'line.svg']
+    """
+    from fullcar.files import atomic_file
+
+    def open_(path):
+        return atomic_file(path, "wb") if atomic else open(path, "wb")
+
+    png, svg = stem.with_name(stem.name + ".png"), stem.with_name(stem.name + ".svg")
+    with mpl.rc_context(_RC):
+        fig.set_dpi(DPI)
+        canvas = _Canvas(fig)
+        canvas.draw()
+        with open_(png) as handle:
+            handle.write(_png(np.asarray(canvas.buffer_rgba()), DPI))
+        with open_(svg) as handle:
+            fig.savefig(handle, format="svg", metadata={"Date": None})
+    return [png, svg]
+
+
+class _Renderer(RendererAgg):
+    """matplotlib's Agg renderer, laying out each plain string once and drawing it as one bitmap.
+
+    matplotlib 3.11 places every glyph from Python (about 0.15 ms a glyph)
+    and lays a string out twice, to measure it and to draw it (FreeType and
+    libraqm: 0.3-2 ms a string). Here FreeType lays out and renders each
+    unrotated plain string once, when it is measured, and drawing it copies
+    the bitmap (matplotlib's own method up to 3.10): the same pixels, each
+    string within the sub-pixel rounding of its position.
+    """
+
+    def __init__(self, width, height, dpi):
+        super().__init__(width, height, dpi)
+        self._strings = {}
+
+    def _string(self, s: str, prop):
+        """(width, height, descent, bitmap, left, top) of a plain string, pixels; laid out once per renderer."""
+        key = (s, hash(prop))
+        if key not in self._strings:
+            font = self._prepare_font(prop)
+            font.set_text(s, 0.0, flags=get_hinting_flag())
+            font.draw_glyphs_to_bitmap(antialiased=True)
+            w, h = font.get_width_height()
+            xo, yo = font.get_bitmap_offset()
+            d = font.get_descent() / 64.0
+            self._strings[key] = (w / 64.0, h / 64.0, d, np.array(font.get_image()), xo / 64.0, yo / 64.0 + d)
+        return self._strings[key]
+
+    def get_text_width_height_descent(self, s, prop, ismath):
+        if ismath:
+            return super().get_text_width_height_descent(s, prop, ismath)
+        return self._string(s, prop)[:3]
+
+    def draw_text(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):
+        if ismath or angle or not gc.get_antialiased():
+            return super().draw_text(gc, x, y, s, prop, angle, ismath=ismath, mtext=mtext)
+        *_, image, left, top = self._string(s, prop)
+        # draw_text_image takes the bitmap's left and bottom edges, in pixels from the top.
+        self._renderer.draw_text_image(image, round(x + left), round(y + top) + 1, 0, gc)
+
+
+class _Canvas(FigureCanvasAgg):
+    """An Agg canvas that draws with :class:`_Renderer`."""
+
+    def get_renderer(self):
+        w, h = self.get_width_height(physical=True)
+        key = w, h, self.figure.dpi
+        if self._lastKey != key:
+            self.renderer = _Renderer(w, h, self.figure.dpi)
+            self._lastKey = key
+        return self.renderer
+
+
+def _png(rgba: np.ndarray, dpi: float) -> bytes:
+    """A PNG file of an (h, w, 4) uint8 image at ``dpi``: the "up" filter on every row, zlib level 1.
+
+    PIL tries five filters on every row and keeps the best (three quarters
+    of its time here); the "up" filter alone suits a plot (long runs of
+    equal rows) and compresses as well.
+    """
+    height, width, _ = rgba.shape
+    flat = rgba.reshape(height, 4 * width)
+    raw = np.empty((height, 1 + 4 * width), np.uint8)
+    raw[:, 0] = 2  # "up": each byte minus the one above (the row above the first is zero)
+    raw[0, 1:] = flat[0]
+    np.subtract(flat[1:], flat[:-1], out=raw[1:, 1:])
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    per_metre = round(dpi / 0.0254)
+    return b"".join((b"\x89PNG\r\n\x1a\n", chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 6, 0, 0, 0)),
+                     chunk(b"pHYs", struct.pack(">IIB", per_metre, per_metre, 1)),
+                     chunk(b"IDAT", zlib.compress(raw, 1)), chunk(b"IEND", b"")))

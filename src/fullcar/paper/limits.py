@@ -159,26 +159,10 @@ def _write(out: Path, study: dict) -> list[Path]:
               + [f"linear | {n}_travel [m]" for n in suspensions] + [f"with limits | {n}_travel [m]" for n in suspensions])
     data = np.column_stack([t, load, study["limited_load"], travel, study["limited_travel"]])
     csv_path = out / "limits_step.csv"
+    line = ",".join(["%.6e"] * data.shape[1]) + "\n"
     with atomic_file(csv_path, "w", newline="") as handle:
         handle.write(",".join(header) + "\n")
-        for row in data:
-            handle.write(",".join(f"{v:.6e}" for v in row) + "\n")
-    from matplotlib.figure import Figure  # no pyplot: a library call must not choose the user's backend
+        handle.writelines(line % tuple(row) for row in data)
+    from fullcar.paper.figures import figure_limits_step, save  # matplotlib only when a figure is written
 
-    corner = int(np.argmin(load.min(axis=0)))
-    fig = Figure(figsize=(7, 5))
-    axes = fig.subplots(2, 1, sharex=True)
-    axes[0].plot(t, load[:, corner], label="linear")
-    axes[0].plot(t, study["limited_load"][:, corner], "--", label="with limits")
-    axes[0].axhline(0.0, color="k", lw=0.5)
-    axes[0].set_ylabel(f"{tyres[corner]} load [N]")
-    axes[0].legend(fontsize=8)
-    axes[1].plot(t, travel[:, corner] * 1000, label="linear")
-    axes[1].plot(t, study["limited_travel"][:, corner] * 1000, "--", label="with limits")
-    axes[1].set_ylabel(f"{suspensions[corner]} travel [mm]\n(positive = extension)")
-    axes[1].set_xlabel("time [s]")
-    fig.suptitle(study["title"], fontsize=10)
-    fig_path = out / "fig_limits_step.png"
-    with atomic_file(fig_path, "wb") as handle:
-        fig.savefig(handle, format="png", dpi=200)
-    return [csv_path, fig_path]
+    return [csv_path, *save(figure_limits_step(study), out / "fig_limits_step", atomic=True)]

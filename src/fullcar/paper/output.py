@@ -20,7 +20,7 @@ FILES = ("fig2_model_comparison.png", "fig2_model_comparison.svg", "fig4_active_
          "fig4_active_passive_psd.svg", "fig5_step_response.png", "fig5_step_response.svg",
          "fig_control_laws.png", "fig_control_laws.svg", "schemes.csv", "psd.csv", "fig2.csv", "step.csv",
          "control_laws.csv", "control_laws_psd.csv", "estimation_cost.csv", "results.csv", "claims.csv",
-         "limits_step.csv", "fig_limits_step.png", "report.md", "summary.json")
+         "limits_step.csv", "fig_limits_step.png", "fig_limits_step.svg", "report.md", "summary.json")
 
 
 def write(results, out: Path, *, pending=None) -> list[Path]:
@@ -53,7 +53,7 @@ def write(results, out: Path, *, pending=None) -> list[Path]:
     >>> files = write(reproduce(), Path("paper"))  # doctest: +SKIP
     >>> from fullcar.paper.output import FILES
     >>> len(FILES)
-    21
+    22
     """
     from fullcar.files import atomic_directory
 
