@@ -72,11 +72,11 @@ def test_every_number_in_the_report_equals_the_csvs_at_the_printed_precision(res
 
 
 def test_a_second_run_gives_byte_identical_csvs_json_report_and_svgs(results, tmp_path):
-    """Every CSV, JSON, Markdown and SVG file is a pure function of the inputs (PNG files may differ)."""
+    """Every CSV, JSON, Markdown and SVG file (five figures) is a pure function of the inputs (PNG files may differ)."""
     _, out = results
     reproduce(QUICK, out_dir=tmp_path, findings=FINDINGS)
     compared = [name for name in sorted(FILES) if name.endswith((".csv", ".json", ".md", ".svg"))]
-    assert len(compared) == 16
+    assert len(compared) == 17
     for name in compared:
         assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
 

@@ -22,6 +22,8 @@ from pathlib import Path
 import matplotlib as mpl
 import numpy as np
 from matplotlib.artist import Artist
+from matplotlib.axes import Axes
+from matplotlib.axis import XAxis, YAxis
 from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg, get_hinting_flag
 from matplotlib.figure import Figure
 from matplotlib.path import Path as MplPath
@@ -118,7 +120,7 @@ def _styled(make):
 
 def _figure(height: float, rows: int, cols: int, *, bottom: float, top: float = 0.88, sharex: bool = False):
     fig = Figure(figsize=(WIDTH, height))
-    axes = fig.subplots(rows, cols, sharex=sharex, squeeze=False)
+    axes = fig.subplots(rows, cols, sharex=sharex, squeeze=False, subplot_kw={"axes_class": _Axes})
     fig.subplots_adjust(left=0.1, right=0.98, bottom=bottom, top=top, wspace=0.3, hspace=0.35)
     return fig, axes
 
@@ -137,6 +139,42 @@ def _ticks(ax, *, log: bool = False, grid: bool = True, xlabels: bool = True):
     ticks = _Ticks(ax, log=log, grid=grid, xlabels=xlabels)
     ax.add_artist(ticks)
     return ticks
+
+
+class _TicklessXAxis(XAxis):
+    """An x axis that makes no tick objects: :class:`_Ticks` draws its ticks.
+
+    matplotlib's axis makes one major and one minor tick (five artists each)
+    when it is cleared, a fifth of the cost of making an Axes.
+    """
+
+    def reset_ticks(self):
+        self.majorTicks, self.minorTicks = [], []
+
+
+class _TicklessYAxis(YAxis):
+    """A y axis that makes no tick objects (:class:`_TicklessXAxis`)."""
+
+    def reset_ticks(self):
+        self.majorTicks, self.minorTicks = [], []
+
+
+class _Axes(Axes):
+    """matplotlib's Axes with tickless axes; a :class:`_Ticks` artist draws the ticks."""
+
+    def _init_axis(self):
+        self.xaxis = _TicklessXAxis(self, clear=False)
+        self.spines.bottom.register_axis(self.xaxis)
+        self.spines.top.register_axis(self.xaxis)
+        self.yaxis = _TicklessYAxis(self, clear=False)
+        self.spines.left.register_axis(self.yaxis)
+        self.spines.right.register_axis(self.yaxis)
+
+    def clear(self):
+        super().clear()
+        # matplotlib places the spines when it makes the first tick; no tick is made here.
+        for spine in self.spines.values():
+            spine.set_position(("outward", 0.0))
 
 
 class _Ticks(Artist):
@@ -176,6 +214,14 @@ class _Ticks(Artist):
         ax.xaxis.set_label_coords(0.5, 0.0)
         ax.yaxis.set_label_coords(0.0, 0.5)
         self.stamp = Text(fontsize=self.fontsize, color=rc["xtick.color"], transform=IdentityTransform())
+        self.extents = {}
+
+    def _extent(self, renderer, label: str):
+        """(width, height, descent) of a tick label, pixels; measured once per renderer type and resolution."""
+        key = (type(renderer), renderer.points_to_pixels(1.0), label)
+        if key not in self.extents:
+            self.extents[key] = renderer.get_text_width_height_descent(label, self.stamp.get_fontproperties(), False)
+        return self.extents[key]
 
     def positions(self, which: int):
         """(values, labels) of the x (0) or y (1) axis's ticks inside its view."""
@@ -215,22 +261,34 @@ class _Ticks(Artist):
         gc.set_capstyle("butt")
         renderer.draw_path(gc, _segments(segments), IdentityTransform())
         gc.restore()
+        # Each label drawn straight through the renderer, aligned as matplotlib's Text aligns one line
+        # (its height at least that of "lp"); the stamp carries the alignment to the SVG writer.
         gap = (self.size + self.pad) * px
-        stamp = self.stamp
+        stamp, prop = self.stamp, self.stamp.get_fontproperties()
         stamp.set_figure(ax.get_figure(root=True))
+        gc = renderer.new_gc()
+        gc.set_foreground(stamp.get_color())
+        gc.set_antialiased(True)
+        height = renderer.get_canvas_width_height()[1]
+        _, lp_h, lp_d = self._extent(renderer, "lp")
+
+        def put(x, y, label, ha, va):
+            w, h, d = self._extent(renderer, label)
+            h, d = max(h, lp_h), max(d, lp_d)
+            stamp.set(x=x, y=y, text=label, ha=ha, va=va)
+            x0 = x - (w / 2 if ha == "center" else w)
+            base = y - (h - d) if va == "top" else y - (h - d) / 2  # "top" or "center_baseline"
+            renderer.draw_text(gc, x0, height - base if renderer.flipy() else base, label, prop, 0.0, mtext=stamp)
+            return x0, base - d
+
         low = box.y0
         if self.xlabels:
-            stamp.set(ha="center", va="top")
             for u, label in zip(x, xlabels):
-                stamp.set(x=u, y=box.y0 - gap, text=label)
-                stamp.draw(renderer)
-                low = min(low, stamp.get_window_extent(renderer).y0)
+                low = min(low, put(u, box.y0 - gap, label, "center", "top")[1])
         left = box.x0
-        stamp.set(ha="right", va="center_baseline")
         for v, label in zip(y, ylabels):
-            stamp.set(x=box.x0 - gap, y=v, text=label)
-            stamp.draw(renderer)
-            left = min(left, stamp.get_window_extent(renderer).x0)
+            left = min(left, put(box.x0 - gap, v, label, "right", "center_baseline")[0])
+        gc.restore()
         renderer.close_group("ticks")
         ax.xaxis.label.set_y((low - self.labelpad * px - box.y0) / box.height)
         ax.yaxis.label.set_x((left - self.labelpad * px - box.x0) / box.width)
