@@ -153,3 +153,100 @@ def test_every_shipped_case_has_its_own_style():
     assert set(cases) - {"li-chen"} <= set(figures.STYLES)
     drawn = {figures.style(c)["color"] for c in cases if c not in ("8-DOF: seat, coherence, delay", "li-chen")}
     assert len(drawn) == len(cases) - 2
+
+
+def _stock_and_ours(log: bool):
+    """The same curve and labels on a stock matplotlib Axes (its own Axis and Tick objects) and on the
+    figures' tickless Axes with their tick artist, both drawn at 200 dpi under the figures' rc."""
+    import matplotlib as mpl
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import LogFormatter, LogLocator, NullLocator
+
+    x = np.geomspace(0.2, 60.0, 200) if log else np.linspace(-0.3, 5.0, 200)
+    y = 1e-2 * x ** -3 if log else 70.0 * np.sin(3 * x) * np.exp(-x)
+    with mpl.rc_context(figures._RC):
+        drawn = []
+        for stock in (True, False):
+            fig = Figure(figsize=(7.0, 3.0), dpi=figures.DPI)
+            ax = fig.add_subplot() if stock else fig.add_subplot(axes_class=figures._Axes)
+            ax.plot(x, y)
+            if log:
+                ax.set_xscale("log")
+                ax.set_yscale("log")
+            ax.set_xlabel("frequency [Hz]")
+            ax.set_ylabel("PSD [(m/s²)²/Hz]")
+            if stock and log:
+                for axis in (ax.xaxis, ax.yaxis):
+                    axis.set_major_locator(LogLocator(base=10.0, numticks=8))
+                    axis.set_major_formatter(LogFormatter(labelOnlyBase=True))
+                    axis.set_minor_locator(NullLocator())
+            if not stock:
+                figures._ticks(ax, log=log)
+            canvas = FigureCanvasAgg(fig) if stock else figures._Canvas(fig)
+            canvas.draw()
+            drawn.append((fig, ax, canvas.get_renderer()))
+    return drawn
+
+
+@pytest.mark.parametrize("log", [False, True], ids=["linear", "log"])
+def test_tick_labels_and_axis_labels_sit_where_matplotlibs_own_axis_puts_them(log):
+    """Reference: matplotlib's own Axis on the same data (tick values and texts from the same locator and
+    formatter, each label's box and each axis label's box within one pixel of matplotlib's)."""
+    (_, stock, r_stock), (_, ours, r_ours) = _stock_and_ours(log)
+    (ticks,) = ours.artists
+    expected = []
+    for axis, index in ((stock.xaxis, 0), (stock.yaxis, 1)):
+        low, high = sorted(axis.get_view_interval())
+        for label in axis.get_majorticklabels():
+            at = label.get_position()[index]
+            if label.get_text() and low - 1e-9 * (high - low) <= at <= high + 1e-9 * (high - low):
+                expected.append((label.get_text(), label.get_window_extent(r_stock).extents))
+    assert [text for text, _ in expected] == [text for text, *_ in ticks.drawn]
+    assert len(expected) >= 8
+    for (_, box), (_, *ours_box) in zip(expected, ticks.drawn):
+        np.testing.assert_allclose(ours_box, box, atol=1.0)
+    for a, b in ((stock.xaxis.label, ours.xaxis.label), (stock.yaxis.label, ours.yaxis.label)):
+        np.testing.assert_allclose(b.get_window_extent(r_ours).extents, a.get_window_extent(r_stock).extents, atol=1.0)
+
+
+def test_tick_labels_are_8_pt_and_the_axes_make_no_tick_objects(made):
+    from matplotlib.axis import Tick
+
+    _, figs = made
+    for name, fig in figs.items():
+        for ax in fig.axes:
+            (ticks,) = ax.artists
+            assert ticks.stamp.get_fontsize() == figures.SMALL >= 8.0, name
+        assert not fig.findobj(Tick), name  # the one tick artist per axes draws them
+
+
+def test_the_png_writer_writes_the_canvas_pixels_at_200_dpi():
+    """Reference: Pillow's PNG decoder reads back the exact RGBA buffer and the pHYs resolution."""
+    import io
+
+    from PIL import Image
+
+    rgba = np.random.default_rng(0).integers(0, 256, size=(37, 53, 4), dtype=np.uint8)
+    with Image.open(io.BytesIO(figures._png(rgba, figures.DPI))) as image:
+        assert image.mode == "RGBA" and image.size == (53, 37)
+        assert np.array_equal(np.asarray(image), rgba)
+        assert image.info["dpi"] == pytest.approx((200.0, 200.0), abs=1e-3)
+
+
+def test_the_limits_figure_is_print_size_with_travel_as_extension(paper_run):
+    from matplotlib.text import Text
+    from PIL import Image
+
+    from fullcar.paper.limits import limits_study
+    from fullcar.paper.reproduce import STEP_START, PaperSetup
+
+    _, out = paper_run
+    with Image.open(out / "fig_limits_step.png") as image:
+        assert image.size[0] == 7 * 200
+    assert (out / "fig_limits_step.svg").read_text(encoding="utf-8").startswith("<?xml")
+    fig = figures.figure_limits_step(limits_study(PaperSetup(step_duration=0.5), STEP_START))
+    assert fig.get_figwidth() == 7.0
+    assert min(t.get_fontsize() for t in fig.findobj(Text) if t.get_text().strip()) >= 8.0
+    assert "positive = extension" in fig.axes[1].get_ylabel() and "[mm]" in fig.axes[1].get_ylabel()
+    assert [line.get_label() for line in fig.axes[0].get_lines()][:2] == ["linear", "with limits"]

@@ -215,6 +215,7 @@ class _Ticks(Artist):
         ax.yaxis.set_label_coords(0.0, 0.5)
         self.stamp = Text(fontsize=self.fontsize, color=rc["xtick.color"], transform=IdentityTransform())
         self.extents = {}
+        self.drawn = []  # (label, x0, y0, x1, y1) of each label of the last draw, pixels
 
     def _extent(self, renderer, label: str):
         """(width, height, descent) of a tick label, pixels; measured once per renderer type and resolution."""
@@ -279,8 +280,10 @@ class _Ticks(Artist):
             x0 = x - (w / 2 if ha == "center" else w)
             base = y - (h - d) if va == "top" else y - (h - d) / 2  # "top" or "center_baseline"
             renderer.draw_text(gc, x0, height - base if renderer.flipy() else base, label, prop, 0.0, mtext=stamp)
+            self.drawn.append((label, x0, base - d, x0 + w, base - d + h))
             return x0, base - d
 
+        self.drawn = []
         low = box.y0
         if self.xlabels:
             for u, label in zip(x, xlabels):
