@@ -10,6 +10,14 @@ write identical SVG files.
 
 The figures are :class:`matplotlib.figure.Figure` objects made without
 pyplot: no backend is chosen or changed, and a notebook keeps its own.
+
+Drawing them is cheap by construction (a tenth of a second a figure for PNG
+and SVG together, against half a second with matplotlib's defaults): their
+axes make no tick objects and one artist per axes draws the marks, grid lines
+and tick labels from matplotlib's own locators and formatters
+(:class:`_Ticks`, placed as matplotlib's axis places them); the PNG's
+renderer lays each string out once (:class:`_Renderer`) and the PNG is
+encoded with one row filter (:func:`_png`).
 """
 
 from __future__ import annotations
@@ -645,19 +653,21 @@ class _Renderer(RendererAgg):
     matplotlib 3.11 places every glyph from Python (about 0.15 ms a glyph)
     and lays a string out twice, to measure it and to draw it (FreeType and
     libraqm: 0.3-2 ms a string). Here FreeType lays out and renders each
-    unrotated plain string once, when it is measured, and drawing it copies
-    the bitmap (matplotlib's own method up to 3.10): the same pixels, each
-    string within the sub-pixel rounding of its position.
+    unrotated plain string once per process, when it is first measured, and
+    drawing it copies the bitmap (matplotlib's own method up to 3.10): the
+    same pixels, each string within the sub-pixel rounding of its position.
     """
 
-    def __init__(self, width, height, dpi):
-        super().__init__(width, height, dpi)
-        self._strings = {}
+    #: (string, font properties, dpi) -> (width, height, descent, bitmap, left, top), shared by every
+    #: figure: the figures repeat their axis labels, tick labels and legend entries.
+    _strings: dict = {}
 
     def _string(self, s: str, prop):
-        """(width, height, descent, bitmap, left, top) of a plain string, pixels; laid out once per renderer."""
-        key = (s, hash(prop))
+        """(width, height, descent, bitmap, left, top) of a plain string, pixels; laid out once per process."""
+        key = (s, hash(prop), self.dpi)
         if key not in self._strings:
+            if len(self._strings) > 4096:  # a bound for a long session; each entry is a few kB
+                self._strings.clear()
             font = self._prepare_font(prop)
             font.set_text(s, 0.0, flags=get_hinting_flag())
             font.draw_glyphs_to_bitmap(antialiased=True)

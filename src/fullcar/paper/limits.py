@@ -7,7 +7,8 @@ same step with the default car's limits (:func:`fullcar.limits.default_limits`:
 stops, tyre lift-off, the asymmetric dampers, 3 kN actuators) by
 :func:`fullcar.analysis.nonlinear.simulate_limits`. It writes
 ``limits_step.csv`` (time histories, linear and limited) and
-``fig_limits_step.png``, and returns the Markdown section of ``report.md``.
+``fig_limits_step.png`` and ``.svg`` (:func:`fullcar.paper.figures.figure_limits_step`),
+and returns the Markdown section of ``report.md``.
 """
 
 from __future__ import annotations
@@ -125,7 +126,7 @@ def limits_section(study: dict, out: str | Path | None = None, files: list | Non
     study : dict
         What :func:`limits_study` returned.
     out : path, optional
-        Folder to write ``limits_step.csv`` and ``fig_limits_step.png`` into.
+        Folder to write ``limits_step.csv`` and ``fig_limits_step.png``/``.svg`` into.
     files : list, optional
         The reproduction's list of written files, extended with these.
 
