@@ -11,8 +11,8 @@ write identical SVG files.
 The figures are :class:`matplotlib.figure.Figure` objects made without
 pyplot: no backend is chosen or changed, and a notebook keeps its own.
 
-Drawing them is cheap by construction (a tenth of a second a figure for PNG
-and SVG together, against half a second with matplotlib's defaults): their
+Drawing them is cheap by construction (about a third of the CPU time that
+matplotlib's default axes, text path and PNG encoder take for them): their
 axes make no tick objects and one artist per axes draws the marks, grid lines
 and tick labels from matplotlib's own locators and formatters
 (:class:`_Ticks`, placed as matplotlib's axis places them); the PNG's
