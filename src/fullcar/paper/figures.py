@@ -658,18 +658,19 @@ class _Renderer(RendererAgg):
     same pixels, each string within the sub-pixel rounding of its position.
     """
 
-    #: (string, font properties, dpi) -> (width, height, descent, bitmap, left, top), shared by every
+    #: (string, font properties, dpi, hinting) -> (width, height, descent, bitmap, left, top), shared by every
     #: figure: the figures repeat their axis labels, tick labels and legend entries.
     _strings: dict = {}
 
     def _string(self, s: str, prop):
         """(width, height, descent, bitmap, left, top) of a plain string, pixels; laid out once per process."""
-        key = (s, hash(prop), self.dpi)
+        flags = get_hinting_flag()
+        key = (s, hash(prop), self.dpi, flags, mpl.rcParams["text.hinting_factor"])
         if key not in self._strings:
             if len(self._strings) > 4096:  # a bound for a long session; each entry is a few kB
                 self._strings.clear()
             font = self._prepare_font(prop)
-            font.set_text(s, 0.0, flags=get_hinting_flag())
+            font.set_text(s, 0.0, flags=flags)
             font.draw_glyphs_to_bitmap(antialiased=True)
             w, h = font.get_width_height()
             xo, yo = font.get_bitmap_offset()
