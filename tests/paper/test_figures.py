@@ -8,7 +8,7 @@ paper's legend convention "Active ——— Passive - - - - -" (Fig. 4).
 import numpy as np
 import pytest
 
-from fullcar.paper import figures
+from fullcar.paper import drawing, figures
 
 
 @pytest.fixture(scope="module")
@@ -169,7 +169,7 @@ def _stock_and_ours(log: bool):
         drawn = []
         for stock in (True, False):
             fig = Figure(figsize=(7.0, 3.0), dpi=figures.DPI)
-            ax = fig.add_subplot() if stock else fig.add_subplot(axes_class=figures._Axes)
+            ax = fig.add_subplot() if stock else fig.add_subplot(axes_class=drawing.TicklessAxes)
             ax.plot(x, y)
             if log:
                 ax.set_xscale("log")
@@ -182,8 +182,8 @@ def _stock_and_ours(log: bool):
                     axis.set_major_formatter(LogFormatter(labelOnlyBase=True))
                     axis.set_minor_locator(NullLocator())
             if not stock:
-                figures._ticks(ax, log=log)
-            canvas = FigureCanvasAgg(fig) if stock else figures._Canvas(fig)
+                drawing.add_ticks(ax, log=log)
+            canvas = FigureCanvasAgg(fig) if stock else drawing.Canvas(fig)
             canvas.draw()
             drawn.append((fig, ax, canvas.get_renderer()))
     return drawn
@@ -228,7 +228,7 @@ def test_the_png_writer_writes_the_canvas_pixels_at_200_dpi():
     from PIL import Image
 
     rgba = np.random.default_rng(0).integers(0, 256, size=(37, 53, 4), dtype=np.uint8)
-    with Image.open(io.BytesIO(figures._png(rgba, figures.DPI))) as image:
+    with Image.open(io.BytesIO(drawing.png_bytes(rgba, figures.DPI))) as image:
         assert image.mode == "RGBA" and image.size == (53, 37)
         assert np.array_equal(np.asarray(image), rgba)
         assert image.info["dpi"] == pytest.approx((200.0, 200.0), abs=1e-3)
