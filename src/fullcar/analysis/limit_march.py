@@ -41,7 +41,7 @@ from .limit_modes import Plan
 __all__ = ["Road", "march", "sampled_road", "event_road"]
 
 _TERMS, _SCAN, _MAX_SWITCHES, _GRAZING = 40, 16, 200, 24
-_FIRST, _LONGEST, _BUFFER = 16, 4096, 1 << 16  # block lengths (steps); states per block buffer
+_FIRST, _LONGEST, _BUFFER = 48, 4096, 1 << 16  # block lengths (steps); states per block buffer
 _GRID = np.linspace(0.0, 1.0, _SCAN + 1)
 _VANDER = _GRID[:, None] ** np.arange(_TERMS + 1)[None]
 
@@ -96,11 +96,12 @@ def _stretches(road: Road) -> tuple[np.ndarray, np.ndarray]:
 
 def _recur(y: np.ndarray, mode: _Mode) -> None:
     """y_j ← Σ_{i≤j} Φ^(j−i) y_i in place, y (L+1, n, nz): y₀ the start, y_j (j ≥ 1) the forcing Γ e_(j−1)."""
-    n = y.shape[0]
-    if y.shape[1] <= 2:  # a doubling scan: log₂ n products instead of n
+    n, width = y.shape[0], y.shape[1]
+    if width <= 2:  # a doubling scan: log₂ n products instead of n
+        flat = y.reshape(-1, y.shape[2])  # 2-D products: one BLAS call, not one per step
         d, s = 1, 0
         while d < n:
-            y[d:] += y[:-d] @ mode.power(s)
+            flat[d * width:] += flat[:-d * width] @ mode.power(s)
             d, s = 2 * d, s + 1
         return
     step = mode.powers[0]
@@ -116,6 +117,7 @@ def march(plan: Plan, road: Road, z0: np.ndarray):
     z[0] = z0
     tau, stretch = _stretches(road)
     breaks = np.union1d(np.union1d(stretch, np.array(sorted(road.jumps), dtype=np.int64)), [K])
+    next_break = breaks[np.searchsorted(breaks, np.arange(K), side="right")]
     ends = road.starts.copy()  # the exosystem at each interval's end
     for a, b in zip(stretch, np.append(stretch[1:], K)):
         S = road.exo[int(road.kinds[a])][0]
@@ -145,6 +147,16 @@ def march(plan: Plan, road: Road, z0: np.ndarray):
             modes[key] = _Mode(linalg.expm(aug(code, kind)[0] * h), nz)
         return modes[key]
 
+    boundaries: dict = {}
+
+    def walls(code, kind, pieces):
+        """The boundaries of a mode's pieces over [z, e]: values z @ Bz + e @ Be, and their tolerances."""
+        key = (code, kind)
+        if key not in boundaries:
+            rows, tols, _ = plan.boundary_rows(pieces)
+            boundaries[key] = rows[:, :nz].T.copy(), (rows[:, nz:] @ road.exo[kind][1]).T.copy(), tols
+        return boundaries[key]
+
     pending: dict = {0: (np.arange(R), _FIRST)}
 
     def later(k, members, length):
@@ -163,28 +175,36 @@ def march(plan: Plan, road: Road, z0: np.ndarray):
         if k0 in road.jumps:  # states are reported right-continuous, as the linear event response does
             w0 = road.starts[k0, members] @ Tw.T
             z[k0, members] = _jump(plan, z[k0, members], road.jumps[k0][members], w0)
-        stop = int(breaks[np.searchsorted(breaks, k0, side="right")])
+        stop = int(next_break[k0])
         start = z[k0, members]
         pieces = plan.pieces(np.concatenate([start, road.starts[k0, members] @ Tw.T], axis=1))
         codes = pieces @ plan.strides if pieces.shape[1] else np.zeros(members.size, dtype=np.int64)
-        for code in np.unique(codes):
-            pick = np.flatnonzero(codes == code)
+        for code in (codes if members.size == 1 else np.unique(codes)):
+            pick = np.flatnonzero(codes == code) if members.size > 1 else np.zeros(1, dtype=np.int64)
             sub, P, nb = members[pick], pieces[pick], pick.size
             L = int(min(length, stop - k0, max(1, _BUFFER // (nb * nz))))
             mode = discretised(int(code), kind, h)
             y = np.empty((L + 1, nb, nz))
             y[0] = start[pick]
-            y[1:] = road.starts[k0:k0 + L, sub] @ mode.Gamma.T
+            ne = road.starts.shape[2]
+            y[1:] = (road.starts[k0:k0 + L, sub].reshape(-1, ne) @ mode.Gamma.T).reshape(L, nb, nz)
             _recur(y, mode)
             nel = P.shape[1]
-            Yend = np.concatenate([y[1:], ends[k0:k0 + L, sub] @ Tw.T], axis=2).reshape(-1, nY)
-            out = plan.outside(Yend, np.broadcast_to(P, (L, nb, nel)).reshape(-1, nel)).reshape(L, nb)
-            leave = np.where(out.any(axis=0), out.argmax(axis=0) + 1, L + 1)  # first end outside
-            move = np.full(nb, L + 1)  # first start on other pieces
+            Bz, Be, tols = walls(int(code), kind, P[0])
+            # Every boundary of the block's pieces at every step's end: the first below −tol leaves them.
+            V = (y[1:].reshape(-1, nz) @ Bz + ends[k0:k0 + L, sub].reshape(-1, ne) @ Be).reshape(L, nb, -1)
+            out = (V < -tols).any(axis=2)
+            leave = np.where(out.any(axis=0), out.argmax(axis=0) + 1, L + 1)
+            move = np.full(nb, L + 1)  # the first step that starts on other pieces (within the tolerance)
             if L > 1 and nel:
-                Ys = np.concatenate([y[1:L], road.starts[k0 + 1:k0 + L, sub] @ Tw.T], axis=2).reshape(-1, nY)
-                changed = (plan.pieces(Ys).reshape(L - 1, nb, nel) != P[None]).any(axis=2)
-                move = np.where(changed.any(axis=0), changed.argmax(axis=0) + 1, L + 1)
+                near = ((y[1:L].reshape(-1, nz) @ Bz + road.starts[k0 + 1:k0 + L, sub].reshape(-1, ne) @ Be) <= 0
+                        ).any(axis=1).reshape(L - 1, nb)
+                if near.any():  # strictly inside every boundary is on the same pieces; else ask
+                    j, i = np.nonzero(near)
+                    Ys = np.concatenate([y[1 + j, i], road.starts[k0 + 1 + j, sub[i]] @ Tw.T], axis=1)
+                    changed = np.zeros_like(near)
+                    changed[j, i] = (plan.pieces(Ys) != P[i]).any(axis=1)
+                    move = np.where(changed.any(axis=0), changed.argmax(axis=0) + 1, L + 1)
             whole = (leave > L) & (move > L)
             if whole.any():
                 z[k0 + 1:k0 + L + 1, sub[whole]] = y[1:, whole]
@@ -230,11 +250,12 @@ def _taylor(Maug, Z, tau):
     """Krylov terms v_n τⁿ/n! of e^(M τ) Z, or None when more than _TERMS would be needed."""
     terms = [Z]
     scale = np.abs(Z).max() or 1.0
+    Mh = Maug * tau
     v = Z
     for n in range(1, _TERMS + 1):
-        v = (Maug @ v) * (tau / n)
+        v = (Mh @ v) / n
         terms.append(v)
-        if np.abs(v).max() <= 1e-17 * scale and n > 3:
+        if n % 4 == 0 and np.abs(v).max() <= 1e-17 * scale:  # checked every fourth term: a few smaller ones more
             return np.array(terms)
     return None
 

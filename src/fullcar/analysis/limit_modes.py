@@ -212,6 +212,22 @@ class Plan:
             self.slices.append(slice(start, start + e.rows.shape[0]))
             start += e.rows.shape[0]
         self.strides = np.cumprod([1] + [e.pieces for e in self.elements])[:-1].astype(np.int64)
+        self.piece_counts = np.array([e.pieces for e in self.elements], dtype=np.int64)
+        one = np.zeros(self.nY)
+        one[-1] = 1.0
+        # Per element and piece: its force as a row over Y, and its boundaries' rows (those that move).
+        self.force_rows = [e.coef[:, :-1] @ e.rows + e.coef[:, -1:] * one for e in self.elements]
+        self.element_columns = (np.column_stack([e.column for e in self.elements]) if self.elements
+                                else np.zeros((nz, 0)))
+        self.tols = np.array([e.tol for e in self.elements])
+        self.piece_bounds = []
+        for index, e in enumerate(self.elements):
+            per_piece = []
+            for bounds in e.bounds:
+                moving = bounds[np.any(bounds[:, :-1] != 0, axis=1)]
+                per_piece.append((moving[:, :-1] @ e.rows + moving[:, -1:] * one,
+                                  np.full(moving.shape[0], index, dtype=np.int64)))
+            self.piece_bounds.append(per_piece)
         # One-channel curves, the most of the elements, are checked all at once at every step.
         self.curves = [i for i, e in enumerate(self.elements) if hasattr(e, "knots")]
         self.others = [i for i, e in enumerate(self.elements) if not hasattr(e, "knots")]
@@ -271,17 +287,11 @@ class Plan:
         """M_m (nz, nY) of the mode with ``code``."""
         if code not in self._modes:
             M = self.base.copy()
-            for e, element in enumerate(self.elements):
-                p = (code // int(self.strides[e])) % element.pieces
-                coef = element.coef[p]
-                M += np.outer(element.column, coef[:-1] @ element.rows + coef[-1] * self._one())
+            if self.elements:
+                p = (code // self.strides) % self.piece_counts
+                M += self.element_columns @ np.array([rows[q] for rows, q in zip(self.force_rows, p)])
             self._modes[code] = M
         return self._modes[code]
-
-    def _one(self):
-        one = np.zeros(self.nY)
-        one[-1] = 1.0
-        return one
 
     def pieces(self, Y: np.ndarray) -> np.ndarray:
         """(R, elements) pieces at Y (R, nY)."""
@@ -317,15 +327,10 @@ class Plan:
         """Boundaries of one realisation's pieces as rows over Y (nb, nY), their tolerances and elements."""
         key = pieces.tobytes()
         if key not in self._boundaries:
-            rows, tols, owners = [], [], []
-            for e, element in enumerate(self.elements):
-                for b in element.bounds[pieces[e]]:
-                    if np.any(b[:-1]):
-                        rows.append(b[:-1] @ element.rows + b[-1] * self._one())
-                        tols.append(element.tol)
-                        owners.append(e)
-            self._boundaries[key] = ((np.array(rows) if rows else np.zeros((0, self.nY))), np.array(tols),
-                                     np.array(owners, dtype=np.int64))
+            parts = [self.piece_bounds[e][p] for e, p in enumerate(pieces)]
+            rows = np.concatenate([rows for rows, _ in parts]) if parts else np.zeros((0, self.nY))
+            owners = np.concatenate([owner for _, owner in parts]) if parts else np.zeros(0, dtype=np.int64)
+            self._boundaries[key] = rows, self.tols[owners], owners
         return self._boundaries[key]
 
     def forces(self, Y: np.ndarray) -> list[np.ndarray]:
