@@ -12,7 +12,7 @@ from scipy.integrate import solve_ivp
 from fullcar.limits import static_element_forces
 
 
-def reference(car, limits, event, t_end, t_eval, rtol=1e-10, atol=1e-13):
+def reference(car, limits, event, t_end, t_eval, rtol=1e-10, atol=1e-13, method="Radau"):
     module = car.module
     A, _, G = car.state_space()
     M, *_ = car.second_order()
@@ -95,8 +95,8 @@ def reference(car, limits, event, t_end, t_eval, rtol=1e-10, atol=1e-13):
             continue
         while t0 < stop:
             events = [make(s, d) for s, d in zip(surfaces, directions)]
-            sol = solve_ivp(rhs, (t0, stop), x, method="Radau", rtol=rtol, atol=atol, events=events, jac=jac,
-                            dense_output=True)
+            sol = solve_ivp(rhs, (t0, stop), x, method=method, rtol=rtol, atol=atol, events=events,
+                            dense_output=True, **({"jac": jac} if method == "Radau" else {}))
             keep = (t_eval >= t0) & (t_eval <= sol.t[-1])
             times.append(t_eval[keep])
             states.append(sol.sol(t_eval[keep]).T if keep.any() else np.zeros((0, A.shape[0])))

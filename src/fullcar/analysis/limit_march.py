@@ -192,13 +192,14 @@ def march(plan: Plan, road: Road, z0: np.ndarray):
             nel = P.shape[1]
             Bz, Be, tols = walls(int(code), kind, P[0])
             # Every boundary of the block's pieces at every step's end: the first below −tol leaves them.
-            V = (y[1:].reshape(-1, nz) @ Bz + ends[k0:k0 + L, sub].reshape(-1, ne) @ Be).reshape(L, nb, -1)
+            Vz = y[1:].reshape(-1, nz) @ Bz
+            V = (Vz + ends[k0:k0 + L, sub].reshape(-1, ne) @ Be).reshape(L, nb, -1)
             out = (V < -tols).any(axis=2)
             leave = np.where(out.any(axis=0), out.argmax(axis=0) + 1, L + 1)
             move = np.full(nb, L + 1)  # the first step that starts on other pieces (within the tolerance)
             if L > 1 and nel:
-                near = ((y[1:L].reshape(-1, nz) @ Bz + road.starts[k0 + 1:k0 + L, sub].reshape(-1, ne) @ Be) <= 0
-                        ).any(axis=1).reshape(L - 1, nb)
+                near = ((Vz[:-nb] + road.starts[k0 + 1:k0 + L, sub].reshape(-1, ne) @ Be) <= 0).any(axis=1)
+                near = near.reshape(L - 1, nb)
                 if near.any():  # strictly inside every boundary is on the same pieces; else ask
                     j, i = np.nonzero(near)
                     Ys = np.concatenate([y[1 + j, i], road.starts[k0 + 1 + j, sub[i]] @ Tw.T], axis=1)
@@ -281,13 +282,14 @@ def split(plan, z, e, tau, kind, aug, pieces):
         if rows.size and count < _GRAZING:
             g = (terms @ T.T) @ rows.T  # (n, nb): each boundary's coefficients in s = t/h
             scan = _VANDER[:, :powers.size] @ g
-            for b in np.flatnonzero((scan < -tols).any(axis=0)):
+            for b in np.nonzero((scan < -tols).any(axis=0))[0]:
                 values = scan[:, b]
-                j = int(np.flatnonzero(values < 0)[0])  # the first sign change brackets the crossing
+                j = int(np.argmax(values < 0))  # the first sign change brackets the crossing
                 if j == 0:  # already (within the tolerance) on the far side: the element moves on now
-                    first, forced = 0.0, (owners[b], _GRID[int(np.flatnonzero(values < -tols[b])[0])])
+                    first, forced = 0.0, (owners[b], _GRID[int(np.argmax(values < -tols[b]))])
                     break
-                root = optimize.brentq(lambda s: (s ** powers) @ g[:, b], _GRID[j - 1], _GRID[j], xtol=1e-15 / h)
+                gb = g[:, b].copy()
+                root = optimize.brentq(lambda s: (s ** powers) @ gb, _GRID[j - 1], _GRID[j], xtol=1e-15 / h)
                 first = min(first, root)
         if not math.isfinite(first):
             Z = (np.ones(powers.size) @ terms)

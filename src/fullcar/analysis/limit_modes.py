@@ -333,8 +333,8 @@ class Plan:
             self._boundaries[key] = rows, self.tols[owners], owners
         return self._boundaries[key]
 
-    def forces(self, Y: np.ndarray) -> list[np.ndarray]:
-        """Each element's correction force at Y (..., nY)."""
+    def forces(self, Y: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:
+        """Each element's correction force at Y (..., nY), and the pieces (..., elements)."""
         flat = Y.reshape(-1, self.nY)
         pieces = self.pieces(flat)
         sigma = flat @ self.channels.T if self.elements else None
@@ -342,7 +342,7 @@ class Plan:
         for e, (element, s) in enumerate(zip(self.elements, self.slices)):
             coef = element.coef[pieces[:, e]]
             out.append((np.einsum("rk,rk->r", coef[:, :-1], sigma[:, s]) + coef[:, -1]).reshape(Y.shape[:-1]))
-        return out
+        return out, pieces.reshape(Y.shape[:-1] + (len(self.elements),))
 
 
 def _stop_points(lim) -> list | None:

@@ -132,7 +132,7 @@ class NonlinearResponse(Result):
     >>> from fullcar.limits import default_limits
 
     A 5 cm deep, 0.5 m long pothole at 10 m/s: the wheel drops into it and
-    leaves the road for 47 ms:
+    leaves the road for 55 ms:
 
     >>> from fullcar.road import pothole
     >>> from fullcar.vehicle import Vehicle
@@ -141,7 +141,7 @@ class NonlinearResponse(Result):
     >>> response = simulate_limits(car, event, np.linspace(0.0, 1.0, 1001), default_limits(car))
     >>> print(response.values.shape, f"min tyre load {response.tyre_load.min():.0f} N",
     ...       f"off the ground {response.time_off_ground().max() * 1e3:.0f} ms")
-    (1, 1001, 4) min tyre load 0 N off the ground 47 ms
+    (1, 1001, 4) min tyre load 0 N off the ground 55 ms
     """
 
     time: np.ndarray
@@ -309,7 +309,7 @@ def simulate_limits(system, road, t, limits: Limits, *, semi_active: DamperLaw |
 def _response(plan: Plan, time, states, w, switches, speed) -> NonlinearResponse:
     R, N = states.shape[:2]
     Y = np.concatenate([states, w, np.ones((R, N, 1))], axis=2)
-    forces = plan.forces(Y)
+    forces, pieces = plan.forces(Y)
     zdot = Y @ plan.base.T
     for element, f in zip(plan.elements, forces):
         zdot += f[..., None] * element.column
@@ -333,6 +333,10 @@ def _response(plan: Plan, time, states, w, switches, speed) -> NonlinearResponse
         if element.kind == "saturation":
             actuator[:, :, element.corner] += f
     total = dynamic + np.array(plan.static_load)[None, None, :]
+    for e, element in enumerate(plan.elements):
+        if element.kind == "tyre":  # lifted off (piece 0): no load, not the round-off of N₀ + n − (N₀ + n)
+            j = element.corner
+            total[:, :, j] = np.where(pieces[:, :, e] == 0, 0.0, np.maximum(total[:, :, j], 0.0))
     names = plan.accel_names + [f"{plan.vehicle.module.ELEMENTS[e]}_travel" for e in plan.suspensions] + \
         [f"{plan.vehicle.module.ELEMENTS[e]}_load" for e in plan.tyres]
     units = plan.units + ["m"] * nc + ["N"] * nc
