@@ -9,7 +9,7 @@ for one or two realisations; by a loop of one product per step for a batch),
 all of its states are tested against the boundaries of the pieces it started
 on, and it is kept up to the first step that leaves them. That step is split
 at the switching instant (:func:`split`) and the next block starts there in
-the new mode; a block that stays inside doubles the next one's length (16 to
+the new mode; a block that stays inside doubles the next one's length (48 to
 4096 steps). A state that moves to other pieces without leaving its own by
 more than the tolerance starts a new block there, as a step-by-step march
 would. Realisations march on their own, and those at the same step in the
@@ -41,7 +41,7 @@ from .limit_modes import Plan
 __all__ = ["Road", "march", "sampled_road", "event_road"]
 
 _TERMS, _SCAN, _MAX_SWITCHES, _GRAZING = 40, 16, 200, 24
-_FIRST, _LONGEST, _BUFFER = 48, 4096, 1 << 16  # block lengths (steps); states per block buffer
+_FIRST, _LONGEST, _BUFFER = 48, 4096, 1 << 20  # block lengths (steps); numbers in a block's states
 _GRID = np.linspace(0.0, 1.0, _SCAN + 1)
 _VANDER = _GRID[:, None] ** np.arange(_TERMS + 1)[None]
 
