@@ -310,13 +310,16 @@ def _response(plan: Plan, time, states, w, switches, speed) -> NonlinearResponse
     R, N = states.shape[:2]
     Y = np.concatenate([states, w, np.ones((R, N, 1))], axis=2)
     forces, pieces = plan.forces(Y)
-    zdot = Y @ plan.base.T
-    for element, f in zip(plan.elements, forces):
-        zdot += f[..., None] * element.column
+    nq = plan.nq
+    flat = Y.reshape(-1, plan.nY)  # 2-D products: one BLAS call each
+    accel = (flat @ plan.base[nq:2 * nq].T).reshape(R, N, nq)  # q̈ rows of ż only
+    if plan.elements:
+        accel += (np.stack(forces, axis=2).reshape(-1, len(forces)) @ plan.element_columns[nq:2 * nq].T
+                  ).reshape(R, N, nq)
     nc = len(plan.corners)
-    travel = np.stack([Y @ row for row in plan.travel_rows], axis=2)
-    rate = np.stack([Y @ row for row in plan.rate_rows], axis=2)
-    dynamic = np.stack([Y @ row for row in plan.load_rows], axis=2)
+    rows = np.array(plan.travel_rows + plan.rate_rows + plan.load_rows).T
+    travel, rate, dynamic = np.split((flat @ rows).reshape(R, N, 3 * nc), 3, axis=2)
+    dynamic = dynamic.copy()
     stop = np.zeros((R, N, nc))
     damper = -rate * plan.linear_damping[plan.suspensions][None, None, :]
     actuator = np.zeros((R, N, nc))
@@ -340,7 +343,7 @@ def _response(plan: Plan, time, states, w, switches, speed) -> NonlinearResponse
     names = plan.accel_names + [f"{plan.vehicle.module.ELEMENTS[e]}_travel" for e in plan.suspensions] + \
         [f"{plan.vehicle.module.ELEMENTS[e]}_load" for e in plan.tyres]
     units = plan.units + ["m"] * nc + ["N"] * nc
-    values = np.concatenate([zdot[:, :, plan.nq:2 * plan.nq], travel, dynamic], axis=2)
+    values = np.concatenate([accel, travel, dynamic], axis=2)
     return NonlinearResponse(time, tuple(names), tuple(units), values, states, travel, rate, total,
                              np.array(plan.static_load), damper, stop, actuator, w[:, :, :plan.nr], switches, speed)
 
