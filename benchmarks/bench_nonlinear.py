@@ -234,8 +234,8 @@ def main() -> None:
     print(f"1. the paper's step, 5 s at 1 kHz, full8, default limits: simulate_limits {cpu * 1e3:.0f} ms CPU "
           f"({wall * 1e3:.0f} ms wall), {ours.switches} split steps; solve_ivp DOP853 rtol 1e-12 with events "
           f"{ivp_cpu:.1f} s CPU ({ivp_wall:.1f} s wall) -> {ivp_cpu / cpu:.0f}x slower; equal to {error:.1e} of each "
-          f"state's peak; {cpu / n * 1e6:.1f} us per sample, {cpu / lsim_cpu:.2f}x lsim's {lsim_cpu / n * 1e6:.1f} us on the "
-          "linear car (no limits)")
+          f"state's peak; {cpu / n * 1e6:.1f} us per sample, {cpu / lsim_cpu:.2f}x lsim's "
+          f"{lsim_cpu / n * 1e6:.1f} us on the linear car (no limits)")
 
     rough = default_limits(car).replace_all(damper=None)
     fs, speed = 1000.0, 25.0

@@ -8,7 +8,7 @@ recursion by a doubling scan, log₂ of the block's length matrix products,
 for one or two realisations; by a loop of one product per step for a batch),
 all of its states are tested against the boundaries of the pieces it started
 on, and it is kept up to the first step that leaves them. That step is split
-at the switching instant (:func:`split`) and the next block starts there in
+at the switching instant (``split``) and the next block starts there in
 the new mode; a block that stays inside doubles the next one's length (48 to
 4096 steps). A state that moves to other pieces without leaving its own by
 more than the tolerance starts a new block there, as a step-by-step march
@@ -17,11 +17,11 @@ same mode share a block.
 
 A step whose end leaves the pieces it started on is split at the switching
 instant: the state inside the step is a Taylor series of the mode's
-exponential about its start (its terms built until they fall below 1e-17 of
-the first, the interval halved when more than 40 would be needed), each
-channel's boundary a polynomial in time, located by a sign scan of that
-polynomial on 16 points then Brent's method to 1e-15 s; the new mode starts
-from there. After 24 splits in one step the rest of it is finished in the
+exponential about its start (its terms built until one, looked at every
+fourth, falls below 1e-17 of the first; the interval halved when more than
+40 would be needed), each channel's boundary a polynomial in time, located
+by a sign scan of that polynomial on 16 points then Brent's method to
+1e-15 s; the new mode starts from there. After 24 splits in one step the rest of it is finished in the
 piece it is on (a trajectory running along a boundary).
 """
 

@@ -312,7 +312,8 @@ class Plan:
             sigma = Y @ self.curve_rows.T
             p = pieces[:, self.curves]
             rows = np.arange(len(self.curves))[None, :]
-            bad |= ((sigma < self.low[rows, p] - self.curve_tol) | (sigma > self.high[rows, p] + self.curve_tol)).any(axis=1)
+            bad |= ((sigma < self.low[rows, p] - self.curve_tol)
+                    | (sigma > self.high[rows, p] + self.curve_tol)).any(axis=1)
         if not self.others:
             return bad
         sigma = Y @ self.channels.T
