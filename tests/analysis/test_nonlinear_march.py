@@ -150,3 +150,17 @@ def test_piecewise_linear_quarter_car_equals_dop853_with_events_to_1e_10_of_each
     total = np.maximum(load + limited.static_load[0], 0.0)
     assert _relative(limited.travel[0, :, 0], travel) < 1e-10
     assert _relative(limited.tyre_load[0, :, 0], total) < 1e-10
+
+
+def test_a_single_time_and_a_single_long_step_are_the_start_and_the_exact_step():
+    """t = [0]: the state at rest; t = [0, 0.3] around a bump (its breakpoints inside): the step-by-step march."""
+    car = Vehicle("quarter2")
+    limits = default_limits(car)
+    event = bump(0.05, 0.5, car.road_input_positions(), speed=10.0, start=0.1)
+    assert np.all(simulate_limits(car, event, np.array([0.0]), limits).states == 0.0)
+    t = np.array([0.0, 0.3])
+    fast = simulate_limits(car, event, t, limits)
+    plan = Plan(car, limits, None)
+    road, grid = event_road(event, t, plan.nr)
+    slow = _step_by_step(plan, road, np.zeros((1, plan.nz)))[np.searchsorted(grid, t)].transpose(1, 0, 2)
+    assert _relative(fast.states, slow) < 1e-10

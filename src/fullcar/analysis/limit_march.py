@@ -115,6 +115,8 @@ def march(plan: Plan, road: Road, z0: np.ndarray):
     nz, nY = plan.nz, plan.nY
     z = np.empty((K + 1, R, nz))
     z[0] = z0
+    if K == 0:  # a single sample time: the start
+        return z, 0
     tau, stretch = _stretches(road)
     breaks = np.union1d(np.union1d(stretch, np.array(sorted(road.jumps), dtype=np.int64)), [K])
     next_break = breaks[np.searchsorted(breaks, np.arange(K), side="right")]
