@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 from scipy import linalg
 
-from fullcar.analysis.limit_march import _jump, event_road, sampled_road, split
-from fullcar.analysis.limit_modes import Plan
+from fullcar.analysis._limit_march import _jump, event_road, sampled_road, split
+from fullcar.analysis._limit_modes import Plan
 from fullcar.analysis.nonlinear import simulate_limits, simulate_road_limits
 from fullcar.limits import default_limits
 from fullcar.road import RoadSpectrum, bump, step, wheel_realisations

@@ -20,12 +20,13 @@ inactive on a sampled road this is the first-order-hold discretisation of
 
 Stretches in one mode are advanced as one block, and a step that leaves the
 pieces it started on is split where it switches, the instant located to
-1e-15 s (:mod:`fullcar.analysis.limit_march`). A boundary crossed and re-crossed inside one step without showing
-at the end or at a scan point is not seen (the vector field is continuous,
-so the error is the size of that excursion). An ideal step
-(events) moves z by E·h, the tyre damper's impulse, as in the linear model,
-except that a lifted tyre, or a tyre that only pushes meeting a step down,
-gets no impulse.
+1e-15 s (:mod:`fullcar.analysis._limit_march`; the pieces and modes are
+:mod:`fullcar.analysis._limit_modes`). A boundary crossed and re-crossed
+inside one step without showing at the end or at a scan point is not seen
+(the vector field is continuous, so the error is the size of that
+excursion). An ideal step (events) moves z by E·h, the tyre damper's
+impulse, as in the linear model, except that a lifted tyre, or a tyre that
+only pushes meeting a step down, gets no impulse.
 
 Results report the accelerations of every coordinate (``<coordinate>_ddot``),
 each corner's travel (``<suspension>_travel``) and tyre load, its damper,
@@ -48,8 +49,8 @@ from fullcar.road.iso8608 import RoadSpectrum, check_spectrum
 from fullcar.road.synthesis import wheel_realisations
 from fullcar.validation import choice, finite_array, positive
 
-from .limit_march import event_road, march, sampled_road
-from .limit_modes import Plan
+from ._limit_march import event_road, march, sampled_road
+from ._limit_modes import Plan
 from .results import Result
 
 __all__ = ["DamperLaw", "NonlinearResponse", "simulate_limits", "simulate_road_limits"]

@@ -36,7 +36,7 @@ from scipy import linalg, optimize
 from fullcar.errors import NumericalError
 from fullcar.road.events import RoadEvent
 
-from .limit_modes import Plan
+from ._limit_modes import Plan
 
 __all__ = ["Road", "march", "sampled_road", "event_road"]
 
