@@ -32,7 +32,7 @@ def _step_by_step(plan, road, z0):
     nz = plan.nz
     z = np.empty((K + 1, R, nz))
     z[0] = z0
-    augmented = {}
+    augmented, exponentials = {}, {}
 
     def aug(code, kind):
         if (code, kind) not in augmented:
@@ -55,9 +55,12 @@ def _step_by_step(plan, road, z0):
                                 (e @ Tw.T)[None])[0]
                 z[k, r] = current
             pieces = plan.pieces(np.concatenate([current, e @ Tw.T])[None])[0]
-            Maug, _ = aug(plan.mode(pieces), kind)
-            end = (linalg.expm(Maug * tau) @ np.concatenate([current, e]))[:nz]
-            e_end = linalg.expm(S * tau) @ e
+            code = plan.mode(pieces)
+            if (code, kind, tau) not in exponentials:
+                exponentials[code, kind, tau] = linalg.expm(aug(code, kind)[0] * tau), linalg.expm(S * tau)
+            step_matrix, exo_matrix = exponentials[code, kind, tau]
+            end = (step_matrix @ np.concatenate([current, e]))[:nz]
+            e_end = exo_matrix @ e
             if plan.outside(np.concatenate([end, e_end @ Tw.T])[None], pieces[None])[0]:
                 end = split(plan, current, e, tau, kind, aug, pieces)
             z[k + 1, r] = end
