@@ -57,6 +57,21 @@ def test_a_small_sweep_runs_in_this_process_and_equals_the_cluster_run(tmp_path,
     assert estimate_seconds(big) > IN_PROCESS_SECONDS  # this one would start the cluster
 
 
+def test_the_returned_table_is_the_folders_table_fresh_and_resumed(tmp_path):
+    """run returns the rows it computed without reading the folder back; the reference is the folder read
+    by read_results, exactly, for a fresh run and for a resumed one (resumed chunks read, the others kept)."""
+    from fullcar.sweep import read_results
+    from fullcar.sweep.store import chunk_path
+
+    spec = parse_spec(QUARTER)
+    fresh = run(spec, output=tmp_path / "out", progress=None, in_process=True)
+    pd.testing.assert_frame_equal(fresh, read_results(tmp_path / "out"), check_exact=True)
+    assert fresh["case"].tolist() == list(range(spec.n_cases))
+    chunk_path(tmp_path / "out", 2).unlink()
+    resumed = run(spec, output=tmp_path / "out", resume=True, progress=None, in_process=True)
+    pd.testing.assert_frame_equal(resumed, fresh, check_exact=True)
+
+
 def test_eta_weights_each_scheme_by_its_measured_cost_per_case():
     """Passive cases measured at 1 ms, designs at 100 ms: the ETA is the remaining cases of each times its
     cost, over the parallelism seen (2 task-seconds per second here). A scheme not yet measured takes its

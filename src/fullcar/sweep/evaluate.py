@@ -156,17 +156,16 @@ def _designs(spec: dict, names: list[str], points: np.ndarray, scheme: str, road
     are cached where they are built). Each case is then exactly
     :func:`single_case`'s computation.
     """
-    from fullcar.design import load_scheme
     from fullcar.errors import FullcarError
     from fullcar.vehicle import Vehicle
 
-    from .spec import base_set, split_scheme
+    from .spec import base_set, load_entry_scheme, split_scheme
 
     values = np.full((len(points), len(spec["metrics"]) + len(spec.get("extra_metrics", ()))), np.nan)
     errors = [""] * len(points)
     try:
         base = base_set(spec["model"], spec["base"])  # as single_case: a user model's set may be all in [base]
-        chosen = load_scheme(split_scheme(scheme)[0])
+        chosen = load_entry_scheme(split_scheme(scheme)[0])
         spectrum = _spectrum(road)
     except (FullcarError, ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
         return values, [_message(exc)] * len(points)

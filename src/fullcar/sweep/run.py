@@ -480,11 +480,12 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
             note(f"sweep: resuming, {len(done)} chunk(s) ({finished} cases) already finished")
         meter = _Progress(spec, tasks, finished, progress)
         records = _Records(folder)
+        frames: dict[int, object] = {}
         try:
             if here:
-                _run_here(spec, tasks, folder, records, meter)
+                _run_here(spec, tasks, folder, records, meter, frames)
             else:
-                _run_cluster(spec, tasks, folder, records, meter, client, workers, note)
+                _run_cluster(spec, tasks, folder, records, meter, client, workers, note, frames)
         except BaseException:
             records.flush()
             state = audit(folder, records.body)
@@ -493,22 +494,39 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
             raise
         records.flush()
         meter.add({}, force=True)
+        return _table(folder, done, frames)
+
+
+def _table(folder: Path, done: set[int], frames: dict):
+    """The results table: this run's chunks as computed (their files were written from these very frames,
+    so reading and hashing them back again was only a fixed cost), the chunks resumed from the folder read."""
+    from fullcar.optional import pandas
+
+    if not frames:
         return read_results(folder)
+    parts = [frames[i] for i in sorted(frames)]
+    if done:
+        parts.append(read_results(folder, only=done))
+    table = parts[0] if len(parts) == 1 else pandas().concat(parts, ignore_index=True)
+    return table.sort_values("case", kind="stable").reset_index(drop=True)
 
 
-def _finish(spec: SweepSpec, folder: Path, index: int, frame, seconds: dict, records: _Records, meter) -> None:
+def _finish(spec: SweepSpec, folder: Path, index: int, frame, seconds: dict, records: _Records, meter,
+            frames: dict) -> None:
     records.add(index, write_chunk(folder, index, frame, spec.hash))
+    frames[index] = frame
     meter.add(seconds)
 
 
-def _run_here(spec: SweepSpec, tasks: list, folder: Path, records: _Records, meter) -> None:
+def _run_here(spec: SweepSpec, tasks: list, folder: Path, records: _Records, meter, frames: dict) -> None:
     data, names, groups = task_spec(spec.data), spec.parameters(), spec.groups()
     for index, cases, points, group in tasks:
         frame, seconds = timed_chunk(data, names, cases, points, groups, group)
-        _finish(spec, folder, index, frame, seconds, records, meter)
+        _finish(spec, folder, index, frame, seconds, records, meter, frames)
 
 
-def _run_cluster(spec: SweepSpec, tasks: list, folder: Path, records: _Records, meter, client, workers, note) -> None:
+def _run_cluster(spec: SweepSpec, tasks: list, folder: Path, records: _Records, meter, client, workers, note,
+                 frames: dict) -> None:
     distributed = distributed_module()
     own, done = None, False
     if client is None:
@@ -530,7 +548,7 @@ def _run_cluster(spec: SweepSpec, tasks: list, folder: Path, records: _Records, 
                     raise ExecutionError(f"chunk {futures[future]}: its workers died while running it ({exc}); "
                                          f"the finished chunks are kept in {folder}: give the workers more "
                                          "memory or a smaller chunk, and rerun with --resume") from None
-                _finish(spec, folder, futures[future], frame, seconds, records, meter)
+                _finish(spec, folder, futures[future], frame, seconds, records, meter, frames)
         finally:
             pending = [f for f in futures if not f.done()]
             if pending:

@@ -64,7 +64,7 @@ from fullcar.validation import speed as check_speed
 
 from .metrics import parse_metrics
 
-__all__ = ["SweepSpec", "load_spec", "parse_spec", "split_scheme", "PASSIVE", "SAMPLE_METHODS"]
+__all__ = ["SweepSpec", "load_spec", "parse_spec", "split_scheme", "load_entry_scheme", "PASSIVE", "SAMPLE_METHODS"]
 
 PASSIVE = "passive"
 SAMPLE_METHODS = ("random", "lhs")
@@ -404,21 +404,65 @@ def _schemes(value, problems: list[str], files: dict) -> list[str]:
     if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
         problems.append(f"schemes: expected a non-empty list of names, got {value!r}"[:300])
         return []
-    shipped = scheme_names()
     for entry in value:
         if entry == PASSIVE:
             continue
         name, variant = split_scheme(entry)
-        if name not in shipped and not (name.endswith(".toml") and Path(name).is_file()):
-            problems.append(f"schemes: {name!r} is neither {PASSIVE!r}, a shipped scheme ({', '.join(shipped)}) "
-                            "nor an existing scheme .toml file")
-        elif name not in shipped:
+        if name.endswith(".toml") and Path(name).is_file():
             files[name] = _content(name)
+        elif not _shipped_active(name):
+            problems.append(f"schemes: {name!r} is neither {PASSIVE!r}, a shipped scheme ({', '.join(scheme_names())}) "
+                            "nor an existing scheme .toml file")
         if variant and variant not in VARIANTS:
             problems.append(f"schemes: variant {variant!r} of {name!r} is not one of {', '.join(VARIANTS)}")
     if len(set(value)) != len(value):
         problems.append(f"schemes: listed twice: {sorted({v for v in value if value.count(v) > 1})}")
     return list(value)
+
+
+def load_entry_scheme(name: str):
+    """The scheme a sweep's entry names (``split_scheme``'s first part): a file by path, read each time, or a
+    shipped scheme, parsed once per process (a parse costs about a millisecond, and a small sweep read the
+    same shipped file three times: the spec's check, the base car's design check and its chunk).
+
+    Parameters
+    ----------
+    name : str
+        A shipped scheme's name or a scheme file's path.
+
+    Returns
+    -------
+    fullcar.design.Scheme
+
+    Raises
+    ------
+    InputError
+        As :func:`fullcar.design.load_scheme`.
+
+    Examples
+    --------
+    >>> load_entry_scheme("comfort") is load_entry_scheme("comfort"), load_entry_scheme("comfort").name
+    (True, 'comfort')
+    """
+    from fullcar.design import load_scheme
+
+    return load_scheme(name) if name.endswith(".toml") else _shipped_scheme(name)
+
+
+@functools.lru_cache(maxsize=64)
+def _shipped_scheme(name: str):
+    from fullcar.design import load_scheme
+
+    return load_scheme(name)
+
+
+def _shipped_active(name: str) -> bool:
+    """Whether ``name`` is a shipped actuator scheme: one scheme loaded, not all of them (``scheme_names``
+    parses every shipped file, which was a fifth of a small sweep's fixed cost)."""
+    try:
+        return _shipped_scheme(name).kind == "active"
+    except FullcarError:
+        return False
 
 
 def _roads(value, problems: list[str]) -> list[str]:
@@ -578,7 +622,7 @@ def parse_spec(data: dict, source: str = "<dict>") -> SweepSpec:
 def _design_problems(module, design_module, base: dict, schemes: list[str], speed: float) -> list[str]:
     """Why the base car's schemes cannot be designed, if they cannot: a sweep in which every case
     would fail is refused at once (each case's own parameters can still fail on their own)."""
-    from fullcar.design import design_problem, load_scheme
+    from fullcar.design import design_problem
     from fullcar.errors import FullcarError, one_line
     from fullcar.parameters import derive_set
     from fullcar.vehicle import Vehicle
@@ -593,7 +637,7 @@ def _design_problems(module, design_module, base: dict, schemes: list[str], spee
             continue
         name, variant = split_scheme(entry)
         try:
-            design_problem(car, load_scheme(name), variant=variant or None, speed=speed)
+            design_problem(car, load_entry_scheme(name), variant=variant or None, speed=speed)
         except FullcarError as exc:
             problems.append(f"schemes: {entry!r} cannot be designed on {design_module.MODEL}: {one_line(exc)}"[:600])
     return problems

@@ -545,7 +545,7 @@ def read_manifest(folder: str | Path) -> dict:
     return body
 
 
-def read_results(folder: str | Path):
+def read_results(folder: str | Path, only=None):
     """The results table (pandas), one row per finished case, ordered by case number.
 
     Only chunks that pass :func:`audit` are read; :func:`audit` says which
@@ -555,6 +555,8 @@ def read_results(folder: str | Path):
     ----------
     folder : str or Path
         A sweep results folder.
+    only : iterable of int, optional
+        Read these chunks only (as :func:`audit`'s ``only``).
 
     Returns
     -------
@@ -580,7 +582,7 @@ def read_results(folder: str | Path):
 
     pd = pandas()
     path = Path(folder)
-    state = audit(path)
+    state = audit(path, only=only)
     if state.edited:
         shown = ", ".join(str(i) for i in sorted(state.edited)[:6])
         raise FileError(str(folder), f"chunk(s) {shown}: edited or corrupted after they were written (the sha256 "
