@@ -2,7 +2,7 @@
 
 Run from the repository root, BLAS single-threaded (one thread per worker process):
 
-    OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_sweep.py [passive] [design]
+    OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_sweep.py [passive] [mixed] [design] [small]
 
 Two sweeps of the 8-DOF car on ISO 8608 class C at 20 m/s:
 
@@ -25,6 +25,17 @@ also reports the CPU time of all its processes (driver, scheduler, workers)
 per case, which other load inflates less than the wall-clock rate.
 ``bench_sweep.py passive`` or ``bench_sweep.py design`` runs one part.
 
+``bench_sweep.py mixed``: the six metrics of ``examples/sweep-passive.toml``
+(its roads, speeds, tie and seat-damper sample) on a grid 25 x 40 x 25
+points, 10⁵ cases in chunks of 5000, run as a user runs it: the command
+``fullcar sweep SPEC -o DIR --workers 2`` in a subprocess (its imports, the
+cluster's start and stop included; the steady rate is read from its own
+progress lines, timed as they arrive), and the same command without
+``--workers`` (the default path: in this process when fewer than
+``FREE_CORES`` cores are free); against the single-case API in a plain loop over the
+same cases (``covariance_rms`` of each ``Vehicle``, timed on 300 of them)
+and ``batch_rms`` in this process. Interleaved, best of ``MIXED_ROUNDS``.
+
 ``bench_sweep.py small``: sweeps as a user starts them (``run(spec)``, no
 client: in this process below ``IN_PROCESS_SECONDS`` of estimated work or
 when fewer than ``FREE_CORES`` cores are free, else a fresh local cluster,
@@ -37,6 +48,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import sys
 import tempfile
 import time
@@ -60,6 +72,16 @@ PASSIVE = {"model": "full8", "chunk": 5000, "speeds": [20.0], "roads": ["C"], "s
 # 10⁵ cases, 20 chunks: the steady rate of a sweep at scale. At 2·10⁴ cases (4 chunks) the fixed
 # costs (first tasks' latency, the final read of the folder) take 15–20 % of a 2-second run.
 
+
+#: The six metrics of examples/sweep-passive.toml, its conditions, tie and sample, on a grid scaled to 10⁵ cases.
+MIXED_METRICS = ["y8_ddot", "y5_ddot", "suspension1_travel", "suspension3_travel", "tyre1_deflection",
+                 "tyre3_deflection"]
+MIXED = {"model": "full8", "chunk": 5000, "speeds": [20.0, 30.0], "roads": ["B", "C"], "schemes": ["passive"],
+         "metrics": MIXED_METRICS, "grid": {"k2": {"start": 12000.0, "stop": 26000.0, "num": 25},
+                                            "c2": {"start": 600.0, "stop": 2400.0, "num": 40}},
+         "tie": {"k4": "k2", "c4": "c2"},
+         "sample": {"method": "lhs", "count": 25, "seed": 1, "bounds": {"c9": [600.0, 3000.0]}}}
+MIXED_ROUNDS = 2
 
 DESIGN_CHUNK = 50
 BODY_MASS = (1400.0, 1900.0)  # kg, m5
@@ -96,7 +118,8 @@ def sweep_rate(spec: dict, workers: int, cpu: list | None = None) -> float:
         client.wait_for_workers(workers)
         # Imports and per-process caches (Padé blocks, road models) outside the timing: a small warm-up sweep.
         name, axis = next(iter(spec["grid"].items()))
-        warm = spec | {"chunk": 1, "grid": {name: axis | {"num": 2 * workers}}}
+        warm = {k: v for k, v in spec.items() if k not in ("sample", "tie")} | {
+            "chunk": 1, "grid": {name: axis | {"num": 2 * workers}}}
         run(warm, client, output=os.path.join(out, "warm"), progress=None)
         before = _cpu_seconds()
         start = time.perf_counter()
@@ -202,6 +225,114 @@ def passive() -> None:
     print(f"  scaling 2/1 workers: {rates[2] / rates[1]:.2f}")
 
 
+def _toml(spec: dict) -> str:
+    """A spec table as TOML (the few value kinds a spec holds)."""
+    def value(v):
+        if isinstance(v, dict):
+            return "{" + ", ".join(f"{k} = {value(x)}" for k, x in v.items()) + "}"
+        if isinstance(v, list):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        return f'"{v}"' if isinstance(v, str) else repr(v)
+
+    lines = [f"{k} = {value(v)}" for k, v in spec.items() if not isinstance(v, dict)]
+    for table in ("grid", "tie", "sample"):
+        lines += [f"[{table}]"] + [f"{k} = {value(v)}" for k, v in spec.get(table, {}).items()]
+    return "\n".join(lines) + "\n"
+
+
+_PROGRESS = re.compile(r"sweep: (\d+)/(\d+) cases")
+
+
+def cli_sweep(spec: dict, folder: str, workers: int | None = 2) -> dict:
+    """``fullcar sweep SPEC -o folder [--workers N]`` in a subprocess, as a user types it.
+
+    Returns the wall time of the whole command (s), the CPU time of it and every process it started
+    (driver, scheduler, nannies, workers; s, from the children's resource usage), and the steady rate:
+    cases between its first and its last progress line over the time between them (each line timed as it
+    arrives), which leaves out the imports, the cluster's start and stop and the first chunks' latency.
+    """
+    import resource
+    import subprocess
+
+    path = os.path.join(folder, "spec.toml")
+    with open(path, "w") as handle:
+        handle.write(_toml(spec))
+    command = [os.path.join(os.path.dirname(sys.executable), "fullcar"), "sweep", path, "-o",
+               os.path.join(folder, "out")] + ([] if workers is None else ["--workers", str(workers)])
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    lines = []
+    with subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True,
+                          env=os.environ | {"OPENBLAS_NUM_THREADS": "1"}) as proc:
+        for line in proc.stderr:
+            match = _PROGRESS.search(line)
+            if match:
+                lines.append((time.perf_counter(), int(match.group(1))))
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    assert proc.returncode == 0, f"fullcar sweep exited {proc.returncode}"
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    (t0, n0), (t1, n1) = lines[0], lines[-1]
+    return {"wall": wall, "cpu": cpu, "steady": (n1 - n0) / (t1 - t0) if t1 > t0 else math.nan,
+            "first": t0 - start, "where": "cluster" if workers else "default"}
+
+
+def mixed_loop(spec: dict, n: int = 300) -> tuple[float, float]:
+    """(wall, CPU) s per case of the single-case API over ``n`` of the sweep's cases, evenly spread."""
+    parsed = parse_spec(spec)
+    groups, points, names = parsed.groups(), parsed.points(), parsed.parameters()
+    spectra = {road: RoadSpectrum.from_class(road) for _, road, _ in groups}
+    cases = np.linspace(0, parsed.n_cases - 1, n).astype(int)
+    wall, cpu = time.perf_counter(), time.process_time()
+    for case in cases:
+        group, point = divmod(int(case), len(points))
+        _, road, speed = groups[group]
+        values = dict(zip(names, points[point].tolist()))
+        covariance_rms(Vehicle("full8").with_parameters(**values), spectra[road], speed, spec["metrics"])
+    return (time.perf_counter() - wall) / n, (time.process_time() - cpu) / n
+
+
+def mixed_batch(spec: dict) -> tuple[float, float]:
+    """(wall, CPU) s per case of ``batch_rms`` over one chunk of the sweep's cases (one condition) in this process."""
+    from fullcar.sweep.evaluate import BATCH_SETS
+
+    parsed = parse_spec(spec)
+    points = parsed.points()[:spec["chunk"]]
+    params = dict(default_parameters("full8")) | {n: points[:, j].copy() for j, n in enumerate(parsed.parameters())}
+    spectrum = RoadSpectrum.from_class("C")
+    wall, cpu = time.perf_counter(), time.process_time()
+    batch_rms("full8", params, spec["metrics"], spectrum=spectrum, speed=20.0, chunk=BATCH_SETS)
+    return (time.perf_counter() - wall) / len(points), (time.process_time() - cpu) / len(points)
+
+
+def mixed() -> None:
+    n = parse_spec(MIXED).n_cases
+    print(f"\nmixed metrics ({', '.join(MIXED_METRICS)}), {n} cases, chunk {MIXED['chunk']}, 2 roads x 2 speeds; "
+          f"interleaved, best of {MIXED_ROUNDS}; load average before {os.getloadavg()[0]:.1f}")
+    mixed_loop(MIXED, 5)  # imports and caches
+    mixed_batch(MIXED | {"chunk": 20})
+    loops, batches, clis = [], [], []
+    for _ in range(MIXED_ROUNDS):
+        loops.append(mixed_loop(MIXED))
+        batches.append(mixed_batch(MIXED))
+        for workers in (2, None):
+            with tempfile.TemporaryDirectory() as folder:
+                clis.append(cli_sweep(MIXED, folder, workers) | {"load": os.getloadavg()[0]})
+    loop = min(w for w, _ in loops)
+    batch_cpu = min(c for _, c in batches)
+    print(f"  single-case API loop: {loop * 1e3:.3f} ms/case ({1 / loop:.0f} cases/s), CPU "
+          f"{min(c for _, c in loops) * 1e3:.3f} ms/case")
+    print(f"  batch_rms, one chunk in this process: {min(w for w, _ in batches) * 1e6:.1f} us/case, CPU "
+          f"{batch_cpu * 1e6:.1f} us/case ({1 / batch_cpu:.0f} cases per CPU-s; two busy cores: "
+          f"{2 / batch_cpu:.0f} cases/s at most)")
+    for c in clis:
+        how = "--workers 2" if c["where"] == "cluster" else "(default: where the free-core rule puts it)"
+        print(f"  `fullcar sweep {how}`: {c['wall']:.2f} s wall ({n / c['wall']:.0f} cases/s end to end, first "
+              f"chunk at {c['first']:.1f} s), steady {c['steady']:.0f} cases/s ({c['steady'] * loop:.0f}x the loop), "
+              f"CPU of all its processes {c['cpu'] / n * 1e6:.0f} us/case; load average at its end {c['load']:.1f}")
+    print(f"  load average after {os.getloadavg()[0]:.1f}")
+
+
 def designs() -> None:
     for variant, cases in (("independent", 400), ("preview", 200)):
         loop = single_design(variant, 20)
@@ -223,16 +354,16 @@ def designs() -> None:
 LOOP_CASES = 300
 
 
-def _loop_seconds(spec: dict) -> float:
-    """The single-case API over the cases of a one-axis spec in a plain loop (what a user would write):
-    timed on at most LOOP_CASES of them, evenly spread, and scaled to all."""
+def _loop_seconds(spec: dict) -> tuple[float, float]:
+    """(wall, CPU) s of the single-case API over the cases of a one-axis spec in a plain loop (what a user
+    would write): timed on at most LOOP_CASES of them, evenly spread, and scaled to all."""
     name, axis = next(iter(spec["grid"].items()))
     values = np.linspace(axis["start"], axis["stop"], axis["num"])
     values, scale = values[::max(1, len(values) // LOOP_CASES)], len(values)
     scale /= len(values)
     spectrum = RoadSpectrum.from_class("C")
     scheme = spec["schemes"][0]
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     for value in values:
         plant = Vehicle("full8").with_parameters(**{name: float(value)})
         system = plant
@@ -240,7 +371,7 @@ def _loop_seconds(spec: dict) -> float:
             model = Vehicle("full7", derive_set(plant.params, "full7", "lump"))
             system = design(model, scheme.split("/")[0], variant=scheme.split("/")[1], speed=20.0).close(plant)
         covariance_rms(system, spectrum, 20.0, spec["metrics"])
-    return (time.perf_counter() - start) * scale
+    return (time.perf_counter() - start) * scale, (time.process_time() - cpu) * scale
 
 
 def small() -> None:
@@ -267,26 +398,36 @@ def small() -> None:
     for scheme, n in cases:
         spec = small_spec(scheme, n)
         parsed = parse_spec(spec)
-        here = estimate_seconds(parsed) < IN_PROCESS_SECONDS or _free_cores() < FREE_CORES
-        where = "here" if here else "cluster"
-        # The smallest sweeps take a fraction of a second: best of three, interleaved, against the load's noise.
-        loop, swept = math.inf, math.inf
-        for _ in range(3 if n <= 20 else 1):
-            loop = min(loop, _loop_seconds(spec))
+        estimate = estimate_seconds(parsed)
+        # Interleaved, best of several (more for the short ones) against the load's noise; wall and this
+        # process's CPU time (a cluster's workers are other processes: their CPU is not in it).
+        rounds = 5 if estimate < 0.5 else 3 if estimate < 5 else 1
+        loop, swept, loop_cpu, swept_cpu, free = math.inf, math.inf, math.inf, math.inf, []
+        for _ in range(rounds):
+            wall, cpu = _loop_seconds(spec)
+            loop, loop_cpu = min(loop, wall), min(loop_cpu, cpu)
             with tempfile.TemporaryDirectory() as out:
-                start = time.perf_counter()
+                free.append(_free_cores())
+                start, cpu = time.perf_counter(), time.process_time()
                 table = run(spec, output=os.path.join(out, "r"), progress=None)
                 swept = min(swept, time.perf_counter() - start)
+                swept_cpu = min(swept_cpu, time.process_time() - cpu)
         assert (table["error"] == "").all()
-        print(f"  {scheme:20s} {n:6d} cases ({where:7s}, estimated {estimate_seconds(parsed):6.2f} s): "
-              f"loop {loop:7.2f} s, sweep {swept:7.2f} s, loop/sweep {loop / swept:5.2f}")
+        here = estimate < IN_PROCESS_SECONDS or min(free) < FREE_CORES
+        where = "here" if here else "cluster"
+        print(f"  {scheme:20s} {n:6d} cases ({where:7s}, estimated {estimate:6.2f} s, free cores "
+              f"{min(free):4.1f}-{max(free):4.1f}, best of {rounds}): loop {loop:8.3f} s, sweep {swept:8.3f} s, "
+              f"loop/sweep {loop / swept:5.2f}; CPU of this process: loop {loop_cpu:8.3f} s, sweep "
+              f"{swept_cpu:8.3f} s, ratio {loop_cpu / swept_cpu:5.2f}")
 
 
-def main(parts=("passive", "design", "small")) -> None:
+def main(parts=("passive", "mixed", "design", "small")) -> None:
     print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}, {os.cpu_count()} cores, "
           f"python {sys.version.split()[0]}, load average {os.getloadavg()[0]:.1f} (other processes share the cores)")
     if "passive" in parts:
         passive()
+    if "mixed" in parts:
+        mixed()
     if "design" in parts:
         designs()
     if "small" in parts:
@@ -294,4 +435,4 @@ def main(parts=("passive", "design", "small")) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:] or ("passive", "design", "small"))  # e.g. `bench_sweep.py design` for the LQ part only
+    main(sys.argv[1:] or ("passive", "mixed", "design", "small"))  # e.g. `bench_sweep.py design` for the LQ part only

@@ -21,6 +21,12 @@ __all__ = ["evaluate_chunk", "metric_columns", "single_case", "task_spec", "time
 _TASK_KEYS = ("model", "design_model", "base", "metrics", "extra_metrics", "rate_cutoff")
 
 
+#: Parameter sets per batched solve within a chunk. A sweep's chunk of 5000 passive cases solved as one batch
+#: cost 12–18 % more CPU per case than batches of 512–2048 (``benchmarks/bench_sweep.py mixed``, six metrics,
+#: full8): its (N, 16, 16) complex temporaries no longer stay in cache; it also needed ~45 kB per set at once.
+BATCH_SETS = 1024
+
+
 def task_spec(spec: dict) -> dict:
     """The part of a normalised spec that one chunk's evaluation needs (a few hundred bytes).
 
@@ -197,7 +203,7 @@ def _batch(spec: dict, names: list[str], points: np.ndarray, road: str, speed: f
     rms = np.zeros((len(points), 0))
     if spec["metrics"]:
         rms = batch_rms(spec["model"], params, spec["metrics"], spectrum=_spectrum(road), speed=speed,
-                        rate_cutoff=spec["rate_cutoff"], chunk=max(1, len(points))).values
+                        rate_cutoff=spec["rate_cutoff"], chunk=BATCH_SETS).values
     if not spec.get("extra_metrics"):
         return rms
     full = {k: np.broadcast_to(np.asarray(v, dtype=float), (len(points),)) for k, v in params.items()}

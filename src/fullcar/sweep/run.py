@@ -504,10 +504,12 @@ def _table(folder: Path, done: set[int], frames: dict):
 
     if not frames:
         return read_results(folder)
+    # Chunk i holds cases [i·chunk, (i+1)·chunk) in order, so the chunks in index order are the table in
+    # case order; only resumed chunks, read apart, need the sort.
     parts = [frames[i] for i in sorted(frames)]
-    if done:
-        parts.append(read_results(folder, only=done))
-    table = parts[0] if len(parts) == 1 else pandas().concat(parts, ignore_index=True)
+    if not done:
+        return parts[0] if len(parts) == 1 else pandas().concat(parts, ignore_index=True)
+    table = pandas().concat(parts + [read_results(folder, only=done)], ignore_index=True)
     return table.sort_values("case", kind="stable").reset_index(drop=True)
 
 
