@@ -72,6 +72,34 @@ def test_the_returned_table_is_the_folders_table_fresh_and_resumed(tmp_path):
     pd.testing.assert_frame_equal(resumed, fresh, check_exact=True)
 
 
+def test_local_workers_are_spawned_with_the_stated_malloc_thresholds(monkeypatch):
+    """The nannies read their environment when the cluster is made: it must then hold MALLOC_ENVIRON in
+    place of Dask's 65536-byte trim threshold (which turns off glibc's adaptive mmap threshold), and keep
+    Dask's one BLAS thread; Dask's own setting is restored afterwards. Reference: Dask's configuration,
+    read where the nanny reads it, by a stand-in for LocalCluster."""
+    import dask
+    import distributed
+
+    from fullcar.sweep.run import MALLOC_ENVIRON
+
+    module = sys.modules["fullcar.sweep.run"]
+    seen = {}
+
+    class Cluster:
+        def __init__(self, **options):
+            seen.update(dask.config.get("distributed.nanny.pre-spawn-environ"))
+            self.options = options
+
+    monkeypatch.setattr(distributed, "LocalCluster", Cluster)
+    monkeypatch.setattr(distributed, "Client", lambda cluster: ("client", cluster))
+    before = dict(dask.config.get("distributed.nanny.pre-spawn-environ"))
+    (_, cluster), _ = module._local_client(2)
+    assert {k: seen[k] for k in MALLOC_ENVIRON} == MALLOC_ENVIRON
+    assert str(seen["OPENBLAS_NUM_THREADS"]) == "1"
+    assert cluster.options["n_workers"] == 2 and cluster.options["threads_per_worker"] == 1
+    assert dict(dask.config.get("distributed.nanny.pre-spawn-environ")) == before
+
+
 def test_eta_weights_each_scheme_by_its_measured_cost_per_case():
     """Passive cases measured at 1 ms, designs at 100 ms: the ETA is the remaining cases of each times its
     cost, over the parallelism seen (2 task-seconds per second here). A scheme not yet measured takes its

@@ -39,8 +39,8 @@ from .evaluate import evaluate_chunk, task_spec, timed_chunk
 from .spec import PASSIVE, SweepSpec, load_spec, parse_spec
 from .store import audit, chunk_path, prepare, read_manifest, read_results, write_chunk, write_manifest, write_record
 
-__all__ = ["run", "as_spec", "chunk_tasks", "distributed_module", "lazy_chunk", "estimate_seconds",
-           "IN_PROCESS_SECONDS", "CASE_SECONDS", "FREE_CORES"]
+__all__ = ["run", "as_spec", "chunk_tasks", "distributed_module", "lazy_chunk", "estimate_seconds", "worker_environ",
+           "MALLOC_ENVIRON", "IN_PROCESS_SECONDS", "CASE_SECONDS", "FREE_CORES"]
 
 #: Work (s of one core, estimated by :func:`estimate_seconds`) below which a sweep without a client runs in
 #: this process. Measured here (``benchmarks/bench_sweep.py``, idle machine): a local cluster of 2 workers
@@ -191,10 +191,49 @@ def estimate_seconds(spec: SweepSpec, skip: set[int] = frozenset()) -> float:
     return total
 
 
+#: glibc's malloc settings for local workers, bytes: blocks up to 32 MiB from the heap (a batched solve's
+#: temporaries are a few MiB each), and up to 256 MiB of freed heap kept for the next chunk.
+MALLOC_ENVIRON = {"MALLOC_MMAP_THRESHOLD_": 32 * 2**20, "MALLOC_TRIM_THRESHOLD_": 256 * 2**20}
+
+
+def worker_environ() -> dict:
+    """The environment a local cluster's nannies set before they spawn a worker: Dask's, with
+    :data:`MALLOC_ENVIRON` in place of its ``MALLOC_TRIM_THRESHOLD_`` of 65536.
+
+    Dask sets that threshold so that workers hand freed memory back to the
+    system; set at all, it turns off glibc's adaptive mmap threshold, so every
+    temporary of a batched solve (a few MiB) was mapped, faulted in and
+    unmapped again. Measured on chunks of 5000 six-metric passive cases on 2
+    workers (load average 8): 40–54 µs of system time per case with Dask's
+    setting, 4–18 with these (user time 210–296 µs either way). Stated
+    values, not Dask's removed: a nanny sets its variables in the driver's own
+    environment too, so an earlier cluster's would otherwise be inherited.
+
+    Returns
+    -------
+    dict
+        Variable → value (one BLAS thread per worker among them).
+
+    Examples
+    --------
+    >>> environ = worker_environ()
+    >>> environ["MALLOC_TRIM_THRESHOLD_"] == 256 * 2**20, str(environ.get("OPENBLAS_NUM_THREADS"))
+    (True, '1')
+    """
+    import dask
+
+    distributed_module()  # its defaults enter dask's configuration when it is imported
+    return dict(dask.config.get("distributed.nanny.pre-spawn-environ", default={}) or {}) | MALLOC_ENVIRON
+
+
 def _local_client(workers: int | None):
+    import dask
+
     distributed = distributed_module()
-    cluster = distributed.LocalCluster(n_workers=workers or 2, threads_per_worker=1, processes=True,
-                                       host="127.0.0.1", dashboard_address="127.0.0.1:0")
+    # The nannies read their environment when they are made: a worker a nanny restarts gets it too.
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": worker_environ()}):
+        cluster = distributed.LocalCluster(n_workers=workers or 2, threads_per_worker=1, processes=True,
+                                           host="127.0.0.1", dashboard_address="127.0.0.1:0")
     return distributed.Client(cluster), cluster
 
 
