@@ -1,7 +1,7 @@
 """One chunk of a sweep, evaluated where a worker runs it: cases in, one table row per case out.
 
 Passive cases of one (road, speed) go through :func:`fullcar.analysis.batch.batch_rms`
-at once (the batched builders and the batched Lyapunov solve). A control
+together, in batches of :data:`BATCH_SETS` (the batched builders and the batched Lyapunov solve). A control
 scheme is designed case by case (:func:`fullcar.design.design` on the design
 model, the seat lumped, then :meth:`Controller.close` on the plant) and
 evaluated by :func:`fullcar.analysis.covariance.covariance_rms`: each case
