@@ -34,14 +34,16 @@ progress lines, timed as they arrive), and the same command without
 ``--workers`` (the default path: in this process when fewer than
 ``FREE_CORES`` cores are free); against the single-case API in a plain loop over the
 same cases (``covariance_rms`` of each ``Vehicle``, timed on 300 of them)
-and ``batch_rms`` in this process. Interleaved, best of ``MIXED_ROUNDS``.
+and ``batch_rms`` in this process. ``MIXED_ROUNDS`` interleaved rounds, each printed.
 
 ``bench_sweep.py small``: sweeps as a user starts them (``run(spec)``, no
 client: in this process below ``IN_PROCESS_SECONDS`` of estimated work or
 when fewer than ``FREE_CORES`` cores are free, else a fresh local cluster,
 its start included) against the single-case API in a
-plain loop over the same cases, side by side in this process; the ratio
-loop time / sweep time must stay at or above 1 (a sweep never loses to the loop).
+plain loop over the same cases, side by side in this process, in wall and
+in this process's CPU time, with the free cores seen; the goal is a ratio
+loop / sweep at or above 1 (a sweep never loses to the loop), which a sweep of
+ten designs in this process misses by its fixed cost (docs/sweeps.md).
 """
 
 from __future__ import annotations
