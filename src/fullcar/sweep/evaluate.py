@@ -1,7 +1,7 @@
 """One chunk of a sweep, evaluated where a worker runs it: cases in, one table row per case out.
 
 Passive cases of one (road, speed) go through :func:`fullcar.analysis.batch.batch_rms`
-at once (the batched builders and the batched Lyapunov solve). A control
+together, in batches of :data:`BATCH_SETS` (the batched builders and the batched Lyapunov solve). A control
 scheme is designed case by case (:func:`fullcar.design.design` on the design
 model, the seat lumped, then :meth:`Controller.close` on the plant) and
 evaluated by :func:`fullcar.analysis.covariance.covariance_rms`: each case
@@ -19,6 +19,12 @@ __all__ = ["evaluate_chunk", "metric_columns", "single_case", "task_spec", "time
 #: What a chunk's evaluation reads of the normalised spec: the grid, samples and ties are not among it
 #: (each task carries its own cases' points), so a task's payload does not grow with the grid.
 _TASK_KEYS = ("model", "design_model", "base", "metrics", "extra_metrics", "rate_cutoff")
+
+
+#: Parameter sets per batched solve within a chunk. A sweep's chunk of 5000 passive cases solved as one batch
+#: cost 12–18 % more CPU per case than batches of 512–2048 (``benchmarks/bench_sweep.py mixed``, six metrics,
+#: full8): its (N, 16, 16) complex temporaries no longer stay in cache; it also needed ~45 kB per set at once.
+BATCH_SETS = 1024
 
 
 def task_spec(spec: dict) -> dict:
@@ -156,17 +162,16 @@ def _designs(spec: dict, names: list[str], points: np.ndarray, scheme: str, road
     are cached where they are built). Each case is then exactly
     :func:`single_case`'s computation.
     """
-    from fullcar.design import load_scheme
     from fullcar.errors import FullcarError
     from fullcar.vehicle import Vehicle
 
-    from .spec import base_set, split_scheme
+    from .spec import base_set, load_entry_scheme, split_scheme
 
     values = np.full((len(points), len(spec["metrics"]) + len(spec.get("extra_metrics", ()))), np.nan)
     errors = [""] * len(points)
     try:
         base = base_set(spec["model"], spec["base"])  # as single_case: a user model's set may be all in [base]
-        chosen = load_scheme(split_scheme(scheme)[0])
+        chosen = load_entry_scheme(split_scheme(scheme)[0])
         spectrum = _spectrum(road)
     except (FullcarError, ArithmeticError, np.linalg.LinAlgError, ValueError) as exc:
         return values, [_message(exc)] * len(points)
@@ -198,7 +203,7 @@ def _batch(spec: dict, names: list[str], points: np.ndarray, road: str, speed: f
     rms = np.zeros((len(points), 0))
     if spec["metrics"]:
         rms = batch_rms(spec["model"], params, spec["metrics"], spectrum=_spectrum(road), speed=speed,
-                        rate_cutoff=spec["rate_cutoff"], chunk=max(1, len(points))).values
+                        rate_cutoff=spec["rate_cutoff"], chunk=BATCH_SETS).values
     if not spec.get("extra_metrics"):
         return rms
     full = {k: np.broadcast_to(np.asarray(v, dtype=float), (len(points),)) for k, v in params.items()}

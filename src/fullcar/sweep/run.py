@@ -39,8 +39,8 @@ from .evaluate import evaluate_chunk, task_spec, timed_chunk
 from .spec import PASSIVE, SweepSpec, load_spec, parse_spec
 from .store import audit, chunk_path, prepare, read_manifest, read_results, write_chunk, write_manifest, write_record
 
-__all__ = ["run", "as_spec", "chunk_tasks", "distributed_module", "lazy_chunk", "estimate_seconds",
-           "IN_PROCESS_SECONDS", "CASE_SECONDS", "FREE_CORES"]
+__all__ = ["run", "as_spec", "chunk_tasks", "distributed_module", "lazy_chunk", "estimate_seconds", "worker_environ",
+           "MALLOC_ENVIRON", "IN_PROCESS_SECONDS", "CASE_SECONDS", "FREE_CORES"]
 
 #: Work (s of one core, estimated by :func:`estimate_seconds`) below which a sweep without a client runs in
 #: this process. Measured here (``benchmarks/bench_sweep.py``, idle machine): a local cluster of 2 workers
@@ -191,10 +191,49 @@ def estimate_seconds(spec: SweepSpec, skip: set[int] = frozenset()) -> float:
     return total
 
 
+#: glibc's malloc settings for local workers, bytes: blocks up to 32 MiB from the heap (a batched solve's
+#: temporaries are a few MiB each), and up to 256 MiB of freed heap kept for the next chunk.
+MALLOC_ENVIRON = {"MALLOC_MMAP_THRESHOLD_": 32 * 2**20, "MALLOC_TRIM_THRESHOLD_": 256 * 2**20}
+
+
+def worker_environ() -> dict:
+    """The environment a local cluster's nannies set before they spawn a worker: Dask's, with
+    :data:`MALLOC_ENVIRON` in place of its ``MALLOC_TRIM_THRESHOLD_`` of 65536.
+
+    Dask sets that threshold so that workers hand freed memory back to the
+    system; set at all, it turns off glibc's adaptive mmap threshold, so every
+    temporary of a batched solve (a few MiB) was mapped, faulted in and
+    unmapped again. Measured on chunks of 5000 six-metric passive cases on 2
+    workers (load average 8): 40–54 µs of system time per case with Dask's
+    setting, 4–18 with these (user time 210–296 µs either way). Stated
+    values, not Dask's removed: a nanny sets its variables in the driver's own
+    environment too, so an earlier cluster's would otherwise be inherited.
+
+    Returns
+    -------
+    dict
+        Variable → value (one BLAS thread per worker among them).
+
+    Examples
+    --------
+    >>> environ = worker_environ()
+    >>> environ["MALLOC_TRIM_THRESHOLD_"] == 256 * 2**20, str(environ.get("OPENBLAS_NUM_THREADS"))
+    (True, '1')
+    """
+    import dask
+
+    distributed_module()  # its defaults enter dask's configuration when it is imported
+    return dict(dask.config.get("distributed.nanny.pre-spawn-environ", default={}) or {}) | MALLOC_ENVIRON
+
+
 def _local_client(workers: int | None):
+    import dask
+
     distributed = distributed_module()
-    cluster = distributed.LocalCluster(n_workers=workers or 2, threads_per_worker=1, processes=True,
-                                       host="127.0.0.1", dashboard_address="127.0.0.1:0")
+    # The nannies read their environment when they are made: a worker a nanny restarts gets it too.
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": worker_environ()}):
+        cluster = distributed.LocalCluster(n_workers=workers or 2, threads_per_worker=1, processes=True,
+                                           host="127.0.0.1", dashboard_address="127.0.0.1:0")
     return distributed.Client(cluster), cluster
 
 
@@ -480,11 +519,12 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
             note(f"sweep: resuming, {len(done)} chunk(s) ({finished} cases) already finished")
         meter = _Progress(spec, tasks, finished, progress)
         records = _Records(folder)
+        frames: dict[int, object] = {}
         try:
             if here:
-                _run_here(spec, tasks, folder, records, meter)
+                _run_here(spec, tasks, folder, records, meter, frames)
             else:
-                _run_cluster(spec, tasks, folder, records, meter, client, workers, note)
+                _run_cluster(spec, tasks, folder, records, meter, client, workers, note, frames)
         except BaseException:
             records.flush()
             state = audit(folder, records.body)
@@ -493,22 +533,41 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
             raise
         records.flush()
         meter.add({}, force=True)
+        return _table(folder, done, frames)
+
+
+def _table(folder: Path, done: set[int], frames: dict):
+    """The results table: this run's chunks as computed (their files were written from these very frames,
+    so reading and hashing them back again was only a fixed cost), the chunks resumed from the folder read."""
+    from fullcar.optional import pandas
+
+    if not frames:
         return read_results(folder)
+    # Chunk i holds cases [i·chunk, (i+1)·chunk) in order, so the chunks in index order are the table in
+    # case order; only resumed chunks, read apart, need the sort.
+    parts = [frames[i] for i in sorted(frames)]
+    if not done:
+        return parts[0] if len(parts) == 1 else pandas().concat(parts, ignore_index=True)
+    table = pandas().concat(parts + [read_results(folder, only=done)], ignore_index=True)
+    return table.sort_values("case", kind="stable").reset_index(drop=True)
 
 
-def _finish(spec: SweepSpec, folder: Path, index: int, frame, seconds: dict, records: _Records, meter) -> None:
+def _finish(spec: SweepSpec, folder: Path, index: int, frame, seconds: dict, records: _Records, meter,
+            frames: dict) -> None:
     records.add(index, write_chunk(folder, index, frame, spec.hash))
+    frames[index] = frame
     meter.add(seconds)
 
 
-def _run_here(spec: SweepSpec, tasks: list, folder: Path, records: _Records, meter) -> None:
+def _run_here(spec: SweepSpec, tasks: list, folder: Path, records: _Records, meter, frames: dict) -> None:
     data, names, groups = task_spec(spec.data), spec.parameters(), spec.groups()
     for index, cases, points, group in tasks:
         frame, seconds = timed_chunk(data, names, cases, points, groups, group)
-        _finish(spec, folder, index, frame, seconds, records, meter)
+        _finish(spec, folder, index, frame, seconds, records, meter, frames)
 
 
-def _run_cluster(spec: SweepSpec, tasks: list, folder: Path, records: _Records, meter, client, workers, note) -> None:
+def _run_cluster(spec: SweepSpec, tasks: list, folder: Path, records: _Records, meter, client, workers, note,
+                 frames: dict) -> None:
     distributed = distributed_module()
     own, done = None, False
     if client is None:
@@ -530,7 +589,7 @@ def _run_cluster(spec: SweepSpec, tasks: list, folder: Path, records: _Records, 
                     raise ExecutionError(f"chunk {futures[future]}: its workers died while running it ({exc}); "
                                          f"the finished chunks are kept in {folder}: give the workers more "
                                          "memory or a smaller chunk, and rerun with --resume") from None
-                _finish(spec, folder, futures[future], frame, seconds, records, meter)
+                _finish(spec, folder, futures[future], frame, seconds, records, meter, frames)
         finally:
             pending = [f for f in futures if not f.done()]
             if pending:
