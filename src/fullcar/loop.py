@@ -22,6 +22,7 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
+from fullcar.linalg.resolvent import transfer
 from fullcar.vehicle import RoadMatrices
 
 __all__ = ["ClosedLoop", "LoopMatrices", "RoadSystem", "LAWS"]
@@ -118,6 +119,10 @@ class LoopMatrices(NamedTuple):
     def return_difference(self, f) -> np.ndarray:
         """I + L(i2πf) with the loop broken at the actuator commands, L = K (sI − A)⁻¹ B; shape (F, m, m).
 
+        One eigendecomposition of A and one product for all frequencies,
+        L = (K V) diag(1/(s − λ)) (V⁻¹ B), or batched solves when V is
+        ill-conditioned (:func:`fullcar.linalg.resolvent.transfer`).
+
         Parameters
         ----------
         f : array_like, shape (F,)
@@ -138,9 +143,7 @@ class LoopMatrices(NamedTuple):
         ((2, 1, 1), [1.0, 1.0])
         """
         s = 2j * np.pi * np.asarray(f, dtype=float)
-        n = self.A.shape[0]
-        X = np.linalg.solve(s[:, None, None] * np.eye(n) - self.A, np.broadcast_to(self.B, (s.size,) + self.B.shape))
-        return np.eye(self.B.shape[1])[None] + np.einsum("mz,fzk->fmk", self.K, X)
+        return transfer(self.A, self.B, self.K, np.eye(self.B.shape[1]), s, refine=True).response
 
 
 class RoadSystem(Protocol):

@@ -13,7 +13,7 @@ import pytest
 
 from analysis_loops import LqrLoop, MatrixSystem
 from fullcar.analysis import frequency_response
-from fullcar.analysis.frequency import MODAL_CONDITION_LIMIT
+from fullcar.linalg.resolvent import MODAL_CONDITION_LIMIT
 from fullcar.errors import InputError
 from fullcar.vehicle import Vehicle
 

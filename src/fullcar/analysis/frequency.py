@@ -3,20 +3,14 @@
 For ż = A z + G w, y = C z + D w with w = [r, ṙ] (road displacements, m, then
 rates, m/s), the response to the road displacements is
 
-    H(s) = H_w(s)[:, :r] + s · H_w(s)[:, r:],   H_w(s) = C (sI − A)⁻¹ G + D.
+    H(s) = H_w(s)[:, :r] + s · H_w(s)[:, r:],   H_w(s) = C (sI − A)⁻¹ G + D,
 
-With A = V Λ V⁻¹ (one eigendecomposition) and s(sI − A)⁻¹ = I + A(sI − A)⁻¹,
-
-    H(s) = Σ_k R_k / (s − λ_k) + (D_r + C G_ṙ) + s D_ṙ,
-    R_k = (C V)_k ((V⁻¹G_r)_k + λ_k (V⁻¹G_ṙ)_k),
-
-so all frequencies are one complex product of (F, n) by (n, ny·r). Its
-rounding error grows with the condition number κ(V) of the eigenvector
-matrix (about κ·ε relative to the response's peak); above
-:data:`MODAL_CONDITION_LIMIT` = 10⁶, where that bound passes 10⁻¹⁰, the function
-falls back to one batched LU solve of (sI − A) X = G per frequency, which
-has no such amplification (defective and near-defective A).
-"""
+that is C (sI − A)⁻¹ (G_r + s G_ṙ) + D_r + s D_ṙ: one call of
+:func:`fullcar.linalg.resolvent.transfer`, which takes one eigendecomposition
+and one complex product for all frequencies, and falls back to batched LU
+solves when the eigenvector matrix's condition number passes
+:data:`fullcar.linalg.resolvent.MODAL_CONDITION_LIMIT` = 10⁶ (defective and
+near-defective A)."""
 
 from __future__ import annotations
 
@@ -26,17 +20,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from fullcar.errors import InputError
+from fullcar.linalg.resolvent import METHODS, MODAL_CONDITION_LIMIT, transfer
 from fullcar.validation import choice, frequencies
 from fullcar.vehicle import ROAD_FORMS
 
 from .results import Result
 from .signals import road_system
 
-__all__ = ["MODAL_CONDITION_LIMIT", "FrequencyResponse", "frequency_response", "METHODS"]
-
-#: κ(V) above which :func:`frequency_response`'s modal expansion gives way to batched solves.
-MODAL_CONDITION_LIMIT = 1e6
-METHODS = ("auto", "modal", "solve")
+__all__ = ["FrequencyResponse", "frequency_response"]
 
 
 @dataclass
@@ -166,35 +157,6 @@ class FrequencyResponse(Result):
         return columns
 
 
-def _modal(lam, V, G, C, D, s, nr, rates):
-    W = np.linalg.solve(V, G)
-    CV = C @ V
-    if rates:
-        residue_inputs, constant, slope = W, D.astype(complex), None
-    else:
-        residue_inputs = W[:, :nr] + lam[:, None] * W[:, nr:]
-        constant, slope = D[:, :nr] + C @ G[:, nr:], D[:, nr:]
-    residues = CV.T[:, :, None] * residue_inputs[:, None, :]  # (n, ny, nu)
-    n, ny, nu = residues.shape
-    # The constant and the s-proportional terms ride along as two more "poles"
-    # of the same product: broadcasting them onto (F, ny, nu) separately costs more than the product.
-    rows = [residues.reshape(n, ny * nu), constant.reshape(1, ny * nu)]
-    basis = [1.0 / (s[:, None] - lam[None, :]), np.ones((s.size, 1))]
-    if slope is not None and np.any(slope):
-        rows.append(slope.reshape(1, ny * nu))
-        basis.append(s[:, None])
-    H = np.hstack(basis) @ np.vstack(rows).astype(complex)
-    return H.reshape(s.size, ny, nu)
-
-
-def _solve(A, G, C, D, s, nr, rates):
-    n = A.shape[0]
-    resolvent = s[:, None, None] * np.eye(n)[None] - A[None]
-    X = np.linalg.solve(resolvent, np.broadcast_to(G.astype(complex), (s.size,) + G.shape))
-    Hw = C @ X + D[None]
-    return Hw if rates else Hw[:, :, :nr] + s[:, None, None] * Hw[:, :, nr:]
-
-
 def frequency_response(system, f=None, outputs="all", *, omega=None, road_form: str = "displacement",
                        method: str = "auto") -> FrequencyResponse:
     """H from the road to ``outputs`` of ``system`` at frequencies ``f`` (Hz) or ``omega`` (rad/s).
@@ -213,7 +175,7 @@ def frequency_response(system, f=None, outputs="all", *, omega=None, road_form: 
         From the road displacements r (m; r columns) or from w = [r, ṙ] (2r
         columns), as in :meth:`fullcar.vehicle.Vehicle.system`.
     method : {"auto", "modal", "solve"}
-        "auto": modal unless κ(V) > :data:`MODAL_CONDITION_LIMIT`.
+        "auto": modal unless κ(V) > :data:`~fullcar.linalg.resolvent.MODAL_CONDITION_LIMIT`.
 
     Returns
     -------
@@ -246,13 +208,9 @@ def frequency_response(system, f=None, outputs="all", *, omega=None, road_form: 
     nr = rm.G.shape[1] // 2
     rates = road_form == "rates"
     s = 2j * math.pi * freq
-    lam, V = np.linalg.eig(rm.A)
-    condition = float(np.linalg.cond(V)) if rm.A.size else 1.0
-    use = method if method != "auto" else ("modal" if condition <= MODAL_CONDITION_LIMIT else "solve")
-    if use == "modal":
-        H = _modal(lam, V, rm.G, rm.C, rm.D, s, nr, rates)
-    else:
-        H = _solve(rm.A, rm.G, rm.C, rm.D, s, nr, rates)
+    G, D = (rm.G, rm.D) if rates else (rm.G[:, :nr], rm.D[:, :nr])
+    B_s, D_s = (None, None) if rates else (rm.G[:, nr:], rm.D[:, nr:])
+    H, use, condition = transfer(rm.A, G, rm.C, D, s, B_s=B_s, D_s=D_s, method=method)
     names = tuple(system.road_inputs) if rates else tuple(system.road_inputs[:nr])
     input_units = ("m",) * nr + ("m/s",) * nr if rates else ("m",) * nr
     return FrequencyResponse(freq, tuple(rm.outputs), names, tuple(rm.units), input_units, H, use, condition)

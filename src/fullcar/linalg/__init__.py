@@ -1,5 +1,6 @@
-"""Ground-floor numerics: our own Riccati and Sylvester/Lyapunov solvers, used where they beat SciPy's (measured).
+"""Ground-floor numerics: our own Riccati, Sylvester/Lyapunov and transfer-matrix kernels, where they beat SciPy.
 
 * :mod:`.sylvester` — Schur forms, Bartels–Stewart Sylvester and Lyapunov solves on cached factors.
 * :mod:`.riccati` — the continuous algebraic Riccati equation, and its split off states no input reaches.
+* :mod:`.resolvent` — transfer matrices C (sI − A)⁻¹ B + D at many frequencies, by one modal product.
 """
