@@ -77,6 +77,20 @@ def test_refinement_is_what_brings_the_graded_lqg_loop_within_1e10_and_closer_to
     assert _peak_relative(refined, reference) < _peak_relative(solved, reference) < 1e-10
 
 
+def test_where_the_first_order_correction_fails_the_check_takes_the_solves():
+    """The "balanced" scheme's LQG loop broken at plant and estimator (the paper's design model: seat lumped,
+    20 m/s): balanced, κ(V) is below the limit, but the refined expansion is off by about 1e-8 at 0.01 Hz;
+    the check against LU solves catches it."""
+    controller = lqg(Vehicle("full7", seat="lump"), "balanced", "production", speed=20.0)
+    parts = controller.close(Vehicle("full8")).loop_matrices(())
+    s = 2j * np.pi * F
+    auto = transfer(parts.A, parts.B, parts.K, np.eye(4), s, refine=True)
+    forced = transfer(parts.A, parts.B, parts.K, np.eye(4), s, method="modal", refine=True)
+    solved = _solved_return_difference(parts, F)
+    assert forced.condition <= MODAL_CONDITION_LIMIT and _peak_relative(forced.response, solved) > 1e-9
+    assert auto.method == "solve" and _peak_relative(auto.response, solved) < 1e-13
+
+
 def test_near_defective_loop_falls_back_to_solves_and_matches_the_closed_form():
     delta = 1e-11
     A = np.array([[-1.0, 1.0], [0.0, -1.0 - delta]])

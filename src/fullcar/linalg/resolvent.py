@@ -24,17 +24,26 @@ Two errors bound its accuracy:
 * the eigendecomposition's own backward error, ε‖A‖ in a norm that mixes
   A's scales. A loop with a Kalman estimator is graded (‖A‖ ≈ 10⁷ with poles
   at 10⁻² rad/s): its slow modes' residues lose digits, 2·10⁻⁹ of the peak
-  at 0.01 Hz where the LU solves, row by row, keep 6·10⁻¹¹. ``refine=True``
-  removes this to first order: with P = V⁻¹(A V − V Λ), the residual of the
-  computed decomposition measured in A's own coordinates,
-  (sI − A)⁻¹ = V (Δ + Δ P Δ + …) V⁻¹, Δ = (sI − Λ)⁻¹, and V⁻¹B takes one
-  step of refinement. The Δ P Δ term costs one (n × n) by (n × F·k) product,
-  and the result is then closer to a 40-digit reference than the LU solves
-  are (7·10⁻¹² against 6·10⁻¹¹ on that loop).
+  at 0.01 Hz where the LU solves, row by row, keep 6·10⁻¹¹.
+
+``refine=True`` (what the loop margins use) deals with the second: A is
+balanced first by an exact power-of-two diagonal similarity (κ(V) is then
+the one of the coordinates the sum is taken in), V⁻¹B takes one step of
+refinement, and the expansion is corrected to first order in the computed
+decomposition's residual: with P = V⁻¹(A V − V Λ),
+(sI − A)⁻¹ = V (Δ + Δ P Δ + …) V⁻¹, Δ = (sI − Λ)⁻¹; the Δ P Δ term costs one
+(n × n) by (n × F·k) product. On that loop the result is closer to a
+40-digit reference than the LU solves are (6·10⁻¹² against 6·10⁻¹¹). The
+first-order term holds while the decomposition's error is small, which no
+cheap bound tells: ``method="auto"`` checks the result against LU solves at
+both ends of the grid and where the correction is largest, and takes the
+solves everywhere when they differ by more than :data:`CHECK_TOLERANCE`
+(10⁻¹⁰) of the peak (the "balanced" scheme's LQG loop broken at both the
+plant and the estimator, 76 states, takes them).
 
 Measured on one thread (52 states, 4 inputs and outputs, 2000 frequencies):
 the modal product takes about 4 ms, with ``refine`` about 30 ms, the batched
-solves about 300 ms.
+solves 200–370 ms.
 """
 
 from __future__ import annotations
@@ -42,11 +51,14 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from scipy import linalg
 
-__all__ = ["MODAL_CONDITION_LIMIT", "METHODS", "Transfer", "transfer"]
+__all__ = ["MODAL_CONDITION_LIMIT", "CHECK_TOLERANCE", "METHODS", "Transfer", "transfer"]
 
 #: κ(V) above which :func:`transfer`'s modal expansion gives way to batched solves.
 MODAL_CONDITION_LIMIT = 1e6
+#: Peak-relative agreement with LU solves that :func:`transfer` with ``refine`` checks (see the module).
+CHECK_TOLERANCE = 1e-10
 #: ``method`` of :func:`transfer`: "auto" is modal unless κ(V) > :data:`MODAL_CONDITION_LIMIT`.
 METHODS = ("auto", "modal", "solve")
 
@@ -96,14 +108,15 @@ def _modal(A, lam, V, B, C, D, s, B_s, D_s, refine):
         rows.append(D_s.reshape(1, p * k))
         basis.append(s[:, None])
     H = (np.hstack(basis) @ np.vstack(rows).astype(complex)).reshape(s.size, p, k)
-    if refine and n:
-        # With A V = V (Λ + P), P = V⁻¹(A V − V Λ) the computed decomposition's residual, to first
-        # order (sI − A)⁻¹ = V (Δ + Δ P Δ) V⁻¹, Δ = (sI − Λ)⁻¹: the Δ P Δ term, one (n × n) by (n × F·k) product.
-        P = np.linalg.solve(V, A @ V - V * lam)
-        Y = (poles.T[:, :, None] * W[:, None, :]).reshape(n, s.size * k)
-        Z = poles.T[:, :, None] * (P @ Y).reshape(n, s.size, k)
-        H += (CV @ Z.reshape(n, s.size * k)).reshape(p, s.size, k).transpose(1, 0, 2)
-    return H
+    if not (refine and n):
+        return H, None
+    # With A V = V (Λ + P), P = V⁻¹(A V − V Λ) the computed decomposition's residual, to first
+    # order (sI − A)⁻¹ = V (Δ + Δ P Δ) V⁻¹, Δ = (sI − Λ)⁻¹: the Δ P Δ term, one (n × n) by (n × F·k) product.
+    P = np.linalg.solve(V, A @ V - V * lam)
+    Y = (poles.T[:, :, None] * W[:, None, :]).reshape(n, s.size * k)
+    Z = poles.T[:, :, None] * (P @ Y).reshape(n, s.size, k)
+    correction = (CV @ Z.reshape(n, s.size * k)).reshape(p, s.size, k).transpose(1, 0, 2)
+    return H + correction, np.abs(correction).max(axis=(1, 2))
 
 
 def _solve(A, B, C, D, s, B_s, D_s):
@@ -138,9 +151,10 @@ def transfer(A, B, C, D, s, *, B_s=None, D_s=None, method: str = "auto", refine:
     method : {"auto", "modal", "solve"}
         "auto": modal unless κ(V) > :data:`MODAL_CONDITION_LIMIT`.
     refine : bool
-        Correct the modal expansion to first order in the eigendecomposition's
-        residual A V − V Λ, measured in A's own coordinates (see the module);
-        not with ``B_s``.
+        Balance A, correct the modal expansion to first order in the
+        eigendecomposition's residual A V − V Λ and (with ``method="auto"``)
+        check it against LU solves at a few frequencies (see the module); not
+        with ``B_s``.
 
     Returns
     -------
@@ -175,11 +189,23 @@ def transfer(A, B, C, D, s, *, B_s=None, D_s=None, method: str = "auto", refine:
     B_s = None if B_s is None else np.asarray(B_s, dtype=float)
     D_s = None if D_s is None else np.asarray(D_s, dtype=float)
     s = np.asarray(s, dtype=complex)
-    lam, V = np.linalg.eig(A)
+    A_m, B_m, C_m = A, B, C
+    if refine and A.size:
+        # Powers of two: the similarity is exact, and κ(V) is the one of the coordinates the sum is taken in.
+        A_m, (scale, _) = linalg.matrix_balance(A, permute=False, separate=True)
+        B_m, C_m = B / scale[:, None], C * scale[None, :]
+    lam, V = np.linalg.eig(A_m)
     condition = float(np.linalg.cond(V)) if A.size else 1.0
     use = method if method != "auto" else ("modal" if condition <= MODAL_CONDITION_LIMIT else "solve")
     if use == "modal":
-        H = _modal(A, lam, V, B, C, D, s, B_s, D_s, refine)
-    else:
+        H, correction = _modal(A_m, lam, V, B_m, C_m, D, s, B_s, D_s, refine)
+        if correction is not None and method == "auto" and s.size:
+            # The first-order correction holds while the decomposition's error is small; checked against LU
+            # solves where it is largest and at both ends of the grid, else solves everywhere.
+            at = np.unique([0, s.size - 1, int(np.argmax(correction))])
+            check = _solve(A, B, C, D, s[at], None, None)
+            if np.abs(H[at] - check).max() > CHECK_TOLERANCE * max(np.abs(H).max(), np.finfo(float).tiny):
+                use = "solve"
+    if use == "solve":
         H = _solve(A, B, C, D, s, B_s, D_s)
     return Transfer(H, use, condition)
