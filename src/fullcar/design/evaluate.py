@@ -296,15 +296,13 @@ def margins(loop, f=None) -> dict:
         raise InputError(f"loop: unstable{' on ' + on if on else ''} (closed-loop pole at "
                          f"{poles[np.argmax(poles.real)]:.4g} rad/s): stability margins describe a stable loop only")
     f = np.logspace(-2, 3, 2000) if f is None else frequencies("f", f)
-    sv = np.linalg.svd(parts.return_difference(f), compute_uv=False)[:, -1]
-    k = int(np.argmin(sv))
+    k, sv_k = _weakest(parts.return_difference(f))
     # Refine around the minimum on a fine local grid.
     lo, hi = f[max(k - 1, 0)], f[min(k + 1, f.size - 1)]
     fine = np.linspace(lo, hi, 200)
-    sv_fine = np.linalg.svd(parts.return_difference(fine), compute_uv=False)[:, -1]
-    j = int(np.argmin(sv_fine))
-    alpha = float(min(sv_fine[j], sv[k]))
-    at = float(fine[j] if sv_fine[j] <= sv[k] else f[k])
+    j, sv_j = _weakest(parts.return_difference(fine))
+    alpha = float(min(sv_j, sv_k))
+    at = float(fine[j] if sv_j <= sv_k else f[k])
     # DC is exact and often the weakest point of an output feedback (slow estimator modes), below any grid.
     dc = _dc_sigma_min(parts)
     if dc < alpha:
@@ -313,6 +311,14 @@ def margins(loop, f=None) -> dict:
     upper = math.inf if alpha >= 1 else 1 / (1 - alpha)
     return {"sigma_min": alpha, "at_hz": at, "gain_margin": [1 / (1 + alpha), upper],
             "phase_margin_deg": math.degrees(2 * math.asin(min(alpha / 2, 1.0))), "at_grid_edge": bool(edge)}
+
+
+def _weakest(T: np.ndarray) -> tuple[int, float]:
+    """(index, σ_min) of the frequency where σ_min(T) is least: found on the Gram matrices' eigenvalues (half
+    the cost of a batched SVD), its σ_min then taken by an SVD of that matrix alone."""
+    gram = np.linalg.eigvalsh(np.conj(np.swapaxes(T, 1, 2)) @ T)[:, 0]
+    k = int(np.argmin(gram))
+    return k, float(np.linalg.svd(T[k], compute_uv=False)[-1])
 
 
 def _dc_sigma_min(parts: LoopMatrices) -> float:

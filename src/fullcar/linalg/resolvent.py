@@ -113,8 +113,9 @@ def _modal(A, lam, V, B, C, D, s, B_s, D_s, refine):
     # With A V = V (Λ + P), P = V⁻¹(A V − V Λ) the computed decomposition's residual, to first
     # order (sI − A)⁻¹ = V (Δ + Δ P Δ) V⁻¹, Δ = (sI − Λ)⁻¹: the Δ P Δ term, one (n × n) by (n × F·k) product.
     P = np.linalg.solve(V, A @ V - V * lam)
-    Y = (poles.T[:, :, None] * W[:, None, :]).reshape(n, s.size * k)
-    Z = poles.T[:, :, None] * (P @ Y).reshape(n, s.size, k)
+    along = 1.0 / (s[None, :] - lam[:, None])  # Δ as (n, F): the products below then run on contiguous rows
+    Y = (along[:, :, None] * W[:, None, :]).reshape(n, s.size * k)
+    Z = along[:, :, None] * (P @ Y).reshape(n, s.size, k)
     correction = (CV @ Z.reshape(n, s.size * k)).reshape(p, s.size, k).transpose(1, 0, 2)
     return H + correction, np.abs(correction).max(axis=(1, 2))
 
