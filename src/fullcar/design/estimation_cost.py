@@ -212,7 +212,7 @@ def estimation_cost(vehicle, schemes=("li-chen", "balanced"), sensors="productio
     from .discrete import continuous_covariance, discretise, sampled_covariance
     from .evaluate import margins
     from .estimation import input_margins
-    from .synthesis import design, lqg
+    from .synthesis import lqg
 
     spectrum = RoadSpectrum.from_class("C") if spectrum is None else spectrum
     plant = plant or vehicle
@@ -221,7 +221,7 @@ def estimation_cost(vehicle, schemes=("li-chen", "balanced"), sensors="productio
     rows = []
     for scheme in schemes:
         controller = lqg(vehicle, scheme, sensors, speed=speed)
-        lq = design(vehicle, scheme, speed=speed)
+        lq = controller.lq  # the full-state design the LQG was built on: the same gain, not designed again
         label = controller.sensors.name
         cases = {"full-state LQ": covariance_rms(lq.close(plant), spectrum, speed, names,
                                                  rate_cutoff=rate_cutoff).rms(),
