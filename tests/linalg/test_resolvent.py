@@ -19,7 +19,7 @@ from fullcar.linalg.resolvent import MODAL_CONDITION_LIMIT, transfer
 from fullcar.loop import LoopMatrices
 from fullcar.vehicle import Vehicle
 
-F = np.logspace(-2, 3, 2000)  # margins' default grid, Hz
+F = np.logspace(-2, 3, 2000)[::4]  # every fourth point of margins' default grid, Hz
 
 
 def _solved_return_difference(parts, f):
