@@ -244,3 +244,17 @@ def test_a_road_class_is_class_c_rescaled_with_the_same_transfer_function_and_sp
     psd = road.cross_spectral_matrix(spectrum, FULL8, 17.0, f)
     rate = (2 * math.pi * f)[:, None, None] ** 2 * psd
     np.testing.assert_allclose(_spectra(scaled, f), rate, rtol=3e-3 * 2, atol=3e-3 * np.abs(rate).max())
+
+
+def test_shipped_coherence_filters_are_the_least_squares_fit_of_the_iso_tracks():
+    """Reference: the fit itself (``_fit_coherence_filters``, scipy.optimize.least_squares), run again here."""
+    import numpy as np
+
+    from fullcar.road import statespace
+
+    for (waviness, order), (plus, minus) in statespace._SHIPPED_COHERENCE_FILTERS.items():
+        fit_plus, fit_minus, fit_error = statespace._fit_coherence_filters(waviness, order)
+        for shipped, fitted in ((plus, fit_plus), (minus, fit_minus)):
+            for a, b in zip(shipped, fitted):
+                np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-12)
+        assert abs(statespace.coherence_filters(waviness, order)[2] - fit_error) <= 1e-9

@@ -31,7 +31,7 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from scipy import linalg, optimize
+from scipy import linalg
 
 from fullcar.errors import NumericalError
 from fullcar.road.events import RoadEvent
@@ -265,6 +265,9 @@ def _taylor(Maug, Z, tau):
 
 def split(plan, z, e, tau, kind, aug, pieces):
     """Advance one realisation over [0, τ], splitting at every switching instant."""
+    # Here, not at the top: importing scipy.optimize costs ~0.3 s, which `import fullcar` should not pay.
+    from scipy.optimize import brentq
+
     Z = np.concatenate([z, e])
     left = tau
     for count in range(_MAX_SWITCHES):
@@ -291,7 +294,7 @@ def split(plan, z, e, tau, kind, aug, pieces):
                     first, forced = 0.0, (owners[b], _GRID[int(np.argmax(values < -tols[b]))])
                     break
                 gb = g[:, b].copy()
-                root = optimize.brentq(lambda s: (s ** powers) @ gb, _GRID[j - 1], _GRID[j], xtol=1e-15 / h)
+                root = brentq(lambda s: (s ** powers) @ gb, _GRID[j - 1], _GRID[j], xtol=1e-15 / h)
                 first = min(first, root)
         if not math.isfinite(first):
             Z = (np.ones(powers.size) @ terms)

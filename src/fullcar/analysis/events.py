@@ -233,9 +233,10 @@ def _propagate(propagators: np.ndarray, which: np.ndarray, first: np.ndarray) ->
             for i in range(1, depth):
                 stack[i] = propagators[j] @ stack[i - 1]
             powers[j] = stack
+        flat = stack.reshape(-1, n)  # (depth·n, n): one matrix-vector product per block
         while k < b:
             m = min(stack.shape[0], b - k)
-            state[k + 1:k + 1 + m] = stack[:m] @ state[k]
+            state[k + 1:k + 1 + m] = (flat[:m * n] @ state[k]).reshape(m, n)
             k += m
     return state
 

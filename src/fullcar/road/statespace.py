@@ -386,6 +386,25 @@ def coherence_filters(waviness: float = 2.0, order: int = 3):
     >>> print(len(pp), round(abs(plus) ** 2, 3), zm[0], error < 0.003)
     3 1.0 0.0 True
     """
+    shipped = _SHIPPED_COHERENCE_FILTERS.get((float(waviness), int(order)))
+    if shipped is not None:
+        return (*shipped, _coherence_error(*shipped, waviness))
+    return _fit_coherence_filters(waviness, order)
+
+
+#: :func:`coherence_filters` of the ISO 8608 tracks (w = 2) at the default order, as fitted by
+#: :func:`_fit_coherence_filters` (its least-squares fit imports scipy.optimize, ~0.3 s, and costs
+#: ~0.1 s more in every process that designs a coherence-aware law); the test suite fits them again.
+_SHIPPED_COHERENCE_FILTERS = {
+    (2.0, 3): (((-0.473438999232101, -2.793022110260774, -3.5864903004540274),
+                (-0.4530915606527696, -1.7229750112719553, -4.297578540226103), 0.7072719337560144),
+               ((0.0, -0.7584198139606704, -4.747711670266169),
+                (-0.43528381172277836, -1.7006201946614923, -4.388029572420791), 0.7069367314740812)),
+}
+
+
+def _fit_coherence_filters(waviness: float, order: int):
+    """:func:`coherence_filters` by a least-squares fit of each filter's squared magnitude."""
     x = _COHERENCE_GRID
     rho = isotropic_coherence(x / (2 * math.pi), 1.0, waviness)
     poles = np.geomspace(0.3, 6.0, order)
