@@ -29,7 +29,7 @@ from fullcar.paper import drawing
 from fullcar.paper.drawing import TicklessAxes, add_ticks
 
 __all__ = ["WIDTH", "STYLES", "style", "figure_2", "figure_4", "figure_5", "figure_control_laws",
-           "figure_limits_step", "paper_figures", "save"]
+           "figure_limits_step", "paper_figures", "save", "PAPER_FIGURES"]
 
 #: Figure width, in: a page's text width, at which every font is ≥ 8 pt.
 WIDTH = 7.0
@@ -372,7 +372,12 @@ def figure_limits_step(study: dict):
     return fig
 
 
-def paper_figures(results, out: Path) -> list[Path]:
+#: The paper's figures (file stems), in the order :func:`paper_figures` writes them.
+PAPER_FIGURES = ("fig2_model_comparison", "fig4_active_passive_psd", "fig5_step_response", "fig_control_laws")
+_MAKERS = dict(zip(PAPER_FIGURES, (figure_2, figure_4, figure_5, figure_control_laws)))
+
+
+def paper_figures(results, out: Path, stems=None) -> list[Path]:
     """Write Figs. 2, 4 and 5 and the control-law figure into ``out``, each as PNG and SVG; returns the paths.
 
     Parameters
@@ -381,6 +386,8 @@ def paper_figures(results, out: Path) -> list[Path]:
         From :func:`fullcar.paper.reproduce.reproduce` (a full run).
     out : Path
         An existing folder.
+    stems : sequence of str, optional
+        Which of :data:`PAPER_FIGURES` to write (default: all, in that order).
 
     Returns
     -------
@@ -405,10 +412,8 @@ def paper_figures(results, out: Path) -> list[Path]:
     True
     """
     files: list[Path] = []
-    makers = (("fig2_model_comparison", figure_2), ("fig4_active_passive_psd", figure_4),
-              ("fig5_step_response", figure_5), ("fig_control_laws", figure_control_laws))
-    for stem, make in makers:
-        files += save(make(results), out / stem)
+    for stem in PAPER_FIGURES if stems is None else stems:
+        files += save(_MAKERS[stem](results), out / stem)
     return files
 
 

@@ -2,7 +2,8 @@
 
 ``fullcar paper``'s other operating conditions, its estimation cost and its
 step with limits need nothing of the headline run, so each starts at once in a
-forked process and the two cores finish sooner. Elsewhere than Linux (no
+forked process, and half of the headline's files are written by another
+(:mod:`fullcar.paper.output`): the two cores finish sooner. Elsewhere than Linux (no
 ``fork``), or when the forked process fails (an exception, a crash, a result
 that cannot be pickled), the function runs in this process when its result is
 asked for: the numbers are the same, computed by the same code, and an error
@@ -33,8 +34,9 @@ def beside(function: Callable, *args) -> Callable[[], object]:
     Parameters
     ----------
     function : callable
-        Work that needs nothing this process computes after the call; it must
-        not write files (its result comes back by pickling).
+        Work that needs nothing this process computes after the call. Its
+        result comes back by pickling; files it writes must be written whole
+        again if it runs a second time (the fallback runs it here).
     *args
         Its arguments.
 

@@ -37,9 +37,11 @@ def write(results, out: Path, *, pending=None) -> list[Path]:
     out : Path
         The folder; created if missing.
     pending : callable, optional
-        ``pending(results)`` fills in what the forked process computes (the
+        ``pending(results)`` fills in what the forked processes compute (the
         other conditions, the estimation cost, the step with limits); called
         after the figures, which need none of it, so both cores stay busy.
+        Meanwhile another forked process draws two of the figures and writes
+        the headline's CSVs.
 
     Returns
     -------
@@ -85,15 +87,11 @@ def _psd_csv(path: Path, frequency, cases) -> Path:
     return _table_csv(path, header, frequency, [r.psd[:, j] for _, r in cases for j in range(len(r.outputs))])
 
 
-def _write_files(results, out: Path, pending=None) -> list[Path]:
-    from fullcar.design.estimation_cost import write_estimation_cost
-    from fullcar.files import json_text
-    from fullcar.paper import claims as claim_module, figures, report
-    from fullcar.paper.limits import limits_section
+def _headline_files(results, out: Path, stems) -> list[Path]:
+    """The figures ``stems`` and the CSVs of the headline run (all but what the forked work fills in)."""
+    from fullcar.paper import figures
 
-    files = figures.paper_figures(results, out)
-    if pending is not None:
-        pending(results)
+    files = figures.paper_figures(results, out, stems)
     table = results.rms_table()
     files.append(_csv(out / "schemes.csv", list(table[0]), ([f"{v:.10g}" if isinstance(v, float) else v
                                                               for v in row.values()] for row in table)))
@@ -114,6 +112,28 @@ def _write_files(results, out: Path, pending=None) -> list[Path]:
                                                   for n, u in ((seat, "m/s^2"), (pitch, "rad/s^2"))],
                             results.frequency, [results.control_laws.psd[c][1][n] for c in law_cases
                                                 for n in (seat, pitch)]))
+    return files
+
+
+#: Figures a forked process draws, with the headline's CSVs, while this one draws the others (the split that
+#: measured the most even: about 0.6 s of CPU each).
+_FORKED_FIGURES = ("fig5_step_response", "fig_control_laws")
+
+
+def _write_files(results, out: Path, pending=None) -> list[Path]:
+    from fullcar.design.estimation_cost import write_estimation_cost
+    from fullcar.files import json_text
+    from fullcar.paper import claims as claim_module, figures, report
+    from fullcar.paper.forked import beside
+    from fullcar.paper.limits import limits_section
+
+    # Forked after the imports (matplotlib included), so the process shares them; it writes into the same
+    # staging folder, and if it fails, this process writes its files again.
+    headline = beside(_headline_files, results, out, _FORKED_FIGURES)
+    files = figures.paper_figures(results, out, [s for s in figures.PAPER_FIGURES if s not in _FORKED_FIGURES])
+    if pending is not None:
+        pending(results)
+    files += headline()
     files.append(write_estimation_cost(results.estimation, out / "estimation_cost.csv"))
     rows = results.results()
     files.append(_csv(out / "results.csv", ["case", "signal", "statistic", "unit", "value"],
@@ -133,7 +153,7 @@ def _write_files(results, out: Path, pending=None) -> list[Path]:
         "schemes": {name: {"label": d.label, "road_model": d.road_model.variant, "output_weights": d.output_weights,
                            "input_weights": d.input_weights, "measured": d.measured_signals()}
                     for name, d in results.designs.items()},
-        "table": table,
+        "table": results.rms_table(),
         "claims": [{"id": c.id, "verdict": c.verdict,
                     "factors": {f.name: f.verdict for f in c.factors},
                     "robustness": {f"{speed:g} m/s, class {road_class}": claims[i].verdict
