@@ -105,3 +105,10 @@ def test_wrong_arguments_raise_one_clear_error():
         road_event_response(car, car.params, [0.0, 0.1])
     with pytest.raises(InputError, match="output: 'z_s' is not one of tyre_load"):
         road_event_response(car, event, [0.0, 0.1], outputs="tyre_load").of("z_s")
+
+
+def test_a_single_sample_record_is_the_rest_state():
+    car = Vehicle("quarter2")
+    event = road.step(0.05, car.road_input_positions(), speed=10.0, start=0.1)
+    res = road_event_response(car, event, [0.0], outputs="states")
+    assert res.states.shape == (1, len(car.states)) and not np.any(res.states)

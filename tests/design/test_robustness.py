@@ -48,13 +48,15 @@ def test_return_difference_at_the_plant_input_equals_controller_times_plant(cont
 def test_margins_include_dc_below_the_frequency_grid_and_flag_a_grid_edge(car, controller):
     """The production LQG's σ_min(I + L) falls towards DC (a slow estimator mode): the default grid (0.01 Hz to
     1 kHz) alone gives 0.0074 at its bottom edge; with DC evaluated exactly the minimum is DC's, 0.00154. References:
-    LoopMatrices.return_difference at f = 0 (a complex solve at s = 0) and a grid reaching 1e-6 Hz (agree to 1e-6)."""
+    I + K (−A)⁻¹ B by an LU solve at s = 0, written here, and a grid reaching 1e-6 Hz (agree to 1e-6)."""
     loop = controller.close()
     found = input_margins(loop)
     grid = np.logspace(-2, 3, 2000)
     on_grid = np.linalg.svd(_InputBreak(loop).loop_matrices(()).return_difference(grid), compute_uv=False)[:, -1]
     assert int(np.argmin(on_grid)) == 0 and found["sigma_min"] < 0.25 * on_grid.min()
-    dc = np.linalg.svd(_InputBreak(loop).loop_matrices(()).return_difference([0.0])[0], compute_uv=False)[-1]
+    parts = _InputBreak(loop).loop_matrices(())
+    at_dc = np.eye(parts.B.shape[1]) + parts.K @ np.linalg.solve(-parts.A, parts.B)  # I + K (0·I − A)⁻¹ B, LU
+    dc = np.linalg.svd(at_dc, compute_uv=False)[-1]
     assert found["at_hz"] == 0.0 and not found["at_grid_edge"]
     assert found["sigma_min"] == pytest.approx(dc, rel=1e-9)
     deep = input_margins(loop, np.logspace(-6, 3, 3000))["sigma_min"]

@@ -169,7 +169,7 @@ def _stock_and_ours(log: bool):
         drawn = []
         for stock in (True, False):
             fig = Figure(figsize=(7.0, 3.0), dpi=figures.DPI)
-            ax = fig.add_subplot() if stock else fig.add_subplot(axes_class=drawing.TicklessAxes)
+            ax = fig.add_subplot() if stock else drawing.subplots(fig, 1, 1)[0, 0]
             ax.plot(x, y)
             if log:
                 ax.set_xscale("log")
@@ -183,9 +183,13 @@ def _stock_and_ours(log: bool):
                     axis.set_minor_locator(NullLocator())
             if not stock:
                 drawing.add_ticks(ax, log=log)
-            canvas = FigureCanvasAgg(fig) if stock else drawing.Canvas(fig)
-            canvas.draw()
-            drawn.append((fig, ax, canvas.get_renderer()))
+            if stock:
+                canvas = FigureCanvasAgg(fig)
+                canvas.draw()
+                renderer = canvas.get_renderer()
+            else:
+                renderer = drawing.draw(fig)
+            drawn.append((fig, ax, renderer))
     return drawn
 
 

@@ -214,6 +214,8 @@ def _propagate(propagators: np.ndarray, which: np.ndarray, first: np.ndarray) ->
     n = first.size
     state = np.empty((which.size + 1, n))
     state[0] = first
+    if which.size == 0:  # one sample: nothing to advance
+        return state
     change = np.flatnonzero(np.diff(which)) + 1
     starts = np.concatenate([[0], change]).astype(int)
     ends = np.concatenate([change, [which.size]]).astype(int)

@@ -5,10 +5,10 @@ matplotlib's defaults spend most of a print figure's drawing time on what a
 fixed layout does not need: its Axis makes five artists per tick and lays
 them out again at every save; its Agg renderer places each glyph from Python
 and lays each string out twice; Pillow tries five PNG row filters. Here
-:class:`TicklessAxes` make no tick objects and one :class:`Ticks` artist per
+tickless axes (:func:`subplots`) make no tick objects and one tick artist per
 axes draws the marks, grid lines and tick labels from matplotlib's own
 locators and formatters, placed as matplotlib's axis places them;
-:class:`StringCachingRenderer` lays each plain string out once per process;
+the PNG's renderer (:func:`draw`) lays each plain string out once per process;
 :func:`png_bytes` encodes with the "up" filter. :func:`save` writes a figure
 as PNG and deterministic SVG.
 
@@ -37,11 +37,11 @@ from matplotlib.transforms import IdentityTransform
 
 from fullcar.files import atomic_file
 
-__all__ = ["TicklessAxes", "Ticks", "add_ticks", "save", "StringCachingRenderer", "Canvas", "png_bytes"]
+__all__ = ["subplots", "add_ticks", "draw", "save", "png_bytes"]
 
 
-class TicklessXAxis(XAxis):
-    """An x axis that makes no tick objects: :class:`Ticks` draws its ticks.
+class _TicklessXAxis(XAxis):
+    """An x axis that makes no tick objects: :class:`_Ticks` draws its ticks.
 
     matplotlib's axis makes one major and one minor tick (five artists each)
     when it is cleared, a fifth of the cost of making an Axes.
@@ -51,21 +51,21 @@ class TicklessXAxis(XAxis):
         self.majorTicks, self.minorTicks = [], []
 
 
-class TicklessYAxis(YAxis):
-    """A y axis that makes no tick objects (:class:`TicklessXAxis`)."""
+class _TicklessYAxis(YAxis):
+    """A y axis that makes no tick objects (:class:`_TicklessXAxis`)."""
 
     def reset_ticks(self):
         self.majorTicks, self.minorTicks = [], []
 
 
-class TicklessAxes(Axes):
-    """matplotlib's Axes with tickless axes; a :class:`Ticks` artist draws the ticks."""
+class _TicklessAxes(Axes):
+    """matplotlib's Axes with tickless axes; a :class:`_Ticks` artist draws the ticks."""
 
     def _init_axis(self):
-        self.xaxis = TicklessXAxis(self, clear=False)
+        self.xaxis = _TicklessXAxis(self, clear=False)
         self.spines.bottom.register_axis(self.xaxis)
         self.spines.top.register_axis(self.xaxis)
-        self.yaxis = TicklessYAxis(self, clear=False)
+        self.yaxis = _TicklessYAxis(self, clear=False)
         self.spines.left.register_axis(self.yaxis)
         self.spines.right.register_axis(self.yaxis)
 
@@ -76,7 +76,7 @@ class TicklessAxes(Axes):
             spine.set_position(("outward", 0.0))
 
 
-class Ticks(Artist):
+class _Ticks(Artist):
     """One Axes' tick marks, grid lines and tick labels, drawn in one pass.
 
     matplotlib's Axis makes five artists per tick (a grid line, two marks,
@@ -205,13 +205,70 @@ def _segments(segments) -> MplPath:
     return MplPath(vertices, np.tile([MplPath.MOVETO, MplPath.LINETO], len(segments)).astype(MplPath.code_type))
 
 
-def add_ticks(ax, *, log: bool = False, grid: bool = True, xlabels: bool = True):
-    """Give ``ax`` (a :class:`TicklessAxes`) a :class:`Ticks` artist in place of matplotlib's tick objects.
+def subplots(fig, rows: int, cols: int, **kwargs):
+    """``fig.subplots(rows, cols, squeeze=False, ...)`` with axes that make no tick objects (see :func:`add_ticks`).
 
     Parameters
     ----------
-    ax : TicklessAxes
-        The axes.
+    fig : matplotlib.figure.Figure
+        The figure.
+    rows, cols : int
+        The grid.
+    **kwargs
+        Passed to :meth:`matplotlib.figure.Figure.subplots` (e.g. ``sharex``).
+
+    Returns
+    -------
+    ndarray of Axes, shape (rows, cols)
+        The axes; give each an :func:`add_ticks` artist, or it shows no ticks.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> from fullcar.paper.drawing import subplots
+    >>> axes = subplots(Figure(), 2, 1, sharex=True)
+    >>> axes.shape, axes[0, 0].xaxis.majorTicks
+    ((2, 1), [])
+    """
+    return fig.subplots(rows, cols, squeeze=False, subplot_kw={"axes_class": _TicklessAxes}, **kwargs)
+
+
+def draw(fig):
+    """Draw ``fig`` at its dpi with the string-caching Agg renderer; returns the renderer.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+
+    Returns
+    -------
+    matplotlib.backends.backend_agg.RendererAgg
+        The renderer, holding the image (``buffer_rgba()``), for measuring
+        what was drawn (``get_window_extent(renderer)``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from matplotlib.figure import Figure
+    >>> from fullcar.paper.drawing import draw
+    >>> fig = Figure(figsize=(2, 1), dpi=100)
+    >>> _ = fig.text(0.5, 0.5, "fullcar")
+    >>> np.asarray(draw(fig).buffer_rgba()).shape
+    (100, 200, 4)
+    """
+    canvas = _Canvas(fig)
+    canvas.draw()
+    return canvas.get_renderer()
+
+
+def add_ticks(ax, *, log: bool = False, grid: bool = True, xlabels: bool = True):
+    """Give ``ax`` (one of :func:`subplots`' axes) one artist that draws its ticks, grid lines and tick labels.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        An axes of :func:`subplots`.
     log : bool
         Decade ticks labelled at powers of ten (log axes), else matplotlib's automatic ticks.
     grid : bool
@@ -221,10 +278,23 @@ def add_ticks(ax, *, log: bool = False, grid: bool = True, xlabels: bool = True)
 
     Returns
     -------
-    Ticks
-        The artist.
+    matplotlib.artist.Artist
+        The artist; after a draw, its ``drawn`` lists (label, x0, y0, x1, y1)
+        of every tick label, pixels.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> from fullcar.paper.drawing import add_ticks, draw, subplots
+    >>> fig = Figure(figsize=(4, 3), dpi=100)
+    >>> (ax,), = subplots(fig, 1, 1)
+    >>> _ = ax.plot([0.0, 1.0], [0.0, 2.0])
+    >>> ticks = add_ticks(ax)
+    >>> _ = draw(fig)
+    >>> [label for label, *_ in ticks.drawn][:3]
+    ['0.0', '0.2', '0.4']
     """
-    ticks = Ticks(ax, log=log, grid=grid, xlabels=xlabels)
+    ticks = _Ticks(ax, log=log, grid=grid, xlabels=xlabels)
     ax.add_artist(ticks)
     return ticks
 
@@ -232,7 +302,7 @@ def add_ticks(ax, *, log: bool = False, grid: bool = True, xlabels: bool = True)
 def save(fig, stem: Path, *, dpi: float, rc: dict, atomic: bool = False) -> list[Path]:
     """Write ``fig`` as ``stem.png`` at ``dpi`` and ``stem.svg`` (deterministic); returns both paths.
 
-    The PNG is drawn by :class:`Canvas` (matplotlib's Agg renderer, each
+    The PNG is drawn by :func:`draw` (matplotlib's Agg renderer, each
     unrotated string drawn in one piece) and written by :func:`png_bytes`; the SVG
     by matplotlib's SVG backend under ``rc`` (the figures' own: text as text,
     fixed id salt) and no date.
@@ -274,16 +344,15 @@ def save(fig, stem: Path, *, dpi: float, rc: dict, atomic: bool = False) -> list
     png, svg = stem.with_name(stem.name + ".png"), stem.with_name(stem.name + ".svg")
     with mpl.rc_context(rc):
         fig.set_dpi(dpi)
-        canvas = Canvas(fig)
-        canvas.draw()
+        renderer = draw(fig)
         with open_(png) as handle:
-            handle.write(png_bytes(np.asarray(canvas.buffer_rgba()), dpi))
+            handle.write(png_bytes(np.asarray(renderer.buffer_rgba()), dpi))
         with open_(svg) as handle:
             fig.savefig(handle, format="svg", metadata={"Date": None})
     return [png, svg]
 
 
-class StringCachingRenderer(RendererAgg):
+class _StringCachingRenderer(RendererAgg):
     """matplotlib's Agg renderer, laying out each plain string once and drawing it as one bitmap.
 
     matplotlib 3.11 places every glyph from Python (about 0.15 ms a glyph)
@@ -327,14 +396,14 @@ class StringCachingRenderer(RendererAgg):
         self._renderer.draw_text_image(image, round(x + left), round(y + top) + 1, 0, gc)
 
 
-class Canvas(FigureCanvasAgg):
-    """An Agg canvas that draws with :class:`StringCachingRenderer`."""
+class _Canvas(FigureCanvasAgg):
+    """An Agg canvas that draws with :class:`_StringCachingRenderer`."""
 
     def get_renderer(self):
         w, h = self.get_width_height(physical=True)
         key = w, h, self.figure.dpi
         if self._lastKey != key:
-            self.renderer = StringCachingRenderer(w, h, self.figure.dpi)
+            self.renderer = _StringCachingRenderer(w, h, self.figure.dpi)
             self._lastKey = key
         return self.renderer
 
@@ -345,6 +414,26 @@ def png_bytes(rgba: np.ndarray, dpi: float) -> bytes:
     PIL tries five filters on every row and keeps the best (three quarters
     of its time here); the "up" filter alone suits a plot (long runs of
     equal rows) and compresses as well.
+
+    Parameters
+    ----------
+    rgba : ndarray, shape (h, w, 4), uint8
+        The image, rows from the top.
+    dpi : float
+        Resolution recorded in the file (its pHYs chunk), dots per inch.
+
+    Returns
+    -------
+    bytes
+        The PNG file.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.paper.drawing import png_bytes
+    >>> data = png_bytes(np.zeros((2, 3, 4), np.uint8), 200.0)
+    >>> data[1:4], len(data) > 50
+    (b'PNG', True)
     """
     height, width, _ = rgba.shape
     flat = rgba.reshape(height, 4 * width)

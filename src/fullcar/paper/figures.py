@@ -26,7 +26,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from fullcar.paper import drawing
-from fullcar.paper.drawing import TicklessAxes, add_ticks
+from fullcar.paper.drawing import add_ticks
 
 __all__ = ["WIDTH", "STYLES", "style", "figure_2", "figure_4", "figure_5", "figure_control_laws",
            "figure_limits_step", "paper_figures", "save", "PAPER_FIGURES"]
@@ -117,7 +117,7 @@ def _styled(make):
 
 def _figure(height: float, rows: int, cols: int, *, bottom: float, top: float = 0.88, sharex: bool = False):
     fig = Figure(figsize=(WIDTH, height))
-    axes = fig.subplots(rows, cols, sharex=sharex, squeeze=False, subplot_kw={"axes_class": TicklessAxes})
+    axes = drawing.subplots(fig, rows, cols, sharex=sharex)
     fig.subplots_adjust(left=0.1, right=0.98, bottom=bottom, top=top, wspace=0.3, hspace=0.35)
     return fig, axes
 

@@ -175,6 +175,22 @@ def other_conditions(setup, run) -> dict:
     -------
     dict of (float, str) to list of Claim
         Condition (speed in m/s, road class) → its evaluated claims.
+
+    Examples
+    --------
+    With a stand-in run whose every number is 1, each condition gets the same verdicts:
+
+    >>> from fullcar.paper.claims import claims
+    >>> from fullcar.paper.reproduce import PaperSetup
+    >>> from fullcar.paper.robustness import other_conditions
+    >>> setup = PaperSetup()
+    >>> keys = {key for claim in claims(setup.scheme) for c in claim.conditions for key in (c.a, c.b)}
+    >>> class Flat:
+    ...     def results(self):
+    ...         return [{"case": c, "signal": s, "statistic": t, "value": 1.0} for c, s, t in keys]
+    >>> others = other_conditions(setup, lambda s: Flat())
+    >>> sorted(others)
+    [(10.0, 'C'), (20.0, 'B'), (20.0, 'D'), (30.0, 'C')]
     """
     out = {}
     for speed, road_class in conditions(setup)[1:]:
