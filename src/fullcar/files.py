@@ -867,15 +867,20 @@ _EMPTY_LOCK_SECONDS = 10.0
 
 def _lock_holder(lock: Path) -> tuple[dict, bool]:
     """(what the lock file says, whether its holder is gone): a process of this host that no longer runs."""
-    try:
-        fd = os.open(lock, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0))
+    # The holder creates the file, then writes into it: an empty file a few ms old is still being written.
+    for _ in range(20):
         try:
-            text = os.read(fd, 4096).decode("utf-8", errors="replace")
-            age = time.time() - os.fstat(fd).st_mtime
-        finally:
-            os.close(fd)
-    except FileNotFoundError:
-        return {}, True  # released meanwhile
+            fd = os.open(lock, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0))
+            try:
+                text = os.read(fd, 4096).decode("utf-8", errors="replace")
+                age = time.time() - os.fstat(fd).st_mtime
+            finally:
+                os.close(fd)
+        except FileNotFoundError:
+            return {}, True  # released meanwhile
+        if text or age > 0.1:
+            break
+        time.sleep(0.005)
     try:
         holder = json.loads(text)
         pid = holder["pid"]

@@ -55,3 +55,26 @@ def test_other_conditions_and_assemble_give_one_table_per_condition_in_order():
     table = assemble(QUICK, headline, others)
     assert list(table.claims) == conditions(QUICK)
     assert all([c.verdict for c in v] == [c.verdict for c in headline] for v in table.claims.values())
+
+
+def test_the_forked_process_dies_on_sigterm_even_where_the_parent_raises_on_it():
+    """The parent (the CLI) turns SIGTERM into an exception; the child must not inherit that, or at the
+    parent's exit (which terminates it) it could block sending to a pipe no one reads."""
+    import multiprocessing
+    import signal
+    import time
+
+    def raising(signum, frame):
+        raise RuntimeError("SIGTERM")
+
+    previous = signal.signal(signal.SIGTERM, raising)
+    try:
+        before = set(multiprocessing.active_children())
+        beside(time.sleep, 30.0)
+        (child,) = set(multiprocessing.active_children()) - before
+        time.sleep(0.2)  # into the sleep, past the handler's reset
+        child.terminate()
+        child.join(timeout=5.0)
+        assert child.exitcode == -signal.SIGTERM
+    finally:
+        signal.signal(signal.SIGTERM, previous)

@@ -13,6 +13,7 @@ is raised here with its traceback.
 from __future__ import annotations
 
 import multiprocessing
+import signal
 import sys
 from collections.abc import Callable
 
@@ -20,6 +21,10 @@ __all__ = ["beside"]
 
 
 def _child(function, args, send) -> None:
+    # The parent turns SIGTERM and SIGINT into exceptions; here they must end the process at once: at its exit
+    # the parent terminates this one, which, left to handle the signal, could block sending to a pipe no one reads.
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
     try:
         send.send((function(*args),))
     except BaseException:  # this process's caller computes it itself, and so raises the error with its traceback
