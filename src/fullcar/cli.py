@@ -750,6 +750,24 @@ def _install_signal_handlers() -> dict:
     return previous
 
 
+def _interruption(exc: BaseException) -> KeyboardInterrupt | None:
+    """The KeyboardInterrupt (or :class:`Terminated`) among ``exc``'s causes and contexts, if any."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
+def _interrupted(command: str, exc: KeyboardInterrupt) -> int:
+    signum = exc.signum if isinstance(exc, Terminated) else signal.SIGINT
+    print(f"{command}: interrupted ({signal.Signals(signum).name}); no output file was changed "
+          "unless its 'wrote' line was printed", file=sys.stderr)
+    return 128 + int(signum)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (see the module docstring).
 
@@ -792,11 +810,11 @@ def main(argv: Sequence[str] | None = None) -> int:
               "simplify it", file=sys.stderr)
         return EXIT_INPUT
     except KeyboardInterrupt as exc:
-        signum = exc.signum if isinstance(exc, Terminated) else signal.SIGINT
-        print(f"{command}: interrupted ({signal.Signals(signum).name}); no output file was changed "
-              "unless its 'wrote' line was printed", file=sys.stderr)
-        return 128 + int(signum)
-    except Exception:
+        return _interrupted(command, exc)
+    except Exception as exc:
+        cause = _interruption(exc)
+        if cause is not None:  # a signal inside an extension module's import surfaces as its ImportError
+            return _interrupted(command, cause)
         traceback.print_exc()
         print(f"{command}: internal error: this is a bug in fullcar, not a problem with your input. Please "
               "report it with the command line and the traceback above.", file=sys.stderr)

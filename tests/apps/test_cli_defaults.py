@@ -22,3 +22,25 @@ def test_seat_defaults_agree_across_commands():
     defaults = {name: next(a.default for a in sub[name]._actions if a.dest == "seat")
                 for name in ("modes", "design", "compare", "params")}
     assert set(defaults.values()) == {"lump"}, defaults
+
+
+def test_a_signal_inside_an_import_is_an_interruption_not_a_bug(monkeypatch, capsys):
+    """SIGTERM raised while an extension module initialises reaches the CLI as that module's ImportError, its
+    cause the Terminated exception: the exit status is 128 + 15 with the one-line interruption message."""
+    import signal
+
+    from fullcar import cli
+
+    def run(args):
+        try:
+            raise cli.Terminated(signal.SIGTERM)
+        except cli.Terminated as exc:
+            raise ImportError("initialization failed") from exc
+
+    monkeypatch.setattr(cli, "_check_outputs", lambda args: None)
+    parser = cli._parser()
+    monkeypatch.setattr(cli, "_parser", lambda: parser)
+    monkeypatch.setattr(parser, "parse_args", lambda argv: type("A", (), {"command": "paper", "run": staticmethod(run)})())
+    assert cli.main(["paper"]) == 128 + signal.SIGTERM
+    err = capsys.readouterr().err
+    assert "interrupted (SIGTERM)" in err and "Traceback" not in err

@@ -58,6 +58,7 @@ def write(results, out: Path, *, pending=None) -> list[Path]:
     22
     """
     from fullcar.files import atomic_directory
+    from fullcar.paper import figures  # noqa: F401 - matplotlib loaded before the staging folder exists
 
     with atomic_directory(out) as staging:
         written = _write_files(results, staging, pending=pending)
