@@ -78,3 +78,44 @@ def test_the_forked_process_dies_on_sigterm_even_where_the_parent_raises_on_it()
         assert child.exitcode == -signal.SIGTERM
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+@pytest.mark.slow
+def test_the_forked_process_ends_when_its_parent_is_killed_outright():
+    """SIGKILL gives the parent no exit to terminate its children at: the kernel's parent-death signal does."""
+    import signal
+    import subprocess
+    import textwrap
+    import time
+
+    code = textwrap.dedent("""
+        import multiprocessing, time
+        from fullcar.paper.forked import beside
+        beside(time.sleep, 60.0)
+        print(multiprocessing.active_children()[0].pid, flush=True)
+        time.sleep(60.0)
+    """)
+    parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    child = int(parent.stdout.readline())
+
+    def state():
+        try:
+            with open(f"/proc/{child}/stat") as handle:
+                return handle.read().rsplit(")", 1)[1].split()[0]
+        except FileNotFoundError:
+            return "gone"
+
+    for _ in range(100):  # into its work (the sleep), past its start-up checks
+        if state() == "S":
+            break
+        time.sleep(0.02)
+    time.sleep(0.2)
+    parent.send_signal(signal.SIGKILL)
+    parent.wait(timeout=10)
+    for _ in range(100):
+        if state() in ("Z", "X", "gone"):  # a zombie has ended
+            break
+        time.sleep(0.05)
+    else:
+        os.kill(child, signal.SIGKILL)
+        raise AssertionError("the forked process outlived its killed parent")

@@ -13,6 +13,7 @@ is raised here with its traceback.
 from __future__ import annotations
 
 import multiprocessing
+import os
 import signal
 import sys
 from collections.abc import Callable
@@ -20,11 +21,20 @@ from collections.abc import Callable
 __all__ = ["beside"]
 
 
-def _child(function, args, send) -> None:
+def _child(function, args, send, parent: int) -> None:
     # The parent turns SIGTERM and SIGINT into exceptions; here they must end the process at once: at its exit
     # the parent terminates this one, which, left to handle the signal, could block sending to a pipe no one reads.
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_DFL)
+    # A parent killed outright (SIGKILL) terminates nothing: the kernel sends SIGTERM here when it dies.
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM))  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+    if os.getppid() != parent:  # it died before the request
+        os._exit(1)
     try:
         send.send((function(*args),))
     except BaseException:  # this process's caller computes it itself, and so raises the error with its traceback
@@ -63,7 +73,7 @@ def beside(function: Callable, *args) -> Callable[[], object]:
         return lambda: function(*args)
     context = multiprocessing.get_context("fork")
     receive, send = context.Pipe(duplex=False)
-    process = context.Process(target=_child, args=(function, args, send), daemon=True)
+    process = context.Process(target=_child, args=(function, args, send, os.getpid()), daemon=True)
     process.start()
     send.close()
 
