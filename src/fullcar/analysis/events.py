@@ -217,8 +217,7 @@ def _propagate(propagators: np.ndarray, which: np.ndarray, first: np.ndarray) ->
     if which.size == 0:  # one sample: nothing to advance
         return state
     change = np.flatnonzero(np.diff(which)) + 1
-    starts = np.concatenate([[0], change]).astype(int)
-    ends = np.concatenate([change, [which.size]]).astype(int)
+    starts, ends = np.concatenate([[0], change]), np.concatenate([change, [which.size]])
     powers: dict[int, np.ndarray] = {}
     for a, b in zip(starts, ends):
         j = int(which[a])
@@ -227,17 +226,15 @@ def _propagate(propagators: np.ndarray, which: np.ndarray, first: np.ndarray) ->
             for k in range(a, b):
                 state[k + 1] = propagators[j] @ state[k]
             continue
-        stack = powers.get(j)
-        if stack is None or stack.shape[0] < min(POWER_BLOCK, b - a):
-            depth = min(POWER_BLOCK, max(b - a, 0 if stack is None else stack.shape[0]))
-            stack = np.empty((depth, n, n))
+        if j not in powers:
+            stack = np.empty((POWER_BLOCK, n, n))
             stack[0] = propagators[j]
-            for i in range(1, depth):
+            for i in range(1, POWER_BLOCK):
                 stack[i] = propagators[j] @ stack[i - 1]
-            powers[j] = stack
-        flat = stack.reshape(-1, n)  # (depth·n, n): one matrix-vector product per block
+            powers[j] = stack.reshape(-1, n)  # (block·n, n): one matrix-vector product per block
+        flat = powers[j]
         while k < b:
-            m = min(stack.shape[0], b - k)
+            m = min(POWER_BLOCK, b - k)
             state[k + 1:k + 1 + m] = (flat[:m * n] @ state[k]).reshape(m, n)
             k += m
     return state

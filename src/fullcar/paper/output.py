@@ -116,8 +116,8 @@ def _headline_files(results, out: Path, stems) -> list[Path]:
     return files
 
 
-#: Figures a forked process draws, with the headline's CSVs, while this one draws the others (the split that
-#: measured the most even: about 0.6 s of CPU each).
+#: Figures a forked process draws, with the headline's CSVs, while this one draws the others (measured: about
+#: 0.6 s of CPU there, 0.3 s here, which then waits for the other forked work and writes the rest).
 _FORKED_FIGURES = ("fig5_step_response", "fig_control_laws")
 
 
