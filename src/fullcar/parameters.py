@@ -574,44 +574,50 @@ def _geometry_problems(module: ModuleType, params: Mapping[str, float], checks: 
     """Each body that carries corners must stand on them: its centre of mass between
     its front and rear contacts if it pitches, between its sides if it rolls, and its
     named points within their footprint (from ``BODIES`` and ``CORNERS``)."""
+    # On Python floats: every Vehicle and derived set passes here, and a dozen NumPy reductions over four
+    # contacts cost several times the generated positions themselves.
     problems = []
-    contacts = module.road_input_positions(params)
-    points = dict(zip(module.POINTS, module.point_positions(params)))
+    contacts = module.road_input_positions(params).tolist()
+    points = dict(zip(module.POINTS, module.point_positions(params).tolist()))
     for body, info in module.BODIES.items():
         rows = [i for i, corner in enumerate(module.CORNERS) if corner["body"] == body]
         if not rows:
             continue
-        x, y = contacts[rows, 0], contacts[rows, 1]
-        if info["pitch"] is not None and not (x.min() < 0 < x.max()):
+        x, y = [contacts[i][0] for i in rows], [contacts[i][1] for i in rows]
+        x_low, x_high, y_low, y_high = min(x), max(x), min(y), max(y)
+        if info["pitch"] is not None and not (x_low < 0 < x_high):
             problems.append(f"geometry: the centre of mass must lie between the axles (body {body}); "
-                            f"contacts at x = {sorted(set(x.tolist()))} m")
-        if info["roll"] is not None and not (y.min() < 0 < y.max()):
+                            f"contacts at x = {sorted(set(x))} m")
+        if info["roll"] is not None and not (y_low < 0 < y_high):
             problems.append(f"geometry: the centre of mass must lie between the tracks (body {body}); "
-                            f"contacts at y = {sorted(set(y.tolist()))} m")
+                            f"contacts at y = {sorted(set(y))} m")
         for name in info["points"]:
             px, py, _ = points[name]
-            inside = x.min() - 1e-12 <= px <= x.max() + 1e-12 and y.min() - 1e-12 <= py <= y.max() + 1e-12
+            inside = x_low - 1e-12 <= px <= x_high + 1e-12 and y_low - 1e-12 <= py <= y_high + 1e-12
             if not inside:
                 problems.append(f"geometry: point {name} at (x, y) = ({px:g}, {py:g}) m lies outside the footprint "
-                                f"x in [{x.min():g}, {x.max():g}], y in [{y.min():g}, {y.max():g}] m")
+                                f"x in [{x_low:g}, {x_high:g}], y in [{y_low:g}, {y_high:g}] m")
     problems += _track_problems(contacts, checks)
-    if "wheelbase" in checks and len(contacts):
-        x = contacts[:, 0]
+    if "wheelbase" in checks and contacts:
+        x = [c[0] for c in contacts]
         wheelbase = checks["wheelbase"].value if isinstance(checks["wheelbase"], Parameter) else checks["wheelbase"]
-        if not math.isclose(x.max() - x.min(), wheelbase, rel_tol=1e-6, abs_tol=1e-6):
-            problems.append(f"geometry: wheelbase from the axle distances is {x.max() - x.min():g} m, "
+        if not math.isclose(max(x) - min(x), wheelbase, rel_tol=1e-6, abs_tol=1e-6):
+            problems.append(f"geometry: wheelbase from the axle distances is {max(x) - min(x):g} m, "
                             f"the set states {wheelbase:g} m")
     return problems
 
 
-def _track_problems(contacts: np.ndarray, checks: Mapping) -> list[str]:
+def _track_problems(contacts: list[list[float]], checks: Mapping) -> list[str]:
     """The stated front and rear tracks against the model's: each axle's, or, for a model with one
-    track for both axles, their mean (the default car's single-tread models use the mean)."""
-    if not {"track_front", "track_rear"} <= checks.keys() or not len(contacts):
+    track for both axles, their mean (the default car's single-tread models use the mean).
+    ``contacts``: the (x, y) of each road contact, m."""
+    if not {"track_front", "track_rear"} <= checks.keys() or not contacts:
         return []
-    x, y = contacts[:, 0], contacts[:, 1]
-    front, rear = np.ptp(y[x == x.max()]), np.ptp(y[x == x.min()])
-    if x.max() == x.min() or front == 0 or rear == 0:
+    x_front, x_rear = max(c[0] for c in contacts), min(c[0] for c in contacts)
+    front_y = [c[1] for c in contacts if c[0] == x_front]
+    rear_y = [c[1] for c in contacts if c[0] == x_rear]
+    front, rear = max(front_y) - min(front_y), max(rear_y) - min(rear_y)
+    if x_front == x_rear or front == 0 or rear == 0:
         return []  # one axle, or one side (a half car): no track to compare
     stated = [c.value if isinstance(c, Parameter) else float(c) for c in (checks["track_front"], checks["track_rear"])]
     if math.isclose(front, rear, rel_tol=1e-9):

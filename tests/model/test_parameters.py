@@ -121,6 +121,18 @@ def test_geometry_is_checked():
         validate(longer, checks=car.checks)
 
 
+def test_stated_tracks_are_checked_against_the_contacts():
+    """A set's stated front and rear tracks against its contacts' lateral spread (m): for full8, one tread B
+    for both axles, so B against the stated tracks' mean (1.595 + 1.631) / 2 = 1.613 m, to 1e-6."""
+    car = default_car()
+    validate(car)  # B = 1.613 m, the mean
+    wide = car.with_values(B=1.7)
+    with pytest.raises(InputError, match=r"the track \(one for both axles\) is 1.7 m; the set states 1.595 m front "
+                                         r"and 1.631 m rear, mean 1.613 m"):
+        validate(wide, checks=car.checks)
+    validate(car.with_values(B=1.613 + 5e-7), checks=car.checks)  # within the 1e-6 tolerance
+
+
 def test_file_errors_name_the_entry(tmp_path):
     path = tmp_path / "bad.toml"
     path.write_text('[set]\nmodel = "quarter2"\n[values.m_s]\nvalue = 400.0\nunit = "kg"\n[values.k_s]\nvalue = "x"\nunit = "N/m"\nsource = "?"\n')
