@@ -149,6 +149,11 @@ def design_problem(vehicle, scheme: Scheme, *, variant: str | None = None, speed
     """
     _design_model(vehicle)
     instance("scheme", scheme, Scheme, "a Scheme (fullcar.design.load_scheme reads a name or a file)")
+    return _augmented(vehicle, scheme, variant, speed, spectrum, pade_order, coherence_form)
+
+
+def _augmented(vehicle, scheme: Scheme, variant, speed, spectrum, pade_order, coherence_form) -> DesignProblem:
+    """:func:`design_problem` of a checked design model and scheme (the check costs an eigenvalue solve)."""
     variant = scheme.variant if variant is None else variant
     weights_q = scheme.output_weights(list(vehicle.outputs) + list(vehicle.states))
     weights_r = scheme.input_weights(vehicle.inputs)
@@ -280,8 +285,7 @@ def design(vehicle, scheme: Scheme | str = "balanced", *, variant: str | None = 
     if scheme.semi_active is not None:
         raise InputError(f"scheme: {scheme.name!r} is semi-active; use fullcar.design.semi_active_law")
     v = check_speed("speed", speed)
-    problem = design_problem(vehicle, scheme, variant=variant, speed=v, spectrum=spectrum,
-                             pade_order=pade_order, coherence_form=coherence_form)
+    problem = _augmented(vehicle, scheme, variant, v, spectrum, pade_order, coherence_form)
     K, S, poles = solve_lqr(problem.A, problem.B, problem.Q, problem.R, problem.N)
     labels = problem.outputs + [f"{u}_command" for u in vehicle.inputs]
     rms = _DesignRms(problem.A - problem.B @ K, problem.G, problem.noise, np.vstack([problem.C - problem.D @ K, -K]),
