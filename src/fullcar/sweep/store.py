@@ -127,9 +127,10 @@ def write_chunk(folder: Path, index: int, frame, spec_hash: str) -> dict:
 
     from fullcar.files import atomic_file
 
-    table = pa.Table.from_pandas(frame, preserve_index=False)
-    meta = dict(table.schema.metadata or {}) | {HASH_KEY: spec_hash.encode(), b"fullcar.sweep.chunk": str(index).encode()}
-    table = table.replace_schema_metadata(meta)
+    # Column by column, without pandas' schema metadata (a reader's default mapping gives the same dtypes back):
+    # from_pandas cost 0.6 ms a small chunk, 1.3 ms one of 5000 rows, a fixed cost of every small sweep.
+    table = pa.table({name: frame[name].array for name in frame.columns})
+    table = table.replace_schema_metadata({HASH_KEY: spec_hash.encode(), b"fullcar.sweep.chunk": str(index).encode()})
     buffer = io.BytesIO()
     pq.write_table(table, buffer)
     data = buffer.getvalue()
