@@ -1,7 +1,8 @@
 """One chunk of a sweep, evaluated where a worker runs it: cases in, one table row per case out.
 
 Passive cases of one (road, speed) go through :func:`fullcar.analysis.batch.batch_rms`
-together, in batches of :data:`BATCH_SETS` (the batched builders and the batched Lyapunov solve). A control
+together, in batches of :data:`BATCH_SETS` (the batched builders and the batched Lyapunov solve); a group
+of fewer than :data:`BATCH_MIN` goes case by case, as :func:`single_case`. A control
 scheme is designed case by case (:func:`fullcar.design.design` on the design
 model, the seat lumped, then :meth:`Controller.close` on the plant) and
 evaluated by :func:`fullcar.analysis.covariance.covariance_rms`: each case
@@ -25,6 +26,10 @@ _TASK_KEYS = ("model", "design_model", "base", "metrics", "extra_metrics", "rate
 #: cost 12–18 % more CPU per case than batches of 512–2048 (``benchmarks/bench_sweep.py mixed``, six metrics,
 #: full8): its (N, 16, 16) complex temporaries no longer stay in cache; it also needed ~45 kB per set at once.
 BATCH_SETS = 1024
+
+#: Passive groups of fewer cases go case by case: a batched solve has a fixed cost of about 1.6 ms (its
+#: argument checks, output rows and road model) against 0.6 ms a single case (full8, one to six metrics).
+BATCH_MIN = 4
 
 
 def task_spec(spec: dict) -> dict:
@@ -258,13 +263,13 @@ def evaluate_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points:
     for g in np.unique(group):
         scheme, road, speed = groups[g]
         sel = np.flatnonzero(group == g)
-        if scheme == "passive":
+        if scheme == "passive" and len(sel) >= BATCH_MIN:
             try:
                 values[sel] = _batch(spec, parameters, points[sel], road, speed)
                 continue
             except (FullcarError, ArithmeticError, np.linalg.LinAlgError, ValueError):
                 pass  # retried case by case below, so that only the failing cases are marked
-        else:
+        elif scheme != "passive":
             values[sel], failed = _designs(spec, parameters, points[sel], scheme, road, speed)
             for k, message in zip(sel, failed):
                 errors[k] = message
