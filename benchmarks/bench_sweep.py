@@ -381,7 +381,8 @@ def small() -> None:
           f"work or below {FREE_CORES:g} free cores, else a local cluster of 2 workers, its start included) "
           "against a plain single-case loop "
           f"(timed on at most {LOOP_CASES} of the cases, scaled)")
-    cases = [("passive", 20), ("passive", 2000), ("passive", 20000), ("comfort/independent", 10),
+    cases = [("passive", 1), ("passive", 5), ("passive", 20), ("passive", 2000), ("passive", 20000),
+             ("comfort/independent", 1), ("comfort/independent", 3), ("comfort/independent", 10),
              ("comfort/independent", 200), ("comfort/independent", 2500)]
 
     def small_spec(scheme, n):
@@ -403,7 +404,7 @@ def small() -> None:
         estimate = estimate_seconds(parsed)
         # Interleaved, best of several (more for the short ones) against the load's noise; wall and this
         # process's CPU time (a cluster's workers are other processes: their CPU is not in it).
-        rounds = 5 if estimate < 0.5 else 3 if estimate < 5 else 1
+        rounds = 15 if estimate < 0.05 else 5 if estimate < 0.5 else 3 if estimate < 5 else 1
         loop, swept, loop_cpu, swept_cpu, free = math.inf, math.inf, math.inf, math.inf, []
         for _ in range(rounds):
             wall, cpu = _loop_seconds(spec)

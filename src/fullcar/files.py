@@ -395,6 +395,14 @@ def check_output_file(path: str | os.PathLike, *, flag: str = "-o", suffixes: Se
     ...
     fullcar.errors.FileError: missing/fig.png: the folder .../missing does not exist; create it first
     """
+    text, target = _output_target(path, flag, suffixes)
+    _probe_file(target.parent, text, target.name)
+    return target
+
+
+def _output_target(path, flag: str, suffixes) -> tuple[str, Path]:
+    """(the path as given, the resolved path) of an output file that passes :func:`check_output_file`'s checks,
+    all but the writability probe."""
     text = _path_text(path, flag)
     target = Path(os.path.realpath(text))
     if suffixes is not None and target.suffix.lower() not in suffixes:
@@ -418,8 +426,7 @@ def check_output_file(path: str | os.PathLike, *, flag: str = "-o", suffixes: Se
         raise FileError(text, f"the folder {folder} does not exist; create it first", 2)
     if not folder.is_dir():
         raise FileError(text, f"{folder} is not a folder", 20)
-    _probe_file(folder, text, target.name)
-    return target
+    return text, target
 
 
 def check_output_dir(path: str | os.PathLike, *, flag: str = "-o") -> Path:
@@ -533,12 +540,12 @@ def atomic_file(path: str | os.PathLike, mode: str = "w", *, flag: str = "-o", e
     """
     if mode not in ("w", "wb"):
         raise InputError(f"mode: must be 'w' or 'wb', got {mode!r}")
-    target = check_output_file(path, flag=flag, suffixes=suffixes)
-    shown = os.fspath(path)
+    # The temporary file is the writability probe of check_output_file, made once.
+    shown, target = _output_target(path, flag, suffixes)
     try:
         fd, temp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name[:40]}.", suffix=".tmp")
     except OSError as exc:
-        raise _os_error(shown, "write it", exc) from None
+        raise FileError(shown, f"cannot write in the folder {target.parent}: {exc.strerror or exc}", exc.errno) from None
     try:
         kwargs = {} if mode == "wb" else {"encoding": encoding, "newline": newline}
         with os.fdopen(fd, mode, **kwargs) as handle:

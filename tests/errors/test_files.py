@@ -63,6 +63,24 @@ def test_new_files_get_the_umask_mode_not_the_private_temp_mode(tmp_path):
     assert stat.S_IMODE(path.stat().st_mode) == 0o644
 
 
+def test_a_folder_that_refuses_the_temporary_file_gets_the_probes_error_and_nothing_changes(tmp_path, monkeypatch):
+    """atomic_file's temporary file is its writability probe: a refusal (read-only file system, quota, ACL;
+    simulated, since root writes through permission bits) names the folder and the reason, and the old
+    content stays."""
+    target = tmp_path / "table.csv"
+    target.write_text("old\n")
+
+    def refuse(*args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(files.tempfile, "mkstemp", refuse)
+    with pytest.raises(FileError, match=f"cannot write in the folder {tmp_path}: Permission denied"):
+        with files.atomic_file(target) as handle:
+            handle.write("new\n")
+    monkeypatch.undo()
+    assert target.read_text() == "old\n" and sorted(p.name for p in tmp_path.iterdir()) == ["table.csv"]
+
+
 def test_keyboard_interrupt_in_the_block_removes_the_temporary_file(tmp_path):
     target = tmp_path / "road.csv"
     with pytest.raises(KeyboardInterrupt):
