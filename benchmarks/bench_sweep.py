@@ -419,9 +419,9 @@ def small() -> None:
         here = estimate < IN_PROCESS_SECONDS or min(free) < FREE_CORES
         where = "here" if here else "cluster"
         print(f"  {scheme:20s} {n:6d} cases ({where:7s}, estimated {estimate:6.2f} s, free cores "
-              f"{min(free):4.1f}-{max(free):4.1f}, best of {rounds}): loop {loop:8.3f} s, sweep {swept:8.3f} s, "
-              f"loop/sweep {loop / swept:5.2f}; CPU of this process: loop {loop_cpu:8.3f} s, sweep "
-              f"{swept_cpu:8.3f} s, ratio {loop_cpu / swept_cpu:5.2f}")
+              f"{min(free):4.1f}-{max(free):4.1f}, best of {rounds}): loop {loop * 1e3:9.2f} ms, sweep {swept * 1e3:9.2f} ms, "
+              f"loop/sweep {loop / swept:5.2f}; CPU of this process: loop {loop_cpu * 1e3:9.2f} ms, sweep "
+              f"{swept_cpu * 1e3:9.2f} ms, ratio {loop_cpu / swept_cpu:5.2f}")
 
 
 def main(parts=("passive", "mixed", "design", "small")) -> None:
