@@ -152,7 +152,20 @@ class PaperCheck:
 
 
 def load_transcription(path: str | Path = PAPER_PATH) -> Transcription:
-    """Read the transcription file; raise one :class:`~fullcar.errors.InputError` listing every malformed entry."""
+    """Read the transcription file; raise one :class:`~fullcar.errors.InputError` listing every malformed entry.
+
+    :func:`check_paper` given the path reports these together with the problems of the
+    ``[symbols]`` and of reading the equations.
+    """
+    transcription, problems = _read_transcription(path)
+    if problems:
+        raise _error(str(path), problems)
+    return transcription
+
+
+def _read_transcription(path: str | Path) -> tuple[Transcription | None, list[str]]:
+    """The transcription of its well-formed entries and every malformed entry's problem; None instead of the
+    transcription when its model is not one (nothing can be read without the model)."""
     path = Path(path)
     data = read_toml(path, _PROBLEMS)
     problems = []
@@ -215,16 +228,10 @@ def load_transcription(path: str | Path = PAPER_PATH) -> Transcription:
         symbols = {}
     for key in sorted(set(data) - {"paper", "equations", "definitions", "symbols"}):
         problems.append(f"unknown table [{key}] (allowed: paper, symbols, equations, definitions)")
-    if problems:
-        raise _error(str(path), problems)
-    return Transcription(
-        model=model,
-        equations=tuple(equations),
-        definitions=data.get("definitions", {}),
-        source=str(path),
-        symbols=dict(symbols),
-        paper=dict(paper),
-    )
+    if not isinstance(model, str) or not (model.endswith(".toml") or model in model_names()):
+        return None, problems
+    return Transcription(model=model, equations=tuple(equations), definitions=data.get("definitions", {}),
+                         source=str(path), symbols=dict(symbols), paper=dict(paper)), problems
 
 
 def _compact(name: str) -> str:
@@ -233,8 +240,9 @@ def _compact(name: str) -> str:
 
 
 def _symbol_table(transcription: Transcription, derivation: Derivation, params: list[sp.Symbol],
-                  terms: list[sp.Symbol]) -> tuple[dict[str, sp.Symbol], dict[str, str]]:
-    """Reader name → SymPy symbol, and publication coordinate → spec coordinate.
+                  terms: list[sp.Symbol]) -> tuple[dict[str, sp.Symbol], dict[str, str], list[str]]:
+    """Reader name → SymPy symbol, publication coordinate → spec coordinate, and the problem of each
+    ``[symbols]`` entry that names nothing of the model (left out of the table).
 
     Every spec name is known as itself and in the reader's compact form (``m_s``
     as ``ms``); ``[symbols]`` entries come on top and win.
@@ -257,16 +265,16 @@ def _symbol_table(transcription: Transcription, derivation: Derivation, params: 
     for name in groups:
         add(_compact(name), name, False)
     coordinates = {c: c for c in derivation.coordinates}
-    unknown = [f"{pub} = {name!r}" for pub, name in transcription.symbols.items() if name not in groups]
-    if unknown:
-        raise _error(transcription.source, [f"[symbols] {u}: no such parameter, coordinate, input or road "
-                                            f"input in {derivation.spec.name}" for u in unknown])
+    problems = [f"[symbols] {pub} = {name!r}: no such parameter, coordinate, input or road input in "
+                f"{derivation.spec.name}" for pub, name in transcription.symbols.items() if name not in groups]
     for pub, name in transcription.symbols.items():
+        if name not in groups:
+            continue
         add(_compact(pub), name, True)
         if name in coordinates:
             coordinates[pub] = name
             coordinates[_compact(pub)] = name
-    return table, coordinates
+    return table, coordinates, problems
 
 
 def _publication_names(transcription: Transcription) -> dict[str, str]:
@@ -452,29 +460,45 @@ def _text_findings(geometry: dict, defs: dict) -> list[Finding]:
     return findings
 
 
-def check_paper(transcription: Transcription | None = None,
+def check_paper(transcription: Transcription | str | Path | None = None,
                 derivation: Derivation | None = None) -> PaperCheck:
     """Compare the printed equations with the derivation.
 
     Parameters
     ----------
-    transcription : Transcription, optional
-        Default: the shipped transcription of Li & Chen (2002).
+    transcription : Transcription or path, optional
+        A read transcription, or the path of a transcription file. Default:
+        the shipped transcription of Li & Chen (2002).
     derivation : Derivation, optional
         Default: the derivation of the transcription's model (``full8``).
 
     Returns
     -------
     PaperCheck
+
+    Raises
+    ------
+    InputError
+        Every problem at once: of a file's entries (:func:`load_transcription`),
+        of its ``[symbols]`` and of reading its equations. Only a model that is
+        not one stops the check before the equations are read.
     """
-    transcription = transcription or load_transcription()
+    problems = []  # every problem of the file, its symbols and its equations, raised once after all are read
+    if transcription is None:
+        transcription = load_transcription()
+    elif isinstance(transcription, (str, Path)):
+        path = transcription
+        transcription, problems = _read_transcription(path)
+        if transcription is None:
+            raise _error(str(path), problems)
     derivation = derivation or derive(load_spec(transcription.spec_path()))
     terms = _term_symbols(derivation)
     term_names = [str(t) for t in terms]
     params = [derivation.spec.symbol(n) for n in derivation.spec.parameter_names]
     # The transcription is read with the derivation's symbols so that printed
     # and derived coefficients compare as the same SymPy objects.
-    table, coordinate_of = _symbol_table(transcription, derivation, params, terms)
+    table, coordinate_of, unknown = _symbol_table(transcription, derivation, params, terms)
+    problems += unknown
     # Parameters the publication writes its own way are compared as symbols of its names, so that every
     # coefficient and note comes out in the publication's symbols.
     names = _publication_names(transcription)
@@ -485,7 +509,6 @@ def check_paper(transcription: Transcription | None = None,
     printed, derived, findings = {}, {}, []
     exprs: list[tuple[sp.Expr, sp.Expr]] = []  # (printed, derived) of each finding
     equations = []
-    problems = []  # every equation's, raised once after all are read
     readable = []
     for eq in transcription.equations:
         coordinate = coordinate_of.get(eq.coordinate)

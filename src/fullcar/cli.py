@@ -56,9 +56,9 @@ def _model(arg: str):
 
 def _check_paper(args: argparse.Namespace) -> int:
     from fullcar.derive.errata import findings_json, findings_table, render_errata
-    from fullcar.derive.paper_check import check_paper, load_transcription
+    from fullcar.derive.paper_check import check_paper
 
-    check = check_paper(load_transcription(args.transcription) if args.transcription else None)
+    check = check_paper(args.transcription)
     if args.json:
         _write(findings_json(check), args.output)
     elif args.errata:

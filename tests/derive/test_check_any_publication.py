@@ -188,6 +188,30 @@ def test_unknown_symbols_and_coordinates_are_named(tmp_path):
         load_transcription(path)
 
 
+def test_a_files_entries_symbols_and_equations_are_one_error(tmp_path, capsys):
+    """A transcription file with an unknown table, a [symbols] entry naming nothing of the model and an
+    unreadable equation: check_paper on its path (as the command runs it) lists all three problems in one
+    error, in that order, and the command exits 2 (bad input), where fixing one would show the next."""
+    from fullcar.cli import main
+
+    path = _transcription(tmp_path, [("z_f", FRONT), ("z_r", REAR), ("z_b", HEAVE), ("\\theta", PITCH)])
+    text = path.read_text().replace("'a' = 'L1'", "'a' = 'L1'\n'q' = 'L9'")
+    text = text.replace("[symbols]", "[extra]\nx = 1\n\n[symbols]", 1)
+    path.write_text(text.replace("k_f z_f", "k_f^{ z_f", 1))
+    with pytest.raises(InputError) as info:
+        check_paper(path)
+    problems = info.value.problems
+    assert info.value.source == str(path) and len(problems) == 3, problems
+    assert problems[0] == "unknown table [extra] (allowed: paper, symbols, equations, definitions)"
+    assert problems[1] == "[symbols] q = 'L9': no such parameter, coordinate, input or road input in bookhalf"
+    assert problems[2].startswith("equation (") and "unbalanced '{'" in problems[2]
+    with pytest.raises(InputError) as loaded:
+        load_transcription(path)  # the file's own entries alone, without the model
+    assert loaded.value.problems == problems[:1]
+    assert main(["check-paper", str(path)]) == 2
+    assert "3 problem(s)" in capsys.readouterr().err
+
+
 def test_bad_equation_numbers_and_an_overlong_equation_are_all_one_error(tmp_path, capsys):
     """A number that is not a positive integer, a repeated number and an equation over the length
     limit are each a problem of the file, listed together, and the command exits 2 (bad input)."""

@@ -30,7 +30,7 @@ def _read_back(errata: str, check) -> dict[int, sp.Expr]:
     d = check.derivation
     terms = pc._term_symbols(d)
     params = [d.spec.symbol(n) for n in d.spec.parameter_names]
-    table, _ = pc._symbol_table(check.transcription, d, params, terms)
+    table, _, _ = pc._symbol_table(check.transcription, d, params, terms)
     corrected = errata.split("## Corrected equations", 1)[1]
     blocks = re.findall(r"\$\$\n(.*?) \\tag\{(\d+)\}\n\$\$", corrected)
     return {int(number): read_equation(latex, table) for latex, number in blocks}
