@@ -142,3 +142,27 @@ def test_ideal_sensors_with_white_road_content_cannot_be_sampled():
 def test_sample_rates_outside_1_hz_to_100_khz_are_refused(controller, rate):
     with pytest.raises(InputError, match=r"rate: must be (in \[1, 100000\] Hz|finite)"):
         discretise(controller, rate)
+
+
+def test_lqg_covariances_do_not_depend_on_the_order_of_the_plants_states(controller, monkeypatch):
+    """A permutation of the plant's states is a similarity and cannot change an RMS: the continuous and the
+    1 kHz sampled-data RMS with the states reversed equal the natural order's to 1e-10 relative. (Reference:
+    the invariance itself. Bartels-Stewart alone, without the residual's correction, differed by 2e-8 to 8e-7
+    between two orders on the paper's LQG: its loops' eigenvector condition is about 6e9.)"""
+    import fullcar.design.discrete as discrete
+
+    class Reversed(_Plant):
+        def __init__(self, *args):
+            super().__init__(*args)
+            order = np.arange(self.A.shape[0])[::-1]
+            self.A, self.B, self.Bn = self.A[np.ix_(order, order)], self.B[order], self.Bn[order]
+            self.Cy, self.Co = self.Cy[:, order], self.Co[:, order]
+
+    plant = Vehicle("full8")
+    ecu = discretise(controller, 1000.0)
+    natural = continuous_covariance(controller, plant, OUTPUTS), sampled_covariance(ecu, plant, OUTPUTS)
+    monkeypatch.setattr(discrete, "_Plant", Reversed)
+    reversed_ = continuous_covariance(controller, plant, OUTPUTS), sampled_covariance(ecu, plant, OUTPUTS)
+    for ours, theirs in zip(natural, reversed_):
+        for name in OUTPUTS:
+            assert theirs[name] == pytest.approx(ours[name], rel=1e-10, abs=0), name

@@ -38,6 +38,7 @@ from scipy import linalg
 from fullcar.errors import InputError, NumericalError
 from fullcar.road.statespace import NOISE_INTENSITY, road_rate_model
 
+from .assembly import actuator_lag, force_rows, sensor_lags
 from .estimation import OutputFeedback
 
 __all__ = ["DiscreteController", "discretise", "sampled_covariance", "continuous_covariance", "van_loan"]
@@ -298,7 +299,8 @@ class _Plant:
     """The continuous plant with actuator lag, sensor low-passes and a white-noise road, for covariances.
 
     In road-relative coordinates e = x − X r, driven by the road rates only:
-    ė = A e + B f + (G_ṙ − X) ṙ (A X + G_r = 0). A signal's static part
+    ė = A e + B f + (G_ṙ − X) ṙ (A X + G_r = 0); the state is [e, f, z, s]
+    (forces, road model, sensor low-passes). A signal's static part
     (C X + D_r) r sees only the road's stationary part r_s = C_w A_w⁻¹ ζ
     (as in :mod:`fullcar.analysis.covariance`): the wandering common level
     R_w ∫n moves no travel, load or acceleration, which is checked.
@@ -312,68 +314,69 @@ class _Plant:
         nx, m = B.shape
         nr = G.shape[1] // 2
         X = static_road_response(plant)
-        nf = m if controller.time_constant > 0 else 0
         road = road_rate_model(spectrum, plant.road_input_positions(), speed, coherence="isotropic",
                                front_rear="delay", pade_order=pade_order, rate_cutoff=rate_cutoff)
-        nz = road.A.shape[0]
-        lagged = np.flatnonzero(np.isfinite(measured.bandwidth))
-        ideal = np.flatnonzero(~np.isfinite(measured.bandwidth))
-        ns = lagged.size
-        omega = 2 * np.pi * measured.bandwidth[lagged]
-        n = nx + nf + ns + nz
-        iz = nx + nf + ns
+        A_x, B_x = actuator_lag(A, B, controller.time_constant)
+        nf = A_x.shape[0] - nx
+        iz = nx + nf
+        n = iz + road.A.shape[0]
         Aa, Ba, Bn = np.zeros((n, n)), np.zeros((n, m)), np.zeros((n, road.B.shape[1]))
-        Aa[:nx, :nx] = A
+        Aa[:iz, :iz], Ba[:iz] = A_x, B_x
         Aa[:nx, iz:] = (G[:, nr:] - X) @ road.C
         Bn[:nx] = (G[:, nr:] - X) @ road.D
-        if nf:
-            Aa[:nx, nx:nx + nf] = B
-            Aa[nx:nx + nf, nx:nx + nf] = -np.eye(m) / controller.time_constant
-            Ba[nx:nx + nf] = np.eye(m) / controller.time_constant
-        else:
-            Ba[:nx] = B
+        Aa[iz:, iz:] = road.A
+        Bn[iz:] = road.B
 
         level = road.D - road.C @ np.linalg.solve(road.A, road.B)  # R_w: the wandering level per ∫n
         stationary = road.C @ np.linalg.inv(road.A)  # r_s = C_w A_w⁻¹ ζ
 
         def signal_rows(C, D_u, D_w):
-            """Rows of y = C e + (C X + D_r) r_s + D_u f + D_ṙ ṙ on the joint state, on u and on the road noise n."""
+            """Rows of y = C e + (C X + D_r) r_s + D_u f + D_ṙ ṙ on [e, f, z], on u and on the road noise n."""
             static = C @ X + D_w[:, :nr]
             if np.abs(static @ level).max(initial=0.0) > 1e-9 * max(1.0, np.abs(static).max()):
                 raise InputError("outputs: a signal moves with the road's absolute level; it has no stationary RMS")
             rows = np.zeros((C.shape[0], n))
-            rows[:, :nx] = C
+            rows[:, :iz], du = force_rows(C, D_u, nf > 0)
             rows[:, iz:] = D_w[:, nr:] @ road.C + static @ stationary
-            du = np.zeros((C.shape[0], m))
-            if nf:
-                rows[:, nx:nx + nf] += D_u
-            else:
-                du = D_u
             return rows, du, D_w[:, nr:] @ road.D
 
         ym, ydu, yn = signal_rows(measured.C, measured.D_u, measured.D_w)
-        Aa[nx + nf:iz] = omega[:, None] * ym[lagged]
-        Aa[nx + nf:iz, nx + nf:iz] -= np.diag(omega)
-        Ba[nx + nf:iz] = omega[:, None] * ydu[lagged]
-        Bn[nx + nf:iz] = omega[:, None] * yn[lagged]
-        Aa[iz:, iz:] = road.A
-        Bn[iz:] = road.B
-        Cy = np.zeros((len(measured.names), n))
-        Cy[lagged, nx + nf + np.arange(ns)] = 1.0
-        Cy[ideal] = ym[ideal]
-        Dy = np.zeros((len(measured.names), m))
-        Dy[ideal] = ydu[ideal]
-        if np.abs(yn[ideal]).max(initial=0.0) > 0:
+        sensed = sensor_lags(Aa, Ba, Bn, ym, ydu, yn, measured.bandwidth)
+        if np.abs(yn[sensed.ideal]).max(initial=0.0) > 0:
             raise InputError("sensors: an ideal sensor carries white road content; give it a finite bandwidth")
         names = list(outputs)
         _, C_o, D_o, Dw_o = plant.output_rows(names)
         Co, Do, No = signal_rows(C_o, D_o, Dw_o)
         if np.abs(No).max(initial=0.0) > 0:
             raise InputError("outputs: white road content in an evaluated output; give rate_cutoff (Hz)")
-        self.A, self.B, self.Bn, self.Cy, self.Dy, self.Co, self.Do = Aa, Ba, Bn, Cy, Dy, Co, Do
+        self.A, self.B, self.Bn = sensed.A, sensed.B, sensed.G
+        self.Cy, self.Dy = sensed.C, sensed.D
+        self.Co, self.Do = np.hstack([Co, np.zeros((len(names), sensed.lagged.size))]), Do
         self.noise = NOISE_INTENSITY * np.eye(road.B.shape[1])
         self.noise_psd = measured.noise_psd
         self.names = names
+
+
+def _lyapunov(A: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """Σ of A Σ + Σ Aᵀ + W = 0, refined by one solve for its residual.
+
+    An output-feedback loop's states span metres, newtons, radians and the
+    road's Padé states (eigenvector condition ≈ 6·10⁹ for the paper's LQG):
+    Bartels–Stewart alone left its variances wrong by 2·10⁻⁸ to 2·10⁻⁷
+    relative, moving with the order of the states; one correction brings the
+    residual to ≈ 10⁻¹³ of W and the variances to agree with a balanced solve.
+    """
+    S = linalg.solve_continuous_lyapunov(A, -W)
+    S = S + linalg.solve_continuous_lyapunov(A, -(A @ S + S @ A.T + W))
+    return 0.5 * (S + S.T)
+
+
+def _discrete_lyapunov(J: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """Σ of J Σ Jᵀ − Σ + W = 0, refined by one solve for its residual (as :func:`_lyapunov`; a sampled loop's
+    slow modes put eigenvalues of J near 1, which the Lyapunov solve alone rounds worse still)."""
+    S = linalg.solve_discrete_lyapunov(J, W)
+    S = S + linalg.solve_discrete_lyapunov(J, J @ S @ J.T + W - S)
+    return 0.5 * (S + S.T)
 
 
 def continuous_covariance(controller: OutputFeedback, plant=None, outputs=(), *, spectrum=None, speed: float = 20.0,
@@ -418,18 +421,17 @@ def continuous_covariance(controller: OutputFeedback, plant=None, outputs=(), *,
     spectrum = RoadSpectrum.from_class("C") if spectrum is None else spectrum
     plant = plant or controller.design_model
     p = _Plant(controller, plant, outputs, spectrum, speed, rate_cutoff, pade_order)
-    keep = np.arange(p.A.shape[0])
-    n, na = len(keep), controller.A_e.shape[0]
+    n, na = p.A.shape[0], controller.A_e.shape[0]
     A = np.zeros((n + na, n + na))
-    A[:n, :n] = p.A[np.ix_(keep, keep)]
-    A[:n, n:] = -p.B[keep] @ controller.K
-    A[n:, :n] = controller.L @ p.Cy[:, keep]
+    A[:n, :n] = p.A
+    A[:n, n:] = -p.B @ controller.K
+    A[n:, :n] = controller.L @ p.Cy
     A[n:, n:] = controller.A_e - (controller.B_e + controller.L @ p.Dy) @ controller.K
-    Bw = np.vstack([p.Bn[keep], np.zeros((na, p.Bn.shape[1]))])
+    Bw = np.vstack([p.Bn, np.zeros((na, p.Bn.shape[1]))])
     Bv = np.vstack([np.zeros((n, len(p.noise_psd))), controller.L])
     W = Bw @ p.noise @ Bw.T + Bv @ np.diag(p.noise_psd / 2) @ Bv.T
-    Sigma = linalg.solve_continuous_lyapunov(A, -W)
-    rows = np.hstack([p.Co[:, keep], -p.Do @ controller.K])
+    Sigma = _lyapunov(A, W)
+    rows = np.hstack([p.Co, -p.Do @ controller.K])
     return {name: float(math.sqrt(max(v, 0.0))) for name, v in zip(p.names, np.diag(rows @ Sigma @ rows.T))}
 
 
@@ -484,7 +486,7 @@ def sampled_covariance(ecu: DiscreteController, plant=None, outputs=(), *, spect
     Wj = linalg.block_diag(Qw, ecu.B @ Rv @ ecu.B.T)
     if np.abs(np.linalg.eigvals(J)).max() >= 1:
         raise NumericalError(f"the sampled-data loop at {ecu.rate:g} Hz is unstable")
-    Sigma = linalg.solve_discrete_lyapunov(J, Wj)
+    Sigma = _discrete_lyapunov(J, Wj)
     Co, Do = p.Co, p.Do
     x, w = np.polynomial.legendre.leggauss(nodes)
     tau, weight = (x + 1) * h / 2, w / 2

@@ -39,6 +39,7 @@ from fullcar.errors import InputError, NumericalError
 from fullcar.linalg.riccati import care
 from fullcar.loop import ClosedLoop, LoopMatrices
 
+from .assembly import actuator_lag, force_rows, sensor_lags
 from .controller import ACTUATOR_KEYS, CONTROLLER_FORMAT, MAX_GAIN, actuator_problems, stable_poles
 from .sensors import Measurements, SensorSet
 
@@ -102,20 +103,14 @@ class EstimationModel:
     design_states: int
 
 
-def _design_rows(problem, nx: int, m: int, measured: Measurements):
+def _design_rows(problem, nx: int, measured: Measurements):
     """(C, D, H) of the measured signals on the design state [e, f, z] (static road parts dropped)."""
     rm = problem.road_model
     nd = problem.A.shape[0]
     nf = nd - nx - rm.A.shape[0]
     nr = measured.D_w.shape[1] // 2
-    ny = len(measured.names)
-    C = np.zeros((ny, nd))
-    C[:, :nx] = measured.C
-    D = np.zeros((ny, m))
-    if nf:
-        C[:, nx:nx + nf] = measured.D_u
-    else:
-        D = measured.D_u.copy()
+    C = np.zeros((len(measured.names), nd))
+    C[:, :nx + nf], D = force_rows(measured.C, measured.D_u, nf > 0)
     rate = measured.D_w[:, nr:]
     C[:, nx + nf:] = rate @ rm.C
     return C, D, rate @ rm.D
@@ -152,26 +147,12 @@ def estimation_model(problem, vehicle, sensors: SensorSet) -> EstimationModel:
     (('z_s', 'z_u', 'z_s_dot', 'z_u_dot', 'sensor:travel:suspension'), [[0.0, 0.0, 0.0, 0.0, 1.0]])
     """
     measured = sensors.resolve(vehicle, problem.road_model.leaders)
-    nx, m = len(vehicle.states), len(vehicle.inputs)
-    Cy, Dy, Hy = _design_rows(problem, nx, m, measured)
-    nd, nw = problem.A.shape[0], problem.G.shape[1]
-    lagged = np.flatnonzero(np.isfinite(measured.bandwidth))
-    ideal = np.flatnonzero(~np.isfinite(measured.bandwidth))
-    ns, ny = lagged.size, len(measured.names)
-    omega = 2 * np.pi * measured.bandwidth[lagged]
-    n = nd + ns
-    A = np.zeros((n, n))
-    A[:nd, :nd] = problem.A
-    A[nd:, :nd] = omega[:, None] * Cy[lagged]
-    A[nd:, nd:] = -np.diag(omega)
-    B = np.vstack([problem.B, omega[:, None] * Dy[lagged]])
-    G = np.vstack([problem.G, omega[:, None] * Hy[lagged]])
-    C, D, H = np.zeros((ny, n)), np.zeros((ny, m)), np.zeros((ny, nw))
-    C[lagged, nd + np.arange(ns)] = 1.0
-    C[ideal, :nd], D[ideal], H[ideal] = Cy[ideal], Dy[ideal], Hy[ideal]
+    Cy, Dy, Hy = _design_rows(problem, len(vehicle.states), measured)
+    sensed = sensor_lags(problem.A, problem.B, problem.G, Cy, Dy, Hy, measured.bandwidth)
     V = np.diag(measured.noise_psd / 2)
-    states = tuple(problem.states) + tuple(f"sensor:{measured.names[j]}" for j in lagged)
-    return EstimationModel(A, B, G, C, D, H, problem.noise, V, states, measured, nd)
+    states = tuple(problem.states) + tuple(f"sensor:{measured.names[j]}" for j in sensed.lagged)
+    return EstimationModel(sensed.A, sensed.B, sensed.G, sensed.C, sensed.D, sensed.H, problem.noise, V, states,
+                           measured, problem.A.shape[0])
 
 
 def unobservable_states(A: np.ndarray, C: np.ndarray, states, tolerance: float = 1e-9, *,
@@ -451,34 +432,17 @@ class OutputFeedback:
         A, B, G = plant.state_space()
         nx, m = B.shape
         nw = G.shape[1]
-        nf = m if self.time_constant > 0 else 0
-        lagged = np.flatnonzero(np.isfinite(measured.bandwidth))
-        ideal = np.flatnonzero(~np.isfinite(measured.bandwidth))
+        A_x, B_x = actuator_lag(A, B, self.time_constant)
+        nf = A_x.shape[0] - nx
+        Cm, Dm = force_rows(measured.C, measured.D_u, nf > 0)  # the measured signals on [x, f] and u
+        sensed = sensor_lags(A_x, B_x, np.vstack([G, np.zeros((nf, nw))]), Cm, Dm, measured.D_w,
+                             measured.bandwidth)
+        lagged, ideal = sensed.lagged, sensed.ideal
         ns, na = lagged.size, self.A_e.shape[0]
-        omega = 2 * np.pi * measured.bandwidth[lagged]
         n = nx + nf + ns + na
-        # The measured signals' rows on [x, f] and u, by the actuator model.
-        Cm = np.zeros((len(measured.names), nx + nf))
-        Cm[:, :nx] = measured.C
-        Dm = np.zeros((len(measured.names), m))
-        if nf:
-            Cm[:, nx:] = measured.D_u
-        else:
-            Dm = measured.D_u
-        A_l, B_l, G_l = np.zeros((n, n)), np.zeros((n, m)), np.zeros((n, nw))
-        A_l[:nx, :nx] = A
-        G_l[:nx] = G
-        if nf:
-            A_l[:nx, nx:nx + nf] = B
-            A_l[nx:nx + nf, nx:nx + nf] = -np.eye(m) / self.time_constant
-            B_l[nx:nx + nf] = np.eye(m) / self.time_constant
-        else:
-            B_l[:nx] = B
         s0, e0 = nx + nf, nx + nf + ns
-        A_l[s0:e0, :s0] = omega[:, None] * Cm[lagged]
-        A_l[s0:e0, s0:e0] = -np.diag(omega)
-        B_l[s0:e0] = omega[:, None] * Dm[lagged]
-        G_l[s0:e0] = omega[:, None] * measured.D_w[lagged]
+        A_l, B_l, G_l = np.zeros((n, n)), np.zeros((n, m)), np.zeros((n, nw))
+        A_l[:e0, :e0], B_l[:e0], G_l[:e0] = sensed.A, sensed.B, sensed.G
         L_lag, L_ideal = self.L[:, lagged], self.L[:, ideal]
         A_l[e0:, s0:e0] = L_lag
         A_l[e0:, :s0] = L_ideal @ Cm[ideal]

@@ -27,6 +27,7 @@ from fullcar.road import RoadSpectrum, road_model
 from fullcar.validation import instance, time_scales
 from fullcar.validation import speed as check_speed
 
+from .assembly import actuator_lag, force_rows
 from .controller import Controller
 from .coordinates import static_road_response
 from .lqr import solve_lqr, weighted_cost
@@ -168,29 +169,20 @@ def _augmented(vehicle, scheme: Scheme, variant, speed, spectrum, pade_order, co
     D_e = G[:, nr:] - X
     names = list(weights_q)
     _, C_y, D_y, _ = vehicle.output_rows(names)
-    lag = scheme.time_constant
-    nf = m if lag > 0 else 0
+    A_x, B_x = actuator_lag(A, B, scheme.time_constant)
+    nf = A_x.shape[0] - nx
     nz = rm.A.shape[0]
     n = nx + nf + nz
     A_d = np.zeros((n, n))
     B_d = np.zeros((n, m))
     G_d = np.zeros((n, rm.B.shape[1]))
-    A_d[:nx, :nx] = A
+    A_d[:nx + nf, :nx + nf], B_d[:nx + nf] = A_x, B_x
     A_d[:nx, nx + nf:] = D_e @ rm.C
     A_d[nx + nf:, nx + nf:] = rm.A
     G_d[:nx] = D_e @ rm.D
     G_d[nx + nf:] = rm.B
     C_z = np.zeros((len(names), n))
-    C_z[:, :nx] = C_y
-    if nf:
-        A_d[:nx, nx:nx + nf] = B
-        A_d[nx:nx + nf, nx:nx + nf] = -np.eye(m) / lag
-        B_d[nx:nx + nf] = np.eye(m) / lag
-        C_z[:, nx:nx + nf] = D_y
-        D_z = np.zeros((len(names), m))
-    else:
-        B_d[:nx] = B
-        D_z = D_y
+    C_z[:, :nx + nf], D_z = force_rows(C_y, D_y, nf > 0)
     q = np.array([weights_q[k] for k in names])
     r = np.array([weights_r[u] for u in vehicle.inputs])
     Q, N, R = weighted_cost(C_z, D_z, q, r)
