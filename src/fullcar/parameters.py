@@ -133,6 +133,9 @@ class ParameterSet(Mapping):
     def __getitem__(self, key: str) -> float:
         return self._entries[key].value
 
+    def __contains__(self, key: object) -> bool:  # Mapping's goes through __getitem__ and an exception
+        return key in self._entries
+
     def __iter__(self) -> Iterator[str]:
         return iter(self._entries)
 

@@ -184,6 +184,11 @@ def _tracks(values) -> dict[str, tuple[float, str]]:
     return {axle: (float(checks[f"track_{axle}"].value), checks[f"track_{axle}"].source) for axle in ("front", "rear")}
 
 
+def _sign(value: float) -> int:
+    """−1, 0 or 1: ``np.sign`` of a finite float, at a tenth of its cost (a derivation asks it some fifty times)."""
+    return 1 if value > 0 else -1 if value < 0 else 0
+
+
 def _series(tyre: tuple[float, str], spring: tuple[float, str]) -> tuple[float, float]:
     kt, ks = tyre[0], spring[0]
     return kt * ks / (kt + ks), (kt / (kt + ks)) ** 2
@@ -255,9 +260,9 @@ def carry_values(source: ModuleType, values, target: ModuleType, seat: str,
     share = 1.0
     for corner, (sx, sy) in zip(target.CORNERS, sample):
         if body["roll"] is not None:
-            matches = [c for c in car.corners if np.sign(c.x) == np.sign(sx) and np.sign(c.y) == np.sign(sy)]
+            matches = [c for c in car.corners if _sign(c.x) == _sign(sx) and _sign(c.y) == _sign(sy)]
         elif body["pitch"] is not None:
-            matches = [c for c in car.corners if np.sign(c.x) == np.sign(sx)]
+            matches = [c for c in car.corners if _sign(c.x) == _sign(sx)]
         else:
             matches = [c for c in car.corners if c.x == max(k.x for k in car.corners)]
         if not matches:
@@ -266,7 +271,7 @@ def carry_values(source: ModuleType, values, target: ModuleType, seat: str,
         tyre = target.ELEMENT_PARAMETERS.get(corner["tyre"]) if corner["tyre"] else None
         susp = target.ELEMENT_PARAMETERS[corner["suspension"]]
         if corner["wheel"] is not None and body["roll"] is None:
-            matches = [c for c in matches if np.sign(c.y) == side] or matches
+            matches = [c for c in matches if _sign(c.y) == side] or matches
             share = 0.5 if body["pitch"] is not None else share
         if corner["wheel"] is not None:
             c = matches[0]
@@ -285,7 +290,7 @@ def carry_values(source: ModuleType, values, target: ModuleType, seat: str,
             out.set(susp["damping"], sum(c.suspension[1][0] * s for c, (_, s) in zip(matches, series)),
                     f"dampers of {names} scaled by (k_t/(k_t + k_s))^2", f"{corner['suspension']} damping")
         if corner["point"] is not None:
-            mount_of[corner["point"]] = (float(np.mean([c.x for c in matches])), matches[0].y, 0.0)
+            mount_of[corner["point"]] = (sum(c.x for c in matches) / len(matches), matches[0].y, 0.0)
     if body["roll"] is None and body["pitch"] is None:
         front = max(c.x for c in car.corners)
         rear = min(c.x for c in car.corners)
@@ -326,11 +331,11 @@ def carry_values(source: ModuleType, values, target: ModuleType, seat: str,
                                 "simple offset; no rule gives its value")
             continue
         point, axis, coefficient = uses[0]
-        axles = {np.sign(mount_of[p][0]) for p, _, _ in uses if p in corner_points}
+        axles = {_sign(mount_of[p][0]) for p, _, _ in uses if p in corner_points}
         if axis == "y" and len(axles) == 1 and all(p in corner_points for p, _, _ in uses) and tracks:
             axle = "front" if axles.pop() > 0 else "rear"
             track, source_text = tracks[axle]
-            out.set(name, np.sign(mount_of[point][1]) * track / 2 / coefficient, f"{axle} track ({source_text})",
+            out.set(name, _sign(mount_of[point][1]) * track / 2 / coefficient, f"{axle} track ({source_text})",
                     f"length {name}")
             continue
         out.set(name, mount_of[point][axis_index[axis]] / coefficient, f"{axis} of {point}", f"length {name}")
