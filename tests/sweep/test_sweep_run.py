@@ -9,6 +9,7 @@ dominance check within each condition, and the SVG text of each figure.
 from __future__ import annotations
 
 import json
+import os
 import re
 import signal
 import subprocess
@@ -55,6 +56,37 @@ def test_a_small_sweep_runs_in_this_process_and_equals_the_cluster_run(tmp_path,
                                 "grid": {"k9": {"start": 5e4, "stop": 9e4, "num": 2000}}, "chunk": 50})
     assert estimate_seconds(big) == pytest.approx(2000 * 4 * CASE_SECONDS["design"])
     assert estimate_seconds(big) > IN_PROCESS_SECONDS  # this one would start the cluster
+
+
+def test_free_cores_are_the_cpus_idle_share_over_the_sample_not_the_lagging_load_average(monkeypatch):
+    """Two CPUs: 150 of 200 ticks idle over the sample is 1.5 cores free, whatever the 1-minute load average
+    says (here 1.9: a job that has just ended); never more than the cores this process may use; without
+    /proc/stat, the CPU count less the load average."""
+    module = sys.modules["fullcar.sweep.run"]
+    samples = iter([(1000.0, 4000.0), (1150.0, 4200.0)])
+    monkeypatch.setattr(module, "_cpu_times", lambda: next(samples))
+    monkeypatch.setattr(module, "IDLE_SAMPLE_SECONDS", 0.0)
+    monkeypatch.setattr(module.os, "cpu_count", lambda: 2)
+    monkeypatch.setattr(module.os, "getloadavg", lambda: (1.9, 1.0, 0.5))
+    monkeypatch.setattr(module.os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
+    assert module._free_cores() == pytest.approx(1.5)
+    samples = iter([(1000.0, 4000.0), (1200.0, 4200.0)])  # all idle, but this process may use one core only
+    monkeypatch.setattr(module.os, "sched_getaffinity", lambda pid: {0}, raising=False)
+    assert module._free_cores() == pytest.approx(1.0)
+    monkeypatch.setattr(module, "_cpu_times", lambda: None)
+    monkeypatch.setattr(module.os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
+    assert module._free_cores() == pytest.approx(0.1)
+
+
+def test_the_cpu_times_of_this_machine_are_read_and_grow():
+    """/proc/stat where there is one: idle ≤ total, both non-decreasing; 0 ≤ free cores ≤ usable cores."""
+    module = sys.modules["fullcar.sweep.run"]
+    first = module._cpu_times()
+    if first is None:
+        pytest.skip("no /proc/stat on this platform")
+    second = module._cpu_times()
+    assert 0 <= first[0] <= first[1] and second[0] >= first[0] and second[1] >= first[1]
+    assert 0.0 <= module._free_cores() <= (os.cpu_count() or 1)
 
 
 def test_the_returned_table_is_the_folders_table_fresh_and_resumed(tmp_path):

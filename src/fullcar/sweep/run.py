@@ -47,9 +47,11 @@ __all__ = ["run", "as_spec", "chunk_tasks", "distributed_module", "lazy_chunk", 
 #: takes 3–4 s to start and import and then runs 1.6–1.8× the rate of one process, so it is ahead only
 #: beyond about 3.5 s / (1 − 1/1.7) ≈ 8.5 s of work.
 IN_PROCESS_SECONDS = 10.0
-#: Cores that must be free (CPU count less the 1-minute load average) for a local cluster to be started:
-#: on a machine whose cores are taken the workers share them with the driver and gain nothing.
+#: Cores that must be free (:func:`_free_cores`) for a local cluster to be started: on a machine whose
+#: cores are taken the workers share them with the driver and gain nothing.
 FREE_CORES = 1.5
+#: s over which the idle share of the CPUs is sampled (Linux ``/proc/stat``) before a local cluster is started.
+IDLE_SAMPLE_SECONDS = 0.1
 #: A priori cost of one case, s of one core (docs/sweeps.md, "Sizing"): a passive case in a batch and a
 #: designed case (LQ design on the design model, closed on the plant). The ETA replaces them by the
 #: measured costs as chunks finish.
@@ -147,11 +149,35 @@ def chunk_tasks(spec: SweepSpec, skip: set[int] = frozenset()):
         yield index, cases, spec.points_at(point), group
 
 
-def _free_cores() -> float:
+def _cpu_times() -> tuple[float, float] | None:
+    """(idle, total) CPU time of every CPU since boot, in clock ticks, from ``/proc/stat``; None where it is absent."""
     try:
-        return (os.cpu_count() or 1) - os.getloadavg()[0]
+        with open("/proc/stat", encoding="ascii") as handle:
+            fields = handle.readline().split()
+    except OSError:
+        return None
+    if not fields or fields[0] != "cpu" or len(fields) < 6:
+        return None
+    ticks = [float(f) for f in fields[1:9]]  # user nice system idle iowait irq softirq steal (guests are in user)
+    return ticks[3] + ticks[4], sum(ticks)
+
+
+def _free_cores() -> float:
+    """Cores idle now, of those this process may run on: the CPUs' idle share over :data:`IDLE_SAMPLE_SECONDS`
+    (``/proc/stat``); elsewhere the CPU count less the 1-minute load average, which lags a minute behind: a job
+    that has just ended still counts."""
+    usable = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    first = _cpu_times()
+    if first is not None:
+        time.sleep(IDLE_SAMPLE_SECONDS)
+        second = _cpu_times()
+        if second is not None and second[1] > first[1]:
+            idle = (second[0] - first[0]) / (second[1] - first[1])
+            return min(float(usable), idle * (os.cpu_count() or usable))
+    try:
+        return min(float(usable), (os.cpu_count() or 1) - os.getloadavg()[0])
     except OSError:  # no load average on this platform
-        return float(os.cpu_count() or 1)
+        return float(usable)
 
 
 def _case_seconds(scheme: str) -> float:
@@ -445,7 +471,8 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
         Evaluate the chunks in this process (True) or on a cluster (False);
         default: in this process when neither ``client`` nor ``workers`` is given
         and the estimated work (:func:`estimate_seconds`) is below :data:`IN_PROCESS_SECONDS`,
-        or fewer than :data:`FREE_CORES` cores are free (CPU count less the load average).
+        or fewer than :data:`FREE_CORES` cores are free (their idle share, sampled over
+        :data:`IDLE_SAMPLE_SECONDS`).
 
     Returns
     -------
