@@ -72,10 +72,10 @@ def without_range_checks(module) -> types.ModuleType:
     """``module`` re-executed from its source with the parameter range checks removed."""
     text = Path(module.__file__).read_text(encoding="utf-8")
     scalar = re.compile(r" and (?:t\[\d+\]|\w+) >=? 0\.0")
-    batch = re.compile(r"    if not \(all\(\(arrays\[i\] > 0\.0\).*\n        _fail\(params, batch=True\)\n")
+    batch = re.compile(r" and low\[\d+\] >=? 0\.0")
     stripped, n_scalar = scalar.subn("", text)
     stripped, n_batch = batch.subn("", stripped)
-    assert n_scalar >= 1 and n_batch == 1, (n_scalar, n_batch)
+    assert n_scalar >= 1 and n_batch >= 1, (n_scalar, n_batch)
     clone = types.ModuleType(f"{module.__name__}_unchecked")
     exec(compile(stripped, f"{module.__file__} (unchecked)", "exec"), clone.__dict__)
     return clone

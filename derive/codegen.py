@@ -43,7 +43,7 @@ from .spec import ModelSpec
 __all__ = ["GENERATOR_VERSION", "GENERATED_DIR", "render_model", "render_index"]
 
 #: Bumped whenever the template or this module changes what is generated.
-GENERATOR_VERSION = "8"
+GENERATOR_VERSION = "9"
 #: The header line that :func:`seal` replaces by the hash of the module below it.
 MODULE_HASH_LINE = "# module sha256: (to be sealed)"
 #: The folder of the ``fullcar.generated`` package, wherever it is installed
@@ -57,6 +57,9 @@ BATCH_CHUNK = 4096
 #: Sets per block of the scatter into the output (measured best of 256..1024):
 #: a block of the output in cache while its entries are written.
 BATCH_BLOCK = 512
+#: Floats per ``struct.pack`` call of the atoms: CPython compiles a call with more arguments
+#: than this (its STACK_USE_GUIDELINE) into a list built item by item and a call with ``*args``.
+PACK_ARGUMENTS = 30
 
 _ALLOWED = (sp.Add, sp.Mul, sp.Pow, sp.Symbol, sp.Rational)
 
@@ -98,6 +101,15 @@ def _range_check(values: list[str], op: str) -> str:
     each float comparison, which measured ~3x cheaper than one min() call.
     """
     return " and ".join(f"{v} {op} 0.0" for v in values)
+
+
+def _range_test(positive: list[int], non_negative: list[int], value) -> str:
+    """Source of the test that the parameters at ``positive`` are > 0 and those at ``non_negative`` >= 0.
+
+    ``value(i)``: the source of parameter i's value. "True" when no parameter is ruled.
+    """
+    return " and ".join(filter(None, [_range_check([value(i) for i in positive], ">"),
+                                      _range_check([value(i) for i in non_negative], ">=")])) or "True"
 
 
 def _block(value) -> str:
@@ -151,12 +163,22 @@ def _batch_planes(inverse_mass: list[sp.Expr], wty: sp.Matrix, n: int) -> tuple[
     for plane, ((i, _), value) in enumerate(zip(nonzero, values)):
         which = len(inverse_mass) + distinct.index(value)
         if reduced[which] == 1:
-            writes.append(f"planes[{plane}] = {names[i]}")
+            writes.append(f"planes[{plane}][...] = {names[i]}")
         elif reduced[which] == -1:
-            writes.append(f"np.negative({names[i]}, out=planes[{plane}])")
+            writes.append(f"np.negative({names[i]}, planes[{plane}])")
         else:
-            writes.append(f"np.multiply({names[i]}, {names[which]}, out=planes[{plane}])")
+            writes.append(f"np.multiply({names[i]}, {names[which]}, planes[{plane}])")
     return lines, writes, [(n + i) * wty.cols + j for i, j in nonzero]
+
+
+def _packed(name: str, values: list[str]) -> tuple[list[tuple[str, int]], str]:
+    """(struct names and counts, expression) packing ``values`` as float64 bytes, in order.
+
+    At most :data:`PACK_ARGUMENTS` per call, the calls' bytes concatenated.
+    """
+    groups = [values[i:i + PACK_ARGUMENTS] for i in range(0, len(values), PACK_ARGUMENTS)]
+    structs = [(f"{name}{k}", len(group)) for k, group in enumerate(groups)]
+    return structs, " + ".join(f"{s}({', '.join(group)})" for (s, _), group in zip(structs, groups))
 
 
 def _tuple_literal(values) -> str:
@@ -293,10 +315,11 @@ def _context(d: Derivation, command: str) -> dict:
     c_idx = [atom(x) for x in c]
     atom_lines, atom_values = _cse_lines(atoms[2:])
     state_atom_lines, state_atom_values = _cse_lines(atoms[2:n_state_atoms])
+    atom_structs, atom_pack = _packed("_PACK_ATOMS_", ["0.0", "1.0"] + atom_values)
+    state_atom_structs, state_atom_pack = _packed("_PACK_STATE_ATOMS_", ["0.0", "1.0"] + state_atom_values)
 
     batch_lines, batch_writes, flat = _batch_planes([1 / d.M[i, i] for i in range(n)],
                                                      W.T * Y if ne else sp.zeros(n, ncol), n)
-    eye_flat = [i * ncol + n + i for i in range(n)]
 
     # Batched element kinematics and coefficients (the output rows of travels, deflections, tyre loads):
     # the non-zero entries of W, k and c as CSE'd array expressions.
@@ -352,11 +375,11 @@ def _context(d: Derivation, command: str) -> dict:
         "descriptions": descriptions,
         "n": n, "m": m, "r": r, "ne": ne, "ncol": ncol,
         "atom_lines": atom_lines,
-        "atom_values": atom_values,
         "state_atom_lines": state_atom_lines,
-        "state_atom_values": state_atom_values,
-        "n_atoms": len(atoms),
-        "n_state_atoms": n_state_atoms,
+        "pack_arguments": PACK_ARGUMENTS,
+        "pack_structs": atom_structs + state_atom_structs,
+        "atom_pack": atom_pack,
+        "state_atom_pack": state_atom_pack,
         "y_idx": _index_array(y_idx) if ne else "np.zeros((0, %d), dtype=np.intp)" % ncol,
         "w_idx": _index_array(w_idx),
         "wtm_idx": _index_array(wtm_idx),
@@ -367,11 +390,11 @@ def _context(d: Derivation, command: str) -> dict:
         "np.zeros((%d, 0), dtype=np.intp)" % ne,
         "batch_lines": batch_lines,
         "batch_writes": batch_writes,
-        "eye_flat": _tuple_literal(eye_flat),
+        "ones_slice": f"{n}, {n + n * (ncol + 1)}, {ncol + 1}",
         "batch_chunk": BATCH_CHUNK,
         "batch_block": BATCH_BLOCK,
         "batch_planes": len(flat),
-        "batch_places": _tuple_literal(flat + eye_flat),
+        "batch_places": _tuple_literal(flat),
         "element_lines": element_lines,
         "element_writes": element_writes,
         "output_rows": [(o[0], o[1], o[2]) for o in outputs],
@@ -382,15 +405,11 @@ def _context(d: Derivation, command: str) -> dict:
         "road_positions": [(_py(x), _py(y)) for x, y in _road_contact_positions(spec)],
         "mode_names": _mode_names(spec),
         "points": _points(spec),
-        "positive_idx": literal(positive),
-        "non_negative_idx": literal(non_negative),
-        "scalar_range_check": " and ".join(filter(None, [_range_check([f"t[{i}]" for i in positive], ">"),
-                                                          _range_check([f"t[{i}]" for i in non_negative], ">=")]))
-        or "True",
-        # The same test on the values unpacked into local names (the atom functions).
-        "named_range_check": " and ".join(filter(None, [
-            _range_check([spec.parameter_names[i] for i in positive], ">"),
-            _range_check([spec.parameter_names[i] for i in non_negative], ">=")])) or "True",
+        # The test of the parameters' ranges, on t (_values), on the values unpacked into local
+        # names (the atom functions) and on each column's least value (_batch_values).
+        "scalar_range_check": _range_test(positive, non_negative, lambda i: f"t[{i}]"),
+        "named_range_check": _range_test(positive, non_negative, spec.parameter_names.__getitem__),
+        "batch_range_check": _range_test(positive, non_negative, lambda i: f"low[{i}]"),
         "metadata": [(name, _METADATA_COMMENTS[name], _block(value)) for name, value in structure(spec).items()],
     }
 
