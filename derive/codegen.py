@@ -137,38 +137,73 @@ def _cse_lines(exprs: list[sp.Expr]) -> tuple[list[str], list[str]]:
     return lines, [_py(e) for e in reduced]
 
 
-def _batch_planes(inverse_mass: list[sp.Expr], wty: sp.Matrix, n: int) -> tuple[list[str], list[str], list[int]]:
-    """(assignment lines, plane writes, flat positions) of the batch builder's lower half (M⁻¹ Wᵀ Y).
+def _batch_planes(inverse_mass: list[sp.Expr], wty: sp.Matrix, n: int) -> tuple[list[str], list[int]]:
+    """(statements, flat positions) of the batch builder's lower half (M⁻¹ Wᵀ Y).
 
     Entry (i, j) is (1/M[i, i]) · (WᵀY)[i, j]. The distinct entries of WᵀY
     (the stiffness and damping blocks are symmetric, many entries a bare
     coefficient) and the inverse masses are CSE'd together; each non-zero
-    entry is then one ufunc writing straight into its plane (``out=``), with
+    entry is then one ufunc writing straight into its plane (``out``), with
     no temporary and no copy: about a third fewer array passes than CSE of
-    the expanded entries (measured on full8).
+    the expanded entries (measured on full8). The statements are ordered by
+    :func:`_schedule`.
     """
     nonzero = [(i, j) for i in range(wty.rows) for j in range(wty.cols) if sp.expand(wty[i, j]) != 0]
     values = [sp.expand(wty[i, j]) for i, j in nonzero]
     distinct = list(dict.fromkeys(values))
     replacements, reduced = sp.cse(inverse_mass + distinct, symbols=sp.numbered_symbols("_x"), order="canonical")
-    lines = [f"{sym} = {_py(value)}" for sym, value in replacements]
+    assignments = [(str(sym), f"{sym} = {_py(value)}", {str(x) for x in value.free_symbols})
+                   for sym, value in replacements]
     names = []
     for position, expr in enumerate(reduced):
         if isinstance(expr, (sp.Symbol, sp.Number)):
             names.append(_py(expr))
         else:  # a compound expression: once, under a name of its own
-            lines.append(f"_s{position} = {_py(expr)}")
+            assignments.append((f"_s{position}", f"_s{position} = {_py(expr)}", {str(x) for x in expr.free_symbols}))
             names.append(f"_s{position}")
     writes = []
     for plane, ((i, _), value) in enumerate(zip(nonzero, values)):
         which = len(inverse_mass) + distinct.index(value)
         if reduced[which] == 1:
-            writes.append(f"planes[{plane}][...] = {names[i]}")
+            writes.append((f"planes[{plane}][...] = {names[i]}", {names[i]}))
         elif reduced[which] == -1:
-            writes.append(f"np.negative({names[i]}, planes[{plane}])")
+            writes.append((f"np.negative({names[i]}, planes[{plane}])", {names[i]}))
         else:
-            writes.append(f"np.multiply({names[i]}, {names[which]}, planes[{plane}])")
-    return lines, writes, [(n + i) * wty.cols + j for i, j in nonzero]
+            writes.append((f"np.multiply({names[i]}, {names[which]}, planes[{plane}])", {names[i], names[which]}))
+    return _schedule(assignments, writes), [(n + i) * wty.cols + j for i, j in nonzero]
+
+
+def _schedule(assignments: list[tuple[str, str, set[str]]], writes: list[tuple[str, set[str]]]) -> list[str]:
+    """The statements in order: each temporary made just before the first write that needs it, each
+    deleted after its last use.
+
+    ``assignments``: (name, statement, names read); ``writes``: (statement, names read), in plane order.
+    The same operations in another order, so the same bits; a temporary lives only while it is needed,
+    and its memory goes to the next one while it is in cache (measured 2-3% of full8's batch build).
+    """
+    by_name = {name: (statement, reads) for name, statement, reads in assignments}
+    order: list[tuple[str, set[str]]] = []
+    made: set[str] = set()
+
+    def make(name: str) -> None:
+        statement, reads = by_name[name]
+        for dependency in sorted(reads & by_name.keys() - made):
+            make(dependency)
+        order.append((statement, reads & by_name.keys()))
+        made.add(name)
+
+    for statement, reads in writes:
+        for name in sorted(reads & by_name.keys() - made):
+            make(name)
+        order.append((statement, reads & by_name.keys()))
+    last = {name: k for k, (_, reads) in enumerate(order) for name in reads}
+    lines = []
+    for k, (statement, reads) in enumerate(order):
+        lines.append(statement)
+        dead = sorted(name for name in reads if last[name] == k)
+        if dead:
+            lines.append("del " + ", ".join(dead))
+    return lines
 
 
 def _packed(name: str, values: list[str]) -> tuple[list[tuple[str, int]], str]:
@@ -318,7 +353,7 @@ def _context(d: Derivation, command: str) -> dict:
     atom_structs, atom_pack = _packed("_PACK_ATOMS_", ["0.0", "1.0"] + atom_values)
     state_atom_structs, state_atom_pack = _packed("_PACK_STATE_ATOMS_", ["0.0", "1.0"] + state_atom_values)
 
-    batch_lines, batch_writes, flat = _batch_planes([1 / d.M[i, i] for i in range(n)],
+    batch_lines, flat = _batch_planes([1 / d.M[i, i] for i in range(n)],
                                                      W.T * Y if ne else sp.zeros(n, ncol), n)
 
     # Batched element kinematics and coefficients (the output rows of travels, deflections, tyre loads):
@@ -389,7 +424,6 @@ def _context(d: Derivation, command: str) -> dict:
         "element_road": _index_array([[int(E[e, j]) for j in range(r)] for e in range(ne)]) if r else
         "np.zeros((%d, 0), dtype=np.intp)" % ne,
         "batch_lines": batch_lines,
-        "batch_writes": batch_writes,
         "ones_slice": f"{n}, {n + n * (ncol + 1)}, {ncol + 1}",
         "batch_chunk": BATCH_CHUNK,
         "batch_block": BATCH_BLOCK,

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 90eb0722a24af7fd1ef1ed05750d219bdeaf0b8b34a0083afe8a0a44c0736d05
 # generator: fullcar 0.1.0 (codegen 9), SymPy 1.14.0
-# module sha256: 8a31866db430fa3f169044fc9374f95e3512b07ff483520b47fff5f4010e01f4
+# module sha256: a0ad0d8d7de664405cc34ffbfb12e23ab4efad72732b5f91e1d7206e04f00f28
 """Full car without seat (7 DOF): numeric model builders for `full7`.
 
 Four unsprung masses and body heave/roll/pitch; Li & Chen (2002) Fig. 3, the controller design model.
@@ -397,6 +397,8 @@ _TEMPLATE = np.zeros((_NX, _NCOL))
 _TEMPLATE[np.arange(_N), np.arange(_N, _NX)] = 1.0
 # The entries of [A | B | G] that are 1 in every set: flat indices n + i (2n + m + 2r + 1), a slice.
 _ONES = slice(7, 196, 27)
+_CONSTANT_ROW = np.zeros(_NX * _NCOL)
+_CONSTANT_ROW[_ONES] = 1.0
 _CHUNK, _BLOCK = 4096, 512
 # Flat positions in [A | B | G] of the batch builder's planes, the lower half's non-zeros.
 _NPLANES = 98
@@ -490,157 +492,206 @@ def _lower_batch(t, planes):
     # planes: a list of _NPLANES contiguous (chunk,) planes, one per non-zero entry of the lower half
     # of [A | B | G]; writes them (out given positionally: keyword parsing measured 5% of a call).
     m1, m2, m3, m4, m5, m6, m7, k1, k2, k3, k4, k5, k6, k7, k8, c1, c2, c3, c4, c5, c6, c7, c8, B, L1, L2 = t
+    _s0 = 1/m1
+    _s7 = -k1 - k2
+    np.multiply(_s0, _s7, planes[0])
+    del _s7
+    np.multiply(_s0, k2, planes[1])
     _x0 = B/2
     _x1 = _x0*k2
-    _x2 = L1*k2
-    _x3 = _x0*c2
-    _x4 = L1*c2
-    _x5 = -_x0*k4
-    _x6 = L1*k4
-    _x7 = -_x0*c4
-    _x8 = L1*c4
-    _x9 = _x0*k6
-    _x10 = L2*k6
-    _x11 = _x0*c6
-    _x12 = L2*c6
-    _x13 = -_x0*k8
-    _x14 = L2*k8
-    _x15 = -_x0*c8
-    _x16 = L2*c8
-    _x17 = B**2/4
-    _x18 = L1**2
-    _x19 = L2**2
-    _s0 = 1/m1
-    _s1 = 1/m2
-    _s2 = 1/m3
-    _s3 = 1/m4
-    _s4 = 1/m5
-    _s5 = 1/m6
-    _s6 = 1/m7
-    _s7 = -k1 - k2
-    _s10 = -_x2
-    _s11 = -c1 - c2
-    _s14 = -_x4
-    _s18 = -k3 - k4
-    _s21 = -_x6
-    _s22 = -c3 - c4
-    _s25 = -_x8
-    _s28 = -k5 - k6
-    _s32 = -c5 - c6
-    _s38 = -k7 - k8
-    _s42 = -c7 - c8
-    _s48 = -k2 - k4 - k6 - k8
-    _s49 = -_x1 - _x13 - _x5 - _x9
-    _s50 = -_x10 - _x14 + _x2 + _x6
-    _s51 = -c2 - c4 - c6 - c8
-    _s52 = -_x11 - _x15 - _x3 - _x7
-    _s53 = -_x12 - _x16 + _x4 + _x8
-    _s55 = -_x17*k2 - _x17*k4 - _x17*k6 - _x17*k8
-    _s56 = -_x0*_x10 + _x0*_x14 + _x0*_x2 - _x0*_x6
-    _s57 = -_x17*c2 - _x17*c4 - _x17*c6 - _x17*c8
-    _s58 = -_x0*_x12 + _x0*_x16 + _x0*_x4 - _x0*_x8
-    _s60 = -_x0
-    _s61 = -_x18*k2 - _x18*k4 - _x19*k6 - _x19*k8
-    _s62 = -_x18*c2 - _x18*c4 - _x19*c6 - _x19*c8
-    _s63 = -L1
-    np.multiply(_s0, _s7, planes[0])
-    np.multiply(_s0, k2, planes[1])
     np.multiply(_s0, _x1, planes[2])
+    _x2 = L1*k2
+    _s10 = -_x2
     np.multiply(_s0, _s10, planes[3])
+    _s11 = -c1 - c2
     np.multiply(_s0, _s11, planes[4])
+    del _s11
     np.multiply(_s0, c2, planes[5])
+    _x3 = _x0*c2
     np.multiply(_s0, _x3, planes[6])
+    _x4 = L1*c2
+    _s14 = -_x4
     np.multiply(_s0, _s14, planes[7])
     np.negative(_s0, planes[8])
     np.multiply(_s0, k1, planes[9])
     np.multiply(_s0, c1, planes[10])
+    del _s0
+    _s1 = 1/m2
+    _s18 = -k3 - k4
     np.multiply(_s1, _s18, planes[11])
+    del _s18
     np.multiply(_s1, k4, planes[12])
+    _x5 = -_x0*k4
     np.multiply(_s1, _x5, planes[13])
+    _x6 = L1*k4
+    _s21 = -_x6
     np.multiply(_s1, _s21, planes[14])
+    _s22 = -c3 - c4
     np.multiply(_s1, _s22, planes[15])
+    del _s22
     np.multiply(_s1, c4, planes[16])
+    _x7 = -_x0*c4
     np.multiply(_s1, _x7, planes[17])
+    _x8 = L1*c4
+    _s25 = -_x8
     np.multiply(_s1, _s25, planes[18])
     np.negative(_s1, planes[19])
     np.multiply(_s1, k3, planes[20])
     np.multiply(_s1, c3, planes[21])
+    del _s1
+    _s2 = 1/m3
+    _s28 = -k5 - k6
     np.multiply(_s2, _s28, planes[22])
+    del _s28
     np.multiply(_s2, k6, planes[23])
+    _x9 = _x0*k6
     np.multiply(_s2, _x9, planes[24])
+    _x10 = L2*k6
     np.multiply(_s2, _x10, planes[25])
+    _s32 = -c5 - c6
     np.multiply(_s2, _s32, planes[26])
+    del _s32
     np.multiply(_s2, c6, planes[27])
+    _x11 = _x0*c6
     np.multiply(_s2, _x11, planes[28])
+    _x12 = L2*c6
     np.multiply(_s2, _x12, planes[29])
     np.negative(_s2, planes[30])
     np.multiply(_s2, k5, planes[31])
     np.multiply(_s2, c5, planes[32])
+    del _s2
+    _s3 = 1/m4
+    _s38 = -k7 - k8
     np.multiply(_s3, _s38, planes[33])
+    del _s38
     np.multiply(_s3, k8, planes[34])
+    _x13 = -_x0*k8
     np.multiply(_s3, _x13, planes[35])
+    _x14 = L2*k8
     np.multiply(_s3, _x14, planes[36])
+    _s42 = -c7 - c8
     np.multiply(_s3, _s42, planes[37])
+    del _s42
     np.multiply(_s3, c8, planes[38])
+    _x15 = -_x0*c8
     np.multiply(_s3, _x15, planes[39])
+    _x16 = L2*c8
     np.multiply(_s3, _x16, planes[40])
     np.negative(_s3, planes[41])
     np.multiply(_s3, k7, planes[42])
     np.multiply(_s3, c7, planes[43])
+    del _s3
+    _s4 = 1/m5
     np.multiply(_s4, k2, planes[44])
     np.multiply(_s4, k4, planes[45])
     np.multiply(_s4, k6, planes[46])
     np.multiply(_s4, k8, planes[47])
+    _s48 = -k2 - k4 - k6 - k8
     np.multiply(_s4, _s48, planes[48])
+    del _s48
+    _s49 = -_x1 - _x13 - _x5 - _x9
     np.multiply(_s4, _s49, planes[49])
+    _s50 = -_x10 - _x14 + _x2 + _x6
     np.multiply(_s4, _s50, planes[50])
     np.multiply(_s4, c2, planes[51])
     np.multiply(_s4, c4, planes[52])
     np.multiply(_s4, c6, planes[53])
     np.multiply(_s4, c8, planes[54])
+    _s51 = -c2 - c4 - c6 - c8
     np.multiply(_s4, _s51, planes[55])
+    del _s51
+    _s52 = -_x11 - _x15 - _x3 - _x7
     np.multiply(_s4, _s52, planes[56])
+    _s53 = -_x12 - _x16 + _x4 + _x8
     np.multiply(_s4, _s53, planes[57])
     planes[58][...] = _s4
     planes[59][...] = _s4
     planes[60][...] = _s4
     planes[61][...] = _s4
+    del _s4
+    _s5 = 1/m6
     np.multiply(_s5, _x1, planes[62])
+    del _x1
     np.multiply(_s5, _x5, planes[63])
+    del _x5
     np.multiply(_s5, _x9, planes[64])
+    del _x9
     np.multiply(_s5, _x13, planes[65])
+    del _x13
     np.multiply(_s5, _s49, planes[66])
+    del _s49
+    _x17 = B**2/4
+    _s55 = -_x17*k2 - _x17*k4 - _x17*k6 - _x17*k8
     np.multiply(_s5, _s55, planes[67])
+    del _s55
+    _s56 = -_x0*_x10 + _x0*_x14 + _x0*_x2 - _x0*_x6
+    del _x2, _x6
     np.multiply(_s5, _s56, planes[68])
     np.multiply(_s5, _x3, planes[69])
+    del _x3
     np.multiply(_s5, _x7, planes[70])
+    del _x7
     np.multiply(_s5, _x11, planes[71])
+    del _x11
     np.multiply(_s5, _x15, planes[72])
+    del _x15
     np.multiply(_s5, _s52, planes[73])
+    del _s52
+    _s57 = -_x17*c2 - _x17*c4 - _x17*c6 - _x17*c8
+    del _x17
     np.multiply(_s5, _s57, planes[74])
+    del _s57
+    _s58 = -_x0*_x12 + _x0*_x16 + _x0*_x4 - _x0*_x8
+    del _x4, _x8
     np.multiply(_s5, _s58, planes[75])
     np.multiply(_s5, _x0, planes[76])
+    _s60 = -_x0
     np.multiply(_s5, _s60, planes[77])
     np.multiply(_s5, _x0, planes[78])
+    del _x0
     np.multiply(_s5, _s60, planes[79])
+    del _s5, _s60
+    _s6 = 1/m7
     np.multiply(_s6, _s10, planes[80])
+    del _s10
     np.multiply(_s6, _s21, planes[81])
+    del _s21
     np.multiply(_s6, _x10, planes[82])
+    del _x10
     np.multiply(_s6, _x14, planes[83])
+    del _x14
     np.multiply(_s6, _s50, planes[84])
+    del _s50
     np.multiply(_s6, _s56, planes[85])
+    del _s56
+    _x18 = L1**2
+    _x19 = L2**2
+    _s61 = -_x18*k2 - _x18*k4 - _x19*k6 - _x19*k8
     np.multiply(_s6, _s61, planes[86])
+    del _s61
     np.multiply(_s6, _s14, planes[87])
+    del _s14
     np.multiply(_s6, _s25, planes[88])
+    del _s25
     np.multiply(_s6, _x12, planes[89])
+    del _x12
     np.multiply(_s6, _x16, planes[90])
+    del _x16
     np.multiply(_s6, _s53, planes[91])
+    del _s53
     np.multiply(_s6, _s58, planes[92])
+    del _s58
+    _s62 = -_x18*c2 - _x18*c4 - _x19*c6 - _x19*c8
+    del _x18, _x19
     np.multiply(_s6, _s62, planes[93])
+    del _s62
+    _s63 = -L1
     np.multiply(_s6, _s63, planes[94])
     np.multiply(_s6, _s63, planes[95])
+    del _s63
     np.multiply(_s6, L2, planes[96])
     np.multiply(_s6, L2, planes[97])
+    del _s6
 
 
 def _elements_batch(t, W, k, c):
@@ -816,10 +867,11 @@ def state_space_batch(params, out=None) -> StateSpace:
         _lower_batch(tuple(c[start:stop] for c in cols), rows)
         for first in range(start, stop, _BLOCK):
             block = flat[first:min(first + _BLOCK, stop)]
-            if given:
-                block[...] = 0.0
+            if given:  # its zeros and ones in one contiguous pass, then the entries
+                block[...] = _CONSTANT_ROW
             block[:, _PLACES] = part[:, first - start:first - start + len(block)].T
-            block[:, _ONES] = 1.0
+            if not given:
+                block[:, _ONES] = 1.0
     return StateSpace(out[:, :, :_NX], out[:, :, _NX:_NX + _M], out[:, :, _NX + _M:])
 
 

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 0af9fbbcc2eb2e9011b09405dd423f11d50544a931f6f9e750310ed16126ba77
 # generator: fullcar 0.1.0 (codegen 9), SymPy 1.14.0
-# module sha256: de072d84f0f787999e34706ea3204e32f69c709c1cfc2508126c27a0f42649aa
+# module sha256: 6d31b6b070728d5840089085fdbeff3efc564d887bf4b305a1eb5e7a62664625
 """Full car with driver seat (8 DOF): numeric model builders for `full8`.
 
 Four unsprung masses, body heave/roll/pitch and a driver seat; Li & Chen (2002) eqs. (1)-(8).
@@ -432,6 +432,8 @@ _TEMPLATE = np.zeros((_NX, _NCOL))
 _TEMPLATE[np.arange(_N), np.arange(_N, _NX)] = 1.0
 # The entries of [A | B | G] that are 1 in every set: flat indices n + i (2n + m + 2r + 1), a slice.
 _ONES = slice(8, 240, 29)
+_CONSTANT_ROW = np.zeros(_NX * _NCOL)
+_CONSTANT_ROW[_ONES] = 1.0
 _CHUNK, _BLOCK = 4096, 512
 # Flat positions in [A | B | G] of the batch builder's planes, the lower half's non-zeros.
 _NPLANES = 112
@@ -530,178 +532,233 @@ def _lower_batch(t, planes):
     # planes: a list of _NPLANES contiguous (chunk,) planes, one per non-zero entry of the lower half
     # of [A | B | G]; writes them (out given positionally: keyword parsing measured 5% of a call).
     m1, m2, m3, m4, m5, m6, m7, k1, k2, k3, k4, k5, k6, k7, k8, c1, c2, c3, c4, c5, c6, c7, c8, B, L1, L2, m8, k9, c9, L3, L4 = t
+    _s0 = 1/m1
+    _s8 = -k1 - k2
+    np.multiply(_s0, _s8, planes[0])
+    del _s8
+    np.multiply(_s0, k2, planes[1])
     _x0 = B/2
     _x1 = _x0*k2
-    _x2 = -L1*k2
-    _x3 = _x0*c2
-    _x4 = -L1*c2
-    _x5 = -_x0*k4
-    _x6 = L1*k4
-    _x7 = -_x6
-    _x8 = -_x0*c4
-    _x9 = L1*c4
-    _x10 = -_x9
-    _x11 = _x0*k6
-    _x12 = L2*k6
-    _x13 = _x0*c6
-    _x14 = L2*c6
-    _x15 = -_x0*k8
-    _x16 = L2*k8
-    _x17 = -_x0*c8
-    _x18 = L2*c8
-    _x19 = L3*k9
-    _x20 = L4*k9
-    _x21 = L3*c9
-    _x22 = L4*c9
-    _x23 = L3**2
-    _x24 = B**2/4
-    _x25 = L1**2
-    _x26 = L2**2
-    _x27 = L4**2
-    _s0 = 1/m1
-    _s1 = 1/m2
-    _s2 = 1/m3
-    _s3 = 1/m4
-    _s4 = 1/m5
-    _s5 = 1/m6
-    _s6 = 1/m7
-    _s7 = 1/m8
-    _s8 = -k1 - k2
-    _s12 = -c1 - c2
-    _s19 = -k3 - k4
-    _s23 = -c3 - c4
-    _s29 = -k5 - k6
-    _s33 = -c5 - c6
-    _s39 = -k7 - k8
-    _s43 = -c7 - c8
-    _s49 = -k2 - k4 - k6 - k8 - k9
-    _s50 = -_x1 - _x11 - _x15 - _x19 - _x5
-    _s51 = -_x12 - _x16 - _x2 - _x20 - _x7
-    _s53 = -c2 - c4 - c6 - c8 - c9
-    _s54 = -_x13 - _x17 - _x21 - _x3 - _x8
-    _s55 = -_x10 - _x14 - _x18 - _x22 - _x4
-    _s58 = -_x23*k9 - _x24*k2 - _x24*k4 - _x24*k6 - _x24*k8
-    _s59 = B*L1*k2/2 + B*L2*k8/2 - L4*_x19 - _x0*_x12 - _x0*_x6
-    _s61 = -_x23*c9 - _x24*c2 - _x24*c4 - _x24*c6 - _x24*c8
-    _s62 = B*L1*c2/2 + B*L2*c8/2 - L4*_x21 - _x0*_x14 - _x0*_x9
-    _s65 = -_x0
-    _s66 = -_x25*k2 - _x25*k4 - _x26*k6 - _x26*k8 - _x27*k9
-    _s68 = -_x25*c2 - _x25*c4 - _x26*c6 - _x26*c8 - _x27*c9
-    _s70 = -L1
-    _s72 = -k9
-    _s73 = -c9
-    np.multiply(_s0, _s8, planes[0])
-    np.multiply(_s0, k2, planes[1])
     np.multiply(_s0, _x1, planes[2])
+    _x2 = -L1*k2
     np.multiply(_s0, _x2, planes[3])
+    _s12 = -c1 - c2
     np.multiply(_s0, _s12, planes[4])
+    del _s12
     np.multiply(_s0, c2, planes[5])
+    _x3 = _x0*c2
     np.multiply(_s0, _x3, planes[6])
+    _x4 = -L1*c2
     np.multiply(_s0, _x4, planes[7])
     np.negative(_s0, planes[8])
     np.multiply(_s0, k1, planes[9])
     np.multiply(_s0, c1, planes[10])
+    del _s0
+    _s1 = 1/m2
+    _s19 = -k3 - k4
     np.multiply(_s1, _s19, planes[11])
+    del _s19
     np.multiply(_s1, k4, planes[12])
+    _x5 = -_x0*k4
     np.multiply(_s1, _x5, planes[13])
+    _x6 = L1*k4
+    _x7 = -_x6
     np.multiply(_s1, _x7, planes[14])
+    _s23 = -c3 - c4
     np.multiply(_s1, _s23, planes[15])
+    del _s23
     np.multiply(_s1, c4, planes[16])
+    _x8 = -_x0*c4
     np.multiply(_s1, _x8, planes[17])
+    _x9 = L1*c4
+    _x10 = -_x9
     np.multiply(_s1, _x10, planes[18])
     np.negative(_s1, planes[19])
     np.multiply(_s1, k3, planes[20])
     np.multiply(_s1, c3, planes[21])
+    del _s1
+    _s2 = 1/m3
+    _s29 = -k5 - k6
     np.multiply(_s2, _s29, planes[22])
+    del _s29
     np.multiply(_s2, k6, planes[23])
+    _x11 = _x0*k6
     np.multiply(_s2, _x11, planes[24])
+    _x12 = L2*k6
     np.multiply(_s2, _x12, planes[25])
+    _s33 = -c5 - c6
     np.multiply(_s2, _s33, planes[26])
+    del _s33
     np.multiply(_s2, c6, planes[27])
+    _x13 = _x0*c6
     np.multiply(_s2, _x13, planes[28])
+    _x14 = L2*c6
     np.multiply(_s2, _x14, planes[29])
     np.negative(_s2, planes[30])
     np.multiply(_s2, k5, planes[31])
     np.multiply(_s2, c5, planes[32])
+    del _s2
+    _s3 = 1/m4
+    _s39 = -k7 - k8
     np.multiply(_s3, _s39, planes[33])
+    del _s39
     np.multiply(_s3, k8, planes[34])
+    _x15 = -_x0*k8
     np.multiply(_s3, _x15, planes[35])
+    _x16 = L2*k8
     np.multiply(_s3, _x16, planes[36])
+    _s43 = -c7 - c8
     np.multiply(_s3, _s43, planes[37])
+    del _s43
     np.multiply(_s3, c8, planes[38])
+    _x17 = -_x0*c8
     np.multiply(_s3, _x17, planes[39])
+    _x18 = L2*c8
     np.multiply(_s3, _x18, planes[40])
     np.negative(_s3, planes[41])
     np.multiply(_s3, k7, planes[42])
     np.multiply(_s3, c7, planes[43])
+    del _s3
+    _s4 = 1/m5
     np.multiply(_s4, k2, planes[44])
     np.multiply(_s4, k4, planes[45])
     np.multiply(_s4, k6, planes[46])
     np.multiply(_s4, k8, planes[47])
+    _s49 = -k2 - k4 - k6 - k8 - k9
     np.multiply(_s4, _s49, planes[48])
+    del _s49
+    _x19 = L3*k9
+    _s50 = -_x1 - _x11 - _x15 - _x19 - _x5
     np.multiply(_s4, _s50, planes[49])
+    _x20 = L4*k9
+    _s51 = -_x12 - _x16 - _x2 - _x20 - _x7
     np.multiply(_s4, _s51, planes[50])
     np.multiply(_s4, k9, planes[51])
     np.multiply(_s4, c2, planes[52])
     np.multiply(_s4, c4, planes[53])
     np.multiply(_s4, c6, planes[54])
     np.multiply(_s4, c8, planes[55])
+    _s53 = -c2 - c4 - c6 - c8 - c9
     np.multiply(_s4, _s53, planes[56])
+    del _s53
+    _x21 = L3*c9
+    _s54 = -_x13 - _x17 - _x21 - _x3 - _x8
     np.multiply(_s4, _s54, planes[57])
+    _x22 = L4*c9
+    _s55 = -_x10 - _x14 - _x18 - _x22 - _x4
     np.multiply(_s4, _s55, planes[58])
     np.multiply(_s4, c9, planes[59])
     planes[60][...] = _s4
     planes[61][...] = _s4
     planes[62][...] = _s4
     planes[63][...] = _s4
+    del _s4
+    _s5 = 1/m6
     np.multiply(_s5, _x1, planes[64])
+    del _x1
     np.multiply(_s5, _x5, planes[65])
+    del _x5
     np.multiply(_s5, _x11, planes[66])
+    del _x11
     np.multiply(_s5, _x15, planes[67])
+    del _x15
     np.multiply(_s5, _s50, planes[68])
+    del _s50
+    _x23 = L3**2
+    _x24 = B**2/4
+    _s58 = -_x23*k9 - _x24*k2 - _x24*k4 - _x24*k6 - _x24*k8
     np.multiply(_s5, _s58, planes[69])
+    del _s58
+    _s59 = B*L1*k2/2 + B*L2*k8/2 - L4*_x19 - _x0*_x12 - _x0*_x6
+    del _x6
     np.multiply(_s5, _s59, planes[70])
     np.multiply(_s5, _x19, planes[71])
     np.multiply(_s5, _x3, planes[72])
+    del _x3
     np.multiply(_s5, _x8, planes[73])
+    del _x8
     np.multiply(_s5, _x13, planes[74])
+    del _x13
     np.multiply(_s5, _x17, planes[75])
+    del _x17
     np.multiply(_s5, _s54, planes[76])
+    del _s54
+    _s61 = -_x23*c9 - _x24*c2 - _x24*c4 - _x24*c6 - _x24*c8
+    del _x23, _x24
     np.multiply(_s5, _s61, planes[77])
+    del _s61
+    _s62 = B*L1*c2/2 + B*L2*c8/2 - L4*_x21 - _x0*_x14 - _x0*_x9
+    del _x9
     np.multiply(_s5, _s62, planes[78])
     np.multiply(_s5, _x21, planes[79])
     np.multiply(_s5, _x0, planes[80])
+    _s65 = -_x0
     np.multiply(_s5, _s65, planes[81])
     np.multiply(_s5, _x0, planes[82])
+    del _x0
     np.multiply(_s5, _s65, planes[83])
+    del _s5, _s65
+    _s6 = 1/m7
     np.multiply(_s6, _x2, planes[84])
+    del _x2
     np.multiply(_s6, _x7, planes[85])
+    del _x7
     np.multiply(_s6, _x12, planes[86])
+    del _x12
     np.multiply(_s6, _x16, planes[87])
+    del _x16
     np.multiply(_s6, _s51, planes[88])
+    del _s51
     np.multiply(_s6, _s59, planes[89])
+    del _s59
+    _x25 = L1**2
+    _x26 = L2**2
+    _x27 = L4**2
+    _s66 = -_x25*k2 - _x25*k4 - _x26*k6 - _x26*k8 - _x27*k9
     np.multiply(_s6, _s66, planes[90])
+    del _s66
     np.multiply(_s6, _x20, planes[91])
     np.multiply(_s6, _x4, planes[92])
+    del _x4
     np.multiply(_s6, _x10, planes[93])
+    del _x10
     np.multiply(_s6, _x14, planes[94])
+    del _x14
     np.multiply(_s6, _x18, planes[95])
+    del _x18
     np.multiply(_s6, _s55, planes[96])
+    del _s55
     np.multiply(_s6, _s62, planes[97])
+    del _s62
+    _s68 = -_x25*c2 - _x25*c4 - _x26*c6 - _x26*c8 - _x27*c9
+    del _x25, _x26, _x27
     np.multiply(_s6, _s68, planes[98])
+    del _s68
     np.multiply(_s6, _x22, planes[99])
+    _s70 = -L1
     np.multiply(_s6, _s70, planes[100])
     np.multiply(_s6, _s70, planes[101])
+    del _s70
     np.multiply(_s6, L2, planes[102])
     np.multiply(_s6, L2, planes[103])
+    del _s6
+    _s7 = 1/m8
     np.multiply(_s7, k9, planes[104])
     np.multiply(_s7, _x19, planes[105])
+    del _x19
     np.multiply(_s7, _x20, planes[106])
+    del _x20
+    _s72 = -k9
     np.multiply(_s7, _s72, planes[107])
+    del _s72
     np.multiply(_s7, c9, planes[108])
     np.multiply(_s7, _x21, planes[109])
+    del _x21
     np.multiply(_s7, _x22, planes[110])
+    del _x22
+    _s73 = -c9
     np.multiply(_s7, _s73, planes[111])
+    del _s7, _s73
 
 
 def _elements_batch(t, W, k, c):
@@ -883,10 +940,11 @@ def state_space_batch(params, out=None) -> StateSpace:
         _lower_batch(tuple(c[start:stop] for c in cols), rows)
         for first in range(start, stop, _BLOCK):
             block = flat[first:min(first + _BLOCK, stop)]
-            if given:
-                block[...] = 0.0
+            if given:  # its zeros and ones in one contiguous pass, then the entries
+                block[...] = _CONSTANT_ROW
             block[:, _PLACES] = part[:, first - start:first - start + len(block)].T
-            block[:, _ONES] = 1.0
+            if not given:
+                block[:, _ONES] = 1.0
     return StateSpace(out[:, :, :_NX], out[:, :, _NX:_NX + _M], out[:, :, _NX + _M:])
 
 

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 6979b0a0f2d4f651c10d50eceb4a23c1baf7f54ce70b514d677b37b0539a5bba
 # generator: fullcar 0.1.0 (codegen 9), SymPy 1.14.0
-# module sha256: 028d38485ee59ddc2c045c16411d9f09e10501ef5479c6ee4a3b837f058005c2
+# module sha256: b18ff02ed93a503db6a5130b076ee1cdf8467eee23add374c14208ff80ed2621
 """Half car (4 DOF): numeric model builders for `half4`.
 
 One side of the car in the pitch plane: body heave and pitch, front and rear unsprung masses.
@@ -280,6 +280,8 @@ _TEMPLATE = np.zeros((_NX, _NCOL))
 _TEMPLATE[np.arange(_N), np.arange(_N, _NX)] = 1.0
 # The entries of [A | B | G] that are 1 in every set: flat indices n + i (2n + m + 2r + 1), a slice.
 _ONES = slice(4, 64, 15)
+_CONSTANT_ROW = np.zeros(_NX * _NCOL)
+_CONSTANT_ROW[_ONES] = 1.0
 _CHUNK, _BLOCK = 4096, 512
 # Flat positions in [A | B | G] of the batch builder's planes, the lower half's non-zeros.
 _NPLANES = 38
@@ -351,67 +353,89 @@ def _lower_batch(t, planes):
     # planes: a list of _NPLANES contiguous (chunk,) planes, one per non-zero entry of the lower half
     # of [A | B | G]; writes them (out given positionally: keyword parsing measured 5% of a call).
     m_f, m_r, m_b, I_p, k_tf, k_f, k_tr, k_r, c_tf, c_f, c_tr, c_r, a, b = t
-    _x0 = a*k_f
-    _x1 = a*c_f
-    _x2 = b*k_r
-    _x3 = b*c_r
-    _x4 = a**2
-    _x5 = b**2
     _s0 = 1/m_f
-    _s1 = 1/m_r
-    _s2 = 1/m_b
-    _s3 = 1/I_p
     _s4 = -k_f - k_tf
-    _s6 = -_x0
-    _s7 = -c_f - c_tf
-    _s9 = -_x1
-    _s13 = -k_r - k_tr
-    _s16 = -c_r - c_tr
-    _s21 = -k_f - k_r
-    _s22 = _x0 - _x2
-    _s23 = -c_f - c_r
-    _s24 = _x1 - _x3
-    _s26 = -_x4*k_f - _x5*k_r
-    _s27 = -_x4*c_f - _x5*c_r
-    _s28 = -a
     np.multiply(_s0, _s4, planes[0])
+    del _s4
     np.multiply(_s0, k_f, planes[1])
+    _x0 = a*k_f
+    _s6 = -_x0
     np.multiply(_s0, _s6, planes[2])
+    _s7 = -c_f - c_tf
     np.multiply(_s0, _s7, planes[3])
+    del _s7
     np.multiply(_s0, c_f, planes[4])
+    _x1 = a*c_f
+    _s9 = -_x1
     np.multiply(_s0, _s9, planes[5])
     np.negative(_s0, planes[6])
     np.multiply(_s0, k_tf, planes[7])
     np.multiply(_s0, c_tf, planes[8])
+    del _s0
+    _s1 = 1/m_r
+    _s13 = -k_r - k_tr
     np.multiply(_s1, _s13, planes[9])
+    del _s13
     np.multiply(_s1, k_r, planes[10])
+    _x2 = b*k_r
     np.multiply(_s1, _x2, planes[11])
+    _s16 = -c_r - c_tr
     np.multiply(_s1, _s16, planes[12])
+    del _s16
     np.multiply(_s1, c_r, planes[13])
+    _x3 = b*c_r
     np.multiply(_s1, _x3, planes[14])
     np.negative(_s1, planes[15])
     np.multiply(_s1, k_tr, planes[16])
     np.multiply(_s1, c_tr, planes[17])
+    del _s1
+    _s2 = 1/m_b
     np.multiply(_s2, k_f, planes[18])
     np.multiply(_s2, k_r, planes[19])
+    _s21 = -k_f - k_r
     np.multiply(_s2, _s21, planes[20])
+    del _s21
+    _s22 = _x0 - _x2
+    del _x0
     np.multiply(_s2, _s22, planes[21])
     np.multiply(_s2, c_f, planes[22])
     np.multiply(_s2, c_r, planes[23])
+    _s23 = -c_f - c_r
     np.multiply(_s2, _s23, planes[24])
+    del _s23
+    _s24 = _x1 - _x3
+    del _x1
     np.multiply(_s2, _s24, planes[25])
     planes[26][...] = _s2
     planes[27][...] = _s2
+    del _s2
+    _s3 = 1/I_p
     np.multiply(_s3, _s6, planes[28])
+    del _s6
     np.multiply(_s3, _x2, planes[29])
+    del _x2
     np.multiply(_s3, _s22, planes[30])
+    del _s22
+    _x4 = a**2
+    _x5 = b**2
+    _s26 = -_x4*k_f - _x5*k_r
     np.multiply(_s3, _s26, planes[31])
+    del _s26
     np.multiply(_s3, _s9, planes[32])
+    del _s9
     np.multiply(_s3, _x3, planes[33])
+    del _x3
     np.multiply(_s3, _s24, planes[34])
+    del _s24
+    _s27 = -_x4*c_f - _x5*c_r
+    del _x4, _x5
     np.multiply(_s3, _s27, planes[35])
+    del _s27
+    _s28 = -a
     np.multiply(_s3, _s28, planes[36])
+    del _s28
     np.multiply(_s3, b, planes[37])
+    del _s3
 
 
 def _elements_batch(t, W, k, c):
@@ -564,10 +588,11 @@ def state_space_batch(params, out=None) -> StateSpace:
         _lower_batch(tuple(c[start:stop] for c in cols), rows)
         for first in range(start, stop, _BLOCK):
             block = flat[first:min(first + _BLOCK, stop)]
-            if given:
-                block[...] = 0.0
+            if given:  # its zeros and ones in one contiguous pass, then the entries
+                block[...] = _CONSTANT_ROW
             block[:, _PLACES] = part[:, first - start:first - start + len(block)].T
-            block[:, _ONES] = 1.0
+            if not given:
+                block[:, _ONES] = 1.0
     return StateSpace(out[:, :, :_NX], out[:, :, _NX:_NX + _M], out[:, :, _NX + _M:])
 
 

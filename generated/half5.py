@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: d89187afad55917beb1350abf5d0118c014aa48fb874f1d7d5aa254811459534
 # generator: fullcar 0.1.0 (codegen 9), SymPy 1.14.0
-# module sha256: 267956f1576d117e0778e6b6c2284b3e6ad5b3987f8550659df593864fbc0904
+# module sha256: c5cc29524a6a18e536e1bfd13936162d21681a3b102c67a8bd4ab5b09661c15b
 """Half car with seat (5 DOF): numeric model builders for `half5`.
 
 Pitch-plane half car with a seat and driver mass on the body; Li & Chen (2002) Fig. 1(c).
@@ -310,6 +310,8 @@ _TEMPLATE = np.zeros((_NX, _NCOL))
 _TEMPLATE[np.arange(_N), np.arange(_N, _NX)] = 1.0
 # The entries of [A | B | G] that are 1 in every set: flat indices n + i (2n + m + 2r + 1), a slice.
 _ONES = slice(5, 90, 17)
+_CONSTANT_ROW = np.zeros(_NX * _NCOL)
+_CONSTANT_ROW[_ONES] = 1.0
 _CHUNK, _BLOCK = 4096, 512
 # Flat positions in [A | B | G] of the batch builder's planes, the lower half's non-zeros.
 _NPLANES = 48
@@ -385,81 +387,105 @@ def _lower_batch(t, planes):
     # planes: a list of _NPLANES contiguous (chunk,) planes, one per non-zero entry of the lower half
     # of [A | B | G]; writes them (out given positionally: keyword parsing measured 5% of a call).
     m_f, m_r, m_b, I_p, k_tf, k_f, k_tr, k_r, c_tf, c_f, c_tr, c_r, a, b, m_s, k_s, c_s, l_s = t
-    _x0 = -a*k_f
-    _x1 = -a*c_f
-    _x2 = b*k_r
-    _x3 = b*c_r
-    _x4 = k_s*l_s
-    _x5 = c_s*l_s
-    _x6 = a**2
-    _x7 = b**2
-    _x8 = l_s**2
     _s0 = 1/m_f
-    _s1 = 1/m_r
-    _s2 = 1/m_b
-    _s3 = 1/I_p
-    _s4 = 1/m_s
     _s5 = -k_f - k_tf
-    _s8 = -c_f - c_tf
-    _s14 = -k_r - k_tr
-    _s17 = -c_r - c_tr
-    _s22 = -k_f - k_r - k_s
-    _s23 = -_x0 - _x2 - _x4
-    _s25 = -c_f - c_r - c_s
-    _s26 = -_x1 - _x3 - _x5
-    _s29 = -_x6*k_f - _x7*k_r - _x8*k_s
-    _s31 = -_x6*c_f - _x7*c_r - _x8*c_s
-    _s33 = -a
-    _s35 = -k_s
-    _s36 = -c_s
     np.multiply(_s0, _s5, planes[0])
+    del _s5
     np.multiply(_s0, k_f, planes[1])
+    _x0 = -a*k_f
     np.multiply(_s0, _x0, planes[2])
+    _s8 = -c_f - c_tf
     np.multiply(_s0, _s8, planes[3])
+    del _s8
     np.multiply(_s0, c_f, planes[4])
+    _x1 = -a*c_f
     np.multiply(_s0, _x1, planes[5])
     np.negative(_s0, planes[6])
     np.multiply(_s0, k_tf, planes[7])
     np.multiply(_s0, c_tf, planes[8])
+    del _s0
+    _s1 = 1/m_r
+    _s14 = -k_r - k_tr
     np.multiply(_s1, _s14, planes[9])
+    del _s14
     np.multiply(_s1, k_r, planes[10])
+    _x2 = b*k_r
     np.multiply(_s1, _x2, planes[11])
+    _s17 = -c_r - c_tr
     np.multiply(_s1, _s17, planes[12])
+    del _s17
     np.multiply(_s1, c_r, planes[13])
+    _x3 = b*c_r
     np.multiply(_s1, _x3, planes[14])
     np.negative(_s1, planes[15])
     np.multiply(_s1, k_tr, planes[16])
     np.multiply(_s1, c_tr, planes[17])
+    del _s1
+    _s2 = 1/m_b
     np.multiply(_s2, k_f, planes[18])
     np.multiply(_s2, k_r, planes[19])
+    _s22 = -k_f - k_r - k_s
     np.multiply(_s2, _s22, planes[20])
+    del _s22
+    _x4 = k_s*l_s
+    _s23 = -_x0 - _x2 - _x4
     np.multiply(_s2, _s23, planes[21])
     np.multiply(_s2, k_s, planes[22])
     np.multiply(_s2, c_f, planes[23])
     np.multiply(_s2, c_r, planes[24])
+    _s25 = -c_f - c_r - c_s
     np.multiply(_s2, _s25, planes[25])
+    del _s25
+    _x5 = c_s*l_s
+    _s26 = -_x1 - _x3 - _x5
     np.multiply(_s2, _s26, planes[26])
     np.multiply(_s2, c_s, planes[27])
     planes[28][...] = _s2
     planes[29][...] = _s2
+    del _s2
+    _s3 = 1/I_p
     np.multiply(_s3, _x0, planes[30])
+    del _x0
     np.multiply(_s3, _x2, planes[31])
+    del _x2
     np.multiply(_s3, _s23, planes[32])
+    del _s23
+    _x6 = a**2
+    _x7 = b**2
+    _x8 = l_s**2
+    _s29 = -_x6*k_f - _x7*k_r - _x8*k_s
     np.multiply(_s3, _s29, planes[33])
+    del _s29
     np.multiply(_s3, _x4, planes[34])
     np.multiply(_s3, _x1, planes[35])
+    del _x1
     np.multiply(_s3, _x3, planes[36])
+    del _x3
     np.multiply(_s3, _s26, planes[37])
+    del _s26
+    _s31 = -_x6*c_f - _x7*c_r - _x8*c_s
+    del _x6, _x7, _x8
     np.multiply(_s3, _s31, planes[38])
+    del _s31
     np.multiply(_s3, _x5, planes[39])
+    _s33 = -a
     np.multiply(_s3, _s33, planes[40])
+    del _s33
     np.multiply(_s3, b, planes[41])
+    del _s3
+    _s4 = 1/m_s
     np.multiply(_s4, k_s, planes[42])
     np.multiply(_s4, _x4, planes[43])
+    del _x4
+    _s35 = -k_s
     np.multiply(_s4, _s35, planes[44])
+    del _s35
     np.multiply(_s4, c_s, planes[45])
     np.multiply(_s4, _x5, planes[46])
+    del _x5
+    _s36 = -c_s
     np.multiply(_s4, _s36, planes[47])
+    del _s36, _s4
 
 
 def _elements_batch(t, W, k, c):
@@ -617,10 +643,11 @@ def state_space_batch(params, out=None) -> StateSpace:
         _lower_batch(tuple(c[start:stop] for c in cols), rows)
         for first in range(start, stop, _BLOCK):
             block = flat[first:min(first + _BLOCK, stop)]
-            if given:
-                block[...] = 0.0
+            if given:  # its zeros and ones in one contiguous pass, then the entries
+                block[...] = _CONSTANT_ROW
             block[:, _PLACES] = part[:, first - start:first - start + len(block)].T
-            block[:, _ONES] = 1.0
+            if not given:
+                block[:, _ONES] = 1.0
     return StateSpace(out[:, :, :_NX], out[:, :, _NX:_NX + _M], out[:, :, _NX + _M:])
 
 

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: add75dc4da81aa692ba097c3464d800b0856a5b2a6fe8e5a1a88d5aefde54b20
 # generator: fullcar 0.1.0 (codegen 9), SymPy 1.14.0
-# module sha256: f37f4f88c40007bbdc07c2db95e89be8455c56cfb832769d2d48fa659c4e5a66
+# module sha256: e9ba39564cd416c84e2385313e71a71abc71f43c606577917c8f27bdd8da4975
 """Bounce and pitch (2 DOF): numeric model builders for `pitch2`.
 
 Rigid body in heave and pitch on front and rear suspension springs, dampers and actuators; no wheel masses.
@@ -224,6 +224,8 @@ _TEMPLATE = np.zeros((_NX, _NCOL))
 _TEMPLATE[np.arange(_N), np.arange(_N, _NX)] = 1.0
 # The entries of [A | B | G] that are 1 in every set: flat indices n + i (2n + m + 2r + 1), a slice.
 _ONES = slice(2, 24, 11)
+_CONSTANT_ROW = np.zeros(_NX * _NCOL)
+_CONSTANT_ROW[_ONES] = 1.0
 _CHUNK, _BLOCK = 4096, 512
 # Flat positions in [A | B | G] of the batch builder's planes, the lower half's non-zeros.
 _NPLANES = 20
@@ -284,26 +286,20 @@ def _lower_batch(t, planes):
     # planes: a list of _NPLANES contiguous (chunk,) planes, one per non-zero entry of the lower half
     # of [A | B | G]; writes them (out given positionally: keyword parsing measured 5% of a call).
     m, I_p, k_f, k_r, c_f, c_r, a, b = t
+    _s0 = 1/m
+    _s2 = -k_f - k_r
+    np.multiply(_s0, _s2, planes[0])
+    del _s2
     _x0 = a*k_f
     _x1 = b*k_r
+    _s3 = _x0 - _x1
+    np.multiply(_s0, _s3, planes[1])
+    _s4 = -c_f - c_r
+    np.multiply(_s0, _s4, planes[2])
+    del _s4
     _x2 = a*c_f
     _x3 = b*c_r
-    _x4 = a**2
-    _x5 = b**2
-    _s0 = 1/m
-    _s1 = 1/I_p
-    _s2 = -k_f - k_r
-    _s3 = _x0 - _x1
-    _s4 = -c_f - c_r
     _s5 = _x2 - _x3
-    _s11 = -_x4*k_f - _x5*k_r
-    _s12 = -_x4*c_f - _x5*c_r
-    _s13 = -a
-    _s15 = -_x0
-    _s17 = -_x2
-    np.multiply(_s0, _s2, planes[0])
-    np.multiply(_s0, _s3, planes[1])
-    np.multiply(_s0, _s4, planes[2])
     np.multiply(_s0, _s5, planes[3])
     planes[4][...] = _s0
     planes[5][...] = _s0
@@ -311,16 +307,37 @@ def _lower_batch(t, planes):
     np.multiply(_s0, k_r, planes[7])
     np.multiply(_s0, c_f, planes[8])
     np.multiply(_s0, c_r, planes[9])
+    del _s0
+    _s1 = 1/I_p
     np.multiply(_s1, _s3, planes[10])
+    del _s3
+    _x4 = a**2
+    _x5 = b**2
+    _s11 = -_x4*k_f - _x5*k_r
     np.multiply(_s1, _s11, planes[11])
+    del _s11
     np.multiply(_s1, _s5, planes[12])
+    del _s5
+    _s12 = -_x4*c_f - _x5*c_r
+    del _x4, _x5
     np.multiply(_s1, _s12, planes[13])
+    del _s12
+    _s13 = -a
     np.multiply(_s1, _s13, planes[14])
+    del _s13
     np.multiply(_s1, b, planes[15])
+    _s15 = -_x0
+    del _x0
     np.multiply(_s1, _s15, planes[16])
+    del _s15
     np.multiply(_s1, _x1, planes[17])
+    del _x1
+    _s17 = -_x2
+    del _x2
     np.multiply(_s1, _s17, planes[18])
+    del _s17
     np.multiply(_s1, _x3, planes[19])
+    del _s1, _x3
 
 
 def _elements_batch(t, W, k, c):
@@ -465,10 +482,11 @@ def state_space_batch(params, out=None) -> StateSpace:
         _lower_batch(tuple(c[start:stop] for c in cols), rows)
         for first in range(start, stop, _BLOCK):
             block = flat[first:min(first + _BLOCK, stop)]
-            if given:
-                block[...] = 0.0
+            if given:  # its zeros and ones in one contiguous pass, then the entries
+                block[...] = _CONSTANT_ROW
             block[:, _PLACES] = part[:, first - start:first - start + len(block)].T
-            block[:, _ONES] = 1.0
+            if not given:
+                block[:, _ONES] = 1.0
     return StateSpace(out[:, :, :_NX], out[:, :, _NX:_NX + _M], out[:, :, _NX + _M:])
 
 

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 7254c329fdd0b5c3ceee1fa652c8a478a2449c2d20cf202814fe0f8c17840131
 # generator: fullcar 0.1.0 (codegen 9), SymPy 1.14.0
-# module sha256: e0edf0ce316559ffe5020cc9d95bae7e1f0590ed2cc4cf433a2251142ba3e3e3
+# module sha256: a3a05203bfd14b09f993764734d84112cb82f26175e59e7b1d5e8bc27d00c962
 """Quarter car (2 DOF): numeric model builders for `quarter2`.
 
 One corner: sprung mass on a suspension spring, damper and actuator; unsprung mass on the tyre.
@@ -208,6 +208,8 @@ _TEMPLATE = np.zeros((_NX, _NCOL))
 _TEMPLATE[np.arange(_N), np.arange(_N, _NX)] = 1.0
 # The entries of [A | B | G] that are 1 in every set: flat indices n + i (2n + m + 2r + 1), a slice.
 _ONES = slice(2, 18, 8)
+_CONSTANT_ROW = np.zeros(_NX * _NCOL)
+_CONSTANT_ROW[_ONES] = 1.0
 _CHUNK, _BLOCK = 4096, 512
 # Flat positions in [A | B | G] of the batch builder's planes, the lower half's non-zeros.
 _NPLANES = 12
@@ -269,23 +271,29 @@ def _lower_batch(t, planes):
     # of [A | B | G]; writes them (out given positionally: keyword parsing measured 5% of a call).
     m_s, m_u, k_s, c_s, k_t, c_t = t
     _s0 = 1/m_s
-    _s1 = 1/m_u
     _s2 = -k_s
-    _s4 = -c_s
-    _s7 = -k_s - k_t
-    _s8 = -c_s - c_t
     np.multiply(_s0, _s2, planes[0])
+    del _s2
     np.multiply(_s0, k_s, planes[1])
+    _s4 = -c_s
     np.multiply(_s0, _s4, planes[2])
+    del _s4
     np.multiply(_s0, c_s, planes[3])
     planes[4][...] = _s0
+    del _s0
+    _s1 = 1/m_u
     np.multiply(_s1, k_s, planes[5])
+    _s7 = -k_s - k_t
     np.multiply(_s1, _s7, planes[6])
+    del _s7
     np.multiply(_s1, c_s, planes[7])
+    _s8 = -c_s - c_t
     np.multiply(_s1, _s8, planes[8])
+    del _s8
     np.negative(_s1, planes[9])
     np.multiply(_s1, k_t, planes[10])
     np.multiply(_s1, c_t, planes[11])
+    del _s1
 
 
 def _elements_batch(t, W, k, c):
@@ -429,10 +437,11 @@ def state_space_batch(params, out=None) -> StateSpace:
         _lower_batch(tuple(c[start:stop] for c in cols), rows)
         for first in range(start, stop, _BLOCK):
             block = flat[first:min(first + _BLOCK, stop)]
-            if given:
-                block[...] = 0.0
+            if given:  # its zeros and ones in one contiguous pass, then the entries
+                block[...] = _CONSTANT_ROW
             block[:, _PLACES] = part[:, first - start:first - start + len(block)].T
-            block[:, _ONES] = 1.0
+            if not given:
+                block[:, _ONES] = 1.0
     return StateSpace(out[:, :, :_NX], out[:, :, _NX:_NX + _M], out[:, :, _NX + _M:])
 
 
