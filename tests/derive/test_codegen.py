@@ -104,3 +104,28 @@ def test_check_under_another_sympy_compares_numerically(tmp_path, monkeypatch):
     assert "differs" in reports[0]
     spec_file.write_text(original.replace('description = "tyre damping"', 'description = "tyre damper"'))
     assert "DESCRIPTIONS differs" in writing.check([str(spec_file)], out)[0]
+
+
+def test_batch_schedule_makes_each_temporary_just_before_its_first_use_and_deletes_it_after_its_last():
+    """The batch arithmetic's statements reordered: the same statements, each temporary made before the
+    first write that reads it and deleted after the last; run, it writes what the plain order writes."""
+    assignments = [("a", "a = x + 1.0", {"x"}), ("b", "b = a * 2.0", {"a"}), ("c", "c = x * 3.0", {"x"})]
+    writes = [("w[0] = b", {"b"}), ("w[1] = c + a", {"c", "a"}), ("w[2] = x", {"x"})]
+    lines = codegen._schedule(assignments, writes)
+    assert lines == ["a = x + 1.0", "b = a * 2.0", "w[0] = b", "del b", "c = x * 3.0", "w[1] = c + a", "del a, c",
+                     "w[2] = x"]
+    plain, scheduled = {"x": 0.5, "w": [None] * 3}, {"x": 0.5, "w": [None] * 3}
+    exec("\n".join([s for _, s, _ in assignments] + [s for s, _ in writes]), plain)
+    exec("\n".join(lines), scheduled)
+    assert scheduled["w"] == plain["w"] and not {"a", "b", "c"} & scheduled.keys()
+
+
+def test_no_generated_call_passes_more_arguments_than_cpython_passes_on_its_stack():
+    """More than PACK_ARGUMENTS arguments and CPython builds a list item by item for the call (its
+    STACK_USE_GUIDELINE): the atoms are packed in calls of at most that many, in every generated module."""
+    import ast
+
+    for name in model_names():
+        tree = ast.parse((codegen.GENERATED_DIR / f"{name}.py").read_text(encoding="utf-8"))
+        widest = max(len(node.args) for node in ast.walk(tree) if isinstance(node, ast.Call))
+        assert widest <= codegen.PACK_ARGUMENTS, (name, widest)

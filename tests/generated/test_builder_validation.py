@@ -120,3 +120,20 @@ def test_integers_beyond_the_float_range_are_a_named_parameter_error(batch):
     params["m1"] = 10**400
     with pytest.raises(InputError, match="m1: .*beyond the float range"):
         (full8.state_space_batch if batch else full8.state_space)(params)
+
+
+@pytest.mark.parametrize("bad", [float("inf"), float("-inf"), float("nan")])
+@pytest.mark.parametrize("rule", ["any", "positive", "non-negative"])
+def test_batch_builders_refuse_a_non_finite_value_in_one_row_of_any_column(rule, bad):
+    """The batch check reads each column's least and greatest value: +inf, -inf and NaN in one row of a
+    column with no range rule (a length) or with one (a mass, a damping) are each a named parameter error."""
+    from fullcar.generated import full8
+
+    base = default_parameters("full8").to_dict()
+    name = next(n for n, r in full8.PARAMETER_RANGES.items() if r == rule)
+    column = np.full(7, base[name])
+    column[4] = bad
+    for build in (full8.state_space_batch, full8.output_matrices_batch):
+        with pytest.raises(InputError) as info:
+            build(base | {name: column})
+        assert f"{name}: not finite ({bad} at index 4)" in str(info.value)
