@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 6979b0a0f2d4f651c10d50eceb4a23c1baf7f54ce70b514d677b37b0539a5bba
 # generator: fullcar 0.1.0 (codegen 9), SymPy 1.14.0
-# module sha256: b18ff02ed93a503db6a5130b076ee1cdf8467eee23add374c14208ff80ed2621
+# module sha256: 84d89f6cc2654dcaef549552f56d39564ef1636f5570fa2387bb44998b427efd
 """Half car (4 DOF): numeric model builders for `half4`.
 
 One side of the car in the pitch plane: body heave and pitch, front and rear unsprung masses.
@@ -590,9 +590,9 @@ def state_space_batch(params, out=None) -> StateSpace:
             block = flat[first:min(first + _BLOCK, stop)]
             if given:  # its zeros and ones in one contiguous pass, then the entries
                 block[...] = _CONSTANT_ROW
-            block[:, _PLACES] = part[:, first - start:first - start + len(block)].T
-            if not given:
+            else:  # the ones before the entries: 2-3% faster than after them (measured)
                 block[:, _ONES] = 1.0
+            block[:, _PLACES] = part[:, first - start:first - start + len(block)].T
     return StateSpace(out[:, :, :_NX], out[:, :, _NX:_NX + _M], out[:, :, _NX + _M:])
 
 
