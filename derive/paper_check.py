@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 import sympy as sp
 
-from fullcar.errors import InputError
+from fullcar.errors import FullcarError, InputError, one_line
 from fullcar.files import read_toml
 
 from .lagrange import Derivation, derive
@@ -181,6 +181,10 @@ def _read_transcription(path: str | Path) -> tuple[Transcription | None, list[st
     for i, entry in enumerate(entries):
         where = f"equations[{i}]"
         missing = {"number", "coordinate", "latex"} - entry.keys()
+        unknown = sorted(set(entry) - {"number", "coordinate", "latex", "readings"})
+        if unknown:
+            problems.append(f"{where}: unknown key(s) {', '.join(unknown)} (allowed: number, coordinate, latex, "
+                            "readings)")
         if missing:
             problems.append(f"{where}: missing {', '.join(sorted(missing))}")
             continue
@@ -223,15 +227,70 @@ def _read_transcription(path: str | Path) -> tuple[Transcription | None, list[st
         problems.append(f"[paper] model must be a shipped model ({', '.join(model_names())}) or a spec .toml "
                         f"path, got {model!r}")
     symbols = data.get("symbols", {})
-    if not isinstance(symbols, dict) or not all(isinstance(k, str) and isinstance(v, str) for k, v in symbols.items()):
+    if not isinstance(symbols, dict):
         problems.append("[symbols] must map each publication symbol to a spec name (strings)")
         symbols = {}
+    for key, value in list(symbols.items()):
+        if not isinstance(value, str):
+            problems.append(f"[symbols] {key!r} = {value!r}: must map the publication symbol to a spec name "
+                            "(a string)"[:300])
+            del symbols[key]
+    definitions = data.get("definitions", {})
+    problems += _definition_problems(definitions)
     for key in sorted(set(data) - {"paper", "equations", "definitions", "symbols"}):
         problems.append(f"unknown table [{key}] (allowed: paper, symbols, equations, definitions)")
     if not isinstance(model, str) or not (model.endswith(".toml") or model in model_names()):
         return None, problems
-    return Transcription(model=model, equations=tuple(equations), definitions=data.get("definitions", {}),
-                         source=str(path), symbols=dict(symbols), paper=dict(paper)), problems
+    return Transcription(model=model, equations=tuple(equations),
+                         definitions=definitions if isinstance(definitions, dict) else {}, source=str(path),
+                         symbols=dict(symbols), paper=dict(paper)), problems
+
+
+#: The ``[definitions]`` keys: the coordinates that anchor the text's claims, and the claims' tables.
+_DEFINITION_COORDINATES = ("heave", "roll", "pitch", "seat", "anchor")
+_CLAIM_KEYS = {"wheels": {"symbol": None, "text": None, "side": ("left", "right"), "axle": ("front", "rear")},
+               "lengths": {"symbol": None, "text": None, "meaning": None}}
+
+
+def _definition_problems(definitions) -> list[str]:
+    """What is wrong with a ``[definitions]`` table (the text's definitions of the symbols), every problem."""
+    if not isinstance(definitions, dict):
+        return [f"[definitions] must be a table, got {type(definitions).__name__}"]
+    if not definitions:
+        return []
+    problems = [f"[definitions] {key}: required, the coordinate (a string) of the body's {key}"
+                if key != "anchor" else "[definitions] anchor: required, the wheel coordinate (a string) whose "
+                "corner the text states"
+                for key in _DEFINITION_COORDINATES if not isinstance(definitions.get(key), str)]
+    if not isinstance(definitions.get("anchor_note", ""), str):
+        problems.append("[definitions] anchor_note: must be a string")
+    allowed = set(_DEFINITION_COORDINATES) | {"anchor_note"} | set(_CLAIM_KEYS)
+    problems += [f"[definitions] {key}: unknown key (allowed: {', '.join(sorted(allowed))})"
+                 for key in sorted(set(definitions) - allowed)]
+    for table, keys in _CLAIM_KEYS.items():
+        claims = definitions.get(table, [])
+        if not isinstance(claims, list) or not all(isinstance(c, dict) for c in claims):
+            problems.append(f"[[definitions.{table}]] must be an array of tables")
+            continue
+        for i, claim in enumerate(claims):
+            where = f"definitions.{table}[{i}]"
+            for key, values in keys.items():
+                value = claim.get(key)
+                if not isinstance(value, str) or (values is not None and value not in values):
+                    shown = "a string" if values is None else " or ".join(repr(v) for v in values)
+                    problems.append(f"{where}.{key}: required, {shown}; got {value!r}"[:300])
+            if "of" in claim and not isinstance(claim["of"], str):
+                problems.append(f"{where}.of: must be a string (the coordinate the claim is about)")
+            extra = sorted(set(claim) - set(keys) - {"of"})
+            if extra:
+                problems.append(f"{where}: unknown key(s) {', '.join(extra)}")
+    wheels = definitions.get("wheels", [])
+    anchored = isinstance(wheels, list) and any(isinstance(w, dict) and w.get("symbol") == definitions.get("anchor")
+                                                and "of" not in w for w in wheels)
+    if isinstance(definitions.get("anchor"), str) and not anchored:
+        problems.append(f"[definitions] anchor: {definitions['anchor']!r} is not the symbol of a "
+                        "[[definitions.wheels]] entry")
+    return problems
 
 
 def _compact(name: str) -> str:
@@ -239,10 +298,14 @@ def _compact(name: str) -> str:
     return name.replace("\\", "").replace("_", "").replace("{", "").replace("}", "")
 
 
+#: The name prefix of a stand-in for a ``[symbols]`` entry that names nothing of the model.
+UNMAPPED = "unmapped:"
+
+
 def _symbol_table(transcription: Transcription, derivation: Derivation, params: list[sp.Symbol],
                   terms: list[sp.Symbol]) -> tuple[dict[str, sp.Symbol], dict[str, str], list[str]]:
     """Reader name → SymPy symbol, publication coordinate → spec coordinate, and the problem of each
-    ``[symbols]`` entry that names nothing of the model (left out of the table).
+    ``[symbols]`` entry that names nothing of the model (in the table as a stand-in, :data:`UNMAPPED`).
 
     Every spec name is known as itself and in the reader's compact form (``m_s``
     as ``ms``); ``[symbols]`` entries come on top and win.
@@ -269,6 +332,11 @@ def _symbol_table(transcription: Transcription, derivation: Derivation, params: 
                 f"{derivation.spec.name}" for pub, name in transcription.symbols.items() if name not in groups]
     for pub, name in transcription.symbols.items():
         if name not in groups:
+            # A stand-in, so that the equations that use it still read; their problem is this entry's.
+            for suffix in ("", "_dot", "_ddot"):
+                table.setdefault(_compact(pub) + suffix, sp.Symbol(f"{UNMAPPED}{pub}{suffix}"))
+            coordinates.setdefault(pub, UNMAPPED + pub)
+            coordinates.setdefault(_compact(pub), UNMAPPED + pub)
             continue
         add(_compact(pub), name, True)
         if name in coordinates:
@@ -491,7 +559,14 @@ def check_paper(transcription: Transcription | str | Path | None = None,
         transcription, problems = _read_transcription(path)
         if transcription is None:
             raise _error(str(path), problems)
-    derivation = derivation or derive(load_spec(transcription.spec_path()))
+    if derivation is None:
+        try:
+            derivation = derive(load_spec(transcription.spec_path()))
+        except FullcarError as exc:
+            if not problems:
+                raise
+            raise _error(transcription.source, problems + [f"[paper] model {transcription.model!r}: "
+                                                           f"{one_line(exc)}"[:600]]) from None
     terms = _term_symbols(derivation)
     term_names = [str(t) for t in terms]
     params = [derivation.spec.symbol(n) for n in derivation.spec.parameter_names]
@@ -510,8 +585,19 @@ def check_paper(transcription: Transcription | str | Path | None = None,
     exprs: list[tuple[sp.Expr, sp.Expr]] = []  # (printed, derived) of each finding
     equations = []
     readable = []
+    defined = transcription.definitions
+    problems += [f"[definitions] {key}: {defined[key]!r} is not a coordinate of {derivation.spec.name} "
+                 f"(coordinates: {', '.join(derivation.coordinates)})"
+                 for key in _DEFINITION_COORDINATES if key in defined and defined[key] not in derivation.coordinates]
+    for i, claim in enumerate(defined.get("wheels", [])):
+        key = "of" if "of" in claim else "symbol"  # a claim of a mass symbol says which coordinate it is "of"
+        if claim[key] not in derivation.coordinates:
+            problems.append(f"definitions.wheels[{i}].{key}: {claim[key]!r} is not a coordinate of "
+                            f"{derivation.spec.name}")
     for eq in transcription.equations:
         coordinate = coordinate_of.get(eq.coordinate)
+        if coordinate is not None and coordinate.startswith(UNMAPPED):
+            continue  # its [symbols] entry is the problem, reported once
         if coordinate is None:
             problems.append(f"equation ({eq.number}): no coordinate {eq.coordinate!r} in {derivation.spec.name} "
                             f"(coordinates: {', '.join(derivation.coordinates)}; or map it in [symbols])")
@@ -526,6 +612,8 @@ def check_paper(transcription: Transcription | str | Path | None = None,
             problems.append(f"equation ({eq.number}): {exc}. If the print is at fault, record how to read it in "
                             "[[equations.readings]].")
             continue
+        if any(str(x).startswith(UNMAPPED) for x in expr.free_symbols):
+            continue  # as above: what it says of a symbol that names nothing cannot be compared
         try:
             readable.append((eq, _coefficients(expr, terms, f"equation ({eq.number})", transcription.source)))
         except InputError as exc:
