@@ -558,7 +558,7 @@ def atomic_file(path: str | os.PathLike, mode: str = "w", *, flag: str = "-o", e
         _remove(temp)
         if isinstance(exc, FileError):
             raise
-        raise _os_error(shown, "write it", exc) from None
+        raise _os_error(shown, f"write it in the folder {target.parent}", exc) from None
     except BaseException:
         _remove(temp)
         raise

@@ -44,3 +44,19 @@ def test_each_sensor_reads_its_signal_through_its_own_low_pass_and_an_ideal_one_
         filters = np.array([2 * np.pi * f / (s + 2 * np.pi * f) if np.isfinite(f) else 1.0 for f in bandwidth])
         read = _response(lags.A, np.hstack([lags.B, lags.G]), lags.C, np.hstack([lags.D, lags.H]), s)
         np.testing.assert_allclose(read, filters[:, None] * signal, rtol=1e-11, atol=0)
+
+
+@pytest.mark.parametrize("bad", [-0.01, float("nan"), float("inf")])
+def test_a_time_constant_that_is_negative_or_not_finite_is_refused(bad):
+    from fullcar.errors import InputError
+
+    with pytest.raises(InputError, match="time_constant"):
+        actuator_lag(-np.eye(1), np.ones((1, 1)), bad)
+
+
+def test_a_corner_frequency_that_is_not_positive_is_refused_naming_the_sensor():
+    from fullcar.errors import InputError
+
+    with pytest.raises(InputError, match=r"sensor\(s\) \[1, 2\] have \[nan, 0.0\]"):
+        sensor_lags(-np.eye(1), np.ones((1, 1)), np.zeros((1, 1)), np.ones((3, 1)), np.zeros((3, 1)),
+                    np.zeros((3, 1)), np.array([10.0, np.nan, 0.0]))

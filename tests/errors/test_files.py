@@ -81,6 +81,25 @@ def test_a_folder_that_refuses_the_temporary_file_gets_the_probes_error_and_noth
     assert target.read_text() == "old\n" and sorted(p.name for p in tmp_path.iterdir()) == ["table.csv"]
 
 
+def test_a_write_that_fails_midway_names_the_folder_and_the_reason_and_leaves_the_old_file(tmp_path, monkeypatch):
+    """A full disk at fsync (simulated): one FileError naming the path as given, the folder it was written
+    in and the reason; the old content stays and no temporary file is left."""
+    import errno
+
+    target = tmp_path / "table.csv"
+    target.write_text("old\n")
+
+    def full(fd):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(files.os, "fsync", full)
+    with pytest.raises(FileError, match=f"cannot write it in the folder {tmp_path}: No space left on device"):
+        with files.atomic_file(target) as handle:
+            handle.write("new\n")
+    monkeypatch.undo()
+    assert target.read_text() == "old\n" and sorted(p.name for p in tmp_path.iterdir()) == ["table.csv"]
+
+
 def test_keyboard_interrupt_in_the_block_removes_the_temporary_file(tmp_path):
     target = tmp_path / "road.csv"
     with pytest.raises(KeyboardInterrupt):

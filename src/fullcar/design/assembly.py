@@ -15,6 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fullcar.errors import InputError
+from fullcar.validation import non_negative
+
 __all__ = ["actuator_lag", "force_rows", "SensorLags", "sensor_lags"]
 
 
@@ -28,7 +31,7 @@ def actuator_lag(A: np.ndarray, B: np.ndarray, time_constant: float) -> tuple[np
     B : ndarray (n, m)
         Its force inputs.
     time_constant : float
-        τ, s; 0 for ideal actuators (f = u).
+        τ ≥ 0, s; 0 for ideal actuators (f = u).
 
     Returns
     -------
@@ -36,6 +39,11 @@ def actuator_lag(A: np.ndarray, B: np.ndarray, time_constant: float) -> tuple[np
         [[A, B], [0, −I/τ]].
     B : ndarray (n + m, m), or (n, m)
         [0; I/τ]: the commands drive the forces.
+
+    Raises
+    ------
+    InputError
+        A time constant that is negative or not finite.
 
     Examples
     --------
@@ -46,7 +54,8 @@ def actuator_lag(A: np.ndarray, B: np.ndarray, time_constant: float) -> tuple[np
     >>> A.tolist(), B.ravel().tolist()
     ([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -100.0]], [0.0, 0.0, 100.0])
     """
-    if time_constant <= 0:
+    time_constant = non_negative("time_constant", time_constant, "s")
+    if time_constant == 0:
         return A, B
     n, m = B.shape
     A_a, B_a = np.zeros((n + m, n + m)), np.zeros((n + m, m))
@@ -131,11 +140,16 @@ def sensor_lags(A: np.ndarray, B: np.ndarray, G: np.ndarray, C: np.ndarray, D: n
     C, D, H : ndarray (ny, n), (ny, m), (ny, nw)
         Each sensor's signal.
     bandwidth : ndarray (ny,)
-        Each sensor's corner frequency f_c, Hz; ``inf`` for an ideal sensor.
+        Each sensor's corner frequency f_c > 0, Hz; ``inf`` for an ideal sensor.
 
     Returns
     -------
     SensorLags
+
+    Raises
+    ------
+    InputError
+        A corner frequency that is not > 0 (NaN included), naming the sensors.
 
     Examples
     --------
@@ -148,6 +162,11 @@ def sensor_lags(A: np.ndarray, B: np.ndarray, G: np.ndarray, C: np.ndarray, D: n
     >>> bool(np.allclose(lags.A, [[-1.0, 0.0], [2 * omega, -omega]])), lags.C.tolist()
     (True, [[0.0, 1.0], [3.0, 0.0]])
     """
+    bandwidth = np.asarray(bandwidth, dtype=float)
+    bad = np.flatnonzero(np.isnan(bandwidth) | (bandwidth <= 0))
+    if bad.size:
+        raise InputError(f"bandwidth: each sensor's corner frequency must be > 0 Hz (inf: an ideal sensor); "
+                         f"sensor(s) {bad.tolist()[:5]} have {bandwidth[bad].tolist()[:5]}")
     lagged = np.flatnonzero(np.isfinite(bandwidth))
     ideal = np.flatnonzero(~np.isfinite(bandwidth))
     n, ns, ny = A.shape[0], lagged.size, C.shape[0]
