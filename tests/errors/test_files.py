@@ -63,37 +63,26 @@ def test_new_files_get_the_umask_mode_not_the_private_temp_mode(tmp_path):
     assert stat.S_IMODE(path.stat().st_mode) == 0o644
 
 
-def test_a_folder_that_refuses_the_temporary_file_gets_the_probes_error_and_nothing_changes(tmp_path, monkeypatch):
-    """atomic_file's temporary file is its writability probe: a refusal (read-only file system, quota, ACL;
-    simulated, since root writes through permission bits) names the folder and the reason, and the old
-    content stays."""
-    target = tmp_path / "table.csv"
-    target.write_text("old\n")
-
+def _refuse(error):
     def refuse(*args, **kwargs):
-        raise PermissionError(13, "Permission denied")
-
-    monkeypatch.setattr(files.tempfile, "mkstemp", refuse)
-    with pytest.raises(FileError, match=f"cannot write in the folder {tmp_path}: Permission denied"):
-        with files.atomic_file(target) as handle:
-            handle.write("new\n")
-    monkeypatch.undo()
-    assert target.read_text() == "old\n" and sorted(p.name for p in tmp_path.iterdir()) == ["table.csv"]
+        raise error
+    return refuse
 
 
-def test_a_write_that_fails_midway_names_the_folder_and_the_reason_and_leaves_the_old_file(tmp_path, monkeypatch):
-    """A full disk at fsync (simulated): one FileError naming the path as given, the folder it was written
-    in and the reason; the old content stays and no temporary file is left."""
-    import errno
-
+@pytest.mark.parametrize("call, error, message", [
+    ("tempfile.mkstemp", PermissionError(13, "Permission denied"), "cannot write in the folder {}: Permission denied"),
+    ("os.fsync", OSError(28, "No space left on device"), "cannot write it in the folder {}: No space left on device"),
+], ids=["temporary-file-refused", "disk-full-at-fsync"])
+def test_a_failed_write_names_the_folder_and_the_reason_and_changes_nothing(tmp_path, monkeypatch, call, error,
+                                                                           message):
+    """A folder that refuses the temporary file (atomic_file's writability probe: read-only file system,
+    quota, ACL) or a disk that fills at fsync, simulated since root writes through permission bits: one
+    FileError naming the folder and the reason; the old content stays and no temporary file is left."""
     target = tmp_path / "table.csv"
     target.write_text("old\n")
-
-    def full(fd):
-        raise OSError(errno.ENOSPC, "No space left on device")
-
-    monkeypatch.setattr(files.os, "fsync", full)
-    with pytest.raises(FileError, match=f"cannot write it in the folder {tmp_path}: No space left on device"):
+    module, name = call.split(".")
+    monkeypatch.setattr(getattr(files, module), name, _refuse(error))
+    with pytest.raises(FileError, match=message.format(tmp_path)):
         with files.atomic_file(target) as handle:
             handle.write("new\n")
     monkeypatch.undo()
