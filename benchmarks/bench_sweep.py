@@ -410,11 +410,13 @@ def small() -> None:
             wall, cpu = _loop_seconds(spec)
             loop, loop_cpu = min(loop, wall), min(loop_cpu, cpu)
             with tempfile.TemporaryDirectory() as out:
-                free.append(_free_cores())
                 start, cpu = time.perf_counter(), time.process_time()
                 table = run(spec, output=os.path.join(out, "r"), progress=None)
                 swept = min(swept, time.perf_counter() - start)
                 swept_cpu = min(swept_cpu, time.process_time() - cpu)
+            # After the timing: the rule samples the CPUs' idle share over 0.1 s, and a run right after a
+            # sleep starts with cold caches (measured: 1-case sweeps 60 % slower).
+            free.append(_free_cores())
         assert (table["error"] == "").all()
         here = estimate < IN_PROCESS_SECONDS or min(free) < FREE_CORES
         where = "here" if here else "cluster"
