@@ -78,6 +78,21 @@ def test_free_cores_are_the_cpus_idle_share_over_the_sample_not_the_lagging_load
     assert module._free_cores() == pytest.approx(0.1)
 
 
+@pytest.mark.parametrize("text", ["", "intr 1 2 3\n", "cpu 1 2\n", "cpu a b c d e f g h\n"])
+def test_a_proc_stat_it_cannot_read_gives_no_cpu_times(tmp_path, monkeypatch, text):
+    """An empty, foreign, short or non-numeric first line of /proc/stat: no CPU times (the load-average
+    rule is used), never an exception."""
+    import builtins
+
+    module = sys.modules["fullcar.sweep.run"]
+    fake = tmp_path / "stat"
+    fake.write_text(text)
+    real_open = builtins.open
+    monkeypatch.setattr(builtins, "open",
+                        lambda path, *a, **k: real_open(fake if path == "/proc/stat" else path, *a, **k))
+    assert module._cpu_times() is None
+
+
 def test_the_cpu_times_of_this_machine_are_read_and_grow():
     """/proc/stat where there is one: idle ≤ total, both non-decreasing; 0 ≤ free cores ≤ usable cores."""
     module = sys.modules["fullcar.sweep.run"]

@@ -158,7 +158,10 @@ def _cpu_times() -> tuple[float, float] | None:
         return None
     if not fields or fields[0] != "cpu" or len(fields) < 6:
         return None
-    ticks = [float(f) for f in fields[1:9]]  # user nice system idle iowait irq softirq steal (guests are in user)
+    try:
+        ticks = [float(f) for f in fields[1:9]]  # user nice system idle iowait irq softirq steal (guests in user)
+    except ValueError:
+        return None
     return ticks[3] + ticks[4], sum(ticks)
 
 
