@@ -223,7 +223,8 @@ def _read_transcription(path: str | Path) -> tuple[Transcription | None, list[st
         problems.append("no [[equations]]")
     paper = data.get("paper", {})
     model = paper.get("model", "full8") if isinstance(paper, dict) else None
-    if not isinstance(model, str) or not (model.endswith(".toml") or model in model_names()):
+    known_model = isinstance(model, str) and (model.endswith(".toml") or model in model_names())
+    if not known_model:
         problems.append(f"[paper] model must be a shipped model ({', '.join(model_names())}) or a spec .toml "
                         f"path, got {model!r}")
     symbols = data.get("symbols", {})
@@ -236,14 +237,15 @@ def _read_transcription(path: str | Path) -> tuple[Transcription | None, list[st
                             "(a string)"[:300])
             del symbols[key]
     definitions = data.get("definitions", {})
-    problems += _definition_problems(definitions)
+    malformed = _definition_problems(definitions)
+    problems += malformed
     for key in sorted(set(data) - {"paper", "equations", "definitions", "symbols"}):
         problems.append(f"unknown table [{key}] (allowed: paper, symbols, equations, definitions)")
-    if not isinstance(model, str) or not (model.endswith(".toml") or model in model_names()):
+    if not known_model:
         return None, problems
-    return Transcription(model=model, equations=tuple(equations),
-                         definitions=definitions if isinstance(definitions, dict) else {}, source=str(path),
-                         symbols=dict(symbols), paper=dict(paper)), problems
+    # Malformed definitions are reported, not read: the text's claims are checked only when well formed.
+    return Transcription(model=model, equations=tuple(equations), definitions={} if malformed else definitions,
+                         source=str(path), symbols=dict(symbols), paper=dict(paper)), problems
 
 
 #: The ``[definitions]`` keys: the coordinates that anchor the text's claims, and the claims' tables.

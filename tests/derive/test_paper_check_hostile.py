@@ -27,6 +27,18 @@ def test_a_malformed_definitions_table_is_one_input_error(tmp_path, edit, proble
     assert len(info.value.problems) == 1 and info.value.problems[0].startswith(problem), info.value.problems
 
 
+def test_claims_that_are_not_an_array_of_tables_are_reported_and_not_read(tmp_path):
+    """wheels = 3: its problems (and the anchor it leaves without a wheel) are the error; the malformed claims
+    are never read as claims (they were a TypeError, exit 3)."""
+    path = tmp_path / "paper.toml"
+    text = SHIPPED.split("[[definitions.wheels]]")[0].replace("anchor_note", "wheels = 3\nanchor_note", 1)
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(InputError) as info:
+        check_paper(path)
+    assert info.value.problems == ["[[definitions.wheels]] must be an array of tables",
+                                   "[definitions] anchor: 'y1' is not the symbol of a [[definitions.wheels]] entry"]
+
+
 def test_a_spec_path_that_cannot_be_read_is_listed_with_the_files_other_problems(tmp_path):
     path = _transcription(tmp_path, BOOK, model="missing.toml")
     path.write_text(path.read_text().replace("[symbols]", "[extra]\nx = 1\n\n[symbols]", 1))
