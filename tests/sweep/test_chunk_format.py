@@ -25,10 +25,13 @@ SPEC = {"model": "quarter2", "metrics": ["suspension_travel", "tyre_deflection"]
         "grid": {"c_s": [1000.0, 1500.0, 2000.0, 2500.0, 3000.0, 3500.0, 4000.0]}}
 
 
-def _from_pandas_chunk(folder, index, frame, spec_hash):
+def _from_pandas_chunk(folder, index, columns, spec_hash):
     """write_chunk as it was before the column-by-column table: from_pandas and pandas' metadata kept."""
+    import pandas as pd
+
     from fullcar.files import atomic_file
 
+    frame = pd.DataFrame(columns)
     table = pa.Table.from_pandas(frame, preserve_index=False)
     meta = dict(table.schema.metadata) | {store.HASH_KEY: spec_hash.encode(), b"fullcar.sweep.chunk": str(index).encode()}
     buffer = io.BytesIO()
@@ -44,11 +47,11 @@ def test_a_folder_of_old_format_chunks_resumes_in_the_new_format_and_reads_back_
     fresh = run(SPEC, output=tmp_path / "fresh", progress=False, in_process=True)
     written = []
 
-    def old_then_stop(folder, index, frame, spec_hash):
+    def old_then_stop(folder, index, columns, spec_hash):
         if len(written) == 2:
             raise KeyboardInterrupt
         written.append(index)
-        return _from_pandas_chunk(folder, index, frame, spec_hash)
+        return _from_pandas_chunk(folder, index, columns, spec_hash)
 
     runner = sys.modules["fullcar.sweep.run"]
     monkeypatch.setattr(runner, "write_chunk", old_then_stop)

@@ -137,7 +137,7 @@ def test_batched_passive_metrics_equal_the_single_case_path():
         {"peak": "suspension1_travel", "sigma": 3.0}, {"margin": "sigma_min"}, {"margin": "gain_high"}],
         "grid": {"c9": [800.0, 1600.0], "k2": [15000.0, 18000.0, 21000.0]}})
     index, cases, points, group = next(chunk_tasks(spec))
-    frame = evaluate_chunk(spec.data, spec.parameters(), cases, points, spec.groups(), group)
+    frame = pd.DataFrame(evaluate_chunk(spec.data, spec.parameters(), cases, points, spec.groups(), group))
     assert (frame["error"] == "").all()
     columns = ["y8_ddot rms [m/s^2]", "y8_ddot a_w Wk [m/s^2]", "y6_ddot a_w We [rad/s^2]",
                "y8_ddot peak 60 s [m/s^2]", "suspension1_travel peak 3 sigma [m]", "sigma_min(I+L) [-]",
@@ -221,11 +221,11 @@ def test_davenport_peak_with_too_few_crossings_fails_the_case_with_its_reason():
     spec = parse_spec({"model": "quarter2", "metrics": [{"peak": "suspension_travel", "duration": 0.1}],
                        "grid": {"c_s": [1000.0, 2000.0]}})
     _, cases, points, group = next(chunk_tasks(spec))
-    rows = evaluate_chunk(spec.data, spec.parameters(), cases, points, spec.groups(), group)
+    rows = pd.DataFrame(evaluate_chunk(spec.data, spec.parameters(), cases, points, spec.groups(), group))
     assert rows["error"].str.contains("too few for Davenport's peak factor").all()
     longer = parse_spec({"model": "quarter2", "metrics": [{"peak": "suspension_travel", "duration": 60.0}],
                          "grid": {"c_s": [1000.0, 2000.0]}})
-    rows = evaluate_chunk(longer.data, longer.parameters(), cases, points, longer.groups(), group)
+    rows = pd.DataFrame(evaluate_chunk(longer.data, longer.parameters(), cases, points, longer.groups(), group))
     assert (rows["error"] == "").all() and np.isfinite(rows["suspension_travel peak 60 s [m]"]).all()
 
 

@@ -184,8 +184,8 @@ for scheme in ("passive", "comfort/independent", "comfort/preview"):
     for modname in [m for m in sys.modules if m.startswith(("control", "sympy"))]:
         del sys.modules[modname]  # what validating the spec in the driver may load is not the worker's
     i, cases, points, group = next(chunk_tasks(spec))
-    frame, _ = timed_chunk(task_spec(spec.data), spec.parameters(), cases, points, spec.groups(), group)
-    assert (frame["error"] == "").all(), frame["error"].tolist()
+    columns, _ = timed_chunk(task_spec(spec.data), spec.parameters(), cases, points, spec.groups(), group)
+    assert columns["error"] == [""] * len(cases), columns["error"]
 print(sorted({m.split(".")[0] for m in sys.modules if m.startswith(("control", "sympy"))}))
 """
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, cwd=tmp_path)

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["evaluate_chunk", "metric_columns", "single_case", "task_spec", "timed_chunk"]
+__all__ = ["evaluate_chunk", "join_columns", "metric_columns", "single_case", "task_spec", "timed_chunk"]
 
 #: What a chunk's evaluation reads of the normalised spec: the grid, samples and ties are not among it
 #: (each task carries its own cases' points), so a task's payload does not grow with the grid.
@@ -236,10 +236,16 @@ def evaluate_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points:
 
     Returns
     -------
-    pandas.DataFrame
-        ``case``, ``scheme``, ``road``, ``speed [m/s]``, the parameters, one
-        column per metric (:func:`metric_columns`) and ``error`` ("" when the
-        case succeeded).
+    dict
+        The chunk's columns, name → values in case order: ``case`` (int64
+        array), ``scheme`` and ``road`` (lists of str), ``speed [m/s]``, the
+        parameters with their units and one column per metric
+        (:func:`metric_columns`), float arrays, and ``error`` (list of str,
+        "" when the case succeeded). Columns, not a pandas frame: the chunk's
+        file is written from them directly (:func:`fullcar.sweep.store.write_chunk`),
+        and a run builds one frame of all its chunks (a frame per chunk cost
+        0.4 ms to build and 0.5 ms to turn into an Arrow table, the largest
+        part of a one-case sweep's 8 ms).
 
     Examples
     --------
@@ -248,14 +254,12 @@ def evaluate_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points:
     >>> spec = parse_spec({"model": "quarter2", "metrics": ["suspension_travel"], "grid": {"c_s": [1000.0, 2000.0]}})
     >>> index, cases, points, group = next(chunk_tasks(spec))
     >>> rows = evaluate_chunk(spec.data, spec.parameters(), cases, points, spec.groups(), group)
-    >>> print((rows["suspension_travel rms [m]"] * 1e3).round(2).tolist())
-    [16.08, 11.38]
+    >>> print((rows["suspension_travel rms [m]"] * 1e3).round(2).tolist(), rows["error"])
+    [16.08, 11.38] ['', '']
     """
     from fullcar.errors import FullcarError
     from fullcar.models import resolve
-    from fullcar.optional import pandas
 
-    pd = pandas()
     module = resolve(spec["model"])
     columns = metric_columns(spec, module)
     values = np.full((len(cases), len(columns)), np.nan)
@@ -287,8 +291,7 @@ def evaluate_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points:
     for j, name in enumerate(columns):
         table[name] = values[:, j]
     table["error"] = errors
-    return pd.DataFrame(table)
-
+    return table
 
 
 def timed_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points: np.ndarray,
@@ -302,8 +305,9 @@ def timed_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points: np
 
     Returns
     -------
-    frame : pandas.DataFrame
-        The rows of :func:`evaluate_chunk` (each (road, speed) group is its own batch there too).
+    columns : dict
+        The columns of :func:`evaluate_chunk`, in its row order (each (road, speed) group is its own batch
+        there too).
     seconds : dict
         Scheme → (seconds, cases) spent in this chunk (``time.perf_counter``).
 
@@ -313,13 +317,11 @@ def timed_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points: np
     >>> from fullcar.sweep.run import chunk_tasks
     >>> spec = parse_spec({"model": "quarter2", "metrics": ["suspension_travel"], "grid": {"c_s": [1e3, 2e3]}})
     >>> index, cases, points, group = next(chunk_tasks(spec))
-    >>> frame, seconds = timed_chunk(spec.data, spec.parameters(), cases, points, spec.groups(), group)
-    >>> len(frame), list(seconds), seconds["passive"][1]
-    (2, ['passive'], 2)
+    >>> columns, seconds = timed_chunk(spec.data, spec.parameters(), cases, points, spec.groups(), group)
+    >>> columns["case"].tolist(), list(seconds), seconds["passive"][1]
+    ([0, 1], ['passive'], 2)
     """
     import time
-
-    from fullcar.optional import pandas
 
     parts, seconds = [], {}
     for g in np.unique(group):
@@ -328,5 +330,28 @@ def timed_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points: np
         parts.append(evaluate_chunk(spec, parameters, cases[sel], points[sel], groups, group[sel]))
         spent, count = seconds.get(groups[g][0], (0.0, 0))
         seconds[groups[g][0]] = (spent + time.perf_counter() - start, count + len(sel))
-    frame = parts[0] if len(parts) == 1 else pandas().concat(parts, ignore_index=True)
-    return frame, seconds
+    return join_columns(parts), seconds
+
+
+def join_columns(parts: list[dict]) -> dict:
+    """Chunks' columns (:func:`evaluate_chunk`) one after another: arrays concatenated, lists joined.
+
+    Parameters
+    ----------
+    parts : list of dict
+        At least one; all with the same columns.
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> joined = join_columns([{"case": np.array([0]), "error": [""]}, {"case": np.array([1]), "error": ["x"]}])
+    >>> joined["case"].tolist(), joined["error"]
+    ([0, 1], ['', 'x'])
+    """
+    if len(parts) == 1:
+        return parts[0]
+    return {name: (np.concatenate([p[name] for p in parts]) if isinstance(first, np.ndarray)
+                   else [v for p in parts for v in p[name]]) for name, first in parts[0].items()}

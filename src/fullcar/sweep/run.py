@@ -35,7 +35,7 @@ import numpy as np
 
 from fullcar.errors import ArgumentTypeError, ExecutionError, InputError, MissingDependencyError
 
-from .evaluate import evaluate_chunk, task_spec, timed_chunk
+from .evaluate import evaluate_chunk, join_columns, task_spec, timed_chunk
 from .spec import PASSIVE, SweepSpec, load_spec, parse_spec
 from .store import audit, chunk_path, prepare, read_manifest, read_results, write_chunk, write_manifest, write_record
 
@@ -418,9 +418,9 @@ def lazy_chunk(spec_data: dict, spec_hash: str, folder: str, index: int, paramet
     path = Path(folder)
     if index in audit(path, only={index}).good:
         return pandas().read_parquet(chunk_path(path, index))
-    frame = evaluate_chunk(spec_data, parameters, cases, points, groups, group)
-    write_record(path, index, write_chunk(path, index, frame, spec_hash))
-    return frame
+    columns = evaluate_chunk(spec_data, parameters, cases, points, groups, group)
+    write_record(path, index, write_chunk(path, index, columns, spec_hash))
+    return pandas().DataFrame(columns)
 
 
 def _lazy(spec: SweepSpec, folder: Path):
@@ -549,12 +549,12 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
             note(f"sweep: resuming, {len(done)} chunk(s) ({finished} cases) already finished")
         meter = _Progress(spec, tasks, finished, progress)
         records = _Records(folder)
-        frames: dict[int, object] = {}
+        computed: dict[int, dict] = {}
         try:
             if here:
-                _run_here(spec, tasks, folder, records, meter, frames)
+                _run_here(spec, tasks, folder, records, meter, computed)
             else:
-                _run_cluster(spec, tasks, folder, records, meter, client, workers, note, frames)
+                _run_cluster(spec, tasks, folder, records, meter, client, workers, note, computed)
         except BaseException:
             records.flush()
             state = audit(folder, records.body)
@@ -563,41 +563,43 @@ def run(spec, client=None, *, output: str | Path | None = None, resume: bool = F
             raise
         records.flush()
         meter.add({}, force=True)
-        return _table(folder, done, frames)
+        return _table(folder, done, computed)
 
 
-def _table(folder: Path, done: set[int], frames: dict):
-    """The results table: this run's chunks as computed (their files were written from these very frames,
-    so reading and hashing them back again was only a fixed cost), the chunks resumed from the folder read."""
+def _table(folder: Path, done: set[int], computed: dict):
+    """The results table: this run's chunks from their columns as computed (their files were written from
+    these very columns, so reading and hashing them back again was only a fixed cost), the chunks resumed
+    from the folder read."""
     from fullcar.optional import pandas
 
-    if not frames:
+    if not computed:
         return read_results(folder)
     # Chunk i holds cases [i·chunk, (i+1)·chunk) in order, so the chunks in index order are the table in
-    # case order; only resumed chunks, read apart, need the sort.
-    parts = [frames[i] for i in sorted(frames)]
+    # case order; only resumed chunks, read apart, need the sort. One frame for the whole run: a frame
+    # costs 0.4 ms to build, whatever its length.
+    table = pandas().DataFrame(join_columns([computed[i] for i in sorted(computed)]))
     if not done:
-        return parts[0] if len(parts) == 1 else pandas().concat(parts, ignore_index=True)
-    table = pandas().concat(parts + [read_results(folder, only=done)], ignore_index=True)
+        return table
+    table = pandas().concat([table, read_results(folder, only=done)], ignore_index=True)
     return table.sort_values("case", kind="stable").reset_index(drop=True)
 
 
-def _finish(spec: SweepSpec, folder: Path, index: int, frame, seconds: dict, records: _Records, meter,
-            frames: dict) -> None:
-    records.add(index, write_chunk(folder, index, frame, spec.hash))
-    frames[index] = frame
+def _finish(spec: SweepSpec, folder: Path, index: int, columns: dict, seconds: dict, records: _Records, meter,
+            computed: dict) -> None:
+    records.add(index, write_chunk(folder, index, columns, spec.hash))
+    computed[index] = columns
     meter.add(seconds)
 
 
-def _run_here(spec: SweepSpec, tasks: list, folder: Path, records: _Records, meter, frames: dict) -> None:
+def _run_here(spec: SweepSpec, tasks: list, folder: Path, records: _Records, meter, computed: dict) -> None:
     data, names, groups = task_spec(spec.data), spec.parameters(), spec.groups()
     for index, cases, points, group in tasks:
-        frame, seconds = timed_chunk(data, names, cases, points, groups, group)
-        _finish(spec, folder, index, frame, seconds, records, meter, frames)
+        columns, seconds = timed_chunk(data, names, cases, points, groups, group)
+        _finish(spec, folder, index, columns, seconds, records, meter, computed)
 
 
 def _run_cluster(spec: SweepSpec, tasks: list, folder: Path, records: _Records, meter, client, workers, note,
-                 frames: dict) -> None:
+                 computed: dict) -> None:
     distributed = distributed_module()
     own, done = None, False
     if client is None:
@@ -614,12 +616,12 @@ def _run_cluster(spec: SweepSpec, tasks: list, folder: Path, records: _Records, 
         try:
             for future in distributed.as_completed(futures):
                 try:
-                    frame, seconds = future.result()
+                    columns, seconds = future.result()
                 except distributed.KilledWorker as exc:
                     raise ExecutionError(f"chunk {futures[future]}: its workers died while running it ({exc}); "
                                          f"the finished chunks are kept in {folder}: give the workers more "
                                          "memory or a smaller chunk, and rerun with --resume") from None
-                _finish(spec, folder, futures[future], frame, seconds, records, meter, frames)
+                _finish(spec, folder, futures[future], columns, seconds, records, meter, computed)
         finally:
             pending = [f for f in futures if not f.done()]
             if pending:

@@ -95,15 +95,16 @@ def chunk_cases(index: int, cases: int, chunk: int) -> int:
     return max(0, min(chunk, cases - index * chunk))
 
 
-def write_chunk(folder: Path, index: int, frame, spec_hash: str) -> dict:
+def write_chunk(folder: Path, index: int, columns: dict, spec_hash: str) -> dict:
     """Write one chunk's rows atomically (a reader sees the whole file or none of it); returns its record.
 
     Parameters
     ----------
     folder, index
         As in :func:`chunk_path`.
-    frame : pandas.DataFrame
-        Its rows (:func:`fullcar.sweep.evaluate.evaluate_chunk`).
+    columns : dict
+        Its columns, name → array or list of equal length
+        (:func:`fullcar.sweep.evaluate.evaluate_chunk`); one must be ``case``.
     spec_hash : str
         The sweep's hash, stored in the file's metadata.
 
@@ -115,10 +116,10 @@ def write_chunk(folder: Path, index: int, frame, spec_hash: str) -> dict:
 
     Examples
     --------
-    >>> import pandas as pd
+    >>> import numpy as np
     >>> folder = Path("results")
     >>> folder.mkdir()
-    >>> record = write_chunk(folder, 0, pd.DataFrame({"case": [0, 1]}), "ab12")
+    >>> record = write_chunk(folder, 0, {"case": np.array([0, 1]), "error": ["", ""]}, "ab12")
     >>> chunk_path(folder, 0).stat().st_size == record["bytes"], record["cases"]
     (True, 2)
     """
@@ -127,16 +128,16 @@ def write_chunk(folder: Path, index: int, frame, spec_hash: str) -> dict:
 
     from fullcar.files import atomic_file
 
-    # Column by column, without pandas' schema metadata (a reader's default mapping gives the same dtypes back):
-    # from_pandas cost 0.6 ms a small chunk, 1.3 ms one of 5000 rows, a fixed cost of every small sweep.
-    table = pa.table({name: frame[name].array for name in frame.columns})
+    # Straight from the columns, without pandas' schema metadata (a reader's default mapping gives the same
+    # dtypes back): from a pandas frame it cost 0.5 ms a small chunk, a fixed cost of every small sweep.
+    table = pa.table(columns)
     table = table.replace_schema_metadata({HASH_KEY: spec_hash.encode(), b"fullcar.sweep.chunk": str(index).encode()})
     buffer = io.BytesIO()
     pq.write_table(table, buffer)
     data = buffer.getvalue()
     with atomic_file(chunk_path(folder, index), "wb") as handle:
         handle.write(data)
-    return {"sha256": hashlib.sha256(data).hexdigest(), "bytes": len(data), "cases": len(frame)}
+    return {"sha256": hashlib.sha256(data).hexdigest(), "bytes": len(data), "cases": table.num_rows}
 
 
 def record_path(folder: Path, index: int) -> Path:
