@@ -698,9 +698,9 @@ def _region_problems(module, base, grid, sample, ties, validate) -> list[str]:
     except FullcarError as exc:
         return [str(exc)]
     ends = [("base", {})]
-    ends += [(f"grid.{n}", {n: v}) for n, axis in grid.items() for v in (min(axis), max(axis))]
+    ends += [(f"grid.{n}", {n: v}) for n, axis in grid.items() for v in sorted({min(axis), max(axis)})]
     if sample:
-        ends += [(f"sample.bounds.{n}", {n: v}) for n, pair in sample["bounds"].items() for v in pair]
+        ends += [(f"sample.bounds.{n}", {n: v}) for n, pair in sample["bounds"].items() for v in sorted(set(pair))]
     for where, change in ends:
         change |= {n: rule["scale"] * change[rule["as"]] for n, rule in ties.items() if rule["as"] in change}
         try:
