@@ -2,7 +2,7 @@
 
 Run from the repository root, BLAS single-threaded (one thread per worker process):
 
-    OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_sweep.py [passive] [mixed] [design] [small]
+    OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_sweep.py [passive] [mixed] [design] [small] [pieces]
 
 Two sweeps of the 8-DOF car on ISO 8608 class C at 20 m/s:
 
@@ -43,7 +43,13 @@ its start included) against the single-case API in a
 plain loop over the same cases, side by side in this process, in wall and
 in this process's CPU time, with the free cores seen; the goal is a ratio
 loop / sweep at or above 1 (a sweep never loses to the loop), which a sweep of
-ten designs in this process misses by its fixed cost (docs/sweeps.md).
+ten designs in this process misses by its fixed cost (docs/sweeps.md). For up
+to 20 passive cases also a loop that keeps its numbers as the sweep does, in
+a file (a pandas frame of its rows, ``DataFrame.to_parquet``).
+
+``bench_sweep.py pieces`` (not in the default set): where a one-case sweep's
+time goes, passive and with a design, each part of ``run`` timed (the mean of
+30 runs in this process).
 """
 
 from __future__ import annotations
@@ -376,6 +382,23 @@ def _loop_seconds(spec: dict) -> tuple[float, float]:
     return (time.perf_counter() - start) * scale, (time.process_time() - cpu) * scale
 
 
+def _kept_loop_seconds(spec: dict, folder: str) -> float:
+    """Wall s of a passive loop that keeps its numbers as a sweep does, in a file: each case's row, then one
+    pandas frame written with ``DataFrame.to_parquet`` (no lock, manifest or fsync). For a few cases only."""
+    import pandas as pd
+
+    name, axis = next(iter(spec["grid"].items()))
+    spectrum = RoadSpectrum.from_class("C")
+    start = time.perf_counter()
+    rows = []
+    for value in np.linspace(axis["start"], axis["stop"], axis["num"]):
+        rms = covariance_rms(Vehicle("full8").with_parameters(**{name: float(value)}), spectrum, 20.0,
+                             spec["metrics"]).values
+        rows.append({f"{name} [kg]": float(value)} | {f"{m} rms": v for m, v in zip(spec["metrics"], rms)})
+    pd.DataFrame(rows).to_parquet(os.path.join(folder, "loop.parquet"))
+    return time.perf_counter() - start
+
+
 def small() -> None:
     print(f"\nsmall sweeps, run(spec) with no client (in this process below {IN_PROCESS_SECONDS:g} s of estimated "
           f"work or below {FREE_CORES:g} free cores, else a local cluster of 2 workers, its start included) "
@@ -420,10 +443,77 @@ def small() -> None:
         assert (table["error"] == "").all()
         here = estimate < IN_PROCESS_SECONDS or min(free) < FREE_CORES
         where = "here" if here else "cluster"
+        kept = ""
+        if scheme == "passive" and n <= 20:  # where the sweep's files are most of its time
+            with tempfile.TemporaryDirectory() as out:
+                best = min(_kept_loop_seconds(spec, out) for _ in range(rounds))
+            kept = f"; loop keeping its table (to_parquet) {best * 1e3:.2f} ms, that / sweep {best / swept:4.2f}"
         print(f"  {scheme:20s} {n:6d} cases ({where:7s}, estimated {estimate:6.2f} s, free cores "
               f"{min(free):4.1f}-{max(free):4.1f}, best of {rounds}): loop {loop * 1e3:9.2f} ms, sweep {swept * 1e3:9.2f} ms, "
               f"loop/sweep {loop / swept:5.2f}; CPU of this process: loop {loop_cpu * 1e3:9.2f} ms, sweep "
-              f"{swept_cpu * 1e3:9.2f} ms, ratio {loop_cpu / swept_cpu:5.2f}")
+              f"{swept_cpu * 1e3:9.2f} ms, ratio {loop_cpu / swept_cpu:5.2f}{kept}")
+
+
+def pieces(reps: int = 30) -> None:
+    """Where a one-case sweep's time goes: the mean over ``reps`` runs in this process of each part of
+    :func:`fullcar.sweep.run` (each wrapped with a timer; the wrappers add a few µs)."""
+    import collections
+    import functools
+    import importlib
+
+    runner = importlib.import_module("fullcar.sweep.run")  # the module: fullcar.sweep.run is also the function
+
+    spent = collections.defaultdict(float)
+
+    def timed(module, name, label):
+        real = getattr(module, name)
+
+        @functools.wraps(real)
+        def wrapper(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return real(*args, **kwargs)
+            finally:
+                spent[label] += time.perf_counter() - start
+        return wrapper
+
+    parts = {"as_spec": "the spec's checks", "prepare": "the folder and its first manifest",
+             "timed_chunk": "the chunk's evaluation", "write_chunk": "the chunk's file",
+             "_table": "the results frame"}
+    saved = {name: getattr(runner, name) for name in parts} | {"flush": runner._Records.flush}
+    real_fsync = os.fsync
+    try:
+        for name, label in parts.items():
+            setattr(runner, name, timed(runner, name, label))
+        runner._Records.flush = timed(runner._Records, "flush", "the last manifest")
+        os.fsync = timed(os, "fsync", "(the fsyncs within these)")
+        print(f"\nwhere a one-case sweep's time goes (full8, class C, 20 m/s; mean of {reps} runs in this process)")
+        for scheme in ("passive", "comfort/independent"):
+            spec = {"model": "full8", "chunk": 50, "speeds": [20.0], "roads": ["C"], "schemes": [scheme],
+                    "metrics": ["y8_ddot"], "grid": {"m5": [1500.0]}}
+            for _ in range(5):  # warm
+                with tempfile.TemporaryDirectory() as out:
+                    run(spec, output=os.path.join(out, "r"), progress=None)
+            spent.clear()
+            total = 0.0
+            for _ in range(reps):
+                with tempfile.TemporaryDirectory() as out:
+                    start = time.perf_counter()
+                    run(spec, output=os.path.join(out, "r"), progress=None)
+                    total += time.perf_counter() - start
+            syncs = spent.pop("(the fsyncs within these)")
+            rest = total - sum(spent.values())
+            print(f"  {scheme}: {total / reps * 1e3:.2f} ms in all; " + ", ".join(
+                f"{label} {seconds / reps * 1e3:.2f} ms" for label, seconds in
+                sorted(spent.items(), key=lambda kv: -kv[1])) + f", the rest (the lock, reading the manifest back, the "
+                f"meter) {rest / reps * 1e3:.2f} ms; the fsyncs within these {syncs / reps * 1e3:.2f} ms")
+    finally:
+        os.fsync = real_fsync
+        for name, real in saved.items():
+            if name == "flush":
+                runner._Records.flush = real
+            else:
+                setattr(runner, name, real)
 
 
 def main(parts=("passive", "mixed", "design", "small")) -> None:
@@ -437,6 +527,8 @@ def main(parts=("passive", "mixed", "design", "small")) -> None:
         designs()
     if "small" in parts:
         small()
+    if "pieces" in parts:
+        pieces()
 
 
 if __name__ == "__main__":
