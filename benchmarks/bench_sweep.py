@@ -514,6 +514,33 @@ def pieces(reps: int = 30) -> None:
                 runner._Records.flush = real
             else:
                 setattr(runner, name, real)
+    # The floor of any sweep that returns a table, files or not: the spec's checks, the chunk's evaluation and
+    # the results frame, against the one call of the loop (CPU time, interleaved, best of 300).
+    import pandas as pd
+
+    from fullcar.sweep.evaluate import task_spec, timed_chunk
+
+    spec = {"model": "full8", "chunk": 50, "speeds": [20.0], "roads": ["C"], "schemes": ["passive"],
+            "metrics": ["y8_ddot"], "grid": {"m5": [1500.0]}}
+    spectrum = RoadSpectrum.from_class("C")
+
+    def no_files():
+        parsed = parse_spec(spec)
+        _, cases, points, group = next(runner.chunk_tasks(parsed))
+        columns, _ = timed_chunk(task_spec(parsed.data), parsed.parameters(), cases, points, parsed.groups(), group)
+        return pd.DataFrame(columns)
+
+    def one_call():
+        return covariance_rms(Vehicle("full8").with_parameters(m5=1500.0), spectrum, 20.0, ["y8_ddot"])
+
+    best = {no_files: math.inf, one_call: math.inf}
+    for _ in range(300):
+        for f in best:
+            start = time.process_time()
+            f()
+            best[f] = min(best[f], time.process_time() - start)
+    print(f"  passive, with no files at all (spec checks, evaluation, results frame): {best[no_files] * 1e3:.2f} ms "
+          f"CPU against the loop's one call {best[one_call] * 1e3:.2f} ms, loop / that {best[one_call] / best[no_files]:.2f}")
 
 
 def main(parts=("passive", "mixed", "design", "small")) -> None:
