@@ -64,6 +64,21 @@ def test_bad_spec_lists_every_problem():
         parse_spec(region)
 
 
+def test_a_one_value_axis_outside_the_region_is_one_problem_and_each_bad_end_of_an_axis_is_its_own():
+    """An axis end equal to the other is validated once: m5 = -1 kg alone is one problem, not the same one
+    twice; an axis from -2 to -1 kg has two bad ends, each reported."""
+    one = dict(PASSIVE, grid={"m5": [-1.0]})
+    one.pop("sample")
+    with pytest.raises(InputError) as info:
+        parse_spec(one)
+    assert [p.split(":")[0] for p in info.value.problems] == ["grid.m5"]
+    two = dict(one, grid={"m5": [-2.0, -1.0]})
+    with pytest.raises(InputError) as info:
+        parse_spec(two)
+    assert [p.split(":")[0] for p in info.value.problems] == ["grid.m5", "grid.m5"]
+    assert "-2" in info.value.problems[0] and "-1" in info.value.problems[1]
+
+
 def test_spec_counts_and_reproducible_samples():
     """3 grid values x 10 LHS samples x 2 roads x 2 speeds = 120 cases; each LHS column has one sample per tenth."""
     spec = parse_spec(PASSIVE)
