@@ -431,9 +431,16 @@ def _check_shapes(A, G, B1, C, D, road: RoadModes) -> None:
 
 
 def _eigenbasis(A):
-    """λ (N, n), V, V⁻¹ of every system, complex, and κ (N,), a bound on each κ₂(V); refuses unstable ones."""
-    lam, V = np.linalg.eig(A)
-    lam, V = lam.astype(complex, copy=False), V.astype(complex, copy=False)  # NumPy returns real ones when it can
+    """λ (N, n), V, V⁻¹ of every system, complex, and κ (N,), a bound on each κ₂(V); refuses unstable ones.
+
+    One system's (λ, V) is :func:`_state_eigen`'s, shared with the check of its time scales.
+    """
+    if A.shape[0] == 1:
+        lam, V = _state_eigen(A[0])
+        lam, V = lam[None], V[None]
+    else:
+        lam, V = np.linalg.eig(A)
+        lam, V = lam.astype(complex, copy=False), V.astype(complex, copy=False)  # NumPy returns real ones when it can
     unstable = np.flatnonzero(lam.real.max(axis=1, initial=-np.inf) >= 0)
     if unstable.size:
         k = int(unstable[0])
@@ -522,6 +529,51 @@ class _Content:
 
     def __eq__(self, other) -> bool:
         return isinstance(other, _Content) and self._key == other._key
+
+
+def _state_eigen(A) -> tuple[np.ndarray, np.ndarray]:
+    """(λ, V) of one state matrix A (n, n) by ``np.linalg.eig``, complex and read-only, once per content of A.
+
+    The first analysis of a passive car in its eigenbasis needs both the
+    eigenvalues, for the check of its time scales
+    (:func:`fullcar.analysis.signals.road_system` with ``eigenbasis=True``),
+    and the eigenvectors, for :func:`road_covariance`: one decomposition
+    serves both (an ``eig`` of full8's 16 states costs about what a cold
+    covariance's products do). Keyed by the bytes of A (:class:`_Content`):
+    another matrix is another key, never served this one's decomposition.
+
+    Parameters
+    ----------
+    A : ndarray (n, n)
+        A finite state matrix, 1/s.
+
+    Returns
+    -------
+    lam : ndarray (n,), complex
+        Its eigenvalues, 1/s, in LAPACK's order.
+    V : ndarray (n, n), complex
+        The eigenvectors (unit columns), A V = V diag(λ).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fullcar.analysis.lyapunov import _state_eigen
+    >>> from fullcar.vehicle import Vehicle
+    >>> A = Vehicle("quarter2").state_space()[0]
+    >>> lam, V = _state_eigen(A)
+    >>> print(bool(np.allclose(A @ V, V * lam)), _state_eigen(A.copy())[0] is lam, lam.flags.writeable)
+    True True False
+    """
+    return _one_eigen(_Content(np.asarray(A, dtype=float)))
+
+
+@functools.lru_cache(maxsize=64)
+def _one_eigen(content: _Content) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_state_eigen`, computed once per content."""
+    lam, V = np.linalg.eig(content.arrays[0])
+    lam, V = lam.astype(complex, copy=False), V.astype(complex, copy=False)  # NumPy returns real ones when it can
+    lam.flags.writeable = V.flags.writeable = False
+    return lam, V
 
 
 @functools.lru_cache(maxsize=64)

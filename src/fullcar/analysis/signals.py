@@ -15,6 +15,8 @@ import numpy as np
 from fullcar.errors import ArgumentTypeError, InputError
 from fullcar.validation import time_scales
 
+from .lyapunov import _Content, _state_eigen
+
 __all__ = ["output_list", "road_system", "ROAD_SYSTEM_MEMBERS", "is_road_system", "road_system_argument"]
 
 #: The members of fullcar.loop.RoadSystem, what every analysis reads from a system.
@@ -121,14 +123,20 @@ def road_system_argument(name: str, value, wanted: str = "a Vehicle or a closed 
 
 
 @functools.lru_cache(maxsize=64)
-def _time_scales_checked(model: str, shape: tuple, data: bytes) -> None:
-    """:func:`fullcar.validation.time_scales` of the matrix with these bytes, once (its eigenvalues cost as
-    much as a small analysis; a refusal raises again on every call, it is not cached)."""
-    time_scales(model, np.frombuffer(data).reshape(shape))
+def _time_scales_checked(model: str, content: _Content, eigenbasis: bool) -> None:
+    """:func:`fullcar.validation.time_scales` of the matrix ``content`` holds, once (its eigenvalues cost as
+    much as a small analysis; a refusal raises again on every call, it is not cached). With ``eigenbasis``
+    the eigenvalues are those of the matrix's eigen-decomposition (:func:`.lyapunov._state_eigen`), which
+    the caller's eigenbasis then reads without a second ``eig``."""
+    A = content.arrays[0]
+    eigenvalues = _state_eigen(A)[0] if eigenbasis and np.isfinite(A).all() else None  # else time_scales refuses
+    time_scales(model, A, eigenvalues)
 
 
-def road_system(system, outputs):
+def road_system(system, outputs, *, eigenbasis: bool = False):
     """``system.road_matrices`` for the normalised ``outputs``, shapes checked with each other and ``road_inputs``.
+
+    The plant's state matrix is checked first (:func:`fullcar.validation.time_scales`, once per matrix).
 
     Parameters
     ----------
@@ -137,6 +145,11 @@ def road_system(system, outputs):
         :class:`fullcar.loop.RoadSystem`.
     outputs : str or sequence of str
         As :func:`output_list` accepts.
+    eigenbasis : bool, optional
+        The caller goes on to work in the eigenbasis of the plant's state
+        matrix (a passive car's covariance): the check reads the eigenvalues
+        of its eigen-decomposition, computed once and cached by the matrix's
+        content for the caller, instead of computing eigenvalues alone.
 
     Returns
     -------
@@ -154,8 +167,7 @@ def road_system(system, outputs):
     road_system_argument("system", system)
     plant = system.plant
     if plant is not None:  # parameters a model cannot be computed with (m = 1e-300 kg) give NaN, never a number
-        A = np.asarray(plant.state_space()[0], dtype=float)
-        _time_scales_checked(plant.model, A.shape, A.tobytes())
+        _time_scales_checked(plant.model, _Content(np.asarray(plant.state_space()[0], dtype=float)), eigenbasis)
     rm = system.road_matrices(output_list(outputs))
     nz = rm.A.shape[0]
     if rm.A.shape != (nz, nz) or rm.G.shape[0] != nz or rm.G.shape[1] % 2 or rm.C.shape[1] != nz \
