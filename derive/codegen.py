@@ -15,7 +15,9 @@ packed as float64 bytes) with two gathers and one small matrix product. The
 batch builder evaluates (1/M_ii)·(WᵀY)_ij, the distinct entries of WᵀY as
 CSE'd array expressions over cache-sized chunks of sets, each non-zero entry
 written into a contiguous plane by one ufunc, and places the planes into the
-output block by block. The batched output rows take the element kinematics W and the
+output block by block. The scalar output rows [C | D | D_road] are a constant
+template, the accelerations' rows of [A | B | G], and the products ±a_p·a_q of
+two atoms (one gather of each, one scatter). The batched output rows take the element kinematics W and the
 coefficients k, c the same way (their non-zero entries as CSE'd array
 expressions over all N sets), then one vectorised assignment per output.
 
@@ -43,7 +45,7 @@ from .spec import ModelSpec
 __all__ = ["GENERATOR_VERSION", "GENERATED_DIR", "render_model", "render_index"]
 
 #: Bumped whenever the template or this module changes what is generated.
-GENERATOR_VERSION = "9"
+GENERATOR_VERSION = "10"
 #: The header line that :func:`seal` replaces by the hash of the module below it.
 MODULE_HASH_LINE = "# module sha256: (to be sealed)"
 #: The folder of the ``fullcar.generated`` package, wherever it is installed
@@ -305,6 +307,51 @@ def _outputs(d: Derivation) -> list[tuple[str, str, int, str, str]]:
     return out
 
 
+def _output_rows(outputs, w_idx, k_idx, c_idx, E, n: int, m: int, r: int) -> dict[str, str]:
+    """Literals of the scalar output rows [C | D | D_road] (one row per output, the columns of [A | B | G]).
+
+    Every entry is a constant (the actuator forces' ones, the travels' and
+    deflections' ±E), a copy of an entry of [A | B | G] (the accelerations, the
+    first n rows, are its rows n…2n−1), or a product of two atoms and a sign, ±a_p·a_q with a_q = 1 for a
+    bare kinematic factor: W for a travel, −W a deflection, −k W, −c W, −k E,
+    −c E a tyre load. One gather of each factor, two multiplications and one
+    scatter then make every product. The sign multiplies the exact product
+    (a multiplication by ±1 or ±0 rounds nothing), so each entry has the bits
+    of the term by term expression, −k·W = (k·W)·(−1), down to the sign of
+    zero (−k·0 = −0).
+    """
+    ncol = 2 * n + m + 2 * r
+    constant: dict[int, float] = {}
+    products: list[tuple[int, int, int, float]] = []
+    accelerations = [(row, i) for row, (_, kind, i, _, _) in enumerate(outputs) if kind == "acceleration"]
+    if accelerations != [(i, i) for i in range(n)]:  # _outputs' order: rows n + i of [A | B | G] copied by slices
+        raise ExecutionError("the generator expects the outputs to begin with every coordinate's acceleration")
+    for row, (_, kind, i, _, _) in enumerate(outputs):
+        start, road = row * ncol, row * ncol + 2 * n + m
+        if kind == "acceleration":
+            continue
+        elif kind in ("travel", "deflection"):
+            sign = 1.0 if kind == "travel" else -1.0
+            products += [(start + j, w_idx[i][j], 1, sign) for j in range(n)]
+            constant.update({road + j: sign * float(E[i, j]) for j in range(r)})  # −0.0 for a deflection's zero
+        elif kind == "load":
+            products += [(start + j, k_idx[i], w_idx[i][j], -1.0) for j in range(n)]
+            products += [(start + n + j, c_idx[i], w_idx[i][j], -1.0) for j in range(n)]
+            products += [(road + j, k_idx[i], 1, -float(E[i, j])) for j in range(r)]
+            products += [(road + r + j, c_idx[i], 1, -float(E[i, j])) for j in range(r)]
+        else:  # actuator force
+            constant[start + 2 * n + i] = 1.0
+    places, left, right, signs = zip(*products) if products else ((), (), (), ())
+    return {
+        "output_constant_places": _tuple_literal(list(constant)),
+        "output_constant_values": _tuple_literal(list(constant.values())),
+        "output_product_places": _tuple_literal(places),
+        "output_product_left": _tuple_literal(left),
+        "output_product_right": _tuple_literal(right),
+        "output_product_signs": _tuple_literal(signs),
+    }
+
+
 def _context(d: Derivation, command: str) -> dict:
     spec = d.spec
     lines = d.lines  # the spec's elements, then its anti-roll bars: the rows of W
@@ -369,6 +416,7 @@ def _context(d: Derivation, command: str) -> dict:
     element_writes = list(zip(targets, element_values))
 
     outputs = _outputs(d)
+    output_rows = _output_rows(outputs, w_idx, k_idx, c_idx, E, n, m, r)
     road_names = d.road_inputs + [f"{x}_dot" for x in d.road_inputs]
     units = {p.name: p.unit for p in spec.parameters}
     descriptions = {p.name: p.description for p in spec.parameters}
@@ -432,6 +480,7 @@ def _context(d: Derivation, command: str) -> dict:
         "element_lines": element_lines,
         "element_writes": element_writes,
         "output_rows": [(o[0], o[1], o[2]) for o in outputs],
+        **output_rows,
         "elements": [line.name for line in lines],
         "element_roles": [(line.name, line.role) for line in lines],
         # Python literals: a quoted input name or None.

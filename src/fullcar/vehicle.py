@@ -293,7 +293,7 @@ class Vehicle:
             if outputs == "states":
                 return list(self.states), np.eye(nx), np.zeros((nx, len(self.inputs))), np.zeros((nx, len(self.road_inputs)))
             outputs = list(self.outputs) if outputs == "all" else [outputs]
-        out = self._memo("output_matrices", lambda: self.module.output_matrices(self.params))
+        out = self._memo("output_matrices", lambda: self.module.output_matrices(self.params, self.state_space()))
         names = list(outputs)
         rows_c, rows_d, rows_r = [], [], []
         for name in names:
