@@ -856,7 +856,8 @@ def time_scales(what: str, A: np.ndarray, eigenvalues: np.ndarray | None = None)
     with np.errstate(all="ignore"):
         lam = np.linalg.eigvals(A) if eigenvalues is None else eigenvalues
         slowest = float(np.abs(lam).min()) if np.isfinite(lam).all() else 0.0
-        spread = float(np.linalg.norm(A, 1) / slowest) if slowest > 0 else math.inf
+        # ‖A‖₁ as np.linalg.norm(A, 1) computes it (the same bits), without its dispatch.
+        spread = float(np.abs(A).sum(axis=0).max() / slowest) if slowest > 0 else math.inf
     if not spread <= MAX_SPREAD:
         raise NumericalError(f"{what}: the model's time scales span too far for double precision: "
                              f"‖A‖₁ / min |λ| = {spread:.3g} (allowed: {MAX_SPREAD:g}; the default car has "

@@ -160,8 +160,14 @@ def augmented_system(A, G, C, D, road: RoadRateModel, outputs=None):
     ...     print(str(exc).split(",")[0])
     outputs: z_s respond statically to the road level
     """
+    H = _road_terms(road)[0]
+    return G @ H, _white_input(A, G, C, D, road, outputs), D @ H  # M = G_r C_w A_w⁻¹ + G_ṙ C_w, C_2 likewise
+
+
+def _white_input(A, G, C, D, road: RoadRateModel, outputs=None):
+    """B_1 = G_ṙ D_w − X_r R_w of :func:`augmented_system`, with its refusals (all :func:`road_covariance` needs)."""
     nr = G.shape[-1] // 2
-    H, R_w, _ = _road_terms(road)
+    R_w = _road_terms(road)[1]
     X_r, static, direct = _static_map(A, G, C, D, road.speed_scaling[0] if road.speed_scaling else road)
     names = list(outputs) if outputs is not None else [f"output {i}" for i in range(C.shape[-2])]
     if static:
@@ -172,8 +178,7 @@ def augmented_system(A, G, C, D, road: RoadRateModel, outputs=None):
         raise InputError(f"outputs: {', '.join(names[i] for i in direct)} feel the road rate directly (tyre damping), "
                          "which is white on this road, so their variance is infinite; give rate_cutoff (Hz) to "
                          "band-limit the road")
-    B1 = G[..., nr:] @ road.D - X_r @ R_w
-    return G @ H, B1, D @ H  # M = G_r C_w A_w⁻¹ + G_ṙ C_w, C_2 likewise
+    return G[..., nr:] @ road.D - X_r @ R_w
 
 
 def _static_map(A, G, C, D, unit: RoadRateModel):
@@ -205,10 +210,12 @@ def _decide(A, G, C, D, unit: RoadRateModel):
     static = np.abs((C @ X_r + D_r) @ R_w).max(axis=-1)
     scale = (np.abs(C).sum(axis=-1) * np.abs(X_r).max(axis=(-2, -1))[..., None]
              + np.abs(D_r).sum(axis=-1)) * R_w_size + 1e-300
-    ny = C.shape[-2]
-    dc = np.flatnonzero((static > 1e-9 * scale).reshape(-1, ny).any(axis=0))
-    direct = np.flatnonzero((np.abs(D_d @ unit.D).max(axis=-1) > 0).reshape(-1, ny).any(axis=0))
-    return X_r, tuple(dc.tolist()), tuple(direct.tolist())
+    dc, direct = static > 1e-9 * scale, np.abs(D_d @ unit.D).max(axis=-1) > 0
+    if dc.ndim > 1:  # in any set of a batch
+        dc, direct = dc.reshape(-1, dc.shape[-1]).any(axis=0), direct.reshape(-1, direct.shape[-1]).any(axis=0)
+    # The indices from the few booleans in Python: np.flatnonzero's wrappers cost more than the test.
+    return X_r, tuple(i for i, bad in enumerate(dc.tolist()) if bad), \
+        tuple(i for i, bad in enumerate(direct.tolist()) if bad)
 
 
 @functools.lru_cache(maxsize=64)
@@ -281,6 +288,6 @@ def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", 
     rm = road_system(system, outputs, eigenbasis=not system.feedback)  # a loop's solve takes Schur forms
     road = road_rate_model(spectrum, system.road_input_positions(), speed, coherence, front_rear, pade_order,
                            rate_cutoff)
-    _, B1, _ = augmented_system(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
+    B1 = _white_input(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)
     cov = road_covariance(rm.A, rm.G, B1, rm.C, rm.D, road_modes(road), feedback=system.feedback)
     return CovarianceResponse(tuple(rm.outputs), tuple(rm.units), cov, road)

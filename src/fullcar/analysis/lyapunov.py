@@ -310,7 +310,9 @@ def _swap(X):
 
 
 def _shared_right(X, Y):
-    """X (N, a, b) @ Y (b, c) as one matrix product."""
+    """X ([N,] a, b) @ Y (b, c) as one matrix product."""
+    if X.ndim == 2:
+        return X @ Y
     N, a, b = X.shape
     return (X.reshape(N * a, b) @ Y).reshape(N, a, Y.shape[1])
 
@@ -396,6 +398,10 @@ def road_covariance(A, G, B1, C, D, road: RoadModes, *, feedback: bool = False, 
     [0.6551 0.0114]
     """
     single = np.ndim(A) == 2
+    if single and not (feedback or rates):  # one passive system: its 2-D products cost less than a batch of one
+        A, G, B1, C, D = (np.asarray(X, dtype=float) for X in (A, G, B1, C, D))
+        _check_shapes(A, G, B1, C, D, road)
+        return _cascade(A, G, B1, C, D, road, rates)
     A, G, B1, C, D = (np.asarray(X, dtype=float)[None] if single else np.asarray(X, dtype=float)
                       for X in (A, G, B1, C, D))
     _check_shapes(A, G, B1, C, D, road)
@@ -421,9 +427,9 @@ def road_covariance(A, G, B1, C, D, road: RoadModes, *, feedback: bool = False, 
 def _check_shapes(A, G, B1, C, D, road: RoadModes) -> None:
     k, nn = road.H.shape[0], road.B.shape[1]
     arrays = (A, G, B1, C, D)
-    if all(X.ndim == 3 for X in arrays):
-        (N, n, _), ny = A.shape, C.shape[1]
-        if tuple(X.shape for X in arrays) == ((N, n, n), (N, n, k), (N, n, nn), (N, ny, n), (N, ny, k)):
+    if all(X.ndim == A.ndim for X in arrays) and A.ndim in (2, 3):
+        N, n, ny = A.shape[:-2], A.shape[-1], C.shape[-2]
+        if tuple(X.shape for X in arrays) == (N + (n, n), N + (n, k), N + (n, nn), N + (ny, n), N + (ny, k)):
             return
     raise InputError(f"road_covariance: expected A ([N,] n, n), G ([N,] n, k), B1 ([N,] n, nn), C ([N,] ny, n) and "
                      f"D ([N,] ny, k), with the road's k = {k} inputs and nn = {nn} noises; got "
@@ -431,25 +437,28 @@ def _check_shapes(A, G, B1, C, D, road: RoadModes) -> None:
 
 
 def _eigenbasis(A):
-    """λ (N, n), V, V⁻¹ of every system, complex, and κ (N,), a bound on each κ₂(V); refuses unstable ones.
+    """λ ([N,] n), V, V⁻¹ of every system, complex, and κ ([N]), a bound on each κ₂(V); refuses unstable ones.
 
-    One system's (λ, V) is :func:`_state_eigen`'s, shared with the check of its time scales.
+    One system's (λ, V) (A of shape (n, n) or (1, n, n)) is :func:`_state_eigen`'s, shared with the check
+    of its time scales.
     """
-    if A.shape[0] == 1:
-        lam, V = _state_eigen(A[0])
-        lam, V = lam[None], V[None]
+    if A.ndim == 2 or A.shape[0] == 1:
+        lam, V = _state_eigen(A.reshape(A.shape[-2:]))
+        lam, V = lam.reshape(A.shape[:-1]), V.reshape(A.shape)
     else:
         lam, V = np.linalg.eig(A)
         lam, V = lam.astype(complex, copy=False), V.astype(complex, copy=False)  # NumPy returns real ones when it can
-    unstable = np.flatnonzero(lam.real.max(axis=1, initial=-np.inf) >= 0)
-    if unstable.size:
+    each = lam.reshape(-1, A.shape[-1])
+    unstable = each.real.max(axis=1, initial=-np.inf) >= 0
+    if unstable.any():
+        unstable = np.flatnonzero(unstable)
         k = int(unstable[0])
-        raise InputError(f"system: {unstable.size} of {A.shape[0]} systems are not asymptotically stable (first: "
-                         f"set {k}, eigenvalue {lam[k][np.argmax(lam[k].real)]:.4g}); a stationary response needs "
+        raise InputError(f"system: {unstable.size} of {each.shape[0]} systems are not asymptotically stable (first: "
+                         f"set {k}, eigenvalue {each[k][np.argmax(each[k].real)]:.4g}); a stationary response needs "
                          "every eigenvalue in the open left half-plane")
     V_inv = np.linalg.inv(V)
     # ‖V‖_F ‖V⁻¹‖_F ≥ κ₂(V), a cheap and conservative test; LAPACK's eigenvectors have unit norm, so ‖V‖_F = √n.
-    return lam, V, V_inv, np.sqrt(A.shape[1] * np.square(V_inv.view(float)).sum(axis=(1, 2)))
+    return lam, V, V_inv, np.sqrt(A.shape[-1] * np.square(V_inv.view(float)).sum(axis=(-2, -1)))
 
 
 def _cascade(A, G, B1, C, D, road: RoadModes, rates: bool):
@@ -471,40 +480,45 @@ def _cascade(A, G, B1, C, D, road: RoadModes, rates: bool):
     eigenvectors are too ill-conditioned (κ(V) > CASCADE_CONDITION_LIMIT) are
     solved by blocks.
     """
-    f = _one_factors(_Content(A, G, C, D)) if A.shape[0] == 1 else _factors(A, G, C, D)
+    single = A.ndim == 2
+    f = _one_factors(_Content(A, G, C, D)) if single or A.shape[0] == 1 else _factors(A, G, C, D)
+    if single and f.fallback.size:
+        return _blocks(A, G, B1, C, D, road, rates)
     if f.fallback.size == A.shape[0]:
         return np.stack([_blocks(A[j], G[j], B1[j], C[j], D[j], road, rates) for j in range(A.shape[0])])
     q, nw = road.intensity, road.A.shape[0]
     Bt = f.V_inv @ B1
-    both = _shared_right(np.concatenate([f.VG, Bt], axis=2), road._coupling)
-    Mt, X = both[:, :, :nw], both[:, :, nw:]
+    both = _shared_right(np.concatenate([f.VG, Bt], axis=-1), road._coupling)
+    Mt, X = both[..., :nw], both[..., nw:]
     _, HW, HPH = road._rows(rates)
-    X /= -(f.lam[:, :, None] + road.mu[None, None, :])
+    X /= -(f.lam[..., :, None] + road.mu)
     MXt = Mt @ _swap(X)
     Y = -(MXt + _swap(MXt) + q * Bt @ _swap(Bt)) / f.lam_sum
     cross = (f.CV @ X @ _swap(_shared_right(f.D, HW))).real
     cov = (f.CV @ Y @ _swap(f.CV)).real + cross + _swap(cross) + _shared_right(D, HPH) @ _swap(D)
-    for j in f.fallback:
+    for j in () if single else f.fallback:
         cov[j] = _blocks(A[j], G[j], B1[j], C[j], D[j], road, rates)
     return 0.5 * (cov + _swap(cov))
 
 
 class _Factors(NamedTuple):
-    """What :func:`_cascade` needs of N systems that depends on them alone."""
+    """What :func:`_cascade` needs of N systems (or one, without the leading axis) that depends on them alone."""
 
-    lam: np.ndarray       # (N, n) eigenvalues of A
-    V_inv: np.ndarray     # (N, n, n) inverse eigenvectors
+    lam: np.ndarray       # ([N,] n) eigenvalues of A
+    V_inv: np.ndarray     # ([N,] n, n) inverse eigenvectors
     fallback: np.ndarray  # indices of the systems with κ₂(V) ≤ ‖V‖_F ‖V⁻¹‖_F above CASCADE_CONDITION_LIMIT
-    lam_sum: np.ndarray   # (N, n, n) λ_i + λ_j
-    VG: np.ndarray        # (N, n, k) V⁻¹ G
-    CV: np.ndarray        # (N, ny, n) C V
-    D: np.ndarray         # (N, ny, k) D, complex
+    lam_sum: np.ndarray   # ([N,] n, n) λ_i + λ_j
+    VG: np.ndarray        # ([N,] n, k) V⁻¹ G
+    CV: np.ndarray        # ([N,] ny, n) C V
+    D: np.ndarray         # ([N,] ny, k) D, complex
 
 
 def _factors(A, G, C, D) -> _Factors:
     """:class:`_Factors` of systems (N, …)."""
     lam, V, V_inv, kappa = _eigenbasis(A)
-    return _Factors(lam, V_inv, np.flatnonzero(kappa > CASCADE_CONDITION_LIMIT), lam[:, :, None] + lam[:, None, :],
+    ill = kappa > CASCADE_CONDITION_LIMIT  # one system's: a bool, whose np.flatnonzero costs more than the test
+    fallback = np.flatnonzero(ill) if np.ndim(ill) else np.arange(int(ill))
+    return _Factors(lam, V_inv, fallback, lam[..., :, None] + lam[..., None, :],
                     V_inv @ G, C @ V, D.astype(complex))
 
 
@@ -521,7 +535,7 @@ class _Content:
 
     def __init__(self, *arrays):
         self.arrays = arrays
-        self._key = tuple(X.shape for X in arrays), b"".join(X.tobytes() for X in arrays)
+        self._key = tuple([X.shape for X in arrays]), b"".join([X.tobytes() for X in arrays])  # lists: no generator
         self._hash = hash(self._key)
 
     def __hash__(self) -> int:

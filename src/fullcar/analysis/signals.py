@@ -15,7 +15,7 @@ import numpy as np
 from fullcar.errors import ArgumentTypeError, InputError
 from fullcar.validation import time_scales
 
-from .lyapunov import _Content, _state_eigen
+from .lyapunov import _Content, _one_eigen
 
 __all__ = ["output_list", "road_system", "ROAD_SYSTEM_MEMBERS", "is_road_system", "road_system_argument"]
 
@@ -126,10 +126,10 @@ def road_system_argument(name: str, value, wanted: str = "a Vehicle or a closed 
 def _time_scales_checked(model: str, content: _Content, eigenbasis: bool) -> None:
     """:func:`fullcar.validation.time_scales` of the matrix ``content`` holds, once (its eigenvalues cost as
     much as a small analysis; a refusal raises again on every call, it is not cached). With ``eigenbasis``
-    the eigenvalues are those of the matrix's eigen-decomposition (:func:`.lyapunov._state_eigen`), which
+    the eigenvalues are those of the matrix's eigen-decomposition (:func:`.lyapunov._state_eigen`, keyed by the same content), which
     the caller's eigenbasis then reads without a second ``eig``."""
     A = content.arrays[0]
-    eigenvalues = _state_eigen(A)[0] if eigenbasis and np.isfinite(A).all() else None  # else time_scales refuses
+    eigenvalues = _one_eigen(content)[0] if eigenbasis and np.isfinite(A).all() else None  # else time_scales refuses
     time_scales(model, A, eigenvalues)
 
 
