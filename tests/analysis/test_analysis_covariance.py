@@ -125,7 +125,7 @@ def _empty_caches():
     """Forget every factor the covariance caches per system (the uncached path)."""
     from fullcar.analysis import covariance, lyapunov, signals
 
-    for cache in (lyapunov._one_factors, covariance._one_static_map,
+    for cache in (lyapunov._one_factors, lyapunov._one_eigen, covariance._one_static_map,
                   signals._time_scales_checked):
         cache.cache_clear()
 
@@ -250,3 +250,102 @@ def test_an_ill_conditioned_loop_takes_the_schur_path_cached_and_uncached(design
     assert len(calls) == 3
     np.testing.assert_array_equal(results[1], results[0])
     _assert_scipy(results[0], _scipy_covariance(system, SPECTRUM, 17.3, outputs))
+
+
+class _Counted:
+    """Counts the calls of np.linalg.eig and np.linalg.eigvals (by matrix size) while it is in place."""
+
+    def __init__(self, monkeypatch):
+        self.calls = []
+        for name in ("eig", "eigvals"):
+            original = getattr(np.linalg, name)
+            monkeypatch.setattr(np.linalg, name, self._wrap(name, original))
+
+    def _wrap(self, name, original):
+        def counted(a, *args, **kwargs):
+            self.calls.append((name, np.shape(a)[-1]))
+            return original(a, *args, **kwargs)
+        return counted
+
+    def of(self, n):
+        return sorted(name for name, size in self.calls if size == n)
+
+
+def test_a_new_car_is_decomposed_once_for_its_time_scales_and_its_eigenbasis(monkeypatch):
+    """The first covariance of a new passive car (another c2) computes one eig of its 16-state matrix,
+    shared by the time-scale check and the eigenbasis (no eigvals), equal to SciPy's Lyapunov solve on the
+    augmented system to 1e-9 and, with every cache emptied, to itself to the bit; a loop on a new car pays
+    the check's eigvals of its plant and no eig of it (its covariance takes Schur forms)."""
+    from fullcar.design import static_controller
+    from fullcar.parameters import default_parameters
+
+    covariance_rms(Vehicle("full8"), SPECTRUM, 20.0, COLD_OUTPUTS)  # the road model and its factors exist
+    car = Vehicle("full8", dict(default_parameters("full8")) | {"c2": 1111.0})
+    counted = _Counted(monkeypatch)
+    first = covariance_rms(car, SPECTRUM, 20.0, COLD_OUTPUTS).covariance
+    assert counted.of(16) == ["eig"]
+    _assert_scipy(first, _scipy_covariance(car, SPECTRUM, 20.0, COLD_OUTPUTS))
+    _empty_caches()
+    np.testing.assert_array_equal(covariance_rms(car, SPECTRUM, 20.0, COLD_OUTPUTS).covariance, first)
+    assert counted.of(16) == ["eig", "eig"]
+
+    plant = Vehicle("full8", dict(default_parameters("full8")) | {"c2": 1222.0})
+    gain = np.zeros((4, 16))
+    gain[:, 8:12] = 500.0 * np.eye(4)  # skyhook-like: each actuator against its wheel's velocity
+    loop = static_controller(plant, gain).close()
+    counted.calls.clear()
+    outputs = ["y8_ddot", "suspension1_travel"]
+    looped = covariance_rms(loop, SPECTRUM, 20.0, outputs).covariance
+    assert counted.of(16) == ["eigvals"]
+    _assert_scipy(looped, _scipy_covariance(loop, SPECTRUM, 20.0, outputs))
+
+
+def test_the_eigen_cache_keyed_by_content_never_serves_another_matrix():
+    """The shared decomposition is served again for equal bytes (another array of the same content), never for
+    a matrix changed by one ulp in one entry: that one gets np.linalg.eig's own decomposition, to the bit."""
+    from fullcar.analysis.lyapunov import _state_eigen
+
+    A = np.array(Vehicle("full8").state_space()[0])
+    lam, V = _state_eigen(A)
+    assert _state_eigen(A.copy())[0] is lam and not lam.flags.writeable
+    changed = A.copy()
+    changed[12, 3] = np.nextafter(changed[12, 3], np.inf)
+    other, vectors = _state_eigen(changed)
+    assert other is not lam  # (one ulp may leave the eigenvalues' bits as they were: not served, all the same)
+    expected, expected_vectors = np.linalg.eig(changed)
+    np.testing.assert_array_equal(other, expected.astype(complex))
+    np.testing.assert_array_equal(vectors, expected_vectors.astype(complex))
+    np.testing.assert_array_equal(_state_eigen(A)[1], np.linalg.eig(A)[1].astype(complex))
+
+
+@pytest.mark.parametrize("model", ["quarter2", "pitch2", "half4", "half5", "full7", "full8"])
+def test_time_scale_decisions_with_the_shared_eigenvalues_equal_those_of_eigvals(model):
+    """time_scales given eig's eigenvalues (what road_system(eigenbasis=True) passes) decides as it does with
+    its own eigvals, on each model's default car and on cars with one stiffness stretched towards and past the
+    limit (MAX_SPREAD): the same spread to 1e-12 relative, the same refusals with the same message."""
+    from fullcar.analysis.signals import road_system
+    from fullcar.errors import NumericalError
+    from fullcar.parameters import default_parameters
+    from fullcar.validation import time_scales
+
+    base = default_parameters(model)
+    kinds = Vehicle(model).module.PARAMETER_KINDS
+    stiffness = next(name for name in base if kinds[name] == "stiffness")
+    decided = []
+    for factor in (1.0, 1e4, 1e6, 1e7, 3e7, 1e8, 3e8, 1e9, 1e12):  # the spread grows about as the factor
+        params = dict(base) | {stiffness: base[stiffness] * factor}
+        A = np.array(Vehicle(model, params).state_space()[0])
+        outcomes = []
+        for eigenvalues in (None, np.linalg.eig(A)[0]):
+            try:
+                outcomes.append(time_scales(model, A, eigenvalues))
+            except NumericalError as error:
+                outcomes.append(str(error))
+        if isinstance(outcomes[0], float):
+            assert outcomes[1] == pytest.approx(outcomes[0], rel=1e-12)
+        else:
+            assert outcomes[1] == outcomes[0]
+            with pytest.raises(NumericalError, match="time scales span too far"):
+                road_system(Vehicle(model, params), "states", eigenbasis=True)
+        decided.append(isinstance(outcomes[0], float))
+    assert decided[0] and not decided[-1]  # both decisions were exercised

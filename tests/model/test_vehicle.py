@@ -132,3 +132,56 @@ def test_params_files_are_sets_or_overrides_for_every_command(tmp_path):
     half = subprocess.run([sys.executable, "-m", "fullcar.cli", "modes", "half5", "--json", "--params", str(car)],
                           capture_output=True, text=True)
     assert half.returncode == 0, half.stderr
+
+
+def _term_by_term_rows(module, params):
+    """C, D, D_road of every output from the element kinematics, row by row, as the generator wrote them up to
+    its version 9: an acceleration is row n + i of [A | B | G], a travel W_e (and E_e on the road), a
+    deflection −W_e (−E_e), a tyre load −k_e W_e, −c_e W_e (−k_e E_e, −c_e E_e), an actuator force a one."""
+    A, B, G = module.state_space(params)
+    W, E, k, c = module.element_kinematics(params)
+    n, m, r = len(module.COORDINATES), len(module.INPUTS), E.shape[1]
+    C, D, D_road = (np.zeros((len(module.OUTPUTS), width)) for width in (2 * n, m, 2 * r))
+    for row, (kind, i) in enumerate(module._OUTPUT_ROWS):
+        if kind == "acceleration":
+            C[row], D[row], D_road[row] = A[n + i], B[n + i], G[n + i]
+        elif kind == "travel":
+            C[row, :n], D_road[row, :r] = W[i], E[i]
+        elif kind == "deflection":
+            C[row, :n], D_road[row, :r] = -W[i], -E[i]
+        elif kind == "load":
+            C[row, :n], C[row, n:] = -k[i] * W[i], -c[i] * W[i]
+            D_road[row, :r], D_road[row, r:] = -k[i] * E[i], -c[i] * E[i]
+        else:
+            D[row, i] = 1.0
+    return C, D, D_road
+
+
+@pytest.mark.parametrize("model", ["quarter2", "pitch2", "half4", "half5", "full7", "full8"])
+def test_output_rows_equal_the_term_by_term_rows_to_the_bit(model):
+    """The generated output rows (a template, the accelerations' rows and one vectorised product ±a_p·a_q)
+    equal the term-by-term rows from the element kinematics to the bit, the sign of every zero included, on
+    120 parameter sets (masses, stiffnesses and dampings spread over a factor 10, dampings sometimes zero);
+    given the state space or building it, the same; Vehicle.output_rows reads them."""
+    from fullcar.generated import load
+    from fullcar.parameters import default_parameters
+
+    module = load(model)
+    base = default_parameters(model)
+    rng = np.random.default_rng(11)
+    for _ in range(120):
+        params = {name: (0.0 if module.PARAMETER_KINDS[name] == "damping" and rng.random() < 0.15 else
+                         value * float(np.exp(rng.normal(0.0, 0.6))))
+                  if module.PARAMETER_KINDS[name] in ("mass", "inertia", "stiffness", "damping") else value
+                  for name, value in base.items()}
+        expected = _term_by_term_rows(module, params)
+        for rows in (module.output_matrices(params), module.output_matrices(params, module.state_space(params))):
+            for ours, theirs in zip(rows, expected):
+                assert ours.shape == theirs.shape
+                assert np.ascontiguousarray(ours).tobytes() == theirs.tobytes()
+    car = Vehicle(model)
+    names, C, D, D_road = car.output_rows("all")
+    expected = _term_by_term_rows(module, dict(car.params))
+    assert names == list(module.OUTPUTS)
+    for ours, theirs in zip((C, D, D_road), expected):
+        assert ours.tobytes() == theirs.tobytes()
