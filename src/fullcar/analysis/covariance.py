@@ -285,7 +285,7 @@ def covariance_rms(system, spectrum: RoadSpectrum, speed: float, outputs="all", 
     >>> print({k: round(v, 4) for k, v in spectral.rms().items()})
     {'z_s_ddot': 0.817, 'suspension_travel': 0.0161}
     """
-    rm = road_system(system, outputs, eigenbasis=not system.feedback)  # a loop's solve takes Schur forms
+    rm = road_system(system, outputs, eigenbasis=True)
     road = road_rate_model(spectrum, system.road_input_positions(), speed, coherence, front_rear, pade_order,
                            rate_cutoff)
     B1 = _white_input(rm.A, rm.G, rm.C, rm.D, road, rm.outputs)

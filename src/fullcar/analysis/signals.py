@@ -146,10 +146,12 @@ def road_system(system, outputs, *, eigenbasis: bool = False):
     outputs : str or sequence of str
         As :func:`output_list` accepts.
     eigenbasis : bool, optional
-        The caller goes on to work in the eigenbasis of the plant's state
-        matrix (a passive car's covariance): the check reads the eigenvalues
-        of its eigen-decomposition, computed once and cached by the matrix's
-        content for the caller, instead of computing eigenvalues alone.
+        The caller goes on to solve a passive system (``feedback`` false) in
+        the eigenbasis of its state matrix (the covariance): the check reads
+        the eigenvalues of the plant's eigen-decomposition, computed once and
+        cached by the matrix's content for the caller, instead of computing
+        eigenvalues alone. A loop's check computes eigenvalues alone either
+        way (its solvers take Schur forms).
 
     Returns
     -------
@@ -167,7 +169,8 @@ def road_system(system, outputs, *, eigenbasis: bool = False):
     road_system_argument("system", system)
     plant = system.plant
     if plant is not None:  # parameters a model cannot be computed with (m = 1e-300 kg) give NaN, never a number
-        _time_scales_checked(plant.model, _Content(np.asarray(plant.state_space()[0], dtype=float)), eigenbasis)
+        _time_scales_checked(plant.model, _Content(np.asarray(plant.state_space()[0], dtype=float)),
+                             eigenbasis and not system.feedback)
     rm = system.road_matrices(output_list(outputs))
     nz = rm.A.shape[0]
     if rm.A.shape != (nz, nz) or rm.G.shape[0] != nz or rm.G.shape[1] % 2 or rm.C.shape[1] != nz \
