@@ -446,6 +446,7 @@ def _context(d: Derivation, command: str) -> dict:
         "spec_file": f"derive/models/{Path(spec.source).name}",
         "spec_sha256": spec.sha256,
         "generator_version": GENERATOR_VERSION,
+        "codegen": int(GENERATOR_VERSION),
         "fullcar_version": fullcar_version,
         "sympy_version": sp.__version__,
         "parameters": spec.parameter_names,

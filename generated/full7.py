@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 90eb0722a24af7fd1ef1ed05750d219bdeaf0b8b34a0083afe8a0a44c0736d05
 # generator: fullcar 0.1.0 (codegen 10), SymPy 1.14.0
-# module sha256: 06564292a3a51c067d8f532f4877172f6d8d97f8b12a6e62a9693bf61bdcc3d7
+# module sha256: f21c1ee1a0e78706fa1786ecfe571743be39235ecf48ba1ec851fcbfa7e2dcdf
 """Full car without seat (7 DOF): numeric model builders for `full7`.
 
 Four unsprung masses and body heave/roll/pitch; Li & Chen (2002) Fig. 3, the controller design model.
@@ -25,6 +25,8 @@ from typing import NamedTuple
 import numpy as np
 
 MODEL = 'full7'
+#: The generator's generation (the runtime reads only its own: fullcar.models.CODEGEN).
+CODEGEN = 10
 SPEC_SHA256 = '90eb0722a24af7fd1ef1ed05750d219bdeaf0b8b34a0083afe8a0a44c0736d05'
 PARAMETERS = ('m1', 'm2', 'm3', 'm4', 'm5', 'm6', 'm7', 'k1', 'k2', 'k3', 'k4', 'k5', 'k6', 'k7', 'k8', 'c1', 'c2', 'c3', 'c4', 'c5', 'c6', 'c7', 'c8', 'B', 'L1', 'L2')
 COORDINATES = ('y1', 'y2', 'y3', 'y4', 'y5', 'y6', 'y7')

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 0af9fbbcc2eb2e9011b09405dd423f11d50544a931f6f9e750310ed16126ba77
 # generator: fullcar 0.1.0 (codegen 10), SymPy 1.14.0
-# module sha256: d44a977109fa4e857eefa81bec73a40149f40fcb24a61b5246bbf7c18dcdf2e6
+# module sha256: 5b533815611aa13394d1bf8296b5afc949a83be188cf0cd2f45285adadfecac4
 """Full car with driver seat (8 DOF): numeric model builders for `full8`.
 
 Four unsprung masses, body heave/roll/pitch and a driver seat; Li & Chen (2002) eqs. (1)-(8).
@@ -25,6 +25,8 @@ from typing import NamedTuple
 import numpy as np
 
 MODEL = 'full8'
+#: The generator's generation (the runtime reads only its own: fullcar.models.CODEGEN).
+CODEGEN = 10
 SPEC_SHA256 = '0af9fbbcc2eb2e9011b09405dd423f11d50544a931f6f9e750310ed16126ba77'
 PARAMETERS = ('m1', 'm2', 'm3', 'm4', 'm5', 'm6', 'm7', 'k1', 'k2', 'k3', 'k4', 'k5', 'k6', 'k7', 'k8', 'c1', 'c2', 'c3', 'c4', 'c5', 'c6', 'c7', 'c8', 'B', 'L1', 'L2', 'm8', 'k9', 'c9', 'L3', 'L4')
 COORDINATES = ('y1', 'y2', 'y3', 'y4', 'y5', 'y6', 'y7', 'y8')

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 6979b0a0f2d4f651c10d50eceb4a23c1baf7f54ce70b514d677b37b0539a5bba
 # generator: fullcar 0.1.0 (codegen 10), SymPy 1.14.0
-# module sha256: 9d9331f3d170bab48c0dd67db643e3c59a8e9da3d57c388ab286ddf4cf489666
+# module sha256: 925f5dbfb4e56e6879ee9c72e2f26408d8b1aca0cc8b6a6fafa7524bd6df5951
 """Half car (4 DOF): numeric model builders for `half4`.
 
 One side of the car in the pitch plane: body heave and pitch, front and rear unsprung masses.
@@ -25,6 +25,8 @@ from typing import NamedTuple
 import numpy as np
 
 MODEL = 'half4'
+#: The generator's generation (the runtime reads only its own: fullcar.models.CODEGEN).
+CODEGEN = 10
 SPEC_SHA256 = '6979b0a0f2d4f651c10d50eceb4a23c1baf7f54ce70b514d677b37b0539a5bba'
 PARAMETERS = ('m_f', 'm_r', 'm_b', 'I_p', 'k_tf', 'k_f', 'k_tr', 'k_r', 'c_tf', 'c_f', 'c_tr', 'c_r', 'a', 'b')
 COORDINATES = ('z_f', 'z_r', 'z_b', 'theta')

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: d89187afad55917beb1350abf5d0118c014aa48fb874f1d7d5aa254811459534
 # generator: fullcar 0.1.0 (codegen 10), SymPy 1.14.0
-# module sha256: 0bad9625ed97a97d01ccdd5efe83b598ef55de2578ae66cdf74a3dda4e3310ba
+# module sha256: d467f5754b70f8cb16681ffbccd63e73f8e0873193aa09c067035ba9cb54d8c5
 """Half car with seat (5 DOF): numeric model builders for `half5`.
 
 Pitch-plane half car with a seat and driver mass on the body; Li & Chen (2002) Fig. 1(c).
@@ -25,6 +25,8 @@ from typing import NamedTuple
 import numpy as np
 
 MODEL = 'half5'
+#: The generator's generation (the runtime reads only its own: fullcar.models.CODEGEN).
+CODEGEN = 10
 SPEC_SHA256 = 'd89187afad55917beb1350abf5d0118c014aa48fb874f1d7d5aa254811459534'
 PARAMETERS = ('m_f', 'm_r', 'm_b', 'I_p', 'k_tf', 'k_f', 'k_tr', 'k_r', 'c_tf', 'c_f', 'c_tr', 'c_r', 'a', 'b', 'm_s', 'k_s', 'c_s', 'l_s')
 COORDINATES = ('z_f', 'z_r', 'z_b', 'theta', 'z_s')

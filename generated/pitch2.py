@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: add75dc4da81aa692ba097c3464d800b0856a5b2a6fe8e5a1a88d5aefde54b20
 # generator: fullcar 0.1.0 (codegen 10), SymPy 1.14.0
-# module sha256: 0dc88e29b3dd33ca3df2c0c84f1666c4716637bfc51eb2687707e3a9a87a37e9
+# module sha256: 8b62a35e4c59741d4c6ba826f5ad31128af5f48c7a9d5a8dfe2707c0c98e2a15
 """Bounce and pitch (2 DOF): numeric model builders for `pitch2`.
 
 Rigid body in heave and pitch on front and rear suspension springs, dampers and actuators; no wheel masses.
@@ -25,6 +25,8 @@ from typing import NamedTuple
 import numpy as np
 
 MODEL = 'pitch2'
+#: The generator's generation (the runtime reads only its own: fullcar.models.CODEGEN).
+CODEGEN = 10
 SPEC_SHA256 = 'add75dc4da81aa692ba097c3464d800b0856a5b2a6fe8e5a1a88d5aefde54b20'
 PARAMETERS = ('m', 'I_p', 'k_f', 'k_r', 'c_f', 'c_r', 'a', 'b')
 COORDINATES = ('z', 'theta')

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 7254c329fdd0b5c3ceee1fa652c8a478a2449c2d20cf202814fe0f8c17840131
 # generator: fullcar 0.1.0 (codegen 10), SymPy 1.14.0
-# module sha256: 2a9de99b6c6c8b7e83403069e1f6d82f2a19a8f4a49ca5f99af4e56e3606ad09
+# module sha256: 2913be45b6685679ab046149b50947475e28b2c666c806e74806a2bd65cb6e7e
 """Quarter car (2 DOF): numeric model builders for `quarter2`.
 
 One corner: sprung mass on a suspension spring, damper and actuator; unsprung mass on the tyre.
@@ -25,6 +25,8 @@ from typing import NamedTuple
 import numpy as np
 
 MODEL = 'quarter2'
+#: The generator's generation (the runtime reads only its own: fullcar.models.CODEGEN).
+CODEGEN = 10
 SPEC_SHA256 = '7254c329fdd0b5c3ceee1fa652c8a478a2449c2d20cf202814fe0f8c17840131'
 PARAMETERS = ('m_s', 'm_u', 'k_s', 'c_s', 'k_t', 'c_t')
 COORDINATES = ('z_s', 'z_u')
