@@ -349,3 +349,44 @@ def test_time_scale_decisions_with_the_shared_eigenvalues_equal_those_of_eigvals
                 road_system(Vehicle(model, params), "states", eigenbasis=True)
         decided.append(isinstance(outcomes[0], float))
     assert decided[0] and not decided[-1]  # both decisions were exercised
+
+
+def _road_only_system(n_states: int, batch):
+    """(A, G, B1, C, D) of a system whose one output is fed by the road alone (D ≠ 0): the front wheel's road
+    rate, band-limited to 20 Hz so that its variance is finite. Its n_states states are stable, unexcited and
+    unobserved, so the output's covariance cannot depend on them."""
+    from fullcar.analysis.lyapunov import road_modes
+
+    model = road.road_rate_model(road.RoadSpectrum.from_class("C"), [[1.0, 0.0], [-1.0, 0.0]], 20.0,
+                                 rate_cutoff=20.0)
+    modes = road_modes(model)
+    k, nn = modes.H.shape[0], modes.B.shape[1]
+    D = np.zeros((1, k))
+    D[0, k // 2] = 1.0  # the front wheel's road rate, m/s
+    arrays = (-np.eye(n_states), np.zeros((n_states, k)), np.zeros((n_states, nn)), np.zeros((1, n_states)), D)
+    if batch is not None:
+        arrays = tuple(np.broadcast_to(X, (batch,) + X.shape).copy() for X in arrays)
+    return arrays, modes
+
+
+@pytest.mark.parametrize("batch", [None, 1, 3])
+def test_a_system_without_states_has_the_covariance_of_its_road_feed(batch):
+    """n = 0 (an output of the road heights alone, D ≠ 0): the covariance is that of a system with the same feed and
+    one stable state that neither the road nor the output sees, single and batched (an empty eigenbasis used to
+    raise a bare ValueError)."""
+    from fullcar.analysis.lyapunov import road_covariance
+
+    empty, modes = _road_only_system(0, batch)
+    one, _ = _road_only_system(1, batch)
+    got, reference = road_covariance(*empty, modes), road_covariance(*one, modes)
+    assert got.shape == reference.shape == ((1, 1) if batch is None else (batch, 1, 1))
+    assert np.all(reference > 0)
+    np.testing.assert_allclose(got, reference, rtol=1e-13, atol=0)
+
+
+@pytest.mark.parametrize("feedback", [False, True])
+def test_an_empty_batch_has_an_empty_covariance(feedback):
+    from fullcar.analysis.lyapunov import road_covariance
+
+    arrays, modes = _road_only_system(2, 0)
+    assert road_covariance(*arrays, modes, feedback=feedback).shape == (0, 1, 1)

@@ -417,6 +417,8 @@ def road_covariance(A, G, B1, C, D, road: RoadModes, *, feedback: bool = False, 
         # ẏ = C ẋ + D H ζ̇ = C A x + C G H ζ + D (H A_w) ζ: rows on the road inputs and their rates, [H; H A_w].
         C, D = np.concatenate([C, C @ A], axis=1), np.concatenate(
             [np.concatenate([D, np.zeros_like(D)], axis=2), np.concatenate([C @ G, D], axis=2)], axis=1)
+    if A.shape[0] == 0:  # an empty batch: no system, no covariance
+        return np.zeros((0, C.shape[1], C.shape[1]))
     if not feedback:
         cov = _cascade(A, G, B1, C, D, road, rates)
         return cov[0] if single else cov
@@ -448,7 +450,7 @@ def _eigenbasis(A):
     else:
         lam, V = np.linalg.eig(A)
         lam, V = lam.astype(complex, copy=False), V.astype(complex, copy=False)  # NumPy returns real ones when it can
-    each = lam.reshape(-1, A.shape[-1])
+    each = lam if lam.ndim == 2 else lam[None]  # one row per system (n may be 0)
     unstable = each.real.max(axis=1, initial=-np.inf) >= 0
     if unstable.any():
         unstable = np.flatnonzero(unstable)
@@ -484,7 +486,7 @@ def _cascade(A, G, B1, C, D, road: RoadModes, rates: bool):
     f = _one_factors(_Content(A, G, C, D)) if single or A.shape[0] == 1 else _factors(A, G, C, D)
     if single and f.fallback.size:
         return _blocks(A, G, B1, C, D, road, rates)
-    if f.fallback.size == A.shape[0]:
+    if not single and f.fallback.size == A.shape[0] > 0:
         return np.stack([_blocks(A[j], G[j], B1[j], C[j], D[j], road, rates) for j in range(A.shape[0])])
     q, nw = road.intensity, road.A.shape[0]
     Bt = f.V_inv @ B1
