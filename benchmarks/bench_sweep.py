@@ -44,8 +44,8 @@ plain loop over the same cases, side by side in this process, in wall and
 in this process's CPU time, with the free cores seen; the goal is a ratio
 loop / sweep at or above 1 (a sweep never loses to the loop), which a sweep of
 ten designs in this process misses by its fixed cost (docs/sweeps.md). For up
-to 20 passive cases also a loop that keeps its numbers as the sweep does, in
-a file (a pandas frame of its rows, ``DataFrame.to_parquet``).
+to 20 passive cases also a loop that keeps its numbers in a file (a pandas
+frame of its rows, ``DataFrame.to_parquet``), in the same rounds.
 
 ``bench_sweep.py pieces`` (not in the default set): where a one-case sweep's
 time goes, passive and with a design, each part of ``run`` timed (the mean of
@@ -383,8 +383,9 @@ def _loop_seconds(spec: dict) -> tuple[float, float]:
 
 
 def _kept_loop_seconds(spec: dict, folder: str) -> float:
-    """Wall s of a passive loop that keeps its numbers as a sweep does, in a file: each case's row, then one
-    pandas frame written with ``DataFrame.to_parquet`` (no lock, manifest or fsync). For a few cases only."""
+    """Wall s of a passive loop that keeps its numbers in a file: each case's row (the varied parameter and the
+    metrics; a sweep's table also has the case, scheme, road, speed and error columns), then one pandas frame
+    written with ``DataFrame.to_parquet`` (no lock, manifest or fsync). For a few cases only."""
     import pandas as pd
 
     name, axis = next(iter(spec["grid"].items()))
@@ -428,7 +429,8 @@ def small() -> None:
         # Interleaved, best of several (more for the short ones) against the load's noise; wall and this
         # process's CPU time (a cluster's workers are other processes: their CPU is not in it).
         rounds = 15 if estimate < 0.05 else 5 if estimate < 0.5 else 3 if estimate < 5 else 1
-        loop, swept, loop_cpu, swept_cpu, free = math.inf, math.inf, math.inf, math.inf, []
+        loop, swept, loop_cpu, swept_cpu, free, kept = math.inf, math.inf, math.inf, math.inf, [], math.inf
+        keeps = scheme == "passive" and n <= 20  # where the sweep's files are most of its time
         for _ in range(rounds):
             wall, cpu = _loop_seconds(spec)
             loop, loop_cpu = min(loop, wall), min(loop_cpu, cpu)
@@ -437,17 +439,17 @@ def small() -> None:
                 table = run(spec, output=os.path.join(out, "r"), progress=None)
                 swept = min(swept, time.perf_counter() - start)
                 swept_cpu = min(swept_cpu, time.process_time() - cpu)
+            if keeps:  # in the same rounds as the two above, so that the load's drift is shared
+                with tempfile.TemporaryDirectory() as out:
+                    kept = min(kept, _kept_loop_seconds(spec, out))
             # After the timing: the rule samples the CPUs' idle share over 0.1 s, and a run right after a
             # sleep starts with cold caches (measured: 1-case sweeps 60 % slower).
             free.append(_free_cores())
         assert (table["error"] == "").all()
         here = estimate < IN_PROCESS_SECONDS or min(free) < FREE_CORES
         where = "here" if here else "cluster"
-        kept = ""
-        if scheme == "passive" and n <= 20:  # where the sweep's files are most of its time
-            with tempfile.TemporaryDirectory() as out:
-                best = min(_kept_loop_seconds(spec, out) for _ in range(rounds))
-            kept = f"; loop keeping its table (to_parquet) {best * 1e3:.2f} ms, that / sweep {best / swept:4.2f}"
+        kept = f"; loop keeping its table (to_parquet) {kept * 1e3:.2f} ms, that / sweep {kept / swept:4.2f}" \
+            if keeps else ""
         print(f"  {scheme:20s} {n:6d} cases ({where:7s}, estimated {estimate:6.2f} s, free cores "
               f"{min(free):4.1f}-{max(free):4.1f}, best of {rounds}): loop {loop * 1e3:9.2f} ms, sweep {swept * 1e3:9.2f} ms, "
               f"loop/sweep {loop / swept:5.2f}; CPU of this process: loop {loop_cpu * 1e3:9.2f} ms, sweep "

@@ -411,8 +411,8 @@ def _context(d: Derivation, command: str) -> dict:
     element_lines, element_values = _cse_lines([sp.expand(W[e, j]) for e, j in w_nonzero]
                                                + [sp.expand(k[e]) for e in k_nonzero]
                                                + [sp.expand(c[e]) for e in c_nonzero])
-    targets = ([f"W[:, {e * n + j}]" for e, j in w_nonzero] + [f"k[:, {e}]" for e in k_nonzero]
-               + [f"c[:, {e}]" for e in c_nonzero])
+    targets = ([f"_W[:, {e * n + j}]" for e, j in w_nonzero] + [f"_k[:, {e}]" for e in k_nonzero]
+               + [f"_c[:, {e}]" for e in c_nonzero])
     element_writes = list(zip(targets, element_values))
 
     outputs = _outputs(d)

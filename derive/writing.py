@@ -42,7 +42,7 @@ import sympy as sp
 from fullcar.errors import ExecutionError, InputError
 from fullcar.files import write_text
 
-from .codegen import GENERATED_DIR, render_index, render_model
+from .codegen import GENERATED_DIR, GENERATOR_VERSION, render_index, render_model
 from .spec import MODELS_DIR, ModelSpec, load_spec, model_names, model_path
 
 __all__ = ["MANIFEST", "MARKER", "RENDER_SECONDS", "VERIFY_SECONDS", "MAX_MODULE_CHARS", "Rendered", "plan", "generate", "check",
@@ -59,6 +59,7 @@ VERIFY_SECONDS = 120.0
 #: Largest generated module accepted (characters): the expanded matrices' size limit.
 MAX_MODULE_CHARS = 4_000_000
 _SYMPY_LINE = re.compile(r"^# generator: .*SymPy (\S+)$", re.MULTILINE)
+_GENERATION_LINE = re.compile(r"^# generator: [^\n]*\(codegen (\d+)\)", re.MULTILINE)
 
 
 @dataclass(frozen=True)
@@ -303,7 +304,7 @@ old, new = load(sys.argv[1], "_fullcar_old"), load(sys.argv[2], "_fullcar_new")
 for name in ("MODEL", "PARAMETERS", "COORDINATES", "STATES", "INPUTS", "ROAD_INPUTS", "OUTPUTS", "ELEMENTS",
              "ELEMENT_ROLES", "ELEMENT_FORCES", "MODE_NAMES", "POINTS", "UNITS", "DESCRIPTIONS", "PARAMETER_KINDS",
              "PARAMETER_RANGES", "COORDINATE_KINDS", "BODIES", "CORNERS", "SEATS", "ELEMENT_PARAMETERS", "LENGTHS",
-             "SPEC_SHA256", "__doc__"):
+             "SPEC_SHA256", "CODEGEN", "__doc__"):
     if getattr(old, name, None) != getattr(new, name, None):
         raise SystemExit(f"{name} differs")
 rng = np.random.default_rng(20240601)
@@ -353,6 +354,13 @@ def check(models: list[str] | None = None, out_dir: str | Path | None = None) ->
             continue
         current = item.path.read_text(encoding="utf-8")
         if current == item.text:
+            continue
+        made = _GENERATION_LINE.search(current[:2000])
+        if made is not None and made.group(1) != GENERATOR_VERSION:
+            # Another generation's builders take other arguments: the runtime refuses the file, however
+            # equal its numbers (fullcar.models.CODEGEN).
+            reports.append(f"{item.path}: made by codegen {made.group(1)}, this is codegen {GENERATOR_VERSION}: "
+                           "regenerate it\n")
             continue
         version = _sympy_version(current)
         if item.spec is not None and version is not None and version != sp.__version__:

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 90eb0722a24af7fd1ef1ed05750d219bdeaf0b8b34a0083afe8a0a44c0736d05
 # generator: fullcar 0.1.0 (codegen 10), SymPy 1.14.0
-# module sha256: f21c1ee1a0e78706fa1786ecfe571743be39235ecf48ba1ec851fcbfa7e2dcdf
+# module sha256: ddff050350cff94da28b87f141bb73c6bc9cde8f63da70724942fd9960050a69
 """Full car without seat (7 DOF): numeric model builders for `full7`.
 
 Four unsprung masses and body heave/roll/pitch; Li & Chen (2002) Fig. 3, the controller design model.
@@ -706,48 +706,49 @@ def _lower_batch(t, planes):
     del _s6
 
 
-def _elements_batch(t, W, k, c):
-    # W: (N, elements · n) view, k and c: (N, elements), zero-filled; writes the non-zeros of W, k and c.
+def _elements_batch(t, _W, _k, _c):
+    # _W: (N, elements · n) view, _k and _c: (N, elements), zero-filled; writes the non-zeros of W, k and c.
+    # Underscored: a spec's names start with a letter, so a parameter named W, k or c cannot shadow them.
     m1, m2, m3, m4, m5, m6, m7, k1, k2, k3, k4, k5, k6, k7, k8, c1, c2, c3, c4, c5, c6, c7, c8, B, L1, L2 = t
     _x0 = B/2
     _x1 = -L1
     _x2 = -_x0
-    W[:, 0] = 1
-    W[:, 7] = -1
-    W[:, 11] = 1
-    W[:, 12] = _x0
-    W[:, 13] = _x1
-    W[:, 15] = 1
-    W[:, 22] = -1
-    W[:, 25] = 1
-    W[:, 26] = _x2
-    W[:, 27] = _x1
-    W[:, 30] = 1
-    W[:, 37] = -1
-    W[:, 39] = 1
-    W[:, 40] = _x0
-    W[:, 41] = L2
-    W[:, 45] = 1
-    W[:, 52] = -1
-    W[:, 53] = 1
-    W[:, 54] = _x2
-    W[:, 55] = L2
-    k[:, 0] = k1
-    k[:, 1] = k2
-    k[:, 2] = k3
-    k[:, 3] = k4
-    k[:, 4] = k5
-    k[:, 5] = k6
-    k[:, 6] = k7
-    k[:, 7] = k8
-    c[:, 0] = c1
-    c[:, 1] = c2
-    c[:, 2] = c3
-    c[:, 3] = c4
-    c[:, 4] = c5
-    c[:, 5] = c6
-    c[:, 6] = c7
-    c[:, 7] = c8
+    _W[:, 0] = 1
+    _W[:, 7] = -1
+    _W[:, 11] = 1
+    _W[:, 12] = _x0
+    _W[:, 13] = _x1
+    _W[:, 15] = 1
+    _W[:, 22] = -1
+    _W[:, 25] = 1
+    _W[:, 26] = _x2
+    _W[:, 27] = _x1
+    _W[:, 30] = 1
+    _W[:, 37] = -1
+    _W[:, 39] = 1
+    _W[:, 40] = _x0
+    _W[:, 41] = L2
+    _W[:, 45] = 1
+    _W[:, 52] = -1
+    _W[:, 53] = 1
+    _W[:, 54] = _x2
+    _W[:, 55] = L2
+    _k[:, 0] = k1
+    _k[:, 1] = k2
+    _k[:, 2] = k3
+    _k[:, 3] = k4
+    _k[:, 4] = k5
+    _k[:, 5] = k6
+    _k[:, 6] = k7
+    _k[:, 7] = k8
+    _c[:, 0] = c1
+    _c[:, 1] = c2
+    _c[:, 2] = c3
+    _c[:, 3] = c4
+    _c[:, 4] = c5
+    _c[:, 5] = c6
+    _c[:, 6] = c7
+    _c[:, 7] = c8
 
 
 def _fail(params, batch):

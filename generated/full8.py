@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 0af9fbbcc2eb2e9011b09405dd423f11d50544a931f6f9e750310ed16126ba77
 # generator: fullcar 0.1.0 (codegen 10), SymPy 1.14.0
-# module sha256: 5b533815611aa13394d1bf8296b5afc949a83be188cf0cd2f45285adadfecac4
+# module sha256: 9691eab3e0a5ce41ef1cb3c829662c3fe0540ce35ffcee440a0b874413bf936d
 """Full car with driver seat (8 DOF): numeric model builders for `full8`.
 
 Four unsprung masses, body heave/roll/pitch and a driver seat; Li & Chen (2002) eqs. (1)-(8).
@@ -773,54 +773,55 @@ def _lower_batch(t, planes):
     del _s7, _s73
 
 
-def _elements_batch(t, W, k, c):
-    # W: (N, elements · n) view, k and c: (N, elements), zero-filled; writes the non-zeros of W, k and c.
+def _elements_batch(t, _W, _k, _c):
+    # _W: (N, elements · n) view, _k and _c: (N, elements), zero-filled; writes the non-zeros of W, k and c.
+    # Underscored: a spec's names start with a letter, so a parameter named W, k or c cannot shadow them.
     m1, m2, m3, m4, m5, m6, m7, k1, k2, k3, k4, k5, k6, k7, k8, c1, c2, c3, c4, c5, c6, c7, c8, B, L1, L2, m8, k9, c9, L3, L4 = t
     _x0 = B/2
     _x1 = -L1
     _x2 = -_x0
-    W[:, 0] = 1
-    W[:, 8] = -1
-    W[:, 12] = 1
-    W[:, 13] = _x0
-    W[:, 14] = _x1
-    W[:, 17] = 1
-    W[:, 25] = -1
-    W[:, 28] = 1
-    W[:, 29] = _x2
-    W[:, 30] = _x1
-    W[:, 34] = 1
-    W[:, 42] = -1
-    W[:, 44] = 1
-    W[:, 45] = _x0
-    W[:, 46] = L2
-    W[:, 51] = 1
-    W[:, 59] = -1
-    W[:, 60] = 1
-    W[:, 61] = _x2
-    W[:, 62] = L2
-    W[:, 68] = -1
-    W[:, 69] = -L3
-    W[:, 70] = -L4
-    W[:, 71] = 1
-    k[:, 0] = k1
-    k[:, 1] = k2
-    k[:, 2] = k3
-    k[:, 3] = k4
-    k[:, 4] = k5
-    k[:, 5] = k6
-    k[:, 6] = k7
-    k[:, 7] = k8
-    k[:, 8] = k9
-    c[:, 0] = c1
-    c[:, 1] = c2
-    c[:, 2] = c3
-    c[:, 3] = c4
-    c[:, 4] = c5
-    c[:, 5] = c6
-    c[:, 6] = c7
-    c[:, 7] = c8
-    c[:, 8] = c9
+    _W[:, 0] = 1
+    _W[:, 8] = -1
+    _W[:, 12] = 1
+    _W[:, 13] = _x0
+    _W[:, 14] = _x1
+    _W[:, 17] = 1
+    _W[:, 25] = -1
+    _W[:, 28] = 1
+    _W[:, 29] = _x2
+    _W[:, 30] = _x1
+    _W[:, 34] = 1
+    _W[:, 42] = -1
+    _W[:, 44] = 1
+    _W[:, 45] = _x0
+    _W[:, 46] = L2
+    _W[:, 51] = 1
+    _W[:, 59] = -1
+    _W[:, 60] = 1
+    _W[:, 61] = _x2
+    _W[:, 62] = L2
+    _W[:, 68] = -1
+    _W[:, 69] = -L3
+    _W[:, 70] = -L4
+    _W[:, 71] = 1
+    _k[:, 0] = k1
+    _k[:, 1] = k2
+    _k[:, 2] = k3
+    _k[:, 3] = k4
+    _k[:, 4] = k5
+    _k[:, 5] = k6
+    _k[:, 6] = k7
+    _k[:, 7] = k8
+    _k[:, 8] = k9
+    _c[:, 0] = c1
+    _c[:, 1] = c2
+    _c[:, 2] = c3
+    _c[:, 3] = c4
+    _c[:, 4] = c5
+    _c[:, 5] = c6
+    _c[:, 6] = c7
+    _c[:, 7] = c8
+    _c[:, 8] = c9
 
 
 def _fail(params, batch):

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 6979b0a0f2d4f651c10d50eceb4a23c1baf7f54ce70b514d677b37b0539a5bba
 # generator: fullcar 0.1.0 (codegen 10), SymPy 1.14.0
-# module sha256: 925f5dbfb4e56e6879ee9c72e2f26408d8b1aca0cc8b6a6fafa7524bd6df5951
+# module sha256: 3cc4a0e327aa36e6b0b8a183f69bd500eeb2332e36624a8b8e9e1506de794e17
 """Half car (4 DOF): numeric model builders for `half4`.
 
 One side of the car in the pitch plane: body heave and pitch, front and rear unsprung masses.
@@ -450,25 +450,26 @@ def _lower_batch(t, planes):
     del _s3
 
 
-def _elements_batch(t, W, k, c):
-    # W: (N, elements · n) view, k and c: (N, elements), zero-filled; writes the non-zeros of W, k and c.
+def _elements_batch(t, _W, _k, _c):
+    # _W: (N, elements · n) view, _k and _c: (N, elements), zero-filled; writes the non-zeros of W, k and c.
+    # Underscored: a spec's names start with a letter, so a parameter named W, k or c cannot shadow them.
     m_f, m_r, m_b, I_p, k_tf, k_f, k_tr, k_r, c_tf, c_f, c_tr, c_r, a, b = t
-    W[:, 0] = 1
-    W[:, 4] = -1
-    W[:, 6] = 1
-    W[:, 7] = -a
-    W[:, 9] = 1
-    W[:, 13] = -1
-    W[:, 14] = 1
-    W[:, 15] = b
-    k[:, 0] = k_tf
-    k[:, 1] = k_f
-    k[:, 2] = k_tr
-    k[:, 3] = k_r
-    c[:, 0] = c_tf
-    c[:, 1] = c_f
-    c[:, 2] = c_tr
-    c[:, 3] = c_r
+    _W[:, 0] = 1
+    _W[:, 4] = -1
+    _W[:, 6] = 1
+    _W[:, 7] = -a
+    _W[:, 9] = 1
+    _W[:, 13] = -1
+    _W[:, 14] = 1
+    _W[:, 15] = b
+    _k[:, 0] = k_tf
+    _k[:, 1] = k_f
+    _k[:, 2] = k_tr
+    _k[:, 3] = k_r
+    _c[:, 0] = c_tf
+    _c[:, 1] = c_f
+    _c[:, 2] = c_tr
+    _c[:, 3] = c_r
 
 
 def _fail(params, batch):

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: d89187afad55917beb1350abf5d0118c014aa48fb874f1d7d5aa254811459534
 # generator: fullcar 0.1.0 (codegen 10), SymPy 1.14.0
-# module sha256: d467f5754b70f8cb16681ffbccd63e73f8e0873193aa09c067035ba9cb54d8c5
+# module sha256: 6da0f84904e82315facc9d94e83aa86f917dc85e959e3e6a01c0657d924a057e
 """Half car with seat (5 DOF): numeric model builders for `half5`.
 
 Pitch-plane half car with a seat and driver mass on the body; Li & Chen (2002) Fig. 1(c).
@@ -500,30 +500,31 @@ def _lower_batch(t, planes):
     del _s36, _s4
 
 
-def _elements_batch(t, W, k, c):
-    # W: (N, elements · n) view, k and c: (N, elements), zero-filled; writes the non-zeros of W, k and c.
+def _elements_batch(t, _W, _k, _c):
+    # _W: (N, elements · n) view, _k and _c: (N, elements), zero-filled; writes the non-zeros of W, k and c.
+    # Underscored: a spec's names start with a letter, so a parameter named W, k or c cannot shadow them.
     m_f, m_r, m_b, I_p, k_tf, k_f, k_tr, k_r, c_tf, c_f, c_tr, c_r, a, b, m_s, k_s, c_s, l_s = t
-    W[:, 0] = 1
-    W[:, 5] = -1
-    W[:, 7] = 1
-    W[:, 8] = -a
-    W[:, 11] = 1
-    W[:, 16] = -1
-    W[:, 17] = 1
-    W[:, 18] = b
-    W[:, 22] = -1
-    W[:, 23] = -l_s
-    W[:, 24] = 1
-    k[:, 0] = k_tf
-    k[:, 1] = k_f
-    k[:, 2] = k_tr
-    k[:, 3] = k_r
-    k[:, 4] = k_s
-    c[:, 0] = c_tf
-    c[:, 1] = c_f
-    c[:, 2] = c_tr
-    c[:, 3] = c_r
-    c[:, 4] = c_s
+    _W[:, 0] = 1
+    _W[:, 5] = -1
+    _W[:, 7] = 1
+    _W[:, 8] = -a
+    _W[:, 11] = 1
+    _W[:, 16] = -1
+    _W[:, 17] = 1
+    _W[:, 18] = b
+    _W[:, 22] = -1
+    _W[:, 23] = -l_s
+    _W[:, 24] = 1
+    _k[:, 0] = k_tf
+    _k[:, 1] = k_f
+    _k[:, 2] = k_tr
+    _k[:, 3] = k_r
+    _k[:, 4] = k_s
+    _c[:, 0] = c_tf
+    _c[:, 1] = c_f
+    _c[:, 2] = c_tr
+    _c[:, 3] = c_r
+    _c[:, 4] = c_s
 
 
 def _fail(params, batch):

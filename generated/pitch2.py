@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: add75dc4da81aa692ba097c3464d800b0856a5b2a6fe8e5a1a88d5aefde54b20
 # generator: fullcar 0.1.0 (codegen 10), SymPy 1.14.0
-# module sha256: 8b62a35e4c59741d4c6ba826f5ad31128af5f48c7a9d5a8dfe2707c0c98e2a15
+# module sha256: f2162301799597e9839f9a93d387da55ca5da09c23d41b34016dd33a2e383098
 """Bounce and pitch (2 DOF): numeric model builders for `pitch2`.
 
 Rigid body in heave and pitch on front and rear suspension springs, dampers and actuators; no wheel masses.
@@ -352,17 +352,18 @@ def _lower_batch(t, planes):
     del _s1, _x3
 
 
-def _elements_batch(t, W, k, c):
-    # W: (N, elements · n) view, k and c: (N, elements), zero-filled; writes the non-zeros of W, k and c.
+def _elements_batch(t, _W, _k, _c):
+    # _W: (N, elements · n) view, _k and _c: (N, elements), zero-filled; writes the non-zeros of W, k and c.
+    # Underscored: a spec's names start with a letter, so a parameter named W, k or c cannot shadow them.
     m, I_p, k_f, k_r, c_f, c_r, a, b = t
-    W[:, 0] = 1
-    W[:, 1] = -a
-    W[:, 2] = 1
-    W[:, 3] = b
-    k[:, 0] = k_f
-    k[:, 1] = k_r
-    c[:, 0] = c_f
-    c[:, 1] = c_r
+    _W[:, 0] = 1
+    _W[:, 1] = -a
+    _W[:, 2] = 1
+    _W[:, 3] = b
+    _k[:, 0] = k_f
+    _k[:, 1] = k_r
+    _c[:, 0] = c_f
+    _c[:, 1] = c_r
 
 
 def _fail(params, batch):

@@ -2,7 +2,7 @@
 # spec and regenerate; `fullcar generate --check` tells when this file is stale.
 # spec sha256: 7254c329fdd0b5c3ceee1fa652c8a478a2449c2d20cf202814fe0f8c17840131
 # generator: fullcar 0.1.0 (codegen 10), SymPy 1.14.0
-# module sha256: 2913be45b6685679ab046149b50947475e28b2c666c806e74806a2bd65cb6e7e
+# module sha256: 7475e42d51659481eef80e947d511531f49c1e3cf064f7150d91bc88ff9aaa6a
 """Quarter car (2 DOF): numeric model builders for `quarter2`.
 
 One corner: sprung mass on a suspension spring, damper and actuator; unsprung mass on the tyre.
@@ -308,16 +308,17 @@ def _lower_batch(t, planes):
     del _s1
 
 
-def _elements_batch(t, W, k, c):
-    # W: (N, elements · n) view, k and c: (N, elements), zero-filled; writes the non-zeros of W, k and c.
+def _elements_batch(t, _W, _k, _c):
+    # _W: (N, elements · n) view, _k and _c: (N, elements), zero-filled; writes the non-zeros of W, k and c.
+    # Underscored: a spec's names start with a letter, so a parameter named W, k or c cannot shadow them.
     m_s, m_u, k_s, c_s, k_t, c_t = t
-    W[:, 0] = 1
-    W[:, 1] = -1
-    W[:, 3] = 1
-    k[:, 0] = k_s
-    k[:, 1] = k_t
-    c[:, 0] = c_s
-    c[:, 1] = c_t
+    _W[:, 0] = 1
+    _W[:, 1] = -1
+    _W[:, 3] = 1
+    _k[:, 0] = k_s
+    _k[:, 1] = k_t
+    _c[:, 0] = c_s
+    _c[:, 1] = c_t
 
 
 def _fail(params, batch):

@@ -835,6 +835,8 @@ def time_scales(what: str, A: np.ndarray, eigenvalues: np.ndarray | None = None)
     ------
     NumericalError
         A holds non-finite entries, or the spread exceeds :data:`MAX_SPREAD`.
+    InputError
+        A is not a square matrix.
 
     Examples
     --------
@@ -848,6 +850,8 @@ def time_scales(what: str, A: np.ndarray, eigenvalues: np.ndarray | None = None)
     fullcar.errors.NumericalError: stiff: the model's time scales span too far for double precision: ‖A‖₁ / min |λ| = 1e+150 (allowed: 1e+10; the default car has about 1e3); the stiffness/mass ratios differ by too many orders of magnitude (check the parameters' units)
     """
     A = np.asarray(A, dtype=float)
+    if A.ndim != 2 or A.shape[0] != A.shape[1]:
+        raise InputError(f"{what}: expected a square state matrix (n, n), got shape {A.shape}")
     if A.size == 0:
         return 1.0
     if not np.isfinite(A).all():

@@ -16,6 +16,8 @@ adds at most fit_error/2 (its PSD error is ≤ fit_error·G); the Padé delay
 of order 10 adds < 10⁻⁵, of order 8 < 5·10⁻⁴ (measured, docs/analysis.md).
 """
 
+import re
+
 import numpy as np
 import pytest
 
@@ -390,3 +392,13 @@ def test_an_empty_batch_has_an_empty_covariance(feedback):
 
     arrays, modes = _road_only_system(2, 0)
     assert road_covariance(*arrays, modes, feedback=feedback).shape == (0, 1, 1)
+
+
+@pytest.mark.parametrize("shape", [(2, 2, 2), (2, 3), (4,)])
+def test_time_scales_refuses_what_is_not_one_square_matrix(shape):
+    """A stack of matrices (or a non-square or flat array) is one InputError naming the shape: its ‖A‖₁ would
+    be summed over the stack and give a number for no matrix."""
+    from fullcar.validation import time_scales
+
+    with pytest.raises(InputError, match=re.escape(f"expected a square state matrix (n, n), got shape {shape}")):
+        time_scales("stack", -np.ones(shape))

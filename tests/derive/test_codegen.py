@@ -106,6 +106,49 @@ def test_check_under_another_sympy_compares_numerically(tmp_path, monkeypatch):
     assert "DESCRIPTIONS differs" in writing.check([str(spec_file)], out)[0]
 
 
+def test_check_reports_a_module_of_another_generation_even_when_its_numbers_agree(tmp_path, monkeypatch):
+    """A module made by another codegen is stale for --check (the runtime refuses it: its builders take other
+    arguments), also under another SymPy version, where the check would otherwise compare numbers only."""
+    spec_file = tmp_path / "mine.toml"
+    spec_file.write_text(model_path("quarter2").read_text().replace('name = "quarter2"', 'name = "mine"', 1))
+    out = tmp_path / "gen"
+    writing.generate([str(spec_file)], out)
+    module = out / "mine.py"
+    text = module.read_text(encoding="utf-8")
+    older = f"(codegen {int(codegen.GENERATOR_VERSION) - 1})"
+    module.write_text(text.replace(f"(codegen {codegen.GENERATOR_VERSION})", older, 1), encoding="utf-8")
+    monkeypatch.setattr(sp, "__version__", "0.0.test")
+    reports = writing.check([str(spec_file)], out)
+    assert len(reports) == 1 and f"made by codegen {int(codegen.GENERATOR_VERSION) - 1}" in reports[0]
+    module.write_text(text, encoding="utf-8")
+    assert writing.check([str(spec_file)], out) == []
+
+
+def test_parameters_named_like_the_batch_builders_arguments_build_the_same_rows_batched(tmp_path):
+    """A spec whose parameters are named W, k and c (the element kinematics' own names): the batched output rows
+    equal the scalar ones set by set, to rounding (the batch builder's arguments once took those names and its writes went
+    into the read-only parameter columns)."""
+    from fullcar.models import load_module_file
+
+    text = model_path("quarter2").read_text().replace('name = "quarter2"', 'name = "letters"', 1)
+    for old, new in (('"m_s"', '"W"'), ('"k_s"', '"k"'), ('"c_s"', '"c"')):
+        text = text.replace(old, new)
+    spec_file = tmp_path / "letters.toml"
+    spec_file.write_text(text)
+    out = tmp_path / "gen"
+    writing.generate([str(spec_file)], out)
+    module = load_module_file(out / "letters.py")
+    assert {"W", "k", "c"} <= set(module.PARAMETERS)
+    rng = np.random.default_rng(7)
+    base = {"W": 300.0, "m_u": 40.0, "k": 2e4, "c": 1500.0, "k_t": 2e5, "c_t": 100.0}
+    sets = {n: v * rng.uniform(0.5, 2.0, 4) for n, v in base.items()}
+    batch = module.output_matrices_batch(sets)
+    for i in range(4):
+        one = module.output_matrices({n: float(v[i]) for n, v in sets.items()})
+        for x, y in zip(batch, one):  # the batch's arithmetic is ordered differently: equal to rounding
+            np.testing.assert_allclose(x[i], y, rtol=1e-14, atol=1e-14 * np.abs(y).max())
+
+
 def test_batch_schedule_makes_each_temporary_just_before_its_first_use_and_deletes_it_after_its_last():
     """The batch arithmetic's statements reordered: the same statements, each temporary made before the
     first write that reads it and deleted after the last; run, it writes what the plain order writes."""
