@@ -420,7 +420,7 @@ def lazy_chunk(spec_data: dict, spec_hash: str, folder: str, index: int, paramet
         return pandas().read_parquet(chunk_path(path, index))
     columns = evaluate_chunk(spec_data, parameters, cases, points, groups, group)
     write_record(path, index, write_chunk(path, index, columns, spec_hash))
-    return pandas().DataFrame(columns)
+    return pandas().DataFrame(columns, copy=False)  # the columns are this call's own
 
 
 def _lazy(spec: SweepSpec, folder: Path):
@@ -576,8 +576,9 @@ def _table(folder: Path, done: set[int], computed: dict):
         return read_results(folder)
     # Chunk i holds cases [i·chunk, (i+1)·chunk) in order, so the chunks in index order are the table in
     # case order; only resumed chunks, read apart, need the sort. One frame for the whole run: a frame
-    # costs 0.4 ms to build, whatever its length.
-    table = pandas().DataFrame(join_columns([computed[i] for i in sorted(computed)]))
+    # costs 0.4 ms to build, whatever its length; not copied (0.55 ms with the copy): the columns are
+    # this run's own, nothing else holds them.
+    table = pandas().DataFrame(join_columns([computed[i] for i in sorted(computed)]), copy=False)
     if not done:
         return table
     table = pandas().concat([table, read_results(folder, only=done)], ignore_index=True)
