@@ -41,6 +41,7 @@ import sympy as sp
 
 from fullcar.errors import ExecutionError, InputError
 from fullcar.files import write_text
+from fullcar.models import module_generation
 
 from .codegen import GENERATED_DIR, GENERATOR_VERSION, render_index, render_model
 from .spec import MODELS_DIR, ModelSpec, load_spec, model_names, model_path
@@ -59,7 +60,6 @@ VERIFY_SECONDS = 120.0
 #: Largest generated module accepted (characters): the expanded matrices' size limit.
 MAX_MODULE_CHARS = 4_000_000
 _SYMPY_LINE = re.compile(r"^# generator: .*SymPy (\S+)$", re.MULTILINE)
-_GENERATION_LINE = re.compile(r"^# generator: [^\n]*\(codegen (\d+)\)", re.MULTILINE)
 
 
 @dataclass(frozen=True)
@@ -355,11 +355,11 @@ def check(models: list[str] | None = None, out_dir: str | Path | None = None) ->
         current = item.path.read_text(encoding="utf-8")
         if current == item.text:
             continue
-        made = _GENERATION_LINE.search(current[:2000])
-        if made is not None and made.group(1) != GENERATOR_VERSION:
+        made = module_generation(current)
+        if made is not None and made != int(GENERATOR_VERSION):
             # Another generation's builders take other arguments: the runtime refuses the file, however
             # equal its numbers (fullcar.models.CODEGEN).
-            reports.append(f"{item.path}: made by codegen {made.group(1)}, this is codegen {GENERATOR_VERSION}: "
+            reports.append(f"{item.path}: made by codegen {made}, this is codegen {GENERATOR_VERSION}: "
                            "regenerate it\n")
             continue
         version = _sympy_version(current)
