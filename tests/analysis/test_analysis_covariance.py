@@ -402,3 +402,20 @@ def test_time_scales_refuses_what_is_not_one_square_matrix(shape):
 
     with pytest.raises(InputError, match=re.escape(f"expected a square state matrix (n, n), got shape {shape}")):
         time_scales("stack", -np.ones(shape))
+
+
+def test_an_unstable_system_is_refused_alike_by_both_solvers_and_a_batch_names_its_set():
+    """One unstable system (an eigenvalue at +1/s) gets the same refusal from the eigenbasis (passive) and the
+    Schur (feedback) paths, naming the eigenvalue; in a batch the message counts the unstable sets and names
+    the first."""
+    from fullcar.analysis.lyapunov import road_covariance
+
+    (A, G, B1, C, D), modes = _road_only_system(2, None)
+    A = np.diag([-1.0, 1.0])
+    for feedback in (False, True):
+        with pytest.raises(InputError, match=r"^system: not asymptotically stable \(eigenvalue 1\); a stationary"):
+            road_covariance(A, G, B1, C, D, modes, feedback=feedback)
+    batch = [np.stack([X, X]) for X in (A, G, B1, C, D)]
+    batch[0][0] = -np.eye(2)
+    with pytest.raises(InputError, match=r"1 of 2 systems are not asymptotically stable \(first: set 1, eigenvalue 1\)"):
+        road_covariance(*batch, modes)

@@ -455,8 +455,13 @@ def _eigenbasis(A):
     if unstable.any():
         unstable = np.flatnonzero(unstable)
         k = int(unstable[0])
+        worst = each[k][np.argmax(each[k].real)]
+        worst = worst.real if worst.imag == 0 else worst  # as eigvals gives it: 1, not 1+0j
+        if A.ndim == 2:  # one system: said as the Schur path says it
+            raise InputError(f"system: not asymptotically stable (eigenvalue {worst:.4g}); a "
+                             "stationary response needs every eigenvalue in the open left half-plane")
         raise InputError(f"system: {unstable.size} of {each.shape[0]} systems are not asymptotically stable (first: "
-                         f"set {k}, eigenvalue {each[k][np.argmax(each[k].real)]:.4g}); a stationary response needs "
+                         f"set {k}, eigenvalue {worst:.4g}); a stationary response needs "
                          "every eigenvalue in the open left half-plane")
     V_inv = np.linalg.inv(V)
     # ‖V‖_F ‖V⁻¹‖_F ≥ κ₂(V), a cheap and conservative test; LAPACK's eigenvectors have unit norm, so ‖V‖_F = √n.
