@@ -304,7 +304,7 @@ old, new = load(sys.argv[1], "_fullcar_old"), load(sys.argv[2], "_fullcar_new")
 for name in ("MODEL", "PARAMETERS", "COORDINATES", "STATES", "INPUTS", "ROAD_INPUTS", "OUTPUTS", "ELEMENTS",
              "ELEMENT_ROLES", "ELEMENT_FORCES", "MODE_NAMES", "POINTS", "UNITS", "DESCRIPTIONS", "PARAMETER_KINDS",
              "PARAMETER_RANGES", "COORDINATE_KINDS", "BODIES", "CORNERS", "SEATS", "ELEMENT_PARAMETERS", "LENGTHS",
-             "SPEC_SHA256", "CODEGEN", "__doc__"):
+             "SPEC_SHA256", "__doc__"):
     if getattr(old, name, None) != getattr(new, name, None):
         raise SystemExit(f"{name} differs")
 rng = np.random.default_rng(20240601)

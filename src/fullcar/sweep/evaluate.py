@@ -243,9 +243,9 @@ def evaluate_chunk(spec: dict, parameters: list[str], cases: np.ndarray, points:
         (:func:`metric_columns`), float arrays, and ``error`` (list of str,
         "" when the case succeeded). Columns, not a pandas frame: the chunk's
         file is written from them directly (:func:`fullcar.sweep.store.write_chunk`),
-        and a run builds one frame of all its chunks (a frame per chunk cost
-        0.4 ms to build and 0.5 ms to turn into an Arrow table, the largest
-        part of a one-case sweep's 8 ms).
+        and a run builds one frame of all its chunks (building a frame per
+        chunk and turning it into an Arrow table was the largest part of a
+        one-case sweep's fixed cost).
 
     Examples
     --------
